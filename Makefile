@@ -1,0 +1,101 @@
+# jumpilc — build / test / figures entry points.
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+
+PYTHON ?= python3
+VENV   ?= .venv
+PY      = $(VENV)/bin/python
+STAMP   = $(VENV)/.stamp
+
+# pip flags; PIP_FILTER hides the noise of file:// index entries that a
+# machine-level pip config may add (real warnings and errors still show).
+PIP_FLAGS  = --quiet --disable-pip-version-check
+PIP_FILTER = { grep -v 'is ignored: it is neither a file nor a directory' || true; }
+
+# Throwaway bootstrap venv holding the lock tool (uv).
+TOOLS      ?= .tools
+UV_VERSION ?= 0.13.14
+UV          = $(TOOLS)/bin/uv
+LOCK       ?= environment.lock
+# Optional reproducible cut-off for `make lock`, e.g. EXCLUDE_NEWER=2025-01-01T00:00:00Z
+EXCLUDE_NEWER ?=
+
+# Figures: every file in FIGURES is copied from the build output that makes it.
+# Later targets (e.g. executed notebooks) add their outputs here plus a rule.
+DEMO_OUT := build/demo
+FIGURES  := figures/demo_jump.png
+
+.PHONY: help setup test figures lock bench clean FORCE
+
+help: ## List targets
+	@echo "jumpilc make targets:"
+	@grep -E '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | \
+	  awk 'BEGIN {FS = ":.*## "}; {printf "  %-8s %s\n", $$1, $$2}'
+
+setup: $(STAMP) ## Build .venv from environment.lock (+ Jupyter kernel, libosmesa6)
+
+# The package's __init__.py is a prerequisite so that an editable install made
+# before the package existed is redone once it appears. (grep without -q in the
+# libOSMesa probe: -q would SIGPIPE ldconfig and trip pipefail.)
+$(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	@echo "pip install --require-hashes --no-deps -r $(LOCK)"
+	@$(PY) -m pip install $(PIP_FLAGS) --require-hashes --no-deps -r $(LOCK) 2>&1 | $(PIP_FILTER)
+	@echo "pip install --no-deps --no-build-isolation -e ."
+	@$(PY) -m pip install $(PIP_FLAGS) --no-deps --no-build-isolation -e . 2>&1 | $(PIP_FILTER)
+	$(PY) -m ipykernel install --sys-prefix --name jumpilc --display-name "Python (jumpilc)"
+	@if ldconfig -p 2>/dev/null | grep libOSMesa >/dev/null; then \
+	  echo "libOSMesa found: offscreen rendering available (MUJOCO_GL=osmesa)"; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "installing libosmesa6 for offscreen rendering"; \
+	  { export DEBIAN_FRONTEND=noninteractive; \
+	    apt-get update -qq && apt-get install -y -qq libosmesa6 >/dev/null; } \
+	  || echo "offscreen rendering unavailable: install libosmesa6"; \
+	else \
+	  echo "offscreen rendering unavailable: install libosmesa6"; \
+	fi
+	@touch $@
+
+test: setup ## Run the test suite (MUJOCO_GL=osmesa)
+	MUJOCO_GL=osmesa $(PY) -m pytest -q
+
+figures: setup $(FIGURES) ## Rebuild figures/ and tables
+
+$(DEMO_OUT)/demo_jump.png: $(STAMP) FORCE
+	MUJOCO_GL=osmesa $(PY) -m jumpilc_core demo --out $(DEMO_OUT)
+
+figures/%.png: $(DEMO_OUT)/%.png
+	@mkdir -p $(@D)
+	cp $< $@
+
+# Template for later notebook-driven figures:
+# figures/%.png: build/notebooks/%.ipynb
+# build/notebooks/%.ipynb: notebooks/%.ipynb $(STAMP) FORCE
+#	@mkdir -p $(@D)
+#	MUJOCO_GL=osmesa $(PY) -m papermill -k jumpilc $< $@
+
+FORCE:
+
+$(UV):
+	$(PYTHON) -m venv $(TOOLS)
+	$(TOOLS)/bin/python -m pip install $(PIP_FLAGS) "uv==$(UV_VERSION)" 2>&1 | $(PIP_FILTER)
+
+lock: $(UV) ## Regenerate environment.lock with uv (hashes, py3.11, linux x86_64)
+	$(PYTHON) -c 'import tomllib; print("\n".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requires"]))' | \
+	  $(UV) pip compile pyproject.toml - \
+	    --no-config \
+	    --generate-hashes \
+	    --python-version 3.11 \
+	    --python-platform x86_64-unknown-linux-gnu \
+	    --resolution highest \
+	    --no-strip-markers \
+	    --custom-compile-command "make lock" \
+	    $(if $(EXCLUDE_NEWER),--exclude-newer $(EXCLUDE_NEWER)) \
+	    -o $(LOCK)
+
+bench: setup ## Run the rollout benchmark
+	$(PY) bench/rollout.py
+
+clean: ## Remove build/ and .venv
+	rm -rf build $(VENV)

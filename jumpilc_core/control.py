@@ -1,0 +1,348 @@
+"""The 1 kHz jump controller: joint PD on the reference plus contact-force feed-forward (paper App. B).
+
+    tau = Kp (q_d - q) + Kd (qd_d - qd) + tau_ff,    tau_ff = -J(q)^T R^T u
+
+``u`` is the ground reaction force *on the robot* per 2D leg (front, rear; world x and z, N), the
+quantity of the single-rigid-body model; each of the leg pair's two feet is asked for half of it.
+J is the foot-position Jacobian of each leg's (abduction, thigh, calf) joints in the trunk frame and
+R the trunk orientation, so -J^T R^T u are the joint torques that press the foot on the ground with
+force u (the paper writes J^T R^T u for the force the foot applies to the ground). Kinematics come
+from :func:`jumpilc_core.robot.leg_geometry` (the URDF); no simulator state is read.
+
+Contact schedule (time-based, from the command): all-leg contact for t < T_dc (feed-forward on all
+legs), rear-leg contact until T_dc + T_sc (feed-forward on the rear legs only), then flight (PD only,
+no force). After touch-down (a foot's measured normal force above ``touchdown_force`` at least
+``min_flight`` after the scheduled take-off) a landing controller holds a crouch: PD to the
+command's landing posture with the landing gains. Joint references come at 10 ms (any uniform grid)
+and are linearly interpolated to the control instant; the force profile is given at 1 ms.
+
+Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
+
+The inner loop is compiled with numba (``_control_kernel``); it reads one sensor row (see
+:data:`SENSOR_LAYOUT`) and writes one command row, so the same code serves simulation and a robot.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from . import robot
+
+PHASES = ("all-leg contact", "rear-leg contact", "flight", "landed")
+
+# one sensor row: trunk origin position (3), quaternion w,x,y,z (4), world linear velocity of the
+# origin (3), world angular velocity (3), q (12), qd (12), ground force per foot (4 x 3)
+SENSOR_LAYOUT = {"pos": (0, 3), "quat": (3, 7), "linvel": (7, 10), "angvel": (10, 13), "q": (13, 25),
+                 "qd": (25, 37), "foot_force": (37, 49)}
+SENSOR_SIZE = 49
+# one command row: tau_pd (12), tau_ff (12), tau_cmd (12), u (front x, front z, rear x, rear z), phase
+COMMAND_LAYOUT = {"tau_pd": (0, 12), "tau_ff": (12, 24), "tau_cmd": (24, 36), "u": (36, 40), "phase": (40, 41)}
+COMMAND_SIZE = 41
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Gains and detection thresholds of the jump controller (SI units)."""
+
+    kp: float = 100.0  # N*m/rad
+    kd: float = 2.0  # N*m*s/rad
+    kp_abduction: float = 100.0  # N*m/rad, holds abduction at 0
+    kd_abduction: float = 2.0
+    kp_land: float = 100.0
+    kd_land: float = 3.0
+    touchdown_force: float = 20.0  # N, normal force of one foot
+    min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class JumpCommand:
+    """What one trial executes: joint references, force profile and contact schedule (SI units).
+
+    ``t_ref`` (n,) uniform grid of the joint references ``q_ref``, ``qd_ref`` (n, 4) over (front hip,
+    front knee, rear hip, rear knee); ``u`` (N, 4): (front x, front z, rear x, rear z) ground force on
+    the robot per 2D leg at ``u_dt`` (1 ms); ``t_dc``, ``t_sc``, ``t_fl``: phase durations;
+    ``q_land`` (4,): landing posture.
+    """
+
+    t_ref: np.ndarray
+    q_ref: np.ndarray
+    qd_ref: np.ndarray
+    u: np.ndarray
+    t_dc: float
+    t_sc: float
+    t_fl: float
+    q_land: np.ndarray
+    u_dt: float = 0.001
+    name: str = "command"
+    meta: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        t = np.asarray(self.t_ref, float)
+        if t.ndim != 1 or len(t) < 2 or np.any(np.diff(t) <= 0):
+            raise ValueError("t_ref must be an increasing 1D grid with at least 2 points")
+        if np.ptp(np.diff(t)) > 1e-9:
+            raise ValueError("t_ref must be uniform")
+        for name, arr, cols in (("q_ref", self.q_ref, 4), ("qd_ref", self.qd_ref, 4)):
+            if np.shape(arr) != (len(t), cols):
+                raise ValueError(f"{name} must have shape ({len(t)}, {cols}), got {np.shape(arr)}")
+        if np.ndim(self.u) != 2 or np.shape(self.u)[1] != 4:
+            raise ValueError(f"u must have shape (N, 4), got {np.shape(self.u)}")
+
+    @property
+    def t_contact(self) -> float:
+        """End of the last contact phase (scheduled take-off), s."""
+        return self.t_dc + self.t_sc
+
+    @property
+    def n_eval(self) -> int:
+        """Index (1 kHz) of the evaluation instant t = N = T_dc + T_sc + T_fl."""
+        return int(round((self.t_dc + self.t_sc + self.t_fl) / self.u_dt))
+
+    def with_u(self, u: np.ndarray, **meta) -> "JumpCommand":
+        """The same command with another force profile (the learner's output)."""
+        return dataclasses.replace(self, u=np.asarray(u, float), meta={**self.meta, **meta})
+
+    def digest(self) -> str:
+        """Content hash (sha256, 16 hex) of every number in the command."""
+        h = hashlib.sha256()
+        for a in (self.t_ref, self.q_ref, self.qd_ref, self.u, self.q_land):
+            h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+        h.update(json.dumps([self.t_dc, self.t_sc, self.t_fl, self.u_dt]).encode())
+        return h.hexdigest()[:16]
+
+    def to_arrays(self) -> dict:
+        """Arrays and scalars for an npz file."""
+        return {"t_ref": self.t_ref, "q_ref": self.q_ref, "qd_ref": self.qd_ref, "u": self.u,
+                "q_land": self.q_land, "schedule": np.array([self.t_dc, self.t_sc, self.t_fl, self.u_dt])}
+
+    @classmethod
+    def from_arrays(cls, a, name: str = "command", meta: dict | None = None) -> "JumpCommand":
+        """Inverse of :meth:`to_arrays`."""
+        t_dc, t_sc, t_fl, u_dt = (float(v) for v in a["schedule"])
+        return cls(np.asarray(a["t_ref"]), np.asarray(a["q_ref"]), np.asarray(a["qd_ref"]), np.asarray(a["u"]),
+                   t_dc, t_sc, t_fl, np.asarray(a["q_land"]), u_dt, name, dict(meta or {}))
+
+
+class JumpController:
+    """The jump controller for one trial: call :meth:`compute` once per control step."""
+
+    def __init__(self, command: JumpCommand, config: ControllerConfig | None = None,
+                 params: robot.RobotParams | None = None):
+        self.command = command
+        self.config = cfg = config or ControllerConfig()
+        g = robot.leg_geometry(params)
+        desc = robot.load_description(params)
+        # lateral offset of each leg's thigh joint from its abduction axis (URDF)
+        self._ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
+        c = command
+        # packed parameters of the kernel: schedule (6), gains (8), link lengths (2), lateral offsets (4),
+        # landing posture (4)
+        self.packed = np.concatenate([
+            [c.t_dc, c.t_sc, c.t_fl, c.u_dt, c.t_ref[0], c.t_ref[1] - c.t_ref[0]],
+            [cfg.kp, cfg.kd, cfg.kp_abduction, cfg.kd_abduction, cfg.kp_land, cfg.kd_land, cfg.touchdown_force,
+             cfg.min_flight],
+            [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float)])
+        self.q_ref = np.ascontiguousarray(c.q_ref, float)
+        self.qd_ref = np.ascontiguousarray(c.qd_ref, float)
+        self.u = np.ascontiguousarray(c.u, float)
+        self.state = np.zeros(2)  # [phase, touchdown time (or -1)]
+        self.reset()
+
+    def reset(self) -> None:
+        """Start a new trial."""
+        self.state[:] = (0.0, -1.0)
+
+    @property
+    def touchdown_time(self) -> float | None:
+        """Detected touch-down time, s (None before)."""
+        return None if self.state[1] < 0 else float(self.state[1])
+
+    def compute(self, t: float, sensor: np.ndarray, out: np.ndarray) -> None:
+        """Fill the command row ``out`` (:data:`COMMAND_LAYOUT`) from the sensor row at time ``t`` (s)."""
+        control_kernel(t, sensor, out, self.state, self.packed, self.q_ref, self.qd_ref, self.u)
+
+
+@numba.njit(cache=True)
+def leg_jacobian(q0: float, q1: float, q2: float, ly: float, l1: float, l2: float, J: np.ndarray) -> None:
+    """Foot-position Jacobian (3x3, trunk frame, m/rad) of one leg's (abduction, thigh, calf) joints."""
+    s0, c0 = np.sin(q0), np.cos(q0)
+    s1, c1 = np.sin(q1), np.cos(q1)
+    s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
+    px = -l1 * s1 - l2 * s12
+    pz = -l1 * c1 - l2 * c12
+    J[0, 0] = 0.0
+    J[1, 0] = -s0 * ly - c0 * pz
+    J[2, 0] = c0 * ly - s0 * pz
+    # thigh and calf columns: R_x(q0) (dpx, 0, dpz)
+    d1x, d1z = -l1 * c1 - l2 * c12, l1 * s1 + l2 * s12
+    d2x, d2z = -l2 * c12, l2 * s12
+    J[0, 1] = d1x
+    J[1, 1] = -s0 * d1z
+    J[2, 1] = c0 * d1z
+    J[0, 2] = d2x
+    J[1, 2] = -s0 * d2z
+    J[2, 2] = c0 * d2z
+
+
+@numba.njit(cache=True)
+def _quat_to_rot(w, x, y, z, R):
+    R[0, 0] = 1 - 2 * (y * y + z * z)
+    R[0, 1] = 2 * (x * y - w * z)
+    R[0, 2] = 2 * (x * z + w * y)
+    R[1, 0] = 2 * (x * y + w * z)
+    R[1, 1] = 1 - 2 * (x * x + z * z)
+    R[1, 2] = 2 * (y * z - w * x)
+    R[2, 0] = 2 * (x * z - w * y)
+    R[2, 1] = 2 * (y * z + w * x)
+    R[2, 2] = 1 - 2 * (x * x + y * y)
+
+
+@numba.njit(cache=True)
+def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u):
+    """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time]."""
+    t_dc, t_sc, u_dt, t0, dt_ref = prm[0], prm[1], prm[3], prm[4], prm[5]
+    kp, kd, kpa, kda, kpl, kdl, f_td, min_fl = prm[6], prm[7], prm[8], prm[9], prm[10], prm[11], prm[12], prm[13]
+    l1, l2 = prm[14], prm[15]
+    t_c = t_dc + t_sc
+    phase = state[0]
+    # phase logic
+    if phase < 3.0:
+        if t < t_dc:
+            phase = 0.0
+        elif t < t_c:
+            phase = 1.0
+        else:
+            phase = 2.0
+            if t >= t_c + min_fl:
+                for i in range(4):
+                    if sensor[37 + 3 * i + 2] > f_td:
+                        phase = 3.0
+                        state[1] = t
+                        break
+    state[0] = phase
+    # joint reference (sagittal), linearly interpolated
+    qs = np.empty(4)
+    qds = np.empty(4)
+    if phase == 3.0:
+        for j in range(4):
+            qs[j] = prm[20 + j]
+            qds[j] = 0.0
+        gp, gd = kpl, kdl
+    else:
+        n = q_ref.shape[0]
+        s = (t - t0) / dt_ref
+        if s <= 0.0:
+            i0, a = 0, 0.0
+        elif s >= n - 1:
+            i0, a = n - 2, 1.0
+        else:
+            i0 = int(s)
+            a = s - i0
+        for j in range(4):
+            qs[j] = (1 - a) * q_ref[i0, j] + a * q_ref[i0 + 1, j]
+            qds[j] = (1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j]
+        gp, gd = kp, kd
+    # force profile at this instant (zero in flight and after landing)
+    k = int(t / u_dt + 1e-9)
+    uf = np.zeros(4)
+    if phase < 2.0 and k < u.shape[0]:
+        for j in range(4):
+            uf[j] = u[k, j]
+        if phase == 1.0:
+            uf[0] = 0.0
+            uf[1] = 0.0
+    for j in range(4):
+        out[36 + j] = uf[j]
+    out[40] = phase
+    R = np.empty((3, 3))
+    _quat_to_rot(sensor[3], sensor[4], sensor[5], sensor[6], R)
+    J = np.empty((3, 3))
+    for leg in range(4):
+        pair = 0 if leg < 2 else 1  # FR, FL front; RR, RL rear
+        base = 3 * leg
+        q0, q1, q2 = sensor[13 + base], sensor[14 + base], sensor[15 + base]
+        v0, v1, v2 = sensor[25 + base], sensor[26 + base], sensor[27 + base]
+        # PD: abduction to 0, thigh/calf to the sagittal reference
+        out[base] = kpa * (0.0 - q0) + kda * (0.0 - v0)
+        out[base + 1] = gp * (qs[2 * pair] - q1) + gd * (qds[2 * pair] - v1)
+        out[base + 2] = gp * (qs[2 * pair + 1] - q2) + gd * (qds[2 * pair + 1] - v2)
+        # feed-forward: half the pair's force on each foot, world -> trunk frame
+        fx, fz = 0.5 * uf[2 * pair], 0.5 * uf[2 * pair + 1]
+        fb0 = R[0, 0] * fx + R[2, 0] * fz
+        fb1 = R[0, 1] * fx + R[2, 1] * fz
+        fb2 = R[0, 2] * fx + R[2, 2] * fz
+        if fx != 0.0 or fz != 0.0:
+            leg_jacobian(q0, q1, q2, prm[16 + leg], l1, l2, J)
+            for c in range(3):
+                out[12 + base + c] = -(J[0, c] * fb0 + J[1, c] * fb1 + J[2, c] * fb2)
+        else:
+            for c in range(3):
+                out[12 + base + c] = 0.0
+    for j in range(12):
+        out[24 + j] = out[j] + out[12 + j]
+
+
+def sagittal_reference_from_keyframes(times, postures, dt: float = 0.01) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Piecewise-linear joint reference through keyframe ``postures`` (k, 4) at ``times`` (k,), sampled at ``dt``.
+
+    Returns (t_ref, q_ref, qd_ref); qd_ref is the slope of each segment.
+    """
+    times = np.asarray(times, float)
+    postures = np.asarray(postures, float)
+    t = np.arange(0.0, times[-1] + dt / 2, dt)
+    q = np.stack([np.interp(t, times, postures[:, j]) for j in range(4)], axis=1)
+    qd = np.gradient(q, dt, axis=0)
+    return t, q, qd
+
+
+def handset_jump(distance_hint: float = 0.3, params: robot.RobotParams | None = None) -> JumpCommand:
+    """A hand-set nominal forward jump (no optimisation): crouch, push with all legs, then rear legs, fly, land.
+
+    The force profile is a smooth half-sine per phase whose impulse gives a ballistic flight of roughly
+    ``distance_hint`` metres for the URDF's total mass; good enough for a demo, not a reference.
+    """
+    m = robot.load_description(params).total_mass
+    g = 9.81
+    stand = robot.standing_configuration(0.26, params)
+    crouch = (stand["hip"], stand["knee"], stand["hip"], stand["knee"])
+    t_dc, t_sc, t_fl = 0.30, 0.15, 0.35
+    # take-off velocity for the flight time and distance: vz = g t_fl / 2, vx = d / t_fl
+    vz = g * t_fl / 2
+    vx = distance_hint / t_fl
+    n = int(round((t_dc + t_sc) / 0.001))
+    t = np.arange(n) * 0.001
+    u = np.zeros((n, 4))
+    # all-leg phase carries weight and gives most of the impulse; rear phase the rest
+    imp_z = m * vz
+    imp_x = m * vx
+    w_dc = np.sin(np.pi * np.clip(t / t_dc, 0, 1)) * (t < t_dc)
+    w_sc = np.sin(np.pi * np.clip((t - t_dc) / t_sc, 0, 1)) * (t >= t_dc)
+    a_dc = 0.6 * imp_z / (2 * t_dc / np.pi)
+    a_sc = 0.4 * imp_z / (2 * t_sc / np.pi)
+    weight = m * g * ((t < t_dc) + (t >= t_dc))
+    fz_dc = (weight / 2 + a_dc * w_dc / 2) * (t < t_dc)
+    u[:, 1] = fz_dc  # front z
+    u[:, 3] = fz_dc + (weight + a_sc * w_sc) * (t >= t_dc)  # rear z
+    ax_dc = 0.6 * imp_x / (2 * t_dc / np.pi)
+    ax_sc = 0.4 * imp_x / (2 * t_sc / np.pi)
+    u[:, 0] = ax_dc * w_dc / 2
+    u[:, 2] = ax_dc * w_dc / 2 + ax_sc * w_sc
+    extend_front = (0.55, -1.0)
+    extend_rear = (0.8, -0.9)
+    tuck = (0.9, -1.9, 0.9, -1.9)
+    land = (0.75, -1.5, 0.75, -1.5)
+    times = [0.0, 0.08, t_dc, t_dc + t_sc, t_dc + t_sc + 0.12, t_dc + t_sc + t_fl, t_dc + t_sc + t_fl + 0.2]
+    postures = [crouch, crouch, (*extend_front, 0.65, -1.2), (0.9, -1.7, *extend_rear), tuck, land, land]
+    t_ref, q_ref, qd_ref = sagittal_reference_from_keyframes(times, postures)
+    return JumpCommand(t_ref, q_ref, qd_ref, u, t_dc, t_sc, t_fl, np.array(land), name="handset_jump",
+                       meta={"source": "handset", "distance_hint_m": distance_hint})

@@ -1,0 +1,472 @@
+"""The Unitree A1 model: one source of truth for Pinocchio, MuJoCo and the 2D sagittal model.
+
+Design
+------
+* Source of truth: ``a1.urdf`` shipped inside the ``example-robot-data`` wheel (no network) plus one
+  small config, ``resources/a1.json`` (motor figures, limits, collision sizes). Both are read by
+  :func:`load_description`, which applies the optional :class:`RobotParams` overrides (mass scale,
+  CoM shift per link, e.g. for a deliberately mis-modelled "hardware surrogate") *once*; every
+  model below is built from that one :class:`Description`.
+* Pinocchio (:func:`pinocchio_model`): the (overridden) URDF with a free-flyer root.
+* MuJoCo (:func:`add_robot_to_spec`): the same link tree written into a ``mujoco.MjSpec`` body by
+  body. The URDF's ``floating_base`` joint is ``fixed`` (a naive MuJoCo load welds the trunk to the
+  world), so the trunk gets a free joint (or the planar slide-x/slide-z/hinge-y triple). The meshes
+  are ``.dae`` (MuJoCo cannot load them), so collision geometry is simple: a trunk box, thigh and calf
+  capsules, foot spheres of radius 0.02 m. Masses and inertias are exactly the URDF's (no inertia
+  from geometry); fixed-joint links are fused into their parents by MuJoCo's compiler, the same
+  merge Pinocchio makes, so bodies correspond one to one.
+* The 2D sagittal model (:func:`sagittal_model`): trunk x, z, pitch and, per leg pair (front, rear),
+  a hip (thigh) and knee (calf) joint whose links lump the left and right legs. The abduction
+  (hip) links are rigidly attached to the trunk (abduction held at 0).
+
+Conventions (all modules): x forward, y left, z up; pitch positive nose-down, i.e. a right-hand
+rotation about the left-pointing y axis; SI units (m, rad, kg, N, s). Joint order is the URDF's as
+written in the URDF file (:data:`JOINT_NAMES`, also Unitree's motor order FR, FL, RR, RL; Pinocchio
+orders them differently, see :func:`pinocchio_indices`); legs are named FR, FL, RR, RL; the 2D model's joint
+order is (front hip, front knee, rear hip, rear knee).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import json
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+LEGS: tuple[str, ...] = ("FR", "FL", "RR", "RL")
+"""Leg names in URDF order: front-right, front-left, rear-right, rear-left."""
+LEG_PAIRS: dict[str, tuple[str, str]] = {"front": ("FR", "FL"), "rear": ("RR", "RL")}
+"""Left/right legs lumped into one 2D leg."""
+JOINT_KINDS: tuple[str, ...] = ("hip", "thigh", "calf")
+JOINT_NAMES: tuple[str, ...] = tuple(f"{leg}_{kind}_joint" for leg in LEGS for kind in JOINT_KINDS)
+"""The 12 actuated joints, in the order used by every array of joint values in this project."""
+
+_RESOURCES = Path(__file__).with_name("resources")
+
+
+# --------------------------------------------------------------------------------------------
+# Parameters
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RobotParams:
+    """The one small robot config (defaults from ``resources/a1.json``) and its overrides.
+
+    Motor model: V = rho*tau + sigma*qd with rho = R/(K_t*g_r) [V/(N*m)] and sigma = K_v*g_r
+    [V*s/rad], K_v = K_t in SI units. ``mass_scale`` and ``com_shift`` are overrides per URDF link
+    name (factor on mass and rotational inertia; CoM shift in m, link frame).
+    """
+
+    gear_ratio: float
+    torque_constant: float  # N*m/A
+    winding_resistance: float  # ohm
+    battery_voltage: float  # V
+    torque_limit: float  # N*m
+    joint_speed_limit: float  # rad/s
+    foot_radius: float  # m
+    trunk_box: tuple[float, float, float]  # m, full side lengths
+    thigh_capsule_radius: float  # m
+    calf_capsule_radius: float  # m
+    mass_scale: tuple[tuple[str, float], ...] = ()
+    com_shift: tuple[tuple[str, tuple[float, float, float]], ...] = ()
+
+    @classmethod
+    def default(cls) -> "RobotParams":
+        """The A1 parameters from ``resources/a1.json``, without overrides."""
+        raw = json.loads((_RESOURCES / "a1.json").read_text())
+        raw = {k: v for k, v in raw.items() if not k.startswith("_")}
+        raw["trunk_box"] = tuple(raw["trunk_box"])
+        return cls(**raw)
+
+    def replace(self, **changes) -> "RobotParams":
+        """A copy with some fields changed (the only way to override a parameter)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def rho(self) -> float:
+        """Voltage per joint torque, V/(N*m)."""
+        return self.winding_resistance / (self.torque_constant * self.gear_ratio)
+
+    @property
+    def sigma(self) -> float:
+        """Back-EMF voltage per joint speed, V*s/rad."""
+        return self.torque_constant * self.gear_ratio
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict of all fields."""
+        return dataclasses.asdict(self)
+
+
+# --------------------------------------------------------------------------------------------
+# URDF description
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Link:
+    """A URDF link's inertial data: mass (kg), CoM (m) and inertia about the CoM (kg*m^2), link frame."""
+
+    name: str
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[tuple[float, float, float], ...]  # 3x3, about the CoM, in the link frame
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A URDF joint: placement of the child frame in the parent frame, axis and limits (rad)."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    xyz: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+    axis: tuple[float, float, float]
+    lower: float
+    upper: float
+
+
+@dataclass(frozen=True)
+class Description:
+    """The parsed (and overridden) URDF and the parameters it was built with."""
+
+    params: RobotParams
+    links: dict[str, Link] = field(hash=False)
+    joints: tuple[Joint, ...]
+    urdf_xml: str = field(repr=False)
+
+    @property
+    def root_link(self) -> str:
+        """The link that carries the floating base (the trunk)."""
+        return "trunk"
+
+    def children(self, link: str) -> list[Joint]:
+        """Joints whose parent is ``link``, in URDF order."""
+        return [j for j in self.joints if j.parent == link]
+
+    @property
+    def total_mass(self) -> float:
+        """Sum of all link masses, kg."""
+        return float(sum(lk.mass for lk in self.links.values()))
+
+    def joint(self, name: str) -> Joint:
+        """The joint named ``name``."""
+        for j in self.joints:
+            if j.name == name:
+                return j
+        raise KeyError(f"no joint {name!r} in the A1 URDF")
+
+
+def urdf_path() -> Path:
+    """Path of ``a1.urdf`` inside the installed ``example-robot-data`` wheel."""
+    dist = importlib.metadata.distribution("example-robot-data")
+    for f in dist.files or ():
+        if str(f).endswith("a1_description/urdf/a1.urdf"):
+            return Path(dist.locate_file(f))
+    raise FileNotFoundError("a1.urdf not found in the example-robot-data wheel; is it installed?")
+
+
+def _floats(text: str | None, n: int = 3, default: float = 0.0) -> tuple[float, ...]:
+    if text is None:
+        return (default,) * n
+    vals = tuple(float(v) for v in text.split())
+    if len(vals) != n:
+        raise ValueError(f"expected {n} numbers, got {text!r}")
+    return vals
+
+
+def rpy_to_matrix(rpy) -> np.ndarray:
+    """URDF roll-pitch-yaw (rad) to a rotation matrix R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    """Rotation matrix to a unit quaternion (w, x, y, z), MuJoCo's order."""
+    import mujoco
+
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.asarray(R, dtype=float).reshape(9))
+    return q
+
+
+@lru_cache(maxsize=16)
+def load_description(params: RobotParams | None = None) -> Description:
+    """Parse the A1 URDF and apply the overrides in ``params`` (default: none)."""
+    params = params or RobotParams.default()
+    tree = ET.parse(urdf_path())
+    root = tree.getroot()
+    scale = dict(params.mass_scale)
+    shift = dict(params.com_shift)
+    known = {el.get("name") for el in root.findall("link")}
+    for name in list(scale) + list(shift):
+        if name not in known:
+            raise KeyError(f"override names unknown link {name!r}; links: {sorted(known)}")
+    links: dict[str, Link] = {}
+    for el in root.findall("link"):
+        name = el.get("name")
+        inert = el.find("inertial")
+        if inert is None:
+            links[name] = Link(name, 0.0, (0.0, 0.0, 0.0), ((0.0,) * 3,) * 3)
+            continue
+        org = inert.find("origin")
+        com = np.array(_floats(org.get("xyz") if org is not None else None))
+        rpy = _floats(org.get("rpy") if org is not None else None)
+        mass_el = inert.find("mass")
+        mass = float(mass_el.get("value"))
+        i_el = inert.find("inertia")
+        ixx, ixy, ixz, iyy, iyz, izz = (float(i_el.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+        I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        Rin = rpy_to_matrix(rpy)
+        I = Rin @ I @ Rin.T  # inertia about the CoM, expressed in the link frame
+        k = scale.get(name, 1.0)
+        mass, I = mass * k, I * k
+        com = com + np.array(shift.get(name, (0.0, 0.0, 0.0)))
+        # write the overridden values back so that Pinocchio reads exactly the same numbers
+        if org is None:
+            org = ET.SubElement(inert, "origin")
+        org.set("xyz", " ".join(repr(float(v)) for v in com))
+        org.set("rpy", "0 0 0")
+        mass_el.set("value", repr(float(mass)))
+        for key, val in zip(("ixx", "ixy", "ixz", "iyy", "iyz", "izz"), (I[0, 0], I[0, 1], I[0, 2], I[1, 1], I[1, 2], I[2, 2])):
+            i_el.set(key, repr(float(val)))
+        links[name] = Link(name, mass, tuple(com), tuple(tuple(r) for r in I))
+    joints = []
+    for el in root.findall("joint"):
+        org = el.find("origin")
+        ax = el.find("axis")
+        lim = el.find("limit")
+        joints.append(
+            Joint(
+                name=el.get("name"),
+                type=el.get("type"),
+                parent=el.find("parent").get("link"),
+                child=el.find("child").get("link"),
+                xyz=_floats(org.get("xyz") if org is not None else None),
+                rpy=_floats(org.get("rpy") if org is not None else None),
+                axis=_floats(ax.get("xyz") if ax is not None else None) if ax is not None else (1.0, 0.0, 0.0),
+                lower=float(lim.get("lower", "-inf")) if lim is not None else -np.inf,
+                upper=float(lim.get("upper", "inf")) if lim is not None else np.inf,
+            )
+        )
+    movable = tuple(j.name for j in joints if j.type in ("revolute", "continuous"))
+    if movable != JOINT_NAMES:
+        raise ValueError(f"unexpected A1 joint order {movable}")
+    return Description(params, links, tuple(joints), ET.tostring(root, encoding="unicode"))
+
+
+# --------------------------------------------------------------------------------------------
+# Pinocchio
+# --------------------------------------------------------------------------------------------
+def pinocchio_model(params: RobotParams | None = None):
+    """The 3D A1 as a Pinocchio model with a free-flyer root (nq = 19, nv = 18)."""
+    import pinocchio as pin
+
+    desc = load_description(params)
+    return pin.buildModelFromXML(desc.urdf_xml, pin.JointModelFreeFlyer())
+
+
+def _inertia_pin(link: Link):
+    import pinocchio as pin
+
+    return pin.Inertia(link.mass, np.array(link.com), np.array(link.inertia))
+
+
+def pinocchio_indices(model) -> tuple[np.ndarray, np.ndarray]:
+    """Indices into Pinocchio's q and v of the 12 joints in :data:`JOINT_NAMES` order."""
+    iq = np.array([model.idx_qs[model.getJointId(n)] for n in JOINT_NAMES])
+    iv = np.array([model.idx_vs[model.getJointId(n)] for n in JOINT_NAMES])
+    return iq, iv
+
+
+def sagittal_model(params: RobotParams | None = None):
+    """The 2D sagittal A1 as a Pinocchio model: q = (x, z, pitch, front hip, front knee, rear hip, rear knee).
+
+    Root: prismatic x, prismatic z and revolute y (pitch) on the trunk frame. The trunk body lumps
+    the trunk, the IMU link and the four abduction links (abduction at 0). Each 2D leg lumps a left
+    and a right leg: its hip joint sits at the pair's thigh-joint (x, z) in the trunk frame (y is
+    dropped, it does not enter sagittal dynamics); link inertias are the sums of the left and right
+    links' inertias, each expressed in its own joint frame.
+    """
+    import pinocchio as pin
+
+    desc = load_description(params)
+    model = pin.Model()
+    model.name = "a1_sagittal"
+    root = pin.JointModelComposite()
+    root.addJoint(pin.JointModelPX())
+    root.addJoint(pin.JointModelPZ())
+    root.addJoint(pin.JointModelRY())
+    j_root = model.addJoint(0, root, pin.SE3.Identity(), "root")
+    # trunk + rigidly attached links (everything reachable by fixed joints, and the hip links)
+    trunk_inertia = _inertia_pin(desc.links["trunk"])
+    for j in desc.joints:
+        if j.parent == "trunk" and j.type == "fixed":
+            trunk_inertia += _placement(j).act(_inertia_pin(desc.links[j.child]))
+    for leg in LEGS:
+        hip = desc.joint(f"{leg}_hip_joint")
+        M_hip = _placement(hip)
+        trunk_inertia += M_hip.act(_inertia_pin(desc.links[f"{leg}_hip"]))
+        for j in desc.children(f"{leg}_hip"):
+            if j.type == "fixed":
+                trunk_inertia += (M_hip * _placement(j)).act(_inertia_pin(desc.links[j.child]))
+    model.appendBodyToJoint(j_root, trunk_inertia, pin.SE3.Identity())
+    model.addBodyFrame("trunk", j_root, pin.SE3.Identity(), 0)
+    for pair, (right, left) in LEG_PAIRS.items():
+        # thigh joint placement in the trunk frame, y dropped
+        M_th = _placement(desc.joint(f"{right}_hip_joint")) * _placement(desc.joint(f"{right}_thigh_joint"))
+        p = M_th.translation.copy()
+        p[1] = 0.0
+        j_hip = model.addJoint(j_root, pin.JointModelRY(), pin.SE3(np.eye(3), p), f"{pair}_hip")
+        thigh = _inertia_pin(desc.links[f"{right}_thigh"]) + _inertia_pin(desc.links[f"{left}_thigh"])
+        model.appendBodyToJoint(j_hip, thigh, pin.SE3.Identity())
+        calf_j = desc.joint(f"{right}_calf_joint")
+        j_knee = model.addJoint(j_hip, pin.JointModelRY(), _placement(calf_j), f"{pair}_knee")
+        calf = pin.Inertia.Zero()
+        for leg in (right, left):
+            calf += _inertia_pin(desc.links[f"{leg}_calf"])
+            foot_j = desc.joint(f"{leg}_foot_fixed")
+            calf += _placement(foot_j).act(_inertia_pin(desc.links[f"{leg}_foot"]))
+        model.appendBodyToJoint(j_knee, calf, pin.SE3.Identity())
+        foot_M = _placement(desc.joint(f"{right}_foot_fixed"))
+        model.addFrame(pin.Frame(f"{pair}_foot", j_knee, 0, foot_M, pin.FrameType.OP_FRAME))
+        model.addFrame(pin.Frame(f"{pair}_knee", j_knee, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    model.lowerPositionLimit[:] = -np.inf
+    model.upperPositionLimit[:] = np.inf
+    return model
+
+
+def _placement(j: Joint):
+    import pinocchio as pin
+
+    return pin.SE3(rpy_to_matrix(j.rpy), np.array(j.xyz))
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """Sagittal leg geometry from the URDF: hip (thigh-joint) x, z in the trunk frame (m) and link lengths (m)."""
+
+    hip_x: dict[str, float]
+    hip_z: dict[str, float]
+    thigh_length: float
+    calf_length: float
+
+
+def leg_geometry(params: RobotParams | None = None) -> LegGeometry:
+    """Hip positions per 2D leg (front, rear) and thigh/calf lengths, from the URDF."""
+    desc = load_description(params)
+    hx, hz = {}, {}
+    for pair, (right, _left) in LEG_PAIRS.items():
+        hip = desc.joint(f"{right}_hip_joint")
+        th = desc.joint(f"{right}_thigh_joint")
+        hx[pair] = hip.xyz[0] + th.xyz[0]
+        hz[pair] = hip.xyz[2] + th.xyz[2]
+    calf = desc.joint("FR_calf_joint")
+    foot = desc.joint("FR_foot_fixed")
+    return LegGeometry(hx, hz, float(-calf.xyz[2]), float(-foot.xyz[2]))
+
+
+# --------------------------------------------------------------------------------------------
+# MuJoCo
+# --------------------------------------------------------------------------------------------
+ROBOT_CONTYPE = 1
+"""Collision bit of robot geoms that may touch ground and obstacles rigidly (trunk, thighs, calves)."""
+FOOT_CONTYPE = 2
+"""Collision bit of the foot spheres (they touch obstacles' sides rigidly, the ground compliantly)."""
+
+
+def add_robot_to_spec(spec, root: str = "free", params: RobotParams | None = None, base_height: float = 0.3):
+    """Write the A1 link tree into ``spec`` (a ``mujoco.MjSpec``); ``root`` is 'free' or 'planar'.
+
+    Returns the trunk ``MjsBody``. Adds sites ``<leg>_foot``, ``<leg>_knee`` and ``trunk``.
+    """
+    import mujoco
+
+    desc = load_description(params)
+    p = desc.params
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.compiler.fusestatic = True
+    spec.compiler.autolimits = True
+    spec.compiler.degree = False  # URDF angles are radians
+
+    def set_inertial(body, link: Link):
+        if link.mass == 0.0:  # collision-only links (fused into their parent by the compiler)
+            return
+        body.mass = link.mass
+        body.ipos = link.com
+        I = np.array(link.inertia)
+        body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        body.explicitinertial = True
+
+    trunk = spec.worldbody.add_body(name="trunk", pos=[0.0, 0.0, base_height])
+    set_inertial(trunk, desc.links["trunk"])
+    if root == "free":
+        trunk.add_freejoint(name="root")
+    elif root == "planar":
+        trunk.add_joint(name="root_x", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
+        trunk.add_joint(name="root_z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
+        trunk.add_joint(name="root_pitch", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
+    else:
+        raise ValueError(f"root must be 'free' or 'planar', got {root!r}")
+    bx = np.array(p.trunk_box) / 2
+    trunk.add_geom(name="trunk", type=mujoco.mjtGeom.mjGEOM_BOX, size=bx, contype=ROBOT_CONTYPE, conaffinity=0)
+    trunk.add_site(name="trunk", pos=[0, 0, 0])
+
+    def build(body, link_name: str):
+        for j in desc.children(link_name):
+            child = body.add_body(name=j.child, pos=list(j.xyz), quat=list(matrix_to_quat(rpy_to_matrix(j.rpy))))
+            set_inertial(child, desc.links[j.child])
+            if j.type in ("revolute", "continuous"):
+                child.add_joint(
+                    name=j.name,
+                    type=mujoco.mjtJoint.mjJNT_HINGE,
+                    axis=list(j.axis),
+                    range=[j.lower, j.upper],
+                )
+            elif j.type != "fixed":
+                raise ValueError(f"unsupported joint type {j.type} in the A1 URDF")
+            leg = j.child[:2]
+            if j.child.endswith("_thigh"):
+                knee = desc.joint(f"{leg}_calf_joint").xyz
+                child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *knee],
+                               size=[p.thigh_capsule_radius, 0, 0], contype=ROBOT_CONTYPE, conaffinity=0)
+            elif j.child.endswith("_calf"):
+                foot = np.array(desc.joint(f"{leg}_foot_fixed").xyz)
+                end = foot * (1 - (p.foot_radius + p.calf_capsule_radius) / np.linalg.norm(foot))
+                child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *end],
+                               size=[p.calf_capsule_radius, 0, 0], contype=ROBOT_CONTYPE, conaffinity=0)
+                child.add_site(name=f"{leg}_knee", pos=[0, 0, 0])
+            elif j.child.endswith("_foot"):
+                child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[p.foot_radius, 0, 0],
+                               contype=FOOT_CONTYPE, conaffinity=0)
+                child.add_site(name=j.child, pos=[0, 0, 0])
+            build(child, j.child)
+
+    build(trunk, "trunk")
+    return trunk
+
+
+def standing_configuration(height: float = 0.30, params: RobotParams | None = None) -> dict[str, float]:
+    """Sagittal joint angles (rad) that put the feet under the hips with the trunk at ``height`` (m).
+
+    Returns {'hip': ..., 'knee': ...} for a symmetric knee-backward stance (A1 convention).
+    """
+    g = leg_geometry(params)
+    r = load_description(params).params.foot_radius
+    d = height - r + g.hip_z["front"]  # hip-to-foot-centre distance straight down
+    l1, l2 = g.thigh_length, g.calf_length
+    if not abs(l1 - l2) < d < l1 + l2:
+        raise ValueError(f"standing height {height} m is out of the legs' reach")
+    knee = -np.arccos((d**2 - l1**2 - l2**2) / (2 * l1 * l2))
+    hip = -np.arctan2(l2 * np.sin(knee), l1 + l2 * np.cos(knee))
+    return {"hip": float(hip), "knee": float(knee)}

@@ -1,0 +1,535 @@
+"""The MuJoCo A1 plant: free-base (default) or planar A1, compliant ground, boxes, payload, motor limits.
+
+Design
+------
+* Model: :func:`jumpilc_core.robot.add_robot_to_spec` writes the URDF's bodies into an ``MjSpec``;
+  this module adds the world: ground, boxes, an optional payload rigidly attached to the trunk
+  (present in the plant only; no controller model knows of it), and actuators. Physics step 0.5 ms
+  (``PlantConfig.timestep``), control at 1 kHz (``PlantConfig.control_dt``), implicit-fast
+  integration.
+* Ground (:class:`Ground`): a physical spring-damper per foot contact, in N/m and N*s/m. MuJoCo's own
+  soft contact cannot express this: its direct ``solref`` (negative values) is a stiffness and a
+  damping per unit *effective mass* of the contact, which changes with the configuration and
+  differs between a standing robot and a landing foot. So foot-ground contact is not a MuJoCo
+  contact here. Each foot carries three site actuators (``refsite`` = a world frame at the origin):
+  their length is the foot centre's world position, their velocity its world velocity, and with an
+  affine gain they produce exactly
+
+      f_z = K * (z0 - z) - D * zdot,   clipped to f_z >= 0  (the ground only pushes),
+      f_t = K_t * (a - p_xy) - D_t * v_xy  (a stick anchor), limited to |f_t| <= mu * f_z,
+
+  where z0 = terrain height under the foot + foot radius. The actuator's ``ctrl`` switches the
+  contact on when the foot penetrates (updated at 1 kHz) and scales friction back into the cone;
+  the anchor moves when the foot slides. Damping enters MuJoCo's implicit integrator through the
+  actuators' velocity gain, so D = 3e3 N*s/m on a 0.2 kg foot is stable at 0.5 ms. Trunk and thighs
+  (knees) collide rigidly with the floor and boxes (a crash); feet collide rigidly with box *sides*
+  only: each box has a foot-collision copy whose top is ``Box.rigid_margin`` below its compliant top.
+* Motor model (per joint, inside the plant): the commanded torque is clipped to the torque limit and
+  to the band that the battery allows, V = rho*tau + sigma*qd with |V| <= V_bat, using the joint
+  speed measured at the control step; the clipped torque is held for the control period. Speeds above
+  the joint speed limit are counted as violations. Figures in :class:`jumpilc_core.robot.RobotParams`.
+
+The plant exposes :meth:`Plant.measure` (what a robot's sensors and motion capture would report) and
+:meth:`Plant.step` (apply one control period's torque command); the control loop itself lives in
+:func:`jumpilc_core.control.run_trial`, which writes a :class:`jumpilc_core.trial.TrialLog`.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import dataclasses
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import mujoco
+import numba
+import numpy as np
+
+from . import control, files, robot
+
+GROUND_CONAFFINITY = 1  # floor and boxes collide rigidly with trunk and thighs
+BOX_FOOT_CONAFFINITY = 2  # the boxes' foot-collision copies collide with feet (their sides)
+
+
+@dataclass(frozen=True)
+class Ground:
+    """Compliant ground per foot: normal stiffness (N/m) and damping (N*s/m), friction coefficient.
+
+    ``tangential_stiffness`` (N/m) and ``tangential_damping`` (N*s/m) set the stick spring of the
+    friction model; they are ours (the paper gives only the normal pair).
+    """
+
+    stiffness: float = 2e4
+    damping: float = 3e3
+    friction: float = 0.6
+    tangential_stiffness: float = 5e4
+    tangential_damping: float = 1e3
+
+    @classmethod
+    def hard(cls) -> "Ground":
+        """The paper's hard ground: (2e4 N/m, 3e3 N*s/m)."""
+        return cls(2e4, 3e3)
+
+    @classmethod
+    def soft(cls) -> "Ground":
+        """The paper's soft ground: (2e3 N/m, 5e2 N*s/m)."""
+        return cls(2e3, 5e2)
+
+    @classmethod
+    def named(cls, name: str) -> "Ground":
+        """'hard' or 'soft'."""
+        if name not in ("hard", "soft"):
+            raise ValueError(f"unknown ground {name!r}: use 'hard', 'soft' or Ground(stiffness, damping)")
+        return getattr(cls, name)()
+
+
+@dataclass(frozen=True)
+class Box:
+    """A box obstacle: front edge at x = ``front_x`` (m), top at ``height`` (m), centred on y = 0."""
+
+    front_x: float
+    height: float
+    depth: float = 1.0
+    width: float = 1.2
+    rigid_margin: float = 0.05
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Whether points (x, y) lie over the box top."""
+        return (x >= self.front_x) & (x <= self.front_x + self.depth) & (np.abs(y) <= self.width / 2)
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A mass (kg) rigidly attached to the trunk at ``offset`` (m, trunk frame); a uniform box of ``size`` (m)."""
+
+    mass: float = 2.0
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.08)
+    size: tuple[float, float, float] = (0.12, 0.10, 0.05)
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    """Everything that defines a plant; ``mode`` is '3d' (free base) or 'planar' (slide x, slide z, hinge pitch)."""
+
+    mode: str = "3d"
+    timestep: float = 0.0005
+    control_dt: float = 0.001
+    ground: Ground = field(default_factory=Ground.hard)
+    boxes: tuple[Box, ...] = ()
+    payload: Payload | None = None
+    robot: robot.RobotParams = field(default_factory=robot.RobotParams.default)
+
+    def __post_init__(self):
+        if self.mode not in ("3d", "planar"):
+            raise ValueError(f"mode must be '3d' or 'planar', got {self.mode!r}")
+        if self.timestep > 0.0005 + 1e-12:
+            raise ValueError("the physics step must be at most 0.5 ms")
+        n = self.control_dt / self.timestep
+        if abs(n - round(n)) > 1e-9:
+            raise ValueError("control_dt must be a whole number of physics steps")
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return dataclasses.asdict(self)
+
+
+@dataclass
+class Measurement:
+    """What the sensors report at one control step (SI units, world frame unless stated).
+
+    ``base_pos``/``base_quat``: trunk frame origin and orientation (w, x, y, z); ``base_linvel``:
+    world velocity of the trunk origin; ``base_angvel``: world angular velocity; ``q``, ``qd``: the
+    12 joints in :data:`jumpilc_core.robot.JOINT_NAMES` order; ``foot_force``: ground force on each
+    foot (4, 3) in :data:`jumpilc_core.robot.LEGS` order.
+    """
+
+    t: float
+    base_pos: np.ndarray
+    base_quat: np.ndarray
+    base_linvel: np.ndarray
+    base_angvel: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    foot_force: np.ndarray
+
+
+class Plant:
+    """A MuJoCo A1 built from a :class:`PlantConfig`; :meth:`step` advances one control period."""
+
+    def __init__(self, config: PlantConfig | None = None):
+        self.config = config = config or PlantConfig()
+        self.params = p = config.robot
+        self.model = m = build_model(config)
+        self.data = d = mujoco.MjData(m)
+        self.n_sub = int(round(config.control_dt / config.timestep))
+        idx = lambda names, get: np.array([get(n) for n in names], dtype=np.int64)  # noqa: E731
+        jq = idx(robot.JOINT_NAMES, lambda n: m.jnt_qposadr[m.joint(n).id])
+        jv = idx(robot.JOINT_NAMES, lambda n: m.jnt_dofadr[m.joint(n).id])
+        motor = idx(robot.JOINT_NAMES, lambda n: m.actuator(f"motor_{n}").id)
+        gx, gy, gn = (idx(robot.LEGS, lambda leg, a=a: m.actuator(f"ground_{a}_{leg}").id) for a in "xyn")
+        knee = idx(robot.LEGS, lambda leg: m.site(f"{leg}_knee").id)
+        self._foot_site = idx(robot.LEGS, lambda leg: m.site(f"{leg}_foot").id)
+        self._trunk = m.body("trunk").id
+        # packed kernel arguments (layouts: _I_* and _F_* below)
+        self._iidx = np.concatenate([jq, jv, motor, gx, gy, gn, knee])
+        g = config.ground
+        self._fprm = np.array([p.rho, p.sigma, p.battery_voltage, p.torque_limit, g.stiffness, g.damping,
+                               g.tangential_stiffness, g.tangential_damping, g.friction, p.foot_radius,
+                               *(np.array(p.trunk_box) / 2), p.thigh_capsule_radius, float(config.mode == "planar")])
+        self._boxes = np.array([[b.front_x, b.depth, b.width, b.height] for b in config.boxes], float).reshape(-1, 4)
+        self._gstate = np.zeros((4, 3))  # friction anchor x, y; in contact (0/1)
+        # live views into MuJoCo's buffers (valid for the plant's lifetime)
+        self._bufs = (d.qpos, d.qvel, d.xmat[self._trunk], d.actuator_length, d.actuator_velocity,
+                      d.actuator_force, d.site_xpos, m.actuator_gainprm, d.ctrl)
+        self.t = 0.0
+
+    # ---------------------------------------------------------------- state
+    def reset(self, x: float, z: float, pitch: float, sagittal_q, sagittal_qd=None) -> None:
+        """Put the robot at trunk origin (x, z) (m), ``pitch`` (rad), 2D joints (fh, fk, rh, rk) (rad), at rest."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        if self.config.mode == "3d":
+            d.qpos[:3] = (x, 0.0, z)
+            d.qpos[3:7] = (np.cos(pitch / 2), 0.0, np.sin(pitch / 2), 0.0)
+        else:
+            d.qpos[:3] = (x, z, pitch)
+        jq, jv = self._iidx[0:12], self._iidx[12:24]
+        d.qpos[jq] = sagittal_to_joints(sagittal_q)
+        if sagittal_qd is not None:
+            d.qvel[jv] = sagittal_to_joints(sagittal_qd, abduction=0.0)
+        d.ctrl[:] = 0.0
+        self._gstate[:] = 0.0
+        self.t = 0.0
+        mujoco.mj_forward(m, d)
+        mujoco.mj_step1(m, d)  # step() expects the step-1 quantities of the current state
+
+    def settle_height(self, pitch: float, sagittal_q) -> float:
+        """Trunk height (m) at which the feet carry the robot's weight statically on this ground."""
+        m, d = self.model, self.data
+        self.reset(0.0, 1.0, pitch, sagittal_q)
+        foot = d.site_xpos[self._foot_site]
+        weight = float(m.body_subtreemass[self._trunk]) * -float(m.opt.gravity[2])
+        sink = weight / 4 / self.config.ground.stiffness
+        terrain = self.terrain_height(foot[:, 0], foot[:, 1]).max()
+        return 1.0 + terrain + self.params.foot_radius - sink - foot[:, 2].min()
+
+    def terrain_height(self, x, y) -> np.ndarray:
+        """Height (m) of the compliant surface under points (x, y): floor 0 or a box top."""
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        return np.array([_terrain(a, b, self._boxes) for a, b in zip(x.ravel(), y.ravel())]).reshape(x.shape)
+
+    def sense(self, out: np.ndarray) -> bool:
+        """Fill one sensor row (:data:`jumpilc_core.control.SENSOR_LAYOUT`); return whether the robot crashed now.
+
+        Crash: a corner of the trunk box or a knee below the terrain surface under it.
+        """
+        qpos, qvel, xmat, _, _, act_force, site_xpos, _, _ = self._bufs
+        return _sense_kernel(qpos, qvel, xmat, act_force, site_xpos, self._iidx, self._fprm, self._boxes, out)
+
+    def measure(self) -> Measurement:
+        """Sensor reading now, as a :class:`Measurement` (copies)."""
+        row = np.empty(control.SENSOR_SIZE)
+        self.sense(row)
+        L = control.SENSOR_LAYOUT
+        get = lambda k: row[L[k][0]:L[k][1]].copy()  # noqa: E731
+        return Measurement(self.t, get("pos"), get("quat"), get("linvel"), get("angvel"), get("q"), get("qd"),
+                           get("foot_force").reshape(4, 3))
+
+    def foot_forces(self) -> np.ndarray:
+        """Ground force on each foot (4, 3), N, world frame, from the last physics step."""
+        f = self.data.actuator_force
+        gx, gy, gn = self._iidx[_I_GX:_I_GX + 4], self._iidx[_I_GY:_I_GY + 4], self._iidx[_I_GN:_I_GN + 4]
+        return np.stack([f[gx], f[gy], f[gn]], axis=1)
+
+    def foot_positions(self) -> np.ndarray:
+        """Foot-centre positions (4, 3), m, world frame."""
+        return self.data.site_xpos[self._foot_site].copy()
+
+    # ---------------------------------------------------------------- motors and stepping
+    def motor_limits(self, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lowest and highest joint torque (N*m) the motors can give at joint speeds ``qd`` (rad/s)."""
+        p = self.params
+        lo = np.maximum((-p.battery_voltage - p.sigma * np.asarray(qd)) / p.rho, -p.torque_limit)
+        hi = np.minimum((p.battery_voltage - p.sigma * np.asarray(qd)) / p.rho, p.torque_limit)
+        return lo, hi
+
+    def apply_motor_model(self, tau_cmd: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """Joint torques (N*m) the motors actually give for ``tau_cmd`` at joint speeds ``qd`` (rad/s)."""
+        out = np.empty(12)
+        _motor_kernel(np.asarray(tau_cmd, float), np.asarray(qd, float), self._fprm, out)
+        return out
+
+    def step(self, tau_cmd: np.ndarray, tau_applied: np.ndarray | None = None) -> np.ndarray:
+        """Apply joint torque command ``tau_cmd`` (12,), N*m, for one control period; return applied torques.
+
+        The motor model clips the command (torque limit, battery voltage band at the measured joint
+        speed); the ground model switches contacts and friction at the start of the period.
+        """
+        m, d = self.model, self.data
+        out = np.empty(12) if tau_applied is None else tau_applied
+        _, qvel, _, act_len, act_vel, _, _, gainprm, ctrl = self._bufs
+        _actuate_kernel(tau_cmd, qvel, act_len, act_vel, gainprm, ctrl, self._iidx, self._fprm, self._boxes,
+                        self._gstate, out)
+        mujoco.mj_step2(m, d)
+        for _ in range(self.n_sub - 1):
+            mujoco.mj_step1(m, d)
+            mujoco.mj_step2(m, d)
+        mujoco.mj_step1(m, d)  # kinematics, actuator lengths/velocities of the new state
+        self.t += self.config.control_dt
+        return out
+
+
+# index layout of Plant._iidx and parameter layout of Plant._fprm
+_I_JQ, _I_JV, _I_MOTOR, _I_GX, _I_GY, _I_GN, _I_KNEE = 0, 12, 24, 36, 40, 44, 48
+_F_RHO, _F_SIGMA, _F_VBAT, _F_TMAX, _F_K, _F_D, _F_KT, _F_DT, _F_MU, _F_R = range(10)
+_F_TRUNK, _F_THIGH_R, _F_PLANAR = 10, 13, 14
+
+
+@numba.njit(cache=True)
+def _terrain(x, y, boxes):
+    h = 0.0
+    for b in range(boxes.shape[0]):
+        fx, depth, width, height = boxes[b, 0], boxes[b, 1], boxes[b, 2], boxes[b, 3]
+        if fx <= x <= fx + depth and abs(y) <= width / 2 and height > h:
+            h = height
+    return h
+
+
+@numba.njit(cache=True)
+def _motor_kernel(tau_cmd, qd, fprm, out):
+    rho, sigma, vbat, tmax = fprm[_F_RHO], fprm[_F_SIGMA], fprm[_F_VBAT], fprm[_F_TMAX]
+    for i in range(12):
+        t = min(max(tau_cmd[i], (-vbat - sigma * qd[i]) / rho), (vbat - sigma * qd[i]) / rho)
+        out[i] = min(max(t, -tmax), tmax)
+
+
+@numba.njit(cache=True)
+def _actuate_kernel(tau_cmd, qvel, act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate, tau_out):
+    """Motor model into the motor actuators; ground contact switching, anchors and friction cone."""
+    qd = np.empty(12)
+    for i in range(12):
+        qd[i] = qvel[iidx[_I_JV + i]]
+    _motor_kernel(tau_cmd, qd, fprm, tau_out)
+    for i in range(12):
+        ctrl[iidx[_I_MOTOR + i]] = tau_out[i]
+    K, D, Kt, Dt, mu, r = fprm[_F_K], fprm[_F_D], fprm[_F_KT], fprm[_F_DT], fprm[_F_MU], fprm[_F_R]
+    for f in range(4):
+        gx, gy, gn = iidx[_I_GX + f], iidx[_I_GY + f], iidx[_I_GN + f]
+        px, py, pz = act_len[gx], act_len[gy], act_len[gn]
+        z0 = _terrain(px, py, boxes) + r
+        pen = z0 - pz
+        gainprm[gn, 0] = K * z0
+        if pen <= 0.0:
+            gstate[f, 2] = 0.0
+            ctrl[gn] = 0.0
+            ctrl[gx] = 0.0
+            ctrl[gy] = 0.0
+            continue
+        if gstate[f, 2] == 0.0:  # new contact: anchor the stick spring here
+            gstate[f, 0] = px
+            gstate[f, 1] = py
+            gstate[f, 2] = 1.0
+        fn = max(K * pen - D * act_vel[gn], 0.0)
+        lim = mu * fn
+        ex, ey = gstate[f, 0] - px, gstate[f, 1] - py
+        fs = Kt * np.sqrt(ex * ex + ey * ey)
+        if fs > lim:  # sliding: move the anchor so that the spring sits on the cone
+            k = lim / fs
+            ex *= k
+            ey *= k
+            gstate[f, 0] = px + ex
+            gstate[f, 1] = py + ey
+        gainprm[gx, 0] = Kt * gstate[f, 0]
+        gainprm[gy, 0] = Kt * gstate[f, 1]
+        ftx = Kt * ex - Dt * act_vel[gx]
+        fty = Kt * ey - Dt * act_vel[gy]
+        ft = np.sqrt(ftx * ftx + fty * fty)
+        ctrl[gn] = 1.0
+        scale = lim / ft if ft > lim else 1.0
+        ctrl[gx] = scale
+        ctrl[gy] = scale
+
+
+@numba.njit(cache=True)
+def _sense_kernel(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, out):
+    """Sensor row from MuJoCo's state; returns the geometric crash test (trunk corner or knee below terrain)."""
+    if fprm[_F_PLANAR] != 0.0:
+        th = qpos[2]
+        out[0], out[1], out[2] = qpos[0], 0.0, qpos[1]
+        out[3], out[4], out[5], out[6] = np.cos(th / 2), 0.0, np.sin(th / 2), 0.0
+        out[7], out[8], out[9] = qvel[0], 0.0, qvel[1]
+        out[10], out[11], out[12] = 0.0, qvel[2], 0.0
+    else:
+        for i in range(7):
+            out[i] = qpos[i]
+        for i in range(3):
+            out[7 + i] = qvel[i]
+        for i in range(3):  # body-frame angular velocity to world
+            out[10 + i] = xmat[3 * i] * qvel[3] + xmat[3 * i + 1] * qvel[4] + xmat[3 * i + 2] * qvel[5]
+    for i in range(12):
+        out[13 + i] = qpos[iidx[_I_JQ + i]]
+        out[25 + i] = qvel[iidx[_I_JV + i]]
+    for f in range(4):
+        out[37 + 3 * f] = act_force[iidx[_I_GX + f]]
+        out[38 + 3 * f] = act_force[iidx[_I_GY + f]]
+        out[39 + 3 * f] = act_force[iidx[_I_GN + f]]
+    hx, hy, hz = fprm[_F_TRUNK], fprm[_F_TRUNK + 1], fprm[_F_TRUNK + 2]
+    for sx in (-1.0, 1.0):
+        for sy in (-1.0, 1.0):
+            for sz in (-1.0, 1.0):
+                cx = out[0] + xmat[0] * sx * hx + xmat[1] * sy * hy + xmat[2] * sz * hz
+                cy = out[1] + xmat[3] * sx * hx + xmat[4] * sy * hy + xmat[5] * sz * hz
+                cz = out[2] + xmat[6] * sx * hx + xmat[7] * sy * hy + xmat[8] * sz * hz
+                if cz < _terrain(cx, cy, boxes):
+                    return True
+    for k in range(4):
+        s = iidx[_I_KNEE + k]
+        if site_xpos[s, 2] - fprm[_F_THIGH_R] < _terrain(site_xpos[s, 0], site_xpos[s, 1], boxes):
+            return True
+    return False
+
+
+def sagittal_to_joints(sagittal_q, abduction: float = 0.0) -> np.ndarray:
+    """2D joint values (front hip, front knee, rear hip, rear knee) to the 12 joints, left = right."""
+    fh, fk, rh, rk = sagittal_q
+    per_leg = {"FR": (abduction, fh, fk), "FL": (-abduction, fh, fk), "RR": (abduction, rh, rk), "RL": (-abduction, rh, rk)}
+    return np.array([v for leg in robot.LEGS for v in per_leg[leg]], dtype=float)
+
+
+def build_model(config: PlantConfig) -> mujoco.MjModel:
+    """Compile the MuJoCo model of a plant configuration."""
+    spec = mujoco.MjSpec()
+    spec.modelname = f"a1_{config.mode}"
+    spec.option.timestep = config.timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    planar = config.mode == "planar"  # planar slide joints measure from the body frame: put it at the origin
+    trunk = robot.add_robot_to_spec(spec, root="planar" if planar else "free", params=config.robot,
+                                    base_height=0.0 if planar else 0.3)
+    wb = spec.worldbody
+    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], contype=0,
+                conaffinity=GROUND_CONAFFINITY, friction=[config.ground.friction, 0.005, 0.0001],
+                rgba=[0.8, 0.8, 0.8, 1])
+    wb.add_site(name="ground_ref", pos=[0, 0, 0])
+    for i, b in enumerate(config.boxes):
+        centre = [b.front_x + b.depth / 2, 0.0, b.height / 2]
+        wb.add_geom(name=f"box{i}", type=mujoco.mjtGeom.mjGEOM_BOX, pos=centre,
+                    size=[b.depth / 2, b.width / 2, b.height / 2], contype=0, conaffinity=GROUND_CONAFFINITY,
+                    rgba=[0.6, 0.45, 0.3, 1])
+        h = max(b.height - b.rigid_margin, 1e-3)
+        wb.add_geom(name=f"box{i}_sides", type=mujoco.mjtGeom.mjGEOM_BOX, pos=[centre[0], 0.0, h / 2],
+                    size=[b.depth / 2, b.width / 2, h / 2], contype=0, conaffinity=BOX_FOOT_CONAFFINITY,
+                    rgba=[0, 0, 0, 0])
+    if config.payload is not None:
+        pl = config.payload
+        body = trunk.add_body(name="payload", pos=list(pl.offset))
+        a, b_, c = pl.size
+        body.mass = pl.mass
+        body.ipos = [0, 0, 0]
+        body.inertia = [pl.mass * (b_**2 + c**2) / 12, pl.mass * (a**2 + c**2) / 12, pl.mass * (a**2 + b_**2) / 12]
+        body.explicitinertial = True
+        body.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_BOX, size=[a / 2, b_ / 2, c / 2], contype=0,
+                      conaffinity=0, rgba=[0.9, 0.2, 0.2, 1])
+    for n in robot.JOINT_NAMES:
+        act = spec.add_actuator(name=f"motor_{n}", target=n, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+        act.gainprm[0] = 1.0
+        act.biastype = mujoco.mjtBias.mjBIAS_NONE
+    g = config.ground
+    for leg in robot.LEGS:
+        for axis, gear, K, D in (("n", [0, 0, 1, 0, 0, 0], g.stiffness, g.damping),
+                                 ("x", [1, 0, 0, 0, 0, 0], g.tangential_stiffness, g.tangential_damping),
+                                 ("y", [0, 1, 0, 0, 0, 0], g.tangential_stiffness, g.tangential_damping)):
+            act = spec.add_actuator(name=f"ground_{axis}_{leg}", target=f"{leg}_foot",
+                                    trntype=mujoco.mjtTrn.mjTRN_SITE, refsite="ground_ref")
+            act.gear = gear
+            act.gaintype = mujoco.mjtGain.mjGAIN_AFFINE
+            act.gainprm[:3] = [0.0, -K, -D]
+            act.biastype = mujoco.mjtBias.mjBIAS_NONE
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.ctrlrange = [0.0, 1.0]
+            if axis == "n":
+                act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+                act.forcerange = [0.0, 1e6]
+    return spec.compile()
+
+
+def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
+              controller_config: control.ControllerConfig | None = None, start: dict | None = None,
+              meta: dict | None = None, compiled: bool = True) -> "trial.TrialLog":
+    """Simulate one jump trial of ``duration`` s with the 1 kHz controller; return its trial log.
+
+    ``start`` overrides the initial state: dict(x=, pitch=, q=(4,)); by default the robot starts at
+    rest at x = 0 in the command's first posture, feet on the ground, statically loaded.
+    ``compiled`` runs the loop (sense, control, actuate, two physics steps) in one numba-compiled
+    function that calls MuJoCo's C step functions directly; ``compiled=False`` runs the same
+    kernels step by step through :meth:`Plant.sense` and :meth:`Plant.step` (identical results).
+    """
+    from . import trial
+
+    cfg = controller_config or control.ControllerConfig()
+    ctrl = control.JumpController(command, cfg, plant.params)
+    start = dict(start or {})
+    q0 = np.asarray(start.get("q", command.q_ref[0]), float)
+    pitch0 = float(start.get("pitch", 0.0))
+    z0 = plant.settle_height(pitch0, q0)
+    plant.reset(float(start.get("x", 0.0)), z0, pitch0, q0)
+    n = int(round(duration / plant.config.control_dt))
+    sensors = np.empty((n, control.SENSOR_SIZE))
+    commands = np.empty((n, control.COMMAND_SIZE))
+    applied = np.empty((n, 12))
+    crash = np.zeros(n, np.bool_)
+    dt = plant.config.control_dt
+    t = np.arange(n) * dt
+    if compiled:
+        qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm, ctrl_buf = plant._bufs
+        _rollout_loop()(plant.model._address, plant.data._address, n, plant.n_sub, dt, qpos, qvel, xmat, act_len,
+                        act_vel, act_force, site_xpos, gainprm, ctrl_buf, plant._iidx, plant._fprm, plant._boxes,
+                        plant._gstate, ctrl.state, ctrl.packed, ctrl.q_ref, ctrl.qd_ref, ctrl.u, sensors,
+                        commands, applied, crash)
+        plant.t = n * dt
+    else:
+        for k in range(n):
+            crash[k] = plant.sense(sensors[k])
+            ctrl.compute(t[k], sensors[k], commands[k])
+            plant.step(commands[k, 24:36], applied[k])
+    L, C = control.SENSOR_LAYOUT, control.COMMAND_LAYOUT
+    col = lambda a, lay, key: a[:, lay[key][0]:lay[key][1]]  # noqa: E731
+    info = {"source": "simulation", "plant": plant.config.mode, "plant_config": plant.config.to_dict(),
+            "controller_config": cfg.to_dict(), "command": command.name, "command_digest": command.digest(),
+            "duration_s": duration, "detected_touchdown_t": ctrl.touchdown_time,
+            "code_version": files.code_version(), **(meta or {})}
+    return trial.TrialLog.from_rows(
+        t, col(sensors, L, "pos"), col(sensors, L, "quat"), col(sensors, L, "linvel"), col(sensors, L, "angvel"),
+        col(sensors, L, "q"), col(sensors, L, "qd"), col(sensors, L, "foot_force"),
+        tau_pd=col(commands, C, "tau_pd"), tau_ff=col(commands, C, "tau_ff"), tau_cmd=col(commands, C, "tau_cmd"),
+        tau_applied=applied, u=col(commands, C, "u"), phase=commands[:, 40], crash=crash,
+        n_eval=command.n_eval, params=plant.params, meta=info)
+
+
+@lru_cache(maxsize=1)
+def _rollout_loop():
+    """The compiled trial loop (built once per process: it embeds the addresses of MuJoCo's C functions)."""
+    lib_path = next(Path(mujoco.__file__).parent.glob("libmujoco.so*"))
+    lib = ctypes.CDLL(str(lib_path))  # the library the bindings already loaded (same handle)
+    step1, step2 = lib.mj_step1, lib.mj_step2
+    for f in (step1, step2):
+        f.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+        f.restype = None
+    sense, actuate, control_kernel = _sense_kernel, _actuate_kernel, control.control_kernel
+
+    @numba.njit
+    def loop(m_ptr, d_ptr, n, n_sub, dt, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm, ctrl,
+             iidx, fprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, sensors, commands, applied, crash):
+        for k in range(n):
+            crash[k] = sense(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, sensors[k])
+            control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u)
+            actuate(commands[k, 24:36], qvel, act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate, applied[k])
+            step2(m_ptr, d_ptr)
+            for _ in range(n_sub - 1):
+                step1(m_ptr, d_ptr)
+                step2(m_ptr, d_ptr)
+            step1(m_ptr, d_ptr)
+
+    return loop
