@@ -380,9 +380,9 @@ def leg_geometry(params: RobotParams | None = None) -> LegGeometry:
 # MuJoCo
 # --------------------------------------------------------------------------------------------
 ROBOT_CONTYPE = 1
-"""Collision bit of robot geoms that may touch ground and obstacles rigidly (trunk, thighs, calves)."""
+"""Collision bit of robot geoms that touch ground and obstacles rigidly (trunk, thighs)."""
 FOOT_CONTYPE = 2
-"""Collision bit of the foot spheres (they touch obstacles' sides rigidly, the ground compliantly)."""
+"""Collision bit of feet and calves: rigid against obstacles' sides only (the ground is compliant)."""
 
 
 def add_robot_to_spec(spec, root: str = "free", params: RobotParams | None = None, base_height: float = 0.3):
@@ -443,8 +443,9 @@ def add_robot_to_spec(spec, root: str = "free", params: RobotParams | None = Non
             elif j.child.endswith("_calf"):
                 foot = np.array(desc.joint(f"{leg}_foot_fixed").xyz)
                 end = foot * (1 - (p.foot_radius + p.calf_capsule_radius) / np.linalg.norm(foot))
+                # calves sink into compliant ground with the feet: they collide only with obstacle sides
                 child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *end],
-                               size=[p.calf_capsule_radius, 0, 0], contype=ROBOT_CONTYPE, conaffinity=0)
+                               size=[p.calf_capsule_radius, 0, 0], contype=FOOT_CONTYPE, conaffinity=0)
                 child.add_site(name=f"{leg}_knee", pos=[0, 0, 0])
             elif j.child.endswith("_foot"):
                 child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[p.foot_radius, 0, 0],

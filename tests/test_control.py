@@ -1,0 +1,138 @@
+"""The 1 kHz jump controller: Jacobians, force feed-forward, schedule, reference interpolation (Issue 2)."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from jumpilc_core import control, robot, sim
+
+P = robot.RobotParams.default()
+
+
+def test_leg_jacobian_matches_pinocchio():
+    """The controller's analytic foot Jacobian (trunk frame) equals Pinocchio's, from the same URDF."""
+    pm = robot.pinocchio_model()
+    pd = pm.createData()
+    iq, iv = robot.pinocchio_indices(pm)
+    desc = robot.load_description()
+    g = robot.leg_geometry()
+    rng = np.random.default_rng(7)
+    J = np.empty((3, 3))
+    for _ in range(20):
+        q = pin.neutral(pm)
+        joints = rng.uniform(-1.0, 1.0, 12)
+        q[iq] = joints
+        pin.computeJointJacobians(pm, pd, q)
+        pin.framesForwardKinematics(pm, pd, q)
+        for li, leg in enumerate(robot.LEGS):
+            fid = pm.getFrameId(f"{leg}_foot")
+            J6 = pin.getFrameJacobian(pm, pd, fid, pin.LOCAL_WORLD_ALIGNED)  # base at identity: world = trunk
+            ly = desc.joint(f"{leg}_thigh_joint").xyz[1]
+            control.leg_jacobian(*joints[3 * li:3 * li + 3], ly, g.thigh_length, g.calf_length, J)
+            np.testing.assert_allclose(J, J6[:3, iv[3 * li:3 * li + 3]], atol=1e-9)
+
+
+def _sensor_row(q12, quat=(1.0, 0.0, 0.0, 0.0)):
+    row = np.zeros(control.SENSOR_SIZE)
+    row[3:7] = quat
+    row[13:25] = q12
+    return row
+
+
+def test_feedforward_is_minus_jacobian_transpose_times_force():
+    """tau_ff = -J^T R^T (u/2) per foot: the torque that makes the foot push the robot with force u."""
+    cmd = control.handset_jump()
+    ctrl = control.JumpController(cmd)
+    th = 0.2
+    quat = (np.cos(th / 2), 0.0, np.sin(th / 2), 0.0)
+    q12 = sim.sagittal_to_joints([0.7, -1.4, 0.8, -1.5])
+    out = np.zeros(control.COMMAND_SIZE)
+    ctrl.compute(0.1, _sensor_row(q12, quat), out)
+    k = int(round(0.1 / cmd.u_dt))
+    u = cmd.u[k]
+    R = pin.Quaternion(quat[0], quat[1], quat[2], quat[3]).toRotationMatrix()
+    desc, g = robot.load_description(), robot.leg_geometry()
+    J = np.empty((3, 3))
+    for li, leg in enumerate(robot.LEGS):
+        f = np.array([u[0], 0, u[1]]) / 2 if li < 2 else np.array([u[2], 0, u[3]]) / 2
+        control.leg_jacobian(*q12[3 * li:3 * li + 3], desc.joint(f"{leg}_thigh_joint").xyz[1], g.thigh_length,
+                             g.calf_length, J)
+        np.testing.assert_allclose(out[12 + 3 * li:15 + 3 * li], -J.T @ R.T @ f, atol=1e-12)
+    np.testing.assert_allclose(out[24:36], out[0:12] + out[12:24])
+
+
+def test_feedforward_produces_the_commanded_ground_force():
+    """Standing with u = the weight split front/rear, the feet push with u and PD barely works."""
+    plant = sim.Plant(sim.PlantConfig(mode="3d"))
+    stand = robot.standing_configuration(0.27)
+    sq = np.array([stand["hip"], stand["knee"]] * 2)
+    W = plant.model.body_subtreemass[1] * 9.81
+    # static split from the trunk-frame CoM x of the whole robot in this posture (Pinocchio)
+    ms = robot.sagittal_model()
+    sd = ms.createData()
+    q = np.array([0.0, 0.27, 0.0, *sq])
+    com_x = pin.centerOfMass(ms, sd, q)[0]
+    g = robot.leg_geometry()
+    front = W * (com_x - g.hip_x["rear"]) / (g.hip_x["front"] - g.hip_x["rear"])
+    u = np.tile([0.0, front, 0.0, W - front], (3000, 1))
+    t_ref, q_ref, qd_ref = control.sagittal_reference_from_keyframes([0.0, 3.0], [sq, sq])
+    cmd = control.JumpCommand(t_ref, q_ref, qd_ref, u, t_dc=3.0, t_sc=0.0, t_fl=0.0, q_land=sq)
+    log = sim.run_trial(plant, cmd, 2.0)
+    late = slice(1500, 2000)
+    fz = log.foot_force[late, :, 2].mean(axis=0)
+    assert fz[:2].sum() == pytest.approx(front, rel=0.05)
+    assert fz[2:].sum() == pytest.approx(W - front, rel=0.05)
+    sag = [1, 2, 4, 5, 7, 8, 10, 11]
+    pd = np.abs(log.tau_pd[late][:, sag]).mean()
+    ff = np.abs(log.tau_ff[late][:, sag]).mean()
+    assert pd < 0.2 * ff  # what is left: the legs' own weight (measured 11 %)
+    # without feed-forward the PD carries the load through a joint error
+    log0 = sim.run_trial(plant, cmd.with_u(np.zeros_like(u)), 2.0)
+    assert np.abs(log0.tau_pd[late][:, sag]).mean() > 0.8 * ff
+
+
+def test_reference_is_interpolated_linearly_between_10ms_samples():
+    t_ref = np.arange(0, 0.05, 0.01)
+    q_ref = np.outer(np.arange(5), [1.0, -1.0, 2.0, -2.0]) * 0.01
+    qd_ref = np.ones((5, 4))
+    cmd = control.JumpCommand(t_ref, q_ref, qd_ref, np.zeros((10, 4)), 0.02, 0.01, 0.01, np.zeros(4))
+    ctrl = control.JumpController(cmd, control.ControllerConfig(kp=1.0, kd=0.0, kp_abduction=0, kd_abduction=0))
+    out = np.zeros(control.COMMAND_SIZE)
+    ctrl.compute(0.015, _sensor_row(np.zeros(12)), out)  # halfway between samples 1 and 2
+    expected = np.array([1.0, -1.0, 2.0, -2.0]) * 0.015
+    np.testing.assert_allclose(out[[1, 2, 7, 8]], expected, atol=1e-12)  # FR thigh/calf, RR thigh/calf
+    assert out[40] == 0.0  # all-leg contact at t < t_dc
+
+
+def test_touchdown_switches_to_landing_posture():
+    cmd = control.handset_jump()
+    ctrl = control.JumpController(cmd)
+    out = np.zeros(control.COMMAND_SIZE)
+    row = _sensor_row(np.zeros(12))
+    t_fly = cmd.t_contact + 0.01
+    ctrl.compute(t_fly, row, out)
+    assert out[40] == 2.0
+    row[39] = 100.0  # FR foot normal force, but too early after take-off: still flight
+    ctrl.compute(t_fly, row, out)
+    assert out[40] == 2.0
+    ctrl.compute(cmd.t_contact + 0.2, row, out)
+    assert out[40] == 3.0 and ctrl.touchdown_time == pytest.approx(cmd.t_contact + 0.2)
+    row[39] = 0.0
+    ctrl.compute(cmd.t_contact + 0.3, row, out)
+    assert out[40] == 3.0  # landed stays landed
+    cfg = ctrl.config
+    np.testing.assert_allclose(out[1], cfg.kp_land * cmd.q_land[0])
+
+
+def test_command_validation_and_digest():
+    cmd = control.handset_jump()
+    assert cmd.digest() == control.handset_jump().digest()
+    assert cmd.with_u(cmd.u * 1.01).digest() != cmd.digest()
+    with pytest.raises(ValueError, match="u must"):
+        control.JumpCommand(cmd.t_ref, cmd.q_ref, cmd.qd_ref, cmd.u[:, :2], 0.1, 0.1, 0.1, cmd.q_land)
+    with pytest.raises(ValueError, match="uniform"):
+        t = cmd.t_ref.copy()
+        t[3] += 0.001
+        control.JumpCommand(t, cmd.q_ref, cmd.qd_ref, cmd.u, 0.1, 0.1, 0.1, cmd.q_land)
+    back = control.JumpCommand.from_arrays(cmd.to_arrays())
+    assert back.digest() == cmd.digest()

@@ -1,0 +1,254 @@
+"""The MuJoCo plant: physical ground, motor limits, payload, boxes, determinism (Issue 2)."""
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from jumpilc_core import control, robot, sim, trial
+
+P = robot.RobotParams.default()
+STAND = robot.standing_configuration(0.27)
+SQ = np.array([STAND["hip"], STAND["knee"], STAND["hip"], STAND["knee"]])
+
+
+def _stand(plant: sim.Plant, steps: int, extra_down_force: float = 0.0, x: float = 0.0) -> dict:
+    """Hold the standing posture with joint PD (no feed-forward) and return averages of the last 200 steps."""
+    plant.reset(x, plant.settle_height(0.0, SQ), 0.0, SQ)
+    q_target = sim.sagittal_to_joints(SQ)
+    trunk = plant.model.body("trunk").id
+    plant.data.xfrc_applied[trunk, 2] = -extra_down_force
+    row = np.empty(control.SENSOR_SIZE)
+    pen, fz = [], []
+    for k in range(steps):
+        plant.sense(row)
+        q, qd = row[13:25], row[25:37]
+        plant.step(100.0 * (q_target - q) - 2.0 * qd)
+        if k >= steps - 200:
+            feet = plant.foot_positions()
+            ground = plant.terrain_height(feet[:, 0], feet[:, 1])
+            pen.append(ground + P.foot_radius - feet[:, 2])
+            fz.append(plant.foot_forces()[:, 2])
+    plant.data.xfrc_applied[trunk] = 0.0
+    return {"pen": np.mean(pen, axis=0), "fz": np.mean(fz, axis=0)}
+
+
+@pytest.mark.parametrize("ground", [sim.Ground.hard(), sim.Ground.soft()], ids=["hard", "soft"])
+def test_static_sinkage_matches_requested_stiffness(ground):
+    """Standing on four feet, the mean sinkage is weight / (4 K): the stiffness is physical, in N/m."""
+    plant = sim.Plant(sim.PlantConfig(ground=ground))
+    weight = plant.model.body_subtreemass[1] * 9.81
+    s = _stand(plant, 1500)
+    assert s["fz"].sum() == pytest.approx(weight, rel=0.01)
+    assert np.all(s["pen"] > 0)
+    expected = weight / (4 * ground.stiffness)
+    assert s["pen"].mean() == pytest.approx(expected, rel=0.10)
+
+
+@pytest.mark.parametrize("ground", [sim.Ground.hard(), sim.Ground.soft()], ids=["hard", "soft"])
+def test_force_penetration_slope_is_stiffness(ground):
+    """Extra downward loads on the trunk: d(total normal force) / d(mean sinkage) = 4 K within 10 %."""
+    plant = sim.Plant(sim.PlantConfig(ground=ground))
+    loads = [0.0, 20.0, 40.0]
+    pen, force = [], []
+    for load in loads:
+        s = _stand(plant, 1500, extra_down_force=load)
+        pen.append(s["pen"].mean())
+        force.append(s["fz"].sum())
+    slope = np.polyfit(pen, force, 1)[0]
+    assert slope == pytest.approx(4 * ground.stiffness, rel=0.10)
+    assert np.diff(force) == pytest.approx([20.0, 20.0], rel=0.02)
+
+
+@pytest.mark.parametrize("ground", [sim.Ground.hard(), sim.Ground.soft()], ids=["hard", "soft"])
+def test_drop_test_shows_requested_damping(ground):
+    """Drop the robot from 4 cm with its joints PD-held and regress each foot's measured normal force.
+
+    Method: for every 1 ms sample in which a foot pushes (positive normal force), take its sinkage p
+    (foot-centre height below terrain + radius, from the foot's world position) and sinkage rate
+    dp/dt (from the foot-site velocity, MuJoCo's own kinematics) and fit f = K p + D dp/dt by least
+    squares over all four feet. The fitted D (and K) must match the requested values within 10 %;
+    the impact must also be strong enough that the damping term dominates somewhere.
+    """
+    plant = sim.Plant(sim.PlantConfig(ground=ground))
+    h = plant.settle_height(0.0, SQ)
+    plant.reset(0.0, h + 0.04, 0.0, SQ)
+    q_target = sim.sagittal_to_joints(SQ)
+    row = np.empty(control.SENSOR_SIZE)
+    m, d = plant.model, plant.data
+    site = [m.site(f"{leg}_foot").id for leg in robot.LEGS]
+    vel = np.zeros(6)
+    P_, V_, F_ = [], [], []
+    for _ in range(600):
+        plant.sense(row)
+        plant.step(100.0 * (q_target - row[13:25]) - 2.0 * row[25:37])
+        f = plant.foot_forces()[:, 2]
+        for i, s in enumerate(site):
+            z = d.site_xpos[s, 2]
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, s, vel, 0)
+            if f[i] > 0.0:
+                P_.append(P.foot_radius - z)
+                V_.append(-vel[5])
+                F_.append(f[i])
+    A = np.stack([P_, V_], axis=1)
+    (K, D), *_ = np.linalg.lstsq(A, np.array(F_), rcond=None)
+    assert D == pytest.approx(ground.damping, rel=0.10)
+    assert K == pytest.approx(ground.stiffness, rel=0.10)
+    assert np.max(np.abs(np.array(V_)) * ground.damping) > 20.0  # the impact exercised the damper
+
+
+def test_mujoco_direct_solref_is_not_n_per_m():
+    """Why the ground is not a MuJoCo contact: a direct solref of (-K, -D) does not give K in N/m.
+
+    A 5 kg box resting on a plane with solref = (-2e4, -3e3) sinks far less than m g / K; MuJoCo
+    scales the pair by the contact's effective mass (and the impedance), so it is not physical.
+    """
+    xml = """<mujoco><option timestep="0.0005"/><worldbody>
+      <geom type="plane" size="1 1 .1" solref="-20000 -3000"/>
+      <body pos="0 0 .2"><freejoint/><geom type="sphere" size=".05" mass="5" solref="-20000 -3000"/></body>
+    </worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    for _ in range(6000):
+        mujoco.mj_step(m, d)
+    sink = 0.05 - d.qpos[2]
+    physical = 5 * 9.81 / 2e4
+    assert abs(sink / physical - 1) > 0.5
+
+
+def test_motor_model_clips_torque_and_voltage_band():
+    plant = sim.Plant(sim.PlantConfig(mode="planar"))
+    cmd = np.full(12, 100.0)
+    np.testing.assert_allclose(plant.apply_motor_model(cmd, np.zeros(12)), P.torque_limit)
+    np.testing.assert_allclose(plant.apply_motor_model(-cmd, np.zeros(12)), -P.torque_limit)
+    qd = np.full(12, 15.0)
+    tau = plant.apply_motor_model(cmd, qd)
+    np.testing.assert_allclose(P.rho * tau + P.sigma * qd, P.battery_voltage)  # on the voltage limit
+    assert np.all(tau < P.torque_limit)
+    small = np.linspace(-5, 5, 12)
+    np.testing.assert_allclose(plant.apply_motor_model(small, np.zeros(12)), small)  # inside: untouched
+    lo, hi = plant.motor_limits(qd)
+    assert np.all(lo <= tau + 1e-12) and np.all(tau <= hi + 1e-12)
+
+
+@pytest.fixture(scope="module")
+def demo_logs():
+    cmd = control.handset_jump(0.3)
+    out = {}
+    for mode in ("3d", "planar"):
+        plant = sim.Plant(sim.PlantConfig(mode=mode))
+        out[mode] = (sim.run_trial(plant, cmd, 1.2), sim.run_trial(plant, cmd, 1.2), plant)
+    return cmd, out
+
+
+def test_trials_respect_motor_limits_and_record_them(demo_logs):
+    _, logs = demo_logs
+    for log, _, _ in logs.values():
+        assert np.abs(log.tau_applied).max() <= P.torque_limit + 1e-9
+        assert np.abs(log.voltage).max() <= P.battery_voltage + 1e-6
+        assert np.abs(log.tau_cmd).max() > P.torque_limit  # the hand-set jump does saturate ...
+        sat = np.abs(log.tau_cmd - log.tau_applied) > 1e-9
+        assert sat.any() and not sat.all()  # ... sometimes
+        np.testing.assert_allclose(log.voltage, P.rho * log.tau_applied + P.sigma * log.qd)
+        assert log.meta["speed_violations"] == int(np.sum(np.abs(log.qd) > P.joint_speed_limit))
+
+
+def test_identical_inputs_give_identical_logs(demo_logs):
+    _, logs = demo_logs
+    for a, b, _ in logs.values():
+        assert a.equals(b)
+
+
+def test_compiled_loop_equals_step_by_step_api(demo_logs):
+    cmd, logs = demo_logs
+    for mode, (a, _, plant) in logs.items():
+        b = sim.run_trial(plant, cmd, 1.2, compiled=False)
+        assert a.equals(b), mode
+
+
+def test_demo_jump_flies_and_lands_upright(demo_logs):
+    _, logs = demo_logs
+    for log, _, _ in logs.values():
+        assert log.takeoff_t is not None and log.touchdown_t is not None
+        assert 0.40 < log.takeoff_t < log.touchdown_t
+        assert not log.bad_landing and not log.crashed
+        assert log.x[-1] - log.x[0] > 0.08  # it moved forward
+        ph = log.phase
+        assert list(np.unique(ph)) == [0, 1, 2, 3]
+        assert np.all(np.diff(ph) >= 0)
+        flight = ph == 2
+        assert np.all(log.u[flight] == 0) and np.all(log.tau_ff[flight] == 0)
+        rear_only = ph == 1
+        assert np.all(log.u[rear_only][:, :2] == 0)
+
+
+def test_planar_and_3d_plants_agree_on_a_symmetric_jump(demo_logs):
+    _, logs = demo_logs
+    a, b = logs["3d"][0], logs["planar"][0]
+    k = a.meta["n_eval"]
+    assert abs(a.x[k] - b.x[k]) < 0.02 and abs(a.z[k] - b.z[k]) < 0.02
+    assert abs(a.pitch[k] - b.pitch[k]) < np.deg2rad(3)
+    # in 3D the body stays in the sagittal plane
+    assert np.abs(a.base_pos[:, 1]).max() < 0.01
+
+
+def test_payload_is_in_the_plant_only():
+    plain = sim.Plant(sim.PlantConfig(mode="planar"))
+    loaded = sim.Plant(sim.PlantConfig(mode="planar", payload=sim.Payload(mass=2.0)))
+    assert loaded.model.body_subtreemass[1] - plain.model.body_subtreemass[1] == pytest.approx(2.0)
+    # the controller sees the same robot model
+    cmd = control.handset_jump(0.3)
+    c1 = control.JumpController(cmd, params=plain.params)
+    c2 = control.JumpController(cmd, params=loaded.params)
+    np.testing.assert_array_equal(c1.packed, c2.packed)
+    # the ground carries the payload's weight: standing, the feet push 2 kg * g more
+    s_plain, s_loaded = _stand(plain, 1000), _stand(loaded, 1000)
+    assert s_loaded["fz"].sum() - s_plain["fz"].sum() == pytest.approx(2.0 * 9.81, rel=0.02)
+
+
+def test_box_top_is_compliant_ground_and_sides_are_rigid():
+    box = sim.Box(front_x=-0.5, height=0.2, depth=1.0)  # the robot stands on the box top
+    plant = sim.Plant(sim.PlantConfig(boxes=(box,)))
+    assert plant.terrain_height(0.0, 0.0) == pytest.approx(0.2)
+    assert plant.terrain_height(0.6, 0.0) == pytest.approx(0.0)
+    weight = plant.model.body_subtreemass[1] * 9.81
+    s = _stand(plant, 1000)
+    assert s["fz"].sum() == pytest.approx(weight, rel=0.01)
+    assert s["pen"].mean() == pytest.approx(weight / (4 * 2e4), rel=0.10)
+    # a foot pushed sideways into a box side meets a rigid wall
+    plant2 = sim.Plant(sim.PlantConfig(boxes=(sim.Box(front_x=0.25, height=0.3),)))
+    m2 = plant2.model
+    assert m2.geom("box0_sides").conaffinity & robot.FOOT_CONTYPE
+    assert not m2.geom("box0").conaffinity & robot.FOOT_CONTYPE
+
+
+def test_collapse_is_flagged_as_crash():
+    plant = sim.Plant(sim.PlantConfig(mode="planar"))
+    cmd = control.handset_jump(0.3)
+    limp = control.ControllerConfig(kp=0.0, kd=0.0, kp_abduction=0.0, kd_abduction=0.0, kp_land=0.0, kd_land=0.0)
+    log = sim.run_trial(plant, cmd.with_u(np.zeros_like(cmd.u)), 1.0, controller_config=limp)
+    assert log.crashed
+    assert not sim.run_trial(plant, cmd, 1.0).crashed
+
+
+def test_plant_config_validation():
+    with pytest.raises(ValueError, match="0.5 ms"):
+        sim.PlantConfig(timestep=0.001)
+    with pytest.raises(ValueError, match="mode"):
+        sim.PlantConfig(mode="2d")
+    with pytest.raises(ValueError, match="ground"):
+        sim.Ground.named("mud")
+    cfg = sim.PlantConfig(ground=sim.Ground(5e3, 1e3), payload=sim.Payload(1.0, (0.05, 0, 0.08)))
+    assert dataclasses.asdict(cfg)["ground"]["stiffness"] == 5e3
+
+
+def test_trial_log_round_trip(tmp_path, demo_logs):
+    log = demo_logs[1]["planar"][0]
+    path = log.save(tmp_path / "trial_001.npz")
+    back = trial.TrialLog.load(path)
+    assert back.equals(log)
+    with pytest.raises(FileExistsError):
+        log.save(path)
+    assert back.meta["source"] == "simulation"
+    np.testing.assert_allclose(back.eval_state, back.body_state()[back.meta["n_eval"]])
