@@ -1,0 +1,5 @@
+"""``python -m jumpilc_core``: the jumpilc command line."""
+
+from .cli import main
+
+raise SystemExit(main())

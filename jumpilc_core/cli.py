@@ -1,0 +1,171 @@
+"""The ``jumpilc`` command line: ``jumpilc <command> [options]``; ``jumpilc <command> --help`` documents each.
+
+Adding a command: write ``_build_<name>(parser)`` that declares its arguments and ``_run_<name>(args)``
+that does the work and returns an exit code, then add ``"<name>": (_build_<name>, _run_<name>, help)``
+to :data:`COMMANDS`. Heavy modules (MuJoCo, Pinocchio, numba) are imported inside the ``_run_*``
+functions so that ``--help`` stays fast.
+
+Exit codes: 0 success, 1 a command failed (``jumpilc: error: <message>`` on stderr; ``--debug``
+shows the traceback), 2 invalid arguments (argparse).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+PROG = "jumpilc"
+
+
+def _positive_float(text: str) -> float:
+    """argparse type: a finite float > 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (v > 0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return v
+
+
+def _print_json(obj: dict) -> None:
+    """Print ``obj`` as one JSON line on stdout."""
+    from . import files
+
+    print(files.to_json(obj), flush=True)
+
+
+def _round(v, nd: int = 3):
+    """Round a float (None passes through) for reports."""
+    return None if v is None else round(float(v), nd)
+
+
+# ------------------------------------------------------------------------------------------ demo
+def _build_demo(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc demo``."""
+    p.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="output directory (created if missing); writes demo_trial.npz, demo_jump.png, demo_jump.pdf")
+    p.add_argument("--mode", choices=("3d", "planar"), default="3d",
+                   help="plant: '3d' free-base A1 or 'planar' (x, z, pitch only) (default: %(default)s)")
+    p.add_argument("--ground", choices=("hard", "soft"), default="hard",
+                   help="ground: 'hard' (2e4 N/m, 3e3 N*s/m) or 'soft' (2e3 N/m, 5e2 N*s/m) (default: %(default)s)")
+    p.add_argument("--duration", type=_positive_float, default=1.5, metavar="S",
+                   help="simulated trial length in seconds (default: %(default)s s)")
+    p.add_argument("--distance", type=_positive_float, default=0.36, metavar="M",
+                   help="distance hint of the hand-set jump in metres (default: %(default)s m)")
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    """Simulate one hand-set jump, save its trial log and plot, print a JSON summary."""
+    import numpy as np
+
+    from . import control, plots, sim
+
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    plant = sim.Plant(sim.PlantConfig(mode=args.mode, ground=sim.Ground.named(args.ground)))
+    cmd = control.handset_jump(args.distance)
+    log = sim.run_trial(plant, cmd, args.duration,
+                        meta={"source": "simulation", "ground": args.ground, "cli": "jumpilc demo"})
+    npz = log.save(out / "demo_trial.npz", overwrite=True)
+    png = plots.plot_trial(log, out / "demo_jump.png",
+                           title=f"Hand-set jump, {args.distance * 100:.0f} cm hint, {args.mode} plant, "
+                                 f"{args.ground} ground (simulation)")
+    lp = log.meta.get("landing_pitch")
+    summary = {
+        "source": "simulation",
+        "mode": args.mode,
+        "ground": args.ground,
+        "duration_s": args.duration,
+        "distance_hint_m": args.distance,
+        "takeoff_s": _round(log.takeoff_t),
+        "touchdown_s": _round(log.touchdown_t),
+        "jump_dx_cm": _round(100 * (log.x[-1] - log.x[0]), 2) if len(log) else None,
+        "landing_pitch_deg": _round(None if lp is None else np.rad2deg(lp), 2),
+        "bad_landing": log.bad_landing,
+        "crashed": log.crashed,
+        "max_abs_torque_nm": _round(log.meta["max_abs_torque"], 2),
+        "max_abs_voltage_v": _round(log.meta["max_abs_voltage"], 2),
+        "speed_violations": log.meta.get("speed_violations"),
+        "files": [str(npz), str(png), str(png.with_suffix(".pdf"))],
+    }
+    _print_json(summary)
+    return 0
+
+
+# ------------------------------------------------------------------------------------------ info
+def _build_info(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc info`` (none)."""
+
+
+def _run_info(args: argparse.Namespace) -> int:
+    """Print the robot's facts (SI units) and library versions as JSON."""
+    import mujoco
+    import numpy as np
+    import pinocchio
+
+    from . import files, robot
+
+    desc = robot.load_description()
+    p = desc.params
+    facts = {
+        "robot": "Unitree A1 (example-robot-data URDF)",
+        "urdf": str(robot.urdf_path()),
+        "total_mass_kg": desc.total_mass,
+        "legs": list(robot.LEGS),
+        "joint_names": list(robot.JOINT_NAMES),
+        "joint_position_limits_rad": {j.name: [j.lower, j.upper] for j in desc.joints if j.name in robot.JOINT_NAMES},
+        "motor": {"rho_v_per_nm": p.rho, "sigma_v_s_per_rad": p.sigma, "gear_ratio": p.gear_ratio,
+                  "torque_constant_nm_per_a": p.torque_constant, "winding_resistance_ohm": p.winding_resistance},
+        "limits": {"torque_nm": p.torque_limit, "joint_speed_rad_s": p.joint_speed_limit,
+                   "battery_voltage_v": p.battery_voltage},
+        "versions": {"jumpilc": files.code_version(), "mujoco": mujoco.__version__,
+                     "pinocchio": pinocchio.__version__, "numpy": np.__version__,
+                     "python": sys.version.split()[0]},
+    }
+    _print_json(facts)
+    return 0
+
+
+# ------------------------------------------------------------------------------------------ parser
+Builder = Callable[[argparse.ArgumentParser], None]
+Runner = Callable[[argparse.Namespace], int]
+
+COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
+    "demo": (_build_demo, _run_demo,
+             "simulate one hand-set jump (MuJoCo), save the trial log (.npz) and its plot (.png/.pdf)"),
+    "info": (_build_info, _run_info, "print robot facts (mass kg, joints, motor model, limits) and versions as JSON"),
+}
+"""Sub-commands: name -> (argument builder, runner, one-line help)."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``jumpilc`` argument parser with every sub-command of :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(
+        prog=PROG, description="Iterative learning control for quadruped target jumping (simulation tools). "
+                               "Units: SI inside files; cm and degrees in plots and summaries.")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback when a command fails")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, (build, run, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        build(p)
+        p.set_defaults(_run=run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``jumpilc`` command line with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
+    args = build_parser().parse_args(argv)  # exits 2 on invalid arguments, 0 on --help
+    try:
+        return int(args._run(args) or 0)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # noqa: BLE001 - reported as one line; --debug re-raises
+        if args.debug:
+            raise
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1

@@ -1,0 +1,204 @@
+"""Figures of trials: one matplotlib style for the project, figures written atomically as PNG + PDF.
+
+Units: code and logs are SI; plots show lengths in cm and angles in degrees (forces N, torques N*m,
+time s). No global pyplot state is used: figures are :class:`matplotlib.figure.Figure` objects
+rendered to bytes inside :func:`style` (a ``matplotlib.rc_context``), so any backend (Agg included)
+and any caller's rcParams are left as they were.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Iterator
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+
+from . import control, files, robot
+from .trial import BAD_LANDING_PITCH, TrialLog
+
+STYLE: dict = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "grid.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "legend.fontsize": 7.5,
+    "legend.framealpha": 0.85,
+    "lines.linewidth": 1.3,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "figure.dpi": 120,
+    "savefig.dpi": 120,
+    "pdf.fonttype": 42,  # TrueType fonts in PDFs (editable text)
+    "svg.fonttype": "none",
+}
+"""The project's rcParams, applied only inside :func:`style`."""
+
+PHASE_COLORS = ("#4c72b0", "#dd8452", "#bbbbbb", "#55a868")
+"""Band colours of the controller phases 0..3 (:data:`jumpilc_core.control.PHASES`)."""
+LEG_COLORS = {"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}
+"""Line colours per foot: front legs blue, rear legs orange (right darker)."""
+DPI = 120
+
+
+@contextlib.contextmanager
+def style() -> Iterator[None]:
+    """Apply the project's matplotlib style (:data:`STYLE`) for the duration of the block."""
+    with matplotlib.rc_context(STYLE):
+        yield
+
+
+def figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 4.0), **subplot_kw):
+    """A new pyplot-free figure (width, height in inches) and its axes array; call inside :func:`style`."""
+    fig = Figure(figsize=size, layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False, **subplot_kw)
+    return fig, axes
+
+
+def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True) -> Path:
+    """Write ``fig`` atomically to ``path_png`` (PNG, :data:`DPI`) and, if ``pdf``, the same stem as PDF."""
+    path_png = Path(path_png)
+    for fmt, path in (("png", path_png), ("pdf", path_png.with_suffix(".pdf"))):
+        if fmt == "pdf" and not pdf:
+            continue
+        buf = io.BytesIO()
+        # no timestamps in the metadata: the same figure gives the same bytes
+        meta = {"CreationDate": None} if fmt == "pdf" else {"Software": None}
+        fig.savefig(buf, format=fmt, dpi=DPI, metadata=meta)
+        files.atomic_write_bytes(path, buf.getvalue(), overwrite=True)
+    return path_png
+
+
+def _runs(values: np.ndarray) -> list[tuple[int, int, int]]:
+    """Contiguous runs of equal values as (value, first index, last index + 1)."""
+    values = np.asarray(values)
+    if len(values) == 0:
+        return []
+    edges = np.flatnonzero(np.diff(values)) + 1
+    starts = np.concatenate([[0], edges])
+    stops = np.concatenate([edges, [len(values)]])
+    return [(int(values[a]), int(a), int(b)) for a, b in zip(starts, stops)]
+
+
+def _torque_limit(log: TrialLog) -> float:
+    """Motor torque limit (N*m) recorded in the log's plant config, else the A1 default."""
+    lim = log.meta.get("plant_config", {}).get("robot", {}).get("torque_limit")
+    return float(lim) if lim is not None else robot.RobotParams.default().torque_limit
+
+
+def _decorate_time(ax, log: TrialLog, legend_handles: dict | None = None) -> None:
+    """Shade the controller phases and mark take-off / touch-down on a time axis."""
+    t = log.t
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    for ph, a, b in _runs(log.phase):
+        if 0 <= ph < len(control.PHASES):
+            h = ax.axvspan(t[a], t[b - 1] + dt, color=PHASE_COLORS[ph], alpha=0.16, lw=0, zorder=0)
+            if legend_handles is not None:
+                legend_handles.setdefault(f"phase: {control.PHASES[ph]}", h)
+    for name, value, ls in (("take-off", log.takeoff_t, "--"), ("touch-down", log.touchdown_t, ":")):
+        if value is not None:
+            h = ax.axvline(value, color="k", ls=ls, lw=1.0, zorder=1)
+            if legend_handles is not None:
+                legend_handles.setdefault(f"{name} ({value:.3f} s)", h)
+    if len(t):
+        ax.set_xlim(t[0], t[-1] + dt)
+
+
+def plot_trial(log: TrialLog, path_png: Path, title: str | None = None) -> Path:
+    """Plot one trial (CoM cm, pitch deg, torques N*m, foot forces N vs time s) to ``path_png`` + ``.pdf``."""
+    t = log.t
+    source = log.meta.get("source")
+    head = title or f"Trial '{log.meta.get('command', 'jump')}'"
+    if source == "simulation" and "simulation" not in head.lower():
+        head += " (simulation)"
+    elif source and source != "simulation" and str(source).lower() not in head.lower():
+        head += f" ({source})"
+    with style():
+        fig, ax = figure(2, 2, size=(11.0, 7.2), sharex=True)
+        handles: dict = {}
+        for a in ax.ravel():
+            _decorate_time(a, log, handles)
+
+        # (a) CoM position
+        a = ax[0, 0]
+        a.plot(t, log.x * 100, color="#2a6f97", label="x (forward)")
+        a.plot(t, log.z * 100, color="#c1121f", label="z (up)")
+        a.set_ylabel("trunk CoM position [cm]")
+        a.set_title("(a) trunk centre of mass")
+        a.legend(loc="upper left")
+
+        # (b) pitch
+        a = ax[0, 1]
+        a.plot(t, np.rad2deg(log.pitch), color="#5a189a", label="pitch")
+        lim = np.rad2deg(BAD_LANDING_PITCH)
+        for s in (1, -1):
+            a.axhline(s * lim, color="#c1121f", ls="--", lw=1.0,
+                      label=f"bad landing |pitch| > {lim:.0f}°" if s > 0 else None)
+        span = max(float(np.abs(np.rad2deg(log.pitch)).max(initial=0.0)) * 1.25, lim * 1.15)
+        a.set_ylim(-span, span)
+        a.set_ylabel("trunk pitch [deg] (+ nose down)")
+        a.set_title("(b) pitch")
+        a.legend(loc="lower left")
+
+        # (c) applied torques of the thigh and calf of FR and RR
+        a = ax[1, 0]
+        for leg in ("FR", "RR"):
+            for kind, ls in (("thigh", "-"), ("calf", "-.")):
+                j = robot.JOINT_NAMES.index(f"{leg}_{kind}_joint")
+                a.plot(t, log.tau_applied[:, j], color=LEG_COLORS[leg], ls=ls, label=f"{leg} {kind}")
+        tl = _torque_limit(log)
+        for s in (1, -1):
+            a.axhline(s * tl, color="#c1121f", ls="--", lw=1.0, label=f"±{tl:g} N·m limit" if s > 0 else None)
+        a.set_ylim(-1.65 * tl, 1.3 * tl)  # room for a one-row legend under the lower limit
+        a.set_ylabel("applied joint torque [N·m]")
+        a.set_xlabel("time [s]")
+        a.set_title("(c) applied torques (after motor limits), thigh and calf of FR and RR")
+        a.legend(loc="lower center", ncol=5, columnspacing=1.0, handlelength=1.8)
+
+        # (d) foot normal forces and the commanded profile, per foot
+        a = ax[1, 1]
+        fz = log.foot_force[:, :, 2]
+        for i, leg in enumerate(robot.LEGS):
+            a.plot(t, fz[:, i], color=LEG_COLORS[leg], lw=1.0, label=f"{leg} measured")
+        a.plot(t, log.u[:, 1] / 2, color=LEG_COLORS["FR"], ls="--", lw=1.4, label="front cmd u_z/2")
+        a.plot(t, log.u[:, 3] / 2, color=LEG_COLORS["RR"], ls="--", lw=1.4, label="rear cmd u_z/2")
+        # scale to the push-off forces; a short landing impact far above them is clipped and annotated
+        cmd_peak = float((log.u[:, [1, 3]] / 2).max(initial=0.0))
+        ref = max(cmd_peak, float(np.quantile(fz, 0.95)) if fz.size else 0.0, 1.0)
+        peak = float(fz.max(initial=0.0))
+        top = peak * 1.05 if peak <= 3.0 * ref else 3.0 * ref
+        a.set_ylim(min(0.0, float(fz.min(initial=0.0))) - 0.02 * top, top * 1.1)
+        if peak > top:
+            k, leg = np.unravel_index(int(np.argmax(fz)), fz.shape)
+            a.annotate(f"peak {peak:.0f} N ({robot.LEGS[leg]}, {t[k]:.3f} s), clipped",
+                       xy=(t[k], top * 1.1), xytext=(-10, -12), textcoords="offset points", ha="right", fontsize=7.5,
+                       bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.85},
+                       arrowprops={"arrowstyle": "-|>", "lw": 0.8, "color": "0.3"})
+        a.set_ylabel("foot normal force [N]")
+        a.set_xlabel("time [s]")
+        a.set_title("(d) ground normal force per foot")
+        a.legend(loc="center right", ncol=2)
+
+        summary = []
+        if log.takeoff_t is not None and log.touchdown_t is not None:
+            summary.append(f"flight {1000 * (log.touchdown_t - log.takeoff_t):.0f} ms")
+        if len(t):
+            summary.append(f"Δx {100 * (log.x[-1] - log.x[0]):.1f} cm")
+        lp = log.meta.get("landing_pitch")
+        if lp is not None:
+            summary.append(f"landing pitch {np.rad2deg(lp):.1f}°")
+        if log.bad_landing:
+            summary.append("BAD LANDING")
+        if log.crashed:
+            summary.append("CRASH")
+        fig.suptitle(head + ("\n" + ", ".join(summary) if summary else ""), fontsize=11)
+        fig.legend(list(handles.values()), list(handles.keys()), loc="outside lower center",
+                   ncol=min(len(handles), 6), fontsize=8, frameon=False)
+        return save_figure(fig, path_png)
