@@ -26,7 +26,7 @@ EXCLUDE_NEWER ?=
 DEMO_OUT := build/demo
 FIGURES  := figures/demo_jump.png
 
-.PHONY: help setup test figures lock bench clean FORCE
+.PHONY: help setup test figures lock bench ingest clean FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -96,6 +96,26 @@ lock: $(UV) ## Regenerate environment.lock with uv (hashes, py3.11, linux x86_64
 
 bench: setup ## Run the rollout benchmark
 	$(PY) bench/rollout.py
+
+# MoCap ingest: one trial log per Motive CSV, data/trials/<stem>.npz; an existing
+# trial is skipped. A robot log $(ROBOT_LOGS)/<stem>.csv is used when present.
+LOGS       ?= data/mocap/*.csv
+RIGID_BODY ?= RigidBody
+TRIALS     ?= data/trials
+ROBOT_LOGS ?= data/robot_logs
+INGEST_FLAGS ?=
+
+ingest: setup ## MoCap CSVs -> trial logs: make ingest LOGS="data/mocap/*.csv" RIGID_BODY=RigidBody
+	@shopt -s nullglob; n=0; \
+	for f in $(LOGS); do \
+	  n=$$((n + 1)); stem=$$(basename "$${f%.*}"); out="$(TRIALS)/$$stem.npz"; \
+	  if [ -e "$$out" ]; then echo "skip $$f: $$out exists"; continue; fi; \
+	  rl=(); if [ -f "$(ROBOT_LOGS)/$$stem.csv" ]; then rl=(--robot-log "$(ROBOT_LOGS)/$$stem.csv"); fi; \
+	  echo "ingest $$f -> $$out"; \
+	  $(PY) -m jumpilc_core ingest --mocap "$$f" --rigid-body "$(RIGID_BODY)" "$${rl[@]}" \
+	    --out "$$out" $(INGEST_FLAGS); \
+	done; \
+	if [ $$n = 0 ]; then echo "ingest: no file matches LOGS=$(LOGS)"; fi
 
 clean: ## Remove build/ and .venv
 	rm -rf build $(VENV)

@@ -130,6 +130,69 @@ def _run_info(args: argparse.Namespace) -> int:
     return 0
 
 
+# ------------------------------------------------------------------------------------------ ingest
+def _nonnegative_float(text: str) -> float:
+    """argparse type: a finite float >= 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (v >= 0 and v < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a number >= 0, got {text!r}")
+    return v
+
+
+def _build_ingest(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc ingest``."""
+    p.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv", help="OptiTrack Motive CSV export")
+    p.add_argument("--rigid-body", required=True, metavar="NAME", help="name of the robot's rigid body in the take")
+    p.add_argument("--robot-log", type=Path, metavar="LOG.csv",
+                   help="robot-side log CSV (time, q_/qd_/tau_<JOINT>, optional foot_force_<LEG>_z; "
+                        "see jumpilc_core.mocap); without it joints and torques are zeros")
+    p.add_argument("--up-axis", choices=("y", "z"), default="y",
+                   help="Motive's vertical axis (default: %(default)s, Motive's default)")
+    p.add_argument("--forward-axis", default="+x", metavar="AXIS",
+                   help="Motive axis the robot faces: +x, -x, +z, -z (Y-up) or +x, -x, +y, -y (Z-up); "
+                        "write a negative one as --forward-axis=-x (default: %(default)s)")
+    p.add_argument("--max-gap-ms", type=_nonnegative_float, default=50.0, metavar="MS",
+                   help="longest occlusion interpolated, in milliseconds (default: %(default)s ms)")
+    p.add_argument("--offset-ms", type=float, default=0.0, metavar="MS",
+                   help="MoCap time minus robot-log time, in milliseconds (default: %(default)s ms)")
+    p.add_argument("--marker-to-com", type=float, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
+                   help="rigid-body pivot to trunk CoM offset in metres, body frame x forward, y left, z up "
+                        "(default: 0 0 0 m)")
+    p.add_argument("--origin", choices=("none", "first", "first_xy"), default="none",
+                   help="ground origin subtracted from positions: none, the first frame's position, or its "
+                        "horizontal part (default: %(default)s)")
+    p.add_argument("--out", type=Path, required=True, metavar="TRIAL.npz", help="trial log to write (.npz)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+
+
+def _run_ingest(args: argparse.Namespace) -> int:
+    """Read a MoCap take (+ robot log), write its hardware trial log atomically, print a JSON summary."""
+    from . import mocap
+
+    out: Path = args.out
+    if out.exists() and not args.overwrite:
+        raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
+    take = mocap.read_take(args.mocap, args.rigid_body, up_axis=args.up_axis, forward_axis=args.forward_axis,
+                           max_gap_s=args.max_gap_ms / 1000.0, marker_to_com=tuple(args.marker_to_com),
+                           origin=None if args.origin == "none" else args.origin)
+    robot_log = mocap.read_robot_log(args.robot_log) if args.robot_log else None
+    log = mocap.build_trial_log(take, robot_log, offset_s=args.offset_ms / 1000.0,
+                                meta={"cli": "jumpilc ingest"})
+    log.save(out, overwrite=args.overwrite)
+    s = mocap.summarize(take, log)
+    summary = {"source": "hardware", "frames": s["frames"], "dropped_frames": s["dropped_frames"],
+               "rate_hz": s["rate_hz"], "duration_s": _round(s["duration_s"], 4), "dx_m": _round(s["dx_m"], 4) + 0.0,
+               "dz_m": _round(s["dz_m"], 4) + 0.0, "pitch_deg": _round(s["pitch_deg"], 2) + 0.0,
+               "takeoff_s": _round(s["takeoff_s"]), "touchdown_s": _round(s["touchdown_s"]),
+               "samples": len(log), "robot_log": None if robot_log is None else str(args.robot_log),
+               "out": str(out)}
+    _print_json(summary)
+    return 0
+
+
 # ------------------------------------------------------------------------------------------ parser
 Builder = Callable[[argparse.ArgumentParser], None]
 Runner = Callable[[argparse.Namespace], int]
@@ -138,6 +201,8 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "demo": (_build_demo, _run_demo,
              "simulate one hand-set jump (MuJoCo), save the trial log (.npz) and its plot (.png/.pdf)"),
     "info": (_build_info, _run_info, "print robot facts (mass kg, joints, motor model, limits) and versions as JSON"),
+    "ingest": (_build_ingest, _run_ingest,
+               "convert an OptiTrack Motive CSV take (+ robot log) into a hardware trial log (.npz); JSON summary"),
 }
 """Sub-commands: name -> (argument builder, runner, one-line help)."""
 
