@@ -55,7 +55,7 @@ class ControllerConfig:
     kp_abduction: float = 100.0  # N*m/rad, holds abduction at 0
     kd_abduction: float = 2.0
     kp_land: float = 100.0
-    kd_land: float = 3.0
+    kd_land: float = 5.0  # more damping than in the jump: absorbs the landing without bouncing
     touchdown_force: float = 20.0  # N, normal force of one foot
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
 
