@@ -26,7 +26,14 @@ EXCLUDE_NEWER ?=
 DEMO_OUT := build/demo
 FIGURES  := figures/demo_jump.png
 
-.PHONY: help setup test figures lock bench ingest clean FORCE
+# Trajectory-optimised references (CasADi + IPOPT): data/references/<name>.npz + .json.
+# fwd<X>: X cm forward on flat ground; box<X>x<Z>: X cm forward onto a Z cm box. The files are
+# content-hashed: a rebuild reuses a reference whose inputs have not changed.
+REF_DIR    := data/references
+REF_SRC    := jumpilc_core/to.py jumpilc_core/robot.py jumpilc_core/resources/a1.json
+REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz box60x10.npz box50x40.npz box60x30.npz)
+
+.PHONY: help setup test figures references lock bench ingest clean FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -62,6 +69,15 @@ test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 
 figures: setup $(FIGURES) ## Rebuild figures/ and tables
 
+references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump references into data/references/
+
+$(REF_DIR)/fwd%.npz: $(REF_SRC) | $(STAMP)
+	$(PY) -m jumpilc_core reference --x $$(echo $* | awk '{print $$1/100}') --out $@
+
+$(REF_DIR)/box%.npz: $(REF_SRC) | $(STAMP)
+	$(PY) -m jumpilc_core reference --x $$(echo $* | awk -Fx '{print $$1/100}') \
+	  --z $$(echo $* | awk -Fx '{print $$2/100}') --out $@
+
 $(DEMO_OUT)/demo_jump.png: $(STAMP) FORCE
 	MUJOCO_GL=osmesa $(PY) -m jumpilc_core demo --out $(DEMO_OUT)
 
@@ -94,8 +110,9 @@ lock: $(UV) ## Regenerate environment.lock with uv (hashes, py3.11, linux x86_64
 	    $(if $(EXCLUDE_NEWER),--exclude-newer $(EXCLUDE_NEWER)) \
 	    -o $(LOCK)
 
-bench: setup ## Run the rollout benchmark
+bench: setup ## Run the benchmarks (rollout real-time factor, TO solve time)
 	$(PY) bench/rollout.py
+	$(PY) bench/to.py
 
 # MoCap ingest: one trial log per Motive CSV, data/trials/<stem>.npz; an existing
 # trial is skipped. A robot log $(ROBOT_LOGS)/<stem>.csv is used when present.

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -197,10 +198,55 @@ def _run_ingest(args: argparse.Namespace) -> int:
 Builder = Callable[[argparse.ArgumentParser], None]
 Runner = Callable[[argparse.Namespace], int]
 
+# ------------------------------------------------------------------------------------- reference
+def _build_reference(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc reference``."""
+    p.add_argument("--x", type=_positive_float, required=True, metavar="M",
+                   help="forward jump distance of the trunk centre of mass, metres (e.g. 0.6)")
+    p.add_argument("--z", type=_nonnegative_float, default=0.0, metavar="M",
+                   help="height of the landing surface, metres (0: flat ground; > 0: a box) (default: %(default)s)")
+    p.add_argument("--box-height", type=_nonnegative_float, default=None, metavar="M",
+                   help="box height, metres, when it differs from --z (default: --z)")
+    p.add_argument("--pitch", type=float, default=0.0, metavar="DEG",
+                   help="final trunk pitch, degrees, positive nose-down (default: %(default)s)")
+    p.add_argument("--flight", type=_positive_float, default=None, metavar="S",
+                   help="flight phase length, seconds (default: the TO config's 0.4 s)")
+    p.add_argument("--out", type=Path, required=True, metavar="FILE.npz",
+                   help="reference file (+ FILE.json metadata); reused when its inputs are unchanged")
+    p.add_argument("--verbose", action="store_true", help="show IPOPT's iteration log")
+
+
+def _run_reference(args: argparse.Namespace) -> int:
+    """Solve (or reuse) a jump reference by trajectory optimisation and print a JSON summary."""
+    import dataclasses
+    import math
+
+    from . import to
+
+    cfg = to.TOConfig()
+    if args.flight is not None:
+        cfg = dataclasses.replace(cfg, n_fl=int(round(args.flight / cfg.dt)))
+    before = args.out.stat().st_mtime_ns if args.out.exists() else None
+    ref = to.reference(args.x, args.z, box_height=args.box_height, pitch=math.radians(args.pitch), out=args.out,
+                       config=cfg, verbose=args.verbose)
+    cached = before is not None and args.out.stat().st_mtime_ns == before
+    if cached:  # up to date: mark it so for make
+        os.utime(args.out)
+    m = ref.meta
+    _print_json({"name": m["name"], "file": str(args.out), "status": m["status"], "iterations": m["iterations"],
+                 "solve_s": _round(m["solve_s"]), "build_s": _round(m.get("build_s")),
+                 "max_constraint_violation": float(max(m["checks"].values())),
+                 "flight_s": _round(ref.n_fl * ref.dt), "takeoff_vz_mps": _round(ref.body[ref.n_dc + ref.n_sc, 4]),
+                 "max_abs_torque_nm": _round(abs(ref.tau).max() / 2), "digest": m["digest"], "cached": cached})
+    return 0
+
+
 COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "demo": (_build_demo, _run_demo,
              "simulate one hand-set jump (MuJoCo), save the trial log (.npz) and its plot (.png/.pdf)"),
     "info": (_build_info, _run_info, "print robot facts (mass kg, joints, motor model, limits) and versions as JSON"),
+    "reference": (_build_reference, _run_reference,
+                  "trajectory-optimise a jump reference (CasADi + IPOPT) into data/references/NAME.npz"),
     "ingest": (_build_ingest, _run_ingest,
                "convert an OptiTrack Motive CSV take (+ robot log) into a hardware trial log (.npz); JSON summary"),
 }

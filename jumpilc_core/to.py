@@ -634,8 +634,13 @@ def check_reference(ref: Reference, params: robot.RobotParams | None = None) -> 
     return viol
 
 
-def integrate(ref: Reference, params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Re-simulate the 2D dynamics (Pinocchio ABA, semi-implicit Euler) with the solution's torques and forces."""
+def integrate(ref: Reference, params: robot.RobotParams | None = None,
+              one_step: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Re-simulate the 2D dynamics (Pinocchio ABA, semi-implicit Euler) with the solution's torques and forces.
+
+    ``one_step``: restart every step from the solution's knot (each step's prediction of the next knot);
+    otherwise integrate open loop from the initial state (round-off grows through the unstable stance).
+    """
     import pinocchio as pin
 
     pm = robot.sagittal_model(params)
@@ -654,6 +659,8 @@ def integrate(ref: Reference, params: robot.RobotParams | None = None) -> tuple[
         q = q + ref.dt * v
         Q.append(q.copy())
         Vv.append(v.copy())
+        if one_step:
+            q, v = ref.q[k + 1].copy(), ref.v[k + 1].copy()
     return np.array(Q), np.array(Vv)
 
 

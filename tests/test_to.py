@@ -1,0 +1,121 @@
+"""Trajectory optimisation (Issue 3): CasADi dynamics = Pinocchio, constraints re-checked, MuJoCo first trial."""
+
+import json
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from jumpilc_core import robot, sim, to
+
+
+@pytest.fixture(scope="module")
+def dyn():
+    return to.SagittalDynamics()
+
+
+def test_dynamics_match_pinocchio_at_random_states(dyn):
+    pm = robot.sagittal_model()
+    pd = pm.createData()
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        q = np.r_[rng.uniform(-1, 1, 2), rng.uniform(-1, 1), rng.uniform(-2.5, 2.5, 4)]
+        v = rng.uniform(-10, 10, 7)
+        a = rng.uniform(-50, 50, 7)
+        M = pin.crba(pm, pd, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        np.testing.assert_allclose(np.array(dyn.M(q)), M, atol=1e-8)
+        np.testing.assert_allclose(np.array(dyn.h(q, v)).ravel(), pin.nonLinearEffects(pm, pd, q, v), atol=1e-8)
+        np.testing.assert_allclose(np.array(dyn.inverse_dynamics(q, v, a)).ravel(), pin.rnea(pm, pd, q, v, a),
+                                   atol=1e-8)
+        pin.computeJointJacobians(pm, pd, q)
+        pin.framesForwardKinematics(pm, pd, q)
+        for foot in ("front_foot", "rear_foot"):
+            fid = pm.getFrameId(foot)
+            J = pin.getFrameJacobian(pm, pd, fid, pin.LOCAL_WORLD_ALIGNED)[[0, 2]]
+            np.testing.assert_allclose(np.array(dyn.foot_jacobian[foot](q)), J, atol=1e-8)
+            np.testing.assert_allclose(np.array(dyn.points[foot](q)).ravel(), pd.oMf[fid].translation[[0, 2]],
+                                       atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def fwd60(tmp_path_factory):
+    path = tmp_path_factory.mktemp("refs") / "fwd60.npz"
+    return to.reference(0.6, 0.0, out=path), path
+
+
+def test_forward_60_reference_satisfies_every_constraint(fwd60):
+    ref, _ = fwd60
+    assert ref.meta["status"] == "Solve_Succeeded"
+    checks = to.check_reference(ref)
+    assert set(checks) >= {"dynamics", "stance_feet", "friction", "voltage", "torque", "joint_speed", "clearance",
+                           "final_target", "swing_force", "min_normal_force", "joint_angle", "initial"}
+    assert max(checks.values()) <= 1e-6, checks
+    # the task: 60 cm forward, back on flat ground, level, about 400 ms of flight
+    assert ref.body[-1, 0] - ref.body[0, 0] == pytest.approx(0.6, abs=1e-6)
+    assert ref.n_fl * ref.dt == pytest.approx(0.4)
+    assert np.all(ref.f[ref.n_dc + ref.n_sc:] == 0)
+    assert np.all(ref.f[ref.n_dc:, :2] == 0)
+    # it actually jumps: upward take-off speed for the flight
+    assert ref.body[ref.n_dc + ref.n_sc, 4] > 1.0
+
+
+def test_integrating_the_solution_reproduces_its_trajectory(fwd60):
+    ref, _ = fwd60
+    Q1, V1 = to.integrate(ref, one_step=True)  # every step, from the solution's own knot
+    np.testing.assert_allclose(Q1, ref.q, atol=1e-9)
+    np.testing.assert_allclose(V1, ref.v, atol=1e-9)
+    Q, V = to.integrate(ref)  # open loop over the whole jump (measured drift ~2e-6)
+    np.testing.assert_allclose(Q, ref.q, atol=1e-4)
+    np.testing.assert_allclose(V, ref.v, atol=1e-4)
+
+
+def test_reference_cache_and_files(fwd60):
+    ref, path = fwd60
+    meta = json.loads(path.with_suffix(".json").read_text())
+    for key in ("task", "config", "status", "iterations", "solve_s", "code_version", "digest"):
+        assert key in meta
+    again = to.reference(0.6, 0.0, out=path)  # same inputs: the file is reused, no solve
+    assert again.meta["solve_s"] == ref.meta["solve_s"]
+    np.testing.assert_array_equal(again.q, ref.q)
+    other = to.reference(0.6, 0.0, out=path, config=to.TOConfig(n_fl=38))  # different inputs: solved anew
+    assert other.meta["digest"] != ref.meta["digest"] and other.n_fl == 38
+    back = to.Reference.load(path)
+    assert back.meta["digest"] == other.meta["digest"]
+    with np.load(path) as z:  # 1 ms interpolations are in the file
+        assert z["f_1ms"].shape == ((other.n_dc + other.n_sc) * 10, 4)
+        assert z["body_1ms"].shape[0] == (other.n_dc + other.n_sc + other.n_fl) * 10 + 1
+
+
+def test_first_trial_in_mujoco_lands_near_the_target(fwd60):
+    ref, _ = fwd60
+    cmd = ref.to_command()
+    np.testing.assert_allclose(cmd.u[::10][: ref.n_dc], ref.f[: ref.n_dc], atol=1e-9)
+    plant = sim.Plant(sim.PlantConfig(mode="3d", ground=sim.Ground.hard()))
+    log = sim.run_trial(plant, cmd, 1.5)
+    assert log.takeoff_t is not None and log.touchdown_t is not None
+    flight = log.touchdown_t - log.takeoff_t
+    assert 0.3 < flight < 0.5
+    assert not log.crashed and not log.bad_landing
+    e = log.eval_state
+    assert abs(e[0] - log.x[0] - 0.6) < 0.25
+    assert abs(log.x[-1] - log.x[0] - 0.6) < 0.25
+
+
+def test_box_reference_lands_all_feet_on_the_box():
+    task = to.JumpTask(0.5, 0.2)
+    ref = to.solve(task)
+    checks = to.check_reference(ref)
+    assert max(checks.values()) <= 1e-6, checks
+    box = to.box_for(task, to.TOConfig())
+    dyn = to.SagittalDynamics()
+    for foot in ("front_foot", "rear_foot"):
+        p = np.array(dyn.points[foot](ref.q[-1])).ravel()
+        assert p[0] > box.front_x
+        assert p[1] == pytest.approx(0.2 + robot.RobotParams.default().foot_radius, abs=1e-6)
+    assert ref.q[-1, 1] == pytest.approx(0.2 + to.TOConfig().landing_height)
+
+
+def test_infeasible_task_raises_clearly():
+    with pytest.raises(RuntimeError, match="failed"):
+        to.solve(to.JumpTask(3.0), to.TOConfig(max_iter=30))
