@@ -74,7 +74,7 @@ def to_json(obj) -> str:
 
 @lru_cache(maxsize=1)
 def code_version() -> str:
-    """The package version plus the git commit (and '+dirty') when run from a checkout."""
+    """The package version plus the git commit (and '.dirty' if the code differs from it) in a checkout."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
@@ -85,8 +85,9 @@ def code_version() -> str:
     try:
         sha = subprocess.run(["git", "-C", str(root), "rev-parse", "--short=12", "HEAD"], capture_output=True,
                              text=True, timeout=5, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=5).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no", "--",
+                                "jumpilc_core", "pyproject.toml", "environment.lock"],
+                               capture_output=True, text=True, timeout=5).stdout.strip()  # code, not data
         return f"{v}+g{sha}{'.dirty' if dirty else ''}"
     except (OSError, subprocess.SubprocessError):
         return v
