@@ -241,12 +241,116 @@ def _run_reference(args: argparse.Namespace) -> int:
     return 0
 
 
+# ----------------------------------------------------------------------------------------- learn
+def _ground_arg(text: str):
+    """argparse type: 'hard', 'soft' or 'K,D' (N/m, N*s/m)."""
+    from . import sim
+
+    if text in ("hard", "soft"):
+        return sim.Ground.named(text)
+    try:
+        k, d = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"ground must be hard, soft or K,D (N/m,N*s/m), got {text!r}") from None
+    if k <= 0 or d < 0:
+        raise argparse.ArgumentTypeError("ground stiffness must be > 0 and damping >= 0")
+    return sim.Ground(k, d)
+
+
+def _build_learn(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc learn``."""
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--reference", type=Path, metavar="REF.npz", help="start from a trajectory-optimised reference")
+    src.add_argument("--skill", type=Path, metavar="SKILL.npz",
+                     help="start from a learned skill (Stage III only, its joint reference reused)")
+    p.add_argument("--target-x", type=_positive_float, required=True, metavar="M", help="forward jump distance, m")
+    p.add_argument("--target-z", type=_nonnegative_float, default=0.0, metavar="M",
+                   help="landing surface height, m (a box for z > 0) (default: %(default)s)")
+    p.add_argument("--target-pitch", type=float, default=0.0, metavar="DEG",
+                   help="final pitch, degrees, nose-down positive (default: %(default)s)")
+    p.add_argument("--ground", type=_ground_arg, default="hard", metavar="hard|soft|K,D",
+                   help="ground of the simulated plant (unknown to the learner) (default: hard)")
+    p.add_argument("--payload-kg", type=_nonnegative_float, default=0.0, metavar="KG",
+                   help="payload on the trunk, unknown to the learner (default: %(default)s)")
+    p.add_argument("--planar", action="store_true", help="planar plant (x, z, pitch) instead of the 3D free base")
+    p.add_argument("--method", choices=("proposed",), default="proposed", help="learning method (default: %(default)s)")
+    p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
+                   help="QP solver through qpsolvers (default: %(default)s)")
+    p.add_argument("--max-trials", type=int, default=20, metavar="N", help="trial cap (default: %(default)s)")
+    p.add_argument("--duration", type=_positive_float, default=1.5, metavar="S",
+                   help="simulated length of each trial, s (default: %(default)s)")
+    p.add_argument("--out", type=Path, required=True, metavar="RUN", help="run folder (resumed if it exists)")
+
+
+def _run_learn(args: argparse.Namespace) -> int:
+    """Learn a jump over simulated trials; one line per trial, a JSON summary last."""
+    import dataclasses
+    import math
+
+    from tqdm import tqdm
+
+    from . import ilc
+
+    target = ilc.Target(args.target_x, args.target_z, math.radians(args.target_pitch))
+    if args.reference is not None:
+        start, cfg = ilc.Start.from_reference(args.reference), ilc.ILCConfig()
+    else:
+        start, cfg = ilc.Start.from_skill(args.skill), ilc.ILCConfig(stages="goal")
+    cfg = dataclasses.replace(cfg, solver=args.qp_solver)
+    plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg,
+                          mode="planar" if args.planar else "3d")
+    bar = tqdm(total=args.max_trials, unit="trial", desc=f"learn {args.out.name}", file=sys.stderr,
+               disable=not sys.stderr.isatty())
+
+    def line(row):
+        bar.update(1)
+        qp = "-" if row["qp_solve_s"] is None else f"{row['qp_solve_s']:.2f} s"
+        tqdm.write(f"trial {row['k']:3d}  stage {row['stage']}  e_x {row['e_x_cm']:+7.2f} cm  "
+                   f"e_z {row['e_z_cm']:+7.2f} cm  e_theta {row['e_theta_deg']:+7.2f} deg  "
+                   f"{'BAD LANDING  ' if row['bad_landing'] else ''}{'CRASH  ' if row['crashed'] else ''}QP {qp}",
+                   file=sys.stdout)
+
+    summary = ilc.learn(start, target, args.out, plant, cfg, max_trials=args.max_trials, duration=args.duration,
+                        method=args.method, on_trial=line)
+    bar.close()
+    last = summary["trials"][-1]
+    _print_json({"run": str(args.out), "source": "simulation", "method": args.method,
+                 "reached_at_trial": summary["reached_at_trial"], "trials": len(summary["trials"]),
+                 "final_e_x_cm": _round(last["e_x_cm"], 2), "final_e_z_cm": _round(last["e_z_cm"], 2),
+                 "final_e_theta_deg": _round(last["e_theta_deg"], 2),
+                 "bad_landings": sum(r["bad_landing"] for r in summary["trials"]),
+                 "crashes": sum(r["crashed"] for r in summary["trials"])})
+    return 0
+
+
+def _build_skill(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc skill``."""
+    sub = p.add_subparsers(dest="skill_command", required=True, metavar="{export}")
+    ex = sub.add_parser("export", help="save a run's learned jump as a skill",
+                        description="Save a run's learned force profile, joint reference and body trajectory.")
+    ex.add_argument("run", type=Path, metavar="RUN", help="a learning run folder")
+    ex.add_argument("--out", type=Path, required=True, metavar="SKILL.npz", help="skill file (+ .json)")
+
+
+def _run_skill(args: argparse.Namespace) -> int:
+    """Export a skill from a run folder."""
+    from . import ilc
+
+    path = ilc.export_skill(args.run, args.out)
+    meta = json.loads(path.with_suffix(".json").read_text())
+    _print_json({"skill": str(path), "from_run": meta["from_run"], "trial": meta["trial"], "reached": meta["reached"],
+                 "target": meta["target"]})
+    return 0
+
+
 COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "demo": (_build_demo, _run_demo,
              "simulate one hand-set jump (MuJoCo), save the trial log (.npz) and its plot (.png/.pdf)"),
     "info": (_build_info, _run_info, "print robot facts (mass kg, joints, motor model, limits) and versions as JSON"),
     "reference": (_build_reference, _run_reference,
                   "trajectory-optimise a jump reference (CasADi + IPOPT) into data/references/NAME.npz"),
+    "learn": (_build_learn, _run_learn, "learn a jump's force profile over simulated trials (three-stage ILC)"),
+    "skill": (_build_skill, _run_skill, "export a learned jump as a skill for simple-to-hard transfer"),
     "ingest": (_build_ingest, _run_ingest,
                "convert an OptiTrack Motive CSV take (+ robot log) into a hardware trial log (.npz); JSON summary"),
 }

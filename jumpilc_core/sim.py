@@ -19,8 +19,8 @@ Design
       f_t = K_t * (a - p_xy) - D_t * v_xy  (a stick anchor), limited to |f_t| <= mu * f_z,
 
   where z0 = terrain height under the foot + foot radius. The actuator's ``ctrl`` switches the
-  contact on when the foot penetrates (updated at 1 kHz) and scales friction back into the cone;
-  the anchor moves when the foot slides. Damping enters MuJoCo's implicit integrator through the
+  contact on when the foot penetrates and scales friction back into the cone (updated before every
+  0.5 ms physics step); the anchor moves when the foot slides. Damping enters MuJoCo's implicit integrator through the
   actuators' velocity gain, so D = 3e3 N*s/m on a 0.2 kg foot is stable at 0.5 ms. Trunk and thighs
   (knees) collide rigidly with the floor and boxes (a crash); feet collide rigidly with box *sides*
   only: each box has a foot-collision copy whose top is ``Box.rigid_margin`` below its compliant top.
@@ -269,11 +269,11 @@ class Plant:
         m, d = self.model, self.data
         out = np.empty(12) if tau_applied is None else tau_applied
         _, qvel, _, act_len, act_vel, _, _, gainprm, ctrl = self._bufs
-        _actuate_kernel(tau_cmd, qvel, act_len, act_vel, gainprm, ctrl, self._iidx, self._fprm, self._boxes,
-                        self._gstate, out)
-        mujoco.mj_step2(m, d)
-        for _ in range(self.n_sub - 1):
-            mujoco.mj_step1(m, d)
+        _motor_apply_kernel(tau_cmd, qvel, ctrl, self._iidx, self._fprm, out)
+        for k in range(self.n_sub):
+            if k:
+                mujoco.mj_step1(m, d)
+            _ground_kernel(act_len, act_vel, gainprm, ctrl, self._iidx, self._fprm, self._boxes, self._gstate)
             mujoco.mj_step2(m, d)
         mujoco.mj_step1(m, d)  # kinematics, actuator lengths/velocities of the new state
         self.t += self.config.control_dt
@@ -305,14 +305,19 @@ def _motor_kernel(tau_cmd, qd, fprm, out):
 
 
 @numba.njit(cache=True)
-def _actuate_kernel(tau_cmd, qvel, act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate, tau_out):
-    """Motor model into the motor actuators; ground contact switching, anchors and friction cone."""
+def _motor_apply_kernel(tau_cmd, qvel, ctrl, iidx, fprm, tau_out):
+    """Motor model (torque limit, battery band at the measured speed) into the motor actuators."""
     qd = np.empty(12)
     for i in range(12):
         qd[i] = qvel[iidx[_I_JV + i]]
     _motor_kernel(tau_cmd, qd, fprm, tau_out)
     for i in range(12):
         ctrl[iidx[_I_MOTOR + i]] = tau_out[i]
+
+
+@numba.njit(cache=True)
+def _ground_kernel(act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate):
+    """Ground contact switching, friction anchors and friction cone for the coming physics step."""
     K, D, Kt, Dt, mu, r = fprm[_F_K], fprm[_F_D], fprm[_F_KT], fprm[_F_DT], fprm[_F_MU], fprm[_F_R]
     for f in range(4):
         gx, gy, gn = iidx[_I_GX + f], iidx[_I_GY + f], iidx[_I_GN + f]
@@ -517,7 +522,7 @@ def _rollout_loop():
     for f in (step1, step2):
         f.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
         f.restype = None
-    sense, actuate, control_kernel = _sense_kernel, _actuate_kernel, control.control_kernel
+    sense, motor, ground, control_kernel = _sense_kernel, _motor_apply_kernel, _ground_kernel, control.control_kernel
 
     @numba.njit
     def loop(m_ptr, d_ptr, n, n_sub, dt, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm, ctrl,
@@ -525,10 +530,11 @@ def _rollout_loop():
         for k in range(n):
             crash[k] = sense(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, sensors[k])
             control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u)
-            actuate(commands[k, 24:36], qvel, act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate, applied[k])
-            step2(m_ptr, d_ptr)
-            for _ in range(n_sub - 1):
-                step1(m_ptr, d_ptr)
+            motor(commands[k, 24:36], qvel, ctrl, iidx, fprm, applied[k])
+            for s in range(n_sub):
+                if s:
+                    step1(m_ptr, d_ptr)
+                ground(act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate)
                 step2(m_ptr, d_ptr)
             step1(m_ptr, d_ptr)
 

@@ -251,13 +251,17 @@ class Reference:
         return self.v[:, 3:]
 
     def force_1ms(self) -> np.ndarray:
-        """f_d interpolated linearly to 1 ms over the contact phases, (N_c * 10, 4), N; zero after take-off."""
+        """f_d at 1 ms over the contact phases, (N_c * 10, 4), N: linear between knots of the same phase,
+        the phase's last knot held to its end (no ramp towards the next phase's zero)."""
         n_c = self.n_dc + self.n_sc
-        t1 = np.arange(int(round(n_c * self.dt / 0.001))) * 0.001
-        tk = self.t[:n_c]
-        out = np.stack([np.interp(t1, tk, self.f[:n_c, j]) for j in range(4)], axis=1)
-        # the rear-leg phase starts with the front force off: no interpolation across the switch
-        out[t1 >= self.n_dc * self.dt - 1e-9, :2] = 0.0
+        steps = int(round(self.dt / 0.001))
+        t1 = np.arange(n_c * steps) * 0.001
+        out = np.zeros((len(t1), 4))
+        for cols, n_end in (((0, 1), self.n_dc), ((2, 3), n_c)):
+            tk = self.t[:n_end]
+            sel = t1 < n_end * self.dt - 1e-9
+            for j in cols:
+                out[sel, j] = np.interp(t1[sel], tk, self.f[:n_end, j])  # np.interp holds the last knot
         return out
 
     def body_1ms(self) -> np.ndarray:

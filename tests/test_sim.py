@@ -65,11 +65,14 @@ def test_force_penetration_slope_is_stiffness(ground):
 def test_drop_test_shows_requested_damping(ground):
     """Drop the robot from 4 cm with its joints PD-held and regress each foot's measured normal force.
 
-    Method: for every 1 ms sample in which a foot pushes (positive normal force), take its sinkage p
-    (foot-centre height below terrain + radius, from the foot's world position) and sinkage rate
-    dp/dt (from the foot-site velocity, MuJoCo's own kinematics) and fit f = K p + D dp/dt by least
-    squares over all four feet. The fitted D (and K) must match the requested values within 10 %;
-    the impact must also be strong enough that the damping term dominates somewhere.
+    Method: after every 1 ms step, recompute MuJoCo's forward dynamics at the new state (mj_forward,
+    no integration) so that the foot forces and the feet's state belong to the same instant; for
+    every sample in which a foot pushes (positive normal force) take its sinkage p (foot-centre
+    height below terrain + radius, from the foot's world position) and sinkage rate dp/dt (from the
+    foot-site velocity, MuJoCo's own kinematics) and fit f = K p + D dp/dt by least squares over all
+    four feet. The fitted D (and K) must match the requested values within 10 %; the impact must be
+    strong enough that the damping term dominates somewhere; and, the ground being overdamped,
+    the robot must not bounce off it.
     """
     plant = sim.Plant(sim.PlantConfig(ground=ground))
     h = plant.settle_height(0.0, SQ)
@@ -80,10 +83,15 @@ def test_drop_test_shows_requested_damping(ground):
     site = [m.site(f"{leg}_foot").id for leg in robot.LEGS]
     vel = np.zeros(6)
     P_, V_, F_ = [], [], []
+    airborne_after_impact = False
+    touched = False
     for _ in range(600):
         plant.sense(row)
         plant.step(100.0 * (q_target - row[13:25]) - 2.0 * row[25:37])
+        mujoco.mj_forward(m, d)
         f = plant.foot_forces()[:, 2]
+        touched |= bool(f.any())
+        airborne_after_impact |= touched and not f.any()
         for i, s in enumerate(site):
             z = d.site_xpos[s, 2]
             mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, s, vel, 0)
@@ -96,6 +104,7 @@ def test_drop_test_shows_requested_damping(ground):
     assert D == pytest.approx(ground.damping, rel=0.10)
     assert K == pytest.approx(ground.stiffness, rel=0.10)
     assert np.max(np.abs(np.array(V_)) * ground.damping) > 20.0  # the impact exercised the damper
+    assert not airborne_after_impact
 
 
 def test_mujoco_direct_solref_is_not_n_per_m():

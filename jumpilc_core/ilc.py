@@ -1,0 +1,579 @@
+"""The three-stage iterative learning controller (paper Sec. III-D) and learning runs.
+
+Design
+------
+Data flow: reference or skill -> command (joint reference + force profile u_k) -> trial (simulated
+or hardware) -> trial log -> :func:`ilc_update` -> u_{k+1}. The update is a pure function of the
+trial log, the current force profile, the body reference and the stage; it never sees simulator state.
+
+The QP (sparse lifted form). Variables: the free input changes Delta_u (stance legs only, 1 ms,
+t < N_c) and the predicted state changes Delta_x_1..N of the SRB model (:mod:`jumpilc_core.srb`)
+with Delta_x_{t+1} = A Delta_x_t + B_{k,t} Delta_u_t as equality constraints. Cost:
+
+    sum_{t in S_i} (e_{k,t} - Delta_x_t)^T Q^e (e_{k,t} - Delta_x_t) + Delta_u^T Q^u Delta_u,
+
+e_{k,t} = x_ref,t - x_{k,t}, stage windows S1 = [1, N_c] (contact priority), S2 = [N_dc, N] (hybrid),
+S3 = {N} (goal priority); 'whole' = [1, N] (the ILC-MPC baseline). It is the paper's compact QP
+(W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e) without forming G: eliminating Delta_x gives exactly that
+QP (tested). Constraints on u_{k+1} = u_k + Delta_u: f_min <= f_z <= f_max and |f_x| <= mu f_z on
+scheduled stance legs, zero force on swing legs and in flight (those entries are not variables),
+and per motor the feed-forward torque T_{k,t} u_{k+1} (T = -J(q_{k,t})^T R_{k,t}^T / 2 per foot, the
+controller's map) within the torque limit and the battery band at the measured joint speed
+[(-V - sigma qd)/rho, (V - sigma qd)/rho]. Solved with qpsolvers + OSQP (tight tolerances,
+polishing) or Clarabel; every constraint is then re-checked by independent code
+(:func:`check_force_profile`). Default solver: Clarabel (interior point), because on this QP
+(2000 input variables, 10^4 constraint rows) OSQP needed about 1000 ADMM iterations for 1e-6
+accuracy in Stage III (0.3 s) and did not converge within 50000 in Stage I, while Clarabel solves
+every stage to 1e-10 in 0.15-0.25 s; both give the same solution (tested).
+
+Runs (:func:`learn`): a folder with ``config.json``, ``trials/trial_NNN.npz`` (trial logs),
+``forces/u_NNN.npy`` (the force profile each trial executed) and ``summary.json``; atomic writes,
+nothing overwritten, a killed run resumes from its last complete trial with identical results.
+Errors reported as actual minus target at t = N (the paper's figures): e_x, e_z (cm), e_theta (deg).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import control, files, robot, srb, trial
+
+STAGES = {1: "contact priority", 2: "hybrid", 3: "goal priority", 0: "whole trajectory"}
+
+
+class ILCError(RuntimeError):
+    """A learning update failed (infeasible QP, solver failure, constraint violation)."""
+
+
+@dataclass(frozen=True)
+class ILCConfig:
+    """Settings of the learner (SI units; weights as in the paper)."""
+
+    stage1_trials: int = 5
+    stage2_trials: int = 5
+    qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
+    qu: float = 1e-5
+    mu: float = 0.6
+    f_min: float = 5.0  # N per 2D leg (two feet)
+    f_max: float = 500.0
+    tol_x: float = 0.01
+    tol_z: float = 0.02
+    tol_pitch: float = float(np.deg2rad(2.0))
+    solver: str = "clarabel"  # or "osqp" (see the module docstring for why Clarabel is the default)
+    check_tol: float = 1e-6
+    stages: str = "three"  # 'three' (proposed), 'goal' (Stage III only: skills), 'whole' (ILC-MPC)
+
+    def stage(self, k: int) -> int:
+        """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""
+        if self.stages == "whole":
+            return 0
+        if self.stages == "goal":
+            return 3
+        if k <= self.stage1_trials:
+            return 1
+        if k <= self.stage1_trials + self.stage2_trials:
+            return 2
+        return 3
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Sample counts at 1 ms: all-leg contact ``n_dc``, end of contact ``n_c``, evaluation instant ``n``."""
+
+    n_dc: int
+    n_c: int
+    n: int
+    dt: float = 0.001
+
+    @classmethod
+    def of(cls, command: control.JumpCommand) -> "Schedule":
+        """The schedule of a command."""
+        dt = command.u_dt
+        return cls(int(round(command.t_dc / dt)), int(round(command.t_contact / dt)), command.n_eval, dt)
+
+    def window(self, stage: int) -> np.ndarray:
+        """Instants t (1..N) whose errors the stage weighs."""
+        return {1: np.arange(1, self.n_c + 1), 2: np.arange(self.n_dc, self.n + 1), 3: np.array([self.n]),
+                0: np.arange(1, self.n + 1)}[stage]
+
+    def stance_mask(self) -> np.ndarray:
+        """(n_c, 4) True where u may be non-zero: front legs during all-leg contact, rear legs in contact."""
+        m = np.zeros((self.n_c, 4), bool)
+        m[: self.n_dc, :2] = True
+        m[:, 2:] = True
+        return m
+
+
+# ============================================================================================
+# Torque map and constraint check
+# ============================================================================================
+def torque_map(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None) -> np.ndarray:
+    """(n_c, 4 legs, 3 joints, 2) coefficients C with tau_ff[leg] = C[leg] @ (u_pair_x, u_pair_z), N*m per N.
+
+    The controller's map: each foot gets half its pair's force, tau = -J(q)^T R^T (u/2), with the
+    log's measured joint angles and trunk orientation (vectorised numpy; the kernel is in control).
+    """
+    desc = robot.load_description(params)
+    g = robot.leg_geometry(params)
+    l1, l2 = g.thigh_length, g.calf_length
+    R = trial.quat_to_matrix(log.base_quat[:n_c])  # world <- trunk
+    out = np.empty((n_c, 4, 3, 2))
+    q = log.q[:n_c].reshape(n_c, 4, 3)
+    for leg_i, leg in enumerate(robot.LEGS):
+        ly = desc.joint(f"{leg}_thigh_joint").xyz[1]
+        q0, q1, q2 = q[:, leg_i, 0], q[:, leg_i, 1], q[:, leg_i, 2]
+        s0, c0, s1, c1 = np.sin(q0), np.cos(q0), np.sin(q1), np.cos(q1)
+        s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
+        pz = -l1 * c1 - l2 * c12
+        J = np.zeros((n_c, 3, 3))
+        J[:, 1, 0] = -s0 * ly - c0 * pz
+        J[:, 2, 0] = c0 * ly - s0 * pz
+        d1x, d1z, d2x, d2z = -l1 * c1 - l2 * c12, l1 * s1 + l2 * s12, -l2 * c12, l2 * s12
+        J[:, 0, 1], J[:, 1, 1], J[:, 2, 1] = d1x, -s0 * d1z, c0 * d1z
+        J[:, 0, 2], J[:, 1, 2], J[:, 2, 2] = d2x, -s0 * d2z, c0 * d2z
+        M = -0.5 * np.einsum("tji,tkj->tik", J, R)  # -J^T R^T / 2 : (n_c, 3 joints, 3 world axes)
+        out[:, leg_i] = M[:, :, [0, 2]]
+    return out
+
+
+def torque_bounds(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None):
+    """(lo, hi) per motor (n_c, 12), N*m: torque limit and battery band at the log's joint speeds."""
+    p = params or robot.RobotParams.default()
+    qd = log.qd[:n_c]
+    lo = np.maximum(-p.torque_limit, (-p.battery_voltage - p.sigma * qd) / p.rho)
+    hi = np.minimum(p.torque_limit, (p.battery_voltage - p.sigma * qd) / p.rho)
+    return lo, np.maximum(hi, lo)
+
+
+def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
+                        params: robot.RobotParams | None = None) -> dict:
+    """Largest violation (>= 0) per constraint family of force profile ``u`` (n_c, 4) for the next trial.
+
+    Independent of the QP's matrices: loops over instants and uses the controller's own Jacobian
+    kernel (:func:`jumpilc_core.control.leg_jacobian`) and rotation.
+    """
+    p = params or robot.RobotParams.default()
+    desc = robot.load_description(params)
+    g = robot.leg_geometry(params)
+    ly = [desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS]
+    mask = sched.stance_mask()
+    viol = {"swing_zero": 0.0, "normal_force": 0.0, "friction": 0.0, "torque": 0.0, "voltage": 0.0}
+    swing = np.abs(u[~mask]).max() if (~mask).any() else 0.0
+    viol["swing_zero"] = float(swing)
+    R_all = trial.quat_to_matrix(log.base_quat[: sched.n_c])
+    J = np.empty((3, 3))
+    for t in range(sched.n_c):
+        for pair in (0, 1):
+            if not mask[t, 2 * pair]:
+                continue
+            fx, fz = u[t, 2 * pair], u[t, 2 * pair + 1]
+            viol["normal_force"] = max(viol["normal_force"], cfg.f_min - fz, fz - cfg.f_max)
+            viol["friction"] = max(viol["friction"], abs(fx) - cfg.mu * fz)
+            f_world = np.array([fx, 0.0, fz]) / 2
+            for leg in ((0, 1) if pair == 0 else (2, 3)):
+                q = log.q[t, 3 * leg:3 * leg + 3]
+                control.leg_jacobian(q[0], q[1], q[2], ly[leg], g.thigh_length, g.calf_length, J)
+                tau = -J.T @ (R_all[t].T @ f_world)
+                qd = log.qd[t, 3 * leg:3 * leg + 3]
+                viol["torque"] = max(viol["torque"], float(np.abs(tau).max() - p.torque_limit))
+                volt = p.rho * tau + p.sigma * qd
+                viol["voltage"] = max(viol["voltage"], float((np.abs(volt) - p.battery_voltage).max()))
+    return {k: max(0.0, float(v)) for k, v in viol.items()}
+
+
+# ============================================================================================
+# The update
+# ============================================================================================
+def body_errors(log: trial.TrialLog, body_ref: np.ndarray, n: int) -> np.ndarray:
+    """e_{k,t} = x_ref,t - x_{k,t} for t = 0..n (n+1, 6); x measured from the trial's start."""
+    x = log.body_state()[: n + 1].copy()
+    if len(x) < n + 1:
+        raise ILCError(f"trial log has {len(x)} samples, the schedule needs {n + 1}")
+    x[:, 0] -= log.x[0]
+    return body_ref[: n + 1] - x
+
+
+def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
+               cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
+               trial_index: int | None = None) -> tuple[np.ndarray, dict]:
+    """One learning step: the next force profile u_{k+1} (n_c, 4) and a report (errors, solve time, checks)."""
+    import qpsolvers
+    import scipy.sparse as sp
+
+    name = f"trial {trial_index}" if trial_index is not None else "this trial"
+    t0 = time.perf_counter()
+    n, n_c, dt = sched.n, sched.n_c, sched.dt
+    e = body_errors(log, body_ref, n)
+    B = srb.input_matrices(log, n_c, model, dt, params)
+    mask = sched.stance_mask()
+    free = np.flatnonzero(mask.ravel())  # indices into u.ravel() (t-major, 4 columns)
+    nu = len(free)
+    col_of = -np.ones(n_c * 4, int)
+    col_of[free] = np.arange(nu)
+    win = sched.window(stage)
+    Qe = np.asarray(cfg.qe, float)
+    # chain of predicted state changes over the contact part of the window: Delta_x_t, t = t_a..N_c
+    t_a = int(min(win.min(), n_c))
+    chain = np.arange(t_a, n_c + 1)
+    nx = 6 * len(chain)
+    ix = lambda t: nu + 6 * (np.asarray(t) - t_a)  # noqa: E731  column of Delta_x_t
+
+    rows, cols, vals = [], [], []
+    # Delta_x_{t_a} = G_{t_a} Delta_u: the lifted matrix's row block, built by recursion
+    G = srb.lifted_matrix(B, [t_a], dt)[0][:, free]
+    gr, gc = np.nonzero(G)
+    rows.append(gr)
+    cols.append(gc)
+    vals.append(-G[gr, gc])
+    for i in range(6):
+        rows.append(np.array([i]))
+        cols.append(np.array([ix(t_a) + i]))
+        vals.append(np.array([1.0]))
+    # chain: Delta_x_{t+1} - A Delta_x_t - B_t Delta_u_t = 0 for t = t_a..N_c-1
+    tt = chain[:-1]
+    r0 = 6 + 6 * (tt - t_a)
+    for i in range(6):
+        rows += [r0 + i, r0 + i]
+        cols += [ix(tt + 1) + i, ix(tt) + i]
+        vals += [np.ones(len(tt)), -np.ones(len(tt))]
+    for i in range(3):
+        rows.append(r0 + i)
+        cols.append(ix(tt) + 3 + i)
+        vals.append(-dt * np.ones(len(tt)))
+    tb, ib, jb = np.nonzero(B[t_a:n_c])
+    tb = tb + t_a
+    keep = mask[tb, jb]
+    tb, ib, jb = tb[keep], ib[keep], jb[keep]
+    rows.append(6 + 6 * (tb - t_a) + ib)
+    cols.append(col_of[4 * tb + jb])
+    vals.append(-B[tb, ib, jb])
+    n_eq = 6 * len(chain)
+    Aeq = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(n_eq, nu + nx))
+    beq = np.zeros(n_eq)
+
+    # cost: window instants in contact weigh their own Delta_x_t; flight instants weigh
+    # A^(t - N_c) Delta_x_{N_c} (no input in flight), summed into one 6x6 block
+    P = sp.lil_matrix((nu + nx, nu + nx))
+    P.setdiag(np.r_[np.full(nu, 2 * cfg.qu), np.zeros(nx)])
+    qvec = np.zeros(nu + nx)
+    in_c = win[win <= n_c]
+    for i in range(6):
+        idx = ix(in_c) + i
+        P[idx, idx] = 2 * Qe[i]
+        qvec[idx] = -2 * Qe[i] * e[in_c, i]
+    fl = win[win > n_c]
+    if len(fl):
+        H = np.zeros((6, 6))
+        g = np.zeros(6)
+        Am = srb.state_matrix(dt)
+        Apow = np.eye(6)
+        want = set(fl.tolist())
+        for t in range(n_c + 1, int(fl.max()) + 1):  # A^(t - N_c), one step at a time
+            Apow = Am @ Apow
+            if t in want:
+                H += Apow.T @ np.diag(Qe) @ Apow
+                g += Apow.T @ (Qe * e[t])
+        blk = ix(n_c) + np.arange(6)
+        P[np.ix_(blk, blk)] = P[np.ix_(blk, blk)].toarray() + 2 * H
+        qvec[blk] += -2 * g
+    P = P.tocsc()
+
+    # inequalities on u_{k+1} = u_k + Delta_u
+    uk = np.asarray(u_k, float).reshape(n_c, 4)
+    G_rows, G_cols, G_vals, h = [], [], [], []
+    r = 0
+    lb = np.full(nu + nx, -np.inf)
+    ub = np.full(nu + nx, np.inf)
+    families = []
+    for pair in (0, 1):
+        ts = np.flatnonzero(mask[:, 2 * pair])
+        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
+        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
+        lb[cz] = cfg.f_min - uz
+        ub[cz] = cfg.f_max - uz
+        for sgn in (1.0, -1.0):  # sgn*ux - mu*uz <= 0
+            k = len(ts)
+            G_rows += [r + np.arange(k)] * 2
+            G_cols += [cx, cz]
+            G_vals += [np.full(k, sgn), np.full(k, -cfg.mu)]
+            h.append(-(sgn * ux - cfg.mu * uz))
+            families += ["friction"] * k
+            r += k
+    C = torque_map(log, n_c, params)
+    lo, hi = torque_bounds(log, n_c, params)
+    for leg in range(4):
+        pair = 0 if leg < 2 else 1
+        ts = np.flatnonzero(mask[:, 2 * pair])
+        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
+        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
+        for j in range(3):
+            ax, az = C[ts, leg, j, 0], C[ts, leg, j, 1]
+            tau_k = ax * ux + az * uz
+            m = 3 * leg + j
+            for sgn, bound in ((1.0, hi[ts, m]), (-1.0, -lo[ts, m])):
+                k = len(ts)
+                G_rows += [r + np.arange(k)] * 2
+                G_cols += [cx, cz]
+                G_vals += [sgn * ax, sgn * az]
+                h.append(bound - sgn * tau_k)
+                families += ["torque/voltage"] * k
+                r += k
+    Gin = sp.csc_matrix((np.concatenate(G_vals), (np.concatenate(G_rows), np.concatenate(G_cols))),
+                        shape=(r, nu + nx))
+    hin = np.concatenate(h)
+    if np.any(lb > ub + 1e-12):
+        raise ILCError(f"{name}: normal-force bounds are empty (f_min > f_max)")
+    build_s = time.perf_counter() - t0
+    opts = {"osqp": dict(eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=200000, verbose=False),
+            "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, verbose=False)}
+    t1 = time.perf_counter()
+    z = qpsolvers.solve_qp(P, qvec, Gin, hin, Aeq, beq, lb, ub, solver=cfg.solver, **opts.get(cfg.solver, {}))
+    solve_s = time.perf_counter() - t1
+    if z is None or not np.all(np.isfinite(z)):
+        # name the family that cannot be met at the current u_k (a quick feasibility probe)
+        slack = hin - Gin[:, :nu] @ np.zeros(nu)
+        worst = families[int(np.argmin(slack))] if len(slack) else "unknown"
+        raise ILCError(f"{name}: the {STAGES[stage]} QP failed with {cfg.solver} (infeasible or not converged); "
+                       f"tightest constraint family at the current profile: {worst}")
+    du = np.zeros(n_c * 4)
+    du[free] = z[:nu]
+    u_next = uk + du.reshape(n_c, 4)
+    u_next[~mask] = 0.0
+    checks = check_force_profile(u_next, log, sched, cfg, params)
+    bad = {k: v for k, v in checks.items() if v > cfg.check_tol}
+    if bad:
+        raise ILCError(f"{name}: the QP solution violates {', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
+    dxn = z[nu:].reshape(-1, 6)[-1].copy()  # Delta_x at N_c, carried through the flight
+    dxn[:3] += (n - n_c) * dt * dxn[3:]
+    report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": solve_s, "n_variables": int(nu + nx),
+              "n_input_variables": int(nu), "checks": checks, "predicted_final_error": (dxn - e[n]).tolist(),
+              "solver": cfg.solver}
+    return u_next, report
+
+
+# ============================================================================================
+# Targets, starts, skills
+# ============================================================================================
+@dataclass(frozen=True)
+class Target:
+    """A jump target in the paper's (x, z) notation: forward distance x (m), landing height z (m), pitch (rad)."""
+
+    x: float
+    z: float = 0.0
+    pitch: float = 0.0
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (SI units)."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class Start:
+    """What a learning run starts from: a command (joint reference, u_1), the body reference, its own target."""
+
+    command: control.JumpCommand
+    body_ref: np.ndarray  # (N+1, 6) at 1 ms, x from the start
+    source_target: Target
+    kind: str  # 'reference' or 'skill'
+    source: str  # file it came from
+    digest: str
+
+    @classmethod
+    def from_reference(cls, path: str | Path) -> "Start":
+        """From a trajectory-optimised reference file (``to.Reference``)."""
+        from . import to
+
+        ref = to.Reference.load(path)
+        body = ref.body_1ms()
+        body[:, 0] -= body[0, 0]
+        task = ref.meta["task"]
+        surface = task["z"] if task.get("box_height") is None else task["box_height"]
+        return cls(ref.to_command(), body, Target(task["x"], surface, task.get("pitch", 0.0)), "reference",
+                   str(path), ref.meta.get("digest", ""))
+
+    @classmethod
+    def from_skill(cls, path: str | Path) -> "Start":
+        """From a skill exported by :func:`export_skill`."""
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta_json"]))
+            cmd = control.JumpCommand.from_arrays(z, name=meta.get("name", "skill"), meta={"source": "skill"})
+            body = np.array(z["body_ref"])
+        t = meta["target"]
+        return cls(cmd, body, Target(t["x"], t["z"], t["pitch"]), "skill", str(path), meta["digest"])
+
+    def target_state(self, target: Target) -> np.ndarray:
+        """The body reference with its final state shifted to ``target`` (x, z by the difference; pitch set)."""
+        body = self.body_ref.copy()
+        body[-1, 0] += target.x - self.source_target.x
+        body[-1, 1] += target.z - self.source_target.z
+        body[-1, 2] = target.pitch
+        return body
+
+
+def export_skill(run: str | Path, out: str | Path) -> Path:
+    """Save a run's learned jump (last trial's force profile, joint reference, body trajectories) as a skill."""
+    run = Path(run)
+    cfg = json.loads((run / "config.json").read_text())
+    summary = json.loads((run / "summary.json").read_text())
+    rows = summary["trials"]
+    if not rows:
+        raise ILCError(f"{run}: no trials to export")
+    k = summary.get("reached_at_trial") or rows[-1]["k"]
+    start = _start_from_config(cfg)
+    u = np.load(run / "forces" / f"u_{k:03d}.npy")
+    cmd = start.command.with_u(u)
+    log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
+    target = Target(**cfg["target"])
+    body_ref = start.target_state(target)
+    meta = {"name": Path(out).stem, "target": target.to_dict(), "from_run": str(run), "trial": k,
+            "reached": summary.get("reached_at_trial") is not None, "source": cfg["start"],
+            "code_version": files.code_version()}
+    arrays = {**cmd.to_arrays(), "body_ref": body_ref, "body_actual": log.body_state()}
+    digest = files.to_json({"u": u.tolist()[:5], "k": k, "run": str(run)})
+    meta["digest"] = __import__("hashlib").sha256((digest + files.to_json(meta)).encode()).hexdigest()[:16]
+    arrays["meta_json"] = np.array(files.to_json(meta))
+    files.atomic_write_npz(out, arrays)
+    files.atomic_write_json(Path(out).with_suffix(".json"), meta)
+    return Path(out)
+
+
+def _start_from_config(cfg: dict) -> Start:
+    s = cfg["start"]
+    return Start.from_reference(s["path"]) if s["kind"] == "reference" else Start.from_skill(s["path"])
+
+
+# ============================================================================================
+# Learning runs
+# ============================================================================================
+def plant_for(target: Target, ground=None, payload_kg: float = 0.0, mode: str = "3d", params=None):
+    """The plant configuration of a target: ground, payload, and a box under the landing for z > 0."""
+    from . import sim, to
+
+    ground = ground or sim.Ground.hard()
+    box = to.box_for(to.JumpTask(target.x, target.z, target.pitch), to.TOConfig(), params) if target.z > 0 else None
+    return sim.PlantConfig(mode=mode, ground=ground, boxes=() if box is None else (box,),
+                           payload=sim.Payload(payload_kg) if payload_kg > 0 else None,
+                           robot=params or robot.RobotParams.default())
+
+
+def summary_row(k: int, stage: int, log: trial.TrialLog, body_target: np.ndarray, n: int,
+                report: dict | None) -> dict:
+    """One summary row of trial k: errors at t = N (actual - target; cm, deg) and safety figures."""
+    e = -body_errors(log, body_target, n)[n]
+    fn = log.foot_force[:, :, 2]
+    ft = np.hypot(log.foot_force[:, :, 0], log.foot_force[:, :, 1])
+    loaded = fn > 1.0
+    ratio = float((ft[loaded] / fn[loaded]).max()) if loaded.any() else 0.0
+    lp = log.meta.get("landing_pitch")
+    return {"k": k, "stage": stage, "e_x_cm": 100 * float(e[0]), "e_z_cm": 100 * float(e[1]),
+            "e_theta_deg": float(np.rad2deg(e[2])), "landing_pitch_deg": None if lp is None else float(np.rad2deg(lp)),
+            "bad_landing": log.bad_landing, "crashed": log.crashed,
+            "qp_solve_s": None if report is None else report["qp_solve_s"],
+            "max_abs_torque_nm": float(np.abs(log.tau_applied).max()),
+            "max_abs_voltage_v": float(np.abs(log.voltage).max()), "max_friction_ratio": ratio}
+
+
+def reached(row: dict, cfg: ILCConfig) -> bool:
+    """Whether a trial's errors are within the tolerances."""
+    return (abs(row["e_x_cm"]) <= 100 * cfg.tol_x and abs(row["e_z_cm"]) <= 100 * cfg.tol_z
+            and abs(row["e_theta_deg"]) <= np.rad2deg(cfg.tol_pitch))
+
+
+def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg: ILCConfig | None = None,
+          controller_config: control.ControllerConfig | None = None, max_trials: int = 20,
+          duration: float = 1.5, method: str = "proposed", on_trial=None) -> dict:
+    """Run (or resume) a learning run into folder ``out``; return its summary dict.
+
+    ``on_trial(row)`` is called after each trial (progress reporting).
+    """
+    from . import sim
+
+    out = Path(out)
+    cfg = cfg or ILCConfig()
+    plant_config = plant_config or plant_for(target)
+    controller_config = controller_config or control.ControllerConfig()
+    params = plant_config.robot
+    model_params = robot.RobotParams.default()  # the learner's model: the nominal robot
+    config = {"method": method, "target": target.to_dict(),
+              "start": {"kind": start.kind, "path": start.source, "digest": start.digest},
+              "plant": plant_config.to_dict(), "ilc": cfg.to_dict(), "controller": controller_config.to_dict(),
+              "duration_s": duration}
+    cfg_path = out / "config.json"
+    if cfg_path.exists():
+        old = json.loads(cfg_path.read_text())
+        old_cmp = {k: v for k, v in old.items() if k != "code_version"}
+        if files.to_json(old_cmp) != files.to_json(config):
+            raise ILCError(f"{out} holds a run with a different configuration; use another --out")
+    else:
+        files.atomic_write_json(cfg_path, {**config, "code_version": files.code_version()})
+    (out / "trials").mkdir(parents=True, exist_ok=True)
+    (out / "forces").mkdir(parents=True, exist_ok=True)
+    sched = Schedule.of(start.command)
+    body_target = start.target_state(target)
+    model = srb.SRBParams.from_robot(start.command.q_ref[0], model_params)
+    plant = sim.Plant(plant_config)
+    rows: list[dict] = []
+    reports = _load_reports(out)
+    u_path = out / "forces" / "u_001.npy"
+    if not u_path.exists():
+        files.atomic_write_bytes(u_path, _npy(start.command.u[: sched.n_c]), overwrite=False)
+    reached_at = None
+    for k in range(1, max_trials + 1):
+        u_k = np.load(out / "forces" / f"u_{k:03d}.npy")
+        log_path = out / "trials" / f"trial_{k:03d}.npz"
+        stage = cfg.stage(k)
+        if log_path.exists():
+            log = trial.TrialLog.load(log_path)
+        else:
+            cmd = start.command.with_u(u_k, trial=k)
+            log = sim.run_trial(plant, cmd, duration, controller_config,
+                                meta={"run": str(out), "trial": k, "method": method})
+            log.save(log_path)
+        row = summary_row(k, stage, log, body_target, sched.n, None)
+        done = reached(row, cfg)
+        nxt = out / "forces" / f"u_{k + 1:03d}.npy"
+        if not done and k < max_trials:
+            if nxt.exists() and str(k) in reports:
+                report = reports[str(k)]
+            else:
+                u_next, report = ilc_update(log, u_k, body_target, sched, stage, cfg, model, model_params,
+                                            trial_index=k)
+                files.atomic_write_bytes(nxt, _npy(u_next), overwrite=True)
+                reports[str(k)] = report
+                files.atomic_write_json(out / "updates.json", reports)
+            row["qp_solve_s"] = report["qp_solve_s"]
+        rows.append(row)
+        if on_trial is not None:
+            on_trial(row)
+        if done:
+            reached_at = k
+            break
+    summary = {"method": method, "target": target.to_dict(), "reached_at_trial": reached_at, "trials": rows,
+               "tolerances": {"x_cm": 100 * cfg.tol_x, "z_cm": 100 * cfg.tol_z,
+                              "theta_deg": float(np.rad2deg(cfg.tol_pitch))},
+               "source": "simulation", "start": config["start"]}
+    files.atomic_write_json(out / "summary.json", summary)
+    return summary
+
+
+def _load_reports(out: Path) -> dict:
+    p = out / "updates.json"
+    return json.loads(p.read_text()) if p.exists() else {}
+
+
+def _npy(a: np.ndarray) -> bytes:
+    import io
+
+    buf = io.BytesIO()
+    np.save(buf, np.asarray(a, float))
+    return buf.getvalue()

@@ -1,0 +1,125 @@
+"""Single-rigid-body (SRB) error model of a jump (paper Appendix A, Sec. III-D-1), built from trial logs.
+
+State x = (x, z, pitch, xd, zd, pitchd) of the trunk CoM (the trial log's body state), input u =
+(front x, front z, rear x, rear z), the ground force on the robot per 2D leg. In the sagittal plane
+
+    m (xdd, zdd) = u_front + u_rear + m g,      I pitchdd = sum_i (r_iz u_ix - r_ix u_iz),
+
+with r_i the foot position relative to the CoM (world frame) and pitch positive nose-down about +y
+(the paper writes sigma_i = I^-1 (-r_iz, r_ix) for a pitch measured the other way round; with our
+convention it is I^-1 (r_iz, -r_ix)). First-order discretisation at the log's 1 ms:
+x_{t+1} = A x_t + B_{k,t} u_t + c, A = I + dt [[0, I], [0, 0]], B_{k,t} = dt B_c(r_{k,t}). Gravity
+(c) cancels in the trial-to-trial difference used by the learner:
+
+    e_{k+1,t} = e_{k,t} - sum_{j < min(t, N_c)} A^{t-1-j} B_{k,j} Delta_u_j     (no input in flight).
+
+``m`` is the URDF's total mass and ``I`` the whole robot's pitch inertia about its CoM in the start
+posture (Pinocchio's composite inertia of the 2D model): the learner's model, which knows nothing of
+payloads or ground compliance. Foot positions come from the log's measured joint angles and trunk
+pose through the URDF leg kinematics, exactly as on hardware.
+
+:func:`lifted_matrix` builds the lifted G (rows of the chosen instants) by the recursion
+G_{t+1} = A G_t + [.. B_t ..]: never by matrix powers or nested dense loops.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import robot
+
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class SRBParams:
+    """The learner's rigid-body model: mass (kg) and pitch inertia about the CoM (kg*m^2)."""
+
+    mass: float
+    inertia: float
+
+    @classmethod
+    def from_robot(cls, posture=None, params: robot.RobotParams | None = None) -> "SRBParams":
+        """URDF total mass and the 2D model's composite pitch inertia in ``posture`` (4 joints, rad)."""
+        import pinocchio as pin
+
+        pm = robot.sagittal_model(params)
+        pd = pm.createData()
+        if posture is None:
+            s = robot.standing_configuration(0.20, params)
+            posture = [s["hip"], s["knee"]] * 2
+        q = np.r_[0.0, 0.3, 0.0, np.asarray(posture, float)]
+        pin.ccrba(pm, pd, q, np.zeros(pm.nv))
+        return cls(float(pd.Ig.mass), float(pd.Ig.inertia[1, 1]))
+
+
+def foot_positions(log, params: robot.RobotParams | None = None) -> np.ndarray:
+    """(N, 2, 2) world (x, z) of the front and rear foot centres per step, m, from the log's joints and pose.
+
+    Each 2D leg's foot is the mean of its left and right feet; planar kinematics of the URDF legs
+    (abduction ignored; it is held at 0).
+    """
+    g = robot.leg_geometry(params)
+    th = log.pitch
+    c, s = np.cos(th), np.sin(th)
+    q = log.sagittal_q()
+    out = np.empty((len(th), 2, 2))
+    for i, pair in enumerate(("front", "rear")):
+        q1, q2 = q[:, 2 * i], q[:, 2 * i + 1]
+        bx = g.hip_x[pair] - g.thigh_length * np.sin(q1) - g.calf_length * np.sin(q1 + q2)
+        bz = g.hip_z[pair] - g.thigh_length * np.cos(q1) - g.calf_length * np.cos(q1 + q2)
+        out[:, i, 0] = log.base_pos[:, 0] + c * bx + s * bz
+        out[:, i, 1] = log.base_pos[:, 2] - s * bx + c * bz
+    return out
+
+
+def input_matrices(log, n_c: int, model: SRBParams, dt: float = 0.001,
+                   params: robot.RobotParams | None = None) -> np.ndarray:
+    """B_{k,t} for t < n_c: (n_c, 6, 4), from the log's feet relative to its CoM."""
+    feet = foot_positions(log, params)[:n_c]
+    r = feet - np.stack([log.x[:n_c], log.z[:n_c]], axis=1)[:, None, :]  # (n_c, 2 legs, (x, z))
+    B = np.zeros((n_c, 6, 4))
+    B[:, 3, 0] = B[:, 3, 2] = dt / model.mass
+    B[:, 4, 1] = B[:, 4, 3] = dt / model.mass
+    for leg in range(2):
+        B[:, 5, 2 * leg] = dt * r[:, leg, 1] / model.inertia
+        B[:, 5, 2 * leg + 1] = -dt * r[:, leg, 0] / model.inertia
+    return B
+
+
+def state_matrix(dt: float = 0.001) -> np.ndarray:
+    """A = I + dt [[0, I], [0, 0]] (6x6)."""
+    A = np.eye(6)
+    A[0, 3] = A[1, 4] = A[2, 5] = dt
+    return A
+
+
+def lifted_matrix(B: np.ndarray, rows, dt: float = 0.001) -> np.ndarray:
+    """Rows ``rows`` (instants t, 1..N) of the lifted G with Delta_x_t = G_t Delta_u: (len(rows), 6, n_c*4).
+
+    Recursion G_{t+1} = A G_t + E_t B_t (E_t puts B_t in column block t, zero for t >= n_c).
+    """
+    rows = sorted(set(int(r) for r in rows))
+    n_c = B.shape[0]
+    A = state_matrix(dt)
+    G = np.zeros((6, n_c * 4))
+    out = {}
+    want = set(rows)
+    for t in range(max(rows)):
+        G = A @ G
+        if t < n_c:
+            G[:, 4 * t:4 * t + 4] += B[t]
+        if t + 1 in want:
+            out[t + 1] = G.copy()
+    return np.stack([out[r] for r in rows])
+
+
+def predict_state_change(B: np.ndarray, du: np.ndarray, n: int, dt: float = 0.001) -> np.ndarray:
+    """Delta_x_t for t = 0..n (n+1, 6) from input changes du (n_c, 4): the model's forward simulation."""
+    A = state_matrix(dt)
+    dx = np.zeros((n + 1, 6))
+    for t in range(n):
+        dx[t + 1] = A @ dx[t] + (B[t] @ du[t] if t < len(du) else 0.0)
+    return dx
