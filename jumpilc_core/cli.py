@@ -274,6 +274,10 @@ def _build_learn(p: argparse.ArgumentParser) -> None:
                    help="payload on the trunk, unknown to the learner (default: %(default)s)")
     p.add_argument("--planar", action="store_true", help="planar plant (x, z, pitch) instead of the 3D free base")
     p.add_argument("--method", choices=("proposed",), default="proposed", help="learning method (default: %(default)s)")
+    p.add_argument("--kp", type=_nonnegative_float, default=100.0, metavar="NM_PER_RAD",
+                   help="joint PD stiffness of the low-level controller, N*m/rad (default: the paper's %(default)s)")
+    p.add_argument("--kd", type=_nonnegative_float, default=2.0, metavar="NMS_PER_RAD",
+                   help="joint PD damping, N*m*s/rad (default: the paper's %(default)s)")
     p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
                    help="QP solver through qpsolvers (default: %(default)s)")
     p.add_argument("--max-trials", type=int, default=20, metavar="N", help="trial cap (default: %(default)s)")
@@ -310,8 +314,11 @@ def _run_learn(args: argparse.Namespace) -> int:
                    f"{'BAD LANDING  ' if row['bad_landing'] else ''}{'CRASH  ' if row['crashed'] else ''}QP {qp}",
                    file=sys.stdout)
 
-    summary = ilc.learn(start, target, args.out, plant, cfg, max_trials=args.max_trials, duration=args.duration,
-                        method=args.method, on_trial=line)
+    from . import control
+
+    gains = control.ControllerConfig(kp=args.kp, kd=args.kd)
+    summary = ilc.learn(start, target, args.out, plant, cfg, controller_config=gains, max_trials=args.max_trials,
+                        duration=args.duration, method=args.method, on_trial=line)
     bar.close()
     last = summary["trials"][-1]
     _print_json({"run": str(args.out), "source": "simulation", "method": args.method,

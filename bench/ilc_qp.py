@@ -1,0 +1,104 @@
+"""Benchmark: build + solve time of one ILC update (1 ms resolution), per stage, sparse vs dense.
+
+Measured on the first simulated trial of the forward 60 cm reference (3D plant, hard ground):
+* sparse: :func:`jumpilc_core.ilc.ilc_update` as the learner runs it (reduced lifted form,
+  qpsolvers + the configured solver), median of ``repeats`` calls per stage;
+* dense: the paper's compact QP with the condensed Hessian W = 2(G^T Q^e G + Q^u) and
+  h = -2 G^T Q^e e built from the lifted G (same constraints, Clarabel), one call per stage.
+Prints a line per measurement and, last, one JSON line with medians (s) and the dense/sparse ratio.
+Run from the repo root: ``.venv/bin/python bench/ilc_qp.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+try:
+    from jumpilc_core import ilc, sim, srb, to
+except ImportError:  # run from a checkout without the editable install
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from jumpilc_core import ilc, sim, srb, to
+
+warnings.filterwarnings("ignore", category=UserWarning)
+
+
+def dense_update(log, u, body, sched, stage, cfg, model) -> float:
+    """Build and solve the condensed (dense-Hessian) QP; return the wall time, s."""
+    import qpsolvers
+    import scipy.sparse as sp
+
+    cap = {}
+    orig = qpsolvers.solve_qp
+
+    def grab(P, q, G, h, A, b, lb, ub, **kw):  # reuse the learner's constraint rows
+        cap.update(G=G, h=h, lb=lb, ub=ub)
+        return np.zeros(P.shape[0])
+
+    qpsolvers.solve_qp = grab
+    try:
+        try:
+            ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+        except ilc.ILCError:
+            pass  # the zero solution fails the checks; only the matrices are wanted
+    finally:
+        qpsolvers.solve_qp = orig
+    t0 = time.perf_counter()
+    mask = sched.stance_mask()
+    free = np.flatnonzero(mask.ravel())
+    nu = len(free)
+    e = ilc.body_errors(log, body, sched.n)
+    B = srb.input_matrices(log, sched.n_c, model)
+    win = sched.window(stage)
+    G = srb.lifted_matrix(B, win)[:, :, free].reshape(-1, nu)
+    Q = np.tile(np.asarray(cfg.qe), len(win))
+    W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu * np.eye(nu))
+    h = -2 * G.T @ (Q * e[win].ravel())
+    rows = np.asarray(np.abs(cap["G"][:, nu:]).sum(axis=1)).ravel() == 0
+    z = orig(sp.csc_matrix(W), h, cap["G"][:, :nu][rows], cap["h"][rows], lb=cap["lb"][:nu], ub=cap["ub"][:nu],
+             solver="clarabel")
+    if z is None:
+        raise RuntimeError("dense QP failed")
+    return time.perf_counter() - t0
+
+
+def main(repeats: int = 5) -> dict:
+    """Run the benchmark; return the summary (seconds)."""
+    ref_path = Path("data/references/fwd60.npz")
+    to.reference(0.6, 0.0, out=ref_path)
+    start = ilc.Start.from_reference(ref_path)
+    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
+    log = sim.run_trial(plant, start.command, 1.5)
+    sched = ilc.Schedule.of(start.command)
+    body = start.target_state(ilc.Target(0.6))
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c]
+    cfg = ilc.ILCConfig()
+    out = {}
+    for stage in (1, 2, 3):
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            _, rep = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+            times.append(time.perf_counter() - t0)
+        sparse = statistics.median(times)
+        dense = dense_update(log, u, body, sched, stage, cfg, model)
+        print(f"stage {stage}: sparse build+solve median {sparse * 1e3:7.1f} ms ({rep['n_variables']} variables, "
+              f"{cfg.solver}); dense condensed {dense * 1e3:8.1f} ms; ratio {dense / sparse:5.1f}")
+        out[f"stage{stage}_sparse_s"] = round(sparse, 4)
+        out[f"stage{stage}_dense_s"] = round(dense, 4)
+        out[f"stage{stage}_ratio"] = round(dense / sparse, 2)
+    out.update({"solver": cfg.solver, "input_variables": int(rep["n_input_variables"]), "repeats": repeats,
+                "goal_s": 0.02})
+    print(json.dumps(out))
+    return out
+
+
+if __name__ == "__main__":
+    main()
