@@ -278,6 +278,10 @@ def _build_learn(p: argparse.ArgumentParser) -> None:
                    help="joint PD stiffness of the low-level controller, N*m/rad (default: the paper's %(default)s)")
     p.add_argument("--kd", type=_nonnegative_float, default=2.0, metavar="NMS_PER_RAD",
                    help="joint PD damping, N*m*s/rad (default: the paper's %(default)s)")
+    p.add_argument("--kp-stance", type=_nonnegative_float, default=None, metavar="NM_PER_RAD",
+                   help="joint PD stiffness on legs in scheduled contact (default: --kp, as in the paper)")
+    p.add_argument("--kd-stance", type=_nonnegative_float, default=None, metavar="NMS_PER_RAD",
+                   help="joint PD damping on legs in scheduled contact (default: --kd)")
     p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
                    help="QP solver through qpsolvers (default: %(default)s)")
     p.add_argument("--max-trials", type=int, default=20, metavar="N", help="trial cap (default: %(default)s)")
@@ -316,7 +320,7 @@ def _run_learn(args: argparse.Namespace) -> int:
 
     from . import control
 
-    gains = control.ControllerConfig(kp=args.kp, kd=args.kd)
+    gains = control.ControllerConfig(kp=args.kp, kd=args.kd, kp_stance=args.kp_stance, kd_stance=args.kd_stance)
     summary = ilc.learn(start, target, args.out, plant, cfg, controller_config=gains, max_trials=args.max_trials,
                         duration=args.duration, method=args.method, on_trial=line)
     bar.close()

@@ -56,6 +56,8 @@ class ControllerConfig:
     kd_abduction: float = 2.0
     kp_land: float = 100.0
     kd_land: float = 5.0  # more damping than in the jump: absorbs the landing without bouncing
+    kp_stance: float | None = None  # N*m/rad on legs in scheduled contact; None: kp (the paper)
+    kd_stance: float | None = None  # N*m*s/rad on legs in scheduled contact; None: kd
     touchdown_force: float = 20.0  # N, normal force of one foot
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
 
@@ -146,12 +148,13 @@ class JumpController:
         self._ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
         c = command
         # packed parameters of the kernel: schedule (6), gains (8), link lengths (2), lateral offsets (4),
-        # landing posture (4)
+        # landing posture (4), stance gains (2)
         self.packed = np.concatenate([
             [c.t_dc, c.t_sc, c.t_fl, c.u_dt, c.t_ref[0], c.t_ref[1] - c.t_ref[0]],
             [cfg.kp, cfg.kd, cfg.kp_abduction, cfg.kd_abduction, cfg.kp_land, cfg.kd_land, cfg.touchdown_force,
              cfg.min_flight],
-            [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float)])
+            [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float),
+            [cfg.kp if cfg.kp_stance is None else cfg.kp_stance, cfg.kd if cfg.kd_stance is None else cfg.kd_stance]])
         self.q_ref = np.ascontiguousarray(c.q_ref, float)
         self.qd_ref = np.ascontiguousarray(c.qd_ref, float)
         self.u = np.ascontiguousarray(c.u, float)
@@ -272,10 +275,12 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u):
         base = 3 * leg
         q0, q1, q2 = sensor[13 + base], sensor[14 + base], sensor[15 + base]
         v0, v1, v2 = sensor[25 + base], sensor[26 + base], sensor[27 + base]
-        # PD: abduction to 0, thigh/calf to the sagittal reference
+        # PD: abduction to 0, thigh/calf to the sagittal reference (stance gains on legs in contact)
+        stance = phase == 0.0 or (phase == 1.0 and pair == 1)
+        kpl_, kdl_ = (prm[24], prm[25]) if stance else (gp, gd)
         out[base] = kpa * (0.0 - q0) + kda * (0.0 - v0)
-        out[base + 1] = gp * (qs[2 * pair] - q1) + gd * (qds[2 * pair] - v1)
-        out[base + 2] = gp * (qs[2 * pair + 1] - q2) + gd * (qds[2 * pair + 1] - v2)
+        out[base + 1] = kpl_ * (qs[2 * pair] - q1) + kdl_ * (qds[2 * pair] - v1)
+        out[base + 2] = kpl_ * (qs[2 * pair + 1] - q2) + kdl_ * (qds[2 * pair + 1] - v2)
         # feed-forward: half the pair's force on each foot, world -> trunk frame
         fx, fz = 0.5 * uf[2 * pair], 0.5 * uf[2 * pair + 1]
         fb0 = R[0, 0] * fx + R[2, 0] * fz

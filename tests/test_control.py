@@ -136,3 +136,16 @@ def test_command_validation_and_digest():
         control.JumpCommand(t, cmd.q_ref, cmd.qd_ref, cmd.u, 0.1, 0.1, 0.1, cmd.q_land)
     back = control.JumpCommand.from_arrays(cmd.to_arrays())
     assert back.digest() == cmd.digest()
+
+
+def test_stance_gains_apply_to_legs_in_contact_only():
+    cmd = control.handset_jump()
+    ctrl = control.JumpController(cmd, control.ControllerConfig(kp_stance=0.0, kd_stance=0.0))
+    out = np.zeros(control.COMMAND_SIZE)
+    row = _sensor_row(np.zeros(12))
+    ctrl.compute(0.1, row, out)  # all-leg contact: no joint PD on thigh/calf
+    assert np.all(out[[1, 2, 4, 5, 7, 8, 10, 11]] == 0.0)
+    ctrl.compute(cmd.t_dc + 0.01, row, out)  # rear-leg contact: front legs swing under the normal PD
+    assert np.any(out[[1, 2]] != 0.0) and np.all(out[[7, 8]] == 0.0)
+    default = control.JumpController(cmd)  # the paper: the same PD in every phase
+    assert default.packed[24] == default.config.kp and default.packed[25] == default.config.kd
