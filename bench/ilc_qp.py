@@ -31,40 +31,8 @@ warnings.filterwarnings("ignore", category=UserWarning)
 
 def dense_update(log, u, body, sched, stage, cfg, model) -> float:
     """Build and solve the condensed (dense-Hessian) QP; return the wall time, s."""
-    import qpsolvers
-    import scipy.sparse as sp
-
-    cap = {}
-    orig = qpsolvers.solve_qp
-
-    def grab(P, q, G, h, A, b, lb, ub, **kw):  # reuse the learner's constraint rows
-        cap.update(G=G, h=h, lb=lb, ub=ub)
-        return np.zeros(P.shape[0])
-
-    qpsolvers.solve_qp = grab
-    try:
-        try:
-            ilc.ilc_update(log, u, body, sched, stage, cfg, model)
-        except ilc.ILCError:
-            pass  # the zero solution fails the checks; only the matrices are wanted
-    finally:
-        qpsolvers.solve_qp = orig
     t0 = time.perf_counter()
-    mask = sched.stance_mask()
-    free = np.flatnonzero(mask.ravel())
-    nu = len(free)
-    e = ilc.body_errors(log, body, sched.n)
-    B = srb.input_matrices(log, sched.n_c, model)
-    win = sched.window(stage)
-    G = srb.lifted_matrix(B, win)[:, :, free].reshape(-1, nu)
-    Q = np.tile(np.asarray(cfg.qe), len(win))
-    W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu * np.eye(nu))
-    h = -2 * G.T @ (Q * e[win].ravel())
-    rows = np.asarray(np.abs(cap["G"][:, nu:]).sum(axis=1)).ravel() == 0
-    z = orig(sp.csc_matrix(W), h, cap["G"][:, :nu][rows], cap["h"][rows], lb=cap["lb"][:nu], ub=cap["ub"][:nu],
-             solver="clarabel")
-    if z is None:
-        raise RuntimeError("dense QP failed")
+    ilc.condensed_update(log, u, body, sched, stage, cfg, model)
     return time.perf_counter() - t0
 
 

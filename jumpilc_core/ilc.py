@@ -194,6 +194,90 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
 # ============================================================================================
 # The update
 # ============================================================================================
+def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig,
+                      params: robot.RobotParams | None = None):
+    """Constraints on the free input changes: (G, h, lb, ub, families) with G du <= h and lb <= du <= ub.
+
+    Columns are the free entries of u (stance legs, t-major); rows: friction cone (2 per stance leg
+    and instant) and per-motor feed-forward torque within the torque limit and battery band (2 per
+    motor of a stance leg and instant); bounds: f_min <= f_z <= f_max. ``families`` names each row.
+    """
+    import scipy.sparse as sp
+
+    n_c = sched.n_c
+    mask = sched.stance_mask()
+    free = np.flatnonzero(mask.ravel())
+    nu = len(free)
+    col_of = -np.ones(n_c * 4, int)
+    col_of[free] = np.arange(nu)
+    G_rows, G_cols, G_vals, h, families = [], [], [], [], []
+    r = 0
+    lb = np.full(nu, -np.inf)
+    ub = np.full(nu, np.inf)
+
+    def add_rows(cx, cz, ax, az, rhs, family):
+        nonlocal r
+        k = len(rhs)
+        G_rows.extend([r + np.arange(k)] * 2)
+        G_cols.extend([cx, cz])
+        G_vals.extend([ax, az])
+        h.append(rhs)
+        families.extend([family] * k)
+        r += k
+
+    for pair in (0, 1):
+        ts = np.flatnonzero(mask[:, 2 * pair])
+        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
+        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
+        lb[cz] = cfg.f_min - uz
+        ub[cz] = cfg.f_max - uz
+        for sgn in (1.0, -1.0):  # sgn*ux - mu*uz <= 0
+            add_rows(cx, cz, np.full(len(ts), sgn), np.full(len(ts), -cfg.mu), -(sgn * ux - cfg.mu * uz), "friction")
+    C = torque_map(log, n_c, params)
+    lo, hi = torque_bounds(log, n_c, params)
+    for leg in range(4):
+        pair = 0 if leg < 2 else 1
+        ts = np.flatnonzero(mask[:, 2 * pair])
+        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
+        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
+        for j in range(3):
+            ax, az = C[ts, leg, j, 0], C[ts, leg, j, 1]
+            tau_k = ax * ux + az * uz
+            for sgn, bound in ((1.0, hi[ts, 3 * leg + j]), (-1.0, -lo[ts, 3 * leg + j])):
+                add_rows(cx, cz, sgn * ax, sgn * az, bound - sgn * tau_k, "torque/voltage")
+    G = sp.csc_matrix((np.concatenate(G_vals), (np.concatenate(G_rows), np.concatenate(G_cols))), shape=(r, nu))
+    return G, np.concatenate(h), lb, ub, families
+
+
+def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
+                     cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None) -> np.ndarray:
+    """The paper's compact QP with the dense condensed Hessian W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e.
+
+    Same constraints as :func:`ilc_update`; slow at 1 ms (seconds), kept as the reference
+    formulation for tests and benchmarks. Returns u_{k+1} (n_c, 4).
+    """
+    import qpsolvers
+    import scipy.sparse as sp
+
+    uk = np.asarray(u_k, float).reshape(sched.n_c, 4)
+    mask = sched.stance_mask()
+    free = np.flatnonzero(mask.ravel())
+    e = body_errors(log, body_ref, sched.n)
+    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params)
+    win = sched.window(stage)
+    G = srb.lifted_matrix(B, win, sched.dt)[:, :, free].reshape(-1, len(free))
+    Q = np.tile(np.asarray(cfg.qe, float), len(win))
+    W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu * np.eye(len(free)))
+    h = -2 * G.T @ (Q * e[win].ravel())
+    Gin, hin, lb, ub, _ = input_constraints(log, uk, sched, cfg, params)
+    z = qpsolvers.solve_qp(sp.csc_matrix(W), h, Gin, hin, lb=lb, ub=ub, solver="clarabel")
+    if z is None:
+        raise ILCError(f"the condensed {STAGES[stage]} QP failed")
+    du = np.zeros(sched.n_c * 4)
+    du[free] = z
+    return uk + du.reshape(sched.n_c, 4)
+
+
 def body_errors(log: trial.TrialLog, body_ref: np.ndarray, n: int) -> np.ndarray:
     """e_{k,t} = x_ref,t - x_{k,t} for t = 0..n (n+1, 6); x measured from the trial's start."""
     x = log.body_state()[: n + 1].copy()
@@ -288,49 +372,12 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
         qvec[blk] += -2 * g
     P = P.tocsc()
 
-    # inequalities on u_{k+1} = u_k + Delta_u
+    # inequalities on u_{k+1} = u_k + Delta_u (columns of Delta_u; the Delta_x columns are free)
     uk = np.asarray(u_k, float).reshape(n_c, 4)
-    G_rows, G_cols, G_vals, h = [], [], [], []
-    r = 0
-    lb = np.full(nu + nx, -np.inf)
-    ub = np.full(nu + nx, np.inf)
-    families = []
-    for pair in (0, 1):
-        ts = np.flatnonzero(mask[:, 2 * pair])
-        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
-        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
-        lb[cz] = cfg.f_min - uz
-        ub[cz] = cfg.f_max - uz
-        for sgn in (1.0, -1.0):  # sgn*ux - mu*uz <= 0
-            k = len(ts)
-            G_rows += [r + np.arange(k)] * 2
-            G_cols += [cx, cz]
-            G_vals += [np.full(k, sgn), np.full(k, -cfg.mu)]
-            h.append(-(sgn * ux - cfg.mu * uz))
-            families += ["friction"] * k
-            r += k
-    C = torque_map(log, n_c, params)
-    lo, hi = torque_bounds(log, n_c, params)
-    for leg in range(4):
-        pair = 0 if leg < 2 else 1
-        ts = np.flatnonzero(mask[:, 2 * pair])
-        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
-        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
-        for j in range(3):
-            ax, az = C[ts, leg, j, 0], C[ts, leg, j, 1]
-            tau_k = ax * ux + az * uz
-            m = 3 * leg + j
-            for sgn, bound in ((1.0, hi[ts, m]), (-1.0, -lo[ts, m])):
-                k = len(ts)
-                G_rows += [r + np.arange(k)] * 2
-                G_cols += [cx, cz]
-                G_vals += [sgn * ax, sgn * az]
-                h.append(bound - sgn * tau_k)
-                families += ["torque/voltage"] * k
-                r += k
-    Gin = sp.csc_matrix((np.concatenate(G_vals), (np.concatenate(G_rows), np.concatenate(G_cols))),
-                        shape=(r, nu + nx))
-    hin = np.concatenate(h)
+    Gu, hin, lb_u, ub_u, families = input_constraints(log, uk, sched, cfg, params)
+    Gin = sp.hstack([Gu, sp.csc_matrix((Gu.shape[0], nx))]).tocsc()
+    lb = np.r_[lb_u, np.full(nx, -np.inf)]
+    ub = np.r_[ub_u, np.full(nx, np.inf)]
     if np.any(lb > ub + 1e-12):
         raise ILCError(f"{name}: normal-force bounds are empty (f_min > f_max)")
     build_s = time.perf_counter() - t0

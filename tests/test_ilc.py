@@ -6,7 +6,6 @@ import warnings
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 
 from jumpilc_core import ilc, sim, srb, to, trial
 
@@ -59,41 +58,6 @@ def test_srb_input_matrix_physics(first_trial):
     assert feet[0, :, 1] == pytest.approx([0.02, 0.02], abs=0.005)
 
 
-def _dense_qp_solution(log, u, body, sched, stage, cfg, model):
-    """The paper's compact QP with W = 2(G^T Q G + Q^u), h = -2 G^T Q e (dense G): only its cost differs."""
-    import qpsolvers
-
-    cap = {}
-    orig = qpsolvers.solve_qp
-
-    def grab(P, q, G, h, A, b, lb, ub, **kw):
-        cap.update(G=G, h=h, lb=lb, ub=ub)
-        return orig(P, q, G, h, A, b, lb, ub, solver="clarabel")
-
-    qpsolvers.solve_qp = grab
-    try:
-        u_sparse, rep = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
-    finally:
-        qpsolvers.solve_qp = orig
-    mask = sched.stance_mask()
-    free = np.flatnonzero(mask.ravel())
-    nu = len(free)
-    e = ilc.body_errors(log, body, sched.n)
-    B = srb.input_matrices(log, sched.n_c, model)
-    win = sched.window(stage)
-    G = srb.lifted_matrix(B, win)[:, :, free].reshape(-1, nu)
-    Q = np.tile(np.asarray(cfg.qe), len(win))
-    W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu * np.eye(nu))
-    hvec = -2 * G.T @ (Q * e[win].ravel())
-    Gin = cap["G"][:, :nu]
-    keep = np.asarray(np.abs(cap["G"][:, nu:]).sum(axis=1)).ravel() == 0
-    z = orig(sp.csc_matrix(W), hvec, Gin[keep], cap["h"][keep], lb=cap["lb"][:nu], ub=cap["ub"][:nu],
-             solver="clarabel")
-    du = np.zeros(sched.n_c * 4)
-    du[free] = z
-    return u_sparse, u + du.reshape(sched.n_c, 4)
-
-
 def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
@@ -102,7 +66,8 @@ def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
     u = start.command.u[: sched.n_c]
     cfg = ilc.ILCConfig()
     for stage in (3, 2):
-        u_sparse, u_dense = _dense_qp_solution(log, u, body, sched, stage, cfg, model)
+        u_sparse, _ = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+        u_dense = ilc.condensed_update(log, u, body, sched, stage, cfg, model)
         assert np.abs(u_sparse - u_dense).max() < 1e-3 * np.abs(u_dense - u).max() + 1e-6
 
 
