@@ -354,6 +354,77 @@ def _run_skill(args: argparse.Namespace) -> int:
     return 0
 
 
+# -------------------------------------------------------------------------------- hw, surrogate
+def _build_hw(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc hw``."""
+    sub = p.add_subparsers(dest="hw_command", required=True, metavar="{init,next-trial}")
+    i = sub.add_parser("init", help="create a hardware run and write trial 1's command files",
+                       description="Create a hardware run folder; write trial 1's command (npz + 1 kHz CSV).")
+    src = i.add_mutually_exclusive_group(required=True)
+    src.add_argument("--reference", type=Path, metavar="REF.npz", help="start from a TO reference")
+    src.add_argument("--skill", type=Path, metavar="SKILL.npz", help="start from a learned skill (Stage III only)")
+    i.add_argument("--target-x", type=_positive_float, required=True, metavar="M", help="forward distance, m")
+    i.add_argument("--target-z", type=_nonnegative_float, default=0.0, metavar="M",
+                   help="landing surface height, m (default: %(default)s)")
+    i.add_argument("--target-pitch", type=float, default=0.0, metavar="DEG", help="final pitch, degrees")
+    i.add_argument("--out", type=Path, required=True, metavar="HWRUN", help="new hardware run folder")
+    n = sub.add_parser("next-trial", help="ingest the pending trial's MoCap + robot log; write the next command",
+                       description="Ingest the pending trial (Motive CSV + robot log), solve the ILC update from "
+                                   "the log and write the next trial's command files and a PNG report.")
+    n.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder")
+    n.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv", help="Motive CSV export of the trial")
+    n.add_argument("--robot-log", type=Path, default=None, metavar="LOG.csv", help="robot-side log CSV")
+    n.add_argument("--rigid-body", default="Robot", metavar="NAME", help="rigid body name (default: %(default)s)")
+    n.add_argument("--up-axis", choices=("y", "z"), default="y", help="Motive's up axis (default: %(default)s)")
+    n.add_argument("--forward-axis", default="+x", metavar="AXIS",
+                   help="the robot's forward axis in Motive's frame (default: %(default)s)")
+
+
+def _run_hw(args: argparse.Namespace) -> int:
+    """Hardware loop: init or next-trial; one JSON line."""
+    import math
+
+    from . import hardware, ilc
+
+    if args.hw_command == "init":
+        start = ilc.Start.from_reference(args.reference) if args.reference else ilc.Start.from_skill(args.skill)
+        target = ilc.Target(args.target_x, args.target_z, math.radians(args.target_pitch))
+        hardware.init(args.out, start, target)
+        _print_json({"run": str(args.out), "next_command": str(args.out / "commands" / "trial_001.csv"),
+                     "target": target.to_dict()})
+        return 0
+    row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, up_axis=args.up_axis,
+                              forward_axis=args.forward_axis)
+    k = hardware.pending_trial(args.run)
+    _print_json({**{key: (_round(v, 3) if isinstance(v, float) else v) for key, v in row.items()},
+                 "next_command": None if k is None else str(args.run / "commands" / f"trial_{k:03d}.csv")})
+    return 0
+
+
+def _build_surrogate(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc surrogate``."""
+    sub = p.add_subparsers(dest="surrogate_command", required=True, metavar="{run-trial}")
+    r = sub.add_parser("run-trial", help="execute a hardware run's pending command in simulation",
+                       description="Play the robot: execute HWRUN's pending command on a simulated A1 and write "
+                                   "the Motive CSV and robot log it would produce (simulation, not hardware).")
+    r.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder")
+    r.add_argument("--ground", type=_ground_arg, default="hard", metavar="hard|soft|K,D",
+                   help="the simulated ground (default: hard)")
+    r.add_argument("--seed", type=int, default=0, help="MoCap noise seed (default: %(default)s)")
+
+
+def _run_surrogate(args: argparse.Namespace) -> int:
+    """Run the pending trial on the simulated surrogate; print the files written."""
+    import json as _json
+
+    from . import hardware, ilc
+
+    target = ilc.Target(**_json.loads((args.run / "config.json").read_text())["target"])
+    take, rlog = hardware.surrogate_run_trial(args.run, ilc.plant_for(target, ground=args.ground), seed=args.seed)
+    _print_json({"source": "simulation", "mocap": str(take), "robot_log": str(rlog)})
+    return 0
+
+
 COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "demo": (_build_demo, _run_demo,
              "simulate one hand-set jump (MuJoCo), save the trial log (.npz) and its plot (.png/.pdf)"),
@@ -362,6 +433,8 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
                   "trajectory-optimise a jump reference (CasADi + IPOPT) into data/references/NAME.npz"),
     "learn": (_build_learn, _run_learn, "learn a jump's force profile over simulated trials (three-stage ILC)"),
     "skill": (_build_skill, _run_skill, "export a learned jump as a skill for simple-to-hard transfer"),
+    "hw": (_build_hw, _run_hw, "file-driven hardware learning loop (init, next-trial)"),
+    "surrogate": (_build_surrogate, _run_surrogate, "play the robot in simulation for a hardware run (run-trial)"),
     "ingest": (_build_ingest, _run_ingest,
                "convert an OptiTrack Motive CSV take (+ robot log) into a hardware trial log (.npz); JSON summary"),
 }

@@ -1,0 +1,199 @@
+"""The file-driven hardware learning loop: command files out, motion capture and robot logs in.
+
+A hardware run folder (``HWRUN``)::
+
+    config.json                 target, start (reference or skill), ILC and controller settings
+    commands/trial_NNN.npz      what trial NNN executes (joint reference at 10 ms, force profile at 1 ms)
+    commands/trial_NNN.csv      the same at 1 kHz for the robot: time_s, u_<leg>_<axis>_n, q_ref_<joint>_rad,
+                                qd_ref_<joint>_radps (legs front/rear, axes x/z; joints in robot.JOINT_NAMES)
+    forces/u_NNN.npy            the force profile of trial NNN (n_c, 4), N
+    trials/trial_NNN.npz        trial NNN's log, built from its Motive CSV and robot log (source "hardware")
+    reports/trial_NNN.png       a plot of trial NNN
+    summary.json                a row per ingested trial (the learner's summary rows), reached_at_trial
+
+``init`` writes trial 1's command; ``next_trial`` ingests the oldest executed-but-not-ingested
+trial, solves the ILC update from its log only and writes the next command. Nothing is overwritten;
+a killed call is repeated safely (pending updates are completed first). :func:`surrogate_run_trial`
+plays the robot: it executes a pending command on a simulated plant and writes the two files a real
+robot and Motive would produce (so the loop can be exercised end to end here; labelled simulation).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from . import control, files, ilc, mocap, robot, sim, srb, trial
+
+LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
+
+
+def command_csv(cmd: control.JumpCommand) -> bytes:
+    """The 1 kHz command table of a trial (see the module docstring), as CSV bytes."""
+    n = int(round(cmd.t_ref[-1] / cmd.u_dt)) + 1
+    t = np.arange(n) * cmd.u_dt
+    u = np.zeros((n, 4))
+    m = min(n, len(cmd.u))
+    u[:m] = cmd.u[:m]
+    qs = np.stack([np.interp(t, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)], axis=1)
+    qds = np.stack([np.interp(t, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)], axis=1)
+    q12 = np.stack([sim.sagittal_to_joints(r) for r in qs])
+    qd12 = np.stack([sim.sagittal_to_joints(r) for r in qds])
+    header = (["time_s"] + [f"u_{a}_n" for a in LEG_AXES] + [f"q_ref_{j}_rad" for j in robot.JOINT_NAMES]
+              + [f"qd_ref_{j}_radps" for j in robot.JOINT_NAMES])
+    buf = io.StringIO()
+    np.savetxt(buf, np.concatenate([t[:, None], u, q12, qd12], axis=1), delimiter=",", fmt="%.9g",
+               header=",".join(header), comments="")
+    return buf.getvalue().encode()
+
+
+def _write_command(run: Path, k: int, cmd: control.JumpCommand) -> None:
+    files.atomic_write_npz(run / "commands" / f"trial_{k:03d}.npz", cmd.to_arrays(), overwrite=False)
+    files.atomic_write_bytes(run / "commands" / f"trial_{k:03d}.csv", command_csv(cmd), overwrite=False)
+
+
+def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConfig | None = None,
+         controller_config: control.ControllerConfig | None = None) -> Path:
+    """Create a hardware run folder and write trial 1's command; refuse an existing run."""
+    run = Path(run)
+    if (run / "config.json").exists():
+        raise FileExistsError(f"{run} already holds a hardware run")
+    cfg = cfg or (ilc.ILCConfig() if start.kind == "reference" else ilc.ILCConfig(stages="goal"))
+    config = {"method": "proposed", "target": target.to_dict(),
+              "start": {"kind": start.kind, "path": str(start.source), "digest": start.digest},
+              "ilc": cfg.to_dict(), "controller": (controller_config or control.ControllerConfig()).to_dict(),
+              "plant": "hardware", "code_version": files.code_version()}
+    files.atomic_write_json(run / "config.json", config, overwrite=False)
+    sched = ilc.Schedule.of(start.command)
+    files.atomic_write_bytes(run / "forces" / "u_001.npy", _npy(start.command.u[: sched.n_c]), overwrite=False)
+    _write_command(run, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1))
+    return run
+
+
+def _load(run: Path):
+    cfg_d = json.loads((run / "config.json").read_text())
+    s = cfg_d["start"]
+    start = ilc.Start.from_reference(s["path"]) if s["kind"] == "reference" else ilc.Start.from_skill(s["path"])
+    icfg = ilc.ILCConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in cfg_d["ilc"].items()})
+    return cfg_d, start, icfg, ilc.Target(**cfg_d["target"])
+
+
+def pending_trial(run: str | Path) -> int | None:
+    """The trial whose command exists but whose log has not been ingested (None if none)."""
+    run = Path(run)
+    k = 1
+    while (run / "commands" / f"trial_{k:03d}.npz").exists():
+        if not (run / "trials" / f"trial_{k:03d}.npz").exists():
+            return k
+        k += 1
+    return None
+
+
+def _finish(run: Path, k: int, start: ilc.Start, cfg: ilc.ILCConfig, target: ilc.Target) -> dict:
+    """Summary row of ingested trial k; unless it reached the target, make sure trial k+1's command exists."""
+    log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
+    sched = ilc.Schedule.of(start.command)
+    body_target = start.target_state(target)
+    row = ilc.summary_row(k, cfg.stage(k), log, body_target, sched.n, None)
+    updates_path = run / "updates.json"
+    updates = json.loads(updates_path.read_text()) if updates_path.exists() else {}
+    if not ilc.reached(row, cfg):
+        if not (run / "commands" / f"trial_{k + 1:03d}.npz").exists():
+            u_k = np.load(run / "forces" / f"u_{k:03d}.npy")
+            model = srb.SRBParams.from_robot(start.command.q_ref[0])
+            u_next, report = ilc.ilc_update(log, u_k, body_target, sched, cfg.stage(k), cfg, model, trial_index=k)
+            files.atomic_write_bytes(run / "forces" / f"u_{k + 1:03d}.npy", _npy(u_next), overwrite=True)
+            _write_command_replace(run, k + 1, start.command.with_u(u_next, trial=k + 1))
+            updates[str(k)] = report
+            files.atomic_write_json(updates_path, updates)
+        row["qp_solve_s"] = updates.get(str(k), {}).get("qp_solve_s")
+    return row
+
+
+def _write_command_replace(run: Path, k: int, cmd: control.JumpCommand) -> None:
+    # a half-written pair from a killed call is replaced by the same (deterministic) content
+    files.atomic_write_bytes(run / "commands" / f"trial_{k:03d}.csv", command_csv(cmd), overwrite=True)
+    files.atomic_write_npz(run / "commands" / f"trial_{k:03d}.npz", cmd.to_arrays(), overwrite=True)
+
+
+def _summary(run: Path, cfg_d: dict, start, cfg, target) -> dict:
+    rows, reached_at, k = [], None, 1
+    while (run / "trials" / f"trial_{k:03d}.npz").exists():
+        row = _finish(run, k, start, cfg, target)
+        rows.append(row)
+        if ilc.reached(row, cfg):
+            reached_at = k
+            break
+        k += 1
+    summary = {"method": cfg_d["method"], "target": target.to_dict(), "reached_at_trial": reached_at,
+               "trials": rows, "source": "hardware", "start": cfg_d["start"]}
+    files.atomic_write_json(run / "summary.json", summary)
+    return summary
+
+
+def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path | None, rigid_body: str,
+               **read_kw) -> dict:
+    """Ingest the pending trial's files, update the force profile, write the next command; return its row.
+
+    Pending updates of earlier trials (a call killed after ingesting) are completed first; an
+    ingested trial is never ingested or overwritten again.
+    """
+    from . import plots
+
+    run = Path(run)
+    cfg_d, start, cfg, target = _load(run)
+    summary = _summary(run, cfg_d, start, cfg, target)  # completes any pending update
+    if summary["reached_at_trial"] is not None:
+        raise RuntimeError(f"{run}: the target was reached at trial {summary['reached_at_trial']}")
+    k = pending_trial(run)
+    if k is None:
+        raise RuntimeError(f"{run}: no pending command")
+    take = mocap.read_take(mocap_csv, rigid_body, **read_kw)
+    rlog = mocap.read_robot_log(robot_log_csv) if robot_log_csv is not None else None
+    log = mocap.build_trial_log(take, rlog, meta={"run": str(run), "trial": k})
+    sched = ilc.Schedule.of(start.command)
+    if len(log) < sched.n + 1:
+        raise ValueError(f"{mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
+                         f"{(sched.n + 1) / 1000:.3f} s (up to the evaluation instant)")
+    log.save(run / "trials" / f"trial_{k:03d}.npz")
+    summary = _summary(run, cfg_d, start, cfg, target)
+    row = summary["trials"][-1]
+    plots.plot_trial(log, run / "reports" / f"trial_{k:03d}.png",
+                     title=f"hardware trial {k} (stage {row['stage']})")
+    return row
+
+
+def surrogate_run_trial(run: str | Path, plant_config: sim.PlantConfig | None = None, *, rate_hz: float = 240.0,
+                        noise_pos_m: float = 0.0005, noise_rot_deg: float = 0.2, duration: float = 1.5,
+                        seed: int = 0) -> tuple[Path, Path]:
+    """Execute the pending command on a simulated plant; write its Motive CSV and robot log (simulation)."""
+    run = Path(run)
+    k = pending_trial(run)
+    if k is None:
+        raise RuntimeError(f"{run}: no pending command")
+    cfg_d = json.loads((run / "config.json").read_text())
+    with np.load(run / "commands" / f"trial_{k:03d}.npz") as z:
+        cmd = control.JumpCommand.from_arrays(z, name=f"trial_{k}")
+    cc = control.ControllerConfig(**cfg_d["controller"])
+    target = ilc.Target(**cfg_d["target"])
+    plant = sim.Plant(plant_config or ilc.plant_for(target))
+    log = sim.run_trial(plant, cmd, duration, cc, meta={"surrogate": True})
+    take_path = run / "incoming" / f"trial_{k:03d}_take.csv"
+    log_path = run / "incoming" / f"trial_{k:03d}_robot.csv"
+    c = np.array(robot.load_description().links["trunk"].com)
+    com = log.base_pos + trial.quat_to_matrix(log.base_quat) @ c  # the trunk CoM a marker offset would give
+    mocap.write_take(take_path, log.t, com, log.base_quat, rate_hz=rate_hz, noise_pos_m=noise_pos_m,
+                     noise_rot_deg=noise_rot_deg, seed=seed + k, overwrite=True)
+    mocap.write_robot_log(log_path, mocap.RobotLog(t=log.t, q=log.q, qd=log.qd, tau=log.tau_applied,
+                                                   tau_cmd=log.tau_cmd, foot_force_z=log.foot_force[:, :, 2],
+                                                   phase=log.phase), overwrite=True)
+    return take_path, log_path
+
+
+def _npy(a: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, np.asarray(a, float))
+    return buf.getvalue()

@@ -1,0 +1,72 @@
+"""The file-driven hardware loop (Issue 6, loop part): command files out, MoCap + robot logs in."""
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from jumpilc_core import cli, hardware, ilc, mocap, sim, to, trial
+
+warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
+
+
+def test_motive_writer_round_trip(tmp_path):
+    t = np.arange(0, 0.5, 0.001)
+    pos = np.stack([0.5 * t, 0.01 * t, 0.3 + 0.1 * np.sin(3 * t)], 1)
+    th = 0.3 * np.sin(2 * t)
+    quat = np.stack([np.cos(th / 2), 0 * t, np.sin(th / 2), 0 * t], 1)
+    path = mocap.write_take(tmp_path / "take.csv", t, pos, quat, rate_hz=250.0, occluded=(7,))
+    take = mocap.read_take(path, "Robot")
+    assert take.rate_hz == 250.0 and take.dropped.sum() == 1 and take.dropped[7]
+    ok = ~take.dropped
+    want = np.stack([np.interp(take.t, t, pos[:, i]) for i in range(3)], 1)
+    np.testing.assert_allclose(take.pos[ok], want[ok], atol=1e-9)
+    np.testing.assert_allclose(mocap.pitch_from_quat(take.quat[ok]), np.interp(take.t, t, th)[ok], atol=1e-6)
+
+
+def test_loop_closes_through_files_only(tmp_path, capsys):
+    ref = tmp_path / "fwd60.npz"
+    to.reference(0.6, 0.0, out=ref)
+    run = tmp_path / "hw"
+    assert cli.main(["hw", "init", "--reference", str(ref), "--target-x", "0.6", "--out", str(run)]) == 0
+    csv = np.loadtxt(run / "commands" / "trial_001.csv", delimiter=",", skiprows=1)
+    assert csv.shape[1] == 1 + 4 + 24 and csv[1, 0] == pytest.approx(0.001)
+    with pytest.raises(FileExistsError):
+        hardware.init(run, ilc.Start.from_reference(ref), ilc.Target(0.6))
+    for k in (1, 2):
+        assert cli.main(["surrogate", "run-trial", str(run), "--seed", "3"]) == 0
+        out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+        assert out["source"] == "simulation"
+        assert cli.main(["hw", "next-trial", str(run), "--mocap", out["mocap"], "--robot-log", out["robot_log"]]) == 0
+        row = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+        assert row["k"] == k and row["next_command"].endswith(f"trial_{k + 1:03d}.csv")
+    log = trial.TrialLog.load(run / "trials" / "trial_001.npz")
+    assert log.meta["source"] == "hardware" and log.meta["joints_available"]
+    assert (run / "reports" / "trial_002.png").exists()
+    summary = json.loads((run / "summary.json").read_text())
+    assert [r["k"] for r in summary["trials"]] == [1, 2]
+    # the MoCap-built trial agrees with the simulator's own log of the same command
+    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
+    start = ilc.Start.from_reference(ref)
+    direct = sim.run_trial(plant, start.command, 1.5)
+    body = start.target_state(ilc.Target(0.6))
+    sched = ilc.Schedule.of(start.command)
+    e_files = summary["trials"][0]
+    e_direct = ilc.summary_row(1, 1, direct, body, sched.n, None)
+    assert abs(e_files["e_x_cm"] - e_direct["e_x_cm"]) < 0.3
+    assert abs(e_files["e_theta_deg"] - e_direct["e_theta_deg"]) < 0.5
+    # a call killed after ingesting trial 2 but before writing trial 3's command is completed later
+    for ext in ("npz", "csv"):
+        (run / "commands" / f"trial_003.{ext}").unlink()
+    u3 = np.load(run / "forces" / "u_003.npy")
+    (run / "forces" / "u_003.npy").unlink()
+    assert hardware.pending_trial(run) is None
+    with pytest.raises(RuntimeError, match="no pending"):
+        hardware.surrogate_run_trial(run)
+    take2 = run / "incoming" / "trial_002_take.csv"
+    robot2 = run / "incoming" / "trial_002_robot.csv"
+    before = (run / "trials" / "trial_002.npz").read_bytes()
+    row3 = hardware.next_trial(run, take2, robot2, "Robot")  # completes trial 2's update, ingests as trial 3
+    np.testing.assert_array_equal(np.load(run / "forces" / "u_003.npy"), u3)
+    assert row3["k"] == 3 and (run / "trials" / "trial_002.npz").read_bytes() == before
