@@ -408,20 +408,19 @@ def _build_surrogate(p: argparse.ArgumentParser) -> None:
                        description="Play the robot: execute HWRUN's pending command on a simulated A1 and write "
                                    "the Motive CSV and robot log it would produce (simulation, not hardware).")
     r.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder")
-    r.add_argument("--ground", type=_ground_arg, default="hard", metavar="hard|soft|K,D",
-                   help="the simulated ground (default: hard)")
+    r.add_argument("--ideal", action="store_true",
+                   help="the nominal robot on hard ground with clean MoCap instead of the mis-modelled surrogate")
     r.add_argument("--seed", type=int, default=0, help="MoCap noise seed (default: %(default)s)")
 
 
 def _run_surrogate(args: argparse.Namespace) -> int:
     """Run the pending trial on the simulated surrogate; print the files written."""
-    import json as _json
+    from . import hardware
 
-    from . import hardware, ilc
-
-    target = ilc.Target(**_json.loads((args.run / "config.json").read_text())["target"])
-    take, rlog = hardware.surrogate_run_trial(args.run, ilc.plant_for(target, ground=args.ground), seed=args.seed)
-    _print_json({"source": "simulation", "mocap": str(take), "robot_log": str(rlog)})
+    sur = hardware.Surrogate.ideal() if args.ideal else hardware.Surrogate()
+    take, rlog = hardware.surrogate_run_trial(args.run, sur, seed=args.seed)
+    _print_json({"source": "simulation", "surrogate": "ideal" if args.ideal else "mis-modelled", "mocap": str(take),
+                 "robot_log": str(rlog)})
     return 0
 
 

@@ -73,6 +73,7 @@ class RobotParams:
     calf_capsule_radius: float  # m
     mass_scale: tuple[tuple[str, float], ...] = ()
     com_shift: tuple[tuple[str, tuple[float, float, float]], ...] = ()
+    calf_length_delta: float = 0.0  # m added to every calf (foot joint offset); < 0: e.g. a deforming foot
 
     @classmethod
     def default(cls) -> "RobotParams":
@@ -243,6 +244,11 @@ def load_description(params: RobotParams | None = None) -> Description:
         links[name] = Link(name, mass, tuple(com), tuple(tuple(r) for r in I))
     joints = []
     for el in root.findall("joint"):
+        if params.calf_length_delta and el.get("name", "").endswith("_foot_fixed"):
+            o = el.find("origin")
+            xyz = np.array(_floats(o.get("xyz")))
+            xyz[2] -= params.calf_length_delta  # the foot hangs below the knee along -z
+            o.set("xyz", " ".join(repr(float(v)) for v in xyz))
         org = el.find("origin")
         ax = el.find("axis")
         lim = el.find("limit")

@@ -119,6 +119,9 @@ class PlantConfig:
     boxes: tuple[Box, ...] = ()
     payload: Payload | None = None
     robot: robot.RobotParams = field(default_factory=robot.RobotParams.default)
+    joint_damping: float = 0.0  # N*m*s/rad viscous loss in every leg joint (plant only)
+    joint_friction: float = 0.0  # N*m dry friction (MuJoCo frictionloss) in every leg joint
+    latency_steps: int = 0  # control periods between a command and its application
 
     def __post_init__(self):
         if self.mode not in ("3d", "planar"):
@@ -128,6 +131,8 @@ class PlantConfig:
         n = self.control_dt / self.timestep
         if abs(n - round(n)) > 1e-9:
             raise ValueError("control_dt must be a whole number of physics steps")
+        if self.latency_steps < 0 or self.joint_damping < 0 or self.joint_friction < 0:
+            raise ValueError("latency, joint damping and joint friction must be >= 0")
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -412,6 +417,11 @@ def build_model(config: PlantConfig) -> mujoco.MjModel:
     planar = config.mode == "planar"  # planar slide joints measure from the body frame: put it at the origin
     trunk = robot.add_robot_to_spec(spec, root="planar" if planar else "free", params=config.robot,
                                     base_height=0.0 if planar else 0.3)
+    if config.joint_damping or config.joint_friction:
+        for jn in robot.JOINT_NAMES:
+            j = spec.joint(jn)
+            j.damping = [config.joint_damping, 0.0, 0.0]  # linear term only
+            j.frictionloss = config.joint_friction
     wb = spec.worldbody
     wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05], contype=0,
                 conaffinity=GROUND_CONAFFINITY, friction=[config.ground.friction, 0.005, 0.0001],
@@ -489,7 +499,8 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
     t = np.arange(n) * dt
     if compiled:
         qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm, ctrl_buf = plant._bufs
-        _rollout_loop()(plant.model._address, plant.data._address, n, plant.n_sub, dt, qpos, qvel, xmat, act_len,
+        _rollout_loop()(plant.model._address, plant.data._address, n, plant.n_sub, dt,
+                        plant.config.latency_steps, qpos, qvel, xmat, act_len,
                         act_vel, act_force, site_xpos, gainprm, ctrl_buf, plant._iidx, plant._fprm, plant._boxes,
                         plant._gstate, ctrl.state, ctrl.packed, ctrl.q_ref, ctrl.qd_ref, ctrl.u, sensors,
                         commands, applied, crash)
@@ -498,7 +509,7 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
         for k in range(n):
             crash[k] = plant.sense(sensors[k])
             ctrl.compute(t[k], sensors[k], commands[k])
-            plant.step(commands[k, 24:36], applied[k])
+            plant.step(commands[max(k - plant.config.latency_steps, 0), 24:36], applied[k])
     L, C = control.SENSOR_LAYOUT, control.COMMAND_LAYOUT
     col = lambda a, lay, key: a[:, lay[key][0]:lay[key][1]]  # noqa: E731
     info = {"source": "simulation", "plant": plant.config.mode, "plant_config": plant.config.to_dict(),
@@ -525,12 +536,12 @@ def _rollout_loop():
     sense, motor, ground, control_kernel = _sense_kernel, _motor_apply_kernel, _ground_kernel, control.control_kernel
 
     @numba.njit
-    def loop(m_ptr, d_ptr, n, n_sub, dt, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm, ctrl,
-             iidx, fprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, sensors, commands, applied, crash):
+    def loop(m_ptr, d_ptr, n, n_sub, dt, latency, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm,
+             ctrl, iidx, fprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, sensors, commands, applied, crash):
         for k in range(n):
             crash[k] = sense(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, sensors[k])
             control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u)
-            motor(commands[k, 24:36], qvel, ctrl, iidx, fprm, applied[k])
+            motor(commands[max(k - latency, 0), 24:36], qvel, ctrl, iidx, fprm, applied[k])
             for s in range(n_sub):
                 if s:
                     step1(m_ptr, d_ptr)

@@ -35,7 +35,7 @@ def test_loop_closes_through_files_only(tmp_path, capsys):
     with pytest.raises(FileExistsError):
         hardware.init(run, ilc.Start.from_reference(ref), ilc.Target(0.6))
     for k in (1, 2):
-        assert cli.main(["surrogate", "run-trial", str(run), "--seed", "3"]) == 0
+        assert cli.main(["surrogate", "run-trial", str(run), "--ideal", "--seed", "3"]) == 0
         out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
         assert out["source"] == "simulation"
         assert cli.main(["hw", "next-trial", str(run), "--mocap", out["mocap"], "--robot-log", out["robot_log"]]) == 0
@@ -63,10 +63,39 @@ def test_loop_closes_through_files_only(tmp_path, capsys):
     (run / "forces" / "u_003.npy").unlink()
     assert hardware.pending_trial(run) is None
     with pytest.raises(RuntimeError, match="no pending"):
-        hardware.surrogate_run_trial(run)
+        hardware.surrogate_run_trial(run, hardware.Surrogate.ideal())
     take2 = run / "incoming" / "trial_002_take.csv"
     robot2 = run / "incoming" / "trial_002_robot.csv"
     before = (run / "trials" / "trial_002.npz").read_bytes()
     row3 = hardware.next_trial(run, take2, robot2, "Robot")  # completes trial 2's update, ingests as trial 3
     np.testing.assert_array_equal(np.load(run / "forces" / "u_003.npy"), u3)
     assert row3["k"] == 3 and (run / "trials" / "trial_002.npz").read_bytes() == before
+
+
+def test_mis_modelled_surrogate_differs_from_the_model():
+    sur = hardware.Surrogate()
+    pc = sur.plant_config(ilc.Target(0.6))
+    plant = sim.Plant(pc)
+    nominal = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
+    assert plant.model.body_subtreemass[1] - nominal.model.body_subtreemass[1] == pytest.approx(0.08 * 6.0)
+    assert pc.latency_steps == 3 and pc.ground.stiffness != sim.Ground.hard().stiffness
+    import mujoco
+
+    for p in (plant, nominal):
+        mujoco.mj_resetData(p.model, p.data)
+        mujoco.mj_kinematics(p.model, p.data)
+    drop = nominal.data.site("FR_foot").xpos - plant.data.site("FR_foot").xpos
+    np.testing.assert_allclose(drop, [0.0, 0.0, -0.005], atol=1e-9)  # 5 mm shorter calf
+    j = plant.model.joint("FR_calf_joint")
+    assert plant.model.dof_damping[j.dofadr[0]] == pytest.approx(0.05)
+    assert plant.model.dof_frictionloss[j.dofadr[0]] == pytest.approx(0.1)
+
+
+def test_actuation_latency_delays_commands():
+    from jumpilc_core import control
+
+    cmd = control.handset_jump()
+    plant = sim.Plant(sim.PlantConfig(mode="planar", latency_steps=3))
+    log = sim.run_trial(plant, cmd, 0.3)
+    want = np.stack([plant.apply_motor_model(log.tau_cmd[k - 3], log.qd[k]) for k in range(3, len(log))])
+    np.testing.assert_allclose(log.tau_applied[3:], want, atol=1e-12)
