@@ -35,6 +35,7 @@ Errors reported as actual minus target at t = N (the paper's figures): e_x, e_z 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import time
 from dataclasses import dataclass, field
@@ -486,8 +487,9 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
             "reached": summary.get("reached_at_trial") is not None, "source": cfg["start"],
             "code_version": files.code_version()}
     arrays = {**cmd.to_arrays(), "body_ref": body_ref, "body_actual": log.body_state()}
-    digest = files.to_json({"u": u.tolist()[:5], "k": k, "run": str(run)})
-    meta["digest"] = __import__("hashlib").sha256((digest + files.to_json(meta)).encode()).hexdigest()[:16]
+    h = hashlib.sha256(np.ascontiguousarray(u, float).tobytes())
+    h.update(files.to_json(meta).encode())
+    meta["digest"] = h.hexdigest()[:16]  # content hash of the learned profile and its provenance
     arrays["meta_json"] = np.array(files.to_json(meta))
     files.atomic_write_npz(out, arrays)
     files.atomic_write_json(Path(out).with_suffix(".json"), meta)
