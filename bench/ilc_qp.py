@@ -18,8 +18,6 @@ import time
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 try:
     from jumpilc_core import ilc, sim, srb, to
 except ImportError:  # run from a checkout without the editable install

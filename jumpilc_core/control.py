@@ -181,7 +181,6 @@ def leg_jacobian(q0: float, q1: float, q2: float, ly: float, l1: float, l2: floa
     s0, c0 = np.sin(q0), np.cos(q0)
     s1, c1 = np.sin(q1), np.cos(q1)
     s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
-    px = -l1 * s1 - l2 * s12
     pz = -l1 * c1 - l2 * c12
     J[0, 0] = 0.0
     J[1, 0] = -s0 * ly - c0 * pz

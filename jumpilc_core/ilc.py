@@ -38,7 +38,7 @@ import dataclasses
 import hashlib
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -551,7 +551,6 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     cfg = cfg or ILCConfig()
     plant_config = plant_config or plant_for(target)
     controller_config = controller_config or control.ControllerConfig()
-    params = plant_config.robot
     model_params = robot.RobotParams.default()  # the learner's model: the nominal robot
     config = {"method": method, "target": target.to_dict(),
               "start": {"kind": start.kind, "path": start.source, "digest": start.digest},

@@ -396,7 +396,7 @@ def _meta_float(path: Path, meta: dict, key: str, line: int) -> float:
 
 def _rigid_body_columns(path: Path, labelled, component, axis, rigid_body: str, euler: bool) -> _Columns:
     """Column indices of ``rigid_body``'s rotation, position and mean marker error."""
-    (l_type, types), (l_name, names), (_, ids) = labelled["Type"], labelled["Name"], labelled["ID"]
+    (_, types), (l_name, names), (_, ids) = labelled["Type"], labelled["Name"], labelled["ID"]
     _, comps = component
     l_axis, axes = axis
     width = len(axes)

@@ -46,7 +46,7 @@ import mujoco
 import numba
 import numpy as np
 
-from . import control, files, robot
+from . import control, files, robot, trial
 
 GROUND_CONAFFINITY = 1  # floor and boxes collide rigidly with trunk and thighs
 BOX_FOOT_CONAFFINITY = 2  # the boxes' foot-collision copies collide with feet (their sides)
@@ -472,7 +472,7 @@ def build_model(config: PlantConfig) -> mujoco.MjModel:
 
 def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
               controller_config: control.ControllerConfig | None = None, start: dict | None = None,
-              meta: dict | None = None, compiled: bool = True) -> "trial.TrialLog":
+              meta: dict | None = None, compiled: bool = True) -> trial.TrialLog:
     """Simulate one jump trial of ``duration`` s with the 1 kHz controller; return its trial log.
 
     ``start`` overrides the initial state: dict(x=, pitch=, q=(4,)); by default the robot starts at
@@ -481,8 +481,6 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
     function that calls MuJoCo's C step functions directly; ``compiled=False`` runs the same
     kernels step by step through :meth:`Plant.sense` and :meth:`Plant.step` (identical results).
     """
-    from . import trial
-
     cfg = controller_config or control.ControllerConfig()
     ctrl = control.JumpController(command, cfg, plant.params)
     start = dict(start or {})
