@@ -57,6 +57,13 @@ def atomic_write_npz(path: str | os.PathLike, arrays: dict, overwrite: bool = Tr
     return atomic_write_bytes(path, buf.getvalue(), overwrite=overwrite)
 
 
+def atomic_write_npy(path: str | os.PathLike, array, overwrite: bool = True) -> Path:
+    """Write one float array as ``.npy`` atomically."""
+    buf = io.BytesIO()
+    np.save(buf, np.asarray(array, float))
+    return atomic_write_bytes(path, buf.getvalue(), overwrite=overwrite)
+
+
 def _json_default(o):
     if isinstance(o, np.generic):
         return o.item()

@@ -52,9 +52,10 @@ def command_csv(cmd: control.JumpCommand) -> bytes:
     return buf.getvalue().encode()
 
 
-def _write_command(run: Path, k: int, cmd: control.JumpCommand) -> None:
-    files.atomic_write_npz(run / "commands" / f"trial_{k:03d}.npz", cmd.to_arrays(), overwrite=False)
-    files.atomic_write_bytes(run / "commands" / f"trial_{k:03d}.csv", command_csv(cmd), overwrite=False)
+def _write_command(run: Path, k: int, cmd: control.JumpCommand, overwrite: bool = False) -> None:
+    """Trial k's command pair; csv first, npz last (the npz marks the command as complete)."""
+    files.atomic_write_bytes(run / "commands" / f"trial_{k:03d}.csv", command_csv(cmd), overwrite=overwrite)
+    files.atomic_write_npz(run / "commands" / f"trial_{k:03d}.npz", cmd.to_arrays(), overwrite=overwrite)
 
 
 def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConfig | None = None,
@@ -70,15 +71,14 @@ def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConf
               "plant": "hardware", "code_version": files.code_version()}
     files.atomic_write_json(run / "config.json", config, overwrite=False)
     sched = ilc.Schedule.of(start.command)
-    files.atomic_write_bytes(run / "forces" / "u_001.npy", _npy(start.command.u[: sched.n_c]), overwrite=False)
+    files.atomic_write_npy(run / "forces" / "u_001.npy", start.command.u[: sched.n_c], overwrite=False)
     _write_command(run, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1))
     return run
 
 
 def _load(run: Path):
     cfg_d = json.loads((run / "config.json").read_text())
-    s = cfg_d["start"]
-    start = ilc.Start.from_reference(s["path"]) if s["kind"] == "reference" else ilc.Start.from_skill(s["path"])
+    start = ilc.Start.from_config(cfg_d["start"])
     icfg = ilc.ILCConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in cfg_d["ilc"].items()})
     return cfg_d, start, icfg, ilc.Target(**cfg_d["target"])
 
@@ -107,18 +107,13 @@ def _finish(run: Path, k: int, start: ilc.Start, cfg: ilc.ILCConfig, target: ilc
             u_k = np.load(run / "forces" / f"u_{k:03d}.npy")
             model = srb.SRBParams.from_robot(start.command.q_ref[0])
             u_next, report = ilc.ilc_update(log, u_k, body_target, sched, cfg.stage(k), cfg, model, trial_index=k)
-            files.atomic_write_bytes(run / "forces" / f"u_{k + 1:03d}.npy", _npy(u_next), overwrite=True)
-            _write_command_replace(run, k + 1, start.command.with_u(u_next, trial=k + 1))
+            files.atomic_write_npy(run / "forces" / f"u_{k + 1:03d}.npy", u_next, overwrite=True)
+            # a half-written pair from a killed call is replaced by the same (deterministic) content
+            _write_command(run, k + 1, start.command.with_u(u_next, trial=k + 1), overwrite=True)
             updates[str(k)] = report
             files.atomic_write_json(updates_path, updates)
         row["qp_solve_s"] = updates.get(str(k), {}).get("qp_solve_s")
     return row
-
-
-def _write_command_replace(run: Path, k: int, cmd: control.JumpCommand) -> None:
-    # a half-written pair from a killed call is replaced by the same (deterministic) content
-    files.atomic_write_bytes(run / "commands" / f"trial_{k:03d}.csv", command_csv(cmd), overwrite=True)
-    files.atomic_write_npz(run / "commands" / f"trial_{k:03d}.npz", cmd.to_arrays(), overwrite=True)
 
 
 def _summary(run: Path, cfg_d: dict, start, cfg, target) -> dict:
@@ -232,9 +227,3 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
                                                    tau_cmd=log.tau_cmd, foot_force_z=log.foot_force[:, :, 2],
                                                    phase=log.phase), overwrite=True)
     return take_path, log_path
-
-
-def _npy(a: np.ndarray) -> bytes:
-    buf = io.BytesIO()
-    np.save(buf, np.asarray(a, float))
-    return buf.getvalue()

@@ -459,6 +459,11 @@ class Start:
         t = meta["target"]
         return cls(cmd, body, Target(t["x"], t["z"], t["pitch"]), "skill", str(path), meta["digest"])
 
+    @classmethod
+    def from_config(cls, start: dict) -> "Start":
+        """From a run's ``config.json`` 'start' entry ({'kind': 'reference'|'skill', 'path': ...})."""
+        return cls.from_reference(start["path"]) if start["kind"] == "reference" else cls.from_skill(start["path"])
+
     def target_state(self, target: Target) -> np.ndarray:
         """The body reference with its final state shifted to ``target`` (x, z by the difference; pitch set)."""
         body = self.body_ref.copy()
@@ -477,7 +482,7 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
     if not rows:
         raise ILCError(f"{run}: no trials to export")
     k = summary.get("reached_at_trial") or rows[-1]["k"]
-    start = _start_from_config(cfg)
+    start = Start.from_config(cfg["start"])
     u = np.load(run / "forces" / f"u_{k:03d}.npy")
     cmd = start.command.with_u(u)
     log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
@@ -494,11 +499,6 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
     files.atomic_write_npz(out, arrays)
     files.atomic_write_json(Path(out).with_suffix(".json"), meta)
     return Path(out)
-
-
-def _start_from_config(cfg: dict) -> Start:
-    s = cfg["start"]
-    return Start.from_reference(s["path"]) if s["kind"] == "reference" else Start.from_skill(s["path"])
 
 
 # ============================================================================================
@@ -574,7 +574,7 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     reports = _load_reports(out)
     u_path = out / "forces" / "u_001.npy"
     if not u_path.exists():
-        files.atomic_write_bytes(u_path, _npy(start.command.u[: sched.n_c]), overwrite=False)
+        files.atomic_write_npy(u_path, start.command.u[: sched.n_c], overwrite=False)
     reached_at = None
     for k in range(1, max_trials + 1):
         u_k = np.load(out / "forces" / f"u_{k:03d}.npy")
@@ -596,7 +596,7 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
             else:
                 u_next, report = ilc_update(log, u_k, body_target, sched, stage, cfg, model, model_params,
                                             trial_index=k)
-                files.atomic_write_bytes(nxt, _npy(u_next), overwrite=True)
+                files.atomic_write_npy(nxt, u_next, overwrite=True)
                 reports[str(k)] = report
                 files.atomic_write_json(out / "updates.json", reports)
             row["qp_solve_s"] = report["qp_solve_s"]
@@ -617,11 +617,3 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
 def _load_reports(out: Path) -> dict:
     p = out / "updates.json"
     return json.loads(p.read_text()) if p.exists() else {}
-
-
-def _npy(a: np.ndarray) -> bytes:
-    import io
-
-    buf = io.BytesIO()
-    np.save(buf, np.asarray(a, float))
-    return buf.getvalue()
