@@ -2,9 +2,12 @@
 
 Measured on the first simulated trial of the forward 60 cm reference (3D plant, hard ground):
 * sparse: :func:`jumpilc_core.ilc.ilc_update` as the learner runs it (reduced lifted form,
-  qpsolvers + the configured solver), median of ``repeats`` calls per stage;
+  qpsolvers + the configured solver, with the leg-reach rows and stance trust region), median of
+  ``repeats`` calls per stage; also the same sparse form of the paper's QP alone (no reach rows, no
+  trust region), which is what the dense form builds;
 * dense: the paper's compact QP with the condensed Hessian W = 2(G^T Q^e G + Q^u) and
-  h = -2 G^T Q^e e built from the lifted G (same constraints, Clarabel), one call per stage.
+  h = -2 G^T Q^e e built from the lifted G (same input constraints, Clarabel), one call per stage.
+The ratio is dense / sparse on the same (paper's) QP.
 Prints a line per measurement and, last, one JSON line with medians (s) and the dense/sparse ratio.
 Run from the repo root: ``.venv/bin/python bench/ilc_qp.py``.
 """
@@ -46,20 +49,28 @@ def main(repeats: int = 5) -> dict:
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
     cfg = ilc.ILCConfig()
-    out = {}
-    for stage in (1, 2, 3):
+    paper = ilc.ILCConfig(reach_margin=None, stance_trust=0.0)
+
+    def median_time(c):
         times = []
         for _ in range(repeats):
             t0 = time.perf_counter()
-            _, rep = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+            _, rep = ilc.ilc_update(log, u, body, sched, stage, c, model)
             times.append(time.perf_counter() - t0)
-        sparse = statistics.median(times)
-        dense = dense_update(log, u, body, sched, stage, cfg, model)
+        return statistics.median(times), rep
+
+    out = {}
+    for stage in (1, 2, 3):
+        sparse, rep = median_time(cfg)
+        sparse_paper, rep_p = median_time(paper)
+        dense = dense_update(log, u, body, sched, stage, paper, model)
         print(f"stage {stage}: sparse build+solve median {sparse * 1e3:7.1f} ms ({rep['n_variables']} variables, "
-              f"{cfg.solver}); dense condensed {dense * 1e3:8.1f} ms; ratio {dense / sparse:5.1f}")
+              f"{cfg.solver}); paper's QP sparse {sparse_paper * 1e3:7.1f} ms ({rep_p['n_variables']} variables), "
+              f"dense condensed {dense * 1e3:8.1f} ms; ratio {dense / sparse_paper:5.1f}")
         out[f"stage{stage}_sparse_s"] = round(sparse, 4)
+        out[f"stage{stage}_paper_qp_sparse_s"] = round(sparse_paper, 4)
         out[f"stage{stage}_dense_s"] = round(dense, 4)
-        out[f"stage{stage}_ratio"] = round(dense / sparse, 2)
+        out[f"stage{stage}_ratio"] = round(dense / sparse_paper, 2)
     out.update({"solver": cfg.solver, "input_variables": int(rep["n_input_variables"]), "repeats": repeats,
                 "goal_s": 0.02})
     print(json.dumps(out))

@@ -5,7 +5,9 @@ force step to the first trial's profile and compare, at the evaluation instant t
 * the actual change of (x, z, pitch) in MuJoCo,
 * the SRB model's prediction from the commanded change (what the ILC assumes),
 * the SRB model's prediction from the *measured* ground-force change (foot forces in the log),
-and print the measured mean force change against the commanded one. Last line: one JSON object.
+and print the measured mean force change against the commanded one; then the same probe with the
+joint reference following the SRB prediction (``ilc.joint_reference_change``, the learner's default).
+Last line: one JSON object.
 Run from the repo root: ``.venv/bin/python bench/ilc_sensitivity.py``.
 """
 
@@ -56,12 +58,19 @@ def main(stance_kp=(100.0, 20.0, 0.0)) -> dict:
             actual = (log.body_state()[sched.n] - base.body_state()[sched.n])[:3]
             pred_cmd = srb.predict_state_change(B, du, sched.n)[-1][:3]
             pred_meas = srb.predict_state_change(B, d[: sched.n_c], sched.n)[-1][:3]
+            dq = ilc.joint_reference_change(base, du, sched, model)
+            fol = sim.run_trial(plant, start.command.with_u(u0 + du).with_joint_offset(dq), 1.5, cc)
+            d_fol = pair_forces(fol) - pair_forces(base)
+            actual_fol = (fol.body_state()[sched.n] - base.body_state()[sched.n])[:3]
             row = {"probe": name, "commanded_N": df, "measured_N": round(float(d[t0:t1, col].mean()), 2),
+                   "measured_followed_N": round(float(d_fol[t0:t1, col].mean()), 2),
+                   "actual_followed": np.round(actual_fol, 4).tolist(),
                    "actual": np.round(actual, 4).tolist(), "srb_commanded": np.round(pred_cmd, 4).tolist(),
                    "srb_measured": np.round(pred_meas, 4).tolist()}
             print(f"stance Kp {kp:5.1f}  {name:38s} force change measured {row['measured_N']:+6.2f} N "
                   f"(commanded {df:+.0f})  d(x, z, pitch) actual {row['actual']}  SRB(commanded) "
-                  f"{row['srb_commanded']}  SRB(measured) {row['srb_measured']}")
+                  f"{row['srb_commanded']}  SRB(measured) {row['srb_measured']}  | reference following: force "
+                  f"{row['measured_followed_N']:+6.2f} N, d(x, z, pitch) {row['actual_followed']}")
             rows.append(row)
         out[str(kp)] = rows
     print(json.dumps(out))

@@ -284,6 +284,9 @@ def _build_learn(p: argparse.ArgumentParser) -> None:
                    help="joint PD damping on legs in scheduled contact (default: --kd)")
     p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
                    help="QP solver through qpsolvers (default: %(default)s)")
+    p.add_argument("--paper-literal", action="store_true",
+                   help="the paper's QP as written: fixed joint reference, no leg-reach limits or stance trust "
+                        "region, Q^u per 1 ms sample (see jumpilc_core.ilc; it does not converge on our plant)")
     p.add_argument("--max-trials", type=int, default=20, metavar="N", help="trial cap (default: %(default)s)")
     p.add_argument("--duration", type=_positive_float, default=1.5, metavar="S",
                    help="simulated length of each trial, s (default: %(default)s)")
@@ -305,6 +308,8 @@ def _run_learn(args: argparse.Namespace) -> int:
     else:
         start, cfg = ilc.Start.from_skill(args.skill), ilc.ILCConfig(stages="goal")
     cfg = dataclasses.replace(cfg, solver=args.qp_solver)
+    if args.paper_literal:
+        cfg = dataclasses.replace(cfg, follow_reference=False, reach_margin=None, stance_trust=0.0, qu_dt=0.001)
     plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg,
                           mode="planar" if args.planar else "3d")
     bar = tqdm(total=args.max_trials, unit="trial", desc=f"learn {args.out.name}", file=sys.stderr,

@@ -114,6 +114,24 @@ class JumpCommand:
         """The same command with another force profile (the learner's output)."""
         return dataclasses.replace(self, u=np.asarray(u, float), meta={**self.meta, **meta})
 
+    def with_joint_offset(self, dq: np.ndarray) -> "JumpCommand":
+        """The command with its joint reference moved by ``dq`` (M, 4; rad, sample i at t = i u_dt, zero after).
+
+        The reference is resampled to the ``u_dt`` grid (exact for a reference already on it) and
+        ``qd_ref`` gets the offset's time derivative. A zero offset returns the command unchanged.
+        """
+        dq = np.asarray(dq, float)
+        if not np.any(dq):
+            return self
+        t = self.t_ref[0] + self.u_dt * np.arange(int(round((self.t_ref[-1] - self.t_ref[0]) / self.u_dt)) + 1)
+        off = np.zeros((len(t), 4))
+        i = np.rint(t / self.u_dt).astype(int)
+        ok = (i >= 0) & (i < len(dq))
+        off[ok] = dq[i[ok]]
+        q = np.stack([np.interp(t, self.t_ref, self.q_ref[:, j]) for j in range(4)], axis=1)
+        qd = np.stack([np.interp(t, self.t_ref, self.qd_ref[:, j]) for j in range(4)], axis=1)
+        return dataclasses.replace(self, t_ref=t, q_ref=q + off, qd_ref=qd + np.gradient(off, self.u_dt, axis=0))
+
     def digest(self) -> str:
         """Content hash (sha256, 16 hex) of every number in the command."""
         h = hashlib.sha256()

@@ -3,7 +3,7 @@
 A hardware run folder (``HWRUN``)::
 
     config.json                 target, start (reference or skill), ILC and controller settings
-    commands/trial_NNN.npz      what trial NNN executes (joint reference at 10 ms, force profile at 1 ms)
+    commands/trial_NNN.npz      what trial NNN executes (joint reference, force profile at 1 ms)
     commands/trial_NNN.csv      the same at 1 kHz for the robot: time_s, u_<leg>_<axis>_n, q_ref_<joint>_rad,
                                 qd_ref_<joint>_radps (legs front/rear, axes x/z; joints in robot.JOINT_NAMES)
     forces/u_NNN.npy            the force profile of trial NNN (n_c, 4), N
@@ -52,10 +52,9 @@ def command_csv(cmd: control.JumpCommand) -> bytes:
     return buf.getvalue().encode()
 
 
-def _write_command(run: Path, k: int, cmd: control.JumpCommand, overwrite: bool = False) -> None:
-    """Trial k's command pair; csv first, npz last (the npz marks the command as complete)."""
-    files.atomic_write_bytes(run / "commands" / f"trial_{k:03d}.csv", command_csv(cmd), overwrite=overwrite)
-    files.atomic_write_npz(run / "commands" / f"trial_{k:03d}.npz", cmd.to_arrays(), overwrite=overwrite)
+def _write_command(run: Path, k: int, cmd: control.JumpCommand, sched: ilc.Schedule, overwrite: bool = False) -> None:
+    """Trial k's command set: force profile, 1 kHz csv, and the npz last (it marks the command as complete)."""
+    ilc.save_command(run, k, cmd, sched, overwrite=overwrite, csv=command_csv(cmd))
 
 
 def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConfig | None = None,
@@ -71,8 +70,7 @@ def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConf
               "plant": "hardware", "code_version": files.code_version()}
     files.atomic_write_json(run / "config.json", config, overwrite=False)
     sched = ilc.Schedule.of(start.command)
-    files.atomic_write_npy(run / "forces" / "u_001.npy", start.command.u[: sched.n_c], overwrite=False)
-    _write_command(run, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1))
+    _write_command(run, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1), sched)
     return run
 
 
@@ -103,13 +101,11 @@ def _finish(run: Path, k: int, start: ilc.Start, cfg: ilc.ILCConfig, target: ilc
     updates_path = run / "updates.json"
     updates = json.loads(updates_path.read_text()) if updates_path.exists() else {}
     if not ilc.reached(row, cfg):
-        if not (run / "commands" / f"trial_{k + 1:03d}.npz").exists():
-            u_k = np.load(run / "forces" / f"u_{k:03d}.npy")
+        if not ilc.command_path(run, k + 1).exists():
             model = srb.SRBParams.from_robot(start.command.q_ref[0])
-            u_next, report = ilc.ilc_update(log, u_k, body_target, sched, cfg.stage(k), cfg, model, trial_index=k)
-            files.atomic_write_npy(run / "forces" / f"u_{k + 1:03d}.npy", u_next, overwrite=True)
-            # a half-written pair from a killed call is replaced by the same (deterministic) content
-            _write_command(run, k + 1, start.command.with_u(u_next, trial=k + 1), overwrite=True)
+            nxt, report = ilc.next_command(log, ilc.load_command(run, k), body_target, sched, cfg.stage(k), cfg,
+                                           model, trial_index=k)
+            _write_command(run, k + 1, nxt, sched, overwrite=True)
             updates[str(k)] = report
             files.atomic_write_json(updates_path, updates)
         row["qp_solve_s"] = updates.get(str(k), {}).get("qp_solve_s")

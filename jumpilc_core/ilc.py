@@ -26,8 +26,32 @@ polishing) or Clarabel; every constraint is then re-checked by independent code
 accuracy in Stage III (0.3 s) and did not converge within 50000 in Stage I, while Clarabel solves
 every stage to 1e-10 in 0.15-0.25 s; both give the same solution (tested).
 
-Runs (:func:`learn`): a folder with ``config.json``, ``trials/trial_NNN.npz`` (trial logs),
-``forces/u_NNN.npy`` (the force profile each trial executed) and ``summary.json``; atomic writes,
+Three additions to the paper's QP, each measured necessary on our MuJoCo plant and each switchable
+in :class:`ILCConfig` (``follow_reference=False, reach_margin=None, stance_trust=0`` with ``qu_dt =
+0.001`` is the paper's QP literally):
+
+* **The joint reference follows the learned forces** (``follow_reference``). With the joint PD
+  (Kp 100, Kd 2) tracking a fixed q_d, a commanded force change barely reaches the ground: the PD
+  pins the stance kinematics, and the take-off is stroke-limited (bench/ilc_sensitivity.py: +10 N
+  commanded on the rear legs gave -1.4 N measured; the learner then stalled at e.g. 5 cm and 6 deg
+  off after 20 trials). So, with the force update, the stance legs' reference moves by Delta q: the
+  SRB-predicted body change Delta x_t put over the feet where trial k measured them, through the
+  URDF leg's inverse kinematics (:func:`joint_reference_change`; the offset fades out over 60 ms
+  after each leg's scheduled lift-off). The skill's joint reference is still reused for transfer
+  (no new trajectory optimisation); the learner adapts it along with the forces.
+* **Leg reach** (``reach_margin``): the predicted stance motion keeps each stance foot within the
+  leg's reach at the calf-joint limit (:func:`reach_constraints`, linearised at trial k); otherwise
+  the foot leaves the ground before the schedule and the fixed-schedule SRB model no longer holds.
+* **Stance trust region** (``stance_trust``): a small weight on the predicted stance-motion change
+  (x, z, pitch per 1 ms instant) keeps each step near the motion the legs just showed they can make.
+
+Q^u is per ``qu_dt`` = 10 ms of force (the paper's reference grid) and scaled to the 1 ms samples
+(:meth:`ILCConfig.qu_at`), so the cost of a profile does not depend on its resolution; taken per
+1 ms sample, the paper's 1e-5 lets Stage III correct only about a tenth of the distance error per trial.
+
+Runs (:func:`learn`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
+executed: joint reference and forces), ``trials/trial_NNN.npz`` (trial logs), ``forces/u_NNN.npy``
+(each trial's force profile), ``updates.json`` (QP reports) and ``summary.json``; atomic writes,
 nothing overwritten, a killed run resumes from its last complete trial with identical results.
 Errors reported as actual minus target at t = N (the paper's figures): e_x, e_z (cm), e_theta (deg).
 """
@@ -60,6 +84,7 @@ class ILCConfig:
     stage2_trials: int = 5
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
     qu: float = 1e-5
+    qu_dt: float = 0.01  # s: Q^u weighs one force sample of this length (the paper's 10 ms grid; see docstring)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
@@ -69,6 +94,10 @@ class ILCConfig:
     solver: str = "clarabel"  # or "osqp" (see the module docstring for why Clarabel is the default)
     check_tol: float = 1e-6
     stages: str = "three"  # 'three' (proposed), 'goal' (Stage III only: skills), 'whole' (ILC-MPC)
+    follow_reference: bool = True  # joint reference follows the learned forces (see the module docstring)
+    follow_blend_s: float = 0.06  # s after each leg's scheduled lift-off over which the offset fades out
+    reach_margin: float | None = 0.003  # m inside the leg's reach for the predicted stance motion; None: off
+    stance_trust: float = 0.05  # weight on the predicted stance-motion change (x, z, pitch) per instant
 
     def stage(self, k: int) -> int:
         """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""
@@ -81,6 +110,10 @@ class ILCConfig:
         if k <= self.stage1_trials + self.stage2_trials:
             return 2
         return 3
+
+    def qu_at(self, dt: float) -> float:
+        """Q^u per force sample of length ``dt`` (s): the cost of a profile does not depend on its resolution."""
+        return self.qu * dt / self.qu_dt
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -250,6 +283,38 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
     return G, np.concatenate(h), lb, ub, families
 
 
+def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
+                      params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Linearised leg-reach limits on the predicted state change: rows (t, c, r) with c . Delta_x_t[:3] <= r.
+
+    For every scheduled stance instant 1 <= t < end of each 2D leg, the hip-to-foot distance of the
+    predicted body (feet where trial k measured them) stays ``margin`` (m) inside the leg's reach at
+    the calf-joint limit: n_t . (Delta_p + d hip/d pitch Delta_pitch) <= d_max - margin - |h_t|, with
+    h_t the measured hip-to-foot vector and n_t = h_t / |h_t| (world x, z). Without it the learner can
+    ask for a stance motion the leg cannot make, and the foot leaves the ground before the schedule.
+    """
+    g = robot.leg_geometry(params)
+    l1, l2 = g.thigh_length, g.calf_length
+    d_max = float(np.sqrt(l1 ** 2 + l2 ** 2 + 2 * l1 * l2 * np.cos(g.calf_range[1])))
+    feet = srb.foot_positions(log, params)
+    T, C, R = [], [], []
+    for i, (pair, end) in enumerate((("front", sched.n_dc), ("rear", sched.n_c))):
+        t = np.arange(1, end)
+        c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
+        wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]
+        vx = g.hip_x[pair] - (c * wx - s * wz)  # CoM -> hip, trunk frame
+        vz = g.hip_z[pair] - (s * wx + c * wz)
+        hx = log.x[t] + c * vx + s * vz - feet[t, i, 0]
+        hz = log.z[t] - s * vx + c * vz - feet[t, i, 1]
+        dist = np.hypot(hx, hz)
+        nx, nz = hx / dist, hz / dist
+        dthx, dthz = -s * vx + c * vz, -c * vx - s * vz  # d hip_world / d pitch
+        T.append(t)
+        C.append(np.stack([nx, nz, nx * dthx + nz * dthz], axis=1))
+        R.append(d_max - margin - dist)
+    return np.concatenate(T), np.concatenate(C), np.concatenate(R)
+
+
 def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                      cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None) -> np.ndarray:
     """The paper's compact QP with the dense condensed Hessian W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e.
@@ -268,7 +333,7 @@ def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray,
     win = sched.window(stage)
     G = srb.lifted_matrix(B, win, sched.dt)[:, :, free].reshape(-1, len(free))
     Q = np.tile(np.asarray(cfg.qe, float), len(win))
-    W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu * np.eye(len(free)))
+    W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu_at(sched.dt) * np.eye(len(free)))
     h = -2 * G.T @ (Q * e[win].ravel())
     Gin, hin, lb, ub, _ = input_constraints(log, uk, sched, cfg, params)
     z = qpsolvers.solve_qp(sp.csc_matrix(W), h, Gin, hin, lb=lb, ub=ub, solver="clarabel")
@@ -308,7 +373,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     win = sched.window(stage)
     Qe = np.asarray(cfg.qe, float)
     # chain of predicted state changes over the contact part of the window: Delta_x_t, t = t_a..N_c
-    t_a = int(min(win.min(), n_c))
+    t_a = 1 if cfg.reach_margin is not None else int(min(win.min(), n_c))  # reach limits need every instant
     chain = np.arange(t_a, n_c + 1)
     nx = 6 * len(chain)
     ix = lambda t: nu + 6 * (np.asarray(t) - t_a)  # noqa: E731  column of Delta_x_t
@@ -349,13 +414,17 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     # cost: window instants in contact weigh their own Delta_x_t; flight instants weigh
     # A^(t - N_c) Delta_x_{N_c} (no input in flight), summed into one 6x6 block
     P = sp.lil_matrix((nu + nx, nu + nx))
-    P.setdiag(np.r_[np.full(nu, 2 * cfg.qu), np.zeros(nx)])
+    P.setdiag(np.r_[np.full(nu, 2 * cfg.qu_at(dt)), np.zeros(nx)])
     qvec = np.zeros(nu + nx)
     in_c = win[win <= n_c]
     for i in range(6):
         idx = ix(in_c) + i
         P[idx, idx] = 2 * Qe[i]
         qvec[idx] = -2 * Qe[i] * e[in_c, i]
+    if cfg.stance_trust > 0:  # keep the stance motion near the one the trial showed the legs can make
+        for i in range(3):
+            idx = ix(chain) + i
+            P[idx, idx] = P[idx, idx].toarray().ravel() + 2 * cfg.stance_trust
     fl = win[win > n_c]
     if len(fl):
         H = np.zeros((6, 6))
@@ -377,6 +446,14 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     uk = np.asarray(u_k, float).reshape(n_c, 4)
     Gu, hin, lb_u, ub_u, families = input_constraints(log, uk, sched, cfg, params)
     Gin = sp.hstack([Gu, sp.csc_matrix((Gu.shape[0], nx))]).tocsc()
+    if cfg.reach_margin is not None:
+        rt, rc, rr = reach_constraints(log, sched, cfg.reach_margin, params)
+        m = len(rt)
+        Gx = sp.csc_matrix((rc.ravel(), (np.repeat(np.arange(m), 3), (ix(rt)[:, None] + np.arange(3)).ravel())),
+                           shape=(m, nu + nx))
+        Gin = sp.vstack([Gin, Gx]).tocsc()
+        hin = np.r_[hin, rr]
+        families = list(families) + ["leg reach"] * m
     lb = np.r_[lb_u, np.full(nx, -np.inf)]
     ub = np.r_[ub_u, np.full(nx, np.inf)]
     if np.any(lb > ub + 1e-12):
@@ -407,6 +484,56 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
               "n_input_variables": int(nu), "checks": checks, "predicted_final_error": (dxn - e[n]).tolist(),
               "solver": cfg.solver}
     return u_next, report
+
+
+def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
+                           params: robot.RobotParams | None = None, blend_s: float = 0.06) -> np.ndarray:
+    """Delta q_d (n_c + blend, 4) at 1 ms, rad: stance legs follow the SRB-predicted body change of ``du``.
+
+    The SRB model predicts the body's change Delta x_t (t <= N_c) under the force change; with each
+    stance foot where trial k measured it, the leg angles that put the trunk there are found by the
+    URDF leg's inverse kinematics (clamped to the calf range), and Delta q = q' - q is their change
+    from trial k's measured posture. After each leg's scheduled lift-off (front: N_dc, rear: N_c)
+    the offset fades linearly to zero over ``blend_s``. Logs only: feet, pose and joints as measured.
+    """
+    n_c, n_dc, dt = sched.n_c, sched.n_dc, sched.dt
+    B = srb.input_matrices(log, n_c, model, dt, params)
+    dx = srb.predict_state_change(B, np.asarray(du, float).reshape(n_c, 4), n_c, dt)
+    g = robot.leg_geometry(params)
+    feet = srb.foot_positions(log, params)
+    nb = int(round(blend_s / dt))
+    out = np.zeros((n_c + nb, 4))
+    q = log.sagittal_q()
+    for i, (pair, end) in enumerate((("front", n_dc), ("rear", n_c))):
+        t = np.arange(end)
+        c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
+        wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]
+        dbx, dbz = c * wx - s * wz, s * wx + c * wz  # CoM in the trunk frame (world = o + R b)
+        th = log.pitch[t] + dx[t, 2]
+        c, s = np.cos(th), np.sin(th)
+        ox = log.x[t] + dx[t, 0] - (c * dbx + s * dbz)
+        oz = log.z[t] + dx[t, 1] - (-s * dbx + c * dbz)
+        rx, rz = feet[t, i, 0] - ox, feet[t, i, 1] - oz
+        q1n, q2n = g.inverse(pair, c * rx - s * rz, s * rx + c * rz)
+        q1o, q2o = g.inverse(pair, *g.foot(pair, q[t, 2 * i], q[t, 2 * i + 1]))
+        out[t, 2 * i], out[t, 2 * i + 1] = q1n - q1o, q2n - q2o
+        fade = np.linspace(1.0, 0.0, nb + 1)[1:, None]
+        out[end:end + nb, 2 * i:2 * i + 2] = out[end - 1, 2 * i:2 * i + 2] * fade
+    return out
+
+
+def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
+                 stage: int, cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
+                 trial_index: int | None = None) -> tuple[control.JumpCommand, dict]:
+    """Trial k+1's command from trial k's log and command: the QP's force profile (and joint reference)."""
+    u_k = np.asarray(command.u, float)[: sched.n_c]
+    u_next, report = ilc_update(log, u_k, body_ref, sched, stage, cfg, model, params, trial_index)
+    nxt = command.with_u(u_next, trial=None if trial_index is None else trial_index + 1)
+    if cfg.follow_reference:
+        dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s)
+        nxt = nxt.with_joint_offset(dq)
+        report["max_abs_dq_rad"] = float(np.abs(dq).max())
+    return nxt, report
 
 
 # ============================================================================================
@@ -483,8 +610,7 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
         raise ILCError(f"{run}: no trials to export")
     k = summary.get("reached_at_trial") or rows[-1]["k"]
     start = Start.from_config(cfg["start"])
-    u = np.load(run / "forces" / f"u_{k:03d}.npy")
-    cmd = start.command.with_u(u)
+    cmd = load_command(run, k)
     log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
     target = Target(**cfg["target"])
     body_ref = start.target_state(target)
@@ -492,7 +618,7 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
             "reached": summary.get("reached_at_trial") is not None, "source": cfg["start"],
             "code_version": files.code_version()}
     arrays = {**cmd.to_arrays(), "body_ref": body_ref, "body_actual": log.body_state()}
-    h = hashlib.sha256(np.ascontiguousarray(u, float).tobytes())
+    h = hashlib.sha256(cmd.digest().encode())  # the learned profile and joint reference
     h.update(files.to_json(meta).encode())
     meta["digest"] = h.hexdigest()[:16]  # content hash of the learned profile and its provenance
     arrays["meta_json"] = np.array(files.to_json(meta))
@@ -565,38 +691,34 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     else:
         files.atomic_write_json(cfg_path, {**config, "code_version": files.code_version()})
     (out / "trials").mkdir(parents=True, exist_ok=True)
-    (out / "forces").mkdir(parents=True, exist_ok=True)
     sched = Schedule.of(start.command)
     body_target = start.target_state(target)
     model = srb.SRBParams.from_robot(start.command.q_ref[0], model_params)
     plant = sim.Plant(plant_config)
     rows: list[dict] = []
     reports = _load_reports(out)
-    u_path = out / "forces" / "u_001.npy"
-    if not u_path.exists():
-        files.atomic_write_npy(u_path, start.command.u[: sched.n_c], overwrite=False)
+    if not command_path(out, 1).exists():
+        save_command(out, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1), sched)
     reached_at = None
     for k in range(1, max_trials + 1):
-        u_k = np.load(out / "forces" / f"u_{k:03d}.npy")
+        cmd = load_command(out, k)
         log_path = out / "trials" / f"trial_{k:03d}.npz"
         stage = cfg.stage(k)
         if log_path.exists():
             log = trial.TrialLog.load(log_path)
         else:
-            cmd = start.command.with_u(u_k, trial=k)
             log = sim.run_trial(plant, cmd, duration, controller_config,
                                 meta={"run": str(out), "trial": k, "method": method})
             log.save(log_path)
         row = summary_row(k, stage, log, body_target, sched.n, None)
         done = reached(row, cfg)
-        nxt = out / "forces" / f"u_{k + 1:03d}.npy"
         if not done and k < max_trials:
-            if nxt.exists() and str(k) in reports:
+            if command_path(out, k + 1).exists() and str(k) in reports:
                 report = reports[str(k)]
             else:
-                u_next, report = ilc_update(log, u_k, body_target, sched, stage, cfg, model, model_params,
-                                            trial_index=k)
-                files.atomic_write_npy(nxt, u_next, overwrite=True)
+                nxt, report = next_command(log, cmd, body_target, sched, stage, cfg, model, model_params,
+                                           trial_index=k)
+                save_command(out, k + 1, nxt, sched, overwrite=True)
                 reports[str(k)] = report
                 files.atomic_write_json(out / "updates.json", reports)
             row["qp_solve_s"] = report["qp_solve_s"]
@@ -612,6 +734,30 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
                "source": "simulation", "start": config["start"]}
     files.atomic_write_json(out / "summary.json", summary)
     return summary
+
+
+def command_path(run: str | Path, k: int) -> Path:
+    """``commands/trial_NNN.npz`` of a run folder: what trial k executes."""
+    return Path(run) / "commands" / f"trial_{k:03d}.npz"
+
+
+def save_command(run: str | Path, k: int, cmd: control.JumpCommand, sched: Schedule, overwrite: bool = False,
+                 csv: bytes | None = None) -> None:
+    """Write trial k's command: ``forces/u_NNN.npy``, the optional 1 kHz csv, then the npz (marks it complete).
+
+    A half-written set from a killed call is replaced by the same (deterministic) content.
+    """
+    run = Path(run)
+    files.atomic_write_npy(run / "forces" / f"u_{k:03d}.npy", np.asarray(cmd.u)[: sched.n_c], overwrite=overwrite)
+    if csv is not None:
+        files.atomic_write_bytes(run / "commands" / f"trial_{k:03d}.csv", csv, overwrite=overwrite)
+    files.atomic_write_npz(command_path(run, k), cmd.to_arrays(), overwrite=overwrite)
+
+
+def load_command(run: str | Path, k: int) -> control.JumpCommand:
+    """Trial k's command from a run folder."""
+    with np.load(command_path(run, k)) as z:
+        return control.JumpCommand.from_arrays(z, name=f"trial_{k}", meta={"trial": k})
 
 
 def _load_reports(out: Path) -> dict:

@@ -366,6 +366,27 @@ class LegGeometry:
     hip_z: dict[str, float]
     thigh_length: float
     calf_length: float
+    calf_range: tuple[float, float] = (-np.inf, np.inf)  # URDF calf-joint limits, rad
+
+    def foot(self, pair: str, q1, q2) -> tuple[np.ndarray, np.ndarray]:
+        """Foot centre (x, z) in the trunk frame of the ``pair`` leg at thigh ``q1`` and calf ``q2`` (rad), m."""
+        l1, l2 = self.thigh_length, self.calf_length
+        return (self.hip_x[pair] - l1 * np.sin(q1) - l2 * np.sin(q1 + q2),
+                self.hip_z[pair] - l1 * np.cos(q1) - l2 * np.cos(q1 + q2))
+
+    def inverse(self, pair: str, bx, bz) -> tuple[np.ndarray, np.ndarray]:
+        """Thigh and calf angles (rad, knee bent backwards) putting the foot at (bx, bz) in the trunk frame.
+
+        Targets out of reach are moved onto the reachable annulus of the calf-joint range along
+        the hip-foot line (the closest posture the leg can take).
+        """
+        l1, l2 = self.thigh_length, self.calf_length
+        px, pz = np.asarray(bx, float) - self.hip_x[pair], np.asarray(bz, float) - self.hip_z[pair]
+        c2 = (px ** 2 + pz ** 2 - l1 ** 2 - l2 ** 2) / (2 * l1 * l2)
+        lo, hi = np.cos(np.clip(self.calf_range, -np.pi, 0.0))  # cos(lower) <= c2 <= cos(upper)
+        q2 = -np.arccos(np.clip(c2, min(lo, hi), max(lo, hi)))
+        q1 = np.arctan2(-px, -pz) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
+        return q1, q2
 
 
 def leg_geometry(params: RobotParams | None = None) -> LegGeometry:
@@ -379,7 +400,7 @@ def leg_geometry(params: RobotParams | None = None) -> LegGeometry:
         hz[pair] = hip.xyz[2] + th.xyz[2]
     calf = desc.joint("FR_calf_joint")
     foot = desc.joint("FR_foot_fixed")
-    return LegGeometry(hx, hz, float(-calf.xyz[2]), float(-foot.xyz[2]))
+    return LegGeometry(hx, hz, float(-calf.xyz[2]), float(-foot.xyz[2]), (float(calf.lower), float(calf.upper)))
 
 
 # --------------------------------------------------------------------------------------------

@@ -67,9 +67,7 @@ def foot_positions(log, params: robot.RobotParams | None = None) -> np.ndarray:
     q = log.sagittal_q()
     out = np.empty((len(th), 2, 2))
     for i, pair in enumerate(("front", "rear")):
-        q1, q2 = q[:, 2 * i], q[:, 2 * i + 1]
-        bx = g.hip_x[pair] - g.thigh_length * np.sin(q1) - g.calf_length * np.sin(q1 + q2)
-        bz = g.hip_z[pair] - g.thigh_length * np.cos(q1) - g.calf_length * np.cos(q1 + q2)
+        bx, bz = g.foot(pair, q[:, 2 * i], q[:, 2 * i + 1])
         out[:, i, 0] = log.base_pos[:, 0] + c * bx + s * bz
         out[:, i, 1] = log.base_pos[:, 2] - s * bx + c * bz
     return out

@@ -64,7 +64,7 @@ def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
-    cfg = ilc.ILCConfig()
+    cfg = ilc.ILCConfig(reach_margin=None, stance_trust=0.0)  # the paper's QP, without our two additions
     for stage in (3, 2):
         u_sparse, _ = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
         u_dense = ilc.condensed_update(log, u, body, sched, stage, cfg, model)
@@ -77,8 +77,10 @@ def test_osqp_and_clarabel_agree_and_constraints_hold(first_trial):
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
-    u_c, rep_c = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="clarabel"), model)
-    u_o, rep_o = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="osqp"), model)
+    # OSQP does not reach 1e-6 within 2e5 iterations once the leg-reach rows are in (about 1e3 state
+    # rows); the cross-check is on the QP without them, Clarabel alone solves the default one
+    u_c, rep_c = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="clarabel", reach_margin=None), model)
+    u_o, rep_o = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="osqp", reach_margin=None), model)
     change = np.abs(u_c - u).max()
     assert change > 0.01
     assert np.abs(u_c - u_o).max() < 1e-2 * change
@@ -162,8 +164,10 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     _run(start, run, 2)
     skill = ilc.export_skill(run, tmp_path / "fwd60_skill.npz")
     s = ilc.Start.from_skill(skill)
-    np.testing.assert_array_equal(s.command.q_ref, start.command.q_ref)  # the simple jump's joint reference
+    executed = ilc.load_command(run, 2)  # the simple jump's learned joint reference and forces
+    np.testing.assert_array_equal(s.command.q_ref, executed.q_ref)
     np.testing.assert_array_equal(s.command.u, np.load(run / "forces" / "u_002.npy"))
+    assert np.abs(executed.q_ref - start.command.with_joint_offset(np.ones((1, 4))).q_ref).max() > 0  # it moved
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -177,3 +181,102 @@ def test_box_target_gets_a_box_under_the_landing():
     pc = ilc.plant_for(ilc.Target(0.5, 0.2))
     assert len(pc.boxes) == 1 and pc.boxes[0].height == pytest.approx(0.2)
     assert pc.boxes[0].front_x < 0.5 - 0.18  # in front of the rear feet's landing point
+
+
+def test_leg_inverse_kinematics_inverts_the_forward_map_and_clamps_to_reach():
+    from jumpilc_core import robot
+
+    g = robot.leg_geometry()
+    rng = np.random.default_rng(1)
+    q1 = rng.uniform(-0.5, 1.5, 200)
+    q2 = rng.uniform(g.calf_range[0] + 0.05, g.calf_range[1] - 0.05, 200)
+    for pair in ("front", "rear"):
+        a1, a2 = g.inverse(pair, *g.foot(pair, q1, q2))
+        np.testing.assert_allclose(a1, q1, atol=1e-9)
+        np.testing.assert_allclose(a2, q2, atol=1e-9)
+    # a foot beyond reach: the leg points at it, as extended as the calf limit allows
+    bx, bz = g.hip_x["rear"] + 0.0, g.hip_z["rear"] - 1.0
+    a1, a2 = g.inverse("rear", bx, bz)
+    assert a2 == pytest.approx(g.calf_range[1])
+    fx, fz = g.foot("rear", a1, a2)
+    assert np.arctan2(fx - g.hip_x["rear"], g.hip_z["rear"] - fz) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_joint_offset_resamples_the_reference_to_1ms(first_trial):
+    start, _ = first_trial
+    cmd = start.command
+    assert cmd.with_joint_offset(np.zeros((50, 4))) is cmd
+    dq = np.zeros((700, 4))
+    dq[:, 3] = 0.1 * np.sin(np.arange(700) / 100.0)
+    moved = cmd.with_joint_offset(dq)
+    t = moved.t_ref
+    assert t[1] - t[0] == pytest.approx(cmd.u_dt)
+    i = 250
+    assert moved.q_ref[i, 3] == pytest.approx(np.interp(t[i], cmd.t_ref, cmd.q_ref[:, 3]) + dq[i, 3], abs=1e-12)
+    assert moved.qd_ref[i, 3] - np.interp(t[i], cmd.t_ref, cmd.qd_ref[:, 3]) == pytest.approx(
+        0.1 * np.cos(2.5) / 0.1, rel=1e-3)
+    assert moved.q_ref[800, 3] == pytest.approx(np.interp(t[800], cmd.t_ref, cmd.q_ref[:, 3]))  # zero after
+
+
+def test_joint_reference_change_keeps_the_stance_feet_where_they_were(first_trial):
+    """Legs moved by Delta q put the predicted body over the measured feet (leg kinematics, 1e-6 m)."""
+    from jumpilc_core import robot
+
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    du = np.zeros((sched.n_c, 4))
+    assert np.abs(ilc.joint_reference_change(log, du, sched, model)).max() < 1e-12
+    du[300:600, 3] = 10.0  # more rear push
+    dq = ilc.joint_reference_change(log, du, sched, model)
+    dx = srb.predict_state_change(srb.input_matrices(log, sched.n_c, model), du, sched.n_c)
+    assert dx[599, 1] > 0.002 and np.abs(dq[:300]).max() < 1e-12  # the body rises; nothing before the change
+    g = robot.leg_geometry()
+    feet = srb.foot_positions(log)
+    q = log.sagittal_q()
+    for t in (350, 450, 550):
+        th = log.pitch[t] + dx[t, 2]
+        c, s = np.cos(th), np.sin(th)
+        R = np.array([[c, s], [-s, c]])  # world <- trunk (pitch nose-down positive)
+        c0, s0 = np.cos(log.pitch[t]), np.sin(log.pitch[t])
+        R0 = np.array([[c0, s0], [-s0, c0]])
+        com_b = R0.T @ np.array([log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]])
+        origin = np.array([log.x[t] + dx[t, 0], log.z[t] + dx[t, 1]]) - R @ com_b
+        foot = origin + R @ np.array(g.foot("rear", q[t, 2] + dq[t, 2], q[t, 3] + dq[t, 3]))
+        np.testing.assert_allclose(foot, feet[t, 1], atol=1e-6)
+    assert np.all(np.abs(dq[sched.n_c + 59]) <= np.abs(dq[sched.n_c - 1]) / 30)  # faded out after lift-off
+
+
+def test_reach_limits_hold_for_the_predicted_stance_motion(first_trial):
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    body = start.target_state(ilc.Target(0.75))  # far: the QP would like to push the legs beyond reach
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c]
+    cfg = ilc.ILCConfig()
+    t, c, r = ilc.reach_constraints(log, sched, cfg.reach_margin)
+    assert len(t) == sched.n_dc - 1 + sched.n_c - 1
+    u_next, _ = ilc.ilc_update(log, u, body, sched, 3, cfg, model)
+    dx = srb.predict_state_change(srb.input_matrices(log, sched.n_c, model), u_next - u, sched.n_c)
+    slack = r - np.einsum("ij,ij->i", c, dx[t, :3])
+    assert slack.min() > -1e-6 and slack.min() < 1e-4  # the limit holds and is active
+
+
+def test_following_the_reference_makes_the_commanded_force_reach_the_ground(first_trial):
+    """Physics: with the joint PD pinning the old reference, a commanded force change barely shows in
+    the measured ground force; with the reference following the SRB prediction it does."""
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6), mode="planar"))
+    u = start.command.u[: sched.n_c]
+    du = np.zeros_like(u)
+    du[400:560, 3] = 20.0
+    rear = lambda lg: lg.foot_force[400:560, 2:, 2].sum(axis=1).mean()  # noqa: E731
+    pinned = sim.run_trial(plant, start.command.with_u(u + du), 1.1)
+    dq = ilc.joint_reference_change(log, du, sched, model)
+    followed = sim.run_trial(plant, start.command.with_u(u + du).with_joint_offset(dq), 1.1)
+    gain_pinned = (rear(pinned) - rear(log)) / 20.0
+    gain_followed = (rear(followed) - rear(log)) / 20.0
+    print(f"measured / commanded rear force change: pinned {gain_pinned:.2f}, followed {gain_followed:.2f}")
+    assert gain_followed > 0.4 and gain_followed > gain_pinned + 0.3
