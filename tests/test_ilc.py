@@ -280,3 +280,18 @@ def test_following_the_reference_makes_the_commanded_force_reach_the_ground(firs
     gain_followed = (rear(followed) - rear(log)) / 20.0
     print(f"measured / commanded rear force change: pinned {gain_pinned:.2f}, followed {gain_followed:.2f}")
     assert gain_followed > 0.4 and gain_followed > gain_pinned + 0.3
+
+
+@pytest.mark.parametrize("ground", ["hard", "soft"])
+def test_forward_60_from_scratch_reaches_the_target(ref_path, tmp_path, ground):
+    """Issue 4's first criterion: forward 60 cm from the TO reference, 3D plant, within 20 trials, no bad landing."""
+    start = ilc.Start.from_reference(ref_path)
+    g = sim.Ground.hard() if ground == "hard" else sim.Ground.soft()
+    out = ilc.learn(start, ilc.Target(0.6), tmp_path / ground, ilc.plant_for(ilc.Target(0.6), ground=g),
+                    max_trials=20)
+    rows = out["trials"]
+    print(ground, [(r["k"], round(r["e_x_cm"], 1), round(r["e_z_cm"], 1), round(r["e_theta_deg"], 1)) for r in rows])
+    assert out["reached_at_trial"] is not None and out["reached_at_trial"] <= 20
+    assert not any(r["bad_landing"] for r in rows)
+    last = rows[-1]
+    assert abs(last["e_x_cm"]) <= 1 and abs(last["e_z_cm"]) <= 2 and abs(last["e_theta_deg"]) <= 2
