@@ -283,6 +283,13 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
     return G, np.concatenate(h), lb, ub, families
 
 
+def _com_in_trunk(log: trial.TrialLog, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) of the trunk CoM in the trunk frame at instants t, m (world = origin + R b, pitch nose-down)."""
+    c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
+    wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]
+    return c * wx - s * wz, s * wx + c * wz
+
+
 def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
                       params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Linearised leg-reach limits on the predicted state change: rows (t, c, r) with c . Delta_x_t[:3] <= r.
@@ -301,9 +308,8 @@ def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
     for i, (pair, end) in enumerate((("front", sched.n_dc), ("rear", sched.n_c))):
         t = np.arange(1, end)
         c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
-        wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]
-        vx = g.hip_x[pair] - (c * wx - s * wz)  # CoM -> hip, trunk frame
-        vz = g.hip_z[pair] - (s * wx + c * wz)
+        dbx, dbz = _com_in_trunk(log, t)
+        vx, vz = g.hip_x[pair] - dbx, g.hip_z[pair] - dbz  # CoM -> hip, trunk frame
         hx = log.x[t] + c * vx + s * vz - feet[t, i, 0]
         hz = log.z[t] - s * vx + c * vz - feet[t, i, 1]
         dist = np.hypot(hx, hz)
@@ -506,9 +512,7 @@ def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule,
     q = log.sagittal_q()
     for i, (pair, end) in enumerate((("front", n_dc), ("rear", n_c))):
         t = np.arange(end)
-        c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
-        wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]
-        dbx, dbz = c * wx - s * wz, s * wx + c * wz  # CoM in the trunk frame (world = o + R b)
+        dbx, dbz = _com_in_trunk(log, t)
         th = log.pitch[t] + dx[t, 2]
         c, s = np.cos(th), np.sin(th)
         ox = log.x[t] + dx[t, 0] - (c * dbx + s * dbz)
