@@ -51,7 +51,7 @@ def main(repeats: int = 5) -> dict:
     cfg = ilc.ILCConfig()
     paper = ilc.ILCConfig(reach_margin=None, stance_trust=0.0)
 
-    def median_time(c):
+    def median_time(c, stage):
         times = []
         for _ in range(repeats):
             t0 = time.perf_counter()
@@ -61,8 +61,8 @@ def main(repeats: int = 5) -> dict:
 
     out = {}
     for stage in (1, 2, 3):
-        sparse, rep = median_time(cfg)
-        sparse_paper, rep_p = median_time(paper)
+        sparse, rep = median_time(cfg, stage)
+        sparse_paper, rep_p = median_time(paper, stage)
         dense = dense_update(log, u, body, sched, stage, paper, model)
         print(f"stage {stage}: sparse build+solve median {sparse * 1e3:7.1f} ms ({rep['n_variables']} variables, "
               f"{cfg.solver}); paper's QP sparse {sparse_paper * 1e3:7.1f} ms ({rep_p['n_variables']} variables), "

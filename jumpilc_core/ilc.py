@@ -519,6 +519,7 @@ def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule,
         oz = log.z[t] + dx[t, 1] - (-s * dbx + c * dbz)
         rx, rz = feet[t, i, 0] - ox, feet[t, i, 1] - oz
         q1n, q2n = g.inverse(pair, c * rx - s * rz, s * rx + c * rz)
+        # the measured posture through the same (clamped) inverse, so Delta q is zero for zero Delta x
         q1o, q2o = g.inverse(pair, *g.foot(pair, q[t, 2 * i], q[t, 2 * i + 1]))
         out[t, 2 * i], out[t, 2 * i + 1] = q1n - q1o, q2n - q2o
         fade = np.linspace(1.0, 0.0, nb + 1)[1:, None]
@@ -701,8 +702,8 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     plant = sim.Plant(plant_config)
     rows: list[dict] = []
     reports = _load_reports(out)
-    if not command_path(out, 1).exists():
-        save_command(out, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1), sched)
+    if not command_path(out, 1).exists():  # absent or half-written (killed before the npz): same content
+        save_command(out, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1), sched, overwrite=True)
     reached_at = None
     for k in range(1, max_trials + 1):
         cmd = load_command(out, k)

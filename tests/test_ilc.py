@@ -136,6 +136,7 @@ def test_run_folder_resumes_with_identical_results(ref_path, tmp_path):
     part = tmp_path / "part"
     _run(start, part, 2)  # a run killed after trial 2 ...
     (part / "trials" / "trial_002.npz").unlink()  # ... and before trial 2's log landed
+    (part / "commands" / "trial_001.npz").unlink()  # a start killed between forces/u_001.npy and its npz
     resumed = _run(start, part, 3)
     assert json.dumps(full["trials"], sort_keys=True, default=str) == \
         json.dumps([{**r, "qp_solve_s": full["trials"][i]["qp_solve_s"]} for i, r in enumerate(resumed["trials"])],
