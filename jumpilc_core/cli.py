@@ -284,9 +284,12 @@ def _build_learn(p: argparse.ArgumentParser) -> None:
                    help="joint PD damping on legs in scheduled contact (default: --kd)")
     p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
                    help="QP solver through qpsolvers (default: %(default)s)")
+    p.add_argument("--qu", type=_positive_float, default=None, metavar="W",
+                   help="force-change weight Q^u per 10 ms of force (default: 3e-6; the paper's value is 1e-5)")
     p.add_argument("--paper-literal", action="store_true",
-                   help="the paper's QP as written: fixed joint reference, no leg-reach limits or stance trust "
-                        "region, Q^u per 1 ms sample (see jumpilc_core.ilc; it does not converge on our plant)")
+                   help="the paper's QP as written: Q^u = 1e-5 per 1 ms sample, fixed joint reference, no "
+                        "leg-workspace limits or stance trust region, errors at N as measured after an early "
+                        "touch-down (see jumpilc_core.ilc; it does not converge on our plant)")
     p.add_argument("--max-trials", type=int, default=20, metavar="N", help="trial cap (default: %(default)s)")
     p.add_argument("--duration", type=_positive_float, default=1.5, metavar="S",
                    help="simulated length of each trial, s (default: %(default)s)")
@@ -309,7 +312,9 @@ def _run_learn(args: argparse.Namespace) -> int:
         start, cfg = ilc.Start.from_skill(args.skill), ilc.ILCConfig(stages="goal")
     cfg = dataclasses.replace(cfg, solver=args.qp_solver)
     if args.paper_literal:
-        cfg = dataclasses.replace(cfg, follow_reference=False, reach_margin=None, stance_trust=0.0, qu_dt=0.001)
+        cfg = cfg.paper_literal()
+    if args.qu is not None:
+        cfg = dataclasses.replace(cfg, qu=args.qu)
     plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg,
                           mode="planar" if args.planar else "3d")
     bar = tqdm(total=args.max_trials, unit="trial", desc=f"learn {args.out.name}", file=sys.stderr,

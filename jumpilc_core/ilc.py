@@ -83,7 +83,7 @@ class ILCConfig:
     stage1_trials: int = 5
     stage2_trials: int = 5
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 1e-5
+    qu: float = 3e-6  # per qu_dt of force; the paper: 1e-5 (module docstring: why lower, and what it changes)
     qu_dt: float = 0.01  # s: Q^u weighs one force sample of this length (the paper's 10 ms grid; see docstring)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
@@ -98,6 +98,8 @@ class ILCConfig:
     follow_blend_s: float = 0.06  # s after each leg's scheduled lift-off over which the offset fades out
     reach_margin: float | None = 0.003  # m inside the leg's reach for the predicted stance motion; None: off
     stance_trust: float = 0.05  # weight on the predicted stance-motion change (x, z, pitch) per instant
+    knee_margin: float | None = 0.005  # m of knee clearance above the ground for the predicted stance; None: off
+    ballistic_after_touchdown: bool = True  # errors after an early touch-down from the flight model (learning_errors)
 
     def stage(self, k: int) -> int:
         """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""
@@ -110,6 +112,11 @@ class ILCConfig:
         if k <= self.stage1_trials + self.stage2_trials:
             return 2
         return 3
+
+    def paper_literal(self) -> "ILCConfig":
+        """This config with the four additions switched off: the paper's QP as written (module docstring)."""
+        return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None, stance_trust=0.0,
+                                   qu_dt=0.001, ballistic_after_touchdown=False)
 
     def qu_at(self, dt: float) -> float:
         """Q^u per force sample of length ``dt`` (s): the cost of a profile does not depend on its resolution."""
@@ -190,11 +197,13 @@ def torque_bounds(log: trial.TrialLog, n_c: int, params: robot.RobotParams | Non
 
 
 def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
-                        params: robot.RobotParams | None = None) -> dict:
+                        params: robot.RobotParams | None = None, u_relax: np.ndarray | None = None) -> dict:
     """Largest violation (>= 0) per constraint family of force profile ``u`` (n_c, 4) for the next trial.
 
     Independent of the QP's matrices: loops over instants and uses the controller's own Jacobian
-    kernel (:func:`jumpilc_core.control.leg_jacobian`) and rotation.
+    kernel (:func:`jumpilc_core.control.leg_jacobian`) and rotation. With ``u_relax`` (the relaxed
+    band of :func:`ilc_update`), a motor whose torque under ``u_relax`` is outside its torque or
+    voltage band may stay as far outside as that, on the same side.
     """
     p = params or robot.RobotParams.default()
     desc = robot.load_description(params)
@@ -219,9 +228,17 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
                 control.leg_jacobian(q[0], q[1], q[2], ly[leg], g.thigh_length, g.calf_length, J)
                 tau = -J.T @ (R_all[t].T @ f_world)
                 qd = log.qd[t, 3 * leg:3 * leg + 3]
-                viol["torque"] = max(viol["torque"], float(np.abs(tau).max() - p.torque_limit))
+                t_hi = np.full(3, p.torque_limit)
+                v_hi = np.full(3, p.battery_voltage)
+                t_lo, v_lo = -t_hi, -v_hi
+                if u_relax is not None:  # as far outside as the relaxed profile, on the same side
+                    tau_r = -J.T @ (R_all[t].T @ (np.array([u_relax[t, 2 * pair], 0.0, u_relax[t, 2 * pair + 1]]) / 2))
+                    volt_r = p.rho * tau_r + p.sigma * qd
+                    t_hi, t_lo = np.maximum(t_hi, tau_r), np.minimum(t_lo, tau_r)
+                    v_hi, v_lo = np.maximum(v_hi, volt_r), np.minimum(v_lo, volt_r)
+                viol["torque"] = max(viol["torque"], float(np.max(np.r_[tau - t_hi, t_lo - tau])))
                 volt = p.rho * tau + p.sigma * qd
-                viol["voltage"] = max(viol["voltage"], float((np.abs(volt) - p.battery_voltage).max()))
+                viol["voltage"] = max(viol["voltage"], float(np.max(np.r_[volt - v_hi, v_lo - volt])))
     return {k: max(0.0, float(v)) for k, v in viol.items()}
 
 
@@ -321,6 +338,52 @@ def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
     return np.concatenate(T), np.concatenate(C), np.concatenate(R)
 
 
+def knee_heights(log: trial.TrialLog, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray,
+                 params: robot.RobotParams | None = None) -> np.ndarray:
+    """World z (m) of the ``pair`` knee at instants t with the body moved by dx (len(t), 3: x, z, pitch), foot fixed."""
+    g = robot.leg_geometry(params)
+    dbx, dbz = _com_in_trunk(log, t)
+    th = log.pitch[t] + dx[:, 2]
+    c, s = np.cos(th), np.sin(th)
+    ox = log.x[t] + dx[:, 0] - (c * dbx + s * dbz)
+    oz = log.z[t] + dx[:, 1] - (-s * dbx + c * dbz)
+    rx, rz = foot[:, 0] - ox, foot[:, 1] - oz
+    q1, _ = g.inverse(pair, c * rx - s * rz, s * rx + c * rz)
+    kx, kz = g.hip_x[pair] - g.thigh_length * np.sin(q1), g.hip_z[pair] - g.thigh_length * np.cos(q1)
+    return oz - s * kx + c * kz
+
+
+def knee_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
+                     params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Linearised knee clearance on the predicted state change: rows (t, c, r) with c . Delta_x_t[:3] <= r.
+
+    For every scheduled stance instant of each 2D leg, the knee (thigh capsule) of the predicted
+    body, with the foot where trial k measured it and the leg posture from the inverse kinematics,
+    stays ``margin`` (m) above the ground under the foot (foot centre minus foot radius): the deep
+    crouch a longer jump asks for must not put the knees on the ground. Derivatives by central
+    differences of :func:`knee_heights` (1e-5 m, rad).
+    """
+    p = params or robot.RobotParams.default()
+    feet = srb.foot_positions(log, params)
+    T, C, R = [], [], []
+    h = 1e-5
+    for i, (pair, end) in enumerate((("front", sched.n_dc), ("rear", sched.n_c))):
+        t = np.arange(1, end)
+        foot = feet[t, i]
+        z0 = knee_heights(log, t, np.zeros((len(t), 3)), pair, foot, params)
+        grad = np.empty((len(t), 3))
+        for j in range(3):
+            d = np.zeros((len(t), 3))
+            d[:, j] = h
+            grad[:, j] = (knee_heights(log, t, d, pair, foot, params)
+                          - knee_heights(log, t, -d, pair, foot, params)) / (2 * h)
+        floor = foot[:, 1] - p.foot_radius + p.thigh_capsule_radius + margin
+        T.append(t)
+        C.append(-grad)
+        R.append(z0 - floor)
+    return np.concatenate(T), np.concatenate(C), np.concatenate(R)
+
+
 def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                      cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None) -> np.ndarray:
     """The paper's compact QP with the dense condensed Hessian W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e.
@@ -334,7 +397,7 @@ def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray,
     uk = np.asarray(u_k, float).reshape(sched.n_c, 4)
     mask = sched.stance_mask()
     free = np.flatnonzero(mask.ravel())
-    e = body_errors(log, body_ref, sched.n)
+    e = learning_errors(log, body_ref, sched.n, cfg.ballistic_after_touchdown)
     B = srb.input_matrices(log, sched.n_c, model, sched.dt, params)
     win = sched.window(stage)
     G = srb.lifted_matrix(B, win, sched.dt)[:, :, free].reshape(-1, len(free))
@@ -359,6 +422,37 @@ def body_errors(log: trial.TrialLog, body_ref: np.ndarray, n: int) -> np.ndarray
     return body_ref[: n + 1] - x
 
 
+def learning_errors(log: trial.TrialLog, body_ref: np.ndarray, n: int, ballistic: bool = True) -> np.ndarray:
+    """The errors the learner uses (n+1, 6): :func:`body_errors`, continued ballistically after an early touch-down.
+
+    The SRB model holds the robot in flight until t = N. When trial k touches down before N, the
+    measured state after touch-down is the landing's (legs compressing, impact pitch rates), not
+    anything the force profile can steer through the flight model; for t at or after the touch-down
+    sample the state is replaced by the ballistic continuation of the last airborne sample (gravity
+    on z, constant velocities otherwise). A trial that lands at or after N is unchanged.
+    """
+    e = body_errors(log, body_ref, n)
+    td = log.touchdown_t
+    if not ballistic or td is None or log.takeoff_t is None:
+        return e
+    i_td = int(np.searchsorted(log.t, td - 1e-9))
+    if i_td > n or i_td < 1:
+        return e
+    x = log.body_state()[: n + 1].copy()
+    x[:, 0] -= log.x[0]
+    last = x[i_td - 1]
+    s = log.t[i_td: n + 1] - log.t[i_td - 1]
+    cont = np.empty((len(s), 6))
+    cont[:, 0] = last[0] + last[3] * s
+    cont[:, 1] = last[1] + last[4] * s - 0.5 * srb.GRAVITY * s ** 2
+    cont[:, 2] = last[2] + last[5] * s
+    cont[:, 3] = last[3]
+    cont[:, 4] = last[4] - srb.GRAVITY * s
+    cont[:, 5] = last[5]
+    e[i_td:] = body_ref[i_td: n + 1] - cont
+    return e
+
+
 def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                trial_index: int | None = None) -> tuple[np.ndarray, dict]:
@@ -369,7 +463,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     name = f"trial {trial_index}" if trial_index is not None else "this trial"
     t0 = time.perf_counter()
     n, n_c, dt = sched.n, sched.n_c, sched.dt
-    e = body_errors(log, body_ref, n)
+    e = learning_errors(log, body_ref, n, cfg.ballistic_after_touchdown)
     B = srb.input_matrices(log, n_c, model, dt, params)
     mask = sched.stance_mask()
     free = np.flatnonzero(mask.ravel())  # indices into u.ravel() (t-major, 4 columns)
@@ -379,7 +473,8 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     win = sched.window(stage)
     Qe = np.asarray(cfg.qe, float)
     # chain of predicted state changes over the contact part of the window: Delta_x_t, t = t_a..N_c
-    t_a = 1 if cfg.reach_margin is not None else int(min(win.min(), n_c))  # reach limits need every instant
+    # leg-workspace limits need every stance instant
+    t_a = 1 if (cfg.reach_margin, cfg.knee_margin) != (None, None) else int(min(win.min(), n_c))
     chain = np.arange(t_a, n_c + 1)
     nx = 6 * len(chain)
     ix = lambda t: nu + 6 * (np.asarray(t) - t_a)  # noqa: E731  column of Delta_x_t
@@ -460,6 +555,14 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
         Gin = sp.vstack([Gin, Gx]).tocsc()
         hin = np.r_[hin, rr]
         families = list(families) + ["leg reach"] * m
+    if cfg.knee_margin is not None:
+        rt, rc, rr = knee_constraints(log, sched, cfg.knee_margin, params)
+        m = len(rt)
+        Gx = sp.csc_matrix((rc.ravel(), (np.repeat(np.arange(m), 3), (ix(rt)[:, None] + np.arange(3)).ravel())),
+                           shape=(m, nu + nx))
+        Gin = sp.vstack([Gin, Gx]).tocsc()
+        hin = np.r_[hin, rr]
+        families = list(families) + ["knee clearance"] * m
     lb = np.r_[lb_u, np.full(nx, -np.inf)]
     ub = np.r_[ub_u, np.full(nx, np.inf)]
     if np.any(lb > ub + 1e-12):
@@ -469,6 +572,16 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
             "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, verbose=False)}
     t1 = time.perf_counter()
     z = qpsolvers.solve_qp(P, qvec, Gin, hin, Aeq, beq, lb, ub, solver=cfg.solver, **opts.get(cfg.solver, {}))
+    band = np.array([f == "torque/voltage" for f in families])
+    n_relaxed = 0
+    if (z is None or not np.all(np.isfinite(z))) and np.any(band & (hin < 0)):
+        # u_k itself is outside some motors' band at the speeds trial k reached (typically near
+        # lift-off, where back-EMF leaves the motor no driving torque): those rows may stay as
+        # far outside as u_k, on the same side, instead of failing the update (reported)
+        relax = band & (hin < 0)
+        n_relaxed = int(relax.sum())
+        z = qpsolvers.solve_qp(P, qvec, Gin, np.where(relax, 0.0, hin), Aeq, beq, lb, ub, solver=cfg.solver,
+                               **opts.get(cfg.solver, {}))
     solve_s = time.perf_counter() - t1
     if z is None or not np.all(np.isfinite(z)):
         # name the family that cannot be met at the current u_k (a quick feasibility probe)
@@ -480,14 +593,14 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     du[free] = z[:nu]
     u_next = uk + du.reshape(n_c, 4)
     u_next[~mask] = 0.0
-    checks = check_force_profile(u_next, log, sched, cfg, params)
+    checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=uk if n_relaxed else None)
     bad = {k: v for k, v in checks.items() if v > cfg.check_tol}
     if bad:
         raise ILCError(f"{name}: the QP solution violates {', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
     dxn = z[nu:].reshape(-1, 6)[-1].copy()  # Delta_x at N_c, carried through the flight
     dxn[:3] += (n - n_c) * dt * dxn[3:]
     report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": solve_s, "n_variables": int(nu + nx),
-              "n_input_variables": int(nu), "checks": checks, "predicted_final_error": (dxn - e[n]).tolist(),
+              "n_input_variables": int(nu), "checks": checks, "band_rows_relaxed": n_relaxed, "predicted_final_error": (dxn - e[n]).tolist(),
               "solver": cfg.solver}
     return u_next, report
 
@@ -597,11 +710,24 @@ class Start:
         return cls.from_reference(start["path"]) if start["kind"] == "reference" else cls.from_skill(start["path"])
 
     def target_state(self, target: Target) -> np.ndarray:
-        """The body reference with its final state shifted to ``target`` (x, z by the difference; pitch set)."""
+        """The body reference with its final state moved to ``target``: (N+1, 6), SI units.
+
+        x and z are shifted by the difference between the targets and the pitch is set to the target's.
+        The final velocities change by the same differences divided by the scheduled flight time
+        (from the end of contact to N). A ballistic flight of that length ends displaced by
+        Delta p when it starts with Delta v = Delta p / T_flight; the flight keeps that velocity
+        change, and it holds for pitch too (constant pitch rate). Without it, the goal stage weighs a
+        final velocity that belongs to the source jump. The learner then settles where the velocity
+        and position errors balance, e.g. about 0.8 cm short on forward 60 cm from a 40 cm skill.
+        """
+        sched = Schedule.of(self.command)
+        t_flight = (sched.n - sched.n_c) * sched.dt
         body = self.body_ref.copy()
-        body[-1, 0] += target.x - self.source_target.x
-        body[-1, 1] += target.z - self.source_target.z
-        body[-1, 2] = target.pitch
+        d = np.array([target.x - self.source_target.x, target.z - self.source_target.z,
+                      target.pitch - body[-1, 2]])
+        body[-1, :3] += d
+        if t_flight > 0:
+            body[-1, 3:] += d / t_flight
         return body
 
 

@@ -64,7 +64,7 @@ def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
-    cfg = ilc.ILCConfig(reach_margin=None, stance_trust=0.0)  # the paper's QP, without our two additions
+    cfg = ilc.ILCConfig().paper_literal()  # the paper's QP, without our additions
     for stage in (3, 2):
         u_sparse, _ = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
         u_dense = ilc.condensed_update(log, u, body, sched, stage, cfg, model)
@@ -77,10 +77,11 @@ def test_osqp_and_clarabel_agree_and_constraints_hold(first_trial):
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
-    # OSQP does not reach 1e-6 within 2e5 iterations once the leg-reach rows are in (about 1e3 state
-    # rows); the cross-check is on the QP without them, Clarabel alone solves the default one
-    u_c, rep_c = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="clarabel", reach_margin=None), model)
-    u_o, rep_o = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="osqp", reach_margin=None), model)
+    # OSQP does not reach 1e-6 within 2e5 iterations once the leg-workspace rows are in (about 2e3
+    # state rows); the cross-check is on the QP without them, Clarabel alone solves the default one
+    nows = dict(reach_margin=None, knee_margin=None)
+    u_c, rep_c = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="clarabel", **nows), model)
+    u_o, rep_o = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(solver="osqp", **nows), model)
     change = np.abs(u_c - u).max()
     assert change > 0.01
     assert np.abs(u_c - u_o).max() < 1e-2 * change
@@ -296,3 +297,98 @@ def test_forward_60_from_scratch_reaches_the_target(ref_path, tmp_path, ground):
     assert not any(r["bad_landing"] for r in rows)
     last = rows[-1]
     assert abs(last["e_x_cm"]) <= 1 and abs(last["e_z_cm"]) <= 2 and abs(last["e_theta_deg"]) <= 2
+
+
+def test_knee_clearance_linearisation_and_limit_hold(first_trial):
+    """The knee rows are the first-order change of the knee height; the QP's predicted crouch keeps them."""
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    cfg = ilc.ILCConfig()
+    t, c, r = ilc.knee_constraints(log, sched, cfg.knee_margin)
+    assert len(t) == sched.n_dc - 1 + sched.n_c - 1
+    feet = srb.foot_positions(log)
+    rear = t >= 1 + (sched.n_dc - 1)  # the rear pair's rows follow the front pair's
+    tr = t[rear][::50]
+    rng = np.random.default_rng(3)
+    d = rng.normal(scale=[2e-3, 2e-3, 5e-3], size=(len(tr), 3))
+    h0 = ilc.knee_heights(log, tr, np.zeros((len(tr), 3)), "rear", feet[tr, 1])
+    h1 = ilc.knee_heights(log, tr, d, "rear", feet[tr, 1])
+    np.testing.assert_allclose(h1 - h0, -np.einsum("ij,ij->i", c[rear][::50], d), rtol=0.05, atol=1e-4)
+    # lowering the whole body by 1 cm lowers the knees (the feet stay put)
+    assert np.all(ilc.knee_heights(log, tr, np.tile([0, -0.01, 0], (len(tr), 1)), "rear", feet[tr, 1]) - h0 < -0.002)
+    # ask for a much higher box: the learner wants a deeper crouch; the predicted knees stay clear
+    body = start.target_state(ilc.Target(0.6, 0.3))
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c]
+    u_next, _ = ilc.ilc_update(log, u, body, sched, 3, cfg, model)
+    dx = srb.predict_state_change(srb.input_matrices(log, sched.n_c, model), u_next - u, sched.n_c)
+    assert (r - np.einsum("ij,ij->i", c, dx[t, :3])).min() > -1e-6
+
+
+def test_errors_after_an_early_touchdown_follow_the_flight():
+    """The learner's error after an early touch-down is the ballistic continuation of the last airborne state."""
+    n, dt = 300, 0.001
+    t = np.arange(n + 50) * dt
+    x0, z0, th0, vx, vz, w = 0.1, 0.3, 0.02, 1.5, 1.0, -0.5
+    s = t - t[0]
+    x, z, th = x0 + vx * s, z0 + vz * s - 0.5 * srb.GRAVITY * s ** 2, th0 + w * s
+    td = 250  # the landing stops the body
+    x[td:], z[td:], th[td:] = x[td - 1], z[td - 1], th[td - 1]
+    ff = np.zeros((len(t), 4, 3))
+    ff[:20, :, 2] = 30.0
+    ff[td:, :, 2] = 30.0
+    c = np.array(ilc.robot.load_description().links["trunk"].com)
+    quat = np.stack([np.cos(th / 2), 0 * th, np.sin(th / 2), 0 * th], axis=1)
+    R = trial.quat_to_matrix(quat)
+    rc = R @ c
+    base = np.stack([x, 0 * x, z], axis=1) - rc
+    flying = (np.arange(len(t)) < td)[:, None]
+    omega = flying * np.array([0.0, w, 0.0])
+    v_com = flying * np.stack([vx + 0 * s, 0 * s, vz - srb.GRAVITY * s], axis=1)
+    vel = v_com - np.cross(omega, rc)  # trunk-origin velocity whose CoM velocity is v_com
+    log = trial.TrialLog.from_rows(t, base, quat, vel, omega, np.zeros((len(t), 12)), np.zeros((len(t), 12)), ff)
+    assert log.touchdown_t == pytest.approx(t[td])
+    ref = np.zeros((n + 1, 6))
+    raw = ilc.body_errors(log, ref, n)
+    e = ilc.learning_errors(log, ref, n)
+    np.testing.assert_allclose(e[:td], raw[:td])  # unchanged before touch-down
+    s_n = t[n] - t[0]
+    want = [x0 + vx * s_n - log.x[0], z0 + vz * s_n - 0.5 * srb.GRAVITY * s_n ** 2, th0 + w * s_n]
+    np.testing.assert_allclose(-e[n, :3], want, atol=2e-3)  # the flight continued to t = N
+    assert abs(raw[n, 0] + want[0]) > 0.05  # while the measured body had stopped
+    np.testing.assert_allclose(ilc.learning_errors(log, ref, n, ballistic=False), raw)
+    np.testing.assert_allclose(ilc.learning_errors(log, ref, td - 10), raw[: td - 9])  # landing after N: as measured
+
+
+def test_moved_target_gets_the_matching_flight_velocity(ref_path):
+    """Delta v = Delta p / T_flight: a ballistic flight of the scheduled length then ends displaced by Delta p."""
+    start = ilc.Start.from_reference(ref_path)
+    sched = ilc.Schedule.of(start.command)
+    tf = (sched.n - sched.n_c) * sched.dt
+    body = start.target_state(ilc.Target(0.7, 0.1, np.deg2rad(3.0)))
+    d = body[-1] - start.body_ref[-1]
+    np.testing.assert_allclose(d[:3], [0.1, 0.1, np.deg2rad(3.0) - start.body_ref[-1, 2]], atol=1e-12)
+    np.testing.assert_allclose(d[3:] * tf, d[:3], atol=1e-12)
+    np.testing.assert_array_equal(start.target_state(ilc.Target(0.6, 0.0, start.body_ref[-1, 2])), start.body_ref)
+
+
+def test_band_that_the_measured_speeds_leave_empty_is_relaxed_not_failed(first_trial):
+    """If trial k's joint speeds put u_k outside a motor's voltage band (near lift-off), the update keeps
+    those motors no further outside than u_k, reports it, and checks the rest strictly."""
+    import dataclasses
+
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c]
+    qd = log.qd.copy()
+    qd[sched.n_c - 30: sched.n_c, [8, 11]] += 30.0  # rear calves far faster than the motors allow
+    fast = dataclasses.replace(log, qd=qd)
+    cfg = ilc.ILCConfig()
+    assert ilc.check_force_profile(u, fast, sched, cfg)["voltage"] > 1.0  # u_k itself is outside
+    body = start.target_state(ilc.Target(0.6))
+    u_next, rep = ilc.ilc_update(fast, u, body, sched, 3, cfg, model, trial_index=3)
+    assert rep["band_rows_relaxed"] > 0 and max(rep["checks"].values()) <= 1e-6
+    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u)["voltage"] <= 1e-6
+    v_next = ilc.check_force_profile(u_next, fast, sched, cfg)["voltage"]
+    assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg)["voltage"] + 1e-6
