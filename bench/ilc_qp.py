@@ -49,7 +49,7 @@ def main(repeats: int = 5) -> dict:
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
     cfg = ilc.ILCConfig()
-    paper = ilc.ILCConfig(reach_margin=None, stance_trust=0.0)
+    paper = ilc.ILCConfig().paper_literal()  # the paper's QP as written (same sparse form)
 
     def median_time(c, stage):
         times = []

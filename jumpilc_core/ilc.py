@@ -26,9 +26,8 @@ polishing) or Clarabel; every constraint is then re-checked by independent code
 accuracy in Stage III (0.3 s) and did not converge within 50000 in Stage I, while Clarabel solves
 every stage to 1e-10 in 0.15-0.25 s; both give the same solution (tested).
 
-Three additions to the paper's QP, each measured necessary on our MuJoCo plant and each switchable
-in :class:`ILCConfig` (``follow_reference=False, reach_margin=None, stance_trust=0`` with ``qu_dt =
-0.001`` is the paper's QP literally):
+Additions to the paper's QP, each measured necessary on our MuJoCo plant and each switchable in
+:class:`ILCConfig` (:meth:`ILCConfig.paper_literal` switches them all off: the paper's QP as written):
 
 * **The joint reference follows the learned forces** (``follow_reference``). With the joint PD
   (Kp 100, Kd 2) tracking a fixed q_d, a commanded force change barely reaches the ground: the PD
@@ -39,15 +38,37 @@ in :class:`ILCConfig` (``follow_reference=False, reach_margin=None, stance_trust
   URDF leg's inverse kinematics (:func:`joint_reference_change`; the offset fades out over 60 ms
   after each leg's scheduled lift-off). The skill's joint reference is still reused for transfer
   (no new trajectory optimisation); the learner adapts it along with the forces.
-* **Leg reach** (``reach_margin``): the predicted stance motion keeps each stance foot within the
-  leg's reach at the calf-joint limit (:func:`reach_constraints`, linearised at trial k); otherwise
-  the foot leaves the ground before the schedule and the fixed-schedule SRB model no longer holds.
+* **Leg workspace** (``reach_margin``, ``knee_margin``): the predicted stance motion keeps each
+  stance foot within the leg's reach at the calf-joint limit (:func:`reach_constraints`) and each
+  knee above the ground (:func:`knee_constraints`), both linearised at trial k. Without the first,
+  the foot leaves the ground before the schedule and the fixed-schedule SRB model no longer holds;
+  without the second, the deeper crouch that a longer or higher jump asks for puts the knees on the
+  ground (box (50, 20) cm from the 40 cm skill: knee contact in all 8 trials it took).
 * **Stance trust region** (``stance_trust``): a small weight on the predicted stance-motion change
   (x, z, pitch per 1 ms instant) keeps each step near the motion the legs just showed they can make.
+* **Errors after an early touch-down from the flight model** (``ballistic_after_touchdown``,
+  :func:`learning_errors`): a trial that lands before N is measured at N in its landing (legs
+  compressing, impact pitch rates of several rad/s), which no force profile can steer through the
+  SRB flight model; the learner continues the last airborne state ballistically instead. Summary
+  errors stay as measured at N. Without it, transfer from the 40 cm skill stalled at about 5 cm on
+  forward 60 cm (the goal-stage cost was dominated by the impact pitch rate).
+* **A moved target gets the matching final velocity** (:meth:`Start.target_state`): the final
+  velocities change by the position change over the scheduled flight time.
+* **Band relaxed where trial k's speeds leave it empty**: if u_k itself is outside some motor's
+  battery band at the joint speeds trial k reached (near lift-off, where back-EMF leaves a fast calf
+  no driving torque), the strict QP is infeasible; it is then re-solved with those rows allowed to
+  stay as far outside as u_k, on the same side (``band_rows_relaxed`` in the report), and checked
+  with the same allowance.
 
 Q^u is per ``qu_dt`` = 10 ms of force (the paper's reference grid) and scaled to the 1 ms samples
-(:meth:`ILCConfig.qu_at`), so the cost of a profile does not depend on its resolution; taken per
-1 ms sample, the paper's 1e-5 lets Stage III correct only about a tenth of the distance error per trial.
+(:meth:`ILCConfig.qu_at`), so the cost of a profile does not depend on its resolution. Its default is
+3e-6, not the paper's 1e-5: with 1e-5 the goal stage corrects only a fifth to a third of the error
+per trial on our plant. The value was chosen on tasks outside the acceptance set: forward 45 and
+55 cm, box (60, 10) cm, forward 60 cm on soft ground from the 40 cm skill, and box (60, 30) cm from
+the 60 cm skill. 1e-5, 5e-6, 3.3e-6 and 2e-6 were compared, and smaller was faster on all of them.
+On targets far from the skill (box (50, 40) and (60, 30) cm, forward 70 cm from the 40 cm skill),
+the smaller values were less stable, so the default is not the smallest value tried. ``--qu`` sets
+it; ``--paper-literal`` uses 1e-5 per 1 ms sample.
 
 Runs (:func:`learn`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
 executed: joint reference and forces), ``trials/trial_NNN.npz`` (trial logs), ``forces/u_NNN.npy``
@@ -62,6 +83,7 @@ import dataclasses
 import hashlib
 import json
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -571,7 +593,9 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     opts = {"osqp": dict(eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=200000, verbose=False),
             "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, verbose=False)}
     t1 = time.perf_counter()
-    z = qpsolvers.solve_qp(P, qvec, Gin, hin, Aeq, beq, lb, ub, solver=cfg.solver, **opts.get(cfg.solver, {}))
+    with warnings.catch_warnings():  # an infeasible attempt is handled (relaxed or reported) below
+        warnings.simplefilter("ignore", UserWarning)
+        z = qpsolvers.solve_qp(P, qvec, Gin, hin, Aeq, beq, lb, ub, solver=cfg.solver, **opts.get(cfg.solver, {}))
     band = np.array([f == "torque/voltage" for f in families])
     n_relaxed = 0
     if (z is None or not np.all(np.isfinite(z))) and np.any(band & (hin < 0)):
@@ -580,8 +604,10 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
         # far outside as u_k, on the same side, instead of failing the update (reported)
         relax = band & (hin < 0)
         n_relaxed = int(relax.sum())
-        z = qpsolvers.solve_qp(P, qvec, Gin, np.where(relax, 0.0, hin), Aeq, beq, lb, ub, solver=cfg.solver,
-                               **opts.get(cfg.solver, {}))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            z = qpsolvers.solve_qp(P, qvec, Gin, np.where(relax, 0.0, hin), Aeq, beq, lb, ub, solver=cfg.solver,
+                                   **opts.get(cfg.solver, {}))
     solve_s = time.perf_counter() - t1
     if z is None or not np.all(np.isfinite(z)):
         # name the family that cannot be met at the current u_k (a quick feasibility probe)

@@ -299,6 +299,33 @@ def test_forward_60_from_scratch_reaches_the_target(ref_path, tmp_path, ground):
     assert abs(last["e_x_cm"]) <= 1 and abs(last["e_z_cm"]) <= 2 and abs(last["e_theta_deg"]) <= 2
 
 
+@pytest.fixture(scope="module")
+def skill40(tmp_path_factory):
+    """Forward 40 cm learned from scratch (3D, hard ground), exported as a skill."""
+    d = tmp_path_factory.mktemp("skill40")
+    to.reference(0.4, 0.0, out=d / "fwd40.npz")
+    start = ilc.Start.from_reference(d / "fwd40.npz")
+    out = ilc.learn(start, ilc.Target(0.4), d / "run", ilc.plant_for(ilc.Target(0.4)), max_trials=20)
+    assert out["reached_at_trial"] is not None
+    return ilc.export_skill(d / "run", d / "skill40.npz")
+
+
+@pytest.mark.parametrize("x, z, paper", [(0.6, 0.0, 7), (0.5, 0.2, 9)])
+def test_transfer_from_the_40cm_skill_within_the_papers_trial_counts(skill40, tmp_path, x, z, paper):
+    """Issue 4's second criterion: forward 60 cm and box (50, 20) cm from the learned 40 cm jump (Stage III
+    only, the skill's joint reference, no new TO) within Table II's counts, no bad landing (3D plant)."""
+    start = ilc.Start.from_skill(skill40)
+    target = ilc.Target(x, z)
+    out = ilc.learn(start, target, tmp_path / "run", ilc.plant_for(target), cfg=ilc.ILCConfig(stages="goal"),
+                    max_trials=paper)
+    rows = out["trials"]
+    print((x, z), [(r["k"], round(r["e_x_cm"], 1), round(r["e_z_cm"], 1), round(r["e_theta_deg"], 1)) for r in rows])
+    assert rows[0]["e_x_cm"] < -8  # the simple jump's profile falls well short of the new target ...
+    assert out["reached_at_trial"] is not None  # ... and is learned within the paper's count
+    assert not any(r["bad_landing"] for r in rows)
+    assert all(r["stage"] == 3 for r in rows)
+
+
 def test_knee_clearance_linearisation_and_limit_hold(first_trial):
     """The knee rows are the first-order change of the knee height; the QP's predicted crouch keeps them."""
     start, log = first_trial
