@@ -413,7 +413,7 @@ def _run_hw(args: argparse.Namespace) -> int:
 
 def _build_surrogate(p: argparse.ArgumentParser) -> None:
     """Arguments of ``jumpilc surrogate``."""
-    sub = p.add_subparsers(dest="surrogate_command", required=True, metavar="{run-trial}")
+    sub = p.add_subparsers(dest="surrogate_command", required=True, metavar="{run-trial,loop}")
     r = sub.add_parser("run-trial", help="execute a hardware run's pending command in simulation",
                        description="Play the robot: execute HWRUN's pending command on a simulated A1 and write "
                                    "the Motive CSV and robot log it would produce (simulation, not hardware).")
@@ -421,6 +421,14 @@ def _build_surrogate(p: argparse.ArgumentParser) -> None:
     r.add_argument("--ideal", action="store_true",
                    help="the nominal robot on hard ground with clean MoCap instead of the mis-modelled surrogate")
     r.add_argument("--seed", type=int, default=0, help="MoCap noise seed (default: %(default)s)")
+    lp = sub.add_parser("loop", help="alternate surrogate trials and hw next-trial until reached",
+                        description="Run a hardware run end to end on the simulated surrogate: execute the pending "
+                                    "command, ingest its Motive CSV and robot log, write the next command; repeat "
+                                    "until the target is reached or --max-trials trials are ingested (resumable).")
+    lp.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder (from jumpilc hw init)")
+    lp.add_argument("--max-trials", type=int, default=20, metavar="N", help="trial cap (default: %(default)s)")
+    lp.add_argument("--ideal", action="store_true", help="the nominal robot (see run-trial)")
+    lp.add_argument("--seed", type=int, default=0, help="MoCap noise seed (default: %(default)s)")
 
 
 def _run_surrogate(args: argparse.Namespace) -> int:
@@ -428,6 +436,19 @@ def _run_surrogate(args: argparse.Namespace) -> int:
     from . import hardware
 
     sur = hardware.Surrogate.ideal() if args.ideal else hardware.Surrogate()
+    if args.surrogate_command == "loop":
+        def line(row):
+            print(f"trial {row['k']:3d}  stage {row['stage']}  e_x {row['e_x_cm']:+7.2f} cm  e_z {row['e_z_cm']:+7.2f} cm  "
+                  f"e_theta {row['e_theta_deg']:+7.2f} deg{'  BAD LANDING' if row['bad_landing'] else ''}"
+                  f"  (surrogate, simulation)", file=sys.stderr, flush=True)
+
+        s = hardware.surrogate_loop(args.run, args.max_trials, sur, seed=args.seed, on_trial=line)
+        last = s["trials"][-1] if s["trials"] else {}
+        _print_json({"run": str(args.run), "source": "simulation (surrogate)", "reached_at_trial": s["reached_at_trial"],
+                     "trials": len(s["trials"]), "bad_landings": sum(r["bad_landing"] for r in s["trials"]),
+                     "final_e_x_cm": _round(last.get("e_x_cm"), 2), "final_e_z_cm": _round(last.get("e_z_cm"), 2),
+                     "final_e_theta_deg": _round(last.get("e_theta_deg"), 2)})
+        return 0
     take, rlog = hardware.surrogate_run_trial(args.run, sur, seed=args.seed)
     _print_json({"source": "simulation", "surrogate": "ideal" if args.ideal else "mis-modelled", "mocap": str(take),
                  "robot_log": str(rlog)})
@@ -443,7 +464,7 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "learn": (_build_learn, _run_learn, "learn a jump's force profile over simulated trials (three-stage ILC)"),
     "skill": (_build_skill, _run_skill, "export a learned jump as a skill for simple-to-hard transfer"),
     "hw": (_build_hw, _run_hw, "file-driven hardware learning loop (init, next-trial)"),
-    "surrogate": (_build_surrogate, _run_surrogate, "play the robot in simulation for a hardware run (run-trial)"),
+    "surrogate": (_build_surrogate, _run_surrogate, "play the robot in simulation for a hardware run (run-trial, loop)"),
     "ingest": (_build_ingest, _run_ingest,
                "convert an OptiTrack Motive CSV take (+ robot log) into a hardware trial log (.npz); JSON summary"),
 }

@@ -223,3 +223,32 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
                                                    tau_cmd=log.tau_cmd, foot_force_z=log.foot_force[:, :, 2],
                                                    phase=log.phase), overwrite=True)
     return take_path, log_path
+
+
+def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate | None = None, *,
+                   seed: int = 0, on_trial=None) -> dict:
+    """Alternate surrogate trials and learner updates through the run's files until reached or ``max_trials``.
+
+    Each pending command is executed by :func:`surrogate_run_trial` (simulation) and ingested by
+    :func:`next_trial` from the Motive CSV and robot log it wrote, exactly as on the robot; the
+    learner sees nothing else. Resumable: an interrupted loop continues with the pending trial
+    (its files are rewritten identically, the MoCap noise being seeded per trial). ``on_trial(row)``
+    is called after each ingested trial. Returns the run's summary (``source`` "hardware" is the
+    file path's; the plant is the surrogate, simulation).
+    """
+    run = Path(run)
+    cfg_d, start, cfg, target = _load(run)
+    summary = _summary(run, cfg_d, start, cfg, target)
+    while summary["reached_at_trial"] is None and len(summary["trials"]) < max_trials:
+        k = pending_trial(run)
+        if k is None:
+            raise RuntimeError(f"{run}: no pending command")
+        take, rlog = surrogate_run_trial(run, surrogate, seed=seed)
+        row = next_trial(run, take, rlog, "Robot")
+        if on_trial is not None:
+            on_trial(row)
+        summary = json.loads((run / "summary.json").read_text())
+    summary["plant"] = "surrogate (simulation)"
+    summary["surrogate"] = dataclasses.asdict(surrogate or Surrogate())
+    files.atomic_write_json(run / "surrogate_summary.json", summary, overwrite=True)
+    return summary

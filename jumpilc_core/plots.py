@@ -16,8 +16,10 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
 from . import control, files, robot
+from .mocap import pitch_from_quat
 from .trial import BAD_LANDING_PITCH, TrialLog
 
 STYLE: dict = {
@@ -202,3 +204,57 @@ def plot_trial(log: TrialLog, path_png: Path, title: str | None = None) -> Path:
         fig.legend(list(handles.values()), list(handles.keys()), loc="outside lower center",
                    ncol=min(len(handles), 6), fontsize=8, frameon=False)
         return save_figure(fig, path_png)
+
+
+def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: str | None = None,
+                         tolerances: tuple[float, float, float] = (1.0, 2.0, 2.0), pdf: bool = True) -> Path:
+    """Errors at t = N over trials, one line per run: ``series`` name -> [[e_x cm, e_z cm, e_theta deg], ...].
+
+    Three panels (e_x, e_z in cm, e_theta in degrees) with the reached-tolerance band shaded
+    (default |e_x| <= 1 cm, |e_z| <= 2 cm, |e_theta| <= 2 deg). Written as PNG (+ PDF).
+    """
+    labels = ("$e_x$ (cm)", "$e_z$ (cm)", r"$e_\theta$ (deg)")
+    with style():
+        fig, axes = figure(1, 3, size=(9.0, 3.2))
+        for i, ax in enumerate(axes[0]):
+            ax.axhspan(-tolerances[i], tolerances[i], color="#55a868", alpha=0.15, lw=0)
+            ax.axhline(0.0, color="k", lw=0.6)
+            for name, errs in series.items():
+                e = np.asarray(errs, float).reshape(-1, 3)
+                if len(e):
+                    ax.plot(np.arange(1, len(e) + 1), e[:, i], marker="o", ms=3, label=name)
+            ax.set_xlabel("trial")
+            ax.set_ylabel(labels[i])
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        if series:
+            handles, names = axes[0, 0].get_legend_handles_labels()
+            fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 4))
+        if title:
+            fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_takes(takes: dict, path_png: str | Path, pdf: bool = True) -> Path:
+    """Motive takes (name -> :class:`jumpilc_core.mocap.MocapTake`): position (cm) and pitch (deg) over time.
+
+    Positions are in our frame (x forward, z up) relative to the first valid frame; dropped frames
+    (occlusions) are marked with red ticks.
+    """
+    with style():
+        fig, axes = figure(len(takes), 2, size=(8.0, 2.4 * max(len(takes), 1)))
+        for row, (name, tk) in enumerate(takes.items()):
+            t = tk.t - tk.t[0]
+            first = int(np.flatnonzero(~tk.dropped)[0])
+            ax_p, ax_r = axes[row]
+            for i, (lab, col) in enumerate((("x", "#4c72b0"), ("y", "#55a868"), ("z", "#dd8452"))):
+                ax_p.plot(t, 100 * (tk.pos[:, i] - tk.pos[first, i]), color=col, label=lab)
+            ax_r.plot(t, np.rad2deg(pitch_from_quat(tk.quat)), color="#8172b2")
+            for ax in (ax_p, ax_r):
+                for td in t[tk.dropped]:
+                    ax.axvline(td, color="#c44e52", lw=0.8, alpha=0.7)
+                ax.set_xlabel("time (s)")
+            ax_p.set_ylabel("position (cm)")
+            ax_r.set_ylabel("pitch (deg)")
+            ax_p.set_title(f"{name}: {len(tk)} frames, {int(tk.dropped.sum())} dropped", fontsize=8)
+            ax_p.legend(loc="best")
+        return save_figure(fig, path_png, pdf=pdf)

@@ -99,3 +99,25 @@ def test_actuation_latency_delays_commands():
     log = sim.run_trial(plant, cmd, 0.3)
     want = np.stack([plant.apply_motor_model(log.tau_cmd[k - 3], log.qd[k]) for k in range(3, len(log))])
     np.testing.assert_allclose(log.tau_applied[3:], want, atol=1e-12)
+
+
+def test_surrogate_loop_runs_through_files_and_resumes(tmp_path, capsys):
+    """`jumpilc surrogate loop`: trials through the files only; a loop stopped early continues identically."""
+    ref = tmp_path / "fwd40.npz"
+    to.reference(0.4, 0.0, out=ref)
+    start = ilc.Start.from_reference(ref)
+    full, part = tmp_path / "full", tmp_path / "part"
+    for run in (full, part):
+        hardware.init(run, start, ilc.Target(0.4))
+    assert cli.main(["surrogate", "loop", str(full), "--max-trials", "3"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["source"] == "simulation (surrogate)" and out["trials"] == (out["reached_at_trial"] or 3)
+    hardware.surrogate_loop(part, 1)  # stopped after one trial ...
+    s = hardware.surrogate_loop(part, 3)  # ... and continued
+    a = json.loads((full / "summary.json").read_text())["trials"]
+    assert [(r["k"], r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]) for r in s["trials"]] == \
+        [(r["k"], r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]) for r in a]
+    assert s["plant"] == "surrogate (simulation)"
+    for k in range(1, len(a) + 1):
+        assert (part / "incoming" / f"trial_{k:03d}_take.csv").read_bytes() == \
+            (full / "incoming" / f"trial_{k:03d}_take.csv").read_bytes()

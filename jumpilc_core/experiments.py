@@ -1,0 +1,136 @@
+"""The paper's experiments as functions of their parameters that write (and resume) their own run folders.
+
+Design: each experiment is a function ``f(out, **parameters) -> rows`` that creates one run folder
+per learning run under ``out`` (simulated runs through :func:`jumpilc_core.ilc.learn`, hardware-path
+runs through :mod:`jumpilc_core.hardware`), skips the work a previous call already finished
+(every run folder resumes), and returns plain rows (dicts) for tables and plots. The notebooks call
+these functions and plot; they hold no algorithm.
+
+Hardware path on the surrogate (issue 6): the learner runs the file-driven hardware loop, so it reads
+each trial only from a Motive CSV and a robot log, as on the robot. The files are produced by
+:class:`jumpilc_core.hardware.Surrogate`, a deliberately mis-modelled simulated A1. All its rows are
+labelled ``plant = "surrogate (simulation)"``; nothing here is a hardware result.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import files, hardware, ilc
+
+REFERENCES = Path(__file__).resolve().parents[1] / "data" / "references"
+"""The trajectory-optimised references of a checkout (``make references``)."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """A jump target with the reference it is optimised in and the paper's Table II counts (trials)."""
+
+    name: str
+    x: float  # m forward
+    z: float  # m, landing surface height
+    reference: str  # file name in :data:`REFERENCES`
+    paper_from_scratch: int | None
+    paper_from_skill: int | None
+
+    @property
+    def target(self) -> ilc.Target:
+        """The learner's target."""
+        return ilc.Target(self.x, self.z)
+
+
+# Table II's [Exp] rows (paper, hardware): trials to the target from scratch and from the learned 40 cm jump
+EXP_TASKS = (
+    Task("forward 50 cm", 0.5, 0.0, "fwd50.npz", 15, 3),
+    Task("forward 60 cm", 0.6, 0.0, "fwd60.npz", 19, 7),
+    Task("box (50, 20) cm", 0.5, 0.2, "box50x20.npz", 19, 9),
+    Task("box (60, 10) cm", 0.6, 0.1, "box60x10.npz", 18, 8),
+)
+PAPER_SIM_TO_HW = {"first_jump_cm": 19.0, "more_trials": 9}
+"""Paper: the 40 cm jump learned in simulation first reaches 19 cm on hardware, then 9 more trials to 40 cm."""
+
+
+def _slug(name: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in name).strip("_").replace("__", "_")
+
+
+def _row_of(summary: dict) -> dict:
+    rows = summary["trials"]
+    last = rows[-1] if rows else {}
+    return {"reached_at": summary["reached_at_trial"], "trials": len(rows),
+            "bad_landings": int(sum(r["bad_landing"] for r in rows)),
+            "final_cm_cm_deg": [round(last.get(k, float("nan")), 2) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")],
+            "errors": [[r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]] for r in rows]}
+
+
+def surrogate_run(out: str | Path, start: ilc.Start, target: ilc.Target, max_trials: int = 20,
+                  surrogate: hardware.Surrogate | None = None, seed: int = 0) -> dict:
+    """One hardware-path learning run on the surrogate in folder ``out`` (created or resumed); its summary."""
+    out = Path(out)
+    if not (out / "config.json").exists():
+        hardware.init(out, start, target)
+    return hardware.surrogate_loop(out, max_trials, surrogate, seed=seed)
+
+
+def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int = 20,
+                     surrogate: hardware.Surrogate | None = None) -> dict:
+    """Forward 40 cm learned in simulation (from its TO reference), then moved to the surrogate (Stage III).
+
+    Writes ``sim_fwd40/`` (simulated learning run), ``skill_sim_fwd40.npz``, ``surrogate_fwd40/``
+    (hardware-path run on the surrogate) and ``skill_surrogate_fwd40.npz`` (the surrogate-learned
+    40 cm jump, the start of :func:`table2_exp`). Returns {"simulation": row, "surrogate": row}.
+    """
+    out = Path(out)
+    target = ilc.Target(0.4)
+    sim = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, out / "sim_fwd40",
+                    max_trials=sim_max_trials)
+    skill = ilc.export_skill(out / "sim_fwd40", out / "skill_sim_fwd40.npz")
+    hw = surrogate_run(out / "surrogate_fwd40", ilc.Start.from_skill(skill), target, max_trials, surrogate)
+    if hw["trials"]:
+        ilc.export_skill(out / "surrogate_fwd40", out / "skill_surrogate_fwd40.npz")
+    return {"simulation": {**_row_of(sim), "plant": "MuJoCo (simulation)"},
+            "surrogate": {**_row_of(hw), "plant": "surrogate (simulation)"}}
+
+
+def _table2_job(args) -> tuple[str, str, dict]:
+    out, task, kind, max_trials, surrogate = args
+    folder = Path(out) / f"{kind}_{_slug(task.name)}"
+    start = (ilc.Start.from_skill(Path(out) / "skill_surrogate_fwd40.npz") if kind == "skill"
+             else ilc.Start.from_reference(REFERENCES / task.reference))
+    try:
+        return task.name, kind, _row_of(surrogate_run(folder, start, task.target, max_trials, surrogate))
+    except (ilc.ILCError, RuntimeError, ValueError) as exc:  # reported in the table, the folder kept
+        return task.name, kind, {"reached_at": None, "trials": None, "bad_landings": None, "error": str(exc)}
+
+
+def table2_exp(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = EXP_TASKS, from_scratch: bool = True,
+               workers: int = 2, surrogate: hardware.Surrogate | None = None) -> list[dict]:
+    """Table II's [Exp] rows on the surrogate: each task from its TO reference and from the surrogate's 40 cm skill.
+
+    Runs :func:`sim_to_surrogate` first if its skill is missing. One row per task with the paper's
+    counts next to ours (``ours_*``: trial at which the target was reached, None if not within
+    ``max_trials``); also written to ``out/table2_exp.json``.
+    """
+    out = Path(out)
+    if not (out / "skill_surrogate_fwd40.npz").exists():
+        sim_to_surrogate(out, max_trials, surrogate=surrogate)
+    jobs = [(out, t, kind, max_trials, surrogate) for t in tasks
+            for kind in (("scratch", "skill") if from_scratch else ("skill",))]
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(workers) as ex:
+            results = list(ex.map(_table2_job, jobs))
+    else:
+        results = [_table2_job(j) for j in jobs]
+    by = {(name, kind): r for name, kind, r in results}
+    rows = []
+    for t in tasks:
+        sk = by[(t.name, "skill")]
+        sc = by.get((t.name, "scratch"))
+        rows.append({"task": t.name, "plant": "surrogate (simulation)",
+                     "paper_from_scratch": t.paper_from_scratch, "ours_from_scratch": None if sc is None else sc["reached_at"],
+                     "paper_from_skill": t.paper_from_skill, "ours_from_skill": sk["reached_at"],
+                     "max_trials": max_trials, "from_skill": sk, "from_scratch": sc})
+    files.atomic_write_json(out / "table2_exp.json", rows, overwrite=True)
+    return rows
