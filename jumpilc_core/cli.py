@@ -273,7 +273,16 @@ def _build_learn(p: argparse.ArgumentParser) -> None:
     p.add_argument("--payload-kg", type=_nonnegative_float, default=0.0, metavar="KG",
                    help="payload on the trunk, unknown to the learner (default: %(default)s)")
     p.add_argument("--planar", action="store_true", help="planar plant (x, z, pitch) instead of the 3D free base")
-    p.add_argument("--method", choices=("proposed",), default="proposed", help="learning method (default: %(default)s)")
+    p.add_argument("--method", choices=("proposed", "ilc-mpc", "pd-ilc"), default="proposed",
+                   help="learning method: the three-stage ILC, or a baseline (jumpilc_core.baselines): ILC-MPC "
+                        "(the same QP, one whole-trajectory window) or the PD-type joint-space ILC "
+                        "(default: %(default)s)")
+    p.add_argument("--pd-lp", type=_nonnegative_float, default=None, metavar="NM_PER_RAD",
+                   help="PD-type ILC proportional learning gain (default: baselines.PDILCConfig)")
+    p.add_argument("--pd-ld", type=_nonnegative_float, default=None, metavar="NMS_PER_RAD",
+                   help="PD-type ILC derivative learning gain (default: baselines.PDILCConfig)")
+    p.add_argument("--all-trials", action="store_true",
+                   help="go on learning to --max-trials after the target is reached (comparison tables)")
     p.add_argument("--kp", type=_nonnegative_float, default=100.0, metavar="NM_PER_RAD",
                    help="joint PD stiffness of the low-level controller, N*m/rad (default: the paper's %(default)s)")
     p.add_argument("--kd", type=_nonnegative_float, default=2.0, metavar="NMS_PER_RAD",
@@ -323,16 +332,26 @@ def _run_learn(args: argparse.Namespace) -> int:
     def line(row):
         bar.update(1)
         qp = "-" if row["qp_solve_s"] is None else f"{row['qp_solve_s']:.2f} s"
-        tqdm.write(f"trial {row['k']:3d}  stage {row['stage']}  e_x {row['e_x_cm']:+7.2f} cm  "
+        extra = ""
+        if row.get("joint_err_rad") is not None:
+            extra = "  joint err " + " ".join(f"{1e3 * v:.1f}" for v in row["joint_err_rad"]) + " mrad"
+        tqdm.write(f"trial {row['k']:3d}  stage {row['stage'] if row['stage'] is not None else '-'}  e_x {row['e_x_cm']:+7.2f} cm  "
                    f"e_z {row['e_z_cm']:+7.2f} cm  e_theta {row['e_theta_deg']:+7.2f} deg  "
-                   f"{'BAD LANDING  ' if row['bad_landing'] else ''}{'CRASH  ' if row['crashed'] else ''}QP {qp}",
+                   f"{'BAD LANDING  ' if row['bad_landing'] else ''}{'CRASH  ' if row['crashed'] else ''}"
+                   f"{'update' if args.method == 'pd-ilc' else 'QP'} {qp}{extra}",
                    file=sys.stdout)
 
     from . import control
 
     gains = control.ControllerConfig(kp=args.kp, kd=args.kd, kp_stance=args.kp_stance, kd_stance=args.kd_stance)
+    from . import baselines
+
+    pd = baselines.PDILCConfig()
+    pd = dataclasses.replace(pd, lp=pd.lp if args.pd_lp is None else args.pd_lp,
+                             ld=pd.ld if args.pd_ld is None else args.pd_ld)
     summary = ilc.learn(start, target, args.out, plant, cfg, controller_config=gains, max_trials=args.max_trials,
-                        duration=args.duration, method=args.method, on_trial=line)
+                        duration=args.duration, method=args.method, on_trial=line,
+                        pd_config=pd if args.method == "pd-ilc" else None, stop_when_reached=not args.all_trials)
     bar.close()
     last = summary["trials"][-1]
     _print_json({"run": str(args.out), "source": "simulation", "method": args.method,
@@ -361,6 +380,41 @@ def _run_skill(args: argparse.Namespace) -> int:
     meta = json.loads(path.with_suffix(".json").read_text())
     _print_json({"skill": str(path), "from_run": meta["from_run"], "trial": meta["trial"], "reached": meta["reached"],
                  "target": meta["target"]})
+    return 0
+
+
+def _build_mpc(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc mpc``."""
+    p.add_argument("--reference", type=Path, required=True, metavar="REF.npz", help="TO reference to track")
+    p.add_argument("--target-x", type=_positive_float, required=True, metavar="M", help="forward distance, m")
+    p.add_argument("--target-z", type=_nonnegative_float, default=0.0, metavar="M",
+                   help="landing surface height, m; a box is placed for z > 0 (default: %(default)s)")
+    p.add_argument("--ground", type=_ground_arg, default="hard", metavar="hard|soft|K,D",
+                   help="ground of the simulated plant (default: hard)")
+    p.add_argument("--payload-kg", type=_nonnegative_float, default=0.0, metavar="KG",
+                   help="payload on the trunk, unknown to the MPC (default: %(default)s)")
+    p.add_argument("--period-ms", type=_positive_float, default=5.0, metavar="MS",
+                   help="time between MPC calls in the 1 kHz loop (default: %(default)s)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (trial log, summary)")
+
+
+def _run_mpc(args: argparse.Namespace) -> int:
+    """One jump with the SRB convex MPC in the loop; JSON summary line."""
+    import dataclasses
+
+    from . import ilc, mpc
+
+    target = ilc.Target(args.target_x, args.target_z)
+    plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg)
+    cfg = dataclasses.replace(mpc.MPCConfig(), period_s=args.period_ms / 1e3)
+    s = mpc.run(ilc.Start.from_reference(args.reference), target, args.out, plant, cfg)
+    row = s["trials"][0]
+    _print_json({"run": str(args.out), "source": "simulation", "method": "srb-mpc",
+                 "reached": s["reached_at_trial"] is not None, "x_reached_cm": _round(row["x_cm_reached"], 2),
+                 "e_x_cm": _round(row["e_x_cm"], 2), "e_z_cm": _round(row["e_z_cm"], 2),
+                 "e_theta_deg": _round(row["e_theta_deg"], 2), "bad_landing": row["bad_landing"],
+                 "mpc_solve_ms_median": _round(row["mpc_solve_ms"]["median"], 3),
+                 "mpc_solve_ms_max": _round(row["mpc_solve_ms"]["max"], 3)})
     return 0
 
 
@@ -463,6 +517,7 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
                   "trajectory-optimise a jump reference (CasADi + IPOPT) into data/references/NAME.npz"),
     "learn": (_build_learn, _run_learn, "learn a jump's force profile over simulated trials (three-stage ILC)"),
     "skill": (_build_skill, _run_skill, "export a learned jump as a skill for simple-to-hard transfer"),
+    "mpc": (_build_mpc, _run_mpc, "one jump with the SRB convex MPC baseline tracking a TO reference"),
     "hw": (_build_hw, _run_hw, "file-driven hardware learning loop (init, next-trial)"),
     "surrogate": (_build_surrogate, _run_surrogate, "play the robot in simulation for a hardware run (run-trial, loop)"),
     "ingest": (_build_ingest, _run_ingest,

@@ -1,6 +1,10 @@
 """The 1 kHz jump controller: joint PD on the reference plus contact-force feed-forward (paper App. B).
 
-    tau = Kp (q_d - q) + Kd (qd_d - qd) + tau_ff,    tau_ff = -J(q)^T R^T u
+    tau = Kp (q_d - q) + Kd (qd_d - qd) + tau_ff,    tau_ff = -J(q)^T R^T u + tau_j
+
+``tau_j`` is an optional joint-torque feed-forward per sagittal joint (front thigh, front calf, rear
+thigh, rear calf; N*m per motor, the same on the left and right leg) at 1 ms until touch-down: the
+input of the PD-type ILC baseline (:mod:`jumpilc_core.baselines`); empty for the proposed method.
 
 ``u`` is the ground reaction force *on the robot* per 2D leg (front, rear; world x and z, N), the
 quantity of the single-rigid-body model; each of the leg pair's two feet is asked for half of it.
@@ -73,7 +77,8 @@ class JumpCommand:
     ``t_ref`` (n,) uniform grid of the joint references ``q_ref``, ``qd_ref`` (n, 4) over (front hip,
     front knee, rear hip, rear knee); ``u`` (N, 4): (front x, front z, rear x, rear z) ground force on
     the robot per 2D leg at ``u_dt`` (1 ms); ``t_dc``, ``t_sc``, ``t_fl``: phase durations;
-    ``q_land`` (4,): landing posture.
+    ``q_land`` (4,): landing posture; ``tau_j`` (M, 4): joint-torque feed-forward per sagittal
+    joint at ``u_dt`` until touch-down (N*m per motor; empty: none).
     """
 
     t_ref: np.ndarray
@@ -87,6 +92,7 @@ class JumpCommand:
     u_dt: float = 0.001
     name: str = "command"
     meta: dict = field(default_factory=dict)
+    tau_j: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     def __post_init__(self):
         t = np.asarray(self.t_ref, float)
@@ -99,6 +105,8 @@ class JumpCommand:
                 raise ValueError(f"{name} must have shape ({len(t)}, {cols}), got {np.shape(arr)}")
         if np.ndim(self.u) != 2 or np.shape(self.u)[1] != 4:
             raise ValueError(f"u must have shape (N, 4), got {np.shape(self.u)}")
+        if np.ndim(self.tau_j) != 2 or np.shape(self.tau_j)[1] != 4:
+            raise ValueError(f"tau_j must have shape (M, 4), got {np.shape(self.tau_j)}")
 
     @property
     def t_contact(self) -> float:
@@ -113,6 +121,10 @@ class JumpCommand:
     def with_u(self, u: np.ndarray, **meta) -> "JumpCommand":
         """The same command with another force profile (the learner's output)."""
         return dataclasses.replace(self, u=np.asarray(u, float), meta={**self.meta, **meta})
+
+    def with_tau_j(self, tau_j: np.ndarray, **meta) -> "JumpCommand":
+        """The same command with another joint-torque feed-forward (M, 4), N*m per motor."""
+        return dataclasses.replace(self, tau_j=np.asarray(tau_j, float), meta={**self.meta, **meta})
 
     def with_joint_offset(self, dq: np.ndarray) -> "JumpCommand":
         """The command with its joint reference moved by ``dq`` (M, 4; rad, sample i at t = i u_dt, zero after).
@@ -137,20 +149,26 @@ class JumpCommand:
         h = hashlib.sha256()
         for a in (self.t_ref, self.q_ref, self.qd_ref, self.u, self.q_land):
             h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+        if len(self.tau_j):  # (digests of commands without it are unchanged)
+            h.update(np.ascontiguousarray(self.tau_j, dtype=np.float64).tobytes())
         h.update(json.dumps([self.t_dc, self.t_sc, self.t_fl, self.u_dt]).encode())
         return h.hexdigest()[:16]
 
     def to_arrays(self) -> dict:
         """Arrays and scalars for an npz file."""
-        return {"t_ref": self.t_ref, "q_ref": self.q_ref, "qd_ref": self.qd_ref, "u": self.u,
-                "q_land": self.q_land, "schedule": np.array([self.t_dc, self.t_sc, self.t_fl, self.u_dt])}
+        out = {"t_ref": self.t_ref, "q_ref": self.q_ref, "qd_ref": self.qd_ref, "u": self.u,
+               "q_land": self.q_land, "schedule": np.array([self.t_dc, self.t_sc, self.t_fl, self.u_dt])}
+        if len(self.tau_j):
+            out["tau_j"] = self.tau_j
+        return out
 
     @classmethod
     def from_arrays(cls, a, name: str = "command", meta: dict | None = None) -> "JumpCommand":
         """Inverse of :meth:`to_arrays`."""
         t_dc, t_sc, t_fl, u_dt = (float(v) for v in a["schedule"])
+        tau_j = np.asarray(a["tau_j"]) if "tau_j" in getattr(a, "files", a) else np.zeros((0, 4))
         return cls(np.asarray(a["t_ref"]), np.asarray(a["q_ref"]), np.asarray(a["qd_ref"]), np.asarray(a["u"]),
-                   t_dc, t_sc, t_fl, np.asarray(a["q_land"]), u_dt, name, dict(meta or {}))
+                   t_dc, t_sc, t_fl, np.asarray(a["q_land"]), u_dt, name, dict(meta or {}), tau_j)
 
 
 class JumpController:
@@ -176,6 +194,7 @@ class JumpController:
         self.q_ref = np.ascontiguousarray(c.q_ref, float)
         self.qd_ref = np.ascontiguousarray(c.qd_ref, float)
         self.u = np.ascontiguousarray(c.u, float)
+        self.tau_j = np.ascontiguousarray(c.tau_j, float).reshape(-1, 4)
         self.state = np.zeros(2)  # [phase, touchdown time (or -1)]
         self.reset()
 
@@ -190,7 +209,7 @@ class JumpController:
 
     def compute(self, t: float, sensor: np.ndarray, out: np.ndarray) -> None:
         """Fill the command row ``out`` (:data:`COMMAND_LAYOUT`) from the sensor row at time ``t`` (s)."""
-        control_kernel(t, sensor, out, self.state, self.packed, self.q_ref, self.qd_ref, self.u)
+        control_kernel(t, sensor, out, self.state, self.packed, self.q_ref, self.qd_ref, self.u, self.tau_j)
 
 
 @numba.njit(cache=True)
@@ -228,7 +247,7 @@ def _quat_to_rot(w, x, y, z, R):
 
 
 @numba.njit(cache=True)
-def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u):
+def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
     """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time]."""
     t_dc, t_sc, u_dt, t0, dt_ref = prm[0], prm[1], prm[3], prm[4], prm[5]
     kp, kd, kpa, kda, kpl, kdl, f_td, min_fl = prm[6], prm[7], prm[8], prm[9], prm[10], prm[11], prm[12], prm[13]
@@ -310,6 +329,9 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u):
         else:
             for c in range(3):
                 out[12 + base + c] = 0.0
+        if phase < 3.0 and k < tau_j.shape[0]:  # joint-torque feed-forward until touch-down
+            out[12 + base + 1] += tau_j[k, 2 * pair]
+            out[12 + base + 2] += tau_j[k, 2 * pair + 1]
     for j in range(12):
         out[24 + j] = out[j] + out[12 + j]
 

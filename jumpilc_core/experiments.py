@@ -134,3 +134,64 @@ def table2_exp(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = 
                      "max_trials": max_trials, "from_skill": sk, "from_scratch": sc})
     files.atomic_write_json(out / "table2_exp.json", rows, overwrite=True)
     return rows
+
+
+# ============================================================================================
+# Table I: one task (forward 60 cm) under ground and payload uncertainty, three learners (simulation)
+# ============================================================================================
+CONDITIONS = {"soft ground": ("soft", 0.0), "hard ground": ("hard", 0.0), "2 kg payload": ("hard", 2.0)}
+"""Table I's cases: ground (hard/soft, unknown to the learners) and payload (kg, unknown)."""
+METHODS = {"PD-type ILC": "pd-ilc", "ILC-MPC": "ilc-mpc", "proposed ILC": "proposed"}
+REPORT_TRIALS = (1, 5, 10, 15, 20)
+
+
+def _table1_job(args) -> tuple[str, str, dict]:
+    from . import sim
+
+    out, case, method, max_trials = args
+    ground, payload = CONDITIONS[case]
+    target = ilc.Target(0.6)
+    plant = ilc.plant_for(target, ground=sim.Ground.soft() if ground == "soft" else None, payload_kg=payload)
+    folder = Path(out) / f"{_slug(case)}_{METHODS[method]}"
+    try:
+        s = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd60.npz"), target, folder, plant,
+                      method=METHODS[method], max_trials=max_trials, stop_when_reached=False)
+    except ilc.ILCError as exc:  # reported in the table; the run folder keeps the trials done
+        return case, method, {"error": str(exc)}
+    return case, method, {"reached_at": s["reached_at_trial"], "trials": s["trials"]}
+
+
+def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), methods=tuple(METHODS),
+           workers: int = 2) -> list[dict]:
+    """Table I (simulation): forward 60 cm from its TO reference, each case x method, ``max_trials`` trials.
+
+    Every run goes on to ``max_trials`` (it does not stop at the target). Rows: case, method,
+    (|e_x|, |e_z|, |e_theta|) at trials 1, 5, 10, 15, 20 (cm, cm, deg; only trials that ran), the
+    number of bad landings, the first trial within the tolerances, and the PD-type ILC's
+    tracking criterion at trials 1 and 20. Written to ``out/table1.json``.
+    """
+    out = Path(out)
+    jobs = [(out, c, m, max_trials) for c in cases for m in methods]
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(workers) as ex:
+            results = list(ex.map(_table1_job, jobs))
+    else:
+        results = [_table1_job(j) for j in jobs]
+    rows = []
+    for case, method, r in results:
+        row = {"case": case, "method": method, "plant": "MuJoCo (simulation)"}
+        if "error" in r:
+            rows.append({**row, "error": r["error"]})
+            continue
+        tr = r["trials"]
+        row["errors"] = {k: [round(abs(tr[k - 1][f]), 2) for f in ("e_x_cm", "e_z_cm", "e_theta_deg")]
+                         for k in REPORT_TRIALS if k <= len(tr)}
+        row["bad_landings"] = int(sum(x["bad_landing"] for x in tr))
+        row["bad_landing_trials"] = [x["k"] for x in tr if x["bad_landing"]]
+        row["reached_at"] = r["reached_at"]
+        row["all_errors"] = [[x["e_x_cm"], x["e_z_cm"], x["e_theta_deg"]] for x in tr]
+        if tr[0].get("joint_err_rad") is not None:
+            row["joint_err_rad"] = {"trial_1": tr[0]["joint_err_rad"], f"trial_{len(tr)}": tr[-1]["joint_err_rad"]}
+        rows.append(row)
+    files.atomic_write_json(out / "table1.json", rows, overwrite=True)
+    return rows

@@ -821,17 +821,32 @@ def reached(row: dict, cfg: ILCConfig) -> bool:
             and abs(row["e_theta_deg"]) <= np.rad2deg(cfg.tol_pitch))
 
 
+METHODS = ("proposed", "ilc-mpc", "pd-ilc")
+"""Learning methods of :func:`learn`: this module's three-stage ILC and the two baselines of
+:mod:`jumpilc_core.baselines` (ILC-MPC: the same QP, one whole-trajectory window; PD-type ILC)."""
+
+
 def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg: ILCConfig | None = None,
           controller_config: control.ControllerConfig | None = None, max_trials: int = 20,
-          duration: float = 1.5, method: str = "proposed", on_trial=None) -> dict:
+          duration: float = 1.5, method: str = "proposed", on_trial=None, pd_config=None,
+          stop_when_reached: bool = True) -> dict:
     """Run (or resume) a learning run into folder ``out``; return its summary dict.
 
-    ``on_trial(row)`` is called after each trial (progress reporting).
+    ``method``: one of :data:`METHODS` ("ilc-mpc" forces ``cfg.stages = "whole"``; "pd-ilc" learns
+    a joint-torque feed-forward with ``pd_config``, a :class:`jumpilc_core.baselines.PDILCConfig`).
+    ``on_trial(row)`` is called after each trial (progress reporting). With ``stop_when_reached``
+    False the run goes on to ``max_trials`` (the comparison tables report trials 1, 5, ..., 20);
+    ``reached_at_trial`` is still the first trial within the tolerances.
     """
-    from . import sim
+    from . import baselines, sim
 
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
     out = Path(out)
     cfg = cfg or ILCConfig()
+    if method == "ilc-mpc":
+        cfg = dataclasses.replace(cfg, stages="whole")
+    pd_config = pd_config or baselines.PDILCConfig()
     plant_config = plant_config or plant_for(target)
     controller_config = controller_config or control.ControllerConfig()
     model_params = robot.RobotParams.default()  # the learner's model: the nominal robot
@@ -839,6 +854,8 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
               "start": {"kind": start.kind, "path": start.source, "digest": start.digest},
               "plant": plant_config.to_dict(), "ilc": cfg.to_dict(), "controller": controller_config.to_dict(),
               "duration_s": duration}
+    if method == "pd-ilc":
+        config["pd_ilc"] = pd_config.to_dict()
     cfg_path = out / "config.json"
     if cfg_path.exists():
         old = json.loads(cfg_path.read_text())
@@ -868,13 +885,22 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
                                 meta={"run": str(out), "trial": k, "method": method})
             log.save(log_path)
         row = summary_row(k, stage, log, body_target, sched.n, None)
+        if method == "pd-ilc":
+            row["stage"] = None  # no stages
+            row["joint_err_rad"] = baselines.tracking_criterion(log, cmd, sched.n)
         done = reached(row, cfg)
-        if not done and k < max_trials:
+        if reached_at is None and done:
+            reached_at = k
+        if (not done or not stop_when_reached) and k < max_trials:
             if command_path(out, k + 1).exists() and str(k) in reports:
                 report = reports[str(k)]
             else:
-                nxt, report = next_command(log, cmd, body_target, sched, stage, cfg, model, model_params,
-                                           trial_index=k)
+                if method == "pd-ilc":
+                    tau, report = baselines.pd_ilc_update(log, cmd, sched.n, pd_config, model_params)
+                    nxt = cmd.with_tau_j(tau, trial=k + 1)
+                else:
+                    nxt, report = next_command(log, cmd, body_target, sched, stage, cfg, model, model_params,
+                                               trial_index=k)
                 save_command(out, k + 1, nxt, sched, overwrite=True)
                 reports[str(k)] = report
                 files.atomic_write_json(out / "updates.json", reports)
@@ -882,8 +908,7 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
         rows.append(row)
         if on_trial is not None:
             on_trial(row)
-        if done:
-            reached_at = k
+        if done and stop_when_reached:
             break
     summary = {"method": method, "target": target.to_dict(), "reached_at_trial": reached_at, "trials": rows,
                "tolerances": {"x_cm": 100 * cfg.tol_x, "z_cm": 100 * cfg.tol_z,

@@ -472,7 +472,7 @@ def build_model(config: PlantConfig) -> mujoco.MjModel:
 
 def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
               controller_config: control.ControllerConfig | None = None, start: dict | None = None,
-              meta: dict | None = None, compiled: bool = True) -> trial.TrialLog:
+              meta: dict | None = None, compiled: bool = True, on_step=None) -> trial.TrialLog:
     """Simulate one jump trial of ``duration`` s with the 1 kHz controller; return its trial log.
 
     ``start`` overrides the initial state: dict(x=, pitch=, q=(4,)); by default the robot starts at
@@ -480,6 +480,9 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
     ``compiled`` runs the loop (sense, control, actuate, two physics steps) in one numba-compiled
     function that calls MuJoCo's C step functions directly; ``compiled=False`` runs the same
     kernels step by step through :meth:`Plant.sense` and :meth:`Plant.step` (identical results).
+    ``on_step(k, t, sensor_row, controller)``, if given, is called at every control step between
+    sensing and the controller (step-by-step loop): an online planner such as the SRB-MPC baseline
+    writes its forces into ``controller.u`` there.
     """
     cfg = controller_config or control.ControllerConfig()
     ctrl = control.JumpController(command, cfg, plant.params)
@@ -495,17 +498,19 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
     crash = np.zeros(n, np.bool_)
     dt = plant.config.control_dt
     t = np.arange(n) * dt
-    if compiled:
+    if compiled and on_step is None:
         qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm, ctrl_buf = plant._bufs
         _rollout_loop()(plant.model._address, plant.data._address, n, plant.n_sub, dt,
                         plant.config.latency_steps, qpos, qvel, xmat, act_len,
                         act_vel, act_force, site_xpos, gainprm, ctrl_buf, plant._iidx, plant._fprm, plant._boxes,
-                        plant._gstate, ctrl.state, ctrl.packed, ctrl.q_ref, ctrl.qd_ref, ctrl.u, sensors,
+                        plant._gstate, ctrl.state, ctrl.packed, ctrl.q_ref, ctrl.qd_ref, ctrl.u, ctrl.tau_j, sensors,
                         commands, applied, crash)
         plant.t = n * dt
     else:
         for k in range(n):
             crash[k] = plant.sense(sensors[k])
+            if on_step is not None:
+                on_step(k, t[k], sensors[k], ctrl)
             ctrl.compute(t[k], sensors[k], commands[k])
             plant.step(commands[max(k - plant.config.latency_steps, 0), 24:36], applied[k])
     L, C = control.SENSOR_LAYOUT, control.COMMAND_LAYOUT
@@ -535,10 +540,11 @@ def _rollout_loop():
 
     @numba.njit
     def loop(m_ptr, d_ptr, n, n_sub, dt, latency, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm,
-             ctrl, iidx, fprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, sensors, commands, applied, crash):
+             ctrl, iidx, fprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, tau_j, sensors, commands, applied,
+             crash):
         for k in range(n):
             crash[k] = sense(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, sensors[k])
-            control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u)
+            control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u, tau_j)
             motor(commands[max(k - latency, 0), 24:36], qvel, ctrl, iidx, fprm, applied[k])
             for s in range(n_sub):
                 if s:

@@ -73,18 +73,24 @@ def foot_positions(log, params: robot.RobotParams | None = None) -> np.ndarray:
     return out
 
 
+def continuous_input_matrix(r: np.ndarray, model: SRBParams) -> np.ndarray:
+    """B_c (..., 6, 4): d(state)/dt per unit force, feet at r (..., 2 legs, (x, z)) from the CoM, m."""
+    r = np.asarray(r, float)
+    B = np.zeros(r.shape[:-2] + (6, 4))
+    B[..., 3, 0] = B[..., 3, 2] = 1.0 / model.mass
+    B[..., 4, 1] = B[..., 4, 3] = 1.0 / model.mass
+    for leg in range(2):
+        B[..., 5, 2 * leg] = r[..., leg, 1] / model.inertia
+        B[..., 5, 2 * leg + 1] = -r[..., leg, 0] / model.inertia
+    return B
+
+
 def input_matrices(log, n_c: int, model: SRBParams, dt: float = 0.001,
                    params: robot.RobotParams | None = None) -> np.ndarray:
     """B_{k,t} for t < n_c: (n_c, 6, 4), from the log's feet relative to its CoM."""
     feet = foot_positions(log, params)[:n_c]
     r = feet - np.stack([log.x[:n_c], log.z[:n_c]], axis=1)[:, None, :]  # (n_c, 2 legs, (x, z))
-    B = np.zeros((n_c, 6, 4))
-    B[:, 3, 0] = B[:, 3, 2] = dt / model.mass
-    B[:, 4, 1] = B[:, 4, 3] = dt / model.mass
-    for leg in range(2):
-        B[:, 5, 2 * leg] = dt * r[:, leg, 1] / model.inertia
-        B[:, 5, 2 * leg + 1] = -dt * r[:, leg, 0] / model.inertia
-    return B
+    return dt * continuous_input_matrix(r, model)
 
 
 def state_matrix(dt: float = 0.001) -> np.ndarray:
