@@ -115,3 +115,18 @@ def test_mpc_box_jump_runs_and_logs_its_solve_times(tmp_path):
     assert np.all(np.abs(u[:, 2]) <= 0.6 * u[:, 3] + 1e-6) and u[:, 3].max() <= 400.0 + 1e-6
     assert np.abs(u[:, :2] - ilc.Start.from_reference(ref).command.u[:600, :2]).max() > 1.0  # the MPC acted
     assert json.loads((tmp_path / "mpc" / "summary.json").read_text())["method"] == "srb-mpc"
+
+
+def test_table1_runner_rows(tmp_path):
+    """experiments.table1 (the numbers of Table I): every case x method run, rows in the table's layout."""
+    from jumpilc_core import experiments
+
+    rows = experiments.table1(tmp_path, max_trials=5, cases=("2 kg payload",), methods=("PD-type ILC", "ILC-MPC"),
+                              workers=1)
+    assert [(r["case"], r["method"]) for r in rows] == [("2 kg payload", "PD-type ILC"), ("2 kg payload", "ILC-MPC")]
+    for r in rows:
+        assert sorted(r["errors"]) == [1, 5] and len(r["all_errors"]) == 5 and r["plant"] == "MuJoCo (simulation)"
+        assert r["errors"][1][0] > 5.0  # the unknown payload makes the first jump fall short
+    assert "joint_err_rad" in rows[0] and "joint_err_rad" not in rows[1]
+    assert rows[1]["errors"][5][0] < rows[1]["errors"][1][0]  # ILC-MPC learns the payload away
+    assert json.loads((tmp_path / "table1.json").read_text())[0]["method"] == "PD-type ILC"
