@@ -14,7 +14,6 @@ labelled ``plant = "surrogate (simulation)"``; nothing here is a hardware result
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,6 +21,30 @@ from . import files, hardware, ilc
 
 REFERENCES = Path(__file__).resolve().parents[1] / "data" / "references"
 """The trajectory-optimised references of a checkout (``make references``)."""
+
+
+def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) -> list:
+    """``[fn(job) for job in jobs]`` in parallel on Dask: an existing cluster or a local one.
+
+    ``scheduler`` (e.g. ``tcp://host:8786``) uses that cluster; otherwise a local cluster of
+    ``workers`` single-threaded processes is started for the call (``workers <= 1``: in this
+    process, no Dask). Tasks are pure functions of their job that write their own run folders, so
+    a rerun skips what is done; a task lost with its worker is recomputed by Dask (retries=1).
+    Results come back in the order of ``jobs``.
+    """
+    jobs = list(jobs)
+    if not jobs:
+        return []
+    if scheduler is None and (workers <= 1 or len(jobs) == 1):
+        return [fn(j) for j in jobs]
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        with Client(scheduler) as client:
+            return client.gather(client.map(fn, jobs, pure=False, retries=1))
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=40) as cluster, Client(cluster) as client:
+        return client.gather(client.map(fn, jobs, pure=False, retries=1))
 
 
 @dataclass(frozen=True)
@@ -34,6 +57,9 @@ class Task:
     reference: str  # file name in :data:`REFERENCES`
     paper_from_scratch: int | None
     paper_from_skill: int | None
+    skill: str = "fwd40"  # the simple jump it starts from: "fwd40" or "fwd60"
+    payload_kg: float = 0.0  # unknown to the learner
+    paper_source: str = "Exp"  # Table II's tag: "Exp" (hardware) or "Sim"
 
     @property
     def target(self) -> ilc.Target:
@@ -106,7 +132,7 @@ def _table2_job(args) -> tuple[str, str, dict]:
 
 
 def table2_exp(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = EXP_TASKS, from_scratch: bool = True,
-               workers: int = 2, surrogate: hardware.Surrogate | None = None) -> list[dict]:
+               workers: int = 2, surrogate: hardware.Surrogate | None = None, scheduler: str | None = None) -> list[dict]:
     """Table II's [Exp] rows on the surrogate: each task from its TO reference and from the surrogate's 40 cm skill.
 
     Runs :func:`sim_to_surrogate` first if its skill is missing. One row per task with the paper's
@@ -118,11 +144,7 @@ def table2_exp(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = 
         sim_to_surrogate(out, max_trials, surrogate=surrogate)
     jobs = [(out, t, kind, max_trials, surrogate) for t in tasks
             for kind in (("scratch", "skill") if from_scratch else ("skill",))]
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(workers) as ex:
-            results = list(ex.map(_table2_job, jobs))
-    else:
-        results = [_table2_job(j) for j in jobs]
+    results = run_tasks(_table2_job, jobs, workers, scheduler)
     by = {(name, kind): r for name, kind, r in results}
     rows = []
     for t in tasks:
@@ -162,7 +184,7 @@ def _table1_job(args) -> tuple[str, str, dict]:
 
 
 def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), methods=tuple(METHODS),
-           workers: int = 2) -> list[dict]:
+           workers: int = 2, scheduler: str | None = None) -> list[dict]:
     """Table I (simulation): forward 60 cm from its TO reference, each case x method, ``max_trials`` trials.
 
     Every run goes on to ``max_trials`` (it does not stop at the target). Rows: case, method,
@@ -172,11 +194,7 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
     """
     out = Path(out)
     jobs = [(out, c, m, max_trials) for c in cases for m in methods]
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(workers) as ex:
-            results = list(ex.map(_table1_job, jobs))
-    else:
-        results = [_table1_job(j) for j in jobs]
+    results = run_tasks(_table1_job, jobs, workers, scheduler)
     rows = []
     for case, method, r in results:
         row = {"case": case, "method": method, "plant": "MuJoCo (simulation)"}
@@ -195,3 +213,79 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
         rows.append(row)
     files.atomic_write_json(out / "table1.json", rows, overwrite=True)
     return rows
+
+
+# ============================================================================================
+# Table II (simulation): all seven tasks, from scratch vs from the learned simple jump
+# ============================================================================================
+TABLE2_TASKS = EXP_TASKS + (
+    Task("box (50, 40) cm", 0.5, 0.4, "box50x40.npz", 20, 5, "fwd60", 0.0, "Sim"),
+    Task("box (60, 30) cm", 0.6, 0.3, "box60x30.npz", 18, 4, "fwd60", 0.0, "Sim"),
+    Task("2 kg payload, 60 cm", 0.6, 0.0, "fwd60.npz", 20, 9, "fwd60", 2.0, "Sim"),
+)
+"""Table II's seven rows: [Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm."""
+SIMPLE = {"fwd40": 0.4, "fwd60": 0.6}
+
+
+def simple_skill(out: str | Path, name: str, max_trials: int = 20) -> Path:
+    """Learn a simple forward jump from its TO reference (simulation, hard ground) and export it as a skill."""
+    out = Path(out)
+    x = SIMPLE[name]
+    ilc.learn(ilc.Start.from_reference(REFERENCES / f"{name}.npz"), ilc.Target(x), out / f"simple_{name}",
+              max_trials=max_trials)
+    return ilc.export_skill(out / f"simple_{name}", out / f"skill_{name}.npz")
+
+
+def task_run(out: str | Path, task: Task, kind: str, max_trials: int = 20, stop_when_reached: bool = True) -> dict:
+    """One simulated learning run of a task: ``kind`` "scratch" (its TO reference) or "skill" (Stage III)."""
+    out = Path(out)
+    folder = out / f"{kind}_{_slug(task.name)}"
+    if kind == "skill":
+        start, cfg = ilc.Start.from_skill(out / f"skill_{task.skill}.npz"), ilc.ILCConfig(stages="goal")
+    else:
+        start, cfg = ilc.Start.from_reference(REFERENCES / task.reference), ilc.ILCConfig()
+    plant = ilc.plant_for(task.target, payload_kg=task.payload_kg)
+    s = ilc.learn(start, task.target, folder, plant, cfg=cfg, max_trials=max_trials,
+                  stop_when_reached=stop_when_reached)
+    return {**_row_of(s), "folder": str(folder)}
+
+
+def _table2_sim_job(args) -> tuple[str, str, dict]:
+    out, task, kind, max_trials = args
+    try:
+        return task.name, kind, task_run(out, task, kind, max_trials)
+    except ilc.ILCError as exc:
+        return task.name, kind, {"reached_at": None, "trials": None, "bad_landings": None, "error": str(exc)}
+
+
+def table2(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = TABLE2_TASKS, workers: int = 2,
+           scheduler: str | None = None) -> list[dict]:
+    """Table II in simulation: each task from its TO reference and from its learned simple jump.
+
+    Learns the simple jumps (forward 40 and 60 cm) first, then every (task, start) in parallel.
+    Rows carry the paper's counts next to ours; written to ``out/table2.json``.
+    """
+    out = Path(out)
+    for name in sorted({t.skill for t in tasks}):
+        simple_skill(out, name, max_trials)
+    jobs = [(out, t, kind, max_trials) for t in tasks for kind in ("scratch", "skill")]
+    by = {(n, k): r for n, k, r in run_tasks(_table2_sim_job, jobs, workers, scheduler)}
+    rows = [{"task": t.name, "tag": t.paper_source, "plant": "MuJoCo (simulation)", "skill": t.skill,
+             "paper_from_scratch": t.paper_from_scratch, "ours_from_scratch": by[(t.name, "scratch")]["reached_at"],
+             "paper_from_skill": t.paper_from_skill, "ours_from_skill": by[(t.name, "skill")]["reached_at"],
+             "max_trials": max_trials, "from_scratch": by[(t.name, "scratch")], "from_skill": by[(t.name, "skill")]}
+            for t in tasks]
+    files.atomic_write_json(out / "table2.json", rows, overwrite=True)
+    return rows
+
+
+def mpc_vs_ilc(out: str | Path, max_trials: int = 20) -> dict:
+    """Box (50, 20) cm: the SRB-MPC baseline tracking the TO reference, and the proposed ILC from the 40 cm skill."""
+    from . import mpc
+
+    out = Path(out)
+    task = EXP_TASKS[2]
+    m = mpc.run(ilc.Start.from_reference(REFERENCES / task.reference), task.target, out / "srb_mpc")
+    simple_skill(out, "fwd40", max_trials)
+    ilc_row = task_run(out, task, "skill", max_trials)
+    return {"mpc": m["trials"][0], "mpc_folder": str(out / "srb_mpc"), "ilc": ilc_row}

@@ -593,28 +593,36 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     opts = {"osqp": dict(eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=200000, verbose=False),
             "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, verbose=False)}
     t1 = time.perf_counter()
-    with warnings.catch_warnings():  # an infeasible attempt is handled (relaxed or reported) below
-        warnings.simplefilter("ignore", UserWarning)
-        z = qpsolvers.solve_qp(P, qvec, Gin, hin, Aeq, beq, lb, ub, solver=cfg.solver, **opts.get(cfg.solver, {}))
+
+    def solve(solver, h):
+        with warnings.catch_warnings():  # a failed attempt is handled (relaxed, retried or reported) below
+            warnings.simplefilter("ignore", UserWarning)
+            zz = qpsolvers.solve_qp(P, qvec, Gin, h, Aeq, beq, lb, ub, solver=solver, **opts.get(solver, {}))
+        return zz if zz is not None and np.all(np.isfinite(zz)) else None
+
+    ok = lambda zz: zz is not None  # noqa: E731
+    used = cfg.solver
+    z = solve(cfg.solver, hin)
     band = np.array([f == "torque/voltage" for f in families])
+    relax = band & (hin < 0)
     n_relaxed = 0
-    if (z is None or not np.all(np.isfinite(z))) and np.any(band & (hin < 0)):
+    h_used = hin
+    if not ok(z) and relax.any():
         # u_k itself is outside some motors' band at the speeds trial k reached (typically near
         # lift-off, where back-EMF leaves the motor no driving torque): those rows may stay as
         # far outside as u_k, on the same side, instead of failing the update (reported)
-        relax = band & (hin < 0)
         n_relaxed = int(relax.sum())
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)
-            z = qpsolvers.solve_qp(P, qvec, Gin, np.where(relax, 0.0, hin), Aeq, beq, lb, ub, solver=cfg.solver,
-                                   **opts.get(cfg.solver, {}))
+        h_used = np.where(relax, 0.0, hin)
+        z = solve(cfg.solver, h_used)
+    if not ok(z):  # the interior-point solver can stall on badly scaled trials: the other solver once
+        used = "osqp" if cfg.solver == "clarabel" else "clarabel"
+        z = solve(used, h_used)
     solve_s = time.perf_counter() - t1
-    if z is None or not np.all(np.isfinite(z)):
+    if not ok(z):
         # name the family that cannot be met at the current u_k (a quick feasibility probe)
-        slack = hin - Gin[:, :nu] @ np.zeros(nu)
-        worst = families[int(np.argmin(slack))] if len(slack) else "unknown"
-        raise ILCError(f"{name}: the {STAGES[stage]} QP failed with {cfg.solver} (infeasible or not converged); "
-                       f"tightest constraint family at the current profile: {worst}")
+        worst = families[int(np.argmin(hin))] if len(hin) else "unknown"
+        raise ILCError(f"{name}: the {STAGES[stage]} QP failed with {cfg.solver} and {used} (infeasible or not "
+                       f"converged); tightest constraint family at the current profile: {worst}")
     du = np.zeros(n_c * 4)
     du[free] = z[:nu]
     u_next = uk + du.reshape(n_c, 4)
@@ -627,7 +635,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     dxn[:3] += (n - n_c) * dt * dxn[3:]
     report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": solve_s, "n_variables": int(nu + nx),
               "n_input_variables": int(nu), "checks": checks, "band_rows_relaxed": n_relaxed, "predicted_final_error": (dxn - e[n]).tolist(),
-              "solver": cfg.solver}
+              "solver": used}
     return u_next, report
 
 

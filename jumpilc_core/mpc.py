@@ -112,7 +112,7 @@ class SRBMPC:
         P0 = sp.csc_matrix(np.triu(np.ones((self.n_u, self.n_u))))
         self.solver = osqp.OSQP()
         self.solver.setup(P=P0, q=np.zeros(self.n_u), A=self.A, l=-np.ones(self.A.shape[0]),
-                          u=np.ones(self.A.shape[0]), eps_abs=self.cfg.eps, eps_rel=self.cfg.eps, warm_start=True,
+                          u=np.ones(self.A.shape[0]), eps_abs=self.cfg.eps, eps_rel=self.cfg.eps, warm_starting=True,
                           polishing=False, verbose=False, max_iter=4000)
         self._P_order = self._csc_order(P0)
 

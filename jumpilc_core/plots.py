@@ -258,3 +258,190 @@ def plot_takes(takes: dict, path_png: str | Path, pdf: bool = True) -> Path:
             ax_p.set_title(f"{name}: {len(tk)} frames, {int(tk.dropped.sum())} dropped", fontsize=8)
             ax_p.legend(loc="best")
         return save_figure(fig, path_png, pdf=pdf)
+
+
+# ============================================================================================
+# Experiment figures (notebooks 01-05)
+# ============================================================================================
+JOINT_LABELS = ("front thigh", "front calf", "rear thigh", "rear calf")
+METHOD_COLORS = {"PD-type ILC": "#8172b2", "ILC-MPC": "#dd8452", "proposed ILC": "#4c72b0", "SRB-MPC": "#c44e52"}
+
+
+def _phase_spans(ax, t_dc: float, t_c: float, t_end: float) -> None:
+    for (a, b), col in zip(((0.0, t_dc), (t_dc, t_c), (t_c, t_end)), PHASE_COLORS[:3]):
+        ax.axvspan(a, b, color=col, alpha=0.12, lw=0, zorder=0)
+
+
+def plot_reference(ref, path_png: str | Path, params: robot.RobotParams | None = None, pdf: bool = True) -> Path:
+    """A TO reference: body (cm, deg), joints (deg), forces (N), torques (N*m) and voltages (V) against limits."""
+    p = params or robot.RobotParams.default()
+    t, tt = ref.t, ref.t[:-1]
+    t_dc, t_c = ref.n_dc * ref.dt, (ref.n_dc + ref.n_sc) * ref.dt
+    tau_motor = ref.tau / 2  # the 2D model lumps a left/right pair
+    volt = p.rho * tau_motor + p.sigma * ref.joint_speeds[:-1]
+    with style():
+        fig, ax = figure(2, 3, size=(12.0, 6.0), sharex=True)
+        for a in ax.ravel():
+            _phase_spans(a, t_dc, t_c, t[-1])
+        a = ax[0, 0]
+        a.plot(t, 100 * ref.body[:, 0], label="x")
+        a.plot(t, 100 * ref.body[:, 1], label="z")
+        a.set_ylabel("trunk CoM (cm)")
+        a.legend()
+        a = ax[0, 1]
+        a.plot(t, np.rad2deg(ref.body[:, 2]), color="#8172b2")
+        a.set_ylabel("pitch (deg, nose-down +)")
+        a = ax[0, 2]
+        for j in range(4):
+            a.plot(t, np.rad2deg(ref.joints[:, j]), label=JOINT_LABELS[j])
+        a.set_ylabel("joint angle (deg)")
+        a.legend(fontsize=6.5)
+        a = ax[1, 0]
+        for j, lab in enumerate(("front $f_x$", "front $f_z$", "rear $f_x$", "rear $f_z$")):
+            a.step(tt, ref.f[:, j], where="post", label=lab)
+        a.set_ylabel("ground force per 2D leg (N)")
+        a.legend(fontsize=6.5)
+        a = ax[1, 1]
+        for j in range(4):
+            a.step(tt, tau_motor[:, j], where="post", label=JOINT_LABELS[j])
+        for sgn in (1, -1):
+            a.axhline(sgn * p.torque_limit, color="k", ls="--", lw=0.8)
+        a.set_ylabel("torque per motor (N m)")
+        a = ax[1, 2]
+        for j in range(4):
+            a.step(tt, volt[:, j], where="post", label=JOINT_LABELS[j])
+        for sgn in (1, -1):
+            a.axhline(sgn * p.battery_voltage, color="k", ls="--", lw=0.8)
+        a.set_ylabel("motor voltage (V)")
+        for a in ax[1]:
+            a.set_xlabel("time (s)")
+        task = ref.meta.get("task", {})
+        fig.suptitle(f"TO reference {ref.meta.get('name', '')}: x = {100 * task.get('x', 0):.0f} cm, "
+                     f"z = {100 * (task.get('box_height') or task.get('z') or 0):.0f} cm "
+                     "(phases: all-leg, rear-leg, flight)")
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(1, 5, 10, 15, 20),
+                    pdf: bool = True) -> Path:
+    """Table I's bar figure: |e_x|, |e_z| (cm) and |e_theta| (deg) at the given trials, one bar group per method."""
+    labels = ("$|e_x|$ (cm)", "$|e_z|$ (cm)", r"$|e_\theta|$ (deg)")
+    with style():
+        fig, axes = figure(1, 3, size=(10.0, 3.0))
+        w = 0.8 / max(len(rows), 1)
+        for i, ax in enumerate(axes[0]):
+            for m, row in enumerate(rows):
+                ks = [k for k in trials if k in row["errors"] or str(k) in row["errors"]]
+                vals = [row["errors"].get(k, row["errors"].get(str(k)))[i] for k in ks]
+                ax.bar(np.arange(len(ks)) + (m - (len(rows) - 1) / 2) * w, vals, w,
+                       color=METHOD_COLORS.get(row["method"]), label=row["method"])
+                ax.set_xticks(np.arange(len(ks)), [str(k) for k in ks])
+            ax.set_xlabel("trial")
+            ax.set_ylabel(labels[i])
+        handles, names = axes[0, 0].get_legend_handles_labels()
+        fig.legend(handles, names, loc="outside lower center", ncol=len(names))
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=None, pdf: bool = True) -> Path:
+    """Learning progress: trunk x, z (cm) and pitch (deg) over time, one line per trial; contact phases shaded.
+
+    ``logs``: label -> :class:`TrialLog` (in trial order, drawn light to dark); ``target``: optional
+    (x, z) of the final state to mark, m.
+    """
+    import matplotlib as mpl
+
+    with style():
+        fig, axes = figure(1, 3, size=(11.0, 3.2), sharex=True)
+        cmap = mpl.colormaps["viridis"]
+        n = max(len(logs), 1)
+        first = next(iter(logs.values()))
+        _ph = first.phase
+        for ax in axes[0]:
+            for ph, a, b in _runs(_ph):
+                if 0 <= ph < 2:
+                    ax.axvspan(first.t[a], first.t[b - 1], color=PHASE_COLORS[ph], alpha=0.12, lw=0, zorder=0)
+        for i, (lab, log) in enumerate(logs.items()):
+            col = cmap(0.15 + 0.8 * i / max(n - 1, 1))
+            axes[0, 0].plot(log.t, 100 * (log.x - log.x[0]), color=col, label=lab)
+            axes[0, 1].plot(log.t, 100 * log.z, color=col)
+            axes[0, 2].plot(log.t, np.rad2deg(log.pitch), color=col)
+        if target is not None:
+            n_eval = first.meta.get("n_eval")
+            if n_eval is not None:
+                te = first.t[n_eval]
+                axes[0, 0].plot([te], [100 * target[0]], "r*", ms=10, label="target")
+                axes[0, 1].plot([te], [100 * target[1]], "r*", ms=10)
+        for ax, lab in zip(axes[0], ("x (cm)", "z (cm)", "pitch (deg)")):
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel(lab)
+        handles, names = axes[0, 0].get_legend_handles_labels()
+        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_grf(log: TrialLog, path_png: str | Path, title: str, mu: float = 0.6, pdf: bool = True) -> Path:
+    """Ground reaction force per 2D leg over the contact phases, with the friction cone bound mu f_z."""
+    with style():
+        fig, axes = figure(1, 2, size=(10.0, 3.2), sharex=True)
+        f = log.foot_force
+        pair = {"front": f[:, 0] + f[:, 1], "rear": f[:, 2] + f[:, 3]}
+        t_end = log.takeoff_t or log.t[-1]
+        m = log.t <= t_end + 0.02
+        for ax, (name, fp) in zip(axes[0], pair.items()):
+            _decorate_time(ax, log)
+            ax.plot(log.t[m], fp[m, 2], label="$f_z$")
+            ax.plot(log.t[m], fp[m, 0], label="$f_x$")
+            ax.plot(log.t[m], mu * fp[m, 2], "k--", lw=0.8, label=r"$\pm\mu f_z$")
+            ax.plot(log.t[m], -mu * fp[m, 2], "k--", lw=0.8)
+            ax.set_xlim(0, t_end + 0.02)
+            ax.set_title(f"{name} legs (measured, simulation)")
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel("force (N)")
+        axes[0, 0].legend()
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_rear_motor_over_trials(logs: dict, path_png: str | Path, title: str,
+                                params: robot.RobotParams | None = None, pdf: bool = True) -> Path:
+    """Torque (N*m) and voltage (V) of the rear thigh and calf motors (RR) over trials, against their limits."""
+    import matplotlib as mpl
+
+    p = params or robot.RobotParams.default()
+    with style():
+        fig, axes = figure(2, 2, size=(10.0, 5.2), sharex=True)
+        cmap = mpl.colormaps["viridis"]
+        n = max(len(logs), 1)
+        for i, (lab, log) in enumerate(logs.items()):
+            col = cmap(0.15 + 0.8 * i / max(n - 1, 1))
+            m = log.t <= (log.takeoff_t or log.t[-1]) + 0.05
+            for c, j in enumerate((7, 8)):  # RR thigh, RR calf
+                axes[0, c].plot(log.t[m], log.tau_applied[m, j], color=col, label=lab)
+                axes[1, c].plot(log.t[m], log.voltage[m, j], color=col)
+        for c, name in enumerate(("rear thigh", "rear calf")):
+            for sgn in (1, -1):
+                axes[0, c].axhline(sgn * p.torque_limit, color="k", ls="--", lw=0.8)
+                axes[1, c].axhline(sgn * p.battery_voltage, color="k", ls="--", lw=0.8)
+            axes[0, c].set_title(name)
+            axes[0, c].set_ylabel("torque (N m)")
+            axes[1, c].set_ylabel("voltage (V)")
+            axes[1, c].set_xlabel("time (s)")
+        handles, names = axes[0, 0].get_legend_handles_labels()
+        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_image(image: np.ndarray, path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """An RGB image (H, W, 3, uint8) as a figure with a title (e.g. a strobe snapshot)."""
+    with style():
+        h, w = image.shape[:2]
+        fig, ax = figure(1, 1, size=(8.0, 8.0 * h / w + 0.5))
+        ax = ax[0, 0]
+        ax.imshow(image)
+        ax.set_axis_off()
+        ax.set_title(title)
+        return save_figure(fig, path_png, pdf=pdf)
