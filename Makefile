@@ -33,7 +33,28 @@ REF_DIR    := data/references
 REF_SRC    := jumpilc_core/to.py jumpilc_core/robot.py jumpilc_core/resources/a1.json
 REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz box60x10.npz box50x40.npz box60x30.npz)
 
-.PHONY: help setup test figures references lock bench ingest clean FORCE
+# Experiment notebooks (Papermill): executed copies in build/notebooks/, figures (PNG + PDF) in
+# figures/, result rows in build/results/, then `jumpilc report` writes the tables, paper_vs_ours.md
+# and figures/manifest.json. A notebook reruns when it, the package code or the references change;
+# its run folders are keyed on the code's content, so a rerun of unchanged code resumes them.
+#   make figures DASK_SCHEDULER=tcp://host:8786   run the learning tasks on an existing Dask cluster
+#   make figures WORKERS=4                        size of the local Dask cluster (default 2)
+#   make figures NB_PARAMS="-p max_trials 10"     extra papermill parameters for every notebook
+#   make build/notebooks/05_simple_to_hard.ipynb  one experiment
+NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs
+DASK_NBS  := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs
+NB_BUILD  := build/notebooks
+RESULTS   := build/results
+CORE_SRC  := $(wildcard jumpilc_core/*.py) jumpilc_core/resources/a1.json
+SKILL_DIR := data/skills
+SKILLS    := $(SKILL_DIR)/fwd40.npz $(SKILL_DIR)/fwd60.npz
+WORKERS   ?= 2
+DASK_SCHEDULER ?=
+NB_PARAMS ?=
+PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
+EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
+
+.PHONY: help setup test figures references skills notebooks lock bench ingest clean FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -67,7 +88,29 @@ $(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
 test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 	MUJOCO_GL=osmesa $(PY) -m pytest -q
 
-figures: setup $(FIGURES) ## Rebuild figures/ and tables
+figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and table (notebooks 01-06) into figures/
+	@echo "figures/: $$(ls figures | wc -l) files; tables: figures/table1.md figures/table2.md; figures/paper_vs_ours.md"
+
+notebooks: setup $(EXECUTED) ## Execute the experiment notebooks (build/notebooks/)
+
+skills: setup $(SKILLS) ## Learn the simple jumps (forward 40 and 60 cm) into data/skills/ (cached)
+
+$(SKILL_DIR)/%.npz: $(REF_DIR)/%.npz $(CORE_SRC) | $(STAMP)
+	$(PY) -m jumpilc_core skill simple $* --cache $(SKILL_DIR)
+	@touch $@
+
+# A failed run leaves build/notebooks/NN.partial.ipynb (with the error) and no target: it reruns.
+$(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP)
+	@mkdir -p $(@D)
+	$(PAPERMILL) $< $(@D)/$*.partial.ipynb \
+	  $(if $(filter $*,$(DASK_NBS)),-p workers $(WORKERS) -p scheduler "$(DASK_SCHEDULER)") $(NB_PARAMS)
+	mv $(@D)/$*.partial.ipynb $@
+
+$(NB_BUILD)/04_mpc_vs_ilc.ipynb: $(SKILL_DIR)/fwd40.npz
+$(NB_BUILD)/05_simple_to_hard.ipynb: $(SKILLS)
+
+figures/manifest.json: $(EXECUTED) jumpilc_core/report.py data/paper/TARGETS.md
+	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures
 
 references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump references into data/references/
 
@@ -84,12 +127,6 @@ $(DEMO_OUT)/demo_jump.png: $(STAMP) FORCE
 figures/%.png: $(DEMO_OUT)/%.png
 	@mkdir -p $(@D)
 	cp $< $@
-
-# Template for later notebook-driven figures:
-# figures/%.png: build/notebooks/%.ipynb
-# build/notebooks/%.ipynb: notebooks/%.ipynb $(STAMP) FORCE
-#	@mkdir -p $(@D)
-#	MUJOCO_GL=osmesa $(PY) -m papermill -k jumpilc $< $@
 
 FORCE:
 

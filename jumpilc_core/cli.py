@@ -365,21 +365,54 @@ def _run_learn(args: argparse.Namespace) -> int:
 
 def _build_skill(p: argparse.ArgumentParser) -> None:
     """Arguments of ``jumpilc skill``."""
-    sub = p.add_subparsers(dest="skill_command", required=True, metavar="{export}")
+    sub = p.add_subparsers(dest="skill_command", required=True, metavar="{export,simple}")
     ex = sub.add_parser("export", help="save a run's learned jump as a skill",
                         description="Save a run's learned force profile, joint reference and body trajectory.")
     ex.add_argument("run", type=Path, metavar="RUN", help="a learning run folder")
     ex.add_argument("--out", type=Path, required=True, metavar="SKILL.npz", help="skill file (+ .json)")
+    si = sub.add_parser("simple", help="learn (or reuse) a cached simple jump: data/skills/NAME.npz",
+                        description="Learn a simple forward jump from its TO reference (simulation, hard ground) "
+                                    "into the skill cache, unless the cache already holds it for this code and "
+                                    "these references.")
+    si.add_argument("name", choices=("fwd40", "fwd60"), help="the simple jump")
+    si.add_argument("--cache", type=Path, default=None, metavar="DIR", help="skill cache (default: data/skills)")
+    si.add_argument("--max-trials", type=int, default=20, metavar="N",
+                    help="trial cap of the learning run (default: %(default)s)")
 
 
 def _run_skill(args: argparse.Namespace) -> int:
-    """Export a skill from a run folder."""
-    from . import ilc
+    """Export a skill from a run folder, or learn a cached simple jump."""
+    from . import experiments, ilc
 
-    path = ilc.export_skill(args.run, args.out)
+    if args.skill_command == "simple":
+        experiments.show_progress(sys.stderr)
+        path = experiments.cached_skill(args.name, args.max_trials, cache=args.cache or experiments.SKILLS)
+    else:
+        path = ilc.export_skill(args.run, args.out)
     meta = json.loads(path.with_suffix(".json").read_text())
     _print_json({"skill": str(path), "from_run": meta["from_run"], "trial": meta["trial"], "reached": meta["reached"],
                  "target": meta["target"]})
+    return 0
+
+
+def _build_report(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc report``."""
+    p.add_argument("--results", type=Path, default=Path("build/results"), metavar="DIR",
+                   help="the notebooks' result files (default: %(default)s)")
+    p.add_argument("--notebooks", type=Path, default=None, metavar="DIR",
+                   help="executed notebooks, for the manifest (e.g. build/notebooks; default: no manifest)")
+    p.add_argument("--figures", type=Path, default=Path("figures"), metavar="DIR",
+                   help="where the tables, paper_vs_ours.md and manifest.json go (default: %(default)s)")
+
+
+def _run_report(args: argparse.Namespace) -> int:
+    """Tables I and II, paper_vs_ours.md and the manifest from the experiments' result files."""
+    from . import report
+
+    if not args.results.is_dir():
+        raise FileNotFoundError(f"{args.results}: no results folder (run the notebooks first: make figures)")
+    paths = report.write_all(args.results, args.figures, args.notebooks)
+    _print_json({"written": [str(p) for p in paths]})
     return 0
 
 
@@ -517,6 +550,7 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
                   "trajectory-optimise a jump reference (CasADi + IPOPT) into data/references/NAME.npz"),
     "learn": (_build_learn, _run_learn, "learn a jump's force profile over simulated trials (three-stage ILC)"),
     "skill": (_build_skill, _run_skill, "export a learned jump as a skill for simple-to-hard transfer"),
+    "report": (_build_report, _run_report, "Tables I and II, paper_vs_ours.md and the figures manifest from results"),
     "mpc": (_build_mpc, _run_mpc, "one jump with the SRB convex MPC baseline tracking a TO reference"),
     "hw": (_build_hw, _run_hw, "file-driven hardware learning loop (init, next-trial)"),
     "surrogate": (_build_surrogate, _run_surrogate, "play the robot in simulation for a hardware run (run-trial, loop)"),

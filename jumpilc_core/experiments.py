@@ -14,13 +14,67 @@ labelled ``plant = "surrogate (simulation)"``; nothing here is a hardware result
 
 from __future__ import annotations
 
+import hashlib
+import json
+import logging
+import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from . import files, hardware, ilc
 
-REFERENCES = Path(__file__).resolve().parents[1] / "data" / "references"
+ROOT = Path(__file__).resolve().parents[1]
+REFERENCES = ROOT / "data" / "references"
 """The trajectory-optimised references of a checkout (``make references``)."""
+SKILLS = ROOT / "data" / "skills"
+"""The cache of learned simple jumps (``make skills``; rebuilt when the code or the references change)."""
+
+log = logging.getLogger("jumpilc.experiments")
+"""Progress: one line per trial and per finished run (forwarded from Dask workers to the caller)."""
+
+
+def code_key(extra: tuple[Path, ...] = ()) -> str:
+    """A 12-hex content hash of the package sources, the robot config and the references (and ``extra`` files).
+
+    Experiment run folders live under ``<out>/code-<key>``: the same code and references resume the
+    same folders, while any change to them starts fresh ones (nothing stale is reused, nothing is
+    overwritten).
+    """
+    h = hashlib.sha256()
+    pkg = ROOT / "jumpilc_core"
+    paths = sorted(pkg.rglob("*.py")) + sorted((pkg / "resources").glob("*.json")) + sorted(REFERENCES.glob("*.npz"))
+    for path in [*paths, *map(Path, extra)]:
+        h.update(str(path.relative_to(ROOT) if path.is_relative_to(ROOT) else path.name).encode())
+        h.update(hashlib.sha256(path.read_bytes()).digest())
+    return h.hexdigest()[:12]
+
+
+def run_root(out: str | Path) -> Path:
+    """``out/code-<code_key()>``, created: where an experiment writes (and resumes) its run folders."""
+    root = Path(out) / f"code-{code_key()}"
+    root.mkdir(parents=True, exist_ok=True)
+    return root
+
+
+def show_progress(stream=None) -> None:
+    """Print this package's progress lines (``jumpilc.*`` loggers, INFO) to ``stream`` (default stdout), once."""
+    root = logging.getLogger("jumpilc")
+    if not any(getattr(h, "_jumpilc", False) for h in root.handlers):
+        h = logging.StreamHandler(stream or sys.stdout)
+        h.setFormatter(logging.Formatter("%(message)s"))
+        h._jumpilc = True
+        root.addHandler(h)
+    root.setLevel(logging.INFO)
+
+
+def _trial_line(run: str):
+    def on_trial(row: dict) -> None:
+        stage = row.get("stage")
+        log.info(f"{run}: trial {row['k']:2d} stage {stage if stage is not None else '-'}  "
+                 f"e_x {row['e_x_cm']:+6.2f} cm  e_z {row['e_z_cm']:+6.2f} cm  e_th {row['e_theta_deg']:+6.2f} deg"
+                 f"{'  BAD LANDING' if row.get('bad_landing') else ''}")
+    return on_trial
 
 
 def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) -> list:
@@ -35,16 +89,28 @@ def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) ->
     jobs = list(jobs)
     if not jobs:
         return []
+    t0 = time.perf_counter()
     if scheduler is None and (workers <= 1 or len(jobs) == 1):
-        return [fn(j) for j in jobs]
-    from distributed import Client, LocalCluster
+        results = []
+        for i, j in enumerate(jobs):
+            results.append(fn(j))
+            log.info(f"[{i + 1}/{len(jobs)} done, {time.perf_counter() - t0:.0f} s]")
+        return results
+    from distributed import Client, LocalCluster, as_completed
+
+    def gather(client):
+        client.forward_logging("jumpilc", level=logging.INFO)  # workers' progress lines reach this process
+        futures = client.map(fn, jobs, pure=False, retries=1)
+        for i, _ in enumerate(as_completed(futures)):
+            log.info(f"[{i + 1}/{len(jobs)} done, {time.perf_counter() - t0:.0f} s]")
+        return client.gather(futures)
 
     if scheduler:
         with Client(scheduler) as client:
-            return client.gather(client.map(fn, jobs, pure=False, retries=1))
+            return gather(client)
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                       silence_logs=40) as cluster, Client(cluster) as client:
-        return client.gather(client.map(fn, jobs, pure=False, retries=1))
+        return gather(client)
 
 
 @dataclass(frozen=True)
@@ -88,7 +154,8 @@ def _row_of(summary: dict) -> dict:
     return {"reached_at": summary["reached_at_trial"], "trials": len(rows),
             "bad_landings": int(sum(r["bad_landing"] for r in rows)),
             "final_cm_cm_deg": [round(last.get(k, float("nan")), 2) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")],
-            "errors": [[r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]] for r in rows]}
+            "errors": [[r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]] for r in rows],
+            "qp_solve_s": [r.get("qp_solve_s") for r in rows], "last": last}
 
 
 def surrogate_run(out: str | Path, start: ilc.Start, target: ilc.Target, max_trials: int = 20,
@@ -97,7 +164,7 @@ def surrogate_run(out: str | Path, start: ilc.Start, target: ilc.Target, max_tri
     out = Path(out)
     if not (out / "config.json").exists():
         hardware.init(out, start, target)
-    return hardware.surrogate_loop(out, max_trials, surrogate, seed=seed)
+    return hardware.surrogate_loop(out, max_trials, surrogate, seed=seed, on_trial=_trial_line(out.name))
 
 
 def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int = 20,
@@ -111,7 +178,7 @@ def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int 
     out = Path(out)
     target = ilc.Target(0.4)
     sim = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, out / "sim_fwd40",
-                    max_trials=sim_max_trials)
+                    max_trials=sim_max_trials, on_trial=_trial_line("sim_fwd40"))
     skill = ilc.export_skill(out / "sim_fwd40", out / "skill_sim_fwd40.npz")
     hw = surrogate_run(out / "surrogate_fwd40", ilc.Start.from_skill(skill), target, max_trials, surrogate)
     if hw["trials"]:
@@ -120,8 +187,13 @@ def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int 
             "surrogate": {**_row_of(hw), "plant": "surrogate (simulation)"}}
 
 
+def _job_logging() -> None:
+    logging.getLogger("jumpilc").setLevel(logging.INFO)  # in a Dask worker: lines are forwarded to the caller
+
+
 def _table2_job(args) -> tuple[str, str, dict]:
     out, task, kind, max_trials, surrogate = args
+    _job_logging()
     folder = Path(out) / f"{kind}_{_slug(task.name)}"
     start = (ilc.Start.from_skill(Path(out) / "skill_surrogate_fwd40.npz") if kind == "skill"
              else ilc.Start.from_reference(REFERENCES / task.reference))
@@ -171,16 +243,18 @@ def _table1_job(args) -> tuple[str, str, dict]:
     from . import sim
 
     out, case, method, max_trials = args
+    _job_logging()
     ground, payload = CONDITIONS[case]
     target = ilc.Target(0.6)
     plant = ilc.plant_for(target, ground=sim.Ground.soft() if ground == "soft" else None, payload_kg=payload)
     folder = Path(out) / f"{_slug(case)}_{METHODS[method]}"
     try:
         s = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd60.npz"), target, folder, plant,
-                      method=METHODS[method], max_trials=max_trials, stop_when_reached=False)
+                      method=METHODS[method], max_trials=max_trials, stop_when_reached=False,
+                      on_trial=_trial_line(folder.name))
     except ilc.ILCError as exc:  # reported in the table; the run folder keeps the trials done
         return case, method, {"error": str(exc)}
-    return case, method, {"reached_at": s["reached_at_trial"], "trials": s["trials"]}
+    return case, method, {"reached_at": s["reached_at_trial"], "trials": s["trials"], "folder": str(folder)}
 
 
 def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), methods=tuple(METHODS),
@@ -208,6 +282,8 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
         row["bad_landing_trials"] = [x["k"] for x in tr if x["bad_landing"]]
         row["reached_at"] = r["reached_at"]
         row["all_errors"] = [[x["e_x_cm"], x["e_z_cm"], x["e_theta_deg"]] for x in tr]
+        row["qp_solve_s"] = [x.get("qp_solve_s") for x in tr]
+        row["folder"] = r["folder"]
         if tr[0].get("joint_err_rad") is not None:
             row["joint_err_rad"] = {"trial_1": tr[0]["joint_err_rad"], f"trial_{len(tr)}": tr[-1]["joint_err_rad"]}
         rows.append(row)
@@ -225,67 +301,203 @@ TABLE2_TASKS = EXP_TASKS + (
 )
 """Table II's seven rows: [Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm."""
 SIMPLE = {"fwd40": 0.4, "fwd60": 0.6}
+"""The simple jumps skills start from: name -> forward distance (m), flat hard ground, from its TO reference."""
 
 
 def simple_skill(out: str | Path, name: str, max_trials: int = 20) -> Path:
-    """Learn a simple forward jump from its TO reference (simulation, hard ground) and export it as a skill."""
+    """Learn a simple forward jump (simulation, hard ground) into ``out/simple_<name>``; export ``out/skill_<name>.npz``."""
     out = Path(out)
-    x = SIMPLE[name]
-    ilc.learn(ilc.Start.from_reference(REFERENCES / f"{name}.npz"), ilc.Target(x), out / f"simple_{name}",
-              max_trials=max_trials)
+    ilc.learn(ilc.Start.from_reference(REFERENCES / f"{name}.npz"), ilc.Target(SIMPLE[name]), out / f"simple_{name}",
+              max_trials=max_trials, on_trial=_trial_line(f"simple_{name}"))
     return ilc.export_skill(out / f"simple_{name}", out / f"skill_{name}.npz")
 
 
-def task_run(out: str | Path, task: Task, kind: str, max_trials: int = 20, stop_when_reached: bool = True) -> dict:
-    """One simulated learning run of a task: ``kind`` "scratch" (its TO reference) or "skill" (Stage III)."""
+def cached_skill(name: str, max_trials: int = 20, cache: str | Path = SKILLS,
+                 runs: str | Path = ROOT / "build" / "skills") -> Path:
+    """The learned simple jump ``name`` from the cache ``cache/<name>.npz``, learned first if missing or stale.
+
+    Stale: learned by other code or from other references (:func:`code_key`, recorded in
+    ``<name>.json``) or with another trial cap. The learning run is kept in ``runs/code-<key>/``.
+    """
+    cache, key = Path(cache), code_key()
+    path, meta = cache / f"{name}.npz", cache / f"{name}.json"
+    if path.exists() and meta.exists():
+        m = json.loads(meta.read_text())
+        if m.get("code_key") == key and m.get("max_trials") == max_trials:
+            return path
+    learned = simple_skill(run_root(runs), name, max_trials)
+    info = json.loads(learned.with_suffix(".json").read_text())
+    info.update(code_key=key, max_trials=max_trials)
+    files.atomic_write_bytes(path, learned.read_bytes(), overwrite=True)
+    files.atomic_write_json(meta, info, overwrite=True)
+    return path
+
+
+def task_run(out: str | Path, task: Task, kind: str, max_trials: int = 20, stop_when_reached: bool = True,
+             skills: str | Path | None = None) -> dict:
+    """One simulated learning run of a task: ``kind`` "scratch" (its TO reference) or "skill" (Stage III).
+
+    The skill is ``skills/<task.skill>.npz`` (default: ``out/skill_<task.skill>.npz``).
+    """
     out = Path(out)
     folder = out / f"{kind}_{_slug(task.name)}"
     if kind == "skill":
-        start, cfg = ilc.Start.from_skill(out / f"skill_{task.skill}.npz"), ilc.ILCConfig(stages="goal")
+        skill = Path(skills) / f"{task.skill}.npz" if skills else out / f"skill_{task.skill}.npz"
+        start, cfg = ilc.Start.from_skill(skill), ilc.ILCConfig(stages="goal")
     else:
         start, cfg = ilc.Start.from_reference(REFERENCES / task.reference), ilc.ILCConfig()
     plant = ilc.plant_for(task.target, payload_kg=task.payload_kg)
     s = ilc.learn(start, task.target, folder, plant, cfg=cfg, max_trials=max_trials,
-                  stop_when_reached=stop_when_reached)
+                  stop_when_reached=stop_when_reached, on_trial=_trial_line(folder.name))
     return {**_row_of(s), "folder": str(folder)}
 
 
 def _table2_sim_job(args) -> tuple[str, str, dict]:
-    out, task, kind, max_trials = args
+    out, task, kind, max_trials, skills = args
+    _job_logging()
     try:
-        return task.name, kind, task_run(out, task, kind, max_trials)
-    except ilc.ILCError as exc:
+        return task.name, kind, task_run(out, task, kind, max_trials, skills=skills)
+    except ilc.ILCError as exc:  # reported in the table; the run folder keeps the trials done
         return task.name, kind, {"reached_at": None, "trials": None, "bad_landings": None, "error": str(exc)}
 
 
 def table2(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = TABLE2_TASKS, workers: int = 2,
-           scheduler: str | None = None) -> list[dict]:
+           scheduler: str | None = None, skills: str | Path | None = None, from_scratch: bool = True) -> list[dict]:
     """Table II in simulation: each task from its TO reference and from its learned simple jump.
 
-    Learns the simple jumps (forward 40 and 60 cm) first, then every (task, start) in parallel.
-    Rows carry the paper's counts next to ours; written to ``out/table2.json``.
+    ``skills``: a folder holding ``fwd40.npz`` / ``fwd60.npz`` (e.g. :data:`SKILLS` via
+    :func:`cached_skill`); default: learn them into ``out`` first. Then every (task, start) runs in
+    parallel (:func:`run_tasks`). Rows carry the paper's counts next to ours; ``out/table2.json``.
     """
     out = Path(out)
-    for name in sorted({t.skill for t in tasks}):
-        simple_skill(out, name, max_trials)
-    jobs = [(out, t, kind, max_trials) for t in tasks for kind in ("scratch", "skill")]
+    if skills is None:
+        for name in sorted({t.skill for t in tasks}):
+            simple_skill(out, name, max_trials)
+    kinds = ("scratch", "skill") if from_scratch else ("skill",)
+    jobs = [(out, t, kind, max_trials, skills) for t in tasks for kind in kinds]
     by = {(n, k): r for n, k, r in run_tasks(_table2_sim_job, jobs, workers, scheduler)}
-    rows = [{"task": t.name, "tag": t.paper_source, "plant": "MuJoCo (simulation)", "skill": t.skill,
-             "paper_from_scratch": t.paper_from_scratch, "ours_from_scratch": by[(t.name, "scratch")]["reached_at"],
-             "paper_from_skill": t.paper_from_skill, "ours_from_skill": by[(t.name, "skill")]["reached_at"],
-             "max_trials": max_trials, "from_scratch": by[(t.name, "scratch")], "from_skill": by[(t.name, "skill")]}
-            for t in tasks]
+    rows = []
+    for t in tasks:
+        sc, sk = by.get((t.name, "scratch")), by[(t.name, "skill")]
+        rows.append({"task": t.name, "tag": t.paper_source, "plant": "MuJoCo (simulation)", "skill": t.skill,
+                     "paper_from_scratch": t.paper_from_scratch,
+                     "ours_from_scratch": None if sc is None else sc["reached_at"],
+                     "paper_from_skill": t.paper_from_skill, "ours_from_skill": sk["reached_at"],
+                     "max_trials": max_trials, "from_scratch": sc, "from_skill": sk})
     files.atomic_write_json(out / "table2.json", rows, overwrite=True)
     return rows
 
 
-def mpc_vs_ilc(out: str | Path, max_trials: int = 20) -> dict:
-    """Box (50, 20) cm: the SRB-MPC baseline tracking the TO reference, and the proposed ILC from the 40 cm skill."""
+def mpc_vs_ilc(out: str | Path, max_trials: int = 20, skills: str | Path | None = None) -> dict:
+    """Box (50, 20) cm: the SRB-MPC baseline tracking the TO reference, and the proposed ILC from the 40 cm skill.
+
+    Returns {"mpc": its summary row (with ``mpc_solve_ms``), "ilc": the learning run's row, folders}.
+    """
     from . import mpc
 
     out = Path(out)
     task = EXP_TASKS[2]
     m = mpc.run(ilc.Start.from_reference(REFERENCES / task.reference), task.target, out / "srb_mpc")
-    simple_skill(out, "fwd40", max_trials)
-    ilc_row = task_run(out, task, "skill", max_trials)
+    if skills is None:
+        simple_skill(out, "fwd40", max_trials)
+    ilc_row = task_run(out, task, "skill", max_trials, skills=skills)
     return {"mpc": m["trials"][0], "mpc_folder": str(out / "srb_mpc"), "ilc": ilc_row}
+
+
+# ============================================================================================
+# Notebook helpers: references, limits of a jump, result files
+# ============================================================================================
+REFERENCE_NAMES = ("fwd40", "fwd50", "fwd60", "box50x20", "box60x10", "box50x40", "box60x30")
+"""The paper's jump references (``make references``): forward 40/50/60 cm and the four boxes."""
+
+
+def reference_summary(name: str) -> dict:
+    """A TO reference's task, phase durations (s) and peaks: per-motor torque (N*m), voltage (V), |f_x|/f_z."""
+    import numpy as np
+
+    from . import robot, to
+
+    ref = to.Reference.load(REFERENCES / f"{name}.npz")
+    p = robot.RobotParams.default()
+    tau = ref.tau / 2  # the 2D model lumps a left/right pair of motors
+    volt = p.rho * tau + p.sigma * ref.joint_speeds[:-1]
+    fz = ref.f[:, [1, 3]]
+    fx = ref.f[:, [0, 2]]
+    loaded = fz > 1.0
+    task = ref.meta.get("task", {})
+    return {"name": name, "x_cm": 100 * task.get("x", 0.0), "z_cm": 100 * (task.get("box_height") or task.get("z") or 0.0),
+            "all_leg_s": ref.n_dc * ref.dt, "rear_leg_s": ref.n_sc * ref.dt, "flight_s": ref.n_fl * ref.dt,
+            "max_abs_torque_nm": float(np.abs(tau).max()), "max_abs_voltage_v": float(np.abs(volt).max()),
+            "max_friction_ratio": float((np.abs(fx[loaded]) / fz[loaded]).max()),
+            "peak_rear_fz_n": float(ref.f[:, 3].max()), "ipopt_iterations": ref.meta.get("iterations"),
+            "solve_s": ref.meta.get("solve_s")}
+
+
+def jump_limits(log) -> dict:
+    """Peaks over the take-off contact phases of a trial log: |tau| (N*m), |V| (V) and |f_t|/f_z per foot."""
+    import numpy as np
+
+    t_end = log.takeoff_t or log.t[-1]
+    m = log.t <= t_end
+    fn = log.foot_force[m, :, 2]
+    ft = np.hypot(log.foot_force[m, :, 0], log.foot_force[m, :, 1])
+    loaded = fn > 5.0
+    return {"max_abs_torque_nm": float(np.abs(log.tau_applied[m]).max()),
+            "max_abs_voltage_v": float(np.abs(log.voltage[m]).max()),
+            "max_friction_ratio": float((ft[loaded] / fn[loaded]).max()) if loaded.any() else 0.0,
+            "takeoff_s": None if log.takeoff_t is None else float(log.takeoff_t)}
+
+
+def trial_logs(folder: str | Path, trials=None) -> dict:
+    """A run folder's trial logs, ``{"trial k": TrialLog}`` in trial order (``trials``: which k; default all)."""
+    from . import trial
+
+    paths = sorted((Path(folder) / "trials").glob("trial_*.npz"))
+    out = {}
+    for p in paths:
+        k = int(p.stem.split("_")[1])
+        if trials is None or k in trials:
+            out[f"trial {k}"] = trial.TrialLog.load(p)
+    return out
+
+
+def save_results(results: str | Path, notebook: str, obj: dict) -> Path:
+    """Write a notebook's result rows to ``results/<notebook>.json`` (read by :mod:`jumpilc_core.report`)."""
+    return files.atomic_write_json(Path(results) / f"{notebook}.json",
+                                   {**obj, "notebook": notebook, "code_version": files.code_version(),
+                                    "code_key": code_key()}, overwrite=True)
+
+
+def target_point(folder: str | Path) -> tuple[float, float]:
+    """A learning run's trunk CoM target at the evaluation instant: (x from the start, z), m."""
+    cfg = json.loads((Path(folder) / "config.json").read_text())
+    start = ilc.Start.from_config(cfg["start"])
+    body = start.target_state(ilc.Target(**cfg["target"]))
+    n = ilc.Schedule.of(start.command).n
+    return float(body[n, 0]), float(body[n, 1])
+
+
+def strobe(folder: str | Path, k: int | None = None, poses: int = 7, width: int = 720, height: int = 300):
+    """A strobe snapshot (RGB uint8) of trial ``k`` (default: the last) of a run folder, on its own plant.
+
+    Poses evenly spaced from the start of the rear-leg phase to 0.15 s after touch-down. Needs
+    offscreen rendering (``MUJOCO_GL=osmesa`` on a headless machine).
+    """
+    import numpy as np
+
+    from . import sim, trial
+
+    folder = Path(folder)
+    cfg = json.loads((folder / "config.json").read_text())
+    logs = sorted((folder / "trials").glob("trial_*.npz"))
+    log = trial.TrialLog.load(logs[-1] if k is None else folder / "trials" / f"trial_{k:03d}.npz")
+    plant = sim.Plant(sim.PlantConfig.from_dict(cfg["plant"]))
+    t0 = max(0.0, (log.takeoff_t or 0.6) - 0.35)
+    t1 = min(log.t[-1], (log.touchdown_t or (log.takeoff_t or 0.6) + 0.4) + 0.15)
+    return sim.render_strobe(plant, log, np.linspace(t0, t1, poses), width, height)
+
+
+def skill_info(path: str | Path) -> dict:
+    """A skill's provenance (its ``.json``): source run, trial, ``reached_at`` (None if never reached), target."""
+    meta = json.loads(Path(path).with_suffix(".json").read_text())
+    return {**meta, "reached_at": meta["trial"] if meta.get("reached") else None}

@@ -594,11 +594,18 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
             "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, verbose=False)}
     t1 = time.perf_counter()
 
+    almost = {}  # Clarabel's reduced-accuracy iterate of the last attempt, if any (checked below like any other)
+
     def solve(solver, h):
         with warnings.catch_warnings():  # a failed attempt is handled (relaxed, retried or reported) below
             warnings.simplefilter("ignore", UserWarning)
-            zz = qpsolvers.solve_qp(P, qvec, Gin, h, Aeq, beq, lb, ub, solver=solver, **opts.get(solver, {}))
-        return zz if zz is not None and np.all(np.isfinite(zz)) else None
+            res = qpsolvers.solve_problem(qpsolvers.Problem(P, qvec, Gin, h, Aeq, beq, lb, ub), solver=solver,
+                                          **opts.get(solver, {}))
+        x = None if res.x is None else np.asarray(res.x, float)
+        finite = x is not None and x.shape == (P.shape[0],) and np.all(np.isfinite(x))
+        if not res.found and finite and solver == "clarabel" and str((res.extras or {}).get("status")) == "AlmostSolved":
+            almost["x"] = x
+        return x if res.found and finite else None
 
     ok = lambda zz: zz is not None  # noqa: E731
     used = cfg.solver
@@ -617,6 +624,10 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     if not ok(z):  # the interior-point solver can stall on badly scaled trials: the other solver once
         used = "osqp" if cfg.solver == "clarabel" else "clarabel"
         z = solve(used, h_used)
+    if not ok(z) and "x" in almost:
+        # both stalled short of their tolerances: Clarabel's "almost solved" iterate is used if it
+        # passes the same independent constraint checks (1e-6) as any solution (reported)
+        z, used = almost["x"], "clarabel (almost solved)"
     solve_s = time.perf_counter() - t1
     if not ok(z):
         # name the family that cannot be met at the current u_k (a quick feasibility probe)

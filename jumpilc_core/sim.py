@@ -138,6 +138,20 @@ class PlantConfig:
         """JSON-ready dict."""
         return dataclasses.asdict(self)
 
+    @classmethod
+    def from_dict(cls, d: dict) -> "PlantConfig":
+        """The config :meth:`to_dict` wrote (e.g. a run folder's ``config.json["plant"]``)."""
+        d = dict(d)
+        r = dict(d.pop("robot"))
+        r["trunk_box"] = tuple(r["trunk_box"])
+        r["mass_scale"] = tuple((k, float(v)) for k, v in r.get("mass_scale", ()))
+        r["com_shift"] = tuple((k, tuple(v)) for k, v in r.get("com_shift", ()))
+        pl = d.pop("payload")
+        return cls(**d | {"ground": Ground(**d["ground"]), "boxes": tuple(Box(**b) for b in d["boxes"]),
+                          "payload": None if pl is None else Payload(**pl | {"offset": tuple(pl["offset"]),
+                                                                            "size": tuple(pl["size"])}),
+                          "robot": robot.RobotParams(**r)})
+
 
 @dataclass
 class Measurement:

@@ -419,3 +419,37 @@ def test_band_that_the_measured_speeds_leave_empty_is_relaxed_not_failed(first_t
     assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u)["voltage"] <= 1e-6
     v_next = ilc.check_force_profile(u_next, fast, sched, cfg)["voltage"]
     assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg)["voltage"] + 1e-6
+
+
+def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_checks(first_trial, monkeypatch):
+    """Both solvers stalling: Clarabel's "almost solved" iterate is used only if the independent checks pass."""
+    import qpsolvers
+
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    body = start.target_state(ilc.Target(0.6))
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c].copy()
+    real = qpsolvers.solve_problem
+    calls = []
+
+    def stalled(problem, solver, **kw):
+        calls.append(solver)
+        if solver == "osqp":
+            return qpsolvers.Solution(problem)  # not found, no iterate
+        res = real(problem, solver=solver, **kw)
+        res.found = False  # pretend neither converged; Clarabel keeps its iterate and says "AlmostSolved"
+        res.extras = {**(res.extras or {}), "status": "AlmostSolved" if solver == "clarabel" else "MaxIter"}
+        if solver == "clarabel" and scale != 1.0:
+            res.x = res.x * scale  # an iterate far from feasible
+        return res
+
+    monkeypatch.setattr(qpsolvers, "solve_problem", stalled)
+    scale = 1.0
+    u1, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)
+    assert calls[0] == "clarabel" and calls[-1] == "osqp" and rep["solver"] == "clarabel (almost solved)"
+    assert max(rep["checks"].values()) <= 1e-6
+    calls.clear()
+    scale = 50.0
+    with pytest.raises(ilc.ILCError, match="trial 2: the QP solution violates"):
+        ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)

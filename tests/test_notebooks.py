@@ -1,4 +1,10 @@
-"""Notebooks: committed without outputs, parameterised for Papermill, and (quick mode) runnable."""
+"""Notebooks: committed without outputs, parameterised for Papermill, and (quick mode) runnable end to end.
+
+The quick runs are the reduced-trial notebooks of ``make figures``: all six run once per session
+into a temporary folder (figures, results and run folders there, never into ``figures/``), then the
+report (tables, paper_vs_ours.md, manifest) is built from their results and checked against the
+run folders the learners wrote.
+"""
 
 import json
 from pathlib import Path
@@ -6,14 +12,16 @@ from pathlib import Path
 import pytest
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
+EXPECTED = ("01_references", "02_ground_uncertainty", "03_unknown_payload", "04_mpc_vs_ilc", "05_simple_to_hard",
+            "06_hardware_logs")
 
 
 def _notebooks():
     return sorted(NOTEBOOKS.glob("*.ipynb"))
 
 
-def test_there_are_notebooks():
-    assert _notebooks(), f"no notebooks in {NOTEBOOKS}"
+def test_every_experiment_has_its_notebook():
+    assert [p.stem for p in _notebooks()] == list(EXPECTED)
 
 
 @pytest.mark.parametrize("path", _notebooks(), ids=lambda p: p.name)
@@ -23,7 +31,11 @@ def test_committed_notebooks_carry_no_outputs_and_have_parameters(path):
     assert all(not c.get("outputs") and c.get("execution_count") is None for c in code), f"{path.name} has outputs"
     tagged = [c for c in code if "parameters" in c.get("metadata", {}).get("tags", [])]
     assert len(tagged) == 1, f"{path.name}: one cell tagged 'parameters' expected"
-    assert "quick" in "".join(tagged[0]["source"]), f"{path.name}: the parameters cell has no 'quick' switch"
+    src = "".join(tagged[0]["source"])
+    assert "quick" in src, f"{path.name}: the parameters cell has no 'quick' switch"
+    ns: dict = {}
+    exec(src, {}, ns)  # literals only: papermill can override every one
+    assert {"quick", "out", "figures", "results"} <= set(ns)
 
 
 def _kernel() -> str:
@@ -33,20 +45,87 @@ def _kernel() -> str:
     return "jumpilc" if "jumpilc" in names else "python3"
 
 
-def test_hardware_notebook_runs_quick(tmp_path):
-    """06_hardware_logs in quick mode: surrogate runs and figures appear, labelled as simulation."""
+@pytest.fixture(scope="module")
+def quick_runs(tmp_path_factory):
+    """All notebooks in quick mode (papermill), then the report from their results."""
     import papermill as pm
 
-    out = tmp_path / "06"
-    pm.execute_notebook(str(NOTEBOOKS / "06_hardware_logs.ipynb"), str(tmp_path / "06.ipynb"),
-                        parameters={"quick": True, "out": str(out), "workers": 1}, kernel_name=_kernel(),
-                        progress_bar=False)
-    done = out.parent / (out.name + "_quick")
-    assert (done / "fwd40_sim_to_surrogate.png").stat().st_size > 10_000
-    assert (done / "table2_exp_from_skill.png").exists()
-    rows = json.loads((done / "table2_exp.json").read_text())
+    from jumpilc_core import report
+
+    tmp = tmp_path_factory.mktemp("notebooks")
+    fig, res, executed = tmp / "figures", tmp / "results", tmp / "executed"
+    executed.mkdir()
+    for name in EXPECTED:
+        pm.execute_notebook(str(NOTEBOOKS / f"{name}.ipynb"), str(executed / f"{name}.ipynb"),
+                            parameters={"quick": True, "out": str(tmp / name), "figures": str(fig), "results": str(res)},
+                            kernel_name=_kernel(), progress_bar=False)
+    report.write_all(res, fig, executed)
+    return tmp
+
+
+@pytest.mark.parametrize("name", EXPECTED)
+def test_each_quick_notebook_writes_its_figures_and_results(quick_runs, name):
+    figs = sorted((quick_runs / "figures").glob(f"{name[:2]}_*.png"))
+    assert figs, f"{name}: no figures"
+    assert all(p.stat().st_size > 10_000 and p.with_suffix(".pdf").exists() for p in figs)
+    res = json.loads((quick_runs / "results" / f"{name}.json").read_text())
+    assert res["notebook"] == name and res["quick"] is True
+    text = (quick_runs / "executed" / f"{name}.ipynb").read_text()
+    assert "Traceback" not in text
+    assert name.startswith("01") or "simulation" in text.lower()  # 02-06 are learning results: labelled
+
+
+def test_quick_table1_rows_are_the_learners_own_numbers(quick_runs):
+    """Every 'ours' entry of table1.csv is |e| of trial 1 in that run folder's summary.json (to 0.1)."""
+    import csv
+
+    rows = list(csv.DictReader((quick_runs / "figures" / "table1.csv").open()))
+    assert len(rows) == 18 and [r["source"] for r in rows[:2]] == ["paper", "ours (MuJoCo sim)"]
+    results = [r for nb in ("02_ground_uncertainty", "03_unknown_payload")
+               for r in json.loads((quick_runs / "results" / f"{nb}.json").read_text())["table1"]]
+    assert len(results) == 9
+    for r in results:
+        summary = json.loads((Path(r["folder"]) / "summary.json").read_text())
+        t1 = summary["trials"][0]
+        mine = next(x for x in rows if x["case"] == r["case"] and x["method"] == r["method"] and x["source"] != "paper")
+        got = [float(v) for v in mine["trial 1"].split(",")]
+        want = [abs(t1[k]) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")]
+        assert got == pytest.approx(want, abs=0.051), (r["case"], r["method"])
+        assert mine["trial 20"] == "not run"  # quick: 2 trials; nothing is filled in
+
+
+def test_quick_table2_and_comparison_name_their_sources(quick_runs):
+    md = (quick_runs / "figures" / "table2.md").read_text()
+    sim = json.loads((quick_runs / "results" / "05_simple_to_hard.json").read_text())["table2"]
+    assert [r["task"] for r in sim] == ["box (50, 20) cm"]  # quick: one task, 2 trials, both starts
+    ours = [str(sim[0][k]) if sim[0][k] else "not in 2" for k in ("ours_from_scratch", "ours_from_skill")]
+    # paper 19 / 9; the surrogate (notebook 06 quick) ran forward 50 cm only
+    assert f"| box (50, 20) cm | Exp | 19 | {ours[0]} | not run | 9 | {ours[1]} | not run |" in md
+    assert "| box (60, 30) cm | Sim | 18 | not run | — | 4 | not run | — |" in md
+    assert "surrogate" in md and "simulation" in md
+    tex = (quick_runs / "figures" / "table2.tex").read_text()
+    assert r"\toprule" in tex and r"\bottomrule" in tex and r"\multicolumn{3}{c}{from scratch}" in tex
+    pvo = (quick_runs / "figures" / "paper_vs_ours.md").read_text()
+    assert "All our numbers are simulation" in pvo and "SRB-MPC reaches" in pvo
+    mpc = json.loads((quick_runs / "results" / "04_mpc_vs_ilc.json").read_text())["mpc"]
+    assert f"SRB-MPC reaches {50 + mpc['e_x_cm']:.1f} cm of 50" in pvo
+
+
+def test_manifest_names_notebook_parameters_and_code_for_every_figure(quick_runs):
+    m = json.loads((quick_runs / "figures" / "manifest.json").read_text())
+    outs = m["outputs"]
+    pngs = [p.name for p in (quick_runs / "figures").glob("*.png")]
+    assert pngs and set(pngs) <= set(outs)
+    e = outs[next(p for p in pngs if p.startswith("05_"))]
+    assert e["made_by"] == ["notebooks/05_simple_to_hard.ipynb"]
+    assert e["parameters"]["notebooks/05_simple_to_hard.ipynb"]["quick"] is True
+    assert set(outs["table1.csv"]["made_by"]) == {"notebooks/02_ground_uncertainty.ipynb",
+                                                  "notebooks/03_unknown_payload.ipynb", "jumpilc report"}
+    assert m["code_version"].startswith("0.") or "+g" in m["code_version"]
+
+
+def test_hardware_notebook_labels_surrogate_results(quick_runs):
+    res = json.loads((quick_runs / "results" / "06_hardware_logs.json").read_text())
+    rows = res["table2_exp"]
     assert rows[0]["plant"] == "surrogate (simulation)" and rows[0]["from_skill"]["trials"] == 2
-    summary = json.loads((done / "surrogate_fwd40" / "surrogate_summary.json").read_text())
-    assert summary["plant"] == "surrogate (simulation)"
-    text = (tmp_path / "06.ipynb").read_text()
-    assert "surrogate" in text and "Traceback" not in text
+    assert res["story"]["surrogate"]["plant"] == "surrogate (simulation)"

@@ -1,0 +1,435 @@
+"""The paper's tables and the paper-vs-ours comparison, rebuilt from the experiments' result files.
+
+Design: every experiment notebook saves its rows as ``<results>/<notebook>.json``
+(:func:`jumpilc_core.experiments.save_results`). This module only reads those files, the paper's
+numbers (``data/paper/TARGETS.md``, a verbatim copy of the project brief's table of the paper's
+results, parsed here) and the executed notebooks (for the manifest), and writes:
+
+* ``table1.{csv,md,tex}`` and ``table2.{csv,md,tex}``: laid out like the paper's tables, the
+  paper's row and ours (simulation; Table II's [Exp] rows also on the hardware surrogate, which is
+  simulation too) side by side;
+* ``paper_vs_ours.md``: every number of TARGETS.md next to ours, with how far apart they are;
+* ``manifest.json``: for every output file, the notebook that made it, its parameters, the code
+  version and the time.
+
+Nothing here computes a result: a number missing from the results is printed as "not run".
+Units: cm and degrees (reports), as in the paper.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import re
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from . import files
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "data" / "paper" / "TARGETS.md"
+NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs")}
+OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
+TRIALS = (1, 5, 10, 15, 20)
+NOT_RUN = "not run"
+
+
+# ============================================================================================
+# The paper's numbers
+# ============================================================================================
+def _md_tables(text: str) -> dict[str, list[list[str]]]:
+    """Markdown tables under each ``## `` heading: heading -> rows of cells (header and rule removed)."""
+    out: dict[str, list[list[str]]] = {}
+    head = None
+    for line in text.splitlines():
+        if line.startswith("## "):
+            head = line[3:].strip()
+        elif line.startswith("|") and head is not None:
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if all(set(c) <= set("-: ") for c in cells):
+                continue
+            out.setdefault(head, []).append(cells)
+    return {h: rows[1:] for h, rows in out.items()}  # first row: the header
+
+
+def _triple(cell: str) -> list[float]:
+    return [float(v) for v in cell.split(",")]
+
+
+def paper_numbers(path: str | Path = PAPER) -> dict:
+    """The paper's Table I, Table II, fixed settings and other results, parsed from TARGETS.md."""
+    text = Path(path).read_text()
+    tables = _md_tables(text)
+    t1 = next(v for k, v in tables.items() if k.startswith("Table I "))
+    t2 = next(v for k, v in tables.items() if k.startswith("Table II"))
+    fixed = next(v for k, v in tables.items() if k.startswith("Fixed settings"))
+    table1 = [{"case": r[0], "method": r[1], "errors": {k: _triple(c) for k, c in zip(TRIALS, r[2:7])},
+               "bad_landings": int(r[7]), "reached": r[8] == "yes"} for r in t1]
+    table2 = []
+    for r in t2:
+        m = re.match(r"(.*?)\s*\[(Exp|Sim)\]$", r[0])
+        table2.append({"task": m.group(1).replace("box (x, z) = ", "box "), "tag": m.group(2),
+                       "from_scratch": int(r[1]), "from_skill": int(r[2])})
+    other = text.split("## Other reported results", 1)[1]
+    bullets = [b.strip().replace("\n  ", " ") for b in re.split(r"\n- ", "\n" + other.strip()) if b.strip()]
+    also = re.search(r"Also reported: (.*?)\n\n", text, re.S)
+    return {"table1": table1, "table2": table2, "fixed": {r[0]: r[1] for r in fixed}, "other": bullets,
+            "also": also.group(1).replace("\n", " ") if also else ""}
+
+
+# ============================================================================================
+# Writers: csv, markdown, LaTeX (booktabs)
+# ============================================================================================
+def _csv(header: list[str], rows: list[list]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def _cell(c) -> str:
+    return str(c).replace("|", "\\|")  # a literal bar inside a markdown table cell
+
+
+def _md(header: list[str], rows: list[list]) -> str:
+    lines = ["| " + " | ".join(map(_cell, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_cell(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _tex_escape(s) -> str:
+    return (str(s).replace("\\", r"\textbackslash{}").replace("&", r"\&").replace("%", r"\%")
+            .replace("_", r"\_").replace("#", r"\#").replace("θ", r"$\theta$").replace("°", r"$^\circ$"))
+
+
+def _tex(header: list[str], rows: list[list], caption: str, label: str, colspec: str | None = None,
+         group_rule_every: int | None = None, top_header: str | None = None) -> str:
+    colspec = colspec or "l" * len(header)
+    out = [r"% generated by jumpilc_core.report: do not edit", r"\begin{table*}[t]", r"\centering",
+           rf"\caption{{{caption}}}", rf"\label{{{label}}}", r"\small", rf"\begin{{tabular}}{{{colspec}}}", r"\toprule"]
+    if top_header:
+        out.append(top_header + r" \\")
+        out.append(r"\midrule")
+    out.append(" & ".join(_tex_escape(h) for h in header) + r" \\")
+    out.append(r"\midrule")
+    for i, r in enumerate(rows):
+        if group_rule_every and i and i % group_rule_every == 0:
+            out.append(r"\midrule")
+        out.append(" & ".join(_tex_escape(c) for c in r) + r" \\")
+    out += [r"\bottomrule", r"\end{tabular}", r"\end{table*}"]
+    return "\n".join(out) + "\n"
+
+
+def _write_table(fig_dir: Path, name: str, header, rows, caption, label, note: str, **tex) -> list[Path]:
+    paths = [files.atomic_write_bytes(fig_dir / f"{name}.csv", _csv(header, rows).encode()),
+             files.atomic_write_bytes(fig_dir / f"{name}.md", (f"{note}\n\n" + _md(header, rows)).encode()),
+             files.atomic_write_bytes(fig_dir / f"{name}.tex", _tex(header, rows, caption, label, **tex).encode())]
+    return paths
+
+
+def _fmt(v, nd: int = 1) -> str:
+    if v is None:
+        return "—"
+    v = float(v)
+    return f"{v:.{nd}f}".rstrip("0").rstrip(".") if abs(v) < 1000 else f"{v:.0f}"
+
+
+def _err3(e) -> str:
+    return NOT_RUN if e is None else ", ".join(_fmt(abs(x)) for x in e)
+
+
+# ============================================================================================
+# Table I
+# ============================================================================================
+def load_results(results: str | Path) -> dict:
+    """``<results>/*.json`` by notebook name (the experiments' saved rows)."""
+    results = Path(results)
+    return {p.stem: json.loads(p.read_text()) for p in sorted(results.glob("*.json"))} if results.is_dir() else {}
+
+
+def table1_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
+    """Table I as (header, rows): for each case and method, the paper's row then ours (simulation)."""
+    ours = {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])}
+    header = ["case", "method", "source"] + [f"trial {k}" for k in TRIALS] + ["bad landings", "reached"]
+    rows = []
+    for p in paper["table1"]:
+        rows.append([p["case"], p["method"], "paper"] + [_err3(p["errors"][k]) for k in TRIALS]
+                    + [p["bad_landings"], "yes" if p["reached"] else "no"])
+        o = ours.get((p["case"], p["method"]))
+        if o is None or "errors" not in o:
+            why = NOT_RUN if o is None else f"failed: {o.get('error', '')[:60]}"
+            rows.append([p["case"], p["method"], "ours (MuJoCo sim)"] + [why] * len(TRIALS) + ["—", "—"])
+            continue
+        errs = {int(k): v for k, v in o["errors"].items()}
+        reached = f"yes (trial {o['reached_at']})" if o.get("reached_at") else "no"
+        rows.append([p["case"], p["method"], "ours (MuJoCo sim)"] + [_err3(errs.get(k)) for k in TRIALS]
+                    + [o["bad_landings"], reached])
+    return header, rows
+
+
+# ============================================================================================
+# Table II
+# ============================================================================================
+def _count(r: dict | None, cap: int | None) -> str:
+    if r is None:
+        return NOT_RUN
+    if r.get("error"):
+        return "QP failed"
+    if r.get("reached_at"):
+        return str(r["reached_at"])
+    return f"not in {r.get('trials') or cap}"
+
+
+def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
+    """Table II as (header, rows): trials to the target from scratch / from the simple jump, paper vs ours."""
+    sim = {r["task"]: r for r in res.get("05_simple_to_hard", {}).get("table2", [])}
+    sur = {r["task"]: r for r in res.get("06_hardware_logs", {}).get("table2_exp", [])}
+    header = ["task", "tag", "from scratch: paper", "ours (sim)", "ours (surrogate)",
+              "from the simple jump: paper", "ours (sim)", "ours (surrogate)"]
+    rows = []
+    for p in paper["table2"]:
+        s, h = sim.get(p["task"]), sur.get(p["task"])
+        exp = p["tag"] == "Exp"
+        rows.append([p["task"], p["tag"],
+                     p["from_scratch"], _count(s and s.get("from_scratch"), s and s.get("max_trials")),
+                     _count(h and h.get("from_scratch"), h and h.get("max_trials")) if exp else "—",
+                     p["from_skill"], _count(s and s.get("from_skill"), s and s.get("max_trials")),
+                     _count(h and h.get("from_skill"), h and h.get("max_trials")) if exp else "—"])
+    return header, rows
+
+
+# ============================================================================================
+# Paper vs ours
+# ============================================================================================
+def _diff3(paper: list[float], ours: list[float] | None) -> str:
+    if ours is None:
+        return NOT_RUN
+    return ", ".join(f"{abs(o) - p:+.1f}" for p, o in zip(paper, ours))
+
+
+def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
+    """Every number of TARGETS.md next to ours (markdown); ``settings``: ours for the fixed settings."""
+    L = ["# The paper's numbers next to ours", "",
+         "Generated by `jumpilc report` from the experiment notebooks' result files (`make figures`).",
+         "**All our numbers are simulation** (MuJoCo A1 plant); [Exp] rows are also run on the *hardware",
+         "surrogate*, a deliberately mis-modelled simulated A1 reached only through MoCap CSV files: also",
+         "simulation, never hardware. Errors are |e_x| (cm), |e_z| (cm), |e_θ| (deg) at the evaluation instant.", ""]
+    L += ["## Fixed settings", "", "| setting | paper | ours |", "|---|---|---|"]
+    for k, v in paper["fixed"].items():
+        L.append(f"| {_cell(k)} | {_cell(v)} | {_cell(settings.get(k, '—'))} |")
+    h, rows = table1_rows(res, paper)
+    L += ["", "## Table I: forward 60 cm, errors (cm, cm, deg) over trials", "",
+          "Paper row, our row, then ours minus the paper (per error, in its unit).", "",
+          "| case | method | source | " + " | ".join(f"trial {k}" for k in TRIALS) + " | bad landings | reached |",
+          "|" + "---|" * (5 + len(TRIALS))]
+    ours = {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])}
+    for i in range(0, len(rows), 2):
+        L.append("| " + " | ".join(_cell(c) for c in rows[i]) + " |")
+        L.append("| " + " | ".join(_cell(c) for c in rows[i + 1]) + " |")
+        p = paper["table1"][i // 2]
+        o = ours.get((p["case"], p["method"]), {})
+        errs = {int(k): v for k, v in o.get("errors", {}).items()}
+        L.append(f"| | | ours − paper | " + " | ".join(_diff3(p["errors"][k], errs.get(k)) for k in TRIALS)
+                 + f" | {o['bad_landings'] - p['bad_landings']:+d} |  |" if "bad_landings" in o else
+                 "| | | ours − paper | " + " | ".join([NOT_RUN] * len(TRIALS)) + " | | |")
+    L += ["", f"Paper, also reported: {paper['also']}", ""]
+    pd_rows = [o for o in ours.values() if o.get("method") == "PD-type ILC" and o.get("joint_err_rad")]
+    if pd_rows:
+        L += ["| case | ours: PD-type ILC's rear thigh / rear calf tracking error ε, reduction from the first to the last trial "
+              "| ours: e_x at the last trial (cm) |",
+              "|---|---|---|"]
+        for o in pd_rows:
+            je = o["joint_err_rad"]
+            first, last = je["trial_1"], je[[k for k in je if k != "trial_1"][0]]
+            red = [100 * (1 - last[j] / first[j]) for j in (2, 3)]
+            ex = o["all_errors"][-1][0] if o.get("all_errors") else None
+            L.append(f"| {o['case']} | {red[0]:.0f} % / {red[1]:.0f} % lower (paper: about 62 % lower) | "
+                     f"{ex:+.1f} (paper: 10-15 cm short) |")
+    h2, rows2 = table2_rows(res, paper)
+    L += ["", "## Table II: trials to reach the target", "", _md(h2, rows2)]
+    L += ["## Other reported results", "", "| paper | ours |", "|---|---|"]
+    ours_other = _other_results(res)
+    for b in paper["other"]:
+        key = next((k for k in ours_other if b.startswith(k)), None)
+        L.append(f"| {_cell(b)} | {_cell(ours_other[key]) if key else NOT_RUN} |")
+    L.append("")
+    return "\n".join(L)
+
+
+def _other_results(res: dict) -> dict[str, str]:
+    """Ours for each bullet of the paper's "Other reported results" (keyed by the bullet's opening words)."""
+    out: dict[str, str] = {}
+    hw = res.get("06_hardware_logs", {}).get("story")
+    r05 = res.get("05_simple_to_hard", {})
+    skills = r05.get("skills", {})
+    if hw:
+        s, h = hw["simulation"], hw["surrogate"]
+        first = h["errors"][0] if h.get("errors") else None
+        land = [abs(e[2]) for e in h.get("errors", [])]
+        out["Forward 40 cm learned from scratch"] = (
+            f"simulation: from scratch reached at trial {s['reached_at']}; moved to the surrogate (simulation): "
+            + (f"first jump {40 + first[0]:.1f} cm of 40, reached at trial {h['reached_at']}"
+               f" ({'—' if h['reached_at'] is None else h['reached_at'] - 1} more); |e_θ| max {max(land):.1f}°, "
+               f"last {land[-1]:.1f}°" if first else NOT_RUN))
+    t2 = {r["task"]: r for r in r05.get("table2", [])}
+    b = t2.get("box (60, 30) cm")
+    if b:
+        out["Simulation, box h = 30 cm"] = (f"from the learned 60 cm jump: reached at trial {b['ours_from_skill']}"
+                                            if b["ours_from_skill"] else f"not reached in {b['max_trials']}; "
+                                            f"final {_err3(b['from_skill'].get('final_cm_cm_deg'))}")
+    p = t2.get("2 kg payload, 60 cm")
+    if p and p["from_skill"].get("errors"):
+        e = p["from_skill"]["errors"]
+        out["Simulation, 2 kg payload"] = (f"first trial {60 + e[0][0]:.1f} cm of 60; "
+                                           + (f"reached at trial {p['ours_from_skill']} ({p['ours_from_skill'] - 1} more), "
+                                              if p["ours_from_skill"] else "not reached, ")
+                                           + f"final |e_x| {abs(e[-1][0]):.1f} cm")
+    m = res.get("04_mpc_vs_ilc")
+    if m:
+        mp = m["mpc"]
+        out["SRB-MPC tracking the TO reference"] = (
+            f"SRB-MPC reaches {50 + mp['e_x_cm']:.1f} cm of 50 (e_z {mp['e_z_cm']:+.1f} cm, e_θ {mp['e_theta_deg']:+.1f}°);"
+            " the proposed ILC from the 40 cm jump: " + (f"reached at trial {m['ilc']['reached_at']}" if m["ilc"].get("reached_at")
+                                                         else f"not reached in {m['ilc'].get('trials')} trials"))
+        lim = m.get("limits")
+        if lim:
+            out["Box (50, 20) cm: friction cone"] = (
+                f"last ILC trial: max |f_x|/f_z {lim['max_friction_ratio']:.2f} (μ 0.6), max |τ| "
+                f"{lim['max_abs_torque_nm']:.1f} N·m (33.5), max |V| {lim['max_abs_voltage_v']:.1f} V (21.5)")
+    acc = []
+    for r in t2.values():
+        sk = r.get("from_skill") or {}
+        if sk.get("reached_at"):
+            acc.append((r["task"], sk["reached_at"], sk.get("final_cm_cm_deg")))
+    if acc:
+        out["Accuracy claim"] = "; ".join(f"{t}: trial {k}, final {_err3(f)}" for t, k, f in acc)
+    if skills:
+        out.setdefault("Forward 40 cm learned from scratch", "")
+        out["Forward 40 cm learned from scratch"] += f"; cached simple jumps: " + ", ".join(
+            f"{n} reached at trial {v.get('reached_at')}" for n, v in skills.items())
+    return out
+
+
+def _qp_times(res: dict) -> list:
+    """Every learning update's QP solve time (s) in the results (Table I and Table II runs)."""
+    out = []
+    for nb in NOTEBOOK_OF["table1"]:
+        for r in res.get(nb, {}).get("table1", []):
+            if r.get("method") != "PD-type ILC":
+                out += r.get("qp_solve_s", [])
+    for r in res.get("05_simple_to_hard", {}).get("table2", []):
+        for kind in ("from_scratch", "from_skill"):
+            out += (r.get(kind) or {}).get("qp_solve_s", [])
+    return out
+
+
+def our_settings(res: dict) -> dict[str, str]:
+    """Ours for the paper's fixed settings, from the code's one source of truth (URDF + config) and the results."""
+    from . import control, ilc, robot, sim, to, trial
+
+    p = robot.RobotParams.default()
+    desc = robot.load_description(p)
+    m = {k: desc.links[k].mass for k in ("trunk", "FR_hip", "FR_thigh", "FR_calf", "FR_foot")}
+    c, cfg, tc = control.ControllerConfig(), ilc.ILCConfig(), to.TOConfig()
+    hard, soft = sim.Ground.hard(), sim.Ground.soft()
+    refs = res.get("01_references", {}).get("references", [])
+    fl = sorted({r["flight_s"] for r in refs})
+    qps = [x for x in _qp_times(res) if x is not None]
+    return {
+        "robot": "Unitree A1 (example-robot-data URDF), 3D MuJoCo plant; left/right legs commanded together",
+        "body/link length": f"URDF masses: trunk {m['trunk']:.2f} kg, hip {m['FR_hip']:.3f}, thigh {m['FR_thigh']:.3f}, "
+                            f"calf {m['FR_calf']:.3f} + foot {m['FR_foot']:.2f} kg per leg; total "
+                            f"{desc.total_mass:.2f} kg (the paper's table lumps differently)",
+        "torque limit": f"{p.torque_limit} Nm; joint speed {p.joint_speed_limit} rad/s; battery {p.battery_voltage} V",
+        "motor model (MDC)": f"same form: rho = {p.rho:.3f} V/(N m), sigma = {p.sigma:.3f} V s/rad",
+        "friction": f"mu = {cfg.mu} (linearised cone), f_min = {cfg.f_min} N, f_max = {cfg.f_max} N per 2D leg",
+        "phases": "same three phases; no control in flight",
+        "aerial period": (f"{', '.join(f'{1000 * v:.0f}' for v in fl)} ms in our references" if fl else NOT_RUN),
+        "TO reference": f"full-body 2D (CasADi + IPOPT), {1000 * tc.dt:.0f} ms, interpolated to 1 ms",
+        "low-level": f"same law at 1 kHz, Kp = {c.kp:g}, Kd = {c.kd:g}",
+        "ILC weights": f"Q^e = diag{tuple(cfg.qe)}; Q^u = {cfg.qu:g} per {1000 * cfg.qu_dt:.0f} ms of force "
+                       "(the paper's 1e-5 per 1 ms sample with `--paper-literal`)",
+        "stage schedule": f"Stage I trials 1-{cfg.stage1_trials}, Stage II {cfg.stage1_trials + 1}-"
+                          f"{cfg.stage1_trials + cfg.stage2_trials}, Stage III until reached",
+        "bad landing": f"|pitch| above {np.rad2deg(trial.BAD_LANDING_PITCH):.0f} degrees after touch-down",
+        "ground models": f"hard ({hard.stiffness:g}, {hard.damping:g}); soft ({soft.stiffness:g}, {soft.damping:g}); "
+                         "unknown to the learners",
+        "payload": "2 kg on the trunk, unknown to the learners",
+        "QP solve time": (f"median {np.median(qps):.2f} s, max {np.max(qps):.2f} s per trial over {len(qps)} updates"
+                          if qps else NOT_RUN),
+    }
+
+
+# ============================================================================================
+# Manifest
+# ============================================================================================
+def _notebook_record(executed: Path) -> dict:
+    nb = json.loads(executed.read_text())
+    params: dict = {}
+    for cell in nb["cells"]:
+        tags = cell.get("metadata", {}).get("tags", [])
+        if cell["cell_type"] == "code" and ("parameters" in tags or "injected-parameters" in tags):
+            exec("".join(cell["source"]), {}, params)  # noqa: S102 - our own notebooks' parameter cells
+    pm = nb.get("metadata", {}).get("papermill", {})
+    return {"notebook": f"notebooks/{executed.name}", "executed": str(executed), "parameters": params,
+            "started": pm.get("start_time"), "finished": pm.get("end_time"),
+            "duration_s": pm.get("duration"), "exception": pm.get("exception")}
+
+
+def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
+    """For every file in ``fig_dir``: the notebook that made it (by its ``NN_`` prefix), parameters, code, time."""
+    fig_dir, notebooks = Path(fig_dir), Path(notebooks)
+    nbs = {p.name[:2]: _notebook_record(p) for p in sorted(notebooks.glob("[0-9][0-9]_*.ipynb"))}
+    entries = {}
+    for f in sorted(fig_dir.iterdir()):
+        if f.name == "manifest.json" or not f.is_file() or f.name.startswith("."):
+            continue
+        src = [nbs[n[:2]] for n in NOTEBOOK_OF.get(f.stem, ()) if n[:2] in nbs]
+        if not src and f.name[:2] in nbs:
+            src = [nbs[f.name[:2]]]
+        if f.stem == "paper_vs_ours":
+            src = list(nbs.values())
+        made_by = [s["notebook"] for s in src] + (["jumpilc report"] if f.suffix in (".csv", ".md", ".tex") else [])
+        entries[f.name] = {"made_by": made_by or [OTHER_SOURCES.get(f.name, "unknown: not made by make figures")],
+                           "parameters": {s["notebook"]: s["parameters"] for s in src},
+                           "notebook_finished": {s["notebook"]: s["finished"] for s in src},
+                           "sha256": hashlib.sha256(f.read_bytes()).hexdigest()[:16],
+                           "written": datetime.fromtimestamp(f.stat().st_mtime, timezone.utc).isoformat()}
+    return {"code_version": files.code_version(), "generated": datetime.now(timezone.utc).isoformat(),
+            "notebooks": list(nbs.values()), "outputs": entries}
+
+
+# ============================================================================================
+# Everything
+# ============================================================================================
+def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | None = None,
+              paper_path: str | Path = PAPER) -> list[Path]:
+    """Write Table I and II (csv/md/tex), ``paper_vs_ours.md`` and (with ``notebooks``) ``manifest.json``."""
+    fig_dir = Path(fig_dir)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    res, paper = load_results(results), paper_numbers(paper_path)
+    note = ("Table I, forward 60 cm: |e_x| (cm), |e_z| (cm), |e_θ| (deg) at trials 1-20. "
+            "'ours' rows are MuJoCo simulation (`make figures`, notebooks 02 and 03).")
+    h, rows = table1_rows(res, paper)
+    out = _write_table(fig_dir, "table1", h, rows,
+                       r"Errors $\{e_x, e_z, e_\theta\}$ (cm, cm, deg) for forward 60 cm: paper vs ours (MuJoCo simulation).",
+                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cc", group_rule_every=6)
+    note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
+             "simulation (notebook 05); 'ours (surrogate)': the hardware surrogate, also simulation (notebook 06). "
+             "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm.")
+    h2, rows2 = table2_rows(res, paper)
+    out += _write_table(fig_dir, "table2", h2, rows2,
+                        "Trials to reach the target from scratch and from the learned simple jump: paper vs ours "
+                        "(simulation and hardware surrogate, both simulated).", "tab:table2", note2,
+                        colspec="llcccccc",
+                        top_header=r" & & \multicolumn{3}{c}{from scratch} & \multicolumn{3}{c}{from the simple jump}")
+    out.append(files.atomic_write_bytes(fig_dir / "paper_vs_ours.md",
+                                        paper_vs_ours(res, paper, our_settings(res)).encode()))
+    if notebooks is not None:
+        out.append(files.atomic_write_json(fig_dir / "manifest.json", manifest(fig_dir, notebooks), overwrite=True))
+    return out

@@ -1,0 +1,87 @@
+"""The paper's numbers as parsed, the table writers, the Dask task runner and the experiment caches."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from jumpilc_core import experiments, report
+
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "paper" / "TARGETS.md"
+
+
+def test_the_papers_numbers_parse_to_the_tables_of_the_paper():
+    p = report.paper_numbers()
+    assert len(p["table1"]) == 9 and len(p["table2"]) == 7
+    soft = next(r for r in p["table1"] if r["case"] == "soft ground" and r["method"] == "proposed ILC")
+    assert soft["errors"][20] == [0.5, 2.0, 0.5] and soft["bad_landings"] == 0 and soft["reached"]
+    pay = next(r for r in p["table1"] if r["case"] == "2 kg payload" and r["method"] == "ILC-MPC")
+    assert pay["errors"][5] == [2.0, 12.0, 90.0] and pay["bad_landings"] == 6 and not pay["reached"]
+    assert [(r["task"], r["tag"], r["from_scratch"], r["from_skill"]) for r in p["table2"]][2] == \
+        ("box (50, 20) cm", "Exp", 19, 9)
+    assert len(p["other"]) == 6 and p["other"][3].startswith("SRB-MPC tracking")
+    assert "62 %" in p["also"] and p["fixed"]["torque limit"].startswith("33.5 Nm")
+
+
+def test_the_tasks_carry_the_papers_counts():
+    p = {r["task"]: r for r in report.paper_numbers()["table2"]}
+    for t in experiments.TABLE2_TASKS:
+        assert (p[t.name]["from_scratch"], p[t.name]["from_skill"], p[t.name]["tag"]) == \
+            (t.paper_from_scratch, t.paper_from_skill, t.paper_source), t.name
+    assert [t.skill for t in experiments.TABLE2_TASKS] == ["fwd40"] * 4 + ["fwd60"] * 3
+
+
+@pytest.mark.skipif(not SHARED.exists(), reason="the project's shared paper folder is not beside the checkout")
+def test_our_copy_of_the_papers_numbers_is_verbatim():
+    assert report.PAPER.read_text() == SHARED.read_text()
+
+
+def test_tables_without_results_say_not_run_and_never_show_the_paper_as_ours(tmp_path):
+    paths = report.write_all(tmp_path / "none", tmp_path / "fig")
+    assert {p.name for p in paths} == {"table1.csv", "table1.md", "table1.tex", "table2.csv", "table2.md",
+                                       "table2.tex", "paper_vs_ours.md"}
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "fig" / "table1.csv").open()))
+    ours = [r for r in rows if r["source"] != "paper"]
+    assert len(ours) == 9 and all(r[f"trial {k}"] == "not run" for r in ours for k in report.TRIALS)
+    md = (tmp_path / "fig" / "table1.md").read_text().splitlines()
+    widths = {line.count(" | ") for line in md if line.startswith("| ")}
+    assert len(widths) == 1  # every markdown row has the header's columns
+    tex = (tmp_path / "fig" / "table1.tex").read_text()
+    assert tex.count(r"\\") == 1 + 18 and r"\toprule" in tex and r"\midrule" in tex
+
+
+def test_markdown_cells_escape_bars():
+    assert report._md(["a"], [["|x|"]]).splitlines()[2] == "| \\|x\\| |"
+
+
+def test_run_tasks_on_an_existing_dask_cluster():
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        assert experiments.run_tasks(abs, [-3, 2, -1], scheduler=cluster.scheduler_address) == [3, 2, 1]
+    assert experiments.run_tasks(abs, [-3, 2], workers=1) == [3, 2]  # no Dask at all
+
+
+def test_code_key_follows_content(tmp_path):
+    f = tmp_path / "x.txt"
+    f.write_text("a")
+    k1 = experiments.code_key((f,))
+    assert experiments.code_key((f,)) == k1 and len(k1) == 12
+    f.write_text("b")
+    assert experiments.code_key((f,)) != k1 and experiments.code_key() not in (k1,)
+
+
+def test_cached_skill_is_learned_once_per_code_and_trial_cap(tmp_path):
+    cache, runs = tmp_path / "skills", tmp_path / "runs"
+    p = experiments.cached_skill("fwd40", max_trials=1, cache=cache, runs=runs)
+    info = experiments.skill_info(p)
+    assert info["code_key"] == experiments.code_key() and info["max_trials"] == 1 and info["trial"] == 1
+    before = p.stat().st_mtime_ns
+    assert experiments.cached_skill("fwd40", max_trials=1, cache=cache, runs=runs) == p
+    assert p.stat().st_mtime_ns == before  # reused, not relearned
+    experiments.cached_skill("fwd40", max_trials=2, cache=cache, runs=runs)
+    assert experiments.skill_info(p)["max_trials"] == 2
+    run = runs / f"code-{experiments.code_key()}" / "simple_fwd40"
+    assert len(json.loads((run / "summary.json").read_text())["trials"]) in (1, 2)
