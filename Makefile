@@ -41,8 +41,10 @@ REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz
 #   make figures WORKERS=4                        size of the local Dask cluster (default 2)
 #   make figures NB_PARAMS="-p max_trials 10"     extra papermill parameters for every notebook
 #   make build/notebooks/05_simple_to_hard.ipynb  one experiment
-NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs
-DASK_NBS  := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs
+#   make sweep GRID=data/grids/tiny.yaml SWEEP=build/sweep   the generalisation sweep alone (jumpilc sweep)
+NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs \
+             07_generalisation_map
+DASK_NBS  := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs 07_generalisation_map
 NB_BUILD  := build/notebooks
 RESULTS   := build/results
 CORE_SRC  := $(wildcard jumpilc_core/*.py) jumpilc_core/resources/a1.json
@@ -54,7 +56,7 @@ NB_PARAMS ?=
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test figures references skills notebooks lock bench ingest clean FORCE
+.PHONY: help setup test figures references skills notebooks sweep lock bench ingest clean FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -108,6 +110,13 @@ $(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP)
 
 $(NB_BUILD)/04_mpc_vs_ilc.ipynb: $(SKILL_DIR)/fwd40.npz
 $(NB_BUILD)/05_simple_to_hard.ipynb: $(SKILLS)
+$(NB_BUILD)/07_generalisation_map.ipynb: $(SKILL_DIR)/fwd40.npz data/grids/generalisation.yaml
+
+GRID  ?= data/grids/generalisation.yaml
+SWEEP ?= build/sweep
+sweep: setup $(SKILL_DIR)/fwd40.npz ## Trials-to-target map: make sweep GRID=data/grids/tiny.yaml [DASK_SCHEDULER=...]
+	MUJOCO_GL=osmesa $(PY) -m jumpilc_core sweep --skill $(SKILL_DIR)/fwd40.npz --grid $(GRID) --out $(SWEEP) \
+	  --workers $(WORKERS) $(if $(DASK_SCHEDULER),--scheduler $(DASK_SCHEDULER))
 
 figures/manifest.json: $(EXECUTED) jumpilc_core/report.py data/paper/TARGETS.md
 	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures

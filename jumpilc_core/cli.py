@@ -395,6 +395,38 @@ def _run_skill(args: argparse.Namespace) -> int:
     return 0
 
 
+def _build_sweep(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc sweep``."""
+    p.add_argument("--skill", type=Path, required=True, metavar="SKILL.npz", help="the learned simple jump to start from")
+    p.add_argument("--grid", type=Path, required=True, metavar="GRID.yaml",
+                   help="targets and conditions: x_cm, z_cm, ground, payload_kg, max_trials (see data/grids/)")
+    p.add_argument("--out", type=Path, required=True, metavar="SWEEP", help="sweep folder (resumed when rerun)")
+    p.add_argument("--workers", type=int, default=2, metavar="N", help="local Dask workers (default: %(default)s)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local cluster)")
+    p.add_argument("--within", type=int, default=10, metavar="K",
+                   help="trial budget of the reachable envelope (default: %(default)s)")
+    p.add_argument("--figure", type=Path, default=None, metavar="PNG",
+                   help="heat map (PNG + PDF; default: SWEEP/generalisation_map.png)")
+
+
+def _run_sweep(args: argparse.Namespace) -> int:
+    """A trials-to-target map over a grid of targets and conditions; JSON summary with the envelope."""
+    from . import experiments, plots, sweep
+
+    grids = sweep.load_grids(args.grid)
+    if not args.skill.exists():
+        raise FileNotFoundError(f"{args.skill}: no such skill (jumpilc skill export / jumpilc skill simple)")
+    experiments.show_progress(sys.stderr)
+    rows = sweep.sweep(args.skill, grids, args.out, workers=args.workers, scheduler=args.scheduler)
+    png = plots.plot_generalisation_map(rows, args.figure or args.out / "generalisation_map.png",
+                                        f"trials to target from {args.skill.stem} (MuJoCo simulation)")
+    _print_json({"cells": len(rows), "reached": sum(1 for r in rows if r.get("reached_at")),
+                 "errors": sum(1 for r in rows if r.get("error")), "csv": str(args.out / "generalisation_map.csv"),
+                 "figure": str(png), "envelope": sweep.envelope(rows, args.within)})
+    return 0
+
+
 def _build_report(p: argparse.ArgumentParser) -> None:
     """Arguments of ``jumpilc report``."""
     p.add_argument("--results", type=Path, default=Path("build/results"), metavar="DIR",
@@ -550,6 +582,7 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
                   "trajectory-optimise a jump reference (CasADi + IPOPT) into data/references/NAME.npz"),
     "learn": (_build_learn, _run_learn, "learn a jump's force profile over simulated trials (three-stage ILC)"),
     "skill": (_build_skill, _run_skill, "export a learned jump as a skill for simple-to-hard transfer"),
+    "sweep": (_build_sweep, _run_sweep, "trials-to-target map over a grid of targets and conditions (Dask)"),
     "report": (_build_report, _run_report, "Tables I and II, paper_vs_ours.md and the figures manifest from results"),
     "mpc": (_build_mpc, _run_mpc, "one jump with the SRB convex MPC baseline tracking a TO reference"),
     "hw": (_build_hw, _run_hw, "file-driven hardware learning loop (init, next-trial)"),

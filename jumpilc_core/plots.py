@@ -445,3 +445,65 @@ def plot_image(image: np.ndarray, path_png: str | Path, title: str, pdf: bool = 
         ax.set_axis_off()
         ax.set_title(title)
         return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """Trials-to-target heat maps of a sweep (cm): x across; box height z up (one panel per condition
+    with several heights); and, when there are several conditions, one row per (ground, payload) at z = 0.
+
+    Reached cells are coloured and labelled by the trial that reached; unreached cells are grey with
+    a cross ("QP" when the update failed); cells with bad landings carry a red ring and their count.
+    """
+    import matplotlib as mpl
+
+    cond = lambda r: (r["ground"], r["payload_kg"])  # noqa: E731
+    conds = sorted({cond(r) for r in rows}, key=lambda c: (c[1], c[0] != "hard", str(c[0])))
+    name = lambda c: f"{c[0]}, {c[1]:g} kg"  # noqa: E731
+    cap = max(r["max_trials"] for r in rows)
+    cmap = mpl.colormaps["viridis_r"].resampled(cap)
+    panels = []  # (title, cells by (row, col), row labels, col labels, ylabel)
+    for c in conds:
+        sel = [r for r in rows if cond(r) == c]
+        zs = sorted({r["z_cm"] for r in sel})
+        if len(zs) > 1:
+            xs = sorted({r["x_cm"] for r in sel})
+            panels.append((f"ground {c[0]}, payload {c[1]:g} kg", {(zs.index(r["z_cm"]), xs.index(r["x_cm"])): r for r in sel},
+                           [f"{v:g}" for v in zs], [f"{v:g}" for v in xs], "box height z (cm)"))
+    flat = [r for r in rows if r["z_cm"] == 0]
+    fconds = [c for c in conds if any(cond(r) == c for r in flat)]
+    if len(fconds) > 1 or not panels:
+        xs = sorted({r["x_cm"] for r in flat})
+        panels.append(("flat ground: conditions (unknown to the learner)",
+                       {(fconds.index(cond(r)), xs.index(r["x_cm"])): r for r in flat},
+                       [name(c) for c in fconds], [f"{v:g}" for v in xs], "ground, payload"))
+    with style():
+        widths = [max(3.5, 0.42 * len(p[3]) + 1.6) for p in panels]
+        height = max(2.6, 0.42 * max(len(p[2]) for p in panels) + 1.8)
+        fig, axes = figure(1, len(panels), size=(sum(widths) + 1.2, height), gridspec_kw={"width_ratios": widths})
+        for ax, (ptitle, cells, ylab, xlab, ylabel) in zip(axes[0], panels):
+            grid = np.full((len(ylab), len(xlab)), np.nan)
+            for (i, j), r in cells.items():
+                if r.get("reached_at"):
+                    grid[i, j] = r["reached_at"]
+                    ax.text(j, i, str(r["reached_at"]), ha="center", va="center", fontsize=7,
+                            color="white" if r["reached_at"] > cap / 2 else "black", zorder=3)
+                else:
+                    ax.add_patch(mpl.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color="#d9d9d9", zorder=1))
+                    ax.text(j, i, "QP" if r.get("error") else "×", ha="center", va="center", fontsize=7,
+                            color="#555555", zorder=3)
+                if r.get("bad_landings"):
+                    ax.plot([j], [i], marker="o", ms=17, mfc="none", mec="#c44e52", mew=1.3, zorder=4)
+                    ax.text(j + 0.32, i + 0.3, str(r["bad_landings"]), color="#c44e52", fontsize=6, ha="center", zorder=4)
+            im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=0.5, vmax=cap + 0.5, aspect="auto",
+                           extent=(-0.5, len(xlab) - 0.5, -0.5, len(ylab) - 0.5), zorder=2)
+            ax.set_xlim(-0.5, len(xlab) - 0.5)
+            ax.set_ylim(-0.5, len(ylab) - 0.5)
+            ax.set_xticks(range(len(xlab)), xlab)
+            ax.set_yticks(range(len(ylab)), ylab)
+            ax.set_xlabel("forward distance x (cm)")
+            ax.set_ylabel(ylabel)
+            ax.set_title(ptitle, fontsize=9)
+            ax.grid(False)
+        fig.colorbar(im, ax=axes[0].tolist(), label=f"trials to target (× = not in {cap})", shrink=0.9)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)

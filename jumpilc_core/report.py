@@ -32,7 +32,8 @@ from . import files
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "data" / "paper" / "TARGETS.md"
-NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs")}
+NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
+               "generalisation_map": ("07_generalisation_map",)}
 OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
 TRIALS = (1, 5, 10, 15, 20)
 NOT_RUN = "not run"
@@ -258,7 +259,28 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
         key = next((k for k in ours_other if b.startswith(k)), None)
         L.append(f"| {_cell(b)} | {_cell(ours_other[key]) if key else NOT_RUN} |")
     L.append("")
+    L += _envelope_section(res)
     return "\n".join(L)
+
+
+def _envelope_section(res: dict) -> list[str]:
+    """Beyond the paper (notebook 07): the reachable envelope of the generalisation map."""
+    g = res.get("07_generalisation_map")
+    L = ["## Beyond the paper: where one simple jump reaches the target", ""]
+    if not g:
+        return L + [NOT_RUN, ""]
+    cells = g["cells"]
+    L += [f"Generalisation map (`figures/generalisation_map.png`, `.csv`): {len(cells)} cells learned from the "
+          f"{g['skill'].get('name', 'simple')} jump (Stage III only), each capped at "
+          f"{max(c['max_trials'] for c in cells)} trials; simulation. The paper has no such map: its seven tasks "
+          "are in Table II.", "",
+          "| condition | cells | reached within the budget | largest x on flat ground (cm) | largest x at any height (cm) "
+          "| largest box height (cm) | cells with bad landings |", "|---|---|---|---|---|---|---|"]
+    for k, v in g["envelope"].items():
+        L.append(f"| {k} | {v['cells']} | {v['reached_within']} (≤ {v['within_trials']} trials) | "
+                 f"{_fmt(v['largest_x_cm_flat'])} | {_fmt(v['largest_x_cm_any_height'])} | {_fmt(v['largest_z_cm'])} | "
+                 f"{v['bad_landing_cells']} |")
+    return L + [""]
 
 
 def _other_results(res: dict) -> dict[str, str]:

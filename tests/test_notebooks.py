@@ -13,7 +13,7 @@ import pytest
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 EXPECTED = ("01_references", "02_ground_uncertainty", "03_unknown_payload", "04_mpc_vs_ilc", "05_simple_to_hard",
-            "06_hardware_logs")
+            "06_hardware_logs", "07_generalisation_map")
 
 
 def _notebooks():
@@ -65,7 +65,7 @@ def quick_runs(tmp_path_factory):
 
 @pytest.mark.parametrize("name", EXPECTED)
 def test_each_quick_notebook_writes_its_figures_and_results(quick_runs, name):
-    figs = sorted((quick_runs / "figures").glob(f"{name[:2]}_*.png"))
+    figs = sorted((quick_runs / "figures").glob(f"{name[:2]}_*.png" if name[:2] != "07" else "generalisation_map.png"))
     assert figs, f"{name}: no figures"
     assert all(p.stat().st_size > 10_000 and p.with_suffix(".pdf").exists() for p in figs)
     res = json.loads((quick_runs / "results" / f"{name}.json").read_text())
@@ -129,3 +129,14 @@ def test_hardware_notebook_labels_surrogate_results(quick_runs):
     rows = res["table2_exp"]
     assert rows[0]["plant"] == "surrogate (simulation)" and rows[0]["from_skill"]["trials"] == 2
     assert res["story"]["surrogate"]["plant"] == "surrogate (simulation)"
+
+
+def test_quick_generalisation_map_and_its_envelope(quick_runs):
+    res = json.loads((quick_runs / "results" / "07_generalisation_map.json").read_text())
+    assert len(res["cells"]) == 4 and {c["max_trials"] for c in res["cells"]} == {3}  # the tiny 2 x 2 grid
+    csv_text = (quick_runs / "figures" / "generalisation_map.csv").read_text().splitlines()
+    assert len(csv_text) == 5 and csv_text[0].startswith("cell,x_cm,z_cm")
+    pvo = (quick_runs / "figures" / "paper_vs_ours.md").read_text()
+    assert "Beyond the paper" in pvo and "4 cells learned" in pvo
+    m = json.loads((quick_runs / "figures" / "manifest.json").read_text())
+    assert m["outputs"]["generalisation_map.png"]["made_by"] == ["notebooks/07_generalisation_map.ipynb"]
