@@ -1,7 +1,7 @@
 """Sweep throughput: cells per minute with 1 and 2 local Dask workers on the same small grid.
 
-Each run starts from empty folders (nothing is read back). The grid: forward 40-65 cm by 5 cm and
-a 10 cm box, from the cached forward 40 cm skill, 5 trials per cell (12 cells). One final JSON line.
+Each run starts from empty folders (nothing is read back). The grid: forward 40-75 cm by 5 cm, flat and on
+10 and 20 cm boxes (24 cells), from the cached forward 40 cm skill, 5 trials per cell. One final JSON line.
 
     .venv/bin/python bench/sweep.py [--workers 1 2] [--max-trials 5]
 """
@@ -21,7 +21,7 @@ def main() -> None:
     ap.add_argument("--max-trials", type=int, default=5)
     args = ap.parse_args()
     skill = experiments.cached_skill("fwd40")
-    grids = sweep.load_grids({"x_cm": {"start": 40, "stop": 65, "step": 5}, "z_cm": [0, 10], "max_trials": args.max_trials})
+    grids = sweep.load_grids({"x_cm": {"start": 40, "stop": 75, "step": 5}, "z_cm": [0, 10, 20], "max_trials": args.max_trials})
     n = len(sweep.cells_of(grids))
     out = {"cells": n, "max_trials": args.max_trials}
     for w in args.workers:
