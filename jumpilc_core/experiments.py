@@ -419,8 +419,7 @@ def reference_summary(name: str) -> dict:
 
     ref = to.Reference.load(REFERENCES / f"{name}.npz")
     p = robot.RobotParams.default()
-    tau = ref.tau / 2  # the 2D model lumps a left/right pair of motors
-    volt = p.rho * tau + p.sigma * ref.joint_speeds[:-1]
+    tau, volt = ref.motor_torque_voltage(p)
     fz = ref.f[:, [1, 3]]
     fx = ref.f[:, [0, 2]]
     loaded = fz > 1.0
@@ -437,14 +436,12 @@ def jump_limits(log) -> dict:
     """Peaks over the take-off contact phases of a trial log: |tau| (N*m), |V| (V) and |f_t|/f_z per foot."""
     import numpy as np
 
-    t_end = log.takeoff_t or log.t[-1]
-    m = log.t <= t_end
-    fn = log.foot_force[m, :, 2]
-    ft = np.hypot(log.foot_force[m, :, 0], log.foot_force[m, :, 1])
-    loaded = fn > 5.0
+    from . import trial
+
+    m = log.t <= (log.takeoff_t or log.t[-1])
     return {"max_abs_torque_nm": float(np.abs(log.tau_applied[m]).max()),
             "max_abs_voltage_v": float(np.abs(log.voltage[m]).max()),
-            "max_friction_ratio": float((ft[loaded] / fn[loaded]).max()) if loaded.any() else 0.0,
+            "max_friction_ratio": trial.max_friction_ratio(log.foot_force[m], min_normal=5.0),
             "takeoff_s": None if log.takeoff_t is None else float(log.takeoff_t)}
 
 

@@ -821,10 +821,7 @@ def summary_row(k: int, stage: int, log: trial.TrialLog, body_target: np.ndarray
                 report: dict | None) -> dict:
     """One summary row of trial k: errors at t = N (actual - target; cm, deg) and safety figures."""
     e = -body_errors(log, body_target, n)[n]
-    fn = log.foot_force[:, :, 2]
-    ft = np.hypot(log.foot_force[:, :, 0], log.foot_force[:, :, 1])
-    loaded = fn > 1.0
-    ratio = float((ft[loaded] / fn[loaded]).max()) if loaded.any() else 0.0
+    ratio = trial.max_friction_ratio(log.foot_force, min_normal=1.0)
     lp = log.meta.get("landing_pitch")
     return {"k": k, "stage": stage, "e_x_cm": 100 * float(e[0]), "e_z_cm": 100 * float(e[1]),
             "e_theta_deg": float(np.rad2deg(e[2])), "landing_pitch_deg": None if lp is None else float(np.rad2deg(lp)),

@@ -272,13 +272,18 @@ def _phase_spans(ax, t_dc: float, t_c: float, t_end: float) -> None:
         ax.axvspan(a, b, color=col, alpha=0.12, lw=0, zorder=0)
 
 
+def _limit_lines(ax, limit: float) -> None:
+    """Dashed lines at +-limit (a torque or voltage bound)."""
+    for sgn in (1, -1):
+        ax.axhline(sgn * limit, color="k", ls="--", lw=0.8)
+
+
 def plot_reference(ref, path_png: str | Path, params: robot.RobotParams | None = None, pdf: bool = True) -> Path:
     """A TO reference: body (cm, deg), joints (deg), forces (N), torques (N*m) and voltages (V) against limits."""
     p = params or robot.RobotParams.default()
     t, tt = ref.t, ref.t[:-1]
     t_dc, t_c = ref.n_dc * ref.dt, (ref.n_dc + ref.n_sc) * ref.dt
-    tau_motor = ref.tau / 2  # the 2D model lumps a left/right pair
-    volt = p.rho * tau_motor + p.sigma * ref.joint_speeds[:-1]
+    tau_motor, volt = ref.motor_torque_voltage(p)
     with style():
         fig, ax = figure(2, 3, size=(12.0, 6.0), sharex=True)
         for a in ax.ravel():
@@ -304,14 +309,12 @@ def plot_reference(ref, path_png: str | Path, params: robot.RobotParams | None =
         a = ax[1, 1]
         for j in range(4):
             a.step(tt, tau_motor[:, j], where="post", label=JOINT_LABELS[j])
-        for sgn in (1, -1):
-            a.axhline(sgn * p.torque_limit, color="k", ls="--", lw=0.8)
+        _limit_lines(a, p.torque_limit)
         a.set_ylabel("torque per motor (N m)")
         a = ax[1, 2]
         for j in range(4):
             a.step(tt, volt[:, j], where="post", label=JOINT_LABELS[j])
-        for sgn in (1, -1):
-            a.axhline(sgn * p.battery_voltage, color="k", ls="--", lw=0.8)
+        _limit_lines(a, p.battery_voltage)
         a.set_ylabel("motor voltage (V)")
         for a in ax[1]:
             a.set_xlabel("time (s)")
@@ -422,9 +425,8 @@ def plot_rear_motor_over_trials(logs: dict, path_png: str | Path, title: str,
                 axes[0, c].plot(log.t[m], log.tau_applied[m, j], color=col, label=lab)
                 axes[1, c].plot(log.t[m], log.voltage[m, j], color=col)
         for c, name in enumerate(("rear thigh", "rear calf")):
-            for sgn in (1, -1):
-                axes[0, c].axhline(sgn * p.torque_limit, color="k", ls="--", lw=0.8)
-                axes[1, c].axhline(sgn * p.battery_voltage, color="k", ls="--", lw=0.8)
+            _limit_lines(axes[0, c], p.torque_limit)
+            _limit_lines(axes[1, c], p.battery_voltage)
             axes[0, c].set_title(name)
             axes[0, c].set_ylabel("torque (N m)")
             axes[1, c].set_ylabel("voltage (V)")

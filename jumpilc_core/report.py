@@ -153,9 +153,14 @@ def load_results(results: str | Path) -> dict:
     return {p.stem: json.loads(p.read_text()) for p in sorted(results.glob("*.json"))} if results.is_dir() else {}
 
 
+def _table1_ours(res: dict) -> dict:
+    """Our Table I rows (notebooks 02 and 03) by (case, method)."""
+    return {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])}
+
+
 def table1_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Table I as (header, rows): for each case and method, the paper's row then ours (simulation)."""
-    ours = {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])}
+    ours = _table1_ours(res)
     header = ["case", "method", "source"] + [f"trial {k}" for k in TRIALS] + ["bad landings", "reached"]
     rows = []
     for p in paper["table1"]:
@@ -228,7 +233,7 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
           "Paper row, our row, then ours minus the paper (per error, in its unit).", "",
           "| case | method | source | " + " | ".join(f"trial {k}" for k in TRIALS) + " | bad landings | reached |",
           "|" + "---|" * (5 + len(TRIALS))]
-    ours = {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])}
+    ours = _table1_ours(res)
     for i in range(0, len(rows), 2):
         L.append("| " + " | ".join(_cell(c) for c in rows[i]) + " |")
         L.append("| " + " | ".join(_cell(c) for c in rows[i + 1]) + " |")

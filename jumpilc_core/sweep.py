@@ -179,10 +179,10 @@ def run_cell(args: tuple) -> dict:
 
 
 def _result(s: dict) -> dict:
-    tr = s["trials"]
-    last = tr[-1] if tr else {}
-    return {"reached_at": s["reached_at_trial"], "trials": len(tr),
-            "bad_landings": int(sum(r["bad_landing"] for r in tr)), "crash_trials": int(sum(r["crashed"] for r in tr)),
+    r = experiments._row_of(s)
+    last = r["last"]
+    return {"reached_at": r["reached_at"], "trials": r["trials"], "bad_landings": r["bad_landings"],
+            "crash_trials": int(sum(t["crashed"] for t in s["trials"])),
             "final_e_x_cm": last.get("e_x_cm"), "final_e_z_cm": last.get("e_z_cm"),
             "final_e_theta_deg": last.get("e_theta_deg"), "error": None}
 

@@ -250,6 +250,12 @@ class Reference:
         """(N+1, 4) joint speeds, rad/s."""
         return self.v[:, 3:]
 
+    def motor_torque_voltage(self, params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Per-motor torque (N*m; the 2D model lumps a left/right pair) and voltage rho*tau + sigma*qd (V), (N, 4)."""
+        p = params or robot.RobotParams.default()
+        tau = self.tau / 2
+        return tau, p.rho * tau + p.sigma * self.joint_speeds[:-1]
+
     def force_1ms(self) -> np.ndarray:
         """f_d at 1 ms over the contact phases, (N_c * 10, 4), N: linear between knots of the same phase,
         the phase's last knot held to its end (no ramp towards the next phase's zero)."""

@@ -187,6 +187,14 @@ class TrialLog:
             files.to_json(self.meta) == files.to_json(other.meta)
 
 
+def max_friction_ratio(foot_force: np.ndarray, min_normal: float = 1.0) -> float:
+    """Largest |f_t| / f_z over feet carrying more than ``min_normal`` N, from (N, 4, 3) forces; 0 if none."""
+    fn = foot_force[..., 2]
+    ft = np.hypot(foot_force[..., 0], foot_force[..., 1])
+    loaded = fn > min_normal
+    return float((ft[loaded] / fn[loaded]).max()) if loaded.any() else 0.0
+
+
 def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
     """(N, 4) unit quaternions (w, x, y, z) to (N, 3, 3) rotation matrices."""
     w, x, y, z = np.moveaxis(np.asarray(quat, float), -1, 0)
