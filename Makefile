@@ -30,7 +30,7 @@ FIGURES  := figures/demo_jump.png
 # fwd<X>: X cm forward on flat ground; box<X>x<Z>: X cm forward onto a Z cm box. The files are
 # content-hashed: a rebuild reuses a reference whose inputs have not changed.
 REF_DIR    := data/references
-REF_SRC    := jumpilc_core/to.py jumpilc_core/robot.py jumpilc_core/resources/a1.json
+REF_SRC    := $(wildcard jumpilc_core/to.py jumpilc_core/to/*.py) jumpilc_core/robot.py jumpilc_core/resources/a1.json
 REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz box60x10.npz box50x40.npz box60x30.npz)
 
 # Experiment notebooks (Papermill): executed copies in build/notebooks/, figures (PNG + PDF) in
@@ -47,7 +47,7 @@ NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_il
 DASK_NBS  := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs 07_generalisation_map
 NB_BUILD  := build/notebooks
 RESULTS   := build/results
-CORE_SRC  := $(wildcard jumpilc_core/*.py) jumpilc_core/resources/a1.json
+CORE_SRC  := $(shell find jumpilc_core -name '*.py' -not -path '*/__pycache__/*') jumpilc_core/resources/a1.json
 SKILL_DIR := data/skills
 SKILLS    := $(SKILL_DIR)/fwd40.npz $(SKILL_DIR)/fwd60.npz
 WORKERS   ?= 2

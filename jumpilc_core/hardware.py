@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import control, files, ilc, mocap, robot, sim, srb, trial
+from . import control, files, ilc, mocap, robot, sim, trial
 
 LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
 
@@ -77,54 +77,59 @@ def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConf
 def _load(run: Path):
     cfg_d = json.loads((run / "config.json").read_text())
     start = ilc.Start.from_config(cfg_d["start"])
-    icfg = ilc.ILCConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in cfg_d["ilc"].items()})
-    return cfg_d, start, icfg, ilc.Target(**cfg_d["target"])
+    return cfg_d, start, ilc.ILCConfig.from_dict(cfg_d["ilc"]), ilc.Target(**cfg_d["target"])
 
 
 def pending_trial(run: str | Path) -> int | None:
     """The trial whose command exists but whose log has not been ingested (None if none)."""
     run = Path(run)
     k = 1
-    while (run / "commands" / f"trial_{k:03d}.npz").exists():
-        if not (run / "trials" / f"trial_{k:03d}.npz").exists():
+    while ilc.command_path(run, k).exists():
+        if not ilc.trial_path(run, k).exists():
             return k
         k += 1
     return None
 
 
-def _finish(run: Path, k: int, start: ilc.Start, cfg: ilc.ILCConfig, target: ilc.Target) -> dict:
-    """Summary row of ingested trial k; unless it reached the target, make sure trial k+1's command exists."""
-    log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
-    sched = ilc.Schedule.of(start.command)
-    body_target = start.target_state(target)
-    row = ilc.summary_row(k, cfg.stage(k), log, body_target, sched.n, None)
-    updates_path = run / "updates.json"
-    updates = json.loads(updates_path.read_text()) if updates_path.exists() else {}
-    if not ilc.reached(row, cfg):
-        if not ilc.command_path(run, k + 1).exists():
-            model = srb.SRBParams.from_robot(start.command.q_ref[0])
-            nxt, report = ilc.next_command(log, ilc.load_command(run, k), body_target, sched, cfg.stage(k), cfg,
-                                           model, trial_index=k)
-            _write_command(run, k + 1, nxt, sched, overwrite=True)
-            updates[str(k)] = report
-            files.atomic_write_json(updates_path, updates)
-        row["qp_solve_s"] = updates.get(str(k), {}).get("qp_solve_s")
-    return row
+@dataclass
+class MotiveFiles:
+    """The trial source of the hardware path: trial ``k``'s log from its Motive CSV and robot log.
+
+    Only the pending trial ``k`` has files (None: no trial has; the loop then only completes pending
+    updates). The log must last up to the evaluation instant. Commands get their 1 kHz CSV.
+    """
+
+    k: int | None = None
+    mocap_csv: Path | None = None
+    robot_log_csv: Path | None = None
+    rigid_body: str = "Robot"
+    read_kw: dict = field(default_factory=dict)
+    run: str = ""
+    name: str = "hardware"
+
+    def trial(self, k: int, command: control.JumpCommand) -> trial.TrialLog | None:
+        """Trial k's log from the files (None for any other trial)."""
+        if k != self.k:
+            return None
+        take = mocap.read_take(self.mocap_csv, self.rigid_body, **self.read_kw)
+        rlog = mocap.read_robot_log(self.robot_log_csv) if self.robot_log_csv is not None else None
+        log = mocap.build_trial_log(take, rlog, meta={"run": self.run, "trial": k})
+        n = ilc.Schedule.of(command).n
+        if len(log) < n + 1:
+            raise ValueError(f"{self.mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
+                             f"{(n + 1) / 1000:.3f} s (up to the evaluation instant)")
+        return log
+
+    def command_csv(self, command: control.JumpCommand) -> bytes:
+        """The robot's 1 kHz command table."""
+        return command_csv(command)
 
 
-def _summary(run: Path, cfg_d: dict, start, cfg, target) -> dict:
-    rows, reached_at, k = [], None, 1
-    while (run / "trials" / f"trial_{k:03d}.npz").exists():
-        row = _finish(run, k, start, cfg, target)
-        rows.append(row)
-        if ilc.reached(row, cfg):
-            reached_at = k
-            break
-        k += 1
-    summary = {"method": cfg_d["method"], "target": target.to_dict(), "reached_at_trial": reached_at,
-               "trials": rows, "source": "hardware", "start": cfg_d["start"]}
-    files.atomic_write_json(run / "summary.json", summary)
-    return summary
+def _advance(run: Path, source: MotiveFiles) -> dict:
+    """The shared trial loop over the run's ingested trials (plus the source's); the next command after the last."""
+    cfg_d, start, cfg, target = _load(run)
+    setup = ilc.RunSetup(start, target, cfg, cfg_d["method"])
+    return ilc.run_trials(run, setup, source, max_trials=10 ** 6, update_after_last=True)
 
 
 def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path | None, rigid_body: str,
@@ -137,24 +142,17 @@ def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path
     from . import plots
 
     run = Path(run)
-    cfg_d, start, cfg, target = _load(run)
-    summary = _summary(run, cfg_d, start, cfg, target)  # completes any pending update
+    summary = _advance(run, MotiveFiles(run=str(run)))  # completes any pending update
     if summary["reached_at_trial"] is not None:
         raise RuntimeError(f"{run}: the target was reached at trial {summary['reached_at_trial']}")
     k = pending_trial(run)
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
-    take = mocap.read_take(mocap_csv, rigid_body, **read_kw)
-    rlog = mocap.read_robot_log(robot_log_csv) if robot_log_csv is not None else None
-    log = mocap.build_trial_log(take, rlog, meta={"run": str(run), "trial": k})
-    sched = ilc.Schedule.of(start.command)
-    if len(log) < sched.n + 1:
-        raise ValueError(f"{mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
-                         f"{(sched.n + 1) / 1000:.3f} s (up to the evaluation instant)")
-    log.save(run / "trials" / f"trial_{k:03d}.npz")
-    summary = _summary(run, cfg_d, start, cfg, target)
+    files_k = MotiveFiles(k, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv), rigid_body,
+                          dict(read_kw), str(run))
+    summary = _advance(run, files_k)
     row = summary["trials"][-1]
-    plots.plot_trial(log, run / "reports" / f"trial_{k:03d}.png",
+    plots.plot_trial(trial.TrialLog.load(ilc.trial_path(run, k)), run / "reports" / f"trial_{k:03d}.png",
                      title=f"hardware trial {k} (stage {row['stage']})")
     return row
 
@@ -237,8 +235,7 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
     file path's; the plant is the surrogate, simulation).
     """
     run = Path(run)
-    cfg_d, start, cfg, target = _load(run)
-    summary = _summary(run, cfg_d, start, cfg, target)
+    summary = _advance(run, MotiveFiles(run=str(run)))
     while summary["reached_at_trial"] is None and len(summary["trials"]) < max_trials:
         k = pending_trial(run)
         if k is None:

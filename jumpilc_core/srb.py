@@ -20,6 +20,12 @@ pose through the URDF leg kinematics, exactly as on hardware.
 
 :func:`lifted_matrix` builds the lifted G (rows of the chosen instants) by the recursion
 G_{t+1} = A G_t + [.. B_t ..]: never by matrix powers or nested dense loops.
+
+Leg kinematics of a moved body (used by the learner's leg-workspace rows and its joint-reference
+change): :func:`com_in_trunk` (the trunk CoM in the trunk frame, from the log), :func:`moved_trunk`
+(the trunk origin and pitch of the logged body moved by Delta x, the one CoM-to-origin transform),
+:func:`stance_leg_angles` (the leg posture that keeps a foot where the log measured it, by the URDF
+leg's inverse kinematics) and :func:`knee_heights`.
 """
 
 from __future__ import annotations
@@ -127,3 +133,50 @@ def predict_state_change(B: np.ndarray, du: np.ndarray, n: int, dt: float = 0.00
     for t in range(n):
         dx[t + 1] = A @ dx[t] + (B[t] @ du[t] if t < len(du) else 0.0)
     return dx
+
+
+# --------------------------------------------------------------------------------------------
+# Leg kinematics of a moved body (feet where the log measured them)
+# --------------------------------------------------------------------------------------------
+def com_in_trunk(log, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(x, z) of the trunk CoM in the trunk frame at instants t, m (world = origin + R b, pitch nose-down)."""
+    c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
+    wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]
+    return c * wx - s * wz, s * wx + c * wz
+
+
+def moved_trunk(log, t: np.ndarray, dx: np.ndarray):
+    """Trunk origin (world x, z, m) and cos/sin of the pitch of the logged body moved by ``dx`` at instants t.
+
+    ``dx`` (len(t), >= 3): the change of the CoM's (x, z, pitch). Returns (ox, oz, cos, sin); a trunk
+    point b (trunk frame x, z) is then at (ox + c b_x + s b_z, oz - s b_x + c b_z) in the world.
+    """
+    dbx, dbz = com_in_trunk(log, t)
+    th = log.pitch[t] + dx[:, 2]
+    c, s = np.cos(th), np.sin(th)
+    ox = log.x[t] + dx[:, 0] - (c * dbx + s * dbz)
+    oz = log.z[t] + dx[:, 1] - (-s * dbx + c * dbz)
+    return ox, oz, c, s
+
+
+def stance_leg_angles(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray,
+                      geometry: robot.LegGeometry):
+    """Thigh and calf angles (rad) of the ``pair`` leg with the body moved by ``dx`` and the foot at ``foot``.
+
+    ``foot`` (len(t), 2): world (x, z) of the foot centre, e.g. where trial k measured it. The URDF
+    leg's inverse kinematics (:meth:`jumpilc_core.robot.LegGeometry.inverse`, clamped to the calf range).
+    Returns (q1, q2, oz, cos, sin), the last three from :func:`moved_trunk`.
+    """
+    ox, oz, c, s = moved_trunk(log, t, dx)
+    rx, rz = foot[:, 0] - ox, foot[:, 1] - oz
+    q1, q2 = geometry.inverse(pair, c * rx - s * rz, s * rx + c * rz)
+    return q1, q2, oz, c, s
+
+
+def knee_heights(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray,
+                 params: robot.RobotParams | None = None) -> np.ndarray:
+    """World z (m) of the ``pair`` knee at instants t with the body moved by dx (len(t), 3: x, z, pitch), foot fixed."""
+    g = robot.leg_geometry(params)
+    q1, _, oz, c, s = stance_leg_angles(log, t, dx, pair, foot, g)
+    kx, kz = g.hip_x[pair] - g.thigh_length * np.sin(q1), g.hip_z[pair] - g.thigh_length * np.cos(q1)
+    return oz - s * kx + c * kz

@@ -364,7 +364,9 @@ def test_errors_after_an_early_touchdown_follow_the_flight():
     ff = np.zeros((len(t), 4, 3))
     ff[:20, :, 2] = 30.0
     ff[td:, :, 2] = 30.0
-    c = np.array(ilc.robot.load_description().links["trunk"].com)
+    from jumpilc_core import robot
+
+    c = np.array(robot.load_description().links["trunk"].com)
     quat = np.stack([np.cos(th / 2), 0 * th, np.sin(th / 2), 0 * th], axis=1)
     R = trial.quat_to_matrix(quat)
     rc = R @ c

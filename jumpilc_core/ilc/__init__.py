@@ -1,0 +1,109 @@
+"""The three-stage iterative learning controller (paper Sec. III-D) and learning runs.
+
+Where things are
+----------------
+* :mod:`.config` -- :class:`ILCConfig` (every setting), :class:`Schedule` (contact schedule, stage windows).
+* :mod:`.start` -- :class:`Target`, :class:`Start` (a TO reference or a skill), :func:`export_skill`.
+* :mod:`.error_signal` -- the errors the learner uses (:func:`learning_errors`).
+* :mod:`.constraints` -- one builder per constraint family of the QP.
+* :mod:`.problem` -- the QP as data (:class:`QPProblem`) and its builder.
+* :mod:`.solve` -- the solver call and the fallback policy.
+* :mod:`.check` -- the independent check of a solution.
+* :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.
+* :mod:`.run` -- the resumable trial loop with a pluggable trial source; simulated learning runs.
+* :mod:`.runfolder` -- the files of a run folder.
+
+Design
+------
+Data flow: reference or skill -> command (joint reference + force profile u_k) -> trial (simulated
+or hardware) -> trial log -> :func:`ilc_update` -> u_{k+1}. The update is a pure function of the
+trial log, the current force profile, the body reference and the stage; it never sees simulator state.
+
+The QP (sparse lifted form). Variables: the free input changes Delta_u (stance legs only, 1 ms,
+t < N_c) and the predicted state changes Delta_x_1..N of the SRB model (:mod:`jumpilc_core.srb`)
+with Delta_x_{t+1} = A Delta_x_t + B_{k,t} Delta_u_t as equality constraints. Cost:
+
+    sum_{t in S_i} (e_{k,t} - Delta_x_t)^T Q^e (e_{k,t} - Delta_x_t) + Delta_u^T Q^u Delta_u,
+
+e_{k,t} = x_ref,t - x_{k,t}, stage windows S1 = [1, N_c] (contact priority), S2 = [N_dc, N] (hybrid),
+S3 = {N} (goal priority); 'whole' = [1, N] (the ILC-MPC baseline). It is the paper's compact QP
+(W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e) without forming G: eliminating Delta_x gives exactly that
+QP (tested). Constraints on u_{k+1} = u_k + Delta_u: f_min <= f_z <= f_max and |f_x| <= mu f_z on
+scheduled stance legs, zero force on swing legs and in flight (those entries are not variables),
+and per motor the feed-forward torque T_{k,t} u_{k+1} (T = -J(q_{k,t})^T R_{k,t}^T / 2 per foot, the
+controller's map) within the torque limit and the battery band at the measured joint speed
+[(-V - sigma qd)/rho, (V - sigma qd)/rho]. Solved with qpsolvers + OSQP (tight tolerances,
+polishing) or Clarabel; every constraint is then re-checked by independent code
+(:func:`check_force_profile`). Default solver: Clarabel (interior point), because on this QP
+(2000 input variables, 10^4 constraint rows) OSQP needed about 1000 ADMM iterations for 1e-6
+accuracy in Stage III (0.3 s) and did not converge within 50000 in Stage I, while Clarabel solves
+every stage to 1e-10 in 0.15-0.25 s; both give the same solution (tested).
+
+Additions to the paper's QP, each measured necessary on our MuJoCo plant and each switchable in
+:class:`ILCConfig` (:meth:`ILCConfig.paper_literal` switches them all off: the paper's QP as written):
+
+* **The joint reference follows the learned forces** (``follow_reference``). With the joint PD
+  (Kp 100, Kd 2) tracking a fixed q_d, a commanded force change barely reaches the ground: the PD
+  pins the stance kinematics, and the take-off is stroke-limited (bench/ilc_sensitivity.py: +10 N
+  commanded on the rear legs gave -1.4 N measured; the learner then stalled at e.g. 5 cm and 6 deg
+  off after 20 trials). So, with the force update, the stance legs' reference moves by Delta q: the
+  SRB-predicted body change Delta x_t put over the feet where trial k measured them, through the
+  URDF leg's inverse kinematics (:func:`joint_reference_change`; the offset fades out over 60 ms
+  after each leg's scheduled lift-off). The skill's joint reference is still reused for transfer
+  (no new trajectory optimisation); the learner adapts it along with the forces.
+* **Leg workspace** (``reach_margin``, ``knee_margin``): the predicted stance motion keeps each
+  stance foot within the leg's reach at the calf-joint limit (:func:`reach_constraints`) and each
+  knee above the ground (:func:`knee_constraints`), both linearised at trial k. Without the first,
+  the foot leaves the ground before the schedule and the fixed-schedule SRB model no longer holds;
+  without the second, the deeper crouch that a longer or higher jump asks for puts the knees on the
+  ground (box (50, 20) cm from the 40 cm skill: knee contact in all 8 trials it took).
+* **Stance trust region** (``stance_trust``): a small weight on the predicted stance-motion change
+  (x, z, pitch per 1 ms instant) keeps each step near the motion the legs just showed they can make.
+* **Errors after an early touch-down from the flight model** (``ballistic_after_touchdown``,
+  :func:`learning_errors`): a trial that lands before N is measured at N in its landing (legs
+  compressing, impact pitch rates of several rad/s), which no force profile can steer through the
+  SRB flight model; the learner continues the last airborne state ballistically instead. Summary
+  errors stay as measured at N. Without it, transfer from the 40 cm skill stalled at about 5 cm on
+  forward 60 cm (the goal-stage cost was dominated by the impact pitch rate).
+* **A moved target gets the matching final velocity** (:meth:`Start.target_state`): the final
+  velocities change by the position change over the scheduled flight time.
+* **Band relaxed where trial k's speeds leave it empty**: if u_k itself is outside some motor's
+  battery band at the joint speeds trial k reached (near lift-off, where back-EMF leaves a fast calf
+  no driving torque), the strict QP is infeasible; it is then re-solved with those rows allowed to
+  stay as far outside as u_k, on the same side (``band_rows_relaxed`` in the report), and checked
+  with the same allowance.
+
+Q^u is per ``qu_dt`` = 10 ms of force (the paper's reference grid) and scaled to the 1 ms samples
+(:meth:`ILCConfig.qu_at`), so the cost of a profile does not depend on its resolution. Its default is
+3e-6, not the paper's 1e-5: with 1e-5 the goal stage corrects only a fifth to a third of the error
+per trial on our plant. The value was chosen on tasks outside the acceptance set: forward 45 and
+55 cm, box (60, 10) cm, forward 60 cm on soft ground from the 40 cm skill, and box (60, 30) cm from
+the 60 cm skill. 1e-5, 5e-6, 3.3e-6 and 2e-6 were compared, and smaller was faster on all of them.
+On targets far from the skill (box (50, 40) and (60, 30) cm, forward 70 cm from the 40 cm skill),
+the smaller values were less stable, so the default is not the smallest value tried. ``--qu`` sets
+it; ``--paper-literal`` uses 1e-5 per 1 ms sample.
+
+Runs (:func:`learn`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
+executed: joint reference and forces), ``trials/trial_NNN.npz`` (trial logs), ``forces/u_NNN.npy``
+(each trial's force profile), ``updates.json`` (QP reports) and ``summary.json``; atomic writes,
+nothing overwritten, a killed run resumes from its last complete trial with identical results.
+Errors reported as actual minus target at t = N (the paper's figures): e_x, e_z (cm), e_theta (deg).
+"""
+
+from .check import check_force_profile
+from .config import STAGES, ILCConfig, ILCError, Schedule
+from .constraints import input_constraints, knee_constraints, reach_constraints, torque_bounds, torque_map
+from .error_signal import body_errors, learning_errors
+from .problem import Layout, QPProblem, build_problem
+from .run import METHODS, RunSetup, SimulatedTrials, TrialSource, learn, plant_for, reached, run_trials, summary_row
+from .runfolder import command_path, load_command, load_reports, save_command, trial_path
+from .start import Start, Target, export_skill
+from .update import condensed_update, ilc_update, joint_reference_change, next_command
+from ..srb import knee_heights
+
+__all__ = ["STAGES", "ILCConfig", "ILCError", "Schedule", "Start", "Target", "export_skill", "body_errors",
+           "learning_errors", "input_constraints", "knee_constraints", "reach_constraints", "torque_bounds",
+           "torque_map", "knee_heights", "Layout", "QPProblem", "build_problem", "check_force_profile",
+           "ilc_update", "condensed_update", "joint_reference_change", "next_command", "METHODS", "RunSetup",
+           "SimulatedTrials", "TrialSource", "learn", "plant_for", "reached", "run_trials", "summary_row",
+           "command_path", "load_command", "load_reports", "save_command", "trial_path"]

@@ -1,0 +1,180 @@
+"""The constraint rows of the learner's QP, one builder per family.
+
+On the free input changes Delta_u (stance legs, t-major; see :class:`jumpilc_core.ilc.problem.Layout`):
+force bounds f_min <= f_z <= f_max (variable bounds), the friction cone |f_x| <= mu f_z, and per
+motor the feed-forward torque within the torque limit and the battery band at the measured joint
+speed (family "torque/voltage"). On the predicted state changes Delta_x_t: the leg reach
+(:func:`reach_constraints`) and the knee clearance (:func:`knee_constraints`), both linearised at
+trial k. The SRB dynamics rows (equalities) are built in :mod:`jumpilc_core.ilc.problem`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import robot, srb, trial
+from .config import ILCConfig, Schedule
+
+
+def torque_map(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None) -> np.ndarray:
+    """(n_c, 4 legs, 3 joints, 2) coefficients C with tau_ff[leg] = C[leg] @ (u_pair_x, u_pair_z), N*m per N.
+
+    The controller's map: each foot gets half its pair's force, tau = -J(q)^T R^T (u/2), with the
+    log's measured joint angles and trunk orientation (vectorised numpy; the kernel is in control).
+    """
+    desc = robot.load_description(params)
+    g = robot.leg_geometry(params)
+    l1, l2 = g.thigh_length, g.calf_length
+    R = trial.quat_to_matrix(log.base_quat[:n_c])  # world <- trunk
+    out = np.empty((n_c, 4, 3, 2))
+    q = log.q[:n_c].reshape(n_c, 4, 3)
+    for leg_i, leg in enumerate(robot.LEGS):
+        ly = desc.joint(f"{leg}_thigh_joint").xyz[1]
+        q0, q1, q2 = q[:, leg_i, 0], q[:, leg_i, 1], q[:, leg_i, 2]
+        s0, c0, s1, c1 = np.sin(q0), np.cos(q0), np.sin(q1), np.cos(q1)
+        s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
+        pz = -l1 * c1 - l2 * c12
+        J = np.zeros((n_c, 3, 3))
+        J[:, 1, 0] = -s0 * ly - c0 * pz
+        J[:, 2, 0] = c0 * ly - s0 * pz
+        d1x, d1z, d2x, d2z = -l1 * c1 - l2 * c12, l1 * s1 + l2 * s12, -l2 * c12, l2 * s12
+        J[:, 0, 1], J[:, 1, 1], J[:, 2, 1] = d1x, -s0 * d1z, c0 * d1z
+        J[:, 0, 2], J[:, 1, 2], J[:, 2, 2] = d2x, -s0 * d2z, c0 * d2z
+        M = -0.5 * np.einsum("tji,tkj->tik", J, R)  # -J^T R^T / 2 : (n_c, 3 joints, 3 world axes)
+        out[:, leg_i] = M[:, :, [0, 2]]
+    return out
+
+
+def torque_bounds(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None):
+    """(lo, hi) per motor (n_c, 12), N*m: torque limit and battery band at the log's joint speeds."""
+    p = params or robot.RobotParams.default()
+    qd = log.qd[:n_c]
+    lo = np.maximum(-p.torque_limit, (-p.battery_voltage - p.sigma * qd) / p.rho)
+    hi = np.minimum(p.torque_limit, (p.battery_voltage - p.sigma * qd) / p.rho)
+    return lo, np.maximum(hi, lo)
+
+
+def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig,
+                      params: robot.RobotParams | None = None):
+    """Constraints on the free input changes: (G, h, lb, ub, families) with G du <= h and lb <= du <= ub.
+
+    Columns are the free entries of u (stance legs, t-major); rows: friction cone (2 per stance leg
+    and instant) and per-motor feed-forward torque within the torque limit and battery band (2 per
+    motor of a stance leg and instant); bounds: f_min <= f_z <= f_max. ``families`` names each row.
+    """
+    import scipy.sparse as sp
+
+    n_c = sched.n_c
+    mask = sched.stance_mask()
+    free = np.flatnonzero(mask.ravel())
+    nu = len(free)
+    col_of = -np.ones(n_c * 4, int)
+    col_of[free] = np.arange(nu)
+    G_rows, G_cols, G_vals, h, families = [], [], [], [], []
+    r = 0
+    lb = np.full(nu, -np.inf)
+    ub = np.full(nu, np.inf)
+
+    def add_rows(cx, cz, ax, az, rhs, family):
+        nonlocal r
+        k = len(rhs)
+        G_rows.extend([r + np.arange(k)] * 2)
+        G_cols.extend([cx, cz])
+        G_vals.extend([ax, az])
+        h.append(rhs)
+        families.extend([family] * k)
+        r += k
+
+    for pair in (0, 1):
+        ts = np.flatnonzero(mask[:, 2 * pair])
+        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
+        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
+        lb[cz] = cfg.f_min - uz
+        ub[cz] = cfg.f_max - uz
+        for sgn in (1.0, -1.0):  # sgn*ux - mu*uz <= 0
+            add_rows(cx, cz, np.full(len(ts), sgn), np.full(len(ts), -cfg.mu), -(sgn * ux - cfg.mu * uz), "friction")
+    C = torque_map(log, n_c, params)
+    lo, hi = torque_bounds(log, n_c, params)
+    for leg in range(4):
+        pair = 0 if leg < 2 else 1
+        ts = np.flatnonzero(mask[:, 2 * pair])
+        cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
+        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
+        for j in range(3):
+            ax, az = C[ts, leg, j, 0], C[ts, leg, j, 1]
+            tau_k = ax * ux + az * uz
+            for sgn, bound in ((1.0, hi[ts, 3 * leg + j]), (-1.0, -lo[ts, 3 * leg + j])):
+                add_rows(cx, cz, sgn * ax, sgn * az, bound - sgn * tau_k, "torque/voltage")
+    G = sp.csc_matrix((np.concatenate(G_vals), (np.concatenate(G_rows), np.concatenate(G_cols))), shape=(r, nu))
+    return G, np.concatenate(h), lb, ub, families
+
+
+def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
+                      params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Linearised leg-reach limits on the predicted state change: rows (t, c, r) with c . Delta_x_t[:3] <= r.
+
+    For every scheduled stance instant 1 <= t < end of each 2D leg, the hip-to-foot distance of the
+    predicted body (feet where trial k measured them) stays ``margin`` (m) inside the leg's reach at
+    the calf-joint limit: n_t . (Delta_p + d hip/d pitch Delta_pitch) <= d_max - margin - |h_t|, with
+    h_t the measured hip-to-foot vector and n_t = h_t / |h_t| (world x, z). Without it the learner can
+    ask for a stance motion the leg cannot make, and the foot leaves the ground before the schedule.
+    """
+    g = robot.leg_geometry(params)
+    l1, l2 = g.thigh_length, g.calf_length
+    d_max = float(np.sqrt(l1 ** 2 + l2 ** 2 + 2 * l1 * l2 * np.cos(g.calf_range[1])))
+    feet = srb.foot_positions(log, params)
+    T, C, R = [], [], []
+    for i, (pair, end) in enumerate((("front", sched.n_dc), ("rear", sched.n_c))):
+        t = np.arange(1, end)
+        c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
+        dbx, dbz = srb.com_in_trunk(log, t)
+        vx, vz = g.hip_x[pair] - dbx, g.hip_z[pair] - dbz  # CoM -> hip, trunk frame
+        hx = log.x[t] + c * vx + s * vz - feet[t, i, 0]
+        hz = log.z[t] - s * vx + c * vz - feet[t, i, 1]
+        dist = np.hypot(hx, hz)
+        nx, nz = hx / dist, hz / dist
+        dthx, dthz = -s * vx + c * vz, -c * vx - s * vz  # d hip_world / d pitch
+        T.append(t)
+        C.append(np.stack([nx, nz, nx * dthx + nz * dthz], axis=1))
+        R.append(d_max - margin - dist)
+    return np.concatenate(T), np.concatenate(C), np.concatenate(R)
+
+
+def knee_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
+                     params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Linearised knee clearance on the predicted state change: rows (t, c, r) with c . Delta_x_t[:3] <= r.
+
+    For every scheduled stance instant of each 2D leg, the knee (thigh capsule) of the predicted
+    body, with the foot where trial k measured it and the leg posture from the inverse kinematics,
+    stays ``margin`` (m) above the ground under the foot (foot centre minus foot radius): the deep
+    crouch a longer jump asks for must not put the knees on the ground. Derivatives by central
+    differences of :func:`knee_heights` (1e-5 m, rad).
+    """
+    p = params or robot.RobotParams.default()
+    feet = srb.foot_positions(log, params)
+    T, C, R = [], [], []
+    h = 1e-5
+    for i, (pair, end) in enumerate((("front", sched.n_dc), ("rear", sched.n_c))):
+        t = np.arange(1, end)
+        foot = feet[t, i]
+        z0 = srb.knee_heights(log, t, np.zeros((len(t), 3)), pair, foot, params)
+        grad = np.empty((len(t), 3))
+        for j in range(3):
+            d = np.zeros((len(t), 3))
+            d[:, j] = h
+            grad[:, j] = (srb.knee_heights(log, t, d, pair, foot, params)
+                          - srb.knee_heights(log, t, -d, pair, foot, params)) / (2 * h)
+        floor = foot[:, 1] - p.foot_radius + p.thigh_capsule_radius + margin
+        T.append(t)
+        C.append(-grad)
+        R.append(z0 - floor)
+    return np.concatenate(T), np.concatenate(C), np.concatenate(R)
+
+
+def state_rows(layout, t: np.ndarray, c: np.ndarray, nvar: int):
+    """Sparse rows c . Delta_x_t[:3] on the QP variables (one row per entry of t)."""
+    import scipy.sparse as sp
+
+    m = len(t)
+    return sp.csc_matrix((c.ravel(), (np.repeat(np.arange(m), 3), (layout.ix(t)[:, None] + np.arange(3)).ravel())),
+                         shape=(m, nvar))

@@ -1,0 +1,253 @@
+"""Learning runs: one resumable trial loop, fed by a pluggable trial source (simulator or hardware files).
+
+:func:`run_trials` is the loop shared by simulated learning (:func:`learn`, source
+:class:`SimulatedTrials`) and the hardware path (:mod:`jumpilc_core.hardware`, whose source reads a
+Motive CSV and a robot log). For each trial k: the command k from the run folder; the log k from
+the folder if it is there, else from the source (saved at once); the summary row; unless the
+target is reached, the update (read back from ``updates.json`` if the folder already holds its
+command k+1, else computed and written). A source that has no log for trial k yet (hardware: not
+executed) ends the loop. A killed run resumes from its last complete trial with identical results.
+Errors are reported as actual minus target at t = N (the paper's figures): e_x, e_z (cm), e_theta (deg).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+
+from .. import control, files, robot, srb, trial
+from .config import ILCConfig, ILCError, Schedule
+from .error_signal import body_errors
+from .runfolder import command_path, load_command, load_reports, save_command, trial_path
+from .start import Start, Target
+from .update import next_command
+
+METHODS = ("proposed", "ilc-mpc", "pd-ilc")
+"""Learning methods of :func:`learn`: this package's three-stage ILC and the two baselines of
+:mod:`jumpilc_core.baselines` (ILC-MPC: the same QP, one whole-trajectory window; PD-type ILC)."""
+
+
+def plant_for(target: Target, ground=None, payload_kg: float = 0.0, mode: str = "3d", params=None):
+    """The plant configuration of a target: ground, payload, and a box under the landing for z > 0."""
+    from .. import sim, to
+
+    ground = ground or sim.Ground.hard()
+    box = to.box_for(to.JumpTask(target.x, target.z, target.pitch), to.TOConfig(), params) if target.z > 0 else None
+    return sim.PlantConfig(mode=mode, ground=ground, boxes=() if box is None else (box,),
+                           payload=sim.Payload(payload_kg) if payload_kg > 0 else None,
+                           robot=params or robot.RobotParams.default())
+
+
+def summary_row(k: int, stage: int, log: trial.TrialLog, body_target: np.ndarray, n: int,
+                report: dict | None) -> dict:
+    """One summary row of trial k: errors at t = N (actual - target; cm, deg) and safety figures."""
+    e = -body_errors(log, body_target, n)[n]
+    ratio = trial.max_friction_ratio(log.foot_force, min_normal=1.0)
+    lp = log.meta.get("landing_pitch")
+    return {"k": k, "stage": stage, "e_x_cm": 100 * float(e[0]), "e_z_cm": 100 * float(e[1]),
+            "e_theta_deg": float(np.rad2deg(e[2])), "landing_pitch_deg": None if lp is None else float(np.rad2deg(lp)),
+            "bad_landing": log.bad_landing, "crashed": log.crashed,
+            "qp_solve_s": None if report is None else report["qp_solve_s"],
+            "max_abs_torque_nm": float(np.abs(log.tau_applied).max()),
+            "max_abs_voltage_v": float(np.abs(log.voltage).max()), "max_friction_ratio": ratio}
+
+
+def reached(row: dict, cfg: ILCConfig) -> bool:
+    """Whether a trial's errors are within the tolerances."""
+    return (abs(row["e_x_cm"]) <= 100 * cfg.tol_x and abs(row["e_z_cm"]) <= 100 * cfg.tol_z
+            and abs(row["e_theta_deg"]) <= np.rad2deg(cfg.tol_pitch))
+
+
+# ============================================================================================
+# Trial sources
+# ============================================================================================
+class TrialSource(Protocol):
+    """Where trial logs come from. ``name`` goes into the summary's "source"."""
+
+    name: str
+
+    def trial(self, k: int, command: control.JumpCommand) -> trial.TrialLog | None:
+        """Trial k's log for ``command``, or None if it is not available (yet)."""
+
+    def command_csv(self, command: control.JumpCommand) -> bytes | None:
+        """The command file a robot reads (1 kHz CSV), or None if the source needs none."""
+
+
+@dataclass
+class SimulatedTrials:
+    """Trials on a simulated plant (MuJoCo), the controller in the loop; labelled simulation."""
+
+    plant_config: object
+    controller_config: control.ControllerConfig
+    duration: float
+    meta: dict = field(default_factory=dict)
+    name: str = "simulation"
+    _plant: object = None
+
+    def trial(self, k: int, command: control.JumpCommand) -> trial.TrialLog:
+        """Simulate trial k (one plant for the whole run, reset at each trial)."""
+        from .. import sim
+
+        if self._plant is None:
+            self._plant = sim.Plant(self.plant_config)
+        return sim.run_trial(self._plant, command, self.duration, self.controller_config,
+                             meta={**self.meta, "trial": k})
+
+    def command_csv(self, command: control.JumpCommand) -> None:
+        """No command file: the simulator reads the command directly."""
+        return None
+
+
+# ============================================================================================
+# The loop
+# ============================================================================================
+@dataclass(frozen=True)
+class RunSetup:
+    """What a learning run needs besides its folder: start, target, learner and method settings."""
+
+    start: Start
+    target: Target
+    cfg: ILCConfig
+    method: str = "proposed"
+    pd_config: object = None  # baselines.PDILCConfig for method "pd-ilc"
+
+
+def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource) -> trial.TrialLog | None:
+    """Trial k's log from the run folder, else from the source (then saved); None if the source has none."""
+    path = trial_path(out, k)
+    if path.exists():
+        return trial.TrialLog.load(path)
+    log = source.trial(k, cmd)
+    if log is not None:
+        log.save(path)
+    return log
+
+
+def _update(out: Path, k: int, log: trial.TrialLog, cmd: control.JumpCommand, setup: RunSetup, reports: dict,
+            source: TrialSource, sched: Schedule, body_target: np.ndarray, model: srb.SRBParams) -> dict:
+    """The update after trial k: read back if command k+1 and its report exist, else computed and written."""
+    from .. import baselines
+
+    if command_path(out, k + 1).exists() and str(k) in reports:
+        return reports[str(k)]
+    model_params = robot.RobotParams.default()  # the learner's model: the nominal robot
+    if setup.method == "pd-ilc":
+        tau, report = baselines.pd_ilc_update(log, cmd, sched.n, setup.pd_config, model_params)
+        nxt = cmd.with_tau_j(tau, trial=k + 1)
+    else:
+        nxt, report = next_command(log, cmd, body_target, sched, setup.cfg.stage(k), setup.cfg, model, model_params,
+                                   trial_index=k)
+    save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
+    reports[str(k)] = report
+    files.atomic_write_json(out / "updates.json", reports)
+    return report
+
+
+def _row(k: int, log: trial.TrialLog, cmd: control.JumpCommand, setup: RunSetup, body_target, sched) -> dict:
+    """Summary row of trial k (the PD-type ILC's has no stage and its joint-tracking criterion)."""
+    from .. import baselines
+
+    row = summary_row(k, setup.cfg.stage(k), log, body_target, sched.n, None)
+    if setup.method == "pd-ilc":
+        row["stage"] = None  # no stages
+        row["joint_err_rad"] = baselines.tracking_criterion(log, cmd, sched.n)
+    return row
+
+
+def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials: int = 20, *,
+               stop_when_reached: bool = True, update_after_last: bool = False, on_trial=None) -> dict:
+    """Run (or resume) the trials of run folder ``out`` (its command 1 written); write and return its summary.
+
+    Trials 1..``max_trials``; the update after the last one is made only with ``update_after_last``
+    (the hardware path: the robot may go on). ``on_trial(row)`` is called after each trial.
+    """
+    out = Path(out)
+    (out / "trials").mkdir(parents=True, exist_ok=True)
+    start, cfg = setup.start, setup.cfg
+    sched = Schedule.of(start.command)
+    body_target = start.target_state(setup.target)
+    model = srb.SRBParams.from_robot(start.command.q_ref[0], robot.RobotParams.default())
+    reports = load_reports(out)
+    rows: list[dict] = []
+    reached_at = None
+    for k in range(1, max_trials + 1):
+        cmd = load_command(out, k)
+        log = _trial_log(out, k, cmd, source)
+        if log is None:
+            break
+        row = _row(k, log, cmd, setup, body_target, sched)
+        done = reached(row, cfg)
+        if reached_at is None and done:
+            reached_at = k
+        if (not done or not stop_when_reached) and (k < max_trials or update_after_last):
+            report = _update(out, k, log, cmd, setup, reports, source, sched, body_target, model)
+            row["qp_solve_s"] = report["qp_solve_s"]
+        rows.append(row)
+        if on_trial is not None:
+            on_trial(row)
+        if done and stop_when_reached:
+            break
+    summary = {"method": setup.method, "target": setup.target.to_dict(), "reached_at_trial": reached_at,
+               "trials": rows, "tolerances": {"x_cm": 100 * cfg.tol_x, "z_cm": 100 * cfg.tol_z,
+                                              "theta_deg": float(np.rad2deg(cfg.tol_pitch))},
+               "source": source.name, "start": {"kind": start.kind, "path": start.source, "digest": start.digest}}
+    files.atomic_write_json(out / "summary.json", summary)
+    return summary
+
+
+# ============================================================================================
+# Simulated learning
+# ============================================================================================
+def _check_config(out: Path, config: dict) -> None:
+    """Write ``config.json``, or refuse a folder that holds a run with a different configuration."""
+    cfg_path = out / "config.json"
+    if cfg_path.exists():
+        old = json.loads(cfg_path.read_text())
+        old_cmp = {k: v for k, v in old.items() if k != "code_version"}
+        if files.to_json(old_cmp) != files.to_json(config):
+            raise ILCError(f"{out} holds a run with a different configuration; use another --out")
+    else:
+        files.atomic_write_json(cfg_path, {**config, "code_version": files.code_version()})
+
+
+def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg: ILCConfig | None = None,
+          controller_config: control.ControllerConfig | None = None, max_trials: int = 20,
+          duration: float = 1.5, method: str = "proposed", on_trial=None, pd_config=None,
+          stop_when_reached: bool = True) -> dict:
+    """Run (or resume) a simulated learning run into folder ``out``; return its summary dict.
+
+    ``method``: one of :data:`METHODS` ("ilc-mpc" forces ``cfg.stages = "whole"``; "pd-ilc" learns
+    a joint-torque feed-forward with ``pd_config``, a :class:`jumpilc_core.baselines.PDILCConfig`).
+    ``on_trial(row)`` is called after each trial (progress reporting). With ``stop_when_reached``
+    False the run goes on to ``max_trials`` (the comparison tables report trials 1, 5, ..., 20);
+    ``reached_at_trial`` is still the first trial within the tolerances.
+    """
+    from .. import baselines
+
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
+    out = Path(out)
+    cfg = cfg or ILCConfig()
+    if method == "ilc-mpc":
+        cfg = dataclasses.replace(cfg, stages="whole")
+    pd_config = pd_config or baselines.PDILCConfig()
+    plant_config = plant_config or plant_for(target)
+    controller_config = controller_config or control.ControllerConfig()
+    config = {"method": method, "target": target.to_dict(),
+              "start": {"kind": start.kind, "path": start.source, "digest": start.digest},
+              "plant": plant_config.to_dict(), "ilc": cfg.to_dict(), "controller": controller_config.to_dict(),
+              "duration_s": duration}
+    if method == "pd-ilc":
+        config["pd_ilc"] = pd_config.to_dict()
+    _check_config(out, config)
+    sched = Schedule.of(start.command)
+    if not command_path(out, 1).exists():  # absent or half-written (killed before the npz): same content
+        save_command(out, 1, start.command.with_u(start.command.u[: sched.n_c], trial=1), sched, overwrite=True)
+    source = SimulatedTrials(plant_config, controller_config, duration, {"run": str(out), "method": method})
+    return run_trials(out, RunSetup(start, target, cfg, method, pd_config), source, max_trials,
+                      stop_when_reached=stop_when_reached, on_trial=on_trial)

@@ -1,0 +1,120 @@
+"""What a learning run starts from and aims at: :class:`Target`, :class:`Start` (a TO reference or a skill), skills.
+
+A skill (:func:`export_skill`) is a learned jump: the force profile and joint reference of a run's
+reached (or last) trial, with the body trajectories, for simple-to-hard transfer (Stage III only).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import control, files, trial
+from .config import ILCError, Schedule
+from .runfolder import load_command, trial_path
+
+
+@dataclass(frozen=True)
+class Target:
+    """A jump target in the paper's (x, z) notation: forward distance x (m), landing height z (m), pitch (rad)."""
+
+    x: float
+    z: float = 0.0
+    pitch: float = 0.0
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (SI units)."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True, eq=False)
+class Start:
+    """What a learning run starts from: a command (joint reference, u_1), the body reference, its own target."""
+
+    command: control.JumpCommand
+    body_ref: np.ndarray  # (N+1, 6) at 1 ms, x from the start
+    source_target: Target
+    kind: str  # 'reference' or 'skill'
+    source: str  # file it came from
+    digest: str
+
+    @classmethod
+    def from_reference(cls, path: str | Path) -> "Start":
+        """From a trajectory-optimised reference file (``to.Reference``)."""
+        from .. import to
+
+        ref = to.Reference.load(path)
+        body = ref.body_1ms()
+        body[:, 0] -= body[0, 0]
+        task = ref.meta["task"]
+        surface = task["z"] if task.get("box_height") is None else task["box_height"]
+        return cls(ref.to_command(), body, Target(task["x"], surface, task.get("pitch", 0.0)), "reference",
+                   str(path), ref.meta.get("digest", ""))
+
+    @classmethod
+    def from_skill(cls, path: str | Path) -> "Start":
+        """From a skill exported by :func:`export_skill`."""
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta_json"]))
+            cmd = control.JumpCommand.from_arrays(z, name=meta.get("name", "skill"), meta={"source": "skill"})
+            body = np.array(z["body_ref"])
+        t = meta["target"]
+        return cls(cmd, body, Target(t["x"], t["z"], t["pitch"]), "skill", str(path), meta["digest"])
+
+    @classmethod
+    def from_config(cls, start: dict) -> "Start":
+        """From a run's ``config.json`` 'start' entry ({'kind': 'reference'|'skill', 'path': ...})."""
+        return cls.from_reference(start["path"]) if start["kind"] == "reference" else cls.from_skill(start["path"])
+
+    def target_state(self, target: Target) -> np.ndarray:
+        """The body reference with its final state moved to ``target``: (N+1, 6), SI units.
+
+        x and z are shifted by the difference between the targets and the pitch is set to the target's.
+        The final velocities change by the same differences divided by the scheduled flight time
+        (from the end of contact to N). A ballistic flight of that length ends displaced by
+        Delta p when it starts with Delta v = Delta p / T_flight; the flight keeps that velocity
+        change, and it holds for pitch too (constant pitch rate). Without it, the goal stage weighs a
+        final velocity that belongs to the source jump. The learner then settles where the velocity
+        and position errors balance, e.g. about 0.8 cm short on forward 60 cm from a 40 cm skill.
+        """
+        sched = Schedule.of(self.command)
+        t_flight = (sched.n - sched.n_c) * sched.dt
+        body = self.body_ref.copy()
+        d = np.array([target.x - self.source_target.x, target.z - self.source_target.z,
+                      target.pitch - body[-1, 2]])
+        body[-1, :3] += d
+        if t_flight > 0:
+            body[-1, 3:] += d / t_flight
+        return body
+
+
+def export_skill(run: str | Path, out: str | Path) -> Path:
+    """Save a run's learned jump (last trial's force profile, joint reference, body trajectories) as a skill."""
+    run = Path(run)
+    cfg = json.loads((run / "config.json").read_text())
+    summary = json.loads((run / "summary.json").read_text())
+    rows = summary["trials"]
+    if not rows:
+        raise ILCError(f"{run}: no trials to export")
+    k = summary.get("reached_at_trial") or rows[-1]["k"]
+    start = Start.from_config(cfg["start"])
+    cmd = load_command(run, k)
+    log = trial.TrialLog.load(trial_path(run, k))
+    target = Target(**cfg["target"])
+    body_ref = start.target_state(target)
+    meta = {"name": Path(out).stem, "target": target.to_dict(), "from_run": str(run), "trial": k,
+            "reached": summary.get("reached_at_trial") is not None, "source": cfg["start"],
+            "code_version": files.code_version()}
+    arrays = {**cmd.to_arrays(), "body_ref": body_ref, "body_actual": log.body_state()}
+    h = hashlib.sha256(cmd.digest().encode())  # the learned profile and joint reference
+    h.update(files.to_json(meta).encode())
+    meta["digest"] = h.hexdigest()[:16]  # content hash of the learned profile and its provenance
+    arrays["meta_json"] = np.array(files.to_json(meta))
+    files.atomic_write_npz(out, arrays)
+    files.atomic_write_json(Path(out).with_suffix(".json"), meta)
+    return Path(out)

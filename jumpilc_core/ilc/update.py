@@ -1,0 +1,120 @@
+"""One learning update: trial k's log and command -> trial k+1's force profile (and joint reference).
+
+:func:`ilc_update` builds the QP (:func:`jumpilc_core.ilc.problem.build_problem`), solves it with the
+fallback policy (:func:`jumpilc_core.ilc.solve.solve`), checks the result independently
+(:mod:`jumpilc_core.ilc.check`) and returns u_{k+1} with a report. :func:`next_command` adds the
+joint-reference change (:func:`joint_reference_change`). :func:`condensed_update` is the paper's
+dense compact QP, kept as the reference formulation for tests and benchmarks.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .. import control, robot, srb, trial
+from .check import check_force_profile
+from .config import STAGES, ILCConfig, ILCError, Schedule
+from .constraints import input_constraints
+from .error_signal import learning_errors
+from .problem import build_problem
+from .solve import solve
+
+
+def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
+               cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
+               trial_index: int | None = None) -> tuple[np.ndarray, dict]:
+    """One learning step: the next force profile u_{k+1} (n_c, 4) and a report (errors, solve time, checks)."""
+    name = f"trial {trial_index}" if trial_index is not None else "this trial"
+    t0 = time.perf_counter()
+    problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name)
+    build_s = time.perf_counter() - t0
+    out = solve(problem, cfg, name)
+    lay, z, n, n_c, dt = problem.layout, out.z, sched.n, sched.n_c, sched.dt
+    uk = np.asarray(u_k, float).reshape(n_c, 4)
+    u_next = uk + lay.input_change(z)
+    u_next[~sched.stance_mask()] = 0.0
+    checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=uk if out.n_relaxed else None)
+    bad = {k: v for k, v in checks.items() if v > cfg.check_tol}
+    if bad:
+        raise ILCError(f"{name}: the QP solution violates {', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
+    dxn = lay.state_change(z)[-1].copy()  # Delta_x at N_c, carried through the flight
+    dxn[:3] += (n - n_c) * dt * dxn[3:]
+    e = problem.errors
+    report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "n_variables": int(lay.nu + lay.nx),
+              "n_input_variables": int(lay.nu), "checks": checks, "band_rows_relaxed": out.n_relaxed,
+              "predicted_final_error": (dxn - e[n]).tolist(), "solver": out.solver}
+    return u_next, report
+
+
+def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
+                     cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None) -> np.ndarray:
+    """The paper's compact QP with the dense condensed Hessian W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e.
+
+    Same constraints as :func:`ilc_update`; slow at 1 ms (seconds), kept as the reference
+    formulation for tests and benchmarks. Returns u_{k+1} (n_c, 4).
+    """
+    import qpsolvers
+    import scipy.sparse as sp
+
+    uk = np.asarray(u_k, float).reshape(sched.n_c, 4)
+    mask = sched.stance_mask()
+    free = np.flatnonzero(mask.ravel())
+    e = learning_errors(log, body_ref, sched.n, cfg.ballistic_after_touchdown)
+    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params)
+    win = sched.window(stage)
+    G = srb.lifted_matrix(B, win, sched.dt)[:, :, free].reshape(-1, len(free))
+    Q = np.tile(np.asarray(cfg.qe, float), len(win))
+    W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu_at(sched.dt) * np.eye(len(free)))
+    h = -2 * G.T @ (Q * e[win].ravel())
+    Gin, hin, lb, ub, _ = input_constraints(log, uk, sched, cfg, params)
+    z = qpsolvers.solve_qp(sp.csc_matrix(W), h, Gin, hin, lb=lb, ub=ub, solver="clarabel")
+    if z is None:
+        raise ILCError(f"the condensed {STAGES[stage]} QP failed")
+    du = np.zeros(sched.n_c * 4)
+    du[free] = z
+    return uk + du.reshape(sched.n_c, 4)
+
+
+def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
+                           params: robot.RobotParams | None = None, blend_s: float = 0.06) -> np.ndarray:
+    """Delta q_d (n_c + blend, 4) at 1 ms, rad: stance legs follow the SRB-predicted body change of ``du``.
+
+    The SRB model predicts the body's change Delta x_t (t <= N_c) under the force change; with each
+    stance foot where trial k measured it, the leg angles that put the trunk there are found by the
+    URDF leg's inverse kinematics (clamped to the calf range), and Delta q = q' - q is their change
+    from trial k's measured posture. After each leg's scheduled lift-off (front: N_dc, rear: N_c)
+    the offset fades linearly to zero over ``blend_s``. Logs only: feet, pose and joints as measured.
+    """
+    n_c, dt = sched.n_c, sched.dt
+    B = srb.input_matrices(log, n_c, model, dt, params)
+    dx = srb.predict_state_change(B, np.asarray(du, float).reshape(n_c, 4), n_c, dt)
+    g = robot.leg_geometry(params)
+    feet = srb.foot_positions(log, params)
+    nb = int(round(blend_s / dt))
+    out = np.zeros((n_c + nb, 4))
+    q = log.sagittal_q()
+    for i, pair, end in sched.stance_legs():
+        t = np.arange(end)
+        q1n, q2n, _, _, _ = srb.stance_leg_angles(log, t, dx[t], pair, feet[t, i], g)
+        # the measured posture through the same (clamped) inverse, so Delta q is zero for zero Delta x
+        q1o, q2o = g.inverse(pair, *g.foot(pair, q[t, 2 * i], q[t, 2 * i + 1]))
+        out[t, 2 * i], out[t, 2 * i + 1] = q1n - q1o, q2n - q2o
+        fade = np.linspace(1.0, 0.0, nb + 1)[1:, None]
+        out[end:end + nb, 2 * i:2 * i + 2] = out[end - 1, 2 * i:2 * i + 2] * fade
+    return out
+
+
+def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
+                 stage: int, cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
+                 trial_index: int | None = None) -> tuple[control.JumpCommand, dict]:
+    """Trial k+1's command from trial k's log and command: the QP's force profile (and joint reference)."""
+    u_k = np.asarray(command.u, float)[: sched.n_c]
+    u_next, report = ilc_update(log, u_k, body_ref, sched, stage, cfg, model, params, trial_index)
+    nxt = command.with_u(u_next, trial=None if trial_index is None else trial_index + 1)
+    if cfg.follow_reference:
+        dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s)
+        nxt = nxt.with_joint_offset(dq)
+        report["max_abs_dq_rad"] = float(np.abs(dq).max())
+    return nxt, report
