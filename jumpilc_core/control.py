@@ -22,7 +22,7 @@ and are linearly interpolated to the control instant; the force profile is given
 
 Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
 
-The inner loop is compiled with numba (``_control_kernel``); it reads one sensor row (see
+The inner loop is compiled with numba (:func:`control_kernel`); it reads one sensor row (see
 :data:`SENSOR_LAYOUT`) and writes one command row, so the same code serves simulation and a robot.
 """
 
@@ -249,57 +249,14 @@ def _quat_to_rot(w, x, y, z, R):
 @numba.njit(cache=True)
 def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
     """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time]."""
-    t_dc, t_sc, u_dt, t0, dt_ref = prm[0], prm[1], prm[3], prm[4], prm[5]
-    kp, kd, kpa, kda, kpl, kdl, f_td, min_fl = prm[6], prm[7], prm[8], prm[9], prm[10], prm[11], prm[12], prm[13]
+    kpa, kda = prm[8], prm[9]
     l1, l2 = prm[14], prm[15]
-    t_c = t_dc + t_sc
-    phase = state[0]
-    # phase logic
-    if phase < 3.0:
-        if t < t_dc:
-            phase = 0.0
-        elif t < t_c:
-            phase = 1.0
-        else:
-            phase = 2.0
-            if t >= t_c + min_fl:
-                for i in range(4):
-                    if sensor[37 + 3 * i + 2] > f_td:
-                        phase = 3.0
-                        state[1] = t
-                        break
-    state[0] = phase
-    # joint reference (sagittal), linearly interpolated
+    phase = _update_phase(t, sensor, state, prm)
     qs = np.empty(4)
     qds = np.empty(4)
-    if phase == 3.0:
-        for j in range(4):
-            qs[j] = prm[20 + j]
-            qds[j] = 0.0
-        gp, gd = kpl, kdl
-    else:
-        n = q_ref.shape[0]
-        s = (t - t0) / dt_ref
-        if s <= 0.0:
-            i0, a = 0, 0.0
-        elif s >= n - 1:
-            i0, a = n - 2, 1.0
-        else:
-            i0 = int(s)
-            a = s - i0
-        for j in range(4):
-            qs[j] = (1 - a) * q_ref[i0, j] + a * q_ref[i0 + 1, j]
-            qds[j] = (1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j]
-        gp, gd = kp, kd
-    # force profile at this instant (zero in flight and after landing)
-    k = int(t / u_dt + 1e-9)
+    gp, gd = _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds)
     uf = np.zeros(4)
-    if phase < 2.0 and k < u.shape[0]:
-        for j in range(4):
-            uf[j] = u[k, j]
-        if phase == 1.0:
-            uf[0] = 0.0
-            uf[1] = 0.0
+    k = _force_profile(t, phase, prm[3], u, uf)
     for j in range(4):
         out[36 + j] = uf[j]
     out[40] = phase
@@ -334,6 +291,72 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
             out[12 + base + 2] += tau_j[k, 2 * pair + 1]
     for j in range(12):
         out[24 + j] = out[j] + out[12 + j]
+
+
+@numba.njit(cache=True)
+def _update_phase(t, sensor, state, prm):
+    """Phase logic: the time schedule, then touch-down (a foot's normal force above the threshold, at least
+    ``min_flight`` after the scheduled take-off) latches phase 3; writes ``state`` and returns the phase."""
+    t_dc, t_sc, f_td, min_fl = prm[0], prm[1], prm[12], prm[13]
+    t_c = t_dc + t_sc
+    phase = state[0]
+    if phase < 3.0:
+        if t < t_dc:
+            phase = 0.0
+        elif t < t_c:
+            phase = 1.0
+        else:
+            phase = 2.0
+            if t >= t_c + min_fl:
+                for i in range(4):
+                    if sensor[37 + 3 * i + 2] > f_td:
+                        phase = 3.0
+                        state[1] = t
+                        break
+    state[0] = phase
+    return phase
+
+
+@numba.njit(cache=True)
+def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
+    """Sagittal joint reference at ``t`` into ``qs``, ``qds`` (linearly interpolated; the landing posture at rest
+    once landed); returns the thigh/calf PD gains of the phase."""
+    t0, dt_ref = prm[4], prm[5]
+    kp, kd, kpl, kdl = prm[6], prm[7], prm[10], prm[11]
+    if phase == 3.0:
+        for j in range(4):
+            qs[j] = prm[20 + j]
+            qds[j] = 0.0
+        gp, gd = kpl, kdl
+    else:
+        n = q_ref.shape[0]
+        s = (t - t0) / dt_ref
+        if s <= 0.0:
+            i0, a = 0, 0.0
+        elif s >= n - 1:
+            i0, a = n - 2, 1.0
+        else:
+            i0 = int(s)
+            a = s - i0
+        for j in range(4):
+            qs[j] = (1 - a) * q_ref[i0, j] + a * q_ref[i0 + 1, j]
+            qds[j] = (1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j]
+        gp, gd = kp, kd
+    return gp, gd
+
+
+@numba.njit(cache=True)
+def _force_profile(t, phase, u_dt, u, uf):
+    """Force profile at ``t`` into ``uf`` (zero in flight and after landing, the front pair's zero in rear-leg
+    contact); returns its 1 ms sample index."""
+    k = int(t / u_dt + 1e-9)
+    if phase < 2.0 and k < u.shape[0]:
+        for j in range(4):
+            uf[j] = u[k, j]
+        if phase == 1.0:
+            uf[0] = 0.0
+            uf[1] = 0.0
+    return k
 
 
 def sagittal_reference_from_keyframes(times, postures, dt: float = 0.01) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -31,7 +31,8 @@ Design
 
 The plant exposes :meth:`Plant.measure` (what a robot's sensors and motion capture would report) and
 :meth:`Plant.step` (apply one control period's torque command); the control loop itself lives in
-:func:`jumpilc_core.control.run_trial`, which writes a :class:`jumpilc_core.trial.TrialLog`.
+:func:`jumpilc_core.control.run_trial`, which writes a :class:`jumpilc_core.trial.TrialLog`. Offscreen
+rendering (:func:`render_strobe`) lives in :mod:`jumpilc_core.render` and is re-exported here.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ import numba
 import numpy as np
 
 from . import control, files, robot, trial
+from .render import render_strobe  # noqa: F401  (sim.render_strobe)
 
 GROUND_CONAFFINITY = 1  # floor and boxes collide rigidly with trunk and thighs
 BOX_FOOT_CONAFFINITY = 2  # the boxes' foot-collision copies collide with feet (their sides)
@@ -460,12 +462,17 @@ def build_model(config: PlantConfig) -> mujoco.MjModel:
         body.explicitinertial = True
         body.add_geom(name="payload", type=mujoco.mjtGeom.mjGEOM_BOX, size=[a / 2, b_ / 2, c / 2], contype=0,
                       conaffinity=0, rgba=[0.9, 0.2, 0.2, 1])
+    _add_actuators(spec, config.ground)
+    return spec.compile()
+
+
+def _add_actuators(spec: mujoco.MjSpec, g: Ground) -> None:
+    """A torque motor per joint, then the three affine ground actuators (n, x, y) per foot."""
     for n in robot.JOINT_NAMES:
         act = spec.add_actuator(name=f"motor_{n}", target=n, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         act.gainprm[0] = 1.0
         act.biastype = mujoco.mjtBias.mjBIAS_NONE
-    g = config.ground
     for leg in robot.LEGS:
         for axis, gear, K, D in (("n", [0, 0, 1, 0, 0, 0], g.stiffness, g.damping),
                                  ("x", [1, 0, 0, 0, 0, 0], g.tangential_stiffness, g.tangential_damping),
@@ -481,7 +488,6 @@ def build_model(config: PlantConfig) -> mujoco.MjModel:
             if axis == "n":
                 act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
                 act.forcerange = [0.0, 1e6]
-    return spec.compile()
 
 
 def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
@@ -568,38 +574,3 @@ def _rollout_loop():
             step1(m_ptr, d_ptr)
 
     return loop
-
-
-def render_strobe(plant: Plant, log: trial.TrialLog, times, width: int = 720, height: int = 300,
-                  lookat=None, distance: float = 2.1) -> np.ndarray:
-    """A strobe snapshot of a (3D) trial: the robot at ``times`` (s) over one side view, RGB uint8 (H, W, 3).
-
-    Each pose is rendered offscreen (MuJoCo; set ``MUJOCO_GL=osmesa`` on a headless machine) and
-    pasted over the empty scene where it differs from it, earlier poses fainter.
-    """
-    if plant.config.mode != "3d":
-        raise ValueError("render_strobe needs the 3D plant")
-    m, d = plant.model, plant.data
-    jq = plant._iidx[0:12]
-    x_mid = float(np.mean([np.interp(t, log.t, log.base_pos[:, 0]) for t in times]))
-    cam = mujoco.MjvCamera()
-    cam.lookat[:] = lookat if lookat is not None else (x_mid, 0.0, 0.35)
-    cam.distance, cam.azimuth, cam.elevation = distance, 90.0, -8.0
-    m.vis.global_.offwidth = max(int(m.vis.global_.offwidth), width)
-    m.vis.global_.offheight = max(int(m.vis.global_.offheight), height)
-    with mujoco.Renderer(m, height, width) as r:
-        def frame(pos, quat, q):
-            d.qpos[:3], d.qpos[3:7], d.qpos[jq] = pos, quat, q
-            mujoco.mj_forward(m, d)
-            r.update_scene(d, cam)
-            return r.render().astype(np.float32)
-
-        background = frame((100.0, 0.0, 0.3), (1.0, 0.0, 0.0, 0.0), np.zeros(12))
-        out = background.copy()
-        for i, t in enumerate(times):
-            k = int(np.clip(np.searchsorted(log.t, t), 0, len(log.t) - 1))
-            img = frame(log.base_pos[k], log.base_quat[k], log.q[k])
-            mask = np.abs(img - background).sum(axis=2, keepdims=True) > 12.0
-            alpha = 0.35 + 0.65 * (i + 1) / len(times)
-            out = np.where(mask, alpha * img + (1 - alpha) * out, out)
-    return np.clip(out, 0, 255).astype(np.uint8)

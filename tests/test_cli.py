@@ -1,5 +1,7 @@
-"""The jumpilc command line: demo writes a labelled simulation trial and its plot; help and errors."""
+"""The jumpilc command line: demo writes a labelled simulation trial and its plot; help and errors;
+argument validation and the option groups shared by the sub-commands."""
 
+import argparse
 import json
 import subprocess
 import sys
@@ -8,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from jumpilc_core import cli, trial
+from jumpilc_core.cli import args as cli_args
 
 DEMO_KEYS = {"mode", "ground", "takeoff_s", "touchdown_s", "jump_dx_cm", "landing_pitch_deg", "bad_landing",
              "crashed", "max_abs_torque_nm", "max_abs_voltage_v", "files", "source"}
@@ -99,3 +102,146 @@ def test_info_prints_robot_facts(capsys):
     assert len(facts["joint_names"]) == 12
     assert facts["limits"]["torque_nm"] == 33.5
     assert {"mujoco", "pinocchio"} <= set(facts["versions"])
+
+
+# ------------------------------------------------------------------ argument validation, shared groups
+LEARN = ["learn", "--reference", "r.npz", "--target-x", "0.6", "--out", "o"]
+MPC = ["mpc", "--reference", "r.npz", "--target-x", "0.6", "--out", "o"]
+HW_INIT = ["hw", "init", "--reference", "r.npz", "--target-x", "0.6", "--out", "o"]
+INGEST = ["ingest", "--mocap", "t.csv", "--rigid-body", "RB", "--out", "o.npz"]
+SWEEP = ["sweep", "--skill", "s.npz", "--grid", "g.yaml", "--out", "sw"]
+
+
+def _subparser(path: list[str]) -> argparse.ArgumentParser:
+    """The parser of the (sub-)sub-command ``path``, e.g. ["hw", "init"]."""
+    p = cli.build_parser()
+    for name in path:
+        p = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices[name]
+    return p
+
+
+def _option(path: list[str], option: str) -> argparse.Action:
+    """The action of ``option`` in the sub-command ``path``."""
+    return next(a for a in _subparser(path)._actions if option in a.option_strings)
+
+
+@pytest.mark.parametrize("kwargs, good, bad", [
+    ({}, {"0": 0.0, "-2.5": -2.5, "1e3": 1000.0}, ["nan", "inf", "-inf", "NaN", "1e400", "abc", ""]),
+    ({"minimum": 0, "minimum_inclusive": False}, {"0.25": 0.25, "1e-9": 1e-9}, ["0", "-0.0", "-1", "nan", "inf"]),
+    ({"minimum": 0}, {"0": 0.0, "3": 3.0}, ["-1e-12", "-1", "nan", "inf"]),
+    ({"kind": int, "minimum": 1}, {"1": 1, "20": 20, " 7 ": 7}, ["0", "-3", "2.5", "1e3", "nan", "inf", "x"]),
+    ({"kind": int, "minimum": 0}, {"0": 0, "12": 12}, ["-1", "0.5"]),
+    ({"minimum": 0, "finite": False}, {"inf": float("inf"), "2": 2.0}, ["-1", "nan"]),
+])
+def test_number_validator(kwargs, good, bad):
+    parse = cli_args.number(**kwargs)
+    for text, value in good.items():
+        got = parse(text)
+        assert got == value and type(got) is kwargs.get("kind", float), text
+    for text in bad:
+        with pytest.raises(argparse.ArgumentTypeError) as e:
+            parse(text)
+        assert repr(text) in str(e.value), (text, str(e.value))
+    with pytest.raises(TypeError):
+        cli_args.number(str)
+
+
+@pytest.mark.parametrize("argv, option, value", [
+    ([*LEARN, "--target-pitch", "nan"], "--target-pitch", "nan"),
+    ([*HW_INIT, "--target-pitch", "inf"], "--target-pitch", "inf"),
+    ([*LEARN, "--target-x", "0"], "--target-x", "0"),
+    ([*MPC, "--target-x", "-0.6"], "--target-x", "-0.6"),
+    ([*HW_INIT, "--target-z=-inf"], "--target-z", "-inf"),
+    ([*MPC, "--target-z", "-0.1"], "--target-z", "-0.1"),
+    ([*LEARN, "--payload-kg", "nan"], "--payload-kg", "nan"),
+    ([*MPC, "--ground", "nan,500"], "--ground", "nan,500"),
+    ([*LEARN, "--ground", "2e4,inf"], "--ground", "2e4,inf"),
+    ([*LEARN, "--max-trials", "0"], "--max-trials", "0"),
+    ([*LEARN, "--max-trials", "-3"], "--max-trials", "-3"),
+    ([*LEARN, "--max-trials", "2.5"], "--max-trials", "2.5"),
+    ([*LEARN, "--qu", "0"], "--qu", "0"),
+    ([*LEARN, "--kp", "inf"], "--kp", "inf"),
+    ([*LEARN, "--duration", "nan"], "--duration", "nan"),
+    (["skill", "simple", "fwd40", "--max-trials", "0"], "--max-trials", "0"),
+    (["surrogate", "loop", "h", "--max-trials", "0"], "--max-trials", "0"),
+    (["surrogate", "run-trial", "h", "--seed", "-2"], "--seed", "-2"),
+    ([*SWEEP, "--workers", "0"], "--workers", "0"),
+    ([*SWEEP, "--within", "-1"], "--within", "-1"),
+    (["demo", "--out", "x", "--duration", "inf"], "--duration", "inf"),
+    (["demo", "--out", "x", "--distance", "nan"], "--distance", "nan"),
+    (["reference", "--x", "0.6", "--out", "r", "--pitch", "nan"], "--pitch", "nan"),
+    (["reference", "--x", "0.6", "--out", "r", "--box-height", "-1"], "--box-height", "-1"),
+    ([*INGEST, "--offset-ms", "nan"], "--offset-ms", "nan"),
+    ([*INGEST, "--marker-to-com", "0", "inf", "0"], "--marker-to-com", "inf"),
+    ([*MPC, "--period-ms", "inf"], "--period-ms", "inf"),
+])
+def test_invalid_numbers_exit_2_naming_option_and_value(argv, option, value, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as e:
+        cli.main(argv)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert f"error: argument {option}: " in err and repr(value) in err, err
+    assert not any(tmp_path.iterdir()), "nothing may be written on invalid arguments"
+
+
+def test_boundary_values_still_parse():
+    a = cli.build_parser().parse_args([*LEARN, "--target-z", "0", "--target-pitch", "-5", "--payload-kg", "0",
+                                       "--kp", "0", "--kd", "0", "--max-trials", "1", "--ground", "1000,0"])
+    assert (a.target_z, a.target_pitch, a.payload_kg, a.kp, a.kd, a.max_trials) == (0.0, -5.0, 0.0, 0.0, 0.0, 1)
+    assert isinstance(a.max_trials, int) and (a.ground.stiffness, a.ground.damping) == (1000.0, 0.0)
+    a = cli.build_parser().parse_args([*SWEEP, "--workers", "1", "--within", "1"])
+    assert (a.workers, a.within) == (1, 1)
+    a = cli.build_parser().parse_args(["surrogate", "run-trial", "h", "--seed", "0"])
+    assert a.seed == 0
+    a = cli.build_parser().parse_args([*INGEST, "--offset-ms", "-12.5", "--max-gap-ms", "0"])
+    assert (a.offset_ms, a.max_gap_ms, a.marker_to_com) == (-12.5, 0.0, (0.0, 0.0, 0.0))
+
+
+def _same_option(paths: list[list[str]], option: str, ignore_help: bool = False) -> argparse.Action:
+    """Assert ``option`` is declared identically (help, metavar, default, type, ...) in every sub-command."""
+    actions = [_option(path, option) for path in paths]
+    fields = ["dest", "metavar", "default", "required", "type", "choices", "nargs"] + ([] if ignore_help else ["help"])
+    for a in actions[1:]:
+        for f in fields:
+            assert getattr(a, f) == getattr(actions[0], f), (option, f, paths)
+    return actions[0]
+
+
+def test_target_group_is_shared():
+    takers = [["learn"], ["mpc"], ["hw", "init"]]
+    x = _same_option(takers, "--target-x")
+    assert x.help == "forward jump distance, m" and x.required and x.type is cli_args.POSITIVE
+    assert _same_option(takers, "--target-z").type is cli_args.NONNEGATIVE
+    assert _same_option([["learn"], ["hw", "init"]], "--target-pitch").type is cli_args.FINITE
+    assert not any("--target-pitch" in a.option_strings for a in _subparser(["mpc"])._actions)
+
+
+def test_start_ground_cap_seed_and_axis_groups_are_shared(tmp_path, capsys, monkeypatch):
+    for option in ("--reference", "--skill"):
+        _same_option([["learn"], ["hw", "init"]], option)
+    for option in ("--ground", "--payload-kg"):  # help names who it is hidden from: the learner, the MPC
+        _same_option([["learn"], ["mpc"]], option, ignore_help=True)
+    assert _option(["mpc"], "--ground").type is cli_args.ground
+    cap = _same_option([["learn"], ["surrogate", "loop"]], "--max-trials")
+    assert cap.type is cli_args.COUNT and cap.default == 20
+    assert _option(["skill", "simple"], "--max-trials").type is cli_args.COUNT
+    assert _same_option([["surrogate", "run-trial"], ["surrogate", "loop"]], "--seed").type is cli_args.SEED
+    for option in ("--up-axis", "--forward-axis"):
+        _same_option([["ingest"], ["hw", "next-trial"]], option)
+    monkeypatch.chdir(tmp_path)
+    for argv in (["learn", "--target-x", "0.6", "--out", "o"], [*HW_INIT, "--skill", "s.npz"]):
+        with pytest.raises(SystemExit) as e:  # exactly one of --reference / --skill
+            cli.main(argv)
+        assert e.value.code == 2 and "--reference" in capsys.readouterr().err
+
+
+def test_parser_imports_no_heavy_module():
+    code = ("import sys\nfrom jumpilc_core import cli\ncli.build_parser()\n"
+            "try:\n    cli.main(['learn', '--help'])\nexcept SystemExit:\n    pass\n"
+            "heavy = {'mujoco', 'pinocchio', 'numba', 'casadi', 'matplotlib', 'dask'}\n"
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] in heavy\n"
+            "             or (m.startswith('jumpilc_core.') and not m.startswith('jumpilc_core.cli')))\n"
+            "print(bad, file=sys.stderr)\nraise SystemExit(1 if bad else 0)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0, r.stderr

@@ -119,3 +119,29 @@ def test_box_reference_lands_all_feet_on_the_box():
 def test_infeasible_task_raises_clearly():
     with pytest.raises(RuntimeError, match="failed"):
         to.solve(to.JumpTask(3.0), to.TOConfig(max_iter=30))
+
+
+def test_reference_digest_covers_every_module_of_the_package(tmp_path, monkeypatch):
+    import pkgutil
+
+    from jumpilc_core.to import cache
+
+    sources = cache._sources()
+    names = [p.name for p in sources]
+    assert names == sorted(names)
+    assert {n[:-3] for n in names} == {m.name for m in pkgutil.iter_modules(to.__path__)} | {"__init__"}
+    task, cfg, params = to.JumpTask(0.6), to.TOConfig(), robot.RobotParams.default()
+    base = to.reference_digest(task, cfg, params)
+    for changed in names:  # a one-byte change to any module of the package gives a new digest
+        d = tmp_path / changed[:-3]
+        d.mkdir()
+        for p in sources:
+            (d / p.name).write_bytes(p.read_bytes() + (b"#" if p.name == changed else b""))
+        monkeypatch.setattr(cache, "_sources", lambda d=d: sorted(d.glob("*.py"), key=lambda p: p.name))
+        assert to.reference_digest(task, cfg, params) != base, changed
+    d = tmp_path / "unchanged"
+    d.mkdir()
+    for p in sources:
+        (d / p.name).write_bytes(p.read_bytes())
+    monkeypatch.setattr(cache, "_sources", lambda: sorted(d.glob("*.py"), key=lambda p: p.name))
+    assert to.reference_digest(task, cfg, params) == base

@@ -1,0 +1,155 @@
+"""Argument validation and the argument groups that several ``jumpilc`` sub-commands share.
+
+:func:`number` builds every numeric argparse ``type``; the ``add_*`` functions declare a group of
+options once (names, defaults, metavars, help) for every sub-command that takes them. Nothing
+heavy is imported here: :func:`ground` imports the simulation module only when it converts a value.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+
+def _bound_text(kind: type, minimum: float | int, inclusive: bool) -> str:
+    """The accepted range in words, e.g. 'a positive number' or 'an integer >= 1'."""
+    noun = "an integer" if kind is int else "a number"
+    if minimum == 0 and not inclusive:
+        return f"a positive {noun.split()[-1]}"
+    return f"{noun} {'>=' if inclusive else '>'} {minimum:g}"
+
+
+def number(kind: type = float, minimum: float | int | None = None, minimum_inclusive: bool = True,
+           finite: bool = True) -> Callable[[str], float | int]:
+    """An argparse ``type``: parse the text as ``kind`` (``float`` or ``int``) and check its range.
+
+    Rejects, with :class:`argparse.ArgumentTypeError` naming the value (argparse adds the option's
+    name and exits 2): text that is not a ``kind``, NaN and +-inf when ``finite``, and values below
+    ``minimum`` (or equal to it unless ``minimum_inclusive``). Parsing is ``kind(text)``, so every
+    value accepted by a bare ``type=float``/``type=int`` in range parses to the same number.
+    """
+    if kind not in (float, int):
+        raise TypeError(f"number(): kind must be float or int, not {kind!r}")
+    noun = "an integer" if kind is int else "a number"
+    bound = None if minimum is None else _bound_text(kind, minimum, minimum_inclusive)
+
+    def parse(text: str) -> float | int:
+        """Convert and check one command-line value (see :func:`number`)."""
+        try:
+            value = kind(text)
+        except (TypeError, ValueError):
+            raise argparse.ArgumentTypeError(f"not {noun}: {text!r}") from None
+        if finite and not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+        if minimum is not None and not (value >= minimum if minimum_inclusive else value > minimum):
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {text!r}")
+        return value
+
+    parse.__name__ = bound or ("integer" if kind is int else "finite number" if finite else "number")
+    return parse
+
+
+FINITE = number()
+"""Any finite float."""
+POSITIVE = number(minimum=0, minimum_inclusive=False)
+"""A finite float > 0."""
+NONNEGATIVE = number(minimum=0)
+"""A finite float >= 0."""
+COUNT = number(int, minimum=1)
+"""An integer >= 1 (trial caps, worker counts, trial budgets)."""
+SEED = number(int, minimum=0)
+"""An integer >= 0 (NumPy seeds are non-negative)."""
+
+
+def ground(text: str):
+    """argparse type: 'hard', 'soft' or 'K,D' (finite N/m > 0, N*s/m >= 0) -> :class:`jumpilc_core.sim.Ground`."""
+    from .. import sim
+
+    if text in ("hard", "soft"):
+        return sim.Ground.named(text)
+    try:
+        k, d = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"ground must be hard, soft or K,D (N/m,N*s/m), got {text!r}") from None
+    if not (math.isfinite(k) and math.isfinite(d)):
+        raise argparse.ArgumentTypeError(f"ground stiffness and damping must be finite numbers, got {text!r}")
+    if k <= 0 or d < 0:
+        raise argparse.ArgumentTypeError("ground stiffness must be > 0 and damping >= 0")
+    return sim.Ground(k, d)
+
+
+# ------------------------------------------------------------------------------------ shared groups
+def add_out_arg(p: argparse.ArgumentParser, metavar: str, help: str) -> None:
+    """The required ``--out`` path (its meaning, hence metavar and help, is the command's)."""
+    p.add_argument("--out", type=Path, required=True, metavar=metavar, help=help)
+
+
+def add_start_args(p: argparse.ArgumentParser, required: bool = True) -> None:
+    """Where learning starts: ``--reference REF.npz`` or ``--skill SKILL.npz`` (exactly one if ``required``)."""
+    src = p.add_mutually_exclusive_group(required=required)
+    src.add_argument("--reference", type=Path, metavar="REF.npz", help="start from a trajectory-optimised reference")
+    src.add_argument("--skill", type=Path, metavar="SKILL.npz",
+                     help="start from a learned skill (Stage III only, its joint reference reused)")
+
+
+def add_target_args(p: argparse.ArgumentParser, pitch: bool = True) -> None:
+    """The jump target: ``--target-x`` (required), ``--target-z`` and, if ``pitch``, ``--target-pitch``."""
+    p.add_argument("--target-x", type=POSITIVE, required=True, metavar="M", help="forward jump distance, m")
+    p.add_argument("--target-z", type=NONNEGATIVE, default=0.0, metavar="M",
+                   help="landing surface height, m (a box for z > 0) (default: %(default)s)")
+    if pitch:
+        p.add_argument("--target-pitch", type=FINITE, default=0.0, metavar="DEG",
+                       help="final pitch, degrees, nose-down positive (default: %(default)s)")
+
+
+def add_ground_args(p: argparse.ArgumentParser, unknown_to: str = "the learner") -> None:
+    """The simulated plant's conditions: ``--ground`` and ``--payload-kg``, both hidden from ``unknown_to``."""
+    p.add_argument("--ground", type=ground, default="hard", metavar="hard|soft|K,D",
+                   help=f"ground of the simulated plant (unknown to {unknown_to}) (default: hard)")
+    p.add_argument("--payload-kg", type=NONNEGATIVE, default=0.0, metavar="KG",
+                   help=f"payload on the trunk, unknown to {unknown_to} (default: %(default)s)")
+
+
+def add_controller_args(p: argparse.ArgumentParser) -> None:
+    """Joint PD gains of the low-level controller: ``--kp``, ``--kd``, ``--kp-stance``, ``--kd-stance``."""
+    p.add_argument("--kp", type=NONNEGATIVE, default=100.0, metavar="NM_PER_RAD",
+                   help="joint PD stiffness of the low-level controller, N*m/rad (default: the paper's %(default)s)")
+    p.add_argument("--kd", type=NONNEGATIVE, default=2.0, metavar="NMS_PER_RAD",
+                   help="joint PD damping, N*m*s/rad (default: the paper's %(default)s)")
+    p.add_argument("--kp-stance", type=NONNEGATIVE, default=None, metavar="NM_PER_RAD",
+                   help="joint PD stiffness on legs in scheduled contact (default: --kp, as in the paper)")
+    p.add_argument("--kd-stance", type=NONNEGATIVE, default=None, metavar="NMS_PER_RAD",
+                   help="joint PD damping on legs in scheduled contact (default: --kd)")
+
+
+def add_solver_args(p: argparse.ArgumentParser) -> None:
+    """The ILC's QP: ``--qp-solver``, ``--qu`` and ``--paper-literal``."""
+    p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
+                   help="QP solver through qpsolvers (default: %(default)s)")
+    p.add_argument("--qu", type=POSITIVE, default=None, metavar="W",
+                   help="force-change weight Q^u per 10 ms of force (default: 3e-6; the paper's value is 1e-5)")
+    p.add_argument("--paper-literal", action="store_true",
+                   help="the paper's QP as written: Q^u = 1e-5 per 1 ms sample, fixed joint reference, no "
+                        "leg-workspace limits or stance trust region, errors at N as measured after an early "
+                        "touch-down (see jumpilc_core.ilc; it does not converge on our plant)")
+
+
+def add_trial_cap_arg(p: argparse.ArgumentParser, what: str = "trial cap") -> None:
+    """``--max-trials N`` (an integer >= 1, default 20), described as ``what``."""
+    p.add_argument("--max-trials", type=COUNT, default=20, metavar="N", help=f"{what} (default: %(default)s)")
+
+
+def add_seed_arg(p: argparse.ArgumentParser) -> None:
+    """``--seed`` of the surrogate's MoCap noise (an integer >= 0, default 0)."""
+    p.add_argument("--seed", type=SEED, default=0, help="MoCap noise seed (default: %(default)s)")
+
+
+def add_motive_axes_args(p: argparse.ArgumentParser) -> None:
+    """How a Motive take is oriented: ``--up-axis`` and ``--forward-axis``."""
+    p.add_argument("--up-axis", choices=("y", "z"), default="y",
+                   help="Motive's vertical axis (default: %(default)s, Motive's default)")
+    p.add_argument("--forward-axis", default="+x", metavar="AXIS",
+                   help="Motive axis the robot faces: +x, -x, +z, -z (Y-up) or +x, -x, +y, -y (Z-up); "
+                        "write a negative one as --forward-axis=-x (default: %(default)s)")

@@ -1,0 +1,169 @@
+"""Hardware commands: ``ingest`` (MoCap take -> trial log), ``hw`` (the file-driven learning loop) and
+``surrogate`` (play the robot in simulation for a hardware run).
+
+Heavy modules are imported inside the ``run_*`` functions so that ``--help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .args import (FINITE, NONNEGATIVE, add_motive_axes_args, add_out_arg, add_seed_arg, add_start_args,
+                   add_target_args, add_trial_cap_arg)
+from .output import print_json, rnd
+
+
+# ---------------------------------------------------------------------------------------- ingest
+def build_ingest(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc ingest``."""
+    p.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv", help="OptiTrack Motive CSV export")
+    p.add_argument("--rigid-body", required=True, metavar="NAME", help="name of the robot's rigid body in the take")
+    p.add_argument("--robot-log", type=Path, metavar="LOG.csv",
+                   help="robot-side log CSV (time, q_/qd_/tau_<JOINT>, optional foot_force_<LEG>_z; "
+                        "see jumpilc_core.mocap); without it joints and torques are zeros")
+    add_motive_axes_args(p)
+    p.add_argument("--max-gap-ms", type=NONNEGATIVE, default=50.0, metavar="MS",
+                   help="longest occlusion interpolated, in milliseconds (default: %(default)s ms)")
+    p.add_argument("--offset-ms", type=FINITE, default=0.0, metavar="MS",
+                   help="MoCap time minus robot-log time, in milliseconds (default: %(default)s ms)")
+    p.add_argument("--marker-to-com", type=FINITE, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
+                   help="rigid-body pivot to trunk CoM offset in metres, body frame x forward, y left, z up "
+                        "(default: 0 0 0 m)")
+    p.add_argument("--origin", choices=("none", "first", "first_xy"), default="none",
+                   help="ground origin subtracted from positions: none, the first frame's position, or its "
+                        "horizontal part (default: %(default)s)")
+    add_out_arg(p, "TRIAL.npz", "trial log to write (.npz)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+
+
+def run_ingest(args: argparse.Namespace) -> int:
+    """Read a MoCap take (+ robot log), write its hardware trial log atomically, print a JSON summary."""
+    from .. import mocap
+
+    out: Path = args.out
+    if out.exists() and not args.overwrite:
+        raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
+    take = mocap.read_take(args.mocap, args.rigid_body, up_axis=args.up_axis, forward_axis=args.forward_axis,
+                           max_gap_s=args.max_gap_ms / 1000.0, marker_to_com=tuple(args.marker_to_com),
+                           origin=None if args.origin == "none" else args.origin)
+    robot_log = mocap.read_robot_log(args.robot_log) if args.robot_log else None
+    log = mocap.build_trial_log(take, robot_log, offset_s=args.offset_ms / 1000.0,
+                                meta={"cli": "jumpilc ingest"})
+    log.save(out, overwrite=args.overwrite)
+    s = mocap.summarize(take, log)
+    summary = {"source": "hardware", "frames": s["frames"], "dropped_frames": s["dropped_frames"],
+               "rate_hz": s["rate_hz"], "duration_s": rnd(s["duration_s"], 4), "dx_m": rnd(s["dx_m"], 4) + 0.0,
+               "dz_m": rnd(s["dz_m"], 4) + 0.0, "pitch_deg": rnd(s["pitch_deg"], 2) + 0.0,
+               "takeoff_s": rnd(s["takeoff_s"]), "touchdown_s": rnd(s["touchdown_s"]),
+               "samples": len(log), "robot_log": None if robot_log is None else str(args.robot_log),
+               "out": str(out)}
+    print_json(summary)
+    return 0
+
+
+# -------------------------------------------------------------------------------------------- hw
+def build_hw(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc hw``: the ``init`` and ``next-trial`` sub-commands."""
+    sub = p.add_subparsers(dest="hw_command", required=True, metavar="{init,next-trial}")
+    i = sub.add_parser("init", help="create a hardware run and write trial 1's command files",
+                       description="Create a hardware run folder; write trial 1's command (npz + 1 kHz CSV).")
+    add_start_args(i, required=True)
+    add_target_args(i)
+    add_out_arg(i, "HWRUN", "new hardware run folder")
+    n = sub.add_parser("next-trial", help="ingest the pending trial's MoCap + robot log; write the next command",
+                       description="Ingest the pending trial (Motive CSV + robot log), solve the ILC update from "
+                                   "the log and write the next trial's command files and a PNG report.")
+    n.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder")
+    n.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv", help="Motive CSV export of the trial")
+    n.add_argument("--robot-log", type=Path, default=None, metavar="LOG.csv", help="robot-side log CSV")
+    n.add_argument("--rigid-body", default="Robot", metavar="NAME", help="rigid body name (default: %(default)s)")
+    add_motive_axes_args(n)
+
+
+def _run_hw_init(args: argparse.Namespace) -> int:
+    """``jumpilc hw init``: create the run folder and trial 1's command files; one JSON line."""
+    import math
+
+    from .. import hardware, ilc
+
+    start = ilc.Start.from_reference(args.reference) if args.reference else ilc.Start.from_skill(args.skill)
+    target = ilc.Target(args.target_x, args.target_z, math.radians(args.target_pitch))
+    hardware.init(args.out, start, target)
+    print_json({"run": str(args.out), "next_command": str(args.out / "commands" / "trial_001.csv"),
+                "target": target.to_dict()})
+    return 0
+
+
+def _run_hw_next_trial(args: argparse.Namespace) -> int:
+    """``jumpilc hw next-trial``: ingest the pending trial, write the next command; one JSON line."""
+    from .. import hardware
+
+    row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, up_axis=args.up_axis,
+                              forward_axis=args.forward_axis)
+    k = hardware.pending_trial(args.run)
+    print_json({**{key: (rnd(v, 3) if isinstance(v, float) else v) for key, v in row.items()},
+                "next_command": None if k is None else str(args.run / "commands" / f"trial_{k:03d}.csv")})
+    return 0
+
+
+def run_hw(args: argparse.Namespace) -> int:
+    """Hardware loop: init or next-trial; one JSON line."""
+    if args.hw_command == "init":
+        return _run_hw_init(args)
+    return _run_hw_next_trial(args)
+
+
+# ------------------------------------------------------------------------------------- surrogate
+def build_surrogate(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc surrogate``: the ``run-trial`` and ``loop`` sub-commands."""
+    sub = p.add_subparsers(dest="surrogate_command", required=True, metavar="{run-trial,loop}")
+    r = sub.add_parser("run-trial", help="execute a hardware run's pending command in simulation",
+                       description="Play the robot: execute HWRUN's pending command on a simulated A1 and write "
+                                   "the Motive CSV and robot log it would produce (simulation, not hardware).")
+    r.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder")
+    r.add_argument("--ideal", action="store_true",
+                   help="the nominal robot on hard ground with clean MoCap instead of the mis-modelled surrogate")
+    add_seed_arg(r)
+    lp = sub.add_parser("loop", help="alternate surrogate trials and hw next-trial until reached",
+                        description="Run a hardware run end to end on the simulated surrogate: execute the pending "
+                                    "command, ingest its Motive CSV and robot log, write the next command; repeat "
+                                    "until the target is reached or --max-trials trials are ingested (resumable).")
+    lp.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder (from jumpilc hw init)")
+    add_trial_cap_arg(lp)
+    lp.add_argument("--ideal", action="store_true", help="the nominal robot (see run-trial)")
+    add_seed_arg(lp)
+
+
+def _print_surrogate_trial(row: dict) -> None:
+    """One line on stderr per trial of ``jumpilc surrogate loop``."""
+    print(f"trial {row['k']:3d}  stage {row['stage']}  e_x {row['e_x_cm']:+7.2f} cm  e_z {row['e_z_cm']:+7.2f} cm  "
+          f"e_theta {row['e_theta_deg']:+7.2f} deg{'  BAD LANDING' if row['bad_landing'] else ''}"
+          f"  (surrogate, simulation)", file=sys.stderr, flush=True)
+
+
+def _run_surrogate_loop(args: argparse.Namespace, sur) -> int:
+    """``jumpilc surrogate loop``: trials on the surrogate ``sur`` until reached or capped; JSON summary."""
+    from .. import hardware
+
+    s = hardware.surrogate_loop(args.run, args.max_trials, sur, seed=args.seed, on_trial=_print_surrogate_trial)
+    last = s["trials"][-1] if s["trials"] else {}
+    print_json({"run": str(args.run), "source": "simulation (surrogate)", "reached_at_trial": s["reached_at_trial"],
+                "trials": len(s["trials"]), "bad_landings": sum(r["bad_landing"] for r in s["trials"]),
+                "final_e_x_cm": rnd(last.get("e_x_cm"), 2), "final_e_z_cm": rnd(last.get("e_z_cm"), 2),
+                "final_e_theta_deg": rnd(last.get("e_theta_deg"), 2)})
+    return 0
+
+
+def run_surrogate(args: argparse.Namespace) -> int:
+    """Run the pending trial (or the whole loop) on the simulated surrogate; print the files written."""
+    from .. import hardware
+
+    sur = hardware.Surrogate.ideal() if args.ideal else hardware.Surrogate()
+    if args.surrogate_command == "loop":
+        return _run_surrogate_loop(args, sur)
+    take, rlog = hardware.surrogate_run_trial(args.run, sur, seed=args.seed)
+    print_json({"source": "simulation", "surrogate": "ideal" if args.ideal else "mis-modelled", "mocap": str(take),
+                "robot_log": str(rlog)})
+    return 0

@@ -1,0 +1,66 @@
+"""Result commands: ``sweep`` (a trials-to-target map over a grid) and ``report`` (tables, manifest).
+
+Heavy modules are imported inside the ``run_*`` functions so that ``--help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .args import COUNT, add_out_arg
+from .output import print_json
+
+
+def build_sweep(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc sweep``."""
+    p.add_argument("--skill", type=Path, required=True, metavar="SKILL.npz", help="the learned simple jump to start from")
+    p.add_argument("--grid", type=Path, required=True, metavar="GRID.yaml",
+                   help="targets and conditions: x_cm, z_cm, ground, payload_kg, max_trials (see data/grids/)")
+    add_out_arg(p, "SWEEP", "sweep folder (resumed when rerun)")
+    p.add_argument("--workers", type=COUNT, default=2, metavar="N", help="local Dask workers (default: %(default)s)")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local cluster)")
+    p.add_argument("--within", type=COUNT, default=10, metavar="K",
+                   help="trial budget of the reachable envelope (default: %(default)s)")
+    p.add_argument("--figure", type=Path, default=None, metavar="PNG",
+                   help="heat map (PNG + PDF; default: SWEEP/generalisation_map.png)")
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """A trials-to-target map over a grid of targets and conditions; JSON summary with the envelope."""
+    from .. import experiments, plots, sweep
+
+    grids = sweep.load_grids(args.grid)
+    if not args.skill.exists():
+        raise FileNotFoundError(f"{args.skill}: no such skill (jumpilc skill export / jumpilc skill simple)")
+    experiments.show_progress(sys.stderr)
+    rows = sweep.sweep(args.skill, grids, args.out, workers=args.workers, scheduler=args.scheduler)
+    png = plots.plot_generalisation_map(rows, args.figure or args.out / "generalisation_map.png",
+                                        f"trials to target from {args.skill.stem} (MuJoCo simulation)")
+    print_json({"cells": len(rows), "reached": sum(1 for r in rows if r.get("reached_at")),
+                "errors": sum(1 for r in rows if r.get("error")), "csv": str(args.out / "generalisation_map.csv"),
+                "figure": str(png), "envelope": sweep.envelope(rows, args.within)})
+    return 0
+
+
+def build_report(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc report``."""
+    p.add_argument("--results", type=Path, default=Path("build/results"), metavar="DIR",
+                   help="the notebooks' result files (default: %(default)s)")
+    p.add_argument("--notebooks", type=Path, default=None, metavar="DIR",
+                   help="executed notebooks, for the manifest (e.g. build/notebooks; default: no manifest)")
+    p.add_argument("--figures", type=Path, default=Path("figures"), metavar="DIR",
+                   help="where the tables, paper_vs_ours.md and manifest.json go (default: %(default)s)")
+
+
+def run_report(args: argparse.Namespace) -> int:
+    """Tables I and II, paper_vs_ours.md and the manifest from the experiments' result files."""
+    from .. import report
+
+    if not args.results.is_dir():
+        raise FileNotFoundError(f"{args.results}: no results folder (run the notebooks first: make figures)")
+    paths = report.write_all(args.results, args.figures, args.notebooks)
+    print_json({"written": [str(p) for p in paths]})
+    return 0

@@ -1,0 +1,99 @@
+"""What to jump and how to pose the problem: :class:`JumpTask`, :class:`TOConfig`, postures, box, phase schedule."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import robot
+
+
+@dataclass(frozen=True)
+class JumpTask:
+    """A jump target: trunk-CoM forward distance ``x`` (m), landing-surface height ``z`` (m), final pitch (rad).
+
+    For ``z > 0`` (or ``box_height``) a box is placed so that all four feet land on its top: its front
+    edge ``box_margin`` behind the rear feet's landing point.
+    """
+
+    x: float
+    z: float = 0.0
+    pitch: float = 0.0
+    box_height: float | None = None
+    box_margin: float = 0.06
+
+    @property
+    def surface(self) -> float:
+        """Height of the landing surface, m."""
+        return self.z if self.box_height is None else self.box_height
+
+    @property
+    def name(self) -> str:
+        """File-friendly name, e.g. 'fwd60' or 'box50x20' (cm)."""
+        if self.surface > 0:
+            return f"box{round(self.x * 100)}x{round(self.surface * 100)}"
+        return f"fwd{round(self.x * 100)}"
+
+
+@dataclass(frozen=True)
+class TOConfig:
+    """Settings of the trajectory optimisation (SI units; postures are (front hip, knee, rear hip, knee))."""
+
+    dt: float = 0.01
+    n_dc: int = 40
+    n_sc: int = 20
+    n_fl: int = 40
+    start_height: float = 0.20  # trunk origin height of the initial crouch, m
+    landing_height: float = 0.26  # trunk origin height above the surface at touch-down (pre-landing posture)
+    mu: float = 0.6
+    f_min: float = 10.0  # N per stance 2D leg
+    clearance: float = 0.02  # m, feet, knees and trunk corners above terrain
+    max_pitch: float = 0.45  # rad, |pitch| bound over the whole jump
+    weight_tau: float = 1e-3
+    weight_dtau: float = 1e-2
+    weight_df: float = 1e-4
+    weight_qd: float = 1e-3
+    max_iter: int = 1000
+    tol: float = 1e-8
+
+    @property
+    def n(self) -> int:
+        """Number of intervals N = N_dc + N_sc + N_fl."""
+        return self.n_dc + self.n_sc + self.n_fl
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return dataclasses.asdict(self)
+
+
+def initial_posture(cfg: TOConfig, params: robot.RobotParams | None = None) -> np.ndarray:
+    """The crouch the jump starts from: feet under the hips, trunk origin at ``cfg.start_height``."""
+    s = robot.standing_configuration(cfg.start_height, params)
+    return np.array([s["hip"], s["knee"]] * 2)
+
+
+def landing_posture(cfg: TOConfig, params: robot.RobotParams | None = None) -> np.ndarray:
+    """The pre-landing posture: feet under the hips with the trunk origin ``cfg.landing_height`` above them."""
+    s = robot.standing_configuration(cfg.landing_height, params)
+    return np.array([s["hip"], s["knee"]] * 2)
+
+
+def box_for(task: JumpTask, cfg: TOConfig, params: robot.RobotParams | None = None):
+    """The box of a task (``sim.Box``) or None: front edge ``box_margin`` behind the rear feet's landing x."""
+    from .. import sim
+
+    if task.surface <= 0:
+        return None
+    g = robot.leg_geometry(params)
+    rear_landing_x = task.x + g.hip_x["rear"]
+    return sim.Box(front_x=rear_landing_x - task.box_margin, height=task.surface)
+
+
+def _schedule(cfg: TOConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Per interval k: front in stance, rear in stance."""
+    k = np.arange(cfg.n)
+    front = k < cfg.n_dc
+    rear = k < cfg.n_dc + cfg.n_sc
+    return front, rear
