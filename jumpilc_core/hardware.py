@@ -152,6 +152,8 @@ def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path
                           dict(read_kw), str(run))
     summary = _advance(run, files_k)
     row = summary["trials"][-1]
+    if summary["stopped"]:  # trial k is ingested; its update failed (rerunning next-trial retries it)
+        raise ilc.ILCError(f"{run}: trial {k} ingested, but no next command: {summary['stopped']['reason']}")
     plots.plot_trial(trial.TrialLog.load(ilc.trial_path(run, k)), run / "reports" / f"trial_{k:03d}.png",
                      title=f"hardware trial {k} (stage {row['stage']})")
     return row
@@ -236,12 +238,15 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
     """
     run = Path(run)
     summary = _advance(run, MotiveFiles(run=str(run)))
-    while summary["reached_at_trial"] is None and len(summary["trials"]) < max_trials:
+    while summary["reached_at_trial"] is None and len(summary["trials"]) < max_trials and not summary["stopped"]:
         k = pending_trial(run)
         if k is None:
             raise RuntimeError(f"{run}: no pending command")
         take, rlog = surrogate_run_trial(run, surrogate, seed=seed)
-        row = next_trial(run, take, rlog, "Robot")
+        try:
+            row = next_trial(run, take, rlog, "Robot")
+        except ilc.ILCError:  # the update failed: summary.json says why, the run stops here
+            row = json.loads((run / "summary.json").read_text())["trials"][-1]
         if on_trial is not None:
             on_trial(row)
         summary = json.loads((run / "summary.json").read_text())

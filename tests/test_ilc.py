@@ -169,7 +169,14 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     executed = ilc.load_command(run, 2)  # the simple jump's learned joint reference and forces
     np.testing.assert_array_equal(s.command.q_ref, executed.q_ref)
     np.testing.assert_array_equal(s.command.u, np.load(run / "forces" / "u_002.npy"))
-    assert np.abs(executed.q_ref - start.command.with_joint_offset(np.ones((1, 4))).q_ref).max() > 0  # it moved
+    # trial 2's joint reference is trial 1's moved by the joint-reference change of the first update
+    sched = ilc.Schedule.of(start.command)
+    log1 = trial.TrialLog.load(run / "trials" / "trial_001.npz")
+    du = np.load(run / "forces" / "u_002.npy") - np.load(run / "forces" / "u_001.npy")
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
+    assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
+    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq).q_ref, atol=1e-12)
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -256,7 +263,8 @@ def test_reach_limits_hold_for_the_predicted_stance_motion(first_trial):
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
     cfg = ilc.ILCConfig()
-    t, c, r = ilc.reach_constraints(log, sched, cfg.reach_margin)
+    rows = ilc.reach_constraints(log, sched, cfg.reach_margin)
+    t, c, r = rows.t, rows.c, rows.r
     assert len(t) == sched.n_dc - 1 + sched.n_c - 1
     u_next, _ = ilc.ilc_update(log, u, body, sched, 3, cfg, model)
     dx = srb.predict_state_change(srb.input_matrices(log, sched.n_c, model), u_next - u, sched.n_c)
@@ -331,7 +339,8 @@ def test_knee_clearance_linearisation_and_limit_hold(first_trial):
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
     cfg = ilc.ILCConfig()
-    t, c, r = ilc.knee_constraints(log, sched, cfg.knee_margin)
+    rows = ilc.knee_constraints(log, sched, cfg.knee_margin)
+    t, c, r = rows.t, rows.c, rows.r
     assert len(t) == sched.n_dc - 1 + sched.n_c - 1
     feet = srb.foot_positions(log)
     rear = t >= 1 + (sched.n_dc - 1)  # the rear pair's rows follow the front pair's
@@ -450,8 +459,133 @@ def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_
     scale = 1.0
     u1, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)
     assert calls[0] == "clarabel" and calls[-1] == "osqp" and rep["solver"] == "clarabel (almost solved)"
+    assert "almost solved, fully checked" in rep["qp_status"]
+    assert {"srb_dynamics", "leg_reach", "knee_clearance", "row_coverage"} <= set(rep["checks"])
     assert max(rep["checks"].values()) <= 1e-6
     calls.clear()
     scale = 50.0
-    with pytest.raises(ilc.ILCError, match="trial 2: the QP solution violates"):
+    with pytest.raises(ilc.ILCError, match="trial 2: the QP solution .*almost solved.* violates"):
         ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)
+
+
+def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_accepted(first_trial, monkeypatch):
+    """Fix 1 of issue 13: an "almost solved" iterate that keeps forces, torques and voltages but moves the legs
+    beyond their reach (and the knees towards the ground) passed the old force-only check; the full check refuses it."""
+    import qpsolvers
+
+    from jumpilc_core.ilc import check
+
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    body = start.target_state(ilc.Target(0.75, 0.3))  # far and high: the legs would like to go beyond reach
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c].copy()
+    free = ilc.ILCConfig(reach_margin=None, knee_margin=None, stance_trust=0.0)
+    u_free, _ = ilc.ilc_update(log, u, body, sched, 3, free, model)  # the same QP without the workspace rows
+    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig()).values()) <= 1e-6  # old check: fine
+    problem = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    dx = check.srb_prediction(log, u_free - u, sched, model)
+    z = np.r_[(u_free - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]  # a consistent iterate
+    assert check.reach_violation(problem, log, dx, 0.003) > 1e-3 or check.knee_violation(problem, log, dx, 0.005) > 1e-3
+    real = qpsolvers.solve_problem
+
+    def stalled(pb, solver, **kw):
+        res = real(pb, solver=solver, **kw)
+        res.found, res.x = False, z.copy()  # nobody converges; Clarabel's last iterate is this one
+        res.extras = {**(res.extras or {}), "status": "AlmostSolved" if solver == "clarabel" else "MaxIter"}
+        return res
+
+    monkeypatch.setattr(qpsolvers, "solve_problem", stalled)
+    with pytest.raises(ilc.ILCError, match="almost solved.*violates.*(leg_reach|knee_clearance)"):
+        ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=3)
+
+
+def test_the_full_check_catches_a_broken_srb_chain_and_missing_rows(first_trial):
+    """The check re-derives the SRB prediction (its own forward simulation) and the rows the schedule needs."""
+    import dataclasses
+
+    from jumpilc_core.ilc import check
+
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    body = start.target_state(ilc.Target(0.62))
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c].copy()
+    cfg = ilc.ILCConfig()
+    problem = ilc.build_problem(log, u, body, sched, 3, cfg, model)
+    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, cfg, model)
+    assert max(rep["checks"].values()) <= 1e-6 and rep["qp_status"] == "solved"
+    dx = check.srb_prediction(log, u_next - u, sched, model)
+    np.testing.assert_allclose(dx, srb.predict_state_change(srb.input_matrices(log, sched.n_c, model), u_next - u,
+                                                            sched.n_c), atol=1e-12)  # two derivations agree
+    z = np.r_[(u_next - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]
+    ok, _ = check.check_solution(problem, z, u, log, sched, cfg, model)
+    assert max(ok.values()) <= 1e-6
+    z_bad = z.copy()
+    z_bad[problem.layout.nu + 6 * 100 + 1] += 1e-4  # Delta z at one instant off the model
+    bad, _ = check.check_solution(problem, z_bad, u, log, sched, cfg, model)
+    assert bad["srb_dynamics"] == pytest.approx(1e-4, rel=1e-6)
+    keep = ~(problem.rows_of("leg reach") & (problem.meta["t"] == 50))  # drop a reach row
+    short = dataclasses.replace(problem, G=problem.G[np.flatnonzero(keep)], h=problem.h[keep],
+                                families=tuple(np.array(problem.families)[keep]),
+                                meta={k: v[keep] for k, v in problem.meta.items()})
+    assert check.row_coverage(short, sched, cfg) == 2  # front and rear reach rows at t = 50
+    with pytest.raises(ilc.ILCError, match="no independent check"):
+        check.check_solution(dataclasses.replace(problem, families=problem.families[:-1] + ("new family",)), z, u,
+                             log, sched, cfg, model)
+
+
+def test_paper_literal_turns_off_every_addition_and_does_not_quietly_relax(first_trial, monkeypatch):
+    """Issue 13, fix 4: the paper's QP as written has no velocity shift, no band relaxation, no fallback."""
+    import dataclasses
+
+    import qpsolvers
+
+    from jumpilc_core.ilc import config
+
+    lit = ilc.ILCConfig().paper_literal()
+    assert lit.is_paper_literal and not ilc.ILCConfig().is_paper_literal and lit.qu == 1e-5
+    assert all(getattr(lit, f) in (False, None, 0.0) for f in config.ADDITIONS)
+    assert lit.qu_at(0.001) == 1e-5 and ilc.ILCConfig(qu=2e-6).qu_at(0.001) == 2e-6  # one Q^u convention
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    moved = ilc.Target(0.7, 0.1)
+    assert np.array_equal(start.target_state(moved, False)[-1, 3:], start.body_ref[-1, 3:])
+    assert not np.array_equal(start.target_state(moved)[-1, 3:], start.body_ref[-1, 3:])
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c]
+    qd = log.qd.copy()
+    qd[sched.n_c - 30: sched.n_c, [8, 11]] += 30.0  # u_k itself outside the band: only a relaxation solves it
+    fast = dataclasses.replace(log, qd=qd)
+    body = start.target_state(ilc.Target(0.6))
+    with pytest.raises(ilc.ILCError, match="no fallback, the run stops"):
+        ilc.ilc_update(fast, u, body, sched, 3, lit, model, trial_index=3)
+    _, rep = ilc.ilc_update(fast, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=3)
+    assert rep["qp_status"].startswith("band relaxed:")
+    calls = []
+    real = qpsolvers.solve_problem
+
+    def stall(problem, solver, **kw):
+        calls.append(solver)
+        res = real(problem, solver=solver, **kw)
+        res.found = False
+        res.extras = {**(res.extras or {}), "status": "AlmostSolved"}
+        return res
+
+    monkeypatch.setattr(qpsolvers, "solve_problem", stall)
+    with pytest.raises(ilc.ILCError, match="failed with clarabel \\(infeasible"):
+        ilc.ilc_update(log, u, body, sched, 3, lit, model, trial_index=4)
+    assert calls == ["clarabel"]  # no relaxation, no other solver, no almost-solved iterate
+
+
+def test_a_failed_update_ends_the_run_and_the_summary_says_why(ref_path, tmp_path):
+    """The run stops at the update it cannot make; summary.json records it; rerunning resumes to the same stop."""
+    start = ilc.Start.from_reference(ref_path)
+    cfg = ilc.ILCConfig(f_min=450.0).paper_literal()  # no profile keeps every stance force above 450 N
+    s = ilc.learn(start, ilc.Target(0.6), tmp_path / "run", ilc.plant_for(ilc.Target(0.6), mode="planar"), cfg,
+                  max_trials=3, duration=1.1)
+    assert len(s["trials"]) == 1 and s["stopped"]["after_trial"] == 1 and "QP failed" in s["stopped"]["reason"]
+    assert s["qp_status_counts"] == {"failed": 1} and s["paper_literal"]
+    again = ilc.learn(start, ilc.Target(0.6), tmp_path / "run", ilc.plant_for(ilc.Target(0.6), mode="planar"), cfg,
+                      max_trials=3, duration=1.1)
+    assert again["stopped"] == s["stopped"]

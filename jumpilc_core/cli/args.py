@@ -129,11 +129,14 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
                    help="QP solver through qpsolvers (default: %(default)s)")
     p.add_argument("--qu", type=POSITIVE, default=None, metavar="W",
-                   help="force-change weight Q^u per 10 ms of force (default: 3e-6; the paper's value is 1e-5)")
+                   help="force-change weight Q^u per 1 ms force sample, the same unit with or without "
+                        "--paper-literal (default: ILCConfig.qu, chosen on the tuning set of jumpilc_core.tuning; "
+                        "with --paper-literal the paper's 1e-5)")
     p.add_argument("--paper-literal", action="store_true",
                    help="the paper's QP as written: Q^u = 1e-5 per 1 ms sample, fixed joint reference, no "
-                        "leg-workspace limits or stance trust region, errors at N as measured after an early "
-                        "touch-down (see jumpilc_core.ilc; it does not converge on our plant)")
+                        "leg-workspace rows or stance trust region, errors at N as measured after an early "
+                        "touch-down, no velocity change for a moved target, no band relaxation and no solver "
+                        "fallback: where that QP is infeasible the run says so and stops (see jumpilc_core.ilc)")
 
 
 def add_trial_cap_arg(p: argparse.ArgumentParser, what: str = "trial cap") -> None:

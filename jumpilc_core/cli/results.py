@@ -53,6 +53,8 @@ def build_report(p: argparse.ArgumentParser) -> None:
                    help="executed notebooks, for the manifest (e.g. build/notebooks; default: no manifest)")
     p.add_argument("--figures", type=Path, default=Path("figures"), metavar="DIR",
                    help="where the tables, paper_vs_ours.md and manifest.json go (default: %(default)s)")
+    p.add_argument("--readme", type=Path, default=None, metavar="README.md",
+                   help="also rewrite this README's generated blocks from the files they quote (default: none)")
 
 
 def run_report(args: argparse.Namespace) -> int:
@@ -62,5 +64,9 @@ def run_report(args: argparse.Namespace) -> int:
     if not args.results.is_dir():
         raise FileNotFoundError(f"{args.results}: no results folder (run the notebooks first: make figures)")
     paths = report.write_all(args.results, args.figures, args.notebooks)
+    if args.readme is not None:
+        from .. import readme
+
+        paths.append(readme.update(args.readme))
     print_json({"written": [str(p) for p in paths]})
     return 0

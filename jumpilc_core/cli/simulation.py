@@ -242,11 +242,17 @@ def run_learn(args: argparse.Namespace) -> int:
     bar.close()
     last = summary["trials"][-1]
     print_json({"run": str(args.out), "source": "simulation", "method": args.method,
+                "paper_literal": summary["paper_literal"],
                 "reached_at_trial": summary["reached_at_trial"], "trials": len(summary["trials"]),
                 "final_e_x_cm": rnd(last["e_x_cm"], 2), "final_e_z_cm": rnd(last["e_z_cm"], 2),
                 "final_e_theta_deg": rnd(last["e_theta_deg"], 2),
                 "bad_landings": sum(r["bad_landing"] for r in summary["trials"]),
-                "crashes": sum(r["crashed"] for r in summary["trials"])})
+                "crashes": sum(r["crashed"] for r in summary["trials"]),
+                "qp_status_counts": summary["qp_status_counts"], "stopped": summary["stopped"]})
+    if summary["stopped"]:
+        print(f"jumpilc: the run stopped after trial {summary['stopped']['after_trial']}: "
+              f"{summary['stopped']['reason']}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -19,28 +19,30 @@ Data flow: reference or skill -> command (joint reference + force profile u_k) -
 or hardware) -> trial log -> :func:`ilc_update` -> u_{k+1}. The update is a pure function of the
 trial log, the current force profile, the body reference and the stage; it never sees simulator state.
 
-The QP (sparse lifted form). Variables: the free input changes Delta_u (stance legs only, 1 ms,
-t < N_c) and the predicted state changes Delta_x_1..N of the SRB model (:mod:`jumpilc_core.srb`)
-with Delta_x_{t+1} = A Delta_x_t + B_{k,t} Delta_u_t as equality constraints. Cost:
+The QP (sparse lifted form, :mod:`.problem`). Variables: the free input changes Delta_u (stance
+legs only, 1 ms, t < N_c) and the predicted state changes Delta_x_t of the SRB model
+(:mod:`jumpilc_core.srb`) with Delta_x_{t+1} = A Delta_x_t + B_{k,t} Delta_u_t as equality rows. Cost:
 
-    sum_{t in S_i} (e_{k,t} - Delta_x_t)^T Q^e (e_{k,t} - Delta_x_t) + Delta_u^T Q^u Delta_u,
+    sum_{t in S_i} (e_{k,t} - Delta_x_t)^T Q^e (e_{k,t} - Delta_x_t) + sum_t Delta_u_t^T Q^u Delta_u_t,
 
 e_{k,t} = x_ref,t - x_{k,t}, stage windows S1 = [1, N_c] (contact priority), S2 = [N_dc, N] (hybrid),
 S3 = {N} (goal priority); 'whole' = [1, N] (the ILC-MPC baseline). It is the paper's compact QP
 (W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e) without forming G: eliminating Delta_x gives exactly that
-QP (tested). Constraints on u_{k+1} = u_k + Delta_u: f_min <= f_z <= f_max and |f_x| <= mu f_z on
-scheduled stance legs, zero force on swing legs and in flight (those entries are not variables),
-and per motor the feed-forward torque T_{k,t} u_{k+1} (T = -J(q_{k,t})^T R_{k,t}^T / 2 per foot, the
-controller's map) within the torque limit and the battery band at the measured joint speed
-[(-V - sigma qd)/rho, (V - sigma qd)/rho]. Solved with qpsolvers + OSQP (tight tolerances,
-polishing) or Clarabel; every constraint is then re-checked by independent code
-(:func:`check_force_profile`). Default solver: Clarabel (interior point), because on this QP
-(2000 input variables, 10^4 constraint rows) OSQP needed about 1000 ADMM iterations for 1e-6
-accuracy in Stage III (0.3 s) and did not converge within 50000 in Stage I, while Clarabel solves
-every stage to 1e-10 in 0.15-0.25 s; both give the same solution (tested).
+QP (tested). Q^u is per 1 ms force sample, the paper's 1e-5 is 1e-5 in that unit (the one
+convention: :mod:`.config`). Constraint families (:mod:`.constraints`): force bounds f_min <= f_z
+<= f_max and friction |f_x| <= mu f_z on scheduled stance legs, zero force on swing legs and in
+flight (those entries are not variables), per motor the feed-forward torque T_{k,t} u_{k+1}
+(T = -J(q_{k,t})^T R_{k,t}^T / 2 per foot, the controller's map) within the torque limit and the
+battery band at the measured joint speed [(-V - sigma qd)/rho, (V - sigma qd)/rho] ("torque/voltage"),
+and, on Delta_x, leg reach and knee clearance; plus the SRB dynamics rows. Solved with qpsolvers +
+Clarabel (or OSQP) under an explicit fallback policy (:mod:`.solve`); every solution, of every
+family above, is then re-checked by independent code that does not read the QP's matrices
+(:mod:`.check`), and a solution that fails any check at 1e-6 is refused. Each update's report and
+summary row carry its ``qp_status``; summaries count them (``qp_status_counts``).
 
 Additions to the paper's QP, each measured necessary on our MuJoCo plant and each switchable in
-:class:`ILCConfig` (:meth:`ILCConfig.paper_literal` switches them all off: the paper's QP as written):
+:class:`ILCConfig` (:meth:`ILCConfig.paper_literal` switches every one off and sets the paper's
+Q^u: the paper's QP as written; where it is infeasible or unsolved the run says so and stops):
 
 * **The joint reference follows the learned forces** (``follow_reference``). With the joint PD
   (Kp 100, Kd 2) tracking a fixed q_d, a commanded force change barely reaches the ground: the PD
@@ -65,32 +67,31 @@ Additions to the paper's QP, each measured necessary on our MuJoCo plant and eac
   SRB flight model; the learner continues the last airborne state ballistically instead. Summary
   errors stay as measured at N. Without it, transfer from the 40 cm skill stalled at about 5 cm on
   forward 60 cm (the goal-stage cost was dominated by the impact pitch rate).
-* **A moved target gets the matching final velocity** (:meth:`Start.target_state`): the final
-  velocities change by the position change over the scheduled flight time.
-* **Band relaxed where trial k's speeds leave it empty**: if u_k itself is outside some motor's
+* **A moved target gets the matching final velocity** (``target_velocity_shift``,
+  :meth:`Start.target_state`): the final velocities change by the position change over the
+  scheduled flight time.
+* **Band relaxed where trial k's speeds leave it empty** (``relax_band``): if u_k itself is outside some motor's
   battery band at the joint speeds trial k reached (near lift-off, where back-EMF leaves a fast calf
   no driving torque), the strict QP is infeasible; it is then re-solved with those rows allowed to
   stay as far outside as u_k, on the same side (``band_rows_relaxed`` in the report), and checked
   with the same allowance.
 
-Q^u is per ``qu_dt`` = 10 ms of force (the paper's reference grid) and scaled to the 1 ms samples
-(:meth:`ILCConfig.qu_at`), so the cost of a profile does not depend on its resolution. Its default is
-3e-6, not the paper's 1e-5: with 1e-5 the goal stage corrects only a fifth to a third of the error
-per trial on our plant. The value was chosen on tasks outside the acceptance set: forward 45 and
-55 cm, box (60, 10) cm, forward 60 cm on soft ground from the 40 cm skill, and box (60, 30) cm from
-the 60 cm skill. 1e-5, 5e-6, 3.3e-6 and 2e-6 were compared, and smaller was faster on all of them.
-On targets far from the skill (box (50, 40) and (60, 30) cm, forward 70 cm from the 40 cm skill),
-the smaller values were less stable, so the default is not the smallest value tried. ``--qu`` sets
-it; ``--paper-literal`` uses 1e-5 per 1 ms sample.
+* **Solver fallbacks** (``fallback_solver``, ``accept_almost_solved``): a stalled solver is
+  followed by the other one, once; Clarabel's "almost solved" iterate is used only if it passes
+  the full independent check.
 
-Runs (:func:`learn`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
+Every tuned value (Q^u, the stance trust weight, the two margins) is chosen on the one declared
+tuning set (:mod:`jumpilc_core.tuning`, disjoint from every Table I and II task).
+
+Runs (:func:`learn`, :func:`run_trials`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
 executed: joint reference and forces), ``trials/trial_NNN.npz`` (trial logs), ``forces/u_NNN.npy``
 (each trial's force profile), ``updates.json`` (QP reports) and ``summary.json``; atomic writes,
-nothing overwritten, a killed run resumes from its last complete trial with identical results.
+nothing overwritten, a killed run resumes from its last complete trial with identical results; a
+failed update ends the run with ``summary["stopped"]`` saying why.
 Errors reported as actual minus target at t = N (the paper's figures): e_x, e_z (cm), e_theta (deg).
 """
 
-from .check import check_force_profile
+from .check import check_force_profile, check_solution
 from .config import STAGES, ILCConfig, ILCError, Schedule
 from .constraints import input_constraints, knee_constraints, reach_constraints, torque_bounds, torque_map
 from .error_signal import body_errors, learning_errors
@@ -103,7 +104,7 @@ from ..srb import knee_heights
 
 __all__ = ["STAGES", "ILCConfig", "ILCError", "Schedule", "Start", "Target", "export_skill", "body_errors",
            "learning_errors", "input_constraints", "knee_constraints", "reach_constraints", "torque_bounds",
-           "torque_map", "knee_heights", "Layout", "QPProblem", "build_problem", "check_force_profile",
+           "torque_map", "knee_heights", "Layout", "QPProblem", "build_problem", "check_force_profile", "check_solution",
            "ilc_update", "condensed_update", "joint_reference_change", "next_command", "METHODS", "RunSetup",
            "SimulatedTrials", "TrialSource", "learn", "plant_for", "reached", "run_trials", "summary_row",
            "command_path", "load_command", "load_reports", "save_command", "trial_path"]

@@ -1,4 +1,14 @@
-"""The learner's settings (:class:`ILCConfig`), the contact schedule and the stage windows (:class:`Schedule`)."""
+"""The learner's settings (:class:`ILCConfig`), the contact schedule and the stage windows (:class:`Schedule`).
+
+Q^u convention (one, everywhere): ``ILCConfig.qu`` weighs the squared change of one force sample of
+:data:`QU_DT` = 1 ms, the learner's (and the paper's 1 kHz) grid, per force component and 2D leg:
+the cost is sum_t qu |Delta u_t|^2 over the 1 ms samples t < N_c, exactly the paper's
+sum_t Delta u_t^T Q^u Delta u_t with Q^u = qu I. The paper's value, 1e-5, is ``qu = 1e-5`` in this
+unit. (Read instead as per 10 ms TO sample, the paper's value would be 1e-6 here; both readings are
+among the candidates of the tuning study, :mod:`jumpilc_core.tuning`.) At another force resolution
+dt the weight per sample is qu * dt / QU_DT (:meth:`ILCConfig.qu_at`), so a profile's cost does not
+depend on its resolution. ``--qu`` sets it, with or without ``--paper-literal``.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import control
+
+QU_DT = 0.001
+"""s: the force-sample length Q^u is stated for (module docstring)."""
 
 STAGES = {1: "contact priority", 2: "hybrid", 3: "goal priority", 0: "whole trajectory"}
 """Stage number -> name (0: the whole-trajectory window of the ILC-MPC baseline)."""
@@ -24,8 +37,7 @@ class ILCConfig:
     stage1_trials: int = 5
     stage2_trials: int = 5
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 3e-6  # per qu_dt of force; the paper: 1e-5 (module docstring: why lower, and what it changes)
-    qu_dt: float = 0.01  # s: Q^u weighs one force sample of this length (the paper's 10 ms grid; see docstring)
+    qu: float = 3e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (jumpilc_core.tuning)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
@@ -41,6 +53,10 @@ class ILCConfig:
     stance_trust: float = 0.05  # weight on the predicted stance-motion change (x, z, pitch) per instant
     knee_margin: float | None = 0.005  # m of knee clearance above the ground for the predicted stance; None: off
     ballistic_after_touchdown: bool = True  # errors after an early touch-down from the flight model (learning_errors)
+    target_velocity_shift: bool = True  # a moved target gets the matching final velocity (Start.target_state)
+    relax_band: bool = True  # band rows u_k itself breaks at trial k's speeds may stay as far outside (solve)
+    fallback_solver: bool = True  # a stalled solver: the other one, once (solve)
+    accept_almost_solved: bool = True  # Clarabel's "almost solved" iterate, if the full check passes (solve)
 
     def stage(self, k: int) -> int:
         """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""
@@ -55,13 +71,25 @@ class ILCConfig:
         return 3
 
     def paper_literal(self) -> "ILCConfig":
-        """This config with the four additions switched off: the paper's QP as written (module docstring)."""
-        return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None, stance_trust=0.0,
-                                   qu_dt=0.001, ballistic_after_touchdown=False)
+        """This config with every addition to the paper's QP switched off, and the paper's Q^u = 1e-5.
+
+        Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
+        flight model after an early touch-down, the moved target's velocity, the band relaxation and
+        both solver fallbacks. Where that QP is infeasible or unsolved, the run says so and stops.
+        """
+        return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
+                                   stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
+                                   relax_band=False, fallback_solver=False, accept_almost_solved=False)
+
+    @property
+    def is_paper_literal(self) -> bool:
+        """Whether every addition is off (the weights and stages may differ from the paper's)."""
+        lit = self.paper_literal()
+        return all(getattr(self, f) == getattr(lit, f) for f in ADDITIONS)
 
     def qu_at(self, dt: float) -> float:
         """Q^u per force sample of length ``dt`` (s): the cost of a profile does not depend on its resolution."""
-        return self.qu * dt / self.qu_dt
+        return self.qu * dt / QU_DT
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -69,8 +97,17 @@ class ILCConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "ILCConfig":
-        """From :meth:`to_dict`'s JSON (lists back to tuples)."""
+        """From :meth:`to_dict`'s JSON (lists back to tuples); an unknown field is an error that names it."""
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(d) - known)
+        if unknown:
+            raise ValueError(f"unknown ILCConfig fields {unknown} (known: {sorted(known)})")
         return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+
+ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
+             "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved")
+"""The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 
 @dataclass(frozen=True)

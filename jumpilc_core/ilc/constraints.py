@@ -10,6 +10,8 @@ trial k. The SRB dynamics rows (equalities) are built in :mod:`jumpilc_core.ilc.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .. import robot, srb, trial
@@ -54,13 +56,31 @@ def torque_bounds(log: trial.TrialLog, n_c: int, params: robot.RobotParams | Non
     return lo, np.maximum(hi, lo)
 
 
+@dataclass(frozen=True, eq=False)
+class InputRows:
+    """Rows G du <= h on the free input changes, bounds lb <= du <= ub, and each row's family and metadata.
+
+    ``meta`` holds one integer array per key, aligned with the rows: ``t`` (instant), ``leg`` (2D leg:
+    0 front, 1 rear), ``motor`` (0..11, :data:`jumpilc_core.robot.JOINT_NAMES`; -1 for friction rows)
+    and ``side`` (+1: upper limit or +f_x, -1: lower limit or -f_x).
+    """
+
+    G: object
+    h: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    families: list
+    meta: dict
+
+
 def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig,
-                      params: robot.RobotParams | None = None):
-    """Constraints on the free input changes: (G, h, lb, ub, families) with G du <= h and lb <= du <= ub.
+                      params: robot.RobotParams | None = None) -> InputRows:
+    """Constraints on the free input changes (:class:`InputRows`): G du <= h and lb <= du <= ub.
 
     Columns are the free entries of u (stance legs, t-major); rows: friction cone (2 per stance leg
-    and instant) and per-motor feed-forward torque within the torque limit and battery band (2 per
-    motor of a stance leg and instant); bounds: f_min <= f_z <= f_max. ``families`` names each row.
+    and instant, family "friction") and per-motor feed-forward torque within the torque limit and
+    battery band (2 per motor of a stance leg and instant, family "torque/voltage"); bounds
+    ("force bounds"): f_min <= f_z <= f_max.
     """
     import scipy.sparse as sp
 
@@ -71,11 +91,12 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
     col_of = -np.ones(n_c * 4, int)
     col_of[free] = np.arange(nu)
     G_rows, G_cols, G_vals, h, families = [], [], [], [], []
+    meta = {"t": [], "leg": [], "motor": [], "side": []}
     r = 0
     lb = np.full(nu, -np.inf)
     ub = np.full(nu, np.inf)
 
-    def add_rows(cx, cz, ax, az, rhs, family):
+    def add_rows(cx, cz, ax, az, rhs, family, ts, leg2d, motor, side):
         nonlocal r
         k = len(rhs)
         G_rows.extend([r + np.arange(k)] * 2)
@@ -83,6 +104,8 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
         G_vals.extend([ax, az])
         h.append(rhs)
         families.extend([family] * k)
+        for key, v in (("t", ts), ("leg", leg2d), ("motor", motor), ("side", side)):
+            meta[key].append(np.broadcast_to(np.asarray(v, int), (k,)))
         r += k
 
     for pair in (0, 1):
@@ -92,7 +115,8 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
         lb[cz] = cfg.f_min - uz
         ub[cz] = cfg.f_max - uz
         for sgn in (1.0, -1.0):  # sgn*ux - mu*uz <= 0
-            add_rows(cx, cz, np.full(len(ts), sgn), np.full(len(ts), -cfg.mu), -(sgn * ux - cfg.mu * uz), "friction")
+            add_rows(cx, cz, np.full(len(ts), sgn), np.full(len(ts), -cfg.mu), -(sgn * ux - cfg.mu * uz), "friction",
+                     ts, pair, -1, sgn)
     C = torque_map(log, n_c, params)
     lo, hi = torque_bounds(log, n_c, params)
     for leg in range(4):
@@ -104,14 +128,29 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
             ax, az = C[ts, leg, j, 0], C[ts, leg, j, 1]
             tau_k = ax * ux + az * uz
             for sgn, bound in ((1.0, hi[ts, 3 * leg + j]), (-1.0, -lo[ts, 3 * leg + j])):
-                add_rows(cx, cz, sgn * ax, sgn * az, bound - sgn * tau_k, "torque/voltage")
+                add_rows(cx, cz, sgn * ax, sgn * az, bound - sgn * tau_k, "torque/voltage", ts, pair, 3 * leg + j, sgn)
     G = sp.csc_matrix((np.concatenate(G_vals), (np.concatenate(G_rows), np.concatenate(G_cols))), shape=(r, nu))
-    return G, np.concatenate(h), lb, ub, families
+    return InputRows(G, np.concatenate(h), lb, ub, families, {k: np.concatenate(v) for k, v in meta.items()})
+
+
+@dataclass(frozen=True, eq=False)
+class StateRows:
+    """Linearised rows c . Delta_x_t[:3] <= r on the predicted state change, one per (instant t, 2D leg)."""
+
+    t: np.ndarray
+    leg: np.ndarray  # 0 front, 1 rear
+    c: np.ndarray  # (rows, 3): coefficients on Delta x, Delta z, Delta pitch
+    r: np.ndarray
+
+
+def _stance_instants(sched: Schedule):
+    """Per 2D leg: (index, name, the instants 1 <= t < end of its scheduled stance)."""
+    return [(i, pair, np.arange(1, end)) for i, pair, end in sched.stance_legs()]
 
 
 def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
-                      params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Linearised leg-reach limits on the predicted state change: rows (t, c, r) with c . Delta_x_t[:3] <= r.
+                      params: robot.RobotParams | None = None) -> StateRows:
+    """Linearised leg-reach limits on the predicted state change (family "leg reach").
 
     For every scheduled stance instant 1 <= t < end of each 2D leg, the hip-to-foot distance of the
     predicted body (feet where trial k measured them) stays ``margin`` (m) inside the leg's reach at
@@ -123,39 +162,38 @@ def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
     l1, l2 = g.thigh_length, g.calf_length
     d_max = float(np.sqrt(l1 ** 2 + l2 ** 2 + 2 * l1 * l2 * np.cos(g.calf_range[1])))
     feet = srb.foot_positions(log, params)
-    T, C, R = [], [], []
-    for i, (pair, end) in enumerate((("front", sched.n_dc), ("rear", sched.n_c))):
-        t = np.arange(1, end)
-        c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
-        dbx, dbz = srb.com_in_trunk(log, t)
-        vx, vz = g.hip_x[pair] - dbx, g.hip_z[pair] - dbz  # CoM -> hip, trunk frame
-        hx = log.x[t] + c * vx + s * vz - feet[t, i, 0]
-        hz = log.z[t] - s * vx + c * vz - feet[t, i, 1]
+    T, L, C, R = [], [], [], []
+    for i, pair, t in _stance_instants(sched):
+        ox, oz, c, s = srb.moved_trunk(log, t, np.zeros((len(t), 3)))
+        hx = ox + c * g.hip_x[pair] + s * g.hip_z[pair] - feet[t, i, 0]
+        hz = oz - s * g.hip_x[pair] + c * g.hip_z[pair] - feet[t, i, 1]
         dist = np.hypot(hx, hz)
         nx, nz = hx / dist, hz / dist
+        dbx, dbz = srb.com_in_trunk(log, t)
+        vx, vz = g.hip_x[pair] - dbx, g.hip_z[pair] - dbz  # CoM -> hip, trunk frame
         dthx, dthz = -s * vx + c * vz, -c * vx - s * vz  # d hip_world / d pitch
         T.append(t)
+        L.append(np.full(len(t), i))
         C.append(np.stack([nx, nz, nx * dthx + nz * dthz], axis=1))
         R.append(d_max - margin - dist)
-    return np.concatenate(T), np.concatenate(C), np.concatenate(R)
+    return StateRows(np.concatenate(T), np.concatenate(L), np.concatenate(C), np.concatenate(R))
 
 
 def knee_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
-                     params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Linearised knee clearance on the predicted state change: rows (t, c, r) with c . Delta_x_t[:3] <= r.
+                     params: robot.RobotParams | None = None) -> StateRows:
+    """Linearised knee clearance on the predicted state change (family "knee clearance").
 
     For every scheduled stance instant of each 2D leg, the knee (thigh capsule) of the predicted
     body, with the foot where trial k measured it and the leg posture from the inverse kinematics,
     stays ``margin`` (m) above the ground under the foot (foot centre minus foot radius): the deep
     crouch a longer jump asks for must not put the knees on the ground. Derivatives by central
-    differences of :func:`knee_heights` (1e-5 m, rad).
+    differences of :func:`jumpilc_core.srb.knee_heights` (1e-5 m, rad).
     """
     p = params or robot.RobotParams.default()
     feet = srb.foot_positions(log, params)
-    T, C, R = [], [], []
+    T, L, C, R = [], [], [], []
     h = 1e-5
-    for i, (pair, end) in enumerate((("front", sched.n_dc), ("rear", sched.n_c))):
-        t = np.arange(1, end)
+    for i, pair, t in _stance_instants(sched):
         foot = feet[t, i]
         z0 = srb.knee_heights(log, t, np.zeros((len(t), 3)), pair, foot, params)
         grad = np.empty((len(t), 3))
@@ -166,9 +204,10 @@ def knee_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
                           - srb.knee_heights(log, t, -d, pair, foot, params)) / (2 * h)
         floor = foot[:, 1] - p.foot_radius + p.thigh_capsule_radius + margin
         T.append(t)
+        L.append(np.full(len(t), i))
         C.append(-grad)
         R.append(z0 - floor)
-    return np.concatenate(T), np.concatenate(C), np.concatenate(R)
+    return StateRows(np.concatenate(T), np.concatenate(L), np.concatenate(C), np.concatenate(R))
 
 
 def state_rows(layout, t: np.ndarray, c: np.ndarray, nvar: int):

@@ -88,12 +88,18 @@ class QPProblem:
     lb: np.ndarray
     ub: np.ndarray
     families: tuple[str, ...]  # one per row of G
+    meta: dict  # per row of G: "t" (instant), "leg" (2D leg), "motor" (-1 if none), "side" (+1 / -1)
     errors: np.ndarray  # e_{k,t} (N+1, 6) the cost was built from
     stage: int
 
     def rows_of(self, family: str) -> np.ndarray:
         """Boolean mask of G's rows of ``family``."""
-        return np.array([f == family for f in self.families])
+        return np.array([f == family for f in self.families], bool)
+
+    @property
+    def all_families(self) -> tuple[str, ...]:
+        """Every constraint family of the problem: G's row families, the force bounds and the SRB dynamics."""
+        return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.families))
 
 
 def _chain_start(sched: Schedule, win: np.ndarray, cfg: ILCConfig) -> int:
@@ -183,26 +189,34 @@ def _flight_terms(e: np.ndarray, fl: np.ndarray, n_c: int, Qe: np.ndarray, dt: f
     return H, g
 
 
+WORKSPACE_FAMILIES = ("leg reach", "knee clearance")
+"""Row families on the predicted state change (built when their margin in :class:`ILCConfig` is not None)."""
+
+
 def _inequalities(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig, lay: Layout,
                   params: robot.RobotParams | None):
-    """(G, h, lb, ub, families): input rows and bounds, then the leg-workspace rows on Delta_x."""
+    """(G, h, lb, ub, families, meta): input rows and bounds, then the leg-workspace rows on Delta_x."""
     import scipy.sparse as sp
 
     nvar = lay.nu + lay.nx
-    Gu, hin, lb_u, ub_u, families = constraints.input_constraints(log, uk, sched, cfg, params)
-    Gin = sp.hstack([Gu, sp.csc_matrix((Gu.shape[0], lay.nx))]).tocsc()
-    workspace = (("leg reach", cfg.reach_margin, constraints.reach_constraints),
-                 ("knee clearance", cfg.knee_margin, constraints.knee_constraints))
-    for family, margin, rows in workspace:
+    rows = constraints.input_constraints(log, uk, sched, cfg, params)
+    Gin = sp.hstack([rows.G, sp.csc_matrix((rows.G.shape[0], lay.nx))]).tocsc()
+    hin, families, meta = rows.h, list(rows.families), {k: [v] for k, v in rows.meta.items()}
+    builders = {"leg reach": (cfg.reach_margin, constraints.reach_constraints),
+                "knee clearance": (cfg.knee_margin, constraints.knee_constraints)}
+    for family in WORKSPACE_FAMILIES:
+        margin, build = builders[family]
         if margin is None:
             continue
-        rt, rc, rr = rows(log, sched, margin, params)
-        Gin = sp.vstack([Gin, constraints.state_rows(lay, rt, rc, nvar)]).tocsc()
-        hin = np.r_[hin, rr]
-        families = list(families) + [family] * len(rt)
-    lb = np.r_[lb_u, np.full(lay.nx, -np.inf)]
-    ub = np.r_[ub_u, np.full(lay.nx, np.inf)]
-    return Gin, hin, lb, ub, families
+        sr = build(log, sched, margin, params)
+        Gin = sp.vstack([Gin, constraints.state_rows(lay, sr.t, sr.c, nvar)]).tocsc()
+        hin = np.r_[hin, sr.r]
+        families += [family] * len(sr.t)
+        for key, v in (("t", sr.t), ("leg", sr.leg), ("motor", -1), ("side", 1)):
+            meta[key].append(np.broadcast_to(np.asarray(v, int), (len(sr.t),)))
+    lb = np.r_[rows.lb, np.full(lay.nx, -np.inf)]
+    ub = np.r_[rows.ub, np.full(lay.nx, np.inf)]
+    return Gin, hin, lb, ub, families, {k: np.concatenate(v) for k, v in meta.items()}
 
 
 def build_problem(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
@@ -217,7 +231,7 @@ def build_problem(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sc
     Aeq, beq = _dynamics(B, lay, sched.stance_mask(), dt)
     P, qvec = _cost(e, win, lay, cfg, dt)
     uk = np.asarray(u_k, float).reshape(n_c, 4)
-    G, h, lb, ub, families = _inequalities(log, uk, sched, cfg, lay, params)
+    G, h, lb, ub, families, meta = _inequalities(log, uk, sched, cfg, lay, params)
     if np.any(lb > ub + 1e-12):
         raise ILCError(f"{name}: normal-force bounds are empty (f_min > f_max)")
-    return QPProblem(lay, P, qvec, Aeq, beq, G, h, lb, ub, tuple(families), e, stage)
+    return QPProblem(lay, P, qvec, Aeq, beq, G, h, lb, ub, tuple(families), meta, e, stage)

@@ -170,11 +170,11 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
     (out / "trials").mkdir(parents=True, exist_ok=True)
     start, cfg = setup.start, setup.cfg
     sched = Schedule.of(start.command)
-    body_target = start.target_state(setup.target)
+    body_target = start.target_state(setup.target, cfg.target_velocity_shift)
     model = srb.SRBParams.from_robot(start.command.q_ref[0], robot.RobotParams.default())
     reports = load_reports(out)
     rows: list[dict] = []
-    reached_at = None
+    reached_at = stopped = None
     for k in range(1, max_trials + 1):
         cmd = load_command(out, k)
         log = _trial_log(out, k, cmd, source)
@@ -185,19 +185,35 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
         if reached_at is None and done:
             reached_at = k
         if (not done or not stop_when_reached) and (k < max_trials or update_after_last):
-            report = _update(out, k, log, cmd, setup, reports, source, sched, body_target, model)
+            try:
+                report = _update(out, k, log, cmd, setup, reports, source, sched, body_target, model)
+            except ILCError as exc:  # the update after trial k failed: the run says so and stops here
+                stopped = {"after_trial": k, "reason": str(exc)}
+                report = {"qp_solve_s": None, "qp_status": "failed"}
             row["qp_solve_s"] = report["qp_solve_s"]
+            row["qp_status"] = report.get("qp_status")
         rows.append(row)
         if on_trial is not None:
             on_trial(row)
-        if done and stop_when_reached:
+        if (done and stop_when_reached) or stopped:
             break
-    summary = {"method": setup.method, "target": setup.target.to_dict(), "reached_at_trial": reached_at,
-               "trials": rows, "tolerances": {"x_cm": 100 * cfg.tol_x, "z_cm": 100 * cfg.tol_z,
-                                              "theta_deg": float(np.rad2deg(cfg.tol_pitch))},
-               "source": source.name, "start": {"kind": start.kind, "path": start.source, "digest": start.digest}}
+    summary = _summary(setup, rows, reached_at, stopped, source.name)
     files.atomic_write_json(out / "summary.json", summary)
     return summary
+
+
+def _summary(setup: RunSetup, rows: list[dict], reached_at: int | None, stopped: dict | None, source: str) -> dict:
+    """The run's summary: rows, the first trial within the tolerances, why it stopped early, QP status counts."""
+    cfg, start = setup.cfg, setup.start
+    counts: dict[str, int] = {}
+    for r in rows:
+        if r.get("qp_status") is not None:
+            counts[r["qp_status"]] = counts.get(r["qp_status"], 0) + 1
+    return {"method": setup.method, "target": setup.target.to_dict(), "reached_at_trial": reached_at,
+            "trials": rows, "tolerances": {"x_cm": 100 * cfg.tol_x, "z_cm": 100 * cfg.tol_z,
+                                           "theta_deg": float(np.rad2deg(cfg.tol_pitch))},
+            "stopped": stopped, "qp_status_counts": counts, "paper_literal": cfg.is_paper_literal,
+            "source": source, "start": {"kind": start.kind, "path": start.source, "digest": start.digest}}
 
 
 # ============================================================================================

@@ -1,13 +1,19 @@
-"""Solving the learner's QP: the solver call and the fallback policy, with an explicit outcome.
+"""Solving the learner's QP: the solver call and the fallback policy, with an explicit outcome and status.
 
-Policy (each step only if the previous one found no solution): the configured solver; the same
-with the battery-band rows relaxed where u_k itself is outside the band at trial k's speeds (those
-rows may stay as far outside as u_k, on the same side); the other solver once; Clarabel's "almost
-solved" iterate of the last attempt. Every candidate is then checked independently
-(:mod:`jumpilc_core.ilc.check`) by the caller. Default solver: Clarabel (interior point), because
-on this QP (2000 input variables, 10^4 constraint rows) OSQP needed about 1000 ADMM iterations for
-1e-6 accuracy in Stage III (0.3 s) and did not converge within 50000 in Stage I, while Clarabel
-solves every stage to 1e-10 in 0.15-0.25 s; both give the same solution (tested).
+Policy (each step only if the previous one found no solution, and only where :class:`ILCConfig`
+allows it; ``--paper-literal`` allows none): the configured solver; the same with the battery-band
+rows relaxed where u_k itself is outside the band at trial k's speeds (those rows may stay as far
+outside as u_k, on the same side; ``relax_band``); the other solver once (``fallback_solver``);
+Clarabel's "almost solved" iterate of the last attempt (``accept_almost_solved``). Every candidate,
+plain solves included, then passes the full independent check (:mod:`jumpilc_core.ilc.check`) at
+1e-6 or the update fails. :attr:`Outcome.status` says which path produced the solution:
+"solved", "solved by the other solver", "almost solved, fully checked", and "band relaxed: N rows"
+(joined with "; " when several apply).
+
+Default solver: Clarabel (interior point), because on this QP (2000 input variables, 10^4
+constraint rows) OSQP needed about 1000 ADMM iterations for 1e-6 accuracy in Stage III (0.3 s)
+and did not converge within 50000 in Stage I, while Clarabel solves every stage to 1e-10 in
+0.15-0.25 s; both give the same solution (tested).
 """
 
 from __future__ import annotations
@@ -38,6 +44,18 @@ class Outcome:
     n_relaxed: int
     h: np.ndarray
     solve_s: float
+    other_solver: bool = False
+    almost_solved: bool = False
+
+    @property
+    def status(self) -> str:
+        """How the solution was found (module docstring): "solved" for a plain solve."""
+        parts = [f"band relaxed: {self.n_relaxed} rows"] if self.n_relaxed else []
+        if self.almost_solved:
+            parts.append("almost solved, fully checked")
+        elif self.other_solver:
+            parts.append("solved by the other solver")
+        return "; ".join(parts) or "solved"
 
 
 class _Attempts:
@@ -72,24 +90,27 @@ def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outco
     relax = problem.rows_of(BAND) & (hin < 0)
     n_relaxed = 0
     h_used = hin
-    if z is None and relax.any():
+    if z is None and relax.any() and cfg.relax_band:
         # u_k itself is outside some motors' band at the speeds trial k reached (typically near
         # lift-off, where back-EMF leaves the motor no driving torque): those rows may stay as
         # far outside as u_k, on the same side, instead of failing the update (reported)
         n_relaxed = int(relax.sum())
         h_used = np.where(relax, 0.0, hin)
         z = attempt(cfg.solver, h_used)
-    if z is None:  # the interior-point solver can stall on badly scaled trials: the other solver once
-        used = "osqp" if cfg.solver == "clarabel" else "clarabel"
+    other = almost = False
+    if z is None and cfg.fallback_solver:  # the interior-point solver can stall on badly scaled trials
+        used, other = ("osqp" if cfg.solver == "clarabel" else "clarabel"), True
         z = attempt(used, h_used)
-    if z is None and attempt.almost is not None:
-        # both stalled short of their tolerances: Clarabel's "almost solved" iterate is used if it
-        # passes the same independent constraint checks (1e-6) as any solution (reported)
-        z, used = attempt.almost, "clarabel (almost solved)"
+    if z is None and attempt.almost is not None and cfg.accept_almost_solved:
+        # stalled short of the tolerances: Clarabel's "almost solved" iterate, used only if it passes
+        # the full independent check (1e-6) like any solution (reported)
+        z, used, almost = attempt.almost, "clarabel (almost solved)", True
     solve_s = time.perf_counter() - t1
     if z is None:
         # name the family that cannot be met at the current u_k (a quick feasibility probe)
         worst = problem.families[int(np.argmin(hin))] if len(hin) else "unknown"
-        raise ILCError(f"{name}: the {STAGES[problem.stage]} QP failed with {cfg.solver} and {used} (infeasible or "
-                       f"not converged); tightest constraint family at the current profile: {worst}")
-    return Outcome(z, used, n_relaxed, h_used, solve_s)
+        tried = f"{cfg.solver} and {used}" if other else cfg.solver
+        raise ILCError(f"{name}: the {STAGES[problem.stage]} QP failed with {tried} (infeasible or "
+                       f"not converged); tightest constraint family at the current profile: {worst}"
+                       + ("" if cfg.fallback_solver else " (the paper's QP as written: no fallback, the run stops)"))
+    return Outcome(z, used, n_relaxed, h_used, solve_s, other, almost)

@@ -71,11 +71,12 @@ class Start:
         """From a run's ``config.json`` 'start' entry ({'kind': 'reference'|'skill', 'path': ...})."""
         return cls.from_reference(start["path"]) if start["kind"] == "reference" else cls.from_skill(start["path"])
 
-    def target_state(self, target: Target) -> np.ndarray:
+    def target_state(self, target: Target, velocity_shift: bool = True) -> np.ndarray:
         """The body reference with its final state moved to ``target``: (N+1, 6), SI units.
 
         x and z are shifted by the difference between the targets and the pitch is set to the target's.
-        The final velocities change by the same differences divided by the scheduled flight time
+        With ``velocity_shift`` (``ILCConfig.target_velocity_shift``, off in the paper's QP as written)
+        the final velocities change by the same differences divided by the scheduled flight time
         (from the end of contact to N). A ballistic flight of that length ends displaced by
         Delta p when it starts with Delta v = Delta p / T_flight; the flight keeps that velocity
         change, and it holds for pitch too (constant pitch rate). Without it, the goal stage weighs a
@@ -88,7 +89,7 @@ class Start:
         d = np.array([target.x - self.source_target.x, target.z - self.source_target.z,
                       target.pitch - body[-1, 2]])
         body[-1, :3] += d
-        if t_flight > 0:
+        if t_flight > 0 and velocity_shift:
             body[-1, 3:] += d / t_flight
         return body
 
@@ -106,7 +107,7 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
     cmd = load_command(run, k)
     log = trial.TrialLog.load(trial_path(run, k))
     target = Target(**cfg["target"])
-    body_ref = start.target_state(target)
+    body_ref = start.target_state(target, cfg["ilc"].get("target_velocity_shift", True))
     meta = {"name": Path(out).stem, "target": target.to_dict(), "from_run": str(run), "trial": k,
             "reached": summary.get("reached_at_trial") is not None, "source": cfg["start"],
             "code_version": files.code_version()}

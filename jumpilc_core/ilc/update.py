@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from .. import control, robot, srb, trial
-from .check import check_force_profile
+from .check import check_solution
 from .config import STAGES, ILCConfig, ILCError, Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
@@ -31,20 +31,23 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name)
     build_s = time.perf_counter() - t0
     out = solve(problem, cfg, name)
-    lay, z, n, n_c, dt = problem.layout, out.z, sched.n, sched.n_c, sched.dt
+    lay, n, n_c, dt = problem.layout, sched.n, sched.n_c, sched.dt
     uk = np.asarray(u_k, float).reshape(n_c, 4)
-    u_next = uk + lay.input_change(z)
-    u_next[~sched.stance_mask()] = 0.0
-    checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=uk if out.n_relaxed else None)
+    t1 = time.perf_counter()
+    checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0)
+    check_s = time.perf_counter() - t1
     bad = {k: v for k, v in checks.items() if v > cfg.check_tol}
     if bad:
-        raise ILCError(f"{name}: the QP solution violates {', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
-    dxn = lay.state_change(z)[-1].copy()  # Delta_x at N_c, carried through the flight
+        raise ILCError(f"{name}: the QP solution ({out.status}, {out.solver}) violates "
+                       f"{', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
+    u_next = uk + lay.input_change(out.z)
+    u_next[~sched.stance_mask()] = 0.0
+    dxn = dx[n_c].copy()  # the checked Delta_x at N_c, carried through the flight
     dxn[:3] += (n - n_c) * dt * dxn[3:]
-    e = problem.errors
-    report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "n_variables": int(lay.nu + lay.nx),
-              "n_input_variables": int(lay.nu), "checks": checks, "band_rows_relaxed": out.n_relaxed,
-              "predicted_final_error": (dxn - e[n]).tolist(), "solver": out.solver}
+    report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "qp_check_s": check_s,
+              "n_variables": int(lay.nu + lay.nx), "n_input_variables": int(lay.nu), "checks": checks,
+              "band_rows_relaxed": out.n_relaxed, "predicted_final_error": (dxn - problem.errors[n]).tolist(),
+              "solver": out.solver, "qp_status": out.status}
     return u_next, report
 
 
@@ -68,8 +71,8 @@ def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray,
     Q = np.tile(np.asarray(cfg.qe, float), len(win))
     W = 2 * (G.T @ (Q[:, None] * G) + cfg.qu_at(sched.dt) * np.eye(len(free)))
     h = -2 * G.T @ (Q * e[win].ravel())
-    Gin, hin, lb, ub, _ = input_constraints(log, uk, sched, cfg, params)
-    z = qpsolvers.solve_qp(sp.csc_matrix(W), h, Gin, hin, lb=lb, ub=ub, solver="clarabel")
+    rows = input_constraints(log, uk, sched, cfg, params)
+    z = qpsolvers.solve_qp(sp.csc_matrix(W), h, rows.G, rows.h, lb=rows.lb, ub=rows.ub, solver="clarabel")
     if z is None:
         raise ILCError(f"the condensed {STAGES[stage]} QP failed")
     du = np.zeros(sched.n_c * 4)
