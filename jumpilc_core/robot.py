@@ -87,6 +87,14 @@ class RobotParams:
         """A copy with some fields changed (the only way to override a parameter)."""
         return dataclasses.replace(self, **changes)
 
+    def nominal(self) -> "RobotParams":
+        """The robot's nominal model: these parameters without the overrides only a plant carries.
+
+        Mass scale, CoM shift and calf-length change describe how a (simulated) robot differs from
+        its model; its on-board controller and sensor processing know only the nominal model.
+        """
+        return dataclasses.replace(self, mass_scale=(), com_shift=(), calf_length_delta=0.0)
+
     @property
     def rho(self) -> float:
         """Voltage per joint torque, V/(N*m)."""

@@ -505,7 +505,8 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
     writes its forces into ``controller.u`` there.
     """
     cfg = controller_config or control.ControllerConfig()
-    ctrl = control.JumpController(command, cfg, plant.params)
+    nominal = plant.params.nominal()  # the robot's controller knows its nominal model only; the plant carries the rest
+    ctrl = control.JumpController(command, cfg, nominal)
     start = dict(start or {})
     q0 = np.asarray(start.get("q", command.q_ref[0]), float)
     pitch0 = float(start.get("pitch", 0.0))
@@ -544,7 +545,7 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
         col(sensors, L, "q"), col(sensors, L, "qd"), col(sensors, L, "foot_force"),
         tau_pd=col(commands, C, "tau_pd"), tau_ff=col(commands, C, "tau_ff"), tau_cmd=col(commands, C, "tau_cmd"),
         tau_applied=applied, u=col(commands, C, "u"), phase=commands[:, 40], crash=crash,
-        n_eval=command.n_eval, params=plant.params, meta=info)
+        n_eval=command.n_eval, params=nominal, meta=info)
 
 
 @lru_cache(maxsize=1)

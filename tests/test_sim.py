@@ -261,3 +261,29 @@ def test_trial_log_round_trip(tmp_path, demo_logs):
         log.save(path)
     assert back.meta["source"] == "simulation"
     np.testing.assert_allclose(back.eval_state, back.body_state()[back.meta["n_eval"]])
+
+
+def test_the_controller_runs_on_the_nominal_model_when_the_plant_is_mis_modelled():
+    """Issue 13, fix 3: a plant with 5 mm shorter calves and a heavier, shifted trunk; the controller's
+    feed-forward still maps the force profile through the nominal leg (URDF + config), as on a real robot."""
+    nominal = robot.RobotParams.default()
+    wrong = nominal.replace(calf_length_delta=-0.005, mass_scale=(("trunk", 1.08),), com_shift=(("trunk", (0.01, 0, 0)),))
+    assert wrong.nominal() == nominal
+    plant = sim.Plant(sim.PlantConfig(robot=wrong))
+    cmd = control.handset_jump(0.36)
+    log = sim.run_trial(plant, cmd, 0.4)
+    desc, mine = robot.load_description(nominal), robot.leg_geometry(nominal)
+    true_calf = robot.leg_geometry(wrong).calf_length
+    assert true_calf == pytest.approx(mine.calf_length - 0.005)
+    R = trial.quat_to_matrix(log.base_quat)
+    J = np.empty((3, 3))
+    for k in (50, 150, 250):  # stance instants of the hand-set jump
+        f = np.array([log.u[k, 2], 0.0, log.u[k, 3]]) / 2  # rear pair, one foot
+        for calf, match in ((mine.calf_length, True), (true_calf, False)):
+            q = log.q[k, 6:9]  # RR
+            control.leg_jacobian(q[0], q[1], q[2], desc.joint("RR_thigh_joint").xyz[1], mine.thigh_length, calf, J)
+            tau = -J.T @ (R[k].T @ f)
+            assert np.allclose(log.tau_ff[k, 6:9], tau, atol=1e-9) == match
+    # the log's CoM is the nominal model's too (the marker-to-CoM offset a lab calibrates from the URDF)
+    c = np.array(desc.links["trunk"].com)
+    np.testing.assert_allclose(log.x, log.base_pos[:, 0] + (R @ c)[:, 0], atol=1e-12)
