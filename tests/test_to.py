@@ -98,8 +98,11 @@ def test_first_trial_in_mujoco_lands_near_the_target(fwd60):
     assert 0.3 < flight < 0.5
     assert not log.crashed and not log.bad_landing
     e = log.eval_state
-    assert abs(e[0] - log.x[0] - 0.6) < 0.25
-    assert abs(log.x[-1] - log.x[0] - 0.6) < 0.25
+    # measured (hard ground, 3D): |e_x| 1.4 cm, |e_z| 0.7 cm, |e_theta| 9 deg at t = N (figures/table1.md, trial 1)
+    assert abs(e[0] - log.x[0] - 0.6) < 0.025
+    assert abs(e[1] - ref.body[-1, 1]) < 0.02
+    assert abs(np.rad2deg(e[2] - ref.body[-1, 2])) < 12.0
+    assert abs(log.x[-1] - log.x[0] - 0.6) < 0.05  # and it stays there after landing
 
 
 def test_box_reference_lands_all_feet_on_the_box():
