@@ -31,7 +31,9 @@ FIGURES  := figures/demo_jump.png
 # content-hashed: a rebuild reuses a reference whose inputs have not changed.
 REF_DIR    := data/references
 REF_SRC    := $(wildcard jumpilc_core/to.py jumpilc_core/to/*.py) jumpilc_core/robot.py jumpilc_core/resources/a1.json
-REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz box60x10.npz box50x40.npz box60x30.npz)
+# (fwd55 and box45x15 belong to the tuning set, jumpilc_core.tuning; the others to the paper's tasks)
+REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz box60x10.npz box50x40.npz box60x30.npz \
+              fwd55.npz box45x15.npz)
 
 # Experiment notebooks (Papermill): executed copies in build/notebooks/, figures (PNG + PDF) in
 # figures/, result rows in build/results/, then `jumpilc report` writes the tables, paper_vs_ours.md
@@ -42,9 +44,9 @@ REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz
 #   make figures NB_PARAMS="-p max_trials 10"     extra papermill parameters for every notebook
 #   make build/notebooks/05_simple_to_hard.ipynb  one experiment
 #   make sweep GRID=data/grids/tiny.yaml SWEEP=build/sweep   the generalisation sweep alone (jumpilc sweep)
-NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs \
+NOTEBOOKS := 00_tuning 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs \
              07_generalisation_map
-DASK_NBS  := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs 07_generalisation_map
+DASK_NBS  := 00_tuning 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs 07_generalisation_map
 NB_BUILD  := build/notebooks
 RESULTS   := build/results
 CORE_SRC  := $(shell find jumpilc_core -name '*.py' -not -path '*/__pycache__/*') jumpilc_core/resources/a1.json
@@ -118,8 +120,9 @@ sweep: setup $(SKILL_DIR)/fwd40.npz ## Trials-to-target map: make sweep GRID=dat
 	MUJOCO_GL=osmesa $(PY) -m jumpilc_core sweep --skill $(SKILL_DIR)/fwd40.npz --grid $(GRID) --out $(SWEEP) \
 	  --workers $(WORKERS) $(if $(DASK_SCHEDULER),--scheduler $(DASK_SCHEDULER))
 
-figures/manifest.json: $(EXECUTED) jumpilc_core/report.py data/paper/TARGETS.md
-	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures
+figures/manifest.json: $(EXECUTED) jumpilc_core/report.py jumpilc_core/findings.py jumpilc_core/readme.py \
+                       jumpilc_core/tuning.py data/paper/TARGETS.md
+	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md
 
 references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump references into data/references/
 

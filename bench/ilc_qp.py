@@ -22,10 +22,10 @@ import warnings
 from pathlib import Path
 
 try:
-    from jumpilc_core import ilc, sim, srb, to
+    from jumpilc_core import ilc, sim, srb
 except ImportError:  # run from a checkout without the editable install
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from jumpilc_core import ilc, sim, srb, to
+    from jumpilc_core import ilc, sim, srb
 
 warnings.filterwarnings("ignore", category=UserWarning)
 
@@ -39,9 +39,8 @@ def dense_update(log, u, body, sched, stage, cfg, model) -> float:
 
 def main(repeats: int = 5) -> dict:
     """Run the benchmark; return the summary (seconds)."""
-    ref_path = Path("data/references/fwd60.npz")
-    to.reference(0.6, 0.0, out=ref_path)
-    start = ilc.Start.from_reference(ref_path)
+    # the committed reference (tests check it is current); a bench never writes tracked files
+    start = ilc.Start.from_reference(Path(__file__).resolve().parents[1] / "data" / "references" / "fwd60.npz")
     plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
     log = sim.run_trial(plant, start.command, 1.5)
     sched = ilc.Schedule.of(start.command)

@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 try:
-    from jumpilc_core import control, ilc, sim, srb, to
+    from jumpilc_core import control, ilc, sim, srb
 except ImportError:  # run from a checkout without the editable install
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from jumpilc_core import control, ilc, sim, srb, to
+    from jumpilc_core import control, ilc, sim, srb
 
 PROBES = (("rear z +10 N, rear-leg phase", 3, 400, 600, 10.0), ("front z +10 N, last 100 ms of all-leg", 1, 300, 400, 10.0),
           ("rear x +10 N, rear-leg phase", 2, 400, 600, 10.0))
@@ -37,9 +37,8 @@ def pair_forces(log) -> np.ndarray:
 
 def main(stance_kp=(100.0, 20.0, 0.0)) -> dict:
     """Run the probes; return {kp: [{probe, measured_N, commanded_N, actual, srb_commanded, srb_measured}]}."""
-    ref_path = Path("data/references/fwd60.npz")
-    to.reference(0.6, 0.0, out=ref_path)
-    start = ilc.Start.from_reference(ref_path)
+    # the committed reference (tests check it is current); a bench never writes tracked files
+    start = ilc.Start.from_reference(Path(__file__).resolve().parents[1] / "data" / "references" / "fwd60.npz")
     sched = ilc.Schedule.of(start.command)
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))

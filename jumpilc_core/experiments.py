@@ -149,13 +149,16 @@ def _slug(name: str) -> str:
 
 
 def _row_of(summary: dict) -> dict:
+    """A learning run's result row: trials to target, bad landings, errors per trial, QP times and statuses."""
     rows = summary["trials"]
     last = rows[-1] if rows else {}
     return {"reached_at": summary["reached_at_trial"], "trials": len(rows),
             "bad_landings": int(sum(r["bad_landing"] for r in rows)),
             "final_cm_cm_deg": [round(last.get(k, float("nan")), 2) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")],
             "errors": [[r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]] for r in rows],
-            "qp_solve_s": [r.get("qp_solve_s") for r in rows], "last": last}
+            "qp_solve_s": [r.get("qp_solve_s") for r in rows], "qp_status": [r.get("qp_status") for r in rows],
+            "qp_status_counts": summary.get("qp_status_counts", {}), "stopped": summary.get("stopped"),
+            "last": last}
 
 
 def surrogate_run(out: str | Path, start: ilc.Start, target: ilc.Target, max_trials: int = 20,
@@ -236,6 +239,10 @@ def table2_exp(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = 
 CONDITIONS = {"soft ground": ("soft", 0.0), "hard ground": ("hard", 0.0), "2 kg payload": ("hard", 2.0)}
 """Table I's cases: ground (hard/soft, unknown to the learners) and payload (kg, unknown)."""
 METHODS = {"PD-type ILC": "pd-ilc", "ILC-MPC": "ilc-mpc", "proposed ILC": "proposed"}
+LITERAL = " (paper's QP as written)"
+"""Suffix of Table I's extra rows: the method with :meth:`jumpilc_core.ilc.ILCConfig.paper_literal`."""
+TABLE1_METHODS = tuple(METHODS) + ("ILC-MPC" + LITERAL, "proposed ILC" + LITERAL)
+"""Table I's learners: the paper's three, and the two QP learners with the paper's QP as written."""
 REPORT_TRIALS = (1, 5, 10, 15, 20)
 
 
@@ -247,17 +254,21 @@ def _table1_job(args) -> tuple[str, str, dict]:
     ground, payload = CONDITIONS[case]
     target = ilc.Target(0.6)
     plant = ilc.plant_for(target, ground=sim.Ground.soft() if ground == "soft" else None, payload_kg=payload)
-    folder = Path(out) / f"{_slug(case)}_{METHODS[method]}"
+    literal = method.endswith(LITERAL)
+    name = METHODS[method.removesuffix(LITERAL)]
+    folder = Path(out) / f"{_slug(case)}_{name}{'_paper_literal' if literal else ''}"
+    cfg = ilc.ILCConfig().paper_literal() if literal else None
     try:
-        s = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd60.npz"), target, folder, plant,
-                      method=METHODS[method], max_trials=max_trials, stop_when_reached=False,
+        s = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd60.npz"), target, folder, plant, cfg,
+                      method=name, max_trials=max_trials, stop_when_reached=False,
                       on_trial=_trial_line(folder.name))
     except ilc.ILCError as exc:  # reported in the table; the run folder keeps the trials done
         return case, method, {"error": str(exc)}
-    return case, method, {"reached_at": s["reached_at_trial"], "trials": s["trials"], "folder": str(folder)}
+    return case, method, {"reached_at": s["reached_at_trial"], "trials": s["trials"], "folder": str(folder),
+                          "stopped": s["stopped"], "qp_status_counts": s["qp_status_counts"]}
 
 
-def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), methods=tuple(METHODS),
+def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), methods=TABLE1_METHODS,
            workers: int = 2, scheduler: str | None = None) -> list[dict]:
     """Table I (simulation): forward 60 cm from its TO reference, each case x method, ``max_trials`` trials.
 
@@ -283,6 +294,9 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
         row["reached_at"] = r["reached_at"]
         row["all_errors"] = [[x["e_x_cm"], x["e_z_cm"], x["e_theta_deg"]] for x in tr]
         row["qp_solve_s"] = [x.get("qp_solve_s") for x in tr]
+        row["qp_status"] = [x.get("qp_status") for x in tr]
+        row["qp_status_counts"] = r["qp_status_counts"]
+        row["stopped"] = r["stopped"]
         row["folder"] = r["folder"]
         if tr[0].get("joint_err_rad") is not None:
             row["joint_err_rad"] = {"trial_1": tr[0]["joint_err_rad"], f"trial_{len(tr)}": tr[-1]["joint_err_rad"]}

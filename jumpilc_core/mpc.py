@@ -35,14 +35,14 @@ from . import control, files, ilc, robot, srb, trial
 
 @dataclass(frozen=True)
 class MPCConfig:
-    """Settings of the SRB-MPC baseline (SI units); weights chosen as documented in bench/mpc.py."""
+    """Settings of the SRB-MPC baseline (SI units); weights chosen on the tuning set (jumpilc_core.tuning)."""
 
     horizon: int = 10
     dt_contact: float = 0.025  # s per horizon step while a leg is scheduled in contact
     dt_flight: float = 0.1  # s per horizon step in flight
     period_s: float = 0.005  # s between MPC calls in the 1 kHz loop
     q: tuple[float, ...] = (50.0, 50.0, 25.0, 2.0, 2.0, 1.0)  # weights on (x, z, pitch, xd, zd, pitchd)
-    r: float = 1e-3  # weight on (u - u_ref), per N^2 (q, r: the best of the sweep in bench/mpc.py --sweep)
+    r: float = 1e-3  # weight on (u - u_ref), per N^2 (q[:3], r: chosen on the tuning set, jumpilc_core.tuning.mpc_study)
     mu: float = 0.6
     f_min: float = 0.0  # N per 2D leg
     f_max: float = 400.0  # N per 2D leg

@@ -286,7 +286,8 @@ def plot_takes(takes: dict, path_png: str | Path, pdf: bool = True) -> Path:
 # Experiment figures (notebooks 01-05)
 # ============================================================================================
 JOINT_LABELS = ("front thigh", "front calf", "rear thigh", "rear calf")
-METHOD_COLORS = {"PD-type ILC": "#8172b2", "ILC-MPC": "#dd8452", "proposed ILC": "#4c72b0", "SRB-MPC": "#c44e52"}
+METHOD_COLORS = {"PD-type ILC": "#8172b2", "ILC-MPC": "#dd8452", "proposed ILC": "#4c72b0", "SRB-MPC": "#c44e52",
+                 "ILC-MPC (paper's QP as written)": "#f0b27a", "proposed ILC (paper's QP as written)": "#9fb7de"}
 
 
 def _phase_spans(ax, t_dc: float, t_c: float, t_end: float) -> None:
@@ -364,7 +365,7 @@ def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(
             ax.set_xlabel("trial")
             ax.set_ylabel(labels[i])
         handles, names = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, names, loc="outside lower center", ncol=len(names))
+        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
 
@@ -529,5 +530,38 @@ def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, 
             ax.set_title(ptitle, fontsize=9)
             ax.grid(False)
         fig.colorbar(im, ax=axes[0].tolist(), label=f"trials to target (× = not in {cap})", shrink=0.9)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """The ILC tuning study (:func:`jumpilc_core.tuning.ilc_study`): one panel per swept value.
+
+    Rows: candidates (the chosen one in bold, its cost after the name); columns: tuning tasks; cells:
+    the trial at which the target was reached ("—" not within the cap), red where a run had bad
+    landings.
+    """
+    fields = [k for k in study if k != "chosen" and study[k]]
+    with style():
+        fig, axes = figure(len(fields), 1, size=(11.0, 1.0 + 1.1 * sum(len(study[f]) for f in fields)))
+        for ax, field in zip(axes[:, 0], fields):
+            rows = study[field]
+            tasks = [r["task"] for r in rows[0]["runs"]]
+            reached = np.array([[np.nan if r["reached_at"] is None else r["reached_at"] for r in row["runs"]]
+                                for row in rows], float)
+            ax.imshow(np.nan_to_num(reached, nan=25.0), cmap="viridis_r", vmin=1, vmax=25, aspect="auto")
+            ax.grid(False)
+            for i, row in enumerate(rows):
+                for j, r in enumerate(row["runs"]):
+                    bad = r["bad_landings"]
+                    ax.text(j, i, "—" if r["reached_at"] is None else str(r["reached_at"]), ha="center",
+                            va="center", color="#c44e52" if bad else "white", fontsize=8)
+            chosen = study["chosen"].get(field)
+            names = [f"{field} = {row['changes'][field]:g} (cost {row['cost']})" for row in rows]
+            ax.set_yticks(range(len(rows)), names)
+            for lab, row in zip(ax.get_yticklabels(), rows):
+                lab.set_fontweight("bold" if row["changes"][field] == chosen else "normal")
+            ax.set_xticks(range(len(tasks)), [t.replace(" from the 40 cm jump", "\n(40 cm jump)")
+                                              .replace(" from scratch", "\n(scratch)") for t in tasks], fontsize=7)
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)

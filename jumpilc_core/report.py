@@ -33,6 +33,7 @@ from . import files
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "data" / "paper" / "TARGETS.md"
 NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
+               "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
                "generalisation_map": ("07_generalisation_map",)}
 OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
 TRIALS = (1, 5, 10, 15, 20)
@@ -144,6 +145,26 @@ def _err3(e) -> str:
     return NOT_RUN if e is None else ", ".join(_fmt(abs(x)) for x in e)
 
 
+_STATUS_GROUPS = (("band relaxed", "band relaxed"), ("other solver", "other solver"),
+                  ("almost solved", "almost solved"), ("failed", "failed"))
+
+
+def qp_note(counts: dict | None, stopped: dict | None = None) -> str:
+    """How many of a run's QP updates were not a plain solve, by kind: e.g. "2 of 19 (2 band relaxed)"."""
+    if not counts:
+        return "—" if not stopped else f"stopped after trial {stopped['after_trial']}"
+    total = sum(counts.values())
+    kinds = []
+    for key, label in _STATUS_GROUPS:
+        n = sum(v for k, v in counts.items() if key in k)
+        if n:
+            kinds.append(f"{n} {label}")
+    note = f"{total - counts.get('solved', 0)} of {total}" + (f" ({', '.join(kinds)})" if kinds else "")
+    if stopped:
+        note += f"; stopped after trial {stopped['after_trial']}"
+    return note
+
+
 # ============================================================================================
 # Table I
 # ============================================================================================
@@ -158,23 +179,35 @@ def _table1_ours(res: dict) -> dict:
     return {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])}
 
 
+LITERAL = " (paper's QP as written)"
+"""Our extra Table I rows: the method with the paper's QP as written (``ILCConfig.paper_literal``)."""
+
+
+def _table1_row(case: str, method: str, source: str, o: dict | None) -> list:
+    """One of our Table I rows (simulation): errors at the reported trials, bad landings, reached, QP statuses."""
+    if o is None or "errors" not in o:
+        why = NOT_RUN if o is None else f"failed: {o.get('error', '')[:60]}"
+        return [case, method, source] + [why] * len(TRIALS) + ["—", "—", "—"]
+    errs = {int(k): v for k, v in o["errors"].items()}
+    stop = (o.get("stopped") or {}).get("after_trial")
+    cells = [_err3(errs[k]) if k in errs else ("stopped" if stop and k > stop else NOT_RUN) for k in TRIALS]
+    reached = f"yes (trial {o['reached_at']})" if o.get("reached_at") else "no"
+    return [case, method, source] + cells + [o["bad_landings"], reached, qp_note(o.get("qp_status_counts"), o.get("stopped"))]
+
+
 def table1_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
-    """Table I as (header, rows): for each case and method, the paper's row then ours (simulation)."""
+    """Table I as (header, rows): per case and method the paper's row, ours, and (QP learners) ours with the paper's QP."""
     ours = _table1_ours(res)
-    header = ["case", "method", "source"] + [f"trial {k}" for k in TRIALS] + ["bad landings", "reached"]
+    header = (["case", "method", "source"] + [f"trial {k}" for k in TRIALS]
+              + ["bad landings", "reached", "QP updates not a plain solve"])
     rows = []
     for p in paper["table1"]:
         rows.append([p["case"], p["method"], "paper"] + [_err3(p["errors"][k]) for k in TRIALS]
-                    + [p["bad_landings"], "yes" if p["reached"] else "no"])
-        o = ours.get((p["case"], p["method"]))
-        if o is None or "errors" not in o:
-            why = NOT_RUN if o is None else f"failed: {o.get('error', '')[:60]}"
-            rows.append([p["case"], p["method"], "ours (MuJoCo sim)"] + [why] * len(TRIALS) + ["—", "—"])
-            continue
-        errs = {int(k): v for k, v in o["errors"].items()}
-        reached = f"yes (trial {o['reached_at']})" if o.get("reached_at") else "no"
-        rows.append([p["case"], p["method"], "ours (MuJoCo sim)"] + [_err3(errs.get(k)) for k in TRIALS]
-                    + [o["bad_landings"], reached])
+                    + [p["bad_landings"], "yes" if p["reached"] else "no", "—"])
+        rows.append(_table1_row(p["case"], p["method"], "ours (MuJoCo sim)", ours.get((p["case"], p["method"]))))
+        if p["method"] != "PD-type ILC":
+            rows.append(_table1_row(p["case"], p["method"], "ours, paper's QP as written (sim)",
+                                    ours.get((p["case"], p["method"] + LITERAL))))
     return header, rows
 
 
@@ -188,7 +221,24 @@ def _count(r: dict | None, cap: int | None) -> str:
         return "QP failed"
     if r.get("reached_at"):
         return str(r["reached_at"])
+    if r.get("stopped"):
+        return f"QP failed after trial {r['stopped']['after_trial']}"
     return f"not in {r.get('trials') or cap}"
+
+
+def _qp_short(r: dict | None) -> str:
+    """"not plain / updates" of one run (e.g. "2/19"); "—" if it has none."""
+    counts = (r or {}).get("qp_status_counts") or {}
+    total = sum(counts.values())
+    return f"{total - counts.get('solved', 0)}/{total}" if total else "—"
+
+
+def _qp_cell(s: dict | None, h: dict | None, exp: bool) -> str:
+    """Table II's QP column: not-plain / all updates of each run (sim scratch, skill; surrogate scratch, skill)."""
+    cell = f"sim {_qp_short(s and s.get('from_scratch'))}, {_qp_short(s and s.get('from_skill'))}"
+    if exp:
+        cell += f"; surrogate {_qp_short(h and h.get('from_scratch'))}, {_qp_short(h and h.get('from_skill'))}"
+    return cell
 
 
 def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
@@ -196,7 +246,8 @@ def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     sim = {r["task"]: r for r in res.get("05_simple_to_hard", {}).get("table2", [])}
     sur = {r["task"]: r for r in res.get("06_hardware_logs", {}).get("table2_exp", [])}
     header = ["task", "tag", "from scratch: paper", "ours (sim)", "ours (surrogate)",
-              "from the simple jump: paper", "ours (sim)", "ours (surrogate)"]
+              "from the simple jump: paper", "ours (sim)", "ours (surrogate)",
+              "QP updates not a plain solve (from scratch, from the simple jump)"]
     rows = []
     for p in paper["table2"]:
         s, h = sim.get(p["task"]), sur.get(p["task"])
@@ -205,7 +256,8 @@ def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
                      p["from_scratch"], _count(s and s.get("from_scratch"), s and s.get("max_trials")),
                      _count(h and h.get("from_scratch"), h and h.get("max_trials")) if exp else "—",
                      p["from_skill"], _count(s and s.get("from_skill"), s and s.get("max_trials")),
-                     _count(h and h.get("from_skill"), h and h.get("max_trials")) if exp else "—"])
+                     _count(h and h.get("from_skill"), h and h.get("max_trials")) if exp else "—",
+                     _qp_cell(s, h, exp)])
     return header, rows
 
 
@@ -230,19 +282,20 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
         L.append(f"| {_cell(k)} | {_cell(v)} | {_cell(settings.get(k, '—'))} |")
     h, rows = table1_rows(res, paper)
     L += ["", "## Table I: forward 60 cm, errors (cm, cm, deg) over trials", "",
-          "Paper row, our row, then ours minus the paper (per error, in its unit).", "",
-          "| case | method | source | " + " | ".join(f"trial {k}" for k in TRIALS) + " | bad landings | reached |",
-          "|" + "---|" * (5 + len(TRIALS))]
+          "Paper row, our row (and for the QP learners our row with the paper's QP as written), then ours minus",
+          "the paper (per error, in its unit). The last column counts the QP updates that were not a plain solve.", "",
+          "| " + " | ".join(h) + " |", "|" + "---|" * len(h)]
     ours = _table1_ours(res)
-    for i in range(0, len(rows), 2):
-        L.append("| " + " | ".join(_cell(c) for c in rows[i]) + " |")
-        L.append("| " + " | ".join(_cell(c) for c in rows[i + 1]) + " |")
-        p = paper["table1"][i // 2]
+    for r in rows:
+        L.append("| " + " | ".join(_cell(c) for c in r) + " |")
+        if r[2] != "ours (MuJoCo sim)":
+            continue
+        p = next(x for x in paper["table1"] if (x["case"], x["method"]) == (r[0], r[1]))
         o = ours.get((p["case"], p["method"]), {})
         errs = {int(k): v for k, v in o.get("errors", {}).items()}
-        L.append(f"| | | ours − paper | " + " | ".join(_diff3(p["errors"][k], errs.get(k)) for k in TRIALS)
-                 + f" | {o['bad_landings'] - p['bad_landings']:+d} |  |" if "bad_landings" in o else
-                 "| | | ours − paper | " + " | ".join([NOT_RUN] * len(TRIALS)) + " | | |")
+        L.append("| | | ours − paper | " + " | ".join(_diff3(p["errors"][k], errs.get(k)) for k in TRIALS)
+                 + f" | {o['bad_landings'] - p['bad_landings']:+d} |  |  |" if "bad_landings" in o else
+                 "| | | ours − paper | " + " | ".join([NOT_RUN] * len(TRIALS)) + " | | | |")
     L += ["", f"Paper, also reported: {paper['also']}", ""]
     pd_rows = [o for o in ours.values() if o.get("method") == "PD-type ILC" and o.get("joint_err_rad")]
     if pd_rows:
@@ -264,6 +317,7 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
         key = next((k for k in ours_other if b.startswith(k)), None)
         L.append(f"| {_cell(b)} | {_cell(ours_other[key]) if key else NOT_RUN} |")
     L.append("")
+    L += _qp_status_section(res)
     L += _envelope_section(res)
     return "\n".join(L)
 
@@ -337,22 +391,58 @@ def _other_results(res: dict) -> dict[str, str]:
         out["Accuracy claim"] = "; ".join(f"{t}: trial {k}, final {_err3(f)}" for t, k, f in acc)
     if skills:
         out.setdefault("Forward 40 cm learned from scratch", "")
-        out["Forward 40 cm learned from scratch"] += f"; cached simple jumps: " + ", ".join(
+        out["Forward 40 cm learned from scratch"] += "; cached simple jumps: " + ", ".join(
             f"{n} reached at trial {v.get('reached_at')}" for n, v in skills.items())
     return out
 
 
-def _qp_times(res: dict) -> list:
-    """Every learning update's QP solve time (s) in the results (Table I and Table II runs)."""
+def _qp_runs(res: dict) -> list[tuple[str, str, dict]]:
+    """Every QP learning run of the results: (method label, run label, its row with qp_solve_s / qp_status)."""
     out = []
     for nb in NOTEBOOK_OF["table1"]:
         for r in res.get(nb, {}).get("table1", []):
-            if r.get("method") != "PD-type ILC":
-                out += r.get("qp_solve_s", [])
+            if r.get("method") != "PD-type ILC" and "errors" in r:
+                out.append((r["method"], f"Table I, {r['case']}, {r['method']}", r))
     for r in res.get("05_simple_to_hard", {}).get("table2", []):
-        for kind in ("from_scratch", "from_skill"):
-            out += (r.get(kind) or {}).get("qp_solve_s", [])
+        for kind, label in (("from_scratch", "proposed ILC"), ("from_skill", "proposed ILC, Stage III (skill)")):
+            if r.get(kind) and r[kind].get("qp_solve_s") is not None:
+                out.append((label, f"Table II (sim), {r['task']}, {kind.replace('_', ' ')}", r[kind]))
+    for r in res.get("06_hardware_logs", {}).get("table2_exp", []):
+        for kind, label in (("from_scratch", "proposed ILC"), ("from_skill", "proposed ILC, Stage III (skill)")):
+            if r.get(kind) and r[kind].get("qp_solve_s") is not None:
+                out.append((label + " (surrogate)", f"Table II (surrogate), {r['task']}, {kind.replace('_', ' ')}",
+                            r[kind]))
     return out
+
+
+def qp_time_line(res: dict) -> str:
+    """Median, 95th percentile and maximum QP solve time per method over every update in the results."""
+    by: dict[str, list] = {}
+    for method, _, r in _qp_runs(res):
+        by.setdefault(method, []).extend(x for x in r.get("qp_solve_s", []) if x is not None)
+    parts = [f"{m}: median {np.median(v):.2f} s, p95 {np.percentile(v, 95):.2f} s, max {np.max(v):.2f} s "
+             f"({len(v)} updates)" for m, v in by.items() if v]
+    return "; ".join(parts) if parts else NOT_RUN
+
+
+def _qp_status_section(res: dict) -> list[str]:
+    """paper_vs_ours.md: every run with an update that was not a plain solve, and how."""
+    L = ["## QP updates that were not a plain solve", "",
+         "Every learning update is solved, then fully re-checked by independent code (`jumpilc_core.ilc.check`).",
+         "Not a plain solve: band rows relaxed to u_k's own side, solved by the other solver, or Clarabel's",
+         "\"almost solved\" iterate accepted after the full check; \"failed\": no solution, the run stopped.", "",
+         "| run | updates | not a plain solve |", "|---|---|---|"]
+    n_runs = n_plain = 0
+    for _, label, r in _qp_runs(res):
+        counts = r.get("qp_status_counts") or {}
+        total = sum(counts.values())
+        n_runs += 1
+        if total and counts.get("solved", 0) == total:
+            n_plain += 1
+            continue
+        L.append(f"| {_cell(label)} | {total} | {_cell(qp_note(counts, r.get('stopped')))} |")
+    L += ["", f"{n_plain} of {n_runs} runs: every update a plain solve (not listed).", ""]
+    return L
 
 
 def our_settings(res: dict) -> dict[str, str]:
@@ -366,7 +456,6 @@ def our_settings(res: dict) -> dict[str, str]:
     hard, soft = sim.Ground.hard(), sim.Ground.soft()
     refs = res.get("01_references", {}).get("references", [])
     fl = sorted({r["flight_s"] for r in refs})
-    qps = [x for x in _qp_times(res) if x is not None]
     return {
         "robot": "Unitree A1 (example-robot-data URDF), 3D MuJoCo plant; left/right legs commanded together",
         "body/link length": f"URDF masses: trunk {m['trunk']:.2f} kg, hip {m['FR_hip']:.3f}, thigh {m['FR_thigh']:.3f}, "
@@ -379,16 +468,15 @@ def our_settings(res: dict) -> dict[str, str]:
         "aerial period": (f"{', '.join(f'{1000 * v:.0f}' for v in fl)} ms in our references" if fl else NOT_RUN),
         "TO reference": f"full-body 2D (CasADi + IPOPT), {1000 * tc.dt:.0f} ms, interpolated to 1 ms",
         "low-level": f"same law at 1 kHz, Kp = {c.kp:g}, Kd = {c.kd:g}",
-        "ILC weights": f"Q^e = diag{tuple(cfg.qe)}; Q^u = {cfg.qu:g} per {1000 * cfg.qu_dt:.0f} ms of force "
-                       "(the paper's 1e-5 per 1 ms sample with `--paper-literal`)",
+        "ILC weights": f"Q^e = diag{tuple(cfg.qe)}; Q^u = {cfg.qu:g} per 1 ms force sample, chosen on the "
+                       "tuning set (`figures/tuning.md`); the paper's 1e-5 in the same unit with `--paper-literal`",
         "stage schedule": f"Stage I trials 1-{cfg.stage1_trials}, Stage II {cfg.stage1_trials + 1}-"
                           f"{cfg.stage1_trials + cfg.stage2_trials}, Stage III until reached",
         "bad landing": f"|pitch| above {np.rad2deg(trial.BAD_LANDING_PITCH):.0f} degrees after touch-down",
         "ground models": f"hard ({hard.stiffness:g}, {hard.damping:g}); soft ({soft.stiffness:g}, {soft.damping:g}); "
                          "unknown to the learners",
         "payload": "2 kg on the trunk, unknown to the learners",
-        "QP solve time": (f"median {np.median(qps):.2f} s, max {np.max(qps):.2f} s per trial over {len(qps)} updates"
-                          if qps else NOT_RUN),
+        "QP solve time": qp_time_line(res),
     }
 
 
@@ -408,6 +496,16 @@ def _notebook_record(executed: Path) -> dict:
             "duration_s": pm.get("duration"), "exception": pm.get("exception")}
 
 
+def timings_md(notebooks: str | Path) -> str:
+    """``figures/timings.md``: each executed notebook's Papermill duration, and their sum."""
+    recs = [_notebook_record(p) for p in sorted(Path(notebooks).glob("[0-9][0-9]_*.ipynb"))]
+    L = ["| notebook | duration (min) |", "|---|---|"]
+    L += [f"| {r['notebook']} | {r['duration_s'] / 60:.1f} |" for r in recs if r.get("duration_s") is not None]
+    total = sum(r["duration_s"] or 0 for r in recs)
+    return ("Papermill's durations of the notebooks of the last `make figures` (this machine; the environment "
+            "and the skill cache not included).\n\n" + "\n".join(L) + f"\n| all | {total / 60:.1f} |\n")
+
+
 def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
     """For every file in ``fig_dir``: the notebook that made it (by its ``NN_`` prefix), parameters, code, time."""
     fig_dir, notebooks = Path(fig_dir), Path(notebooks)
@@ -419,9 +517,10 @@ def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
         src = [nbs[n[:2]] for n in NOTEBOOK_OF.get(f.stem, ()) if n[:2] in nbs]
         if not src and f.name[:2] in nbs:
             src = [nbs[f.name[:2]]]
-        if f.stem == "paper_vs_ours":
+        if f.stem in ("paper_vs_ours", "findings", "timings"):
             src = list(nbs.values())
-        made_by = [s["notebook"] for s in src] + (["jumpilc report"] if f.suffix in (".csv", ".md", ".tex") else [])
+        by_report = f.suffix in (".csv", ".md", ".tex") or f.name == "tuning.json"
+        made_by = [s["notebook"] for s in src] + (["jumpilc report"] if by_report else [])
         entries[f.name] = {"made_by": made_by or [OTHER_SOURCES.get(f.name, "unknown: not made by make figures")],
                            "parameters": {s["notebook"]: s["parameters"] for s in src},
                            "notebook_finished": {s["notebook"]: s["finished"] for s in src},
@@ -434,6 +533,21 @@ def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
 # ============================================================================================
 # Everything
 # ============================================================================================
+def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) -> list[Path]:
+    """The README's generated files: Table I's hard-ground rows, the findings, the tuning study."""
+    from . import findings, tuning
+
+    hard = [r for r in rows1 if r[0] == "hard ground"]
+    out = [files.atomic_write_bytes(fig_dir / "table1_hard_ground.md", _md(h1, hard).encode()),
+           files.atomic_write_bytes(fig_dir / "findings.md", findings.markdown(res, paper).encode())]
+    t = (res.get("00_tuning") or {}).get("tuning")
+    if t and not t.get("quick"):  # a smoke run never replaces the study's files
+        out.append(files.atomic_write_bytes(fig_dir / "tuning.md", tuning.markdown(t).encode()))
+        out.append(files.atomic_write_bytes(fig_dir / "tuning_qu.md", tuning.qu_markdown(t).encode()))
+        out.append(files.atomic_write_json(fig_dir / "tuning.json", tuning.summary(t)))
+    return out
+
+
 def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | None = None,
               paper_path: str | Path = PAPER) -> list[Path]:
     """Write Table I and II (csv/md/tex), ``paper_vs_ours.md`` and (with ``notebooks``) ``manifest.json``."""
@@ -445,7 +559,7 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     h, rows = table1_rows(res, paper)
     out = _write_table(fig_dir, "table1", h, rows,
                        r"Errors $\{e_x, e_z, e_\theta\}$ (cm, cm, deg) for forward 60 cm: paper vs ours (MuJoCo simulation).",
-                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cc", group_rule_every=6)
+                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "ccl", group_rule_every=8)
     note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
              "simulation (notebook 05); 'ours (surrogate)': the hardware surrogate, also simulation (notebook 06). "
              "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm.")
@@ -453,10 +567,12 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     out += _write_table(fig_dir, "table2", h2, rows2,
                         "Trials to reach the target from scratch and from the learned simple jump: paper vs ours "
                         "(simulation and hardware surrogate, both simulated).", "tab:table2", note2,
-                        colspec="llcccccc",
-                        top_header=r" & & \multicolumn{3}{c}{from scratch} & \multicolumn{3}{c}{from the simple jump}")
+                        colspec="llccccccl",
+                        top_header=r" & & \multicolumn{3}{c}{from scratch} & \multicolumn{3}{c}{from the simple jump} & ")
     out.append(files.atomic_write_bytes(fig_dir / "paper_vs_ours.md",
                                         paper_vs_ours(res, paper, our_settings(res)).encode()))
+    out += _write_extras(fig_dir, res, paper, h, rows)
     if notebooks is not None:
+        out.append(files.atomic_write_bytes(fig_dir / "timings.md", timings_md(notebooks).encode()))
         out.append(files.atomic_write_json(fig_dir / "manifest.json", manifest(fig_dir, notebooks), overwrite=True))
     return out

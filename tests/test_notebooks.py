@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
-EXPECTED = ("01_references", "02_ground_uncertainty", "03_unknown_payload", "04_mpc_vs_ilc", "05_simple_to_hard",
+EXPECTED = ("00_tuning", "01_references", "02_ground_uncertainty", "03_unknown_payload", "04_mpc_vs_ilc", "05_simple_to_hard",
             "06_hardware_logs", "07_generalisation_map")
 
 
@@ -72,7 +72,7 @@ def test_each_quick_notebook_writes_its_figures_and_results(quick_runs, name):
     assert res["notebook"] == name and res["quick"] is True
     text = (quick_runs / "executed" / f"{name}.ipynb").read_text()
     assert "Traceback" not in text
-    assert name.startswith("01") or "simulation" in text.lower()  # 02-06 are learning results: labelled
+    assert name.startswith("01") or "simulation" in text.lower()  # 00, 02-07 are learning results: labelled
 
 
 def test_quick_table1_rows_are_the_learners_own_numbers(quick_runs):
@@ -80,14 +80,18 @@ def test_quick_table1_rows_are_the_learners_own_numbers(quick_runs):
     import csv
 
     rows = list(csv.DictReader((quick_runs / "figures" / "table1.csv").open()))
-    assert len(rows) == 18 and [r["source"] for r in rows[:2]] == ["paper", "ours (MuJoCo sim)"]
+    assert len(rows) == 24 and [r["source"] for r in rows[:2]] == ["paper", "ours (MuJoCo sim)"]
     results = [r for nb in ("02_ground_uncertainty", "03_unknown_payload")
                for r in json.loads((quick_runs / "results" / f"{nb}.json").read_text())["table1"]]
-    assert len(results) == 9
+    assert len(results) == 15  # 3 cases x (the paper's 3 methods + the 2 QP learners with the paper's QP as written)
+    literal = " (paper's QP as written)"
     for r in results:
         summary = json.loads((Path(r["folder"]) / "summary.json").read_text())
         t1 = summary["trials"][0]
-        mine = next(x for x in rows if x["case"] == r["case"] and x["method"] == r["method"] and x["source"] != "paper")
+        method, source = ((r["method"].removesuffix(literal), "ours, paper's QP as written (sim)")
+                          if r["method"].endswith(literal) else (r["method"], "ours (MuJoCo sim)"))
+        assert summary["paper_literal"] == r["method"].endswith(literal)
+        mine = next(x for x in rows if x["case"] == r["case"] and x["method"] == method and x["source"] == source)
         got = [float(v) for v in mine["trial 1"].split(",")]
         want = [abs(t1[k]) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")]
         assert got == pytest.approx(want, abs=0.051), (r["case"], r["method"])
@@ -100,8 +104,12 @@ def test_quick_table2_and_comparison_name_their_sources(quick_runs):
     assert [r["task"] for r in sim] == ["box (50, 20) cm"]  # quick: one task, 2 trials, both starts
     ours = [str(sim[0][k]) if sim[0][k] else "not in 2" for k in ("ours_from_scratch", "ours_from_skill")]
     # paper 19 / 9; the surrogate (notebook 06 quick) ran forward 50 cm only
-    assert f"| box (50, 20) cm | Exp | 19 | {ours[0]} | not run | 9 | {ours[1]} | not run |" in md
-    assert "| box (60, 30) cm | Sim | 18 | not run | — | 4 | not run | — |" in md
+    qp = [json.loads((Path(sim[0][k]["folder"]) / "summary.json").read_text())["qp_status_counts"]
+          for k in ("from_scratch", "from_skill")]
+    plain = [f"{sum(c.values()) - c.get('solved', 0)}/{sum(c.values())}" if c else "—" for c in qp]
+    assert (f"| box (50, 20) cm | Exp | 19 | {ours[0]} | not run | 9 | {ours[1]} | not run | "
+            f"sim {plain[0]}, {plain[1]}; surrogate —, — |") in md
+    assert "| box (60, 30) cm | Sim | 18 | not run | — | 4 | not run | — | sim —, — |" in md
     assert "surrogate" in md and "simulation" in md
     tex = (quick_runs / "figures" / "table2.tex").read_text()
     assert r"\toprule" in tex and r"\bottomrule" in tex and r"\multicolumn{3}{c}{from scratch}" in tex

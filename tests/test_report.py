@@ -39,17 +39,18 @@ def test_our_copy_of_the_papers_numbers_is_verbatim():
 def test_tables_without_results_say_not_run_and_never_show_the_paper_as_ours(tmp_path):
     paths = report.write_all(tmp_path / "none", tmp_path / "fig")
     assert {p.name for p in paths} == {"table1.csv", "table1.md", "table1.tex", "table2.csv", "table2.md",
-                                       "table2.tex", "paper_vs_ours.md"}
+                                       "table2.tex", "paper_vs_ours.md", "table1_hard_ground.md", "findings.md"}
     import csv
 
     rows = list(csv.DictReader((tmp_path / "fig" / "table1.csv").open()))
     ours = [r for r in rows if r["source"] != "paper"]
-    assert len(ours) == 9 and all(r[f"trial {k}"] == "not run" for r in ours for k in report.TRIALS)
+    assert len(ours) == 15 and all(r[f"trial {k}"] == "not run" for r in ours for k in report.TRIALS)
     md = (tmp_path / "fig" / "table1.md").read_text().splitlines()
     widths = {line.count(" | ") for line in md if line.startswith("| ")}
     assert len(widths) == 1  # every markdown row has the header's columns
     tex = (tmp_path / "fig" / "table1.tex").read_text()
-    assert tex.count(r"\\") == 1 + 18 and r"\toprule" in tex and r"\midrule" in tex
+    assert tex.count(r"\\") == 1 + 24 and r"\toprule" in tex and r"\midrule" in tex
+    assert "not run" in (tmp_path / "fig" / "findings.md").read_text()  # no results: no claims
 
 
 def test_markdown_cells_escape_bars():
@@ -85,3 +86,54 @@ def test_cached_skill_is_learned_once_per_code_and_trial_cap(tmp_path):
     assert experiments.skill_info(p)["max_trials"] == 2
     run = runs / f"code-{experiments.code_key()}" / "simple_fwd40"
     assert len(json.loads((run / "summary.json").read_text())["trials"]) in (1, 2)
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_readme_quotes_only_current_generated_files():
+    """Issue 13, fix 6: every results block of README.md is a verbatim copy of a file `jumpilc report` wrote."""
+    from jumpilc_core import readme
+
+    quoted = {path for path, _ in readme.blocks(ROOT / "README.md")}
+    assert {"figures/table2.md", "figures/table1_hard_ground.md", "figures/findings.md", "figures/tuning_qu.md",
+            "figures/timings.md"} <= quoted
+    assert readme.stale_blocks(ROOT / "README.md") == []
+
+
+def test_readme_update_rewrites_stale_blocks_and_names_a_missing_file(tmp_path):
+    from jumpilc_core import readme
+
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "t.md").write_text("| a |\n|---|\n| 2 |\n")
+    text = "# x\n<!-- generated: figures/t.md -->\n| a |\n|---|\n| 1 |\n<!-- end generated -->\ntail\n"
+    (tmp_path / "README.md").write_text(text)
+    assert readme.stale_blocks(tmp_path / "README.md") == ["figures/t.md"]
+    readme.update(tmp_path / "README.md")
+    assert readme.stale_blocks(tmp_path / "README.md") == []
+    assert (tmp_path / "README.md").read_text().endswith("| 2 |\n<!-- end generated -->\ntail\n")
+    (tmp_path / "README.md").write_text(text.replace("t.md", "gone.md"))
+    with pytest.raises(FileNotFoundError, match="gone.md"):
+        readme.update(tmp_path / "README.md")
+
+
+def test_qp_status_notes_count_what_was_not_a_plain_solve():
+    counts = {"solved": 15, "band relaxed: 6 rows": 2, "band relaxed: 3 rows; solved by the other solver": 1,
+              "almost solved, fully checked": 1}
+    assert report.qp_note(counts) == "4 of 19 (3 band relaxed, 1 other solver, 1 almost solved)"
+    assert report.qp_note({"solved": 3, "failed": 1}, {"after_trial": 4}) == "1 of 4 (1 failed); stopped after trial 4"
+    assert report.qp_note({"solved": 7}) == "0 of 7"
+
+
+def test_committed_references_are_current():
+    """The digests in data/references/ match the current TO code and robot, so make figures re-solves nothing."""
+    from jumpilc_core import robot, to
+
+    refs = sorted((ROOT / "data" / "references").glob("*.npz"))
+    assert len(refs) == 9
+    for p in refs:
+        meta = json.loads(p.with_suffix(".json").read_text())
+        task, cfg = to.JumpTask(**meta["task"]), to.TOConfig(**meta["config"])
+        assert to.Reference.load(p).meta["digest"] == meta["digest"]
+        assert meta["digest"] == to.reference_digest(task, cfg, robot.RobotParams.default()), \
+            f"{p.name} is stale: make references (and commit it)"

@@ -119,16 +119,6 @@ from .timeline import resample, take_velocities
 from .trial_log import align, build_trial_log, summarize
 from .writer import write_take
 
-# private helpers, re-exported so that code written against the former single module keeps working
-from .csvfile import _cell, _is_blank, _is_number, _read_rows  # noqa: E402,F401
-from .motive_header import (  # noqa: E402,F401
-    _COMPONENTS, _HEADER_LABELS, _Columns, _length_scale, _meta_float, _parse_header, _rigid_body_columns,
-    _rotation_type)
-from .robot_log import _robot_columns  # noqa: E402,F401
-from .rotations import _axis_quat, _qconj, _qcontinuous, _qmul, _qnormalize, _rotvec, _slerp  # noqa: E402,F401
-from .timeline import _interp_index  # noqa: E402,F401
-from .trial_log import _set_events  # noqa: E402,F401
-
 __all__ = [
     "CsvFormatError", "MotiveCsvError", "RobotLogError",
     "MocapTake", "RobotLog", "FlightEvents",

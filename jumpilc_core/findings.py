@@ -1,0 +1,145 @@
+"""The project's headline claims, each computed from the experiments' result files (``figures/findings.md``).
+
+The README quotes this file (and the tables) between generated markers (:mod:`jumpilc_core.readme`),
+so every number a reader sees there was made by ``jumpilc report`` from the results of
+``make figures``; nothing is typed by hand. All numbers are simulation; "surrogate" is the
+mis-modelled simulated A1 of the hardware path, simulation too.
+"""
+
+from __future__ import annotations
+
+from . import report
+
+NOT_RUN = report.NOT_RUN
+
+
+def _e3(e) -> str:
+    return "(" + ", ".join(f"{v:+.1f}" for v in e) + ")" if e else NOT_RUN
+
+
+def _runs(res: dict, nb: str, key: str) -> dict:
+    return {r["task"]: r for r in res.get(nb, {}).get(key, [])}
+
+
+def table2_claims(res: dict, paper: dict) -> list[str]:
+    """From scratch and from the simple jump, simulation: reached counts against the paper's."""
+    t2 = _runs(res, "05_simple_to_hard", "table2")
+    if not t2:
+        return [f"Table II (simulation): {NOT_RUN}."]
+    pp = {p["task"]: p for p in paper["table2"]}
+    out = []
+    for kind, label, pkey in (("from_scratch", "from scratch", "from_scratch"),
+                              ("from_skill", "from the learned simple jump", "from_skill")):
+        done = [(t, r[kind]["reached_at"]) for t, r in t2.items() if r.get(kind) and r[kind].get("reached_at")]
+        missed = [t for t, r in t2.items() if r.get(kind) and not r[kind].get("reached_at")]
+        line = (f"Table II {label} (simulation): {len(done)} of {len(t2)} tasks reached within "
+                f"{max(r['max_trials'] for r in t2.values())} trials")
+        if done:
+            line += "; " + ", ".join(f"{t} at trial {k} (paper {pp[t][pkey]})" for t, k in done if t in pp)
+        if missed:
+            line += "; not reached: " + ", ".join(
+                f"{t} (trial 1 {_e3(t2[t][kind]['errors'][0] if t2[t][kind].get('errors') else None)}, "
+                f"last {_e3(t2[t][kind].get('final_cm_cm_deg'))} cm, cm, deg"
+                + (f"; QP failed after trial {t2[t][kind]['stopped']['after_trial']}" if t2[t][kind].get("stopped") else "")
+                + ")" for t in missed)
+        out.append(line + ".")
+    return out
+
+
+def table1_claims(res: dict, paper: dict) -> list[str]:
+    """Table I per case: when each learner reached the target, bad landings; the paper's QP as written."""
+    ours = report._table1_ours(res)
+    cases = list(dict.fromkeys(p["case"] for p in paper["table1"]))
+    out = []
+    for case in cases:
+        parts = []
+        for (c, m), o in ours.items():
+            if c != case or "errors" not in o:
+                continue
+            reached = f"reached at trial {o['reached_at']}" if o.get("reached_at") else "not reached"
+            last = o["all_errors"][-1] if o.get("all_errors") else None
+            stop = o.get("stopped")
+            parts.append(f"{m}: {reached}, {o['bad_landings']} bad landings, last trial {_e3(last)}"
+                         + (f", stopped after trial {stop['after_trial']} (QP failed)" if stop else ""))
+        if parts:
+            out.append(f"Table I, {case} (simulation): " + "; ".join(parts) + ".")
+    return out or [f"Table I (simulation): {NOT_RUN}."]
+
+
+def surrogate_claims(res: dict, paper: dict) -> list[str]:
+    """Table II's [Exp] rows on the surrogate, and the forward 40 cm sim-to-surrogate story."""
+    nb = res.get("06_hardware_logs", {})
+    rows = _runs(res, "06_hardware_logs", "table2_exp")
+    out = []
+    story = nb.get("story")
+    if story and story["surrogate"].get("errors"):
+        s, h = story["simulation"], story["surrogate"]
+        out.append(f"Forward 40 cm learned in simulation (reached at trial {s['reached_at']}) then run on the surrogate: "
+                   f"its first jump lands at {40 + h['errors'][0][0]:.1f} cm of 40 (paper, hardware: 19 cm); "
+                   + (f"reached at surrogate trial {h['reached_at']}." if h.get("reached_at") else "not reached."))
+    for kind, label in (("from_scratch", "from scratch"), ("from_skill", "from the surrogate-learned 40 cm jump")):
+        got = [(t, (r.get(kind) or {}).get("reached_at")) for t, r in rows.items()]
+        if got:
+            out.append(f"Surrogate (simulation), {label}: " + ", ".join(
+                f"{t} {'at trial ' + str(k) if k else 'not reached'}" for t, k in got)
+                + f" (paper, hardware: {', '.join(str(r['paper_' + kind]) for r in rows.values())}).")
+    return out
+
+
+def qp_claims(res: dict) -> list[str]:
+    """How many learning updates were not a plain solve, and the QP solve times per method."""
+    runs = report._qp_runs(res)
+    counts: dict[str, int] = {}
+    for _, _, r in runs:
+        for k, v in (r.get("qp_status_counts") or {}).items():
+            counts[k] = counts.get(k, 0) + v
+    total = sum(counts.values())
+    if not total:
+        return []
+    notes = report.qp_note(counts)
+    return [f"QP updates over all Table I and II runs: {notes.replace(' of ', ' of the ', 1)} were not a plain solve.",
+            f"QP solve time: {report.qp_time_line(res)}."]
+
+
+def mpc_claims(res: dict) -> list[str]:
+    """The SRB-MPC box jump."""
+    m = res.get("04_mpc_vs_ilc")
+    if not m:
+        return []
+    mp = m["mpc"]
+    return [f"SRB-MPC tracking the box (50, 20) cm reference reaches {50 + mp['e_x_cm']:.1f} cm of 50 "
+            f"(e_z {mp['e_z_cm']:+.1f} cm, e_θ {mp['e_theta_deg']:+.1f}°; paper: falls short at about 40 cm)."]
+
+
+def envelope_claims(res: dict) -> list[str]:
+    """Beyond the paper: the generalisation map's reachable envelope on hard ground."""
+    g = res.get("07_generalisation_map")
+    if not g:
+        return []
+    out = []
+    for cond, v in g["envelope"].items():
+        out.append(f"Generalisation map, {cond}: {v['reached_within']} of {v['cells']} cells reached within "
+                   f"{v['within_trials']} trials; largest flat-ground x {report._fmt(v['largest_x_cm_flat'])} cm, "
+                   f"highest box {report._fmt(v['largest_z_cm'])} cm; {v['bad_landing_cells']} cells with bad landings.")
+    return out
+
+
+def tuning_claims(res: dict) -> list[str]:
+    """The values the tuning study chose."""
+    t = (res.get("00_tuning") or {}).get("tuning")
+    if not t or t.get("quick"):
+        return []
+    c = t["ilc"]["chosen"]
+    return ["Chosen on the tuning set (`figures/tuning.md`): " + ", ".join(f"{k} = {v:g}" for k, v in c.items())
+            + f"; PD-type ILC L_p = {t['pd_ilc']['chosen']['lp']:g}, L_d = {t['pd_ilc']['chosen']['ld']:g}; "
+            f"SRB-MPC position weight {t['mpc']['chosen']['position_weight']:g}, R = {t['mpc']['chosen']['r']:g}."]
+
+
+def markdown(res: dict, paper: dict) -> str:
+    """``figures/findings.md``."""
+    claims = (table2_claims(res, paper) + table1_claims(res, paper) + surrogate_claims(res, paper) + mpc_claims(res)
+              + qp_claims(res) + tuning_claims(res) + envelope_claims(res))
+    head = ("Generated by `jumpilc report` from the results of `make figures` (all simulation; errors are "
+            "actual minus target at t = N as (e_x cm, e_z cm, e_θ deg)).")
+    return head + "\n\n" + "\n".join(f"- {c}" for c in claims) + "\n"
+

@@ -1,0 +1,355 @@
+"""The one declared tuning set, the studies that choose every tuned value on it, and their criterion.
+
+Tuned values, where they live, and the study that chooses each (all on :data:`TUNING_TASKS` only):
+
+* ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin`` one at a time at
+  the chosen Q^u (:func:`ilc_study`);
+* the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
+* the SRB-MPC's position weight and force weight ``MPCConfig.q[:3]`` / ``r`` (:func:`mpc_study`).
+
+The tuning set is disjoint from every task of Table I (forward 60 cm on soft ground, hard ground and
+with the 2 kg payload) and Table II (forward 50 and 60 cm, boxes (50, 20), (60, 10), (50, 40) and
+(60, 30) cm, the payload jump; each from scratch and from its simple jump); a test checks it. No
+tuned value was chosen on any table task, and "held out" in this project means a task used to
+choose nothing. The skill tasks start from the forward 40 cm jump, learned from its TO reference
+with the candidate's own settings (that learning run is not scored; forward 40 cm is the [Exp] rows'
+simple jump, not a table row).
+
+Criterion (ILC studies): the cost of a candidate is the sum over the tuning tasks of the trials to
+the target (the task's cap + 5 when not reached within it) plus 3 per bad-landing or crash trial;
+the lowest cost wins, and a tie keeps the value the code has (so rerunning the study after adopting
+its choice chooses the same values). PD-type ILC: the law's own objective, the lowest mean joint-tracking error epsilon at the
+last trial (mean over the four sagittal joints and the tuning references) among the gains with no
+bad landing. SRB-MPC: the lowest worst error relative to the learner's tolerances (1 cm, 2 cm,
+2 deg) over the tuning references. Results: ``figures/tuning.md`` and ``figures/tuning.json``
+(``jumpilc report`` from notebook ``00_tuning``); a test checks that the code's defaults are the
+values the last study chose.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import experiments, files, ilc
+
+TUNING_REFERENCES = {"fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}
+"""TO references of the tuning set (``data/references/<name>.npz``, ``make references``): name -> (x, z) m."""
+
+
+@dataclass(frozen=True)
+class TuningTask:
+    """A tuning task: target (m), start ("skill": the learned forward 40 cm jump; "reference": its TO reference)."""
+
+    name: str
+    x: float
+    z: float
+    start: str
+    reference: str | None = None  # a key of TUNING_REFERENCES for start == "reference"
+    ground: str = "hard"
+    max_trials: int = 10
+
+    @property
+    def target(self) -> ilc.Target:
+        """The learner's target."""
+        return ilc.Target(self.x, self.z)
+
+
+TUNING_TASKS = (
+    TuningTask("forward 45 cm from the 40 cm jump", 0.45, 0.0, "skill"),
+    TuningTask("forward 55 cm from the 40 cm jump", 0.55, 0.0, "skill"),
+    TuningTask("forward 70 cm from the 40 cm jump", 0.70, 0.0, "skill"),
+    TuningTask("box (45, 15) cm from the 40 cm jump", 0.45, 0.15, "skill"),
+    TuningTask("box (55, 30) cm from the 40 cm jump", 0.55, 0.30, "skill"),
+    TuningTask("forward 55 cm from scratch", 0.55, 0.0, "reference", "fwd55", "hard", 20),
+    TuningTask("forward 55 cm from scratch, soft ground", 0.55, 0.0, "reference", "fwd55", "soft", 20),
+    TuningTask("box (45, 15) cm from scratch", 0.45, 0.15, "reference", "box45x15", "hard", 20),
+)
+"""The one tuning set (every tuned value is chosen on it and on nothing else)."""
+SKILL = "fwd40"
+"""The simple jump the skill tasks start from."""
+BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference")
+"""The tuning tasks the baselines are tuned on (they learn from a TO reference)."""
+
+QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8)
+"""Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
+ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2), "reach_margin": (0.001, 0.003, 0.01),
+                  "knee_margin": (0.002, 0.005, 0.01)}
+"""The other ILC values, each swept alone at the chosen Q^u."""
+PD_GAINS = tuple(itertools.product((5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0), (0.0, 0.05, 0.1, 0.5)))
+"""(L_p, L_d) of the PD-type ILC."""
+MPC_WEIGHTS = tuple(itertools.product((50.0, 200.0, 1000.0), (1e-5, 1e-4, 1e-3)))
+"""(position weight, R) of the SRB-MPC."""
+UNREACHED_PENALTY = 5
+BAD_TRIAL_PENALTY = 3
+
+
+def _slug(changes: dict) -> str:
+    """Folder of a candidate: every tuned ILC value it runs with (equal configurations share a folder)."""
+    c = dataclasses.replace(ilc.ILCConfig(), **changes)
+    return "_".join(f"{k}{getattr(c, k):g}" for k in ("qu", *ILC_CANDIDATES))
+
+
+def _task_slug(t: TuningTask) -> str:
+    return experiments._slug(t.name)
+
+
+def _plant(task: TuningTask):
+    from . import sim
+
+    return ilc.plant_for(task.target, ground=sim.Ground.named(task.ground))
+
+
+# ============================================================================================
+# ILC values
+# ============================================================================================
+def _skill_job(args) -> str:
+    """Learn the forward 40 cm jump with a candidate's settings; export it; its path."""
+    out, changes, max_trials = args
+    experiments._job_logging()
+    cfg = dataclasses.replace(ilc.ILCConfig(), **changes)
+    folder = Path(out) / _slug(changes)
+    ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{SKILL}.npz"), ilc.Target(0.4), folder / SKILL,
+              cfg=cfg, max_trials=max_trials, on_trial=experiments._trial_line(f"{_slug(changes)}/{SKILL}"))
+    return str(ilc.export_skill(folder / SKILL, folder / f"skill_{SKILL}.npz"))
+
+
+def _task_job(args) -> dict:
+    """One tuning run of a candidate: its row (reached_at, trials, bad trials, cost)."""
+    out, changes, task = args
+    experiments._job_logging()
+    folder = Path(out) / _slug(changes)
+    base = ilc.ILCConfig(stages="goal") if task.start == "skill" else ilc.ILCConfig()
+    cfg = dataclasses.replace(base, **changes)
+    start = (ilc.Start.from_skill(folder / f"skill_{SKILL}.npz") if task.start == "skill"
+             else ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz"))
+    run = folder / f"{task.start}_{_task_slug(task)}"
+    s = ilc.learn(start, task.target, run, _plant(task), cfg=cfg, max_trials=task.max_trials,
+                  on_trial=experiments._trial_line(f"{_slug(changes)}/{run.name}"))
+    return {**experiments._row_of(s), "task": task.name, "cost": run_cost(s, task.max_trials)}
+
+
+def run_cost(summary: dict, cap: int) -> int:
+    """A run's cost (module docstring): trials to target (cap + 5 if not reached) + 3 per bad or crash trial."""
+    rows = summary["trials"]
+    reached = summary["reached_at_trial"]
+    bad = sum(1 for r in rows if r["bad_landing"] or r["crashed"])
+    return (reached if reached else cap + UNREACHED_PENALTY) + BAD_TRIAL_PENALTY * bad
+
+
+SKILL_TRIALS = 20
+"""Trial cap of each candidate's forward 40 cm learning run."""
+
+
+def _candidates_run(out: Path, candidates: list[dict], tasks, workers: int, scheduler,
+                    skill_trials: int = SKILL_TRIALS) -> list[dict]:
+    """Each candidate's skill, then every (candidate, task) run; one row per candidate with its cost."""
+    if any(t.start == "skill" for t in tasks):
+        experiments.run_tasks(_skill_job, [(out, c, skill_trials) for c in candidates], workers, scheduler)
+    jobs = [(out, c, t) for c in candidates for t in tasks]
+    runs = experiments.run_tasks(_task_job, jobs, workers, scheduler)
+    rows = []
+    for i, c in enumerate(candidates):
+        mine = runs[i * len(tasks):(i + 1) * len(tasks)]
+        rows.append({"changes": c, "cost": sum(r["cost"] for r in mine), "runs": mine})
+    return rows
+
+
+def first_default(values, default) -> tuple:
+    """``values`` with the code's current value first (added if missing): ties keep it."""
+    return (default,) + tuple(v for v in values if v != default)
+
+
+def choose(rows: list[dict]) -> dict:
+    """The lowest-cost row; a tie keeps the earliest (the code's current value comes first)."""
+    return min(rows, key=lambda r: r["cost"])  # min keeps the first of equal keys
+
+
+def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_CANDIDATES, workers: int = 2,
+              scheduler: str | None = None, skill_trials: int = SKILL_TRIALS) -> dict:
+    """Q^u first, then each other ILC value alone at the chosen Q^u; {"qu": rows, field: rows, "chosen": {...}}."""
+    out = Path(out)
+    now = ilc.ILCConfig()
+    result = {"qu": _candidates_run(out, [{"qu": v} for v in first_default(qu, now.qu)], tasks, workers, scheduler,
+                                    skill_trials)}
+    chosen = {"qu": choose(result["qu"])["changes"]["qu"]}
+    for field, values in others.items():
+        cands = [{"qu": chosen["qu"], field: v} for v in first_default(values, getattr(now, field))]
+        result[field] = _candidates_run(out, cands, tasks, workers, scheduler, skill_trials)
+        chosen[field] = choose(result[field])["changes"][field]
+    result["chosen"] = chosen
+    return result
+
+
+# ============================================================================================
+# Baselines
+# ============================================================================================
+def _pd_job(args) -> dict:
+    out, lp, ld, task = args
+    from . import baselines
+
+    experiments._job_logging()
+    run = Path(out) / f"lp{lp:g}_ld{ld:g}" / _task_slug(task)
+    s = ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz"), task.target, run,
+                  _plant(task), method="pd-ilc", pd_config=baselines.PDILCConfig(lp=lp, ld=ld), max_trials=20,
+                  stop_when_reached=False)
+    last = s["trials"][-1]
+    return {"lp": lp, "ld": ld, "task": task.name, "eps_last": last["joint_err_rad"],
+            "bad_landings": int(sum(r["bad_landing"] for r in s["trials"]))}
+
+
+def pd_ilc_study(out: str | Path, tasks=BASELINE_TASKS, gains=PD_GAINS, workers: int = 2,
+                 scheduler: str | None = None) -> dict:
+    """The PD-type ILC's (L_p, L_d) on the tuning references (criterion: module docstring)."""
+    from . import baselines
+
+    now = baselines.PDILCConfig()
+    gains = first_default(gains, (now.lp, now.ld))
+    runs = experiments.run_tasks(_pd_job, [(Path(out), lp, ld, t) for lp, ld in gains for t in tasks], workers,
+                                 scheduler)
+    rows = []
+    for lp, ld in gains:
+        mine = [r for r in runs if (r["lp"], r["ld"]) == (lp, ld)]
+        eps = sum(sum(r["eps_last"]) / 4 for r in mine) / len(mine)
+        rows.append({"lp": lp, "ld": ld, "mean_eps_last": eps, "bad_landings": sum(r["bad_landings"] for r in mine),
+                     "runs": mine})
+    ok = [r for r in rows if r["bad_landings"] == 0] or rows
+    best = min(ok, key=lambda r: r["mean_eps_last"])  # a tie keeps the code's gains (listed first)
+    return {"rows": rows, "chosen": {"lp": best["lp"], "ld": best["ld"]}}
+
+
+def _mpc_job(args) -> dict:
+    out, wp, r, task = args
+    from . import mpc
+
+    experiments._job_logging()
+    base = mpc.MPCConfig()
+    cfg = dataclasses.replace(base, q=(wp, wp, wp / 2, *base.q[3:]), r=r)
+    run = Path(out) / f"wp{wp:g}_r{r:g}" / _task_slug(task)
+    row = mpc.run(ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz"), task.target, run,
+                  _plant(task), cfg)["trials"][0]
+    score = max(abs(row["e_x_cm"]) / 1.0, abs(row["e_z_cm"]) / 2.0, abs(row["e_theta_deg"]) / 2.0)
+    return {"position_weight": wp, "r": r, "task": task.name, "score": score,
+            "errors": [row["e_x_cm"], row["e_z_cm"], row["e_theta_deg"]]}
+
+
+def mpc_study(out: str | Path, tasks=BASELINE_TASKS, weights=MPC_WEIGHTS, workers: int = 2,
+              scheduler: str | None = None) -> dict:
+    """The SRB-MPC's (position weight, R) on the tuning references (criterion: module docstring)."""
+    from . import mpc
+
+    now = mpc.MPCConfig()
+    weights = first_default(weights, (now.q[0], now.r))
+    runs = experiments.run_tasks(_mpc_job, [(Path(out), wp, r, t) for wp, r in weights for t in tasks], workers,
+                                 scheduler)
+    rows = []
+    for wp, r in weights:
+        mine = [x for x in runs if (x["position_weight"], x["r"]) == (wp, r)]
+        rows.append({"position_weight": wp, "r": r, "score": max(x["score"] for x in mine), "runs": mine})
+    best = min(rows, key=lambda x: x["score"])  # a tie keeps the code's weights (listed first)
+    return {"rows": rows, "chosen": {"position_weight": best["position_weight"], "r": best["r"]}}
+
+
+def current_defaults() -> dict:
+    """The tuned values as the code has them now (to compare with what the study chose)."""
+    from . import baselines, mpc
+
+    c, pd, m = ilc.ILCConfig(), baselines.PDILCConfig(), mpc.MPCConfig()
+    return {"ilc": {"qu": c.qu, "stance_trust": c.stance_trust, "reach_margin": c.reach_margin,
+                    "knee_margin": c.knee_margin},
+            "pd_ilc": {"lp": pd.lp, "ld": pd.ld}, "mpc": {"position_weight": m.q[0], "r": m.r}}
+
+
+def study(out: str | Path, workers: int = 2, scheduler: str | None = None, quick: bool = False) -> dict:
+    """Every study on the tuning set (``quick``: only the code's values, on two short tasks: a smoke run)."""
+    out = Path(out)
+    if quick:
+        tasks = (dataclasses.replace(TUNING_TASKS[0], max_trials=2), dataclasses.replace(TUNING_TASKS[5], max_trials=2))
+        res = {"ilc": ilc_study(out / "ilc", tasks, (), {}, workers, scheduler, skill_trials=2),
+               "pd_ilc": pd_ilc_study(out / "pd_ilc", tasks[1:], (), workers, scheduler),
+               "mpc": mpc_study(out / "mpc", tasks[1:], (), workers, scheduler)}
+    else:
+        res = {"ilc": ilc_study(out / "ilc", workers=workers, scheduler=scheduler),
+               "pd_ilc": pd_ilc_study(out / "pd_ilc", workers=workers, scheduler=scheduler),
+               "mpc": mpc_study(out / "mpc", workers=workers, scheduler=scheduler)}
+    res["defaults_in_code"] = current_defaults()
+    res["tasks"] = [dataclasses.asdict(t) for t in TUNING_TASKS]
+    res["quick"] = quick
+    return res
+
+
+def save(result: dict, path: str | Path) -> Path:
+    """Write a study's result as JSON."""
+    return files.atomic_write_json(path, result, overwrite=True)
+
+
+# ============================================================================================
+# Report: figures/tuning.md and figures/tuning.json (written by jumpilc report)
+# ============================================================================================
+def _cell(r: dict) -> str:
+    s = "—" if r.get("reached_at") is None else str(r["reached_at"])
+    return s + (f" ({r['bad_landings']} bad)" if r.get("bad_landings") else "")
+
+
+def _ilc_table(field: str, rows: list[dict], chosen) -> list[str]:
+    tasks = [r["task"] for r in rows[0]["runs"]]
+    L = [f"| {field} | " + " | ".join(tasks) + " | cost |", "|" + "---|" * (len(tasks) + 2)]
+    for row in rows:
+        v = row["changes"][field]
+        name = f"**{v:g}** (chosen)" if v == chosen else f"{v:g}"
+        L.append(f"| {name} | " + " | ".join(_cell(r) for r in row["runs"]) + f" | {row['cost']} |")
+    return L
+
+
+def qu_markdown(result: dict) -> str:
+    """``figures/tuning_qu.md``: trials to target on the tuning set per Q^u (the transfer benchmark table)."""
+    c = result["ilc"]["chosen"]["qu"]
+    return ("Trials to target on the tuning set per Q^u (per 1 ms force sample; the paper's value is 1e-5), "
+            "simulation; \"—\": not reached within the task's cap (10 trials from the 40 cm jump, 20 from scratch). "
+            "Generated by `jumpilc report` (notebook `00_tuning`).\n\n"
+            + "\n".join(_ilc_table("Q^u", [{**r, "changes": {"Q^u": r["changes"]["qu"]}} for r in result["ilc"]["qu"]], c))
+            + "\n")
+
+
+def markdown(result: dict) -> str:
+    """``figures/tuning.md``: the tuning set, every candidate's runs, the chosen values and the code's."""
+    ilc_res, chosen = result["ilc"], result["ilc"]["chosen"]
+    L = ["# The tuning set and the values chosen on it", "",
+         "Generated by `jumpilc report` from notebook `00_tuning` (`jumpilc_core.tuning`). **Simulation.**",
+         "Cells: the trial at which the target was reached (\"—\": not within the task's cap), with bad landings.",
+         f"Cost: trials to target (cap + {UNREACHED_PENALTY} if not reached) + {BAD_TRIAL_PENALTY} per bad-landing "
+         "or crash trial, summed over the tasks; the lowest wins, a tie keeps the value before the study (listed first).",
+         "The tuning tasks are disjoint from every Table I and Table II task.", "",
+         "## Tuning tasks", "", "| task | start | ground | trial cap |", "|---|---|---|---|"]
+    L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
+          f"{t['ground']} | {t['max_trials']} |" for t in result["tasks"]]
+    for field in [k for k in ilc_res if k != "chosen"]:
+        L += ["", f"## ILC: {field}" + (" (Q^u per 1 ms force sample)" if field == "qu" else f" (at Q^u = {chosen['qu']:g})"),
+              ""] + _ilc_table(field, ilc_res[field], chosen[field])
+    pd_res, mpc_res = result["pd_ilc"], result["mpc"]
+    L += ["", "## PD-type ILC: learning gains (mean joint-tracking error at the last trial, mrad; no bad landing)", "",
+          "| L_p | L_d | mean ε | bad landings |", "|---|---|---|---|"]
+    L += [f"| {r['lp']:g} | {r['ld']:g} | {1e3 * r['mean_eps_last']:.2f} | {r['bad_landings']} |" for r in pd_res["rows"]]
+    L += ["", "## SRB-MPC: weights (worst error relative to the tolerances over the tuning references)", "",
+          "| position weight | R | worst error / tolerance |", "|---|---|---|"]
+    L += [f"| {r['position_weight']:g} | {r['r']:g} | {r['score']:.2f} |" for r in mpc_res["rows"]]
+    L += ["", "## Chosen and in the code", "", "| value | chosen | in the code |", "|---|---|---|"]
+    chosen_all = {**{f"ILC {k}": v for k, v in chosen.items()},
+                  **{f"PD-type ILC {k}": v for k, v in pd_res["chosen"].items()},
+                  **{f"SRB-MPC {k}": v for k, v in mpc_res["chosen"].items()}}
+    code = result["defaults_in_code"]
+    code_all = {**{f"ILC {k}": v for k, v in code["ilc"].items()}, **{f"PD-type ILC {k}": v for k, v in code["pd_ilc"].items()},
+                **{f"SRB-MPC {k}": v for k, v in code["mpc"].items()}}
+    L += [f"| {k} | {v:g} | {code_all.get(k, '—'):g} |" for k, v in chosen_all.items()]
+    return "\n".join(L) + "\n"
+
+
+def summary(result: dict) -> dict:
+    """``figures/tuning.json``: the chosen values, the code's values when the study ran, every candidate's cost."""
+    ilc_res = result["ilc"]
+    return {"chosen": {"ilc": ilc_res["chosen"], "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]},
+            "defaults_in_code": result["defaults_in_code"], "tasks": [t["name"] for t in result["tasks"]],
+            "costs": {field: {f"{row['changes'][field]:g}": row["cost"] for row in ilc_res[field]}
+                      for field in ilc_res if field != "chosen"}}

@@ -1,0 +1,47 @@
+"""The tuning set (issue 13, fix 5): disjoint from the tables, its criterion, and the code's defaults are its choice."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from jumpilc_core import experiments, tuning
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _table_targets():
+    """(x, z) of every Table I and Table II task, m."""
+    t1 = {(0.6, 0.0)}  # Table I: forward 60 cm (soft, hard, payload)
+    t2 = {(t.x, t.z) for t in experiments.TABLE2_TASKS}
+    return t1 | t2
+
+
+def test_the_tuning_set_is_disjoint_from_every_table_task():
+    tables = _table_targets()
+    assert len(tables) == 6
+    for t in tuning.TUNING_TASKS:
+        assert all(abs(t.x - x) > 1e-9 or abs(t.z - z) > 1e-9 for x, z in tables), t.name
+    for name, (x, z) in tuning.TUNING_REFERENCES.items():
+        assert (x, z) not in tables and (ROOT / "data" / "references" / f"{name}.npz").exists()
+    assert {t.reference for t in tuning.BASELINE_TASKS} <= set(tuning.TUNING_REFERENCES)
+
+
+def test_the_criterion_counts_unreached_and_bad_trials_and_ties_keep_the_first():
+    rows = [{"bad_landing": False, "crashed": False}] * 4
+    assert tuning.run_cost({"reached_at_trial": 4, "trials": rows}, 10) == 4
+    bad = rows[:2] + [{"bad_landing": True, "crashed": False}, {"bad_landing": False, "crashed": True}]
+    assert tuning.run_cost({"reached_at_trial": None, "trials": bad}, 10) == 10 + 5 + 2 * 3
+    a, b = {"cost": 7, "changes": {"qu": 1}}, {"cost": 7, "changes": {"qu": 2}}
+    assert tuning.choose([a, b]) is a and tuning.choose([{"cost": 9}, b])["changes"]["qu"] == 2
+
+
+def test_the_codes_tuned_values_are_the_ones_the_study_chose():
+    path = ROOT / "figures" / "tuning.json"
+    if not path.exists():
+        pytest.skip("figures/tuning.json not generated yet (make figures)")
+    chosen = json.loads(path.read_text())["chosen"]
+    now = tuning.current_defaults()
+    for group in ("ilc", "pd_ilc", "mpc"):
+        for k, v in chosen[group].items():
+            assert now[group][k] == pytest.approx(v), f"{group}.{k}: code {now[group][k]}, study chose {v}"
