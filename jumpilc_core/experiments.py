@@ -34,8 +34,14 @@ log = logging.getLogger("jumpilc.experiments")
 """Progress: one line per trial and per finished run (forwarded from Dask workers to the caller)."""
 
 
+PRESENTATION = ("cli", "findings.py", "plots.py", "readme.py", "render.py", "report.py")
+"""Package parts that only present results (command line, tables, plots): not in :func:`code_key`."""
+
+
 def code_key(extra: tuple[Path, ...] = ()) -> str:
     """A 12-hex content hash of the package sources, the robot config and the references (and ``extra`` files).
+
+    The sources that only present results (:data:`PRESENTATION`) are left out: they change no run.
 
     Experiment run folders live under ``<out>/code-<key>``: the same code and references resume the
     same folders, while any change to them starts fresh ones (nothing stale is reused, nothing is
@@ -43,7 +49,8 @@ def code_key(extra: tuple[Path, ...] = ()) -> str:
     """
     h = hashlib.sha256()
     pkg = ROOT / "jumpilc_core"
-    paths = sorted(pkg.rglob("*.py")) + sorted((pkg / "resources").glob("*.json")) + sorted(REFERENCES.glob("*.npz"))
+    code = [p for p in sorted(pkg.rglob("*.py")) if p.relative_to(pkg).parts[0] not in PRESENTATION]
+    paths = code + sorted((pkg / "resources").glob("*.json")) + sorted(REFERENCES.glob("*.npz"))
     for path in [*paths, *map(Path, extra)]:
         h.update(str(path.relative_to(ROOT) if path.is_relative_to(ROOT) else path.name).encode())
         h.update(hashlib.sha256(path.read_bytes()).digest())

@@ -165,7 +165,9 @@ class Surrogate:
 
     Trunk mass +8 %, trunk CoM 1 cm forward, calves 5 mm shorter (a deforming foot), viscous and dry
     joint losses, 3 ms actuation latency, a ground the learner does not know, and a MoCap export at
-    240 Hz with 0.5 mm / 0.2 deg noise and occasional single-frame occlusions.
+    240 Hz with 0.5 mm / 0.2 deg noise and occasional single-frame occlusions. All of it is in the
+    plant only: the robot's controller runs on the nominal model (:func:`jumpilc_core.sim.run_trial`),
+    as a real robot's does, and the learner sees the CSV files only.
     """
 
     trunk_mass_scale: float = 1.08
