@@ -2,8 +2,9 @@
 
 Tuned values, where they live, and the study that chooses each (all on :data:`TUNING_TASKS` only):
 
-* ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin`` one at a time at
-  the chosen Q^u (:func:`ilc_study`);
+* ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
+  other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`); the last
+  sweep's winner is the chosen combination, so it has been run as it is;
 * the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
 * the SRB-MPC's position weight and force weight ``MPCConfig.q[:3]`` / ``r`` (:func:`mpc_study`).
 
@@ -73,11 +74,11 @@ SKILL = "fwd40"
 BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference")
 """The tuning tasks the baselines are tuned on (they learn from a TO reference)."""
 
-QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8)
+QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
-ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2), "reach_margin": (0.001, 0.003, 0.01),
+ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
                   "knee_margin": (0.002, 0.005, 0.01)}
-"""The other ILC values, each swept alone at the chosen Q^u."""
+"""The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""
 PD_GAINS = tuple(itertools.product((5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0), (0.0, 0.05, 0.1, 0.5)))
 """(L_p, L_d) of the PD-type ILC."""
 MPC_WEIGHTS = tuple(itertools.product((50.0, 200.0, 1000.0), (1e-5, 1e-4, 1e-3)))
@@ -169,14 +170,14 @@ def choose(rows: list[dict]) -> dict:
 
 def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_CANDIDATES, workers: int = 2,
               scheduler: str | None = None, skill_trials: int = SKILL_TRIALS) -> dict:
-    """Q^u first, then each other ILC value alone at the chosen Q^u; {"qu": rows, field: rows, "chosen": {...}}."""
+    """Q^u first, then each other ILC value at the values chosen so far; {"qu": rows, field: rows, "chosen": {...}}."""
     out = Path(out)
     now = ilc.ILCConfig()
     result = {"qu": _candidates_run(out, [{"qu": v} for v in first_default(qu, now.qu)], tasks, workers, scheduler,
                                     skill_trials)}
     chosen = {"qu": choose(result["qu"])["changes"]["qu"]}
     for field, values in others.items():
-        cands = [{"qu": chosen["qu"], field: v} for v in first_default(values, getattr(now, field))]
+        cands = [{**chosen, field: v} for v in first_default(values, getattr(now, field))]
         result[field] = _candidates_run(out, cands, tasks, workers, scheduler, skill_trials)
         chosen[field] = choose(result[field])["changes"][field]
     result["chosen"] = chosen
@@ -326,7 +327,9 @@ def markdown(result: dict) -> str:
     L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
           f"{t['ground']} | {t['max_trials']} |" for t in result["tasks"]]
     for field in [k for k in ilc_res if k != "chosen"]:
-        L += ["", f"## ILC: {field}" + (" (Q^u per 1 ms force sample)" if field == "qu" else f" (at Q^u = {chosen['qu']:g})"),
+        fixed = {k: v for k, v in ilc_res[field][0]["changes"].items() if k != field}
+        at = ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
+        L += ["", f"## ILC: {field}" + (" (Q^u per 1 ms force sample)" if field == "qu" else f" (at {at})"),
               ""] + _ilc_table(field, ilc_res[field], chosen[field])
     pd_res, mpc_res = result["pd_ilc"], result["mpc"]
     L += ["", "## PD-type ILC: learning gains (mean joint-tracking error at the last trial, mrad; no bad landing)", "",
