@@ -41,8 +41,8 @@ class MPCConfig:
     dt_contact: float = 0.025  # s per horizon step while a leg is scheduled in contact
     dt_flight: float = 0.1  # s per horizon step in flight
     period_s: float = 0.005  # s between MPC calls in the 1 kHz loop
-    q: tuple[float, ...] = (50.0, 50.0, 25.0, 2.0, 2.0, 1.0)  # weights on (x, z, pitch, xd, zd, pitchd)
-    r: float = 1e-3  # weight on (u - u_ref), per N^2 (q[:3], r: chosen on the tuning set, jumpilc_core.tuning.mpc_study)
+    q: tuple[float, ...] = (1000.0, 1000.0, 500.0, 2.0, 2.0, 1.0)  # weights on (x, z, pitch, xd, zd, pitchd)
+    r: float = 1e-4  # weight on (u - u_ref), per N^2 (q[:3], r: chosen on the tuning set, jumpilc_core.tuning.mpc_study)
     mu: float = 0.6
     f_min: float = 0.0  # N per 2D leg
     f_max: float = 400.0  # N per 2D leg
@@ -196,7 +196,20 @@ class SRBMPC:
         res = self.solver.solve(raise_error=False)
         self.status.append(str(res.info.status))
         U = res.x if res.x is not None and np.all(np.isfinite(res.x)) else ur.ravel()
-        return np.asarray(U, float).reshape(H, 4)
+        return self._within_limits(np.asarray(U, float).reshape(H, 4), contact)
+
+    def _within_limits(self, U: np.ndarray, contact: np.ndarray) -> np.ndarray:
+        """U projected onto the QP's own limits (OSQP meets them to its tolerance eps only, ~1e-3 N at 400 N).
+
+        Swing legs get zero force, f_min <= f_z <= f_max and |f_x| <= mu f_z per 2D leg in contact.
+        """
+        U = U.copy()
+        for pair in (0, 1):
+            fx, fz = U[:, 2 * pair], U[:, 2 * pair + 1]
+            fz[:] = np.clip(fz, self.cfg.f_min, self.cfg.f_max)
+            fx[:] = np.clip(fx, -self.cfg.mu * fz, self.cfg.mu * fz)
+            U[~contact[:, pair], 2 * pair:2 * pair + 2] = 0.0
+        return U
 
     def __call__(self, k: int, t: float, sensor: np.ndarray, controller: control.JumpController) -> None:
         """``on_step`` hook: every ``period`` steps in contact, plan and write the forces into the controller."""

@@ -160,23 +160,28 @@ def moved_trunk(log, t: np.ndarray, dx: np.ndarray):
 
 
 def stance_leg_angles(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray,
-                      geometry: robot.LegGeometry):
+                      geometry: robot.LegGeometry, within_limits: bool = True):
     """Thigh and calf angles (rad) of the ``pair`` leg with the body moved by ``dx`` and the foot at ``foot``.
 
     ``foot`` (len(t), 2): world (x, z) of the foot centre, e.g. where trial k measured it. The URDF
-    leg's inverse kinematics (:meth:`jumpilc_core.robot.LegGeometry.inverse`, clamped to the calf range).
-    Returns (q1, q2, oz, cos, sin), the last three from :func:`moved_trunk`.
+    leg's inverse kinematics (:meth:`jumpilc_core.robot.LegGeometry.inverse`, clamped to the calf
+    range unless ``within_limits`` is False). Returns (q1, q2, oz, cos, sin), the last three from
+    :func:`moved_trunk`.
     """
     ox, oz, c, s = moved_trunk(log, t, dx)
     rx, rz = foot[:, 0] - ox, foot[:, 1] - oz
-    q1, q2 = geometry.inverse(pair, c * rx - s * rz, s * rx + c * rz)
+    q1, q2 = geometry.inverse(pair, c * rx - s * rz, s * rx + c * rz, within_limits)
     return q1, q2, oz, c, s
 
 
 def knee_heights(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray,
                  params: robot.RobotParams | None = None) -> np.ndarray:
-    """World z (m) of the ``pair`` knee at instants t with the body moved by dx (len(t), 3: x, z, pitch), foot fixed."""
+    """World z (m) of the ``pair`` knee at instants t with the body moved by dx (len(t), 3: x, z, pitch), foot fixed.
+
+    The geometric knee (the leg's inverse kinematics not clamped to the calf range): where the
+    logged calf is beyond its joint limit (a deep crouch), the knee is where the leg really is.
+    """
     g = robot.leg_geometry(params)
-    q1, _, oz, c, s = stance_leg_angles(log, t, dx, pair, foot, g)
+    q1, _, oz, c, s = stance_leg_angles(log, t, dx, pair, foot, g, within_limits=False)
     kx, kz = g.hip_x[pair] - g.thigh_length * np.sin(q1), g.hip_z[pair] - g.thigh_length * np.cos(q1)
     return oz - s * kx + c * kz

@@ -38,8 +38,7 @@ def test_the_criterion_counts_unreached_and_bad_trials_and_ties_keep_the_first()
 
 def test_the_codes_tuned_values_are_the_ones_the_study_chose():
     path = ROOT / "figures" / "tuning.json"
-    if not path.exists():
-        pytest.skip("figures/tuning.json not generated yet (make figures)")
+    assert path.exists(), "figures/tuning.json is missing: make figures (notebook 00_tuning, then jumpilc report)"
     chosen = json.loads(path.read_text())["chosen"]
     now = tuning.current_defaults()
     for group in ("ilc", "pd_ilc", "mpc"):
