@@ -44,7 +44,7 @@ REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz
 #   make figures NB_PARAMS="-p max_trials 10"     extra papermill parameters for every notebook
 #   make build/notebooks/05_simple_to_hard.ipynb  one experiment
 #   make sweep GRID=data/grids/tiny.yaml SWEEP=build/sweep   the generalisation sweep alone (jumpilc sweep)
-NOTEBOOKS := 00_tuning 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs \
+NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs \
              07_generalisation_map
 DASK_NBS  := 00_tuning 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs 07_generalisation_map
 NB_BUILD  := build/notebooks
@@ -58,7 +58,7 @@ NB_PARAMS ?=
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test figures references skills notebooks sweep lock bench ingest clean FORCE
+.PHONY: help setup test figures tuning references skills notebooks sweep lock bench ingest clean FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -92,10 +92,16 @@ $(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
 test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 	MUJOCO_GL=osmesa $(PY) -m pytest -q
 
-figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and table (notebooks 01-06) into figures/
+figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and table (notebooks 01-07) into figures/
 	@echo "figures/: $$(ls figures | wc -l) files; tables: figures/table1.md figures/table2.md; figures/paper_vs_ours.md"
 
 notebooks: setup $(EXECUTED) ## Execute the experiment notebooks (build/notebooks/)
+
+# The tuning study (notebook 00_tuning, about 30 min on 2 cores): chooses every tuned value on the tuning
+# set (jumpilc_core.tuning) and writes figures/tuning.{md,json}, tuning_qu.md; the code's defaults must be
+# its choice (tests/test_tuning.py). Not part of make figures: the tables use the values in the code.
+tuning: setup $(NB_BUILD)/00_tuning.ipynb ## Rerun the tuning study (notebook 00_tuning) and its tables
+	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md
 
 skills: setup $(SKILLS) ## Learn the simple jumps (forward 40 and 60 cm) into data/skills/ (cached)
 

@@ -97,7 +97,8 @@ def qp_claims(res: dict) -> list[str]:
     if not total:
         return []
     notes = report.qp_note(counts)
-    return [f"QP updates over all Table I and II runs: {notes.replace(' of ', ' of the ', 1)} were not a plain solve.",
+    return [f"QP updates over all Table I and II runs: {notes.replace(' of ', ' of the ', 1)} were not a plain "
+            "solve (by kind; one update can be of two kinds, e.g. band relaxed and almost solved).",
             f"QP solve time: {report.qp_time_line(res)}."]
 
 
@@ -120,7 +121,7 @@ def envelope_claims(res: dict) -> list[str]:
     for cond, v in g["envelope"].items():
         out.append(f"Generalisation map, {cond}: {v['reached_within']} of {v['cells']} cells reached within "
                    f"{v['within_trials']} trials; largest flat-ground x {report._fmt(v['largest_x_cm_flat'])} cm, "
-                   f"highest box {report._fmt(v['largest_z_cm'])} cm; {v['bad_landing_cells']} cells with bad landings.")
+                   f"highest box {report._fmt(v['largest_z_cm'])} cm; cells with bad landings: {v['bad_landing_cells']}.")
     return out
 
 

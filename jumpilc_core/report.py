@@ -36,6 +36,8 @@ NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table
                "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
                "generalisation_map": ("07_generalisation_map",)}
 OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
+TUNING_FILES = ("tuning", "tuning_qu", "00_tuning_ilc")
+"""Outputs of ``make tuning`` (notebook 00_tuning), kept in figures/ when make figures does not rerun it."""
 TRIALS = (1, 5, 10, 15, 20)
 NOT_RUN = "not run"
 
@@ -245,9 +247,9 @@ def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Table II as (header, rows): trials to the target from scratch / from the simple jump, paper vs ours."""
     sim = {r["task"]: r for r in res.get("05_simple_to_hard", {}).get("table2", [])}
     sur = {r["task"]: r for r in res.get("06_hardware_logs", {}).get("table2_exp", [])}
-    header = ["task", "tag", "from scratch: paper", "ours (sim)", "ours (surrogate)",
-              "from the simple jump: paper", "ours (sim)", "ours (surrogate)",
-              "QP updates not a plain solve (from scratch, from the simple jump)"]
+    header = ["task", "tag", "from scratch: paper", "from scratch: ours (sim)", "from scratch: ours (surrogate)",
+              "from the simple jump: paper", "from the simple jump: ours (sim)",
+              "from the simple jump: ours (surrogate)", "QP updates not a plain solve (from scratch, from the simple jump)"]
     rows = []
     for p in paper["table2"]:
         s, h = sim.get(p["task"]), sur.get(p["task"])
@@ -521,6 +523,8 @@ def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
             src = list(nbs.values())
         by_report = f.suffix in (".csv", ".md", ".tex") or f.name == "tuning.json"
         made_by = [s["notebook"] for s in src] + (["jumpilc report"] if by_report else [])
+        if f.stem in TUNING_FILES and "00" not in nbs:  # written by make tuning, not by this make figures
+            made_by = ["make tuning (notebooks/00_tuning.ipynb, then jumpilc report)"]
         entries[f.name] = {"made_by": made_by or [OTHER_SOURCES.get(f.name, "unknown: not made by make figures")],
                            "parameters": {s["notebook"]: s["parameters"] for s in src},
                            "notebook_finished": {s["notebook"]: s["finished"] for s in src},
