@@ -1,19 +1,19 @@
-"""Benchmark: build + solve time of one ILC update (1 ms resolution), per stage, sparse vs dense.
+"""Benchmark: one ILC update (build + solve + independent check, 1 ms resolution) per stage, as the learner runs it.
 
-Measured on the first simulated trial of the forward 60 cm reference (3D plant, hard ground):
-* sparse: :func:`jumpilc_core.ilc.ilc_update` as the learner runs it (reduced lifted form,
-  qpsolvers + the configured solver, with the leg-reach rows and stance trust region), median of
-  ``repeats`` calls per stage; also the same sparse form of the paper's QP alone (no reach rows, no
-  trust region), which is what the dense form builds;
-* dense: the paper's compact QP with the condensed Hessian W = 2(G^T Q^e G + Q^u) and
-  h = -2 G^T Q^e e built from the lifted G (same input constraints, Clarabel), one call per stage.
-The ratio is dense / sparse on the same (paper's) QP.
-Prints a line per measurement and, last, one JSON line with medians (s) and the dense/sparse ratio.
-Run from the repo root: ``.venv/bin/python bench/ilc_qp.py``.
+Measured on the first simulated trial of the forward 60 cm reference (3D plant, hard ground): the
+learner's update :func:`jumpilc_core.ilc.ilc_update` with ``--qp-solver`` (default: the learner's default,
+PIQP) and, in the same run, with the baseline solver (``--baseline-solver``, default Clarabel: the
+solver of the learner before issue 14), median of ``--repeats`` calls per stage each, with the build /
+solve / check split. ``--dense`` adds the paper's compact QP with the dense condensed Hessian (seconds).
+Prints a line per stage and, last, one JSON line: ``stage1_s`` .. ``stage3_s`` (the learner's update,
+median), ``baseline_stage1_s`` .. ``baseline_stage3_s``, ``ratio_min`` (smallest baseline / learner ratio)
+and the split. Run from the repo root: ``.venv/bin/python bench/ilc_qp.py``.
 """
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import json
 import statistics
 import sys
@@ -30,48 +30,57 @@ except ImportError:  # run from a checkout without the editable install
 warnings.filterwarnings("ignore", category=UserWarning)
 
 
-def dense_update(log, u, body, sched, stage, cfg, model) -> float:
-    """Build and solve the condensed (dense-Hessian) QP; return the wall time, s."""
-    t0 = time.perf_counter()
-    ilc.condensed_update(log, u, body, sched, stage, cfg, model)
-    return time.perf_counter() - t0
-
-
-def main(repeats: int = 5) -> dict:
-    """Run the benchmark; return the summary (seconds)."""
-    # the committed reference (tests check it is current); a bench never writes tracked files
+def first_trial():
+    """(log, u, body target, schedule, model) of forward 60 cm's first simulated trial (the committed reference)."""
     start = ilc.Start.from_reference(Path(__file__).resolve().parents[1] / "data" / "references" / "fwd60.npz")
-    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
-    log = sim.run_trial(plant, start.command, 1.5)
+    log = sim.run_trial(sim.Plant(ilc.plant_for(ilc.Target(0.6))), start.command, 1.5)
     sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.6))
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c]
-    cfg = ilc.ILCConfig()
-    paper = ilc.ILCConfig().paper_literal()  # the paper's QP as written (same sparse form)
+    return log, start.command.u[: sched.n_c], start.target_state(ilc.Target(0.6)), sched, \
+        srb.SRBParams.from_robot(start.command.q_ref[0])
 
-    def median_time(c, stage):
-        times = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            _, rep = ilc.ilc_update(log, u, body, sched, stage, c, model)
-            times.append(time.perf_counter() - t0)
-        return statistics.median(times), rep
 
-    out = {}
+def timed_updates(case, cfg: ilc.ILCConfig, stage: int, repeats: int) -> dict:
+    """Median wall time of ``repeats`` updates and of their build / solve / check parts (s), and the last report."""
+    log, u, body, sched, model = case
+    walls, reps = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _, rep = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+        walls.append(time.perf_counter() - t0)
+        reps.append(rep)
+    part = {k: statistics.median(r[f"qp_{k}_s"] for r in reps) for k in ("build", "solve", "check")}
+    return {"wall": statistics.median(walls), **part, "report": reps[-1]}
+
+
+def main() -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--qp-solver", default=ilc.ILCConfig().solver, help="the learner's solver (default: %(default)s)")
+    ap.add_argument("--baseline-solver", default="clarabel", help="the solver compared with (default: %(default)s)")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--dense", action="store_true", help="also the dense condensed QP (about 6 s per stage)")
+    args = ap.parse_args()
+    case = first_trial()
+    cfg = dataclasses.replace(ilc.ILCConfig(), solver=args.qp_solver)
+    base = dataclasses.replace(cfg, solver=args.baseline_solver)
+    out = {"solver": args.qp_solver, "baseline_solver": args.baseline_solver, "repeats": args.repeats, "goal_s": 0.02}
+    ratios = []
     for stage in (1, 2, 3):
-        sparse, rep = median_time(cfg, stage)
-        sparse_paper, rep_p = median_time(paper, stage)
-        dense = dense_update(log, u, body, sched, stage, paper, model)
-        print(f"stage {stage}: sparse build+solve median {sparse * 1e3:7.1f} ms ({rep['n_variables']} variables, "
-              f"{cfg.solver}); paper's QP sparse {sparse_paper * 1e3:7.1f} ms ({rep_p['n_variables']} variables), "
-              f"dense condensed {dense * 1e3:8.1f} ms; ratio {dense / sparse_paper:5.1f}")
-        out[f"stage{stage}_sparse_s"] = round(sparse, 4)
-        out[f"stage{stage}_paper_qp_sparse_s"] = round(sparse_paper, 4)
-        out[f"stage{stage}_dense_s"] = round(dense, 4)
-        out[f"stage{stage}_ratio"] = round(dense / sparse_paper, 2)
-    out.update({"solver": cfg.solver, "input_variables": int(rep["n_input_variables"]), "repeats": repeats,
-                "goal_s": 0.02})
+        new, old = timed_updates(case, cfg, stage, args.repeats), timed_updates(case, base, stage, args.repeats)
+        ratios.append(old["wall"] / new["wall"])
+        rep = new["report"]
+        print(f"stage {stage}: {args.qp_solver} {new['wall'] * 1e3:7.1f} ms (build {new['build'] * 1e3:.1f}, solve "
+              f"{new['solve'] * 1e3:.1f}, check {new['check'] * 1e3:.1f}; {rep['qp_status']}, iterations "
+              f"{rep['qp_iterations']}); {args.baseline_solver} {old['wall'] * 1e3:7.1f} ms (solve {old['solve'] * 1e3:.1f}; "
+              f"{old['report']['qp_status']}); ratio {ratios[-1]:.1f}; {rep['n_variables']} variables", flush=True)
+        out.update({f"stage{stage}_s": round(new["wall"], 4), f"baseline_stage{stage}_s": round(old["wall"], 4),
+                    **{f"stage{stage}_{k}_s": round(new[k], 4) for k in ("build", "solve", "check")}})
+        if args.dense:
+            log, u, body, sched, model = case
+            t0 = time.perf_counter()
+            ilc.condensed_update(log, u, body, sched, stage, cfg.paper_literal(), model)
+            out[f"stage{stage}_dense_s"] = round(time.perf_counter() - t0, 3)
+    out["ratio_min"] = round(min(ratios), 2)
+    out["input_variables"] = int(rep["n_input_variables"])
     print(json.dumps(out))
     return out
 

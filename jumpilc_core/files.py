@@ -51,9 +51,13 @@ def atomic_write_json(path: str | os.PathLike, obj, overwrite: bool = True) -> P
 
 
 def atomic_write_npz(path: str | os.PathLike, arrays: dict, overwrite: bool = True) -> Path:
-    """Write a compressed npz of ``arrays`` atomically."""
+    """Write an npz of ``arrays`` atomically, stored without compression.
+
+    Deflate saved under 20 % on a trial log (1.46 -> 1.19 MB: float data) and took 36 ms, more than the
+    simulated trial itself; stored, the write takes about 3 ms and the read a third of the time (issue 14).
+    """
     buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
+    np.savez(buf, **arrays)
     return atomic_write_bytes(path, buf.getvalue(), overwrite=overwrite)
 
 

@@ -236,6 +236,14 @@ def test_start_ground_cap_seed_and_axis_groups_are_shared(tmp_path, capsys, monk
         assert e.value.code == 2 and "--reference" in capsys.readouterr().err
 
 
+def test_qp_solver_choices_are_the_learners():
+    from jumpilc_core import ilc
+    from jumpilc_core.cli import args
+    from jumpilc_core.ilc import solve
+
+    assert args.QP_SOLVERS == solve.SOLVERS and args.QP_SOLVERS[0] == ilc.ILCConfig().solver
+
+
 def test_parser_imports_no_heavy_module():
     code = ("import sys\nfrom jumpilc_core import cli\ncli.build_parser()\n"
             "try:\n    cli.main(['learn', '--help'])\nexcept SystemExit:\n    pass\n"

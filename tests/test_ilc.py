@@ -71,6 +71,20 @@ def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
         assert np.abs(u_sparse - u_dense).max() < 1e-3 * np.abs(u_dense - u).max() + 1e-6
 
 
+def test_piqp_and_clarabel_agree_on_the_default_qp(first_trial):
+    """The default solver (PIQP) and the one used before issue 14 (Clarabel) give the same update."""
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    body = start.target_state(ilc.Target(0.6))
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c]
+    for stage in (1, 2, 3):
+        u_p, rep_p = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(), model)
+        u_c, rep_c = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(solver="clarabel"), model)
+        assert rep_p["solver"] == "piqp" and rep_p["qp_status"] == "solved" and max(rep_p["checks"].values()) <= 1e-6
+        assert np.abs(u_p - u_c).max() < 1e-2 * np.abs(u_c - u).max()
+
+
 def test_osqp_and_clarabel_agree_and_constraints_hold(first_trial):
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
@@ -436,47 +450,65 @@ def test_band_that_the_measured_speeds_leave_empty_is_relaxed_not_failed(first_t
 
 
 def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_checks(first_trial, monkeypatch):
-    """Both solvers stalling: Clarabel's "almost solved" iterate is used only if the independent checks pass."""
-    import qpsolvers
+    """Both solvers stalling: PIQP's last iterate (at its budget) is used only if the independent checks pass."""
+    from jumpilc_core.ilc import solve
 
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c].copy()
-    real = qpsolvers.solve_problem
+    real = solve.call_solver
     calls = []
 
-    def stalled(problem, solver, **kw):
+    def stalled(solver, pb, h):
         calls.append(solver)
-        if solver == "osqp":
-            return qpsolvers.Solution(problem)  # not found, no iterate
-        res = real(problem, solver=solver, **kw)
-        res.found = False  # pretend neither converged; Clarabel keeps its iterate and says "AlmostSolved"
-        res.extras = {**(res.extras or {}), "status": "AlmostSolved" if solver == "clarabel" else "MaxIter"}
-        if solver == "clarabel" and scale != 1.0:
-            res.x = res.x * scale  # an iterate far from feasible
-        return res
+        if solver != "piqp":
+            return solve.Attempt(None, "failed", 60)  # not found, no iterate
+        att = real(solver, pb, h)
+        return solve.Attempt(att.x * scale, "stalled", 60)  # pretend it stopped at its budget
 
-    monkeypatch.setattr(qpsolvers, "solve_problem", stalled)
+    monkeypatch.setattr(solve, "call_solver", stalled)
     scale = 1.0
     u1, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)
-    assert calls[0] == "clarabel" and calls[-1] == "osqp" and rep["solver"] == "clarabel (almost solved)"
-    assert "almost solved, fully checked" in rep["qp_status"]
+    assert calls[0] == "piqp" and calls[-1] == "clarabel" and rep["solver"] == "piqp (almost solved)"
+    assert "almost solved, fully checked" in rep["qp_status"] and rep["qp_iterations"][-1] == 60
     assert {"srb_dynamics", "leg_reach", "knee_clearance", "row_coverage"} <= set(rep["checks"])
     assert max(rep["checks"].values()) <= 1e-6
     calls.clear()
-    scale = 50.0
+    scale = 50.0  # an iterate far from feasible
     with pytest.raises(ilc.ILCError, match="trial 2: the QP solution .*almost solved.* violates"):
         ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)
+
+
+def test_a_stalled_solve_stops_at_its_iteration_budget_and_the_fallback_solves(first_trial, monkeypatch):
+    """Issue 14: no minute-long solves. A budget too small to converge is detected as a stall (PIQP's own
+    max-iterations status), the fallback solver solves, and the status says so."""
+    from jumpilc_core.ilc import solve
+
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    model = srb.SRBParams.from_robot(start.command.q_ref[0])
+    u = start.command.u[: sched.n_c].copy()
+    body = start.target_state(ilc.Target(0.6))
+    pb = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    assert solve.call_solver("piqp", pb, pb.h).result == "solved"
+    monkeypatch.setitem(solve.PIQP_SETTINGS, "max_iter", 3)
+    att = solve.call_solver("piqp", pb, pb.h)
+    assert att.result == "stalled" and att.iterations == 3
+    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    # (with the band relaxed first where u_k is outside it: a second PIQP call, stalled too)
+    assert rep["qp_status"].endswith("solved by the other solver") and rep["solver"] == "clarabel"
+    assert set(rep["qp_iterations"][:-1]) == {3} and len(rep["qp_iterations"]) in (2, 3)
+    assert max(rep["checks"].values()) <= 1e-6
+    with pytest.raises(ilc.ILCError, match="unknown QP solver 'gurobi'"):
+        solve.call_solver("gurobi", pb, pb.h)
 
 
 def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_accepted(first_trial, monkeypatch):
     """Fix 1 of issue 13: an "almost solved" iterate that keeps forces, torques and voltages but moves the legs
     beyond their reach (and the knees towards the ground) passed the old force-only check; the full check refuses it."""
-    import qpsolvers
-
-    from jumpilc_core.ilc import check
+    from jumpilc_core.ilc import check, solve
 
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
@@ -490,15 +522,11 @@ def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_
     dx = check.srb_prediction(log, u_free - u, sched, model)
     z = np.r_[(u_free - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]  # a consistent iterate
     assert check.reach_violation(problem, log, dx, 0.003) > 1e-3 or check.knee_violation(problem, log, dx, 0.005) > 1e-3
-    real = qpsolvers.solve_problem
 
-    def stalled(pb, solver, **kw):
-        res = real(pb, solver=solver, **kw)
-        res.found, res.x = False, z.copy()  # nobody converges; Clarabel's last iterate is this one
-        res.extras = {**(res.extras or {}), "status": "AlmostSolved" if solver == "clarabel" else "MaxIter"}
-        return res
+    def stalled(solver, pb, h):  # nobody converges; every solver's last iterate is this one
+        return solve.Attempt(z.copy(), "stalled", 60)
 
-    monkeypatch.setattr(qpsolvers, "solve_problem", stalled)
+    monkeypatch.setattr(solve, "call_solver", stalled)
     with pytest.raises(ilc.ILCError, match="almost solved.*violates.*(leg_reach|knee_clearance)"):
         ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=3)
 
@@ -542,9 +570,7 @@ def test_paper_literal_turns_off_every_addition_and_does_not_quietly_relax(first
     """Issue 13, fix 4: the paper's QP as written has no velocity shift, no band relaxation, no fallback."""
     import dataclasses
 
-    import qpsolvers
-
-    from jumpilc_core.ilc import config
+    from jumpilc_core.ilc import config, solve
 
     lit = ilc.ILCConfig().paper_literal()
     assert lit.is_paper_literal and not ilc.ILCConfig().is_paper_literal and lit.qu == 1e-5
@@ -566,19 +592,16 @@ def test_paper_literal_turns_off_every_addition_and_does_not_quietly_relax(first
     _, rep = ilc.ilc_update(fast, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=3)
     assert rep["qp_status"].startswith("band relaxed:")
     calls = []
-    real = qpsolvers.solve_problem
+    real = solve.call_solver
 
-    def stall(problem, solver, **kw):
+    def stall(solver, pb, h):
         calls.append(solver)
-        res = real(problem, solver=solver, **kw)
-        res.found = False
-        res.extras = {**(res.extras or {}), "status": "AlmostSolved"}
-        return res
+        return solve.Attempt(real(solver, pb, h).x, "stalled", 60)
 
-    monkeypatch.setattr(qpsolvers, "solve_problem", stall)
-    with pytest.raises(ilc.ILCError, match="failed with clarabel \\(infeasible"):
+    monkeypatch.setattr(solve, "call_solver", stall)
+    with pytest.raises(ilc.ILCError, match="failed with piqp \\(infeasible"):
         ilc.ilc_update(log, u, body, sched, 3, lit, model, trial_index=4)
-    assert calls == ["clarabel"]  # no relaxation, no other solver, no almost-solved iterate
+    assert calls == ["piqp"]  # no relaxation, no other solver, no almost-solved iterate
 
 
 def test_a_failed_update_ends_the_run_and_the_summary_says_why(ref_path, tmp_path):

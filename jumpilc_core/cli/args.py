@@ -12,6 +12,10 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
+QP_SOLVERS = ("piqp", "clarabel", "osqp")
+"""``--qp-solver`` choices, the default first: :data:`jumpilc_core.ilc.solve.SOLVERS` and ``ILCConfig.solver``, named
+here so that building the parser imports no numerical module (tests/test_cli.py checks they agree)."""
+
 
 def _bound_text(kind: type, minimum: float | int, inclusive: bool) -> str:
     """The accepted range in words, e.g. 'a positive number' or 'an integer >= 1'."""
@@ -126,8 +130,9 @@ def add_controller_args(p: argparse.ArgumentParser) -> None:
 
 def add_solver_args(p: argparse.ArgumentParser) -> None:
     """The ILC's QP: ``--qp-solver``, ``--qu`` and ``--paper-literal``."""
-    p.add_argument("--qp-solver", choices=("clarabel", "osqp"), default="clarabel",
-                   help="QP solver through qpsolvers (default: %(default)s)")
+    p.add_argument("--qp-solver", choices=QP_SOLVERS, default=QP_SOLVERS[0],
+                   help="the learner's QP solver, each on a bounded iteration budget (jumpilc_core.ilc.solve; "
+                        "default: %(default)s)")
     p.add_argument("--qu", type=POSITIVE, default=None, metavar="W",
                    help="force-change weight Q^u per 1 ms force sample, the same unit with or without "
                         "--paper-literal (default: ILCConfig.qu, chosen on the tuning set of jumpilc_core.tuning; "

@@ -44,7 +44,7 @@ class ILCConfig:
     tol_x: float = 0.01
     tol_z: float = 0.02
     tol_pitch: float = float(np.deg2rad(2.0))
-    solver: str = "clarabel"  # or "osqp" (see the module docstring for why Clarabel is the default)
+    solver: str = "piqp"  # or "clarabel", "osqp" (jumpilc_core.ilc.solve: why PIQP is the default)
     check_tol: float = 1e-6
     stages: str = "three"  # 'three' (proposed), 'goal' (Stage III only: skills), 'whole' (ILC-MPC)
     follow_reference: bool = True  # joint reference follows the learned forces (see the module docstring)
@@ -56,7 +56,7 @@ class ILCConfig:
     target_velocity_shift: bool = True  # a moved target gets the matching final velocity (Start.target_state)
     relax_band: bool = True  # band rows u_k itself breaks at trial k's speeds may stay as far outside (solve)
     fallback_solver: bool = True  # a stalled solver: the other one, once (solve)
-    accept_almost_solved: bool = True  # Clarabel's "almost solved" iterate, if the full check passes (solve)
+    accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
 
     def stage(self, k: int) -> int:
         """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""

@@ -148,30 +148,34 @@ def _dynamics(B: np.ndarray, lay: Layout, mask: np.ndarray, dt: float):
 
 
 def _cost(e: np.ndarray, win: np.ndarray, lay: Layout, cfg: ILCConfig, dt: float):
-    """(P, q) of the stage's cost: window errors, Q^u on Delta_u, the stance trust region, the flight part."""
+    """(P, q) of the stage's cost: window errors, Q^u on Delta_u, the stance trust region, the flight part.
+
+    P is diagonal but for the 6x6 flight block on Delta_x_{N_c}; it is assembled in one COO call
+    (duplicate entries are summed), with every diagonal entry present so its pattern does not depend on the stage.
+    """
     import scipy.sparse as sp
 
     nu, nx, n_c, ix = lay.nu, lay.nx, lay.n_c, lay.ix
     Qe = np.asarray(cfg.qe, float)
-    P = sp.lil_matrix((nu + nx, nu + nx))
-    P.setdiag(np.r_[np.full(nu, 2 * cfg.qu_at(dt)), np.zeros(nx)])
+    diag = np.r_[np.full(nu, 2 * cfg.qu_at(dt)), np.zeros(nx)]
     qvec = np.zeros(nu + nx)
     in_c = win[win <= n_c]
-    for i in range(6):
-        idx = ix(in_c) + i
-        P[idx, idx] = 2 * Qe[i]
-        qvec[idx] = -2 * Qe[i] * e[in_c, i]
+    idx = (ix(in_c)[:, None] + np.arange(6)).ravel()  # window instants in stance, (x, z, pitch, velocities)
+    diag[idx] += np.tile(2 * Qe, len(in_c))
+    qvec[idx] = (-2 * Qe * e[in_c, :6]).ravel()
     if cfg.stance_trust > 0:  # keep the stance motion near the one the trial showed the legs can make
-        for i in range(3):
-            idx = ix(lay.chain) + i
-            P[idx, idx] = P[idx, idx].toarray().ravel() + 2 * cfg.stance_trust
+        diag[(ix(lay.chain)[:, None] + np.arange(3)).ravel()] += 2 * cfg.stance_trust
+    rows, cols, vals = [np.arange(nu + nx)], [np.arange(nu + nx)], [diag]
     fl = win[win > n_c]
     if len(fl):
         H, g = _flight_terms(e, fl, n_c, Qe, dt)
         blk = ix(n_c) + np.arange(6)
-        P[np.ix_(blk, blk)] = P[np.ix_(blk, blk)].toarray() + 2 * H
+        rows.append(np.repeat(blk, 6))
+        cols.append(np.tile(blk, 6))
+        vals.append((2 * H).ravel())
         qvec[blk] += -2 * g
-    return P.tocsc(), qvec
+    P = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nu + nx, nu + nx))
+    return P, qvec
 
 
 def _flight_terms(e: np.ndarray, fl: np.ndarray, n_c: int, Qe: np.ndarray, dt: float):

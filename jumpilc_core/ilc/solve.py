@@ -3,17 +3,25 @@
 Policy (each step only if the previous one found no solution, and only where :class:`ILCConfig`
 allows it; ``--paper-literal`` allows none): the configured solver; the same with the battery-band
 rows relaxed where u_k itself is outside the band at trial k's speeds (those rows may stay as far
-outside as u_k, on the same side; ``relax_band``); the other solver once (``fallback_solver``);
-Clarabel's "almost solved" iterate of the last attempt (``accept_almost_solved``). Every candidate,
+outside as u_k, on the same side; ``relax_band``); the fallback solver once (:data:`FALLBACK`,
+``fallback_solver``); the last iterate of a solver that stopped at its iteration budget
+(Clarabel's "almost solved", PIQP's "max iterations"; ``accept_almost_solved``). Every candidate,
 plain solves included, then passes the full independent check (:mod:`jumpilc_core.ilc.check`) at
 1e-6 or the update fails. :attr:`Outcome.status` says which path produced the solution:
 "solved", "solved by the other solver", "almost solved, fully checked", and "band relaxed: N rows"
 (joined with "; " when several apply).
 
-Default solver: Clarabel (interior point), because on this QP (2000 input variables, 10^4
-constraint rows) OSQP needed about 1000 ADMM iterations for 1e-6 accuracy in Stage III (0.3 s)
-and did not converge within 50000 in Stage I, while Clarabel solves every stage to 1e-10 in
-0.15-0.25 s; both give the same solution (tested).
+Every solver runs on a bounded iteration budget (:data:`BUDGET`), so a stalled solve is detected
+after at most that many iterations instead of running for minutes (before issue 14, Clarabel
+stalled on some tall-box and surrogate trials and OSQP then ran 2e5 iterations, 70 s).
+
+Default solver: PIQP (proximal interior point, sparse LDL^T of the KKT system condensed in the
+inequalities), chosen by measurement on the tuning set's QPs (``bench/qp_solvers.py``: 18 QPs of
+forward 55 cm and box (45, 15) cm, stages I and II). On this QP (about 2000 input variables, 3600
+state variables, 1.6e4 inequality rows) PIQP solved all 18 in about 21 iterations, median 45 ms;
+Clarabel all 18, median 194 ms; OSQP none within 20000 iterations (7-14 s each). QPALM took
+4.8 s and ProxQP over 2 min on one such QP. ``--qp-solver clarabel`` keeps the solver used before
+issue 14 selectable.
 """
 
 from __future__ import annotations
@@ -27,12 +35,79 @@ import numpy as np
 from .config import STAGES, ILCConfig, ILCError
 from .problem import QPProblem
 
-OPTIONS = {"osqp": dict(eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=200000, verbose=False),
-           "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, verbose=False)}
-"""Solver settings (qpsolvers keyword arguments): tight tolerances, OSQP polishing."""
+SOLVERS = ("piqp", "clarabel", "osqp")
+"""The QP solvers the learner can use (``ILCConfig.solver``, ``--qp-solver``)."""
+
+FALLBACK = {"piqp": "clarabel", "clarabel": "piqp", "osqp": "piqp"}
+"""The solver tried once when the configured one finds no solution (``ILCConfig.fallback_solver``)."""
+
+BUDGET = {"piqp": 60, "clarabel": 60, "osqp": 20000}
+"""Iteration budget per solver call: about 3x what a converging solve needs on this QP (PIQP and Clarabel
+about 20, OSQP up to several thousand); a solver at its budget has stalled."""
+
+TOL = 1e-9
+"""Absolute tolerance (feasibility and duality gap) asked of the solvers; the independent check then holds at 1e-6."""
+
+OPTIONS = {"osqp": dict(eps_abs=TOL, eps_rel=TOL, polishing=True, max_iter=BUDGET["osqp"], verbose=False),
+           "clarabel": dict(tol_gap_abs=TOL, tol_gap_rel=TOL, tol_feas=TOL, max_iter=BUDGET["clarabel"], verbose=False)}
+"""qpsolvers keyword arguments for the solvers called through it (PIQP is called directly: :func:`_piqp`)."""
 
 BAND = "torque/voltage"
 """The row family whose rows may be relaxed (battery band and torque limit per motor)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Attempt:
+    """One solver call: the iterate (None if none), "solved", "stalled" (budget reached with an iterate) or "failed"."""
+
+    x: np.ndarray | None
+    result: str
+    iterations: int  # -1 where the solver's interface does not report it
+
+
+PIQP_SETTINGS = dict(eps_abs=TOL, eps_rel=0.0, max_iter=BUDGET["piqp"], kkt_solver="sparse_ldlt_ineq_cond")
+"""PIQP's settings. KKT backend by ``bench/qp_solvers.py`` on the tuning set's 18 QPs: the inequality-condensed
+LDL^T had the lowest median (45 ms; fully condensed 47 ms, plain LDL^T 52 ms: within the run's noise of each other)."""
+
+
+def _piqp(pb: QPProblem, h: np.ndarray, settings: dict | None = None) -> Attempt:
+    """PIQP's sparse interface, set up and solved once, with :data:`PIQP_SETTINGS` (updated by ``settings``)."""
+    import piqp
+
+    s = piqp.SparseSolver()
+    for key, value in {**PIQP_SETTINGS, **(settings or {})}.items():
+        setattr(s.settings, key, getattr(piqp.KKTSolver, value) if key == "kkt_solver" else value)
+    s.setup(pb.P, pb.q, pb.Aeq, pb.beq, pb.G, None, h, pb.lb, pb.ub)
+    status = s.solve()
+    x = np.array(s.result.x, float)
+    result = {piqp.Status.PIQP_SOLVED: "solved", piqp.Status.PIQP_MAX_ITER_REACHED: "stalled"}.get(status, "failed")
+    return Attempt(x, result, int(s.result.info.iter))
+
+
+def _qpsolvers(solver: str, pb: QPProblem, h: np.ndarray) -> Attempt:
+    """Clarabel or OSQP through qpsolvers, with :data:`OPTIONS`."""
+    import qpsolvers
+
+    with warnings.catch_warnings():  # a failed attempt is handled (relaxed, retried or reported) by the caller
+        warnings.simplefilter("ignore", UserWarning)
+        res = qpsolvers.solve_problem(qpsolvers.Problem(pb.P, pb.q, pb.G, h, pb.Aeq, pb.beq, pb.lb, pb.ub),
+                                      solver=solver, **OPTIONS.get(solver, {}))
+    x = None if res.x is None else np.asarray(res.x, float)
+    extras = res.extras or {}
+    status = str(extras.get("status", ""))
+    stalled = status in ("AlmostSolved", "MaxIterations") or "maximum iterations" in status.lower()
+    iters = getattr(extras.get("info"), "iter", -1)  # OSQP's count; qpsolvers does not pass Clarabel's on (-1)
+    return Attempt(x, "solved" if res.found else ("stalled" if stalled else "failed"), int(iters))
+
+
+def call_solver(solver: str, pb: QPProblem, h: np.ndarray) -> Attempt:
+    """One call of ``solver`` on ``pb`` with inequality right-hand side ``h``; a non-finite iterate counts as none."""
+    if solver not in SOLVERS:
+        raise ILCError(f"unknown QP solver {solver!r} (known: {', '.join(SOLVERS)})")
+    att = _piqp(pb, h) if solver == "piqp" else _qpsolvers(solver, pb, h)
+    if att.x is None or att.x.shape != (pb.P.shape[0],) or not np.all(np.isfinite(att.x)):
+        return Attempt(None, "failed", att.iterations)
+    return att
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +121,7 @@ class Outcome:
     solve_s: float
     other_solver: bool = False
     almost_solved: bool = False
+    iterations: tuple[int, ...] = ()  # of every solver call, in order
 
     @property
     def status(self) -> str:
@@ -59,25 +135,19 @@ class Outcome:
 
 
 class _Attempts:
-    """Solver calls on one problem; remembers Clarabel's last "almost solved" iterate."""
+    """Solver calls on one problem: remembers the last stalled iterate and every call's iteration count."""
 
     def __init__(self, problem: QPProblem):
         self.problem = problem
-        self.almost: np.ndarray | None = None
+        self.stalled: tuple[str, np.ndarray] | None = None
+        self.iterations: list[int] = []
 
     def __call__(self, solver: str, h: np.ndarray) -> np.ndarray | None:
-        import qpsolvers
-
-        pb = self.problem
-        with warnings.catch_warnings():  # a failed attempt is handled (relaxed, retried or reported) by the caller
-            warnings.simplefilter("ignore", UserWarning)
-            res = qpsolvers.solve_problem(qpsolvers.Problem(pb.P, pb.q, pb.G, h, pb.Aeq, pb.beq, pb.lb, pb.ub),
-                                          solver=solver, **OPTIONS.get(solver, {}))
-        x = None if res.x is None else np.asarray(res.x, float)
-        finite = x is not None and x.shape == (pb.P.shape[0],) and np.all(np.isfinite(x))
-        if not res.found and finite and solver == "clarabel" and str((res.extras or {}).get("status")) == "AlmostSolved":
-            self.almost = x
-        return x if res.found and finite else None
+        att = call_solver(solver, self.problem, h)
+        self.iterations.append(att.iterations)
+        if att.result == "stalled":
+            self.stalled = (solver, att.x)
+        return att.x if att.result == "solved" else None
 
 
 def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outcome:
@@ -98,19 +168,20 @@ def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outco
         h_used = np.where(relax, 0.0, hin)
         z = attempt(cfg.solver, h_used)
     other = almost = False
-    if z is None and cfg.fallback_solver:  # the interior-point solver can stall on badly scaled trials
-        used, other = ("osqp" if cfg.solver == "clarabel" else "clarabel"), True
+    if z is None and cfg.fallback_solver:  # an interior-point solver can stall on badly scaled trials
+        used, other = FALLBACK[cfg.solver], True
         z = attempt(used, h_used)
-    if z is None and attempt.almost is not None and cfg.accept_almost_solved:
-        # stalled short of the tolerances: Clarabel's "almost solved" iterate, used only if it passes
+    if z is None and attempt.stalled is not None and cfg.accept_almost_solved:
+        # stopped at its budget short of the tolerances: the last iterate, used only if it passes
         # the full independent check (1e-6) like any solution (reported)
-        z, used, almost = attempt.almost, "clarabel (almost solved)", True
+        z, used, almost = attempt.stalled[1], f"{attempt.stalled[0]} (almost solved)", True
     solve_s = time.perf_counter() - t1
     if z is None:
         # name the family that cannot be met at the current u_k (a quick feasibility probe)
         worst = problem.families[int(np.argmin(hin))] if len(hin) else "unknown"
         tried = f"{cfg.solver} and {used}" if other else cfg.solver
         raise ILCError(f"{name}: the {STAGES[problem.stage]} QP failed with {tried} (infeasible or "
-                       f"not converged); tightest constraint family at the current profile: {worst}"
+                       f"not converged within {', '.join(map(str, attempt.iterations))} iterations); tightest "
+                       f"constraint family at the current profile: {worst}"
                        + ("" if cfg.fallback_solver else " (the paper's QP as written: no fallback, the run stops)"))
-    return Outcome(z, used, n_relaxed, h_used, solve_s, other, almost)
+    return Outcome(z, used, n_relaxed, h_used, solve_s, other, almost, tuple(attempt.iterations))

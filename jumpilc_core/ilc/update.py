@@ -36,7 +36,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     t1 = time.perf_counter()
     checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0)
     check_s = time.perf_counter() - t1
-    bad = {k: v for k, v in checks.items() if v > cfg.check_tol}
+    bad = {k: v for k, v in checks.items() if not v <= cfg.check_tol}  # NaN counts as a violation
     if bad:
         raise ILCError(f"{name}: the QP solution ({out.status}, {out.solver}) violates "
                        f"{', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
@@ -47,7 +47,8 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "qp_check_s": check_s,
               "n_variables": int(lay.nu + lay.nx), "n_input_variables": int(lay.nu), "checks": checks,
               "band_rows_relaxed": out.n_relaxed, "predicted_final_error": (dxn - problem.errors[n]).tolist(),
-              "solver": out.solver, "qp_status": out.status}
+              "solver": out.solver, "qp_status": out.status,
+              "qp_iterations": list(out.iterations)}
     return u_next, report
 
 
