@@ -24,6 +24,8 @@ Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
 
 The inner loop is compiled with numba (:func:`control_kernel`); it reads one sensor row (see
 :data:`SENSOR_LAYOUT`) and writes one command row, so the same code serves simulation and a robot.
+:func:`feedforward_torques` evaluates its force feed-forward at many instants at once (for the
+learner's independent check, :mod:`jumpilc_core.ilc.check`).
 """
 
 from __future__ import annotations
@@ -291,6 +293,31 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
             out[12 + base + 2] += tau_j[k, 2 * pair + 1]
     for j in range(12):
         out[24 + j] = out[j] + out[12 + j]
+
+
+@numba.njit(cache=True)
+def feedforward_torques(q, quat, u, ly, l1, l2, out):
+    """Force-profile feed-forward tau = -J(q)^T R^T (u/2) of :func:`control_kernel` at many instants, into ``out``.
+
+    Row i is one instant: joint angles ``q`` (n, 12), trunk quaternion ``quat`` (n, 4; w, x, y, z) and
+    force ``u`` (n, 4; front x, front z, rear x, rear z) give the 12 motors' torques ``out`` (n, 12),
+    N*m, by the kernel's own rotation and :func:`leg_jacobian` (``ly`` (4,): lateral thigh offsets,
+    ``l1``, ``l2``: link lengths). No phase logic: every leg gets half its pair's force as given.
+    """
+    R = np.empty((3, 3))
+    J = np.empty((3, 3))
+    for i in range(q.shape[0]):
+        _quat_to_rot(quat[i, 0], quat[i, 1], quat[i, 2], quat[i, 3], R)
+        for leg in range(4):
+            pair = 0 if leg < 2 else 1
+            base = 3 * leg
+            fx, fz = 0.5 * u[i, 2 * pair], 0.5 * u[i, 2 * pair + 1]
+            fb0 = R[0, 0] * fx + R[2, 0] * fz
+            fb1 = R[0, 1] * fx + R[2, 1] * fz
+            fb2 = R[0, 2] * fx + R[2, 2] * fz
+            leg_jacobian(q[i, base], q[i, base + 1], q[i, base + 2], ly[leg], l1, l2, J)
+            for c in range(3):
+                out[i, base + c] = -(J[0, c] * fb0 + J[1, c] * fb1 + J[2, c] * fb2)
 
 
 @numba.njit(cache=True)

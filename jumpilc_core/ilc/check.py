@@ -5,19 +5,24 @@ layout), the learner's model and the rows' own metadata (family, instant, leg), 
 holds is re-checked, and a family without a check here is an error:
 
 * swing legs: zero force where the schedule has no stance; force bounds f_min <= f_z <= f_max;
-  friction |f_x| <= mu f_z (:func:`check_force_profile`);
-* torque/voltage: per motor tau = -J(q)^T R^T f / 2 with the controller's own Jacobian kernel
-  (:func:`jumpilc_core.control.leg_jacobian`), within the torque limit, and V = rho tau + sigma qd
-  within the battery band (a relaxed row may stay as far outside as u_k, on the same side);
+  friction |f_x| <= mu f_z (:func:`check_force_profile`), each at every (instant, leg) in stance;
+* torque/voltage: per motor tau = -J(q)^T R^T f / 2 from the controller's own compiled kernel
+  (:func:`jumpilc_core.control.feedforward_torques`: its rotation and
+  :func:`jumpilc_core.control.leg_jacobian`) at every (instant, leg) in stance, within the torque
+  limit, and V = rho tau + sigma qd within the battery band (a relaxed row may stay as far outside
+  as u_k, on the same side);
 * SRB dynamics: the solution's Delta x_t equals this module's own forward simulation of the
   single-rigid-body model under Delta u (:func:`srb_prediction`: feet from the logged joints by
   planar leg kinematics, accelerations summed by cumulative sums), residual in SI units;
 * leg reach and knee clearance: the QP's rows are first-order models at trial k, so the check
   re-derives that first-order model from its own nonlinear geometry (hip of the moved body by a
   rigid transform; knee by the intersection of the thigh and calf circles, in the world frame),
-  differentiated numerically, and evaluates it at the simulated Delta x;
+  differentiated numerically (central differences, all rows at once), and evaluates it at the
+  simulated Delta x;
 * row coverage: the rows' metadata covers exactly the instants, legs, motors and sides the
-  schedule and the configuration require (missing or extra rows count as violations).
+  schedule and the configuration require (:func:`row_coverage`: per family the rows' (t, leg,
+  motor, side) as a set against a table of the required ones; missing or extra rows count as
+  violations; a duplicated row counts once).
 
 All violations are >= 0 and in the family's unit (N, N*m, V, m, rad, m/s); the update accepts a
 solution only if every one is within ``ILCConfig.check_tol`` (1e-6).
@@ -25,55 +30,62 @@ solution only if every one is within ``ILCConfig.check_tol`` (1e-6).
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from .. import control, robot, srb, trial
 from .config import ILCConfig, ILCError, Schedule
 
 
+def _feedforward(u: np.ndarray, log: trial.TrialLog, n_c: int, ly: np.ndarray, g: robot.LegGeometry) -> np.ndarray:
+    """(n_c, 12) motor torques (N*m) of force profile ``u`` by the controller's own kernel, at the log's q and attitude."""
+    u, q, quat = (np.ascontiguousarray(a[:n_c], float) for a in (u, log.q, log.base_quat))
+    if u.shape != (n_c, 4) or q.shape != (n_c, 12) or quat.shape != (n_c, 4):  # the compiled kernel checks no bounds
+        raise ValueError(f"need {n_c} instants of u (4), q (12) and quaternions (4), got {u.shape}, {q.shape}, "
+                         f"{quat.shape}")
+    out = np.empty((n_c, 12))
+    control.feedforward_torques(q, quat, u, ly, float(g.thigh_length), float(g.calf_length), out)
+    return out
+
+
 def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
                         params: robot.RobotParams | None = None, u_relax: np.ndarray | None = None) -> dict:
     """Largest violation (>= 0) per constraint family of force profile ``u`` (n_c, 4) for the next trial.
 
-    Independent of the QP's matrices: loops over instants and uses the controller's own Jacobian
-    kernel (:func:`jumpilc_core.control.leg_jacobian`) and rotation. With ``u_relax`` (the relaxed
-    band of :func:`ilc_update`), a motor whose torque under ``u_relax`` is outside its torque or
-    voltage band may stay as far outside as that, on the same side.
+    Independent of the QP's matrices: the motor torques of every instant come from the controller's
+    own compiled kernel (:func:`jumpilc_core.control.feedforward_torques`: its rotation and
+    :func:`jumpilc_core.control.leg_jacobian`), and each family's largest violation is taken over the
+    (instant, leg) pairs in scheduled stance. With ``u_relax`` (the relaxed band of :func:`ilc_update`),
+    a motor whose torque under ``u_relax`` is outside its torque or voltage band may stay as far
+    outside as that, on the same side.
     """
     p = params or robot.RobotParams.default()
     desc = robot.load_description(params)
     g = robot.leg_geometry(params)
-    ly = [desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS]
+    ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS], float)
+    n_c = sched.n_c
     mask = sched.stance_mask()
     viol = {"swing_zero": 0.0, "normal_force": 0.0, "friction": 0.0, "torque": 0.0, "voltage": 0.0}
     swing = np.abs(u[~mask]).max() if (~mask).any() else 0.0
     viol["swing_zero"] = float(swing)
-    R_all = trial.quat_to_matrix(log.base_quat[: sched.n_c])
-    J = np.empty((3, 3))
-    for t in range(sched.n_c):
-        for pair in (0, 1):
-            if not mask[t, 2 * pair]:
-                continue
-            fx, fz = u[t, 2 * pair], u[t, 2 * pair + 1]
-            viol["normal_force"] = max(viol["normal_force"], cfg.f_min - fz, fz - cfg.f_max)
-            viol["friction"] = max(viol["friction"], abs(fx) - cfg.mu * fz)
-            f_world = np.array([fx, 0.0, fz]) / 2
-            for leg in ((0, 1) if pair == 0 else (2, 3)):
-                q = log.q[t, 3 * leg:3 * leg + 3]
-                control.leg_jacobian(q[0], q[1], q[2], ly[leg], g.thigh_length, g.calf_length, J)
-                tau = -J.T @ (R_all[t].T @ f_world)
-                qd = log.qd[t, 3 * leg:3 * leg + 3]
-                t_hi = np.full(3, p.torque_limit)
-                v_hi = np.full(3, p.battery_voltage)
-                t_lo, v_lo = -t_hi, -v_hi
-                if u_relax is not None:  # as far outside as the relaxed profile, on the same side
-                    tau_r = -J.T @ (R_all[t].T @ (np.array([u_relax[t, 2 * pair], 0.0, u_relax[t, 2 * pair + 1]]) / 2))
-                    volt_r = p.rho * tau_r + p.sigma * qd
-                    t_hi, t_lo = np.maximum(t_hi, tau_r), np.minimum(t_lo, tau_r)
-                    v_hi, v_lo = np.maximum(v_hi, volt_r), np.minimum(v_lo, volt_r)
-                viol["torque"] = max(viol["torque"], float(np.max(np.r_[tau - t_hi, t_lo - tau])))
-                volt = p.rho * tau + p.sigma * qd
-                viol["voltage"] = max(viol["voltage"], float(np.max(np.r_[volt - v_hi, v_lo - volt])))
+    pair_on = mask[:, 0::2]  # (n_c, 2 pairs): the pair is in scheduled stance
+    fx, fz = u[:, 0::2][pair_on], u[:, 1::2][pair_on]
+    viol["normal_force"] = float(np.max(np.r_[cfg.f_min - fz, fz - cfg.f_max], initial=0.0))
+    viol["friction"] = float(np.max(np.abs(fx) - cfg.mu * fz, initial=0.0))
+    motor_on = np.repeat(pair_on[:, [0, 0, 1, 1]], 3, axis=1)  # (n_c, 12): the motor's leg is in stance
+    qd = log.qd[:n_c]
+    tau = _feedforward(u, log, n_c, ly, g)
+    volt = p.rho * tau + p.sigma * qd
+    t_hi, v_hi = np.full((n_c, 12), float(p.torque_limit)), np.full((n_c, 12), float(p.battery_voltage))
+    t_lo, v_lo = -t_hi, -v_hi
+    if u_relax is not None:  # as far outside as the relaxed profile, on the same side
+        tau_r = _feedforward(u_relax, log, n_c, ly, g)
+        volt_r = p.rho * tau_r + p.sigma * qd
+        t_hi, t_lo = np.maximum(t_hi, tau_r), np.minimum(t_lo, tau_r)
+        v_hi, v_lo = np.maximum(v_hi, volt_r), np.minimum(v_lo, volt_r)
+    viol["torque"] = float(np.max(np.maximum(tau - t_hi, t_lo - tau)[motor_on], initial=0.0))
+    viol["voltage"] = float(np.max(np.maximum(volt - v_hi, v_lo - volt)[motor_on], initial=0.0))
     return {k: max(0.0, float(v)) for k, v in viol.items()}
 
 
@@ -118,84 +130,120 @@ def srb_prediction(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: 
 # ============================================================================================
 # Leg workspace, re-derived
 # ============================================================================================
-def _moved_hip(log: trial.TrialLog, t: np.ndarray, dx: np.ndarray, pair: str, g: robot.LegGeometry) -> np.ndarray:
-    """World (x, z) of the ``pair`` hip of the body moved by dx (len(t), 3): CoM + R(pitch + dpitch) (hip - CoM)_trunk."""
+def _moved_hip(log: trial.TrialLog, t: np.ndarray, dx: np.ndarray, pair: str,
+               g: robot.LegGeometry) -> tuple[np.ndarray, np.ndarray]:
+    """World x, z (each (..., len(t))) of the ``pair`` hip of the body moved by dx (..., len(t), 3).
+
+    CoM + R(pitch + dpitch) (hip - CoM)_trunk.
+    """
     c0, s0 = np.cos(log.pitch[t]), np.sin(log.pitch[t])
     wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]  # origin -> CoM, world
     vx = g.hip_x[pair] - (c0 * wx - s0 * wz)  # CoM -> hip in the trunk frame (R^T applied to the world vector)
     vz = g.hip_z[pair] - (s0 * wx + c0 * wz)
-    c, s = np.cos(log.pitch[t] + dx[:, 2]), np.sin(log.pitch[t] + dx[:, 2])
-    return np.stack([log.x[t] + dx[:, 0] + c * vx + s * vz, log.z[t] + dx[:, 1] - s * vx + c * vz], axis=1)
+    c, s = np.cos(log.pitch[t] + dx[..., 2]), np.sin(log.pitch[t] + dx[..., 2])
+    return log.x[t] + dx[..., 0] + c * vx + s * vz, log.z[t] + dx[..., 1] - s * vx + c * vz
 
 
 def _first_order(f, dx: np.ndarray, h: float = 1e-6) -> np.ndarray:
-    """f(0) + grad f(0) . dx per row, grad by central differences of step h (f maps (rows, 3) -> (rows,))."""
-    zero = np.zeros_like(dx)
-    out = f(zero)
+    """f(0) + grad f(0) . dx per row, grad by central differences of step h.
+
+    ``f`` maps (k, rows, 3) -> (k, rows) row by row; it is called once, on the k = 7 points 0, +h e_j, -h e_j.
+    """
+    d = np.zeros((7,) + dx.shape)
     for j in range(3):
-        d = np.zeros_like(dx)
-        d[:, j] = h
-        out = out + (f(d) - f(-d)) / (2 * h) * dx[:, j]
+        d[1 + j, :, j] = h
+        d[4 + j, :, j] = -h
+    v = f(d)
+    out = v[0]
+    for j in range(3):
+        out = out + (v[1 + j] - v[4 + j]) / (2 * h) * dx[:, j]
     return out
 
 
-def _leg_rows(problem, family: str, leg: int) -> np.ndarray:
+def _family_rows(problem) -> tuple[tuple[str, ...], np.ndarray]:
+    """The problem's row families (distinct, in order of appearance) and each row's index into them."""
+    names, keys, lens = {}, [], []
+    for f, run in itertools.groupby(problem.families):  # runs of one family: a few, in the QP's row order
+        keys.append(names.setdefault(f, len(names)))
+        lens.append(len(list(run)))
+    return tuple(names), np.repeat(np.array(keys, np.intp), np.array(lens, np.intp))
+
+
+def _rows_of(problem, family: str, fam: tuple[tuple[str, ...], np.ndarray] | None = None) -> np.ndarray:
+    """Boolean mask of the problem's rows of ``family`` (``fam``: :func:`_family_rows`, if already at hand)."""
+    names, code = fam or _family_rows(problem)
+    return code == names.index(family) if family in names else np.zeros(len(code), bool)
+
+
+def _leg_rows(problem, family: str, leg: int, fam=None) -> np.ndarray:
     """Instants of the problem's rows of ``family`` for 2D leg ``leg`` (from the rows' metadata)."""
-    m = problem.rows_of(family) & (problem.meta["leg"] == leg)
+    m = _rows_of(problem, family, fam) & (problem.meta["leg"] == leg)
     return problem.meta["t"][m]
 
 
 def reach_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
-                    params: robot.RobotParams | None = None) -> float:
+                    params: robot.RobotParams | None = None, _fam=None) -> float:
     """Largest excess (m) of the first-order hip-to-foot distance over the leg's reach minus ``margin``."""
     g = robot.leg_geometry(params)
     q2 = g.calf_range[1]  # the most extended calf angle the joint allows
     d_max = float(np.hypot(g.calf_length * np.sin(q2), g.thigh_length + g.calf_length * np.cos(q2)))
     feet = _sagittal_feet(log, problem.layout.n_c, g)
+    fam = _fam or _family_rows(problem)
     worst = 0.0
     for i, pair in ((0, "front"), (1, "rear")):
-        t = _leg_rows(problem, "leg reach", i)
+        t = _leg_rows(problem, "leg reach", i, fam)
         if len(t):
-            dist = _first_order(lambda d: np.linalg.norm(_moved_hip(log, t, d, pair, g) - feet[t, i], axis=1), dx[t, :3])
+            fx, fz = feet[t, i, 0], feet[t, i, 1]
+
+            def distance(d):
+                hx, hz = _moved_hip(log, t, d, pair, g)
+                return np.sqrt((hx - fx) ** 2 + (hz - fz) ** 2)
+
+            dist = _first_order(distance, dx[t, :3])
             worst = max(worst, float((dist - (d_max - margin)).max()))
     return worst
 
 
-def _knee(hip: np.ndarray, foot: np.ndarray, l1: float, l2: float, branch: np.ndarray) -> np.ndarray:
-    """World (x, z) of the knee: the intersection of the thigh circle (hip, l1) and the calf circle (foot, l2)."""
-    d = foot - hip
-    dist = np.linalg.norm(d, axis=1)
-    e = d / dist[:, None]
+def _knee(hx: np.ndarray, hz: np.ndarray, fx: np.ndarray, fz: np.ndarray, l1: float, l2: float,
+          branch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World x, z of the knee: the intersection of the thigh circle (hip, l1) and the calf circle (foot, l2).
+
+    ``branch`` (+1 / -1) picks the intersection left or right of the hip-to-foot direction.
+    """
+    rx, rz = fx - hx, fz - hz
+    dist = np.sqrt(rx ** 2 + rz ** 2)
+    ex, ez = rx / dist, rz / dist
     a = (l1 ** 2 - l2 ** 2 + dist ** 2) / (2 * dist)
-    h = np.sqrt(np.maximum(l1 ** 2 - a ** 2, 0.0))
-    normal = np.stack([-e[:, 1], e[:, 0]], axis=1)
-    return hip + a[:, None] * e + (branch * h)[:, None] * normal
+    bh = branch * np.sqrt(np.maximum(l1 ** 2 - a ** 2, 0.0))
+    return hx + a * ex - bh * ez, hz + a * ez + bh * ex
 
 
 def knee_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
-                   params: robot.RobotParams | None = None) -> float:
+                   params: robot.RobotParams | None = None, _fam=None) -> float:
     """Largest depth (m) of the first-order knee (thigh capsule) height below the foot's ground plus ``margin``."""
     p = params or robot.RobotParams.default()
     g = robot.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
     feet = _sagittal_feet(log, problem.layout.n_c, g)
     q = log.q.reshape(len(log), 4, 3)
+    fam = _fam or _family_rows(problem)
     worst = 0.0
     for i, pair, (a, b) in ((0, "front", (0, 1)), (1, "rear", (2, 3))):
-        t = _leg_rows(problem, "knee clearance", i)
+        t = _leg_rows(problem, "knee clearance", i, fam)
         if not len(t):
             continue
-        hip0, foot = _moved_hip(log, t, np.zeros((len(t), 3)), pair, g), feet[t, i]
+        fx, fz = feet[t, i, 0], feet[t, i, 1]
+        hx0, hz0 = _moved_hip(log, t, np.zeros((len(t), 3)), pair, g)
         q1 = 0.5 * (q[t, a, 1] + q[t, b, 1])  # the measured knee picks the circles' intersection
         c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
-        kb = np.stack([g.hip_x[pair] - l1 * np.sin(q1), g.hip_z[pair] - l1 * np.cos(q1)], axis=1)
-        knee0 = np.stack([log.base_pos[t, 0] + c * kb[:, 0] + s * kb[:, 1],
-                          log.base_pos[t, 2] - s * kb[:, 0] + c * kb[:, 1]], axis=1)
-        up = _knee(hip0, foot, l1, l2, np.ones(len(t)))
-        down = _knee(hip0, foot, l1, l2, -np.ones(len(t)))
-        branch = np.where(np.linalg.norm(up - knee0, axis=1) <= np.linalg.norm(down - knee0, axis=1), 1.0, -1.0)
-        height = _first_order(lambda d: _knee(_moved_hip(log, t, d, pair, g), foot, l1, l2, branch)[:, 1], dx[t, :3])
-        floor = foot[:, 1] - p.foot_radius + p.thigh_capsule_radius + margin
+        kbx, kbz = g.hip_x[pair] - l1 * np.sin(q1), g.hip_z[pair] - l1 * np.cos(q1)
+        kx0, kz0 = log.base_pos[t, 0] + c * kbx + s * kbz, log.base_pos[t, 2] - s * kbx + c * kbz
+        ux, uz = _knee(hx0, hz0, fx, fz, l1, l2, np.ones(len(t)))
+        dnx, dnz = _knee(hx0, hz0, fx, fz, l1, l2, -np.ones(len(t)))
+        branch = np.where(np.sqrt((ux - kx0) ** 2 + (uz - kz0) ** 2) <= np.sqrt((dnx - kx0) ** 2 + (dnz - kz0) ** 2),
+                          1.0, -1.0)
+        height = _first_order(lambda d: _knee(*_moved_hip(log, t, d, pair, g), fx, fz, l1, l2, branch)[1], dx[t, :3])
+        floor = fz - p.foot_radius + p.thigh_capsule_radius + margin
         worst = max(worst, float((floor - height).max()))
     return worst
 
@@ -203,29 +251,61 @@ def knee_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
 # ============================================================================================
 # Row coverage and the whole check
 # ============================================================================================
-def _expected_rows(family: str, sched: Schedule) -> set:
-    """The (t, leg, motor, side) rows the schedule requires of ``family``."""
+ROW_KEYS = ("t", "leg", "motor", "side")
+"""The rows' metadata keys, in the order of :func:`_required_rows`' axes 1-4."""
+
+
+def _required_rows(families: list[str], sched: Schedule) -> np.ndarray:
+    """The rows the schedule requires of each of ``families``, as a table.
+
+    Boolean (len(families), n_c, 2, 13, 3): [family, t, leg, motor + 1, side + 1] is True for a row
+    (t, leg, motor, side) the family must have (motor -1: none; side +1 / -1).
+    """
     mask = sched.stance_mask()
-    if family in ("leg reach", "knee clearance"):
-        return {(int(t), i, -1, 1) for i, _, end in sched.stance_legs() for t in range(1, end)}
-    if family == "friction":
-        return {(int(t), p, -1, sd) for p in (0, 1) for t in np.flatnonzero(mask[:, 2 * p]) for sd in (1, -1)}
-    if family == "torque/voltage":
-        return {(int(t), leg // 2, 3 * leg + j, sd) for leg in range(4) for t in np.flatnonzero(mask[:, 2 * (leg // 2)])
-                for j in range(3) for sd in (1, -1)}
-    raise ILCError(f"no independent check for the QP row family {family!r}")
+    req = np.zeros((len(families), sched.n_c, 2, 13, 3), bool)
+    for i, family in enumerate(families):
+        if family in ("leg reach", "knee clearance"):  # every instant 1..end-1 of the leg's stance, one side
+            for leg, _, end in sched.stance_legs():
+                req[i, 1:end, leg, 0, 2] = True
+        elif family == "friction":  # every stance instant of the pair, both sides of the cone
+            for pair in (0, 1):
+                req[i, mask[:, 2 * pair], pair, 0, ::2] = True
+        elif family == "torque/voltage":  # every stance instant of the leg's pair, its three motors, both sides
+            for leg in range(4):
+                req[i, mask[:, 2 * (leg // 2)], leg // 2, 1 + 3 * leg:4 + 3 * leg, ::2] = True
+        else:
+            raise ILCError(f"no independent check for the QP row family {family!r}")
+    return req
 
 
-def row_coverage(problem, sched: Schedule, cfg: ILCConfig) -> float:
-    """Number of rows missing from, or extra in, the problem against what the schedule and config require."""
+def _distinct_rows(rows: np.ndarray) -> np.ndarray:
+    """The distinct rows of ``rows`` ((k, n) int, one row per column), sorted lexicographically."""
+    if not rows.shape[1]:
+        return rows
+    rows = rows[:, np.lexsort(rows[::-1])]
+    return rows[:, np.r_[True, (rows[:, 1:] != rows[:, :-1]).any(axis=0)]]
+
+
+def row_coverage(problem, sched: Schedule, cfg: ILCConfig, _fam=None) -> float:
+    """Number of rows missing from, or extra in, the problem against what the schedule and config require.
+
+    Per family, the rows' (t, leg, motor, side) are compared as sets (a duplicated row counts once)
+    with :func:`_required_rows`' table; a row outside the table is extra; a family the configuration
+    does not ask for counts one.
+    """
     wanted = ["friction", "torque/voltage"] + [f for f, m in (("leg reach", cfg.reach_margin),
                                                               ("knee clearance", cfg.knee_margin)) if m is not None]
-    fam = np.array(problem.families)
-    bad = sum(1 for f in set(problem.families) if f not in wanted)
-    for f in wanted:
-        m = fam == f
-        have = set(zip(*(problem.meta[k][m].tolist() for k in ("t", "leg", "motor", "side"))))
-        bad += len(have ^ _expected_rows(f, sched))
+    names, code = _fam or _family_rows(problem)
+    bad = sum(1 for f in names if f not in wanted)
+    req = _required_rows(wanted, sched)
+    label = np.array([wanted.index(f) if f in wanted else -1 for f in names], np.int64)[code]  # row -> wanted family
+    rows = np.stack([label] + [np.asarray(problem.meta[k]) for k in ROW_KEYS], dtype=np.int64)
+    rows[3:] += 1  # motor and side from -1
+    inside = np.all((rows >= 0) & (rows < np.array(req.shape)[:, None]), axis=0)
+    have = np.zeros(req.size, bool)
+    have[np.ravel_multi_index(tuple(rows if inside.all() else rows[:, inside]), req.shape)] = True
+    extra = _distinct_rows(rows[:, ~inside & (label >= 0)]).shape[1]  # rows of a wanted family outside the table
+    bad += int(np.count_nonzero(have != req.ravel())) + extra
     n_chain = len(problem.layout.chain)
     bad += abs(problem.Aeq.shape[0] - 6 * n_chain) // 6  # one 6-row block per instant of the state chain
     return float(bad)
@@ -246,15 +326,16 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog,
     missing = [f for f in problem.all_families if f not in CHECKED]
     if missing:
         raise ILCError(f"no independent check for the QP row families {missing}")
+    fam = _family_rows(problem)
     lay = problem.layout
     u_next = u_k + lay.input_change(z)
     u_next[~sched.stance_mask()] = 0.0
     checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None)
     dx = srb_prediction(log, u_next - u_k, sched, model, params)
     checks["srb_dynamics"] = float(np.abs(lay.state_change(z) - dx[lay.chain]).max())
-    if "leg reach" in problem.families:
-        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params))
-    if "knee clearance" in problem.families:
-        checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params))
-    checks["row_coverage"] = row_coverage(problem, sched, cfg)
+    if "leg reach" in fam[0]:
+        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params, _fam=fam))
+    if "knee clearance" in fam[0]:
+        checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params, _fam=fam))
+    checks["row_coverage"] = row_coverage(problem, sched, cfg, _fam=fam)
     return checks, dx
