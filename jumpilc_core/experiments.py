@@ -19,6 +19,7 @@ import json
 import logging
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -84,13 +85,32 @@ def _trial_line(run: str):
     return on_trial
 
 
+@contextmanager
+def dask_client(workers: int = 2, scheduler: str | None = None):
+    """A Dask client of the cluster at ``scheduler``, else of a local cluster of ``workers`` single-threaded processes.
+
+    A local cluster is started for the ``with`` block and closed after it.
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        with Client(scheduler) as client:
+            yield client
+        return
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=40) as cluster, Client(cluster) as client:
+        yield client
+
+
 def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) -> list:
     """``[fn(job) for job in jobs]`` in parallel on Dask: an existing cluster or a local one.
 
     ``scheduler`` (e.g. ``tcp://host:8786``) uses that cluster; otherwise a local cluster of
     ``workers`` single-threaded processes is started for the call (``workers <= 1``: in this
     process, no Dask). Tasks are pure functions of their job that write their own run folders, so
-    a rerun skips what is done; a task lost with its worker is recomputed by Dask (retries=1).
+    a rerun skips what is done. A task whose worker dies is rescheduled by the Dask scheduler on
+    another worker (up to its ``distributed.scheduler.allowed-failures`` deaths, default 3) and
+    resumes the run folder the dead worker left; a task that raises is rerun once (``retries=1``).
     Results come back in the order of ``jobs``.
     """
     jobs = list(jobs)
@@ -103,21 +123,14 @@ def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) ->
             results.append(fn(j))
             log.info(f"[{i + 1}/{len(jobs)} done, {time.perf_counter() - t0:.0f} s]")
         return results
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import as_completed
 
-    def gather(client):
+    with dask_client(workers, scheduler) as client:
         client.forward_logging("jumpilc", level=logging.INFO)  # workers' progress lines reach this process
         futures = client.map(fn, jobs, pure=False, retries=1)
         for i, _ in enumerate(as_completed(futures)):
             log.info(f"[{i + 1}/{len(jobs)} done, {time.perf_counter() - t0:.0f} s]")
         return client.gather(futures)
-
-    if scheduler:
-        with Client(scheduler) as client:
-            return gather(client)
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=40) as cluster, Client(cluster) as client:
-        return gather(client)
 
 
 @dataclass(frozen=True)
