@@ -431,8 +431,8 @@ def _qp_status_section(res: dict) -> list[str]:
     """paper_vs_ours.md: every run with an update that was not a plain solve, and how."""
     L = ["## QP updates that were not a plain solve", "",
          "Every learning update is solved, then fully re-checked by independent code (`jumpilc_core.ilc.check`).",
-         "Not a plain solve: band rows relaxed to u_k's own side, solved by the other solver, or Clarabel's",
-         "\"almost solved\" iterate accepted after the full check; \"failed\": no solution, the run stopped.", "",
+         "Not a plain solve: band rows relaxed to u_k's own side, solved by the other solver, or a stalled solver's",
+         "last iterate (\"almost solved\") accepted after the full check; \"failed\": no solution, the run stopped.", "",
          "| run | updates | not a plain solve |", "|---|---|---|"]
     n_runs = n_plain = 0
     for _, label, r in _qp_runs(res):

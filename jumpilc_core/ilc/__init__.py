@@ -34,9 +34,9 @@ convention: :mod:`.config`). Constraint families (:mod:`.constraints`): force bo
 flight (those entries are not variables), per motor the feed-forward torque T_{k,t} u_{k+1}
 (T = -J(q_{k,t})^T R_{k,t}^T / 2 per foot, the controller's map) within the torque limit and the
 battery band at the measured joint speed [(-V - sigma qd)/rho, (V - sigma qd)/rho] ("torque/voltage"),
-and, on Delta_x, leg reach and knee clearance; plus the SRB dynamics rows. Solved with qpsolvers +
-Clarabel (or OSQP) under an explicit fallback policy (:mod:`.solve`); every solution, of every
-family above, is then re-checked by independent code that does not read the QP's matrices
+and, on Delta_x, leg reach and knee clearance; plus the SRB dynamics rows. Solved with PIQP (or
+Clarabel, OSQP; each on a bounded iteration budget) under an explicit fallback policy
+(:mod:`.solve`); every solution, of every family above, is then re-checked by independent code that does not read the QP's matrices
 (:mod:`.check`), and a solution that fails any check at 1e-6 is refused. Each update's report and
 summary row carry its ``qp_status``; summaries count them (``qp_status_counts``).
 
@@ -77,8 +77,8 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
   with the same allowance.
 
 * **Solver fallbacks** (``fallback_solver``, ``accept_almost_solved``): a stalled solver is
-  followed by the other one, once; Clarabel's "almost solved" iterate is used only if it passes
-  the full independent check.
+  followed by the other one, once; a stalled solver's last iterate (at its iteration budget) is
+  used only if it passes the full independent check.
 
 Every tuned value (Q^u, the stance trust weight, the two margins) is chosen on the one declared
 tuning set (:mod:`jumpilc_core.tuning`, disjoint from every Table I and II task).

@@ -65,9 +65,21 @@ class Attempt:
     iterations: int  # -1 where the solver's interface does not report it
 
 
-PIQP_SETTINGS = dict(eps_abs=TOL, eps_rel=0.0, max_iter=BUDGET["piqp"], kkt_solver="sparse_ldlt_ineq_cond")
+PIQP_SETTINGS = dict(eps_abs=TOL, eps_rel=TOL, max_iter=BUDGET["piqp"], kkt_solver="sparse_ldlt_ineq_cond",
+                     check_duality_gap=False)
 """PIQP's settings. KKT backend by ``bench/qp_solvers.py`` on the tuning set's 18 QPs: the inequality-condensed
-LDL^T had the lowest median (45 ms; fully condensed 47 ms, plain LDL^T 52 ms: within the run's noise of each other)."""
+LDL^T had the lowest median (45 ms; fully condensed 47 ms, plain LDL^T 52 ms: within the run's noise of each other).
+
+Termination: primal and dual residuals within :data:`TOL` absolute plus :data:`TOL` relative to the problem's
+norms (PIQP's own test; an absolute 1e-9 alone was below the rounding floor of some QPs, 4e-9 with forces of
+hundreds of newtons) and the complementarity (PIQP's barrier parameter mu) within :data:`TOL` (:func:`_piqp`),
+instead of PIQP's duality-gap test. On QPs with
+band rows relaxed to h = 0 (a degenerate vertex), PIQP's computed duality gap stays at about 4e-6
+(relative) while mu is 1e-16 and the residuals 1e-9, so it ran to its budget and the update fell back to
+Clarabel (0.3-0.6 s; found in the tables' runs of issue 14, counted as "solved by the other solver");
+with this test those QPs end in 25-40 iterations at Clarabel's objective (to 1e-8, or lower where Clarabel
+itself stalled). On the tuning set's 18 QPs both tests stop within 3 iterations of each other, the force
+changes within 0.04 N and the objectives within 1e-9 (relative): the size of the PIQP-Clarabel difference."""
 
 
 def _piqp(pb: QPProblem, h: np.ndarray, settings: dict | None = None) -> Attempt:
@@ -80,8 +92,9 @@ def _piqp(pb: QPProblem, h: np.ndarray, settings: dict | None = None) -> Attempt
     s.setup(pb.P, pb.q, pb.Aeq, pb.beq, pb.G, None, h, pb.lb, pb.ub)
     status = s.solve()
     x = np.array(s.result.x, float)
-    result = {piqp.Status.PIQP_SOLVED: "solved", piqp.Status.PIQP_MAX_ITER_REACHED: "stalled"}.get(status, "failed")
-    return Attempt(x, result, int(s.result.info.iter))
+    converged = status == piqp.Status.PIQP_SOLVED and (s.settings.check_duality_gap or s.result.info.mu <= TOL)
+    stalled = status == piqp.Status.PIQP_MAX_ITER_REACHED or status == piqp.Status.PIQP_SOLVED
+    return Attempt(x, "solved" if converged else ("stalled" if stalled else "failed"), int(s.result.info.iter))
 
 
 def _qpsolvers(solver: str, pb: QPProblem, h: np.ndarray) -> Attempt:
