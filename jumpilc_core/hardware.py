@@ -154,8 +154,9 @@ def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path
     row = summary["trials"][-1]
     if summary["stopped"]:  # trial k is ingested; its update failed (rerunning next-trial retries it)
         raise ilc.ILCError(f"{run}: trial {k} ingested, but no next command: {summary['stopped']['reason']}")
+    # PNG only: with the PDF the report took 2 s of each 2.5 s call (issue 14), the PNG alone about 1 s
     plots.plot_trial(trial.TrialLog.load(ilc.trial_path(run, k)), run / "reports" / f"trial_{k:03d}.png",
-                     title=f"hardware trial {k} (stage {row['stage']})")
+                     title=f"hardware trial {k} (stage {row['stage']})", pdf=False)
     return row
 
 

@@ -113,8 +113,8 @@ def _decorate_time(ax, log: TrialLog, legend_handles: dict | None = None) -> Non
         ax.set_xlim(t[0], t[-1] + dt)
 
 
-def plot_trial(log: TrialLog, path_png: Path, title: str | None = None) -> Path:
-    """Plot one trial (CoM cm, pitch deg, torques N*m, foot forces N vs time s) to ``path_png`` + ``.pdf``."""
+def plot_trial(log: TrialLog, path_png: Path, title: str | None = None, pdf: bool = True) -> Path:
+    """Plot one trial (CoM cm, pitch deg, torques N*m, foot forces N vs time s) to ``path_png`` (+ ``.pdf``)."""
     head = _trial_heading(log, title)
     with style():
         fig, ax = figure(2, 2, size=(11.0, 7.2), sharex=True)
@@ -129,7 +129,7 @@ def plot_trial(log: TrialLog, path_png: Path, title: str | None = None) -> Path:
         fig.suptitle(head + ("\n" + ", ".join(summary) if summary else ""), fontsize=11)
         fig.legend(list(handles.values()), list(handles.keys()), loc="outside lower center",
                    ncol=min(len(handles), 6), fontsize=8, frameon=False)
-        return save_figure(fig, path_png)
+        return save_figure(fig, path_png, pdf)
 
 
 def _trial_heading(log: TrialLog, title: str | None) -> str:

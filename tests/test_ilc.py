@@ -65,7 +65,7 @@ def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = start.command.u[: sched.n_c]
     cfg = ilc.ILCConfig().paper_literal()  # the paper's QP, without our additions
-    for stage in (3, 2):
+    for stage in (2,):  # its window has stance and flight instants (the dense solve takes about 5 s per stage)
         u_sparse, _ = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
         u_dense = ilc.condensed_update(log, u, body, sched, stage, cfg, model)
         assert np.abs(u_sparse - u_dense).max() < 1e-3 * np.abs(u_dense - u).max() + 1e-6

@@ -7,6 +7,7 @@ run folders the learners wrote.
 """
 
 import json
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,8 @@ import pytest
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 EXPECTED = ("00_tuning", "01_references", "02_ground_uncertainty", "03_unknown_payload", "04_mpc_vs_ilc", "05_simple_to_hard",
             "06_hardware_logs", "07_generalisation_map")
+SLOWEST = ("00_tuning", "06_hardware_logs")
+"""Started first by the quick runs (the others fill the second kernel slot meanwhile)."""
 
 
 def _notebooks():
@@ -55,10 +58,15 @@ def quick_runs(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("notebooks")
     fig, res, executed = tmp / "figures", tmp / "results", tmp / "executed"
     executed.mkdir()
-    for name in EXPECTED:
+
+    def run(name):
         pm.execute_notebook(str(NOTEBOOKS / f"{name}.ipynb"), str(executed / f"{name}.ipynb"),
                             parameters={"quick": True, "out": str(tmp / name), "figures": str(fig), "results": str(res)},
                             kernel_name=_kernel(), progress_bar=False)
+
+    # two kernels at a time (each notebook writes only its own files); the longest first
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(run, sorted(EXPECTED, key=lambda n: n not in SLOWEST)))
     report.write_all(res, fig, executed)
     return tmp
 

@@ -4,10 +4,10 @@ Policy (each step only if the previous one found no solution, and only where :cl
 allows it; ``--paper-literal`` allows none): the configured solver; the same with the battery-band
 rows relaxed where u_k itself is outside the band at trial k's speeds (those rows may stay as far
 outside as u_k, on the same side; ``relax_band``); the fallback solver once (:data:`FALLBACK`,
-``fallback_solver``); the last iterate of a solver that stopped at its iteration budget
-(Clarabel's "almost solved", PIQP's "max iterations"; ``accept_almost_solved``). Every candidate,
-plain solves included, then passes the full independent check (:mod:`jumpilc_core.ilc.check`) at
-1e-6 or the update fails. :attr:`Outcome.status` says which path produced the solution:
+``fallback_solver``); the last iterate of a solver that stalled (at its iteration budget, Clarabel's
+"almost solved", or PIQP's residual test met without its complementarity test; of several, the one
+of lowest cost; ``accept_almost_solved``). Every candidate, plain solves included, then passes the
+full independent check (:mod:`jumpilc_core.ilc.check`) at 1e-6 or the update fails. :attr:`Outcome.status` says which path produced the solution:
 "solved", "solved by the other solver", "almost solved, fully checked", and "band relaxed: N rows"
 (joined with "; " when several apply).
 
@@ -148,19 +148,26 @@ class Outcome:
 
 
 class _Attempts:
-    """Solver calls on one problem: remembers the last stalled iterate and every call's iteration count."""
+    """Solver calls on one problem: remembers the stalled iterates and every call's iteration count."""
 
     def __init__(self, problem: QPProblem):
         self.problem = problem
-        self.stalled: tuple[str, np.ndarray] | None = None
+        self.stalled_iterates: list[tuple[str, np.ndarray]] = []
         self.iterations: list[int] = []
 
     def __call__(self, solver: str, h: np.ndarray) -> np.ndarray | None:
         att = call_solver(solver, self.problem, h)
         self.iterations.append(att.iterations)
         if att.result == "stalled":
-            self.stalled = (solver, att.x)
+            self.stalled_iterates.append((solver, att.x))
         return att.x if att.result == "solved" else None
+
+    @property
+    def stalled(self) -> tuple[str, np.ndarray] | None:
+        """The stalled iterate of lowest cost (solver, z), or None: it still has to pass the full check."""
+        pb = self.problem
+        cost = [0.5 * x @ (pb.P @ x) + pb.q @ x for _, x in self.stalled_iterates]
+        return self.stalled_iterates[int(np.argmin(cost))] if cost else None
 
 
 def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outcome:
@@ -185,9 +192,10 @@ def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outco
         used, other = FALLBACK[cfg.solver], True
         z = attempt(used, h_used)
     if z is None and attempt.stalled is not None and cfg.accept_almost_solved:
-        # stopped at its budget short of the tolerances: the last iterate, used only if it passes
-        # the full independent check (1e-6) like any solution (reported)
-        z, used, almost = attempt.stalled[1], f"{attempt.stalled[0]} (almost solved)", True
+        # stopped short of the tolerances: the stalled iterate of lowest cost (PIQP's and Clarabel's can
+        # differ), used only if it passes the full independent check (1e-6) like any solution (reported)
+        (stalled_by, z), almost = attempt.stalled, True
+        used = f"{stalled_by} (almost solved)"
     solve_s = time.perf_counter() - t1
     if z is None:
         # name the family that cannot be met at the current u_k (a quick feasibility probe)
