@@ -41,6 +41,10 @@ CANDIDATES = {
 }
 """Name -> (solver, settings). ProxQP and QPALM go through qpsolvers with the given settings."""
 
+SLOW = ("proxqp", "qpalm")
+"""Left out unless named: on the tuning set's first two QPs QPALM took 0.8-1.7 s; ProxQP (sparse backend) had not
+returned on the first after 10 min (killed)."""
+
 
 def problems(task: str, out: Path, trials: int):
     """(problem, u_k, log, sched, cfg, model) of every update of a ``trials``-trial learning run of ``task``."""
@@ -80,7 +84,8 @@ def attempt(name: str, pb) -> tuple[float, solve.Attempt]:
 def main() -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=10)
-    ap.add_argument("--candidates", nargs="+", default=list(CANDIDATES))
+    ap.add_argument("--candidates", nargs="+", default=[c for c in CANDIDATES if CANDIDATES[c][0] not in SLOW],
+                    help="default: all but ProxQP and QPALM (seconds to minutes per QP; name them to include them)")
     args = ap.parse_args()
     import qpsolvers
 

@@ -18,10 +18,10 @@ stalled on some tall-box and surrogate trials and OSQP then ran 2e5 iterations, 
 Default solver: PIQP (proximal interior point, sparse LDL^T of the KKT system condensed in the
 inequalities), chosen by measurement on the tuning set's QPs (``bench/qp_solvers.py``: 18 QPs of
 forward 55 cm and box (45, 15) cm, stages I and II). On this QP (about 2000 input variables, 3600
-state variables, 1.6e4 inequality rows) PIQP solved all 18 in about 21 iterations, median 45 ms;
-Clarabel all 18, median 194 ms; OSQP none within 20000 iterations (7-14 s each). QPALM took
-4.8 s and ProxQP over 2 min on one such QP. ``--qp-solver clarabel`` keeps the solver used before
-issue 14 selectable.
+state variables, 1.6e4 inequality rows) PIQP solved all 18 in about 21 iterations, median 40 ms;
+Clarabel all 18, median 151 ms; OSQP none within 20000 iterations (6.2 s each); QPALM took
+0.8-1.7 s on the first two, and ProxQP had not returned on the first after 10 min.
+``--qp-solver clarabel`` keeps the solver used before issue 14 selectable.
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ class Attempt:
 PIQP_SETTINGS = dict(eps_abs=TOL, eps_rel=TOL, max_iter=BUDGET["piqp"], kkt_solver="sparse_ldlt_ineq_cond",
                      check_duality_gap=False)
 """PIQP's settings. KKT backend by ``bench/qp_solvers.py`` on the tuning set's 18 QPs: the inequality-condensed
-LDL^T had the lowest median (45 ms; fully condensed 47 ms, plain LDL^T 52 ms: within the run's noise of each other).
+LDL^T had the lowest median (39.6 ms; fully condensed 40.4 ms, plain LDL^T 45.7 ms).
 
 Termination: primal and dual residuals within :data:`TOL` absolute plus :data:`TOL` relative to the problem's
 norms (PIQP's own test; an absolute 1e-9 alone was below the rounding floor of some QPs, 4e-9 with forces of
