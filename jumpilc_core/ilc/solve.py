@@ -7,7 +7,8 @@ outside as u_k, on the same side; ``relax_band``); the fallback solver once (:da
 ``fallback_solver``); the last iterate of a solver that stalled (at its iteration budget, Clarabel's
 "almost solved", or PIQP's residual test met without its complementarity test; of several, the one
 of lowest cost; ``accept_almost_solved``). Every candidate, plain solves included, then passes the
-full independent check (:mod:`jumpilc_core.ilc.check`) at 1e-6 or the update fails. :attr:`Outcome.status` says which path produced the solution:
+full independent check (:mod:`jumpilc_core.ilc.check`) at 1e-6 or the update fails.
+:attr:`Outcome.status` says which path produced the solution:
 "solved", "solved by the other solver", "almost solved, fully checked", and "band relaxed: N rows"
 (joined with "; " when several apply).
 
@@ -46,7 +47,8 @@ BUDGET = {"piqp": 60, "clarabel": 60, "osqp": 20000}
 about 20, OSQP up to several thousand); a solver at its budget has stalled."""
 
 TOL = 1e-9
-"""Absolute tolerance (feasibility and duality gap) asked of the solvers; the independent check then holds at 1e-6."""
+"""Tolerance asked of the solvers (feasibility, optimality; absolute, and for PIQP and OSQP also relative to the
+problem's norms); the independent check then holds at 1e-6."""
 
 OPTIONS = {"osqp": dict(eps_abs=TOL, eps_rel=TOL, polishing=True, max_iter=BUDGET["osqp"], verbose=False),
            "clarabel": dict(tol_gap_abs=TOL, tol_gap_rel=TOL, tol_feas=TOL, max_iter=BUDGET["clarabel"], verbose=False)}
@@ -73,13 +75,13 @@ LDL^T had the lowest median (39.6 ms; fully condensed 40.4 ms, plain LDL^T 45.7 
 Termination: primal and dual residuals within :data:`TOL` absolute plus :data:`TOL` relative to the problem's
 norms (PIQP's own test; an absolute 1e-9 alone was below the rounding floor of some QPs, 4e-9 with forces of
 hundreds of newtons) and the complementarity (PIQP's barrier parameter mu) within :data:`TOL` (:func:`_piqp`),
-instead of PIQP's duality-gap test. On QPs with
-band rows relaxed to h = 0 (a degenerate vertex), PIQP's computed duality gap stays at about 4e-6
-(relative) while mu is 1e-16 and the residuals 1e-9, so it ran to its budget and the update fell back to
-Clarabel (0.3-0.6 s; found in the tables' runs of issue 14, counted as "solved by the other solver");
-with this test those QPs end in 25-40 iterations at Clarabel's objective (to 1e-8, or lower where Clarabel
-itself stalled). On the tuning set's 18 QPs both tests stop within 3 iterations of each other, the force
-changes within 0.04 N and the objectives within 1e-9 (relative): the size of the PIQP-Clarabel difference."""
+instead of PIQP's duality-gap test. On QPs with band rows relaxed to h = 0 (a degenerate vertex),
+PIQP's computed duality gap stays at about 4e-6 (relative) while mu is 1e-16 and the residuals 1e-9, so it
+ran to its budget and the update fell back to Clarabel (0.3-0.6 s; found in the tables' runs of issue 14,
+counted as "solved by the other solver"); with this test those QPs end in 25-40 iterations at Clarabel's
+objective (to 1e-8, or lower where Clarabel itself stalled). On the tuning set's 18 QPs both tests stop
+within 3 iterations of each other, the force changes within 0.04 N and the objectives within 1e-9
+(relative): the size of the PIQP-Clarabel difference."""
 
 
 def _piqp(pb: QPProblem, h: np.ndarray, settings: dict | None = None) -> Attempt:
