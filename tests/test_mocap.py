@@ -503,7 +503,23 @@ def _case_time_column():
     return _good().replace("Export Frame Rate,120.000000", "Export Frame Rate,60.000000", 1), data_line(1), "Time"
 
 
+def _case_cut_in_last_cell():  # every cell there, the last one cut short: it would still parse as a number
+    return _good()[:-4], data_line(11), "no line end"
+
+
+def _case_short_at_row_boundary():  # cut after a complete row: parses cleanly, but 3 of 12 frames are missing
+    lines = _good().split("\r\n")
+    del lines[data_line(9) - 1: data_line(11)]
+    return "\r\n".join(lines), data_line(8), "Total Exported Frames"
+
+
+def _case_euler_on_quaternion_export():
+    return _good().replace("Rotation Type,Quaternion", "Rotation Type,XYZ", 1), 7, "Rotation W"
+
+
 BAD = {"truncated": _case_truncated, "missing_name_row": _case_missing_name_row,
+       "cut_in_last_cell": _case_cut_in_last_cell, "short_at_row_boundary": _case_short_at_row_boundary,
+       "euler_on_quaternion_export": _case_euler_on_quaternion_export,
        "missing_axis_row": _case_missing_axis_row, "rotation_type": _case_rotation_type, "units": _case_units,
        "non_monotonic": _case_non_monotonic, "nan_burst": _case_nan_burst,
        "missing_rigid_body": _case_missing_rigid_body, "time_column": _case_time_column}
@@ -523,6 +539,16 @@ def test_bad_input_names_file_and_line(tmp_path, capsys, case):
     assert rc == 1 and stdout == ""
     assert err.startswith(f"jumpilc: error: {f}:{line}: ") and len(err.strip().splitlines()) == 1
     assert not out.exists() and not (out_dir.exists() and any(out_dir.iterdir()))
+
+
+def test_trimmed_occlusions_are_in_the_ingest_summary(tmp_path, capsys):
+    t, pos_m, q = spinning_take(n=20)
+    f = write(tmp_path, motive_csv(pos_m, q, blank={0, 1, 19}))
+    take = mocap.read_take(f, "RigidBody")
+    assert len(take) == 17 and mocap.summarize(take)["trimmed_frames"] == [2, 1]
+    argv = ["ingest", "--mocap", str(f), "--rigid-body", "RigidBody", "--out", str(tmp_path / "o.npz")]
+    rc, stdout, _ = run_cli(argv, capsys)
+    assert rc == 0 and json.loads(stdout.strip().splitlines()[-1])["trimmed_frames"] == [2, 1]
 
 
 def test_cli_refuses_overwrite(tmp_path, capsys):

@@ -54,6 +54,7 @@ def run_ingest(args: argparse.Namespace) -> int:
     log.save(out, overwrite=args.overwrite)
     s = mocap.summarize(take, log)
     summary = {"source": "hardware", "frames": s["frames"], "dropped_frames": s["dropped_frames"],
+               "trimmed_frames": s["trimmed_frames"], "gaps_interpolated": s["gaps_interpolated"],
                "rate_hz": s["rate_hz"], "duration_s": rnd(s["duration_s"], 4), "dx_m": rnd(s["dx_m"], 4) + 0.0,
                "dz_m": rnd(s["dz_m"], 4) + 0.0, "pitch_deg": rnd(s["pitch_deg"], 2) + 0.0,
                "takeoff_s": rnd(s["takeoff_s"]), "touchdown_s": rnd(s["touchdown_s"]),

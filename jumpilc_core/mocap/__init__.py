@@ -47,11 +47,18 @@ checked against that, within half a frame). Frames must increase strictly. Occlu
 flagged in :attr:`MocapTake.dropped`; gaps of at most ``max_gap_s`` of missing time (number of
 missing frames / rate) are interpolated (positions linearly, orientations by slerp with sign
 continuity); a longer gap raises. Leading/trailing occluded frames cannot be interpolated and are
-trimmed (counted in ``meta["trimmed_frames"]``).
+trimmed (counted in ``meta["trimmed_frames"]`` and in :func:`summarize`, the ingest JSON line).
+
+A short file is refused: the text must end with a line end (a file cut inside its last row, whose
+last cell may be cut short and still parse), and where the metadata gives ``Total Exported
+Frames`` the data rows must be that many (as rows or as frames spanned; a file cut at a row
+boundary parses cleanly otherwise).
 
 Rotation Type: ``Quaternion`` (columns X, Y, Z, W) or an Euler order ``XYZ``, ``XZY``, ``YXZ``,
 ``YZX``, ``ZXY``, ``ZYX`` with angles in degrees, read as *intrinsic* rotations in the stated order
-(the rotating-axes convention of OptiTrack's NatNet samples): ``XYZ`` is R = Rx(x) Ry(y) Rz(z).
+(the rotating-axes convention of OptiTrack's NatNet samples): ``XYZ`` is R = Rx(x) Ry(y) Rz(z). A
+rigid body with a Rotation W column under an Euler Rotation Type is refused (a quaternion export
+whose W would be ignored).
 Length Units: ``Meters``, ``Centimeters``, ``Millimeters`` (converted to m). Only the ``Global``
 coordinate space is accepted.
 

@@ -23,8 +23,13 @@ class RobotLogError(CsvFormatError):
     """A robot-side log CSV that cannot be read (message names the file and the 1-based line)."""
 
 
-def _read_rows(path: Path, error: type[CsvFormatError]) -> list[tuple[int, list[str]]]:
-    """All CSV records of ``path`` with the 1-based line number on which each starts."""
+def _read_rows(path: Path, error: type[CsvFormatError], require_line_end: bool = False) -> list[tuple[int, list[str]]]:
+    """All CSV records of ``path`` with the 1-based line number on which each starts.
+
+    ``require_line_end``: the text must end with a line end (Motive ends every export with one); a file
+    cut while being written or copied ends inside its last row, whose last cell may then be cut short
+    and still parse as a number.
+    """
     try:
         text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
@@ -42,6 +47,9 @@ def _read_rows(path: Path, error: type[CsvFormatError]) -> list[tuple[int, list[
             start = reader.line_num + 1
     except csv.Error as e:
         raise error(path, f"malformed CSV: {e}", reader.line_num) from None
+    if require_line_end and rows and not text.endswith(("\n", "\r")):
+        raise error(path, "the last row has no line end: the file was cut (truncated) while being written or "
+                          "copied, so that row may be incomplete", rows[-1][0])
     return rows
 
 

@@ -80,9 +80,10 @@ def read_take(path: str | Path, rigid_body: str, *, up_axis: str = "y", forward_
     """
     path = Path(path)
     M, offset = _check_options(path, up_axis, forward_axis, max_gap_s, marker_to_com)
-    rows = _read_rows(path, MotiveCsvError)
+    rows = _read_rows(path, MotiveCsvError, require_line_end=True)
     h = _read_header(path, rows, rigid_body)
     samples = _data_rows(path, rows, h)
+    _check_total_frames(path, h, samples)
     time_err, max_gap_frames = _check_frame_times(path, samples, h.rate, max_gap_s)
     grid = _frame_grid(path, samples, len(h.pose_cols), rigid_body)
     pos, quat = _project_pose(path, grid, h, M)
@@ -133,6 +134,24 @@ def _data_rows(path: Path, rows: list[tuple[int, list[str]]], h: _Header) -> _Sa
         raise MotiveCsvError(path, "no data rows after the header", h.line_axis)
     return _Samples(frames=np.array(frames, np.int64), times=np.array(times), lines=np.array(lines), raw=raw,
                     errs=errs)
+
+
+def _check_total_frames(path: Path, h: _Header, s: _Samples) -> None:
+    """The data rows are the "Total Exported Frames" the metadata declares, if it does (as rows, or frames spanned).
+
+    Motive writes one row per exported frame; a file cut at a row boundary parses cleanly but is short.
+    """
+    raw = h.meta.get("Total Exported Frames")
+    if raw is None or not raw.strip():
+        return
+    if not raw.strip().isdigit():
+        raise MotiveCsvError(path, f"metadata 'Total Exported Frames' is not a whole number: {raw!r}", h.line_meta)
+    total, rows = int(raw), len(s.frames)
+    span = int(s.frames[-1] - s.frames[0]) + 1
+    if total not in (rows, span):
+        raise MotiveCsvError(path, f"the metadata declares {total} exported frames (Total Exported Frames) but the "
+                                   f"file has {rows} data rows (frames {s.frames[0]}-{s.frames[-1]}): truncated or "
+                                   "edited export", int(s.lines[-1]))
 
 
 def _frame_and_time(path: Path, line: int, row: list[str], width: int, last: bool) -> tuple[int, float]:

@@ -184,6 +184,10 @@ def _rigid_body_columns(path: Path, labelled, component, axis, rigid_body: str, 
     if rigid_body not in bodies:
         avail = ", ".join(repr(b) for b in bodies) if bodies else "none"
         raise MotiveCsvError(path, f"rigid body {rigid_body!r} not found; available rigid bodies: {avail}", l_name)
+    if euler and ("Rotation", "W") in cols:
+        raise MotiveCsvError(path, f"the metadata declares Euler angles (Rotation Type) but rigid body {rigid_body!r} "
+                                   f"has a Rotation W column ({cols[('Rotation', 'W')] + 1}): a quaternion export? "
+                                   "(its W would be ignored)", l_axis)
     rot_axes = ("X", "Y", "Z") if euler else ("X", "Y", "Z", "W")
     need = [("Rotation", a) for a in rot_axes] + [("Position", a) for a in ("X", "Y", "Z")]
     missing = [f"{c} {a}" for c, a in need if (c, a) not in cols]

@@ -126,7 +126,8 @@ def _set_events(log: trial.TrialLog, flight: FlightEvents, t0: float) -> None:
 
 
 def summarize(take: MocapTake, log: trial.TrialLog | None = None) -> dict:
-    """Ingest summary: frames, dropped_frames, rate_hz, duration_s, dx_m, dz_m, pitch_deg, takeoff_s, touchdown_s."""
+    """Ingest summary: frames, dropped_frames, trimmed_frames (occluded frames cut at the start and end),
+    gaps_interpolated, rate_hz, duration_s, dx_m, dz_m, pitch_deg, takeoff_s, touchdown_s."""
     valid = np.nonzero(~take.dropped)[0]
     first, last = int(valid[0]), int(valid[-1])
     if log is not None:
@@ -136,7 +137,9 @@ def summarize(take: MocapTake, log: trial.TrialLog | None = None) -> dict:
         takeoff = None if fl.takeoff_s is None else fl.takeoff_s - float(take.t[0])
         touchdown = None if fl.touchdown_s is None else fl.touchdown_s - float(take.t[0])
     return {
-        "frames": int(len(take)), "dropped_frames": int(take.dropped.sum()), "rate_hz": float(take.rate_hz),
+        "frames": int(len(take)), "dropped_frames": int(take.dropped.sum()),
+        "trimmed_frames": list(take.meta.get("trimmed_frames", [0, 0])),
+        "gaps_interpolated": int(take.meta.get("gaps_interpolated", 0)), "rate_hz": float(take.rate_hz),
         "duration_s": float(take.t[-1] - take.t[0]),
         "dx_m": float(take.pos[last, 0] - take.pos[first, 0]), "dz_m": float(take.pos[last, 2] - take.pos[first, 2]),
         "pitch_deg": float(np.rad2deg(pitch_from_quat(take.quat[last])[0])),
