@@ -15,7 +15,6 @@ labelled ``plant = "surrogate (simulation)"``; nothing here is a hardware result
 from __future__ import annotations
 
 import hashlib
-import json
 import logging
 import sys
 import time
@@ -356,11 +355,11 @@ def cached_skill(name: str, max_trials: int = 20, cache: str | Path = SKILLS,
     cache, key = Path(cache), code_key()
     path, meta = cache / f"{name}.npz", cache / f"{name}.json"
     if path.exists() and meta.exists():
-        m = json.loads(meta.read_text())
+        m = files.read_json(meta)
         if m.get("code_key") == key and m.get("max_trials") == max_trials:
             return path
     learned = simple_skill(run_root(runs), name, max_trials)
-    info = json.loads(learned.with_suffix(".json").read_text())
+    info = files.read_json(learned.with_suffix(".json"))
     info.update(code_key=key, max_trials=max_trials)
     files.atomic_write_bytes(path, learned.read_bytes(), overwrite=True)
     files.atomic_write_json(meta, info, overwrite=True)
@@ -501,7 +500,7 @@ def save_results(results: str | Path, notebook: str, obj: dict) -> Path:
 
 def target_point(folder: str | Path) -> tuple[float, float]:
     """A learning run's trunk CoM target at the evaluation instant: (x from the start, z), m."""
-    cfg = json.loads((Path(folder) / "config.json").read_text())
+    cfg = files.read_json(Path(folder) / "config.json")
     start = ilc.Start.from_config(cfg["start"])
     body = start.target_state(ilc.Target(**cfg["target"]))
     n = ilc.Schedule.of(start.command).n
@@ -519,7 +518,7 @@ def strobe(folder: str | Path, k: int | None = None, poses: int = 7, width: int 
     from . import sim, trial
 
     folder = Path(folder)
-    cfg = json.loads((folder / "config.json").read_text())
+    cfg = files.read_json(folder / "config.json")
     logs = sorted((folder / "trials").glob("trial_*.npz"))
     log = trial.TrialLog.load(logs[-1] if k is None else folder / "trials" / f"trial_{k:03d}.npz")
     plant = sim.Plant(sim.PlantConfig.from_dict(cfg["plant"]))
@@ -530,5 +529,5 @@ def strobe(folder: str | Path, k: int | None = None, poses: int = 7, width: int 
 
 def skill_info(path: str | Path) -> dict:
     """A skill's provenance (its ``.json``): source run, trial, ``reached_at`` (None if never reached), target."""
-    meta = json.loads(Path(path).with_suffix(".json").read_text())
+    meta = files.read_json(Path(path).with_suffix(".json"))
     return {**meta, "reached_at": meta["trial"] if meta.get("reached") else None}

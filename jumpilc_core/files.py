@@ -38,6 +38,46 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes, overwrite: bool = T
     return path
 
 
+class FileContentError(ValueError):
+    """A file that exists but cannot be read as what it should be (damaged, cut, another format); names the file."""
+
+
+def npz_errors() -> tuple[type[BaseException], ...]:
+    """What reading a damaged npz raises (a missing file, FileNotFoundError, is not among them: catch it first)."""
+    import zipfile
+    import zlib
+
+    return zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError
+
+
+def damaged_npz(path: str | os.PathLike, error: BaseException) -> FileContentError:
+    """The error to raise for the damaged npz at ``path`` that raised ``error``."""
+    return FileContentError(f"{path}: cannot read this npz ({error}); the file is damaged or not one jumpilc wrote")
+
+
+def read_npz(path: str | os.PathLike) -> dict:
+    """Every array of the npz at ``path`` (read eagerly); :class:`FileContentError` naming the file if it is damaged."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        raise
+    except npz_errors() as e:
+        raise damaged_npz(path, e) from None
+
+
+def read_json(path: str | os.PathLike):
+    """The JSON document at ``path``; :class:`FileContentError` naming the file and the line if it is damaged."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise FileContentError(f"{path}:{e.lineno}: not valid JSON ({e.msg}); the file is damaged or was edited") \
+            from None
+    except UnicodeDecodeError as e:
+        raise FileContentError(f"{path}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import dataclasses
 import io
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -75,7 +74,7 @@ def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConf
 
 
 def _load(run: Path):
-    cfg_d = json.loads((run / "config.json").read_text())
+    cfg_d = files.read_json(run / "config.json")
     start = ilc.Start.from_config(cfg_d["start"])
     return cfg_d, start, ilc.ILCConfig.from_dict(cfg_d["ilc"]), ilc.Target(**cfg_d["target"])
 
@@ -205,9 +204,8 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
     k = pending_trial(run)
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
-    cfg_d = json.loads((run / "config.json").read_text())
-    with np.load(run / "commands" / f"trial_{k:03d}.npz") as z:
-        cmd = control.JumpCommand.from_arrays(z, name=f"trial_{k}")
+    cfg_d = files.read_json(run / "config.json")
+    cmd = control.JumpCommand.from_arrays(files.read_npz(run / "commands" / f"trial_{k:03d}.npz"), name=f"trial_{k}")
     cc = control.ControllerConfig(**cfg_d["controller"])
     target = ilc.Target(**cfg_d["target"])
     sur = surrogate or Surrogate()
@@ -249,10 +247,10 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
         try:
             row = next_trial(run, take, rlog, "Robot")
         except ilc.ILCError:  # the update failed: summary.json says why, the run stops here
-            row = json.loads((run / "summary.json").read_text())["trials"][-1]
+            row = files.read_json(run / "summary.json")["trials"][-1]
         if on_trial is not None:
             on_trial(row)
-        summary = json.loads((run / "summary.json").read_text())
+        summary = files.read_json(run / "summary.json")
     summary["plant"] = "surrogate (simulation)"
     summary["surrogate"] = dataclasses.asdict(surrogate or Surrogate())
     files.atomic_write_json(run / "surrogate_summary.json", summary, overwrite=True)

@@ -23,7 +23,6 @@ Everything the MPC reads is the sensor row (trunk pose and twist, joint angles) 
 from __future__ import annotations
 
 import dataclasses
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -239,7 +238,7 @@ def run(start: ilc.Start, target: ilc.Target, out: str | Path, plant_config=None
               "duration_s": duration, "code_version": files.code_version()}
     log_path = out / "trials" / "trial_001.npz"
     if (out / "summary.json").exists() and log_path.exists():
-        return json.loads((out / "summary.json").read_text())
+        return files.read_json(out / "summary.json")
     files.atomic_write_json(out / "config.json", config, overwrite=True)
     body = start.target_state(target)
     mpc = SRBMPC(start.command, body, cfg, params=robot.RobotParams.default())

@@ -24,7 +24,6 @@ from __future__ import annotations
 import csv
 import io
 import itertools
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -166,7 +165,7 @@ def run_cell(args: tuple) -> dict:
     target = ilc.Target(cell.x, cell.z)
     summary_path = folder / "summary.json"
     if summary_path.exists():  # finished earlier: reached, or ran to the cap
-        s = json.loads(summary_path.read_text())
+        s = files.read_json(summary_path)
         if s["reached_at_trial"] is not None or len(s["trials"]) >= max_trials:
             return {**row, **_result(s)}
     try:
@@ -215,7 +214,7 @@ def sweep(skill: str | Path, grids, out: str | Path, workers: int = 2, scheduler
     cfg = {"skill": str(skill), "skill_digest": ilc.Start.from_skill(skill).digest, "grids": [g.to_dict() for g in grids]}
     cfg_path = out / "sweep_config.json"
     if cfg_path.exists():
-        old = json.loads(cfg_path.read_text())
+        old = files.read_json(cfg_path)
         if old.get("skill_digest") != cfg["skill_digest"]:
             raise ValueError(f"{out} holds a sweep from another skill; use another --out")
     files.atomic_write_json(cfg_path, cfg, overwrite=True)  # the grid may grow; cells keep their folders

@@ -173,12 +173,12 @@ class TrialLog:
     @classmethod
     def load(cls, path: str | Path) -> "TrialLog":
         """Read a log written by :meth:`save`."""
-        with np.load(path, allow_pickle=False) as z:
-            missing = [k for k in _ARRAYS + ("meta_json",) if k not in z.files]
-            if missing:
-                raise ValueError(f"{path}: not a trial log (missing {missing})")
-            arrays = {k: z[k] for k in _ARRAYS}
-            meta = json.loads(str(z["meta_json"]))
+        z = files.read_npz(path)
+        missing = [k for k in _ARRAYS + ("meta_json",) if k not in z]
+        if missing:
+            raise files.FileContentError(f"{path}: not a trial log (missing {missing})")
+        arrays = {k: z[k] for k in _ARRAYS}
+        meta = json.loads(str(z["meta_json"]))
         return cls(**arrays, meta=meta)
 
     def equals(self, other: "TrialLog") -> bool:

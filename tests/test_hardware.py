@@ -121,3 +121,30 @@ def test_surrogate_loop_runs_through_files_and_resumes(tmp_path, capsys):
     for k in range(1, len(a) + 1):
         assert (part / "incoming" / f"trial_{k:03d}_take.csv").read_bytes() == \
             (full / "incoming" / f"trial_{k:03d}_take.csv").read_bytes()
+
+
+def test_damaged_run_files_are_named_in_the_error(tmp_path):
+    """Issue 16: a corrupted trial, command or reference npz, or a damaged JSON file, says which file it is."""
+    from jumpilc_core import experiments, files
+    from jumpilc_core.ilc import runfolder
+
+    ref = experiments.REFERENCES / "fwd40.npz"
+    start = ilc.Start.from_reference(ref)
+    run = tmp_path / "run"
+    ilc.learn(start, ilc.Target(0.4), run, ilc.plant_for(ilc.Target(0.4), mode="planar"), max_trials=1, duration=1.1)
+    log_path = runfolder.trial_path(run, 1)
+    data = bytearray(log_path.read_bytes())
+    data[len(data) // 2: len(data) // 2 + 64] = b"\0" * 64  # damage inside one array's data
+    log_path.write_bytes(bytes(data))
+    with pytest.raises(files.FileContentError, match=str(log_path)):
+        trial.TrialLog.load(log_path)
+    with pytest.raises(files.FileContentError, match=str(log_path)):  # a resume reads it back
+        ilc.learn(start, ilc.Target(0.4), run, ilc.plant_for(ilc.Target(0.4), mode="planar"), max_trials=2,
+                  duration=1.1)
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(ref.read_bytes()[:5000])
+    with pytest.raises(files.FileContentError, match=f"{cut}: cannot read this npz"):
+        ilc.Start.from_reference(cut)
+    (run / "updates.json").write_text('{"1": {"stage": 1,')
+    with pytest.raises(files.FileContentError, match=f"{run / 'updates.json'}:1: not valid JSON"):
+        runfolder.load_reports(run)

@@ -36,8 +36,9 @@ flight (those entries are not variables), per motor the feed-forward torque T_{k
 battery band at the measured joint speed [(-V - sigma qd)/rho, (V - sigma qd)/rho] ("torque/voltage"),
 and, on Delta_x, leg reach and knee clearance; plus the SRB dynamics rows. Solved with PIQP (or
 Clarabel, OSQP; each on a bounded iteration budget) under an explicit fallback policy
-(:mod:`.solve`); every solution, of every family above, is then re-checked by independent code that does not read the QP's matrices
-(:mod:`.check`), and a solution that fails any check at 1e-6 is refused. Each update's report and
+(:mod:`.solve`); every solution, of every family above, is then re-checked by independent code
+that does not read the QP's matrices (:mod:`.check`), and a solution that fails any check at 1e-6
+is refused. Each update's report and
 summary row carry its ``qp_status``; summaries count them (``qp_status_counts``).
 
 Additions to the paper's QP, each measured necessary on our MuJoCo plant and each switchable in

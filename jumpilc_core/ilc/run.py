@@ -13,7 +13,6 @@ Errors are reported as actual minus target at t = N (the paper's figures): e_x, 
 from __future__ import annotations
 
 import dataclasses
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -223,7 +222,7 @@ def _check_config(out: Path, config: dict) -> None:
     """Write ``config.json``, or refuse a folder that holds a run with a different configuration."""
     cfg_path = out / "config.json"
     if cfg_path.exists():
-        old = json.loads(cfg_path.read_text())
+        old = files.read_json(cfg_path)
         old_cmp = {k: v for k, v in old.items() if k != "code_version"}
         if files.to_json(old_cmp) != files.to_json(config):
             raise ILCError(f"{out} holds a run with a different configuration; use another --out")

@@ -9,7 +9,6 @@ last and marks it complete.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -43,11 +42,10 @@ def save_command(run: str | Path, k: int, cmd: control.JumpCommand, sched: Sched
 
 def load_command(run: str | Path, k: int) -> control.JumpCommand:
     """Trial k's command from a run folder."""
-    with np.load(command_path(run, k)) as z:
-        return control.JumpCommand.from_arrays(z, name=f"trial_{k}", meta={"trial": k})
+    return control.JumpCommand.from_arrays(files.read_npz(command_path(run, k)), name=f"trial_{k}", meta={"trial": k})
 
 
 def load_reports(run: str | Path) -> dict:
     """``updates.json`` of a run folder (trial k -> its update's report), empty if absent."""
     p = Path(run) / "updates.json"
-    return json.loads(p.read_text()) if p.exists() else {}
+    return files.read_json(p) if p.exists() else {}

@@ -48,7 +48,12 @@ class Start:
         """From a trajectory-optimised reference file (``to.Reference``)."""
         from .. import to
 
-        ref = to.Reference.load(path)
+        try:
+            ref = to.Reference.load(path)
+        except FileNotFoundError:
+            raise
+        except files.npz_errors() as e:  # a damaged file says which it is
+            raise files.damaged_npz(path, e) from None
         body = ref.body_1ms()
         body[:, 0] -= body[0, 0]
         task = ref.meta["task"]
@@ -59,10 +64,10 @@ class Start:
     @classmethod
     def from_skill(cls, path: str | Path) -> "Start":
         """From a skill exported by :func:`export_skill`."""
-        with np.load(path, allow_pickle=False) as z:
-            meta = json.loads(str(z["meta_json"]))
-            cmd = control.JumpCommand.from_arrays(z, name=meta.get("name", "skill"), meta={"source": "skill"})
-            body = np.array(z["body_ref"])
+        z = files.read_npz(path)
+        meta = json.loads(str(z["meta_json"]))
+        cmd = control.JumpCommand.from_arrays(z, name=meta.get("name", "skill"), meta={"source": "skill"})
+        body = np.array(z["body_ref"])
         t = meta["target"]
         return cls(cmd, body, Target(t["x"], t["z"], t["pitch"]), "skill", str(path), meta["digest"])
 
@@ -97,8 +102,8 @@ class Start:
 def export_skill(run: str | Path, out: str | Path) -> Path:
     """Save a run's learned jump (last trial's force profile, joint reference, body trajectories) as a skill."""
     run = Path(run)
-    cfg = json.loads((run / "config.json").read_text())
-    summary = json.loads((run / "summary.json").read_text())
+    cfg = files.read_json(run / "config.json")
+    summary = files.read_json(run / "summary.json")
     rows = summary["trials"]
     if not rows:
         raise ILCError(f"{run}: no trials to export")
