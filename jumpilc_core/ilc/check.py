@@ -30,8 +30,6 @@ solution only if every one is within ``ILCConfig.check_tol`` (1e-6).
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from .. import control, robot, srb, trial
@@ -160,38 +158,22 @@ def _first_order(f, dx: np.ndarray, h: float = 1e-6) -> np.ndarray:
     return out
 
 
-def _family_rows(problem) -> tuple[tuple[str, ...], np.ndarray]:
-    """The problem's row families (distinct, in order of appearance) and each row's index into them."""
-    names, keys, lens = {}, [], []
-    for f, run in itertools.groupby(problem.families):  # runs of one family: a few, in the QP's row order
-        keys.append(names.setdefault(f, len(names)))
-        lens.append(len(list(run)))
-    return tuple(names), np.repeat(np.array(keys, np.intp), np.array(lens, np.intp))
-
-
-def _rows_of(problem, family: str, fam: tuple[tuple[str, ...], np.ndarray] | None = None) -> np.ndarray:
-    """Boolean mask of the problem's rows of ``family`` (``fam``: :func:`_family_rows`, if already at hand)."""
-    names, code = fam or _family_rows(problem)
-    return code == names.index(family) if family in names else np.zeros(len(code), bool)
-
-
-def _leg_rows(problem, family: str, leg: int, fam=None) -> np.ndarray:
+def _leg_rows(problem, family: str, leg: int) -> np.ndarray:
     """Instants of the problem's rows of ``family`` for 2D leg ``leg`` (from the rows' metadata)."""
-    m = _rows_of(problem, family, fam) & (problem.meta["leg"] == leg)
+    m = problem.rows_of(family) & (problem.meta["leg"] == leg)
     return problem.meta["t"][m]
 
 
 def reach_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
-                    params: robot.RobotParams | None = None, _fam=None) -> float:
+                    params: robot.RobotParams | None = None) -> float:
     """Largest excess (m) of the first-order hip-to-foot distance over the leg's reach minus ``margin``."""
     g = robot.leg_geometry(params)
     q2 = g.calf_range[1]  # the most extended calf angle the joint allows
     d_max = float(np.hypot(g.calf_length * np.sin(q2), g.thigh_length + g.calf_length * np.cos(q2)))
     feet = _sagittal_feet(log, problem.layout.n_c, g)
-    fam = _fam or _family_rows(problem)
     worst = 0.0
     for i, pair in ((0, "front"), (1, "rear")):
-        t = _leg_rows(problem, "leg reach", i, fam)
+        t = _leg_rows(problem, "leg reach", i)
         if len(t):
             fx, fz = feet[t, i, 0], feet[t, i, 1]
 
@@ -219,17 +201,16 @@ def _knee(hx: np.ndarray, hz: np.ndarray, fx: np.ndarray, fz: np.ndarray, l1: fl
 
 
 def knee_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
-                   params: robot.RobotParams | None = None, _fam=None) -> float:
+                   params: robot.RobotParams | None = None) -> float:
     """Largest depth (m) of the first-order knee (thigh capsule) height below the foot's ground plus ``margin``."""
     p = params or robot.RobotParams.default()
     g = robot.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
     feet = _sagittal_feet(log, problem.layout.n_c, g)
     q = log.q.reshape(len(log), 4, 3)
-    fam = _fam or _family_rows(problem)
     worst = 0.0
     for i, pair, (a, b) in ((0, "front", (0, 1)), (1, "rear", (2, 3))):
-        t = _leg_rows(problem, "knee clearance", i, fam)
+        t = _leg_rows(problem, "knee clearance", i)
         if not len(t):
             continue
         fx, fz = feet[t, i, 0], feet[t, i, 1]
@@ -286,7 +267,7 @@ def _distinct_rows(rows: np.ndarray) -> np.ndarray:
     return rows[:, np.r_[True, (rows[:, 1:] != rows[:, :-1]).any(axis=0)]]
 
 
-def row_coverage(problem, sched: Schedule, cfg: ILCConfig, _fam=None) -> float:
+def row_coverage(problem, sched: Schedule, cfg: ILCConfig) -> float:
     """Number of rows missing from, or extra in, the problem against what the schedule and config require.
 
     Per family, the rows' (t, leg, motor, side) are compared as sets (a duplicated row counts once)
@@ -295,7 +276,7 @@ def row_coverage(problem, sched: Schedule, cfg: ILCConfig, _fam=None) -> float:
     """
     wanted = ["friction", "torque/voltage"] + [f for f, m in (("leg reach", cfg.reach_margin),
                                                               ("knee clearance", cfg.knee_margin)) if m is not None]
-    names, code = _fam or _family_rows(problem)
+    names, code = problem.family_index
     bad = sum(1 for f in names if f not in wanted)
     req = _required_rows(wanted, sched)
     label = np.array([wanted.index(f) if f in wanted else -1 for f in names], np.int64)[code]  # row -> wanted family
@@ -326,16 +307,16 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog,
     missing = [f for f in problem.all_families if f not in CHECKED]
     if missing:
         raise ILCError(f"no independent check for the QP row families {missing}")
-    fam = _family_rows(problem)
     lay = problem.layout
     u_next = u_k + lay.input_change(z)
     u_next[~sched.stance_mask()] = 0.0
     checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None)
     dx = srb_prediction(log, u_next - u_k, sched, model, params)
     checks["srb_dynamics"] = float(np.abs(lay.state_change(z) - dx[lay.chain]).max())
-    if "leg reach" in fam[0]:
-        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params, _fam=fam))
-    if "knee clearance" in fam[0]:
-        checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params, _fam=fam))
-    checks["row_coverage"] = row_coverage(problem, sched, cfg, _fam=fam)
+    families = problem.family_index[0]
+    if "leg reach" in families:
+        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params))
+    if "knee clearance" in families:
+        checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params))
+    checks["row_coverage"] = row_coverage(problem, sched, cfg)
     return checks, dx

@@ -14,7 +14,9 @@ variable bounds lb <= z <= ub (the normal-force bounds on the Delta_u_z entries)
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -92,14 +94,25 @@ class QPProblem:
     errors: np.ndarray  # e_{k,t} (N+1, 6) the cost was built from
     stage: int
 
+    @cached_property
+    def family_index(self) -> tuple[tuple[str, ...], np.ndarray]:
+        """G's row families (distinct, in order of appearance) and each row's index into them."""
+        names: dict[str, int] = {}
+        keys, lens = [], []
+        for f, run in itertools.groupby(self.families):  # runs of one family: a few, in the rows' order
+            keys.append(names.setdefault(f, len(names)))
+            lens.append(len(list(run)))
+        return tuple(names), np.repeat(np.array(keys, np.intp), np.array(lens, np.intp))
+
     def rows_of(self, family: str) -> np.ndarray:
         """Boolean mask of G's rows of ``family``."""
-        return np.array([f == family for f in self.families], bool)
+        names, code = self.family_index
+        return code == names.index(family) if family in names else np.zeros(len(code), bool)
 
     @property
     def all_families(self) -> tuple[str, ...]:
         """Every constraint family of the problem: G's row families, the force bounds and the SRB dynamics."""
-        return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.families))
+        return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
 
 
 def _chain_start(sched: Schedule, win: np.ndarray, cfg: ILCConfig) -> int:
