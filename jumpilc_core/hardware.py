@@ -205,7 +205,7 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
     cfg_d = files.read_json(run / "config.json")
-    cmd = control.JumpCommand.from_arrays(files.read_npz(run / "commands" / f"trial_{k:03d}.npz"), name=f"trial_{k}")
+    cmd = ilc.load_command(run, k)
     cc = control.ControllerConfig(**cfg_d["controller"])
     target = ilc.Target(**cfg_d["target"])
     sur = surrogate or Surrogate()

@@ -164,8 +164,7 @@ class _Attempts:
             self.stalled_iterates.append((solver, att.x))
         return att.x if att.result == "solved" else None
 
-    @property
-    def stalled(self) -> tuple[str, np.ndarray] | None:
+    def best_stalled(self) -> tuple[str, np.ndarray] | None:
         """The stalled iterate of lowest cost (solver, z), or None: it still has to pass the full check."""
         pb = self.problem
         cost = [0.5 * x @ (pb.P @ x) + pb.q @ x for _, x in self.stalled_iterates]
@@ -193,10 +192,11 @@ def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outco
     if z is None and cfg.fallback_solver:  # an interior-point solver can stall on badly scaled trials
         used, other = FALLBACK[cfg.solver], True
         z = attempt(used, h_used)
-    if z is None and attempt.stalled is not None and cfg.accept_almost_solved:
+    best = attempt.best_stalled() if z is None and cfg.accept_almost_solved else None
+    if best is not None:
         # stopped short of the tolerances: the stalled iterate of lowest cost (PIQP's and Clarabel's can
         # differ), used only if it passes the full independent check (1e-6) like any solution (reported)
-        (stalled_by, z), almost = attempt.stalled, True
+        (stalled_by, z), almost = best, True
         used = f"{stalled_by} (almost solved)"
     solve_s = time.perf_counter() - t1
     if z is None:
