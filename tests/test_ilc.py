@@ -27,6 +27,14 @@ def first_trial(ref_path):
     return start, log
 
 
+def update_inputs(first_trial, target: ilc.Target = ilc.Target(0.6)):
+    """What an update after the first trial needs: (start, log, schedule, body target, SRB model, a copy of u_k)."""
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    return (start, log, sched, start.target_state(target), srb.SRBParams.from_robot(start.command.q_ref[0]),
+            start.command.u[: sched.n_c].copy())
+
+
 def test_lifted_matrix_by_recursion_equals_its_definition():
     rng = np.random.default_rng(0)
     n_c, n = 7, 12
@@ -59,11 +67,7 @@ def test_srb_input_matrix_physics(first_trial):
 
 
 def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.6))
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c]
+    start, log, sched, body, model, u = update_inputs(first_trial)
     cfg = ilc.ILCConfig().paper_literal()  # the paper's QP, without our additions
     for stage in (2,):  # its window has stance and flight instants (the dense solve takes about 5 s per stage)
         u_sparse, _ = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
@@ -73,11 +77,7 @@ def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
 
 def test_piqp_and_clarabel_agree_on_the_default_qp(first_trial):
     """The default solver (PIQP) and the one used before issue 14 (Clarabel) give the same update."""
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.6))
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c]
+    start, log, sched, body, model, u = update_inputs(first_trial)
     for stage in (1, 2, 3):
         u_p, rep_p = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(), model)
         u_c, rep_c = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(solver="clarabel"), model)
@@ -86,11 +86,7 @@ def test_piqp_and_clarabel_agree_on_the_default_qp(first_trial):
 
 
 def test_osqp_and_clarabel_agree_and_constraints_hold(first_trial):
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.6))
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c]
+    start, log, sched, body, model, u = update_inputs(first_trial)
     # OSQP does not reach 1e-6 within 2e5 iterations once the leg-workspace rows are in (about 2e3
     # state rows); the cross-check is on the QP without them, Clarabel alone solves the default one
     nows = dict(reach_margin=None, knee_margin=None)
@@ -271,11 +267,8 @@ def test_joint_reference_change_keeps_the_stance_feet_where_they_were(first_tria
 
 
 def test_reach_limits_hold_for_the_predicted_stance_motion(first_trial):
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.8))  # far: the QP would like to push the legs beyond reach
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c]
+    # far: the QP would like to push the legs beyond reach
+    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.8))
     cfg = ilc.ILCConfig(stance_trust=0.0)  # no trust region: only the reach rows hold the legs back
     rows = ilc.reach_constraints(log, sched, cfg.reach_margin)
     t, c, r = rows.t, rows.c, rows.r
@@ -453,11 +446,7 @@ def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_
     """Both solvers stalling: PIQP's last iterate (at its budget) is used only if the independent checks pass."""
     from jumpilc_core.ilc import solve
 
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.6))
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c].copy()
+    start, log, sched, body, model, u = update_inputs(first_trial)
     real = solve.call_solver
     calls = []
 
@@ -486,11 +475,7 @@ def test_a_stalled_solve_stops_at_its_iteration_budget_and_the_fallback_solves(f
     max-iterations status), the fallback solver solves, and the status says so."""
     from jumpilc_core.ilc import solve
 
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c].copy()
-    body = start.target_state(ilc.Target(0.6))
+    start, log, sched, body, model, u = update_inputs(first_trial)
     pb = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
     assert solve.call_solver("piqp", pb, pb.h).result == "solved"
     monkeypatch.setitem(solve.PIQP_SETTINGS, "max_iter", 3)
@@ -510,11 +495,8 @@ def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_
     beyond their reach (and the knees towards the ground) passed the old force-only check; the full check refuses it."""
     from jumpilc_core.ilc import check, solve
 
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.75, 0.3))  # far and high: the legs would like to go beyond reach
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c].copy()
+    # far and high: the legs would like to go beyond reach
+    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
     free = ilc.ILCConfig(reach_margin=None, knee_margin=None, stance_trust=0.0)
     u_free, _ = ilc.ilc_update(log, u, body, sched, 3, free, model)  # the same QP without the workspace rows
     assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig()).values()) <= 1e-6  # old check: fine
@@ -537,11 +519,7 @@ def test_the_full_check_catches_a_broken_srb_chain_and_missing_rows(first_trial)
 
     from jumpilc_core.ilc import check
 
-    start, log = first_trial
-    sched = ilc.Schedule.of(start.command)
-    body = start.target_state(ilc.Target(0.62))
-    model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    u = start.command.u[: sched.n_c].copy()
+    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.62))
     cfg = ilc.ILCConfig()
     problem = ilc.build_problem(log, u, body, sched, 3, cfg, model)
     u_next, rep = ilc.ilc_update(log, u, body, sched, 3, cfg, model)
