@@ -7,6 +7,8 @@ import json
 import os
 import subprocess
 import tempfile
+import zipfile
+import zlib
 from functools import lru_cache
 from pathlib import Path
 
@@ -42,12 +44,8 @@ class FileContentError(ValueError):
     """A file that exists but cannot be read as what it should be (damaged, cut, another format); names the file."""
 
 
-def npz_errors() -> tuple[type[BaseException], ...]:
-    """What reading a damaged npz raises (a missing file, FileNotFoundError, is not among them: catch it first)."""
-    import zipfile
-    import zlib
-
-    return zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError
+NPZ_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError)
+"""What reading a damaged npz raises (a missing file, FileNotFoundError, is an OSError too: catch it first)."""
 
 
 def damaged_npz(path: str | os.PathLike, error: BaseException) -> FileContentError:
@@ -62,7 +60,7 @@ def read_npz(path: str | os.PathLike) -> dict:
             return {k: z[k] for k in z.files}
     except FileNotFoundError:
         raise
-    except npz_errors() as e:
+    except NPZ_ERRORS as e:
         raise damaged_npz(path, e) from None
 
 

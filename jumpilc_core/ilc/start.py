@@ -52,7 +52,7 @@ class Start:
             ref = to.Reference.load(path)
         except FileNotFoundError:
             raise
-        except files.npz_errors() as e:  # a damaged file says which it is
+        except files.NPZ_ERRORS as e:  # a damaged file says which it is
             raise files.damaged_npz(path, e) from None
         body = ref.body_1ms()
         body[:, 0] -= body[0, 0]
