@@ -14,6 +14,7 @@ labelled ``plant = "surrogate (simulation)"``; nothing here is a hardware result
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import logging
 import sys
@@ -23,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import files, hardware, ilc
+from . import surrogate as surrogates
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCES = ROOT / "data" / "references"
@@ -173,6 +175,8 @@ def _row_of(summary: dict) -> dict:
     last = rows[-1] if rows else {}
     return {"reached_at": summary["reached_at_trial"], "trials": len(rows),
             "bad_landings": int(sum(r["bad_landing"] for r in rows)),
+            "crash_trials": [r["k"] for r in rows if r.get("crashed")],
+            "end_z_m": [r.get("end_z_m") for r in rows],
             "final_cm_cm_deg": [round(last.get(k, float("nan")), 2) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")],
             "errors": [[r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]] for r in rows],
             "qp_solve_s": [r.get("qp_solve_s") for r in rows], "qp_status": [r.get("qp_status") for r in rows],
@@ -207,6 +211,41 @@ def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int 
         ilc.export_skill(out / "surrogate_fwd40", out / "skill_surrogate_fwd40.npz")
     return {"simulation": {**_row_of(sim), "plant": "MuJoCo (simulation)"},
             "surrogate": {**_row_of(hw), "plant": "surrogate (simulation)"}}
+
+
+def first_trial(start: ilc.Start, target: ilc.Target, plant_config) -> dict:
+    """Trial 1 of ``start`` on a plant (simulation state, no MoCap): its summary row (errors at t = N)."""
+    from . import sim
+
+    sched = ilc.Schedule.of(start.command)
+    log = sim.run_trial(sim.Plant(plant_config), start.command.with_u(start.command.u[: sched.n_c], trial=1), 1.5)
+    return ilc.summary_row(1, 1, log, start.target_state(target), sched.n, None)
+
+
+def gap_sources(skill: str | Path, level: str = "paper") -> list[dict]:
+    """Each physical source of a surrogate level alone, then all of them: trial 1 of ``skill`` (forward 40 cm).
+
+    Trial 1 runs on the nominal plant (hard ground, :meth:`Surrogate.plant_config` of the ``ideal``
+    level) with one field set to the level's value; simulation state, no MoCap. Rows: source, value,
+    why (the level's reason, :data:`jumpilc_core.surrogate.PAPER_SOURCES`), landing x (cm; the
+    target is 40 cm), errors at N and whether it landed badly or crashed.
+    """
+    start, target = ilc.Start.from_skill(skill), ilc.Target(0.4)
+    ideal, spec = surrogates.level("ideal"), surrogates.level(level)
+    why = {k: w for k, (_, w) in surrogates.PAPER_SOURCES.items()} if level == "paper" else {}
+
+    def row(source: str, value, sur) -> dict:
+        r = first_trial(start, target, sur.plant_config(target))
+        return {"source": source, "value": value, "why": why.get(source, ""), "landing_x_cm": 40.0 + r["e_x_cm"],
+                **{k: r[k] for k in ("e_x_cm", "e_z_cm", "e_theta_deg", "bad_landing", "crashed")}}
+
+    rows = [row("none (the model)", None, ideal)]
+    for name in (k for k in spec.to_dict() if k in surrogates.PAPER_SOURCES):
+        value = getattr(spec, name)
+        if value != getattr(ideal, name):
+            rows.append(row(name, spec.to_dict()[name], dataclasses.replace(ideal, **{name: value})))
+    rows.append(row(f"all ({level})", None, dataclasses.replace(spec, mocap_noise_pos_m=0.0)))
+    return rows
 
 
 def _job_logging() -> None:
@@ -268,14 +307,16 @@ REPORT_TRIALS = (1, 5, 10, 15, 20)
 def _table1_job(args) -> tuple[str, str, dict]:
     from . import sim
 
-    out, case, method, max_trials = args
+    out, case, method, max_trials, gap = args
     _job_logging()
     ground, payload = CONDITIONS[case]
     target = ilc.Target(0.6)
     plant = ilc.plant_for(target, ground=sim.Ground.soft() if ground == "soft" else None, payload_kg=payload)
+    if gap != "none":  # the case's ground and payload, plus the level's robot-side sources (plant only)
+        plant = dataclasses.replace(plant, **surrogates.level(gap).robot_changes())
     literal = method.endswith(LITERAL)
     name = METHODS[method.removesuffix(LITERAL)]
-    folder = Path(out) / f"{_slug(case)}_{name}{'_paper_literal' if literal else ''}"
+    folder = Path(out) / f"{'' if gap == 'none' else f'gap-{gap}_'}{_slug(case)}_{name}{'_paper_literal' if literal else ''}"
     cfg = ilc.ILCConfig().paper_literal() if literal else None
     try:
         s = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd60.npz"), target, folder, plant, cfg,
@@ -284,12 +325,22 @@ def _table1_job(args) -> tuple[str, str, dict]:
     except ilc.ILCError as exc:  # reported in the table; the run folder keeps the trials done
         return case, method, {"error": str(exc)}
     return case, method, {"reached_at": s["reached_at_trial"], "trials": s["trials"], "folder": str(folder),
-                          "stopped": s["stopped"], "qp_status_counts": s["qp_status_counts"]}
+                          "stopped": s["stopped"], "qp_status_counts": s["qp_status_counts"], "gap": gap}
+
+
+GAPS = ("none", "paper")
+"""Table I's regimes: the nominal plant, and the same plant with the ``paper`` surrogate's robot-side gap."""
 
 
 def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), methods=TABLE1_METHODS,
-           workers: int = 2, scheduler: str | None = None) -> list[dict]:
+           workers: int = 2, scheduler: str | None = None, gaps: tuple[str, ...] = ("none",),
+           gap_methods: tuple[str, ...] = tuple(METHODS)) -> list[dict]:
     """Table I (simulation): forward 60 cm from its TO reference, each case x method, ``max_trials`` trials.
+
+    ``gaps``: the regimes (:data:`GAPS`): "none" runs ``methods`` on the case's plant; a surrogate
+    level (e.g. "paper") runs ``gap_methods`` on the case's plant (its ground and payload) with the
+    level's robot-side sources added (:meth:`Surrogate.robot_changes`: mass, leg, joint losses,
+    latency, motors, battery), simulation state without MoCap. Rows carry ``gap``.
 
     Every run goes on to ``max_trials`` (it does not stop at the target). Rows: case, method,
     (|e_x|, |e_z|, |e_theta|) at trials 1, 5, 10, 15, 20 (cm, cm, deg; only trials that ran), the
@@ -297,11 +348,11 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
     tracking criterion at trials 1 and 20. Written to ``out/table1.json``.
     """
     out = Path(out)
-    jobs = [(out, c, m, max_trials) for c in cases for m in methods]
+    jobs = [(out, c, m, max_trials, g) for g in gaps for c in cases for m in (methods if g == "none" else gap_methods)]
     results = run_tasks(_table1_job, jobs, workers, scheduler)
     rows = []
-    for case, method, r in results:
-        row = {"case": case, "method": method, "plant": "MuJoCo (simulation)"}
+    for (_, _, _, _, gap), (case, method, r) in zip(jobs, results):
+        row = {"case": case, "method": method, "plant": "MuJoCo (simulation)", "gap": gap}
         if "error" in r:
             rows.append({**row, "error": r["error"]})
             continue

@@ -47,42 +47,48 @@ def table2_claims(res: dict, paper: dict) -> list[str]:
 
 
 def table1_claims(res: dict, paper: dict) -> list[str]:
-    """Table I per case: when each learner reached the target, bad landings; the paper's QP as written."""
-    ours = report._table1_ours(res)
+    """Table I per regime and case: when each learner reached the target, bad landings; the paper's QP as written."""
     cases = list(dict.fromkeys(p["case"] for p in paper["table1"]))
     out = []
-    for case in cases:
-        parts = []
-        for (c, m), o in ours.items():
-            if c != case or "errors" not in o:
-                continue
-            reached = f"reached at trial {o['reached_at']}" if o.get("reached_at") else "not reached"
-            last = o["all_errors"][-1] if o.get("all_errors") else None
-            stop = o.get("stopped")
-            parts.append(f"{m}: {reached}, {o['bad_landings']} bad landings, last trial {_e3(last)}"
-                         + (f", stopped after trial {stop['after_trial']} (QP failed)" if stop else ""))
-        if parts:
-            out.append(f"Table I, {case} (simulation): " + "; ".join(parts) + ".")
+    for gap, regime in (("none", "simulation"), ("paper", "simulation with the paper surrogate's gap, no MoCap")):
+        ours = report._table1_ours(res, gap)
+        for case in cases:
+            parts = []
+            for (c, m), o in ours.items():
+                if c != case or "errors" not in o:
+                    continue
+                reached = f"reached at trial {o['reached_at']}" if o.get("reached_at") else "not reached"
+                first, last = (o["all_errors"][0], o["all_errors"][-1]) if o.get("all_errors") else (None, None)
+                stop = o.get("stopped")
+                parts.append(f"{m}: {reached}, {o['bad_landings']} bad landings, "
+                             + (f"trial 1 {_e3(first)}, " if gap != "none" else "") + f"last trial {_e3(last)}"
+                             + (f", stopped after trial {stop['after_trial']} (QP failed)" if stop else ""))
+            if parts:
+                out.append(f"Table I, {case} ({regime}): " + "; ".join(parts) + ".")
     return out or [f"Table I (simulation): {NOT_RUN}."]
 
 
 def surrogate_claims(res: dict, paper: dict) -> list[str]:
-    """Table II's [Exp] rows on the surrogate, and the forward 40 cm sim-to-surrogate story."""
+    """Table II's [Exp] rows on each surrogate level, and the forward 40 cm sim-to-surrogate story."""
     nb = res.get("06_hardware_logs", {})
-    rows = _runs(res, "06_hardware_logs", "table2_exp")
     out = []
-    story = nb.get("story")
-    if story and story["surrogate"].get("errors"):
-        s, h = story["simulation"], story["surrogate"]
-        out.append(f"Forward 40 cm learned in simulation (reached at trial {s['reached_at']}) then run on the surrogate: "
-                   f"its first jump lands at {40 + h['errors'][0][0]:.1f} cm of 40 (paper, hardware: 19 cm); "
-                   + (f"reached at surrogate trial {h['reached_at']}." if h.get("reached_at") else "not reached."))
-    for kind, label in (("from_scratch", "from scratch"), ("from_skill", "from the surrogate-learned 40 cm jump")):
-        got = [(t, (r.get(kind) or {}).get("reached_at")) for t, r in rows.items()]
-        if got:
-            out.append(f"Surrogate (simulation), {label}: " + ", ".join(
-                f"{t} {'at trial ' + str(k) if k else 'not reached'}" for t, k in got)
-                + f" (paper, hardware: {', '.join(str(r['paper_' + kind]) for r in rows.values())}).")
+    for lvl, key in report.SURROGATES:
+        rows = _runs(res, "06_hardware_logs", key)
+        story = nb.get("story" if lvl == "mild" else f"story_{lvl}")
+        if story and story["surrogate"].get("errors"):
+            s, h = story["simulation"], story["surrogate"]
+            out.append(f"Forward 40 cm learned in simulation (reached at trial {s['reached_at']}) then run on the {lvl} "
+                       f"surrogate: its first jump lands at {40 + h['errors'][0][0]:.1f} cm of 40 (paper, hardware: 19 cm); "
+                       + (f"reached at surrogate trial {h['reached_at']} ({h['reached_at'] - 1} more; paper: 9 more)."
+                          if h.get("reached_at") else f"not reached in {len(h['errors'])} trials (paper: 9 more)."))
+        for kind, label in (("from_scratch", "from scratch"), ("from_skill", "from the surrogate-learned 40 cm jump")):
+            got = [(t, (r.get(kind) or {}).get("reached_at"), (r.get(kind) or {}).get("bad_landings")) for t, r in rows.items()
+                   if r.get(kind)]
+            if got:
+                out.append(f"{lvl.capitalize()} surrogate (simulation), {label}: " + ", ".join(
+                    f"{t} {'at trial ' + str(k) if k else 'not reached'}" + (f" ({b} bad landings)" if b else "")
+                    for t, k, b in got)
+                    + f" (paper, hardware: {', '.join(str(r['paper_' + kind]) for r in rows.values())}).")
     return out
 
 

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from . import control, files, ilc, mocap, robot, sim, trial
+from .surrogate import Surrogate  # noqa: F401  (hardware.Surrogate)
 
 LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
 
@@ -159,75 +160,58 @@ def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path
     return row
 
 
-@dataclass(frozen=True)
-class Surrogate:
-    """A simulated A1 deliberately unlike the learner's model (values ours, after issue #6's list; SI units).
-
-    Trunk mass +8 %, trunk CoM 1 cm forward, calves 5 mm shorter (a deforming foot), viscous and dry
-    joint losses, 3 ms actuation latency, a ground the learner does not know, and a MoCap export at
-    240 Hz with 0.5 mm / 0.2 deg noise and occasional single-frame occlusions. All of it is in the
-    plant only: the robot's controller runs on the nominal model (:func:`jumpilc_core.sim.run_trial`),
-    as a real robot's does, and the learner sees the CSV files only.
-    """
-
-    trunk_mass_scale: float = 1.08
-    trunk_com_shift: tuple[float, float, float] = (0.01, 0.0, 0.0)
-    calf_length_delta: float = -0.005
-    joint_damping: float = 0.05
-    joint_friction: float = 0.1
-    latency_s: float = 0.003
-    ground: sim.Ground = field(default_factory=lambda: sim.Ground(1.2e4, 2.0e3))
-    mocap_rate_hz: float = 240.0
-    noise_pos_m: float = 0.0005
-    noise_rot_deg: float = 0.2
-    occlusion_rate: float = 0.005
-
-    def plant_config(self, target: ilc.Target) -> sim.PlantConfig:
-        """The surrogate's plant for a target (box under the landing for z > 0)."""
-        params = robot.RobotParams.default().replace(mass_scale=(("trunk", self.trunk_mass_scale),),
-                                                     com_shift=(("trunk", self.trunk_com_shift),),
-                                                     calf_length_delta=self.calf_length_delta)
-        base = ilc.plant_for(target, ground=self.ground, params=params)
-        return dataclasses.replace(base, joint_damping=self.joint_damping, joint_friction=self.joint_friction,
-                                   latency_steps=int(round(self.latency_s / base.control_dt)))
-
-    @classmethod
-    def ideal(cls) -> "Surrogate":
-        """The nominal robot on hard ground with a clean MoCap (for checks of the file path itself)."""
-        return cls(1.0, (0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0, sim.Ground.hard(), 240.0, 0.0, 0.0, 0.0)
-
-
 def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, duration: float = 1.5,
-                        seed: int = 0) -> tuple[Path, Path]:
-    """Execute the pending command on the surrogate; write its Motive CSV and robot log (simulation)."""
+                        seed: int | None = None) -> tuple[Path, Path]:
+    """Execute the pending command on the surrogate; write its Motive CSV and robot log (simulation).
+
+    The MoCap noise of trial k is seeded with ``seed + k`` (``seed``: the spec's unless given). The
+    first call records the spec in ``HWRUN/surrogate.json``; a later call with another spec is refused
+    (a run's trials all come from one surrogate).
+    """
     run = Path(run)
     k = pending_trial(run)
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
+    sur = surrogate or Surrogate()
+    _record_surrogate(run, sur)
+    seed = sur.seed if seed is None else seed
     cfg_d = files.read_json(run / "config.json")
     cmd = ilc.load_command(run, k)
     cc = control.ControllerConfig(**cfg_d["controller"])
     target = ilc.Target(**cfg_d["target"])
-    sur = surrogate or Surrogate()
     plant = sim.Plant(sur.plant_config(target))
-    log = sim.run_trial(plant, cmd, duration, cc, meta={"surrogate": dataclasses.asdict(sur)})
+    log = sim.run_trial(plant, cmd, duration, cc, meta={"surrogate": sur.to_dict()})
     take_path = run / "incoming" / f"trial_{k:03d}_take.csv"
     log_path = run / "incoming" / f"trial_{k:03d}_robot.csv"
     c = np.array(robot.load_description().links["trunk"].com)
     com = log.base_pos + trial.quat_to_matrix(log.base_quat) @ c  # the trunk CoM a marker offset would give
     rng = np.random.default_rng(seed + k)
     n_frames = int(log.t[-1] * sur.mocap_rate_hz) + 1
-    occluded = tuple(np.flatnonzero(rng.random(n_frames) < sur.occlusion_rate)[::2])  # isolated frames
-    mocap.write_take(take_path, log.t, com, log.base_quat, rate_hz=sur.mocap_rate_hz, noise_pos_m=sur.noise_pos_m,
-                     noise_rot_deg=sur.noise_rot_deg, occluded=occluded, seed=seed + k, overwrite=True)
+    occluded = tuple(np.flatnonzero(rng.random(n_frames) < sur.mocap_occlusion_rate)[::2])  # isolated frames
+    mocap.write_take(take_path, log.t, com, log.base_quat, rate_hz=sur.mocap_rate_hz,
+                     noise_pos_m=sur.mocap_noise_pos_m, noise_rot_deg=sur.mocap_noise_rot_deg, occluded=occluded,
+                     seed=seed + k, overwrite=True)
     mocap.write_robot_log(log_path, mocap.RobotLog(t=log.t, q=log.q, qd=log.qd, tau=log.tau_applied,
                                                    tau_cmd=log.tau_cmd, foot_force_z=log.foot_force[:, :, 2],
                                                    phase=log.phase), overwrite=True)
     return take_path, log_path
 
 
+def _record_surrogate(run: Path, sur: Surrogate) -> None:
+    """Write the run's surrogate spec on first use; refuse a different one later."""
+    path = run / "surrogate.json"
+    if not path.exists():
+        files.atomic_write_json(path, sur.to_dict(), overwrite=False)
+        return
+    recorded = Surrogate.from_dict(files.read_json(path), where=str(path))
+    if recorded != sur:
+        diff = {k: (v, getattr(sur, k)) for k, v in dataclasses.asdict(recorded).items() if getattr(sur, k) != v}
+        raise ValueError(f"{path}: this run's trials were played by another surrogate spec; differing fields "
+                         f"(recorded, given): {diff}")
+
+
 def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate | None = None, *,
-                   seed: int = 0, on_trial=None) -> dict:
+                   seed: int | None = None, on_trial=None) -> dict:
     """Alternate surrogate trials and learner updates through the run's files until reached or ``max_trials``.
 
     Each pending command is executed by :func:`surrogate_run_trial` (simulation) and ingested by
@@ -252,6 +236,6 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
             on_trial(row)
         summary = files.read_json(run / "summary.json")
     summary["plant"] = "surrogate (simulation)"
-    summary["surrogate"] = dataclasses.asdict(surrogate or Surrogate())
+    summary["surrogate"] = (surrogate or Surrogate()).to_dict()
     files.atomic_write_json(run / "surrogate_summary.json", summary, overwrite=True)
     return summary

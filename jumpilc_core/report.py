@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "data" / "paper" / "TARGETS.md"
 NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
                "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
-               "generalisation_map": ("07_generalisation_map",)}
+               "generalisation_map": ("07_generalisation_map",), "table2_detail": ("05_simple_to_hard", "06_hardware_logs"),
+               "surrogate_sources": ("06_hardware_logs",)}
 OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
 TUNING_FILES = ("tuning", "tuning_qu", "00_tuning_ilc")
 """Outputs of ``make tuning`` (notebook 00_tuning), kept in figures/ when make figures does not rerun it."""
@@ -176,9 +177,14 @@ def load_results(results: str | Path) -> dict:
     return {p.stem: json.loads(p.read_text()) for p in sorted(results.glob("*.json"))} if results.is_dir() else {}
 
 
-def _table1_ours(res: dict) -> dict:
-    """Our Table I rows (notebooks 02 and 03) by (case, method)."""
-    return {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])}
+def _table1_ours(res: dict, gap: str = "none") -> dict:
+    """Our Table I rows (notebooks 02 and 03) of one regime (``gap``: "none" or a surrogate level) by (case, method)."""
+    return {(r["case"], r["method"]): r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])
+            if r.get("gap", "none") == gap}
+
+
+GAP_SOURCE = "ours, sim + paper gap"
+"""Table I's source label of the runs on the plant with the ``paper`` surrogate's robot-side gap (simulation)."""
 
 
 LITERAL = " (paper's QP as written)"
@@ -199,7 +205,7 @@ def _table1_row(case: str, method: str, source: str, o: dict | None) -> list:
 
 def table1_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Table I as (header, rows): per case and method the paper's row, ours, and (QP learners) ours with the paper's QP."""
-    ours = _table1_ours(res)
+    ours, gapped = _table1_ours(res), _table1_ours(res, "paper")
     header = (["case", "method", "source"] + [f"trial {k}" for k in TRIALS]
               + ["bad landings", "reached", "QP updates not a plain solve"])
     rows = []
@@ -207,6 +213,8 @@ def table1_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
         rows.append([p["case"], p["method"], "paper"] + [_err3(p["errors"][k]) for k in TRIALS]
                     + [p["bad_landings"], "yes" if p["reached"] else "no", "—"])
         rows.append(_table1_row(p["case"], p["method"], "ours (MuJoCo sim)", ours.get((p["case"], p["method"]))))
+        if gapped:
+            rows.append(_table1_row(p["case"], p["method"], GAP_SOURCE, gapped.get((p["case"], p["method"]))))
         if p["method"] != "PD-type ILC":
             rows.append(_table1_row(p["case"], p["method"], "ours, paper's QP as written (sim)",
                                     ours.get((p["case"], p["method"] + LITERAL))))
@@ -235,32 +243,102 @@ def _qp_short(r: dict | None) -> str:
     return f"{total - counts.get('solved', 0)}/{total}" if total else "—"
 
 
-def _qp_cell(s: dict | None, h: dict | None, exp: bool) -> str:
-    """Table II's QP column: not-plain / all updates of each run (sim scratch, skill; surrogate scratch, skill)."""
+SURROGATES = (("mild", "table2_exp"), ("paper", "table2_exp_paper"))
+"""Notebook 06's surrogate levels and the result keys of their Table II [Exp] rows."""
+
+
+def _qp_cell(s: dict | None, sur: dict[str, dict | None], exp: bool) -> str:
+    """Table II's QP column: not-plain / all updates of each run (sim scratch, skill; each surrogate's)."""
     cell = f"sim {_qp_short(s and s.get('from_scratch'))}, {_qp_short(s and s.get('from_skill'))}"
     if exp:
-        cell += f"; surrogate {_qp_short(h and h.get('from_scratch'))}, {_qp_short(h and h.get('from_skill'))}"
+        for lvl, h in sur.items():
+            if h is not None:
+                cell += f"; {lvl} surrogate {_qp_short(h.get('from_scratch'))}, {_qp_short(h.get('from_skill'))}"
     return cell
+
+
+def _table2_sources(res: dict) -> tuple[dict, dict[str, dict]]:
+    sim = {r["task"]: r for r in res.get("05_simple_to_hard", {}).get("table2", [])}
+    nb = res.get("06_hardware_logs", {})
+    return sim, {lvl: {r["task"]: r for r in nb.get(key, [])} for lvl, key in SURROGATES}
 
 
 def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Table II as (header, rows): trials to the target from scratch / from the simple jump, paper vs ours."""
-    sim = {r["task"]: r for r in res.get("05_simple_to_hard", {}).get("table2", [])}
-    sur = {r["task"]: r for r in res.get("06_hardware_logs", {}).get("table2_exp", [])}
-    header = ["task", "tag", "from scratch: paper", "from scratch: ours (sim)", "from scratch: ours (surrogate)",
-              "from the simple jump: paper", "from the simple jump: ours (sim)",
-              "from the simple jump: ours (surrogate)", "QP updates not a plain solve (from scratch, from the simple jump)"]
+    sim, sur = _table2_sources(res)
+    header = ["task", "tag"]
+    for start in ("from scratch", "from the simple jump"):
+        header += [f"{start}: paper", f"{start}: ours (sim)"] + [f"{start}: ours ({lvl} surrogate)" for lvl in sur]
+    header.append("QP updates not a plain solve (from scratch, from the simple jump)")
     rows = []
     for p in paper["table2"]:
-        s, h = sim.get(p["task"]), sur.get(p["task"])
-        exp = p["tag"] == "Exp"
-        rows.append([p["task"], p["tag"],
-                     p["from_scratch"], _count(s and s.get("from_scratch"), s and s.get("max_trials")),
-                     _count(h and h.get("from_scratch"), h and h.get("max_trials")) if exp else "—",
-                     p["from_skill"], _count(s and s.get("from_skill"), s and s.get("max_trials")),
-                     _count(h and h.get("from_skill"), h and h.get("max_trials")) if exp else "—",
-                     _qp_cell(s, h, exp)])
+        s, exp = sim.get(p["task"]), p["tag"] == "Exp"
+        hs = {lvl: by.get(p["task"]) for lvl, by in sur.items()}
+        row = [p["task"], p["tag"]]
+        for kind, paper_n in (("from_scratch", p["from_scratch"]), ("from_skill", p["from_skill"])):
+            row += [paper_n, _count(s and s.get(kind), s and s.get("max_trials"))]
+            row += [_count(h and h.get(kind), h and h.get("max_trials")) if exp else "—" for h in hs.values()]
+        rows.append(row + [_qp_cell(s, hs, exp)])
     return header, rows
+
+
+ON_BOX_CLEARANCE = 0.15
+"""A box trial ended on the box if its CoM ends at least this high (m) above the box top, without a crash."""
+
+
+def _first(rows_errs: list, pred) -> str:
+    return next((str(k + 1) for k, e in enumerate(rows_errs) if pred(k, e)), "no")
+
+
+def _detail(task: dict, run: dict | None, plant: str, start: str) -> list:
+    """One row of the Table II detail: full reach, position-only reach, first trial on the box, safety."""
+    if run is None or run.get("errors") is None:
+        return [task["task"], start, plant, _count(run, None), "—", "—", "—", "—"]
+    errs, box_z = run["errors"], task["z"]
+    pos = _first(errs, lambda k, e: abs(e[0]) <= 1.0 and abs(e[1]) <= 2.0)
+    if box_z > 0 and run.get("end_z_m"):
+        crash = set(run.get("crash_trials") or ())
+        on_box = _first(errs, lambda k, e: (run["end_z_m"][k] or 0.0) - box_z >= ON_BOX_CLEARANCE and k + 1 not in crash)
+    else:
+        on_box = "—"
+    crashes = run.get("crash_trials")
+    return [task["task"], start, plant, _count(run, None), pos, on_box, run.get("bad_landings"),
+            "—" if crashes is None else (", ".join(map(str, crashes)) or "none")]
+
+
+def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
+    """Per Table II run: trials to the full target, to the position only (pitch ignored), first on the box, safety."""
+    from .experiments import TABLE2_TASKS
+
+    z_of = {t.name: t.z for t in TABLE2_TASKS}
+    sim, sur = _table2_sources(res)
+    header = ["task", "start", "plant", "reached (x, z, θ)", "position only (x, z)", "first trial on the box",
+              "bad landings", "crash trials (knee or trunk contact)"]
+    rows = []
+    for p in paper["table2"]:
+        task = {"task": p["task"], "z": z_of.get(p["task"], 0.0)}
+        for kind, start in (("from_scratch", "from scratch"), ("from_skill", "from the simple jump")):
+            plants = [("simulation", sim.get(p["task"]))]
+            if p["tag"] == "Exp":
+                plants += [(f"{lvl} surrogate (simulation)", by.get(p["task"])) for lvl, by in sur.items()]
+            rows += [_detail(task, (r or {}).get(kind), plant, start) for plant, r in plants if r is not None]
+    return header, rows
+
+
+def gap_sources_md(res: dict) -> str | None:
+    """The ``paper`` surrogate's physical sources, each alone and all together, on the first 40 cm trial."""
+    rows = res.get("06_hardware_logs", {}).get("gap_sources")
+    if not rows:
+        return None
+    header = ["source", "value (SI)", "why it is plausible for an A1", "lands at (cm of 40)", "e_z (cm)", "e_θ (deg)",
+              "bad landing / crash"]
+    body = [[r["source"], "—" if r["value"] is None else r["value"], r["why"] or "—", f"{r['landing_x_cm']:.1f}",
+             f"{r['e_z_cm']:+.1f}", f"{r['e_theta_deg']:+.1f}",
+             f"{'yes' if r['bad_landing'] else 'no'} / {'yes' if r['crashed'] else 'no'}"] for r in rows]
+    return ("The `paper` surrogate level (jumpilc_core.surrogate.PAPER_SOURCES), one physical source at a time: "
+            "trial 1 of the forward 40 cm jump learned in simulation, on the nominal plant (hard ground) with only "
+            "that source changed, then with all of them (simulation state, no MoCap; notebook 06). Paper, hardware: "
+            "19 cm.\n\n" + _md(header, body))
 
 
 # ============================================================================================
@@ -404,16 +482,18 @@ def _qp_runs(res: dict) -> list[tuple[str, str, dict]]:
     for nb in NOTEBOOK_OF["table1"]:
         for r in res.get(nb, {}).get("table1", []):
             if r.get("method") != "PD-type ILC" and "errors" in r:
-                out.append((r["method"], f"Table I, {r['case']}, {r['method']}", r))
+                gap = "" if r.get("gap", "none") == "none" else f", {r['gap']} gap"
+                out.append((r["method"] + gap, f"Table I, {r['case']}, {r['method']}{gap}", r))
     for r in res.get("05_simple_to_hard", {}).get("table2", []):
         for kind, label in (("from_scratch", "proposed ILC"), ("from_skill", "proposed ILC, Stage III (skill)")):
             if r.get(kind) and r[kind].get("qp_solve_s") is not None:
                 out.append((label, f"Table II (sim), {r['task']}, {kind.replace('_', ' ')}", r[kind]))
-    for r in res.get("06_hardware_logs", {}).get("table2_exp", []):
-        for kind, label in (("from_scratch", "proposed ILC"), ("from_skill", "proposed ILC, Stage III (skill)")):
-            if r.get(kind) and r[kind].get("qp_solve_s") is not None:
-                out.append((label + " (surrogate)", f"Table II (surrogate), {r['task']}, {kind.replace('_', ' ')}",
-                            r[kind]))
+    for lvl, key in SURROGATES:
+        for r in res.get("06_hardware_logs", {}).get(key, []):
+            for kind, label in (("from_scratch", "proposed ILC"), ("from_skill", "proposed ILC, Stage III (skill)")):
+                if r.get(kind) and r[kind].get("qp_solve_s") is not None:
+                    out.append((label + f" ({lvl} surrogate)",
+                                f"Table II ({lvl} surrogate), {r['task']}, {kind.replace('_', ' ')}", r[kind]))
     return out
 
 
@@ -559,20 +639,35 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     fig_dir.mkdir(parents=True, exist_ok=True)
     res, paper = load_results(results), paper_numbers(paper_path)
     note = ("Table I, forward 60 cm: |e_x| (cm), |e_z| (cm), |e_θ| (deg) at trials 1-20. "
-            "'ours' rows are MuJoCo simulation (`make figures`, notebooks 02 and 03).")
+            "'ours' rows are MuJoCo simulation (`make figures`, notebooks 02 and 03); "
+            f"'{GAP_SOURCE}': the same plant (ground, payload) with the `paper` surrogate's robot-side gap "
+            "(jumpilc_core.surrogate: mass, foot, joint losses, latency, motors, battery; simulation state, no MoCap).")
     h, rows = table1_rows(res, paper)
+    per_case = max(1, sum(r[0] == rows[0][0] for r in rows)) if rows else 8
     out = _write_table(fig_dir, "table1", h, rows,
                        r"Errors $\{e_x, e_z, e_\theta\}$ (cm, cm, deg) for forward 60 cm: paper vs ours (MuJoCo simulation).",
-                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "ccl", group_rule_every=8)
+                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "ccl", group_rule_every=per_case)
     note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
-             "simulation (notebook 05); 'ours (surrogate)': the hardware surrogate, also simulation (notebook 06). "
+             "simulation (notebook 05); 'ours (mild / paper surrogate)': the hardware surrogate at the two gap levels of "
+             "jumpilc_core.surrogate, through MoCap files, also simulation (notebook 06). "
              "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm.")
     h2, rows2 = table2_rows(res, paper)
     out += _write_table(fig_dir, "table2", h2, rows2,
                         "Trials to reach the target from scratch and from the learned simple jump: paper vs ours "
                         "(simulation and hardware surrogate, both simulated).", "tab:table2", note2,
-                        colspec="llccccccl",
-                        top_header=r" & & \multicolumn{3}{c}{from scratch} & \multicolumn{3}{c}{from the simple jump} & ")
+                        colspec="ll" + "c" * (len(h2) - 3) + "l",
+                        top_header=(r" & & \multicolumn{%d}{c}{from scratch} & \multicolumn{%d}{c}{from the simple jump} & "
+                                    % ((len(h2) - 3) // 2, (len(h2) - 3) // 2)))
+    hd, rowsd = table2_detail_rows(res, paper)
+    out.append(files.atomic_write_bytes(fig_dir / "table2_detail.md", (
+        "Table II runs in detail (simulation; the surrogates are simulation too): the trial that reached the full "
+        "target, the first within the position tolerances only (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, pitch ignored), the "
+        f"first that ended on the box (CoM at least {ON_BOX_CLEARANCE * 100:.0f} cm above the box top, no crash; "
+        "paper, simulation, box (60, 30) cm from the 60 cm jump: on the box after 3 attempts), bad landings and "
+        "crash trials. A run stops at the trial that reached.\n\n" + _md(hd, rowsd)).encode()))
+    gap_md = gap_sources_md(res)
+    if gap_md:
+        out.append(files.atomic_write_bytes(fig_dir / "surrogate_sources.md", gap_md.encode()))
     out.append(files.atomic_write_bytes(fig_dir / "paper_vs_ours.md",
                                         paper_vs_ours(res, paper, our_settings(res)).encode()))
     out += _write_extras(fig_dir, res, paper, h, rows)

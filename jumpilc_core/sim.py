@@ -28,6 +28,9 @@ Design
   to the band that the battery allows, V = rho*tau + sigma*qd with |V| <= V_bat, using the joint
   speed measured at the control step; the clipped torque is held for the control period. Speeds above
   the joint speed limit are counted as violations. Figures in :class:`jumpilc_core.robot.RobotParams`.
+  Plant-only motor differences (:class:`PlantConfig`; the hardware surrogate's, :mod:`jumpilc_core.surrogate`):
+  ``motor_torque_scale`` (peak torque available / nominal), ``battery_voltage`` (under load, in
+  the band) and ``gear_efficiency`` (the joint gets eta * tau while the motor drives, tau * qd > 0).
 
 The plant exposes :meth:`Plant.measure` (what a robot's sensors and motion capture would report) and
 :meth:`Plant.step` (apply one control period's torque command); the control loop itself lives in
@@ -124,6 +127,9 @@ class PlantConfig:
     joint_damping: float = 0.0  # N*m*s/rad viscous loss in every leg joint (plant only)
     joint_friction: float = 0.0  # N*m dry friction (MuJoCo frictionloss) in every leg joint
     latency_steps: int = 0  # control periods between a command and its application
+    motor_torque_scale: float = 1.0  # peak joint torque the motors give / the robot's nominal limit (plant only)
+    battery_voltage: float | None = None  # V the battery holds under load (plant only); None: the robot's nominal
+    gear_efficiency: float = 1.0  # joint torque out / motor torque x gear ratio while the motor drives (plant only)
 
     def __post_init__(self):
         if self.mode not in ("3d", "planar"):
@@ -135,6 +141,22 @@ class PlantConfig:
             raise ValueError("control_dt must be a whole number of physics steps")
         if self.latency_steps < 0 or self.joint_damping < 0 or self.joint_friction < 0:
             raise ValueError("latency, joint damping and joint friction must be >= 0")
+        if not 0.0 < self.motor_torque_scale <= 1.5:
+            raise ValueError(f"motor_torque_scale must be in (0, 1.5], got {self.motor_torque_scale!r}")
+        if not 0.0 < self.gear_efficiency <= 1.0:
+            raise ValueError(f"gear_efficiency must be in (0, 1], got {self.gear_efficiency!r}")
+        if self.battery_voltage is not None and not 0.0 < self.battery_voltage < 100.0:
+            raise ValueError(f"battery_voltage must be in (0, 100) V, got {self.battery_voltage!r}")
+
+    @property
+    def motor_voltage(self) -> float:
+        """The battery voltage (V) the plant's motors get under load."""
+        return self.robot.battery_voltage if self.battery_voltage is None else self.battery_voltage
+
+    @property
+    def motor_torque_limit(self) -> float:
+        """The peak joint torque (N*m) the plant's motors give."""
+        return self.robot.torque_limit * self.motor_torque_scale
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -195,9 +217,10 @@ class Plant:
         # packed kernel arguments (layouts: _I_* and _F_* below)
         self._iidx = np.concatenate([jq, jv, motor, gx, gy, gn, knee])
         g = config.ground
-        self._fprm = np.array([p.rho, p.sigma, p.battery_voltage, p.torque_limit, g.stiffness, g.damping,
+        self._fprm = np.array([p.rho, p.sigma, config.motor_voltage, config.motor_torque_limit, g.stiffness, g.damping,
                                g.tangential_stiffness, g.tangential_damping, g.friction, p.foot_radius,
-                               *(np.array(p.trunk_box) / 2), p.thigh_capsule_radius, float(config.mode == "planar")])
+                               *(np.array(p.trunk_box) / 2), p.thigh_capsule_radius, float(config.mode == "planar"),
+                               config.gear_efficiency])
         self._boxes = np.array([[b.front_x, b.depth, b.width, b.height] for b in config.boxes], float).reshape(-1, 4)
         self._gstate = np.zeros((4, 3))  # friction anchor x, y; in contact (0/1)
         # live views into MuJoCo's buffers (valid for the plant's lifetime)
@@ -270,9 +293,9 @@ class Plant:
     # ---------------------------------------------------------------- motors and stepping
     def motor_limits(self, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lowest and highest joint torque (N*m) the motors can give at joint speeds ``qd`` (rad/s)."""
-        p = self.params
-        lo = np.maximum((-p.battery_voltage - p.sigma * np.asarray(qd)) / p.rho, -p.torque_limit)
-        hi = np.minimum((p.battery_voltage - p.sigma * np.asarray(qd)) / p.rho, p.torque_limit)
+        p, v, tmax = self.params, self.config.motor_voltage, self.config.motor_torque_limit
+        lo = np.maximum((-v - p.sigma * np.asarray(qd)) / p.rho, -tmax)
+        hi = np.minimum((v - p.sigma * np.asarray(qd)) / p.rho, tmax)
         return lo, hi
 
     def apply_motor_model(self, tau_cmd: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -304,7 +327,7 @@ class Plant:
 # index layout of Plant._iidx and parameter layout of Plant._fprm
 _I_JQ, _I_JV, _I_MOTOR, _I_GX, _I_GY, _I_GN, _I_KNEE = 0, 12, 24, 36, 40, 44, 48
 _F_RHO, _F_SIGMA, _F_VBAT, _F_TMAX, _F_K, _F_D, _F_KT, _F_DT, _F_MU, _F_R = range(10)
-_F_TRUNK, _F_THIGH_R, _F_PLANAR = 10, 13, 14
+_F_TRUNK, _F_THIGH_R, _F_PLANAR, _F_ETA = 10, 13, 14, 15
 
 
 @numba.njit(cache=True)
@@ -320,9 +343,11 @@ def _terrain(x, y, boxes):
 @numba.njit(cache=True)
 def _motor_kernel(tau_cmd, qd, fprm, out):
     rho, sigma, vbat, tmax = fprm[_F_RHO], fprm[_F_SIGMA], fprm[_F_VBAT], fprm[_F_TMAX]
+    eta = fprm[_F_ETA]
     for i in range(12):
         t = min(max(tau_cmd[i], (-vbat - sigma * qd[i]) / rho), (vbat - sigma * qd[i]) / rho)
-        out[i] = min(max(t, -tmax), tmax)
+        t = min(max(t, -tmax), tmax)
+        out[i] = eta * t if t * qd[i] > 0.0 else t  # gear losses while driving
 
 
 @numba.njit(cache=True)

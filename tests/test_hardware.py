@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, hardware, ilc, mocap, sim, to, trial
+from jumpilc_core import cli, hardware, ilc, mocap, sim, surrogate, to, trial
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -63,7 +63,7 @@ def test_loop_closes_through_files_only(tmp_path, capsys):
     (run / "forces" / "u_003.npy").unlink()
     assert hardware.pending_trial(run) is None
     with pytest.raises(RuntimeError, match="no pending"):
-        hardware.surrogate_run_trial(run, hardware.Surrogate.ideal())
+        hardware.surrogate_run_trial(run, surrogate.level("ideal"))
     take2 = run / "incoming" / "trial_002_take.csv"
     robot2 = run / "incoming" / "trial_002_robot.csv"
     before = (run / "trials" / "trial_002.npz").read_bytes()

@@ -88,16 +88,23 @@ def test_quick_table1_rows_are_the_learners_own_numbers(quick_runs):
     import csv
 
     rows = list(csv.DictReader((quick_runs / "figures" / "table1.csv").open()))
-    assert len(rows) == 24 and [r["source"] for r in rows[:2]] == ["paper", "ours (MuJoCo sim)"]
+    from jumpilc_core.report import GAP_SOURCE
+
+    # 3 cases x (3 paper rows + 3 ours + 2 paper's QP as written + 3 with the paper gap)
+    assert len(rows) == 33 and [r["source"] for r in rows[:3]] == ["paper", "ours (MuJoCo sim)", GAP_SOURCE]
     results = [r for nb in ("02_ground_uncertainty", "03_unknown_payload")
                for r in json.loads((quick_runs / "results" / f"{nb}.json").read_text())["table1"]]
-    assert len(results) == 15  # 3 cases x (the paper's 3 methods + the 2 QP learners with the paper's QP as written)
+    # 3 cases x (the paper's 3 methods + the 2 QP learners with the paper's QP as written); quick: the proposed
+    # ILC alone with the paper gap
+    assert len(results) == 18 and sum(r["gap"] == "paper" for r in results) == 3
     literal = " (paper's QP as written)"
     for r in results:
         summary = json.loads((Path(r["folder"]) / "summary.json").read_text())
         t1 = summary["trials"][0]
         method, source = ((r["method"].removesuffix(literal), "ours, paper's QP as written (sim)")
                           if r["method"].endswith(literal) else (r["method"], "ours (MuJoCo sim)"))
+        if r["gap"] == "paper":
+            source = GAP_SOURCE
         assert summary["paper_literal"] == r["method"].endswith(literal)
         mine = next(x for x in rows if x["case"] == r["case"] and x["method"] == method and x["source"] == source)
         got = [float(v) for v in mine["trial 1"].split(",")]
@@ -111,16 +118,17 @@ def test_quick_table2_and_comparison_name_their_sources(quick_runs):
     sim = json.loads((quick_runs / "results" / "05_simple_to_hard.json").read_text())["table2"]
     assert [r["task"] for r in sim] == ["box (50, 20) cm"]  # quick: one task, 2 trials, both starts
     ours = [str(sim[0][k]) if sim[0][k] else "not in 2" for k in ("ours_from_scratch", "ours_from_skill")]
-    # paper 19 / 9; the surrogate (notebook 06 quick) ran forward 50 cm only
+    # paper 19 / 9; the surrogate (notebook 06 quick) ran forward 50 cm only, on the paper level only
     qp = [json.loads((Path(sim[0][k]["folder"]) / "summary.json").read_text())["qp_status_counts"]
           for k in ("from_scratch", "from_skill")]
     plain = [f"{sum(c.values()) - c.get('solved', 0)}/{sum(c.values())}" if c else "—" for c in qp]
-    assert (f"| box (50, 20) cm | Exp | 19 | {ours[0]} | not run | 9 | {ours[1]} | not run | "
-            f"sim {plain[0]}, {plain[1]}; surrogate —, — |") in md
-    assert "| box (60, 30) cm | Sim | 18 | not run | — | 4 | not run | — | sim —, — |" in md
+    assert (f"| box (50, 20) cm | Exp | 19 | {ours[0]} | not run | not run | 9 | {ours[1]} | not run | not run | "
+            f"sim {plain[0]}, {plain[1]} |") in md
+    assert "| box (60, 30) cm | Sim | 18 | not run | — | — | 4 | not run | — | — | sim —, — |" in md
+    assert "| forward 50 cm | Exp | 15 | not run | not run | not run | 3 | not run | not run |" in md
     assert "surrogate" in md and "simulation" in md
     tex = (quick_runs / "figures" / "table2.tex").read_text()
-    assert r"\toprule" in tex and r"\bottomrule" in tex and r"\multicolumn{3}{c}{from scratch}" in tex
+    assert r"\toprule" in tex and r"\bottomrule" in tex and r"\multicolumn{4}{c}{from scratch}" in tex
     pvo = (quick_runs / "figures" / "paper_vs_ours.md").read_text()
     assert "All our numbers are simulation" in pvo and "SRB-MPC reaches" in pvo
     mpc = json.loads((quick_runs / "results" / "04_mpc_vs_ilc.json").read_text())["mpc"]
@@ -142,9 +150,16 @@ def test_manifest_names_notebook_parameters_and_code_for_every_figure(quick_runs
 
 def test_hardware_notebook_labels_surrogate_results(quick_runs):
     res = json.loads((quick_runs / "results" / "06_hardware_logs.json").read_text())
-    rows = res["table2_exp"]
+    rows = res["table2_exp_paper"]  # quick: the paper level only
     assert rows[0]["plant"] == "surrogate (simulation)" and rows[0]["from_skill"]["trials"] == 2
-    assert res["story"]["surrogate"]["plant"] == "surrogate (simulation)"
+    assert res["story_paper"]["surrogate"]["plant"] == "surrogate (simulation)"
+    src = res["gap_sources"]  # each physical source of the paper level alone, then all
+    assert src[0]["source"] == "none (the model)" and src[-1]["source"] == "all (paper)"
+    assert {r["source"] for r in src[1:-1]} >= {"gear_efficiency", "motor_torque_scale", "battery_voltage_v"}
+    md = (quick_runs / "figures" / "surrogate_sources.md").read_text()
+    assert "| gear_efficiency | 0.75 |" in md and "19 cm" in md
+    detail = (quick_runs / "figures" / "table2_detail.md").read_text()
+    assert "position only (x, z)" in detail and "first trial on the box" in detail
 
 
 def test_quick_generalisation_map_and_its_envelope(quick_runs):

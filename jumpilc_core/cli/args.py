@@ -149,11 +149,6 @@ def add_trial_cap_arg(p: argparse.ArgumentParser, what: str = "trial cap") -> No
     p.add_argument("--max-trials", type=COUNT, default=20, metavar="N", help=f"{what} (default: %(default)s)")
 
 
-def add_seed_arg(p: argparse.ArgumentParser) -> None:
-    """``--seed`` of the surrogate's MoCap noise (an integer >= 0, default 0)."""
-    p.add_argument("--seed", type=SEED, default=0, help="MoCap noise seed (default: %(default)s)")
-
-
 def add_motive_axes_args(p: argparse.ArgumentParser) -> None:
     """How a Motive take is oriented: ``--up-axis`` and ``--forward-axis``."""
     p.add_argument("--up-axis", choices=("y", "z"), default="y",

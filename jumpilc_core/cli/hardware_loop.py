@@ -10,8 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .args import (FINITE, NONNEGATIVE, add_motive_axes_args, add_out_arg, add_seed_arg, add_start_args,
-                   add_target_args, add_trial_cap_arg)
+from .args import (FINITE, NONNEGATIVE, SEED, add_motive_axes_args, add_out_arg, add_start_args, add_target_args,
+                   add_trial_cap_arg)
 from .output import print_json, rnd
 
 
@@ -117,24 +117,42 @@ def run_hw(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------- surrogate
+LEVEL_NAMES = ("mild", "paper", "ideal")  # jumpilc_core.surrogate.LEVELS (checked by a test; --help stays fast)
+
+
+def _add_spec_args(p: argparse.ArgumentParser) -> None:
+    """Which surrogate plays the robot: ``--surrogate LEVEL|SPEC.json`` (or ``--ideal``), and ``--seed``."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--surrogate", default="mild", metavar="LEVEL|SPEC.json",
+                   help=f"a built-in level ({', '.join(LEVEL_NAMES)}) or a spec file from `jumpilc surrogate spec` "
+                        "(default: %(default)s)")
+    g.add_argument("--ideal", action="store_true",
+                   help="the nominal robot on hard ground with clean MoCap (same as --surrogate ideal)")
+    p.add_argument("--seed", type=SEED, default=None,
+                   help="MoCap noise seed; trial k uses seed + k (default: the spec's seed)")
+
+
 def build_surrogate(p: argparse.ArgumentParser) -> None:
-    """Arguments of ``jumpilc surrogate``: the ``run-trial`` and ``loop`` sub-commands."""
-    sub = p.add_subparsers(dest="surrogate_command", required=True, metavar="{run-trial,loop}")
+    """Arguments of ``jumpilc surrogate``: the ``spec``, ``run-trial`` and ``loop`` sub-commands."""
+    sub = p.add_subparsers(dest="surrogate_command", required=True, metavar="{spec,run-trial,loop}")
+    sp = sub.add_parser("spec", help="write a built-in surrogate spec (JSON, SI units)",
+                        description="Write a built-in surrogate spec as JSON (SI units): mild (issue 6's surrogate), "
+                                    "paper (a hardware-sized model gap from named physical sources) or ideal (the "
+                                    "nominal model). Edit it and pass it to run-trial or loop with --surrogate.")
+    sp.add_argument("--level", choices=LEVEL_NAMES, default="mild", help="which spec (default: %(default)s)")
+    add_out_arg(sp, "SPEC.json", "spec file to write (refused if it exists)")
     r = sub.add_parser("run-trial", help="execute a hardware run's pending command in simulation",
                        description="Play the robot: execute HWRUN's pending command on a simulated A1 and write "
                                    "the Motive CSV and robot log it would produce (simulation, not hardware).")
     r.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder")
-    r.add_argument("--ideal", action="store_true",
-                   help="the nominal robot on hard ground with clean MoCap instead of the mis-modelled surrogate")
-    add_seed_arg(r)
+    _add_spec_args(r)
     lp = sub.add_parser("loop", help="alternate surrogate trials and hw next-trial until reached",
                         description="Run a hardware run end to end on the simulated surrogate: execute the pending "
                                     "command, ingest its Motive CSV and robot log, write the next command; repeat "
                                     "until the target is reached or --max-trials trials are ingested (resumable).")
     lp.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder (from jumpilc hw init)")
     add_trial_cap_arg(lp)
-    lp.add_argument("--ideal", action="store_true", help="the nominal robot (see run-trial)")
-    add_seed_arg(lp)
+    _add_spec_args(lp)
 
 
 def _print_surrogate_trial(row: dict) -> None:
@@ -158,13 +176,17 @@ def _run_surrogate_loop(args: argparse.Namespace, sur) -> int:
 
 
 def run_surrogate(args: argparse.Namespace) -> int:
-    """Run the pending trial (or the whole loop) on the simulated surrogate; print the files written."""
-    from .. import hardware
+    """Write a spec, or run the pending trial (or the whole loop) on the simulated surrogate; one JSON line."""
+    from .. import hardware, surrogate
 
-    sur = hardware.Surrogate.ideal() if args.ideal else hardware.Surrogate()
+    if args.surrogate_command == "spec":
+        path = surrogate.save(surrogate.level(args.level), args.out, level_name=args.level)
+        print_json({"spec": str(path), "level": args.level, "source": "simulation (surrogate spec)"})
+        return 0
+    name = "ideal" if args.ideal else args.surrogate
+    sur = surrogate.resolve(name)
     if args.surrogate_command == "loop":
         return _run_surrogate_loop(args, sur)
     take, rlog = hardware.surrogate_run_trial(args.run, sur, seed=args.seed)
-    print_json({"source": "simulation", "surrogate": "ideal" if args.ideal else "mis-modelled", "mocap": str(take),
-                "robot_log": str(rlog)})
+    print_json({"source": "simulation", "surrogate": str(name), "mocap": str(take), "robot_log": str(rlog)})
     return 0

@@ -6,7 +6,9 @@ Design
   by name, converts units and axes to the project's convention, repairs short occlusions and
   returns a :class:`MocapTake` (frozen) on the export's own frame grid (e.g. 120 Hz).
 * :func:`resample` puts a take on a uniform grid (1 kHz by default: positions linear,
-  orientations slerp); :func:`take_velocities` differentiates it (central differences).
+  orientations slerp); :func:`take_velocities` differentiates it (central differences);
+  :func:`filtered_velocities` (what :func:`build_trial_log` uses) is a Savitzky-Golay derivative on
+  the take's own samples (25 ms quadratic, about 40 Hz bandwidth; issue #15).
 * :func:`read_robot_log` parses the robot-side CSV (joints, torques, foot forces; columns below)
   into a :class:`RobotLog`; :func:`align` interpolates it onto the MoCap time line (overlap only).
 * :func:`build_trial_log` builds the same :class:`~jumpilc_core.trial.TrialLog` the simulator
@@ -122,7 +124,7 @@ from .motive import MocapTake, read_take
 from .motive_header import LENGTH_UNITS
 from .robot_log import RobotLog, read_robot_log, write_robot_log
 from .rotations import FORWARD_AXES, ROTATION_ORDERS, UP_AXES, axis_mapping, euler_to_quat, pitch_from_quat
-from .timeline import resample, take_velocities
+from .timeline import filtered_velocities, resample, take_velocities
 from .trial_log import align, build_trial_log, summarize
 from .writer import write_take
 
@@ -131,6 +133,6 @@ __all__ = [
     "MocapTake", "RobotLog", "FlightEvents",
     "GRAVITY", "ROTATION_ORDERS", "LENGTH_UNITS", "UP_AXES", "FORWARD_AXES",
     "euler_to_quat", "pitch_from_quat", "axis_mapping",
-    "read_take", "resample", "take_velocities", "vertical_acceleration", "detect_flight",
+    "read_take", "resample", "take_velocities", "filtered_velocities", "vertical_acceleration", "detect_flight",
     "read_robot_log", "write_robot_log", "align", "build_trial_log", "summarize", "write_take",
 ]

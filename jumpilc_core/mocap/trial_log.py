@@ -11,7 +11,7 @@ from .flight import FlightEvents, detect_flight
 from .motive import MocapTake
 from .robot_log import RobotLog
 from .rotations import pitch_from_quat
-from .timeline import _interp_index, resample, take_velocities
+from .timeline import _interp_index, filtered_velocities, resample
 
 
 def align(take: MocapTake, robot_log: RobotLog, offset_s: float = 0.0) -> tuple[MocapTake, RobotLog]:
@@ -67,7 +67,7 @@ def build_trial_log(take: MocapTake, robot_log: RobotLog | None = None, *, meta:
     if robot_log is not None:
         tk, rl = align(tk, robot_log, offset_s)
     n = len(tk.t)
-    linvel, angvel = take_velocities(tk)
+    linvel, angvel = filtered_velocities(take, tk.t)  # on the take's own samples (module timeline)
     R = trial.quat_to_matrix(tk.quat)
     c = np.array(robot.load_description().links["trunk"].com)
     rc = R @ c
