@@ -39,7 +39,8 @@ def test_our_copy_of_the_papers_numbers_is_verbatim():
 def test_tables_without_results_say_not_run_and_never_show_the_paper_as_ours(tmp_path):
     paths = report.write_all(tmp_path / "none", tmp_path / "fig")
     assert {p.name for p in paths} == {"table1.csv", "table1.md", "table1.tex", "table2.csv", "table2.md",
-                                       "table2.tex", "paper_vs_ours.md", "table1_hard_ground.md", "findings.md"}
+                                       "table2.tex", "table2_detail.md", "paper_vs_ours.md", "table1_hard_ground.md",
+                                       "findings.md"}  # no surrogate_sources.md without its results
     import csv
 
     rows = list(csv.DictReader((tmp_path / "fig" / "table1.csv").open()))
