@@ -240,11 +240,11 @@ def gap_sources(skill: str | Path, level: str = "paper") -> list[dict]:
                 **{k: r[k] for k in ("e_x_cm", "e_z_cm", "e_theta_deg", "bad_landing", "crashed")}}
 
     rows = [row("none (the model)", None, ideal)]
-    for name in (k for k in spec.to_dict() if k in surrogates.PAPER_SOURCES):
-        value = getattr(spec, name)
-        if value != getattr(ideal, name):
-            rows.append(row(name, spec.to_dict()[name], dataclasses.replace(ideal, **{name: value})))
-    rows.append(row(f"all ({level})", None, dataclasses.replace(spec, mocap_noise_pos_m=0.0)))
+    values = spec.to_dict()
+    for name in surrogates.PAPER_SOURCES:
+        if getattr(spec, name) != getattr(ideal, name):
+            rows.append(row(name, values[name], dataclasses.replace(ideal, **{name: getattr(spec, name)})))
+    rows.append(row(f"all ({level})", None, spec))
     return rows
 
 

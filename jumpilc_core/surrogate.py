@@ -73,8 +73,7 @@ class Surrogate:
     @property
     def ground(self) -> sim.Ground:
         """The surrogate's ground."""
-        return dataclasses.replace(sim.Ground(), stiffness=self.ground_k_npm, damping=self.ground_d_nspm,
-                                   friction=self.ground_friction)
+        return sim.Ground(stiffness=self.ground_k_npm, damping=self.ground_d_nspm, friction=self.ground_friction)
 
     def plant_config(self, target) -> sim.PlantConfig:
         """The surrogate's plant for an :class:`jumpilc_core.ilc.Target` (a box under the landing for z > 0)."""
@@ -113,10 +112,9 @@ class Surrogate:
         if missing:
             raise ValueError(f"{where}: missing field(s) {', '.join(missing)} (start from "
                              f"`jumpilc surrogate spec --level mild --out SPEC.json`)")
-        try:
-            for name, value in given.items():
-                _check_value(name, value)
-            return cls(**given | {"trunk_com_shift_m": tuple(float(v) for v in given["trunk_com_shift_m"])})
+        shift = given["trunk_com_shift_m"]
+        try:  # every value is checked by __post_init__
+            return cls(**given | {"trunk_com_shift_m": tuple(shift) if isinstance(shift, list) else shift})
         except ValueError as exc:
             raise ValueError(f"{where}: {exc}") from None
 
@@ -187,9 +185,11 @@ PAPER_SOURCES: dict[str, tuple[object, str]] = {
 LEVELS: dict[str, Surrogate] = {
     "mild": Surrogate(),
     "paper": Surrogate(**{k: v for k, (v, _) in PAPER_SOURCES.items()}),
-    "ideal": Surrogate(1.0, (0.0, 0.0, 0.0), 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, _nominal_voltage(),
-                       sim.Ground.hard().stiffness, sim.Ground.hard().damping, sim.Ground.hard().friction,
-                       240.0, 0.0, 0.0, 0.0, 0),
+    "ideal": Surrogate(trunk_mass_scale=1.0, trunk_com_shift_m=(0.0, 0.0, 0.0), calf_length_delta_m=0.0,
+                       joint_damping_nms=0.0, joint_friction_nm=0.0, latency_s=0.0,
+                       ground_k_npm=sim.Ground.hard().stiffness, ground_d_nspm=sim.Ground.hard().damping,
+                       ground_friction=sim.Ground.hard().friction, mocap_noise_pos_m=0.0, mocap_noise_rot_deg=0.0,
+                       mocap_occlusion_rate=0.0),
 }
 """The built-in specs: ``mild`` (issue #6's surrogate), ``paper`` (a hardware-sized gap), ``ideal`` (the model)."""
 
