@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from . import control, files, ilc, mocap, robot, sim, trial
-from .surrogate import Surrogate  # noqa: F401  (hardware.Surrogate)
+from .surrogate import Surrogate
 
 LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
 

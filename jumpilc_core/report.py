@@ -290,12 +290,13 @@ def _first(rows_errs: list, pred) -> str:
     return next((str(k + 1) for k, e in enumerate(rows_errs) if pred(k, e)), "no")
 
 
-def _detail(task: dict, run: dict | None, plant: str, start: str) -> list:
-    """One row of the Table II detail: full reach, position-only reach, first trial on the box, safety."""
+def _detail(task: dict, run: dict | None, plant: str, start: str, tol_cm: tuple[float, float]) -> list:
+    """One row of the Table II detail: full reach, position-only reach (|e_x|, |e_z| within ``tol_cm``), first
+    trial on the box, safety."""
     if run is None or run.get("errors") is None:
         return [task["task"], start, plant, _count(run, None), "—", "—", "—", "—"]
     errs, box_z = run["errors"], task["z"]
-    pos = _first(errs, lambda k, e: abs(e[0]) <= 1.0 and abs(e[1]) <= 2.0)
+    pos = _first(errs, lambda k, e: abs(e[0]) <= tol_cm[0] and abs(e[1]) <= tol_cm[1])
     if box_z > 0 and run.get("end_z_m"):
         crash = set(run.get("crash_trials") or ())
         on_box = _first(errs, lambda k, e: (run["end_z_m"][k] or 0.0) - box_z >= ON_BOX_CLEARANCE and k + 1 not in crash)
@@ -309,8 +310,11 @@ def _detail(task: dict, run: dict | None, plant: str, start: str) -> list:
 def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Per Table II run: trials to the full target, to the position only (pitch ignored), first on the box, safety."""
     from .experiments import TABLE2_TASKS
+    from .ilc.config import ILCConfig
 
     z_of = {t.name: t.z for t in TABLE2_TASKS}
+    cfg = ILCConfig()  # the learner's own tolerances (the runs use the defaults)
+    tol_cm = (100 * cfg.tol_x, 100 * cfg.tol_z)
     sim, sur = _table2_sources(res)
     header = ["task", "start", "plant", "reached (x, z, θ)", "position only (x, z)", "first trial on the box",
               "bad landings", "crash trials (knee or trunk contact)"]
@@ -321,7 +325,7 @@ def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
             plants = [("simulation", sim.get(p["task"]))]
             if p["tag"] == "Exp":
                 plants += [(f"{lvl} surrogate (simulation)", by.get(p["task"])) for lvl, by in sur.items()]
-            rows += [_detail(task, (r or {}).get(kind), plant, start) for plant, r in plants if r is not None]
+            rows += [_detail(task, (r or {}).get(kind), plant, start, tol_cm) for plant, r in plants if r is not None]
     return header, rows
 
 
