@@ -194,18 +194,20 @@ def surrogate_run(out: str | Path, start: ilc.Start, target: ilc.Target, max_tri
 
 
 def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int = 20,
-                     surrogate: hardware.Surrogate | None = None) -> dict:
+                     surrogate: hardware.Surrogate | None = None, sim_out: str | Path | None = None) -> dict:
     """Forward 40 cm learned in simulation (from its TO reference), then moved to the surrogate (Stage III).
 
-    Writes ``sim_fwd40/`` (simulated learning run), ``skill_sim_fwd40.npz``, ``surrogate_fwd40/``
+    Writes ``sim_fwd40/`` (simulated learning run) and ``skill_sim_fwd40.npz`` into ``sim_out``
+    (default ``out``; several surrogate levels can share one simulated run), ``surrogate_fwd40/``
     (hardware-path run on the surrogate) and ``skill_surrogate_fwd40.npz`` (the surrogate-learned
-    40 cm jump, the start of :func:`table2_exp`). Returns {"simulation": row, "surrogate": row}.
+    40 cm jump, the start of :func:`table2_exp`) into ``out``. Returns {"simulation": row, "surrogate": row}.
     """
     out = Path(out)
+    sim_out = out if sim_out is None else Path(sim_out)
     target = ilc.Target(0.4)
-    sim = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, out / "sim_fwd40",
+    sim = ilc.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, sim_out / "sim_fwd40",
                     max_trials=sim_max_trials, on_trial=_trial_line("sim_fwd40"))
-    skill = ilc.export_skill(out / "sim_fwd40", out / "skill_sim_fwd40.npz")
+    skill = ilc.export_skill(sim_out / "sim_fwd40", sim_out / "skill_sim_fwd40.npz")
     hw = surrogate_run(out / "surrogate_fwd40", ilc.Start.from_skill(skill), target, max_trials, surrogate)
     if hw["trials"]:
         ilc.export_skill(out / "surrogate_fwd40", out / "skill_surrogate_fwd40.npz")
