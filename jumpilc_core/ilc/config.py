@@ -57,6 +57,14 @@ class ILCConfig:
     relax_band: bool = True  # band rows u_k itself breaks at trial k's speeds may stay as far outside (solve)
     fallback_solver: bool = True  # a stalled solver: the other one, once (solve)
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
+    # Two additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
+    safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
+    safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
+    safeguard_min_scale: float = 0.125  # the shortest retried step
+    history_trials: int = 0  # W > 0: Stage III corrects the SRB final sensitivity from the last W updates (.sensitivity)
+    history_ridge: float = 10.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
+    history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm)
+    history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
 
     def stage(self, k: int) -> int:
         """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""
@@ -74,12 +82,13 @@ class ILCConfig:
         """This config with every addition to the paper's QP switched off, and the paper's Q^u = 1e-5.
 
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
-        flight model after an early touch-down, the moved target's velocity, the band relaxation and
-        both solver fallbacks. Where that QP is infeasible or unsolved, the run says so and stops.
+        flight model after an early touch-down, the moved target's velocity, the band relaxation,
+        both solver fallbacks, the safeguarded step and the history-corrected sensitivity (both off by default). Where that QP is infeasible or unsolved, the run says so and stops.
         """
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
-                                   relax_band=False, fallback_solver=False, accept_almost_solved=False)
+                                   relax_band=False, fallback_solver=False, accept_almost_solved=False,
+                                   safeguard=False, history_trials=0)
 
     @property
     def is_paper_literal(self) -> bool:
@@ -106,7 +115,8 @@ class ILCConfig:
 
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
-             "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved")
+             "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved", "safeguard",
+             "history_trials")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 

@@ -238,15 +238,24 @@ def _inequalities(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILC
 
 def build_problem(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                   cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
-                  name: str = "this trial") -> QPProblem:
-    """The QP of the update after trial k (its log, its force profile ``u_k``) for ``stage``."""
+                  name: str = "this trial", error_scale: float = 1.0,
+                  final_error: np.ndarray | None = None) -> QPProblem:
+    """The QP of the update after trial k (its log, its force profile ``u_k``) for ``stage``.
+
+    The cost asks for ``error_scale`` times the measured errors (a shorter step), with the position
+    errors at N replaced by ``final_error`` (3,) if given (:mod:`jumpilc_core.ilc.sensitivity`);
+    ``errors`` keeps the measured ones.
+    """
     n, n_c, dt = sched.n, sched.n_c, sched.dt
     e = learning_errors(log, body_ref, n, cfg.ballistic_after_touchdown)
     B = srb.input_matrices(log, n_c, model, dt, params)
     win = sched.window(stage)
     lay = Layout.of(sched, _chain_start(sched, win, cfg))
     Aeq, beq = _dynamics(B, lay, sched.stance_mask(), dt)
-    P, qvec = _cost(e, win, lay, cfg, dt)
+    ec = e.copy()
+    if final_error is not None:
+        ec[n, :3] = final_error
+    P, qvec = _cost(error_scale * ec, win, lay, cfg, dt)
     uk = np.asarray(u_k, float).reshape(n_c, 4)
     G, h, lb, ub, families, meta = _inequalities(log, uk, sched, cfg, lay, params)
     if np.any(lb > ub + 1e-12):

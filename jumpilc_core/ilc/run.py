@@ -21,7 +21,9 @@ import numpy as np
 
 from .. import control, files, robot, srb, trial
 from .config import ILCConfig, ILCError, Schedule
-from .error_signal import body_errors
+from . import sensitivity
+from .error_signal import body_errors, learning_errors
+from .safeguard import choose_step
 from .runfolder import command_path, load_command, load_reports, save_command, trial_path
 from .start import Start, Target
 from .update import next_command
@@ -128,20 +130,35 @@ def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource)
     return log
 
 
-def _update(out: Path, k: int, log: trial.TrialLog, cmd: control.JumpCommand, setup: RunSetup, reports: dict,
+def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports: dict,
             source: TrialSource, sched: Schedule, body_target: np.ndarray, model: srb.SRBParams) -> dict:
-    """The update after trial k: read back if command k+1 and its report exist, else computed and written."""
+    """The update after trial k: read back if command k+1 and its report exist, else computed and written.
+
+    ``logs``, ``cmds``: trial j -> its log and command, j = 1..k. The QP steps from trial k, or with
+    ``cfg.safeguard`` from the trial :func:`jumpilc_core.ilc.safeguard.choose_step` picks.
+    """
     from .. import baselines
 
     if command_path(out, k + 1).exists() and str(k) in reports:
         return reports[str(k)]
     model_params = robot.RobotParams.default()  # the learner's model: the nominal robot
     if setup.method == "pd-ilc":
-        tau, report = baselines.pd_ilc_update(log, cmd, sched.n, setup.pd_config, model_params)
-        nxt = cmd.with_tau_j(tau, trial=k + 1)
+        tau, report = baselines.pd_ilc_update(logs[k], cmds[k], sched.n, setup.pd_config, model_params)
+        nxt = cmds[k].with_tau_j(tau, trial=k + 1)
     else:
-        nxt, report = next_command(log, cmd, body_target, sched, setup.cfg.stage(k), setup.cfg, model, model_params,
-                                   trial_index=k)
+        cfg = setup.cfg
+        b, scale = choose_step(k, logs, reports, body_target, sched, cfg) if cfg.safeguard else (k, 1.0)
+        final, extra = None, {}
+        if cfg.history_trials and cfg.stage(k) == 3:
+            pred, meas = sensitivity.history_pairs(k, logs, reports, body_target, sched, cfg)
+            if len(pred):
+                m = sensitivity.estimate_map(pred, meas, cfg.history_ridge, cfg.history_diagonal)
+                e_n = learning_errors(logs[b], body_target, sched.n, cfg.ballistic_after_touchdown)[sched.n]
+                final = sensitivity.corrected_final_error(e_n, m, cfg)
+                extra = {"sensitivity_map": m.tolist(), "history_pairs": len(pred), "asked_final_error": final.tolist()}
+        nxt, report = next_command(logs[b], cmds[b], body_target, sched, cfg.stage(k), cfg, model,
+                                   model_params, trial_index=k, step_scale=scale, final_error=final)
+        report.update(extra, **({"step_from": b} if cfg.safeguard else {}))
     save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
     reports[str(k)] = report
     files.atomic_write_json(out / "updates.json", reports)
@@ -174,24 +191,28 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
     model = srb.SRBParams.from_robot(start.command.q_ref[0], robot.RobotParams.default())
     reports = load_reports(out)
     rows: list[dict] = []
+    logs, cmds = {}, {}
     reached_at = stopped = None
     for k in range(1, max_trials + 1):
-        cmd = load_command(out, k)
+        cmd = cmds[k] = load_command(out, k)
         log = _trial_log(out, k, cmd, source)
         if log is None:
             break
+        logs[k] = log
         row = _row(k, log, cmd, setup, body_target, sched)
         done = reached(row, cfg)
         if reached_at is None and done:
             reached_at = k
         if (not done or not stop_when_reached) and (k < max_trials or update_after_last):
             try:
-                report = _update(out, k, log, cmd, setup, reports, source, sched, body_target, model)
+                report = _update(out, k, logs, cmds, setup, reports, source, sched, body_target, model)
             except ILCError as exc:  # the update after trial k failed: the run says so and stops here
                 stopped = {"after_trial": k, "reason": str(exc)}
                 report = {"qp_solve_s": None, "qp_status": "failed"}
             row["qp_solve_s"] = report["qp_solve_s"]
             row["qp_status"] = report.get("qp_status")
+            if "step_from" in report:
+                row["step_from"], row["step_scale"] = report["step_from"], report.get("step_scale")
         rows.append(row)
         if on_trial is not None:
             on_trial(row)

@@ -24,11 +24,20 @@ from .solve import solve
 
 def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
-               trial_index: int | None = None) -> tuple[np.ndarray, dict]:
-    """One learning step: the next force profile u_{k+1} (n_c, 4) and a report (errors, solve time, checks)."""
+               trial_index: int | None = None, step_scale: float = 1.0,
+               final_error: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
+    """One learning step: the next force profile u_{k+1} (n_c, 4) and a report (errors, solve time, checks).
+
+    ``step_scale`` (0, 1]: the QP is asked to remove that share of the trial's errors (its cost is built
+    from ``step_scale`` e_k; :mod:`jumpilc_core.ilc.safeguard`), so a shorter step is still the
+    solution of a QP under every constraint and checked as any other; 1 is the paper's update.
+    """
     name = f"trial {trial_index}" if trial_index is not None else "this trial"
     t0 = time.perf_counter()
-    problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name)
+    if not 0.0 < step_scale <= 1.0:
+        raise ValueError(f"{name}: step_scale must be in (0, 1], got {step_scale!r}")
+    problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name, error_scale=step_scale,
+                            final_error=final_error)
     build_s = time.perf_counter() - t0
     out = solve(problem, cfg, name)
     lay, n, n_c, dt = problem.layout, sched.n, sched.n_c, sched.dt
@@ -47,7 +56,8 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "qp_check_s": check_s,
               "n_variables": int(lay.nu + lay.nx), "n_input_variables": int(lay.nu), "checks": checks,
               "band_rows_relaxed": out.n_relaxed, "predicted_final_error": (dxn - problem.errors[n]).tolist(),
-              "solver": out.solver, "qp_status": out.status,
+              "predicted_final_change": dxn.tolist(),
+              "solver": out.solver, "qp_status": out.status, "step_scale": step_scale,
               "qp_iterations": list(out.iterations)}
     return u_next, report
 
@@ -112,10 +122,16 @@ def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule,
 
 def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
                  stage: int, cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
-                 trial_index: int | None = None) -> tuple[control.JumpCommand, dict]:
-    """Trial k+1's command from trial k's log and command: the QP's force profile (and joint reference)."""
+                 trial_index: int | None = None, step_scale: float = 1.0,
+                 final_error: np.ndarray | None = None) -> tuple[control.JumpCommand, dict]:
+    """The next trial's command from one trial's log and command: the QP's force profile (and joint reference).
+
+    ``trial_index``: the trial after which the update is made (the command is for the one after it);
+    ``step_scale`` as in :func:`ilc_update`.
+    """
     u_k = np.asarray(command.u, float)[: sched.n_c]
-    u_next, report = ilc_update(log, u_k, body_ref, sched, stage, cfg, model, params, trial_index)
+    u_next, report = ilc_update(log, u_k, body_ref, sched, stage, cfg, model, params, trial_index, step_scale,
+                                final_error)
     nxt = command.with_u(u_next, trial=None if trial_index is None else trial_index + 1)
     if cfg.follow_reference:
         dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s)

@@ -1,0 +1,87 @@
+"""Learner additions tried for issue 15 on the tuning set, nominal plant and ``paper`` gap (simulation state).
+
+Each variant of :class:`jumpilc_core.ilc.ILCConfig` learns the two tuning references (forward
+55 cm and box (45, 15) cm; :data:`jumpilc_core.tuning.TUNING_REFERENCES`, disjoint from every table
+task) from scratch (three stages) and from the learned forward 40 cm jump (Stage III), on the
+nominal plant and on the same plant with the ``paper`` surrogate's robot-side sources and ground
+(:meth:`jumpilc_core.surrogate.Surrogate.plant_config`; simulation state, no MoCap), 20 trials
+each. Per run: the trial that reached the target and the number of unsafe (bad-landing or crash)
+trials; per variant the tuning cost (:func:`jumpilc_core.tuning.run_cost`: trials to the target,
+25 when not reached, plus 3 per unsafe trial). A variant is adopted only if it lowers the cost and
+makes no run worse.
+
+What it showed (2026-12-18, 55 s for all six variants on 2 cores; cost, lower is better):
+
+* the code's learner: 272;
+* ``safeguard`` (ratio 1.5, shortest step 1/8): 335 -- slower on the nominal plant (forward 55 cm
+  from scratch 9 -> 13 trials, from the 40 cm jump 7 -> 11; box (45, 15) cm from scratch 8 -> 12,
+  from the jump 6 -> not reached); on the surrogate forward 55 cm from the jump had no unsafe trial
+  (was 2) but was still not reached, and box (45, 15) cm from it 14 -> not reached: retried steps
+  down to 1/8 of the length gave the same bad landing, the plant's answer there is not smooth;
+* ``history_trials`` 5, ridge 1, gain cap 4: 329 -- the fitted 3x3 map swung (pitch gains of -4 to
+  +6.5 after a few pairs) and asked for pitch changes of 200 deg: bad landings on the surrogate;
+* ``history_trials`` 5, ridge 10, gain cap 2: 268 -- box from the 40 cm jump 6 -> 4 on the nominal
+  plant, but forward 55 from it 7 -> 9 and box (45, 15) on the surrogate 14 -> not reached;
+* the same, diagonal map only: 313; ridge 3, diagonal: 303.
+
+None was adopted (each makes some run worse); both stay switchable, off by default.
+
+    .venv/bin/python bench/learner_variants.py [--out build/bench/learner_variants] [--variants base,safeguard]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+
+from jumpilc_core import experiments, ilc, surrogate, tuning
+
+VARIANTS = {
+    "base": {},
+    "safeguard": {"safeguard": True},
+    "history_r1": {"history_trials": 5, "history_ridge": 1.0, "history_max_gain": 4.0},
+    "history_r10": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 2.0},
+    "history_r10_diag": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 2.0, "history_diagonal": True},
+    "history_r3_diag": {"history_trials": 5, "history_ridge": 3.0, "history_max_gain": 2.0, "history_diagonal": True},
+}
+MAX_TRIALS = 20
+
+
+def _job(args) -> dict:
+    out, variant, task, kind, plant = args
+    x, z = tuning.TUNING_REFERENCES[task]
+    target = ilc.Target(x, z)
+    if kind == "scratch":
+        start, stages = ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz"), "three"
+    else:
+        start, stages = ilc.Start.from_skill(experiments.cached_skill("fwd40")), "goal"
+    cfg = dataclasses.replace(ilc.ILCConfig(stages=stages), **VARIANTS[variant])
+    pc = surrogate.level("paper").plant_config(target) if plant == "paper" else ilc.plant_for(target)
+    s = ilc.learn(start, target, Path(out) / variant / f"{task}_{kind}_{plant}", pc, cfg, max_trials=MAX_TRIALS)
+    unsafe = sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"])
+    return {"variant": variant, "task": task, "start": kind, "plant": plant, "reached_at": s["reached_at_trial"],
+            "unsafe_trials": unsafe, "cost": tuning.run_cost(s, MAX_TRIALS)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=Path("build/bench/learner_variants"))
+    ap.add_argument("--variants", default=",".join(VARIANTS))
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    experiments.cached_skill("fwd40")  # learned once, before the parallel runs
+    jobs = [(a.out, v, t, k, p) for v in a.variants.split(",") for t in tuning.TUNING_REFERENCES
+            for k in ("scratch", "skill") for p in ("nominal", "paper")]
+    rows = experiments.run_tasks(_job, jobs, a.workers)
+    for v in a.variants.split(","):
+        mine = [r for r in rows if r["variant"] == v]
+        cells = " ".join(f"{r['task']}/{r['start']}/{r['plant']}: {r['reached_at'] or '-'} ({r['unsafe_trials']})"
+                         for r in mine)
+        print(f"{v:18s} cost {sum(r['cost'] for r in mine):4d}  {cells}")
+    (a.out / "rows.json").write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
