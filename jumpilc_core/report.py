@@ -627,7 +627,8 @@ def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) 
 
     hard = [r for r in rows1 if r[0] == "hard ground"]
     out = [files.atomic_write_bytes(fig_dir / "table1_hard_ground.md", _md(h1, hard).encode()),
-           files.atomic_write_bytes(fig_dir / "findings.md", findings.markdown(res, paper).encode())]
+           files.atomic_write_bytes(fig_dir / "findings.md",
+                                    findings.markdown(res, paper, fig_dir / "tuning.json").encode())]
     t = (res.get("00_tuning") or {}).get("tuning")
     if t and not t.get("quick"):  # a smoke run never replaces the study's files
         out.append(files.atomic_write_bytes(fig_dir / "tuning.md", tuning.markdown(t).encode()))

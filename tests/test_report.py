@@ -138,3 +138,19 @@ def test_committed_references_are_current():
         assert to.Reference.load(p).meta["digest"] == meta["digest"]
         assert meta["digest"] == to.reference_digest(task, cfg, robot.RobotParams.default()), \
             f"{p.name} is stale: make references (and commit it)"
+
+
+def test_tuning_choice_is_stated_from_the_saved_study_when_make_figures_did_not_run_it(tmp_path):
+    """A fresh clone's `make figures` does not rerun the 30 min study; findings quote its saved tuning.json."""
+    from jumpilc_core import findings, files
+
+    saved = files.atomic_write_json(tmp_path / "tuning.json", {"chosen": {
+        "ilc": {"qu": 3e-08, "stance_trust": 0.2}, "pd_ilc": {"lp": 20.0, "ld": 0.05},
+        "mpc": {"position_weight": 1000.0, "r": 0.0001}}})
+    (line,) = findings.tuning_claims({}, saved)
+    assert "qu = 3e-08, stance_trust = 0.2" in line and "L_p = 20, L_d = 0.05" in line and "R = 0.0001" in line
+    assert findings.tuning_claims({}) == [] and findings.tuning_claims({}, tmp_path / "absent.json") == []
+    study = {"00_tuning": {"tuning": {"quick": False, "ilc": {"chosen": {"qu": 1e-06}},
+                                      "pd_ilc": {"chosen": {"lp": 5.0, "ld": 0.1}},
+                                      "mpc": {"chosen": {"position_weight": 10.0, "r": 0.01}}}}}
+    assert "qu = 1e-06" in findings.tuning_claims(study, saved)[0]  # this build's study comes first

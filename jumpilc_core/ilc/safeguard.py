@@ -2,8 +2,8 @@
 
 Tried for issue 15 and not adopted (``ILCConfig.safeguard`` is off; ``bench/learner_variants.py``).
 The paper's update always starts from the last trial. When the plant answers a step far from the
-SRB model's prediction (the ``paper`` surrogate: x at 0.15-0.3 of the prediction, pitch after a
-few trials against it; ``bench/ilc_response.py``), the next trial can be much worse, and the update
+SRB model's prediction (the ``paper`` surrogate: pitch at 0.06-0.6 of the predicted move and after
+a few trials against it; ``bench/ilc_response.py``), the next trial can be much worse, and the update
 linearised at it goes on from there: Stage II and III diverged into bad landings and crashes.
 
 With the safeguard on, the update after trial k (in the same stage as the update before it):

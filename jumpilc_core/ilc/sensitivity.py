@@ -9,9 +9,8 @@ answer changes with the operating point.
 
 Each update predicts, through the SRB model, how much its force change moves the body's position
 at t = N (x, z, pitch); the next trial measures how much it did move. On the ``paper`` surrogate
-x moved by 0.15-0.3 of the prediction and
-pitch, after some trials, against it (``bench/ilc_response.py``), so the goal-stage update stalled
-on x and drove pitch away. With ``ILCConfig.history_trials`` = W > 0, the goal-stage update after
+x moved by 0.6-0.9 of the predicted move at first and 0.35-0.55 later, pitch by 0.06-0.6 and after
+some trials against it (``bench/ilc_response.py``), so the goal-stage update drove pitch away. With ``ILCConfig.history_trials`` = W > 0, the goal-stage update after
 trial k
 
 1. collects the last W pairs (predicted change p_j, measured change m_j) of the updates j < k that
