@@ -9,11 +9,13 @@ A hardware run folder (``HWRUN``)::
     forces/u_NNN.npy            the force profile of trial NNN (n_c, 4), N
     trials/trial_NNN.npz        trial NNN's log, built from its Motive CSV and robot log (source "hardware")
     reports/trial_NNN.png       a plot of trial NNN
+    takes.json                  per trial, the content digest and paths of the files it was ingested from
     summary.json                a row per ingested trial (the learner's summary rows), reached_at_trial
 
 ``init`` writes trial 1's command; ``next_trial`` ingests the oldest executed-but-not-ingested
 trial, solves the ILC update from its log only and writes the next command. Nothing is overwritten;
-a killed call is repeated safely (pending updates are completed first). :func:`surrogate_run_trial`
+a killed call is repeated safely (pending updates are completed first), and the same take given
+twice is ingested once (its digest is recorded). :func:`surrogate_run_trial`
 plays the robot: it executes a pending command on a simulated plant and writes the two files a real
 robot and Motive would produce (so the loop can be exercised end to end here; labelled simulation).
 """
@@ -21,6 +23,7 @@ robot and Motive would produce (so the loop can be exercised end to end here; la
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import io
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -132,31 +135,75 @@ def _advance(run: Path, source: MotiveFiles) -> dict:
     return ilc.run_trials(run, setup, source, max_trials=10 ** 6, update_after_last=True)
 
 
+def take_digest(mocap_csv: str | Path, robot_log_csv: str | Path | None) -> str:
+    """Content hash (sha256, 16 hex) of a trial's files: the Motive CSV and the robot log (if any)."""
+    h = hashlib.sha256(Path(mocap_csv).read_bytes())
+    h.update(b"\0" + (Path(robot_log_csv).read_bytes() if robot_log_csv is not None else b""))
+    return h.hexdigest()[:16]
+
+
+def _takes(run: Path) -> dict:
+    """``takes.json``: trial k -> the digest and paths of the files it was (or is being) ingested from."""
+    path = run / "takes.json"
+    return files.read_json(path) if path.exists() else {}
+
+
+def _used_take(run: Path, digest: str, k: int) -> int | None:
+    """The ingested trial that was built from the take with ``digest`` (None: none; k itself is pending)."""
+    for j, rec in _takes(run).items():
+        if rec["digest"] == digest and int(j) != k and ilc.trial_path(run, int(j)).exists():
+            return int(j)
+    return None
+
+
+def _trial_report(run: Path, k: int, stage) -> None:
+    """``reports/trial_NNN.png`` of an ingested trial (written once)."""
+    from . import plots
+
+    path = run / "reports" / f"trial_{k:03d}.png"
+    if not path.exists():  # PNG only: with the PDF the report took 2 s of each 2.5 s call (issue 14)
+        plots.plot_trial(trial.TrialLog.load(ilc.trial_path(run, k)), path,
+                         title=f"hardware trial {k} (stage {stage})", pdf=False)
+
+
 def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path | None, rigid_body: str,
                **read_kw) -> dict:
     """Ingest the pending trial's files, update the force profile, write the next command; return its row.
 
-    Pending updates of earlier trials (a call killed after ingesting) are completed first; an
-    ingested trial is never ingested or overwritten again.
+    Idempotent: the take's content digest (:func:`take_digest`) is recorded in ``takes.json``
+    before the trial is ingested. The take of the last ingested trial again is a no-op (the row
+    comes back with ``"already_ingested": True``; a rerun after success or after a kill); a take
+    of an earlier trial is an error. Pending updates of earlier trials (a call killed after
+    ingesting) are completed first; an ingested trial is never ingested or overwritten again.
     """
-    from . import plots
-
     run = Path(run)
     summary = _advance(run, MotiveFiles(run=str(run)))  # completes any pending update
+    digest = take_digest(mocap_csv, robot_log_csv)
+    k = pending_trial(run)
+    used = _used_take(run, digest, k)
+    last = summary["trials"][-1]["k"] if summary["trials"] else None
+    if used is not None and used == last:
+        row = summary["trials"][-1]
+        _trial_report(run, used, row["stage"])
+        return {**row, "already_ingested": True}
+    if used is not None:
+        raise ValueError(f"{mocap_csv}: this take (digest {digest}) was ingested as trial {used}; the run has "
+                         f"{last} trials and a take is used for one trial only")
     if summary["reached_at_trial"] is not None:
         raise RuntimeError(f"{run}: the target was reached at trial {summary['reached_at_trial']}")
-    k = pending_trial(run)
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
+    takes = _takes(run)
+    takes[str(k)] = {"digest": digest, "mocap": str(mocap_csv),
+                     "robot_log": None if robot_log_csv is None else str(robot_log_csv)}
+    files.atomic_write_json(run / "takes.json", takes, overwrite=True)  # before the log: a kill cannot lose it
     files_k = MotiveFiles(k, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv), rigid_body,
                           dict(read_kw), str(run))
     summary = _advance(run, files_k)
     row = summary["trials"][-1]
     if summary["stopped"]:  # trial k is ingested; its update failed (rerunning next-trial retries it)
         raise ilc.ILCError(f"{run}: trial {k} ingested, but no next command: {summary['stopped']['reason']}")
-    # PNG only: with the PDF the report took 2 s of each 2.5 s call (issue 14), the PNG alone about 1 s
-    plots.plot_trial(trial.TrialLog.load(ilc.trial_path(run, k)), run / "reports" / f"trial_{k:03d}.png",
-                     title=f"hardware trial {k} (stage {row['stage']})", pdf=False)
+    _trial_report(run, k, row["stage"])
     return row
 
 

@@ -67,9 +67,11 @@ def test_loop_closes_through_files_only(tmp_path, capsys):
     take2 = run / "incoming" / "trial_002_take.csv"
     robot2 = run / "incoming" / "trial_002_robot.csv"
     before = (run / "trials" / "trial_002.npz").read_bytes()
-    row3 = hardware.next_trial(run, take2, robot2, "Robot")  # completes trial 2's update, ingests as trial 3
+    row = hardware.next_trial(run, take2, robot2, "Robot")  # the rerun: completes trial 2's update ...
     np.testing.assert_array_equal(np.load(run / "forces" / "u_003.npy"), u3)
-    assert row3["k"] == 3 and (run / "trials" / "trial_002.npz").read_bytes() == before
+    # ... and, the take being trial 2's, ingests nothing more (issue 16: it used to become trial 3)
+    assert row["k"] == 2 and row["already_ingested"] and (run / "trials" / "trial_002.npz").read_bytes() == before
+    assert hardware.pending_trial(run) == 3 and not ilc.trial_path(run, 3).exists()
 
 
 def test_mis_modelled_surrogate_differs_from_the_model():

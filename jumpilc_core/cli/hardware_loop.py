@@ -103,6 +103,9 @@ def _run_hw_next_trial(args: argparse.Namespace) -> int:
 
     row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, up_axis=args.up_axis,
                               forward_axis=args.forward_axis)
+    if row.get("already_ingested"):
+        print(f"{args.mocap}: this take was already ingested as trial {row['k']} of {args.run}; nothing to do",
+              file=sys.stderr)
     k = hardware.pending_trial(args.run)
     print_json({**{key: (rnd(v, 3) if isinstance(v, float) else v) for key, v in row.items()},
                 "next_command": None if k is None else str(args.run / "commands" / f"trial_{k:03d}.csv")})
