@@ -22,11 +22,23 @@ What it showed (2026-12-18, 55 s for all six variants on 2 cores; cost, lower is
   +6.5 after a few pairs) and asked for pitch changes of 200 deg: bad landings on the surrogate;
 * ``history_trials`` 5, ridge 10, gain cap 2: 268 -- box from the 40 cm jump 6 -> 4 on the nominal
   plant, but forward 55 from it 7 -> 9 and box (45, 15) on the surrogate 14 -> not reached;
-* the same, diagonal map only: 313; ridge 3, diagonal: 303.
+* the same, diagonal map only: 313; ridge 3, diagonal: 303;
+* ``goal_gain`` (Stage III asks for g times the errors at N; the QP's own step asks for about half
+  the x error, ``bench/ilc_response.py``): g = 1.5 on all components 261 -- forward 55 cm from the
+  40 cm jump 7 -> 5 and box (45, 15) cm 6 -> 4 on the nominal plant, the box on the surrogate 14 -> 10
+  (unsafe trials 9 -> 4), but forward 55 cm on the surrogate had 6 unsafe trials (was 2); g = 2: 291
+  (forward 55 cm from the jump in 3 trials on the nominal plant, 13 unsafe trials on the surrogate);
+  x only 1.5 / 2 / 3: 272 / 274 / 318; x 2, z 1.5: 288; g = 1.5 with the safeguard 347, with the
+  history map 294. The surrogate's pitch answers against the model after a few trials, and any
+  larger ask drives it further.
 
-None was adopted (each makes some run worse); both stay switchable, off by default.
+None was adopted (each makes some run worse); all stay switchable, off by default. From scratch on
+the surrogate every variant had 14-20 unsafe trials of 20: the TO references' first trial there
+lands with e_theta +56 deg (forward 55 cm) and +82 deg (box (45, 15) cm), from gear efficiency and
+latency together (each alone +11 and +26 deg); a TO solved with the torque limit at 0.75 of the
+model's lands the same (+60 and +72 deg), so an actuator margin alone does not make it executable.
 
-    .venv/bin/python bench/learner_variants.py [--out build/bench/learner_variants] [--variants base,safeguard]
+    .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
 """
 
 from __future__ import annotations
@@ -45,6 +57,15 @@ VARIANTS = {
     "history_r10": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 2.0},
     "history_r10_diag": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 2.0, "history_diagonal": True},
     "history_r3_diag": {"history_trials": 5, "history_ridge": 3.0, "history_max_gain": 2.0, "history_diagonal": True},
+    "goal_gain_1.5": {"goal_gain": (1.5, 1.5, 1.5)},
+    "goal_gain_2": {"goal_gain": (2.0, 2.0, 2.0)},
+    "goal_gain_x1.5": {"goal_gain": (1.5, 1.0, 1.0)},
+    "goal_gain_x2": {"goal_gain": (2.0, 1.0, 1.0)},
+    "goal_gain_x3": {"goal_gain": (3.0, 1.0, 1.0)},
+    "goal_gain_x2_z1.5": {"goal_gain": (2.0, 1.5, 1.0)},
+    "goal_gain_1.5_safeguard": {"goal_gain": (1.5, 1.5, 1.5), "safeguard": True},
+    "goal_gain_1.5_history_r10": {"goal_gain": (1.5, 1.5, 1.5), "history_trials": 5, "history_ridge": 10.0,
+                                  "history_max_gain": 2.0},
 }
 MAX_TRIALS = 20
 
@@ -67,10 +88,12 @@ def _job(args) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=Path, default=Path("build/bench/learner_variants"))
+    ap.add_argument("--out", type=Path, default=None,
+                    help="run folders (default: build/bench/learner_variants/code-<code key>, reused while the code is)")
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
+    a.out = a.out or Path("build/bench/learner_variants") / f"code-{experiments.code_key()}"
     experiments.cached_skill("fwd40")  # learned once, before the parallel runs
     jobs = [(a.out, v, t, k, p) for v in a.variants.split(",") for t in tuning.TUNING_REFERENCES
             for k in ("scratch", "skill") for p in ("nominal", "paper")]

@@ -36,7 +36,10 @@ def test_a_shorter_step_asks_the_qp_for_that_share_of_the_errors(first_trial):
     step1, step2 = np.abs(u1 - u).sum(), np.abs(u2 - u).sum()
     assert 0.3 * step1 < step2 < 0.7 * step1  # about half (the constraints are not all inactive)
     assert r2["step_scale"] == 0.5 and all(v <= cfg.check_tol for v in r2["checks"].values())
-    with pytest.raises(ValueError, match="step_scale must be in"):
+    # a per-component gain (ILCConfig.goal_gain): asking twice the x error moves the predicted x further
+    _, r3 = ilc.ilc_update(log, u, body, sched, 3, cfg, model, step_scale=np.array([2.0, 1, 1, 2, 1, 1]))
+    assert abs(r3["predicted_final_change"][0]) > 1.3 * abs(r1["predicted_final_change"][0])
+    with pytest.raises(ValueError, match="step_scale must be positive numbers"):
         ilc.ilc_update(log, u, body, sched, 3, cfg, model, step_scale=0.0)
 
 
@@ -50,7 +53,7 @@ def test_the_safeguard_retries_a_much_worse_trial_at_half_the_step(monkeypatch):
 
     def step(k):
         b, s = safeguard.choose_step(k, {j: logs[j] for j in range(1, k + 1)}, reports, None, sched, cfg)
-        reports[str(k)] = {"stage": cfg.stage(k), "step_from": b, "step_scale": s}
+        reports[str(k)] = {"stage": cfg.stage(k), "step_from": b, "safeguard_scale": s}
         return b, s
 
     assert step(1) == (1, 1.0)  # the first step: from the last trial
@@ -58,10 +61,10 @@ def test_the_safeguard_retries_a_much_worse_trial_at_half_the_step(monkeypatch):
     assert step(3) == (2, 0.5)  # 9 > 1.5 * 4: back to trial 2, half the step
     assert step(4) == (4, 1.0)  # 5.5 <= 1.5 * 4: accepted (not the best), a full step from it
     assert step(5) == (4, 0.5)  # a bad landing after clean trials is rejected whatever its cost
-    reports["4"]["step_scale"] = 0.125
+    reports["4"]["safeguard_scale"] = 0.125
     assert safeguard.choose_step(5, logs, reports, None, sched, cfg) == (4, cfg.safeguard_min_scale)  # floor
     three = dataclasses.replace(cfg, stages="three")
-    reports["5"] = {"stage": 1, "step_from": 4, "step_scale": 0.5}
+    reports["5"] = {"stage": 1, "step_from": 4, "safeguard_scale": 0.5}
     scores[6] = (False, 99.0)
     logs[6] = 6
     assert safeguard.choose_step(6, logs, reports, None, sched, three) == (6, 1.0)  # a new stage starts afresh

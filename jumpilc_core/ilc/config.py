@@ -57,7 +57,9 @@ class ILCConfig:
     relax_band: bool = True  # band rows u_k itself breaks at trial k's speeds may stay as far outside (solve)
     fallback_solver: bool = True  # a stalled solver: the other one, once (solve)
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
-    # Two additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
+    # Three additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
+    goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.0)  # Stage III asks for this multiple of the errors at N
+                                                            # (x, z, pitch and their rates; a learning gain)
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
@@ -88,7 +90,7 @@ class ILCConfig:
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
-                                   safeguard=False, history_trials=0)
+                                   safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
 
     @property
     def is_paper_literal(self) -> bool:

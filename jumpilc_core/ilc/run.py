@@ -148,6 +148,9 @@ def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports:
     else:
         cfg = setup.cfg
         b, scale = choose_step(k, logs, reports, body_target, sched, cfg) if cfg.safeguard else (k, 1.0)
+        guard = {"step_from": b, "safeguard_scale": scale} if cfg.safeguard else {}
+        if cfg.stage(k) == 3 and any(g != 1.0 for g in cfg.goal_gain):
+            scale = scale * np.tile(np.asarray(cfg.goal_gain, float), 2)  # (x, z, pitch, vx, vz, pitch rate)
         final, extra = None, {}
         if cfg.history_trials and cfg.stage(k) == 3:
             pred, meas = sensitivity.history_pairs(k, logs, reports, body_target, sched, cfg)
@@ -158,7 +161,7 @@ def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports:
                 extra = {"sensitivity_map": m.tolist(), "history_pairs": len(pred), "asked_final_error": final.tolist()}
         nxt, report = next_command(logs[b], cmds[b], body_target, sched, cfg.stage(k), cfg, model,
                                    model_params, trial_index=k, step_scale=scale, final_error=final)
-        report.update(extra, **({"step_from": b} if cfg.safeguard else {}))
+        report.update(extra, **guard)
     save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
     reports[str(k)] = report
     files.atomic_write_json(out / "updates.json", reports)
@@ -212,7 +215,7 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
             row["qp_solve_s"] = report["qp_solve_s"]
             row["qp_status"] = report.get("qp_status")
             if "step_from" in report:
-                row["step_from"], row["step_scale"] = report["step_from"], report.get("step_scale")
+                row["step_from"], row["safeguard_scale"] = report["step_from"], report["safeguard_scale"]
         rows.append(row)
         if on_trial is not None:
             on_trial(row)

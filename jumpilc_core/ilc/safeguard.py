@@ -21,7 +21,7 @@ remove ``scale`` times that trial's errors (:func:`jumpilc_core.ilc.ilc_update`,
 so it is the solution of a QP under every constraint and is checked as any other. (Scaling the
 full step's solution instead is not feasible in general: that trial's own command came from the
 QP at the trial before and need not meet the rows linearised at it; tried, it failed the torque
-and voltage checks.) Reports record ``step_from`` and ``step_scale``.
+and voltage checks.) Reports record ``step_from`` and ``safeguard_scale``.
 
 Measured (tuning set, simulation state; cost 272 -> 335): on the nominal plant a rejected step
 cost trials (forward 55 cm from scratch 9 -> 13 trials, box (45, 15) cm 8 -> 12), and on the
@@ -66,5 +66,5 @@ def choose_step(k: int, logs: dict, reports: dict, body_ref: np.ndarray, sched: 
     unsafe_k, cost_k = scores[k]
     unsafe_b, cost_b = scores[best]
     if (unsafe_k and not unsafe_b) or cost_k > cfg.safeguard_ratio * cost_b:
-        return base, max(0.5 * float(last.get("step_scale", 1.0)), cfg.safeguard_min_scale)
+        return base, max(0.5 * float(last.get("safeguard_scale", 1.0)), cfg.safeguard_min_scale)
     return k, 1.0

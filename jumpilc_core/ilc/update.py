@@ -28,14 +28,14 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
                final_error: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
     """One learning step: the next force profile u_{k+1} (n_c, 4) and a report (errors, solve time, checks).
 
-    ``step_scale`` (0, 1]: the QP is asked to remove that share of the trial's errors (its cost is built
+    ``step_scale`` > 0: the QP is asked to remove that multiple of the trial's errors (its cost is built
     from ``step_scale`` e_k; :mod:`jumpilc_core.ilc.safeguard`), so a shorter step is still the
     solution of a QP under every constraint and checked as any other; 1 is the paper's update.
     """
     name = f"trial {trial_index}" if trial_index is not None else "this trial"
     t0 = time.perf_counter()
-    if not 0.0 < step_scale <= 1.0:
-        raise ValueError(f"{name}: step_scale must be in (0, 1], got {step_scale!r}")
+    if not np.all(np.isfinite(step_scale) & (np.asarray(step_scale) > 0.0)):
+        raise ValueError(f"{name}: step_scale must be positive numbers, got {step_scale!r}")
     problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name, error_scale=step_scale,
                             final_error=final_error)
     build_s = time.perf_counter() - t0
@@ -57,7 +57,8 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
               "n_variables": int(lay.nu + lay.nx), "n_input_variables": int(lay.nu), "checks": checks,
               "band_rows_relaxed": out.n_relaxed, "predicted_final_error": (dxn - problem.errors[n]).tolist(),
               "predicted_final_change": dxn.tolist(),
-              "solver": out.solver, "qp_status": out.status, "step_scale": step_scale,
+              "solver": out.solver, "qp_status": out.status,
+              "step_scale": np.asarray(step_scale, float).tolist(),
               "qp_iterations": list(out.iterations)}
     return u_next, report
 
