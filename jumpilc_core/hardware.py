@@ -109,6 +109,7 @@ class MotiveFiles:
     read_kw: dict = field(default_factory=dict)
     run: str = ""
     name: str = "hardware"
+    offset_s: float | str | None = None  # MoCap minus robot clock: None (checked), "auto" or s (mocap.clock)
 
     def trial(self, k: int, command: control.JumpCommand) -> trial.TrialLog | None:
         """Trial k's log from the files (None for any other trial)."""
@@ -116,7 +117,7 @@ class MotiveFiles:
             return None
         take = mocap.read_take(self.mocap_csv, self.rigid_body, **self.read_kw)
         rlog = mocap.read_robot_log(self.robot_log_csv) if self.robot_log_csv is not None else None
-        log = mocap.build_trial_log(take, rlog, meta={"run": self.run, "trial": k})
+        log = mocap.build_trial_log(take, rlog, meta={"run": self.run, "trial": k}, offset_s=self.offset_s)
         n = ilc.Schedule.of(command).n
         if len(log) < n + 1:
             raise ValueError(f"{self.mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
@@ -167,7 +168,7 @@ def _trial_report(run: Path, k: int, stage) -> None:
 
 
 def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path | None, rigid_body: str,
-               **read_kw) -> dict:
+               offset_s: float | str | None = None, **read_kw) -> dict:
     """Ingest the pending trial's files, update the force profile, write the next command; return its row.
 
     Idempotent: the take's content digest (:func:`take_digest`) is recorded in ``takes.json``
@@ -198,7 +199,7 @@ def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path
                      "robot_log": None if robot_log_csv is None else str(robot_log_csv)}
     files.atomic_write_json(run / "takes.json", takes, overwrite=True)  # before the log: a kill cannot lose it
     files_k = MotiveFiles(k, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv), rigid_body,
-                          dict(read_kw), str(run))
+                          dict(read_kw), str(run), offset_s=offset_s)
     summary = _advance(run, files_k)
     row = summary["trials"][-1]
     if summary["stopped"]:  # trial k is ingested; its update failed (rerunning next-trial retries it)

@@ -172,7 +172,8 @@ def test_number_validator(kwargs, good, bad):
     (["reference", "--x", "0.6", "--out", "r", "--pitch", "nan"], "--pitch", "nan"),
     (["reference", "--x", "0.6", "--out", "r", "--box-height", "-1"], "--box-height", "-1"),
     ([*INGEST, "--offset-ms", "nan"], "--offset-ms", "nan"),
-    ([*INGEST, "--marker-to-com", "0", "inf", "0"], "--marker-to-com", "inf"),
+    ([*INGEST, "--marker-to-com", "0", "inf", "0"], "--marker-to-com/--marker-offset", "inf"),
+    ([*INGEST, "--marker-offset", "0", "0", "nan"], "--marker-to-com/--marker-offset", "nan"),
     ([*MPC, "--period-ms", "inf"], "--period-ms", "inf"),
 ])
 def test_invalid_numbers_exit_2_naming_option_and_value(argv, option, value, tmp_path, capsys, monkeypatch):

@@ -156,3 +156,39 @@ def add_motive_axes_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--forward-axis", default="+x", metavar="AXIS",
                    help="Motive axis the robot faces: +x, -x, +z, -z (Y-up) or +x, -x, +y, -y (Z-up); "
                         "write a negative one as --forward-axis=-x (default: %(default)s)")
+
+
+def offset_ms(text: str) -> float | str:
+    """``--offset-ms``: "auto" or a finite number of milliseconds."""
+    if text.strip().lower() == "auto":
+        return "auto"
+    return FINITE(text)
+
+
+def add_take_options(p: argparse.ArgumentParser) -> None:
+    """How a take and a robot log are read and aligned: axes, gaps, clock offset, marker offset, origin."""
+    add_motive_axes_args(p)
+    p.add_argument("--max-gap-ms", type=NONNEGATIVE, default=50.0, metavar="MS",
+                   help="longest occlusion interpolated, in milliseconds (default: %(default)s ms)")
+    p.add_argument("--offset-ms", type=offset_ms, default=None, metavar="MS|auto",
+                   help="MoCap time minus robot-log time, in milliseconds, or 'auto' to take the offset found from "
+                        "the data (the rear legs' kinematics against the MoCap height during stance). Default: "
+                        "the clocks are taken as one and checked; a found offset beyond 25 ms is an error")
+    p.add_argument("--marker-to-com", "--marker-offset", dest="marker_to_com", type=FINITE, nargs=3,
+                   default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
+                   help="rigid-body pivot (trunk marker) to trunk CoM offset in metres, body frame x forward, y left, "
+                        "z up (default: 0 0 0 m)")
+    p.add_argument("--origin", choices=("none", "first", "first_xy"), default="none",
+                   help="ground origin subtracted from positions: none, the first frame's position, or its "
+                        "horizontal part (default: %(default)s)")
+
+
+def take_read_options(args: argparse.Namespace) -> dict:
+    """The keyword arguments of :func:`jumpilc_core.mocap.read_take` from :func:`add_take_options`' arguments."""
+    return {"up_axis": args.up_axis, "forward_axis": args.forward_axis, "max_gap_s": args.max_gap_ms / 1000.0,
+            "marker_to_com": tuple(args.marker_to_com), "origin": None if args.origin == "none" else args.origin}
+
+
+def offset_seconds(args: argparse.Namespace) -> float | str | None:
+    """``--offset-ms`` as :func:`jumpilc_core.mocap.build_trial_log` takes it: None, "auto" or seconds."""
+    return args.offset_ms if args.offset_ms in (None, "auto") else args.offset_ms / 1000.0

@@ -10,8 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from .args import (FINITE, NONNEGATIVE, SEED, add_motive_axes_args, add_out_arg, add_start_args, add_target_args,
-                   add_trial_cap_arg)
+from .args import (SEED, add_out_arg, add_start_args, add_take_options, add_target_args, add_trial_cap_arg,
+                   offset_seconds, take_read_options)
 from .output import print_json, rnd
 
 
@@ -23,17 +23,7 @@ def build_ingest(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot-log", type=Path, metavar="LOG.csv",
                    help="robot-side log CSV (time, q_/qd_/tau_<JOINT>, optional foot_force_<LEG>_z; "
                         "see jumpilc_core.mocap); without it joints and torques are zeros")
-    add_motive_axes_args(p)
-    p.add_argument("--max-gap-ms", type=NONNEGATIVE, default=50.0, metavar="MS",
-                   help="longest occlusion interpolated, in milliseconds (default: %(default)s ms)")
-    p.add_argument("--offset-ms", type=FINITE, default=0.0, metavar="MS",
-                   help="MoCap time minus robot-log time, in milliseconds (default: %(default)s ms)")
-    p.add_argument("--marker-to-com", type=FINITE, nargs=3, default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
-                   help="rigid-body pivot to trunk CoM offset in metres, body frame x forward, y left, z up "
-                        "(default: 0 0 0 m)")
-    p.add_argument("--origin", choices=("none", "first", "first_xy"), default="none",
-                   help="ground origin subtracted from positions: none, the first frame's position, or its "
-                        "horizontal part (default: %(default)s)")
+    add_take_options(p)
     add_out_arg(p, "TRIAL.npz", "trial log to write (.npz)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
 
@@ -45,12 +35,9 @@ def run_ingest(args: argparse.Namespace) -> int:
     out: Path = args.out
     if out.exists() and not args.overwrite:
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
-    take = mocap.read_take(args.mocap, args.rigid_body, up_axis=args.up_axis, forward_axis=args.forward_axis,
-                           max_gap_s=args.max_gap_ms / 1000.0, marker_to_com=tuple(args.marker_to_com),
-                           origin=None if args.origin == "none" else args.origin)
+    take = mocap.read_take(args.mocap, args.rigid_body, **take_read_options(args))
     robot_log = mocap.read_robot_log(args.robot_log) if args.robot_log else None
-    log = mocap.build_trial_log(take, robot_log, offset_s=args.offset_ms / 1000.0,
-                                meta={"cli": "jumpilc ingest"})
+    log = mocap.build_trial_log(take, robot_log, offset_s=offset_seconds(args), meta={"cli": "jumpilc ingest"})
     log.save(out, overwrite=args.overwrite)
     s = mocap.summarize(take, log)
     summary = {"source": "hardware", "frames": s["frames"], "dropped_frames": s["dropped_frames"],
@@ -59,7 +46,7 @@ def run_ingest(args: argparse.Namespace) -> int:
                "dz_m": rnd(s["dz_m"], 4) + 0.0, "pitch_deg": rnd(s["pitch_deg"], 2) + 0.0,
                "takeoff_s": rnd(s["takeoff_s"]), "touchdown_s": rnd(s["touchdown_s"]),
                "samples": len(log), "robot_log": None if robot_log is None else str(args.robot_log),
-               "out": str(out)}
+               "clock": log.meta.get("clock"), "out": str(out)}
     print_json(summary)
     return 0
 
@@ -80,7 +67,7 @@ def build_hw(p: argparse.ArgumentParser) -> None:
     n.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv", help="Motive CSV export of the trial")
     n.add_argument("--robot-log", type=Path, default=None, metavar="LOG.csv", help="robot-side log CSV")
     n.add_argument("--rigid-body", default="Robot", metavar="NAME", help="rigid body name (default: %(default)s)")
-    add_motive_axes_args(n)
+    add_take_options(n)
 
 
 def _run_hw_init(args: argparse.Namespace) -> int:
@@ -101,8 +88,8 @@ def _run_hw_next_trial(args: argparse.Namespace) -> int:
     """``jumpilc hw next-trial``: ingest the pending trial, write the next command; one JSON line."""
     from .. import hardware
 
-    row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, up_axis=args.up_axis,
-                              forward_axis=args.forward_axis)
+    row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, offset_s=offset_seconds(args),
+                              **take_read_options(args))
     if row.get("already_ingested"):
         print(f"{args.mocap}: this take was already ingested as trial {row['k']} of {args.run}; nothing to do",
               file=sys.stderr)

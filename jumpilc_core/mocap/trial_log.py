@@ -7,6 +7,7 @@ from dataclasses import replace
 import numpy as np
 
 from .. import files, robot, trial
+from .clock import clock_offset
 from .flight import FlightEvents, detect_flight
 from .motive import MocapTake
 from .robot_log import RobotLog
@@ -49,22 +50,26 @@ def align(take: MocapTake, robot_log: RobotLog, offset_s: float = 0.0) -> tuple[
 
 
 def build_trial_log(take: MocapTake, robot_log: RobotLog | None = None, *, meta: dict | None = None,
-                    offset_s: float = 0.0, rate_hz: float = 1000.0) -> trial.TrialLog:
+                    offset_s: float | str | None = None, rate_hz: float = 1000.0) -> trial.TrialLog:
     """The :class:`~jumpilc_core.trial.TrialLog` (SI units, ``rate_hz`` Hz) of a hardware trial, source "hardware".
 
     ``take.pos`` is the trunk CoM (see ``marker_to_com``); the log's base frame origin is derived
     from it with the URDF trunk CoM offset so that the log's x, z are the measured CoM. Time starts
     at 0 at the first sample (MoCap time of that sample: ``meta["t0_s"]``). Without a robot log,
     joints and torques are zeros (``meta["joints_available"] = False``); without foot forces,
-    take-off/touch-down come from :func:`detect_flight` (``meta["events_from"]``).
+    take-off/touch-down come from :func:`detect_flight` (``meta["events_from"]``). ``offset_s``: MoCap
+    time minus robot time; None (clocks taken as one and checked), "auto" (found from the data) or
+    seconds (:func:`jumpilc_core.mocap.clock.clock_offset`; the result in ``meta["clock"]``).
     """
     user = dict(meta or {})
     if user.get("source", "hardware") != "hardware":
         raise ValueError(f"a MoCap trial is a hardware trial; meta['source'] = {user['source']!r} is not allowed")
     flight = detect_flight(take)
     tk = take if abs(take.rate_hz - rate_hz) < 1e-9 else resample(take, rate_hz)
-    rl = None
+    rl, clk = None, None
     if robot_log is not None:
+        clk = clock_offset(take, robot_log, offset_s)
+        offset_s = clk.offset_s
         tk, rl = align(tk, robot_log, offset_s)
     n = len(tk.t)
     linvel, angvel = filtered_velocities(take, tk.t)  # on the take's own samples (module timeline)
@@ -80,6 +85,7 @@ def build_trial_log(take: MocapTake, robot_log: RobotLog | None = None, *, meta:
     zeros = np.zeros((n, 12))
     t0 = float(tk.t[0])
     info = _trial_meta(tk, rl, offset_s, has_ff, t0, user)
+    info["clock"] = None if clk is None else clk.to_dict()
     log = trial.TrialLog.from_rows(
         tk.t - t0, base_pos, tk.quat, base_linvel, angvel,
         zeros if rl is None else rl.q, zeros if rl is None else rl.qd, foot_force,
