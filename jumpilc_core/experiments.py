@@ -554,7 +554,7 @@ def save_results(results: str | Path, notebook: str, obj: dict) -> Path:
 def target_point(folder: str | Path) -> tuple[float, float]:
     """A learning run's trunk CoM target at the evaluation instant: (x from the start, z), m."""
     cfg = files.read_json(Path(folder) / "config.json")
-    start = ilc.Start.from_config(cfg["start"])
+    start = ilc.Start.from_run(folder)
     body = start.target_state(ilc.Target(**cfg["target"]))
     n = ilc.Schedule.of(start.command).n
     return float(body[n, 0]), float(body[n, 1])

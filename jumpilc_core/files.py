@@ -40,6 +40,13 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes, overwrite: bool = T
     return path
 
 
+def content_digest(path: str | os.PathLike) -> str:
+    """sha256 (16 hex) of a file's bytes."""
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
 class FileContentError(ValueError):
     """A file that exists but cannot be read as what it should be (damaged, cut, another format); names the file."""
 

@@ -3,6 +3,7 @@
 A hardware run folder (``HWRUN``)::
 
     config.json                 target, start (reference or skill), ILC and controller settings
+    start.npz                   the run's own copy of its reference or skill (content digest in config.json)
     commands/trial_NNN.npz      what trial NNN executes (joint reference, force profile at 1 ms)
     commands/trial_NNN.csv      the same at 1 kHz for the robot: time_s, u_<leg>_<axis>_n, q_ref_<joint>_rad,
                                 qd_ref_<joint>_radps (legs front/rear, axes x/z; joints in robot.JOINT_NAMES)
@@ -67,8 +68,8 @@ def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConf
     if (run / "config.json").exists():
         raise FileExistsError(f"{run} already holds a hardware run")
     cfg = cfg or (ilc.ILCConfig() if start.kind == "reference" else ilc.ILCConfig(stages="goal"))
-    config = {"method": "proposed", "target": target.to_dict(),
-              "start": {"kind": start.kind, "path": str(start.source), "digest": start.digest},
+    run.mkdir(parents=True, exist_ok=True)
+    config = {"method": "proposed", "target": target.to_dict(), "start": start.copy_into(run),
               "ilc": cfg.to_dict(), "controller": (controller_config or control.ControllerConfig()).to_dict(),
               "plant": "hardware", "code_version": files.code_version()}
     files.atomic_write_json(run / "config.json", config, overwrite=False)
@@ -79,7 +80,7 @@ def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConf
 
 def _load(run: Path):
     cfg_d = files.read_json(run / "config.json")
-    start = ilc.Start.from_config(cfg_d["start"])
+    start = ilc.Start.from_run(run)
     return cfg_d, start, ilc.ILCConfig.from_dict(cfg_d["ilc"]), ilc.Target(**cfg_d["target"])
 
 

@@ -13,6 +13,7 @@ Errors are reported as actual minus target at t = N (the paper's figures): e_x, 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -119,13 +120,39 @@ class RunSetup:
     pd_config: object = None  # baselines.PDILCConfig for method "pd-ilc"
 
 
-def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource) -> trial.TrialLog | None:
-    """Trial k's log from the run folder, else from the source (then saved); None if the source has none."""
+def run_id(out: Path) -> str | None:
+    """The run's identity: the digest of its ``config.json`` without the code version (None: no config)."""
+    path = out / "config.json"
+    if not path.exists():
+        return None
+    cfg = {k: v for k, v in files.read_json(path).items() if k != "code_version"}
+    return hashlib.sha256(files.to_json(cfg).encode()).hexdigest()[:16]
+
+
+def _check_trial_file(path: Path, log: trial.TrialLog, k: int, rid: str | None, cmd: control.JumpCommand) -> None:
+    """A stored trial must be this run's trial k of this command: its meta says so, else an error naming the file."""
+    want = {"trial": k, "run_id": rid, "command_digest": cmd.digest()}
+    bad = {key: (log.meta.get(key), v) for key, v in want.items() if v is not None and log.meta.get(key) != v}
+    if bad:
+        raise ILCError(f"{path} is not this run's trial {k}: " + ", ".join(
+            f"{key} is {got!r}, expected {exp!r}" for key, (got, exp) in bad.items())
+            + " (a copied or foreign trial file; move it away to rerun the trial)")
+
+
+def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource, rid: str | None) -> trial.TrialLog | None:
+    """Trial k's log from the run folder (checked: :func:`_check_trial_file`), else from the source (then saved).
+
+    None if the source has none. A new log's meta gets the trial number, the run id and the digest of
+    the command it executed.
+    """
     path = trial_path(out, k)
     if path.exists():
-        return trial.TrialLog.load(path)
+        log = trial.TrialLog.load(path)
+        _check_trial_file(path, log, k, rid, cmd)
+        return log
     log = source.trial(k, cmd)
     if log is not None:
+        log.meta.update(trial=k, run_id=rid, command_digest=cmd.digest())
         log.save(path)
     return log
 
@@ -193,12 +220,13 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
     body_target = start.target_state(setup.target, cfg.target_velocity_shift)
     model = srb.SRBParams.from_robot(start.command.q_ref[0], robot.RobotParams.default())
     reports = load_reports(out)
+    rid = run_id(out)
     rows: list[dict] = []
     logs, cmds = {}, {}
     reached_at = stopped = None
     for k in range(1, max_trials + 1):
         cmd = cmds[k] = load_command(out, k)
-        log = _trial_log(out, k, cmd, source)
+        log = _trial_log(out, k, cmd, source, rid)
         if log is None:
             break
         logs[k] = log

@@ -76,6 +76,39 @@ class Start:
         """From a run's ``config.json`` 'start' entry ({'kind': 'reference'|'skill', 'path': ...})."""
         return cls.from_reference(start["path"]) if start["kind"] == "reference" else cls.from_skill(start["path"])
 
+    @classmethod
+    def from_run(cls, run: str | Path) -> "Start":
+        """The start of a run folder: its own copy (``start.npz``, content digest checked), else the recorded path.
+
+        Either way the start's digest must be the one ``config.json`` records; a mismatch is an error
+        naming the file and both digests (a run never learns from another reference than its own).
+        """
+        run = Path(run)
+        entry = files.read_json(run / "config.json")["start"]
+        path = run / entry["file"] if entry.get("file") else Path(entry["path"])
+        if entry.get("file"):
+            got = files.content_digest(path)
+            if got != entry["file_digest"]:
+                raise files.FileContentError(f"{path}: content digest {got}, but {run / 'config.json'} records "
+                                             f"{entry['file_digest']}; the run's copy of its start was changed")
+        start = cls.from_reference(path) if entry["kind"] == "reference" else cls.from_skill(path)
+        if start.digest != entry["digest"]:
+            raise files.FileContentError(f"{path}: a {entry['kind']} with digest {start.digest!r}, but this run "
+                                         f"started from {entry['path']} with digest {entry['digest']!r}")
+        return dataclasses.replace(start, source=entry["path"])
+
+    def copy_into(self, run: str | Path) -> dict:
+        """Copy the start's file into ``run/start.npz`` (refusing a different existing copy); its config entry."""
+        run = Path(run)
+        data = Path(self.source).read_bytes()
+        dest = run / "start.npz"
+        if dest.exists() and dest.read_bytes() != data:
+            raise FileExistsError(f"{dest} holds another start than {self.source}")
+        if not dest.exists():
+            files.atomic_write_bytes(dest, data, overwrite=False)
+        return {"kind": self.kind, "path": str(self.source), "digest": self.digest, "file": dest.name,
+                "file_digest": files.content_digest(dest)}
+
     def target_state(self, target: Target, velocity_shift: bool = True) -> np.ndarray:
         """The body reference with its final state moved to ``target``: (N+1, 6), SI units.
 
@@ -108,7 +141,7 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
     if not rows:
         raise ILCError(f"{run}: no trials to export")
     k = summary.get("reached_at_trial") or rows[-1]["k"]
-    start = Start.from_config(cfg["start"])
+    start = Start.from_run(run)
     cmd = load_command(run, k)
     log = trial.TrialLog.load(trial_path(run, k))
     target = Target(**cfg["target"])

@@ -1,0 +1,49 @@
+"""Issue 16: run folders hold their own start and check the trial files they resume from."""
+
+import shutil
+import warnings
+
+import pytest
+
+from jumpilc_core import experiments, files, hardware, ilc
+
+warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
+
+REF = experiments.REFERENCES / "fwd40.npz"
+
+
+def _learn(out, target=0.4, trials=2):
+    return ilc.learn(ilc.Start.from_reference(REF), ilc.Target(target), out,
+                     ilc.plant_for(ilc.Target(target), mode="planar"), max_trials=trials, duration=1.1)
+
+
+def test_a_foreign_or_moved_trial_file_is_refused_on_resume(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    _learn(a, 0.4, 2)
+    _learn(b, 0.42, 1)
+    log = files.read_npz(ilc.trial_path(a, 1))
+    assert "run_id" in str(log["meta_json"]) and "command_digest" in str(log["meta_json"])
+    shutil.copy(ilc.trial_path(a, 2), ilc.trial_path(b, 2))  # another run's trial 2 put into run b
+    with pytest.raises(ilc.ILCError, match=rf"{ilc.trial_path(b, 2)} is not this run's trial 2: run_id is"):
+        _learn(b, 0.42, 3)
+    shutil.copy(ilc.trial_path(a, 1), ilc.trial_path(a, 2))  # run a's trial 1 copied over its trial 2
+    with pytest.raises(ilc.ILCError, match=r"is not this run's trial 2: trial is 1, expected 2, command_digest"):
+        _learn(a, 0.4, 3)
+
+
+def test_a_hardware_run_uses_its_own_copy_of_the_reference(tmp_path, monkeypatch):
+    work = tmp_path / "lab"
+    work.mkdir()
+    shutil.copy(REF, work / "ref.npz")
+    monkeypatch.chdir(work)
+    hardware.init("run", ilc.Start.from_reference("ref.npz"), ilc.Target(0.4))  # a cwd-relative path
+    assert (work / "run" / "start.npz").read_bytes() == REF.read_bytes()
+    other = experiments.REFERENCES / "fwd50.npz"
+    shutil.copy(other, work / "ref.npz")  # another file at the recorded path: not used
+    monkeypatch.chdir(tmp_path)  # and another working directory
+    start = ilc.Start.from_run(work / "run")
+    assert start.digest == ilc.Start.from_reference(REF).digest and start.source == "ref.npz"
+    assert hardware.pending_trial(work / "run") == 1
+    (work / "run" / "start.npz").write_bytes(other.read_bytes())  # the run's copy changed
+    with pytest.raises(files.FileContentError, match=r"start.npz: content digest .* records"):
+        ilc.Start.from_run(work / "run")
