@@ -168,8 +168,24 @@ def _trial_report(run: Path, k: int, stage) -> None:
                          title=f"hardware trial {k} (stage {stage})", pdf=False)
 
 
+def _snapshot(run: Path) -> tuple[set, dict]:
+    """The run folder's files and the bytes of the ones a step rewrites (its JSON files)."""
+    names = {p for p in run.rglob("*") if p.is_file()}
+    return names, {p: p.read_bytes() for p in names if p.parent == run and p.suffix == ".json"}
+
+
+def _restore(run: Path, snap: tuple[set, dict]) -> None:
+    """Put the run folder back as :func:`_snapshot` saw it: new files removed, rewritten JSON files restored."""
+    names, saved = snap
+    for p in {p for p in run.rglob("*") if p.is_file()} - names:
+        p.unlink()
+    for p, data in saved.items():
+        if not p.exists() or p.read_bytes() != data:
+            files.atomic_write_bytes(p, data, overwrite=True)
+
+
 def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path | None, rigid_body: str,
-               offset_s: float | str | None = None, **read_kw) -> dict:
+               offset_s: float | str | None = None, *, keep_failed: bool = False, **read_kw) -> dict:
     """Ingest the pending trial's files, update the force profile, write the next command; return its row.
 
     Idempotent: the take's content digest (:func:`take_digest`) is recorded in ``takes.json``
@@ -177,8 +193,32 @@ def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path
     comes back with ``"already_ingested": True``; a rerun after success or after a kill); a take
     of an earlier trial is an error. Pending updates of earlier trials (a call killed after
     ingesting) are completed first; an ingested trial is never ingested or overwritten again.
+    ``offset_s`` (MoCap minus robot clock: None, "auto" or s; :mod:`jumpilc_core.mocap.clock`) and
+    ``read_kw`` (:func:`jumpilc_core.mocap.read_take`'s options: axes, ``marker_to_com``,
+    ``origin``, ``max_gap_s``) say how the files are read.
+
+    A call that fails (unreadable files, a clock disagreement, an update the learner cannot make)
+    leaves the run exactly as it was before it, so the same command can be rerun once the cause is
+    fixed. ``keep_failed`` (the simulated :func:`surrogate_loop`, as :func:`jumpilc_core.ilc.learn`
+    does): a failed update keeps the ingested trial and ends the run (``summary["stopped"]``).
     """
     run = Path(run)
+    snap = _snapshot(run)
+    try:
+        return _next_trial(run, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv), rigid_body,
+                           offset_s, read_kw)
+    except Exception as exc:
+        if not (keep_failed and isinstance(exc, UpdateFailed)):
+            _restore(run, snap)  # then the error as raised (it names the file and the value)
+        raise
+
+
+class UpdateFailed(ilc.ILCError):
+    """The trial was ingested but the learner could not make the update after it."""
+
+
+def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_body: str, offset_s, read_kw) -> dict:
+    """:func:`next_trial` without the restore on failure."""
     summary = _advance(run, MotiveFiles(run=str(run)))  # completes any pending update
     digest = take_digest(mocap_csv, robot_log_csv)
     k = pending_trial(run)
@@ -199,12 +239,11 @@ def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path
     takes[str(k)] = {"digest": digest, "mocap": str(mocap_csv),
                      "robot_log": None if robot_log_csv is None else str(robot_log_csv)}
     files.atomic_write_json(run / "takes.json", takes, overwrite=True)  # before the log: a kill cannot lose it
-    files_k = MotiveFiles(k, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv), rigid_body,
-                          dict(read_kw), str(run), offset_s=offset_s)
-    summary = _advance(run, files_k)
+    summary = _advance(run, MotiveFiles(k, mocap_csv, robot_log_csv, rigid_body, dict(read_kw), str(run),
+                                        offset_s=offset_s))
     row = summary["trials"][-1]
-    if summary["stopped"]:  # trial k is ingested; its update failed (rerunning next-trial retries it)
-        raise ilc.ILCError(f"{run}: trial {k} ingested, but no next command: {summary['stopped']['reason']}")
+    if summary["stopped"]:
+        raise UpdateFailed(f"{run}: trial {k}'s update failed: {summary['stopped']['reason']}")
     _trial_report(run, k, row["stage"])
     return row
 
@@ -278,7 +317,7 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
             raise RuntimeError(f"{run}: no pending command")
         take, rlog = surrogate_run_trial(run, surrogate, seed=seed)
         try:
-            row = next_trial(run, take, rlog, "Robot")
+            row = next_trial(run, take, rlog, "Robot", keep_failed=True)
         except ilc.ILCError:  # the update failed: summary.json says why, the run stops here
             row = files.read_json(run / "summary.json")["trials"][-1]
         if on_trial is not None:

@@ -117,3 +117,28 @@ def test_a_killed_next_trial_rerun_gives_the_uninterrupted_run(executed, tmp_pat
     assert got["k"] == want["k"] == 1
     assert _state(run) == _state(ref)
     np.testing.assert_array_equal(np.load(run / "forces" / "u_002.npy"), np.load(ref / "forces" / "u_002.npy"))
+
+
+def test_a_failed_step_leaves_the_run_as_it_was(executed, tmp_path, monkeypatch):
+    """A take too short, or an update the learner cannot make: nothing written, the same call works once fixed."""
+    from jumpilc_core.ilc import run as ilc_run
+
+    run, take, rlog = _copy(executed, tmp_path / "run")
+    before = _state(run)
+    short = take.with_name("short_take.csv")
+    lines = take.read_text().splitlines()
+    short.write_text("\n".join(lines[:200]) + "\n")  # cut: the reader refuses it
+    with pytest.raises(ValueError, match="short_take.csv:200: .*truncated or edited export"):
+        hardware.next_trial(run, short, rlog, "Robot")
+    assert _state(run) == {**before, **{str(short.relative_to(run)): short.read_bytes()}}
+
+    def failing(*a, **kw):
+        raise ilc.ILCError("trial 1: the QP is infeasible (simulated failure)")
+
+    with monkeypatch.context() as m:
+        m.setattr(ilc_run, "next_command", failing)
+        with pytest.raises(ilc.ILCError, match="simulated failure"):
+            hardware.next_trial(run, take, rlog, "Robot")
+    assert not ilc.trial_path(run, 1).exists() and hardware.pending_trial(run) == 1
+    assert _state(run) == {**before, **{str(short.relative_to(run)): short.read_bytes()}}
+    assert hardware.next_trial(run, take, rlog, "Robot")["k"] == 1  # the same command, now it works
