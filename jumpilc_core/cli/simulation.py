@@ -105,9 +105,15 @@ def run_info(args: argparse.Namespace) -> int:
 
 # ------------------------------------------------------------------------------------- reference
 def build_reference(p: argparse.ArgumentParser) -> None:
-    """Arguments of ``jumpilc reference``."""
-    p.add_argument("--x", type=POSITIVE, required=True, metavar="M",
-                   help="forward jump distance of the trunk centre of mass, metres (e.g. 0.6)")
+    """Arguments of ``jumpilc reference`` (and of ``jumpilc reference import FILE.mat --out REF.npz``)."""
+    p.add_argument("action", nargs="?", choices=("import",), default=None,
+                   help="'import FILE.mat': convert a MATLAB reference in the layout of the paper's lab "
+                        "(Q, F, tau at 1 ms; jumpilc_core.mat_reference) instead of solving one")
+    p.add_argument("mat", nargs="?", type=Path, default=None, metavar="FILE.mat", help="the .mat file to import")
+    p.add_argument("--overwrite", action="store_true", help="import: replace an existing --out file")
+    p.add_argument("--x", type=POSITIVE, default=None, metavar="M",
+                   help="forward jump distance of the trunk centre of mass, metres (e.g. 0.6); required unless "
+                        "importing")
     p.add_argument("--z", type=NONNEGATIVE, default=0.0, metavar="M",
                    help="height of the landing surface, metres (0: flat ground; > 0: a box) (default: %(default)s)")
     p.add_argument("--box-height", type=NONNEGATIVE, default=None, metavar="M",
@@ -120,12 +126,36 @@ def build_reference(p: argparse.ArgumentParser) -> None:
     p.add_argument("--verbose", action="store_true", help="show IPOPT's iteration log")
 
 
+def _run_reference_import(args: argparse.Namespace) -> int:
+    """``jumpilc reference import FILE.mat --out REF.npz``: convert, re-check, write; a JSON summary."""
+    from .. import mat_reference
+
+    ref = mat_reference.import_reference(args.mat, args.out, overwrite=args.overwrite)
+    m = ref.meta
+    print_json({"name": m["name"], "file": str(args.out), "source": m["source"], "task": m["task"],
+                "phases_s": [rnd(v, 3) for v in m["phases_s"]], "start_height_m": rnd(m["config"]["start_height"], 4),
+                "feet_vs_pf_m": rnd(m.get("feet_vs_pf_m"), 6), "checks": {k: rnd(v, 4) for k, v in m["checks"].items()},
+                "takeoff_v_mps": [rnd(ref.body[ref.n_dc + ref.n_sc, 3]), rnd(ref.body[ref.n_dc + ref.n_sc, 4])],
+                "max_abs_torque_nm": rnd(abs(ref.tau).max() / 2), "digest": m["digest"]})
+    return 0
+
+
 def run_reference(args: argparse.Namespace) -> int:
     """Solve (or reuse) a jump reference by trajectory optimisation and print a JSON summary."""
     import dataclasses
     import math
 
     from .. import to
+
+    if args.action == "import":
+        if args.mat is None:
+            print(f"jumpilc reference: error: 'import' needs a FILE.mat", file=sys.stderr)
+            return 2
+        return _run_reference_import(args)
+    if args.x is None or args.mat is not None:
+        print("jumpilc reference: error: the following arguments are required: --x (or: reference import FILE.mat)",
+              file=sys.stderr)
+        return 2
 
     cfg = to.TOConfig()
     if args.flight is not None:
