@@ -348,6 +348,44 @@ def plot_reference(ref, path_png: str | Path, params: robot.RobotParams | None =
         return save_figure(fig, path_png, pdf=pdf)
 
 
+SOURCE_COLORS = {"ours": "#4c72b0", "lab": "#c44e52"}
+"""Our TO references vs the paper's lab's (:func:`plot_reference_pairs`)."""
+
+
+def plot_reference_pairs(pairs: list[tuple], path_png: str | Path, params: robot.RobotParams | None = None,
+                         pdf: bool = True) -> Path:
+    """Ours vs the lab's reference per task (columns): trunk CoM height, pitch, rear-leg f_z, and the largest
+    per-motor torque and voltage (our motor model) against the limits; time from the start, take-off marked."""
+    p = params or robot.RobotParams.default()
+    rows = (("trunk CoM z (cm)", lambda r: (r.t, 100 * r.body[:, 1])),
+            ("pitch (deg, nose-down +)", lambda r: (r.t, np.rad2deg(r.body[:, 2]))),
+            ("rear-leg f_z (N)", lambda r: (r.t[:-1], r.f[:, 3])),
+            ("max |torque| per motor (N m)", lambda r: (r.t[:-1], np.abs(r.motor_torque_voltage(p)[0]).max(axis=1))),
+            ("max |voltage| per motor (V)", lambda r: (r.t[:-1], np.abs(r.motor_torque_voltage(p)[1]).max(axis=1))))
+    with style():
+        fig, ax = figure(len(rows), len(pairs), size=(4.0 * len(pairs), 2.0 * len(rows)), sharex="col")
+        for c, (task, ours, lab) in enumerate(pairs):
+            for r, (label, get) in enumerate(rows):
+                a = ax[r, c]
+                for name, ref in (("ours", ours), ("lab", lab)):
+                    t, y = get(ref)
+                    a.plot(t, y, color=SOURCE_COLORS[name], lw=1.2,
+                           label="ours (TO, CasADi)" if name == "ours" else "lab (DRCL-USC TO, MATLAB)")
+                    a.axvline((ref.n_dc + ref.n_sc) * ref.dt, color=SOURCE_COLORS[name], ls=":", lw=0.8)
+                if r == 3:
+                    a.axhline(p.torque_limit, color="k", ls="--", lw=0.8)
+                if r == 4:
+                    a.axhline(p.battery_voltage, color="k", ls="--", lw=0.8)
+                if c == 0:
+                    a.set_ylabel(label)
+                if r == 0:
+                    a.set_title(task)
+            ax[-1, c].set_xlabel("time from the start (s)")
+        ax[0, 0].legend(fontsize=7)
+        fig.suptitle("TO references: ours vs the paper's lab's at the same targets (dotted: take-off; dashed: limits)")
+        return save_figure(fig, path_png, pdf=pdf)
+
+
 def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(1, 5, 10, 15, 20),
                     pdf: bool = True) -> Path:
     """Table I's bar figure: |e_x|, |e_z| (cm) and |e_theta| (deg) at the given trials, one bar group per method."""

@@ -35,7 +35,7 @@ PAPER = ROOT / "data" / "paper" / "TARGETS.md"
 NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
                "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
                "generalisation_map": ("07_generalisation_map",), "table2_detail": ("05_simple_to_hard", "06_hardware_logs"),
-               "surrogate_sources": ("06_hardware_logs",)}
+               "surrogate_sources": ("06_hardware_logs",), "lab_references": ("01_references",)}
 OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
 TUNING_FILES = ("tuning", "tuning_qu", "00_tuning_ilc")
 """Outputs of ``make tuning`` (notebook 00_tuning), kept in figures/ when make figures does not rerun it."""
@@ -343,6 +343,28 @@ def gap_sources_md(res: dict) -> str | None:
             "trial 1 of the forward 40 cm jump learned in simulation, on the nominal plant (hard ground) with only "
             "that source changed, then with all of them (simulation state, no MoCap; notebook 06). Paper, hardware: "
             "19 cm.\n\n" + _md(header, body))
+
+
+def lab_references_md(res: dict) -> str | None:
+    """Our TO references next to the paper's lab's (MATLAB) at the same targets (notebook 01)."""
+    rows = res.get("01_references", {}).get("lab_comparison")
+    if not rows:
+        return None
+    from . import robot
+
+    p = robot.RobotParams.default()
+    header = ["task", "reference", "all-leg / rear-leg / flight (s)", "take-off v_x, v_z (m/s)",
+              "peak rear f_z (N)", "max |torque| per motor (N m)", "max |voltage| (V, our motor model)",
+              "max |f_x|/f_z"]
+    body = [[r["task"], r["source"], f"{r['all_leg_s']:.3f} / {r['rear_leg_s']:.3f} / {r['flight_s']:.3f}",
+             f"{r['takeoff_vx_mps']:.2f}, {r['takeoff_vz_mps']:.2f}", f"{r['peak_rear_fz_n']:.0f}",
+             f"{r['max_abs_torque_nm']:.1f}", f"{r['max_abs_voltage_v']:.2f}", f"{r['max_friction_ratio']:.2f}"]
+            for r in rows]
+    return ("Our trajectory-optimised references (CasADi + IPOPT, `jumpilc_core.to`) next to the paper's lab's "
+            "(DRCL-USC, MATLAB, `../shared/data/drcl_a1_references`, converted by `jumpilc reference import`) at the "
+            f"targets both have (notebook 01; figure `01_lab_vs_ours.png`). Limits: {p.torque_limit:g} N m and "
+            f"{p.battery_voltage:g} V per motor.\n\n"
+            + _md(header, body))
 
 
 # ============================================================================================
@@ -673,6 +695,9 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     gap_md = gap_sources_md(res)
     if gap_md:
         out.append(files.atomic_write_bytes(fig_dir / "surrogate_sources.md", gap_md.encode()))
+    lab_md = lab_references_md(res)
+    if lab_md:
+        out.append(files.atomic_write_bytes(fig_dir / "lab_references.md", lab_md.encode()))
     out.append(files.atomic_write_bytes(fig_dir / "paper_vs_ours.md",
                                         paper_vs_ours(res, paper, our_settings(res)).encode()))
     out += _write_extras(fig_dir, res, paper, h, rows)

@@ -154,3 +154,15 @@ def test_tuning_choice_is_stated_from_the_saved_study_when_make_figures_did_not_
                                       "pd_ilc": {"chosen": {"lp": 5.0, "ld": 0.1}},
                                       "mpc": {"chosen": {"position_weight": 10.0, "r": 0.01}}}}}
     assert "qu = 1e-06" in findings.tuning_claims(study, saved)[0]  # this build's study comes first
+
+
+def test_lab_reference_table_is_written_from_notebook_01s_rows():
+    from jumpilc_core import report
+
+    assert report.lab_references_md({}) is None
+    row = {"task": "forward 40 cm", "source": "lab (DRCL-USC TO, MATLAB)", "all_leg_s": 0.494, "rear_leg_s": 0.302,
+           "flight_s": 0.403, "takeoff_vx_mps": 0.99, "takeoff_vz_mps": 1.46, "peak_rear_fz_n": 207.8,
+           "max_abs_torque_nm": 29.31, "max_abs_voltage_v": 20.92, "max_friction_ratio": 0.4}
+    md = report.lab_references_md({"01_references": {"lab_comparison": [row]}})
+    assert "| forward 40 cm | lab (DRCL-USC TO, MATLAB) | 0.494 / 0.302 / 0.403 | 0.99, 1.46 | 208 | 29.3 |" in md
+    assert "max \\|torque\\| per motor" in md and "33.5 N m and 21.5 V" in md
