@@ -5,7 +5,7 @@ import warnings
 
 import pytest
 
-from jumpilc_core import experiments, files, hardware, ilc
+from jumpilc_core import experiments, files, hardware, ilc, robot
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -47,3 +47,27 @@ def test_a_hardware_run_uses_its_own_copy_of_the_reference(tmp_path, monkeypatch
     (work / "run" / "start.npz").write_bytes(other.read_bytes())  # the run's copy changed
     with pytest.raises(files.FileContentError, match=r"start.npz: content digest .* records"):
         ilc.Start.from_run(work / "run")
+
+
+def test_a_reference_for_another_robot_is_refused_unless_allowed(tmp_path, capsys):
+    """Issue 16: a reference's robot metadata (another robot's limits) used to be ignored."""
+    import json
+
+    import numpy as np
+
+    from jumpilc_core import cli
+
+    z = dict(np.load(REF, allow_pickle=False))
+    meta = json.loads(str(z["meta_json"]))
+    meta["robot"]["torque_limit"] = 23.7  # e.g. a Go1's hip motor
+    z["meta_json"] = np.array(json.dumps(meta))
+    other = tmp_path / "other.npz"
+    np.savez(other, **z)
+    ours = robot.RobotParams.default().torque_limit
+    with pytest.raises(ValueError, match=rf"{other}: made for another robot .*torque_limit 23.7 \(ours {ours}\)"):
+        ilc.Start.from_reference(other)
+    assert ilc.Start.from_reference(other, allow_other_robot=True).kind == "reference"
+    args = ["hw", "init", "--reference", str(other), "--target-x", "0.4", "--out", str(tmp_path / "hw")]
+    assert cli.main(args) == 1 and "--allow-other-robot" in capsys.readouterr().err
+    assert not (tmp_path / "hw").exists()
+    assert cli.main(args + ["--allow-other-robot"]) == 0

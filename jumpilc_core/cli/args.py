@@ -96,6 +96,14 @@ def add_start_args(p: argparse.ArgumentParser, required: bool = True) -> None:
     src.add_argument("--reference", type=Path, metavar="REF.npz", help="start from a trajectory-optimised reference")
     src.add_argument("--skill", type=Path, metavar="SKILL.npz",
                      help="start from a learned skill (Stage III only, its joint reference reused)")
+    add_other_robot_arg(p)
+
+
+def add_other_robot_arg(p: argparse.ArgumentParser) -> None:
+    """``--allow-other-robot``: use a reference whose recorded robot differs from the one in use."""
+    p.add_argument("--allow-other-robot", action="store_true",
+                   help="use a reference made for another robot (its recorded robot parameters differ from ours; "
+                        "an error otherwise)")
 
 
 def add_target_args(p: argparse.ArgumentParser, pitch: bool = True) -> None:

@@ -76,7 +76,8 @@ def _run_hw_init(args: argparse.Namespace) -> int:
 
     from .. import hardware, ilc
 
-    start = ilc.Start.from_reference(args.reference) if args.reference else ilc.Start.from_skill(args.skill)
+    start = (ilc.Start.from_reference(args.reference, args.allow_other_robot) if args.reference
+             else ilc.Start.from_skill(args.skill))
     target = ilc.Target(args.target_x, args.target_z, math.radians(args.target_pitch))
     hardware.init(args.out, start, target)
     print_json({"run": str(args.out), "next_command": str(args.out / "commands" / "trial_001.csv"),

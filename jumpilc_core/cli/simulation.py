@@ -12,8 +12,8 @@ import os
 import sys
 from pathlib import Path
 
-from .args import (FINITE, NONNEGATIVE, POSITIVE, add_controller_args, add_ground_args, add_out_arg, add_solver_args,
-                   add_start_args, add_target_args, add_trial_cap_arg)
+from .args import (FINITE, NONNEGATIVE, POSITIVE, add_controller_args, add_ground_args, add_other_robot_arg,
+                   add_out_arg, add_solver_args, add_start_args, add_target_args, add_trial_cap_arg)
 from .output import print_json, rnd
 
 
@@ -209,7 +209,7 @@ def _learn_setup(args: argparse.Namespace):
 
     target = ilc.Target(args.target_x, args.target_z, math.radians(args.target_pitch))
     if args.reference is not None:
-        start, cfg = ilc.Start.from_reference(args.reference), ilc.ILCConfig()
+        start, cfg = ilc.Start.from_reference(args.reference, args.allow_other_robot), ilc.ILCConfig()
     else:
         start, cfg = ilc.Start.from_skill(args.skill), ilc.ILCConfig(stages="goal")
     cfg = dataclasses.replace(cfg, solver=args.qp_solver)
@@ -290,6 +290,7 @@ def run_learn(args: argparse.Namespace) -> int:
 def build_mpc(p: argparse.ArgumentParser) -> None:
     """Arguments of ``jumpilc mpc``."""
     p.add_argument("--reference", type=Path, required=True, metavar="REF.npz", help="TO reference to track")
+    add_other_robot_arg(p)
     add_target_args(p, pitch=False)
     add_ground_args(p, unknown_to="the MPC")
     p.add_argument("--period-ms", type=POSITIVE, default=5.0, metavar="MS",
@@ -306,7 +307,7 @@ def run_mpc(args: argparse.Namespace) -> int:
     target = ilc.Target(args.target_x, args.target_z)
     plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg)
     cfg = dataclasses.replace(mpc.MPCConfig(), period_s=args.period_ms / 1e3)
-    s = mpc.run(ilc.Start.from_reference(args.reference), target, args.out, plant, cfg)
+    s = mpc.run(ilc.Start.from_reference(args.reference, args.allow_other_robot), target, args.out, plant, cfg)
     row = s["trials"][0]
     print_json({"run": str(args.out), "source": "simulation", "method": "srb-mpc",
                 "reached": s["reached_at_trial"] is not None, "x_reached_cm": rnd(row["x_cm_reached"], 2),

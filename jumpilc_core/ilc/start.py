@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, files, trial
+from .. import control, files, robot, trial
 from .config import ILCError, Schedule
 from .runfolder import load_command, trial_path
 
@@ -32,6 +32,15 @@ class Target:
         return dataclasses.asdict(self)
 
 
+def robot_differences(recorded: dict | None, params: robot.RobotParams | None = None) -> dict:
+    """Fields where a file's recorded robot (``RobotParams.to_dict()``) differs from ``params``: name -> (file, ours)."""
+    if recorded is None:
+        return {}
+    ours = json.loads(files.to_json((params or robot.RobotParams.default()).to_dict()))
+    theirs = json.loads(files.to_json(recorded))
+    return {k: (theirs.get(k), ours.get(k)) for k in sorted(set(ours) | set(theirs)) if theirs.get(k) != ours.get(k)}
+
+
 @dataclass(frozen=True, eq=False)
 class Start:
     """What a learning run starts from: a command (joint reference, u_1), the body reference, its own target."""
@@ -44,8 +53,12 @@ class Start:
     digest: str
 
     @classmethod
-    def from_reference(cls, path: str | Path) -> "Start":
-        """From a trajectory-optimised reference file (``to.Reference``)."""
+    def from_reference(cls, path: str | Path, allow_other_robot: bool = False) -> "Start":
+        """From a trajectory-optimised reference file (``to.Reference``).
+
+        A reference made for another robot (its ``meta["robot"]`` differs from the robot in use,
+        :class:`jumpilc_core.robot.RobotParams`) is an error naming the fields, unless ``allow_other_robot``.
+        """
         from .. import to
 
         try:
@@ -54,6 +67,11 @@ class Start:
             raise
         except files.NPZ_ERRORS as e:  # a damaged file says which it is
             raise files.damaged_npz(path, e) from None
+        diff = robot_differences(ref.meta.get("robot"))
+        if diff and not allow_other_robot:
+            raise ValueError(f"{path}: made for another robot than the one in use: "
+                             + "; ".join(f"{k} {a!r} (ours {b!r})" for k, (a, b) in diff.items())
+                             + "; pass --allow-other-robot to learn from it anyway")
         body = ref.body_1ms()
         body[:, 0] -= body[0, 0]
         task = ref.meta["task"]
