@@ -21,6 +21,8 @@ def test_a_foreign_or_moved_trial_file_is_refused_on_resume(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     _learn(a, 0.4, 2)
     _learn(b, 0.42, 1)
+    assert (a / "start.npz").read_bytes() == REF.read_bytes()  # learn keeps its own copy of the start
+    assert ilc.Start.from_run(a).digest == ilc.Start.from_reference(REF).digest
     log = files.read_npz(ilc.trial_path(a, 1))
     assert "run_id" in str(log["meta_json"]) and "command_digest" in str(log["meta_json"])
     shutil.copy(ilc.trial_path(a, 2), ilc.trial_path(b, 2))  # another run's trial 2 put into run b

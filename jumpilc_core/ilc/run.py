@@ -306,8 +306,8 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     pd_config = pd_config or baselines.PDILCConfig()
     plant_config = plant_config or plant_for(target)
     controller_config = controller_config or control.ControllerConfig()
-    config = {"method": method, "target": target.to_dict(),
-              "start": {"kind": start.kind, "path": start.source, "digest": start.digest},
+    out.mkdir(parents=True, exist_ok=True)
+    config = {"method": method, "target": target.to_dict(), "start": start.copy_into(out),
               "plant": plant_config.to_dict(), "ilc": cfg.to_dict(), "controller": controller_config.to_dict(),
               "duration_s": duration}
     if method == "pd-ilc":
