@@ -217,9 +217,17 @@ class UpdateFailed(ilc.ILCError):
     """The trial was ingested but the learner could not make the update after it."""
 
 
+def _complete(run: Path) -> dict:
+    """Complete what a killed call left: pending updates, and the reports of ingested trials; the run's summary."""
+    summary = _advance(run, MotiveFiles(run=str(run)))
+    for row in summary["trials"]:
+        _trial_report(run, row["k"], row["stage"])
+    return summary
+
+
 def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_body: str, offset_s, read_kw) -> dict:
     """:func:`next_trial` without the restore on failure."""
-    summary = _advance(run, MotiveFiles(run=str(run)))  # completes any pending update
+    summary = _complete(run)  # completes any pending update and report
     digest = take_digest(mocap_csv, robot_log_csv)
     k = pending_trial(run)
     used = _used_take(run, digest, k)
@@ -310,7 +318,7 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
     file path's; the plant is the surrogate, simulation).
     """
     run = Path(run)
-    summary = _advance(run, MotiveFiles(run=str(run)))
+    summary = _complete(run)
     while summary["reached_at_trial"] is None and len(summary["trials"]) < max_trials and not summary["stopped"]:
         k = pending_trial(run)
         if k is None:

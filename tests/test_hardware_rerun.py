@@ -142,3 +142,45 @@ def test_a_failed_step_leaves_the_run_as_it_was(executed, tmp_path, monkeypatch)
     assert not ilc.trial_path(run, 1).exists() and hardware.pending_trial(run) == 1
     assert _state(run) == {**before, **{str(short.relative_to(run)): short.read_bytes()}}
     assert hardware.next_trial(run, take, rlog, "Robot")["k"] == 1  # the same command, now it works
+
+
+def _learn(out):
+    return ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(0.4), out,
+                     ilc.plant_for(ilc.Target(0.4), mode="planar"), max_trials=3, duration=1.1,
+                     stop_when_reached=False)
+
+
+@pytest.mark.parametrize("point", ["trial 2's log written", "command 3 written, no report"])
+def test_a_killed_learn_rerun_gives_the_uninterrupted_run(tmp_path, monkeypatch, point):
+    from jumpilc_core.ilc import run as ilc_run
+
+    ref = tmp_path / "a" / "run"
+    _learn(ref)
+    run = tmp_path / "b" / "run"
+    with monkeypatch.context() as m:
+        if point == "trial 2's log written":
+            _kill_after(m, trial.TrialLog, "save", lambda args: Path(args[1]).name == "trial_002.npz")
+        else:
+            _kill_after(m, ilc_run, "save_command", lambda args: args[1] == 3)
+        with pytest.raises(Killed):
+            _learn(run)
+    _learn(run)
+    assert _state(run) == _state(ref)
+
+
+@pytest.mark.parametrize("point", ["trial 2's take written", "trial 2's log written"])
+def test_a_killed_surrogate_loop_rerun_gives_the_uninterrupted_run(executed, tmp_path, monkeypatch, point):
+    from jumpilc_core import mocap
+
+    ref, _, _ = _copy(executed, tmp_path / "ref")
+    hardware.surrogate_loop(ref, 3, surrogate.level("ideal"))
+    run, _, _ = _copy(executed, tmp_path / "run")
+    with monkeypatch.context() as m:
+        if point == "trial 2's take written":
+            _kill_after(m, mocap, "write_take", lambda args: Path(args[0]).name == "trial_002_take.csv")
+        else:
+            _kill_after(m, trial.TrialLog, "save", lambda args: Path(args[1]).name == "trial_002.npz")
+        with pytest.raises(Killed):
+            hardware.surrogate_loop(run, 3, surrogate.level("ideal"))
+    hardware.surrogate_loop(run, 3, surrogate.level("ideal"))
+    assert _state(run) == _state(ref)
