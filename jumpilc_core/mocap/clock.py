@@ -6,7 +6,7 @@ trial. While the rear feet are on the ground (from the log's start to the rear l
 trunk's height is fixed by the rear leg's joint angles: with the URDF leg's forward kinematics
 (b_x, b_z of the foot in the trunk frame, :meth:`jumpilc_core.robot.LegGeometry.foot`) and the
 pitch theta, the trunk origin stands at h(t) = sin(theta) b_x - cos(theta) b_z above the feet. The
-MoCap measures the trunk origin's height z(t) directly. :func:`find_offset` slides the robot log's
+MoCap gives the trunk origin's height z(t) (the CoM it measures, less the URDF trunk CoM offset). :func:`find_offset` slides the robot log's
 time line over the take's and keeps the offset (1 ms grid, then a parabola through the three
 best) whose height mismatch z(t + offset) - h(t), less its mean (the ground height and marker
 placement), has the least root-mean-square: the crouch and push-off make that signal distinctive.
@@ -23,9 +23,9 @@ not tell: nothing is checked then, and "auto" is an error.
 Accuracy (surrogate takes, identical clocks): one forward 40 cm trial gives +2.0 ms on the nominal
 robot and +3.7 to +4.5 ms on the mild and paper surrogates (0.35 to 0.73 mm r.m.s. mismatch); over
 the 244 takes of notebook 06, median +5.0 ms, at most +11.6 ms (6 takes of trials that never took
-off cleanly: not found). The bias comes from what the planar kinematics leave out (abduction, the
-foot sphere rolling, the feet sinking into the compliant simulated ground; a sinkage term in
-proportion to the logged force did not remove it: mild +4.4 ms). It matters: the trial's time
+off cleanly: not found). Where the bias comes from is not established: a sinkage term in
+proportion to the logged force (the compliant simulated ground) did not remove it (mild +4.4 ms);
+what the planar kinematics leave out (abduction, the foot sphere rolling) is the next suspect. It matters: the trial's time
 zero is the start of the robot log, so near take-off speeds of 1 m/s each millisecond of clock
 error moves e_x at t = N by about 0.1 cm, and "auto"'s few ms are worth 0.2-0.5 cm (a quarter of
 the 1 cm tolerance is 0.25 cm). Where the clocks can be synchronised (PTP, a shared trigger), do
