@@ -9,8 +9,8 @@ results, parsed here) and the executed notebooks (for the manifest), and writes:
   paper's row and ours (simulation; Table II's [Exp] rows also on the hardware surrogate, which is
   simulation too) side by side;
 * ``paper_vs_ours.md``: every number of TARGETS.md next to ours, with how far apart they are;
-* ``manifest.json``: for every output file, the notebook that made it, its parameters, the code
-  version and the time.
+* ``manifest.json`` and ``timings.md`` (:mod:`jumpilc_core.manifest`): for every output file, the
+  notebook that made it, its parameters, the code version and the time.
 
 Nothing here computes a result: a number missing from the results is printed as "not run".
 Units: cm and degrees (reports), as in the paper.
@@ -19,26 +19,18 @@ Units: cm and degrees (reports), as in the paper.
 from __future__ import annotations
 
 import csv
-import hashlib
 import io
 import json
 import re
-from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 
 from . import files
+from .manifest import NOTEBOOK_OF, manifest, timings_md
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "data" / "paper" / "TARGETS.md"
-NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
-               "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
-               "generalisation_map": ("07_generalisation_map",), "table2_detail": ("05_simple_to_hard", "06_hardware_logs"),
-               "surrogate_sources": ("06_hardware_logs",), "lab_references": ("01_references",)}
-OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
-TUNING_FILES = ("tuning", "tuning_qu", "00_tuning_ilc")
-"""Outputs of ``make tuning`` (notebook 00_tuning), kept in figures/ when make figures does not rerun it."""
 TRIALS = (1, 5, 10, 15, 20)
 NOT_RUN = "not run"
 
@@ -586,58 +578,6 @@ def our_settings(res: dict) -> dict[str, str]:
         "payload": "2 kg on the trunk, unknown to the learners",
         "QP solve time": qp_time_line(res),
     }
-
-
-# ============================================================================================
-# Manifest
-# ============================================================================================
-def _notebook_record(executed: Path) -> dict:
-    nb = json.loads(executed.read_text())
-    params: dict = {}
-    for cell in nb["cells"]:
-        tags = cell.get("metadata", {}).get("tags", [])
-        if cell["cell_type"] == "code" and ("parameters" in tags or "injected-parameters" in tags):
-            exec("".join(cell["source"]), {}, params)  # noqa: S102 - our own notebooks' parameter cells
-    pm = nb.get("metadata", {}).get("papermill", {})
-    return {"notebook": f"notebooks/{executed.name}", "executed": str(executed), "parameters": params,
-            "started": pm.get("start_time"), "finished": pm.get("end_time"),
-            "duration_s": pm.get("duration"), "exception": pm.get("exception")}
-
-
-def timings_md(notebooks: str | Path) -> str:
-    """``figures/timings.md``: each executed notebook's Papermill duration, and their sum."""
-    recs = [_notebook_record(p) for p in sorted(Path(notebooks).glob("[0-9][0-9]_*.ipynb"))]
-    L = ["| notebook | duration (min) |", "|---|---|"]
-    L += [f"| {r['notebook']} | {r['duration_s'] / 60:.1f} |" for r in recs if r.get("duration_s") is not None]
-    total = sum(r["duration_s"] or 0 for r in recs)
-    return ("Papermill's durations of the notebooks of the last `make figures` (this machine; the environment "
-            "and the skill cache not included).\n\n" + "\n".join(L) + f"\n| all | {total / 60:.1f} |\n")
-
-
-def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
-    """For every file in ``fig_dir``: the notebook that made it (by its ``NN_`` prefix), parameters, code, time."""
-    fig_dir, notebooks = Path(fig_dir), Path(notebooks)
-    nbs = {p.name[:2]: _notebook_record(p) for p in sorted(notebooks.glob("[0-9][0-9]_*.ipynb"))}
-    entries = {}
-    for f in sorted(fig_dir.iterdir()):
-        if f.name == "manifest.json" or not f.is_file() or f.name.startswith("."):
-            continue
-        src = [nbs[n[:2]] for n in NOTEBOOK_OF.get(f.stem, ()) if n[:2] in nbs]
-        if not src and f.name[:2] in nbs:
-            src = [nbs[f.name[:2]]]
-        if f.stem in ("paper_vs_ours", "findings", "timings"):
-            src = list(nbs.values())
-        by_report = f.suffix in (".csv", ".md", ".tex") or f.name == "tuning.json"
-        made_by = [s["notebook"] for s in src] + (["jumpilc report"] if by_report else [])
-        if f.stem in TUNING_FILES and "00" not in nbs:  # written by make tuning, not by this make figures
-            made_by = ["make tuning (notebooks/00_tuning.ipynb, then jumpilc report)"]
-        entries[f.name] = {"made_by": made_by or [OTHER_SOURCES.get(f.name, "unknown: not made by make figures")],
-                           "parameters": {s["notebook"]: s["parameters"] for s in src},
-                           "notebook_finished": {s["notebook"]: s["finished"] for s in src},
-                           "sha256": hashlib.sha256(f.read_bytes()).hexdigest()[:16],
-                           "written": datetime.fromtimestamp(f.stat().st_mtime, timezone.utc).isoformat()}
-    return {"code_version": files.code_version(), "generated": datetime.now(timezone.utc).isoformat(),
-            "notebooks": list(nbs.values()), "outputs": entries}
 
 
 # ============================================================================================
