@@ -86,40 +86,39 @@ def rear_stance_end(rl: RobotLog) -> float:
     return float(rl.t[-1])
 
 
-def stance_height(rl: RobotLog, pitch: np.ndarray, params: robot.RobotParams | None = None) -> np.ndarray:
-    """(N,) trunk-origin height above the rear feet (m) from the log's rear joint angles and a pitch (rad) per sample."""
+def rear_foot(rl: RobotLog, params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(b_x, b_z) (N,) each: the rear feet's mean position in the trunk frame (m) from the log's rear joint angles."""
     q = rl.q.reshape(-1, 4, 3)
     q1, q2 = (q[:, 2, 1] + q[:, 3, 1]) / 2, (q[:, 2, 2] + q[:, 3, 2]) / 2
-    bx, bz = robot.leg_geometry(params).foot("rear", q1, q2)
-    return np.sin(pitch) * bx - np.cos(pitch) * bz
+    return robot.leg_geometry(params).foot("rear", q1, q2)
 
 
-def _mismatch(take_t, base_z, pitch, rl: RobotLog, sel: np.ndarray, offset: float) -> float:
-    """R.m.s. of z(t + offset) - h(t) less its mean over the stance samples ``sel``; inf without full coverage."""
-    t = rl.t[sel] + offset
+def _mismatch(take_t, base_z, pitch, t_robot: np.ndarray, bx: np.ndarray, bz: np.ndarray, offset: float) -> float:
+    """R.m.s. of z(t + offset) - h(t) less its mean over the stance samples; inf without full coverage.
+
+    h = sin(theta) b_x - cos(theta) b_z: the trunk origin's height above the rear feet, theta the MoCap pitch.
+    """
+    t = t_robot + offset
     if t[0] < take_t[0] or t[-1] > take_t[-1]:
         return np.inf
     th = np.interp(t, take_t, pitch)
-    r = np.interp(t, take_t, base_z) - stance_height(_subset(rl, sel), th)
+    r = np.interp(t, take_t, base_z) - (np.sin(th) * bx - np.cos(th) * bz)
     return float(np.sqrt(np.mean((r - r.mean()) ** 2)))
-
-
-def _subset(rl: RobotLog, sel: np.ndarray) -> RobotLog:
-    return RobotLog(t=rl.t[sel], q=rl.q[sel], qd=rl.qd[sel], tau=rl.tau[sel])
 
 
 def find_offset(take: MocapTake, rl: RobotLog, params: robot.RobotParams | None = None) -> tuple[float, float] | None:
     """(offset s, r.m.s. mismatch m) that best lays the log's stance height on the take's; None if under 0.1 s of stance."""
-    sel = rl.t <= rear_stance_end(rl)
-    if rl.t[sel][-1] - rl.t[0] < 0.1 if sel.any() else True:
-        return None
     from .. import trial
 
-    c = np.array(robot.load_description().links["trunk"].com)
+    sel = rl.t <= rear_stance_end(rl)
+    if not sel.any() or rl.t[sel][-1] - rl.t[0] < 0.1:
+        return None
+    bx, bz = rear_foot(rl, params)
+    c = np.array(robot.load_description(params).links["trunk"].com)
     base_z = take.pos[:, 2] - (trial.quat_to_matrix(take.quat) @ c)[:, 2]  # the MoCap's CoM back to the trunk origin
     pitch = pitch_from_quat(take.quat)
     grid = np.arange(-SEARCH_S, SEARCH_S + 1e-9, 0.001)
-    cost = np.array([_mismatch(take.t, base_z, pitch, rl, sel, d) for d in grid])
+    cost = np.array([_mismatch(take.t, base_z, pitch, rl.t[sel], bx[sel], bz[sel], d) for d in grid])
     if not np.isfinite(cost).any():
         return None
     i = int(np.argmin(cost))
