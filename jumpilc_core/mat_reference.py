@@ -151,6 +151,8 @@ def from_mat(path: str | Path, params: robot.RobotParams | None = None):
     meta = {"name": path.stem, "task": task, "config": cfg, "digest": _digest(path), "robot": params.to_dict(),
             "source": {"kind": "matlab (DRCL-USC layout)", "file": str(path), "n_samples": n_tot},
             "phases_s": [n_dc * DT, n_sc * DT, n_fl * DT]}
+    if "pf" in d:  # the joint-sign convention, checked on this file: our feet against the lab's
+        meta["feet_vs_pf_m"] = float(np.abs(foot_from_hip(joints, params) - d["pf"]).max())
     return to.Reference(t=np.arange(n_tot) * DT, q=q, v=v, body=body, f=-d["F"][:, :-1].T,
                         tau=joints_ours(d["tau"][:, :-1].T), n_dc=n_dc, n_sc=n_sc, n_fl=n_fl, dt=DT, meta=meta)
 
@@ -165,7 +167,5 @@ def import_reference(path: str | Path, out: str | Path, params: robot.RobotParam
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
     ref = from_mat(path, params)
     ref.meta["checks"] = {k: float(v) for k, v in to.check_reference(ref, params).items()}
-    if "pf" in (d := read_mat(path)):
-        ref.meta["feet_vs_pf_m"] = float(np.abs(foot_from_hip(ref.joints, params) - d["pf"]).max())
     ref.save(out)
     return ref
