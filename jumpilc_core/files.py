@@ -40,11 +40,16 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes, overwrite: bool = T
     return path
 
 
-def content_digest(path: str | os.PathLike) -> str:
-    """sha256 (16 hex) of a file's bytes."""
+def bytes_digest(data: bytes) -> str:
+    """sha256 (16 hex) of some bytes."""
     import hashlib
 
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
+def content_digest(path: str | os.PathLike) -> str:
+    """sha256 (16 hex) of a file's bytes."""
+    return bytes_digest(Path(path).read_bytes())
 
 
 class FileContentError(ValueError):

@@ -232,10 +232,8 @@ def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_bo
     k = pending_trial(run)
     used = _used_take(run, digest, k)
     last = summary["trials"][-1]["k"] if summary["trials"] else None
-    if used is not None and used == last:
-        row = summary["trials"][-1]
-        _trial_report(run, used, row["stage"])
-        return {**row, "already_ingested": True}
+    if used is not None and used == last:  # (its report: written by _complete)
+        return {**summary["trials"][-1], "already_ingested": True}
     if used is not None:
         raise ValueError(f"{mocap_csv}: this take (digest {digest}) was ingested as trial {used}; the run has "
                          f"{last} trials and a take is used for one trial only")

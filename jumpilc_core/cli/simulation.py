@@ -149,7 +149,7 @@ def run_reference(args: argparse.Namespace) -> int:
 
     if args.action == "import":
         if args.mat is None:
-            print(f"jumpilc reference: error: 'import' needs a FILE.mat", file=sys.stderr)
+            print("jumpilc reference: error: 'import' needs a FILE.mat", file=sys.stderr)
             return 2
         return _run_reference_import(args)
     if args.x is None or args.mat is not None:

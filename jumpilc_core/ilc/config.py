@@ -85,7 +85,9 @@ class ILCConfig:
 
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
         flight model after an early touch-down, the moved target's velocity, the band relaxation,
-        both solver fallbacks, the safeguarded step and the history-corrected sensitivity (both off by default). Where that QP is infeasible or unsolved, the run says so and stops.
+        both solver fallbacks, the safeguarded step, the history-corrected sensitivity and the goal
+        gain (the last three off by default). Where that QP is infeasible or unsolved, the run says so
+        and stops.
         """
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,

@@ -13,7 +13,6 @@ Errors are reported as actual minus target at t = N (the paper's figures): e_x, 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol
@@ -126,7 +125,7 @@ def run_id(out: Path) -> str | None:
     if not path.exists():
         return None
     cfg = {k: v for k, v in files.read_json(path).items() if k != "code_version"}
-    return hashlib.sha256(files.to_json(cfg).encode()).hexdigest()[:16]
+    return files.bytes_digest(files.to_json(cfg).encode())
 
 
 def _check_trial_file(path: Path, log: trial.TrialLog, k: int, rid: str | None, cmd: control.JumpCommand) -> None:
@@ -157,6 +156,29 @@ def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource,
     return log
 
 
+def _step_plan(k: int, logs: dict, reports: dict, body_target: np.ndarray, sched: Schedule, cfg: ILCConfig):
+    """How the update after trial k steps (all off by default, the paper's update): (trial to step from,
+    step scale (scalar or per state component), position errors at N to ask for or None, report entries).
+
+    The safeguard (:mod:`.safeguard`) picks the trial and scale; Stage III multiplies the scale by
+    ``cfg.goal_gain``; with ``cfg.history_trials`` the asked final error comes from :mod:`.sensitivity`.
+    """
+    b, scale = choose_step(k, logs, reports, body_target, sched, cfg) if cfg.safeguard else (k, 1.0)
+    extra = {"step_from": b, "safeguard_scale": scale} if cfg.safeguard else {}
+    if cfg.stage(k) != 3:
+        return b, scale, None, extra
+    if any(g != 1.0 for g in cfg.goal_gain):
+        scale = scale * np.tile(np.asarray(cfg.goal_gain, float), 2)  # (x, z, pitch, vx, vz, pitch rate)
+    pred, meas = sensitivity.history_pairs(k, logs, reports, body_target, sched, cfg) if cfg.history_trials else ((), ())
+    if not len(pred):
+        return b, scale, None, extra
+    m = sensitivity.estimate_map(pred, meas, cfg.history_ridge, cfg.history_diagonal)
+    e_n = learning_errors(logs[b], body_target, sched.n, cfg.ballistic_after_touchdown)[sched.n]
+    final = sensitivity.corrected_final_error(e_n, m, cfg)
+    return b, scale, final, {**extra, "sensitivity_map": m.tolist(), "history_pairs": len(pred),
+                             "asked_final_error": final.tolist()}
+
+
 def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports: dict,
             source: TrialSource, sched: Schedule, body_target: np.ndarray, model: srb.SRBParams) -> dict:
     """The update after trial k: read back if command k+1 and its report exist, else computed and written.
@@ -173,22 +195,10 @@ def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports:
         tau, report = baselines.pd_ilc_update(logs[k], cmds[k], sched.n, setup.pd_config, model_params)
         nxt = cmds[k].with_tau_j(tau, trial=k + 1)
     else:
-        cfg = setup.cfg
-        b, scale = choose_step(k, logs, reports, body_target, sched, cfg) if cfg.safeguard else (k, 1.0)
-        guard = {"step_from": b, "safeguard_scale": scale} if cfg.safeguard else {}
-        if cfg.stage(k) == 3 and any(g != 1.0 for g in cfg.goal_gain):
-            scale = scale * np.tile(np.asarray(cfg.goal_gain, float), 2)  # (x, z, pitch, vx, vz, pitch rate)
-        final, extra = None, {}
-        if cfg.history_trials and cfg.stage(k) == 3:
-            pred, meas = sensitivity.history_pairs(k, logs, reports, body_target, sched, cfg)
-            if len(pred):
-                m = sensitivity.estimate_map(pred, meas, cfg.history_ridge, cfg.history_diagonal)
-                e_n = learning_errors(logs[b], body_target, sched.n, cfg.ballistic_after_touchdown)[sched.n]
-                final = sensitivity.corrected_final_error(e_n, m, cfg)
-                extra = {"sensitivity_map": m.tolist(), "history_pairs": len(pred), "asked_final_error": final.tolist()}
-        nxt, report = next_command(logs[b], cmds[b], body_target, sched, cfg.stage(k), cfg, model,
+        b, scale, final, extra = _step_plan(k, logs, reports, body_target, sched, setup.cfg)
+        nxt, report = next_command(logs[b], cmds[b], body_target, sched, setup.cfg.stage(k), setup.cfg, model,
                                    model_params, trial_index=k, step_scale=scale, final_error=final)
-        report.update(extra, **guard)
+        report.update(extra)
     save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
     reports[str(k)] = report
     files.atomic_write_json(out / "updates.json", reports)

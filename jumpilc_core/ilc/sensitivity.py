@@ -44,9 +44,11 @@ def history_pairs(k: int, logs: dict, reports: dict, body_ref: np.ndarray, sched
                   cfg: ILCConfig) -> tuple[np.ndarray, np.ndarray]:
     """(P, M) (m, 3) each: predicted and measured changes of (x, z, pitch) at N of the last W updates before k, scaled."""
     s = scale_of(cfg)
-    err = {j: learning_errors(logs[j], body_ref, sched.n, cfg.ballistic_after_touchdown)[sched.n, :3] for j in logs}
+    window = range(max(1, k - cfg.history_trials), k)
+    err = {j: learning_errors(logs[j], body_ref, sched.n, cfg.ballistic_after_touchdown)[sched.n, :3]
+           for j in (*window, k) if j in logs}  # the window's trials and the one after each
     pred, meas = [], []
-    for j in range(max(1, k - cfg.history_trials), k):
+    for j in window:
         rep = reports.get(str(j), {})
         if rep.get("step_from", j) != j or "predicted_final_change" not in rep or j + 1 not in err:
             continue

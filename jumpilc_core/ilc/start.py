@@ -125,7 +125,7 @@ class Start:
         if not dest.exists():
             files.atomic_write_bytes(dest, data, overwrite=False)
         return {"kind": self.kind, "path": str(self.source), "digest": self.digest, "file": dest.name,
-                "file_digest": files.content_digest(dest)}
+                "file_digest": files.bytes_digest(data)}
 
     def target_state(self, target: Target, velocity_shift: bool = True) -> np.ndarray:
         """The body reference with its final state moved to ``target``: (N+1, 6), SI units.
