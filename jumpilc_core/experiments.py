@@ -19,6 +19,7 @@ import hashlib
 import logging
 import sys
 import time
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +38,7 @@ log = logging.getLogger("jumpilc.experiments")
 
 
 PRESENTATION = ("cli", "findings.py", "manifest.py", "plots.py", "readme.py", "render.py", "report.py", "site.py",
-                "grid_plots.py")
+                "grid_plots.py", "story_plots.py", "video.py")
 """Package parts that only present results (command line, tables, plots): not in :func:`code_key`."""
 
 
@@ -104,7 +105,8 @@ def dask_client(workers: int = 2, scheduler: str | None = None):
         yield client
 
 
-def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) -> list:
+def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None,
+              on_done: Callable[[int, int, dict], None] | None = None) -> list:
     """``[fn(job) for job in jobs]`` in parallel on Dask: an existing cluster or a local one.
 
     ``scheduler`` (e.g. ``tcp://host:8786``) uses that cluster; otherwise a local cluster of
@@ -113,7 +115,8 @@ def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) ->
     a rerun skips what is done. A task whose worker dies is rescheduled by the Dask scheduler on
     another worker (up to its ``distributed.scheduler.allowed-failures`` deaths, default 3) and
     resumes the run folder the dead worker left; a task that raises is rerun once (``retries=1``).
-    Results come back in the order of ``jobs``.
+    Results come back in the order of ``jobs``. ``on_done(done, total, result)`` (optional) is called
+    in this process after each finished job, in the order they finish (progress reporting).
     """
     jobs = list(jobs)
     if not jobs:
@@ -124,14 +127,18 @@ def run_tasks(fn, jobs: list, workers: int = 2, scheduler: str | None = None) ->
         for i, j in enumerate(jobs):
             results.append(fn(j))
             log.info(f"[{i + 1}/{len(jobs)} done, {time.perf_counter() - t0:.0f} s]")
+            if on_done is not None:
+                on_done(i + 1, len(jobs), results[-1])
         return results
     from distributed import as_completed
 
     with dask_client(workers, scheduler) as client:
         client.forward_logging("jumpilc", level=logging.INFO)  # workers' progress lines reach this process
         futures = client.map(fn, jobs, pure=False, retries=1)
-        for i, _ in enumerate(as_completed(futures)):
+        for i, future in enumerate(as_completed(futures)):
             log.info(f"[{i + 1}/{len(jobs)} done, {time.perf_counter() - t0:.0f} s]")
+            if on_done is not None:
+                on_done(i + 1, len(jobs), future.result())
         return client.gather(futures)
 
 
@@ -176,6 +183,7 @@ def _row_of(summary: dict) -> dict:
     last = rows[-1] if rows else {}
     return {"reached_at": summary["reached_at_trial"], "trials": len(rows),
             "bad_landings": int(sum(r["bad_landing"] for r in rows)),
+            "bad_landing_trials": [r["k"] for r in rows if r["bad_landing"]],
             "crash_trials": [r["k"] for r in rows if r.get("crashed")],
             "end_z_m": [r.get("end_z_m") for r in rows],
             "final_cm_cm_deg": [round(last.get(k, float("nan")), 2) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")],
@@ -212,8 +220,8 @@ def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int 
     hw = surrogate_run(out / "surrogate_fwd40", ilc.Start.from_skill(skill), target, max_trials, surrogate)
     if hw["trials"]:
         ilc.export_skill(out / "surrogate_fwd40", out / "skill_surrogate_fwd40.npz")
-    return {"simulation": {**_row_of(sim), "plant": "MuJoCo (simulation)"},
-            "surrogate": {**_row_of(hw), "plant": "surrogate (simulation)"}}
+    return {"simulation": {**_row_of(sim), "plant": "MuJoCo (simulation)", "folder": str(sim_out / "sim_fwd40")},
+            "surrogate": {**_row_of(hw), "plant": "surrogate (simulation)", "folder": str(out / "surrogate_fwd40")}}
 
 
 def first_trial(start: ilc.Start, target: ilc.Target, plant_config) -> dict:
@@ -262,7 +270,8 @@ def _table2_job(args) -> tuple[str, str, dict]:
     start = (ilc.Start.from_skill(Path(out) / "skill_surrogate_fwd40.npz") if kind == "skill"
              else ilc.Start.from_reference(REFERENCES / task.reference))
     try:
-        return task.name, kind, _row_of(surrogate_run(folder, start, task.target, max_trials, surrogate))
+        return task.name, kind, {**_row_of(surrogate_run(folder, start, task.target, max_trials, surrogate)),
+                                 "folder": str(folder)}
     except (ilc.ILCError, RuntimeError, ValueError) as exc:  # reported in the table, the folder kept
         return task.name, kind, {"reached_at": None, "trials": None, "bad_landings": None, "error": str(exc)}
 
@@ -364,6 +373,7 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
                          for k in REPORT_TRIALS if k <= len(tr)}
         row["bad_landings"] = int(sum(x["bad_landing"] for x in tr))
         row["bad_landing_trials"] = [x["k"] for x in tr if x["bad_landing"]]
+        row["crash_trials"] = [x["k"] for x in tr if x.get("crashed")]
         row["reached_at"] = r["reached_at"]
         row["all_errors"] = [[x["e_x_cm"], x["e_z_cm"], x["e_theta_deg"]] for x in tr]
         row["qp_solve_s"] = [x.get("qp_solve_s") for x in tr]

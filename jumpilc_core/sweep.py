@@ -202,11 +202,13 @@ def to_csv(rows: list[dict]) -> str:
     return buf.getvalue()
 
 
-def sweep(skill: str | Path, grids, out: str | Path, workers: int = 2, scheduler: str | None = None) -> list[dict]:
+def sweep(skill: str | Path, grids, out: str | Path, workers: int = 2, scheduler: str | None = None,
+          on_done=None) -> list[dict]:
     """Run every cell of ``grids`` (a Grid, a list, a YAML path or dict) from ``skill`` into ``out``.
 
     Resumable: finished cells are read back, unfinished ones continue. Writes ``sweep.json`` and
-    ``generalisation_map.csv`` into ``out`` and returns the rows (one per cell).
+    ``generalisation_map.csv`` into ``out`` and returns the rows (one per cell). ``on_done(done,
+    total, row)`` is called after each finished cell (:func:`jumpilc_core.experiments.run_tasks`).
     """
     out = Path(out)
     grids = [grids] if isinstance(grids, Grid) else (load_grids(grids) if isinstance(grids, (str, Path, dict))
@@ -220,7 +222,7 @@ def sweep(skill: str | Path, grids, out: str | Path, workers: int = 2, scheduler
             raise ValueError(f"{out} holds a sweep from another skill; use another --out")
     files.atomic_write_json(cfg_path, cfg, overwrite=True)  # the grid may grow; cells keep their folders
     jobs = [(out, Path(skill), c, cap) for c, cap in cells_of(grids)]
-    rows = experiments.run_tasks(run_cell, jobs, workers, scheduler)
+    rows = experiments.run_tasks(run_cell, jobs, workers, scheduler, on_done=on_done)
     files.atomic_write_json(out / "sweep.json", {"config": cfg, "cells": rows}, overwrite=True)
     files.atomic_write_bytes(out / "generalisation_map.csv", to_csv(rows).encode(), overwrite=True)
     return rows

@@ -1,8 +1,11 @@
 """The jumpilc command line: demo writes a labelled simulation trial and its plot; help and errors;
-argument validation and the option groups shared by the sub-commands."""
+argument validation and the option groups shared by the sub-commands; the progress of the long commands."""
 
 import argparse
+import io
 import json
+import logging
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -11,6 +14,7 @@ import pytest
 
 from jumpilc_core import cli, trial
 from jumpilc_core.cli import args as cli_args
+from jumpilc_core.cli import output
 
 DEMO_KEYS = {"mode", "ground", "takeoff_s", "touchdown_s", "jump_dx_cm", "landing_pitch_deg", "bad_landing",
              "crashed", "max_abs_torque_nm", "max_abs_voltage_v", "files", "source"}
@@ -269,3 +273,137 @@ def test_parser_imports_no_heavy_module():
             "print(bad, file=sys.stderr)\nraise SystemExit(1 if bad else 0)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert r.returncode == 0, r.stderr
+
+
+# ------------------------------------------------------------------ progress of the long commands
+COUNTER = r"\[(\d+)/(\d+), \d+ s(?:, ~\d+ s left)?\]"
+
+
+class _Terminal(io.StringIO):
+    """A stream that says it is a terminal (tqdm draws its bar into it)."""
+
+    def isatty(self):
+        return True
+
+
+def _counted(text: str) -> list[tuple[int, int, str]]:
+    """``(i, total, rest)`` of every ``[i/total, t s, ~r s left] rest`` line of ``text``."""
+    return [(int(m[1]), int(m[2]), m[3]) for m in re.finditer(rf"^{COUNTER} (.*)$", text, re.M)]
+
+
+def test_progress_off_a_terminal_prints_one_counted_line_per_step():
+    s = io.StringIO()
+    with output.progress(3, "job", "step", stream=s) as p:
+        assert not p.tty
+        p.update("first")
+        p.write("a log line")
+        p.update()
+        p.update("third")
+    lines = s.getvalue().splitlines()
+    assert len(lines) == 4 and lines[1] == "a log line"
+    for line in (lines[0], lines[2], lines[3]):
+        assert re.fullmatch(r"\[\d/3, \d+ s, ~\d+ s left\] .+", line), line
+    assert _counted(s.getvalue()) == [(1, 3, "first"), (2, 3, "job"), (3, 3, "third")]
+    s = io.StringIO()
+    with output.progress(5, "resumed", stream=s, initial=2) as p:  # a resumed run counts on from its done steps
+        p.update("x")
+    assert _counted(s.getvalue()) == [(3, 5, "x")]
+
+
+def test_progress_on_a_terminal_draws_a_tqdm_bar_with_lines_above_it():
+    s = _Terminal()
+    with output.progress(3, "job", "step", stream=s) as p:
+        assert p.tty
+        p.update("first done")
+        p.write("a log line")
+        p.update()
+        p.update()
+    text = s.getvalue()
+    assert "%|" in text and "3/3" in text and "job" in text
+    assert re.search(r"\[\d\d:\d\d<\d\d:\d\d", text)  # elapsed < remaining estimate
+    assert "first done" in text and "a log line" in text
+    assert not _counted(text), "no plain counter lines on a terminal"
+
+
+def test_run_tasks_calls_on_done_once_per_job_with_increasing_counts():
+    from jumpilc_core import experiments
+
+    calls = []
+    rows = experiments.run_tasks(lambda j: {"job": j}, [3, 1, 2], workers=1,
+                                 on_done=lambda done, total, row: calls.append((done, total, row)))
+    assert rows == [{"job": 3}, {"job": 1}, {"job": 2}]
+    assert calls == [(1, 3, {"job": 3}), (2, 3, {"job": 1}), (3, 3, {"job": 2})]
+
+
+def test_learn_off_a_terminal_counts_trials_on_stderr_and_keeps_stdout(tmp_path, capsys):
+    run = tmp_path / "run"
+    assert cli.main(["learn", "--reference", str(ROOT / "data" / "references" / "fwd40.npz"), "--target-x", "0.4",
+                     "--max-trials", "2", "--all-trials", "--out", str(run)]) == 0
+    out, err = capsys.readouterr()
+    lines = out.strip().splitlines()
+    assert [line.split()[:2] for line in lines[:-1]] == [["trial", "1"], ["trial", "2"]]  # stdout as before
+    assert json.loads(lines[-1])["trials"] == 2
+    assert _counted(err) == [(1, 2, "learn run"), (2, 2, "learn run")]
+    assert "%|" not in err
+
+
+def test_surrogate_loop_off_a_terminal_counts_its_trials_and_resumes_the_count(tmp_path, capsys):
+    from jumpilc_core import hardware, ilc
+
+    run = tmp_path / "hw"
+    hardware.init(run, ilc.Start.from_reference(ROOT / "data" / "references" / "fwd40.npz"), ilc.Target(0.4))
+    assert cli.main(["surrogate", "loop", str(run), "--max-trials", "1"]) == 0  # the mild surrogate: not reached
+    err = capsys.readouterr().err
+    counted = _counted(err)
+    assert [(i, n) for i, n, _ in counted] == [(1, 1)], err
+    assert counted[0][2].startswith("trial   1  stage ") and counted[0][2].endswith("(surrogate, simulation)")
+    assert cli.main(["surrogate", "loop", str(run), "--max-trials", "2"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out.strip().splitlines()[-1])["trials"] == 2
+    assert [(i, n) for i, n, _ in _counted(err)] == [(2, 2)], err  # trial 1 was done before: counted, not rerun
+
+
+@pytest.fixture(scope="module")
+def skill_fwd40(tmp_path_factory):
+    """A one-trial simple skill (its learning run in a temporary folder)."""
+    from jumpilc_core import experiments
+
+    return experiments.simple_skill(tmp_path_factory.mktemp("skill"), "fwd40", 1)
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsys, monkeypatch, skill_fwd40, terminal):
+    """`jumpilc sweep`: one line per finished cell naming it; the cells' trial lines once; no "[i/n done]" lines."""
+    from jumpilc_core import experiments, grid_plots, sweep
+
+    def fake_cell(job):
+        out, skill, cell, cap = job
+        experiments._trial_line(cell.id)({"k": 1, "stage": 3, "e_x_cm": 1.0, "e_z_cm": 0.5, "e_theta_deg": 2.0})
+        return {"cell": cell.id, "x_cm": round(100 * cell.x, 3), "z_cm": round(100 * cell.z, 3),
+                "ground": cell.ground_name, "payload_kg": cell.payload_kg, "max_trials": cap,
+                "reached_at": 1 if cell.x < 0.5 else None, "trials": 1 if cell.x < 0.5 else cap, "bad_landings": 0,
+                "error": None}
+
+    monkeypatch.setattr(sweep, "run_cell", fake_cell)
+    monkeypatch.setattr(grid_plots, "plot_generalisation_map", lambda rows, path, title: Path(path))
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("x_cm: [45, 50]\nground: [soft]\npayload_kg: 1\nmax_trials: 3\n")
+    stream = _Terminal() if terminal else None
+    if terminal:
+        monkeypatch.setattr(sys, "stderr", stream)
+    assert cli.main(["sweep", "--skill", str(skill_fwd40), "--grid", str(grid), "--out", str(tmp_path / "sw"),
+                     "--workers", "1"]) == 0
+    out, err = capsys.readouterr()
+    err = stream.getvalue() if terminal else err
+    assert json.loads(out.strip().splitlines()[-1])["cells"] == 2
+    assert " done, " not in err  # run_tasks' own counter lines are left out: the progress counts the cells
+    for cell in ("x045_z000_soft_p1", "x050_z000_soft_p1"):
+        assert err.count(f"{cell}: trial  1 stage 3") == 1, err
+    first = "cell x 45 cm, z 0 cm, soft ground, payload 1 kg: reached at trial 1"
+    second = "cell x 50 cm, z 0 cm, soft ground, payload 1 kg: not reached in 3 trials"
+    assert err.count(first) == 1 and err.count(second) == 1, err
+    if terminal:
+        assert "%|" in err and "2/2" in err and not _counted(err)
+    else:
+        assert _counted(err) == [(1, 2, first), (2, 2, second)]
+    assert not any(getattr(h, "_jumpilc", False) for h in logging.getLogger("jumpilc").handlers)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .args import (SEED, add_out_arg, add_robot_arg, add_start_args, add_take_options, add_target_args, add_trial_cap_arg,
                    offset_seconds, take_read_options)
-from .output import print_json, rnd
+from .output import print_json, progress, rnd
 
 
 # ---------------------------------------------------------------------------------------- ingest
@@ -147,18 +147,31 @@ def build_surrogate(p: argparse.ArgumentParser) -> None:
     _add_spec_args(lp)
 
 
-def _print_surrogate_trial(row: dict) -> None:
-    """One line on stderr per trial of ``jumpilc surrogate loop``."""
-    print(f"trial {row['k']:3d}  stage {row['stage']}  e_x {row['e_x_cm']:+7.2f} cm  e_z {row['e_z_cm']:+7.2f} cm  "
-          f"e_theta {row['e_theta_deg']:+7.2f} deg{'  BAD LANDING' if row['bad_landing'] else ''}"
-          f"  (surrogate, simulation)", file=sys.stderr, flush=True)
+def _surrogate_trial_line(row: dict) -> str:
+    """The line of one trial of ``jumpilc surrogate loop`` (after the progress counter on stderr)."""
+    return (f"trial {row['k']:3d}  stage {row['stage']}  e_x {row['e_x_cm']:+7.2f} cm  e_z {row['e_z_cm']:+7.2f} cm  "
+            f"e_theta {row['e_theta_deg']:+7.2f} deg{'  BAD LANDING' if row['bad_landing'] else ''}"
+            f"  (surrogate, simulation)")
+
+
+def _ingested_trials(run: Path) -> int:
+    """How many trials of ``run`` have a trial log (1, 2, ... without a gap): the loop's resumed steps."""
+    from .. import ilc
+
+    k = 0
+    while ilc.trial_path(run, k + 1).exists():
+        k += 1
+    return k
 
 
 def _run_surrogate_loop(args: argparse.Namespace, sur) -> int:
     """``jumpilc surrogate loop``: trials on the surrogate ``sur`` until reached or capped; JSON summary."""
     from .. import hardware
 
-    s = hardware.surrogate_loop(args.run, args.max_trials, sur, seed=args.seed, on_trial=_print_surrogate_trial)
+    done = min(_ingested_trials(args.run), args.max_trials)
+    with progress(args.max_trials, f"surrogate loop {args.run.name}", "trial", initial=done) as bar:
+        s = hardware.surrogate_loop(args.run, args.max_trials, sur, seed=args.seed,
+                                    on_trial=lambda row: bar.update(_surrogate_trial_line(row)))
     last = s["trials"][-1] if s["trials"] else {}
     print_json({"run": str(args.run), "source": "simulation (surrogate)", "reached_at_trial": s["reached_at_trial"],
                 "trials": len(s["trials"]), "bad_landings": sum(r["bad_landing"] for r in s["trials"]),

@@ -6,11 +6,12 @@ Heavy modules are imported inside the ``run_*`` functions so that ``--help`` sta
 from __future__ import annotations
 
 import argparse
-import sys
+import logging
+from contextlib import contextmanager
 from pathlib import Path
 
 from .args import COUNT, add_out_arg, add_robot_arg
-from .output import print_json
+from .output import print_json, progress
 
 
 def build_sweep(p: argparse.ArgumentParser) -> None:
@@ -29,9 +30,56 @@ def build_sweep(p: argparse.ArgumentParser) -> None:
     add_robot_arg(p, builds=False)
 
 
+def _cell_line(row: dict) -> str:
+    """The line of one finished cell of ``jumpilc sweep``: which cell, and how its run ended."""
+    where = (f"cell x {row['x_cm']:g} cm, z {row['z_cm']:g} cm, {row['ground']} ground, "
+             f"payload {row['payload_kg']:g} kg")
+    if row.get("error"):
+        return f"{where}: error: {row['error']}"
+    how = (f"reached at trial {row['reached_at']}" if row.get("reached_at")
+           else f"not reached in {row['trials']} trials")
+    bad = f", {row['bad_landings']} bad landings" if row.get("bad_landings") else ""
+    return f"{where}: {how}{bad}"
+
+
+@contextmanager
+def _log_lines_to(bar):
+    """The ``jumpilc`` loggers' INFO lines (the cells' trials) printed through the progress ``bar``.
+
+    Replaces :func:`jumpilc_core.experiments.show_progress`'s stream for the ``with`` block (a
+    console handler of it already installed is set aside meanwhile), without the "[i/n done]"
+    lines of ``run_tasks``: the bar, or its plain lines, count the cells.
+    """
+    class Lines(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            try:
+                bar.write(self.format(record))
+            except Exception:  # noqa: BLE001 - a progress line must never stop the sweep
+                self.handleError(record)
+
+    root = logging.getLogger("jumpilc")
+    handler = Lines()
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    handler.addFilter(lambda r: not (r.name == "jumpilc.experiments" and r.funcName == "run_tasks"))
+    handler._jumpilc = True  # experiments.show_progress adds no second one meanwhile
+    aside = [h for h in root.handlers if getattr(h, "_jumpilc", False)]
+    level = root.level
+    for h in aside:
+        root.removeHandler(h)
+    root.addHandler(handler)
+    root.setLevel(logging.INFO)
+    try:
+        yield
+    finally:
+        root.removeHandler(handler)
+        for h in aside:
+            root.addHandler(h)
+        root.setLevel(level)
+
+
 def run_sweep(args: argparse.Namespace) -> int:
     """A trials-to-target map over a grid of targets and conditions; JSON summary with the envelope."""
-    from .. import experiments, grid_plots, sweep
+    from .. import grid_plots, sweep
 
     grids = sweep.load_grids(args.grid)
     if not args.skill.exists():
@@ -39,8 +87,9 @@ def run_sweep(args: argparse.Namespace) -> int:
     from .. import ilc
 
     ilc.Start.from_skill(args.skill, args.robot)  # the skill is for --robot (else an error naming both)
-    experiments.show_progress(sys.stderr)
-    rows = sweep.sweep(args.skill, grids, args.out, workers=args.workers, scheduler=args.scheduler)
+    with progress(len(sweep.cells_of(grids)), f"sweep {args.out.name}", "cell") as bar, _log_lines_to(bar):
+        rows = sweep.sweep(args.skill, grids, args.out, workers=args.workers, scheduler=args.scheduler,
+                           on_done=lambda done, total, row: bar.update(_cell_line(row)))
     png = grid_plots.plot_generalisation_map(rows, args.figure or args.out / "generalisation_map.png",
                                         f"trials to target from {args.skill.stem} (MuJoCo simulation)")
     print_json({"cells": len(rows), "reached": sum(1 for r in rows if r.get("reached_at")),

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from .args import (FINITE, NONNEGATIVE, POSITIVE, add_controller_args, add_ground_args, add_other_robot_arg,
                    add_out_arg, add_robot_arg, add_solver_args, add_start_args, add_target_args, add_trial_cap_arg)
-from .output import print_json, rnd
+from .output import print_json, progress, rnd
 
 
 # ------------------------------------------------------------------------------------------ demo
@@ -246,12 +246,11 @@ def _learn_gains(args: argparse.Namespace):
 
 
 def _learn_trial_printer(method: str, bar):
-    """The per-trial callback of ``jumpilc learn``: advance the progress ``bar``, print one line on stdout."""
+    """The per-trial callback of ``jumpilc learn``: print one line on stdout, advance the progress ``bar``."""
     from tqdm import tqdm
 
     def line(row):
         """Print one learned trial ``row``."""
-        bar.update(1)
         qp = "-" if row["qp_solve_s"] is None else f"{row['qp_solve_s']:.2f} s"
         extra = ""
         if row.get("joint_err_rad") is not None:
@@ -261,25 +260,21 @@ def _learn_trial_printer(method: str, bar):
                    f"{'BAD LANDING  ' if row['bad_landing'] else ''}{'CRASH  ' if row['crashed'] else ''}"
                    f"{'update' if method == 'pd-ilc' else 'QP'} {qp}{extra}",
                    file=sys.stdout)
+        bar.update()  # on stderr: the bar on a terminal, else "[k/max-trials, elapsed, ~left] learn RUN"
 
     return line
 
 
 def run_learn(args: argparse.Namespace) -> int:
     """Learn a jump over simulated trials; one line per trial, a JSON summary last."""
-    from tqdm import tqdm
-
     from .. import ilc
 
     start, target, cfg, plant = _learn_setup(args)
-    bar = tqdm(total=args.max_trials, unit="trial", desc=f"learn {args.out.name}", file=sys.stderr,
-               disable=not sys.stderr.isatty())
-    line = _learn_trial_printer(args.method, bar)
     gains, pd = _learn_gains(args)
-    summary = ilc.learn(start, target, args.out, plant, cfg, controller_config=gains, max_trials=args.max_trials,
-                        duration=args.duration, method=args.method, on_trial=line,
-                        pd_config=pd if args.method == "pd-ilc" else None, stop_when_reached=not args.all_trials)
-    bar.close()
+    with progress(args.max_trials, f"learn {args.out.name}", "trial") as bar:
+        summary = ilc.learn(start, target, args.out, plant, cfg, controller_config=gains, max_trials=args.max_trials,
+                            duration=args.duration, method=args.method, on_trial=_learn_trial_printer(args.method, bar),
+                            pd_config=pd if args.method == "pd-ilc" else None, stop_when_reached=not args.all_trials)
     last = summary["trials"][-1]
     print_json({"run": str(args.out), "source": "simulation", "method": args.method,
                 "paper_literal": summary["paper_literal"],
