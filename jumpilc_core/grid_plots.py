@@ -8,7 +8,7 @@ from pathlib import Path
 import matplotlib.lines
 import numpy as np
 
-from .plots import figure, save_figure, style
+from .plots import STYLE, figure, save_figure, style
 
 
 def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, pdf: bool = True) -> Path:
@@ -58,8 +58,8 @@ def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, 
                     ax.text(j, i, "QP" if r.get("error") else "×", ha="center", va="center", fontsize=7,
                             color="#555555", zorder=3)
                 if r.get("bad_landings"):
-                    ax.plot([j], [i], marker="o", ms=17, mfc="none", mec="#c44e52", mew=1.3, zorder=4)
-                    ax.text(j + 0.32, i + 0.3, str(r["bad_landings"]), color="#c44e52", fontsize=6, ha="center", zorder=4)
+                    ax.plot([j], [i], marker="o", ms=17, mfc="none", mec=STYLE.bad["color"], mew=1.3, zorder=4)
+                    ax.text(j + 0.32, i + 0.3, str(r["bad_landings"]), color=STYLE.bad["color"], fontsize=6, ha="center", zorder=4)
             im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=0.5, vmax=cap + 0.5, aspect="auto",
                            extent=(-0.5, len(xlab) - 0.5, -0.5, len(ylab) - 0.5), zorder=2)
             ax.set_xlim(-0.5, len(xlab) - 0.5)
@@ -74,7 +74,7 @@ def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, 
         keys = [(mpl.patches.Patch(color=cmap(0.4)), "number: the trial that reached the target"),
                 (mpl.patches.Patch(color="#d9d9d9"), f"×: not reached in {cap} trials"),
                 (mpl.patches.Patch(color="#d9d9d9"), "QP: the learner's update failed (the run stopped)"),
-                (matplotlib.lines.Line2D([], [], ls="none", marker="o", ms=9, mfc="none", mec="#c44e52", mew=1.3),
+                (matplotlib.lines.Line2D([], [], ls="none", marker="o", ms=9, mfc="none", mec=STYLE.bad["color"], mew=1.3),
                  "red ring, n: n trials with a bad landing")]
         fig.legend([k for k, _ in keys], [t for _, t in keys], loc="outside lower center", ncol=4, fontsize=7,
                    frameon=False)
@@ -103,7 +103,7 @@ def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True)
                 for j, r in enumerate(row["runs"]):
                     bad = r["bad_landings"]
                     ax.text(j, i, "—" if r["reached_at"] is None else str(r["reached_at"]), ha="center",
-                            va="center", color="#c44e52" if bad else "white", fontsize=8)
+                            va="center", color=STYLE.bad["color"] if bad else "white", fontsize=8)
             chosen = study["chosen"].get(field)
             names = [f"{field} = {row['changes'][field]:g} (cost {row['cost']})" for row in rows]
             ax.set_yticks(range(len(rows)), names)

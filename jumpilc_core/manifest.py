@@ -50,12 +50,14 @@ def timings_md(notebooks: str | Path) -> str:
 
 
 def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
-    """For every file in ``fig_dir``: the notebook that made it (by its ``NN_`` prefix), parameters, code, time."""
+    """For every file in ``fig_dir`` and its subfolders (keyed by its path there, e.g. ``videos/04_x.mp4``): the
+    notebook that made it (by its ``NN_`` prefix), parameters, code, time."""
     fig_dir, notebooks = Path(fig_dir), Path(notebooks)
     nbs = {p.name[:2]: _notebook_record(p) for p in sorted(notebooks.glob("[0-9][0-9]_*.ipynb"))}
     entries = {}
-    for f in sorted(fig_dir.iterdir()):
-        if f.name == "manifest.json" or not f.is_file() or f.name.startswith("."):
+    for f in sorted(fig_dir.rglob("*")):  # figures/videos/ too, named by their path under fig_dir
+        rel = f.relative_to(fig_dir).as_posix()
+        if rel == "manifest.json" or not f.is_file() or any(part.startswith(".") for part in f.relative_to(fig_dir).parts):
             continue
         src = [nbs[n[:2]] for n in NOTEBOOK_OF.get(f.stem, ()) if n[:2] in nbs]
         if not src and f.name[:2] in nbs:
@@ -66,7 +68,7 @@ def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
         made_by = [s["notebook"] for s in src] + (["jumpilc report"] if by_report else [])
         if f.stem in TUNING_FILES and "00" not in nbs:  # written by make tuning, not by this make figures
             made_by = ["make tuning (notebooks/00_tuning.ipynb, then jumpilc report)"]
-        entries[f.name] = {"made_by": made_by or [OTHER_SOURCES.get(f.name, "unknown: not made by make figures")],
+        entries[rel] = {"made_by": made_by or [OTHER_SOURCES.get(f.name, "unknown: not made by make figures")],
                            "parameters": {s["notebook"]: s["parameters"] for s in src},
                            "notebook_finished": {s["notebook"]: s["finished"] for s in src},
                            "sha256": files.content_digest(f),

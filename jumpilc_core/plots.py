@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import contextlib
 import io
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
 from pathlib import Path
 
 import matplotlib
@@ -23,7 +25,7 @@ from . import control, files, robot
 from .mocap import pitch_from_quat
 from .trial import BAD_LANDING_PITCH, TrialLog
 
-STYLE: dict = {
+RC: dict = {
     "font.size": 9,
     "axes.titlesize": 10,
     "axes.labelsize": 9,
@@ -42,19 +44,81 @@ STYLE: dict = {
     "pdf.fonttype": 42,  # TrueType fonts in PDFs (editable text)
     "svg.fonttype": "none",
 }
-"""The project's rcParams, applied only inside :func:`style`."""
+"""The project's matplotlib rcParams, applied only inside :func:`style`."""
 
-PHASE_COLORS = ("#4c72b0", "#dd8452", "#bbbbbb", "#55a868")
-"""Band colours of the controller phases 0..3 (:data:`jumpilc_core.control.PHASES`)."""
-LEG_COLORS = {"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}
-"""Line colours per foot: front legs blue, rear legs orange (right darker)."""
+
+@dataclass(frozen=True)
+class FigureStyle:
+    """The one figure style of the project: every figure takes its colours and marks from :data:`STYLE`.
+
+    ``method``: a fixed colour per learning method (bars, curves, strobes); ``source``: per source of a
+    number (the paper, our simulation, the surrogates, the paper's lab); ``series``: the colour cycle of
+    runs that are neither (Table II tasks, robots); ``bad`` / ``crash`` / ``paper``: the marker of a bad
+    landing, of a crash trial (knee or trunk contact) and of the paper's value; ``band``: the reached
+    tolerance band; ``stage``: the stage-boundary lines; ``target`` / ``box_edge``: the target and the
+    box's front edge (plots and renders); ``limit``: actuator limits and dropped frames; ``trials``: the
+    colormap of several trials of one run (:meth:`trial_shades`, early trials light).
+    """
+
+    rc: Mapping[str, object]
+    method: Mapping[str, str]
+    source: Mapping[str, str]
+    series: tuple[str, ...]
+    phase: tuple[str, ...]
+    leg: Mapping[str, str]
+    bad: Mapping[str, object]
+    crash: Mapping[str, object]
+    paper: Mapping[str, object]
+    band: str
+    stage: Mapping[str, object]
+    target: str
+    box_edge: str
+    limit: str
+    trials: str
+
+    def color(self, name: str, i: int = 0) -> str:
+        """The colour of a run called ``name``: its method's, else its source's, else series colour ``i``."""
+        if name in self.method:
+            return self.method[name]
+        for key in sorted(self.source, key=len, reverse=True):  # "paper surrogate" before "paper"
+            if name.lower().startswith(key):
+                return self.source[key]
+        return self.series[i % len(self.series)]
+
+    def trial_shades(self, n: int) -> list:
+        """``n`` colours for trials 1..n of one run, light (early) to dark (late)."""
+        cmap = matplotlib.colormaps[self.trials]
+        return [cmap(0.82 - 0.72 * i / max(n - 1, 1)) for i in range(n)]
+
+
+_ro = MappingProxyType
+STYLE = FigureStyle(
+    rc=_ro(RC),
+    method=_ro({"PD-type ILC": "#8172b2", "ILC-MPC": "#dd8452", "proposed ILC": "#4c72b0", "SRB-MPC": "#c44e52",
+                "ILC-MPC (paper's QP as written)": "#f0b27a", "proposed ILC (paper's QP as written)": "#9fb7de"}),
+    source=_ro({"paper": "#222222", "simulation": "#4c72b0", "ours": "#4c72b0", "mild surrogate": "#2a9d8f",
+                "paper surrogate": "#b5651d", "surrogate": "#2a9d8f", "lab": "#c44e52"}),
+    series=("#4c72b0", "#dd8452", "#55a868", "#8172b2", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64b5cd"),
+    phase=("#4c72b0", "#dd8452", "#bbbbbb", "#55a868"),  # controller phases 0..3 (control.PHASES)
+    leg=_ro({"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}),  # front blue, rear orange
+    bad=_ro({"marker": "x", "ms": 6, "mew": 1.6, "color": "#c1121f", "ls": "none"}),
+    crash=_ro({"marker": "s", "ms": 6.5, "mew": 1.2, "mfc": "none", "mec": "#222222", "ls": "none"}),
+    paper=_ro({"marker": "D", "ms": 4.5, "color": "#222222", "ls": "none"}),
+    band="#55a868",
+    stage=_ro({"color": "0.35", "ls": ":", "lw": 0.9}),
+    target="#2e9e54",
+    box_edge="#d97306",
+    limit="#c1121f",
+    trials="plasma",
+)
+"""The project's figure style (:class:`FigureStyle`)."""
 DPI = 120
 
 
 @contextlib.contextmanager
 def style() -> Iterator[None]:
-    """Apply the project's matplotlib style (:data:`STYLE`) for the duration of the block."""
-    with matplotlib.rc_context(STYLE):
+    """Apply the project's matplotlib rcParams (:data:`RC`) for the duration of the block."""
+    with matplotlib.rc_context(dict(STYLE.rc)):
         yield
 
 
@@ -102,7 +166,7 @@ def _decorate_time(ax, log: TrialLog, legend_handles: dict | None = None) -> Non
     dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
     for ph, a, b in _runs(log.phase):
         if 0 <= ph < len(control.PHASES):
-            h = ax.axvspan(t[a], t[b - 1] + dt, color=PHASE_COLORS[ph], alpha=0.16, lw=0, zorder=0)
+            h = ax.axvspan(t[a], t[b - 1] + dt, color=STYLE.phase[ph], alpha=0.16, lw=0, zorder=0)
             if legend_handles is not None:
                 legend_handles.setdefault(f"phase: {control.PHASES[ph]}", h)
     for name, value, ls in (("take-off", log.takeoff_t, "--"), ("touch-down", log.touchdown_t, ":")):
@@ -160,7 +224,7 @@ def _trial_pitch_panel(a, log: TrialLog) -> None:
     a.plot(t, np.rad2deg(log.pitch), color="#5a189a", label="pitch")
     lim = np.rad2deg(BAD_LANDING_PITCH)
     for s in (1, -1):
-        a.axhline(s * lim, color="#c1121f", ls="--", lw=1.0,
+        a.axhline(s * lim, color=STYLE.limit, ls="--", lw=1.0,
                   label=f"bad landing |pitch| > {lim:.0f}°" if s > 0 else None)
     span = max(float(np.abs(np.rad2deg(log.pitch)).max(initial=0.0)) * 1.25, lim * 1.15)
     a.set_ylim(-span, span)
@@ -175,10 +239,10 @@ def _trial_torque_panel(a, log: TrialLog) -> None:
     for leg in ("FR", "RR"):
         for kind, ls in (("thigh", "-"), ("calf", "-.")):
             j = robot.JOINT_NAMES.index(f"{leg}_{kind}_joint")
-            a.plot(t, log.tau_applied[:, j], color=LEG_COLORS[leg], ls=ls, label=f"{leg} {kind}")
+            a.plot(t, log.tau_applied[:, j], color=STYLE.leg[leg], ls=ls, label=f"{leg} {kind}")
     tl = _torque_limit(log)
     for s in (1, -1):
-        a.axhline(s * tl, color="#c1121f", ls="--", lw=1.0, label=f"±{tl:g} N·m limit" if s > 0 else None)
+        a.axhline(s * tl, color=STYLE.limit, ls="--", lw=1.0, label=f"±{tl:g} N·m limit" if s > 0 else None)
     a.set_ylim(-1.65 * tl, 1.3 * tl)  # room for a one-row legend under the lower limit
     a.set_ylabel("applied joint torque [N·m]")
     a.set_xlabel("time [s]")
@@ -191,9 +255,9 @@ def _trial_force_panel(a, log: TrialLog) -> None:
     t = log.t
     fz = log.foot_force[:, :, 2]
     for i, leg in enumerate(robot.LEGS):
-        a.plot(t, fz[:, i], color=LEG_COLORS[leg], lw=1.0, label=f"{leg} measured")
-    a.plot(t, log.u[:, 1] / 2, color=LEG_COLORS["FR"], ls="--", lw=1.4, label="front cmd u_z/2")
-    a.plot(t, log.u[:, 3] / 2, color=LEG_COLORS["RR"], ls="--", lw=1.4, label="rear cmd u_z/2")
+        a.plot(t, fz[:, i], color=STYLE.leg[leg], lw=1.0, label=f"{leg} measured")
+    a.plot(t, log.u[:, 1] / 2, color=STYLE.leg["FR"], ls="--", lw=1.4, label="front cmd u_z/2")
+    a.plot(t, log.u[:, 3] / 2, color=STYLE.leg["RR"], ls="--", lw=1.4, label="rear cmd u_z/2")
     # scale to the push-off forces; a short landing impact far above them is clipped and annotated
     cmd_peak = float((log.u[:, [1, 3]] / 2).max(initial=0.0))
     ref = max(cmd_peak, float(np.quantile(fz, 0.95)) if fz.size else 0.0, 1.0)
@@ -244,45 +308,80 @@ def _axis_limit(series: dict, i: int, tol: float) -> tuple[float, list[str]]:
     return lim, [name for name, a in arrays.items() if np.abs(a).max() > lim]
 
 
+def _mark_legend(handles: list, names: list, bad: dict | None, crash: dict | None) -> None:
+    """Append the bad-landing and crash-trial keys to a legend when any run has one."""
+    if any((bad or {}).values()):
+        handles.append(matplotlib.lines.Line2D([], [], **STYLE.bad))
+        names.append("bad landing (|pitch| > 70°)")
+    if any((crash or {}).values()):
+        handles.append(matplotlib.lines.Line2D([], [], **STYLE.crash))
+        names.append("crash trial (knee or trunk contact)")
+
+
+def _paper_envelope(ax, values: dict, i: int, lim: float, color: str) -> bool:
+    """The paper's unsigned error at its trials as +-|e| diamonds joined by a thin line; True if any is clipped."""
+    clipped = False
+    for k, v in values.items():
+        e = abs(float(v[i]))
+        clipped |= e > lim
+        e = min(e, lim)
+        ax.plot([k, k], [-e, e], color=color, lw=0.7, alpha=0.7, zorder=2)
+        ax.plot([k, k], [-e, e], **{**STYLE.paper, "mfc": "white", "mec": color, "ms": 4.0}, zorder=4)
+    return clipped
+
+
 def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: str | None = None,
                          tolerances: tuple[float, float, float] = (1.0, 2.0, 2.0), pdf: bool = True,
-                         stage_bounds: tuple[int, ...] = STAGE_BOUNDS, bad: dict[str, list[int]] | None = None) -> Path:
+                         stage_bounds: tuple[int, ...] = STAGE_BOUNDS, bad: dict[str, list[int]] | None = None,
+                         crash: dict[str, list[int]] | None = None, paper: dict[str, dict] | None = None,
+                         paper_reached: dict[str, int | None] | None = None,
+                         colors: dict[str, str] | None = None) -> Path:
     """Errors at t = N over trials, one line per run: ``series`` name -> [[e_x cm, e_z cm, e_theta deg], ...].
 
     Three panels (e_x, e_z in cm, e_theta in degrees) with the reached-tolerance band shaded
-    (default |e_x| <= 1 cm, |e_z| <= 2 cm, |e_theta| <= 2 deg). A run named after a method of
-    :data:`METHOD_COLORS` gets that method's colour (the same as in the bar figures). The axes show the
+    (default |e_x| <= 1 cm, |e_z| <= 2 cm, |e_theta| <= 2 deg). Colours: ``colors`` name -> colour, else
+    :meth:`FigureStyle.color` (a method's colour is the same as in the bar figures). The axes show the
     runs that stay within 25 tolerances; a diverging run is clipped at the axis edge (triangles there,
     "clipped" in the legend). ``stage_bounds``: dotted lines after those trials, the stage boundaries
-    of three-stage runs (pass () for Stage-III-only runs). ``bad``: run name -> its trials that landed
-    badly, marked with a red cross. Written as PNG (+ PDF).
+    of three-stage runs (pass () for Stage-III-only runs). ``bad`` / ``crash``: run name -> its trials
+    that landed badly (red cross) / crashed (hollow square). The paper's numbers: ``paper`` run name ->
+    {trial: [|e_x|, |e_z|, |e_theta|]} (its Table I gives magnitudes: drawn as +-|e| hollow diamonds in
+    the run's colour), ``paper_reached`` run name -> the trial the paper reached at (a diamond in the run's
+    colour on the zero line, stacked up the band where several share a trial; None: not reached). Written as PNG (+ PDF).
     """
     labels = ("$e_x$ (cm)", "$e_z$ (cm)", r"$e_\theta$ (deg)")
+    color = {name: (colors or {}).get(name) or STYLE.color(name, i) for i, name in enumerate(series)}
     with style():
-        fig, axes = figure(1, 3, size=(9.0, 3.4))
+        fig, axes = figure(1, 3, size=(9.0, 3.6))
         clipped: set[str] = set()
+        paper_clipped = False
         for i, ax in enumerate(axes[0]):
             lim, beyond = _axis_limit(series, i, tolerances[i])
             clipped |= set(beyond)
-            ax.axhspan(-tolerances[i], tolerances[i], color="#55a868", alpha=0.15, lw=0)
+            ax.axhspan(-tolerances[i], tolerances[i], color=STYLE.band, alpha=0.15, lw=0)
             ax.axhline(0.0, color="k", lw=0.6)
             for b in stage_bounds:
-                ax.axvline(b + 0.5, color="0.35", ls=":", lw=0.9)
+                ax.axvline(b + 0.5, **STYLE.stage)
             for name, errs in series.items():
                 e = np.asarray(errs, float).reshape(-1, 3)
                 if not len(e):
                     continue
                 k = np.arange(1, len(e) + 1)
                 y = np.clip(e[:, i], -lim, lim)
-                line, = ax.plot(k, y, marker="o", ms=3, color=METHOD_COLORS.get(name), label=name)
-                badk = [j for j in (bad or {}).get(name, ()) if 1 <= j <= len(e)]
-                if badk:
-                    ax.plot(badk, y[np.array(badk) - 1], marker="x", ms=6, mew=1.6, color="#c1121f", ls="none",
-                            zorder=5)
+                ax.plot(k, y, marker="o", ms=3, color=color[name], label=name)
+                for marks, spec in (((bad or {}).get(name, ()), STYLE.bad), ((crash or {}).get(name, ()), STYLE.crash)):
+                    ks = [j for j in marks if 1 <= j <= len(e)]
+                    if ks:
+                        ax.plot(ks, y[np.array(ks) - 1], **spec, zorder=5)
                 for marker, out in (("^", e[:, i] > lim), ("v", e[:, i] < -lim)):
                     if out.any():
-                        ax.scatter(k[out], y[out], marker=marker, s=28, color=line.get_color(), zorder=3,
-                                   clip_on=False)
+                        ax.scatter(k[out], y[out], marker=marker, s=28, color=color[name], zorder=3, clip_on=False)
+                if (paper or {}).get(name):
+                    paper_clipped |= _paper_envelope(ax, paper[name], i, lim, color[name])
+                if (paper_reached or {}).get(name):  # stacked up the band where several share a trial
+                    same = [n for n in series if (paper_reached or {}).get(n) == paper_reached[name]]
+                    ax.plot([paper_reached[name]], [0.3 * tolerances[i] * same.index(name)],
+                            **{**STYLE.paper, "color": color[name], "mec": STYLE.paper["color"], "mew": 0.9}, zorder=6)
             ax.set_ylim(-1.05 * lim, 1.05 * lim)
             ax.set_xlabel("trial")
             ax.set_ylabel(labels[i])
@@ -295,13 +394,30 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
         if series:
             handles, names = axes[0, 0].get_legend_handles_labels()
             names = [f"{n} (clipped ▲▼)" if n in clipped else n for n in names]
-            if any((bad or {}).values()):
-                handles.append(matplotlib.lines.Line2D([], [], marker="x", ms=6, mew=1.6, color="#c1121f", ls="none"))
-                names.append("bad landing")
+            _mark_legend(handles, names, bad, crash)
+            if any((paper or {}).values()):
+                handles.append(matplotlib.lines.Line2D([], [], **{**STYLE.paper, "mfc": "white", "mec": "0.3", "ms": 4.0}))
+                names.append("paper: ±|e| at its trials (its Table I)" + (", clipped at the edge" if paper_clipped else ""))
+            if any((paper_reached or {}).values()):
+                handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper))
+                names.append("paper: reached at that trial (in the run's colour)")
             fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
         if title:
             fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_table2_learning(rows: list[dict], kind: str, path_png: str | Path, title: str, suffix: str = "",
+                         stage_bounds: tuple[int, ...] = STAGE_BOUNDS, pdf: bool = True) -> Path:
+    """:func:`plot_learning_errors` of Table II rows (``experiments.table2`` / ``table2_exp``): one line per task
+    from ``kind`` ("from_skill" or "from_scratch"), named task + ``suffix``, with its bad landings and
+    crash trials marked and the paper's count (``paper_<kind>``) as a diamond on the zero line."""
+    runs = {f"{r['task']}{suffix}": (r, r[kind]) for r in rows if r.get(kind) and r[kind].get("errors")}
+    return plot_learning_errors({n: run["errors"] for n, (_, run) in runs.items()}, path_png, title,
+                                stage_bounds=stage_bounds, pdf=pdf,
+                                bad={n: run.get("bad_landing_trials", []) for n, (_, run) in runs.items()},
+                                crash={n: run.get("crash_trials", []) for n, (_, run) in runs.items()},
+                                paper_reached={n: r.get(f"paper_{kind}") for n, (r, _) in runs.items()})
 
 
 def plot_takes(takes: dict, path_png: str | Path, pdf: bool = True) -> Path:
@@ -321,14 +437,14 @@ def plot_takes(takes: dict, path_png: str | Path, pdf: bool = True) -> Path:
             ax_r.plot(t, np.rad2deg(pitch_from_quat(tk.quat)), color="#8172b2")
             for ax in (ax_p, ax_r):
                 for td in t[tk.dropped]:
-                    ax.axvline(td, color="#c44e52", lw=0.8, alpha=0.7)
+                    ax.axvline(td, color=STYLE.limit, lw=0.8, alpha=0.7)
                 ax.set_xlabel("time (s)")
             ax_p.set_ylabel("position (cm)")
             ax_r.set_ylabel("pitch (deg)")
             ax_p.set_title(f"{name}: {len(tk)} frames, {int(tk.dropped.sum())} dropped", fontsize=8)
         if takes:
             handles, names = axes[0, 0].get_legend_handles_labels()
-            handles.append(matplotlib.lines.Line2D([], [], color="#c44e52", lw=0.8))
+            handles.append(matplotlib.lines.Line2D([], [], color=STYLE.limit, lw=0.8))
             names.append("dropped frame")
             fig.legend(handles, names, loc="outside lower center", ncol=4, fontsize=7)
         return save_figure(fig, path_png, pdf=pdf)
@@ -338,15 +454,12 @@ def plot_takes(takes: dict, path_png: str | Path, pdf: bool = True) -> Path:
 # Experiment figures (notebooks 01-05)
 # ============================================================================================
 JOINT_LABELS = ("front thigh", "front calf", "rear thigh", "rear calf")
-METHOD_COLORS = {"PD-type ILC": "#8172b2", "ILC-MPC": "#dd8452", "proposed ILC": "#4c72b0", "SRB-MPC": "#c44e52",
-                 "ILC-MPC (paper's QP as written)": "#f0b27a", "proposed ILC (paper's QP as written)": "#9fb7de"}
-
 
 PHASE_NAMES = ("all-leg stance", "rear-leg stance", "flight")
 
 
 def _phase_spans(ax, t_dc: float, t_c: float, t_end: float) -> None:
-    for (a, b), col in zip(((0.0, t_dc), (t_dc, t_c), (t_c, t_end)), PHASE_COLORS[:3]):
+    for (a, b), col in zip(((0.0, t_dc), (t_dc, t_c), (t_c, t_end)), STYLE.phase[:3]):
         ax.axvspan(a, b, color=col, alpha=0.12, lw=0, zorder=0)
 
 
@@ -354,7 +467,7 @@ def _phase_legend(fig) -> None:
     """A figure legend for the phase shading of :func:`_phase_spans`."""
     import matplotlib.patches
 
-    fig.legend([matplotlib.patches.Patch(color=c, alpha=0.25) for c in PHASE_COLORS[:3]], list(PHASE_NAMES),
+    fig.legend([matplotlib.patches.Patch(color=c, alpha=0.25) for c in STYLE.phase[:3]], list(PHASE_NAMES),
                loc="outside lower center", ncol=3, fontsize=7, title="shading: scheduled phase", title_fontsize=7)
 
 
@@ -444,10 +557,6 @@ def plot_robot_references(refs: dict, path_png: str | Path, title: str, pdf: boo
         return save_figure(fig, path_png, pdf=pdf)
 
 
-SOURCE_COLORS = {"ours": "#4c72b0", "lab": "#c44e52"}
-"""Our TO references vs the paper's lab's (:func:`plot_reference_pairs`)."""
-
-
 def plot_reference_pairs(pairs: list[tuple], path_png: str | Path, params: robot.RobotParams | None = None,
                          pdf: bool = True) -> Path:
     """Ours vs the lab's reference per task (columns): trunk CoM height, pitch, rear-leg f_z, and the largest
@@ -465,9 +574,9 @@ def plot_reference_pairs(pairs: list[tuple], path_png: str | Path, params: robot
                 a = ax[r, c]
                 for name, ref in (("ours", ours), ("lab", lab)):
                     t, y = get(ref)
-                    a.plot(t, y, color=SOURCE_COLORS[name], lw=1.2,
+                    a.plot(t, y, color=STYLE.source[name], lw=1.2,
                            label="ours (TO, CasADi)" if name == "ours" else "lab (DRCL-USC TO, MATLAB)")
-                    a.axvline((ref.n_dc + ref.n_sc) * ref.dt, color=SOURCE_COLORS[name], ls=":", lw=0.8)
+                    a.axvline((ref.n_dc + ref.n_sc) * ref.dt, color=STYLE.source[name], ls=":", lw=0.8)
                 if r == 3:
                     for lim in sorted(set(p.torque_limit)):
                         a.axhline(lim, color="k", ls="--", lw=0.8)
@@ -481,10 +590,6 @@ def plot_reference_pairs(pairs: list[tuple], path_png: str | Path, params: robot
         ax[0, 0].legend(fontsize=7)
         fig.suptitle("TO references: ours vs the paper's lab's at the same targets (dotted: take-off; dashed: limits)")
         return save_figure(fig, path_png, pdf=pdf)
-
-
-PAPER_MARK = {"marker": "D", "ms": 4.5, "color": "black", "ls": "none"}
-"""The paper's value on our bar figures (a black diamond over the bar of the same method and trial)."""
 
 
 def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(1, 5, 10, 15, 20),
@@ -507,23 +612,23 @@ def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(
                 x = np.arange(len(ks)) + (m - (len(rows) - 1) / 2) * w
                 bad = set(row.get("bad_landing_trials") or ())
                 label = f"{row['method']} (bad landings: {len(bad)})" if "bad_landing_trials" in row else row["method"]
-                ax.bar(x, vals, w, color=METHOD_COLORS.get(row["method"]), label=label)
+                ax.bar(x, vals, w, color=STYLE.color(row["method"], m), label=label)
                 for xi, k, v in zip(x, ks, vals):
                     if k in bad:
-                        ax.plot([xi], [v], marker="x", ms=6, mew=1.6, color="#c1121f", ls="none")
+                        ax.plot([xi], [v], **STYLE.bad)
                 ref = theirs.get(row["method"])
                 if ref is not None:
                     pv = [ref[k][i] if k in ref else np.nan for k in ks]
-                    ax.plot(x, pv, **PAPER_MARK)
+                    ax.plot(x, pv, **STYLE.paper)
                 ax.set_xticks(np.arange(len(ks)), [str(k) for k in ks])
             ax.set_xlabel("trial")
             ax.set_ylabel(labels[i])
         handles, names = axes[0, 0].get_legend_handles_labels()
         if theirs:
-            handles.append(matplotlib.lines.Line2D([], [], **PAPER_MARK))
+            handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper))
             names.append("paper (its Table I, same method and trial)")
         if any(r.get("bad_landing_trials") for r in rows):
-            handles.append(matplotlib.lines.Line2D([], [], marker="x", ms=6, mew=1.6, color="#c1121f", ls="none"))
+            handles.append(matplotlib.lines.Line2D([], [], **STYLE.bad))
             names.append("bad landing at that trial")
         fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
         fig.suptitle(title)
@@ -536,20 +641,17 @@ def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=N
     ``logs``: label -> :class:`TrialLog` (in trial order, drawn light to dark); ``target``: optional
     (x, z) of the final state to mark, m.
     """
-    import matplotlib as mpl
-
     with style():
         fig, axes = figure(1, 3, size=(11.0, 3.2), sharex=True)
-        cmap = mpl.colormaps["viridis"]
-        n = max(len(logs), 1)
+        shades = STYLE.trial_shades(len(logs))
         first = next(iter(logs.values()))
         _ph = first.phase
         for ax in axes[0]:
             for ph, a, b in _runs(_ph):
                 if 0 <= ph < 2:
-                    ax.axvspan(first.t[a], first.t[b - 1], color=PHASE_COLORS[ph], alpha=0.12, lw=0, zorder=0)
+                    ax.axvspan(first.t[a], first.t[b - 1], color=STYLE.phase[ph], alpha=0.12, lw=0, zorder=0)
         for i, (lab, log) in enumerate(logs.items()):
-            col = cmap(0.15 + 0.8 * i / max(n - 1, 1))
+            col = shades[i]
             axes[0, 0].plot(log.t, 100 * (log.x - log.x[0]), color=col, label=lab)
             axes[0, 1].plot(log.t, 100 * log.z, color=col)
             axes[0, 2].plot(log.t, np.rad2deg(log.pitch), color=col)
@@ -557,8 +659,8 @@ def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=N
             n_eval = first.meta.get("n_eval")
             if n_eval is not None:
                 te = first.t[n_eval]
-                axes[0, 0].plot([te], [100 * target[0]], "r*", ms=10, label="target")
-                axes[0, 1].plot([te], [100 * target[1]], "r*", ms=10)
+                axes[0, 0].plot([te], [100 * target[0]], "*", ms=11, color=STYLE.target, mec="k", mew=0.5, label="target")
+                axes[0, 1].plot([te], [100 * target[1]], "*", ms=11, color=STYLE.target, mec="k", mew=0.5)
         for ax, lab in zip(axes[0], ("x (cm)", "z (cm)", "pitch (deg)")):
             ax.set_xlabel("time (s)")
             ax.set_ylabel(lab)
@@ -594,15 +696,12 @@ def plot_grf(log: TrialLog, path_png: str | Path, title: str, mu: float = 0.6, p
 def plot_rear_motor_over_trials(logs: dict, path_png: str | Path, title: str,
                                 params: robot.RobotParams | None = None, pdf: bool = True) -> Path:
     """Torque (N*m) and voltage (V) of the rear thigh and calf motors (RR) over trials, against their limits."""
-    import matplotlib as mpl
-
     p = params or robot.RobotParams.default()
     with style():
         fig, axes = figure(2, 2, size=(10.0, 5.2), sharex=True)
-        cmap = mpl.colormaps["viridis"]
-        n = max(len(logs), 1)
+        shades = STYLE.trial_shades(len(logs))
         for i, (lab, log) in enumerate(logs.items()):
-            col = cmap(0.15 + 0.8 * i / max(n - 1, 1))
+            col = shades[i]
             m = log.t <= (log.takeoff_t or log.t[-1]) + 0.05
             for c, j in enumerate((7, 8)):  # RR thigh, RR calf
                 axes[0, c].plot(log.t[m], log.tau_applied[m, j], color=col, label=lab)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -10,16 +11,10 @@ import mujoco
 import numpy as np
 
 from . import files, trial
+from .plots import STYLE
 
 if TYPE_CHECKING:
-    from .sim import Plant
-
-TARGET_RGBA = (0.18, 0.62, 0.33, 1.0)
-"""The target marker (a green post at the target's x)."""
-EDGE_RGBA = (0.85, 0.45, 0.05, 1.0)
-"""The box's front edge (an orange post on its front face)."""
-SKY = 250.0
-"""Grey level of the background above the floor."""
+    from .sim import Plant, PlantConfig
 
 
 def _hex_rgba(color: str | tuple | None):
@@ -27,6 +22,14 @@ def _hex_rgba(color: str | tuple | None):
         return color
     c = color.lstrip("#")
     return tuple(int(c[i:i + 2], 16) / 255 for i in (0, 2, 4)) + (1.0,)
+
+
+TARGET_RGBA = _hex_rgba(STYLE.target)
+"""The target marker (a green post at the target's x), :data:`plots.STYLE`'s target colour."""
+EDGE_RGBA = _hex_rgba(STYLE.box_edge)
+"""The box's front edge (an orange post on its front face), :data:`plots.STYLE`'s box-edge colour."""
+SKY = 250.0
+"""Grey level of the background above the floor."""
 
 
 @contextmanager
@@ -61,6 +64,32 @@ def _add_marks(scene, target_x: float | None, boxes) -> None:
             EDGE_RGBA)
 
 
+def _side_camera(lookat, distance: float = 2.1, elevation: float = -8.0) -> mujoco.MjvCamera:
+    """A free camera looking at ``lookat`` (m, world) from the robot's right side (azimuth 90 deg)."""
+    cam = mujoco.MjvCamera()
+    cam.lookat[:] = lookat
+    cam.distance, cam.azimuth, cam.elevation = distance, 90.0, elevation
+    return cam
+
+
+def _offscreen_size(m, width: int, height: int) -> None:
+    """Grow the model's offscreen buffer to at least ``width`` x ``height`` pixels."""
+    m.vis.global_.offwidth = max(int(m.vis.global_.offwidth), width)
+    m.vis.global_.offheight = max(int(m.vis.global_.offheight), height)
+
+
+def _pose(plant: Plant, pos, quat, q) -> None:
+    """Put the (3D) plant's robot at trunk position ``pos``, orientation ``quat`` (w, x, y, z) and joints ``q``."""
+    m, d = plant.model, plant.data
+    d.qpos[:3], d.qpos[3:7], d.qpos[plant._iidx[0:12]] = pos, quat, q
+    mujoco.mj_forward(m, d)
+
+
+def _sky(img: np.ndarray) -> np.ndarray:
+    """Where nothing was rendered (MuJoCo's black background): a (H, W, 1) mask."""
+    return img.sum(axis=2, keepdims=True) < 30.0
+
+
 def render_strobe(plant: Plant, log: trial.TrialLog, times, width: int = 720, height: int = 300,
                   lookat=None, distance: float = 2.1, color=None, target_x: float | None = None) -> np.ndarray:
     """A strobe snapshot of a (3D) trial: the robot at ``times`` (s) over one side view, RGB uint8 (H, W, 3).
@@ -73,23 +102,18 @@ def render_strobe(plant: Plant, log: trial.TrialLog, times, width: int = 720, he
     if plant.config.mode != "3d":
         raise ValueError("render_strobe needs the 3D plant")
     m, d = plant.model, plant.data
-    jq = plant._iidx[0:12]
     x_mid = float(np.mean([np.interp(t, log.t, log.base_pos[:, 0]) for t in times]))
-    cam = mujoco.MjvCamera()
-    cam.lookat[:] = lookat if lookat is not None else (x_mid, 0.0, 0.35)
-    cam.distance, cam.azimuth, cam.elevation = distance, 90.0, -8.0
-    m.vis.global_.offwidth = max(int(m.vis.global_.offwidth), width)
-    m.vis.global_.offheight = max(int(m.vis.global_.offheight), height)
+    cam = _side_camera(lookat if lookat is not None else (x_mid, 0.0, 0.35), distance)
+    _offscreen_size(m, width, height)
     with _lit(m, _hex_rgba(color)), mujoco.Renderer(m, height, width) as r:
         def frame(pos, quat, q):
-            d.qpos[:3], d.qpos[3:7], d.qpos[jq] = pos, quat, q
-            mujoco.mj_forward(m, d)
+            _pose(plant, pos, quat, q)
             r.update_scene(d, cam)
             _add_marks(r.scene, target_x, plant.config.boxes)
             return r.render().astype(np.float32)
 
         background = frame((100.0, 0.0, 0.3), (1.0, 0.0, 0.0, 0.0), np.zeros(12))
-        sky = background.sum(axis=2, keepdims=True) < 30.0  # nothing rendered there: MuJoCo's black
+        sky = _sky(background)  # nothing rendered there: MuJoCo's black
         out = np.where(sky, SKY, background)
         for i, t in enumerate(times):
             k = int(np.clip(np.searchsorted(log.t, t), 0, len(log.t) - 1))
@@ -100,9 +124,38 @@ def render_strobe(plant: Plant, log: trial.TrialLog, times, width: int = 720, he
     return np.clip(out, 0, 255).astype(np.uint8)
 
 
+def run_plant(folder: str | Path, cfg: dict | None = None) -> tuple[PlantConfig, str]:
+    """The 3D plant configuration a run's trials are rendered on, and their source label.
+
+    A simulation run: its recorded plant (``config.json["plant"]``; a planar one is rendered on the
+    same configuration in 3D), "simulation". A hardware run played by the surrogate: the
+    surrogate's plant (``surrogate.json``) for the run's target and robot, "<level> surrogate
+    (simulation)". A hardware run with robot data is refused: the renders show simulated trials only.
+    """
+    from . import ilc, sim, surrogate
+
+    folder = Path(folder)
+    cfg = files.read_json(folder / "config.json") if cfg is None else cfg
+    plant = cfg.get("plant")
+    if isinstance(plant, dict):
+        pc, source = sim.PlantConfig.from_dict(plant), "simulation"
+    elif (folder / "surrogate.json").is_file():
+        sur = surrogate.load(folder / "surrogate.json")
+        pc = sur.plant_config(ilc.Target(**cfg["target"]), ilc.Start.from_run(folder).robot_params)
+        level = next((name for name, spec in surrogate.LEVELS.items() if spec == sur), None)
+        source = f"{level + ' ' if level else ''}surrogate (simulation)"
+    elif plant == "hardware":
+        raise ValueError(f"{folder}: a hardware run with robot data (no surrogate.json); the renders show "
+                         "simulated trials only")
+    else:
+        raise ValueError(f"{folder / 'config.json'}: no plant configuration (\"plant\": {plant!r})")
+    return (pc if pc.mode == "3d" else dataclasses.replace(pc, mode="3d")), source
+
+
 def run_strobe(folder: str | Path, k: int | None = None, poses: int = 7, width: int = 720, height: int = 300,
                color=None) -> np.ndarray:
-    """A strobe snapshot (RGB uint8) of trial ``k`` (default: the last) of a run folder, on its own plant.
+    """A strobe snapshot (RGB uint8) of trial ``k`` (default: the last) of a run folder, on its plant
+    (:func:`run_plant`: a simulation run's, or the surrogate's for a hardware run it played).
 
     Poses evenly spaced from the start of the rear-leg phase to 0.15 s after touch-down; the robot in
     ``color`` (hex, e.g. a method's), the target's x marked by a green post and each box's front edge
@@ -114,7 +167,7 @@ def run_strobe(folder: str | Path, k: int | None = None, poses: int = 7, width: 
     cfg = files.read_json(folder / "config.json")
     logs = sorted((folder / "trials").glob("trial_*.npz"))
     log = trial.TrialLog.load(logs[-1] if k is None else folder / "trials" / f"trial_{k:03d}.npz")
-    plant = sim.Plant(sim.PlantConfig.from_dict(cfg["plant"]))
+    plant = sim.Plant(run_plant(folder, cfg)[0])
     t0 = max(0.0, (log.takeoff_t or 0.6) - 0.35)
     t1 = min(log.t[-1], (log.touchdown_t or (log.takeoff_t or 0.6) + 0.4) + 0.15)
     target_x = float(log.x[0] + cfg["target"]["x"])  # the trunk CoM's target, world x

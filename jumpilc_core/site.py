@@ -45,6 +45,9 @@ def _entry_html(name: str, entry: dict, pages: set[str]) -> str:
                      for nb, p in params.items())
     if name.endswith(".png"):
         shown = f'<a href="figures/{html.escape(name)}"><img src="figures/{html.escape(name)}" alt="{html.escape(name)}"></a>'
+    elif name.endswith(".mp4"):
+        shown = (f'<video controls muted loop preload="metadata" src="figures/{html.escape(name)}"></video>'
+                 f'<br><a href="figures/{html.escape(name)}">{html.escape(name)}</a>')
     else:
         shown = f'<a href="figures/{html.escape(name)}">{html.escape(name)}</a>'
     return (f'<div class="out"><h3>{html.escape(name)}</h3>{shown}<p class="by">made by {", ".join(links)}</p>'
@@ -52,7 +55,7 @@ def _entry_html(name: str, entry: dict, pages: set[str]) -> str:
 
 
 _STYLE = """body{font-family:sans-serif;margin:2em;max-width:1400px} .out{display:inline-block;vertical-align:top;
-width:420px;margin:0 1em 1.5em 0} .out img{max-width:400px;border:1px solid #ccc} .by,.params{font-size:80%;color:#444}
+width:420px;margin:0 1em 1.5em 0} .out img,.out video{max-width:400px;border:1px solid #ccc} .by,.params{font-size:80%;color:#444}
 .params{word-break:break-all}"""
 
 

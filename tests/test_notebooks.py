@@ -148,6 +148,20 @@ def test_manifest_names_notebook_parameters_and_code_for_every_figure(quick_runs
     assert m["code_version"].startswith("0.") or "+g" in m["code_version"]
 
 
+def test_story_figures_and_videos_are_made_and_listed(quick_runs):
+    """The paper's Fig. 1 and 8-11 stand-ins and the MP4s (issue 18), in the manifest under their folder."""
+    fig = quick_runs / "figures"
+    outs = json.loads((fig / "manifest.json").read_text())["outputs"]
+    for name in ("05_story_box5020cm.png", "05_box5020cm_rear_forces.png", "06_story_fwd40_paper_surrogate.png",
+                 "06_story_forward50cm_paper_surrogate.png", "06_snapshots_paper_surrogate.png"):
+        assert (fig / name).is_file() and name in outs, name
+    vids = sorted(p.relative_to(fig).as_posix() for p in (fig / "videos").glob("*.mp4"))
+    assert {"videos/04_box50x20_srb_mpc.mp4", "videos/04_box50x20_proposed_ilc.mp4",
+            "videos/06_forward50cm_paper_surrogate.mp4"} <= set(vids) and set(vids) <= set(outs)
+    assert all(0 < (fig / v).stat().st_size < 2_000_000 for v in vids)
+    assert outs["videos/04_box50x20_proposed_ilc.mp4"]["made_by"] == ["notebooks/04_mpc_vs_ilc.ipynb"]
+
+
 def test_hardware_notebook_labels_surrogate_results(quick_runs):
     res = json.loads((quick_runs / "results" / "06_hardware_logs.json").read_text())
     rows = res["table2_exp_paper"]  # quick: the paper level only

@@ -3,7 +3,7 @@
 Layout: :mod:`.args` holds the argument validator :func:`~.args.number` and the option groups that
 several commands share (target, start, ground, solver, trial cap, ...); the commands live in
 :mod:`.simulation` (demo, info, reference, learn, mpc, skill), :mod:`.hardware_loop` (ingest, hw,
-surrogate) and :mod:`.results` (sweep, report).
+surrogate), :mod:`.results` (sweep, report) and :mod:`.video` (video).
 
 Adding a command: write ``build_<name>(parser)`` that declares its arguments (with the shared
 groups of :mod:`.args` where they apply) and ``run_<name>(args)`` that does the work and returns an
@@ -26,6 +26,7 @@ from .hardware_loop import build_hw, build_ingest, build_surrogate, run_hw, run_
 from .results import build_report, build_site, build_sweep, run_report, run_site, run_sweep
 from .simulation import (build_demo, build_info, build_learn, build_mpc, build_reference, build_skill, run_demo,
                          run_info, run_learn, run_mpc, run_reference, run_skill)
+from .video import build_video, run_video
 
 __all__ = ["COMMANDS", "PROG", "build_parser", "main", "number"]
 
@@ -50,6 +51,8 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "surrogate": (build_surrogate, run_surrogate, "play the robot in simulation for a hardware run (run-trial, loop)"),
     "ingest": (build_ingest, run_ingest,
                "convert an OptiTrack Motive CSV take (+ robot log) into a hardware trial log (.npz); JSON summary"),
+    "video": (build_video, run_video,
+              "render trials of a run folder as an MP4 (MuJoCo offscreen; the target and the trial drawn)"),
 }
 """Sub-commands: name -> (argument builder, runner, one-line help)."""
 
