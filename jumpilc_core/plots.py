@@ -102,7 +102,7 @@ STYLE = FigureStyle(
     phase=("#4c72b0", "#dd8452", "#bbbbbb", "#55a868"),  # controller phases 0..3 (control.PHASES)
     leg=_ro({"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}),  # front blue, rear orange
     bad=_ro({"marker": "x", "ms": 6, "mew": 1.6, "color": "#c1121f", "ls": "none"}),
-    crash=_ro({"marker": "s", "ms": 6.5, "mew": 1.2, "mfc": "none", "mec": "#222222", "ls": "none"}),
+    crash=_ro({"marker": "s", "ms": 5.0, "mew": 0.8, "mfc": "none", "mec": "#222222", "ls": "none", "alpha": 0.75}),
     paper=_ro({"marker": "D", "ms": 4.5, "color": "#222222", "ls": "none"}),
     band="#55a868",
     stage=_ro({"color": "0.35", "ls": ":", "lw": 0.9}),
@@ -369,10 +369,10 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
                 k = np.arange(1, len(e) + 1)
                 y = np.clip(e[:, i], -lim, lim)
                 ax.plot(k, y, marker="o", ms=3, color=color[name], label=name)
-                for marks, spec in (((bad or {}).get(name, ()), STYLE.bad), ((crash or {}).get(name, ()), STYLE.crash)):
+                for marks, spec, z in (((bad or {}).get(name, ()), STYLE.bad, 5), ((crash or {}).get(name, ()), STYLE.crash, 2.5)):
                     ks = [j for j in marks if 1 <= j <= len(e)]
                     if ks:
-                        ax.plot(ks, y[np.array(ks) - 1], **spec, zorder=5)
+                        ax.plot(ks, y[np.array(ks) - 1], **spec, zorder=z)
                 for marker, out in (("^", e[:, i] > lim), ("v", e[:, i] < -lim)):
                     if out.any():
                         ax.scatter(k[out], y[out], marker=marker, s=28, color=color[name], zorder=3, clip_on=False)

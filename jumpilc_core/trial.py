@@ -22,7 +22,7 @@ import numpy as np
 from . import files, robot
 
 BAD_LANDING_PITCH = np.deg2rad(70.0)
-"""A landing is bad when |pitch| exceeds 70 degrees after touch-down (paper)."""
+"""A landing is bad when |pitch| exceeds 70 degrees after touch-down (paper); see :func:`landing_check`."""
 CONTACT_FORCE = 1.0
 """A foot is in contact when its normal force exceeds this (N) in take-off/touch-down detection."""
 
@@ -106,13 +106,8 @@ class TrialLog:
             after = np.nonzero(~airborne[i_to:])[0]
             if len(after):
                 touchdown = float(self.t[i_to + after[0]])
-        i_td = None if touchdown is None else int(np.searchsorted(self.t, touchdown))
-        landing_pitch = None if i_td is None else float(self.pitch[i_td])
-        check = self.pitch[i_td:] if i_td is not None else self.pitch[:0]
-        bad = bool(np.any(np.abs(check) > BAD_LANDING_PITCH))
-        ev = {"takeoff_t": takeoff, "touchdown_t": touchdown, "landing_pitch": landing_pitch,
-              "bad_landing": bad, "crashed": bool(self.crash.any()),
-              "max_abs_pitch_after_touchdown": float(np.abs(check).max()) if len(check) else None,
+        ev = {"takeoff_t": takeoff, "touchdown_t": touchdown, **landing_check(self.t, self.pitch, takeoff, touchdown),
+              "crashed": bool(self.crash.any()),
               "speed_violations": int(np.sum(np.abs(self.qd) > params.per_joint(params.joint_speed_limit))),
               "max_abs_joint_speed": float(np.abs(self.qd).max()) if len(self.qd) else 0.0,
               "max_abs_torque": float(np.abs(self.tau_applied).max()) if len(self.t) else 0.0,
@@ -211,6 +206,25 @@ def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
         np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
     ], -2)
+
+
+def landing_check(t: np.ndarray, pitch: np.ndarray, takeoff_t: float | None, touchdown_t: float | None) -> dict:
+    """The landing facts of a trial: ``landing_pitch`` (rad, at touch-down), ``max_abs_pitch_after_touchdown``
+    and ``bad_landing``: |pitch| above :data:`BAD_LANDING_PITCH` after touch-down. When no touch-down is
+    detected (the feet never came back to the ground, e.g. the robot ended on its back or knees), the check
+    runs from take-off, and without a take-off over the whole trial: a trial that tips over counts as a bad
+    landing whether or not its feet touched down (``bad_landing_from`` says which)."""
+    i_td = None if touchdown_t is None else int(min(np.searchsorted(t, touchdown_t - 1e-9), len(t) - 1))
+    after_td = pitch[i_td:] if i_td is not None else pitch[:0]
+    if i_td is not None:
+        window, start = after_td, "touchdown"
+    elif takeoff_t is not None:
+        window, start = pitch[int(np.searchsorted(t, takeoff_t - 1e-9)):], "takeoff (no touch-down detected)"
+    else:
+        window, start = pitch, "start (no take-off detected)"
+    return {"landing_pitch": None if i_td is None else float(pitch[i_td]),
+            "bad_landing": bool(np.any(np.abs(window) > BAD_LANDING_PITCH)), "bad_landing_from": start,
+            "max_abs_pitch_after_touchdown": float(np.abs(after_td).max()) if len(after_td) else None}
 
 
 def _first_run(mask: np.ndarray, length: int) -> int | None:

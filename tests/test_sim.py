@@ -325,3 +325,21 @@ def test_the_controller_runs_on_the_nominal_model_when_the_plant_is_mis_modelled
     # the log's CoM is the nominal model's too (the marker-to-CoM offset a lab calibrates from the URDF)
     c = np.array(desc.links["trunk"].com)
     np.testing.assert_allclose(log.x, log.base_pos[:, 0] + (R @ c)[:, 0], atol=1e-12)
+
+
+def test_a_trial_that_tips_over_is_a_bad_landing_whether_or_not_its_feet_touch_down():
+    """The paper's bad landing (|pitch| > 70 deg after touch-down); with no touch-down detected (the robot
+    ended on its back or knees) the check runs from take-off, and with no take-off over the whole trial."""
+    from jumpilc_core.trial import landing_check
+
+    t = np.linspace(0.0, 1.5, 1501)
+    flip = np.where(t > 0.8, np.deg2rad(80.0), 0.0)  # tips over at 0.8 s
+    spin = np.where((t > 0.6) & (t < 0.7), np.deg2rad(80.0), 0.0)  # pitched in flight only, lands level
+    assert landing_check(t, flip, 0.6, 0.75)["bad_landing"]
+    assert not landing_check(t, spin, 0.6, 0.75)["bad_landing"]  # in the air is not the landing
+    r = landing_check(t, flip, 0.6, None)
+    assert r["bad_landing"] and r["bad_landing_from"].startswith("takeoff") and r["landing_pitch"] is None
+    assert landing_check(t, flip, None, None)["bad_landing"]
+    assert not landing_check(t, np.zeros_like(t), 0.6, None)["bad_landing"]
+    r = landing_check(t, flip, 0.6, 0.9)
+    assert r["landing_pitch"] == pytest.approx(np.deg2rad(80.0)) and r["max_abs_pitch_after_touchdown"] == pytest.approx(np.deg2rad(80.0))

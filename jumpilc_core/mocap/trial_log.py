@@ -123,14 +123,8 @@ def _set_events(log: trial.TrialLog, flight: FlightEvents, t0: float) -> None:
         return None if v is None or not (0.0 <= v - t0 <= end + 1e-9) else float(v - t0)
 
     takeoff, touchdown = shift(flight.takeoff_s), shift(flight.touchdown_s)
-    i_td = None if touchdown is None else int(min(np.searchsorted(log.t, touchdown - 1e-9), len(log) - 1))
-    check = log.pitch[i_td:] if i_td is not None else log.pitch[:0]
-    log.meta.update({
-        "takeoff_t": takeoff, "touchdown_t": touchdown,
-        "landing_pitch": None if i_td is None else float(log.pitch[i_td]),
-        "bad_landing": bool(np.any(np.abs(check) > trial.BAD_LANDING_PITCH)),
-        "max_abs_pitch_after_touchdown": float(np.abs(check).max()) if len(check) else None,
-    })
+    log.meta.update({"takeoff_t": takeoff, "touchdown_t": touchdown,
+                     **trial.landing_check(log.t, log.pitch, takeoff, touchdown)})
 
 
 def summarize(take: MocapTake, log: trial.TrialLog | None = None) -> dict:
