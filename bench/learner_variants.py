@@ -51,6 +51,27 @@ lands with e_theta +56 deg (forward 55 cm) and +82 deg (box (45, 15) cm), from g
 latency together (each alone +11 and +26 deg); a TO solved with the torque limit at 0.75 of the
 model's lands the same (+60 and +72 deg), so an actuator margin alone does not make it executable.
 
+Tried next, in a scratch clone at commit 88e42e0 (before the bad-landing check of trials without a
+detected touch-down; one run of base, best_safe, best_safe_q, s2_pitch_w3, s2_step_half, 104 s; base
+251). Not kept in the code, none adopted; the change is ``bench/patches/issue15_best_safe_and_stage2.diff``
+(``git apply`` it on 88e42e0 to rerun them):
+
+* ``best_safe`` (after a bad landing or crash, step from the safe trial with the lowest
+  tolerance-scaled error at N, halving on each repeat from it): 299; ``best_safe_q`` (a quarter on each
+  repeat): 284. Nominal runs unchanged (no unsafe trial there). From scratch on the surrogate there is
+  rarely a safe trial to go back to (forward 55 cm: none in 20). From the 40 cm jump: the surrogate box
+  13 (4 unsafe) -> not reached (15 / 12 unsafe) -- its crashes come on the way to the target (knee on the
+  box while e_x shrinks from -23 to -17 cm); going back to the safe, farther trial and shrinking cycles
+  (trials 3, 7, 11 nearly the same); forward 55 cm 2 -> 4 unsafe.
+* ``s2_pitch_w3`` (Stage II weighs the pitch terms 3x): 248, a single run changed (forward 55 cm from
+  scratch on the surrogate: 20 -> 19 unsafe trials, still 24-72 cm short); w = 2: 251, w = 5: 248 (the box
+  instead, 19 -> 18). It meets the rule by one unsafe trial of a run far from any target, and its
+  neighbours do not agree on which run it helps: read as noise, not adopted.
+* ``s2_step_half`` (Stage II asks for half the errors): 218 -- forward 55 cm from scratch on the surrogate
+  20 -> 9 unsafe (trials 10-20 safe; Stage III then holds x, z at +6.7, +6 cm and drives the pitch from +4
+  to -22 deg: the pitch answering against the model), but both nominal runs from scratch slower (9 -> 12,
+  8 -> 11): not adopted.
+
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
 """
 

@@ -74,7 +74,7 @@ SKILL = "fwd40"
 BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference")
 """The tuning tasks the baselines are tuned on (they learn from a TO reference)."""
 
-QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8)
+QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
 ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
                   "knee_margin": (0.002, 0.005, 0.01)}
