@@ -72,6 +72,13 @@ detected touch-down; one run of base, best_safe, best_safe_q, s2_pitch_w3, s2_st
   to -22 deg: the pitch answering against the model), but both nominal runs from scratch slower (9 -> 12,
   8 -> 11): not adopted.
 
+All costs above are with the learner as it was then (qu = 3e-8, stance_trust = 0.2). After the bad-landing
+check of trials without a detected touch-down and ``make tuning``'s retune (qu = 1e-8, stance_trust =
+0.05; ``figures/tuning.md``), base costs 233 (2026-12-18, 16 s): forward 55 cm from the 40 cm jump 6 -> 4
+(nominal) and 2 -> 6 unsafe trials on the surrogate; box (45, 15) cm from it on the surrogate 13 -> 12
+(4 -> 3 unsafe); from scratch on the surrogate box (45, 15) cm 19 -> 11 unsafe, forward 55 cm 20 unsafe
+either way.
+
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
 """
 
