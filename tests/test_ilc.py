@@ -77,13 +77,28 @@ def test_sparse_lifted_qp_equals_the_papers_condensed_qp(first_trial):
 
 
 def test_piqp_and_clarabel_agree_on_the_default_qp(first_trial):
-    """The default solver (PIQP) and the one used before issue 14 (Clarabel) give the same update."""
+    """The default solver (PIQP) and the one used before issue 14 (Clarabel) give the same update: the same
+    optimum (objectives within 1e-6 relative, PIQP's not above Clarabel's) and forces within 5 % of the change.
+
+    With Q^u = 1e-8 (the 2026-12-18 retune) the cost is flat along some force directions: in Stage II
+    Clarabel stops 1.5e-7 (relative) above PIQP's objective with forces 1.2 N (1.8 % of the 66 N change)
+    away; with 3e-8 it was 0.3 N. The objective is what both solvers certify, so it is what is compared."""
+    from jumpilc_core.ilc import problem, solve
+
     start, log, sched, body, model, u = update_inputs(first_trial)
     for stage in (1, 2, 3):
         u_p, rep_p = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(), model)
         u_c, rep_c = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(solver="clarabel"), model)
         assert rep_p["solver"] == "piqp" and rep_p["qp_status"] == "solved" and max(rep_p["checks"].values()) <= 1e-6
-        assert np.abs(u_p - u_c).max() < 1e-2 * np.abs(u_c - u).max()
+        assert np.abs(u_p - u_c).max() < 5e-2 * np.abs(u_c - u).max()
+        pb = problem.build_problem(log, u, body, sched, stage, ilc.ILCConfig(), model)
+        obj = {}
+        for name in ("piqp", "clarabel"):
+            att = solve.call_solver(name, pb, pb.h)
+            assert att.result == "solved", name
+            obj[name] = 0.5 * att.x @ (pb.P @ att.x) + pb.q @ att.x
+        assert abs(obj["piqp"] - obj["clarabel"]) <= 1e-6 * abs(obj["clarabel"])
+        assert obj["piqp"] <= obj["clarabel"] + 1e-9 * abs(obj["clarabel"])
 
 
 def test_osqp_and_clarabel_agree_and_constraints_hold(first_trial):
