@@ -77,7 +77,12 @@ check of trials without a detected touch-down and ``make tuning``'s retune (qu =
 0.05; ``figures/tuning.md``), base costs 233 (2026-12-18, 16 s): forward 55 cm from the 40 cm jump 6 -> 4
 (nominal) and 2 -> 6 unsafe trials on the surrogate; box (45, 15) cm from it on the surrogate 13 -> 12
 (4 -> 3 unsafe); from scratch on the surrogate box (45, 15) cm 19 -> 11 unsafe, forward 55 cm 20 unsafe
-either way.
+either way. Rerun on that base (2026-12-18, 48 s; run costs, base -> variant): ``goal_gain_1.5`` 226 --
+forward 55 cm from the 40 cm jump 4 -> 3 (nominal), box (45, 15) cm from it 5 -> 3 (nominal) and 21 -> 17
+on the surrogate (reached at 14 instead of 12, unsafe trials 3 -> 1), every other run equal: no run
+worse, **adopted** (``ILCConfig.goal_gain`` = 1.5; 1 in the paper's QP as written); ``goal_gain_x1.5``
+240, ``history_r10`` 235 (box from the jump on the surrogate 21 -> 27), ``safeguard`` 346,
+``no_skill_prior`` 240 (the skill prior still pays).
 
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
 """
@@ -92,7 +97,8 @@ from pathlib import Path
 from jumpilc_core import experiments, ilc, surrogate, tuning
 
 VARIANTS = {
-    "base": {},  # the code's learner (since the skill prior's adoption: with it)
+    "base": {},  # the code's learner (since their adoption: with the skill prior and goal gain 1.5)
+    "goal_gain_1": {"goal_gain": (1.0, 1.0, 1.0)},  # the code's learner before goal gain 1.5 was adopted
     "safeguard": {"safeguard": True},
     "history_r1": {"history_trials": 5, "history_ridge": 1.0, "history_max_gain": 4.0},
     "history_r10": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 2.0},
