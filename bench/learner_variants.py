@@ -79,10 +79,12 @@ check of trials without a detected touch-down and ``make tuning``'s retune (qu =
 (4 -> 3 unsafe); from scratch on the surrogate box (45, 15) cm 19 -> 11 unsafe, forward 55 cm 20 unsafe
 either way. Rerun on that base (2026-12-18, 48 s; run costs, base -> variant): ``goal_gain_1.5`` 226 --
 forward 55 cm from the 40 cm jump 4 -> 3 (nominal), box (45, 15) cm from it 5 -> 3 (nominal) and 21 -> 17
-on the surrogate (reached at 14 instead of 12, unsafe trials 3 -> 1), every other run equal: no run
-worse, **adopted** (``ILCConfig.goal_gain`` = 1.5; 1 in the paper's QP as written); ``goal_gain_x1.5``
-240, ``history_r10`` 235 (box from the jump on the surrogate 21 -> 27), ``safeguard`` 346,
-``no_skill_prior`` 240 (the skill prior still pays).
+on the surrogate (reached at 14 instead of 12, unsafe trials 3 -> 1), every other run equal; but on
+``make tuning``'s eight tasks (nominal plant; 3 min 10 s) it costs 68 against 52 at the same Q^u and
+stance trust: forward 45, 55, 70 cm and box (45, 15) cm from the 40 cm jump faster (5/4/4/5 -> 3/3/3/3),
+box (55, 30) cm from it not reached in 10 (was 5) -- it hurts a tuning task, so **not adopted**
+(briefly adopted in 1b12beb, reverted). ``goal_gain_x1.5`` 240, ``history_r10`` 235 (box from the jump
+on the surrogate 21 -> 27), ``safeguard`` 346, ``no_skill_prior`` 240 (the skill prior still pays).
 
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
 """
@@ -97,8 +99,7 @@ from pathlib import Path
 from jumpilc_core import experiments, ilc, surrogate, tuning
 
 VARIANTS = {
-    "base": {},  # the code's learner (since their adoption: with the skill prior and goal gain 1.5)
-    "goal_gain_1": {"goal_gain": (1.0, 1.0, 1.0)},  # the code's learner before goal gain 1.5 was adopted
+    "base": {},  # the code's learner (since the skill prior's adoption: with it)
     "safeguard": {"safeguard": True},
     "history_r1": {"history_trials": 5, "history_ridge": 1.0, "history_max_gain": 4.0},
     "history_r10": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 2.0},

@@ -11,8 +11,8 @@ Where things are
 * :mod:`.check` -- the independent check of a solution.
 * :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.
 * :mod:`.safeguard`, :mod:`.sensitivity` -- additions tried on the tuning set and not adopted
-  (off by default): a safeguarded step, and the final sensitivity corrected from the run's history
-  (``bench/learner_variants.py``, which also chose ``ILCConfig.goal_gain``).
+  (off by default, like ``ILCConfig.goal_gain``): a safeguarded step, and the final sensitivity
+  corrected from the run's history (``bench/learner_variants.py``).
 * :mod:`.run` -- the resumable trial loop with a pluggable trial source; simulated learning runs.
 * :mod:`.runfolder` -- the files of a run folder.
 

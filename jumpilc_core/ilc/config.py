@@ -59,10 +59,9 @@ class ILCConfig:
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
     skill_prior: bool = True  # from a skill: command 1 is already an update, from the skill's own last trial (its
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
-    goal_gain: tuple[float, float, float] = (1.5, 1.5, 1.5)  # Stage III asks for this multiple of the errors at N
-                       # (x, z, pitch and their rates; a learning gain); adopted on bench/learner_variants.py's
-                       # tuning runs after the 2026-12-18 retune (cost 233 -> 226, no run worse; issue 15)
-    # Two additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
+    # Three additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
+    goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.0)  # Stage III asks for this multiple of the errors at N
+                                                            # (x, z, pitch and their rates; a learning gain)
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
@@ -89,7 +88,7 @@ class ILCConfig:
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
         flight model after an early touch-down, the moved target's velocity, the band relaxation,
         both solver fallbacks, the update from a skill's own last trial before trial 1, the safeguarded
-        step and the history-corrected sensitivity (both off by default), and the goal gain (1 in the paper). Where that QP is infeasible or unsolved, the run says so
+        step, the history-corrected sensitivity and the goal gain (the last three off by default). Where that QP is infeasible or unsolved, the run says so
         and stops.
         """
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
