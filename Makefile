@@ -58,7 +58,7 @@ NB_PARAMS ?=
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test figures tuning references skills notebooks sweep site lock bench ingest clean FORCE
+.PHONY: help setup test figures tuning references skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -194,6 +194,9 @@ ingest: setup ## MoCap CSVs -> trial logs: make ingest LOGS="data/mocap/*.csv" R
 	    --out "$$out" $(INGEST_FLAGS); \
 	done; \
 	if [ $$n = 0 ]; then echo "ingest: no file matches LOGS=$(LOGS)"; fi
+
+clean-runs: setup ## Remove run folders of other code versions (build/experiments/*/code-*, all but the current key)
+	$(PY) -m jumpilc_core clean-runs --root build/experiments
 
 clean: ## Remove build/ and .venv
 	rm -rf build $(VENV)

@@ -407,3 +407,24 @@ def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsy
     else:
         assert _counted(err) == [(1, 2, first), (2, 2, second)]
     assert not any(getattr(h, "_jumpilc", False) for h in logging.getLogger("jumpilc").handlers)
+
+
+def test_clean_runs_removes_only_other_code_versions(tmp_path, capsys):
+    """`jumpilc clean-runs`: every */code-<key>/ but the current key's goes (after a dry run that removes nothing)."""
+    from jumpilc_core import experiments
+
+    keep = f"code-{experiments.code_key()}"
+    for rel in (f"05_x/{keep}/run/a.npz", "05_x/code-000000000000/run/b.npz", "07_y/code-111111111111/c.json",
+                f"07_y/{keep}/d.json"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_bytes(b"x" * 10)
+    assert cli.main(["clean-runs", "--root", str(tmp_path), "--dry-run"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["bytes"] == 20 and len(out["would_remove"]) == 2 and (tmp_path / "05_x/code-000000000000").exists()
+    assert cli.main(["clean-runs", "--root", str(tmp_path)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert sorted(out["removed"]) == sorted(str(tmp_path / p) for p in ("05_x/code-000000000000", "07_y/code-111111111111"))
+    assert (tmp_path / f"05_x/{keep}/run/a.npz").exists() and (tmp_path / f"07_y/{keep}/d.json").exists()
+    assert not (tmp_path / "07_y/code-111111111111").exists()
+    assert cli.main(["clean-runs", "--root", str(tmp_path / "missing")]) == 1
+    assert "missing: no such folder" in capsys.readouterr().err

@@ -142,3 +142,29 @@ def run_report(args: argparse.Namespace) -> int:
         paths.append(readme.update(args.readme))
     print_json({"written": [str(p) for p in paths]})
     return 0
+
+
+def build_clean_runs(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc clean-runs``."""
+    p.add_argument("--root", type=Path, default=Path("build/experiments"), metavar="DIR",
+                   help="the experiments' folder: its */code-<key>/ run folders are swept (default: %(default)s)")
+    p.add_argument("--dry-run", action="store_true", help="list what would be removed and its size; remove nothing")
+
+
+def run_clean_runs(args: argparse.Namespace) -> int:
+    """Remove the run folders of other code versions (every ``ROOT/*/code-<key>`` but the current key's)."""
+    import shutil
+
+    from .. import experiments
+
+    if not args.root.is_dir():
+        raise FileNotFoundError(f"{args.root}: no such folder (--root)")
+    keep = f"code-{experiments.code_key()}"
+    stale = sorted(p for p in args.root.glob("*/code-*") if p.is_dir() and p.name != keep)
+    size = sum(f.stat().st_size for p in stale for f in p.rglob("*") if f.is_file())
+    if not args.dry_run:
+        for p in stale:
+            shutil.rmtree(p)
+    print_json({"kept": keep, ("would_remove" if args.dry_run else "removed"): [str(p) for p in stale],
+                "bytes": size, "dry_run": args.dry_run})
+    return 0
