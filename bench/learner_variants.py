@@ -83,7 +83,8 @@ on the surrogate (reached at 14 instead of 12, unsafe trials 3 -> 1), every othe
 ``make tuning``'s eight tasks (nominal plant; 3 min 10 s) it costs 68 against 52 at the same Q^u and
 stance trust: forward 45, 55, 70 cm and box (45, 15) cm from the 40 cm jump faster (5/4/4/5 -> 3/3/3/3),
 box (55, 30) cm from it not reached in 10 (was 5) -- it hurts a tuning task, so **not adopted**
-(briefly adopted in 1b12beb, reverted). ``goal_gain_x1.5`` 240, ``history_r10`` 235 (box from the jump
+(briefly adopted in 1b12beb, reverted). ``goal_gain_1.25``: 239 (forward 55 cm from the jump 4 -> 6,
+the surrogate box 21 -> 26): the response to the gain is not monotonic. ``goal_gain_x1.5`` 240, ``history_r10`` 235 (box from the jump
 on the surrogate 21 -> 27), ``safeguard`` 346, ``no_skill_prior`` 240 (the skill prior still pays).
 
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
@@ -106,6 +107,7 @@ VARIANTS = {
     "history_r10_diag": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 2.0, "history_diagonal": True},
     "history_r3_diag": {"history_trials": 5, "history_ridge": 3.0, "history_max_gain": 2.0, "history_diagonal": True},
     "goal_gain_1.5": {"goal_gain": (1.5, 1.5, 1.5)},
+    "goal_gain_1.25": {"goal_gain": (1.25, 1.25, 1.25)},
     "goal_gain_2": {"goal_gain": (2.0, 2.0, 2.0)},
     "goal_gain_x1.5": {"goal_gain": (1.5, 1.0, 1.0)},
     "goal_gain_x2": {"goal_gain": (2.0, 1.0, 1.0)},
