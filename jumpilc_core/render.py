@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -152,6 +153,35 @@ def run_plant(folder: str | Path, cfg: dict | None = None) -> tuple[PlantConfig,
     return (pc if pc.mode == "3d" else dataclasses.replace(pc, mode="3d")), source
 
 
+_TRIAL = re.compile(r"trial_(\d+)\.npz")
+
+
+def run_trials(folder: str | Path) -> list[int]:
+    """The trial numbers of a run folder (``trials/trial_NNN.npz``), ascending."""
+    found = (_TRIAL.fullmatch(p.name) for p in (Path(folder) / "trials").glob("trial_*.npz"))
+    return sorted(int(mt.group(1)) for mt in found if mt)
+
+
+def run_log(folder: str | Path, k: int) -> trial.TrialLog:
+    """Trial ``k``'s log of a run folder."""
+    return trial.TrialLog.load(Path(folder) / "trials" / f"trial_{k:03d}.npz")
+
+
+def run_summary(folder: str | Path) -> tuple[dict, dict[int, dict]]:
+    """A run folder's ``summary.json`` (``{}`` without one) and its per-trial rows by trial number."""
+    path = Path(folder) / "summary.json"
+    summary = files.read_json(path) if path.is_file() else {}
+    rows = summary.get("trials") if isinstance(summary, dict) else None
+    by_k = {r["k"]: r for r in rows if isinstance(r, dict) and isinstance(r.get("k"), int)} \
+        if isinstance(rows, list) else {}
+    return (summary if isinstance(summary, dict) else {}), by_k
+
+
+def target_x(log: trial.TrialLog, cfg: dict) -> float:
+    """The trunk CoM's target x (m, world) of a trial of a run with ``config.json`` ``cfg``."""
+    return float(log.x[0] + cfg["target"]["x"])
+
+
 def run_strobe(folder: str | Path, k: int | None = None, poses: int = 7, width: int = 720, height: int = 300,
                color=None) -> np.ndarray:
     """A strobe snapshot (RGB uint8) of trial ``k`` (default: the last) of a run folder, on its plant
@@ -163,12 +193,10 @@ def run_strobe(folder: str | Path, k: int | None = None, poses: int = 7, width: 
     """
     from . import sim
 
-    folder = Path(folder)
-    cfg = files.read_json(folder / "config.json")
-    logs = sorted((folder / "trials").glob("trial_*.npz"))
-    log = trial.TrialLog.load(logs[-1] if k is None else folder / "trials" / f"trial_{k:03d}.npz")
+    cfg = files.read_json(Path(folder) / "config.json")
+    log = run_log(folder, run_trials(folder)[-1] if k is None else k)
     plant = sim.Plant(run_plant(folder, cfg)[0])
     t0 = max(0.0, (log.takeoff_t or 0.6) - 0.35)
     t1 = min(log.t[-1], (log.touchdown_t or (log.takeoff_t or 0.6) + 0.4) + 0.15)
-    target_x = float(log.x[0] + cfg["target"]["x"])  # the trunk CoM's target, world x
-    return render_strobe(plant, log, np.linspace(t0, t1, poses), width, height, color=color, target_x=target_x)
+    return render_strobe(plant, log, np.linspace(t0, t1, poses), width, height, color=color,
+                         target_x=target_x(log, cfg))

@@ -161,10 +161,12 @@ def plot_rear_forces(logs: dict[int, TrialLog], path_png: str | Path, title: str
         return save_figure(fig, path_png, pdf=pdf)
 
 
-def _summary(folder: Path) -> tuple[dict[int, dict], int | None]:
+def _summary(folder: str | Path) -> tuple[dict[int, dict], int | None]:
     """A run folder's summary rows by trial and its reached trial (None: not reached)."""
-    summary = files.read_json(folder / "summary.json")
-    return {int(r["k"]): r for r in summary["trials"]}, summary.get("reached_at_trial")
+    from . import render
+
+    summary, rows = render.run_summary(folder)
+    return rows, summary.get("reached_at_trial")
 
 
 def run_story(folder: str | Path, path_png: str | Path, title: str, color: str | None = None, poses: int = 6,
@@ -177,7 +179,7 @@ def run_story(folder: str | Path, path_png: str | Path, title: str, color: str |
     rows, reached = _summary(folder)
     sched = ilc.Schedule.of(ilc.Start.from_run(folder).command)
     ks = story_trials(len(rows), reached)
-    logs = {k: TrialLog.load(folder / "trials" / f"trial_{k:03d}.npz") for k in ks}
+    logs = {k: render.run_log(folder, k) for k in ks}
     x, z = experiments.target_point(folder)
     pitch = float(files.read_json(folder / "config.json")["target"].get("pitch", 0.0))
     snaps = {k: render.run_strobe(folder, k, poses=poses, width=600, height=260, color=color) for k in ks} if snapshots else None
@@ -192,7 +194,7 @@ def run_snapshots(folders: dict[str, str | Path], path_png: str | Path, title: s
 
     images = {}
     for name, folder in folders.items():
-        rows, reached = _summary(Path(folder))
+        rows, reached = _summary(folder)
         k = reached or max(rows)
         images[f"{name}: trial {k}" + (" (reached)" if reached else " (not reached)")] = render.run_strobe(
             folder, k, poses=poses, color=color)
@@ -201,7 +203,8 @@ def run_snapshots(folders: dict[str, str | Path], path_png: str | Path, title: s
 
 def run_rear_forces(folder: str | Path, path_png: str | Path, title: str) -> Path:
     """:func:`plot_rear_forces` of every trial of a run folder, with the learner's friction coefficient."""
-    folder = Path(folder)
-    cfg = files.read_json(folder / "config.json")
-    logs = {int(p.stem.split("_")[1]): TrialLog.load(p) for p in sorted((folder / "trials").glob("trial_*.npz"))}
+    from . import render
+
+    cfg = files.read_json(Path(folder) / "config.json")
+    logs = {k: render.run_log(folder, k) for k in render.run_trials(folder)}
     return plot_rear_forces(logs, path_png, title, mu=float(cfg["ilc"]["mu"]))

@@ -45,7 +45,6 @@ SEP = " \N{EM DASH} "
 """Between the parts of a label."""
 TEXT_RGB = (20, 20, 20)
 BOX_RGBA = (255, 255, 255, 190)
-_TRIAL = re.compile(r"trial_(\d+)\.npz")
 
 
 # ------------------------------------------------------------------ frames
@@ -161,12 +160,6 @@ def trial_frames(plant: Plant, log: trial.TrialLog, fps: float = 30, width: int 
 
 
 # ------------------------------------------------------------------ run folders
-def run_trials(folder: str | Path) -> list[int]:
-    """The trial numbers of a run folder (``trials/trial_NNN.npz``), ascending."""
-    found = (_TRIAL.fullmatch(p.name) for p in (Path(folder) / "trials").glob("trial_*.npz"))
-    return sorted(int(mt.group(1)) for mt in found if mt)
-
-
 def resolve_trials(trials: Sequence[int | str], available: Sequence[int],
                    folder: str | Path = "the run") -> list[int]:
     """Trial numbers for ints / digit strings / "first" / "last" against a run's ``available`` ones (each once)."""
@@ -198,16 +191,6 @@ def _ranges(ks: Sequence[int]) -> str:
             parts.append(str(a) if a == start else f"{start}-{a}")
             start = b
     return ", ".join(parts)
-
-
-def _summary_rows(folder: Path) -> tuple[dict, dict]:
-    """The run's summary (``{}`` without one) and its per-trial rows by trial number."""
-    path = folder / "summary.json"
-    summary = files.read_json(path) if path.is_file() else {}
-    rows = summary.get("trials") if isinstance(summary, dict) else None
-    by_k = {r["k"]: r for r in rows if isinstance(r, dict) and isinstance(r.get("k"), int)} \
-        if isinstance(rows, list) else {}
-    return (summary if isinstance(summary, dict) else {}), by_k
 
 
 def method_name(cfg: dict, summary: dict | None = None) -> str:
@@ -256,13 +239,13 @@ def write_run_video(folder: str | Path, trials: Sequence[int | str], out: str | 
             raise ValueError(f"{name} {v}: must be an even number of pixels, at least 16")
     if not fps > 0:
         raise ValueError(f"fps {fps}: must be > 0")
-    available = run_trials(folder)
+    available = render.run_trials(folder)
     ks = resolve_trials(trials, available, folder)
     cfg = files.read_json(folder / "config.json")
     pc, source = render.run_plant(folder, cfg)
-    summary, rows = _summary_rows(folder)
+    summary, rows = render.run_summary(folder)
     name = method_name(cfg, summary) if label is None else label
-    logs = {k: trial.TrialLog.load(folder / "trials" / f"trial_{k:03d}.npz") for k in ks}
+    logs = {k: render.run_log(folder, k) for k in ks}
     n_frames = sum(len(frame_times(log, fps)) + int(round(hold * fps)) for log in logs.values())
     duration = n_frames / fps
     rate = int(0.9 * 8 * max_bytes / (duration + 1.0))  # VBV: size <= rate * (duration + buffer of 1 s)
@@ -281,8 +264,7 @@ def write_run_video(folder: str | Path, trials: Sequence[int | str], out: str | 
         try:
             for k, log in logs.items():
                 text = trial_label(k, len(available), name, source)
-                target_x = float(log.x[0] + cfg["target"]["x"])  # the trunk CoM's target, world x
-                for frame in trial_frames(plant, log, fps, width, height, target_x, text, color,
+                for frame in trial_frames(plant, log, fps, width, height, render.target_x(log, cfg), text, color,
                                           error=error_text(rows.get(k)), hold=hold):
                     writer.send(np.ascontiguousarray(frame))
         finally:

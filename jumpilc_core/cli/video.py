@@ -70,6 +70,6 @@ def run_video(args: argparse.Namespace) -> int:
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
     print_json({"path": str(path), "bytes": path.stat().st_size, "frames": frames, "duration_s": rnd(seconds),
                 "fps": args.fps, "width": args.width, "height": args.height,
-                "trials": video.resolve_trials(args.trials, video.run_trials(args.run), args.run),
+                "trials": video.resolve_trials(args.trials, render.run_trials(args.run), args.run),
                 "source": render.run_plant(args.run)[1]})
     return 0
