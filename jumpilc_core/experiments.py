@@ -38,7 +38,7 @@ log = logging.getLogger("jumpilc.experiments")
 
 
 PRESENTATION = ("cli", "findings.py", "manifest.py", "plots.py", "readme.py", "render.py", "report.py", "site.py",
-                "grid_plots.py", "story_plots.py", "video.py")
+                "grid_plots.py", "reference_plots.py", "story_plots.py", "video.py")
 """Package parts that only present results (command line, tables, plots): not in :func:`code_key`."""
 
 
