@@ -87,6 +87,38 @@ box (55, 30) cm from it not reached in 10 (was 5) -- it hurts a tuning task, so 
 the surrogate box 21 -> 26): the response to the gain is not monotonic. ``goal_gain_x1.5`` 240, ``history_r10`` 235 (box from the jump
 on the surrogate 21 -> 27), ``safeguard`` 346, ``no_skill_prior`` 240 (the skill prior still pays).
 
+Since 2026-12-18 (fourth session) the bench also runs the tuning set's tall box, box (55, 30) cm from
+the 40 cm jump (:data:`TALL_BOX`; the tuning set has no TO reference for it), on both plants: ten runs,
+so costs are not comparable with the ones above. Base 323 (30 s). Then the take-off became the start of
+the first *long* airborne run (:func:`jumpilc_core.trial.flight_run`: a 10-60 ms hop in the push-off,
+measured on tall-box trials, had been taken for the flight, and the learner's errors continued a
+"flight" that ended 25 ms after it began): base 323 again, two surrogate runs moved the opposite ways
+(box (45, 15) cm from scratch 11 -> 20 unsafe trials, box (55, 30) cm from the jump 20 -> 11). On that
+base (2026-12-18, 60 s for four variants):
+
+* ``feedback_all`` (``ILCConfig.feedback_headroom = "all"``: the feed-forward's torque band is the
+  motor's minus trial k's feedback torque, its commanded torque minus the feed-forward of u_k): 375.
+  Forward 55 cm from scratch on the surrogate 20 -> 7 unsafe trials (safe from trial 8, ending at
+  (+0.8, +0.5, -3.6) cm, cm, deg: nearly reached), but box (45, 15) cm from the jump on the surrogate
+  12 -> not reached (19 unsafe), forward 55 cm from the jump on the nominal plant 4 -> 6, box (55, 30)
+  cm 5 -> 7: not adopted.
+* ``feedback_saturated`` (the same, only where trial k's command left the torque or voltage band; an
+  anti-windup): 363. Nominal runs unchanged; on the surrogate forward 55 cm from scratch 20 -> 7
+  unsafe, but box (45, 15) cm from the jump 12 -> not reached: not adopted.
+* ``measured_contact`` (the SRB model's force reaches the body only where trial k measured the leg
+  on the ground; the A1 leaves the ground some 14 ms before the scheduled lift-off): 383. Forward 55 cm
+  from scratch 9 -> 8 and box (45, 15) cm from the jump 5 -> 4 on the nominal plant, but box (55, 30)
+  cm from the jump not reached (was 5; 5 unsafe trials) and on the surrogate 11 -> 20 unsafe: not adopted.
+
+Why a tall box stalls on the nominal plant (box (45, 40) cm from the 40 cm jump, outside the tuning
+set and every table, 2026-12-18): from trial 4 the learner asks for +2.6 cm at N each trial and gets
+-0.3 to -1 cm; its commanded vertical impulse grows 116.6 -> 122.7 N*s over trials 3-10 while the
+measured one stays at 107-109 N*s, the extra force landing in the last 120 ms of the rear stance,
+where the rear motors are at their torque and voltage limits (clipped impulse 0.6 -> 1.2 N*m*s); the
+wound-up profile then crashes (trial 12) and the joint-reference change reaches 1.4-3.9 rad. The
+feedback-headroom variants do not stop it: the joint speeds of trial k+1 are higher than trial k's,
+so its voltage band is narrower than the one the QP was given.
+
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
 """
 
@@ -116,14 +148,22 @@ VARIANTS = {
     "goal_gain_1.5_safeguard": {"goal_gain": (1.5, 1.5, 1.5), "safeguard": True},
     "goal_gain_1.5_history_r10": {"goal_gain": (1.5, 1.5, 1.5), "history_trials": 5, "history_ridge": 10.0,
                                   "history_max_gain": 2.0},
-    "no_skill_prior": {"skill_prior": False},  # the code's learner before the skill prior was adopted
+    "no_skill_prior": {"skill_prior": False},
+    "measured_contact": {"measured_contact": True},
+    "feedback_all": {"feedback_headroom": "all"},
+    "feedback_saturated": {"feedback_headroom": "saturated"},  # the code's learner before the skill prior was adopted
 }
 MAX_TRIALS = 20
 
 
+TALL_BOX = next(t for t in tuning.TUNING_TASKS if t.start == "skill" and t.z >= 0.3)
+"""The tuning set's tall box (from the 40 cm jump only: the tuning set has no TO reference for it)."""
+TARGETS = {**tuning.TUNING_REFERENCES, f"box{TALL_BOX.x * 100:.0f}x{TALL_BOX.z * 100:.0f}": (TALL_BOX.x, TALL_BOX.z)}
+
+
 def _job(args) -> dict:
     out, variant, task, kind, plant = args
-    x, z = tuning.TUNING_REFERENCES[task]
+    x, z = TARGETS[task]
     target = ilc.Target(x, z)
     if kind == "scratch":
         start, stages = ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz"), "three"
@@ -146,8 +186,8 @@ def main() -> None:
     a = ap.parse_args()
     a.out = a.out or Path("build/bench/learner_variants") / f"code-{experiments.code_key()}"
     experiments.cached_skill("fwd40")  # learned once, before the parallel runs
-    jobs = [(a.out, v, t, k, p) for v in a.variants.split(",") for t in tuning.TUNING_REFERENCES
-            for k in ("scratch", "skill") for p in ("nominal", "paper")]
+    jobs = [(a.out, v, t, k, p) for v in a.variants.split(",") for t in TARGETS
+            for k in (("scratch", "skill") if t in tuning.TUNING_REFERENCES else ("skill",)) for p in ("nominal", "paper")]
     rows = experiments.run_tasks(_job, jobs, a.workers)
     for v in a.variants.split(","):
         mine = [r for r in rows if r["variant"] == v]

@@ -100,12 +100,11 @@ class TrialLog:
         fz = self.foot_force[:, :, 2]
         airborne = np.all(fz <= CONTACT_FORCE, axis=1)
         takeoff = touchdown = None
-        i_to = _first_run(airborne, 20)  # airborne for at least 20 ms
-        if i_to is not None:
-            takeoff = float(self.t[i_to])
-            after = np.nonzero(~airborne[i_to:])[0]
-            if len(after):
-                touchdown = float(self.t[i_to + after[0]])
+        flight = flight_run(airborne, 20)
+        if flight is not None:
+            takeoff = float(self.t[flight[0]])
+            if flight[1] < len(self.t):
+                touchdown = float(self.t[flight[1]])
         ev = {"takeoff_t": takeoff, "touchdown_t": touchdown, **landing_check(self.t, self.pitch, takeoff, touchdown),
               "crashed": bool(self.crash.any()),
               "speed_violations": int(np.sum(np.abs(self.qd) > params.per_joint(params.joint_speed_limit))),
@@ -123,7 +122,7 @@ class TrialLog:
     # ------------------------------------------------------------------ access
     @property
     def takeoff_t(self) -> float | None:
-        """Take-off time (s): all feet leave the ground for at least 20 ms."""
+        """Take-off time (s): the start of the flight, the first long run with all feet off the ground (:func:`flight_run`)."""
         return self.meta.get("takeoff_t")
 
     @property
@@ -227,10 +226,18 @@ def landing_check(t: np.ndarray, pitch: np.ndarray, takeoff_t: float | None, tou
             "max_abs_pitch_after_touchdown": float(np.abs(after_td).max()) if len(after_td) else None}
 
 
-def _first_run(mask: np.ndarray, length: int) -> int | None:
-    """Index of the first run of at least ``length`` True values."""
-    if len(mask) < length:
+def flight_run(airborne: np.ndarray, min_length: int = 20) -> tuple[int, int] | None:
+    """(first, one past the last) sample of the flight: the first airborne run that is long, or None.
+
+    Long: at least ``min_length`` samples and at least half the longest airborne run. A short hop in
+    the push-off (all feet off the ground for some 10-60 ms before a rear foot touches again and the
+    jump goes on) is not the flight; neither is a fall or a bounce after the landing, which come after it.
+    """
+    a = np.r_[False, np.asarray(airborne, bool), False]
+    edges = np.flatnonzero(np.diff(a.astype(np.int8)))
+    starts, ends = edges[0::2], edges[1::2]
+    if not len(starts):
         return None
-    c = np.convolve(mask.astype(int), np.ones(length, int), mode="valid")
-    hits = np.nonzero(c == length)[0]
-    return int(hits[0]) if len(hits) else None
+    lengths = ends - starts
+    ok = np.flatnonzero((lengths >= min_length) & (lengths >= 0.5 * lengths.max()))
+    return (int(starts[ok[0]]), int(ends[ok[0]])) if len(ok) else None

@@ -666,3 +666,70 @@ def test_knee_rows_use_the_true_knee_when_the_logged_calf_is_beyond_its_limit(fi
     c, s = np.cos(deep.pitch[t]), np.sin(deep.pitch[t])
     kx, kz = g.hip_x["rear"] - g.thigh_length * np.sin(sq[t, 2]), g.hip_z["rear"] - g.thigh_length * np.cos(sq[t, 2])
     np.testing.assert_allclose(h, deep.base_pos[t, 2] - s * kx + c * kz, atol=1e-9)  # the logged knee
+
+
+def test_feedback_headroom_bounds_the_motors_whole_torque_and_the_check_rederives_it(first_trial):
+    """With ``feedback_headroom`` the feed-forward's band is the motor's minus trial k's feedback torque (its
+    commanded torque minus the feed-forward of u_k): the independent check recomputes that feedback with the
+    controller's kernel, a profile that only the motor's own band allows fails it, and the update's solution passes
+    it. "saturated" counts the feedback only where trial k's command left the band."""
+    import dataclasses
+
+    from jumpilc_core.ilc import constraints
+
+    start, log, sched, body, model, u = update_inputs(first_trial)
+    n_c = sched.n_c
+    on = np.repeat(sched.stance_mask()[:, [0, 0, 2, 2]], 3, axis=1)
+    fb = constraints.feedback_torques(log, u, n_c)
+    np.testing.assert_allclose(fb[on], log.tau_pd[:n_c][on], atol=1e-9)  # a simulated log: its PD torque
+    hot = dataclasses.replace(log, tau_cmd=log.tau_cmd.copy())
+    hot.tau_cmd[:n_c, 8] += 25.0  # one rear calf's feedback pushes 25 N*m more over the whole stance
+    cfg = ilc.ILCConfig(feedback_headroom="all")
+    plain = ilc.check_force_profile(u, hot, sched, ilc.ILCConfig())
+    strict = ilc.check_force_profile(u, hot, sched, cfg, u_k=u)
+    assert plain["torque"] <= 1e-6 < strict["torque"]  # u_k fits the motor's band, not with the feedback on top
+    u_next, rep = ilc.ilc_update(hot, u, body, sched, 3, cfg, model, trial_index=3)
+    assert max(rep["checks"].values()) <= 1e-6
+    relax = u if rep["band_rows_relaxed"] else None
+    assert ilc.check_force_profile(u_next, hot, sched, cfg, u_relax=relax, u_k=u)["torque"] <= 1e-6
+    with pytest.raises(ValueError, match="u_k"):
+        ilc.check_force_profile(u, hot, sched, cfg)
+    sat = dataclasses.replace(cfg, feedback_headroom="saturated")
+    assert 1e-6 < ilc.check_force_profile(u, hot, sched, sat, u_k=u)["torque"] <= strict["torque"] + 1e-9
+    mild = dataclasses.replace(log, tau_cmd=log.tau_cmd - log.tau_pd)  # the command is the feed-forward alone
+    mild.tau_cmd[:n_c, 8] += 0.5  # and a small feedback, within the torque limit (the voltage band may still count)
+    assert (ilc.check_force_profile(u, mild, sched, sat, u_k=u)["torque"]
+            == ilc.check_force_profile(u, mild, sched, ilc.ILCConfig())["torque"]) and strict["torque"] > 1e-6
+    with pytest.raises(ValueError, match="feedback_headroom"):
+        ilc.ILCConfig(feedback_headroom="some")
+
+
+def test_measured_contact_gives_no_force_effect_where_the_log_has_the_leg_off_the_ground(first_trial):
+    """``measured_contact``: where trial k measured a 2D leg in the air (here the rear feet 20 ms before the scheduled
+    lift-off), the SRB model's force there reaches no body, in the QP and in the check's own re-derivation alike."""
+    import dataclasses
+
+    from jumpilc_core.ilc import check
+
+    start, log, sched, body, model, u = update_inputs(first_trial)
+    n_c = sched.n_c
+    early = dataclasses.replace(log, foot_force=log.foot_force.copy())
+    early.foot_force[n_c - 20:n_c, 2:, :] = 0.0  # both rear feet off the ground
+    on = srb.measured_contact(early, n_c)
+    fz = log.foot_force[:n_c, :, 2]
+    assert on.shape == (n_c, 2) and not on[n_c - 20:, 1].any()
+    np.testing.assert_array_equal(on[: n_c - 20, 1], (fz[: n_c - 20, 2:] > trial.CONTACT_FORCE).any(axis=1))
+    assert on[1: n_c - 40, 1].all()  # loaded through the stance (the first sample is the drop onto the ground)
+    B = srb.input_matrices(early, n_c, model, sched.dt, contact=on)
+    B0 = srb.input_matrices(early, n_c, model, sched.dt)
+    assert not B[n_c - 20:, :, 2:].any() and B0[n_c - 20:, :, 2:].any()
+    np.testing.assert_array_equal(B, B0 * np.repeat(on, 2, axis=1)[:, None, :])
+    du = np.zeros((n_c, 4))
+    du[n_c - 20:, 3] = 10.0
+    assert not check.srb_prediction(early, du, sched, model, measured_contact=True).any()
+    assert check.srb_prediction(early, du, sched, model)[-1, 4] > 0
+    cfg = ilc.ILCConfig(measured_contact=True)
+    u_next, rep = ilc.ilc_update(early, u, body, sched, 3, cfg, model, trial_index=3)
+    assert max(rep["checks"].values()) <= 1e-6
+    no_ff = dataclasses.replace(log, foot_force=np.zeros_like(log.foot_force))  # MoCap only: no measurement
+    assert srb.measured_contact(no_ff, n_c).all()

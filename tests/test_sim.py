@@ -343,3 +343,25 @@ def test_a_trial_that_tips_over_is_a_bad_landing_whether_or_not_its_feet_touch_d
     assert not landing_check(t, np.zeros_like(t), 0.6, None)["bad_landing"]
     r = landing_check(t, flip, 0.6, 0.9)
     assert r["landing_pitch"] == pytest.approx(np.deg2rad(80.0)) and r["max_abs_pitch_after_touchdown"] == pytest.approx(np.deg2rad(80.0))
+
+
+def test_the_flight_is_the_first_long_airborne_run_not_a_hop_in_the_push_off_or_a_fall_after_the_landing():
+    """A 57 ms hop in the push-off (a rear foot touches again, the jump goes on) is not the take-off, and a
+    long fall off the box after the landing is not the flight either; a lone short flight still is one. The rule's
+    limit, pinned here: a fall more than twice as long as the flight before it is taken for the flight."""
+    from jumpilc_core.trial import flight_run
+
+    air = np.zeros(1500, bool)
+    air[539:596] = True  # hop (57 ms), measured on a tall-box trial
+    air[601:967] = True  # the flight (366 ms)
+    air[1000:1290] = True  # falls off the box (290 ms)
+    assert flight_run(air) == (601, 967)
+    air[601:967] = False
+    air[601:700] = True  # a 99 ms flight: the 290 ms fall is more than twice as long, and is taken (the limit)
+    assert flight_run(air) == (1000, 1290)
+    hop_only = np.zeros(800, bool)
+    hop_only[500:525] = True
+    assert flight_run(hop_only) == (500, 525) and flight_run(np.zeros(10, bool)) is None
+    assert flight_run(np.r_[np.zeros(5, bool), np.ones(19, bool)]) is None  # shorter than 20 samples
+    tail = np.r_[np.zeros(500, bool), np.ones(300, bool)]  # still in the air when the log ends
+    assert flight_run(tail) == (500, 800)

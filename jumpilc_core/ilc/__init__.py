@@ -11,8 +11,11 @@ Where things are
 * :mod:`.check` -- the independent check of a solution.
 * :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.
 * :mod:`.safeguard`, :mod:`.sensitivity` -- additions tried on the tuning set and not adopted
-  (off by default, like ``ILCConfig.goal_gain``): a safeguarded step, and the final sensitivity
-  corrected from the run's history (``bench/learner_variants.py``).
+  (off by default, like ``ILCConfig.goal_gain``, ``ILCConfig.feedback_headroom`` -- the torque band
+  left over by trial k's joint feedback, :func:`.constraints.feedback_torques` -- and
+  ``ILCConfig.measured_contact`` -- no force effect where trial k measured the leg in the air,
+  :func:`jumpilc_core.srb.measured_contact`): a safeguarded step, and the final sensitivity corrected
+  from the run's history (``bench/learner_variants.py``).
 * :mod:`.run` -- the resumable trial loop with a pluggable trial source; simulated learning runs.
 * :mod:`.runfolder` -- the files of a run folder.
 

@@ -48,7 +48,8 @@ def _feedforward(u: np.ndarray, log: trial.TrialLog, n_c: int, ly: np.ndarray, g
 
 
 def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
-                        params: robot.RobotParams | None = None, u_relax: np.ndarray | None = None) -> dict:
+                        params: robot.RobotParams | None = None, u_relax: np.ndarray | None = None,
+                        u_k: np.ndarray | None = None) -> dict:
     """Largest violation (>= 0) per constraint family of force profile ``u`` (n_c, 4) for the next trial.
 
     Independent of the QP's matrices: the motor torques of every instant come from the controller's
@@ -56,7 +57,10 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
     :func:`jumpilc_core.control.leg_jacobian`), and each family's largest violation is taken over the
     (instant, leg) pairs in scheduled stance. With ``u_relax`` (the relaxed band of :func:`ilc_update`),
     a motor whose torque under ``u_relax`` is outside its torque or voltage band may stay as far
-    outside as that, on the same side.
+    outside as that, on the same side. With ``cfg.feedback_headroom`` the limits bound the motor's
+    whole torque: the feed-forward plus trial k's feedback, its commanded torque minus the kernel's
+    feed-forward of ``u_k`` (trial k's profile, then required; zero feedback when the log has no
+    commanded torques).
     """
     p = params or robot.RobotParams.default()
     desc = robot.load_description(params)
@@ -73,13 +77,22 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
     viol["friction"] = float(np.max(np.abs(fx) - cfg.mu * fz, initial=0.0))
     motor_on = np.repeat(pair_on[:, [0, 0, 1, 1]], 3, axis=1)  # (n_c, 12): the motor's leg is in stance
     qd = log.qd[:n_c]
-    tau = _feedforward(u, log, n_c, ly, g)
     rho, sigma = p.per_joint(p.rho_kind), p.per_joint(p.sigma_kind)
-    volt = rho * tau + sigma * qd
     t_hi, v_hi = np.tile(p.per_joint(p.torque_limit), (n_c, 1)), np.full((n_c, 12), float(p.battery_voltage))
     t_lo, v_lo = -t_hi, -v_hi
+    fb = np.zeros((n_c, 12))
+    if cfg.feedback_headroom is not None and np.any(log.tau_cmd[:n_c]):
+        if u_k is None:
+            raise ValueError("cfg.feedback_headroom: the check needs trial k's profile u_k for its feedback torque")
+        cmd = np.asarray(log.tau_cmd[:n_c], float)
+        fb = cmd - _feedforward(np.asarray(u_k, float), log, n_c, ly, g)
+        if cfg.feedback_headroom == "saturated":  # only where trial k's command left the torque or voltage band
+            v_cmd = rho * cmd + sigma * qd
+            fb = np.where((np.abs(cmd) > t_hi) | (np.abs(v_cmd) > v_hi), fb, 0.0)
+    tau = _feedforward(u, log, n_c, ly, g) + fb
+    volt = rho * tau + sigma * qd
     if u_relax is not None:  # as far outside as the relaxed profile, on the same side
-        tau_r = _feedforward(u_relax, log, n_c, ly, g)
+        tau_r = _feedforward(u_relax, log, n_c, ly, g) + fb
         volt_r = rho * tau_r + sigma * qd
         t_hi, t_lo = np.maximum(t_hi, tau_r), np.minimum(t_lo, tau_r)
         v_hi, v_lo = np.maximum(v_hi, volt_r), np.minimum(v_lo, volt_r)
@@ -108,17 +121,23 @@ def _sagittal_feet(log: trial.TrialLog, n: int, g: robot.LegGeometry) -> np.ndar
 
 
 def srb_prediction(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
-                   params: robot.RobotParams | None = None) -> np.ndarray:
+                   params: robot.RobotParams | None = None, measured_contact: bool = False) -> np.ndarray:
     """Delta x_t (t = 0..N_c; (N_c + 1, 6)) of the SRB model under Delta u (N_c, 4), feet where trial k had them.
 
     m dv = (f_front + f_rear) dt, I d(pitch rate) = sum_i (r_iz f_ix - r_ix f_iz) dt (pitch nose-down),
-    dp = v dt; first order at the log's 1 ms, gravity cancels in the difference.
+    dp = v dt; first order at the log's 1 ms, gravity cancels in the difference. ``measured_contact``:
+    a 2D leg's force counts only where one of its two feet carried more than the contact force in the
+    log (every instant, if the log has no foot forces).
     """
     n_c, dt = sched.n_c, sched.dt
     r = _sagittal_feet(log, n_c, robot.leg_geometry(params))
     r[..., 0] -= log.x[:n_c, None]
     r[..., 1] -= log.z[:n_c, None]
     fx, fz = du[:, 0::2], du[:, 1::2]  # (n_c, 2 legs)
+    load = np.asarray(log.foot_force[:n_c, :, 2], float)  # (n_c, 4 feet): front right, front left, rear ...
+    if measured_contact and load.any():
+        on = np.maximum(load[:, [0, 2]], load[:, [1, 3]]) > trial.CONTACT_FORCE  # (n_c, 2 legs)
+        fx, fz = fx * on, fz * on
     acc = np.stack([fx.sum(axis=1) / model.mass, fz.sum(axis=1) / model.mass,
                     (r[..., 1] * fx - r[..., 0] * fz).sum(axis=1) / model.inertia], axis=1)
     vel = np.vstack([np.zeros(3), np.cumsum(dt * acc, axis=0)])
@@ -311,8 +330,8 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog,
     lay = problem.layout
     u_next = u_k + lay.input_change(z)
     u_next[~sched.stance_mask()] = 0.0
-    checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None)
-    dx = srb_prediction(log, u_next - u_k, sched, model, params)
+    checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None, u_k=u_k)
+    dx = srb_prediction(log, u_next - u_k, sched, model, params, cfg.measured_contact)
     checks["srb_dynamics"] = float(np.abs(lay.state_change(z) - dx[lay.chain]).max())
     families = problem.family_index[0]
     if "leg reach" in families:

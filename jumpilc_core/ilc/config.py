@@ -59,7 +59,12 @@ class ILCConfig:
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
     skill_prior: bool = True  # from a skill: command 1 is already an update, from the skill's own last trial (its
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
-    # Three additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
+    measured_contact: bool = False  # the SRB model's force reaches the body only where trial k measured the leg on
+                                    # the ground (srb.measured_contact; issue 15)
+    feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
+                                          # feedback torque; "saturated": only where trial k's commanded torque
+                                          # left the band (constraints.feedback_torques; tried, not adopted); None: off
+    # Three more additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
     goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.0)  # Stage III asks for this multiple of the errors at N
                                                             # (x, z, pitch and their rates; a learning gain)
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
@@ -69,6 +74,10 @@ class ILCConfig:
     history_ridge: float = 10.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
     history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm)
     history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
+
+    def __post_init__(self):
+        if self.feedback_headroom not in (None, "all", "saturated"):
+            raise ValueError(f"ILCConfig.feedback_headroom must be None, 'all' or 'saturated', got {self.feedback_headroom!r}")
 
     def stage(self, k: int) -> int:
         """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""
@@ -94,7 +103,7 @@ class ILCConfig:
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
-                                   skill_prior=False, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
+                                   skill_prior=False, measured_contact=False, feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
 
     @property
     def is_paper_literal(self) -> bool:
@@ -122,7 +131,7 @@ class ILCConfig:
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
              "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved", "skill_prior",
-             "safeguard", "history_trials")
+             "measured_contact", "feedback_headroom", "safeguard", "history_trials")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 

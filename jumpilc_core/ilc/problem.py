@@ -248,7 +248,7 @@ def build_problem(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sc
     """
     n, n_c, dt = sched.n, sched.n_c, sched.dt
     e = learning_errors(log, body_ref, n, cfg.ballistic_after_touchdown)
-    B = srb.input_matrices(log, n_c, model, dt, params)
+    B = srb.input_matrices(log, n_c, model, dt, params, srb.measured_contact(log, n_c) if cfg.measured_contact else None)
     win = sched.window(stage)
     lay = Layout.of(sched, _chain_start(sched, win, cfg))
     Aeq, beq = _dynamics(B, lay, sched.stance_mask(), dt)

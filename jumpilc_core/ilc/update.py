@@ -77,7 +77,8 @@ def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray,
     mask = sched.stance_mask()
     free = np.flatnonzero(mask.ravel())
     e = learning_errors(log, body_ref, sched.n, cfg.ballistic_after_touchdown)
-    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params)
+    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params,
+                           srb.measured_contact(log, sched.n_c) if cfg.measured_contact else None)
     win = sched.window(stage)
     G = srb.lifted_matrix(B, win, sched.dt)[:, :, free].reshape(-1, len(free))
     Q = np.tile(np.asarray(cfg.qe, float), len(win))
@@ -93,7 +94,8 @@ def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray,
 
 
 def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
-                           params: robot.RobotParams | None = None, blend_s: float = 0.06) -> np.ndarray:
+                           params: robot.RobotParams | None = None, blend_s: float = 0.06,
+                           contact: np.ndarray | None = None) -> np.ndarray:
     """Delta q_d (n_c + blend, 4) at 1 ms, rad: stance legs follow the SRB-predicted body change of ``du``.
 
     The SRB model predicts the body's change Delta x_t (t <= N_c) under the force change; with each
@@ -101,9 +103,10 @@ def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule,
     URDF leg's inverse kinematics (clamped to the calf range), and Delta q = q' - q is their change
     from trial k's measured posture. After each leg's scheduled lift-off (front: N_dc, rear: N_c)
     the offset fades linearly to zero over ``blend_s``. Logs only: feet, pose and joints as measured.
+    ``contact``: the SRB model's measured-contact mask (:func:`jumpilc_core.srb.measured_contact`), if the update used it.
     """
     n_c, dt = sched.n_c, sched.dt
-    B = srb.input_matrices(log, n_c, model, dt, params)
+    B = srb.input_matrices(log, n_c, model, dt, params, contact)
     dx = srb.predict_state_change(B, np.asarray(du, float).reshape(n_c, 4), n_c, dt)
     g = robot.leg_geometry(params)
     feet = srb.foot_positions(log, params)
@@ -135,7 +138,8 @@ def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np
                                 final_error)
     nxt = command.with_u(u_next, trial=None if trial_index is None else trial_index + 1)
     if cfg.follow_reference:
-        dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s)
+        dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s,
+                                    srb.measured_contact(log, sched.n_c) if cfg.measured_contact else None)
         nxt = nxt.with_joint_offset(dq)
         report["max_abs_dq_rad"] = float(np.abs(dq).max())
     return nxt, report
