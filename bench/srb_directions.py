@@ -1,0 +1,103 @@
+"""Which input directions the learner's SRB model gets right: probe a trial's command on the plant, per leg and phase.
+
+The learner's step is a force change Delta_u with the joint-reference change that follows it
+(``ilc.joint_reference_change``). Here each probe is one such step along one direction -- a 2D leg's
+normal or tangential force, +A N over one phase (all-leg stance 0..N_dc, rear-only stance N_dc..N_c)
+-- added to trial k's command of a learning run, run on the plant, and compared at N (the learner's
+errors, :func:`jumpilc_core.ilc.learning_errors`) with the SRB model's prediction; also the force
+change alone, without the reference change. Run: forward 55 cm from the learned 40 cm jump (a
+tuning task), trial k = 3, on the nominal plant and on the ``paper`` surrogate's plant (simulation
+state, no MoCap).
+
+What it showed (2026-12-18, 1 N; change at N as (x cm, z cm, pitch deg); 5 s), measured against the SRB model:
+
+* nominal plant: front f_z in all-leg stance (-0.6, +3.2, -12.8) against (0, +2.3, -11.4) -- right;
+  rear f_x in rear-only stance (+0.8, -0.1, -5.6) against (+0.7, 0, -4.7) -- right; f_x of either leg
+  in all-leg stance (+5.5, -4.3, -4.6) against (+2.3, 0, -9.4) -- x twice, an unpredicted z, half the
+  pitch; **rear f_z in all-leg stance (-0.8, +2.6, -3.7) against (0, +2.3, +7.9): the pitch has the
+  wrong sign**; rear f_z in rear-only stance (+0.1, +0.7, +1.0) against (0, +0.7, +2.4).
+* ``paper`` surrogate: front f_z in all-leg stance (+0.6, +1.4, -10.8) against (0, +2.3, -11.6) --
+  right; rear f_x in rear-only stance half the model's pitch (-2.3 against -4.6); **rear f_z in all-leg
+  stance (-3.2, -0.8, +0.8) against (0, +2.3, +7.6): z of the wrong sign and a tenth of the pitch**;
+  rear f_z in rear-only stance (-0.2, +0.1, +0.6) against (0, +0.7, +2.2).
+* The forces alone move almost nothing but the rear f_x in rear-only stance (nominal -4.1 deg): the
+  joint PD pins the stance kinematics (bench/ilc_sensitivity.py), the reference change is the input
+  that acts. In all-leg stance the body follows the predicted motion instant by instant (checked up
+  to the front lift-off); the differences arise in the rear-only stance that follows.
+
+The rear normal force in all-leg stance is the model's cheapest pitch lever, and a pitch correction
+spent there is lost or reversed: the "pitch answering against the model" of the surrogate runs.
+
+    .venv/bin/python bench/srb_directions.py [--amplitude 1.0] [--trial 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from jumpilc_core import experiments, ilc, sim, srb, surrogate, trial
+from jumpilc_core.ilc import runfolder
+
+TASK = (0.55, 0.0)  # forward 55 cm, a tuning-set target (jumpilc_core.tuning.TUNING_TASKS)
+DIRECTIONS = (("front f_z, all-leg stance", 1, "all"), ("front f_x, all-leg stance", 0, "all"),
+              ("rear f_z, all-leg stance", 3, "all"), ("rear f_x, all-leg stance", 2, "all"),
+              ("rear f_z, rear-only stance", 3, "rear"), ("rear f_x, rear-only stance", 2, "rear"))
+"""(label, column of u: front x, front z, rear x, rear z; phase)."""
+SCALE = np.array([100.0, 100.0, np.rad2deg(1.0)])
+
+
+def probe(run: Path, k: int, plant: sim.Plant, target: ilc.Target, amplitude: float) -> list[dict]:
+    """Measured and predicted change at N of each direction's step added to trial k's command of ``run``."""
+    start = ilc.Start.from_skill(experiments.cached_skill("fwd40"))
+    body = start.target_state(target)
+    cmd = runfolder.load_command(run, k)
+    log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
+    sched = ilc.Schedule.of(cmd)
+    n, n_c = sched.n, sched.n_c
+    model = srb.SRBParams.from_robot(cmd.q_ref[0])
+    B = srb.input_matrices(log, n_c, model, sched.dt)
+    u = np.asarray(cmd.u)
+
+    def at_n(c) -> np.ndarray:
+        return -ilc.learning_errors(sim.run_trial(plant, c, 1.1), body, n)[n, :3] * SCALE
+
+    base = at_n(cmd)
+    rows = []
+    for label, col, phase in DIRECTIONS:
+        du = np.zeros((n_c, 4))
+        du[slice(0, sched.n_dc) if phase == "all" else slice(sched.n_dc, n_c), col] = amplitude
+        du *= sched.stance_mask()
+        forces = cmd.with_u(np.r_[u[:n_c] + du, u[n_c:]])
+        step = forces.with_joint_offset(ilc.joint_reference_change(log, du, sched, model))
+        rows.append({"direction": label, "predicted": (srb.predict_state_change(B, du, n, sched.dt)[n, :3] * SCALE).tolist(),
+                     "measured": (at_n(step) - base).tolist(), "forces_only": (at_n(forces) - base).tolist()})
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--amplitude", type=float, default=1.0, help="N per 2D leg over the phase")
+    ap.add_argument("--trial", type=int, default=3)
+    a = ap.parse_args()
+    target = ilc.Target(*TASK)
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, pc in (("nominal", ilc.plant_for(target)), ("paper surrogate", surrogate.level("paper").plant_config(target))):
+            run = Path(tmp) / name.replace(" ", "_")
+            ilc.learn(ilc.Start.from_skill(experiments.cached_skill("fwd40")), target, run, pc,
+                      ilc.ILCConfig(stages="goal"), max_trials=a.trial)
+            out[name] = probe(run, a.trial, sim.Plant(pc), target, a.amplitude)
+            print(f"{name} (trial {a.trial}, +{a.amplitude:g} N; change at N in cm, cm, deg)")
+            for r in out[name]:
+                f = lambda v: "(" + ", ".join(f"{x:+6.2f}" for x in v) + ")"  # noqa: E731
+                print(f"  {r['direction']:28s} measured {f(r['measured'])}  SRB {f(r['predicted'])}  forces only {f(r['forces_only'])}")
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
