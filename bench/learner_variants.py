@@ -110,6 +110,23 @@ base (2026-12-18, 60 s for four variants):
   from scratch 9 -> 8 and box (45, 15) cm from the jump 5 -> 4 on the nominal plant, but box (55, 30)
   cm from the jump not reached (was 5; 5 unsafe trials) and on the surrogate 11 -> 20 unsafe: not adopted.
 
+Tried on the same base and not kept in the code (2026-12-18; each run by an environment switch in a scratch
+change, ``bench/patches/issue15_freeze_rear_only.diff`` on commit 44b5056 for the first; 30 s a variant):
+
+* No force change in the rear-only stance (the rear legs' Delta_u fixed at zero for N_dc <= t < N_c; the
+  direction ``bench/srb_directions.py`` finds the model worst at): 443. **Forward 55 cm on the surrogate
+  reached for the first time: from scratch at trial 14 (8 unsafe), from the 40 cm jump at 9 (1 unsafe)**;
+  on the nominal plant forward 55 cm 9 -> 8 and 4 -> 3; but every box worse: box (45, 15) cm from the
+  jump not reached on the nominal plant (was 5), box (55, 30) cm not reached (was 5; 20 unsafe). A box
+  needs the rear legs' late push for its height. Frozen only in the last 50 / 100 / 150 ms before N_c:
+  389 / 455 / 438 (50 ms: box (45, 15) cm from the jump 5 -> 2 and forward 55 cm from it on the
+  surrogate reached at 12, but box (55, 30) cm not reached); only rear f_z or only rear f_x frozen,
+  whole phase or last 50 ms: 429-479.
+* The rear legs' Q^u in the rear-only stance 10 / 100 / 1000 times the rest (discouraged, not frozen):
+  467 / 466 / 456 -- the surrogate's forward 55 cm from the jump reached at 12 / 6 / 5, every box worse.
+* The rear f_z's Q^u in all-leg stance 10 / 100 times the rest (the model's wrong-signed pitch lever):
+  359 / 407, no run reached that was not before.
+
 Why a tall box stalls on the nominal plant (box (45, 40) cm from the 40 cm jump, outside the tuning
 set and every table, 2026-12-18): from trial 4 the learner asks for +2.6 cm at N each trial and gets
 -0.3 to -1 cm; its commanded vertical impulse grows 116.6 -> 122.7 N*s over trials 3-10 while the
