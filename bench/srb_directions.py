@@ -25,6 +25,15 @@ What it showed (2026-12-18, 1 N; change at N as (x cm, z cm, pitch deg); 5 s), m
   that acts. In all-leg stance the body follows the predicted motion instant by instant (checked up
   to the front lift-off); the differences arise in the rear-only stance that follows.
 
+* The rear legs' force along foot -> CoM, which the model says turns nothing: nominal rear-only stance
+  (+0.6, +0.6, -3.1) against (+0.3, +0.7, 0) -- an unpredicted pitch; on the surrogate (0.0, 0.0, +0.1)
+  against (+0.3, +0.7, 0): **in the rear-only stance the surrogate's rear legs have no authority left**.
+  Its rear calf at 550 / 590 ms is commanded 35.2 / 58.4 N*m and gives 21.4 / 16.5 (motor limit 85 %,
+  the battery at 19.5 V, the back-EMF at 7-12 rad/s), where the model's band (33.5 N*m, 21.5 V) still
+  has room; the nominal plant's calf is never clipped there. (The surrogate's robot log reports the
+  joint torque after the gear losses, 0.75 of the command while driving, which a real A1's current-based
+  estimate would not show.)
+
 The rear normal force in all-leg stance is the model's cheapest pitch lever, and a pitch correction
 spent there is lost or reversed: the "pitch answering against the model" of the surrogate runs.
 
@@ -46,8 +55,11 @@ from jumpilc_core.ilc import runfolder
 TASK = (0.55, 0.0)  # forward 55 cm, a tuning-set target (jumpilc_core.tuning.TUNING_TASKS)
 DIRECTIONS = (("front f_z, all-leg stance", 1, "all"), ("front f_x, all-leg stance", 0, "all"),
               ("rear f_z, all-leg stance", 3, "all"), ("rear f_x, all-leg stance", 2, "all"),
-              ("rear f_z, rear-only stance", 3, "rear"), ("rear f_x, rear-only stance", 2, "rear"))
-"""(label, column of u: front x, front z, rear x, rear z; phase)."""
+              ("rear f_z, rear-only stance", 3, "rear"), ("rear f_x, rear-only stance", 2, "rear"),
+              ("rear, through the CoM, all-leg stance", "com", "all"),
+              ("rear, through the CoM, rear-only stance", "com", "rear"))
+"""(label, column of u: front x, front z, rear x, rear z, or "com": the rear legs' force along foot -> CoM,
+which the SRB model says turns nothing; phase)."""
 SCALE = np.array([100.0, 100.0, np.rad2deg(1.0)])
 
 
@@ -70,13 +82,24 @@ def probe(run: Path, k: int, plant: sim.Plant, target: ilc.Target, amplitude: fl
     rows = []
     for label, col, phase in DIRECTIONS:
         du = np.zeros((n_c, 4))
-        du[slice(0, sched.n_dc) if phase == "all" else slice(sched.n_dc, n_c), col] = amplitude
+        when = slice(0, sched.n_dc) if phase == "all" else slice(sched.n_dc, n_c)
+        if col == "com":
+            r = np.stack([log.x[:n_c], log.z[:n_c]], axis=1) - srb.foot_positions(log)[:n_c, 1]
+            du[when, 2:] = amplitude * (r / np.linalg.norm(r, axis=1, keepdims=True))[when]
+        else:
+            du[when, col] = amplitude
         du *= sched.stance_mask()
         forces = cmd.with_u(np.r_[u[:n_c] + du, u[n_c:]])
         step = forces.with_joint_offset(ilc.joint_reference_change(log, du, sched, model))
         rows.append({"direction": label, "predicted": (srb.predict_state_change(B, du, n, sched.dt)[n, :3] * SCALE).tolist(),
                      "measured": (at_n(step) - base).tolist(), "forces_only": (at_n(forces) - base).tolist()})
     return rows
+
+
+def rear_calf_torques(run: Path, k: int) -> list[tuple[int, float, float]]:
+    """Trial k's rear-right calf torque, (ms, commanded N*m, applied N*m), at a few stance instants."""
+    log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
+    return [(t, float(log.tau_cmd[t, 8]), float(log.tau_applied[t, 8])) for t in (100, 300, 450, 550, 590)]
 
 
 def main() -> None:
@@ -95,7 +118,10 @@ def main() -> None:
             print(f"{name} (trial {a.trial}, +{a.amplitude:g} N; change at N in cm, cm, deg)")
             for r in out[name]:
                 f = lambda v: "(" + ", ".join(f"{x:+6.2f}" for x in v) + ")"  # noqa: E731
-                print(f"  {r['direction']:28s} measured {f(r['measured'])}  SRB {f(r['predicted'])}  forces only {f(r['forces_only'])}")
+                print(f"  {r['direction']:40s} measured {f(r['measured'])}  SRB {f(r['predicted'])}  forces only {f(r['forces_only'])}")
+            calf = rear_calf_torques(run, a.trial)
+            print("  rear calf torque, commanded / applied (N*m): " + ", ".join(f"{t} ms {c:.1f} / {p:.1f}" for t, c, p in calf))
+            out[name + " rear calf"] = calf
     print(json.dumps(out))
 
 
