@@ -126,6 +126,12 @@ change, ``bench/patches/issue15_freeze_rear_only.diff`` on commit 44b5056 for th
   467 / 466 / 456 -- the surrogate's forward 55 cm from the jump reached at 12 / 6 / 5, every box worse.
 * The rear f_z's Q^u in all-leg stance 10 / 100 times the rest (the model's wrong-signed pitch lever):
   359 / 407, no run reached that was not before.
+* No feed-forward increase where trial k's motor clipped (its logged torque short of the command by more
+  than tol + 10 %; with the surrogate's robot log changed to report the motor's torque before the gear
+  losses, as a current-based estimate would; ``bench/patches/issue15_clip_freeze.diff`` on a5eb733, base
+  still 323): tol 1 N*m 350 -- nominal runs unchanged (no clipping there), forward 55 cm from scratch on the
+  surrogate reached at 18, but box (45, 15) cm from the jump on the surrogate 12 -> not reached; tol 3 N*m
+  363. Like the freeze above: on the surrogate a box needs the late push even where the motors clip.
 
 Why a tall box stalls on the nominal plant (box (45, 40) cm from the 40 cm jump, outside the tuning
 set and every table, 2026-12-18): from trial 4 the learner asks for +2.6 cm at N each trial and gets
