@@ -128,7 +128,7 @@ change, ``bench/patches/issue15_freeze_rear_only.diff`` on commit 44b5056 for th
   359 / 407, no run reached that was not before.
 * No feed-forward increase where trial k's motor clipped (its logged torque short of the command by more
   than tol + 10 %; with the surrogate's robot log changed to report the motor's torque before the gear
-  losses, as a current-based estimate would; ``bench/patches/issue15_clip_freeze.diff`` on a5eb733, base
+  losses, as a current-based estimate would; ``bench/patches/issue15_clip_freeze.diff`` on 650c475, base
   still 323): tol 1 N*m 350 -- nominal runs unchanged (no clipping there), forward 55 cm from scratch on the
   surrogate reached at 18, but box (45, 15) cm from the jump on the surrogate 12 -> not reached; tol 3 N*m
   363. Like the freeze above: on the surrogate a box needs the late push even where the motors clip.
