@@ -133,6 +133,15 @@ change, ``bench/patches/issue15_freeze_rear_only.diff`` on commit 44b5056 for th
   surrogate reached at 18, but box (45, 15) cm from the jump on the surrogate 12 -> not reached; tol 3 N*m
   363. Like the freeze above: on the surrogate a box needs the late push even where the motors clip.
 
+``--perturb K`` runs K seeded copies of each plant besides it (trunk mass +-3 %, ground stiffness +-15 %,
+on the surrogate joint friction +-30 %; :data:`PERTURBATION`), to tell a variant's effect from the chaos
+of one run. With K = 2 (2026-12-18, 2 min 40 s for four variants; summed cost, base 956): ``feedback_all``
+1108, ``feedback_saturated`` 1052, ``measured_contact`` 1145. Each effect above holds on all three copies:
+the two feedback variants make forward 55 cm from scratch on the surrogate safe from trial 8 (7 unsafe
+trials in each copy against 19-20) and lose box (45, 15) cm from the jump on the surrogate (reached at
+11-12 in each copy, then not reached with 16-19 unsafe); ``measured_contact`` loses box (55, 30) cm on the
+nominal plant in each copy.
+
 Why a tall box stalls on the nominal plant (box (45, 40) cm from the 40 cm jump, outside the tuning
 set and every table, 2026-12-18): from trial 4 the learner asks for +2.6 cm at N each trial and gets
 -0.3 to -1 cm; its commanded vertical impulse grows 116.6 -> 122.7 N*s over trials 3-10 while the
@@ -142,7 +151,7 @@ wound-up profile then crashes (trial 12) and the joint-reference change reaches 
 feedback-headroom variants do not stop it: the joint speeds of trial k+1 are higher than trial k's,
 so its voltage band is narrower than the one the QP was given.
 
-    .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard]
+    .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K]
 """
 
 from __future__ import annotations
@@ -151,6 +160,8 @@ import argparse
 import dataclasses
 import json
 from pathlib import Path
+
+import numpy as np
 
 from jumpilc_core import experiments, ilc, surrogate, tuning
 
@@ -184,8 +195,30 @@ TALL_BOX = next(t for t in tuning.TUNING_TASKS if t.start == "skill" and t.z >= 
 TARGETS = {**tuning.TUNING_REFERENCES, f"box{TALL_BOX.x * 100:.0f}x{TALL_BOX.z * 100:.0f}": (TALL_BOX.x, TALL_BOX.z)}
 
 
+PERTURBATION = {"trunk_mass": 0.03, "ground_stiffness": 0.15, "joint_friction": 0.3}
+"""--perturb: relative half-widths of the uniform draws that make a plant's perturbed copies."""
+
+
+def plant_copy(plant: str, target: ilc.Target, i: int):
+    """The plant config of run ``i`` (0: the plant itself; i > 0: a seeded copy with the trunk mass, the ground
+    stiffness and, on the surrogate, the joint friction drawn around it, :data:`PERTURBATION`)."""
+    from jumpilc_core import robot, sim
+
+    spec = surrogate.level("paper")
+    if i == 0:
+        return spec.plant_config(target) if plant == "paper" else ilc.plant_for(target)
+    a, b, c = np.random.default_rng(i).uniform(-1.0, 1.0, 3) * list(PERTURBATION.values())
+    if plant == "paper":
+        return dataclasses.replace(spec, trunk_mass_scale=spec.trunk_mass_scale * (1 + a),
+                                   ground_k_npm=spec.ground_k_npm * (1 + b),
+                                   joint_friction_nm=spec.joint_friction_nm * (1 + c)).plant_config(target)
+    hard = sim.Ground.hard()
+    return ilc.plant_for(target, ground=dataclasses.replace(hard, stiffness=hard.stiffness * (1 + b)),
+                         params=robot.RobotParams.default().replace(mass_scale=(("trunk", 1 + a),)))
+
+
 def _job(args) -> dict:
-    out, variant, task, kind, plant = args
+    out, variant, task, kind, plant, i = args
     x, z = TARGETS[task]
     target = ilc.Target(x, z)
     if kind == "scratch":
@@ -193,11 +226,11 @@ def _job(args) -> dict:
     else:
         start, stages = ilc.Start.from_skill(experiments.cached_skill("fwd40")), "goal"
     cfg = dataclasses.replace(ilc.ILCConfig(stages=stages), **VARIANTS[variant])
-    pc = surrogate.level("paper").plant_config(target) if plant == "paper" else ilc.plant_for(target)
-    s = ilc.learn(start, target, Path(out) / variant / f"{task}_{kind}_{plant}", pc, cfg, max_trials=MAX_TRIALS)
+    name = f"{task}_{kind}_{plant}" + (f"_p{i}" if i else "")
+    s = ilc.learn(start, target, Path(out) / variant / name, plant_copy(plant, target, i), cfg, max_trials=MAX_TRIALS)
     unsafe = sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"])
-    return {"variant": variant, "task": task, "start": kind, "plant": plant, "reached_at": s["reached_at_trial"],
-            "unsafe_trials": unsafe, "cost": tuning.run_cost(s, MAX_TRIALS)}
+    return {"variant": variant, "task": task, "start": kind, "plant": plant, "copy": i,
+            "reached_at": s["reached_at_trial"], "unsafe_trials": unsafe, "cost": tuning.run_cost(s, MAX_TRIALS)}
 
 
 def main() -> None:
@@ -206,16 +239,19 @@ def main() -> None:
                     help="run folders (default: build/bench/learner_variants/code-<code key>, reused while the code is)")
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--perturb", type=int, default=0,
+                    help="also run K seeded perturbed copies of each plant (PERTURBATION); costs are summed")
     a = ap.parse_args()
     a.out = a.out or Path("build/bench/learner_variants") / f"code-{experiments.code_key()}"
     experiments.cached_skill("fwd40")  # learned once, before the parallel runs
-    jobs = [(a.out, v, t, k, p) for v in a.variants.split(",") for t in TARGETS
-            for k in (("scratch", "skill") if t in tuning.TUNING_REFERENCES else ("skill",)) for p in ("nominal", "paper")]
+    jobs = [(a.out, v, t, k, p, i) for v in a.variants.split(",") for t in TARGETS
+            for k in (("scratch", "skill") if t in tuning.TUNING_REFERENCES else ("skill",)) for p in ("nominal", "paper")
+            for i in range(a.perturb + 1)]
     rows = experiments.run_tasks(_job, jobs, a.workers)
     for v in a.variants.split(","):
         mine = [r for r in rows if r["variant"] == v]
-        cells = " ".join(f"{r['task']}/{r['start']}/{r['plant']}: {r['reached_at'] or '-'} ({r['unsafe_trials']})"
-                         for r in mine)
+        cells = " ".join(f"{r['task']}/{r['start']}/{r['plant']}" + (f"/p{r['copy']}" if r["copy"] else "")
+                         + f": {r['reached_at'] or '-'} ({r['unsafe_trials']})" for r in mine)
         print(f"{v:18s} cost {sum(r['cost'] for r in mine):4d}  {cells}")
     (a.out / "rows.json").write_text(json.dumps(rows, indent=1))
 
