@@ -142,6 +142,22 @@ trials in each copy against 19-20) and lose box (45, 15) cm from the jump on the
 11-12 in each copy, then not reached with 16-19 unsafe); ``measured_contact`` loses box (55, 30) cm on the
 nominal plant in each copy.
 
+``rear_only_fixed`` (``ILCConfig.rear_only_fixed``: the rear legs' forces of the rear-only stance keep trial
+k's values, "always" or only on a target not above the start, "flat"; the freeze above as a switch, with its
+own check). Since the 40 cm skill is itself learned by the learner, ``--skill-per-variant`` starts each
+variant's skill tasks from the skill its own learner makes, as ``make figures`` would (2026-12-18; 1 min 31 s
+for three variants, base 323): "always" 443 (the freeze's numbers above); **"flat" 287** -- forward 55 cm from
+scratch 9 -> 8 (nominal) and reached at 14 on the surrogate (was not; 8 unsafe), from the 40 cm jump 4 -> 3
+and reached at 9 on the surrogate (was not; 1 unsafe), box (45, 15) cm from the jump 5 -> 3 on the nominal
+plant; but box (45, 15) cm from the jump on the surrogate not reached (was 12; 5 unsafe) and box (55, 30) cm
+from it 11 -> 20 unsafe (reached by neither). With ``--perturb 2`` (2 min 20 s; summed over three copies):
+956 -> 799, every forward 55 cm gain in every copy (14 / 9 on the surrogate in all three), and the loss too:
+box (45, 15) cm from the jump on the surrogate reached at 11-12 in base, at 20 in one copy and not at all in
+two. It makes a run worse: **not adopted**. Without ``--skill-per-variant`` (the skill of the code's
+learner) "flat" costs 284, and forward 55 cm from the jump on the surrogate is not reached (9 unsafe trials,
+base 6). It is the closest any idea came: the forward jumps on the surrogate want the rear-only stance left
+alone, a box on the surrogate needs it changed.
+
 Why a tall box stalls on the nominal plant (box (45, 40) cm from the 40 cm jump, outside the tuning
 set and every table, 2026-12-18): from trial 4 the learner asks for +2.6 cm at N each trial and gets
 -0.3 to -1 cm; its commanded vertical impulse grows 116.6 -> 122.7 N*s over trials 3-10 while the
@@ -151,7 +167,7 @@ wound-up profile then crashes (trial 12) and the joint-reference change reaches 
 feedback-headroom variants do not stop it: the joint speeds of trial k+1 are higher than trial k's,
 so its voltage band is narrower than the one the QP was given.
 
-    .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K]
+    .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 
 from __future__ import annotations
@@ -184,6 +200,8 @@ VARIANTS = {
                                   "history_max_gain": 2.0},
     "no_skill_prior": {"skill_prior": False},
     "measured_contact": {"measured_contact": True},
+    "rear_only_fixed_flat": {"rear_only_fixed": "flat"},
+    "rear_only_fixed": {"rear_only_fixed": "always"},
     "feedback_all": {"feedback_headroom": "all"},
     "feedback_saturated": {"feedback_headroom": "saturated"},  # the code's learner before the skill prior was adopted
 }
@@ -217,14 +235,31 @@ def plant_copy(plant: str, target: ilc.Target, i: int):
                          params=robot.RobotParams.default().replace(mass_scale=(("trunk", 1 + a),)))
 
 
+def variant_skill(out: Path, variant: str) -> Path:
+    """The forward 40 cm skill learned by the variant's own learner (``--skill-per-variant``), as ``make figures`` would."""
+    path = Path(out) / variant / "skill_fwd40.npz"
+    if not path.exists():
+        run = Path(out) / variant / "skill_fwd40_run"
+        cfg = dataclasses.replace(ilc.ILCConfig(), **VARIANTS[variant])
+        ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(experiments.SIMPLE["fwd40"]),
+                  run, cfg=cfg, max_trials=20)
+        ilc.export_skill(run, path)
+    return path
+
+
+def _skill_job(args) -> str:
+    return str(variant_skill(*args))
+
+
 def _job(args) -> dict:
-    out, variant, task, kind, plant, i = args
+    out, variant, task, kind, plant, i, own_skill = args
     x, z = TARGETS[task]
     target = ilc.Target(x, z)
     if kind == "scratch":
         start, stages = ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz"), "three"
     else:
-        start, stages = ilc.Start.from_skill(experiments.cached_skill("fwd40")), "goal"
+        skill = variant_skill(out, variant) if own_skill else experiments.cached_skill("fwd40")
+        start, stages = ilc.Start.from_skill(skill), "goal"
     cfg = dataclasses.replace(ilc.ILCConfig(stages=stages), **VARIANTS[variant])
     name = f"{task}_{kind}_{plant}" + (f"_p{i}" if i else "")
     s = ilc.learn(start, target, Path(out) / variant / name, plant_copy(plant, target, i), cfg, max_trials=MAX_TRIALS)
@@ -241,10 +276,14 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--perturb", type=int, default=0,
                     help="also run K seeded perturbed copies of each plant (PERTURBATION); costs are summed")
+    ap.add_argument("--skill-per-variant", action="store_true",
+                    help="each variant starts the skill tasks from the 40 cm jump learned by its own learner")
     a = ap.parse_args()
     a.out = a.out or Path("build/bench/learner_variants") / f"code-{experiments.code_key()}"
     experiments.cached_skill("fwd40")  # learned once, before the parallel runs
-    jobs = [(a.out, v, t, k, p, i) for v in a.variants.split(",") for t in TARGETS
+    if a.skill_per_variant:
+        experiments.run_tasks(_skill_job, [(a.out, v) for v in a.variants.split(",")], a.workers)
+    jobs = [(a.out, v, t, k, p, i, a.skill_per_variant) for v in a.variants.split(",") for t in TARGETS
             for k in (("scratch", "skill") if t in tuning.TUNING_REFERENCES else ("skill",)) for p in ("nominal", "paper")
             for i in range(a.perturb + 1)]
     rows = experiments.run_tasks(_job, jobs, a.workers)

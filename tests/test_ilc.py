@@ -733,3 +733,29 @@ def test_measured_contact_gives_no_force_effect_where_the_log_has_the_leg_off_th
     assert max(rep["checks"].values()) <= 1e-6
     no_ff = dataclasses.replace(log, foot_force=np.zeros_like(log.foot_force))  # MoCap only: no measurement
     assert srb.measured_contact(no_ff, n_c).all()
+
+
+def test_rear_only_fixed_keeps_the_rear_only_stance_forces_and_the_check_rederives_it(first_trial):
+    """``rear_only_fixed``: the update keeps the rear legs' forces of the rear-only stance (N_dc <= t < N_c) at trial
+    k's and changes the rest; the check measures that itself, and a profile that changes them fails it. "flat" fixes
+    them only for a target not above the start."""
+    from jumpilc_core.ilc import check
+
+    start, log, sched, body, model, u = update_inputs(first_trial)
+    n_dc, n_c = sched.n_dc, sched.n_c
+    cfg = ilc.ILCConfig(rear_only_fixed="flat")
+    assert cfg.fixes_rear_only(0.0) and not cfg.fixes_rear_only(0.2)
+    assert ilc.ILCConfig(rear_only_fixed="always").fixes_rear_only(0.2) and not ilc.ILCConfig().fixes_rear_only(0.0)
+    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, cfg, model, trial_index=3, fixed_rear_only=True)
+    assert rep["checks"]["rear_only_fixed"] <= 1e-8 and max(rep["checks"].values()) <= 1e-6
+    np.testing.assert_allclose(u_next[n_dc:n_c, 2:], u[n_dc:n_c, 2:], rtol=0, atol=1e-8)  # at the bound, to the solver's precision
+    assert np.abs(u_next[:n_dc] - u[:n_dc]).max() > 1e-3  # the all-leg stance still learns
+    free, _ = ilc.ilc_update(log, u, body, sched, 3, cfg, model, trial_index=3)
+    assert np.abs(free[n_dc:n_c, 2:] - u[n_dc:n_c, 2:]).max() > 1e-3  # without it the rear-only stance changes
+    problem = ilc.build_problem(log, u, body, sched, 3, cfg, model, fixed_rear_only=True)
+    z = np.zeros(problem.layout.nu + problem.layout.nx)
+    z[: problem.layout.nu] = (free - u).ravel()[problem.layout.free]
+    bad, _ = check.check_solution(problem, z, u, log, sched, cfg, model, fixed_rear_only=True)
+    assert bad["rear_only_fixed"] == pytest.approx(np.abs(free[n_dc:n_c, 2:] - u[n_dc:n_c, 2:]).max())
+    with pytest.raises(ValueError, match="rear_only_fixed"):
+        ilc.ILCConfig(rear_only_fixed="boxes")

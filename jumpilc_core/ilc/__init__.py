@@ -14,8 +14,9 @@ Where things are
   (off by default, like ``ILCConfig.goal_gain``, ``ILCConfig.feedback_headroom`` -- the torque band
   left over by trial k's joint feedback, :func:`.constraints.feedback_torques` -- and
   ``ILCConfig.measured_contact`` -- no force effect where trial k measured the leg in the air,
-  :func:`jumpilc_core.srb.measured_contact`): a safeguarded step, and the final sensitivity corrected
-  from the run's history (``bench/learner_variants.py``).
+  :func:`jumpilc_core.srb.measured_contact` -- and ``ILCConfig.rear_only_fixed`` -- the rear legs'
+  forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only`): a safeguarded step, and the
+  final sensitivity corrected from the run's history (``bench/learner_variants.py``).
 * :mod:`.run` -- the resumable trial loop with a pluggable trial source; simulated learning runs.
 * :mod:`.runfolder` -- the files of a run folder.
 

@@ -319,10 +319,12 @@ CHECKED = {"force bounds": ("normal_force",), "friction": ("friction",), "torque
 
 def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
                    model: srb.SRBParams, params: robot.RobotParams | None = None,
-                   relaxed: bool = False) -> tuple[dict, np.ndarray]:
+                   relaxed: bool = False, fixed_rear_only: bool = False) -> tuple[dict, np.ndarray]:
     """Largest violation per check key (see :data:`CHECKED`) of solution ``z``, and the re-derived Delta x (N_c+1, 6).
 
     ``relaxed``: the band rows were relaxed to u_k's own side (:mod:`jumpilc_core.ilc.solve`).
+    ``fixed_rear_only``: the rear legs' forces of the rear-only stance must equal trial k's ("rear_only_fixed",
+    the largest change over the rear legs' samples from the end of all-leg contact to the end of contact).
     """
     missing = [f for f in problem.all_families if f not in CHECKED]
     if missing:
@@ -339,4 +341,8 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog,
     if "knee clearance" in families:
         checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params))
     checks["row_coverage"] = row_coverage(problem, sched, cfg)
+    if fixed_rear_only:
+        rear = slice(2, 4)  # u columns: front x, front z, rear x, rear z
+        checks["rear_only_fixed"] = float(np.abs(u_next[sched.n_dc:sched.n_c, rear] - u_k[sched.n_dc:sched.n_c, rear]).max(
+            initial=0.0))
     return checks, dx

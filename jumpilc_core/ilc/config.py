@@ -59,6 +59,9 @@ class ILCConfig:
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
     skill_prior: bool = True  # from a skill: command 1 is already an update, from the skill's own last trial (its
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
+    rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
+                                        # rear-only stance keep trial k's values (the SRB model is least right there,
+                                        # bench/srb_directions.py); "always"; None: off (issue 15)
     measured_contact: bool = False  # the SRB model's force reaches the body only where trial k measured the leg on
                                     # the ground (srb.measured_contact; issue 15)
     feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
@@ -76,6 +79,8 @@ class ILCConfig:
     history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
 
     def __post_init__(self):
+        if self.rear_only_fixed not in (None, "flat", "always"):
+            raise ValueError(f"ILCConfig.rear_only_fixed must be None, 'flat' or 'always', got {self.rear_only_fixed!r}")
         if self.feedback_headroom not in (None, "all", "saturated"):
             raise ValueError(f"ILCConfig.feedback_headroom must be None, 'all' or 'saturated', got {self.feedback_headroom!r}")
 
@@ -91,6 +96,10 @@ class ILCConfig:
             return 2
         return 3
 
+    def fixes_rear_only(self, target_z: float) -> bool:
+        """Whether the updates towards a target ``target_z`` m above the start keep the rear-only stance's forces."""
+        return self.rear_only_fixed == "always" or (self.rear_only_fixed == "flat" and target_z <= 0.0)
+
     def paper_literal(self) -> "ILCConfig":
         """This config with every addition to the paper's QP switched off, and the paper's Q^u = 1e-5.
 
@@ -103,7 +112,7 @@ class ILCConfig:
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
-                                   skill_prior=False, measured_contact=False, feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
+                                   skill_prior=False, rear_only_fixed=None, measured_contact=False, feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
 
     @property
     def is_paper_literal(self) -> bool:
@@ -131,7 +140,7 @@ class ILCConfig:
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
              "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved", "skill_prior",
-             "measured_contact", "feedback_headroom", "safeguard", "history_trials")
+             "rear_only_fixed", "measured_contact", "feedback_headroom", "safeguard", "history_trials")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 

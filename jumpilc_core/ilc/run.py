@@ -197,7 +197,8 @@ def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports:
     else:
         b, scale, final, extra = _step_plan(k, logs, reports, body_target, sched, setup.cfg)
         nxt, report = next_command(logs[b], cmds[b], body_target, sched, setup.cfg.stage(k), setup.cfg, model,
-                                   model_params, trial_index=k, step_scale=scale, final_error=final)
+                                   model_params, trial_index=k, step_scale=scale, final_error=final,
+                                   fixed_rear_only=setup.cfg.fixes_rear_only(setup.target.z))
         report.update(extra)
     save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
     reports[str(k)] = report
@@ -310,7 +311,8 @@ def first_command(start: Start, target: Target, cfg: ILCConfig,
     model = srb.SRBParams.from_robot(start.command.q_ref[0], params)
     body_target = start.target_state(target, cfg.target_velocity_shift)
     try:
-        nxt, report = next_command(start.prior_log, base, body_target, sched, 3, cfg, model, params, trial_index=0)
+        nxt, report = next_command(start.prior_log, base, body_target, sched, 3, cfg, model, params, trial_index=0,
+                                   fixed_rear_only=cfg.fixes_rear_only(target.z))
     except ILCError as exc:
         return base, {"qp_solve_s": None, "qp_status": "failed", "reason": str(exc), "from": "skill prior"}
     return nxt, {**report, "from": "skill prior"}

@@ -25,7 +25,7 @@ from .solve import solve
 def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                trial_index: int | None = None, step_scale: float = 1.0,
-               final_error: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
+               final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> tuple[np.ndarray, dict]:
     """One learning step: the next force profile u_{k+1} (n_c, 4) and a report (errors, solve time, checks).
 
     ``step_scale`` > 0: the QP is asked to remove that multiple of the trial's errors (its cost is built
@@ -37,13 +37,14 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     if not np.all(np.isfinite(step_scale) & (np.asarray(step_scale) > 0.0)):
         raise ValueError(f"{name}: step_scale must be positive numbers, got {step_scale!r}")
     problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name, error_scale=step_scale,
-                            final_error=final_error)
+                            final_error=final_error, fixed_rear_only=fixed_rear_only)
     build_s = time.perf_counter() - t0
     out = solve(problem, cfg, name)
     lay, n, n_c, dt = problem.layout, sched.n, sched.n_c, sched.dt
     uk = np.asarray(u_k, float).reshape(n_c, 4)
     t1 = time.perf_counter()
-    checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0)
+    checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0,
+                                fixed_rear_only=fixed_rear_only)
     check_s = time.perf_counter() - t1
     bad = {k: v for k, v in checks.items() if not v <= cfg.check_tol}  # NaN counts as a violation
     if bad:
@@ -127,7 +128,7 @@ def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule,
 def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
                  stage: int, cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                  trial_index: int | None = None, step_scale: float = 1.0,
-                 final_error: np.ndarray | None = None) -> tuple[control.JumpCommand, dict]:
+                 final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> tuple[control.JumpCommand, dict]:
     """The next trial's command from one trial's log and command: the QP's force profile (and joint reference).
 
     ``trial_index``: the trial after which the update is made (the command is for the one after it);
@@ -135,7 +136,7 @@ def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np
     """
     u_k = np.asarray(command.u, float)[: sched.n_c]
     u_next, report = ilc_update(log, u_k, body_ref, sched, stage, cfg, model, params, trial_index, step_scale,
-                                final_error)
+                                final_error, fixed_rear_only)
     nxt = command.with_u(u_next, trial=None if trial_index is None else trial_index + 1)
     if cfg.follow_reference:
         dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s,
