@@ -34,15 +34,21 @@ What it showed (2026-12-18, 1 N; change at N as (x cm, z cm, pitch deg); 5 s), m
   joint torque after the gear losses, 0.75 of the command while driving, which a real A1's current-based
   estimate would not show.)
 
+* ``--sources gear_efficiency,latency_s`` (the model with one source alone): with the gear losses the f_x
+  of either leg in all-leg stance turns the pitch the wrong way (+3.6 against -9.4) and the rear f_x in
+  rear-only stance loses its pitch (+0.7 against -4.7); with the 3 ms latency the f_x in all-leg stance
+  gives +7.9 / +8.8 against -9.4 and the rear f_z in rear-only stance -2.7 against +2.6.
+
 The rear normal force in all-leg stance is the model's cheapest pitch lever, and a pitch correction
 spent there is lost or reversed: the "pitch answering against the model" of the surrogate runs.
 
-    .venv/bin/python bench/srb_directions.py [--amplitude 1.0] [--trial 3]
+    .venv/bin/python bench/srb_directions.py [--amplitude 1.0] [--trial 3] [--sources gear_efficiency,latency_s]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import tempfile
 from pathlib import Path
@@ -106,12 +112,18 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--amplitude", type=float, default=1.0, help="N per 2D leg over the phase")
     ap.add_argument("--trial", type=int, default=3)
+    ap.add_argument("--sources", default="",
+                    help="comma-separated paper-level sources: also probe the model with each one alone (e.g. gear_efficiency)")
     a = ap.parse_args()
     target = ilc.Target(*TASK)
+    ideal, paper = surrogate.level("ideal"), surrogate.level("paper")
+    plants = [("nominal", ilc.plant_for(target)), ("paper surrogate", paper.plant_config(target))]
+    plants += [(f"model + {k}", dataclasses.replace(ideal, **{k: getattr(paper, k)}).plant_config(target))
+               for k in filter(None, a.sources.split(","))]
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for name, pc in (("nominal", ilc.plant_for(target)), ("paper surrogate", surrogate.level("paper").plant_config(target))):
-            run = Path(tmp) / name.replace(" ", "_")
+        for name, pc in plants:
+            run = Path(tmp) / name.replace(" ", "_").replace("+", "plus")
             ilc.learn(ilc.Start.from_skill(experiments.cached_skill("fwd40")), target, run, pc,
                       ilc.ILCConfig(stages="goal"), max_trials=a.trial)
             out[name] = probe(run, a.trial, sim.Plant(pc), target, a.amplitude)

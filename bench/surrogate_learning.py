@@ -1,0 +1,60 @@
+"""Which of the ``paper`` surrogate's sources stops the learner: Stage III runs with one source removed or added alone.
+
+Forward 55 cm from the learned forward 40 cm jump (a tuning task), 15 trials, the code's learner, on:
+the ``paper`` surrogate's plant with one source set back to the model's value ("paper minus"), and
+the model (``ideal``) with only that source ("model plus"); simulation state, no MoCap (like
+:meth:`jumpilc_core.surrogate.Surrogate.plant_config`). Per run: the trial that reached the target,
+the unsafe (bad-landing or crash) trials, and e_theta of the first trials. ``figures/surrogate_sources.md``
+shows each source's effect on the first trial of the 40 cm jump; this shows its effect on learning.
+
+What it showed (2026-12-18, 25 s): paper minus ``gear_efficiency`` reached at trial 4 with no unsafe
+trial, and paper minus ``motor_torque_scale`` at 6 (1 unsafe). Removing any other single source left
+it at 10-13 trials or not reached, with 2-8 unsafe trials. Alone, every source but ``latency_s`` is
+learned within 3-8 trials with no unsafe trial; the 3 ms latency alone is not learned in 15. The gear
+losses (75 % of the torque while driving) and the latency are what turn the model's pitch levers
+around (``bench/srb_directions.py --sources gear_efficiency,latency_s``).
+
+    .venv/bin/python bench/surrogate_learning.py
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import tempfile
+from pathlib import Path
+
+from jumpilc_core import experiments, ilc, surrogate
+
+TASK = (0.55, 0.0)
+MAX_TRIALS = 15
+
+
+def _job(args) -> dict:
+    out, mode, name = args
+    ideal, paper = surrogate.level("ideal"), surrogate.level("paper")
+    spec = (dataclasses.replace(paper, **{name: getattr(ideal, name)}) if mode == "paper minus"
+            else dataclasses.replace(ideal, **{name: getattr(paper, name)}))
+    target = ilc.Target(*TASK)
+    start = ilc.Start.from_skill(experiments.cached_skill("fwd40"))
+    s = ilc.learn(start, target, Path(out) / f"{mode.replace(' ', '_')}_{name}", spec.plant_config(target),
+                  ilc.ILCConfig(stages="goal"), max_trials=MAX_TRIALS)
+    return {"mode": mode, "source": name, "reached_at": s["reached_at_trial"],
+            "unsafe_trials": sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"]),
+            "e_theta_deg": [round(r["e_theta_deg"], 1) for r in s["trials"]][:6]}
+
+
+def main() -> None:
+    ideal, paper = surrogate.level("ideal"), surrogate.level("paper")
+    names = [k for k in surrogate.PAPER_SOURCES if getattr(ideal, k) != getattr(paper, k)]
+    experiments.cached_skill("fwd40")
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = experiments.run_tasks(_job, [(tmp, m, n) for m in ("paper minus", "model plus") for n in names], 2)
+    for r in rows:
+        print(f"{r['mode']:12s} {r['source']:22s} reached {r['reached_at'] or '-':>3}  unsafe {r['unsafe_trials']:2d}  "
+              f"e_theta {r['e_theta_deg']}")
+    print(json.dumps(rows))
+
+
+if __name__ == "__main__":
+    main()
