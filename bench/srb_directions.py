@@ -74,7 +74,7 @@ def probe(run: Path, k: int, plant: sim.Plant, target: ilc.Target, amplitude: fl
     start = ilc.Start.from_skill(experiments.cached_skill("fwd40"))
     body = start.target_state(target)
     cmd = runfolder.load_command(run, k)
-    log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
+    log = trial.TrialLog.load(ilc.trial_path(run, k))
     sched = ilc.Schedule.of(cmd)
     n, n_c = sched.n, sched.n_c
     model = srb.SRBParams.from_robot(cmd.q_ref[0])
@@ -104,7 +104,7 @@ def probe(run: Path, k: int, plant: sim.Plant, target: ilc.Target, amplitude: fl
 
 def rear_calf_torques(run: Path, k: int) -> list[tuple[int, float, float]]:
     """Trial k's rear-right calf torque, (ms, commanded N*m, applied N*m), at a few stance instants."""
-    log = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
+    log = trial.TrialLog.load(ilc.trial_path(run, k))
     return [(t, float(log.tau_cmd[t, 8]), float(log.tau_applied[t, 8])) for t in (100, 300, 450, 550, 590)]
 
 

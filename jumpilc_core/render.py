@@ -164,7 +164,9 @@ def run_trials(folder: str | Path) -> list[int]:
 
 def run_log(folder: str | Path, k: int) -> trial.TrialLog:
     """Trial ``k``'s log of a run folder."""
-    return trial.TrialLog.load(Path(folder) / "trials" / f"trial_{k:03d}.npz")
+    from .ilc.runfolder import trial_path
+
+    return trial.TrialLog.load(trial_path(folder, k))
 
 
 def run_summary(folder: str | Path) -> tuple[dict, dict[int, dict]]:

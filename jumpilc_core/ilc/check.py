@@ -342,7 +342,6 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog,
         checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params))
     checks["row_coverage"] = row_coverage(problem, sched, cfg)
     if fixed_rear_only:
-        rear = slice(2, 4)  # u columns: front x, front z, rear x, rear z
-        checks["rear_only_fixed"] = float(np.abs(u_next[sched.n_dc:sched.n_c, rear] - u_k[sched.n_dc:sched.n_c, rear]).max(
-            initial=0.0))
+        late = np.s_[sched.n_dc:sched.n_c, 2:4]  # u columns: front x, front z, rear x, rear z
+        checks["rear_only_fixed"] = float(np.abs(u_next[late] - u_k[late]).max(initial=0.0))
     return checks, dx

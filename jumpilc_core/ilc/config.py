@@ -59,15 +59,15 @@ class ILCConfig:
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
     skill_prior: bool = True  # from a skill: command 1 is already an update, from the skill's own last trial (its
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
+    # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
                                         # rear-only stance keep trial k's values (the SRB model is least right there,
-                                        # bench/srb_directions.py); "always"; None: off (issue 15)
+                                        # bench/srb_directions.py); "always"; None: off
     measured_contact: bool = False  # the SRB model's force reaches the body only where trial k measured the leg on
-                                    # the ground (srb.measured_contact; issue 15)
+                                    # the ground (srb.measured_contact)
     feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
                                           # feedback torque; "saturated": only where trial k's commanded torque
-                                          # left the band (constraints.feedback_torques; tried, not adopted); None: off
-    # Three more additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them):
+                                          # left the band (constraints.feedback_torques); None: off
     goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.0)  # Stage III asks for this multiple of the errors at N
                                                             # (x, z, pitch and their rates; a learning gain)
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
@@ -105,14 +105,16 @@ class ILCConfig:
 
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
         flight model after an early touch-down, the moved target's velocity, the band relaxation,
-        both solver fallbacks, the update from a skill's own last trial before trial 1, the safeguarded
-        step, the history-corrected sensitivity and the goal gain (the last three off by default). Where that QP is infeasible or unsolved, the run says so
-        and stops.
+        both solver fallbacks, the update from a skill's own last trial before trial 1, and the
+        additions off by default (the fixed rear-only stance, the measured contact, the feedback
+        headroom, the safeguarded step, the history-corrected sensitivity and the goal gain). Where
+        that QP is infeasible or unsolved, the run says so and stops.
         """
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
-                                   skill_prior=False, rear_only_fixed=None, measured_contact=False, feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
+                                   skill_prior=False, rear_only_fixed=None, measured_contact=False,
+                                   feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
 
     @property
     def is_paper_literal(self) -> bool:

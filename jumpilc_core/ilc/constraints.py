@@ -47,43 +47,41 @@ def torque_map(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None =
     return out
 
 
-def torque_bounds(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None,
-                  feedback: np.ndarray | None = None):
-    """(lo, hi) per motor (n_c, 12), N*m: torque limit and battery band at the log's joint speeds.
-
-    ``feedback`` (n_c, 12), N*m: the joint feedback torque expected on top of the feed-forward
-    (:func:`feedback_torques`); the band of the feed-forward torque is then the motor's band minus it.
-    """
+def torque_bounds(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None):
+    """(lo, hi) per motor (n_c, 12), N*m: torque limit and battery band at the log's joint speeds."""
     p = params or robot.RobotParams.default()
     qd = log.qd[:n_c]
     t_max, rho, sigma = p.per_joint(p.torque_limit), p.per_joint(p.rho_kind), p.per_joint(p.sigma_kind)
     lo = np.maximum(-t_max, (-p.battery_voltage - sigma * qd) / rho)
-    hi = np.maximum(np.minimum(t_max, (p.battery_voltage - sigma * qd) / rho), lo)
-    if feedback is None:
-        return lo, hi
-    return lo - feedback, hi - feedback
+    hi = np.minimum(t_max, (p.battery_voltage - sigma * qd) / rho)
+    return lo, np.maximum(hi, lo)
+
+
+def motor_feedforward(C: np.ndarray, uk: np.ndarray) -> np.ndarray:
+    """(n_c, 12) N*m: the feed-forward motor torques of force profile ``uk`` (n_c, 4) through :func:`torque_map`'s ``C``."""
+    uk = np.asarray(uk, float).reshape(len(C), 4)
+    ff = np.empty((len(C), 12))
+    for leg in range(4):
+        pair = 0 if leg < 2 else 1
+        for j in range(3):
+            ff[:, 3 * leg + j] = C[:, leg, j, 0] * uk[:, 2 * pair] + C[:, leg, j, 1] * uk[:, 2 * pair + 1]
+    return ff
 
 
 def feedback_torques(log: trial.TrialLog, uk: np.ndarray, n_c: int,
-                     params: robot.RobotParams | None = None) -> np.ndarray:
+                     params: robot.RobotParams | None = None, C: np.ndarray | None = None) -> np.ndarray:
     """(n_c, 12) N*m: trial k's joint feedback torque, its commanded motor torque minus the feed-forward of u_k.
 
     From the log's commanded torques (``tau_cmd``; simulated logs and robot logs both carry them)
-    and :func:`torque_map` at the log's joints and attitude; zeros when the log has no commanded
-    torques (a MoCap trial without a robot log). The motor's limits bound the sum of the two, so
-    the learner's next feed-forward has the band left over by the feedback it met
+    and :func:`torque_map` (``C``, if already built) at the log's joints and attitude; zeros when the
+    log has no commanded torques (a MoCap trial without a robot log). The motor's limits bound the
+    sum of the two, so the learner's next feed-forward has the band left over by the feedback it met
     (``ILCConfig.feedback_headroom``).
     """
     cmd = np.asarray(log.tau_cmd[:n_c], float)
     if not np.any(cmd):
         return np.zeros((n_c, 12))
-    C = torque_map(log, n_c, params)
-    uk = np.asarray(uk, float).reshape(n_c, 4)
-    ff = np.empty((n_c, 12))
-    for leg in range(4):
-        pair = 0 if leg < 2 else 1
-        ff[:, 3 * leg:3 * leg + 3] = np.einsum("tjc,tc->tj", C[:, leg], uk[:, 2 * pair:2 * pair + 2])
-    return cmd - ff
+    return cmd - motor_feedforward(torque_map(log, n_c, params) if C is None else C, uk)
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,24 +146,22 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
             add_rows(cx, cz, np.full(len(ts), sgn), np.full(len(ts), -cfg.mu), -(sgn * ux - cfg.mu * uz), "friction",
                      ts, pair, -1, sgn)
     C = torque_map(log, n_c, params)
-    fb = None
-    if cfg.feedback_headroom is not None:
-        fb = feedback_torques(log, uk, n_c, params)
-        if cfg.feedback_headroom == "saturated":
-            lo0, hi0 = torque_bounds(log, n_c, params)
+    ff_k = motor_feedforward(C, uk)
+    lo, hi = torque_bounds(log, n_c, params)
+    if cfg.feedback_headroom is not None:  # the feed-forward's band: the motor's minus trial k's feedback torque
+        fb = feedback_torques(log, uk, n_c, params, C)
+        if cfg.feedback_headroom == "saturated":  # only where trial k's command left the band
             cmd = log.tau_cmd[:n_c]
-            fb = np.where((cmd > hi0) | (cmd < lo0), fb, 0.0)
-    lo, hi = torque_bounds(log, n_c, params, fb)
+            fb = np.where((cmd > hi) | (cmd < lo), fb, 0.0)
+        lo, hi = lo - fb, hi - fb
     for leg in range(4):
         pair = 0 if leg < 2 else 1
         ts = np.flatnonzero(mask[:, 2 * pair])
         cx, cz = col_of[4 * ts + 2 * pair], col_of[4 * ts + 2 * pair + 1]
-        ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
         for j in range(3):
-            ax, az = C[ts, leg, j, 0], C[ts, leg, j, 1]
-            tau_k = ax * ux + az * uz
-            for sgn, bound in ((1.0, hi[ts, 3 * leg + j]), (-1.0, -lo[ts, 3 * leg + j])):
-                add_rows(cx, cz, sgn * ax, sgn * az, bound - sgn * tau_k, "torque/voltage", ts, pair, 3 * leg + j, sgn)
+            ax, az, m = C[ts, leg, j, 0], C[ts, leg, j, 1], 3 * leg + j
+            for sgn, bound in ((1.0, hi[ts, m]), (-1.0, -lo[ts, m])):
+                add_rows(cx, cz, sgn * ax, sgn * az, bound - sgn * ff_k[ts, m], "torque/voltage", ts, pair, m, sgn)
     G = sp.csc_matrix((np.concatenate(G_vals), (np.concatenate(G_rows), np.concatenate(G_cols))), shape=(r, nu))
     return InputRows(G, np.concatenate(h), lb, ub, families, {k: np.concatenate(v) for k, v in meta.items()})
 

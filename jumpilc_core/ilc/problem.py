@@ -115,6 +115,11 @@ class QPProblem:
         return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
 
 
+def model_contact(log: trial.TrialLog, n_c: int, cfg: ILCConfig) -> np.ndarray | None:
+    """The SRB model's contact mask of an update: trial k's measured contact with ``cfg.measured_contact``, else None."""
+    return srb.measured_contact(log, n_c) if cfg.measured_contact else None
+
+
 def _chain_start(sched: Schedule, win: np.ndarray, cfg: ILCConfig) -> int:
     """First instant of the state chain: every stance instant when leg-workspace rows are on, else the window's."""
     return 1 if (cfg.reach_margin, cfg.knee_margin) != (None, None) else int(min(win.min(), sched.n_c))
@@ -249,7 +254,7 @@ def build_problem(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sc
     """
     n, n_c, dt = sched.n, sched.n_c, sched.dt
     e = learning_errors(log, body_ref, n, cfg.ballistic_after_touchdown)
-    B = srb.input_matrices(log, n_c, model, dt, params, srb.measured_contact(log, n_c) if cfg.measured_contact else None)
+    B = srb.input_matrices(log, n_c, model, dt, params, model_contact(log, n_c, cfg))
     win = sched.window(stage)
     lay = Layout.of(sched, _chain_start(sched, win, cfg))
     Aeq, beq = _dynamics(B, lay, sched.stance_mask(), dt)

@@ -18,7 +18,7 @@ from .check import check_solution
 from .config import STAGES, ILCConfig, ILCError, Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
-from .problem import build_problem
+from .problem import build_problem, model_contact
 from .solve import solve
 
 
@@ -78,8 +78,7 @@ def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray,
     mask = sched.stance_mask()
     free = np.flatnonzero(mask.ravel())
     e = learning_errors(log, body_ref, sched.n, cfg.ballistic_after_touchdown)
-    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params,
-                           srb.measured_contact(log, sched.n_c) if cfg.measured_contact else None)
+    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params, model_contact(log, sched.n_c, cfg))
     win = sched.window(stage)
     G = srb.lifted_matrix(B, win, sched.dt)[:, :, free].reshape(-1, len(free))
     Q = np.tile(np.asarray(cfg.qe, float), len(win))
@@ -140,7 +139,7 @@ def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np
     nxt = command.with_u(u_next, trial=None if trial_index is None else trial_index + 1)
     if cfg.follow_reference:
         dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s,
-                                    srb.measured_contact(log, sched.n_c) if cfg.measured_contact else None)
+                                    model_contact(log, sched.n_c, cfg))
         nxt = nxt.with_joint_offset(dq)
         report["max_abs_dq_rad"] = float(np.abs(dq).max())
     return nxt, report
