@@ -13,6 +13,13 @@ gear efficiency is the smooth lever (0.85: 35 cm, 0.75: 29 cm, 0.70: 24 cm alone
 (0.75 efficiency, 0.85 torque, 19.5 V, 3 ms, 0.5 N*m friction, +10 % trunk, no CoM shift) lands at
 23.7 cm with no bad landing; a forward CoM shift or 0.70 efficiency lands nose-down (bad landings).
 
+Since 2026-12-18 the latency delays the command row's set-points and feed-forward while the motor
+drivers close the joint PD on the present joint state (:mod:`jumpilc_core.sim`, as on a Unitree
+robot); before, the whole torque was delayed, PD feedback included, which made the swing legs' PD
+nearly unstable and was the cliff above. Rerun then (4 s): the level lands at 24.3 cm (was 22.2 cm
+at that commit) with no bad landing, still inside 15-25 cm, so the levels were not re-chosen; 3 and
+4 ms now land alike in every row of the grid (e.g. 0.75 / 0.85 / 0.5 N*m: 24.3 cm both).
+
     .venv/bin/python bench/surrogate_gap.py [--skill data/skills/fwd40.npz]
 """
 

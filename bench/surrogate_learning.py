@@ -14,6 +14,18 @@ learned within 3-8 trials with no unsafe trial; the 3 ms latency alone is not le
 losses (75 % of the torque while driving) and the latency are what turn the model's pitch levers
 around (``bench/srb_directions.py --sources gear_efficiency,latency_s``).
 
+That latency finding was the plant's, not the learner's: the plant delayed the whole torque the
+controller computed, PD feedback included, and 3 ms made the swing legs' PD nearly unstable (the
+handset jump crashed with it; 2 ms did not). On a Unitree robot the motor drivers close the PD
+on their own encoders with the set-points of a late LowCmd, and so does the plant since
+2026-12-18 (:mod:`jumpilc_core.sim`). Rerun then (17 s): alone, every source is learned in 3-8
+trials with no unsafe trial, the 3 ms latency in 4 (its e_theta 11.0, 5.0, 0.2, -1.9 deg); paper
+minus one source: ``gear_efficiency`` 6 (0 unsafe), ``motor_torque_scale`` 6 (0), ``latency_s`` 11
+(3), ``ground_k_npm`` 11 (2), ``joint_friction_nm`` 12 (2), ``battery_voltage_v`` 13 (3),
+``calf_length_delta_m`` 14 (6), and not in 15 without ``trunk_mass_scale`` (1), ``joint_damping_nms``
+(6) or ``ground_d_nspm`` (5). The full ``paper`` surrogate is still not learned well (the gear
+losses and the motor limit matter most).
+
     .venv/bin/python bench/surrogate_learning.py
 """
 

@@ -47,9 +47,12 @@ PHASES = ("all-leg contact", "rear-leg contact", "flight", "landed")
 SENSOR_LAYOUT = {"pos": (0, 3), "quat": (3, 7), "linvel": (7, 10), "angvel": (10, 13), "q": (13, 25),
                  "qd": (25, 37), "foot_force": (37, 49)}
 SENSOR_SIZE = 49
-# one command row: tau_pd (12), tau_ff (12), tau_cmd (12), u (front x, front z, rear x, rear z), phase
-COMMAND_LAYOUT = {"tau_pd": (0, 12), "tau_ff": (12, 24), "tau_cmd": (24, 36), "u": (36, 40), "phase": (40, 41)}
-COMMAND_SIZE = 41
+# one command row: tau_pd (12), tau_ff (12), tau_cmd (12), u (front x, front z, rear x, rear z), phase, and what a
+# robot's motor drivers receive (a Unitree LowCmd: per motor q, dq, Kp, Kd; tau is tau_ff): the PD set-points and
+# gains, so that a plant with a command latency can close the PD on its own, current joint state (sim.motor_pd)
+COMMAND_LAYOUT = {"tau_pd": (0, 12), "tau_ff": (12, 24), "tau_cmd": (24, 36), "u": (36, 40), "phase": (40, 41),
+                  "q_des": (41, 53), "qd_des": (53, 65), "kp": (65, 77), "kd": (77, 89)}
+COMMAND_SIZE = 89
 
 
 @dataclass(frozen=True)
@@ -249,6 +252,15 @@ def _quat_to_rot(w, x, y, z, R):
 
 
 @numba.njit(cache=True)
+def _set_points(out, j, q_des, qd_des, kp, kd):
+    """Motor ``j``'s PD set-points and gains into the command row (the LowCmd part of :data:`COMMAND_LAYOUT`)."""
+    out[41 + j] = q_des
+    out[53 + j] = qd_des
+    out[65 + j] = kp
+    out[77 + j] = kd
+
+
+@numba.njit(cache=True)
 def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
     """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time]."""
     kpa, kda = prm[8], prm[9]
@@ -276,6 +288,9 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
         out[base] = kpa * (0.0 - q0) + kda * (0.0 - v0)
         out[base + 1] = kpl_ * (qs[2 * pair] - q1) + kdl_ * (qds[2 * pair] - v1)
         out[base + 2] = kpl_ * (qs[2 * pair + 1] - q2) + kdl_ * (qds[2 * pair + 1] - v2)
+        _set_points(out, base, 0.0, 0.0, kpa, kda)
+        _set_points(out, base + 1, qs[2 * pair], qds[2 * pair], kpl_, kdl_)
+        _set_points(out, base + 2, qs[2 * pair + 1], qds[2 * pair + 1], kpl_, kdl_)
         # feed-forward: half the pair's force on each foot, world -> trunk frame
         fx, fz = 0.5 * uf[2 * pair], 0.5 * uf[2 * pair + 1]
         fb0 = R[0, 0] * fx + R[2, 0] * fz

@@ -31,6 +31,13 @@ Design
   Plant-only motor differences (:class:`PlantConfig`; the hardware surrogate's, :mod:`jumpilc_core.surrogate`):
   ``motor_torque_scale`` (peak torque available / nominal), ``battery_voltage`` (under load, in
   the band) and ``gear_efficiency`` (the joint gets eta * tau while the motor drives, tau * qd > 0).
+* Command latency (``PlantConfig.latency_steps``): the controller's command row reaches the motors
+  that many 1 ms periods late. As on a Unitree robot, whose motor drivers get a LowCmd (per motor
+  q, dq, Kp, Kd and a feed-forward tau) and run the joint PD themselves, the late row's set-points,
+  gains and feed-forward meet the joint's *present* angle and speed (:func:`_motor_pd_kernel`): the
+  latency delays the reference and the feed-forward, not the PD's own feedback. (Until 2026-12-18
+  the whole torque computed by the controller was delayed, PD feedback included; the ``paper``
+  surrogate's 3 ms then made the swing legs' PD nearly unstable, ``bench/surrogate_learning.py``.)
 
 The plant exposes :meth:`Plant.measure` (what a robot's sensors and motion capture would report) and
 :meth:`Plant.step` (apply one control period's torque command); the control loop itself lives in
@@ -126,7 +133,7 @@ class PlantConfig:
     robot: robot.RobotParams = field(default_factory=robot.RobotParams.default)
     joint_damping: float = 0.0  # N*m*s/rad viscous loss in every leg joint (plant only)
     joint_friction: float = 0.0  # N*m dry friction (MuJoCo frictionloss) in every leg joint
-    latency_steps: int = 0  # control periods between a command and its application
+    latency_steps: int = 0  # control periods between a command row and the motors (their PD uses the present state)
     motor_torque_scale: float = 1.0  # peak joint torque the motors give / the robot's nominal limit (plant only)
     battery_voltage: float | None = None  # V the battery holds under load (plant only); None: the robot's nominal
     gear_efficiency: float = 1.0  # joint torque out / motor torque x gear ratio while the motor drives (plant only)
@@ -297,6 +304,13 @@ class Plant:
         hi = np.minimum((v - sigma * np.asarray(qd)) / rho, tmax)
         return lo, hi
 
+    def motor_command(self, row: np.ndarray) -> np.ndarray:
+        """The motor drivers' torque command (12,), N*m, for a command row at the present joint state (:func:`_motor_pd_kernel`)."""
+        out = np.empty(12)
+        qpos, qvel = self._bufs[0], self._bufs[1]
+        _motor_pd_kernel(np.asarray(row, float), qpos, qvel, self._iidx, out)
+        return out
+
     def apply_motor_model(self, tau_cmd: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Joint torques (N*m) the motors actually give for ``tau_cmd`` at joint speeds ``qd`` (rad/s)."""
         out = np.empty(12)
@@ -348,6 +362,23 @@ def _motor_kernel(tau_cmd, qd, fprm, mprm, out):
         t = min(max(tau_cmd[i], (-vbat - sigma * qd[i]) / rho), (vbat - sigma * qd[i]) / rho)
         t = min(max(t, -tmax), tmax)
         out[i] = eta * t if t * qd[i] > 0.0 else t  # gear losses while driving
+
+
+@numba.njit(cache=True)
+def _motor_pd_kernel(row, qpos, qvel, iidx, tau_cmd):
+    """The motor drivers' torque command (12,) from a command row (:data:`control.COMMAND_LAYOUT`), N*m.
+
+    Each driver closes its PD on its own joint's present angle and speed with the row's set-points
+    and gains and adds the row's feed-forward, tau = Kp (q_des - q) + Kd (qd_des - qd) + tau_ff, as
+    a Unitree motor does with a LowCmd. For the row of this control period this is the controller's
+    ``tau_cmd`` exactly; a row that arrives ``latency_steps`` periods late still meets the present
+    joint state (:class:`PlantConfig`).
+    """
+    for i in range(12):
+        q = qpos[iidx[_I_JQ + i]]
+        v = qvel[iidx[_I_JV + i]]
+        pd = row[65 + i] * (row[41 + i] - q) + row[77 + i] * (row[53 + i] - v)
+        tau_cmd[i] = pd + row[12 + i]
 
 
 @numba.njit(cache=True)
@@ -558,7 +589,7 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
             if on_step is not None:
                 on_step(k, t[k], sensors[k], ctrl)
             ctrl.compute(t[k], sensors[k], commands[k])
-            plant.step(commands[max(k - plant.config.latency_steps, 0), 24:36], applied[k])
+            plant.step(plant.motor_command(commands[max(k - plant.config.latency_steps, 0)]), applied[k])
     L, C = control.SENSOR_LAYOUT, control.COMMAND_LAYOUT
     col = lambda a, lay, key: a[:, lay[key][0]:lay[key][1]]  # noqa: E731
     info = {"source": "simulation", "plant": plant.config.mode, "plant_config": plant.config.to_dict(),
@@ -583,15 +614,18 @@ def _rollout_loop():
         f.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
         f.restype = None
     sense, motor, ground, control_kernel = _sense_kernel, _motor_apply_kernel, _ground_kernel, control.control_kernel
+    motor_pd = _motor_pd_kernel
 
     @numba.njit
     def loop(m_ptr, d_ptr, n, n_sub, dt, latency, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm,
              ctrl, iidx, fprm, mprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, tau_j, sensors, commands, applied,
              crash):
+        tau_cmd = np.empty(12)
         for k in range(n):
             crash[k] = sense(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, sensors[k])
             control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u, tau_j)
-            motor(commands[max(k - latency, 0), 24:36], qvel, ctrl, iidx, fprm, mprm, applied[k])
+            motor_pd(commands[max(k - latency, 0)], qpos, qvel, iidx, tau_cmd)
+            motor(tau_cmd, qvel, ctrl, iidx, fprm, mprm, applied[k])
             for s in range(n_sub):
                 if s:
                     step1(m_ptr, d_ptr)

@@ -172,7 +172,8 @@ PAPER_SOURCES: dict[str, tuple[object, str]] = {
                                     "(the paper cites deformable feet)"),
     "joint_damping_nms": (0.1, "viscous gearbox and bearing loss at the joint"),
     "joint_friction_nm": (0.5, "dry gearbox friction at the joint (the paper's own model carries a joint friction torque)"),
-    "latency_s": (0.003, "the SDK's UDP round trip plus the motor driver's RS-485 bus: a few 1 ms periods"),
+    "latency_s": (0.003, "the SDK's UDP round trip plus the motor driver's RS-485 bus: a few 1 ms periods (set-points "
+                         "and feed-forward arrive late; the drivers close the joint PD on their own encoders)"),
     "motor_torque_scale": (0.85, "the drivers' current limit and a warm motor's lower torque constant (NdFeB "
                                  "loses about 0.1 %/K): 85 % of the 33.5 N*m peak"),
     "gear_efficiency": (0.75, "single-stage planetary gear, bearings and, for the calf, the linkage rod from the "

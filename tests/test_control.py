@@ -61,6 +61,24 @@ def test_feedforward_is_minus_jacobian_transpose_times_force():
     np.testing.assert_allclose(out[24:36], out[0:12] + out[12:24])
 
 
+def test_the_command_rows_set_points_and_gains_give_the_pd_torque_a_motor_driver_computes():
+    """The LowCmd part of a command row (q_des, qd_des, Kp, Kd per motor) reproduces tau_pd at the sensed state."""
+    cmd = control.handset_jump()
+    ctrl = control.JumpController(cmd)
+    q12 = sim.sagittal_to_joints([0.7, -1.4, 0.8, -1.5]) + 0.01 * np.arange(12)
+    row = _sensor_row(q12, (1.0, 0.0, 0.0, 0.0))
+    row[25:37] = np.linspace(-2.0, 2.0, 12)  # joint speeds
+    out = np.zeros(control.COMMAND_SIZE)
+    for t in (0.1, 0.45, 0.7):  # all-leg stance, rear-leg stance, flight
+        ctrl.compute(t, row, out)
+        C = control.COMMAND_LAYOUT
+        col = {k: out[a:b] for k, (a, b) in C.items()}
+        np.testing.assert_allclose(col["kp"] * (col["q_des"] - q12) + col["kd"] * (col["qd_des"] - row[25:37]),
+                                   col["tau_pd"], atol=1e-12)
+        assert np.all(col["q_des"][0::3] == 0.0) and np.all(col["kp"] > 0)  # abduction held at 0
+    assert control.COMMAND_SIZE == max(b for _, b in control.COMMAND_LAYOUT.values())
+
+
 def test_feedforward_produces_the_commanded_ground_force():
     """Standing with u = the weight split front/rear, the feet push with u and PD barely works."""
     plant = sim.Plant(sim.PlantConfig(mode="3d"))

@@ -93,14 +93,38 @@ def test_mis_modelled_surrogate_differs_from_the_model():
     assert plant.model.dof_frictionloss[j.dofadr[0]] == pytest.approx(0.1)
 
 
-def test_actuation_latency_delays_commands():
+def test_actuation_latency_delays_the_set_points_while_the_motors_pd_uses_the_present_state():
+    """A late command row meets the joint's present angle and speed, as in a Unitree motor driver (sim docstring).
+
+    Re-derived from the log alone: the controller's PD torque of row k - 3 was computed at the state of
+    k - 3; the driver's at k differs by -Kp (q_k - q_{k-3}) - Kd (qd_k - qd_{k-3}) (the first 0.3 s are
+    all-leg stance: every motor on the jump gains Kp, Kd).
+    """
     from jumpilc_core import control
 
     cmd = control.handset_jump()
+    cfg = control.ControllerConfig()
+    assert cfg.kp == cfg.kp_abduction and cfg.kd == cfg.kd_abduction and cfg.kp_stance is None
     plant = sim.Plant(sim.PlantConfig(mode="planar", latency_steps=3))
     log = sim.run_trial(plant, cmd, 0.3)
-    want = np.stack([plant.apply_motor_model(log.tau_cmd[k - 3], log.qd[k]) for k in range(3, len(log))])
-    np.testing.assert_allclose(log.tau_applied[3:], want, atol=1e-12)
+    k = np.arange(3, len(log))
+    driver = log.tau_cmd[k - 3] - cfg.kp * (log.q[k] - log.q[k - 3]) - cfg.kd * (log.qd[k] - log.qd[k - 3])
+    want = np.stack([plant.apply_motor_model(driver[i], log.qd[k[i]]) for i in range(len(k))])
+    np.testing.assert_allclose(log.tau_applied[3:], want, atol=1e-9)
+    stale = np.stack([plant.apply_motor_model(log.tau_cmd[i - 3], log.qd[i]) for i in k])
+    assert np.abs(log.tau_applied[3:] - stale).max() > 1e-3  # not the whole torque of k - 3 (the model until 2026-12-18)
+
+
+@pytest.mark.parametrize("latency_steps", [3, 6])
+def test_a_few_ms_of_latency_shift_the_jump_a_little_and_do_not_destabilise_the_pd(latency_steps):
+    """With the driver-side PD a few ms of latency move the handset jump by millimetres; a delayed PD crashed it."""
+    from jumpilc_core import control
+
+    cmd = control.handset_jump()
+    logs = [sim.run_trial(sim.Plant(sim.PlantConfig(mode="planar", latency_steps=n)), cmd, 1.2) for n in (0, latency_steps)]
+    assert not logs[1].crashed and not logs[1].bad_landing
+    assert abs(logs[1].takeoff_t - logs[0].takeoff_t) <= 0.001 * latency_steps + 0.003
+    assert abs(logs[1].x[-1] - logs[0].x[-1]) < 0.03  # m; the delayed PD: 11-15 cm further, crashed (3 ms)
 
 
 def test_surrogate_loop_runs_through_files_and_resumes(tmp_path, capsys):
