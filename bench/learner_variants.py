@@ -167,6 +167,15 @@ wound-up profile then crashes (trial 12) and the joint-reference change reaches 
 feedback-headroom variants do not stop it: the joint speeds of trial k+1 are higher than trial k's,
 so its voltage band is narrower than the one the QP was given.
 
+On the plant whose motor drivers close the PD on the present joint state (2026-12-18; the surrogate's
+3 ms latency had delayed the PD's feedback too, :mod:`jumpilc_core.sim`), rerun without perturbed
+copies (1 min 39 s for nine variants; base 285): ``rear_only_fixed_flat`` 284 (forward 55 cm from scratch on
+the surrogate reached at 16, but from the jump lost: 13 -> not reached), ``history_r10`` 335,
+``feedback_saturated`` 359, ``goal_gain_1.5`` 371, ``measured_contact`` 373, ``feedback_all`` 385,
+``safeguard`` 388, ``rear_only_fixed`` 492; the clip freeze (patch re-applied by hand, tol 1 / 3 N*m) 333 /
+393. Each makes a run worse; none adopted. On the base, forward 55 cm from the jump on the surrogate
+is now reached (13, 2 unsafe trials) and box (45, 15) cm from it is not (4 unsafe).
+
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 

@@ -37,7 +37,12 @@ What it showed (2026-12-18, 1 N; change at N as (x cm, z cm, pitch deg); 5 s), m
 * ``--sources gear_efficiency,latency_s`` (the model with one source alone): with the gear losses the f_x
   of either leg in all-leg stance turns the pitch the wrong way (+3.6 against -9.4) and the rear f_x in
   rear-only stance loses its pitch (+0.7 against -4.7); with the 3 ms latency the f_x in all-leg stance
-  gives +7.9 / +8.8 against -9.4 and the rear f_z in rear-only stance -2.7 against +2.6.
+  gives +7.9 / +8.8 against -9.4 and the rear f_z in rear-only stance -2.7 against +2.6. (That was with
+  the plant delaying the PD's feedback too. Since the drivers close the PD on the present joint state,
+  :mod:`jumpilc_core.sim`, rerun 2026-12-18: the latency's f_x in all-leg stance gives -0.7 / +1.1
+  against -9.4 and its rear f_z in rear-only stance +2.9 against +2.4; the gear losses' rows are as
+  above to within 0.1; on the full surrogate the rear calf at 550 / 590 ms is commanded 38.1 / 62.8 N*m
+  and gives 21.4 / 17.4.)
 
 The rear normal force in all-leg stance is the model's cheapest pitch lever, and a pitch correction
 spent there is lost or reversed: the "pitch answering against the model" of the surrogate runs.

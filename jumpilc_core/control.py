@@ -49,7 +49,7 @@ SENSOR_LAYOUT = {"pos": (0, 3), "quat": (3, 7), "linvel": (7, 10), "angvel": (10
 SENSOR_SIZE = 49
 # one command row: tau_pd (12), tau_ff (12), tau_cmd (12), u (front x, front z, rear x, rear z), phase, and what a
 # robot's motor drivers receive (a Unitree LowCmd: per motor q, dq, Kp, Kd; tau is tau_ff): the PD set-points and
-# gains, so that a plant with a command latency can close the PD on its own, current joint state (sim.motor_pd)
+# gains, so that a plant with a command latency can close the PD on its own, present joint state (sim._motor_pd_kernel)
 COMMAND_LAYOUT = {"tau_pd": (0, 12), "tau_ff": (12, 24), "tau_cmd": (24, 36), "u": (36, 40), "phase": (40, 41),
                   "q_des": (41, 53), "qd_des": (53, 65), "kp": (65, 77), "kd": (77, 89)}
 COMMAND_SIZE = 89
