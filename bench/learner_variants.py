@@ -213,6 +213,7 @@ VARIANTS = {
     "rear_only_fixed": {"rear_only_fixed": "always"},
     "feedback_all": {"feedback_headroom": "all"},
     "feedback_saturated": {"feedback_headroom": "saturated"},  # the code's learner before the skill prior was adopted
+    "no_ballistic": {"ballistic_after_touchdown": False},  # the measured errors at N after an early touch-down too
 }
 MAX_TRIALS = 20
 

@@ -420,9 +420,12 @@ def handset_jump(distance_hint: float = 0.36, params: robot.RobotParams | None =
     Crouch (trunk at the robot's crouch height, A1: 0.20 m) for 0.15 s carrying the weight, push with all legs for 0.25 s (vertical
     force rising to 1.8 m g in a half-sine, forward force a share of it), push with the rear legs for
     0.15 s, tuck in a 0.35 s flight window, land in a crouch. The forward share is
-    0.4 * distance_hint / 0.36 (capped below the friction coefficient); at the default the planar
-    plant on hard ground jumps about 0.36 m with a 0.23 s flight (found by a small grid search over
-    the phase forces and postures, keeping pitch small). Not a trajectory-optimised reference.
+    0.4 * distance_hint / 0.36 (capped below the friction coefficient); at the default the plant on
+    hard ground jumps about 0.24 m with a 0.19 s flight and touches down at 21 deg pitch, without a crash at
+    0-6 ms of latency (found by a small grid search over the phase forces and postures, keeping pitch
+    small; since the floor's friction became 0.8, :class:`jumpilc_core.sim.Ground`, the rear knee at
+    take-off is -0.9 rad instead of -0.7: with feet that no longer slide, -0.7 pitched the jump 35 deg
+    and crashed it). Not a trajectory-optimised reference.
     """
     m = robot.load_description(params).total_mass
     W = m * 9.81
@@ -444,7 +447,7 @@ def handset_jump(distance_hint: float = 0.36, params: robot.RobotParams | None =
     tuck = (1.0, -2.0, 1.0, -2.0)
     land = (0.8, -1.6, 0.8, -1.6)
     times = [0.0, t_hold, t_dc, t_dc + t_sc, t_dc + t_sc + 0.12, t_dc + t_sc + t_fl, t_dc + t_sc + t_fl + 0.3]
-    postures = [crouch, crouch, (0.3, -0.8, 0.6, -1.3), (1.0, -2.0, 0.9, -0.7), tuck, land, land]
+    postures = [crouch, crouch, (0.3, -0.8, 0.6, -1.3), (1.0, -2.0, 0.9, -0.9), tuck, land, land]
     t_ref, q_ref, qd_ref = sagittal_reference_from_keyframes(times, postures)
     return JumpCommand(t_ref, q_ref, qd_ref, u, t_dc, t_sc, t_fl, np.array(land), name="handset_jump",
                        meta={"source": "handset", "distance_hint_m": distance_hint})

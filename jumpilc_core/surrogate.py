@@ -54,7 +54,7 @@ class Surrogate:
     battery_voltage_v: float = field(default_factory=_nominal_voltage)  # under load
     ground_k_npm: float = 1.2e4  # ground normal stiffness per foot, N/m
     ground_d_nspm: float = 2.0e3  # ground normal damping per foot, N*s/m
-    ground_friction: float = 0.6  # Coulomb friction coefficient foot-ground
+    ground_friction: float = 0.8  # Coulomb friction coefficient foot-ground (the floor's; sim.Ground)
     mocap_rate_hz: float = 240.0
     mocap_noise_pos_m: float = 0.0005
     mocap_noise_rot_deg: float = 0.2
@@ -182,7 +182,8 @@ PAPER_SOURCES: dict[str, tuple[object, str]] = {
                                 "(about 20 mOhm pack resistance)"),
     "ground_k_npm": (1.2e4, "a lab floor with the A1's rubber feet: softer than the paper's hard-ground model"),
     "ground_d_nspm": (2.0e3, "the same floor's damping"),
-    "ground_friction": (0.6, "rubber on a lab floor (the paper's friction cone uses 0.6)"),
+    "ground_friction": (0.8, "rubber feet on a lab floor, as the model's floor (the paper's friction cone, 0.6, "
+                             "is a planning margin below it)"),
 }
 """The ``paper`` level: each physical source's value and why it is plausible for an A1."""
 

@@ -365,3 +365,31 @@ def test_the_flight_is_the_first_long_airborne_run_not_a_hop_in_the_push_off_or_
     assert flight_run(np.r_[np.zeros(5, bool), np.ones(19, bool)]) is None  # shorter than 20 samples
     tail = np.r_[np.zeros(500, bool), np.ones(300, bool)]  # still in the air when the log ends
     assert flight_run(tail) == (500, 800)
+
+
+def _stance_slide(friction: float) -> float:
+    """Largest slide (m) of a foot during its scheduled stance, trial 1 of the box (50, 40) cm reference."""
+    import dataclasses
+
+    from jumpilc_core import ilc
+    from jumpilc_core.ilc import config
+
+    start = ilc.Start.from_reference("data/references/box50x40.npz")
+    base = ilc.plant_for(ilc.Target(0.5, 0.4))
+    plant = sim.Plant(dataclasses.replace(base, ground=dataclasses.replace(base.ground, friction=friction)))
+    feet = []
+    sim.run_trial(plant, start.command, 0.65, compiled=False, on_step=lambda k, t, s, c: feet.append(plant.foot_positions()))
+    p, sched = np.array(feet), config.Schedule.of(start.command)
+    ends = (sched.n_dc, sched.n_dc, sched.n_c, sched.n_c)
+    return max(float(np.abs(p[:end, leg, 0] - p[0, leg, 0]).max()) for leg, end in enumerate(ends))
+
+
+def test_a_plan_on_the_papers_friction_cone_does_not_slide_on_the_floor():
+    """The planners' cone is mu = 0.6 "to prevent slippery"; the floor (sim.Ground, 0.8) holds the feet of a plan on it.
+
+    The box (50, 40) cm reference asks for f_x / f_z = 0.60 in its push-off: on a 0.6 floor its rear
+    feet slid 13 cm and the jump fell 37 cm short (bench/foot_slip.py).
+    """
+    assert sim.Ground.hard().friction == sim.Ground.soft().friction == 0.8
+    assert _stance_slide(sim.Ground.hard().friction) < 0.01
+    assert _stance_slide(0.6) > 0.05
