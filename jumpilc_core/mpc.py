@@ -41,7 +41,7 @@ class MPCConfig:
     dt_flight: float = 0.1  # s per horizon step in flight
     period_s: float = 0.005  # s between MPC calls in the 1 kHz loop
     q: tuple[float, ...] = (1000.0, 1000.0, 500.0, 2.0, 2.0, 1.0)  # weights on (x, z, pitch, xd, zd, pitchd)
-    r: float = 1e-4  # weight on (u - u_ref), per N^2 (q[:3], r: chosen on the tuning set, jumpilc_core.tuning.mpc_study)
+    r: float = 1e-5  # weight on (u - u_ref), per N^2 (q[:3], r: chosen on the tuning set, jumpilc_core.tuning.mpc_study)
     mu: float = 0.6
     f_min: float = 0.0  # N per 2D leg
     f_max: float = 400.0  # N per 2D leg

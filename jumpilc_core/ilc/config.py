@@ -37,7 +37,7 @@ class ILCConfig:
     stage1_trials: int = 5
     stage2_trials: int = 5
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 1e-8  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
+    qu: float = 1e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
@@ -51,7 +51,7 @@ class ILCConfig:
     follow_blend_s: float = 0.06  # s after each leg's scheduled lift-off over which the offset fades out
     reach_margin: float | None = 0.003  # m inside the leg's reach for the predicted stance motion (tuning set); None: off
     stance_trust: float = 0.05  # weight on the predicted stance-motion change (x, z, pitch) per instant (tuning set)
-    knee_margin: float | None = 0.005  # m of knee clearance for the predicted stance (tuning set); None: off
+    knee_margin: float | None = 0.01  # m of knee clearance for the predicted stance (tuning set); None: off
     ballistic_after_touchdown: bool = True  # errors after an early touch-down from the flight model (learning_errors)
     target_velocity_shift: bool = True  # a moved target gets the matching final velocity (Start.target_state)
     relax_band: bool = True  # band rows u_k itself breaks at trial k's speeds may stay as far outside (solve)
