@@ -176,6 +176,21 @@ the surrogate reached at 16, but from the jump lost: 13 -> not reached), ``histo
 393. Each makes a run worse; none adopted. On the base, forward 55 cm from the jump on the surrogate
 is now reached (13, 2 unsafe trials) and box (45, 15) cm from it is not (4 unsafe).
 
+
+On the 0.8 floor (``sim.Ground``; the planners keep the paper's 0.6 cone) with the learner retuned by
+``make tuning`` (Q^u 1e-7, knee margin 0.01; 2026-12-18, 1 min 46 s for nine variants; base 272): run by
+run, the ``history_*`` variants are the only ones that move the surrogate runs a lot. ``history_r20``
+(W 5, ridge 20, gain cap 2) costs 219 and with ``--perturb 2`` 687 against the base's 820: forward 55 cm
+from the 40 cm jump on the surrogate 11 -> 5 trials in all three copies, box (45, 15) cm from it not
+reached -> 14-15, from scratch forward 55 cm not reached -> 17-18 (11-12 unsafe trials, base 9) and box
+(45, 15) cm not reached -> 13 in two copies of three. But box (55, 30) cm from the jump on the nominal
+plant takes 6 trials instead of 5 in every copy, so it makes a run worse: **not adopted**. The same
+holds for ridge 10 (230), 30 (236), cap 1.5 (254), window 3 (230), and a fit only from the second or
+third pair on (232, 234: the nominal box still 6); the diagonal fit keeps the box at 5 but gains little
+(269). Others: ``rear_only_fixed_flat`` 264 (forward 55 cm from the jump on the nominal plant 3 -> 10),
+``goal_gain_1.5`` 277, ``goal_gain_1.25`` 276, ``measured_contact`` 276, ``no_ballistic`` (the measured
+errors at N after an early touch-down as well) 288 (box (55, 30) cm from the jump on the nominal plant not
+reached), ``feedback_saturated`` 290, ``safeguard`` 332. None adopted.
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 
@@ -214,6 +229,11 @@ VARIANTS = {
     "feedback_all": {"feedback_headroom": "all"},
     "feedback_saturated": {"feedback_headroom": "saturated"},  # the code's learner before the skill prior was adopted
     "no_ballistic": {"ballistic_after_touchdown": False},  # the measured errors at N after an early touch-down too
+    "history_r20": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0},
+    "history_r30": {"history_trials": 5, "history_ridge": 30.0, "history_max_gain": 2.0},
+    "history_r10_g1.5": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 1.5},
+    "history_r10_w3": {"history_trials": 3, "history_ridge": 10.0, "history_max_gain": 2.0},
+    "history_r20_diag": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0, "history_diagonal": True},
 }
 MAX_TRIALS = 20
 
