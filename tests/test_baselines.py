@@ -109,9 +109,10 @@ def test_mpc_box_jump_runs_and_logs_its_solve_times(tmp_path):
     s = mpc.run(ilc.Start.from_reference(ref), ilc.Target(0.5, 0.2), tmp_path / "mpc")
     row = s["trials"][0]
     assert row["mpc_solve_ms"]["calls"] == int(round(0.6 / 0.005)) and row["mpc_solve_ms"]["not_solved"] == 0
-    # measured with the weights chosen on the tuning set: 51.6 cm of 50 (e_z -1.2 cm, e_theta +5.4 deg);
-    # the paper's SRB-MPC fell short at about 40 cm (our plant is closer to the TO's model)
-    assert abs(row["x_cm_reached"] - 51.6) < 1.5 and abs(row["e_z_cm"]) < 2.5 and not row["bad_landing"]
+    # measured with the weights chosen on the tuning set, on the 0.8 floor: 50.8 cm of 50 (e_z -3.5 cm,
+    # e_theta -0.3 deg; on the 0.6 floor with r = 1e-4: 51.6 cm, -1.2 cm, +5.4 deg); the paper's SRB-MPC
+    # fell short at about 40 cm (our plant is closer to the TO's model)
+    assert abs(row["x_cm_reached"] - 50.8) < 1.5 and abs(row["e_z_cm"]) < 4.5 and not row["bad_landing"]
     log = __import__("jumpilc_core.trial", fromlist=["TrialLog"]).TrialLog.load(tmp_path / "mpc" / "trials" / "trial_001.npz")
     u = log.u[:600]
     assert np.all(np.abs(u[:, 2]) <= 0.6 * u[:, 3] + 1e-6) and u[:, 3].max() <= 400.0 + 1e-6
