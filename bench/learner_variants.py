@@ -191,6 +191,10 @@ third pair on (232, 234: the nominal box still 6); the diagonal fit keeps the bo
 ``goal_gain_1.5`` 277, ``goal_gain_1.25`` 276, ``measured_contact`` 276, ``no_ballistic`` (the measured
 errors at N after an early touch-down as well) 288 (box (55, 30) cm from the jump on the nominal plant not
 reached), ``feedback_saturated`` 290, ``safeguard`` 332. None adopted.
+A margin on the learner's motor band (``bench/patches/issue15_band_margin.diff`` on bf1d6e7, environment
+switches; base 272): 5 % / 10 % of the battery voltage 262 / 274, the back-EMF at 1.1 times trial k's
+joint speeds 268; box (55, 30) cm from the jump on the nominal plant 5 -> 7 / 9 / 9 trials in each. Not
+adopted.
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 
