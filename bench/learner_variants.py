@@ -194,10 +194,10 @@ reached), ``feedback_saturated`` 290, ``safeguard`` 332. None adopted.
 A margin on the learner's motor band (``bench/patches/issue15_band_margin.diff`` on bf1d6e7, environment
 switches; base 272): 5 % / 10 % of the battery voltage 262 / 274, the back-EMF at 1.1 times trial k's
 joint speeds 268; box (55, 30) cm from the jump on the nominal plant 5 -> 7 / 9 / 9 trials in each. Not
-adopted. The history map used for the pitch ask only (``bench/patches/issue15_history_components.diff`` on 7a599d1,
+adopted. The history map used for the pitch ask only (``bench/patches/issue15_history_components.diff`` on cc396b2,
 ``JUMPILC_HIST_ONLY=2`` with ``history_r20``) 251, for z and pitch (``12``) 254: the nominal tall box
 still 5 -> 6. The stance trust per component (``bench/patches/issue15_trust_components.diff``,
-``JUMPILC_TRUST_XZP``; the same commit): z at 0.2 / 0.05 of it 283 / 281, pitch at 3 times 288; the nominal
+``JUMPILC_TRUST_XZP``; on 10c1fbe): z at 0.2 / 0.05 of it 283 / 281, pitch at 3 times 288; the nominal
 tall box 5 -> 6 / 6 / 9. Not adopted.
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
