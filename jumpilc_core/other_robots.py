@@ -56,15 +56,20 @@ def references(name: str, tasks=TASKS, verbose: bool = False) -> dict:
 
 def binding_limits(ref) -> dict:
     """Peak over limit per motor of a reference, on the robot it records: torque and speed per joint kind
-    (thigh, calf; the 2D joints) and voltage over the battery's (1.0: on the limit)."""
+    (thigh, calf; the 2D joints), voltage over the battery's, and the stance forces' |f_x| / (mu f_z) over
+    the TO's friction cone (1.0: on the limit; the plant's floor holds more, :class:`jumpilc_core.sim.Ground`)."""
     p = robot.RobotParams.from_dict(ref.meta["robot"])
+    f, mu = np.asarray(ref.f, float), float(ref.meta["config"]["mu"])
+    fx, fz = f[:, [0, 2]], f[:, [1, 3]]
+    on = fz > 1e-6  # stance samples (the swing leg's force is zero)
+    cone = float((np.abs(fx[on]) / (mu * fz[on])).max()) if on.any() else 0.0
     tau, volt = ref.motor_torque_voltage(p)
     tau_lim, speed_lim = p.per_sagittal(p.torque_limit), p.per_sagittal(p.joint_speed_limit)
     t = np.abs(tau).max(axis=0) / tau_lim
     s = np.abs(ref.joint_speeds).max(axis=0) / speed_lim
     return {"torque_thigh": float(t[[0, 2]].max()), "torque_calf": float(t[[1, 3]].max()),
             "speed_thigh": float(s[[0, 2]].max()), "speed_calf": float(s[[1, 3]].max()),
-            "voltage": float(np.abs(volt).max() / p.battery_voltage)}
+            "voltage": float(np.abs(volt).max() / p.battery_voltage), "friction_cone": cone}
 
 
 def reference_rows(refs_by_robot: dict) -> list[dict]:
@@ -139,12 +144,13 @@ def table_md(rows: list[dict]) -> str:
 def references_md(rows: list[dict]) -> str:
     """Each robot's references against its own limits (peak / limit; 1.00: on the limit); Markdown."""
     head = ("| robot | task | IPOPT status | take-off v_x, v_z (m/s) | torque thigh / calf | speed thigh / calf "
-            "| voltage |")
-    lines = [head, "|---|---|---|---|---|---|---|"]
+            "| voltage | friction cone (mu 0.6) |")
+    lines = [head, "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['robot']} | {r['task']} | {r['status']} | {r['takeoff_vx_mps']:.2f}, "
                      f"{r['takeoff_vz_mps']:.2f} | {r['torque_thigh']:.2f} / {r['torque_calf']:.2f} | "
-                     f"{r['speed_thigh']:.2f} / {r['speed_calf']:.2f} | {r['voltage']:.2f} |")
+                     f"{r['speed_thigh']:.2f} / {r['speed_calf']:.2f} | {r['voltage']:.2f} | "
+                     f"{r.get('friction_cone', float('nan')):.2f} |")
     return "\n".join(lines) + "\n"
 
 

@@ -33,8 +33,11 @@ def test_committed_references_respect_their_robots_limits(name):
             assert np.abs(ref.joint_speeds[:, j]).max() <= float(lim[kind].get("velocity")) + 1e-6
             volt = p.winding_resistance / (p.torque_constant * g) * tau[:, j] + p.torque_constant * g * qd[:, j]
             assert np.abs(volt).max() <= p.battery_voltage + 1e-6
+        f = ref.f  # (front x, front z, rear x, rear z) on the robot
+        for fx, fz in ((f[:, 0], f[:, 1]), (f[:, 2], f[:, 3])):
+            assert np.all(np.abs(fx) <= ref.meta["config"]["mu"] * fz + 1e-6)
         ratios = other_robots.binding_limits(ref)
-        assert max(ratios.values()) <= 1.0 + 1e-6
+        assert max(ratios.values()) <= 1.0 + 1e-6 and ratios["friction_cone"] > 0.5
 
 
 def test_a_reference_of_one_robot_with_another_is_an_error_naming_both(tmp_path, capsys):
