@@ -71,8 +71,8 @@ class Ground:
     ``tangential_stiffness`` (N/m) and ``tangential_damping`` (N*s/m) set the stick spring of the
     friction model; they are ours (the paper gives only the normal pair).
 
-    ``friction`` is the floor's: 0.8, rubber feet on a lab floor (dry rubber on concrete or vinyl is
-    about 0.6-0.9; MuJoCo Menagerie's A1 scene contacts at 1.0). The planners' cone is the paper's
+    ``friction`` is the floor's: 0.8, rubber feet on a lab floor (MuJoCo Menagerie's A1 gives its
+    feet 0.8, with contact priority over the floor). The planners' cone is the paper's
     mu = 0.6 (TO and learner), which the paper enforces "to prevent slippery": a plan on that cone
     must not slide on the floor it was made for. Until 2026-12-18 the floor was 0.6 too, and the box
     (50, 40) cm reference's rear feet, planned on the cone (f_x / f_z = 0.60 for 80 ms), slid 13 cm
