@@ -198,7 +198,10 @@ adopted. The history map used for the pitch ask only (``bench/patches/issue15_hi
 ``JUMPILC_HIST_ONLY=2`` with ``history_r20``) 251, for z and pitch (``12``) 254: the nominal tall box
 still 5 -> 6. The stance trust per component (``bench/patches/issue15_trust_components.diff``,
 ``JUMPILC_TRUST_XZP``; on 10c1fbe): z at 0.2 / 0.05 of it 283 / 281, pitch at 3 times 288; the nominal
-tall box 5 -> 6 / 6 / 9. Not adopted.
+tall box 5 -> 6 / 6 / 9. Not adopted. The landing controller's gains (``bench/patches/issue15_landing_gains.diff`` on 2fb219f,
+``JUMPILC_KP_LAND`` / ``JUMPILC_KD_LAND``; the bad landings of the nominal boxes from scratch tip over after a
+touch-down at 8-13 deg): Kp, Kd 100, 10 / 200, 5 / 200, 10 cost 278 / 275 / 275 against 272 (the nominal
+tall box gets a bad landing in each). Not adopted.
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 
