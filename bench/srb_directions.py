@@ -30,9 +30,9 @@ What it showed (2026-12-18, 1 N; change at N as (x cm, z cm, pitch deg); 5 s), m
   against (+0.3, +0.7, 0): **in the rear-only stance the surrogate's rear legs have no authority left**.
   Its rear calf at 550 / 590 ms is commanded 35.2 / 58.4 N*m and gives 21.4 / 16.5 (motor limit 85 %,
   the battery at 19.5 V, the back-EMF at 7-12 rad/s), where the model's band (33.5 N*m, 21.5 V) still
-  has room; the nominal plant's calf is never clipped there. (The surrogate's robot log reports the
-  joint torque after the gear losses, 0.75 of the command while driving, which a real A1's current-based
-  estimate would not show.)
+  has room; the nominal plant's calf is never clipped there. (These are the plant's joint torques, after
+  the gear losses; since 2026-12-18 the surrogate's robot log reports the drivers' current-based estimate
+  instead, as an A1 does, ``hardware.motor_torque_estimate``.)
 
 * ``--sources gear_efficiency,latency_s`` (the model with one source alone): with the gear losses the f_x
   of either leg in all-leg stance turns the pitch the wrong way (+3.6 against -9.4) and the rear f_x in

@@ -264,6 +264,9 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
                         seed: int | None = None) -> tuple[Path, Path]:
     """Execute the pending command on the surrogate; write its Motive CSV and robot log (simulation).
 
+    The robot log's torques are the drivers' current-based estimate (:func:`motor_torque_estimate`), as
+    a robot reports them, not the joint torque after the gear losses that only the simulation knows.
+
     The MoCap noise of trial k is seeded with ``seed + k`` (``seed``: the spec's unless given). The
     first call records the spec in ``HWRUN/surrogate.json``; a later call with another spec is refused
     (a run's trials all come from one surrogate).
@@ -292,10 +295,21 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
     mocap.write_take(take_path, log.t, com, log.base_quat, rate_hz=sur.mocap_rate_hz,
                      noise_pos_m=sur.mocap_noise_pos_m, noise_rot_deg=sur.mocap_noise_rot_deg, occluded=occluded,
                      seed=seed + k, overwrite=True)
-    mocap.write_robot_log(log_path, mocap.RobotLog(t=log.t, q=log.q, qd=log.qd, tau=log.tau_applied,
+    mocap.write_robot_log(log_path, mocap.RobotLog(t=log.t, q=log.q, qd=log.qd, tau=motor_torque_estimate(log, sur),
                                                    tau_cmd=log.tau_cmd, foot_force_z=log.foot_force[:, :, 2],
                                                    phase=log.phase), overwrite=True)
     return take_path, log_path
+
+
+def motor_torque_estimate(log: trial.TrialLog, sur: Surrogate) -> np.ndarray:
+    """(N, 12) N*m: the joint torque a robot's drivers report, estimated from the motor current.
+
+    A Unitree driver's torque estimate is the motor's torque through the gear ratio, so it does not see
+    the gear losses: where the motor drives (tau * qd > 0) the joint gets ``gear_efficiency`` times
+    it (:class:`jumpilc_core.sim.PlantConfig`), and the estimate is the joint torque divided by that.
+    """
+    driving = log.tau_applied * log.qd > 0.0
+    return np.where(driving, log.tau_applied / sur.gear_efficiency, log.tau_applied)
 
 
 def _record_surrogate(run: Path, sur: Surrogate) -> None:

@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, experiments, hardware, ilc, sim, surrogate, to
+from jumpilc_core import cli, experiments, hardware, ilc, mocap, sim, surrogate, to
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -120,3 +120,20 @@ def test_paper_level_first_jump_falls_15_to_25_cm_short(tmp_path):
     mild = experiments.first_trial(ilc.Start.from_skill(skill), ilc.Target(0.4),
                                    surrogate.level("mild").plant_config(ilc.Target(0.4)))
     assert abs(mild["e_x_cm"]) < 5.0  # the mild gap is far smaller
+
+
+def test_the_surrogates_robot_log_reports_the_drivers_torque_estimate_not_the_joints(tmp_path):
+    """A driver estimates torque from its motor current: it does not see the gear losses (A1's tauEst)."""
+    ref = tmp_path / "fwd40.npz"
+    to.reference(0.4, 0.0, out=ref)
+    run = tmp_path / "hw"
+    start = ilc.Start.from_reference(ref)
+    hardware.init(run, start, ilc.Target(0.4))
+    spec = surrogate.level("paper")
+    _, robot_csv = hardware.surrogate_run_trial(run, spec)
+    reported = mocap.read_robot_log(robot_csv)
+    log = sim.run_trial(sim.Plant(spec.plant_config(ilc.Target(0.4))), start.command, 1.5)  # the same trial again
+    driving = log.tau_applied * log.qd > 0
+    assert driving.mean() > 0.2
+    np.testing.assert_allclose(reported.tau[driving] * spec.gear_efficiency, log.tau_applied[driving], atol=2e-3)
+    np.testing.assert_allclose(reported.tau[~driving], log.tau_applied[~driving], atol=2e-3)
