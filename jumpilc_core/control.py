@@ -53,6 +53,8 @@ SENSOR_SIZE = 49
 COMMAND_LAYOUT = {"tau_pd": (0, 12), "tau_ff": (12, 24), "tau_cmd": (24, 36), "u": (36, 40), "phase": (40, 41),
                   "q_des": (41, 53), "qd_des": (53, 65), "kp": (65, 77), "kd": (77, 89)}
 COMMAND_SIZE = 89
+CMD_TAU_FF, CMD_Q_DES, CMD_QD_DES, CMD_KP, CMD_KD = (COMMAND_LAYOUT[k][0] for k in ("tau_ff", "q_des", "qd_des", "kp", "kd"))
+"""First columns of the row's feed-forward and LowCmd parts (the compiled kernels index the row with them)."""
 
 
 @dataclass(frozen=True)
@@ -254,10 +256,10 @@ def _quat_to_rot(w, x, y, z, R):
 @numba.njit(cache=True)
 def _set_points(out, j, q_des, qd_des, kp, kd):
     """Motor ``j``'s PD set-points and gains into the command row (the LowCmd part of :data:`COMMAND_LAYOUT`)."""
-    out[41 + j] = q_des
-    out[53 + j] = qd_des
-    out[65 + j] = kp
-    out[77 + j] = kd
+    out[CMD_Q_DES + j] = q_des
+    out[CMD_QD_DES + j] = qd_des
+    out[CMD_KP + j] = kp
+    out[CMD_KD + j] = kd
 
 
 @numba.njit(cache=True)

@@ -150,7 +150,7 @@ def references_md(rows: list[dict]) -> str:
         lines.append(f"| {r['robot']} | {r['task']} | {r['status']} | {r['takeoff_vx_mps']:.2f}, "
                      f"{r['takeoff_vz_mps']:.2f} | {r['torque_thigh']:.2f} / {r['torque_calf']:.2f} | "
                      f"{r['speed_thigh']:.2f} / {r['speed_calf']:.2f} | {r['voltage']:.2f} | "
-                     f"{r.get('friction_cone', float('nan')):.2f} |")
+                     f"{r['friction_cone']:.2f} |")
     return "\n".join(lines) + "\n"
 
 

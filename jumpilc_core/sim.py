@@ -348,6 +348,8 @@ class Plant:
 _I_JQ, _I_JV, _I_MOTOR, _I_GX, _I_GY, _I_GN, _I_KNEE = 0, 12, 24, 36, 40, 44, 48
 _F_VBAT, _F_K, _F_D, _F_KT, _F_DT, _F_MU, _F_R = range(7)  # per-joint motor figures: Plant._mprm
 _F_TRUNK, _F_THIGH_R, _F_PLANAR, _F_ETA = 7, 10, 11, 12
+_C_TAU_FF, _C_Q_DES, _C_QD_DES, _C_KP, _C_KD = (control.CMD_TAU_FF, control.CMD_Q_DES, control.CMD_QD_DES,
+                                                control.CMD_KP, control.CMD_KD)  # command-row columns (control)
 
 
 @numba.njit(cache=True)
@@ -384,8 +386,8 @@ def _motor_pd_kernel(row, qpos, qvel, iidx, tau_cmd):
     for i in range(12):
         q = qpos[iidx[_I_JQ + i]]
         v = qvel[iidx[_I_JV + i]]
-        pd = row[65 + i] * (row[41 + i] - q) + row[77 + i] * (row[53 + i] - v)
-        tau_cmd[i] = pd + row[12 + i]
+        pd = row[_C_KP + i] * (row[_C_Q_DES + i] - q) + row[_C_KD + i] * (row[_C_QD_DES + i] - v)
+        tau_cmd[i] = pd + row[_C_TAU_FF + i]
 
 
 @numba.njit(cache=True)
