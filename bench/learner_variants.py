@@ -202,6 +202,14 @@ tall box 5 -> 6 / 6 / 9. Not adopted. The landing controller's gains (``bench/pa
 ``JUMPILC_KP_LAND`` / ``JUMPILC_KD_LAND``; the bad landings of the nominal boxes from scratch tip over after a
 touch-down at 8-13 deg): Kp, Kd 100, 10 / 200, 5 / 200, 10 cost 278 / 275 / 275 against 272 (the nominal
 tall box gets a bad landing in each). Not adopted.
+On ``make tuning``'s eight nominal tasks (2026-12-18, sixth session; each candidate's own 40 cm skill, 8-10 s a
+candidate) ``history_r20`` costs 45 against the base's 44 (box (55, 30) cm 5 -> 6); at Q^u 3e-8 it costs 44
+(the box at 5; the base at 3e-8 costs 45), at 3e-7 59, with stance trust 0.2 57, knee margin 0.005 46. So
+``history_r20_qu3e-8`` here: 212 against 272 (41 s for four variants; ``qu3e-8`` alone 266), and with
+``--perturb 2`` 705 against 820 (58 s): box (45, 15) cm from the jump on the surrogate not reached -> 8 in
+all three copies, the tall box on the nominal plant 5 in all three; but forward 55 cm from the jump slower
+on both plants (nominal 3 / 4 / 3 -> 4 / 5 / 3, surrogate 11 / 11 / 10 -> 12 / 13 / 12). It makes runs
+worse: **not adopted**, and no history variant is in the code's defaults.
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 
@@ -244,6 +252,8 @@ VARIANTS = {
     "history_r30": {"history_trials": 5, "history_ridge": 30.0, "history_max_gain": 2.0},
     "history_r10_g1.5": {"history_trials": 5, "history_ridge": 10.0, "history_max_gain": 1.5},
     "history_r10_w3": {"history_trials": 3, "history_ridge": 10.0, "history_max_gain": 2.0},
+    "history_r20_qu3e-8": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0, "qu": 3e-8},
+    "qu3e-8": {"qu": 3e-8},
     "history_r20_diag": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0, "history_diagonal": True},
 }
 MAX_TRIALS = 20

@@ -184,6 +184,7 @@ def _row_of(summary: dict) -> dict:
     return {"reached_at": summary["reached_at_trial"], "trials": len(rows),
             "bad_landings": int(sum(r["bad_landing"] for r in rows)),
             "bad_landing_trials": [r["k"] for r in rows if r["bad_landing"]],
+            "bad_landing_angle_trials": [r["k"] for r in rows if r.get("bad_landing_angle")],
             "crash_trials": [r["k"] for r in rows if r.get("crashed")],
             "end_z_m": [r.get("end_z_m") for r in rows],
             "final_cm_cm_deg": [round(last.get(k, float("nan")), 2) for k in ("e_x_cm", "e_z_cm", "e_theta_deg")],
@@ -373,6 +374,7 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
                          for k in REPORT_TRIALS if k <= len(tr)}
         row["bad_landings"] = int(sum(x["bad_landing"] for x in tr))
         row["bad_landing_trials"] = [x["k"] for x in tr if x["bad_landing"]]
+        row["bad_landing_angle_trials"] = [x["k"] for x in tr if x.get("bad_landing_angle")]
         row["crash_trials"] = [x["k"] for x in tr if x.get("crashed")]
         row["reached_at"] = r["reached_at"]
         row["all_errors"] = [[x["e_x_cm"], x["e_z_cm"], x["e_theta_deg"]] for x in tr]

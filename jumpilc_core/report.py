@@ -187,23 +187,31 @@ def _table1_row(case: str, method: str, source: str, o: dict | None) -> list:
     """One of our Table I rows (simulation): errors at the reported trials, bad landings, reached, QP statuses."""
     if o is None or "errors" not in o:
         why = NOT_RUN if o is None else f"failed: {o.get('error', '')[:60]}"
-        return [case, method, source] + [why] * len(TRIALS) + ["—", "—", "—"]
+        return [case, method, source] + [why] * len(TRIALS) + ["—", "—", "—", "—"]
     errs = {int(k): v for k, v in o["errors"].items()}
     stop = (o.get("stopped") or {}).get("after_trial")
     cells = [_err3(errs[k]) if k in errs else ("stopped" if stop and k > stop else NOT_RUN) for k in TRIALS]
     reached = f"yes (trial {o['reached_at']})" if o.get("reached_at") else "no"
-    return [case, method, source] + cells + [o["bad_landings"], reached, qp_note(o.get("qp_status_counts"), o.get("stopped"))]
+    return [case, method, source] + cells + [o["bad_landings"], _trials_cell(o.get("bad_landing_angle_trials")), reached,
+                                             qp_note(o.get("qp_status_counts"), o.get("stopped"))]
+
+
+def _angle_diff(o: dict, p: dict) -> str:
+    """Ours minus the paper's count of landing angles above 70 degrees (like for like), or "—"."""
+    trials = o.get("bad_landing_angle_trials")
+    return "—" if trials is None else f"{len(trials) - p['bad_landings']:+d}"
 
 
 def table1_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Table I as (header, rows): per case and method the paper's row, ours, and (QP learners) ours with the paper's QP."""
     ours, gapped = _table1_ours(res), _table1_ours(res, "paper")
     header = (["case", "method", "source"] + [f"trial {k}" for k in TRIALS]
-              + ["bad landings", "reached", "QP updates not a plain solve"])
+              + ["bad landings (ours: tipped over after touch-down)", "landing angle above 70° (the paper's count)",
+                 "reached", "QP updates not a plain solve"])
     rows = []
     for p in paper["table1"]:
         rows.append([p["case"], p["method"], "paper"] + [_err3(p["errors"][k]) for k in TRIALS]
-                    + [p["bad_landings"], "yes" if p["reached"] else "no", "—"])
+                    + ["—", p["bad_landings"], "yes" if p["reached"] else "no", "—"])
         rows.append(_table1_row(p["case"], p["method"], "ours (MuJoCo sim)", ours.get((p["case"], p["method"]))))
         if gapped:
             rows.append(_table1_row(p["case"], p["method"], GAP_SOURCE, gapped.get((p["case"], p["method"]))))
@@ -286,7 +294,7 @@ def _detail(task: dict, run: dict | None, plant: str, start: str, tol_cm: tuple[
     """One row of the Table II detail: full reach, position-only reach (|e_x|, |e_z| within ``tol_cm``), first
     trial on the box, safety."""
     if run is None or run.get("errors") is None:
-        return [task["task"], start, plant, _count(run, None), "—", "—", "—", "—"]
+        return [task["task"], start, plant, _count(run, None), "—", "—", "—", "—", "—"]
     errs, box_z = run["errors"], task["z"]
     pos = _first(errs, lambda k, e: abs(e[0]) <= tol_cm[0] and abs(e[1]) <= tol_cm[1])
     if box_z > 0 and run.get("end_z_m"):
@@ -296,7 +304,15 @@ def _detail(task: dict, run: dict | None, plant: str, start: str, tol_cm: tuple[
         on_box = "—"
     crashes = run.get("crash_trials")
     return [task["task"], start, plant, _count(run, None), pos, on_box, run.get("bad_landings"),
+            _trials_cell(run.get("bad_landing_angle_trials")),
             "—" if crashes is None else (", ".join(map(str, crashes)) or "none")]
+
+
+def _trials_cell(trials: list | None) -> str:
+    """A count with its trials ("2 (trials 4, 5)"), "0", or "—" when the run predates the field."""
+    if trials is None:
+        return "—"
+    return f"{len(trials)} (trial{'s' if len(trials) > 1 else ''} {', '.join(map(str, trials))})" if trials else "0"
 
 
 def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
@@ -309,7 +325,8 @@ def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     tol_cm = (100 * cfg.tol_x, 100 * cfg.tol_z)
     sim, sur = _table2_sources(res)
     header = ["task", "start", "plant", "reached (x, z, θ)", "position only (x, z)", "first trial on the box",
-              "bad landings", "crash trials (knee or trunk contact)"]
+              "bad landings (tipped over after touch-down)", "landing angle above 70° (the paper's count)",
+              "crash trials (knee or trunk contact)"]
     rows = []
     for p in paper["table2"]:
         task = {"task": p["task"], "z": z_of.get(p["task"], 0.0)}
@@ -392,8 +409,8 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
         o = ours.get((p["case"], p["method"]), {})
         errs = {int(k): v for k, v in o.get("errors", {}).items()}
         L.append("| | | ours − paper | " + " | ".join(_diff3(p["errors"][k], errs.get(k)) for k in TRIALS)
-                 + f" | {o['bad_landings'] - p['bad_landings']:+d} |  |  |" if "bad_landings" in o else
-                 "| | | ours − paper | " + " | ".join([NOT_RUN] * len(TRIALS)) + " | | | |")
+                 + f" |  | {_angle_diff(o, p)} |  |  |" if "bad_landings" in o else
+                 "| | | ours − paper | " + " | ".join([NOT_RUN] * len(TRIALS)) + " | | | | |")
     L += ["", f"Paper, also reported: {paper['also']}", ""]
     pd_rows = [o for o in ours.values() if o.get("method") == "PD-type ILC" and o.get("joint_err_rad")]
     if pd_rows:
@@ -432,11 +449,12 @@ def _envelope_section(res: dict) -> list[str]:
           f"{max(c['max_trials'] for c in cells)} trials; simulation. The paper has no such map: its seven tasks "
           "are in Table II.", "",
           "| condition | cells | reached within the budget | largest x on flat ground (cm) | largest x at any height (cm) "
-          "| largest box height (cm) | cells with bad landings |", "|---|---|---|---|---|---|---|"]
+          "| largest box height (cm) | cells with bad landings | cells with a landing angle above 70° (the paper's count) |",
+          "|---|---|---|---|---|---|---|---|"]
     for k, v in g["envelope"].items():
         L.append(f"| {k} | {v['cells']} | {v['reached_within']} (≤ {v['within_trials']} trials) | "
                  f"{_fmt(v['largest_x_cm_flat'])} | {_fmt(v['largest_x_cm_any_height'])} | {_fmt(v['largest_z_cm'])} | "
-                 f"{v['bad_landing_cells']} |")
+                 f"{v['bad_landing_cells']} | {_fmt(v.get('bad_landing_angle_cells'))} |")
     return L + [""]
 
 
@@ -578,7 +596,10 @@ def our_settings(res: dict) -> dict[str, str]:
                        "tuning set (`figures/tuning.md`); the paper's 1e-5 in the same unit with `--paper-literal`",
         "stage schedule": f"Stage I trials 1-{cfg.stage1_trials}, Stage II {cfg.stage1_trials + 1}-"
                           f"{cfg.stage1_trials + cfg.stage2_trials}, Stage III until reached",
-        "bad landing": f"|pitch| above {np.rad2deg(trial.BAD_LANDING_PITCH):.0f} degrees after touch-down",
+        "bad landing": (f"two counts: the paper's, the landing angle (pitch at touch-down) above "
+                        f"{np.rad2deg(trial.BAD_LANDING_PITCH):.0f} degrees; and ours, stricter, |pitch| above "
+                        f"{np.rad2deg(trial.BAD_LANDING_PITCH):.0f} degrees at any time after touch-down (it also counts "
+                        "the robots our landing controller, a PD to a crouch, lets tip over)"),
         "ground models": f"hard ({hard.stiffness:g}, {hard.damping:g}); soft ({soft.stiffness:g}, {soft.damping:g}); "
                          "unknown to the learners",
         "payload": "2 kg on the trunk, unknown to the learners",
@@ -619,7 +640,7 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     per_case = max(1, sum(r[0] == rows[0][0] for r in rows)) if rows else 8
     out = _write_table(fig_dir, "table1", h, rows,
                        r"Errors $\{e_x, e_z, e_\theta\}$ (cm, cm, deg) for forward 60 cm: paper vs ours (MuJoCo simulation).",
-                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "ccl", group_rule_every=per_case)
+                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cccl", group_rule_every=per_case)
     note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
              "simulation (notebook 05); 'ours (mild / paper surrogate)': the hardware surrogate at the two gap levels of "
              "jumpilc_core.surrogate, through MoCap files, also simulation (notebook 06). "

@@ -174,7 +174,8 @@ def run_cell(args: tuple) -> dict:
         s = ilc.learn(start, target, folder, plant, cfg=ilc.ILCConfig(stages="goal"),
                       max_trials=max_trials, on_trial=experiments._trial_line(cell.id))
     except (ilc.ILCError, ValueError, RuntimeError) as exc:  # reported in the map; the folder keeps its trials
-        return {**row, "reached_at": None, "trials": None, "bad_landings": None, "error": str(exc)}
+        return {**row, "reached_at": None, "trials": None, "bad_landings": None, "bad_landing_angles": None,
+                "error": str(exc)}
     return {**row, **_result(s)}
 
 
@@ -182,13 +183,14 @@ def _result(s: dict) -> dict:
     r = experiments._row_of(s)
     last = r["last"]
     return {"reached_at": r["reached_at"], "trials": r["trials"], "bad_landings": r["bad_landings"],
+            "bad_landing_angles": len(r["bad_landing_angle_trials"]),
             "crash_trials": int(sum(t["crashed"] for t in s["trials"])),
             "final_e_x_cm": last.get("e_x_cm"), "final_e_z_cm": last.get("e_z_cm"),
             "final_e_theta_deg": last.get("e_theta_deg"), "error": None}
 
 
 CSV_FIELDS = ("cell", "x_cm", "z_cm", "ground", "payload_kg", "max_trials", "reached_at", "trials", "bad_landings",
-              "crash_trials", "final_e_x_cm", "final_e_z_cm", "final_e_theta_deg", "error")
+              "bad_landing_angles", "crash_trials", "final_e_x_cm", "final_e_z_cm", "final_e_theta_deg", "error")
 
 
 def to_csv(rows: list[dict]) -> str:
@@ -240,7 +242,8 @@ def envelope(rows: list[dict], within: int = 10) -> dict:
             "largest_x_cm_flat": max((r["x_cm"] for r in flat), default=None),
             "largest_x_cm_any_height": max((r["x_cm"] for r in ok), default=None),
             "largest_z_cm": max((r["z_cm"] for r in ok), default=None),
-            "bad_landing_cells": sum(1 for r in sel if r.get("bad_landings"))}
+            "bad_landing_cells": sum(1 for r in sel if r.get("bad_landings")),
+            "bad_landing_angle_cells": sum(1 for r in sel if r.get("bad_landing_angles"))}
     return out
 
 

@@ -136,6 +136,11 @@ class TrialLog:
         return bool(self.meta.get("bad_landing", False))
 
     @property
+    def bad_landing_angle(self) -> bool:
+        """The paper's count: the landing angle (pitch at touch-down) above 70 degrees (:func:`landing_check`)."""
+        return bool(self.meta.get("bad_landing_angle", False))
+
+    @property
     def crashed(self) -> bool:
         """Trunk or knee touched the ground or an obstacle."""
         return bool(self.meta.get("crashed", False))
@@ -212,7 +217,13 @@ def landing_check(t: np.ndarray, pitch: np.ndarray, takeoff_t: float | None, tou
     and ``bad_landing``: |pitch| above :data:`BAD_LANDING_PITCH` after touch-down. When no touch-down is
     detected (the feet never came back to the ground, e.g. the robot ended on its back or knees), the check
     runs from take-off, and without a take-off over the whole trial: a trial that tips over counts as a bad
-    landing whether or not its feet touched down (``bad_landing_from`` says which)."""
+    landing whether or not its feet touched down (``bad_landing_from`` says which).
+
+    ``bad_landing_angle`` is the paper's own count (its Table I, "number of bad landing angle"): the
+    *landing angle*, the pitch at touch-down, above :data:`BAD_LANDING_PITCH` -- the state a landing
+    controller is handed. ``bad_landing`` also counts the trials our simple landing controller (a PD to
+    a crouch) lets tip over after a touch-down at a small angle, so it is the stricter of the two; a
+    trial with no detected touch-down has no landing angle and counts in both when it tips over."""
     i_td = None if touchdown_t is None else int(min(np.searchsorted(t, touchdown_t - 1e-9), len(t) - 1))
     after_td = pitch[i_td:] if i_td is not None else pitch[:0]
     if i_td is not None:
@@ -221,8 +232,10 @@ def landing_check(t: np.ndarray, pitch: np.ndarray, takeoff_t: float | None, tou
         window, start = pitch[int(np.searchsorted(t, takeoff_t - 1e-9)):], "takeoff (no touch-down detected)"
     else:
         window, start = pitch, "start (no take-off detected)"
-    return {"landing_pitch": None if i_td is None else float(pitch[i_td]),
-            "bad_landing": bool(np.any(np.abs(window) > BAD_LANDING_PITCH)), "bad_landing_from": start,
+    bad = bool(np.any(np.abs(window) > BAD_LANDING_PITCH))
+    return {"landing_pitch": None if i_td is None else float(pitch[i_td]), "bad_landing": bad,
+            "bad_landing_angle": bad if i_td is None else bool(abs(pitch[i_td]) > BAD_LANDING_PITCH),
+            "bad_landing_from": start,
             "max_abs_pitch_after_touchdown": float(np.abs(after_td).max()) if len(after_td) else None}
 
 

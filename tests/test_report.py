@@ -190,3 +190,25 @@ def test_make_figures_progress_lines_give_the_estimate_and_the_elapsed_time(tmp_
     assert "05_simple_to_hard: started (about 0.6 min last time; at most about 4.6 min left" in line
     assert manifest.progress_line("05_simple_to_hard", "done", order, tmp_path, t).endswith("done in 0.0 min")
     assert "no estimate" in manifest.progress_line("07_generalisation_map", "start", order, tmp_path, t)
+
+
+def test_the_tables_give_the_papers_bad_landing_count_beside_ours():
+    """Table II's detail and Table I carry both counts: ours (tipped over after touch-down) and the paper's
+    (landing angle above 70 deg), with the trials; Table I's paper row fills only the paper's count."""
+    from jumpilc_core import report
+
+    run = {"errors": [[-5.0, -3.0, 9.0], [0.5, 1.0, 1.0]], "end_z_m": [0.5, 0.5], "crash_trials": [],
+           "bad_landings": 1, "bad_landing_angle_trials": [], "reached_at": 2, "trials": 2}
+    row = report._detail({"task": "box (60, 30) cm", "z": 0.3}, run, "simulation", "from scratch", (1.0, 2.0))
+    hd, _ = report.table2_detail_rows({}, report.paper_numbers())
+    assert len(row) == len(hd)
+    assert row[hd.index("bad landings (tipped over after touch-down)")] == 1
+    assert row[hd.index("landing angle above 70° (the paper's count)")] == "0"
+    run2 = {**run, "bad_landing_angle_trials": [1, 4]}
+    assert report._detail({"task": "x", "z": 0.0}, run2, "p", "s", (1.0, 2.0))[7] == "2 (trials 1, 4)"
+    assert report._detail({"task": "x", "z": 0.0}, {k: v for k, v in run.items() if k != "bad_landing_angle_trials"},
+                          "p", "s", (1.0, 2.0))[7] == "—"  # a result file from before the field: not invented
+    h1, rows1 = report.table1_rows({}, report.paper_numbers())
+    i = h1.index("landing angle above 70° (the paper's count)")
+    paper_row = next(r for r in rows1 if r[2] == "paper" and r[1] == "ILC-MPC" and r[0] == "soft ground")
+    assert paper_row[i] == 3 and paper_row[i - 1] == "—" and all(len(r) == len(h1) for r in rows1)

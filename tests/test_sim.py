@@ -393,3 +393,19 @@ def test_a_plan_on_the_papers_friction_cone_does_not_slide_on_the_floor():
     assert sim.Ground.hard().friction == sim.Ground.soft().friction == 0.8
     assert _stance_slide(sim.Ground.hard().friction) < 0.01
     assert _stance_slide(0.6) > 0.05
+
+
+def test_the_papers_bad_landing_count_reads_the_landing_angle_and_ours_the_whole_landing():
+    """The paper counts a landing angle (pitch at touch-down) above 70 deg; ours also counts a robot that tips
+    over after touching down level (our landing controller's failure). No touch-down: both count a tip-over."""
+    from jumpilc_core.trial import landing_check
+
+    t = np.linspace(0.0, 1.5, 1501)
+    tips_after = np.where(t > 1.1, np.deg2rad(90.0), np.deg2rad(9.0))  # lands at 9 deg, tips over later
+    lands_steep = np.where(t > 0.9, np.deg2rad(75.0), 0.0)  # touches down at 75 deg
+    r = landing_check(t, tips_after, 0.6, 1.0)
+    assert r["bad_landing"] and not r["bad_landing_angle"]
+    r = landing_check(t, lands_steep, 0.6, 1.0)
+    assert r["bad_landing"] and r["bad_landing_angle"]
+    assert not landing_check(t, np.zeros_like(t), 0.6, 1.0)["bad_landing_angle"]
+    assert landing_check(t, tips_after, 0.6, None)["bad_landing_angle"]  # no touch-down detected, tipped over

@@ -29,11 +29,14 @@ def test_grid_axes_ranges_and_errors(tmp_path):
 
 
 def test_envelope_of_synthetic_rows():
-    rows = [dict(ground="hard", payload_kg=0.0, x_cm=x, z_cm=z, reached_at=k, bad_landings=b, max_trials=10)
-            for x, z, k, b in ((40, 0, 3, 0), (60, 0, 11, 0), (50, 20, 8, 1), (70, 0, None, 2), (55, 0, 10, 0))]
+    rows = [dict(ground="hard", payload_kg=0.0, x_cm=x, z_cm=z, reached_at=k, bad_landings=b, bad_landing_angles=a,
+                 max_trials=10)
+            for x, z, k, b, a in ((40, 0, 3, 0, 0), (60, 0, 11, 0, 0), (50, 20, 8, 1, 0), (70, 0, None, 2, 1),
+                                  (55, 0, 10, 0, 0))]
     env = sweep.envelope(rows, within=10)["hard, payload 0 kg"]
     assert env == {"cells": 5, "reached_within": 3, "within_trials": 10, "largest_x_cm_flat": 55,
-                   "largest_x_cm_any_height": 55, "largest_z_cm": 20, "bad_landing_cells": 2}
+                   "largest_x_cm_any_height": 55, "largest_z_cm": 20, "bad_landing_cells": 2,
+                   "bad_landing_angle_cells": 1}
 
 
 def test_tiny_sweep_on_a_local_dask_cluster_resumes_without_rerunning(tmp_path):

@@ -52,7 +52,7 @@ def summary_row(k: int, stage: int, log: trial.TrialLog, body_target: np.ndarray
     lp = log.meta.get("landing_pitch")
     return {"k": k, "stage": stage, "e_x_cm": 100 * float(e[0]), "e_z_cm": 100 * float(e[1]),
             "e_theta_deg": float(np.rad2deg(e[2])), "landing_pitch_deg": None if lp is None else float(np.rad2deg(lp)),
-            "bad_landing": log.bad_landing, "crashed": log.crashed,
+            "bad_landing": log.bad_landing, "bad_landing_angle": log.bad_landing_angle, "crashed": log.crashed,
             "end_x_m": float(log.x[-1] - log.x[0]), "end_z_m": float(log.z[-1]),
             "qp_solve_s": None if report is None else report["qp_solve_s"],
             "max_abs_torque_nm": float(np.abs(log.tau_applied).max()),
