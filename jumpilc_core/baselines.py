@@ -45,18 +45,18 @@ class PDILCConfig:
         return dataclasses.asdict(self)
 
 
-def reference_on_log(command: control.JumpCommand, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The command's sagittal joint reference and its rate at the log's instants t: (len(t), 4) rad, rad/s."""
-    q = np.stack([np.interp(t, command.t_ref, command.q_ref[:, j]) for j in range(4)], axis=1)
-    qd = np.stack([np.interp(t, command.t_ref, command.qd_ref[:, j]) for j in range(4)], axis=1)
-    return q, qd
+def reference_on_log(command: control.JumpCommand, t: np.ndarray, swing_lead: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The command's sagittal joint reference and its rate at the log's instants t as the controller played them
+    (with its ``swing_lead``, :func:`jumpilc_core.control.reference_at`): (len(t), 4) rad, rad/s."""
+    return control.reference_at(t, command, swing_lead)
 
 
 def joint_errors(log: trial.TrialLog, command: control.JumpCommand, n: int) -> tuple[np.ndarray, np.ndarray]:
     """e = q_ref - q and its rate, t = 0..n: (n+1, 4) rad and rad/s (sagittal joints, left/right mean)."""
     if len(log) < n + 1:
         raise ValueError(f"trial log has {len(log)} samples, the criterion needs {n + 1}")
-    q_ref, qd_ref = reference_on_log(command, log.t[: n + 1])
+    played = control.ControllerConfig.from_dict(log.meta.get("controller_config") or {})  # a robot's log: as planned
+    q_ref, qd_ref = reference_on_log(command, log.t[: n + 1], played.swing_lead)
     q = log.sagittal_q()[: n + 1]
     qd = log.qd.reshape(-1, 4, 3)[: n + 1]
     qd = np.stack([(qd[:, 0, 1] + qd[:, 1, 1]) / 2, (qd[:, 0, 2] + qd[:, 1, 2]) / 2,

@@ -20,6 +20,17 @@ no force). After touch-down (a foot's measured normal force above ``touchdown_fo
 command's landing posture with the landing gains. Joint references come at 10 ms (any uniform grid)
 and are linearly interpolated to the control instant; the force profile is given at 1 ms.
 
+Swing lead (``ControllerConfig.swing_lead``, :func:`reference_clock`): in flight the joint reference is
+played on a clock that runs t_fl / (t_fl - lead) times faster, so the swing the reference plans to end
+at the scheduled touch-down ends ``lead`` s before it, and the landing posture is held from then on
+(reference rates scaled alike, zero once held). The swing legs' PD (Kp 100, Kd 2) lags a fast swing
+(the TO's front thighs swing at up to 16 rad/s in the last 50 ms of the box jumps' flights), and a
+touch-down that comes a little early (a nose-down trunk lowers the front feet) then catches the front
+legs behind the trunk: on box (60, 30) cm from scratch the front feet landed 7.6 cm ahead of the CoM at
+1.35 m/s and the robot vaulted over them (|pitch| > 70 deg after touching down at 9 deg). Stance is not
+touched. The value is chosen on the tuning set (:mod:`jumpilc_core.tuning`); 0 plays the reference as
+planned.
+
 Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
 
 The inner loop is compiled with numba (:func:`control_kernel`); it reads one sensor row (see
@@ -71,10 +82,22 @@ class ControllerConfig:
     kd_stance: float | None = None  # N*m*s/rad on legs in scheduled contact; None: kd
     touchdown_force: float = 20.0  # N, normal force of one foot
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
+    swing_lead: float = 0.0  # s: the flight's joint reference ends this long before the scheduled touch-down
+                             # (module docstring, reference_clock); chosen on the tuning set (figures/tuning.md)
+
+    def __post_init__(self):
+        if not 0.0 <= self.swing_lead < 0.2:
+            raise ValueError(f"ControllerConfig.swing_lead must be in [0, 0.2) s, got {self.swing_lead!r}")
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "ControllerConfig":
+        """From :meth:`to_dict`'s JSON; a record made before ``swing_lead`` existed played the reference as
+        planned (0), whatever today's default."""
+        return cls(**{"swing_lead": 0.0, **d})
 
 
 @dataclass(frozen=True, eq=False)
@@ -191,13 +214,14 @@ class JumpController:
         self._ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
         c = command
         # packed parameters of the kernel: schedule (6), gains (8), link lengths (2), lateral offsets (4),
-        # landing posture (4), stance gains (2)
+        # landing posture (4), stance gains (2), swing lead (1)
         self.packed = np.concatenate([
             [c.t_dc, c.t_sc, c.t_fl, c.u_dt, c.t_ref[0], c.t_ref[1] - c.t_ref[0]],
             [cfg.kp, cfg.kd, cfg.kp_abduction, cfg.kd_abduction, cfg.kp_land, cfg.kd_land, cfg.touchdown_force,
              cfg.min_flight],
             [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float),
-            [cfg.kp if cfg.kp_stance is None else cfg.kp_stance, cfg.kd if cfg.kd_stance is None else cfg.kd_stance]])
+            [cfg.kp if cfg.kp_stance is None else cfg.kp_stance, cfg.kd if cfg.kd_stance is None else cfg.kd_stance],
+            [cfg.swing_lead]])
         self.q_ref = np.ascontiguousarray(c.q_ref, float)
         self.qd_ref = np.ascontiguousarray(c.qd_ref, float)
         self.u = np.ascontiguousarray(c.u, float)
@@ -374,7 +398,8 @@ def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
         gp, gd = kpl, kdl
     else:
         n = q_ref.shape[0]
-        s = (t - t0) / dt_ref
+        tc, rate = _reference_clock(t, prm[0] + prm[1], prm[2], prm[26]) if phase == 2.0 else (t, 1.0)
+        s = (tc - t0) / dt_ref
         if s <= 0.0:
             i0, a = 0, 0.0
         elif s >= n - 1:
@@ -384,9 +409,40 @@ def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
             a = s - i0
         for j in range(4):
             qs[j] = (1 - a) * q_ref[i0, j] + a * q_ref[i0 + 1, j]
-            qds[j] = (1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j]
+            qds[j] = rate * ((1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j])
         gp, gd = kp, kd
     return gp, gd
+
+
+@numba.njit(cache=True)
+def _reference_clock(t, t_c, t_fl, lead):
+    """(reference time, its rate) at flight time ``t`` >= ``t_c``: the flight of length ``t_fl`` played so
+    that it ends ``lead`` s early, then held at its end (rate 0); ``lead`` 0 is the identity."""
+    if lead <= 0.0:
+        return t, 1.0
+    r = t_fl / (t_fl - lead)
+    tc = t_c + (t - t_c) * r
+    if tc >= t_c + t_fl:
+        return t_c + t_fl, 0.0
+    return tc, r
+
+
+def reference_clock(t: np.ndarray, command: "JumpCommand", lead: float) -> tuple[np.ndarray, np.ndarray]:
+    """The controller's reference time and its rate at instants ``t`` (s, array) for ``command`` with swing lead
+    ``lead`` (s): identity before the scheduled take-off (stance), :func:`_reference_clock` from it on (as the
+    kernel plays it in flight; after a touch-down the kernel holds the landing posture instead)."""
+    t = np.asarray(t, float)
+    t_c = command.t_dc + command.t_sc
+    out = np.array([_reference_clock(x, t_c, command.t_fl, lead) if x >= t_c else (x, 1.0) for x in t.ravel()])
+    return out[:, 0].reshape(t.shape), out[:, 1].reshape(t.shape)
+
+
+def reference_at(t: np.ndarray, command: "JumpCommand", lead: float) -> tuple[np.ndarray, np.ndarray]:
+    """The sagittal joint reference and its rate the controller plays at ``t`` (before a touch-down), (len(t), 4)."""
+    tc, rate = reference_clock(t, command, lead)
+    q = np.stack([np.interp(tc, command.t_ref, command.q_ref[:, j]) for j in range(4)], axis=1)
+    qd = np.stack([np.interp(tc, command.t_ref, command.qd_ref[:, j]) for j in range(4)], axis=1) * rate[:, None]
+    return q, qd
 
 
 @numba.njit(cache=True)

@@ -138,14 +138,16 @@ def tuning_claims(res: dict, saved: str | Path | None = None) -> list[str]:
 
     ``make figures`` does not rerun the study (``make tuning``, 30 min); a fresh clone still states its choice.
     """
+    from . import tuning
+
     t = (res.get("00_tuning") or {}).get("tuning")
     if t and not t.get("quick"):
-        chosen = {k: t[k]["chosen"] for k in ("ilc", "pd_ilc", "mpc")}
+        chosen = tuning.summary(t)["chosen"]
     elif saved is not None and Path(saved).exists():
         chosen = files.read_json(saved)["chosen"]
     else:
         return []
-    c, pd, mpc = chosen["ilc"], chosen["pd_ilc"], chosen["mpc"]
+    c, pd, mpc = {**chosen.get("controller", {}), **chosen["ilc"]}, chosen["pd_ilc"], chosen["mpc"]
     return ["Chosen on the tuning set (`figures/tuning.md`): " + ", ".join(f"{k} = {v:g}" for k, v in c.items())
             + f"; PD-type ILC L_p = {pd['lp']:g}, L_d = {pd['ld']:g}; "
             f"SRB-MPC position weight {mpc['position_weight']:g}, R = {mpc['r']:g}."]

@@ -37,15 +37,15 @@ from .surrogate import Surrogate
 LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
 
 
-def command_csv(cmd: control.JumpCommand) -> bytes:
-    """The 1 kHz command table of a trial (see the module docstring), as CSV bytes."""
+def command_csv(cmd: control.JumpCommand, swing_lead: float = 0.0) -> bytes:
+    """The 1 kHz command table of a trial (see the module docstring), as CSV bytes: the joint reference as the
+    controller plays it with ``swing_lead`` (:func:`jumpilc_core.control.reference_at`; until a touch-down)."""
     n = int(round(cmd.t_ref[-1] / cmd.u_dt)) + 1
     t = np.arange(n) * cmd.u_dt
     u = np.zeros((n, 4))
     m = min(n, len(cmd.u))
     u[:m] = cmd.u[:m]
-    qs = np.stack([np.interp(t, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)], axis=1)
-    qds = np.stack([np.interp(t, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)], axis=1)
+    qs, qds = control.reference_at(t, cmd, swing_lead)
     q12 = np.stack([sim.sagittal_to_joints(r) for r in qs])
     qd12 = np.stack([sim.sagittal_to_joints(r) for r in qds])
     header = (["time_s"] + [f"u_{a}_n" for a in LEG_AXES] + [f"q_ref_{j}_rad" for j in robot.JOINT_NAMES]
@@ -58,7 +58,12 @@ def command_csv(cmd: control.JumpCommand) -> bytes:
 
 def _write_command(run: Path, k: int, cmd: control.JumpCommand, sched: ilc.Schedule, overwrite: bool = False) -> None:
     """Trial k's command set: force profile, 1 kHz csv, and the npz last (it marks the command as complete)."""
-    ilc.save_command(run, k, cmd, sched, overwrite=overwrite, csv=command_csv(cmd))
+    ilc.save_command(run, k, cmd, sched, overwrite=overwrite, csv=command_csv(cmd, _controller(run).swing_lead))
+
+
+def _controller(run: Path) -> control.ControllerConfig:
+    """The controller settings a hardware run records in its config.json."""
+    return control.ControllerConfig.from_dict(files.read_json(Path(run) / "config.json")["controller"])
 
 
 def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConfig | None = None,
@@ -131,8 +136,8 @@ class MotiveFiles:
         return log
 
     def command_csv(self, command: control.JumpCommand) -> bytes:
-        """The robot's 1 kHz command table."""
-        return command_csv(command)
+        """The robot's 1 kHz command table (with the run's controller settings)."""
+        return command_csv(command, _controller(Path(self.run)).swing_lead)
 
 
 def _advance(run: Path, source: MotiveFiles) -> dict:
@@ -280,7 +285,7 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
     seed = sur.seed if seed is None else seed
     cfg_d = files.read_json(run / "config.json")
     cmd = ilc.load_command(run, k)
-    cc = control.ControllerConfig(**cfg_d["controller"])
+    cc = control.ControllerConfig.from_dict(cfg_d["controller"])
     target = ilc.Target(**cfg_d["target"])
     params = ilc.Start.from_run(run).robot_params
     plant = sim.Plant(sur.plant_config(target, params))

@@ -2,9 +2,11 @@
 
 Tuned values, where they live, and the study that chooses each (all on :data:`TUNING_TASKS` only):
 
-* ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
-  other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`); the last
-  sweep's winner is the chosen combination, so it has been run as it is;
+* the robot controller's ``ControllerConfig.swing_lead`` (how early the flight's swing ends), then
+  ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
+  other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
+  proposed learner's cost; every method then runs on the chosen controller); the last sweep's winner
+  is the chosen combination, so it has been run as it is;
 * the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
 * the SRB-MPC's position weight and force weight ``MPCConfig.q[:3]`` / ``r`` (:func:`mpc_study`).
 
@@ -34,7 +36,7 @@ import itertools
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import experiments, files, ilc
+from . import control, experiments, files, ilc
 
 TUNING_REFERENCES = {"fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}
 """TO references of the tuning set (``data/references/<name>.npz``, ``make references``): name -> (x, z) m."""
@@ -76,6 +78,8 @@ BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference")
 
 QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
+CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1)}
+"""Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
 ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
                   "knee_margin": (0.002, 0.005, 0.01)}
 """The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""
@@ -87,10 +91,19 @@ UNREACHED_PENALTY = 5
 BAD_TRIAL_PENALTY = 3
 
 
+def configs(changes: dict, base: ilc.ILCConfig | None = None) -> tuple[ilc.ILCConfig, control.ControllerConfig]:
+    """The learner's and the controller's settings of a candidate (its changes on ``base`` and the code's controller)."""
+    ctrl = {k: v for k, v in changes.items() if k in CONTROLLER_CANDIDATES}
+    rest = {k: v for k, v in changes.items() if k not in CONTROLLER_CANDIDATES}
+    return (dataclasses.replace(base or ilc.ILCConfig(), **rest),
+            dataclasses.replace(control.ControllerConfig(), **ctrl))
+
+
 def _slug(changes: dict) -> str:
-    """Folder of a candidate: every tuned ILC value it runs with (equal configurations share a folder)."""
-    c = dataclasses.replace(ilc.ILCConfig(), **changes)
-    return "_".join(f"{k}{getattr(c, k):g}" for k in ("qu", *ILC_CANDIDATES))
+    """Folder of a candidate: every tuned value it runs with (equal configurations share a folder)."""
+    c, cc = configs(changes)
+    return "_".join([f"{k}{getattr(cc, k):g}" for k in CONTROLLER_CANDIDATES]
+                    + [f"{k}{getattr(c, k):g}" for k in ("qu", *ILC_CANDIDATES)])
 
 
 def _task_slug(t: TuningTask) -> str:
@@ -110,10 +123,11 @@ def _skill_job(args) -> str:
     """Learn the forward 40 cm jump with a candidate's settings; export it; its path."""
     out, changes, max_trials = args
     experiments._job_logging()
-    cfg = dataclasses.replace(ilc.ILCConfig(), **changes)
+    cfg, cc = configs(changes)
     folder = Path(out) / _slug(changes)
     ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{SKILL}.npz"), ilc.Target(0.4), folder / SKILL,
-              cfg=cfg, max_trials=max_trials, on_trial=experiments._trial_line(f"{_slug(changes)}/{SKILL}"))
+              cfg=cfg, controller_config=cc, max_trials=max_trials,
+              on_trial=experiments._trial_line(f"{_slug(changes)}/{SKILL}"))
     return str(ilc.export_skill(folder / SKILL, folder / f"skill_{SKILL}.npz"))
 
 
@@ -122,12 +136,11 @@ def _task_job(args) -> dict:
     out, changes, task = args
     experiments._job_logging()
     folder = Path(out) / _slug(changes)
-    base = ilc.ILCConfig(stages="goal") if task.start == "skill" else ilc.ILCConfig()
-    cfg = dataclasses.replace(base, **changes)
+    cfg, cc = configs(changes, ilc.ILCConfig(stages="goal") if task.start == "skill" else ilc.ILCConfig())
     start = (ilc.Start.from_skill(folder / f"skill_{SKILL}.npz") if task.start == "skill"
              else ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz"))
     run = folder / f"{task.start}_{_task_slug(task)}"
-    s = ilc.learn(start, task.target, run, _plant(task), cfg=cfg, max_trials=task.max_trials,
+    s = ilc.learn(start, task.target, run, _plant(task), cfg=cfg, controller_config=cc, max_trials=task.max_trials,
                   on_trial=experiments._trial_line(f"{_slug(changes)}/{run.name}"))
     return {**experiments._row_of(s), "task": task.name, "cost": run_cost(s, task.max_trials)}
 
@@ -169,15 +182,16 @@ def choose(rows: list[dict]) -> dict:
 
 
 def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_CANDIDATES, workers: int = 2,
-              scheduler: str | None = None, skill_trials: int = SKILL_TRIALS) -> dict:
-    """Q^u first, then each other ILC value at the values chosen so far; {"qu": rows, field: rows, "chosen": {...}}."""
+              scheduler: str | None = None, skill_trials: int = SKILL_TRIALS,
+              controller=CONTROLLER_CANDIDATES) -> dict:
+    """The controller's values, then Q^u, then each other ILC value, each at the values chosen so far (the first
+    field at the code's); {field: rows, ..., "chosen": {...}}."""
     out = Path(out)
-    now = ilc.ILCConfig()
-    result = {"qu": _candidates_run(out, [{"qu": v} for v in first_default(qu, now.qu)], tasks, workers, scheduler,
-                                    skill_trials)}
-    chosen = {"qu": choose(result["qu"])["changes"]["qu"]}
-    for field, values in others.items():
-        cands = [{**chosen, field: v} for v in first_default(values, getattr(now, field))]
+    now_cfg, now_cc = ilc.ILCConfig(), control.ControllerConfig()
+    now = lambda f: getattr(now_cc if f in CONTROLLER_CANDIDATES else now_cfg, f)  # noqa: E731
+    result, chosen = {}, {}
+    for field, values in {**controller, "qu": qu, **others}.items():
+        cands = [{**chosen, field: v} for v in first_default(values, now(field))]
         result[field] = _candidates_run(out, cands, tasks, workers, scheduler, skill_trials)
         chosen[field] = choose(result[field])["changes"][field]
     result["chosen"] = chosen
@@ -257,8 +271,9 @@ def current_defaults() -> dict:
     """The tuned values as the code has them now (to compare with what the study chose)."""
     from . import baselines, mpc
 
-    c, pd, m = ilc.ILCConfig(), baselines.PDILCConfig(), mpc.MPCConfig()
-    return {"ilc": {"qu": c.qu, "stance_trust": c.stance_trust, "reach_margin": c.reach_margin,
+    c, pd, m, cc = ilc.ILCConfig(), baselines.PDILCConfig(), mpc.MPCConfig(), control.ControllerConfig()
+    return {"controller": {k: getattr(cc, k) for k in CONTROLLER_CANDIDATES},
+            "ilc": {"qu": c.qu, "stance_trust": c.stance_trust, "reach_margin": c.reach_margin,
                     "knee_margin": c.knee_margin},
             "pd_ilc": {"lp": pd.lp, "ld": pd.ld}, "mpc": {"position_weight": m.q[0], "r": m.r}}
 
@@ -268,7 +283,7 @@ def study(out: str | Path, workers: int = 2, scheduler: str | None = None, quick
     out = Path(out)
     if quick:
         tasks = (dataclasses.replace(TUNING_TASKS[0], max_trials=2), dataclasses.replace(TUNING_TASKS[5], max_trials=2))
-        res = {"ilc": ilc_study(out / "ilc", tasks, (), {}, workers, scheduler, skill_trials=2),
+        res = {"ilc": ilc_study(out / "ilc", tasks, (), {}, workers, scheduler, skill_trials=2, controller={}),
                "pd_ilc": pd_ilc_study(out / "pd_ilc", tasks[1:], (), workers, scheduler),
                "mpc": mpc_study(out / "mpc", tasks[1:], (), workers, scheduler)}
     else:
@@ -329,7 +344,9 @@ def markdown(result: dict) -> str:
     for field in [k for k in ilc_res if k != "chosen"]:
         fixed = {k: v for k, v in ilc_res[field][0]["changes"].items() if k != field}
         at = ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
-        L += ["", f"## ILC: {field}" + (" (Q^u per 1 ms force sample)" if field == "qu" else f" (at {at})"),
+        what = "Controller" if field in CONTROLLER_CANDIDATES else "ILC"
+        L += ["", f"## {what}: {field}" + (" (Q^u per 1 ms force sample)" if field == "qu" and not at else
+                                            f" (at {at})" if at else ""),
               ""] + _ilc_table(field, ilc_res[field], chosen[field])
     pd_res, mpc_res = result["pd_ilc"], result["mpc"]
     L += ["", "## PD-type ILC: learning gains (mean joint-tracking error at the last trial, mrad; no bad landing)", "",
@@ -339,11 +356,12 @@ def markdown(result: dict) -> str:
           "| position weight | R | worst error / tolerance |", "|---|---|---|"]
     L += [f"| {r['position_weight']:g} | {r['r']:g} | {r['score']:.2f} |" for r in mpc_res["rows"]]
     L += ["", "## Chosen and in the code", "", "| value | chosen | in the code |", "|---|---|---|"]
-    chosen_all = {**{f"ILC {k}": v for k, v in chosen.items()},
+    chosen_all = {**{f"{'controller' if k in CONTROLLER_CANDIDATES else 'ILC'} {k}": v for k, v in chosen.items()},
                   **{f"PD-type ILC {k}": v for k, v in pd_res["chosen"].items()},
                   **{f"SRB-MPC {k}": v for k, v in mpc_res["chosen"].items()}}
     code = result["defaults_in_code"]
-    code_all = {**{f"ILC {k}": v for k, v in code["ilc"].items()}, **{f"PD-type ILC {k}": v for k, v in code["pd_ilc"].items()},
+    code_all = {**{f"controller {k}": v for k, v in code.get("controller", {}).items()},
+                **{f"ILC {k}": v for k, v in code["ilc"].items()}, **{f"PD-type ILC {k}": v for k, v in code["pd_ilc"].items()},
                 **{f"SRB-MPC {k}": v for k, v in code["mpc"].items()}}
     L += [f"| {k} | {v:g} | {code_all.get(k, '—'):g} |" for k, v in chosen_all.items()]
     return "\n".join(L) + "\n"
@@ -352,7 +370,10 @@ def markdown(result: dict) -> str:
 def summary(result: dict) -> dict:
     """``figures/tuning.json``: the chosen values, the code's values when the study ran, every candidate's cost."""
     ilc_res = result["ilc"]
-    return {"chosen": {"ilc": ilc_res["chosen"], "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]},
+    ch = ilc_res["chosen"]
+    return {"chosen": {"controller": {k: v for k, v in ch.items() if k in CONTROLLER_CANDIDATES},
+                       "ilc": {k: v for k, v in ch.items() if k not in CONTROLLER_CANDIDATES},
+                       "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]},
             "defaults_in_code": result["defaults_in_code"], "tasks": [t["name"] for t in result["tasks"]],
             "costs": {field: {f"{row['changes'][field]:g}": row["cost"] for row in ilc_res[field]}
                       for field in ilc_res if field != "chosen"}}

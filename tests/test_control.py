@@ -1,5 +1,7 @@
 """The 1 kHz jump controller: Jacobians, force feed-forward, schedule, reference interpolation (Issue 2)."""
 
+import io
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -167,3 +169,52 @@ def test_stance_gains_apply_to_legs_in_contact_only():
     assert np.any(out[[1, 2]] != 0.0) and np.all(out[[7, 8]] == 0.0)
     default = control.JumpController(cmd)  # the paper: the same PD in every phase
     assert default.packed[24] == default.config.kp and default.packed[25] == default.config.kd
+
+
+def test_the_swing_lead_plays_the_flight_reference_early_and_holds_the_landing_posture():
+    """With swing_lead L the kernel's flight set-points are the reference at t_c + (t - t_c) t_fl / (t_fl - L)
+    (rates scaled alike), held at the landing posture from L before the scheduled touch-down; stance and L = 0
+    are the plain interpolation; the robot's 1 kHz CSV carries the same set-points."""
+    from jumpilc_core import hardware
+
+    cmd = control.handset_jump()
+    t_c, t_fl, lead = cmd.t_contact, cmd.t_fl, 0.05
+    r = t_fl / (t_fl - lead)
+    row = _sensor_row(np.zeros(12))  # no foot force: flight after take-off (no touch-down)
+    for ts, want_t, rate in ((0.5 * t_c, 0.5 * t_c, 1.0), (t_c + 0.1, t_c + 0.1 * r, r),
+                             (t_c + t_fl - 0.5 * lead, t_c + t_fl, 0.0)):
+        out, out0 = np.zeros(control.COMMAND_SIZE), np.zeros(control.COMMAND_SIZE)
+        control.JumpController(cmd, control.ControllerConfig(swing_lead=lead)).compute(ts, row, out)
+        control.JumpController(cmd).compute(ts, row, out0)
+        q = [np.interp(want_t, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)]
+        qd = [rate * np.interp(want_t, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)]
+        legs = [control.CMD_Q_DES + i for i in (1, 2, 7, 8)]  # FR thigh/calf, RR thigh/calf
+        np.testing.assert_allclose(out[legs], q, atol=1e-12)
+        np.testing.assert_allclose(out[[i - control.CMD_Q_DES + control.CMD_QD_DES for i in legs]], qd, atol=1e-12)
+        q0 = [np.interp(ts, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)]
+        np.testing.assert_allclose(out0[legs], q0, atol=1e-12)  # no lead: as planned
+    qs, _ = control.reference_at(np.array([t_c + 0.1]), cmd, lead)
+    np.testing.assert_allclose(qs[0], [np.interp(t_c + 0.1 * r, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)])
+    table = np.loadtxt(io.BytesIO(hardware.command_csv(cmd, lead)), delimiter=",", skiprows=1)
+    k = int(round((t_c + 0.1) / cmd.u_dt))
+    np.testing.assert_allclose(table[k, 5:17], sim.sagittal_to_joints(qs[0]), atol=1e-8)
+    with pytest.raises(ValueError, match="swing_lead"):
+        control.ControllerConfig(swing_lead=-0.01)
+    assert control.ControllerConfig.from_dict({"kp": 100.0}).swing_lead == 0.0  # an old record: as planned
+
+
+def test_without_a_swing_lead_the_front_legs_are_still_swinging_just_before_touch_down():
+    """Trial 1 of the tuning reference box (45, 15) cm: 20 ms before the scheduled touch-down the front thigh is
+    still 0.3 rad and more behind its landing posture (the PD lags the TO's fast swing); with a 40 ms lead it is
+    within 0.1 rad (measured 0.41 and 0.08)."""
+    from jumpilc_core import experiments, ilc
+
+    st = ilc.Start.from_reference(experiments.REFERENCES / "box45x15.npz")
+    c = st.command
+    i = int(round((c.t_dc + c.t_sc + c.t_fl - 0.02) / 0.001))
+    lag = {}
+    for lead in (0.0, 0.04):
+        log = sim.run_trial(sim.Plant(ilc.plant_for(ilc.Target(0.45, 0.15))), c, 1.2,
+                            control.ControllerConfig(swing_lead=lead))
+        lag[lead] = abs(log.sagittal_q()[i, 0] - c.q_land[0])
+    assert lag[0.0] > 0.3 and lag[0.04] < 0.1

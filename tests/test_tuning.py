@@ -41,6 +41,7 @@ def test_the_codes_tuned_values_are_the_ones_the_study_chose():
     assert path.exists(), "figures/tuning.json is missing: make figures (notebook 00_tuning, then jumpilc report)"
     chosen = json.loads(path.read_text())["chosen"]
     now = tuning.current_defaults()
-    for group in ("ilc", "pd_ilc", "mpc"):
+    assert set(chosen) == {"controller", "ilc", "pd_ilc", "mpc"}, "figures/tuning.json predates the controller's study"
+    for group in ("controller", "ilc", "pd_ilc", "mpc"):
         for k, v in chosen[group].items():
             assert now[group][k] == pytest.approx(v), f"{group}.{k}: code {now[group][k]}, study chose {v}"
