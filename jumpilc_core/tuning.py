@@ -341,12 +341,12 @@ def markdown(result: dict) -> str:
          "## Tuning tasks", "", "| task | start | ground | trial cap |", "|---|---|---|---|"]
     L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
           f"{t['ground']} | {t['max_trials']} |" for t in result["tasks"]]
-    for field in [k for k in ilc_res if k != "chosen"]:
+    order = [*CONTROLLER_CANDIDATES, "qu", *ILC_CANDIDATES]  # the study's order (a saved result's keys are sorted)
+    for field in sorted((k for k in ilc_res if k != "chosen"), key=lambda k: order.index(k) if k in order else len(order)):
         fixed = {k: v for k, v in ilc_res[field][0]["changes"].items() if k != field}
-        at = ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
+        notes = (["Q^u per 1 ms force sample"] if field == "qu" else []) + ([f"at {', '.join(f'{k} = {v:g}' for k, v in fixed.items())}"] if fixed else [])
         what = "Controller" if field in CONTROLLER_CANDIDATES else "ILC"
-        L += ["", f"## {what}: {field}" + (" (Q^u per 1 ms force sample)" if field == "qu" and not at else
-                                            f" (at {at})" if at else ""),
+        L += ["", f"## {what}: {field}" + (f" ({'; '.join(notes)})" if notes else ""),
               ""] + _ilc_table(field, ilc_res[field], chosen[field])
     pd_res, mpc_res = result["pd_ilc"], result["mpc"]
     L += ["", "## PD-type ILC: learning gains (mean joint-tracking error at the last trial, mrad; no bad landing)", "",
