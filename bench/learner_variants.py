@@ -210,6 +210,12 @@ candidate) ``history_r20`` costs 45 against the base's 44 (box (55, 30) cm 5 -> 
 all three copies, the tall box on the nominal plant 5 in all three; but forward 55 cm from the jump slower
 on both plants (nominal 3 / 4 / 3 -> 4 / 5 / 3, surrogate 11 / 11 / 10 -> 12 / 13 / 12). It makes runs
 worse: **not adopted**, and no history variant is in the code's defaults.
+The controller's swing lead (``ControllerConfig.swing_lead``; variants may now set controller fields, split off by
+:func:`jumpilc_core.tuning.configs`; 2026-12-18, 30 s for three variants, base 272): 0.04 s 265, 0.06 s 255 -- on the
+surrogate box (45, 15) cm from scratch 9 -> 5 / 3 unsafe trials and forward 55 cm from the jump 11 -> 10 / 9, but the
+nominal tall box from the jump 5 -> 8 in both. ``make tuning`` chose 0 (``figures/tuning.md``). The history map on
+z only (``issue15_history_components.diff``, ``JUMPILC_HIST_ONLY=1``) with a diagonal fit: ridge 20 284, ridge 5
+(cap 3) 262 (the nominal tall box 5 -> 7). None adopted.
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 
@@ -254,6 +260,10 @@ VARIANTS = {
     "history_r10_w3": {"history_trials": 3, "history_ridge": 10.0, "history_max_gain": 2.0},
     "history_r20_qu3e-8": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0, "qu": 3e-8},
     "qu3e-8": {"qu": 3e-8},
+    "history_r20_diag_w5": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0, "history_diagonal": True},
+    "swing_lead_0.04": {"swing_lead": 0.04},
+    "swing_lead_0.06": {"swing_lead": 0.06},
+    "history_r5_diag": {"history_trials": 5, "history_ridge": 5.0, "history_max_gain": 3.0, "history_diagonal": True},
     "history_r20_diag": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0, "history_diagonal": True},
 }
 MAX_TRIALS = 20
@@ -291,9 +301,9 @@ def variant_skill(out: Path, variant: str) -> Path:
     path = Path(out) / variant / "skill_fwd40.npz"
     if not path.exists():
         run = Path(out) / variant / "skill_fwd40_run"
-        cfg = dataclasses.replace(ilc.ILCConfig(), **VARIANTS[variant])
+        cfg, cc = tuning.configs(VARIANTS[variant])
         ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(experiments.SIMPLE["fwd40"]),
-                  run, cfg=cfg, max_trials=20)
+                  run, cfg=cfg, controller_config=cc, max_trials=20)
         ilc.export_skill(run, path)
     return path
 
@@ -311,9 +321,9 @@ def _job(args) -> dict:
     else:
         skill = variant_skill(out, variant) if own_skill else experiments.cached_skill("fwd40")
         start, stages = ilc.Start.from_skill(skill), "goal"
-    cfg = dataclasses.replace(ilc.ILCConfig(stages=stages), **VARIANTS[variant])
+    cfg, cc = tuning.configs(VARIANTS[variant], ilc.ILCConfig(stages=stages))  # controller fields: ControllerConfig
     name = f"{task}_{kind}_{plant}" + (f"_p{i}" if i else "")
-    s = ilc.learn(start, target, Path(out) / variant / name, plant_copy(plant, target, i), cfg, max_trials=MAX_TRIALS)
+    s = ilc.learn(start, target, Path(out) / variant / name, plant_copy(plant, target, i), cfg, cc, max_trials=MAX_TRIALS)
     unsafe = sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"])
     return {"variant": variant, "task": task, "start": kind, "plant": plant, "copy": i,
             "reached_at": s["reached_at_trial"], "unsafe_trials": unsafe, "cost": tuning.run_cost(s, MAX_TRIALS)}
