@@ -49,7 +49,8 @@ def table2_claims(res: dict, paper: dict) -> list[str]:
 
 
 def table1_claims(res: dict, paper: dict) -> list[str]:
-    """Table I per regime and case: when each learner reached the target, bad landings; the paper's QP as written."""
+    """Table I per regime and case: when each learner reached the target, bad landings (ours and the paper's count);
+    the paper's QP as written."""
     cases = list(dict.fromkeys(p["case"] for p in paper["table1"]))
     out = []
     for gap, regime in (("none", "simulation"), ("paper", "simulation with the paper surrogate's gap, no MoCap")):
@@ -62,7 +63,9 @@ def table1_claims(res: dict, paper: dict) -> list[str]:
                 reached = f"reached at trial {o['reached_at']}" if o.get("reached_at") else "not reached"
                 first, last = (o["all_errors"][0], o["all_errors"][-1]) if o.get("all_errors") else (None, None)
                 stop = o.get("stopped")
-                parts.append(f"{m}: {reached}, {o['bad_landings']} bad landings, "
+                angle = o.get("bad_landing_angle_trials")
+                parts.append(f"{m}: {reached}, {o['bad_landings']} bad landings"
+                             + (f" ({len(angle)} with a landing angle above 70°)" if angle is not None else "") + ", "
                              + (f"trial 1 {_e3(first)}, " if gap != "none" else "") + f"last trial {_e3(last)}"
                              + (f", stopped after trial {stop['after_trial']} (QP failed)" if stop else ""))
             if parts:
@@ -84,12 +87,13 @@ def surrogate_claims(res: dict, paper: dict) -> list[str]:
                        + (f"reached at surrogate trial {h['reached_at']} ({h['reached_at'] - 1} more; paper: 9 more)."
                           if h.get("reached_at") else f"not reached in {len(h['errors'])} trials (paper: 9 more)."))
         for kind, label in (("from_scratch", "from scratch"), ("from_skill", "from the surrogate-learned 40 cm jump")):
-            got = [(t, (r.get(kind) or {}).get("reached_at"), (r.get(kind) or {}).get("bad_landings")) for t, r in rows.items()
-                   if r.get(kind)]
+            got = [(t, (r.get(kind) or {}).get("reached_at"), (r.get(kind) or {}).get("bad_landings"),
+                    len((r.get(kind) or {}).get("bad_landing_angle_trials") or ())) for t, r in rows.items() if r.get(kind)]
             if got:
                 out.append(f"{lvl.capitalize()} surrogate (simulation), {label}: " + ", ".join(
-                    f"{t} {'at trial ' + str(k) if k else 'not reached'}" + (f" ({b} bad landings)" if b else "")
-                    for t, k, b in got)
+                    f"{t} {'at trial ' + str(k) if k else 'not reached'}"
+                    + (f" ({b} bad landings, {a} with a landing angle above 70°)" if b else "")
+                    for t, k, b, a in got)
                     + f" (paper, hardware: {', '.join(str(r['paper_' + kind]) for r in rows.values())}).")
     return out
 
@@ -129,7 +133,9 @@ def envelope_claims(res: dict) -> list[str]:
     for cond, v in g["envelope"].items():
         out.append(f"Generalisation map, {cond}: {v['reached_within']} of {v['cells']} cells reached within "
                    f"{v['within_trials']} trials; largest flat-ground x {report._fmt(v['largest_x_cm_flat'])} cm, "
-                   f"highest box {report._fmt(v['largest_z_cm'])} cm; cells with bad landings: {v['bad_landing_cells']}.")
+                   f"highest box {report._fmt(v['largest_z_cm'])} cm; cells with bad landings: {v['bad_landing_cells']}"
+                   + (f" (with a landing angle above 70°, the paper's count: {v['bad_landing_angle_cells']})"
+                      if v.get("bad_landing_angle_cells") is not None else "") + ".")
     return out
 
 
@@ -142,7 +148,10 @@ def tuning_claims(res: dict, saved: str | Path | None = None) -> list[str]:
 
     t = (res.get("00_tuning") or {}).get("tuning")
     if t and not t.get("quick"):
-        chosen = tuning.summary(t)["chosen"]
+        ch = t["ilc"]["chosen"]  # the controller's values are swept with the learner's (tuning.CONTROLLER_CANDIDATES)
+        chosen = {"controller": {k: v for k, v in ch.items() if k in tuning.CONTROLLER_CANDIDATES},
+                  "ilc": {k: v for k, v in ch.items() if k not in tuning.CONTROLLER_CANDIDATES},
+                  "pd_ilc": t["pd_ilc"]["chosen"], "mpc": t["mpc"]["chosen"]}
     elif saved is not None and Path(saved).exists():
         chosen = files.read_json(saved)["chosen"]
     else:
