@@ -27,9 +27,11 @@ at the scheduled touch-down ends ``lead`` s before it, and the landing posture i
 (the TO's front thighs swing at up to 16 rad/s in the last 50 ms of the box jumps' flights), and a
 touch-down that comes a little early (a nose-down trunk lowers the front feet) then catches the front
 legs behind the trunk: on box (60, 30) cm from scratch the front feet landed 7.6 cm ahead of the CoM at
-1.35 m/s and the robot vaulted over them (|pitch| > 70 deg after touching down at 9 deg). Stance is not
-touched. The value is chosen on the tuning set (:mod:`jumpilc_core.tuning`); 0 plays the reference as
-planned.
+1.35 m/s and the robot vaulted over them (|pitch| > 70 deg after touching down at 9 deg); with a 30-80 ms
+lead the same command lands and settles at 0.4 deg. Stance is not touched. The value is chosen on the
+tuning set (:mod:`jumpilc_core.tuning`): it chose 0, which plays the reference as planned (a lead of
+20-100 ms costs the tuning set's tall box, box (55, 30) cm from the 40 cm jump, 1-3 trials;
+``figures/tuning.md``), so the lead is a switch, off by default.
 
 Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
 

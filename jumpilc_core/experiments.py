@@ -240,7 +240,9 @@ def gap_sources(skill: str | Path, level: str = "paper") -> list[dict]:
     Trial 1 runs on the nominal plant (hard ground, :meth:`Surrogate.plant_config` of the ``ideal``
     level) with one field set to the level's value; simulation state, no MoCap. Rows: source, value,
     why (the level's reason, :data:`jumpilc_core.surrogate.PAPER_SOURCES`), landing x (cm; the
-    target is 40 cm), errors at N and whether it landed badly or crashed.
+    target is 40 cm), errors at N and whether it landed badly or crashed; and the same trial on the
+    level with every source but that one (``without_*``: what the source adds to the others, which
+    differs from its effect alone where sources interact).
     """
     start, target = ilc.Start.from_skill(skill), ilc.Target(0.4)
     ideal, spec = surrogates.level("ideal"), surrogates.level(level)
@@ -251,11 +253,17 @@ def gap_sources(skill: str | Path, level: str = "paper") -> list[dict]:
         return {"source": source, "value": value, "why": why.get(source, ""), "landing_x_cm": 40.0 + r["e_x_cm"],
                 **{k: r[k] for k in ("e_x_cm", "e_z_cm", "e_theta_deg", "bad_landing", "crashed")}}
 
+    def without(name: str) -> dict:
+        r = first_trial(start, target, dataclasses.replace(spec, **{name: getattr(ideal, name)}).plant_config(target))
+        return {"without_landing_x_cm": 40.0 + r["e_x_cm"], "without_e_z_cm": r["e_z_cm"],
+                "without_e_theta_deg": r["e_theta_deg"]}
+
     rows = [row("none (the model)", None, ideal)]
     values = spec.to_dict()
     for name in surrogates.PAPER_SOURCES:
         if getattr(spec, name) != getattr(ideal, name):
-            rows.append(row(name, values[name], dataclasses.replace(ideal, **{name: getattr(spec, name)})))
+            rows.append({**row(name, values[name], dataclasses.replace(ideal, **{name: getattr(spec, name)})),
+                         **without(name)})
     rows.append(row(f"all ({level})", None, spec))
     return rows
 

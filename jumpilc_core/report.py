@@ -344,14 +344,17 @@ def gap_sources_md(res: dict) -> str | None:
     if not rows:
         return None
     header = ["source", "value (SI)", "why it is plausible for an A1", "lands at (cm of 40)", "e_z (cm)", "e_θ (deg)",
-              "bad landing / crash"]
+              "bad landing / crash", "all sources but this one: lands at (cm), e_θ (deg)"]
     body = [[r["source"], "—" if r["value"] is None else r["value"], r["why"] or "—", f"{r['landing_x_cm']:.1f}",
              f"{r['e_z_cm']:+.1f}", f"{r['e_theta_deg']:+.1f}",
-             f"{'yes' if r['bad_landing'] else 'no'} / {'yes' if r['crashed'] else 'no'}"] for r in rows]
+             f"{'yes' if r['bad_landing'] else 'no'} / {'yes' if r['crashed'] else 'no'}",
+             f"{r['without_landing_x_cm']:.1f}, {r['without_e_theta_deg']:+.1f}" if "without_landing_x_cm" in r else "—"]
+            for r in rows]
     return ("The `paper` surrogate level (jumpilc_core.surrogate.PAPER_SOURCES), one physical source at a time: "
             "trial 1 of the forward 40 cm jump learned in simulation, on the nominal plant (hard ground) with only "
-            "that source changed, then with all of them (simulation state, no MoCap; notebook 06). Paper, hardware: "
-            "19 cm.\n\n" + _md(header, body))
+            "that source changed, then with all of them (simulation state, no MoCap; notebook 06); the last column: "
+            "the level with every source but that one, what the source adds to the others (sources interact). "
+            "Paper, hardware: 19 cm.\n\n" + _md(header, body))
 
 
 def lab_references_md(res: dict) -> str | None:

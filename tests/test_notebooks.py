@@ -172,6 +172,8 @@ def test_hardware_notebook_labels_surrogate_results(quick_runs):
     assert {r["source"] for r in src[1:-1]} >= {"gear_efficiency", "motor_torque_scale", "battery_voltage_v"}
     md = (quick_runs / "figures" / "surrogate_sources.md").read_text()
     assert "| gear_efficiency | 0.75 |" in md and "19 cm" in md
+    gear = next(r for r in src if r["source"] == "gear_efficiency")  # and the level without it lands further
+    assert gear["without_landing_x_cm"] > src[-1]["landing_x_cm"] + 3.0 and "all sources but this one" in md
     detail = (quick_runs / "figures" / "table2_detail.md").read_text()
     assert "position only (x, z)" in detail and "first trial on the box" in detail
 
