@@ -428,3 +428,14 @@ def test_clean_runs_removes_only_other_code_versions(tmp_path, capsys):
     assert not (tmp_path / "07_y/code-111111111111").exists()
     assert cli.main(["clean-runs", "--root", str(tmp_path / "missing")]) == 1
     assert "missing: no such folder" in capsys.readouterr().err
+
+
+def test_learn_takes_the_controllers_swing_lead_and_records_it(tmp_path, capsys):
+    run = tmp_path / "run"
+    args = ["learn", "--reference", str(ROOT / "data" / "references" / "fwd40.npz"), "--target-x", "0.4",
+            "--max-trials", "1", "--all-trials", "--out", str(run)]
+    assert cli.main(args + ["--swing-lead", "0.04"]) == 0
+    assert json.loads((run / "config.json").read_text())["controller"]["swing_lead"] == 0.04
+    capsys.readouterr()
+    with pytest.raises(SystemExit, match="swing-lead 0.3.*swing_lead must be in"):
+        cli.main(args[:-1] + [str(tmp_path / "other"), "--swing-lead", "0.3"])

@@ -239,6 +239,11 @@ def _learn_gains(args: argparse.Namespace):
     from .. import baselines, control
 
     gains = control.ControllerConfig(kp=args.kp, kd=args.kd, kp_stance=args.kp_stance, kd_stance=args.kd_stance)
+    if args.swing_lead is not None:
+        try:
+            gains = dataclasses.replace(gains, swing_lead=args.swing_lead)
+        except ValueError as exc:
+            raise SystemExit(f"jumpilc learn: --swing-lead {args.swing_lead}: {exc}") from None
     pd = baselines.PDILCConfig()
     pd = dataclasses.replace(pd, lp=pd.lp if args.pd_lp is None else args.pd_lp,
                              ld=pd.ld if args.pd_ld is None else args.pd_ld)
