@@ -23,6 +23,12 @@ neither the tuning set nor the tables, 10 trials, 40 s):
   trial k's motor clipped (``bench/patches/issue15_saturation_freeze.diff``, on fd6ca4f; the freeze
   pushes the force into the all-leg stance and trial 7 crashes) do not make it faster.
 
+* the battery band at the joint speeds the update itself predicts (rows sgn (T du + sigma/rho dqd) <= band -
+  sgn ff_k, dqd from the predicted body velocity change through the stance leg's Jacobian with the foot
+  held, added to the band rows where the band binds; ``bench/patches/issue15_predicted_speed_band.diff``
+  on 5e3136e, ``JUMPILC_SPEED_BAND=1``) is worse: the QP then asks for less height (predicted dz -5.7 to
+  +1.3 cm) and the run stalls at e_z -8 to -11 cm.
+
 The QP's band is linearised at trial k's joint speeds, and the SRB model has no stroke or power limit:
 more height at the same contact schedule needs a longer or lower push, not more force at the end.
 
