@@ -588,6 +588,43 @@ def plot_rear_motor_over_trials(logs: dict, path_png: str | Path, title: str,
         return save_figure(fig, path_png, pdf=pdf)
 
 
+def plot_torque_speed(logs: dict, path_png: str | Path, title: str, motors=((8, "rear calf"), (7, "rear thigh")),
+                      params: robot.RobotParams | None = None, pdf: bool = True) -> Path:
+    """Each trial's stance path in the motor's torque-speed plane (applied torque, solid; commanded, dotted) against
+    the motor model's envelope: the torque limit and the battery band (+-V - sigma qd) / rho (``robot.RobotParams``).
+
+    Where a late-stance path runs along the band, more commanded torque (the dotted lines above it) cannot
+    reach the joint: the joint is faster, so weaker (``bench/power_limit.py``).
+    """
+    p = params or robot.RobotParams.default()
+    with style():
+        fig, axes = figure(1, len(motors), size=(5.0 * len(motors), 4.4))
+        shades = STYLE.trial_shades(len(logs))
+        for ax, (m, name) in zip(axes[0], motors):
+            kind = m % 3
+            lim, rho, sig = p.torque_limit[kind], p.rho_kind[kind], p.sigma_kind[kind]
+            qd = np.linspace(-5.0, 1.05 * p.battery_voltage / sig, 200)
+            hi = np.minimum(lim, (p.battery_voltage - sig * qd) / rho)
+            lo = np.maximum(-lim, (-p.battery_voltage - sig * qd) / rho)
+            ax.fill_between(qd, hi, 1.3 * lim, color="0.85", lw=0)
+            ax.fill_between(qd, -1.3 * lim, lo, color="0.85", lw=0)
+            ax.plot(qd, hi, color=STYLE.limit, lw=1.0, label="torque limit and battery band")
+            ax.plot(qd, lo, color=STYLE.limit, lw=1.0)
+            for i, (lab, log) in enumerate(logs.items()):
+                stance = log.t <= (log.takeoff_t or log.t[-1])
+                ax.plot(log.qd[stance, m], log.tau_applied[stance, m], color=shades[i], lw=1.2, label=lab)
+                ax.plot(log.qd[stance, m], log.tau_cmd[stance, m], color=shades[i], lw=0.8, ls=":")
+            ax.set_ylim(-1.3 * lim, 1.3 * lim)
+            ax.set_xlim(qd[0], qd[-1])
+            ax.set_xlabel("joint speed (rad/s)")
+            ax.set_ylabel("torque (N m): applied solid, commanded dotted")
+            ax.set_title(name)
+        handles, names = axes[0, 0].get_legend_handles_labels()
+        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
 def plot_image(image: np.ndarray, path_png: str | Path, title: str, pdf: bool = True) -> Path:
     """An RGB image (H, W, 3, uint8) as a figure with a title (e.g. a strobe snapshot)."""
     with style():

@@ -99,3 +99,26 @@ def test_rear_forces_figure_draws_command_measurement_and_the_friction_cone(capt
     assert any(np.isclose(np.max(y), 200.0) for y in ys) and any(np.isclose(np.max(y), 160.0) for y in ys)
     cone = [line for line in ax_x.get_lines() if line.get_linestyle() == ":"]
     assert len(cone) == 2 and np.isclose(np.max(cone[0].get_ydata()), 0.6 * 200.0)
+
+
+def test_the_torque_speed_figure_draws_the_motor_envelope_and_each_trials_stance_path(captured):
+    """The envelope is the motor model's (torque limit, then (V - sigma qd) / rho); each trial adds its applied
+    (solid) and commanded (dotted) stance path, nothing after take-off."""
+    from jumpilc_core import robot
+
+    p = robot.RobotParams.default()
+    log = _log(1.0)
+    log.qd[:, 8] = np.linspace(0.0, 20.0, len(log.t))
+    log.tau_cmd[:, 8] = 30.0
+    log.tau_applied[:, 8] = np.minimum(30.0, (p.battery_voltage - p.sigma_kind[2] * log.qd[:, 8]) / p.rho_kind[2])
+    plots.plot_torque_speed({"trial 1": log}, "x.png", "t", motors=((8, "rear calf"),))
+    ax = captured[0].axes[0]
+    env = ax.get_lines()[0]
+    qd, hi = env.get_xdata(), env.get_ydata()
+    want = np.minimum(p.torque_limit[2], (p.battery_voltage - p.sigma_kind[2] * qd) / p.rho_kind[2])
+    np.testing.assert_allclose(hi, want)
+    solid = [ln for ln in ax.get_lines()[2:] if ln.get_linestyle() == "-"]
+    dotted = [ln for ln in ax.get_lines()[2:] if ln.get_linestyle() == ":"]
+    assert len(solid) == len(dotted) == 1
+    assert solid[0].get_xdata().max() <= log.qd[log.t <= 0.6, 8].max() + 1e-9  # the stance only
+    assert np.allclose(dotted[0].get_ydata(), 30.0)

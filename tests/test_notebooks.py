@@ -152,7 +152,8 @@ def test_story_figures_and_videos_are_made_and_listed(quick_runs):
     """The paper's Fig. 1 and 8-11 stand-ins and the MP4s (issue 18), in the manifest under their folder."""
     fig = quick_runs / "figures"
     outs = json.loads((fig / "manifest.json").read_text())["outputs"]
-    for name in ("05_story_box5020cm.png", "05_box5020cm_rear_forces.png", "06_story_fwd40_paper_surrogate.png",
+    for name in ("05_story_box5020cm.png", "05_box5020cm_rear_forces.png", "05_box5020cm_torque_speed.png",
+                 "06_story_fwd40_paper_surrogate.png",
                  "06_story_forward50cm_paper_surrogate.png", "06_snapshots_paper_surrogate.png"):
         assert (fig / name).is_file() and name in outs, name
     vids = sorted(p.relative_to(fig).as_posix() for p in (fig / "videos").glob("*.mp4"))
