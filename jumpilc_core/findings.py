@@ -87,8 +87,8 @@ def surrogate_claims(res: dict, paper: dict) -> list[str]:
                        + (f"reached at surrogate trial {h['reached_at']} ({h['reached_at'] - 1} more; paper: 9 more)."
                           if h.get("reached_at") else f"not reached in {len(h['errors'])} trials (paper: 9 more)."))
         for kind, label in (("from_scratch", "from scratch"), ("from_skill", "from the surrogate-learned 40 cm jump")):
-            got = [(t, (r.get(kind) or {}).get("reached_at"), (r.get(kind) or {}).get("bad_landings"),
-                    len((r.get(kind) or {}).get("bad_landing_angle_trials") or ())) for t, r in rows.items() if r.get(kind)]
+            got = [(t, run.get("reached_at"), run.get("bad_landings"), len(run.get("bad_landing_angle_trials") or ()))
+                   for t, run in ((t, r.get(kind)) for t, r in rows.items()) if run]
             if got:
                 out.append(f"{lvl.capitalize()} surrogate (simulation), {label}: " + ", ".join(
                     f"{t} {'at trial ' + str(k) if k else 'not reached'}"
@@ -148,10 +148,7 @@ def tuning_claims(res: dict, saved: str | Path | None = None) -> list[str]:
 
     t = (res.get("00_tuning") or {}).get("tuning")
     if t and not t.get("quick"):
-        ch = t["ilc"]["chosen"]  # the controller's values are swept with the learner's (tuning.CONTROLLER_CANDIDATES)
-        chosen = {"controller": {k: v for k, v in ch.items() if k in tuning.CONTROLLER_CANDIDATES},
-                  "ilc": {k: v for k, v in ch.items() if k not in tuning.CONTROLLER_CANDIDATES},
-                  "pd_ilc": t["pd_ilc"]["chosen"], "mpc": t["mpc"]["chosen"]}
+        chosen = tuning.chosen_values(t)
     elif saved is not None and Path(saved).exists():
         chosen = files.read_json(saved)["chosen"]
     else:

@@ -533,10 +533,7 @@ def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=N
         for ax, lab in zip(axes[0], ("x (cm)", "z (cm)", "pitch (deg)")):
             ax.set_xlabel("time (s)")
             ax.set_ylabel(lab)
-        handles, names = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
-        fig.suptitle(title)
-        return save_figure(fig, path_png, pdf=pdf)
+        return _legend_title_save(fig, axes[0, 0], title, path_png, pdf)
 
 
 def plot_grf(log: TrialLog, path_png: str | Path, title: str, mu: float = 0.6, pdf: bool = True) -> Path:
@@ -582,10 +579,7 @@ def plot_rear_motor_over_trials(logs: dict, path_png: str | Path, title: str,
             axes[0, c].set_ylabel("torque (N m)")
             axes[1, c].set_ylabel("voltage (V)")
             axes[1, c].set_xlabel("time (s)")
-        handles, names = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
-        fig.suptitle(title)
-        return save_figure(fig, path_png, pdf=pdf)
+        return _legend_title_save(fig, axes[0, 0], title, path_png, pdf)
 
 
 def plot_torque_speed(logs: dict, path_png: str | Path, title: str, motors=((8, "rear calf"), (7, "rear thigh")),
@@ -619,10 +613,15 @@ def plot_torque_speed(logs: dict, path_png: str | Path, title: str, motors=((8, 
             ax.set_xlabel("joint speed (rad/s)")
             ax.set_ylabel("torque (N m): applied solid, commanded dotted")
             ax.set_title(name)
-        handles, names = axes[0, 0].get_legend_handles_labels()
-        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
-        fig.suptitle(title)
-        return save_figure(fig, path_png, pdf=pdf)
+        return _legend_title_save(fig, axes[0, 0], title, path_png, pdf)
+
+
+def _legend_title_save(fig, ax, title: str, path_png: str | Path, pdf: bool) -> Path:
+    """The figure's legend (``ax``'s entries, below the panels), its title, and the saved PNG (and PDF)."""
+    handles, names = ax.get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
+    fig.suptitle(title)
+    return save_figure(fig, path_png, pdf=pdf)
 
 
 def plot_image(image: np.ndarray, path_png: str | Path, title: str, pdf: bool = True) -> Path:

@@ -91,12 +91,23 @@ UNREACHED_PENALTY = 5
 BAD_TRIAL_PENALTY = 3
 
 
+def split_controller(values: dict) -> tuple[dict, dict]:
+    """``values`` (field -> value) as (the controller's fields, the learner's fields)."""
+    return ({k: v for k, v in values.items() if k in CONTROLLER_CANDIDATES},
+            {k: v for k, v in values.items() if k not in CONTROLLER_CANDIDATES})
+
+
 def configs(changes: dict, base: ilc.ILCConfig | None = None) -> tuple[ilc.ILCConfig, control.ControllerConfig]:
     """The learner's and the controller's settings of a candidate (its changes on ``base`` and the code's controller)."""
-    ctrl = {k: v for k, v in changes.items() if k in CONTROLLER_CANDIDATES}
-    rest = {k: v for k, v in changes.items() if k not in CONTROLLER_CANDIDATES}
+    ctrl, rest = split_controller(changes)
     return (dataclasses.replace(base or ilc.ILCConfig(), **rest),
             dataclasses.replace(control.ControllerConfig(), **ctrl))
+
+
+def chosen_values(result: dict) -> dict:
+    """A study's chosen values by group: "controller", "ilc", "pd_ilc", "mpc" (``figures/tuning.json``'s "chosen")."""
+    ctrl, ilc_values = split_controller(result["ilc"]["chosen"])  # the controller's are swept with the learner's
+    return {"controller": ctrl, "ilc": ilc_values, "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]}
 
 
 def _slug(changes: dict) -> str:
@@ -370,10 +381,7 @@ def markdown(result: dict) -> str:
 def summary(result: dict) -> dict:
     """``figures/tuning.json``: the chosen values, the code's values when the study ran, every candidate's cost."""
     ilc_res = result["ilc"]
-    ch = ilc_res["chosen"]
-    return {"chosen": {"controller": {k: v for k, v in ch.items() if k in CONTROLLER_CANDIDATES},
-                       "ilc": {k: v for k, v in ch.items() if k not in CONTROLLER_CANDIDATES},
-                       "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]},
+    return {"chosen": chosen_values(result),
             "defaults_in_code": result["defaults_in_code"], "tasks": [t["name"] for t in result["tasks"]],
             "costs": {field: {f"{row['changes'][field]:g}": row["cost"] for row in ilc_res[field]}
                       for field in ilc_res if field != "chosen"}}
