@@ -5,8 +5,8 @@ Design:
 * A :class:`Grid` (from YAML or a dict) spans targets and conditions: forward distance ``x_cm``,
   box height ``z_cm`` (0 = flat ground), ``ground`` (hard, soft or [K, D] in N/m and N*s/m, unknown
   to the learner) and ``payload_kg`` (unknown); every combination is a :class:`Cell`.
-* Each cell is one learning run from the same skill (Stage III only, the skill's joint reference,
-  no new trajectory optimisation), capped at ``max_trials``, in its own run folder
+* Each cell is one learning run from the same skill (Stage III only; what the skill transfers is
+  ``ILCConfig.transfer``'s, :mod:`jumpilc_core.ilc.transfer`), capped at ``max_trials``, in its own run folder
   ``<out>/cells/<cell id>``. :func:`run_cell` is a pure function of its arguments: it resumes a
   folder (a finished cell is read back, not rerun), so a rerun of the sweep skips what is done.
 * :func:`sweep` maps the cells over :func:`jumpilc_core.experiments.run_tasks` (Dask: a local

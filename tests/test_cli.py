@@ -439,3 +439,23 @@ def test_learn_takes_the_controllers_swing_lead_and_records_it(tmp_path, capsys)
     capsys.readouterr()
     with pytest.raises(SystemExit, match="swing-lead 0.3.*swing_lead must be in"):
         cli.main(args[:-1] + [str(tmp_path / "other"), "--swing-lead", "0.3"])
+
+
+def test_learn_and_hw_init_take_what_a_skill_transfers_and_record_it(tmp_path, capsys, skill_fwd40):
+    """``--transfer``: the skill's correction on the target's TO reference, or the skill itself (the paper's)."""
+    for kind in ("correction", "skill"):
+        run = tmp_path / f"learn_{kind}"
+        assert cli.main(["learn", "--skill", str(skill_fwd40), "--target-x", "0.5", "--max-trials", "1",
+                         "--all-trials", "--out", str(run), "--transfer", kind]) == 0
+        config = json.loads((run / "config.json").read_text())
+        assert config["ilc"]["transfer"] == kind and config["transfer"]["transfer"] == kind
+        assert (run / "transfer.npz").exists() == (kind == "correction")
+        hw = tmp_path / f"hw_{kind}"
+        assert cli.main(["hw", "init", "--skill", str(skill_fwd40), "--target-x", "0.5", "--out", str(hw),
+                         "--transfer", kind]) == 0
+        assert json.loads((hw / "config.json").read_text())["transfer"]["transfer"] == kind
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        cli.main(["learn", "--skill", str(skill_fwd40), "--target-x", "0.5", "--out", str(tmp_path / "x"),
+                  "--transfer", "both"])
+    assert "invalid choice: 'both'" in capsys.readouterr().err

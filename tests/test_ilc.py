@@ -343,11 +343,9 @@ def skill40(tmp_path_factory):
 
 @pytest.mark.parametrize("x, z, cap", [(0.6, 0.0, 14), (0.5, 0.2, 9)])
 def test_transfer_from_the_40cm_skill_reaches_the_target(skill40, tmp_path, x, z, cap):
-    """Forward 60 cm and box (50, 20) cm from the learned 40 cm jump (Stage III only, the skill's joint
-    reference, no new TO), no bad landing (3D plant), within ``cap`` trials. Box (50, 20) cm: the paper's
-    count (9). Forward 60 cm: with the values chosen on the tuning set (issue 13) it takes 12 here, more
-    than the paper's 7 (it took 6 with the earlier values, which had been chosen on tasks that included
-    table rows); the cap guards that measured count."""
+    """Forward 60 cm and box (50, 20) cm from the learned 40 cm jump (Stage III only; by default the skill's
+    correction on the target's TO reference, ilc.transfer), no bad landing (3D plant), within ``cap`` trials
+    (caps from before the transfer: the counts it guarded were 12 and the paper's 9)."""
     start = ilc.Start.from_skill(skill40)
     target = ilc.Target(x, z)
     out = ilc.learn(start, target, tmp_path / "run", ilc.plant_for(target), cfg=ilc.ILCConfig(stages="goal"),

@@ -95,7 +95,11 @@ def add_start_args(p: argparse.ArgumentParser, required: bool = True) -> None:
     src = p.add_mutually_exclusive_group(required=required)
     src.add_argument("--reference", type=Path, metavar="REF.npz", help="start from a trajectory-optimised reference")
     src.add_argument("--skill", type=Path, metavar="SKILL.npz",
-                     help="start from a learned skill (Stage III only, its joint reference reused)")
+                     help="start from a learned skill (Stage III only; what it transfers: --transfer)")
+    p.add_argument("--transfer", choices=("correction", "skill"), default=None,
+                   help="from a skill: 'correction', its learned correction on the target's own TO reference "
+                        "(solved once into build/references/ when data/references/ has none); 'skill', the skill's "
+                        "own command, the paper's (default: the tuning set's choice, ILCConfig.transfer)")
     add_other_robot_arg(p)
     add_robot_arg(p, builds=False)
 

@@ -72,6 +72,7 @@ def build_hw(p: argparse.ArgumentParser) -> None:
 
 def _run_hw_init(args: argparse.Namespace) -> int:
     """``jumpilc hw init``: create the run folder and trial 1's command files; one JSON line."""
+    import dataclasses
     import math
 
     from .. import hardware, ilc
@@ -79,7 +80,10 @@ def _run_hw_init(args: argparse.Namespace) -> int:
     start = (ilc.Start.from_reference(args.reference, args.allow_other_robot, args.robot) if args.reference
              else ilc.Start.from_skill(args.skill, args.robot))
     target = ilc.Target(args.target_x, args.target_z, math.radians(args.target_pitch))
-    hardware.init(args.out, start, target)
+    cfg = ilc.ILCConfig() if args.reference else ilc.ILCConfig(stages="goal")
+    if args.transfer is not None:
+        cfg = dataclasses.replace(cfg, transfer=args.transfer)
+    hardware.init(args.out, start, target, cfg)
     print_json({"run": str(args.out), "next_command": str(args.out / "commands" / "trial_001.csv"),
                 "target": target.to_dict()})
     return 0

@@ -225,6 +225,8 @@ def _learn_setup(args: argparse.Namespace):
     cfg = dataclasses.replace(cfg, solver=args.qp_solver)
     if args.paper_literal:
         cfg = cfg.paper_literal()
+    if args.transfer is not None:
+        cfg = dataclasses.replace(cfg, transfer=args.transfer)
     if args.qu is not None:
         cfg = dataclasses.replace(cfg, qu=args.qu)
     plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg,

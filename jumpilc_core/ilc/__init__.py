@@ -59,8 +59,12 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
   off after 20 trials). So, with the force update, the stance legs' reference moves by Delta q: the
   SRB-predicted body change Delta x_t put over the feet where trial k measured them, through the
   URDF leg's inverse kinematics (:func:`joint_reference_change`; the offset fades out over 60 ms
-  after each leg's scheduled lift-off). The skill's joint reference is still reused for transfer
-  (no new trajectory optimisation); the learner adapts it along with the forces.
+  after each leg's scheduled lift-off). From a skill, the learner adapts the transferred joint
+  reference along with the forces.
+* **What a skill transfers** (``transfer``, :mod:`.transfer`): the paper reuses the skill's own
+  command for every goal (``"skill"``); by the tuning set's choice, a run from a skill starts from
+  the skill's learned correction (its command minus its own TO reference) on the new target's TO
+  reference (``"correction"``, one TO solve of a few seconds per target).
 * **Leg workspace** (``reach_margin``, ``knee_margin``): the predicted stance motion keeps each
   stance foot within the leg's reach at the calf-joint limit (:func:`reach_constraints`) and each
   knee above the ground (:func:`knee_constraints`), both linearised at trial k. Without the first,
@@ -88,7 +92,7 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
   followed by the other one, once; a stalled solver's last iterate (at its iteration budget) is
   used only if it passes the full independent check.
 
-Every tuned value (Q^u, the stance trust weight, the two margins) is chosen on the one declared
+Every tuned value (the transfer, Q^u, the stance trust weight, the two margins) is chosen on the one declared
 tuning set (:mod:`jumpilc_core.tuning`, disjoint from every Table I and II task).
 
 Runs (:func:`learn`, :func:`run_trials`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
@@ -109,6 +113,7 @@ from .run import (METHODS, RunSetup, SimulatedTrials, TrialSource, first_command
 from .runfolder import command_path, load_command, load_reports, save_command, trial_path
 from .start import Start, Target, export_skill
 from .update import condensed_update, ilc_update, joint_reference_change, next_command
+from . import transfer
 from ..srb import knee_heights
 
 __all__ = ["STAGES", "ILCConfig", "ILCError", "Schedule", "Start", "Target", "export_skill", "body_errors",

@@ -37,7 +37,7 @@ class ILCConfig:
     stage1_trials: int = 5
     stage2_trials: int = 5
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 1e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
+    qu: float = 3e-6  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
@@ -49,7 +49,7 @@ class ILCConfig:
     stages: str = "three"  # 'three' (proposed), 'goal' (Stage III only: skills), 'whole' (ILC-MPC)
     follow_reference: bool = True  # joint reference follows the learned forces (see the module docstring)
     follow_blend_s: float = 0.06  # s after each leg's scheduled lift-off over which the offset fades out
-    reach_margin: float | None = 0.003  # m inside the leg's reach for the predicted stance motion (tuning set); None: off
+    reach_margin: float | None = 0.01  # m inside the leg's reach for the predicted stance motion (tuning set); None: off
     stance_trust: float = 0.05  # weight on the predicted stance-motion change (x, z, pitch) per instant (tuning set)
     knee_margin: float | None = 0.01  # m of knee clearance for the predicted stance (tuning set); None: off
     ballistic_after_touchdown: bool = True  # errors after an early touch-down from the flight model (learning_errors)
@@ -59,6 +59,8 @@ class ILCConfig:
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
     skill_prior: bool = True  # from a skill: command 1 is already an update, from the skill's own last trial (its
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
+    transfer: str = "correction"  # from a skill: "skill", its own command (the paper's); "correction", its learned
+                             # correction on the target's own TO reference (.transfer; issue 15; tuning set)
     # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
                                         # rear-only stance keep trial k's values (the SRB model is least right there,
@@ -81,6 +83,8 @@ class ILCConfig:
     def __post_init__(self):
         if self.rear_only_fixed not in (None, "flat", "always"):
             raise ValueError(f"ILCConfig.rear_only_fixed must be None, 'flat' or 'always', got {self.rear_only_fixed!r}")
+        if self.transfer not in ("skill", "correction"):
+            raise ValueError(f"ILCConfig.transfer must be 'skill' or 'correction', got {self.transfer!r}")
         if self.feedback_headroom not in (None, "all", "saturated"):
             raise ValueError(f"ILCConfig.feedback_headroom must be None, 'all' or 'saturated', got {self.feedback_headroom!r}")
 
@@ -105,7 +109,8 @@ class ILCConfig:
 
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
         flight model after an early touch-down, the moved target's velocity, the band relaxation,
-        both solver fallbacks, the update from a skill's own last trial before trial 1, and the
+        both solver fallbacks, the update from a skill's own last trial before trial 1, the transfer of a
+        skill's correction instead of the skill (the paper transfers the skill), and the
         additions off by default (the fixed rear-only stance, the measured contact, the feedback
         headroom, the safeguarded step, the history-corrected sensitivity and the goal gain). Where
         that QP is infeasible or unsolved, the run says so and stops.
@@ -113,7 +118,7 @@ class ILCConfig:
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
-                                   skill_prior=False, rear_only_fixed=None, measured_contact=False,
+                                   skill_prior=False, transfer="skill", rear_only_fixed=None, measured_contact=False,
                                    feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
 
     @property
@@ -142,7 +147,7 @@ class ILCConfig:
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
              "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved", "skill_prior",
-             "rear_only_fixed", "measured_contact", "feedback_headroom", "safeguard", "history_trials")
+             "transfer", "rear_only_fixed", "measured_contact", "feedback_headroom", "safeguard", "history_trials")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from .. import control, files, robot, srb, trial
 from .config import ILCConfig, ILCError, Schedule
-from . import sensitivity
+from . import sensitivity, transfer
 from .error_signal import body_errors, learning_errors
 from .safeguard import choose_step
 from .runfolder import command_path, load_command, load_reports, save_command, trial_path
@@ -345,11 +345,14 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
                        f"{start.robot_params.name!r}; build the plant with plant_for(..., params=start.robot_params)")
     controller_config = controller_config or control.ControllerConfig()
     out.mkdir(parents=True, exist_ok=True)
+    start, transferred = transfer.start_for(start, target, out, cfg.transfer)
     config = {"method": method, "target": target.to_dict(), "start": start.copy_into(out),
               "plant": plant_config.to_dict(), "ilc": cfg.to_dict(), "controller": controller_config.to_dict(),
               "duration_s": duration}
     if method == "pd-ilc":
         config["pd_ilc"] = pd_config.to_dict()
+    if transferred is not None:
+        config["transfer"] = transferred
     _check_config(out, config)
     sched = Schedule.of(start.command)
     if not command_path(out, 1).exists():  # absent or half-written (killed before the npz): same content

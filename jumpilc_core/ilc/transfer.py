@@ -1,0 +1,176 @@
+"""What a learned simple jump carries to a new target: the skill itself (the paper's), or its learned correction.
+
+Two transfers (``ILCConfig.transfer``), for a run that starts from a skill (:func:`start_for`):
+
+* ``"skill"`` (the paper's Sec. IV-E): the new target's first command is the skill's own: its
+  learned force profile u_s and joint reference q_s, one reference for every goal.
+* ``"correction"``: what the skill learned about the robot, on the new target's own TO reference.
+  The skill's correction is its learned command minus the TO reference it was learned from, the
+  force du = u_s - u_ref,s over the contact phases and the joint offset dq = q_s - q_ref,s (the
+  following joint reference's, :mod:`.update`). Command 1 is the target's TO reference plus that
+  correction: u_ref,T + du, q_ref,T + dq; the body reference is the target's TO body trajectory.
+  Stage III then learns from there as from any skill.
+
+Why (issue 15): a skill's joint reference and timing belong to its own jump. A box 30-40 cm higher
+than the skill's landing needs about 1 m/s more take-off speed and another pitch rate (the forward
+60 cm TO takes off at 1.5 m/s up and +0.9 rad/s, box (50, 40) cm's at 2.5 m/s and -3.5 rad/s). With
+the skill's joint reference, the rear calves reach their back-EMF band before the push ends, and
+Stage III's extra force arrives at a few per cent (``bench/power_limit.py``); the target's own TO
+reference plans that push within the motor model. The correction keeps what the robot taught the
+skill (its mis-modelling, e.g. on the hardware surrogate).
+
+The target's reference is ``data/references/<name>.npz`` (``<robot>/`` for robots other than the A1)
+where its content digest is current, else it is solved once into ``build/references/`` (a few s;
+:func:`target_reference`). The skill's own reference is the file its run recorded (digest checked).
+When the target's reference is the skill's own (e.g. the payload jump from the forward 60 cm jump),
+the transfer is the skill itself, with its last trial for the skill prior. The transferred start
+is written once into the run folder (``transfer.npz``, in the skill format, :func:`export_skill`'s);
+a rerun reuses it when its content digest is the same and refuses a different one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .. import files, to
+from .start import Start, Target
+
+TRANSFERS = ("skill", "correction")
+"""``ILCConfig.transfer`` values (module docstring)."""
+ROOT = Path(__file__).resolve().parents[2]
+REFERENCES = ROOT / "data" / "references"
+"""The references of the paper's and the tuning set's tasks (``make references``)."""
+SOLVED = ROOT / "build" / "references"
+"""Where a target's reference is solved when ``data/references`` has no current one."""
+PAPER_TRANSFER = {"transfer": "skill", "qu": 1e-8}
+"""The paper's transfer as Table II's second from-the-simple-jump column runs it: the skill itself, at the Q^u the
+tuning study chose for it (``jumpilc_core.tuning.paper_transfer_study``; the learner's other values as chosen)."""
+
+
+def paper_transfer(cfg):
+    """``cfg`` (an :class:`ILCConfig`) with the paper's transfer, at its own tuned Q^u (:data:`PAPER_TRANSFER`)."""
+    return dataclasses.replace(cfg, **PAPER_TRANSFER)
+
+
+def reference_dir(robot_name: str, root: Path = REFERENCES) -> Path:
+    """Where robot ``robot_name``'s references live: the A1's in ``root``, others' in ``root/<robot>``."""
+    return root if robot_name == "a1" else root / robot_name
+
+
+def target_reference(target: Target, params) -> Path:
+    """The TO reference file of ``target`` for the robot ``params``: a current one of ``data/references``, else
+    one solved (or reused) in ``build/references`` (module docstring). A TO that fails raises RuntimeError."""
+    task = to.JumpTask(x=target.x, z=target.z, pitch=target.pitch)
+    digest = to.reference_digest(task, to.TOConfig().for_robot(params), params)
+    known = reference_dir(params.name) / f"{task.name}.npz"
+    if known.exists() and target.pitch == 0.0:
+        try:
+            if to.Reference.load(known).meta.get("digest") == digest:
+                return known
+        except files.NPZ_ERRORS:
+            pass
+    name = task.name if target.pitch == 0.0 else f"{task.name}_pitch{target.pitch:.4f}"
+    out = reference_dir(params.name, SOLVED) / f"{name}.npz"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    to.reference(target.x, target.z, pitch=target.pitch, out=out, params=params)
+    return out
+
+
+def skill_reference(skill: Start) -> Start:
+    """The TO reference a skill's command was learned on: the reference its run recorded, through the skills it
+    was learned from (a surrogate skill learned from a simulation skill) or the target reference of the
+    transfer it started from. Each file's digest must be the one recorded."""
+    path, seen = Path(skill.source), []
+    while True:
+        meta = json.loads(str(files.read_npz(path)["meta_json"]))
+        src = meta["target_reference"] if meta.get("transfer") == "correction" else (meta.get("source") or {})
+        if src.get("kind", "reference") == "reference":
+            found = _recorded(src, path, skill, lambda p: Start.from_reference(p, robot_name=skill.robot_params.name))
+            return found
+        if str(path) in seen or len(seen) > 20:
+            raise ValueError(f"{skill.source}: its chain of skills does not end in a TO reference ({seen})")
+        seen.append(str(path))
+        path = Path(_recorded(src, path, skill, lambda p: Start.from_skill(p, robot_name=skill.robot_params.name)).source)
+
+
+def _recorded(src: dict, by: Path, skill: Start, load) -> Start:
+    """The start file ``src`` ({"path", "digest"}) that the file ``by`` records, loaded and digest-checked."""
+    path = Path(src["path"])
+    if not path.exists() and src.get("kind", "reference") == "reference":
+        path = reference_dir(skill.robot_params.name) / path.name
+    if not path.exists():
+        raise ValueError(f"{by}: learned from {src['path']}, which is missing; its correction has nothing to be "
+                         f"measured against (restore it, or use transfer='skill')")
+    found = load(path)
+    if found.digest != src.get("digest"):
+        raise ValueError(f"{by}: learned from the file with digest {src.get('digest')!r}, but {path} has digest "
+                         f"{found.digest!r}; relearn the skill (make skills) or restore that file")
+    return found
+
+
+def correction(skill: Start, source: Start) -> tuple[np.ndarray, np.ndarray]:
+    """The skill's learned correction: du (n_c, 4) over the contact phases and dq on the skill's grid (M, 4)."""
+    s, r = skill.command, source.command
+    if (s.t_dc, s.t_sc, s.t_fl) != (r.t_dc, r.t_sc, r.t_fl) or s.u_dt != r.u_dt:
+        raise ValueError(f"{skill.source}: its contact schedule differs from its reference's {source.source}")
+    n_c = int(round(s.t_contact / s.u_dt))
+    du = s.u[:n_c] - r.u[:n_c]
+    t = np.arange(int(round(s.t_ref[-1] / s.u_dt)) + 1) * s.u_dt
+    dq = np.stack([np.interp(t, s.t_ref, s.q_ref[:, j]) - np.interp(t, r.t_ref, r.q_ref[:, j]) for j in range(4)], 1)
+    return du, dq
+
+
+def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path) -> Path:
+    """Write ``out``: the target's reference ``target_ref`` plus the skill's correction, as a skill file."""
+    du, dq = correction(skill, source)
+    cmd = target_ref.command
+    if (cmd.t_dc, cmd.t_sc, cmd.t_fl) != (skill.command.t_dc, skill.command.t_sc, skill.command.t_fl):
+        raise ValueError(f"{target_ref.source}: its contact schedule differs from the skill's {skill.source}")
+    cmd = cmd.with_u(cmd.u[: len(du)] + du).with_joint_offset(dq)
+    cmd = cmd.with_u(cmd.u, source="transfer")
+    meta = {"name": Path(out).stem, "target": target_ref.source_target.to_dict(), "transfer": "correction",
+            "skill": {"path": str(skill.source), "digest": skill.digest},
+            "skill_reference": {"path": str(source.source), "digest": source.digest},
+            "target_reference": {"path": str(target_ref.source), "digest": target_ref.digest},
+            "robot": skill.robot_params.to_dict(), "code_version": files.code_version()}
+    h = hashlib.sha256(cmd.digest().encode())
+    h.update(files.to_json({k: v for k, v in meta.items() if k not in ("code_version", "name")}).encode())
+    meta["digest"] = h.hexdigest()[:16]
+    out = Path(out)
+    if out.exists():
+        old = json.loads(str(files.read_npz(out)["meta_json"])).get("digest")
+        if old == meta["digest"]:
+            return out
+        raise FileExistsError(f"{out} holds another transfer (digest {old!r}, this one {meta['digest']!r}); "
+                              f"it is never overwritten: use a new run folder")
+    arrays = {**cmd.to_arrays(), "body_ref": target_ref.body_ref, "meta_json": np.array(files.to_json(meta))}
+    files.atomic_write_npz(out, arrays, overwrite=False)
+    return out
+
+
+def start_for(start: Start, target: Target, run: str | Path, transfer: str) -> tuple[Start, dict | None]:
+    """The start a run from ``start`` towards ``target`` learns from, and what was transferred (module docstring;
+    None for a start that is a reference). A target whose TO fails learns from the skill itself, and says why."""
+    if transfer not in TRANSFERS:
+        raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {transfer!r}")
+    if start.kind != "skill":
+        return start, None
+    if transfer == "skill":
+        return start, {"transfer": "skill"}
+    source = skill_reference(start)
+    try:
+        path = target_reference(target, start.robot_params)
+    except RuntimeError as exc:
+        return start, {"transfer": "skill", "reason": f"the target's TO reference failed: {exc}"}
+    target_ref = Start.from_reference(path, robot_name=start.robot_params.name)
+    if target_ref.digest == source.digest:
+        return start, {"transfer": "skill", "reason": "the target's TO reference is the skill's own"}
+    Path(run).mkdir(parents=True, exist_ok=True)
+    out = transferred(start, source, target_ref, Path(run) / "transfer.npz")
+    return (Start.from_skill(out, robot_name=start.robot_params.name),
+            {"transfer": "correction", "skill": start.source, "target_reference": str(path)})

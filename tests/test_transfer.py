@@ -1,0 +1,115 @@
+"""What a skill transfers to a new target (issue 15): the skill itself, or its correction on the target's TO reference."""
+
+import dataclasses
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from jumpilc_core import experiments, files, ilc, to
+
+warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
+
+
+@pytest.fixture(scope="module")
+def skill40(tmp_path_factory):
+    """The forward 40 cm jump learned from its TO reference (simulation), exported as a skill."""
+    return experiments.simple_skill(tmp_path_factory.mktemp("skills"), "fwd40")
+
+
+def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(skill40, tmp_path):
+    skill = ilc.Start.from_skill(skill40)
+    source = ilc.transfer.skill_reference(skill)
+    assert source.digest == json.loads(str(files.read_npz(skill40)["meta_json"]))["source"]["digest"]
+    target = ilc.Target(0.5, 0.2)
+    start, info = ilc.transfer.start_for(skill, target, tmp_path / "run", "correction")
+    assert info["transfer"] == "correction" and start.kind == "skill" and start.prior_log is None
+    ref_t = ilc.Start.from_reference(experiments.REFERENCES / "box50x20.npz")
+    assert info["target_reference"] == str(experiments.REFERENCES / "box50x20.npz")
+    n_c = int(round(skill.command.t_contact / 1e-3))
+    # forces: the target's reference plus the skill's own change of its reference's forces, sample by sample
+    want_u = ref_t.command.u[:n_c] + (skill.command.u[:n_c] - source.command.u[:n_c])
+    assert np.allclose(start.command.u[:n_c], want_u)
+    assert not np.allclose(start.command.u[:n_c], skill.command.u[:n_c])
+    # joints: the skill's offset from its reference, on the target's reference (independent interpolation)
+    t = start.command.t_ref[: n_c]
+    for j in range(4):
+        offset = np.interp(t, skill.command.t_ref, skill.command.q_ref[:, j]) - np.interp(t, source.command.t_ref,
+                                                                                          source.command.q_ref[:, j])
+        assert np.allclose(start.command.q_ref[:n_c, j], np.interp(t, ref_t.command.t_ref, ref_t.command.q_ref[:, j])
+                           + offset, atol=1e-9)
+    assert np.array_equal(start.body_ref, ref_t.body_ref)
+    assert start.source_target == ilc.Target(0.5, 0.2)
+    # the run folder keeps it: a rerun reuses the file, another transfer into it is refused
+    again, _ = ilc.transfer.start_for(skill, target, tmp_path / "run", "correction")
+    assert again.digest == start.digest
+    with pytest.raises(FileExistsError, match="transfer.npz holds another transfer"):
+        ilc.transfer.start_for(skill, ilc.Target(0.6, 0.1), tmp_path / "run", "correction")
+
+
+def test_the_skills_own_reference_transfers_the_skill_and_the_paper_transfer_is_the_skill(skill40, tmp_path):
+    skill = ilc.Start.from_skill(skill40)
+    start, info = ilc.transfer.start_for(skill, ilc.Target(0.4), tmp_path / "own", "correction")
+    assert start is skill and "skill's own" in info["reason"]  # same reference: the skill, with its prior
+    start, info = ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "paper", "skill")
+    assert start is skill and info == {"transfer": "skill"}
+    ref = ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz")
+    assert ilc.transfer.start_for(ref, ilc.Target(0.6), tmp_path / "ref", "correction") == (ref, None)
+    with pytest.raises(ValueError, match="transfer must be one of"):
+        ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "bad", "both")
+    with pytest.raises(ValueError, match="ILCConfig.transfer must be"):
+        ilc.ILCConfig(transfer="both")
+    assert ilc.ILCConfig().paper_literal().transfer == "skill"
+
+
+def test_a_skill_whose_reference_changed_is_refused_naming_both_digests(skill40, tmp_path):
+    z = dict(files.read_npz(skill40))
+    meta = json.loads(str(z["meta_json"]))
+    meta["source"] = {**meta["source"], "digest": "0000000000000000"}
+    z["meta_json"] = np.array(files.to_json(meta))
+    files.atomic_write_npz(tmp_path / "stale.npz", z)
+    skill = dataclasses.replace(ilc.Start.from_skill(skill40), source=str(tmp_path / "stale.npz"))
+    with pytest.raises(ValueError, match="digest '0000000000000000'.*relearn the skill"):
+        ilc.transfer.start_for(skill, ilc.Target(0.5), tmp_path / "run", "correction")
+
+
+def test_a_target_the_to_cannot_solve_learns_from_the_skill_and_says_why(skill40, tmp_path, monkeypatch):
+    def fail(*args, **kwargs):
+        raise RuntimeError("trajectory optimisation of box90x60 failed: Infeasible_Problem_Detected")
+
+    monkeypatch.setattr(to, "reference", fail)
+    skill = ilc.Start.from_skill(skill40)
+    start, info = ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run", "correction")
+    assert start is skill and info["transfer"] == "skill" and "Infeasible_Problem_Detected" in info["reason"]
+
+
+def test_a_run_records_its_transfer_and_trial_1_runs_the_transferred_command(skill40, tmp_path):
+    target = ilc.Target(0.5)
+    cfg = ilc.ILCConfig(stages="goal", transfer="correction")
+    ilc.learn(ilc.Start.from_skill(skill40), target, tmp_path / "run", ilc.plant_for(target), cfg, max_trials=1)
+    config = json.loads((tmp_path / "run" / "config.json").read_text())
+    assert config["transfer"]["transfer"] == "correction" and config["ilc"]["transfer"] == "correction"
+    start = ilc.Start.from_run(tmp_path / "run")
+    transferred = ilc.Start.from_skill(tmp_path / "run" / "transfer.npz")
+    assert start.digest == transferred.digest
+    cmd1 = ilc.load_command(tmp_path / "run", 1)
+    assert np.allclose(cmd1.u, transferred.command.u[: cmd1.u.shape[0]])
+    # resuming with the same skill start learns on from the same transfer
+    s = ilc.learn(ilc.Start.from_skill(skill40), target, tmp_path / "run", ilc.plant_for(target), cfg, max_trials=2)
+    assert len(s["trials"]) >= 1
+
+
+def test_a_skill_learned_from_a_skill_or_a_transfer_is_measured_against_the_reference_underneath(skill40, tmp_path):
+    """A skill learned from a skill (e.g. the surrogate's, from the simulation's) or from a transfer has the TO
+    reference underneath the chain as its own."""
+    cfg = ilc.ILCConfig(stages="goal")
+    ilc.learn(ilc.Start.from_skill(skill40), ilc.Target(0.4), tmp_path / "again", ilc.plant_for(ilc.Target(0.4)),
+              cfg, max_trials=1)
+    again = ilc.Start.from_skill(ilc.export_skill(tmp_path / "again", tmp_path / "again.npz"))
+    assert ilc.transfer.skill_reference(again).digest == ilc.transfer.skill_reference(
+        ilc.Start.from_skill(skill40)).digest
+    ilc.learn(ilc.Start.from_skill(skill40), ilc.Target(0.5), tmp_path / "t50", ilc.plant_for(ilc.Target(0.5)),
+              cfg, max_trials=1)
+    t50 = ilc.Start.from_skill(ilc.export_skill(tmp_path / "t50", tmp_path / "t50.npz"))
+    assert ilc.transfer.skill_reference(t50).source == str(experiments.REFERENCES / "fwd50.npz")
