@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from . import files, report
+from .ilc.config import ILCConfig
 
 NOT_RUN = report.NOT_RUN
 
@@ -31,7 +32,13 @@ def table2_claims(res: dict, paper: dict) -> list[str]:
     pp = {p["task"]: p for p in paper["table2"]}
     out = []
     for kind, label, pkey in (("from_scratch", "from scratch", "from_scratch"),
-                              ("from_skill", "from the learned simple jump", "from_skill")):
+                              ("from_skill", "from the learned simple jump ("
+                               + ("its correction on the task's TO reference" if ILCConfig().transfer == "correction"
+                                  else "its own command") + ")", "from_skill"),
+                              ("from_skill_paper", "from the learned simple jump, the paper's transfer (the skill's own "
+                               "command)", "from_skill")):
+        if not any(r.get(kind) for r in t2.values()):
+            continue
         done = [(t, r[kind]["reached_at"]) for t, r in t2.items() if r.get(kind) and r[kind].get("reached_at")]
         missed = [t for t, r in t2.items() if r.get(kind) and not r[kind].get("reached_at")]
         line = (f"Table II {label} (simulation): {len(done)} of {len(t2)} tasks reached within "
@@ -154,7 +161,9 @@ def tuning_claims(res: dict, saved: str | Path | None = None) -> list[str]:
     else:
         return []
     c, pd, mpc = {**chosen.get("controller", {}), **chosen["ilc"]}, chosen["pd_ilc"], chosen["mpc"]
-    return ["Chosen on the tuning set (`figures/tuning.md`): " + ", ".join(f"{k} = {v:g}" for k, v in c.items())
+    return ["Chosen on the tuning set (`figures/tuning.md`): " + ", ".join(f"{k} = {tuning.text(v)}" for k, v in c.items())
+            + "".join(f"; the paper's transfer (Table II's second from-the-simple-jump column) at Q^u = {v['qu']:g}"
+                      for v in [chosen.get("paper_transfer")] if v)
             + f"; PD-type ILC L_p = {pd['lp']:g}, L_d = {pd['ld']:g}; "
             f"SRB-MPC position weight {mpc['position_weight']:g}, R = {mpc['r']:g}."]
 

@@ -89,6 +89,8 @@ def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True)
     the trial at which the target was reached ("—" not within the cap), red where a run had bad
     landings.
     """
+    from .tuning import text  # here: tuning imports the experiments, which import these plots
+
     fields = [k for k in study if k != "chosen" and study[k]]
     with style():
         fig, axes = figure(len(fields), 1, size=(11.0, 1.0 + 1.1 * sum(len(study[f]) for f in fields)))
@@ -105,7 +107,7 @@ def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True)
                     ax.text(j, i, "—" if r["reached_at"] is None else str(r["reached_at"]), ha="center",
                             va="center", color=STYLE.bad["color"] if bad else "white", fontsize=8)
             chosen = study["chosen"].get(field)
-            names = [f"{field} = {row['changes'][field]:g} (cost {row['cost']})" for row in rows]
+            names = [f"{field} = {text(row['changes'][field])} (cost {row['cost']})" for row in rows]
             ax.set_yticks(range(len(rows)), names)
             for lab, row in zip(ax.get_yticklabels(), rows):
                 lab.set_fontweight("bold" if row["changes"][field] == chosen else "normal")

@@ -3,7 +3,8 @@
 Tuned values, where they live, and the study that chooses each (all on :data:`TUNING_TASKS` only):
 
 * the robot controller's ``ControllerConfig.swing_lead`` (how early the flight's swing ends), then
-  ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
+  ``ILCConfig.transfer`` (what a run from a skill starts from: the skill, or its learned correction on
+  the target's TO reference, :mod:`jumpilc_core.ilc.transfer`), then ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
   other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
   proposed learner's cost; every method then runs on the chosen controller); the last sweep's winner
   is the chosen combination, so it has been run as it is;
@@ -75,11 +76,15 @@ SKILL = "fwd40"
 """The simple jump the skill tasks start from."""
 BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference")
 """The tuning tasks the baselines are tuned on (they learn from a TO reference)."""
+SKILL_TASKS = tuple(t for t in TUNING_TASKS if t.start == "skill")
+"""The tuning tasks that start from the learned 40 cm jump (the paper's transfer is tuned on them)."""
 
 QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
 CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1)}
 """Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
+TRANSFER_CANDIDATES = {"transfer": ("skill", "correction")}
+"""What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`), swept next."""
 ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
                   "knee_margin": (0.002, 0.005, 0.01)}
 """The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""
@@ -107,14 +112,20 @@ def configs(changes: dict, base: ilc.ILCConfig | None = None) -> tuple[ilc.ILCCo
 def chosen_values(result: dict) -> dict:
     """A study's chosen values by group: "controller", "ilc", "pd_ilc", "mpc" (``figures/tuning.json``'s "chosen")."""
     ctrl, ilc_values = split_controller(result["ilc"]["chosen"])  # the controller's are swept with the learner's
-    return {"controller": ctrl, "ilc": ilc_values, "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]}
+    return {"controller": ctrl, "ilc": ilc_values, "paper_transfer": result["paper_transfer"]["chosen"],
+            "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]}
+
+
+def text(v) -> str:
+    """A tuned value as text: a number in ``%g``, a word as it is."""
+    return v if isinstance(v, str) else f"{v:g}"
 
 
 def _slug(changes: dict) -> str:
     """Folder of a candidate: every tuned value it runs with (equal configurations share a folder)."""
     c, cc = configs(changes)
-    return "_".join([f"{k}{getattr(cc, k):g}" for k in CONTROLLER_CANDIDATES]
-                    + [f"{k}{getattr(c, k):g}" for k in ("qu", *ILC_CANDIDATES)])
+    return "_".join([f"{k}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES]
+                    + [f"{k}{text(getattr(c, k))}" for k in (*TRANSFER_CANDIDATES, "qu", *ILC_CANDIDATES)])
 
 
 def _task_slug(t: TuningTask) -> str:
@@ -194,19 +205,29 @@ def choose(rows: list[dict]) -> dict:
 
 def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_CANDIDATES, workers: int = 2,
               scheduler: str | None = None, skill_trials: int = SKILL_TRIALS,
-              controller=CONTROLLER_CANDIDATES) -> dict:
-    """The controller's values, then Q^u, then each other ILC value, each at the values chosen so far (the first
-    field at the code's); {field: rows, ..., "chosen": {...}}."""
+              controller=CONTROLLER_CANDIDATES, transfer=TRANSFER_CANDIDATES) -> dict:
+    """The controller's values, then the transfer, then Q^u, then each other ILC value, each at the values chosen
+    so far (the first field at the code's); {field: rows, ..., "chosen": {...}}."""
     out = Path(out)
     now_cfg, now_cc = ilc.ILCConfig(), control.ControllerConfig()
     now = lambda f: getattr(now_cc if f in CONTROLLER_CANDIDATES else now_cfg, f)  # noqa: E731
     result, chosen = {}, {}
-    for field, values in {**controller, "qu": qu, **others}.items():
+    for field, values in {**controller, **transfer, "qu": qu, **others}.items():
         cands = [{**chosen, field: v} for v in first_default(values, now(field))]
         result[field] = _candidates_run(out, cands, tasks, workers, scheduler, skill_trials)
         chosen[field] = choose(result[field])["changes"][field]
     result["chosen"] = chosen
     return result
+
+
+def paper_transfer_study(out: str | Path, chosen: dict, tasks=SKILL_TASKS, qu=QU_CANDIDATES, workers: int = 2,
+                         scheduler: str | None = None, skill_trials: int = SKILL_TRIALS) -> dict:
+    """Q^u for the paper's transfer (the skill itself; Table II's second from-the-simple-jump column) on the tuning
+    set's skill tasks, at the other values ``chosen`` by :func:`ilc_study`; {"qu": rows, "chosen": {"qu": ...}}."""
+    now = ilc.transfer.PAPER_TRANSFER["qu"]
+    cands = [{**chosen, "transfer": "skill", "qu": v} for v in first_default(qu, now)]
+    rows = _candidates_run(Path(out), cands, tasks, workers, scheduler, skill_trials)
+    return {"qu": rows, "chosen": {"qu": choose(rows)["changes"]["qu"]}}
 
 
 # ============================================================================================
@@ -284,8 +305,8 @@ def current_defaults() -> dict:
 
     c, pd, m, cc = ilc.ILCConfig(), baselines.PDILCConfig(), mpc.MPCConfig(), control.ControllerConfig()
     return {"controller": {k: getattr(cc, k) for k in CONTROLLER_CANDIDATES},
-            "ilc": {"qu": c.qu, "stance_trust": c.stance_trust, "reach_margin": c.reach_margin,
-                    "knee_margin": c.knee_margin},
+            "ilc": {k: getattr(c, k) for k in (*TRANSFER_CANDIDATES, "qu", *ILC_CANDIDATES)},
+            "paper_transfer": {"qu": ilc.transfer.PAPER_TRANSFER["qu"]},
             "pd_ilc": {"lp": pd.lp, "ld": pd.ld}, "mpc": {"position_weight": m.q[0], "r": m.r}}
 
 
@@ -294,11 +315,15 @@ def study(out: str | Path, workers: int = 2, scheduler: str | None = None, quick
     out = Path(out)
     if quick:
         tasks = (dataclasses.replace(TUNING_TASKS[0], max_trials=2), dataclasses.replace(TUNING_TASKS[5], max_trials=2))
-        res = {"ilc": ilc_study(out / "ilc", tasks, (), {}, workers, scheduler, skill_trials=2, controller={}),
+        res = {"ilc": ilc_study(out / "ilc", tasks, (), {}, workers, scheduler, skill_trials=2, controller={},
+                                transfer={}),
+               "paper_transfer": paper_transfer_study(out / "ilc", {}, tasks[:1], (), workers, scheduler, 2),
                "pd_ilc": pd_ilc_study(out / "pd_ilc", tasks[1:], (), workers, scheduler),
                "mpc": mpc_study(out / "mpc", tasks[1:], (), workers, scheduler)}
     else:
-        res = {"ilc": ilc_study(out / "ilc", workers=workers, scheduler=scheduler),
+        ilc_res = ilc_study(out / "ilc", workers=workers, scheduler=scheduler)
+        res = {"ilc": ilc_res,
+               "paper_transfer": paper_transfer_study(out / "ilc", ilc_res["chosen"], workers=workers, scheduler=scheduler),
                "pd_ilc": pd_ilc_study(out / "pd_ilc", workers=workers, scheduler=scheduler),
                "mpc": mpc_study(out / "mpc", workers=workers, scheduler=scheduler)}
     res["defaults_in_code"] = current_defaults()
@@ -325,7 +350,7 @@ def _ilc_table(field: str, rows: list[dict], chosen) -> list[str]:
     L = [f"| {field} | " + " | ".join(tasks) + " | cost |", "|" + "---|" * (len(tasks) + 2)]
     for row in rows:
         v = row["changes"][field]
-        name = f"**{v:g}** (chosen)" if v == chosen else f"{v:g}"
+        name = f"**{text(v)}** (chosen)" if v == chosen else text(v)
         L.append(f"| {name} | " + " | ".join(_cell(r) for r in row["runs"]) + f" | {row['cost']} |")
     return L
 
@@ -352,13 +377,17 @@ def markdown(result: dict) -> str:
          "## Tuning tasks", "", "| task | start | ground | trial cap |", "|---|---|---|---|"]
     L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
           f"{t['ground']} | {t['max_trials']} |" for t in result["tasks"]]
-    order = [*CONTROLLER_CANDIDATES, "qu", *ILC_CANDIDATES]  # the study's order (a saved result's keys are sorted)
+    order = [*CONTROLLER_CANDIDATES, *TRANSFER_CANDIDATES, "qu", *ILC_CANDIDATES]  # the study's order (a saved result's keys are sorted)
     for field in sorted((k for k in ilc_res if k != "chosen"), key=lambda k: order.index(k) if k in order else len(order)):
         fixed = {k: v for k, v in ilc_res[field][0]["changes"].items() if k != field}
-        notes = (["Q^u per 1 ms force sample"] if field == "qu" else []) + ([f"at {', '.join(f'{k} = {v:g}' for k, v in fixed.items())}"] if fixed else [])
+        notes = (["Q^u per 1 ms force sample"] if field == "qu" else []) + ([f"at {', '.join(f'{k} = {text(v)}' for k, v in fixed.items())}"] if fixed else [])
         what = "Controller" if field in CONTROLLER_CANDIDATES else "ILC"
         L += ["", f"## {what}: {field}" + (f" ({'; '.join(notes)})" if notes else ""),
               ""] + _ilc_table(field, ilc_res[field], chosen[field])
+    pt = result.get("paper_transfer")
+    if pt:
+        L += ["", "## The paper's transfer (the skill itself, Table II's second from-the-simple-jump column): qu "
+              "(at the other values chosen above)", ""] + _ilc_table("qu", pt["qu"], pt["chosen"]["qu"])
     pd_res, mpc_res = result["pd_ilc"], result["mpc"]
     L += ["", "## PD-type ILC: learning gains (mean joint-tracking error at the last trial, mrad; no bad landing)", "",
           "| L_p | L_d | mean ε | bad landings |", "|---|---|---|---|"]
@@ -368,13 +397,16 @@ def markdown(result: dict) -> str:
     L += [f"| {r['position_weight']:g} | {r['r']:g} | {r['score']:.2f} |" for r in mpc_res["rows"]]
     L += ["", "## Chosen and in the code", "", "| value | chosen | in the code |", "|---|---|---|"]
     chosen_all = {**{f"{'controller' if k in CONTROLLER_CANDIDATES else 'ILC'} {k}": v for k, v in chosen.items()},
+                  **{f"paper's transfer {k}": v for k, v in (pt or {}).get("chosen", {}).items()},
                   **{f"PD-type ILC {k}": v for k, v in pd_res["chosen"].items()},
                   **{f"SRB-MPC {k}": v for k, v in mpc_res["chosen"].items()}}
     code = result["defaults_in_code"]
     code_all = {**{f"controller {k}": v for k, v in code.get("controller", {}).items()},
-                **{f"ILC {k}": v for k, v in code["ilc"].items()}, **{f"PD-type ILC {k}": v for k, v in code["pd_ilc"].items()},
+                **{f"ILC {k}": v for k, v in code["ilc"].items()},
+                **{f"paper's transfer {k}": v for k, v in code.get("paper_transfer", {}).items()},
+                **{f"PD-type ILC {k}": v for k, v in code["pd_ilc"].items()},
                 **{f"SRB-MPC {k}": v for k, v in code["mpc"].items()}}
-    L += [f"| {k} | {v:g} | {code_all.get(k, '—'):g} |" for k, v in chosen_all.items()]
+    L += [f"| {k} | {text(v)} | {text(code_all[k]) if k in code_all else '—'} |" for k, v in chosen_all.items()]
     return "\n".join(L) + "\n"
 
 
@@ -383,5 +415,7 @@ def summary(result: dict) -> dict:
     ilc_res = result["ilc"]
     return {"chosen": chosen_values(result),
             "defaults_in_code": result["defaults_in_code"], "tasks": [t["name"] for t in result["tasks"]],
-            "costs": {field: {f"{row['changes'][field]:g}": row["cost"] for row in ilc_res[field]}
-                      for field in ilc_res if field != "chosen"}}
+            "costs": {field: {text(row["changes"][field]): row["cost"] for row in ilc_res[field]}
+                      for field in ilc_res if field != "chosen"},
+            "paper_transfer_costs": {text(row["changes"]["qu"]): row["cost"]
+                                     for row in (result.get("paper_transfer") or {}).get("qu", [])}}

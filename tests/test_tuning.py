@@ -41,7 +41,10 @@ def test_the_codes_tuned_values_are_the_ones_the_study_chose():
     assert path.exists(), "figures/tuning.json is missing: make figures (notebook 00_tuning, then jumpilc report)"
     chosen = json.loads(path.read_text())["chosen"]
     now = tuning.current_defaults()
-    assert set(chosen) == {"controller", "ilc", "pd_ilc", "mpc"}, "figures/tuning.json predates the controller's study"
-    for group in ("controller", "ilc", "pd_ilc", "mpc"):
+    groups = ("controller", "ilc", "paper_transfer", "pd_ilc", "mpc")
+    assert set(chosen) == set(groups), "figures/tuning.json predates the paper transfer's study"
+    assert chosen["ilc"]["transfer"] == now["ilc"]["transfer"]
+    for group in groups:
         for k, v in chosen[group].items():
-            assert now[group][k] == pytest.approx(v), f"{group}.{k}: code {now[group][k]}, study chose {v}"
+            want = v if isinstance(v, str) else pytest.approx(v)
+            assert now[group][k] == want, f"{group}.{k}: code {now[group][k]}, study chose {v}"
