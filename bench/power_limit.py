@@ -32,12 +32,27 @@ neither the tuning set nor the tables, 10 trials, 40 s):
 The QP's band is linearised at trial k's joint speeds, and the SRB model has no stroke or power limit:
 more height at the same contact schedule needs a longer or lower push, not more force at the end.
 
+2026-12-18, seventh session:
+
+* with the plant's battery band lifted (``--battery-v 99``, the plant only: the TO, the controller and the
+  learner keep 21.5 V) the same run (skill transfer, Q^u 1e-7, reach margin 3 mm: that session's values)
+  reaches box (45, 40) cm at trial 4 (e_z -3.0, -5.6, -2.7, -1.4 cm); a 1.5 x torque limit
+  (``--torque-scale 1.5``) does not help (e_z -2.4 cm after 12 trials). The creep is the back-EMF band;
+* so the tuning set chose another transfer (``ILCConfig.transfer = "correction"``,
+  ``jumpilc_core.ilc.transfer``): the skill's learned correction on the box's own TO reference, which plans
+  the push within the motor model. This script keeps the skill's own command (``--transfer skill``) to show
+  the creep; with ``--transfer correction`` on this task trial 1 runs into the box (e_x -108 cm), as the box's
+  TO reference itself does from scratch (trial 1 e_x -69 cm): a box front 21 cm ahead of the rear feet and
+  40 cm high is no jump the TO plans well.
+
     .venv/bin/python bench/power_limit.py [--skill fwd60] [--x 0.45] [--z 0.40] [--trials 10] [--out DIR]
+        [--transfer skill|correction] [--qu 1e-7] [--reach-margin 0.003] [--battery-v V] [--torque-scale S]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -56,13 +71,23 @@ def main() -> None:
     ap.add_argument("--z", type=float, default=0.40)
     ap.add_argument("--trials", type=int, default=10)
     ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--transfer", choices=("skill", "correction"), default="skill")
+    ap.add_argument("--qu", type=float, default=1e-7, help="Q^u (default: the sixth session's choice)")
+    ap.add_argument("--reach-margin", type=float, default=0.003, help="m (default: the sixth session's choice)")
+    ap.add_argument("--battery-v", type=float, default=None, help="the plant's battery voltage (V; plant only)")
+    ap.add_argument("--torque-scale", type=float, default=None, help="the plant's motor torque scale (plant only)")
     a = ap.parse_args()
-    out = a.out or Path("build/bench/power_limit") / f"code-{experiments.code_key()}" / f"{a.skill}_{a.x:g}_{a.z:g}"
+    tag = f"{a.skill}_{a.x:g}_{a.z:g}_{a.transfer}_qu{a.qu:g}_r{a.reach_margin:g}_v{a.battery_v}_s{a.torque_scale}"
+    out = a.out or Path("build/bench/power_limit") / f"code-{experiments.code_key()}" / tag
     target = ilc.Target(a.x, a.z)
-    s = ilc.learn(ilc.Start.from_skill(experiments.cached_skill(a.skill)), target, out, ilc.plant_for(target),
-                  ilc.ILCConfig(stages="goal"), max_trials=a.trials)
+    plant_cfg = ilc.plant_for(target)
+    plant_cfg = dataclasses.replace(plant_cfg, **{k: v for k, v in (("battery_voltage", a.battery_v),
+                                                                    ("motor_torque_scale", a.torque_scale)) if v})
+    cfg = ilc.ILCConfig(stages="goal", transfer=a.transfer, qu=a.qu, reach_margin=a.reach_margin)
+    s = ilc.learn(ilc.Start.from_skill(experiments.cached_skill(a.skill)), target, out, plant_cfg, cfg,
+                  max_trials=a.trials)
     reports = ilc.load_reports(out)
-    plant = sim.Plant(ilc.plant_for(target))
+    plant = sim.Plant(plant_cfg)
     p = robot.RobotParams.default()
     print(f"{a.skill} -> box ({100 * a.x:g}, {100 * a.z:g}) cm; calf band at 580 ms = (V - sigma qd) / rho, "
           f"V = {p.battery_voltage:g} V, sigma = {p.sigma_kind[2]:.3f}, rho = {p.rho_kind[2]:.3f}")

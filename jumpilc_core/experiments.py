@@ -442,15 +442,19 @@ def cached_skill(name: str, max_trials: int = 20, cache: str | Path = SKILLS,
 
 def task_run(out: str | Path, task: Task, kind: str, max_trials: int = 20, stop_when_reached: bool = True,
              skills: str | Path | None = None) -> dict:
-    """One simulated learning run of a task: ``kind`` "scratch" (its TO reference) or "skill" (Stage III).
+    """One simulated learning run of a task: ``kind`` "scratch" (its TO reference), "skill" (Stage III, what the
+    skill transfers as ``ILCConfig.transfer`` says) or "skill_paper" (Stage III, the paper's transfer at its own
+    Q^u, :data:`jumpilc_core.ilc.transfer.PAPER_TRANSFER`).
 
     The skill is ``skills/<task.skill>.npz`` (default: ``out/skill_<task.skill>.npz``).
     """
     out = Path(out)
     folder = out / f"{kind}_{_slug(task.name)}"
-    if kind == "skill":
+    if kind in ("skill", "skill_paper"):
         skill = Path(skills) / f"{task.skill}.npz" if skills else out / f"skill_{task.skill}.npz"
         start, cfg = ilc.Start.from_skill(skill), ilc.ILCConfig(stages="goal")
+        if kind == "skill_paper":
+            cfg = ilc.transfer.paper_transfer(cfg)
     else:
         start, cfg = ilc.Start.from_reference(REFERENCES / task.reference), ilc.ILCConfig()
     plant = ilc.plant_for(task.target, payload_kg=task.payload_kg)
@@ -480,7 +484,9 @@ def table2(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = TABL
     if skills is None:
         for name in sorted({t.skill for t in tasks}):
             simple_skill(out, name, max_trials)
-    kinds = ("scratch", "skill") if from_scratch else ("skill",)
+    kinds = ("scratch", "skill", "skill_paper") if from_scratch else ("skill", "skill_paper")
+    if ilc.ILCConfig().transfer == "skill":  # the learner's own transfer is the paper's
+        kinds = tuple(k for k in kinds if k != "skill_paper")
     jobs = [(out, t, kind, max_trials, skills) for t in tasks for kind in kinds]
     by = {(n, k): r for n, k, r in run_tasks(_table2_sim_job, jobs, workers, scheduler)}
     rows = []
@@ -490,7 +496,8 @@ def table2(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = TABL
                      "paper_from_scratch": t.paper_from_scratch,
                      "ours_from_scratch": None if sc is None else sc["reached_at"],
                      "paper_from_skill": t.paper_from_skill, "ours_from_skill": sk["reached_at"],
-                     "max_trials": max_trials, "from_scratch": sc, "from_skill": sk})
+                     "max_trials": max_trials, "from_scratch": sc, "from_skill": sk,
+                     "from_skill_paper": by.get((t.name, "skill_paper"))})
     files.atomic_write_json(out / "table2.json", rows, overwrite=True)
     return rows
 

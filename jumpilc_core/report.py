@@ -266,9 +266,13 @@ def _table2_sources(res: dict) -> tuple[dict, dict[str, dict]]:
 def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Table II as (header, rows): trials to the target from scratch / from the simple jump, paper vs ours."""
     sim, sur = _table2_sources(res)
+    paper_transfer = any((r or {}).get("from_skill_paper") for r in sim.values())
     header = ["task", "tag"]
     for start in ("from scratch", "from the simple jump"):
-        header += [f"{start}: paper", f"{start}: ours (sim)"] + [f"{start}: ours ({lvl} surrogate)" for lvl in sur]
+        header += [f"{start}: paper", f"{start}: ours (sim)"]
+        if start != "from scratch" and paper_transfer:
+            header.append(f"{start}: ours (sim), the paper's transfer")
+        header += [f"{start}: ours ({lvl} surrogate)" for lvl in sur]
     header.append("QP updates not a plain solve (from scratch, from the simple jump)")
     rows = []
     for p in paper["table2"]:
@@ -277,6 +281,8 @@ def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
         row = [p["task"], p["tag"]]
         for kind, paper_n in (("from_scratch", p["from_scratch"]), ("from_skill", p["from_skill"])):
             row += [paper_n, _count(s and s.get(kind), s and s.get("max_trials"))]
+            if kind == "from_skill" and paper_transfer:
+                row.append(_count(s and s.get("from_skill_paper"), s and s.get("max_trials")))
             row += [_count(h and h.get(kind), h and h.get("max_trials")) if exp else "—" for h in hs.values()]
         rows.append(row + [_qp_cell(s, hs, exp)])
     return header, rows
@@ -330,11 +336,13 @@ def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     rows = []
     for p in paper["table2"]:
         task = {"task": p["task"], "z": z_of.get(p["task"], 0.0)}
-        for kind, start in (("from_scratch", "from scratch"), ("from_skill", "from the simple jump")):
+        for kind, start in (("from_scratch", "from scratch"), ("from_skill", "from the simple jump"),
+                            ("from_skill_paper", "from the simple jump, the paper's transfer")):
             plants = [("simulation", sim.get(p["task"]))]
-            if p["tag"] == "Exp":
+            if p["tag"] == "Exp" and kind != "from_skill_paper":
                 plants += [(f"{lvl} surrogate (simulation)", by.get(p["task"])) for lvl, by in sur.items()]
-            rows += [_detail(task, (r or {}).get(kind), plant, start, tol_cm) for plant, r in plants if r is not None]
+            rows += [_detail(task, (r or {}).get(kind), plant, start, tol_cm) for plant, r in plants
+                     if r is not None and (kind != "from_skill_paper" or r.get(kind))]
     return header, rows
 
 
@@ -428,6 +436,7 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
             L.append(f"| {o['case']} | {red[0]:.0f} % / {red[1]:.0f} % lower (paper: about 62 % lower) | "
                      f"{ex:+.1f} (paper: 10-15 cm short) |")
     h2, rows2 = table2_rows(res, paper)
+    n_scratch = sum(h.startswith("from scratch") for h in h2)
     L += ["", "## Table II: trials to reach the target", "", _md(h2, rows2)]
     L += ["## Other reported results", "", "| paper | ours |", "|---|---|"]
     ours_other = _other_results(res)
@@ -647,14 +656,18 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
              "simulation (notebook 05); 'ours (mild / paper surrogate)': the hardware surrogate at the two gap levels of "
              "jumpilc_core.surrogate, through MoCap files, also simulation (notebook 06). "
-             "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm.")
+             "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm. From the simple jump, ours "
+             "starts from the simple jump's learned correction on the task's own TO reference (jumpilc_core.ilc.transfer, "
+             "chosen on the tuning set); 'the paper's transfer': the simple jump's own command, as the paper does, at "
+             "the Q^u the tuning set chose for it.")
     h2, rows2 = table2_rows(res, paper)
+    n_scratch = sum(h.startswith("from scratch") for h in h2)
     out += _write_table(fig_dir, "table2", h2, rows2,
                         "Trials to reach the target from scratch and from the learned simple jump: paper vs ours "
                         "(simulation and hardware surrogate, both simulated).", "tab:table2", note2,
                         colspec="ll" + "c" * (len(h2) - 3) + "l",
                         top_header=(r" & & \multicolumn{%d}{c}{from scratch} & \multicolumn{%d}{c}{from the simple jump} & "
-                                    % ((len(h2) - 3) // 2, (len(h2) - 3) // 2)))
+                                    % (n_scratch, len(h2) - 3 - n_scratch)))
     hd, rowsd = table2_detail_rows(res, paper)
     out.append(files.atomic_write_bytes(fig_dir / "table2_detail.md", (
         "Table II runs in detail (simulation; the surrogates are simulation too): the trial that reached the full "

@@ -212,3 +212,25 @@ def test_the_tables_give_the_papers_bad_landing_count_beside_ours():
     i = h1.index("landing angle above 70° (the paper's count)")
     paper_row = next(r for r in rows1 if r[2] == "paper" and r[1] == "ILC-MPC" and r[0] == "soft ground")
     assert paper_row[i] == 3 and paper_row[i - 1] == "—" and all(len(r) == len(h1) for r in rows1)
+
+
+def test_table_ii_gives_the_papers_transfer_beside_ours_when_it_ran():
+    """From the simple jump: ours (the skill's correction) and, when notebook 05 ran it, the paper's transfer (the
+    skill's own command) in its own column and detail rows; without it the table keeps its columns."""
+    from jumpilc_core import report
+
+    paper = report.paper_numbers()
+    run = lambda k: {"reached_at": k, "trials": k, "errors": [[0.0, 0.0, 0.0]] * k, "bad_landings": 0}  # noqa: E731
+    rows = [{"task": p["task"], "max_trials": 20, "from_scratch": run(7), "from_skill": run(2),
+             "from_skill_paper": run(5)} for p in paper["table2"]]
+    res = {"05_simple_to_hard": {"table2": rows}}
+    h, body = report.table2_rows(res, paper)
+    col = h.index("from the simple jump: ours (sim), the paper's transfer")
+    assert h[col - 1] == "from the simple jump: ours (sim)" and all(r[col] == "5" and r[col - 1] == "2" for r in body)
+    hd, detail = report.table2_detail_rows(res, paper)
+    starts = [r[1] for r in detail]
+    assert starts.count("from the simple jump, the paper's transfer") == len(paper["table2"])
+    for r in rows:
+        r.pop("from_skill_paper")
+    h_old, _ = report.table2_rows(res, paper)
+    assert "from the simple jump: ours (sim), the paper's transfer" not in h_old and len(h_old) == len(h) - 1
