@@ -443,8 +443,8 @@ def cached_skill(name: str, max_trials: int = 20, cache: str | Path = SKILLS,
 def task_run(out: str | Path, task: Task, kind: str, max_trials: int = 20, stop_when_reached: bool = True,
              skills: str | Path | None = None) -> dict:
     """One simulated learning run of a task: ``kind`` "scratch" (its TO reference), "skill" (Stage III, what the
-    skill transfers as ``ILCConfig.transfer`` says) or "skill_paper" (Stage III, the paper's transfer at its own
-    Q^u, :data:`jumpilc_core.ilc.transfer.PAPER_TRANSFER`).
+    skill transfers as ``ILCConfig.transfer`` says) or "skill_paper" (Stage III, the paper's transfer, at the Q^u
+    for a skill's own command, ``ILCConfig.skill_qu``).
 
     The skill is ``skills/<task.skill>.npz`` (default: ``out/skill_<task.skill>.npz``).
     """

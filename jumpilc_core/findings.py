@@ -162,8 +162,8 @@ def tuning_claims(res: dict, saved: str | Path | None = None) -> list[str]:
         return []
     c, pd, mpc = {**chosen.get("controller", {}), **chosen["ilc"]}, chosen["pd_ilc"], chosen["mpc"]
     return ["Chosen on the tuning set (`figures/tuning.md`): " + ", ".join(f"{k} = {tuning.text(v)}" for k, v in c.items())
-            + "".join(f"; the paper's transfer (Table II's second from-the-simple-jump column) at Q^u = {v['qu']:g}"
-                      for v in [chosen.get("paper_transfer")] if v)
+            + "".join(f"; from a skill's own command (the paper's transfer, and a correction that is the skill itself) "
+                      f"Q^u = {v['skill_qu']:g}" for v in [chosen.get("paper_transfer")] if v and "skill_qu" in v)
             + f"; PD-type ILC L_p = {pd['lp']:g}, L_d = {pd['ld']:g}; "
             f"SRB-MPC position weight {mpc['position_weight']:g}, R = {mpc['r']:g}."]
 

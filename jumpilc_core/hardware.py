@@ -74,7 +74,7 @@ def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConf
         raise FileExistsError(f"{run} already holds a hardware run")
     cfg = cfg or (ilc.ILCConfig() if start.kind == "reference" else ilc.ILCConfig(stages="goal"))
     run.mkdir(parents=True, exist_ok=True)
-    start, transferred = ilc.transfer.start_for(start, target, run, cfg.transfer)
+    start, cfg, transferred = ilc.transfer.start_for(start, target, run, cfg)
     config = {"method": "proposed", "target": target.to_dict(), "start": start.copy_into(run),
               "ilc": cfg.to_dict(), "controller": (controller_config or control.ControllerConfig()).to_dict(),
               "plant": "hardware", "code_version": files.code_version()}

@@ -112,20 +112,20 @@ def configs(changes: dict, base: ilc.ILCConfig | None = None) -> tuple[ilc.ILCCo
 def chosen_values(result: dict) -> dict:
     """A study's chosen values by group: "controller", "ilc", "pd_ilc", "mpc" (``figures/tuning.json``'s "chosen")."""
     ctrl, ilc_values = split_controller(result["ilc"]["chosen"])  # the controller's are swept with the learner's
-    return {"controller": ctrl, "ilc": ilc_values, "paper_transfer": result["paper_transfer"]["chosen"],
+    return {"controller": ctrl, "ilc": ilc_values, "paper_transfer": (result.get("paper_transfer") or {}).get("chosen", {}),
             "pd_ilc": result["pd_ilc"]["chosen"], "mpc": result["mpc"]["chosen"]}
 
 
 def text(v) -> str:
     """A tuned value as text: a number in ``%g``, a word as it is."""
-    return v if isinstance(v, str) else f"{v:g}"
+    return v if isinstance(v, str) else "none" if v is None else f"{v:g}"
 
 
 def _slug(changes: dict) -> str:
     """Folder of a candidate: every tuned value it runs with (equal configurations share a folder)."""
     c, cc = configs(changes)
     return "_".join([f"{k}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES]
-                    + [f"{k}{text(getattr(c, k))}" for k in (*TRANSFER_CANDIDATES, "qu", *ILC_CANDIDATES)])
+                    + [f"{k}{text(getattr(c, k))}" for k in (*TRANSFER_CANDIDATES, "qu", "skill_qu", *ILC_CANDIDATES)])
 
 
 def _task_slug(t: TuningTask) -> str:
@@ -222,12 +222,12 @@ def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_
 
 def paper_transfer_study(out: str | Path, chosen: dict, tasks=SKILL_TASKS, qu=QU_CANDIDATES, workers: int = 2,
                          scheduler: str | None = None, skill_trials: int = SKILL_TRIALS) -> dict:
-    """Q^u for the paper's transfer (the skill itself; Table II's second from-the-simple-jump column) on the tuning
-    set's skill tasks, at the other values ``chosen`` by :func:`ilc_study`; {"qu": rows, "chosen": {"qu": ...}}."""
-    now = ilc.transfer.PAPER_TRANSFER["qu"]
-    cands = [{**chosen, "transfer": "skill", "qu": v} for v in first_default(qu, now)]
+    """``ILCConfig.skill_qu``, the Q^u of a run that learns from a skill's own command (the paper's transfer; Table
+    II's second from-the-simple-jump column), on the tuning set's skill tasks with the paper's transfer, at the
+    other values ``chosen`` by :func:`ilc_study`; {"skill_qu": rows, "chosen": {"skill_qu": ...}}."""
+    cands = [{**chosen, "transfer": "skill", "skill_qu": v} for v in first_default(qu, ilc.ILCConfig().skill_qu)]
     rows = _candidates_run(Path(out), cands, tasks, workers, scheduler, skill_trials)
-    return {"qu": rows, "chosen": {"qu": choose(rows)["changes"]["qu"]}}
+    return {"skill_qu": rows, "chosen": {"skill_qu": choose(rows)["changes"]["skill_qu"]}}
 
 
 # ============================================================================================
@@ -306,7 +306,7 @@ def current_defaults() -> dict:
     c, pd, m, cc = ilc.ILCConfig(), baselines.PDILCConfig(), mpc.MPCConfig(), control.ControllerConfig()
     return {"controller": {k: getattr(cc, k) for k in CONTROLLER_CANDIDATES},
             "ilc": {k: getattr(c, k) for k in (*TRANSFER_CANDIDATES, "qu", *ILC_CANDIDATES)},
-            "paper_transfer": {"qu": ilc.transfer.PAPER_TRANSFER["qu"]},
+            "paper_transfer": {"skill_qu": c.skill_qu},
             "pd_ilc": {"lp": pd.lp, "ld": pd.ld}, "mpc": {"position_weight": m.q[0], "r": m.r}}
 
 
@@ -386,8 +386,9 @@ def markdown(result: dict) -> str:
               ""] + _ilc_table(field, ilc_res[field], chosen[field])
     pt = result.get("paper_transfer")
     if pt:
-        L += ["", "## The paper's transfer (the skill itself, Table II's second from-the-simple-jump column): qu "
-              "(at the other values chosen above)", ""] + _ilc_table("qu", pt["qu"], pt["chosen"]["qu"])
+        L += ["", "## From a skill's own command (the paper's transfer, Table II's second from-the-simple-jump column): "
+              "skill_qu (its Q^u, at the other values chosen above)", ""] + _ilc_table("skill_qu", pt["skill_qu"],
+                                                                                      pt["chosen"]["skill_qu"])
     pd_res, mpc_res = result["pd_ilc"], result["mpc"]
     L += ["", "## PD-type ILC: learning gains (mean joint-tracking error at the last trial, mrad; no bad landing)", "",
           "| L_p | L_d | mean ε | bad landings |", "|---|---|---|---|"]
@@ -417,5 +418,5 @@ def summary(result: dict) -> dict:
             "defaults_in_code": result["defaults_in_code"], "tasks": [t["name"] for t in result["tasks"]],
             "costs": {field: {text(row["changes"][field]): row["cost"] for row in ilc_res[field]}
                       for field in ilc_res if field != "chosen"},
-            "paper_transfer_costs": {text(row["changes"]["qu"]): row["cost"]
-                                     for row in (result.get("paper_transfer") or {}).get("qu", [])}}
+            "paper_transfer_costs": {text(row["changes"]["skill_qu"]): row["cost"]
+                                     for row in (result.get("paper_transfer") or {}).get("skill_qu", [])}}

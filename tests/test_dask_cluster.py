@@ -1,6 +1,6 @@
 """The sweep on a real Dask cluster: scheduler and workers as separate processes, one worker killed mid-sweep.
 
-The CLI (``jumpilc sweep --scheduler``) runs the tiny grid on a scheduler and two single-threaded
+The CLI (``jumpilc sweep --scheduler``) runs a 2 x 2 grid on a scheduler and two single-threaded
 workers started with the ``dask`` command line tool. Once both workers are mid-cell (a trial log
 written, no summary yet), one worker (its nanny and its worker process) is SIGKILLed: its cells
 are rescheduled on the surviving worker, which resumes the half-written run folder (the trials on
@@ -21,7 +21,9 @@ import pytest
 from jumpilc_core import experiments, sweep
 
 DASK = Path(sys.executable).with_name("dask")
-TINY = experiments.ROOT / "data" / "grids" / "tiny.yaml"
+GRID = {"x_cm": [30, 35], "z_cm": [20, 25], "ground": ["hard"], "max_trials": 3}
+"""Short, high boxes the learned 40 cm jump does not reach: every cell runs its 3 trials, so both workers are
+mid-cell at once (the tiny grid's cells are reached in one or two trials)."""
 TIMEOUT_S = 120
 """Generous bound on every wait (cluster start, the sweep); the test takes a few seconds."""
 
@@ -113,17 +115,19 @@ def test_sweep_on_a_cluster_survives_a_killed_worker_and_equals_one_process(tmp_
     address, workers = cluster
     skill = experiments.simple_skill(tmp_path, "fwd40", 2)  # while the cluster starts
     out, log = tmp_path / "cluster", tmp_path / "sweep.log"
+    grid = tmp_path / "grid.yaml"
+    grid.write_text(json.dumps(GRID))  # JSON is YAML
     with Client(address, timeout=TIMEOUT_S) as client:
         victim = _wait_for_workers(client, workers, tmp_path)["w0"]
         with open(log, "wb") as err:
             proc = subprocess.Popen([sys.executable, "-m", "jumpilc_core", "sweep", "--skill", str(skill), "--grid",
-                                     str(TINY), "--out", str(out), "--scheduler", address],
+                                     str(grid), "--out", str(out), "--scheduler", address],
                                     stdout=subprocess.PIPE, stderr=err, cwd=experiments.ROOT)
         try:
             half_done = _mid_cell_trials(out, proc)
             in_flight = client.processing(victim)[victim]
             _kill(workers[0])
-            rows = sweep.sweep(skill, TINY, tmp_path / "one", workers=1)  # the reference, meanwhile
+            rows = sweep.sweep(skill, grid, tmp_path / "one", workers=1)  # the reference, meanwhile
             stdout, _ = proc.communicate(timeout=TIMEOUT_S)
         finally:
             if proc.poll() is None:

@@ -10,6 +10,7 @@ import pytest
 from jumpilc_core import experiments, files, ilc, to
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
+CORRECTION = ilc.ILCConfig(stages="goal", transfer="correction")
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +24,7 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
     source = ilc.transfer.skill_reference(skill)
     assert source.digest == json.loads(str(files.read_npz(skill40)["meta_json"]))["source"]["digest"]
     target = ilc.Target(0.5, 0.2)
-    start, info = ilc.transfer.start_for(skill, target, tmp_path / "run", "correction")
+    start, _, info = ilc.transfer.start_for(skill, target, tmp_path / "run", CORRECTION)
     assert info["transfer"] == "correction" and start.kind == "skill" and start.prior_log is None
     ref_t = ilc.Start.from_reference(experiments.REFERENCES / "box50x20.npz")
     assert info["target_reference"] == str(experiments.REFERENCES / "box50x20.npz")
@@ -42,22 +43,28 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
     assert np.array_equal(start.body_ref, ref_t.body_ref)
     assert start.source_target == ilc.Target(0.5, 0.2)
     # the run folder keeps it: a rerun reuses the file, another transfer into it is refused
-    again, _ = ilc.transfer.start_for(skill, target, tmp_path / "run", "correction")
+    again, _, _ = ilc.transfer.start_for(skill, target, tmp_path / "run", CORRECTION)
     assert again.digest == start.digest
     with pytest.raises(FileExistsError, match="transfer.npz holds another transfer"):
-        ilc.transfer.start_for(skill, ilc.Target(0.6, 0.1), tmp_path / "run", "correction")
+        ilc.transfer.start_for(skill, ilc.Target(0.6, 0.1), tmp_path / "run", CORRECTION)
 
 
 def test_the_skills_own_reference_transfers_the_skill_and_the_paper_transfer_is_the_skill(skill40, tmp_path):
     skill = ilc.Start.from_skill(skill40)
-    start, info = ilc.transfer.start_for(skill, ilc.Target(0.4), tmp_path / "own", "correction")
+    cfg = ilc.ILCConfig(stages="goal", transfer="correction", qu=3e-6, skill_qu=1e-8)
+    start, c, info = ilc.transfer.start_for(skill, ilc.Target(0.4), tmp_path / "own", cfg)
     assert start is skill and "skill's own" in info["reason"]  # same reference: the skill, with its prior
-    start, info = ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "paper", "skill")
-    assert start is skill and info == {"transfer": "skill"}
+    assert c.qu == 1e-8  # learning from the skill's own command: its Q^u
+    start, c, info = ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "paper",
+                                            dataclasses.replace(cfg, transfer="skill"))
+    assert start is skill and info == {"transfer": "skill"} and c.qu == 1e-8
+    assert ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "corr", cfg)[1].qu == 3e-6
+    assert ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "p2",
+                                  dataclasses.replace(cfg, transfer="skill", skill_qu=None))[1].qu == 3e-6
     ref = ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz")
-    assert ilc.transfer.start_for(ref, ilc.Target(0.6), tmp_path / "ref", "correction") == (ref, None)
+    assert ilc.transfer.start_for(ref, ilc.Target(0.6), tmp_path / "ref", cfg) == (ref, cfg, None)
     with pytest.raises(ValueError, match="transfer must be one of"):
-        ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "bad", "both")
+        ilc.transfer._start_for(skill, ilc.Target(0.6), tmp_path / "bad", "both")
     with pytest.raises(ValueError, match="ILCConfig.transfer must be"):
         ilc.ILCConfig(transfer="both")
     assert ilc.ILCConfig().paper_literal().transfer == "skill"
@@ -71,7 +78,7 @@ def test_a_skill_whose_reference_changed_is_refused_naming_both_digests(skill40,
     files.atomic_write_npz(tmp_path / "stale.npz", z)
     skill = dataclasses.replace(ilc.Start.from_skill(skill40), source=str(tmp_path / "stale.npz"))
     with pytest.raises(ValueError, match="digest '0000000000000000'.*relearn the skill"):
-        ilc.transfer.start_for(skill, ilc.Target(0.5), tmp_path / "run", "correction")
+        ilc.transfer.start_for(skill, ilc.Target(0.5), tmp_path / "run", CORRECTION)
 
 
 def test_a_target_the_to_cannot_solve_learns_from_the_skill_and_says_why(skill40, tmp_path, monkeypatch):
@@ -80,7 +87,7 @@ def test_a_target_the_to_cannot_solve_learns_from_the_skill_and_says_why(skill40
 
     monkeypatch.setattr(to, "reference", fail)
     skill = ilc.Start.from_skill(skill40)
-    start, info = ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run", "correction")
+    start, _, info = ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run", CORRECTION)
     assert start is skill and info["transfer"] == "skill" and "Infeasible_Problem_Detected" in info["reason"]
 
 

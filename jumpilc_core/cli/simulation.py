@@ -227,8 +227,8 @@ def _learn_setup(args: argparse.Namespace):
         cfg = cfg.paper_literal()
     if args.transfer is not None:
         cfg = dataclasses.replace(cfg, transfer=args.transfer)
-    if args.qu is not None:
-        cfg = dataclasses.replace(cfg, qu=args.qu)
+    if args.qu is not None:  # also for a run that learns from a skill's own command (ILCConfig.skill_qu)
+        cfg = dataclasses.replace(cfg, qu=args.qu, skill_qu=None)
     plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg,
                           mode="planar" if args.planar else "3d", params=start.robot_params)
     return start, target, cfg, plant

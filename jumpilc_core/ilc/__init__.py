@@ -64,7 +64,8 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
 * **What a skill transfers** (``transfer``, :mod:`.transfer`): the paper reuses the skill's own
   command for every goal (``"skill"``); by the tuning set's choice, a run from a skill starts from
   the skill's learned correction (its command minus its own TO reference) on the new target's TO
-  reference (``"correction"``, one TO solve of a few seconds per target).
+  reference (``"correction"``, one TO solve of a few seconds per target). A run that learns from a
+  skill's own command weighs the force change with ``skill_qu`` (chosen for the paper's transfer).
 * **Leg workspace** (``reach_margin``, ``knee_margin``): the predicted stance motion keeps each
   stance foot within the leg's reach at the calf-joint limit (:func:`reach_constraints`) and each
   knee above the ground (:func:`knee_constraints`), both linearised at trial k. Without the first,

@@ -61,6 +61,8 @@ class ILCConfig:
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
     transfer: str = "correction"  # from a skill: "skill", its own command (the paper's); "correction", its learned
                              # correction on the target's own TO reference (.transfer; issue 15; tuning set)
+    skill_qu: float | None = 3e-8  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
+                                   # correction that is the skill itself); None: qu (.transfer; tuning set)
     # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
                                         # rear-only stance keep trial k's values (the SRB model is least right there,
@@ -118,7 +120,7 @@ class ILCConfig:
         return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
-                                   skill_prior=False, transfer="skill", rear_only_fixed=None, measured_contact=False,
+                                   skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,
                                    feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
 
     @property

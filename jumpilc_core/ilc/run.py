@@ -345,7 +345,7 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
                        f"{start.robot_params.name!r}; build the plant with plant_for(..., params=start.robot_params)")
     controller_config = controller_config or control.ControllerConfig()
     out.mkdir(parents=True, exist_ok=True)
-    start, transferred = transfer.start_for(start, target, out, cfg.transfer)
+    start, cfg, transferred = transfer.start_for(start, target, out, cfg)
     config = {"method": method, "target": target.to_dict(), "start": start.copy_into(out),
               "plant": plant_config.to_dict(), "ilc": cfg.to_dict(), "controller": controller_config.to_dict(),
               "duration_s": duration}

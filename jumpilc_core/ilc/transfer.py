@@ -23,7 +23,10 @@ The target's reference is ``data/references/<name>.npz`` (``<robot>/`` for robot
 where its content digest is current, else it is solved once into ``build/references/`` (a few s;
 :func:`target_reference`). The skill's own reference is the file its run recorded (digest checked).
 When the target's reference is the skill's own (e.g. the payload jump from the forward 60 cm jump),
-the transfer is the skill itself, with its last trial for the skill prior. The transferred start
+the transfer is the skill itself, with its last trial for the skill prior. A run that learns from a
+skill's own command (either transfer) weighs the force change with ``ILCConfig.skill_qu``, the Q^u the
+tuning set chose for the paper's transfer, not with ``qu``, chosen for runs from a reference or a
+correction (:func:`start_for`). The transferred start
 is written once into the run folder (``transfer.npz``, in the skill format, :func:`export_skill`'s);
 a rerun reuses it when its content digest is the same and refuses a different one.
 """
@@ -47,14 +50,11 @@ REFERENCES = ROOT / "data" / "references"
 """The references of the paper's and the tuning set's tasks (``make references``)."""
 SOLVED = ROOT / "build" / "references"
 """Where a target's reference is solved when ``data/references`` has no current one."""
-PAPER_TRANSFER = {"transfer": "skill", "qu": 1e-8}
-"""The paper's transfer as Table II's second from-the-simple-jump column runs it: the skill itself, at the Q^u the
-tuning study chose for it (``jumpilc_core.tuning.paper_transfer_study``; the learner's other values as chosen)."""
 
 
 def paper_transfer(cfg):
-    """``cfg`` (an :class:`ILCConfig`) with the paper's transfer, at its own tuned Q^u (:data:`PAPER_TRANSFER`)."""
-    return dataclasses.replace(cfg, **PAPER_TRANSFER)
+    """``cfg`` (an :class:`ILCConfig`) with the paper's transfer (Table II's second from-the-simple-jump column)."""
+    return dataclasses.replace(cfg, transfer="skill")
 
 
 def reference_dir(robot_name: str, root: Path = REFERENCES) -> Path:
@@ -153,9 +153,18 @@ def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path)
     return out
 
 
-def start_for(start: Start, target: Target, run: str | Path, transfer: str) -> tuple[Start, dict | None]:
-    """The start a run from ``start`` towards ``target`` learns from, and what was transferred (module docstring;
-    None for a start that is a reference). A target whose TO fails learns from the skill itself, and says why."""
+def start_for(start: Start, target: Target, run: str | Path, cfg) -> tuple[Start, object, dict | None]:
+    """The start a run from ``start`` towards ``target`` learns from, the learner's settings for it and what was
+    transferred (module docstring; None for a start that is a reference). A run that learns from a skill's own
+    command weighs the force change with ``cfg.skill_qu`` (the paper's transfer's Q^u, chosen on the tuning set's
+    skill tasks) where it is set. A target whose TO fails learns from the skill itself, and says why."""
+    start, info = _start_for(start, target, run, cfg.transfer)
+    if info is not None and info["transfer"] == "skill" and cfg.skill_qu is not None:
+        cfg = dataclasses.replace(cfg, qu=cfg.skill_qu)
+    return start, cfg, info
+
+
+def _start_for(start: Start, target: Target, run: str | Path, transfer: str) -> tuple[Start, dict | None]:
     if transfer not in TRANSFERS:
         raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {transfer!r}")
     if start.kind != "skill":
