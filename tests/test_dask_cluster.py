@@ -21,9 +21,10 @@ import pytest
 from jumpilc_core import experiments, sweep
 
 DASK = Path(sys.executable).with_name("dask")
-GRID = {"x_cm": [30, 35], "z_cm": [20, 25], "ground": ["hard"], "max_trials": 3}
-"""Short, high boxes the learned 40 cm jump does not reach: every cell runs its 3 trials, so both workers are
-mid-cell at once (the tiny grid's cells are reached in one or two trials)."""
+GRID = {"x_cm": [55, 70], "z_cm": [5, 35], "ground": ["hard"], "max_trials": 3}
+"""Cells that take two or three trials from the learned 40 cm jump, so that both workers are mid-cell at once (the tiny
+grid's cells are reached in one or two), and whose TO references solve in a few seconds (a cell first solves its own,
+ilc.transfer; a short, high box's TO can fail only after a minute)."""
 TIMEOUT_S = 120
 """Generous bound on every wait (cluster start, the sweep); the test takes a few seconds."""
 
@@ -99,12 +100,13 @@ def _mid_cell_trials(out: Path, proc: subprocess.Popen) -> dict:
 
 
 def _numbers(out: Path) -> dict:
-    """Per cell: its row (folder left out) and its summary (QP wall times left out); and the map's CSV."""
+    """Per cell: its row (folder left out) and its summary (QP wall times and the start's path left out); the map's CSV."""
     rows = json.loads((out / "sweep.json").read_text())["cells"]
     cells = {}
     for r in rows:
         s = json.loads((out / "cells" / r["cell"] / "summary.json").read_text())
         s["trials"] = [{k: v for k, v in t.items() if k != "qp_solve_s"} for t in s["trials"]]
+        s["start"] = {k: v for k, v in s["start"].items() if k != "path"}  # a transfer lives in its own cell folder
         cells[r["cell"]] = {"row": {k: v for k, v in r.items() if k != "folder"}, "summary": s}
     return {"cells": cells, "csv": (out / "generalisation_map.csv").read_text()}
 
