@@ -28,7 +28,7 @@ from . import files, hardware, ilc
 from . import surrogate as surrogates
 
 ROOT = Path(__file__).resolve().parents[1]
-REFERENCES = ROOT / "data" / "references"
+REFERENCES = ilc.transfer.REFERENCES  # data/references (the learner's transfer looks there first)
 """The trajectory-optimised references of a checkout (``make references``)."""
 SKILLS = ROOT / "data" / "skills"
 """The cache of learned simple jumps (``make skills``; rebuilt when the code or the references change)."""

@@ -38,9 +38,8 @@ SCRATCH_CAP, SKILL_CAP = 20, 10
 """Trial caps of the issue's goals: from scratch within 20, from the 40 cm jump within 10."""
 
 
-def reference_dir(name: str) -> Path:
-    """Where robot ``name``'s references live: the A1's are the paper's (``data/references``), others' in a subfolder."""
-    return experiments.REFERENCES if name == "a1" else experiments.REFERENCES / name
+reference_dir = ilc.transfer.reference_dir
+"""Where robot ``name``'s references live: the A1's are the paper's (``data/references``), others' in a subfolder."""
 
 
 def references(name: str, tasks=TASKS, verbose: bool = False) -> dict:

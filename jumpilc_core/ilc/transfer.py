@@ -90,8 +90,7 @@ def skill_reference(skill: Start) -> Start:
         meta = json.loads(str(files.read_npz(path)["meta_json"]))
         src = meta["target_reference"] if meta.get("transfer") == "correction" else (meta.get("source") or {})
         if src.get("kind", "reference") == "reference":
-            found = _recorded(src, path, skill, lambda p: Start.from_reference(p, robot_name=skill.robot_params.name))
-            return found
+            return _recorded(src, path, skill, lambda p: Start.from_reference(p, robot_name=skill.robot_params.name))
         if str(path) in seen or len(seen) > 20:
             raise ValueError(f"{skill.source}: its chain of skills does not end in a TO reference ({seen})")
         seen.append(str(path))
@@ -131,8 +130,7 @@ def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path)
     cmd = target_ref.command
     if (cmd.t_dc, cmd.t_sc, cmd.t_fl) != (skill.command.t_dc, skill.command.t_sc, skill.command.t_fl):
         raise ValueError(f"{target_ref.source}: its contact schedule differs from the skill's {skill.source}")
-    cmd = cmd.with_u(cmd.u[: len(du)] + du).with_joint_offset(dq)
-    cmd = cmd.with_u(cmd.u, source="transfer")
+    cmd = cmd.with_u(cmd.u[: len(du)] + du, source="transfer").with_joint_offset(dq)
     meta = {"name": Path(out).stem, "target": target_ref.source_target.to_dict(), "transfer": "correction",
             "skill": {"path": str(skill.source), "digest": skill.digest},
             "skill_reference": {"path": str(source.source), "digest": source.digest},
