@@ -216,6 +216,19 @@ surrogate box (45, 15) cm from scratch 9 -> 5 / 3 unsafe trials and forward 55 c
 nominal tall box from the jump 5 -> 8 in both. ``make tuning`` chose 0 (``figures/tuning.md``). The history map on
 z only (``issue15_history_components.diff``, ``JUMPILC_HIST_ONLY=1``) with a diagonal fit: ridge 20 284, ridge 5
 (cap 3) 262 (the nominal tall box 5 -> 7). None adopted.
+Seventh session's code (the correction transfer, Q^u 3e-6; 2026-12-18, eighth session, ``--skill-per-variant``,
+1 min 51 s for five variants; base 220): ``history_r20`` 230, ``history_r10`` 230, ``feedback_saturated`` 208
+(forward 55 cm from scratch on the surrogate reached at 12, but box (45, 15) cm from scratch 7 -> 8 nominal),
+``rear_only_fixed_flat`` 254. The stage lengths of a run from scratch (``ILCConfig.stage1_trials`` /
+``stage2_trials``, the paper's 5 and 5; 2 min for six, 1 min 6 s for three): ``stages_1_2`` **170**, ``stages_1_1`` /
+``stages_1_3`` / ``stages_1_5`` 188, ``stages_2_1`` 186, ``stages_3_3`` 198, ``stages_2_2`` / ``stages_2_3`` 204,
+``stages_5_2`` 217. On the nominal plant forward 55 cm and box (45, 15) cm from scratch are reached at trial 3
+with Stage I of one trial (7 with the paper's five: Stage I holds the pitch error at about 6-10 deg, and x, z
+are within tolerance from trial 2); on the surrogate the unsafe trials of a run from scratch fall from 7-8 to
+3-4 (Stage I's tip-overs), and forward 55 cm from scratch is reached at 7 with (1, 2) and (2, 1). The cost:
+box (55, 30) cm from the 40 cm jump (nominal) 2 -> 3 with Stage I of one trial (its skill is learned
+differently). ``make tuning`` then sweeps both lengths on the tuning set (``jumpilc_core.tuning``).
+
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
 """
 
@@ -265,6 +278,15 @@ VARIANTS = {
     "swing_lead_0.06": {"swing_lead": 0.06},
     "history_r5_diag": {"history_trials": 5, "history_ridge": 5.0, "history_max_gain": 3.0, "history_diagonal": True},
     "history_r20_diag": {"history_trials": 5, "history_ridge": 20.0, "history_max_gain": 2.0, "history_diagonal": True},
+    "stages_1_2": {"stage1_trials": 1, "stage2_trials": 2},
+    "stages_2_2": {"stage1_trials": 2, "stage2_trials": 2},
+    "stages_2_3": {"stage1_trials": 2, "stage2_trials": 3},
+    "stages_3_3": {"stage1_trials": 3, "stage2_trials": 3},
+    "stages_1_5": {"stage1_trials": 1, "stage2_trials": 5},
+    "stages_5_2": {"stage1_trials": 5, "stage2_trials": 2},
+    "stages_1_1": {"stage1_trials": 1, "stage2_trials": 1},
+    "stages_1_3": {"stage1_trials": 1, "stage2_trials": 3},
+    "stages_2_1": {"stage1_trials": 2, "stage2_trials": 1},
 }
 MAX_TRIALS = 20
 

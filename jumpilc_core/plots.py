@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from . import control, files, robot
+from .ilc.config import ILCConfig
 from .mocap import pitch_from_quat
 from .trial import BAD_LANDING_PITCH, TrialLog
 
@@ -293,7 +294,7 @@ def _trial_summary(log: TrialLog) -> list[str]:
     return summary
 
 
-STAGE_BOUNDS = (5, 10)
+STAGE_BOUNDS = ILCConfig().stage_bounds()
 """The last trials of Stages I and II in a three-stage run (ILCConfig's default schedule)."""
 
 

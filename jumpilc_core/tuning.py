@@ -4,7 +4,9 @@ Tuned values, where they live, and the study that chooses each (all on :data:`TU
 
 * the robot controller's ``ControllerConfig.swing_lead`` (how early the flight's swing ends), then
   ``ILCConfig.transfer`` (what a run from a skill starts from: the skill, or its learned correction on
-  the target's TO reference, :mod:`jumpilc_core.ilc.transfer`), then ``ILCConfig.qu`` (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
+  the target's TO reference, :mod:`jumpilc_core.ilc.transfer`), then the stage lengths of a run from
+  scratch, ``stage1_trials`` and ``stage2_trials`` (the paper's are 5 and 5), then ``ILCConfig.qu``
+  (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
   other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
   proposed learner's cost; every method then runs on the chosen controller); the last sweep's winner
   is the chosen combination, so it has been run as it is;
@@ -85,6 +87,8 @@ CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1)}
 """Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
 TRANSFER_CANDIDATES = {"transfer": ("skill", "correction")}
 """What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`), swept next."""
+STAGE_CANDIDATES = {"stage1_trials": (5, 1, 2, 3), "stage2_trials": (5, 1, 2, 3)}
+"""Trials of Stage I, then of Stage II, in a run from scratch (the paper's are 5 and 5), swept after the transfer."""
 ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
                   "knee_margin": (0.002, 0.005, 0.01)}
 """The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""
@@ -92,6 +96,8 @@ PD_GAINS = tuple(itertools.product((5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0), (
 """(L_p, L_d) of the PD-type ILC."""
 MPC_WEIGHTS = tuple(itertools.product((50.0, 200.0, 1000.0), (1e-5, 1e-4, 1e-3)))
 """(position weight, R) of the SRB-MPC."""
+TUNED_ILC_FIELDS = (*TRANSFER_CANDIDATES, *STAGE_CANDIDATES, "qu", *ILC_CANDIDATES)
+"""The learner's values :func:`ilc_study` chooses, in its order."""
 UNREACHED_PENALTY = 5
 BAD_TRIAL_PENALTY = 3
 
@@ -125,7 +131,7 @@ def _slug(changes: dict) -> str:
     """Folder of a candidate: every tuned value it runs with (equal configurations share a folder)."""
     c, cc = configs(changes)
     return "_".join([f"{k}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES]
-                    + [f"{k}{text(getattr(c, k))}" for k in (*TRANSFER_CANDIDATES, "qu", "skill_qu", *ILC_CANDIDATES)])
+                    + [f"{k}{text(getattr(c, k))}" for k in TUNED_ILC_FIELDS + ("skill_qu",)])
 
 
 def _task_slug(t: TuningTask) -> str:
@@ -205,14 +211,14 @@ def choose(rows: list[dict]) -> dict:
 
 def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_CANDIDATES, workers: int = 2,
               scheduler: str | None = None, skill_trials: int = SKILL_TRIALS,
-              controller=CONTROLLER_CANDIDATES, transfer=TRANSFER_CANDIDATES) -> dict:
-    """The controller's values, then the transfer, then Q^u, then each other ILC value, each at the values chosen
-    so far (the first field at the code's); {field: rows, ..., "chosen": {...}}."""
+              controller=CONTROLLER_CANDIDATES, transfer=TRANSFER_CANDIDATES, stages=STAGE_CANDIDATES) -> dict:
+    """The controller's values, then the transfer, then the stage lengths, then Q^u, then each other ILC value, each
+    at the values chosen so far (the first field at the code's); {field: rows, ..., "chosen": {...}}."""
     out = Path(out)
     now_cfg, now_cc = ilc.ILCConfig(), control.ControllerConfig()
     now = lambda f: getattr(now_cc if f in CONTROLLER_CANDIDATES else now_cfg, f)  # noqa: E731
     result, chosen = {}, {}
-    for field, values in {**controller, **transfer, "qu": qu, **others}.items():
+    for field, values in {**controller, **transfer, **stages, "qu": qu, **others}.items():
         cands = [{**chosen, field: v} for v in first_default(values, now(field))]
         result[field] = _candidates_run(out, cands, tasks, workers, scheduler, skill_trials)
         chosen[field] = choose(result[field])["changes"][field]
@@ -305,7 +311,7 @@ def current_defaults() -> dict:
 
     c, pd, m, cc = ilc.ILCConfig(), baselines.PDILCConfig(), mpc.MPCConfig(), control.ControllerConfig()
     return {"controller": {k: getattr(cc, k) for k in CONTROLLER_CANDIDATES},
-            "ilc": {k: getattr(c, k) for k in (*TRANSFER_CANDIDATES, "qu", *ILC_CANDIDATES)},
+            "ilc": {k: getattr(c, k) for k in TUNED_ILC_FIELDS},
             "paper_transfer": {"skill_qu": c.skill_qu},
             "pd_ilc": {"lp": pd.lp, "ld": pd.ld}, "mpc": {"position_weight": m.q[0], "r": m.r}}
 
@@ -316,7 +322,7 @@ def study(out: str | Path, workers: int = 2, scheduler: str | None = None, quick
     if quick:
         tasks = (dataclasses.replace(TUNING_TASKS[0], max_trials=2), dataclasses.replace(TUNING_TASKS[5], max_trials=2))
         res = {"ilc": ilc_study(out / "ilc", tasks, (), {}, workers, scheduler, skill_trials=2, controller={},
-                                transfer={}),
+                                transfer={}, stages={}),
                "paper_transfer": paper_transfer_study(out / "ilc", {}, tasks[:1], (), workers, scheduler, 2),
                "pd_ilc": pd_ilc_study(out / "pd_ilc", tasks[1:], (), workers, scheduler),
                "mpc": mpc_study(out / "mpc", tasks[1:], (), workers, scheduler)}
@@ -377,7 +383,7 @@ def markdown(result: dict) -> str:
          "## Tuning tasks", "", "| task | start | ground | trial cap |", "|---|---|---|---|"]
     L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
           f"{t['ground']} | {t['max_trials']} |" for t in result["tasks"]]
-    order = [*CONTROLLER_CANDIDATES, *TRANSFER_CANDIDATES, "qu", *ILC_CANDIDATES]  # the study's order (a saved result's keys are sorted)
+    order = [*CONTROLLER_CANDIDATES, *TUNED_ILC_FIELDS]  # the study's order (a saved result's keys are sorted)
     for field in sorted((k for k in ilc_res if k != "chosen"), key=lambda k: order.index(k) if k in order else len(order)):
         fixed = {k: v for k, v in ilc_res[field][0]["changes"].items() if k != field}
         notes = (["Q^u per 1 ms force sample"] if field == "qu" else []) + ([f"at {', '.join(f'{k} = {text(v)}' for k, v in fixed.items())}"] if fixed else [])

@@ -142,8 +142,12 @@ def test_checker_catches_violations_and_errors_are_clear(first_trial):
 
 
 def test_stage_schedule():
-    cfg = ilc.ILCConfig()
-    assert [cfg.stage(k) for k in range(1, 13)] == [1] * 5 + [2] * 5 + [3] * 2
+    cfg = ilc.ILCConfig(stage1_trials=5, stage2_trials=5)  # the paper's
+    assert [cfg.stage(k) for k in range(1, 13)] == [1] * 5 + [2] * 5 + [3] * 2 and cfg.stage_bounds() == (5, 10)
+    short = ilc.ILCConfig(stage1_trials=1, stage2_trials=2)
+    assert [short.stage(k) for k in range(1, 6)] == [1, 2, 2, 3, 3] and short.stage_bounds() == (1, 3)
+    assert ilc.ILCConfig(stage1_trials=1, stage2_trials=2).paper_literal().stage_bounds() == (5, 10)
+    assert ilc.ILCConfig(stages="goal").stage_bounds() == ()
     assert ilc.ILCConfig(stages="goal").stage(1) == 3
     assert ilc.ILCConfig(stages="whole").stage(7) == 0
     s = ilc.Schedule(400, 600, 1000)

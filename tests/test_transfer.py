@@ -82,13 +82,26 @@ def test_a_skill_whose_reference_changed_is_refused_naming_both_digests(skill40,
 
 
 def test_a_target_the_to_cannot_solve_learns_from_the_skill_and_says_why(skill40, tmp_path, monkeypatch):
+    solves = []
+
     def fail(*args, **kwargs):
+        solves.append(args)
         raise RuntimeError("trajectory optimisation of box90x60 failed: Infeasible_Problem_Detected")
 
     monkeypatch.setattr(to, "reference", fail)
+    monkeypatch.setattr(ilc.transfer, "SOLVED", tmp_path / "solved")
     skill = ilc.Start.from_skill(skill40)
     start, _, info = ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run", CORRECTION)
     assert start is skill and info["transfer"] == "skill" and "Infeasible_Problem_Detected" in info["reason"]
+    # the failure is recorded with its digest: the next run falls back without solving again, and says where
+    record = tmp_path / "solved" / "box90x60.failed.json"
+    assert files.read_json(record)["digest"] and len(solves) == 1
+    _, _, again = ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run2", CORRECTION)
+    assert len(solves) == 1 and "Infeasible_Problem_Detected" in again["reason"] and str(record) in again["reason"]
+    # a record of another digest (other code or robot) is not trusted: the TO is solved again
+    files.atomic_write_json(record, {**files.read_json(record), "digest": "0000000000000000"})
+    ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run3", CORRECTION)
+    assert len(solves) == 2
 
 
 def test_a_run_records_its_transfer_and_trial_1_runs_the_transferred_command(skill40, tmp_path):

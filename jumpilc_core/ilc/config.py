@@ -34,8 +34,8 @@ class ILCError(RuntimeError):
 class ILCConfig:
     """Settings of the learner (SI units; weights as in the paper)."""
 
-    stage1_trials: int = 5
-    stage2_trials: int = 5
+    stage1_trials: int = 2  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
+    stage2_trials: int = 5  # trials of Stage II after it (the paper's 5; tuning set)
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
     qu: float = 3e-6  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
     mu: float = 0.6
@@ -50,7 +50,7 @@ class ILCConfig:
     follow_reference: bool = True  # joint reference follows the learned forces (see the module docstring)
     follow_blend_s: float = 0.06  # s after each leg's scheduled lift-off over which the offset fades out
     reach_margin: float | None = 0.01  # m inside the leg's reach for the predicted stance motion (tuning set); None: off
-    stance_trust: float = 0.05  # weight on the predicted stance-motion change (x, z, pitch) per instant (tuning set)
+    stance_trust: float = 0.5  # weight on the predicted stance-motion change (x, z, pitch) per instant (tuning set)
     knee_margin: float | None = 0.01  # m of knee clearance for the predicted stance (tuning set); None: off
     ballistic_after_touchdown: bool = True  # errors after an early touch-down from the flight model (learning_errors)
     target_velocity_shift: bool = True  # a moved target gets the matching final velocity (Start.target_state)
@@ -61,7 +61,7 @@ class ILCConfig:
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
     transfer: str = "correction"  # from a skill: "skill", its own command (the paper's); "correction", its learned
                              # correction on the target's own TO reference (.transfer; issue 15; tuning set)
-    skill_qu: float | None = 3e-8  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
+    skill_qu: float | None = 3e-9  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
                                    # correction that is the skill itself); None: qu (.transfer; tuning set)
     # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
@@ -102,12 +102,17 @@ class ILCConfig:
             return 2
         return 3
 
+    def stage_bounds(self) -> tuple[int, ...]:
+        """The last trials of Stages I and II in a three-stage run (none for the other schedules)."""
+        return (self.stage1_trials, self.stage1_trials + self.stage2_trials) if self.stages == "three" else ()
+
     def fixes_rear_only(self, target_z: float) -> bool:
         """Whether the updates towards a target ``target_z`` m above the start keep the rear-only stance's forces."""
         return self.rear_only_fixed == "always" or (self.rear_only_fixed == "flat" and target_z <= 0.0)
 
     def paper_literal(self) -> "ILCConfig":
-        """This config with every addition to the paper's QP switched off, and the paper's Q^u = 1e-5.
+        """This config with every addition to the paper's QP switched off, the paper's Q^u = 1e-5 and its stages
+        (5 trials of Stage I, 5 of Stage II).
 
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
         flight model after an early touch-down, the moved target's velocity, the band relaxation,
@@ -117,7 +122,7 @@ class ILCConfig:
         headroom, the safeguarded step, the history-corrected sensitivity and the goal gain). Where
         that QP is infeasible or unsolved, the run says so and stops.
         """
-        return dataclasses.replace(self, qu=1e-5, follow_reference=False, reach_margin=None, knee_margin=None,
+        return dataclasses.replace(self, qu=1e-5, stage1_trials=5, stage2_trials=5, follow_reference=False, reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
                                    skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,
