@@ -84,7 +84,7 @@ class ControllerConfig:
     kd_stance: float | None = None  # N*m*s/rad on legs in scheduled contact; None: kd
     touchdown_force: float = 20.0  # N, normal force of one foot
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
-    swing_lead: float = 0.02  # s: the flight's joint reference ends this long before the scheduled touch-down
+    swing_lead: float = 0.0  # s: the flight's joint reference ends this long before the scheduled touch-down
                              # (module docstring, reference_clock); chosen on the tuning set (figures/tuning.md)
 
     def __post_init__(self):

@@ -13,6 +13,13 @@ Tuned values, where they live, and the study that chooses each (all on :data:`TU
 * the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
 * the SRB-MPC's position weight and force weight ``MPCConfig.q[:3]`` / ``r`` (:func:`mpc_study`).
 
+The tuning set covers every kind of run the tables and the generalisation map make: from a TO
+reference and from the learned 40 cm jump, on hard and soft ground, flat and onto boxes, and with a
+payload the skill did not learn with (where the target is the skill's own, the transfer is the skill
+itself: Table II's payload jump, the map's payload cells). The last two kinds from the jump were added
+in issue 15's eighth session, after the map showed a stance trust chosen without them (0.5, by one
+trial) slowing every soft-ground and payload cell; the note of that session says so.
+
 The tuning set is disjoint from every task of Table I (forward 60 cm on soft ground, hard ground and
 with the 2 kg payload) and Table II (forward 50 and 60 cm, boxes (50, 20), (60, 10), (50, 40) and
 (60, 30) cm, the payload jump; each from scratch and from its simple jump); a test checks it. No
@@ -56,6 +63,7 @@ class TuningTask:
     reference: str | None = None  # a key of TUNING_REFERENCES for start == "reference"
     ground: str = "hard"
     max_trials: int = 10
+    payload_kg: float = 0.0
 
     @property
     def target(self) -> ilc.Target:
@@ -69,6 +77,8 @@ TUNING_TASKS = (
     TuningTask("forward 70 cm from the 40 cm jump", 0.70, 0.0, "skill"),
     TuningTask("box (45, 15) cm from the 40 cm jump", 0.45, 0.15, "skill"),
     TuningTask("box (55, 30) cm from the 40 cm jump", 0.55, 0.30, "skill"),
+    TuningTask("forward 55 cm from the 40 cm jump, soft ground", 0.55, 0.0, "skill", ground="soft"),
+    TuningTask("forward 40 cm with a 2 kg payload from the 40 cm jump", 0.40, 0.0, "skill", payload_kg=2.0),
     TuningTask("forward 55 cm from scratch", 0.55, 0.0, "reference", "fwd55", "hard", 20),
     TuningTask("forward 55 cm from scratch, soft ground", 0.55, 0.0, "reference", "fwd55", "soft", 20),
     TuningTask("box (45, 15) cm from scratch", 0.45, 0.15, "reference", "box45x15", "hard", 20),
@@ -141,7 +151,7 @@ def _task_slug(t: TuningTask) -> str:
 def _plant(task: TuningTask):
     from . import sim
 
-    return ilc.plant_for(task.target, ground=sim.Ground.named(task.ground))
+    return ilc.plant_for(task.target, ground=sim.Ground.named(task.ground), payload_kg=task.payload_kg)
 
 
 # ============================================================================================
@@ -320,7 +330,7 @@ def study(out: str | Path, workers: int = 2, scheduler: str | None = None, quick
     """Every study on the tuning set (``quick``: only the code's values, on two short tasks: a smoke run)."""
     out = Path(out)
     if quick:
-        tasks = (dataclasses.replace(TUNING_TASKS[0], max_trials=2), dataclasses.replace(TUNING_TASKS[5], max_trials=2))
+        tasks = (dataclasses.replace(TUNING_TASKS[0], max_trials=2), dataclasses.replace(BASELINE_TASKS[0], max_trials=2))
         res = {"ilc": ilc_study(out / "ilc", tasks, (), {}, workers, scheduler, skill_trials=2, controller={},
                                 transfer={}, stages={}),
                "paper_transfer": paper_transfer_study(out / "ilc", {}, tasks[:1], (), workers, scheduler, 2),
@@ -380,9 +390,9 @@ def markdown(result: dict) -> str:
          f"Cost: trials to target (cap + {UNREACHED_PENALTY} if not reached) + {BAD_TRIAL_PENALTY} per bad-landing "
          "or crash trial, summed over the tasks; the lowest wins, a tie keeps the value before the study (listed first).",
          "The tuning tasks are disjoint from every Table I and Table II task.", "",
-         "## Tuning tasks", "", "| task | start | ground | trial cap |", "|---|---|---|---|"]
+         "## Tuning tasks", "", "| task | start | ground | payload (kg) | trial cap |", "|---|---|---|---|---|"]
     L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
-          f"{t['ground']} | {t['max_trials']} |" for t in result["tasks"]]
+          f"{t['ground']} | {t.get('payload_kg', 0.0):g} | {t['max_trials']} |" for t in result["tasks"]]
     order = [*CONTROLLER_CANDIDATES, *TUNED_ILC_FIELDS]  # the study's order (a saved result's keys are sorted)
     for field in sorted((k for k in ilc_res if k != "chosen"), key=lambda k: order.index(k) if k in order else len(order)):
         fixed = {k: v for k, v in ilc_res[field][0]["changes"].items() if k != field}

@@ -34,10 +34,10 @@ class ILCError(RuntimeError):
 class ILCConfig:
     """Settings of the learner (SI units; weights as in the paper)."""
 
-    stage1_trials: int = 2  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
+    stage1_trials: int = 1  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
     stage2_trials: int = 5  # trials of Stage II after it (the paper's 5; tuning set)
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 3e-6  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
+    qu: float = 3e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
@@ -49,8 +49,8 @@ class ILCConfig:
     stages: str = "three"  # 'three' (proposed), 'goal' (Stage III only: skills), 'whole' (ILC-MPC)
     follow_reference: bool = True  # joint reference follows the learned forces (see the module docstring)
     follow_blend_s: float = 0.06  # s after each leg's scheduled lift-off over which the offset fades out
-    reach_margin: float | None = 0.01  # m inside the leg's reach for the predicted stance motion (tuning set); None: off
-    stance_trust: float = 0.5  # weight on the predicted stance-motion change (x, z, pitch) per instant (tuning set)
+    reach_margin: float | None = 0.001  # m inside the leg's reach for the predicted stance motion (tuning set); None: off
+    stance_trust: float = 0.05  # weight on the predicted stance-motion change (x, z, pitch) per instant (tuning set)
     knee_margin: float | None = 0.01  # m of knee clearance for the predicted stance (tuning set); None: off
     ballistic_after_touchdown: bool = True  # errors after an early touch-down from the flight model (learning_errors)
     target_velocity_shift: bool = True  # a moved target gets the matching final velocity (Start.target_state)
@@ -61,7 +61,7 @@ class ILCConfig:
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
     transfer: str = "correction"  # from a skill: "skill", its own command (the paper's); "correction", its learned
                              # correction on the target's own TO reference (.transfer; issue 15; tuning set)
-    skill_qu: float | None = 3e-9  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
+    skill_qu: float | None = 1e-7  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
                                    # correction that is the skill itself); None: qu (.transfer; tuning set)
     # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
