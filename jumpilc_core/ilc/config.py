@@ -122,7 +122,8 @@ class ILCConfig:
         headroom, the safeguarded step, the history-corrected sensitivity and the goal gain). Where
         that QP is infeasible or unsolved, the run says so and stops.
         """
-        return dataclasses.replace(self, qu=1e-5, stage1_trials=5, stage2_trials=5, follow_reference=False, reach_margin=None, knee_margin=None,
+        return dataclasses.replace(self, qu=1e-5, stage1_trials=5, stage2_trials=5, follow_reference=False,
+                                   reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
                                    skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,

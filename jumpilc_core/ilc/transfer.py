@@ -22,7 +22,8 @@ skill (its mis-modelling, e.g. on the hardware surrogate).
 The target's reference is ``data/references/<name>.npz`` (``<robot>/`` for robots other than the A1)
 where its content digest is current, else it is solved once into ``build/references/`` (a few s;
 :func:`target_reference`). A solve that fails is recorded beside it (``<name>.failed.json``, with the
-digest), so that later runs with the same digest fall back at once instead of solving it again. The skill's own reference is the file its run recorded (digest checked).
+digest), so that later runs with the same digest fall back at once instead of solving it again. The
+skill's own reference is the file its run recorded (digest checked).
 When the target's reference is the skill's own (e.g. the payload jump from the forward 60 cm jump),
 the transfer is the skill itself, with its last trial for the skill prior. A run that learns from a
 skill's own command (either transfer) weighs the force change with ``ILCConfig.skill_qu``, the Q^u the
@@ -79,8 +80,9 @@ def target_reference(target: Target, params) -> Path:
     out = reference_dir(params.name, SOLVED) / f"{name}.npz"
     out.parent.mkdir(parents=True, exist_ok=True)
     failed = out.with_suffix(".failed.json")
-    if failed.exists() and files.read_json(failed).get("digest") == digest:
-        raise RuntimeError(f"{files.read_json(failed)['error']} (recorded in {failed})")
+    record = files.read_json(failed) if failed.exists() else {}
+    if record.get("digest") == digest:
+        raise RuntimeError(f"{record['error']} (recorded in {failed})")
     try:
         to.reference(target.x, target.z, pitch=target.pitch, out=out, params=params)
     except RuntimeError as exc:
