@@ -18,13 +18,14 @@ from pathlib import Path
 
 import pytest
 
-from jumpilc_core import experiments, sweep
+from jumpilc_core import experiments, ilc, sweep
 
 DASK = Path(sys.executable).with_name("dask")
 GRID = {"x_cm": [55, 70], "z_cm": [5, 35], "ground": ["hard"], "max_trials": 3}
 """Cells that take two or three trials from the learned 40 cm jump, so that both workers are mid-cell at once (the tiny
 grid's cells are reached in one or two), and whose TO references solve in a few seconds (a cell first solves its own,
-ilc.transfer; a short, high box's TO can fail only after a minute)."""
+ilc.transfer; a short, high box's TO can fail only after a minute). The test solves them before the sweep: with a solve
+at the start of each cell, the two workers' trials could miss each other (a clean-clone run failed so, 2026-12-19)."""
 TIMEOUT_S = 120
 """Generous bound on every wait (cluster start, the sweep); the test takes a few seconds."""
 
@@ -99,6 +100,17 @@ def _mid_cell_trials(out: Path, proc: subprocess.Popen) -> dict:
         time.sleep(0.005)
 
 
+def _solve_references(skill: Path) -> None:
+    """Each cell's TO reference, solved (or found) before the sweep, as a cell would (:mod:`jumpilc_core.ilc.transfer`)."""
+    params = ilc.Start.from_skill(skill).robot_params
+    for x in GRID["x_cm"]:
+        for z in GRID["z_cm"]:
+            try:
+                ilc.transfer.target_reference(ilc.Target(x / 100, z / 100), params)
+            except RuntimeError:  # recorded; the cell learns from the skill itself
+                pass
+
+
 def _numbers(out: Path) -> dict:
     """Per cell: its row (folder left out) and its summary (QP wall times and the start's path left out); the map's CSV."""
     rows = json.loads((out / "sweep.json").read_text())["cells"]
@@ -116,6 +128,7 @@ def test_sweep_on_a_cluster_survives_a_killed_worker_and_equals_one_process(tmp_
 
     address, workers = cluster
     skill = experiments.simple_skill(tmp_path, "fwd40", 2)  # while the cluster starts
+    _solve_references(skill)  # so that both workers start their cells' trials at once, not after a TO solve each
     out, log = tmp_path / "cluster", tmp_path / "sweep.log"
     grid = tmp_path / "grid.yaml"
     grid.write_text(json.dumps(GRID))  # JSON is YAML
