@@ -436,7 +436,6 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
             L.append(f"| {o['case']} | {red[0]:.0f} % / {red[1]:.0f} % lower (paper: about 62 % lower) | "
                      f"{ex:+.1f} (paper: 10-15 cm short) |")
     h2, rows2 = table2_rows(res, paper)
-    n_scratch = sum(h.startswith("from scratch") for h in h2)
     L += ["", "## Table II: trials to reach the target", "", _md(h2, rows2)]
     L += ["## Other reported results", "", "| paper | ours |", "|---|---|"]
     ours_other = _other_results(res)

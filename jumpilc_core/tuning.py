@@ -95,7 +95,7 @@ QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
 CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1)}
 """Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
-TRANSFER_CANDIDATES = {"transfer": ("skill", "correction")}
+TRANSFER_CANDIDATES = {"transfer": ilc.config.TRANSFERS}
 """What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`), swept next."""
 STAGE_CANDIDATES = {"stage1_trials": (5, 1, 2, 3), "stage2_trials": (5, 1, 2, 3)}
 """Trials of Stage I, then of Stage II, in a run from scratch (the paper's are 5 and 5), swept after the transfer."""

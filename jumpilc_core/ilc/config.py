@@ -22,6 +22,9 @@ from .. import control
 QU_DT = 0.001
 """s: the force-sample length Q^u is stated for (module docstring)."""
 
+TRANSFERS = ("skill", "correction")
+"""``ILCConfig.transfer`` values: what a run from a skill starts from (:mod:`.transfer`)."""
+
 STAGES = {1: "contact priority", 2: "hybrid", 3: "goal priority", 0: "whole trajectory"}
 """Stage number -> name (0: the whole-trajectory window of the ILC-MPC baseline)."""
 
@@ -85,8 +88,8 @@ class ILCConfig:
     def __post_init__(self):
         if self.rear_only_fixed not in (None, "flat", "always"):
             raise ValueError(f"ILCConfig.rear_only_fixed must be None, 'flat' or 'always', got {self.rear_only_fixed!r}")
-        if self.transfer not in ("skill", "correction"):
-            raise ValueError(f"ILCConfig.transfer must be 'skill' or 'correction', got {self.transfer!r}")
+        if self.transfer not in TRANSFERS:
+            raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {self.transfer!r}")
         if self.feedback_headroom not in (None, "all", "saturated"):
             raise ValueError(f"ILCConfig.feedback_headroom must be None, 'all' or 'saturated', got {self.feedback_headroom!r}")
 

@@ -43,10 +43,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import files, to
+from .config import TRANSFERS
 from .start import Start, Target
-
-TRANSFERS = ("skill", "correction")
-"""``ILCConfig.transfer`` values (module docstring)."""
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCES = ROOT / "data" / "references"
 """The references of the paper's and the tuning set's tasks (``make references``)."""
