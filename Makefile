@@ -97,7 +97,7 @@ figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and tabl
 
 notebooks: setup $(EXECUTED) ## Execute the experiment notebooks (build/notebooks/)
 
-# The tuning study (notebook 00_tuning, about 8-9.5 min on 2 cores with its ten tasks, make tuning on 2026-12-19): chooses every tuned value on the tuning
+# The tuning study (notebook 00_tuning, about 17 min on 2 cores with its thirteen tasks, make tuning on 2026-12-19): chooses every tuned value on the tuning
 # set (jumpilc_core.tuning) and writes figures/tuning.{md,json}, tuning_qu.md; the code's defaults must be
 # its choice (tests/test_tuning.py). Not part of make figures: the tables use the values in the code.
 tuning: setup $(NB_BUILD)/00_tuning.ipynb ## Rerun the tuning study (notebook 00_tuning) and its tables

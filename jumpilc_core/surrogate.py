@@ -9,8 +9,10 @@ Design
   controller and the learner never see it (they run on the nominal model and read files only).
 * Levels (:data:`LEVELS`): ``mild`` (the surrogate of issue #6, today's default), ``paper`` (a gap of
   the size the paper met on hardware: the forward 40 cm jump learned in simulation lands at
-  15-25 cm on its first surrogate trial; paper: 19 cm) and ``ideal`` (the nominal robot, clean
-  MoCap: for checks of the file path itself). Each ``paper`` value is a named physical source with
+  15-25 cm on its first surrogate trial; paper: 19 cm), ``tuning`` (the tuning set's gap plant,
+  :mod:`jumpilc_core.tuning`: the same kinds of source as ``paper``, every value different from
+  ``paper``'s and ``mild``'s, a smaller gap; used to choose tuned values and in no table) and
+  ``ideal`` (the nominal robot, clean MoCap: for checks of the file path itself). Each ``paper`` value is a named physical source with
   its reason in :data:`PAPER_SOURCES`; there is no factor on the result. How the values were
   chosen: ``bench/surrogate_gap.py`` (the first trial of the simulation-learned 40 cm jump).
 * Files: :func:`save` writes every field (plus ``level`` and comment keys starting with ``_``);
@@ -187,16 +189,29 @@ PAPER_SOURCES: dict[str, tuple[object, str]] = {
 }
 """The ``paper`` level: each physical source's value and why it is plausible for an A1."""
 
+TUNING_GAP: dict[str, object] = {
+    "trunk_mass_scale": 1.05, "trunk_com_shift_m": (-0.01, 0.0, 0.0), "calf_length_delta_m": -0.003,
+    "joint_damping_nms": 0.08, "joint_friction_nm": 0.4, "latency_s": 0.002, "motor_torque_scale": 0.9,
+    "gear_efficiency": 0.8, "battery_voltage_v": 20.0, "ground_k_npm": 1.5e4, "ground_d_nspm": 2.5e3,
+}
+"""The ``tuning`` level (issue 15, ninth session): the ``paper`` level's sources at other values, each between the
+model's and ``paper``'s or beside them (the CoM shifted back, where ``mild`` shifts it forward). Chosen as a plant
+only, before any tuning on it: the forward 40 cm jump learned in simulation first lands at about 25 cm on it
+(simulation state; ``paper``: a bad landing at 38 deg, ``mild``: 41 cm) and the code's learner then reached
+40 cm at trial 7. It is not a table's plant: the tables' surrogates stay ``mild`` and ``paper``."""
+
 LEVELS: dict[str, Surrogate] = {
     "mild": Surrogate(),
     "paper": Surrogate(**{k: v for k, (v, _) in PAPER_SOURCES.items()}),
+    "tuning": Surrogate(**TUNING_GAP),
     "ideal": Surrogate(trunk_mass_scale=1.0, trunk_com_shift_m=(0.0, 0.0, 0.0), calf_length_delta_m=0.0,
                        joint_damping_nms=0.0, joint_friction_nm=0.0, latency_s=0.0,
                        ground_k_npm=sim.Ground.hard().stiffness, ground_d_nspm=sim.Ground.hard().damping,
                        ground_friction=sim.Ground.hard().friction, mocap_noise_pos_m=0.0, mocap_noise_rot_deg=0.0,
                        mocap_occlusion_rate=0.0),
 }
-"""The built-in specs: ``mild`` (issue #6's surrogate), ``paper`` (a hardware-sized gap), ``ideal`` (the model)."""
+"""The built-in specs: ``mild`` (issue #6's surrogate), ``paper`` (a hardware-sized gap), ``tuning`` (the tuning
+set's gap plant), ``ideal`` (the model)."""
 
 
 def level(name: str) -> Surrogate:

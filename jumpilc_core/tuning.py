@@ -6,8 +6,9 @@ Tuned values, where they live, and the study that chooses each (all on :data:`TU
   ``ILCConfig.transfer`` (what a run from a skill starts from: the skill, or its learned correction on
   the target's TO reference, :mod:`jumpilc_core.ilc.transfer`), then the stage lengths of a run from
   scratch, ``stage1_trials`` and ``stage2_trials`` (the paper's are 5 and 5), then ``ILCConfig.qu``
-  (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, one after the
-  other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
+  (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, the history-corrected sensitivity's
+  ``history_trials`` and ``history_ridge`` (:mod:`jumpilc_core.ilc.sensitivity`; 0: none) and Stage III's
+  per-component ``goal_gain``, one after the other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
   proposed learner's cost; every method then runs on the chosen controller); the last sweep's winner
   is the chosen combination, so it has been run as it is;
 * the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
@@ -19,6 +20,13 @@ payload the skill did not learn with (where the target is the skill's own, the t
 itself: Table II's payload jump, the map's payload cells). The last two kinds from the jump were added
 in issue 15's eighth session, after the map showed a stance trust chosen without them (0.5, by one
 trial) slowing every soft-ground and payload cell; the note of that session says so.
+
+Three tasks run on a gap plant (issue 15, ninth session): the surrogate level ``tuning``
+(:data:`jumpilc_core.surrogate.TUNING_GAP`; simulation state, no MoCap), the ``paper`` level's kinds of
+physical source at other values, a smaller gap, and no table's plant (the tables' surrogates are ``mild``
+and ``paper``). Until then every tuned value was chosen on the model itself, so nothing could be chosen
+for a plant unlike it (the claim of issue 15); ``bench/learner_variants.py`` had measured such variants
+on the ``paper`` level, which therefore is not held out in kind, only in its values.
 
 The tuning set is disjoint from every task of Table I (forward 60 cm on soft ground, hard ground and
 with the 2 kg payload) and Table II (forward 50 and 60 cm, boxes (50, 20), (60, 10), (50, 40) and
@@ -64,6 +72,7 @@ class TuningTask:
     ground: str = "hard"
     max_trials: int = 10
     payload_kg: float = 0.0
+    plant: str = "nominal"  # or a surrogate level whose robot-side sources and ground the plant has (simulation state)
 
     @property
     def target(self) -> ilc.Target:
@@ -82,6 +91,9 @@ TUNING_TASKS = (
     TuningTask("forward 55 cm from scratch", 0.55, 0.0, "reference", "fwd55", "hard", 20),
     TuningTask("forward 55 cm from scratch, soft ground", 0.55, 0.0, "reference", "fwd55", "soft", 20),
     TuningTask("box (45, 15) cm from scratch", 0.45, 0.15, "reference", "box45x15", "hard", 20),
+    TuningTask("forward 45 cm from the 40 cm jump, tuning gap", 0.45, 0.0, "skill", plant="tuning"),
+    TuningTask("box (45, 15) cm from the 40 cm jump, tuning gap", 0.45, 0.15, "skill", plant="tuning"),
+    TuningTask("forward 55 cm from scratch, tuning gap", 0.55, 0.0, "reference", "fwd55", max_trials=20, plant="tuning"),
 )
 """The one tuning set (every tuned value is chosen on it and on nothing else)."""
 SKILL = "fwd40"
@@ -100,7 +112,8 @@ TRANSFER_CANDIDATES = {"transfer": ilc.config.TRANSFERS}
 STAGE_CANDIDATES = {"stage1_trials": (5, 1, 2, 3), "stage2_trials": (5, 1, 2, 3)}
 """Trials of Stage I, then of Stage II, in a run from scratch (the paper's are 5 and 5), swept after the transfer."""
 ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
-                  "knee_margin": (0.002, 0.005, 0.01)}
+                  "knee_margin": (0.002, 0.005, 0.01), "history_trials": (0, 3, 5), "history_ridge": (10.0, 20.0, 40.0),
+                  "goal_gain": ((1.0, 1.0, 1.0), (1.0, 1.0, 1.5), (1.0, 1.0, 2.0), (1.5, 1.5, 1.5))}
 """The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""
 PD_GAINS = tuple(itertools.product((5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0), (0.0, 0.05, 0.1, 0.5)))
 """(L_p, L_d) of the PD-type ILC."""
@@ -133,7 +146,9 @@ def chosen_values(result: dict) -> dict:
 
 
 def text(v) -> str:
-    """A tuned value as text: a number in ``%g``, a word as it is."""
+    """A tuned value as text: a number in ``%g``, a word as it is, a tuple's numbers joined by "-"."""
+    if isinstance(v, (tuple, list)):
+        return "-".join(text(x) for x in v)
     return v if isinstance(v, str) else "none" if v is None else f"{v:g}"
 
 
@@ -149,8 +164,11 @@ def _task_slug(t: TuningTask) -> str:
 
 
 def _plant(task: TuningTask):
-    from . import sim
+    from . import sim, surrogate
 
+    if task.plant != "nominal":  # the gap plant's ground replaces the task's
+        return dataclasses.replace(surrogate.level(task.plant).plant_config(task.target),
+                                   payload=sim.Payload(task.payload_kg) if task.payload_kg > 0 else None)
     return ilc.plant_for(task.target, ground=sim.Ground.named(task.ground), payload_kg=task.payload_kg)
 
 
@@ -315,13 +333,18 @@ def mpc_study(out: str | Path, tasks=BASELINE_TASKS, weights=MPC_WEIGHTS, worker
     return {"rows": rows, "chosen": {"position_weight": best["position_weight"], "r": best["r"]}}
 
 
+def _as_json(v):
+    """A tuned value as JSON holds it (a tuple as a list), to compare with a saved study."""
+    return list(v) if isinstance(v, tuple) else v
+
+
 def current_defaults() -> dict:
     """The tuned values as the code has them now (to compare with what the study chose)."""
     from . import baselines, mpc
 
     c, pd, m, cc = ilc.ILCConfig(), baselines.PDILCConfig(), mpc.MPCConfig(), control.ControllerConfig()
     return {"controller": {k: getattr(cc, k) for k in CONTROLLER_CANDIDATES},
-            "ilc": {k: getattr(c, k) for k in TUNED_ILC_FIELDS},
+            "ilc": {k: _as_json(getattr(c, k)) for k in TUNED_ILC_FIELDS},
             "paper_transfer": {"skill_qu": c.skill_qu},
             "pd_ilc": {"lp": pd.lp, "ld": pd.ld}, "mpc": {"position_weight": m.q[0], "r": m.r}}
 
@@ -358,7 +381,9 @@ def save(result: dict, path: str | Path) -> Path:
 # ============================================================================================
 def _cell(r: dict) -> str:
     s = "—" if r.get("reached_at") is None else str(r["reached_at"])
-    return s + (f" ({r['bad_landings']} bad)" if r.get("bad_landings") else "")
+    unsafe = [f"{r['bad_landings']} bad"] if r.get("bad_landings") else []
+    unsafe += [f"{len(r['crash_trials'])} crash"] if r.get("crash_trials") else []
+    return s + (f" ({', '.join(unsafe)})" if unsafe else "")
 
 
 def _ilc_table(field: str, rows: list[dict], chosen) -> list[str]:
@@ -381,18 +406,27 @@ def qu_markdown(result: dict) -> str:
             + "\n")
 
 
+def _plant_text(plant: str) -> str:
+    return "the model" if plant == "nominal" else f"surrogate level `{plant}` (simulation state)"
+
+
+def _ground_text(task: dict) -> str:
+    return task["ground"] if task.get("plant", "nominal") == "nominal" else "the surrogate's"
+
+
 def markdown(result: dict) -> str:
     """``figures/tuning.md``: the tuning set, every candidate's runs, the chosen values and the code's."""
     ilc_res, chosen = result["ilc"], result["ilc"]["chosen"]
     L = ["# The tuning set and the values chosen on it", "",
          "Generated by `jumpilc report` from notebook `00_tuning` (`jumpilc_core.tuning`). **Simulation.**",
-         "Cells: the trial at which the target was reached (\"—\": not within the task's cap), with bad landings.",
+         "Cells: the trial at which the target was reached (\"—\": not within the task's cap), with bad-landing and crash trials.",
          f"Cost: trials to target (cap + {UNREACHED_PENALTY} if not reached) + {BAD_TRIAL_PENALTY} per bad-landing "
          "or crash trial, summed over the tasks; the lowest wins, a tie keeps the value before the study (listed first).",
          "The tuning tasks are disjoint from every Table I and Table II task.", "",
-         "## Tuning tasks", "", "| task | start | ground | payload (kg) | trial cap |", "|---|---|---|---|---|"]
+         "## Tuning tasks", "", "| task | start | plant | ground | payload (kg) | trial cap |", "|---|---|---|---|---|---|"]
     L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
-          f"{t['ground']} | {t.get('payload_kg', 0.0):g} | {t['max_trials']} |" for t in result["tasks"]]
+          f"{_plant_text(t.get('plant', 'nominal'))} | {_ground_text(t)} | "
+          f"{t.get('payload_kg', 0.0):g} | {t['max_trials']} |" for t in result["tasks"]]
     order = [*CONTROLLER_CANDIDATES, *TUNED_ILC_FIELDS]  # the study's order (a saved result's keys are sorted)
     for field in sorted((k for k in ilc_res if k != "chosen"), key=lambda k: order.index(k) if k in order else len(order)):
         fixed = {k: v for k, v in ilc_res[field][0]["changes"].items() if k != field}

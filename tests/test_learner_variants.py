@@ -43,6 +43,19 @@ def test_a_shorter_step_asks_the_qp_for_that_share_of_the_errors(first_trial):
         ilc.ilc_update(log, u, body, sched, 3, cfg, model, step_scale=0.0)
 
 
+def test_stage_three_asks_for_the_tuned_goal_gain_and_the_papers_update_for_none():
+    from jumpilc_core.ilc import run
+
+    cfg = ilc.ILCConfig()
+    assert cfg.goal_gain == (1.0, 1.0, 1.5) and cfg.paper_literal().goal_gain == (1.0, 1.0, 1.0)
+    goal = ilc.ILCConfig(stages="goal")
+    b, scale, final, extra = run._step_plan(4, {}, {}, None, None, goal)
+    assert b == 4 and final is None and extra == {}
+    np.testing.assert_array_equal(scale, [1.0, 1.0, 1.5, 1.0, 1.0, 1.5])  # (x, z, pitch) and their rates
+    assert cfg.stage(1) == 1 and run._step_plan(1, {}, {}, None, None, cfg)[1] == 1.0  # Stages I and II: no gain
+    assert run._step_plan(4, {}, {}, None, None, goal.paper_literal())[1] == 1.0
+
+
 def test_the_safeguard_retries_a_much_worse_trial_at_half_the_step(monkeypatch):
     cfg = ilc.ILCConfig(safeguard=True, stages="goal")
     scores = {1: (False, 10.0), 2: (False, 4.0), 3: (False, 9.0), 4: (False, 5.5), 5: (True, 1.0)}

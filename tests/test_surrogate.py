@@ -37,6 +37,17 @@ def test_mild_level_is_the_issue_6_surrogate():
     assert dict(mild.robot.mass_scale) == {"trunk": 1.08} and mild.robot.calf_length_delta == -0.005
 
 
+def test_the_tuning_level_differs_from_both_table_surrogates_in_every_source():
+    tuning_gap, paper, mild = (surrogate.level(n) for n in ("tuning", "paper", "mild"))
+    assert set(surrogate.TUNING_GAP) == set(surrogate.PAPER_SOURCES) - {"ground_friction"}
+    for name, value in surrogate.TUNING_GAP.items():
+        assert getattr(tuning_gap, name) == value, name
+        assert value != getattr(paper, name) and value != getattr(mild, name), name
+    plant = tuning_gap.plant_config(ilc.Target(0.45))
+    assert plant.motor_torque_scale == 0.9 and plant.gear_efficiency == 0.8 and plant.latency_steps == 2
+    assert plant.battery_voltage == 20.0 and plant.ground.stiffness == 1.5e4
+
+
 def _spec(tmp_path, **changes):
     d = surrogate.level("mild").to_dict() | changes
     path = tmp_path / "spec.json"

@@ -27,6 +27,20 @@ def test_the_tuning_set_is_disjoint_from_every_table_task():
     assert {t.reference for t in tuning.BASELINE_TASKS} <= set(tuning.TUNING_REFERENCES)
 
 
+def test_the_tuning_sets_gap_plant_is_no_tables_plant():
+    from jumpilc_core import surrogate
+
+    gaps = {t.plant for t in tuning.TUNING_TASKS} - {"nominal"}
+    assert gaps == {"tuning"}  # the tables' surrogates are "mild" and "paper"
+    for t in tuning.TUNING_TASKS:
+        plant = tuning._plant(t)
+        if t.plant == "nominal":
+            assert plant.motor_torque_scale == 1.0 and plant.latency_steps == 0, t.name
+        else:
+            assert plant.ground == surrogate.level(t.plant).ground and plant.gear_efficiency < 1.0, t.name
+        assert len(plant.boxes) == (t.z > 0), t.name
+
+
 def test_the_criterion_counts_unreached_and_bad_trials_and_ties_keep_the_first():
     rows = [{"bad_landing": False, "crashed": False}] * 4
     assert tuning.run_cost({"reached_at_trial": 4, "trials": rows}, 10) == 4

@@ -112,7 +112,7 @@ def run_hw(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------- surrogate
-LEVEL_NAMES = ("mild", "paper", "ideal")  # jumpilc_core.surrogate.LEVELS (checked by a test; --help stays fast)
+LEVEL_NAMES = ("mild", "paper", "tuning", "ideal")  # jumpilc_core.surrogate.LEVELS (checked by a test; --help stays fast)
 
 
 def _add_spec_args(p: argparse.ArgumentParser) -> None:
@@ -133,8 +133,8 @@ def build_surrogate(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="surrogate_command", required=True, metavar="{spec,run-trial,loop}")
     sp = sub.add_parser("spec", help="write a built-in surrogate spec (JSON, SI units)",
                         description="Write a built-in surrogate spec as JSON (SI units): mild (issue 6's surrogate), "
-                                    "paper (a hardware-sized model gap from named physical sources) or ideal (the "
-                                    "nominal model). Edit it and pass it to run-trial or loop with --surrogate.")
+                                    "paper (a hardware-sized model gap from named physical sources), tuning (the "
+                                    "tuning set's smaller gap) or ideal (the nominal model). Edit it and pass it to run-trial or loop with --surrogate.")
     sp.add_argument("--level", choices=LEVEL_NAMES, default="mild", help="which spec (default: %(default)s)")
     add_out_arg(sp, "SPEC.json", "spec file to write (refused if it exists)")
     r = sub.add_parser("run-trial", help="execute a hardware run's pending command in simulation",

@@ -66,6 +66,11 @@ class ILCConfig:
                              # correction on the target's own TO reference (.transfer; issue 15; tuning set)
     skill_qu: float | None = 1e-7  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
                                    # correction that is the skill itself); None: qu (.transfer; tuning set)
+    goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.5)  # Stage III asks for this multiple of the errors at N
+                                                            # (x, z, pitch and their rates; a learning gain; tuning set)
+    history_trials: int = 0  # W > 0: Stage III corrects the SRB final sensitivity from the last W updates
+                             # (.sensitivity; swept on the tuning set, which chose 0)
+    history_ridge: float = 10.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
     # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
                                         # rear-only stance keep trial k's values (the SRB model is least right there,
@@ -75,13 +80,9 @@ class ILCConfig:
     feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
                                           # feedback torque; "saturated": only where trial k's commanded torque
                                           # left the band (constraints.feedback_torques); None: off
-    goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.0)  # Stage III asks for this multiple of the errors at N
-                                                            # (x, z, pitch and their rates; a learning gain)
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
-    history_trials: int = 0  # W > 0: Stage III corrects the SRB final sensitivity from the last W updates (.sensitivity)
-    history_ridge: float = 10.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
     history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm)
     history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
 
@@ -121,8 +122,8 @@ class ILCConfig:
         flight model after an early touch-down, the moved target's velocity, the band relaxation,
         both solver fallbacks, the update from a skill's own last trial before trial 1, the transfer of a
         skill's correction instead of the skill (the paper transfers the skill), and the
-        additions off by default (the fixed rear-only stance, the measured contact, the feedback
-        headroom, the safeguarded step, the history-corrected sensitivity and the goal gain). Where
+        other additions (the fixed rear-only stance, the measured contact, the feedback headroom,
+        the safeguarded step, the history-corrected sensitivity and Stage III's goal gain). Where
         that QP is infeasible or unsolved, the run says so and stops.
         """
         return dataclasses.replace(self, qu=1e-5, stage1_trials=5, stage2_trials=5, follow_reference=False,

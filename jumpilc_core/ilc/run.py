@@ -157,7 +157,7 @@ def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource,
 
 
 def _step_plan(k: int, logs: dict, reports: dict, body_target: np.ndarray, sched: Schedule, cfg: ILCConfig):
-    """How the update after trial k steps (all off by default, the paper's update): (trial to step from,
+    """How the update after trial k steps (the paper's update but for Stage III's tuned goal gain): (trial to step from,
     step scale (scalar or per state component), position errors at N to ask for or None, report entries).
 
     The safeguard (:mod:`.safeguard`) picks the trial and scale; Stage III multiplies the scale by

@@ -7,6 +7,11 @@ nominal plant, 6 -> 4 trials) and hurt two (forward 55 cm from it, 7 -> 9; the s
 and asked for pitch changes of 200 deg. Three trials of pairs do not pin a 3x3 map on a plant whose
 answer changes with the operating point.
 
+Since issue 15's ninth session ``make tuning`` sweeps ``history_trials`` (0, 3, 5) and ``history_ridge`` on the tuning
+set, which now has a gap plant (``surrogate`` level ``tuning``): it chose 0 (cost 57 against 59 for 3 and 5: forward
+45 cm from the 40 cm jump on the gap plant 8 -> 6 trials, but a crash more on the gap plant's box and forward 55 cm on
+soft ground 3 -> 4; ``figures/tuning.md``).
+
 Each update predicts, through the SRB model, how much its force change moves the body's position
 at t = N (x, z, pitch); the next trial measures how much it did move. On the ``paper`` surrogate
 x moved by 0.6-0.9 of the predicted move at first and 0.35-0.55 later, pitch by 0.06-0.6 and after
