@@ -97,11 +97,12 @@ figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and tabl
 
 notebooks: setup $(EXECUTED) ## Execute the experiment notebooks (build/notebooks/)
 
-# The tuning study (notebook 00_tuning, about 17 min on 2 cores with its thirteen tasks, make tuning on 2026-12-19): chooses every tuned value on the tuning
-# set (jumpilc_core.tuning) and writes figures/tuning.{md,json}, tuning_qu.md; the code's defaults must be
+# The tuning study (notebook 00_tuning, about 6 min on 2 cores with its thirteen tasks, make tuning on 2026-12-20): chooses every tuned value on the tuning
+# set (jumpilc_core.tuning) and writes figures/tuning.{md,json}, tuning_qu.md and nothing else (the tables stay as the
+# last make figures wrote them; its findings.md quotes tuning.json); the code's defaults must be
 # its choice (tests/test_tuning.py). Not part of make figures: the tables use the values in the code.
 tuning: setup $(NB_BUILD)/00_tuning.ipynb ## Rerun the tuning study (notebook 00_tuning) and its tables
-	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md
+	$(PY) -m jumpilc_core report --only tuning --results $(RESULTS) --figures figures --readme README.md
 
 skills: setup $(SKILLS) ## Learn the simple jumps (forward 40 and 60 cm) into data/skills/ (cached)
 

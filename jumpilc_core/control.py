@@ -29,9 +29,10 @@ touch-down that comes a little early (a nose-down trunk lowers the front feet) t
 legs behind the trunk: on box (60, 30) cm from scratch the front feet landed 7.6 cm ahead of the CoM at
 1.35 m/s and the robot vaulted over them (|pitch| > 70 deg after touching down at 9 deg); with a 30-80 ms
 lead the same command lands and settles at 0.4 deg. Stance is not touched. The value is chosen on the
-tuning set (:mod:`jumpilc_core.tuning`): it chose 0, which plays the reference as planned (a lead of
-20-100 ms costs the tuning set's tall box, box (55, 30) cm from the 40 cm jump, 1-3 trials;
-``figures/tuning.md``), so the lead is a switch, off by default.
+tuning set (:mod:`jumpilc_core.tuning`): until issue 15's ninth session it chose 0 (a lead of 20-100 ms
+cost the tuning set's tall box, box (55, 30) cm from the 40 cm jump, 1-3 trials); with the tuning set's gap
+plant and Stage III's goal gain 1.5 on the pitch it chose 20 ms (``figures/tuning.md``). ``swing_lead = 0``
+plays the reference as planned.
 
 Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
 
@@ -84,7 +85,7 @@ class ControllerConfig:
     kd_stance: float | None = None  # N*m*s/rad on legs in scheduled contact; None: kd
     touchdown_force: float = 20.0  # N, normal force of one foot
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
-    swing_lead: float = 0.0  # s: the flight's joint reference ends this long before the scheduled touch-down
+    swing_lead: float = 0.02  # s: the flight's joint reference ends this long before the scheduled touch-down
                              # (module docstring, reference_clock); chosen on the tuning set (figures/tuning.md)
 
     def __post_init__(self):

@@ -623,18 +623,35 @@ def our_settings(res: dict) -> dict[str, str]:
 # ============================================================================================
 def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) -> list[Path]:
     """The README's generated files: Table I's hard-ground rows, the findings, the tuning study."""
-    from . import findings, tuning
+    from . import findings
 
     hard = [r for r in rows1 if r[0] == "hard ground"]
     out = [files.atomic_write_bytes(fig_dir / "table1_hard_ground.md", _md(h1, hard).encode()),
            files.atomic_write_bytes(fig_dir / "findings.md",
                                     findings.markdown(res, paper, fig_dir / "tuning.json").encode())]
+    return out + _write_tuning(fig_dir, res)
+
+
+def _write_tuning(fig_dir: Path, res: dict) -> list[Path]:
+    """The tuning study's files (``tuning.md``, ``tuning_qu.md``, ``tuning.json``) from notebook 00's results."""
+    from . import tuning
+
     t = (res.get("00_tuning") or {}).get("tuning")
-    if t and not t.get("quick"):  # a smoke run never replaces the study's files
-        out.append(files.atomic_write_bytes(fig_dir / "tuning.md", tuning.markdown(t).encode()))
-        out.append(files.atomic_write_bytes(fig_dir / "tuning_qu.md", tuning.qu_markdown(t).encode()))
-        out.append(files.atomic_write_json(fig_dir / "tuning.json", tuning.summary(t)))
-    return out
+    if not t or t.get("quick"):  # a smoke run never replaces the study's files
+        return []
+    return [files.atomic_write_bytes(fig_dir / "tuning.md", tuning.markdown(t).encode()),
+            files.atomic_write_bytes(fig_dir / "tuning_qu.md", tuning.qu_markdown(t).encode()),
+            files.atomic_write_json(fig_dir / "tuning.json", tuning.summary(t))]
+
+
+def write_tuning(results: str | Path, fig_dir: str | Path) -> list[Path]:
+    """Only the tuning study's files (``make tuning``): the tables, whose notebooks may not have run, stay as they are."""
+    fig_dir = Path(fig_dir)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    paths = _write_tuning(fig_dir, load_results(results))
+    if not paths:
+        raise FileNotFoundError(f"{Path(results) / '00_tuning.json'}: no full tuning study in the results (run make tuning)")
+    return paths
 
 
 def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | None = None,

@@ -234,3 +234,23 @@ def test_table_ii_gives_the_papers_transfer_beside_ours_when_it_ran():
         r.pop("from_skill_paper")
     h_old, _ = report.table2_rows(res, paper)
     assert "from the simple jump: ours (sim), the paper's transfer" not in h_old and len(h_old) == len(h) - 1
+
+
+def test_make_tunings_report_writes_only_the_studys_files_and_leaves_the_tables(tmp_path, monkeypatch):
+    """`make tuning` on a fresh clone (no other notebook run) must not turn the tables into "not run"."""
+    from jumpilc_core import cli, files, tuning
+
+    monkeypatch.setattr(tuning, "markdown", lambda t: f"md {t['ilc']['chosen']['qu']}\n")
+    monkeypatch.setattr(tuning, "qu_markdown", lambda t: "qu\n")
+    monkeypatch.setattr(tuning, "summary", lambda t: {"chosen": t["ilc"]["chosen"]})
+    results, figs = tmp_path / "results", tmp_path / "figures"
+    files.atomic_write_json(results / "00_tuning.json", {"tuning": {"quick": True, "ilc": {"chosen": {"qu": 1e-6}}}})
+    with pytest.raises(FileNotFoundError, match="00_tuning.json"):  # a smoke run is not a study
+        report.write_tuning(results, figs)
+    files.atomic_write_json(results / "00_tuning.json", {"tuning": {"quick": False, "ilc": {"chosen": {"qu": 1e-6}}}},
+                            overwrite=True)
+    (figs / "table2.md").write_text("the last make figures' table\n")
+    assert cli.main(["report", "--only", "tuning", "--results", str(results), "--figures", str(figs)]) == 0
+    assert sorted(p.name for p in figs.iterdir()) == ["table2.md", "tuning.json", "tuning.md", "tuning_qu.md"]
+    assert (figs / "tuning.md").read_text() == "md 1e-06\n"
+    assert (figs / "table2.md").read_text() == "the last make figures' table\n"

@@ -127,6 +127,9 @@ def build_report(p: argparse.ArgumentParser) -> None:
                    help="where the tables, paper_vs_ours.md and manifest.json go (default: %(default)s)")
     p.add_argument("--readme", type=Path, default=None, metavar="README.md",
                    help="also rewrite this README's generated blocks from the files they quote (default: none)")
+    p.add_argument("--only", choices=("tuning",), default=None,
+                   help="write only these files (tuning: tuning.md, tuning_qu.md, tuning.json; make tuning), leaving "
+                        "the tables as they are (default: everything)")
 
 
 def run_report(args: argparse.Namespace) -> int:
@@ -135,7 +138,10 @@ def run_report(args: argparse.Namespace) -> int:
 
     if not args.results.is_dir():
         raise FileNotFoundError(f"{args.results}: no results folder (run the notebooks first: make figures)")
-    paths = report.write_all(args.results, args.figures, args.notebooks)
+    if args.only == "tuning":
+        paths = report.write_tuning(args.results, args.figures)
+    else:
+        paths = report.write_all(args.results, args.figures, args.notebooks)
     if args.readme is not None:
         from .. import readme
 

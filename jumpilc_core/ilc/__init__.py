@@ -17,7 +17,7 @@ Where things are
   :func:`jumpilc_core.srb.measured_contact` -- and ``ILCConfig.rear_only_fixed`` -- the rear legs'
   forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only`): a safeguarded step, and the
   final sensitivity corrected from the run's history (``bench/learner_variants.py``; since issue 15's ninth
-  session ``make tuning`` sweeps its window and ridge, and chose no history). Stage III's per-component
+  session ``make tuning`` sweeps its window and ridge; it chose a window of 3 updates). Stage III's per-component
   ``ILCConfig.goal_gain`` is a tuned value: the tuning set with its gap plant chose 1.5 on the pitch.
 * :mod:`.run` -- the resumable trial loop with a pluggable trial source; simulated learning runs.
 * :mod:`.runfolder` -- the files of a run folder.

@@ -68,8 +68,8 @@ class ILCConfig:
                                    # correction that is the skill itself); None: qu (.transfer; tuning set)
     goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.5)  # Stage III asks for this multiple of the errors at N
                                                             # (x, z, pitch and their rates; a learning gain; tuning set)
-    history_trials: int = 0  # W > 0: Stage III corrects the SRB final sensitivity from the last W updates
-                             # (.sensitivity; swept on the tuning set, which chose 0)
+    history_trials: int = 3  # W > 0: Stage III corrects the SRB final sensitivity from the last W updates
+                             # (.sensitivity; swept on the tuning set, which chose 3)
     history_ridge: float = 10.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
     # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
