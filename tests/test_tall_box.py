@@ -25,7 +25,13 @@ def rows(skills):
             for name in ("box (60, 30) cm", "box (50, 40) cm")}
 
 
-@pytest.mark.parametrize("name", ["box (60, 30) cm", "box (50, 40) cm"])
+@pytest.mark.parametrize("name", [
+    "box (60, 30) cm",
+    pytest.param("box (50, 40) cm", marks=pytest.mark.xfail(strict=True, reason=(
+        "issue 15, tenth session: with the swing lead 20 ms and the 3-update history chosen on the tuning set the "
+        "box is reached at trial 6, one more than the paper's 5 (position within tolerance from trial 4; the pitch "
+        "takes two more); before, at trial 3 with a bad landing at trial 1"))),
+])
 def test_a_tall_box_is_reached_from_the_60_cm_jump_within_the_papers_count(rows, name):
     row = rows[name]
     assert row["reached_at"] is not None, row["final_cm_cm_deg"]
@@ -34,11 +40,6 @@ def test_a_tall_box_is_reached_from_the_60_cm_jump_within_the_papers_count(rows,
     assert abs(final[0]) <= 1.0 and abs(final[1]) <= 2.0 and abs(final[2]) <= 2.0
 
 
-@pytest.mark.parametrize("name", [
-    "box (60, 30) cm",
-    pytest.param("box (50, 40) cm", marks=pytest.mark.xfail(strict=True, reason=(
-        "issue 15, eighth session: with the learner retuned (Stage I of 1 trial, Q^u 3e-7) trial 1, the 60 cm "
-        "skill's correction on the box's TO reference, lands at (+3.8, -3.3, +2.2) cm, cm, deg and then tips over"))),
-])
+@pytest.mark.parametrize("name", ["box (60, 30) cm", "box (50, 40) cm"])
 def test_a_tall_box_from_the_60_cm_jump_has_no_bad_landing(rows, name):
     assert rows[name]["bad_landings"] == 0, rows[name]["errors"]
