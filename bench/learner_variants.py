@@ -228,8 +228,16 @@ are within tolerance from trial 2); on the surrogate the unsafe trials of a run 
 3-4 (Stage I's tip-overs), and forward 55 cm from scratch is reached at 7 with (1, 2) and (2, 1). The cost:
 box (55, 30) cm from the 40 cm jump (nominal) 2 -> 3 with Stage I of one trial (its skill is learned
 differently). ``make tuning`` then sweeps both lengths on the tuning set (``jumpilc_core.tuning``).
+``--gap tuning`` runs the gap tasks on the tuning set's own gap plant (surrogate level ``tuning``) instead of
+``paper``. ``clipped_hold`` (``ILCConfig.clipped_hold``: where trial k's log shows a motor clipped its command,
+the next feed-forward asks it for no more that way; tenth session, on the code of 8e71938, ``--gap tuning``,
+about 4 min for two variants while a test suite ran): 206 against the base's 130 -- the nominal runs unchanged,
+and on the gap plant nothing is reached (forward 55 cm from scratch 4 -> not, from the jump 5 -> not, box (45, 15) cm
+14 -> not and 4 -> not): the motors that clip are the rear legs' in the push, and holding them leaves the QP no
+way to add the impulse the weaker plant lacks. **Not adopted**; off by default.
 
-    .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--perturb K] [--skill-per-variant]
+    .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--gap paper|tuning]
+                                               [--perturb K] [--skill-per-variant]
 """
 
 from __future__ import annotations
@@ -287,6 +295,7 @@ VARIANTS = {
     "stages_1_1": {"stage1_trials": 1, "stage2_trials": 1},
     "stages_1_3": {"stage1_trials": 1, "stage2_trials": 3},
     "stages_2_1": {"stage1_trials": 2, "stage2_trials": 1},
+    "clipped_hold": {"clipped_hold": True},
 }
 MAX_TRIALS = 20
 
@@ -305,11 +314,11 @@ def plant_copy(plant: str, target: ilc.Target, i: int):
     stiffness and, on the surrogate, the joint friction drawn around it, :data:`PERTURBATION`)."""
     from jumpilc_core import robot, sim
 
-    spec = surrogate.level("paper")
+    spec = surrogate.level("paper" if plant == "nominal" else plant)
     if i == 0:
-        return spec.plant_config(target) if plant == "paper" else ilc.plant_for(target)
+        return spec.plant_config(target) if plant != "nominal" else ilc.plant_for(target)
     a, b, c = np.random.default_rng(i).uniform(-1.0, 1.0, 3) * list(PERTURBATION.values())
-    if plant == "paper":
+    if plant != "nominal":
         return dataclasses.replace(spec, trunk_mass_scale=spec.trunk_mass_scale * (1 + a),
                                    ground_k_npm=spec.ground_k_npm * (1 + b),
                                    joint_friction_nm=spec.joint_friction_nm * (1 + c)).plant_config(target)
@@ -357,6 +366,8 @@ def main() -> None:
                     help="run folders (default: build/bench/learner_variants/code-<code key>, reused while the code is)")
     ap.add_argument("--variants", default=",".join(VARIANTS))
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--gap", default="paper", help="the surrogate level of the gap plant (default: %(default)s; "
+                                                   "tuning: the tuning set's own)")
     ap.add_argument("--perturb", type=int, default=0,
                     help="also run K seeded perturbed copies of each plant (PERTURBATION); costs are summed")
     ap.add_argument("--skill-per-variant", action="store_true",
@@ -367,7 +378,7 @@ def main() -> None:
     if a.skill_per_variant:
         experiments.run_tasks(_skill_job, [(a.out, v) for v in a.variants.split(",")], a.workers)
     jobs = [(a.out, v, t, k, p, i, a.skill_per_variant) for v in a.variants.split(",") for t in TARGETS
-            for k in (("scratch", "skill") if t in tuning.TUNING_REFERENCES else ("skill",)) for p in ("nominal", "paper")
+            for k in (("scratch", "skill") if t in tuning.TUNING_REFERENCES else ("skill",)) for p in ("nominal", a.gap)
             for i in range(a.perturb + 1)]
     rows = experiments.run_tasks(_job, jobs, a.workers)
     for v in a.variants.split(","):

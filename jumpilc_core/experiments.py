@@ -378,7 +378,7 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
             rows.append({**row, "error": r["error"]})
             continue
         tr = r["trials"]
-        row["errors"] = {k: [round(abs(tr[k - 1][f]), 2) for f in ("e_x_cm", "e_z_cm", "e_theta_deg")]
+        row["errors"] = {k: [abs(tr[k - 1][f]) for f in ("e_x_cm", "e_z_cm", "e_theta_deg")]  # rounded once, by the report
                          for k in REPORT_TRIALS if k <= len(tr)}
         row["bad_landings"] = int(sum(x["bad_landing"] for x in tr))
         row["bad_landing_trials"] = [x["k"] for x in tr if x["bad_landing"]]

@@ -185,7 +185,7 @@ def test_the_swing_lead_plays_the_flight_reference_early_and_holds_the_landing_p
                              (t_c + t_fl - 0.5 * lead, t_c + t_fl, 0.0)):
         out, out0 = np.zeros(control.COMMAND_SIZE), np.zeros(control.COMMAND_SIZE)
         control.JumpController(cmd, control.ControllerConfig(swing_lead=lead)).compute(ts, row, out)
-        control.JumpController(cmd).compute(ts, row, out0)
+        control.JumpController(cmd, control.ControllerConfig(swing_lead=0.0)).compute(ts, row, out0)
         q = [np.interp(want_t, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)]
         qd = [rate * np.interp(want_t, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)]
         legs = [control.CMD_Q_DES + i for i in (1, 2, 7, 8)]  # FR thigh/calf, RR thigh/calf

@@ -287,8 +287,9 @@ def test_joint_reference_change_keeps_the_stance_feet_where_they_were(first_tria
 
 
 def test_reach_limits_hold_for_the_predicted_stance_motion(first_trial):
-    # far: the QP would like to push the legs beyond reach
-    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.8))
+    # far: the QP would like to push the legs beyond reach (1 m: at 0.8 m, since the 20 ms swing lead, trial 1 lands
+    # closer to it and the update stays 1.9 mm inside reach)
+    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(1.0))
     cfg = ilc.ILCConfig(stance_trust=0.0)  # no trust region: only the reach rows hold the legs back
     rows = ilc.reach_constraints(log, sched, cfg.reach_margin)
     t, c, r = rows.t, rows.c, rows.r
@@ -762,3 +763,30 @@ def test_rear_only_fixed_keeps_the_rear_only_stance_forces_and_the_check_rederiv
     assert bad["rear_only_fixed"] == pytest.approx(np.abs(free[n_dc:n_c, 2:] - u[n_dc:n_c, 2:]).max())
     with pytest.raises(ValueError, match="rear_only_fixed"):
         ilc.ILCConfig(rear_only_fixed="boxes")
+
+
+def test_clipped_hold_asks_a_clipped_motor_for_no_more_and_the_check_finds_it_by_itself(first_trial):
+    """``clipped_hold``: where trial k's log shows a motor clipped (command above the torque it gave), the next
+    feed-forward on that side stays at trial k's; the independent check re-derives the clipping and the hold."""
+    import dataclasses
+
+    from jumpilc_core.ilc import check, constraints
+
+    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.7))
+    rear_thighs, window = [7, 10], slice(200, sched.n_dc)  # RR, RL thigh motors in the all-leg push
+    cmd = log.tau_applied.copy()  # no motor clipped but the rear thighs in the window
+    cmd[window, rear_thighs] = log.tau_applied[window, rear_thighs] + np.sign(log.tau_applied[window, rear_thighs]) * 3.0
+    clipped = dataclasses.replace(log, tau_cmd=cmd)
+    side = constraints.clipped_motors(clipped, sched.n_c)
+    assert list(np.flatnonzero(side.any(axis=0))) == rear_thighs and side[window, rear_thighs].all()
+    C = constraints.torque_map(clipped, sched.n_c)
+    ff_k = constraints.motor_feedforward(C, u)
+    free, _ = ilc.ilc_update(clipped, u, body, sched, 3, ilc.ILCConfig(), model)
+    held, _ = ilc.ilc_update(clipped, u, body, sched, 3, ilc.ILCConfig(clipped_hold=True), model)
+    more = lambda u_next: np.max((constraints.motor_feedforward(C, u_next) - ff_k)[side != 0] * side[side != 0])  # noqa: E731
+    assert more(free) > 0.1  # without the hold the update asks those motors for more
+    assert more(held) < 1e-6
+    on = ilc.ILCConfig(clipped_hold=True)
+    assert check.check_force_profile(held, clipped, sched, on, u_k=u)["torque"] < 1e-6
+    assert check.check_force_profile(free, clipped, sched, on, u_k=u)["torque"] > 0.1
+    assert check.check_force_profile(free, clipped, sched, ilc.ILCConfig(), u_k=u)["torque"] < 1e-6

@@ -10,15 +10,17 @@ Where things are
 * :mod:`.solve` -- the solver call and the fallback policy.
 * :mod:`.check` -- the independent check of a solution.
 * :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.
-* :mod:`.safeguard`, :mod:`.sensitivity` -- additions tried on the tuning set and not adopted
-  (off by default, like ``ILCConfig.feedback_headroom`` -- the torque band
-  left over by trial k's joint feedback, :func:`.constraints.feedback_torques` -- and
-  ``ILCConfig.measured_contact`` -- no force effect where trial k measured the leg in the air,
-  :func:`jumpilc_core.srb.measured_contact` -- and ``ILCConfig.rear_only_fixed`` -- the rear legs'
-  forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only`): a safeguarded step, and the
-  final sensitivity corrected from the run's history (``bench/learner_variants.py``; since issue 15's ninth
-  session ``make tuning`` sweeps its window and ridge; it chose a window of 3 updates). Stage III's per-component
-  ``ILCConfig.goal_gain`` is a tuned value: the tuning set with its gap plant chose 1.5 on the pitch.
+* :mod:`.safeguard` -- the safeguarded step, an addition tried on the tuning set and not adopted (off by
+  default, like ``ILCConfig.feedback_headroom`` -- the torque band left over by trial k's joint feedback,
+  :func:`.constraints.feedback_torques` -- ``ILCConfig.measured_contact`` -- no force effect where trial k
+  measured the leg in the air, :func:`jumpilc_core.srb.measured_contact` -- ``ILCConfig.rear_only_fixed`` --
+  the rear legs' forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only` -- and
+  ``ILCConfig.clipped_hold`` -- no more torque asked of a motor where trial k's log shows it clipped,
+  :func:`.constraints.clipped_motors`; ``bench/learner_variants.py``).
+* :mod:`.sensitivity` -- Stage III's final sensitivity corrected from the run's history; since issue 15's
+  ninth session ``make tuning`` sweeps its window and ridge, and it chose a window of 3 updates (the default).
+  Stage III's per-component ``ILCConfig.goal_gain`` is a tuned value too: the tuning set with its gap plant
+  chose 1.5 on the pitch.
 * :mod:`.run` -- the resumable trial loop with a pluggable trial source; simulated learning runs.
 * :mod:`.runfolder` -- the files of a run folder.
 

@@ -80,6 +80,9 @@ class ILCConfig:
     feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
                                           # feedback torque; "saturated": only where trial k's commanded torque
                                           # left the band (constraints.feedback_torques); None: off
+    clipped_hold: bool = False  # where trial k's log shows a motor clipped its command (a plant weaker than the model),
+                                # the next feed-forward asks it for no more torque that way than trial k's
+                                # (constraints.clipped_motors)
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
@@ -131,7 +134,8 @@ class ILCConfig:
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
                                    skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,
-                                   feedback_headroom=None, safeguard=False, history_trials=0, goal_gain=(1.0, 1.0, 1.0))
+                                   feedback_headroom=None, clipped_hold=False, safeguard=False, history_trials=0,
+                                   goal_gain=(1.0, 1.0, 1.0))
 
     @property
     def is_paper_literal(self) -> bool:
@@ -159,7 +163,7 @@ class ILCConfig:
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
              "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved", "skill_prior",
-             "transfer", "rear_only_fixed", "measured_contact", "feedback_headroom", "safeguard", "history_trials")
+             "transfer", "rear_only_fixed", "measured_contact", "feedback_headroom", "clipped_hold", "safeguard", "history_trials")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 

@@ -84,6 +84,25 @@ def feedback_torques(log: trial.TrialLog, uk: np.ndarray, n_c: int,
     return cmd - motor_feedforward(torque_map(log, n_c, params) if C is None else C, uk)
 
 
+CLIPPED_NM = 0.5
+"""A motor sample is clipped when its commanded torque exceeds the torque it gave by more than this (N*m)."""
+
+
+def clipped_motors(log: trial.TrialLog, n_c: int) -> np.ndarray:
+    """(n_c, 12) in {-1, 0, +1}: the side on which each motor clipped its command at each instant of trial k.
+
+    From the log's commanded and applied torques (a robot's drivers report the latter,
+    :func:`jumpilc_core.hardware.motor_torque_estimate`): +1 where the command was above the torque the motor
+    gave by more than :data:`CLIPPED_NM`, -1 where below, 0 elsewhere and for a log without commanded torques.
+    Whatever clipped it (the current limit, the battery's band at that speed, a plant weaker than the model),
+    the motor gave all it had there (``ILCConfig.clipped_hold``).
+    """
+    cmd, got = np.asarray(log.tau_cmd[:n_c], float), np.asarray(log.tau_applied[:n_c], float)
+    if not np.any(cmd):
+        return np.zeros((n_c, 12), int)
+    return np.where(cmd > got + CLIPPED_NM, 1, np.where(cmd < got - CLIPPED_NM, -1, 0))
+
+
 @dataclass(frozen=True, eq=False)
 class InputRows:
     """Rows G du <= h on the free input changes, bounds lb <= du <= ub, and each row's family and metadata.
@@ -154,6 +173,10 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
             cmd = log.tau_cmd[:n_c]
             fb = np.where((cmd > hi) | (cmd < lo), fb, 0.0)
         lo, hi = lo - fb, hi - fb
+    if cfg.clipped_hold:  # no more torque that way from a motor that gave all it had at that instant
+        side = clipped_motors(log, n_c)
+        hi = np.where(side > 0, np.minimum(hi, np.maximum(ff_k, lo)), hi)
+        lo = np.where(side < 0, np.maximum(lo, np.minimum(ff_k, hi)), lo)
     for leg in range(4):
         pair = 0 if leg < 2 else 1
         ts = np.flatnonzero(mask[:, 2 * pair])
