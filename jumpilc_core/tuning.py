@@ -7,7 +7,7 @@ Tuned values, where they live, and the study that chooses each (all on :data:`TU
   the target's TO reference, :mod:`jumpilc_core.ilc.transfer`), then the stage lengths of a run from
   scratch, ``stage1_trials`` and ``stage2_trials`` (the paper's are 5 and 5), then ``ILCConfig.qu``
   (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, the history-corrected sensitivity's
-  ``history_trials`` and ``history_ridge`` (:mod:`jumpilc_core.ilc.sensitivity`; 0: none) and Stage III's
+  ``history_trials``, ``history_ridge`` and ``history_max_gain`` (:mod:`jumpilc_core.ilc.sensitivity`; 0: none) and Stage III's
   per-component ``goal_gain``, one after the other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
   proposed learner's cost; every method then runs on the chosen controller); the last sweep's winner
   is the chosen combination, so it has been run as it is;
@@ -116,6 +116,7 @@ STAGE_CANDIDATES = {"stage1_trials": (5, 1, 2, 3), "stage2_trials": (5, 1, 2, 3)
 """Trials of Stage I, then of Stage II, in a run from scratch (the paper's are 5 and 5), swept after the transfer."""
 ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
                   "knee_margin": (0.002, 0.005, 0.01), "history_trials": (0, 3, 5), "history_ridge": (10.0, 20.0, 40.0),
+                  "history_max_gain": (2.0, 1.5, 4.0),
                   "goal_gain": ((1.0, 1.0, 1.0), (1.0, 1.0, 1.5), (1.0, 1.0, 2.0), (1.5, 1.5, 1.5),
                                 (1.0, 1.5, 1.5), (1.5, 1.0, 1.5))}
 """The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""

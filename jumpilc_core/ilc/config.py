@@ -86,7 +86,8 @@ class ILCConfig:
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
-    history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm)
+    history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm;
+                                   # swept on the tuning set since issue 15's tenth session)
     history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
 
     def __post_init__(self):
