@@ -310,15 +310,16 @@ PERTURBATION = {"trunk_mass": 0.03, "ground_stiffness": 0.15, "joint_friction": 
 
 
 def plant_copy(plant: str, target: ilc.Target, i: int):
-    """The plant config of run ``i`` (0: the plant itself; i > 0: a seeded copy with the trunk mass, the ground
-    stiffness and, on the surrogate, the joint friction drawn around it, :data:`PERTURBATION`)."""
+    """The plant config of run ``i`` (``plant``: "nominal" or a surrogate level; 0: the plant itself; i > 0: a seeded
+    copy with the trunk mass, the ground stiffness and, on a surrogate, the joint friction drawn around it,
+    :data:`PERTURBATION`)."""
     from jumpilc_core import robot, sim
 
-    spec = surrogate.level("paper" if plant == "nominal" else plant)
     if i == 0:
-        return spec.plant_config(target) if plant != "nominal" else ilc.plant_for(target)
+        return ilc.plant_for(target) if plant == "nominal" else surrogate.level(plant).plant_config(target)
     a, b, c = np.random.default_rng(i).uniform(-1.0, 1.0, 3) * list(PERTURBATION.values())
     if plant != "nominal":
+        spec = surrogate.level(plant)
         return dataclasses.replace(spec, trunk_mass_scale=spec.trunk_mass_scale * (1 + a),
                                    ground_k_npm=spec.ground_k_npm * (1 + b),
                                    joint_friction_nm=spec.joint_friction_nm * (1 + c)).plant_config(target)

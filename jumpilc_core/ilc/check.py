@@ -89,7 +89,8 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
         if cfg.feedback_headroom == "saturated":  # only where trial k's command left the torque or voltage band
             v_cmd = rho * cmd + sigma * qd
             fb = np.where((np.abs(cmd) > t_hi) | (np.abs(v_cmd) > v_hi), fb, 0.0)
-    tau = _feedforward(u, log, n_c, ly, g) + fb
+    ff = _feedforward(u, log, n_c, ly, g)
+    tau = ff + fb
     volt = rho * tau + sigma * qd
     if u_relax is not None:  # as far outside as the relaxed profile, on the same side
         tau_r = _feedforward(u_relax, log, n_c, ly, g) + fb
@@ -99,16 +100,16 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
     viol["torque"] = float(np.max(np.maximum(tau - t_hi, t_lo - tau)[motor_on], initial=0.0))
     viol["voltage"] = float(np.max(np.maximum(volt - v_hi, v_lo - volt)[motor_on], initial=0.0))
     if cfg.clipped_hold and np.any(log.tau_cmd[:n_c]):
-        viol["torque"] = max(viol["torque"], _clipped_hold_violation(u, u_k, log, n_c, ly, g, fb, motor_on,
+        viol["torque"] = max(viol["torque"], _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on,
                                                                      (t_lo, t_hi, v_lo, v_hi), rho, sigma * qd))
     return {k: max(0.0, float(v)) for k, v in viol.items()}
 
 
-def _clipped_hold_violation(u, u_k, log, n_c, ly, g, fb, motor_on, band, rho, back_emf) -> float:
+def _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on, band, rho, back_emf) -> float:
     """``cfg.clipped_hold``: how far a motor that clipped its command in trial k is asked for more that way.
 
     Clipped: the log's command beyond the torque the motor gave by more than ``CLIPPED_NM``, found here from the
-    log's two torque columns; the feed-forward of ``u`` may not pass trial k's own (``u_k``, by the kernel) on
+    log's two torque columns; the feed-forward ``ff`` (of the checked profile, by the kernel) may not pass trial k's own (``u_k``, by the kernel) on
     that side, unless trial k's was outside the band, where the band's edge is the bound.
     """
     from .constraints import CLIPPED_NM
@@ -118,7 +119,7 @@ def _clipped_hold_violation(u, u_k, log, n_c, ly, g, fb, motor_on, band, rho, ba
     t_lo, t_hi, v_lo, v_hi = band
     band_lo = np.maximum(t_lo, (v_lo - back_emf) / rho) - fb  # the feed-forward's band (torque and voltage)
     band_hi = np.minimum(t_hi, (v_hi - back_emf) / rho) - fb
-    ff, ff_k = _feedforward(u, log, n_c, ly, g), _feedforward(np.asarray(u_k, float), log, n_c, ly, g)
+    ff_k = _feedforward(np.asarray(u_k, float), log, n_c, ly, g)
     gap = np.asarray(log.tau_cmd[:n_c], float) - np.asarray(log.tau_applied[:n_c], float)
     over = np.where(gap > CLIPPED_NM, ff - np.maximum(ff_k, band_lo), -np.inf)
     under = np.where(gap < -CLIPPED_NM, np.minimum(ff_k, band_hi) - ff, -np.inf)
