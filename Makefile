@@ -133,7 +133,7 @@ SITE ?= build/site
 site: setup ## The executed notebooks of make figures as HTML pages with an index of every output: make site [SITE=dir]
 	$(PY) -m jumpilc_core site --notebooks $(NB_BUILD) --figures figures --out $(SITE)
 
-figures/manifest.json: $(EXECUTED) jumpilc_core/report.py jumpilc_core/findings.py jumpilc_core/readme.py \
+figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) jumpilc_core/findings.py jumpilc_core/readme.py \
                        jumpilc_core/tuning.py data/paper/TARGETS.md
 	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md
 

@@ -254,3 +254,10 @@ def test_make_tunings_report_writes_only_the_studys_files_and_leaves_the_tables(
     assert sorted(p.name for p in figs.iterdir()) == ["table2.md", "tuning.json", "tuning.md", "tuning_qu.md"]
     assert (figs / "tuning.md").read_text() == "md 1e-06\n"
     assert (figs / "table2.md").read_text() == "the last make figures' table\n"
+
+
+def test_table2_caption_names_every_transfer_the_learner_has():
+    """The caption's start sentence comes from ``ILCConfig.transfer``; every value has its text."""
+    from jumpilc_core.ilc.config import TRANSFERS
+
+    assert set(report.TRANSFER_TEXT) == set(TRANSFERS)

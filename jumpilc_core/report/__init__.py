@@ -1,0 +1,135 @@
+"""The paper's tables and the paper-vs-ours comparison, rebuilt from the experiments' result files.
+
+Design: every experiment notebook saves its rows as ``<results>/<notebook>.json``
+(:func:`jumpilc_core.experiments.save_results`). This module only reads those files, the paper's
+numbers (``data/paper/TARGETS.md``, a verbatim copy of the project brief's table of the paper's
+results, parsed here) and the executed notebooks (for the manifest), and writes:
+
+* ``table1.{csv,md,tex}`` and ``table2.{csv,md,tex}``: laid out like the paper's tables, the
+  paper's row and ours (simulation; Table II's [Exp] rows also on the hardware surrogate, which is
+  simulation too) side by side;
+* ``paper_vs_ours.md``: every number of TARGETS.md next to ours, with how far apart they are;
+* ``manifest.json`` and ``timings.md`` (:mod:`jumpilc_core.manifest`): for every output file, the
+  notebook that made it, its parameters, the code version and the time.
+
+One module per output (the package is what ``jumpilc report`` runs):
+
+* :mod:`.inputs` -- the paper's numbers and the result files;
+* :mod:`.format` -- csv, markdown and LaTeX writers, shared cell formats;
+* :mod:`.table1`, :mod:`.table2` -- the paper's two tables (and Table II's per-run detail);
+* :mod:`.side_tables` -- the surrogate's sources and the lab's references next to ours;
+* :mod:`.qp` -- the QP updates that were not a plain solve, and the solve times;
+* :mod:`.paper_vs_ours` -- ``paper_vs_ours.md`` and our fixed settings;
+* this module -- :func:`write_all` and :func:`write_tuning`, which write the files.
+
+Nothing here computes a result: a number missing from the results is printed as "not run".
+Units: cm and degrees (reports), as in the paper.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import files
+from ..ilc.config import ILCConfig
+from ..manifest import manifest, timings_md
+from .format import NOT_RUN, _fmt, _md, _write_table
+from .inputs import PAPER, ROOT, TRIALS, load_results, paper_numbers
+from .paper_vs_ours import our_settings, paper_vs_ours
+from .qp import _qp_runs, qp_note, qp_time_line
+from .side_tables import gap_sources_md, lab_references_md
+from .table1 import GAP_SOURCE, LITERAL, _table1_ours, table1_rows
+from .table2 import ON_BOX_CLEARANCE, SURROGATES, _detail, table2_detail_rows, table2_rows
+
+TRANSFER_TEXT = {"correction": "the simple jump's learned correction on the task's own TO reference (jumpilc_core.ilc.transfer)",
+                 "skill": "the simple jump's own command, as the paper does"}
+"""Table II's caption: what a run from the simple jump starts from, per ``ILCConfig.transfer`` (the runs use the default)."""
+
+__all__ = ["GAP_SOURCE", "LITERAL", "NOT_RUN", "ON_BOX_CLEARANCE", "PAPER", "ROOT", "SURROGATES", "TRIALS",
+           "gap_sources_md", "lab_references_md", "load_results", "our_settings", "paper_numbers", "paper_vs_ours",
+           "qp_note", "qp_time_line", "table1_rows", "table2_detail_rows", "table2_rows", "write_all", "write_tuning"]
+
+
+def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) -> list[Path]:
+    """The README's generated files: Table I's hard-ground rows, the findings, the tuning study."""
+    from .. import findings
+
+    hard = [r for r in rows1 if r[0] == "hard ground"]
+    out = [files.atomic_write_bytes(fig_dir / "table1_hard_ground.md", _md(h1, hard).encode()),
+           files.atomic_write_bytes(fig_dir / "findings.md",
+                                    findings.markdown(res, paper, fig_dir / "tuning.json").encode())]
+    return out + _write_tuning(fig_dir, res)
+
+
+def _write_tuning(fig_dir: Path, res: dict) -> list[Path]:
+    """The tuning study's files (``tuning.md``, ``tuning_qu.md``, ``tuning.json``) from notebook 00's results."""
+    from .. import tuning
+
+    t = (res.get("00_tuning") or {}).get("tuning")
+    if not t or t.get("quick"):  # a smoke run never replaces the study's files
+        return []
+    return [files.atomic_write_bytes(fig_dir / "tuning.md", tuning.markdown(t).encode()),
+            files.atomic_write_bytes(fig_dir / "tuning_qu.md", tuning.qu_markdown(t).encode()),
+            files.atomic_write_json(fig_dir / "tuning.json", tuning.summary(t))]
+
+
+def write_tuning(results: str | Path, fig_dir: str | Path) -> list[Path]:
+    """Only the tuning study's files (``make tuning``): the tables, whose notebooks may not have run, stay as they are."""
+    fig_dir = Path(fig_dir)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    paths = _write_tuning(fig_dir, load_results(results))
+    if not paths:
+        raise FileNotFoundError(f"{Path(results) / '00_tuning.json'}: no full tuning study in the results (run make tuning)")
+    return paths
+
+
+def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | None = None,
+              paper_path: str | Path = PAPER) -> list[Path]:
+    """Write Table I and II (csv/md/tex), ``paper_vs_ours.md`` and (with ``notebooks``) ``manifest.json``."""
+    fig_dir = Path(fig_dir)
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    res, paper = load_results(results), paper_numbers(paper_path)
+    note = ("Table I, forward 60 cm: |e_x| (cm), |e_z| (cm), |e_θ| (deg) at trials 1-20. "
+            "'ours' rows are MuJoCo simulation (`make figures`, notebooks 02 and 03); "
+            f"'{GAP_SOURCE}': the same plant (ground, payload) with the `paper` surrogate's robot-side gap "
+            "(jumpilc_core.surrogate: mass, foot, joint losses, latency, motors, battery; simulation state, no MoCap).")
+    h, rows = table1_rows(res, paper)
+    per_case = max(1, sum(r[0] == rows[0][0] for r in rows)) if rows else 8
+    out = _write_table(fig_dir, "table1", h, rows,
+                       r"Errors $\{e_x, e_z, e_\theta\}$ (cm, cm, deg) for forward 60 cm: paper vs ours (MuJoCo simulation).",
+                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cccl", group_rule_every=per_case)
+    note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
+             "simulation (notebook 05); 'ours (mild / paper surrogate)': the hardware surrogate at the two gap levels of "
+             "jumpilc_core.surrogate, through MoCap files, also simulation (notebook 06). "
+             "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm. From the simple jump, ours "
+             f"starts from {TRANSFER_TEXT[ILCConfig().transfer]} (ILCConfig.transfer = {ILCConfig().transfer!r}, "
+             "chosen on the tuning set); 'the paper's transfer': the simple jump's own command, as the paper does, at "
+             "the Q^u the tuning set chose for it.")
+    h2, rows2 = table2_rows(res, paper)
+    n_scratch = sum(h.startswith("from scratch") for h in h2)
+    out += _write_table(fig_dir, "table2", h2, rows2,
+                        "Trials to reach the target from scratch and from the learned simple jump: paper vs ours "
+                        "(simulation and hardware surrogate, both simulated).", "tab:table2", note2,
+                        colspec="ll" + "c" * (len(h2) - 3) + "l",
+                        top_header=(r" & & \multicolumn{%d}{c}{from scratch} & \multicolumn{%d}{c}{from the simple jump} & "
+                                    % (n_scratch, len(h2) - 3 - n_scratch)))
+    hd, rowsd = table2_detail_rows(res, paper)
+    out.append(files.atomic_write_bytes(fig_dir / "table2_detail.md", (
+        "Table II runs in detail (simulation; the surrogates are simulation too): the trial that reached the full "
+        "target, the first within the position tolerances only (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, pitch ignored), the "
+        f"first that ended on the box (CoM at least {ON_BOX_CLEARANCE * 100:.0f} cm above the box top, no crash; "
+        "paper, simulation, box (60, 30) cm from the 60 cm jump: on the box after 3 attempts), bad landings and "
+        "crash trials. A run stops at the trial that reached.\n\n" + _md(hd, rowsd)).encode()))
+    gap_md = gap_sources_md(res)
+    if gap_md:
+        out.append(files.atomic_write_bytes(fig_dir / "surrogate_sources.md", gap_md.encode()))
+    lab_md = lab_references_md(res)
+    if lab_md:
+        out.append(files.atomic_write_bytes(fig_dir / "lab_references.md", lab_md.encode()))
+    out.append(files.atomic_write_bytes(fig_dir / "paper_vs_ours.md",
+                                        paper_vs_ours(res, paper, our_settings(res)).encode()))
+    out += _write_extras(fig_dir, res, paper, h, rows)
+    if notebooks is not None:
+        out.append(files.atomic_write_bytes(fig_dir / "timings.md", timings_md(notebooks).encode()))
+        out.append(files.atomic_write_json(fig_dir / "manifest.json", manifest(fig_dir, notebooks), overwrite=True))
+    return out

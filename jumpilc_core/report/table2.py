@@ -1,0 +1,120 @@
+"""Table II (trials to reach the target) and its per-run detail: position-only reach, first trial on the box, safety."""
+
+from __future__ import annotations
+
+from .format import NOT_RUN, _trials_cell
+
+def _count(r: dict | None, cap: int | None) -> str:
+    if r is None:
+        return NOT_RUN
+    if r.get("error"):
+        return "QP failed"
+    if r.get("reached_at"):
+        return str(r["reached_at"])
+    if r.get("stopped"):
+        return f"QP failed after trial {r['stopped']['after_trial']}"
+    return f"not in {r.get('trials') or cap}"
+
+
+def _qp_short(r: dict | None) -> str:
+    """"not plain / updates" of one run (e.g. "2/19"); "—" if it has none."""
+    counts = (r or {}).get("qp_status_counts") or {}
+    total = sum(counts.values())
+    return f"{total - counts.get('solved', 0)}/{total}" if total else "—"
+
+
+SURROGATES = (("mild", "table2_exp"), ("paper", "table2_exp_paper"))
+"""Notebook 06's surrogate levels and the result keys of their Table II [Exp] rows."""
+
+
+def _qp_cell(s: dict | None, sur: dict[str, dict | None], exp: bool) -> str:
+    """Table II's QP column: not-plain / all updates of each run (sim scratch, skill; each surrogate's)."""
+    cell = f"sim {_qp_short(s and s.get('from_scratch'))}, {_qp_short(s and s.get('from_skill'))}"
+    if exp:
+        for lvl, h in sur.items():
+            if h is not None:
+                cell += f"; {lvl} surrogate {_qp_short(h.get('from_scratch'))}, {_qp_short(h.get('from_skill'))}"
+    return cell
+
+
+def _table2_sources(res: dict) -> tuple[dict, dict[str, dict]]:
+    sim = {r["task"]: r for r in res.get("05_simple_to_hard", {}).get("table2", [])}
+    nb = res.get("06_hardware_logs", {})
+    return sim, {lvl: {r["task"]: r for r in nb.get(key, [])} for lvl, key in SURROGATES}
+
+
+def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
+    """Table II as (header, rows): trials to the target from scratch / from the simple jump, paper vs ours."""
+    sim, sur = _table2_sources(res)
+    paper_transfer = any((r or {}).get("from_skill_paper") for r in sim.values())
+    header = ["task", "tag"]
+    for start in ("from scratch", "from the simple jump"):
+        header += [f"{start}: paper", f"{start}: ours (sim)"]
+        if start != "from scratch" and paper_transfer:
+            header.append(f"{start}: ours (sim), the paper's transfer")
+        header += [f"{start}: ours ({lvl} surrogate)" for lvl in sur]
+    header.append("QP updates not a plain solve (from scratch, from the simple jump)")
+    rows = []
+    for p in paper["table2"]:
+        s, exp = sim.get(p["task"]), p["tag"] == "Exp"
+        hs = {lvl: by.get(p["task"]) for lvl, by in sur.items()}
+        row = [p["task"], p["tag"]]
+        for kind, paper_n in (("from_scratch", p["from_scratch"]), ("from_skill", p["from_skill"])):
+            row += [paper_n, _count(s and s.get(kind), s and s.get("max_trials"))]
+            if kind == "from_skill" and paper_transfer:
+                row.append(_count(s and s.get("from_skill_paper"), s and s.get("max_trials")))
+            row += [_count(h and h.get(kind), h and h.get("max_trials")) if exp else "—" for h in hs.values()]
+        rows.append(row + [_qp_cell(s, hs, exp)])
+    return header, rows
+
+
+ON_BOX_CLEARANCE = 0.15
+"""A box trial ended on the box if its CoM ends at least this high (m) above the box top, without a crash."""
+
+
+def _first(rows_errs: list, pred) -> str:
+    return next((str(k + 1) for k, e in enumerate(rows_errs) if pred(k, e)), "no")
+
+
+def _detail(task: dict, run: dict | None, plant: str, start: str, tol_cm: tuple[float, float]) -> list:
+    """One row of the Table II detail: full reach, position-only reach (|e_x|, |e_z| within ``tol_cm``), first
+    trial on the box, safety."""
+    if run is None or run.get("errors") is None:
+        return [task["task"], start, plant, _count(run, None), "—", "—", "—", "—", "—"]
+    errs, box_z = run["errors"], task["z"]
+    pos = _first(errs, lambda k, e: abs(e[0]) <= tol_cm[0] and abs(e[1]) <= tol_cm[1])
+    if box_z > 0 and run.get("end_z_m"):
+        crash = set(run.get("crash_trials") or ())
+        on_box = _first(errs, lambda k, e: (run["end_z_m"][k] or 0.0) - box_z >= ON_BOX_CLEARANCE and k + 1 not in crash)
+    else:
+        on_box = "—"
+    crashes = run.get("crash_trials")
+    return [task["task"], start, plant, _count(run, None), pos, on_box, run.get("bad_landings"),
+            _trials_cell(run.get("bad_landing_angle_trials")),
+            "—" if crashes is None else (", ".join(map(str, crashes)) or "none")]
+
+
+
+def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
+    """Per Table II run: trials to the full target, to the position only (pitch ignored), first on the box, safety."""
+    from ..experiments import TABLE2_TASKS
+    from ..ilc.config import ILCConfig
+
+    z_of = {t.name: t.z for t in TABLE2_TASKS}
+    cfg = ILCConfig()  # the learner's own tolerances (the runs use the defaults)
+    tol_cm = (100 * cfg.tol_x, 100 * cfg.tol_z)
+    sim, sur = _table2_sources(res)
+    header = ["task", "start", "plant", "reached (x, z, θ)", "position only (x, z)", "first trial on the box",
+              "bad landings (tipped over after touch-down)", "landing angle above 70° (the paper's count)",
+              "crash trials (knee or trunk contact)"]
+    rows = []
+    for p in paper["table2"]:
+        task = {"task": p["task"], "z": z_of.get(p["task"], 0.0)}
+        for kind, start in (("from_scratch", "from scratch"), ("from_skill", "from the simple jump"),
+                            ("from_skill_paper", "from the simple jump, the paper's transfer")):
+            plants = [("simulation", sim.get(p["task"]))]
+            if p["tag"] == "Exp" and kind != "from_skill_paper":
+                plants += [(f"{lvl} surrogate (simulation)", by.get(p["task"])) for lvl, by in sur.items()]
+            rows += [_detail(task, (r or {}).get(kind), plant, start, tol_cm) for plant, r in plants
+                     if r is not None and (kind != "from_skill_paper" or r.get(kind))]
+    return header, rows
