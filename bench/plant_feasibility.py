@@ -1,0 +1,109 @@
+"""Can a plant as weak as a surrogate level make the [Exp] jumps at all? The TO at that plant's actuator limits.
+
+Issue 15: on the ``paper`` surrogate the learner reaches forward 50 and 60 cm but neither box; x and
+pitch converge while z at N stays 3-8 cm low, with the motors clipped in every trial. This script asks
+whether any command could do better, with the trajectory optimisation of :mod:`jumpilc_core.to` (the
+nominal model's dynamics, the same phases, postures and final state) under limits of the plant:
+
+* ``model``: the A1 as the learner knows it (33.5 N*m, 21.5 V);
+* ``peak``: the level's peak torque (``motor_torque_scale`` x 33.5 N*m), its battery under load and
+  its trunk mass; the gears lossless (an optimistic bound: the plant also loses torque in its gears,
+  joints and ground);
+* ``driving``: as ``peak`` with the gear efficiency on the torque as well (what reaches a joint while
+  it drives, which is what a jump's push is).
+
+An infeasible TO under ``peak`` says the plant cannot make the jump in the model's phases by any
+command, up to IPOPT's local search (a local solver's failure is evidence, not proof). Each solve
+starts from the same hand-made guess as the tables' references.
+
+``--learn TASK --margins M1,M2`` then learns TASK from scratch on the level (through MoCap files, as
+Table II's surrogate rows, 20 trials) from references planned with the motor torque limit at M times
+the model's (a reference with an actuator margin, for the nominal robot: the learner's model is
+unchanged), into ``build/bench/plant_feasibility/``.
+
+What it showed (2026-12-20, about 1 s a solve; ``--tasks fwd40,fwd50,fwd60,box50x20,box60x10``): every
+task is feasible under all three: the model (peak motor torque in the reference: forward 40/50/60 cm
+24.8/25.6/26.5 N*m, box (50, 20) cm 33.5, box (60, 10) cm 31.6), ``peak`` (28.5 N*m, 19.5 V, trunk x1.10:
+the boxes at 28.5, costs 29.8 / 29.0 against 24.0 / 22.7) and ``driving`` (21.4 N*m: costs 75.3 / 71.9).
+So the ``paper`` level's boxes are not beyond its actuators in the model's dynamics and phases: a command
+exists that the learner does not find. Learning box (60, 10) cm from scratch on the level from such
+references (``--learn box60x10 --margins 0.64,0.75``; 2.5 min a run) is worse than from the tables'
+reference (not reached, 7 bad landings, x and pitch converging, z 4-5 cm low): at 0.64 not reached,
+bad landings in trials 1-9 and 15, x 20-50 cm short from trial 9 on; at 0.75 not reached, 10 bad
+landings (trial 8 at e_theta -252 deg). A reference planned weaker lands shorter on the weak plant
+(trial 1 e_x -19.7 cm at 0.64), and the learner has to add the same torque the plant lacks.
+
+    .venv/bin/python bench/plant_feasibility.py [--level paper] [--tasks fwd50,fwd60,box50x20,box60x10]
+    .venv/bin/python bench/plant_feasibility.py --tasks "" --learn box60x10 --margins 0.64,0.75
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from pathlib import Path
+
+from jumpilc_core import experiments, ilc, robot, surrogate, to
+
+OUT = Path("build/bench/plant_feasibility")
+
+TASKS = {"fwd50": (0.5, 0.0), "fwd60": (0.6, 0.0), "box50x20": (0.5, 0.2), "box60x10": (0.6, 0.1),
+         "box50x40": (0.5, 0.4), "box60x30": (0.6, 0.3), "fwd40": (0.4, 0.0)}
+
+
+def bounds(level: str) -> dict[str, robot.RobotParams]:
+    """The model's params and the level's two plant bounds (module docstring)."""
+    base = robot.RobotParams.default()
+    sur = surrogate.level(level)
+    peak = base.replace(torque_limit=tuple(sur.motor_torque_scale * t for t in base.torque_limit),
+                        battery_voltage=sur.battery_voltage_v, mass_scale=(("trunk", sur.trunk_mass_scale),))
+    drive = peak.replace(torque_limit=tuple(sur.gear_efficiency * t for t in peak.torque_limit))
+    return {"model": base, "peak": peak, "driving": drive}
+
+
+def learn_with_margin(task: str, margin: float, level: str) -> None:
+    """Learn ``task`` from scratch on the level from a reference planned at ``margin`` times the torque limit."""
+    x, z = TASKS[task]
+    base = robot.RobotParams.default()
+    ref = to.solve(to.JumpTask(x=x, z=z), params=base.replace(torque_limit=tuple(margin * t for t in base.torque_limit)))
+    ref.meta["robot"] = base.to_dict()  # for the nominal robot; only the planner's torque limit was lower
+    ref.meta["digest"] = f"{task}-torque-margin-{margin}"
+    out = OUT / f"{level}_{task}_margin{margin}"
+    OUT.mkdir(parents=True, exist_ok=True)
+    ref.save(out.with_suffix(".npz"))
+    row = experiments._row_of(experiments.surrogate_run(out, ilc.Start.from_reference(out.with_suffix(".npz")),
+                                                        ilc.Target(x, z), 20, surrogate.level(level)))
+    print(f"{task} from scratch on {level}, reference at {margin} x the torque limit: reached at {row['reached_at']}, "
+          f"bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
+    for k, e in enumerate(row["errors"], 1):
+        print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--level", default="paper")
+    ap.add_argument("--tasks", default="fwd50,fwd60,box50x20,box60x10")
+    ap.add_argument("--learn", default=None, help="a task to learn on the level from references with a torque margin")
+    ap.add_argument("--margins", default="0.64,0.75")
+    args = ap.parse_args()
+    if args.learn:
+        for m in args.margins.split(","):
+            learn_with_margin(args.learn, float(m), args.level)
+    for name, params in bounds(args.level).items():
+        print(f"{name:8s} torque {params.torque_limit[0]:5.1f} N*m  battery {params.battery_voltage:4.1f} V  "
+              f"trunk mass x{dict(params.mass_scale).get('trunk', 1.0):.2f}", flush=True)
+        for task in filter(None, args.tasks.split(",")):
+            x, z = TASKS[task]
+            t0 = time.perf_counter()
+            try:
+                ref = to.solve(to.JumpTask(x=x, z=z), params=params)
+                peak_tau = abs(ref.motor_torque_voltage(params)[0]).max()
+                out = f"feasible (cost {ref.meta['cost']:.3g}, peak motor torque {peak_tau:.1f} N*m)"
+            except RuntimeError as err:
+                out = f"INFEASIBLE ({str(err).split('failed: ')[-1]})"
+            print(f"  {task:9s} {out}  [{time.perf_counter() - t0:.0f} s]", flush=True)
+
+
+if __name__ == "__main__":
+    main()
