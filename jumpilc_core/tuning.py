@@ -39,6 +39,12 @@ choose nothing. The skill tasks start from the forward 40 cm jump, learned from 
 with the candidate's own settings (that learning run is not scored; forward 40 cm is the [Exp] rows'
 simple jump, not a table row).
 
+Two tasks start from the forward 40 cm jump learned again on the gap plant (start ``plant_skill``; issue 15,
+eleventh session): Table II's surrogate rows from the simple jump start from the 40 cm jump learned on the
+surrogate, whose first steps there over-answered (forward 50 cm: pitch moved three times the SRB model's
+prediction), and the tuning set had no run of that kind; ``bench/plant_saturation.py`` measures the clipped
+rear motors behind it. The table showed the kind missing; the tasks are the tuning set's own targets.
+
 Criterion (ILC studies): the cost of a candidate is the sum over the tuning tasks of the trials to
 the target (the task's cap + 5 when not reached within it) plus 3 per bad-landing or crash trial;
 the lowest cost wins, and a tie keeps the value the code has (so rerunning the study after adopting
@@ -65,7 +71,9 @@ TUNING_REFERENCES = {"fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}
 
 @dataclass(frozen=True)
 class TuningTask:
-    """A tuning task: target (m), start ("skill": the learned forward 40 cm jump; "reference": its TO reference)."""
+    """A tuning task: target (m) and start: "skill", the learned forward 40 cm jump; "reference", its TO reference;
+    "plant_skill", the forward 40 cm jump learned again on the task's own (gap) plant from the skill (Stage III), as
+    Table II's surrogate rows start from the 40 cm jump learned on the surrogate (:data:`START_TEXT`)."""
 
     name: str
     x: float
@@ -97,10 +105,16 @@ TUNING_TASKS = (
     TuningTask("forward 45 cm from the 40 cm jump, tuning gap", 0.45, 0.0, "skill", plant="tuning"),
     TuningTask("box (45, 15) cm from the 40 cm jump, tuning gap", 0.45, 0.15, "skill", plant="tuning"),
     TuningTask("forward 55 cm from scratch, tuning gap", 0.55, 0.0, "reference", "fwd55", max_trials=20, plant="tuning"),
+    TuningTask("forward 55 cm from the 40 cm jump learned on the tuning gap", 0.55, 0.0, "plant_skill", plant="tuning"),
+    TuningTask("box (45, 15) cm from the 40 cm jump learned on the tuning gap", 0.45, 0.15, "plant_skill",
+               plant="tuning"),
 )
 """The one tuning set (every tuned value is chosen on it and on nothing else)."""
 SKILL = "fwd40"
 """The simple jump the skill tasks start from."""
+START_TEXT = {"skill": "learned 40 cm jump (Stage III)", "reference": "TO reference",
+              "plant_skill": "40 cm jump learned on this plant from the learned one (Stage III)"}
+"""How :func:`markdown` names each start of a tuning task."""
 BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference")
 """The tuning tasks the baselines are tuned on (they learn from a TO reference)."""
 SKILL_TASKS = tuple(t for t in TUNING_TASKS if t.start == "skill")
@@ -192,14 +206,28 @@ def _skill_job(args) -> str:
     return str(ilc.export_skill(folder / SKILL, folder / f"skill_{SKILL}.npz"))
 
 
+def _plant_skill_job(args) -> str:
+    """Learn the forward 40 cm jump again on a gap plant from a candidate's skill (Stage III); export it; its path."""
+    out, changes, plant, max_trials = args
+    experiments._job_logging()
+    cfg, cc = configs(changes, ilc.ILCConfig(stages="goal"))
+    folder = Path(out) / _slug(changes)
+    task = TuningTask(f"forward 40 cm on {plant}", 0.4, 0.0, "skill", plant=plant)
+    run = folder / f"{SKILL}_{plant}"
+    ilc.learn(ilc.Start.from_skill(folder / f"skill_{SKILL}.npz"), task.target, run, _plant(task), cfg=cfg,
+              controller_config=cc, max_trials=max_trials, on_trial=experiments._trial_line(f"{_slug(changes)}/{run.name}"))
+    return str(ilc.export_skill(run, folder / f"skill_{SKILL}_{plant}.npz"))
+
+
 def _task_job(args) -> dict:
     """One tuning run of a candidate: its row (reached_at, trials, bad trials, cost)."""
     out, changes, task = args
     experiments._job_logging()
     folder = Path(out) / _slug(changes)
-    cfg, cc = configs(changes, ilc.ILCConfig(stages="goal") if task.start == "skill" else ilc.ILCConfig())
-    start = (ilc.Start.from_skill(folder / f"skill_{SKILL}.npz") if task.start == "skill"
-             else ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz"))
+    cfg, cc = configs(changes, ilc.ILCConfig() if task.start == "reference" else ilc.ILCConfig(stages="goal"))
+    start = {"skill": lambda: ilc.Start.from_skill(folder / f"skill_{SKILL}.npz"),
+             "plant_skill": lambda: ilc.Start.from_skill(folder / f"skill_{SKILL}_{task.plant}.npz"),
+             "reference": lambda: ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz")}[task.start]()
     run = folder / f"{task.start}_{_task_slug(task)}"
     s = ilc.learn(start, task.target, run, _plant(task), cfg=cfg, controller_config=cc, max_trials=task.max_trials,
                   on_trial=experiments._trial_line(f"{_slug(changes)}/{run.name}"))
@@ -221,8 +249,12 @@ SKILL_TRIALS = 20
 def _candidates_run(out: Path, candidates: list[dict], tasks, workers: int, scheduler,
                     skill_trials: int = SKILL_TRIALS) -> list[dict]:
     """Each candidate's skill, then every (candidate, task) run; one row per candidate with its cost."""
-    if any(t.start == "skill" for t in tasks):
+    if any(t.start != "reference" for t in tasks):
         experiments.run_tasks(_skill_job, [(out, c, skill_trials) for c in candidates], workers, scheduler)
+    plants = sorted({t.plant for t in tasks if t.start == "plant_skill"})
+    if plants:
+        experiments.run_tasks(_plant_skill_job, [(out, c, p, skill_trials) for c in candidates for p in plants],
+                              workers, scheduler)
     jobs = [(out, c, t) for c in candidates for t in tasks]
     runs = experiments.run_tasks(_task_job, jobs, workers, scheduler)
     rows = []
@@ -429,7 +461,7 @@ def markdown(result: dict) -> str:
          "or crash trial, summed over the tasks; the lowest wins, a tie keeps the value before the study (listed first).",
          "The tuning tasks are disjoint from every Table I and Table II task.", "",
          "## Tuning tasks", "", "| task | start | plant | ground | payload (kg) | trial cap |", "|---|---|---|---|---|---|"]
-    L += [f"| {t['name']} | {'learned 40 cm jump (Stage III)' if t['start'] == 'skill' else 'TO reference'} | "
+    L += [f"| {t['name']} | {START_TEXT[t['start']]} | "
           f"{_plant_text(t.get('plant', 'nominal'))} | {_ground_text(t)} | "
           f"{t.get('payload_kg', 0.0):g} | {t['max_trials']} |" for t in result["tasks"]]
     order = [*CONTROLLER_CANDIDATES, *TUNED_ILC_FIELDS]  # the study's order (a saved result's keys are sorted)

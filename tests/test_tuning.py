@@ -62,3 +62,12 @@ def test_the_codes_tuned_values_are_the_ones_the_study_chose():
         for k, v in chosen[group].items():
             want = v if isinstance(v, str) else pytest.approx(v)
             assert now[group][k] == want, f"{group}.{k}: code {now[group][k]}, study chose {v}"
+
+
+def test_the_tuning_set_has_runs_from_a_jump_learned_on_its_gap_plant():
+    """Table II's surrogate rows start from the 40 cm jump learned on the surrogate; the tuning set has that kind too."""
+    starts = {t.start for t in tuning.TUNING_TASKS}
+    assert starts == set(tuning.START_TEXT) == {"skill", "reference", "plant_skill"}
+    plant_skill = [t for t in tuning.TUNING_TASKS if t.start == "plant_skill"]
+    assert plant_skill and all(t.plant != "nominal" for t in plant_skill)
+    assert any(t.z > 0 for t in plant_skill) and any(t.z == 0 for t in plant_skill)

@@ -38,9 +38,9 @@ class ILCConfig:
     """Settings of the learner (SI units; weights as in the paper)."""
 
     stage1_trials: int = 1  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
-    stage2_trials: int = 5  # trials of Stage II after it (the paper's 5; tuning set)
+    stage2_trials: int = 2  # trials of Stage II after it (the paper's 5; tuning set)
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 3e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
+    qu: float = 1e-6  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
@@ -70,7 +70,7 @@ class ILCConfig:
                                                             # (x, z, pitch and their rates; a learning gain; tuning set)
     history_trials: int = 3  # W > 0: Stage III corrects the SRB final sensitivity from the last W updates
                              # (.sensitivity; swept on the tuning set, which chose 3)
-    history_ridge: float = 10.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
+    history_ridge: float = 20.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
     # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
     rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
                                         # rear-only stance keep trial k's values (the SRB model is least right there,

@@ -11,7 +11,8 @@ Since issue 15's ninth session ``make tuning`` sweeps ``history_trials`` (0, 3, 
 set, which now has a gap plant (``surrogate`` level ``tuning``). Its first run there chose 0 (cost 57 against 59 for 3
 and 5); once Stage III's goal gain was 1.5 on the pitch and the swing lead 20 ms, it chose W = 3 (cost 51 -> 45: the gap
 plant's forward 45 cm and box (45, 15) cm from the 40 cm jump 7 -> 5 and 6 -> 4 trials, a bad landing and a crash
-fewer; forward 55 cm on soft ground 3 -> 4; ``figures/tuning.md``), which is the default.
+fewer; forward 55 cm on soft ground 3 -> 4; ``figures/tuning.md``), which is the default. With the two tasks from the
+40 cm jump learned on the gap plant (eleventh session) it chose ridge 20 over 10 (cost 59 against 60).
 
 Each update predicts, through the SRB model, how much its force change moves the body's position
 at t = N (x, z, pitch); the next trial measures how much it did move. On the ``paper`` surrogate
