@@ -28,9 +28,10 @@ def rows(skills):
 @pytest.mark.parametrize("name", [
     "box (60, 30) cm",
     pytest.param("box (50, 40) cm", marks=pytest.mark.xfail(strict=True, reason=(
-        "issue 15, tenth session: with the swing lead 20 ms and the 3-update history chosen on the tuning set the "
-        "box is reached at trial 6, one more than the paper's 5 (position within tolerance from trial 4; the pitch "
-        "takes two more); before, at trial 3 with a bad landing at trial 1"))),
+        "issue 15, eleventh session: with Q^u 1e-6, Stage II of 2 trials and the history ridge 20 chosen on the tuning "
+        "set (which since then has runs from a 40 cm jump learned on its gap plant) the box is reached at trial 19 "
+        "(figures/table2.md): from trial 3 x and z are within tolerance or near it while the pitch stays 2-7 deg; "
+        "the tenth session's learner reached it at trial 6, one more than the paper's 5"))),
 ])
 def test_a_tall_box_is_reached_from_the_60_cm_jump_within_the_papers_count(rows, name):
     row = rows[name]
