@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import files, report
+from . import files, report, saturation
 from .ilc.config import ILCConfig
 
 NOT_RUN = report.NOT_RUN
@@ -102,6 +102,12 @@ def surrogate_claims(res: dict, paper: dict) -> list[str]:
                     + (f" ({b} bad landings, {a} with a landing angle above 70°)" if b else "")
                     for t, k, b, a in got)
                     + f" (paper, hardware: {', '.join(str(r['paper_' + kind]) for r in rows.values())}).")
+        clipped = (nb.get("saturation") or {}).get(lvl)
+        if clipped:
+            out.append(f"{lvl.capitalize()} surrogate (simulation), the rear calves in the rear-only push, first -> last "
+                       "trial (commanded torque beyond the drivers' estimate; `figures/06_saturation_"
+                       f"{lvl}_surrogate.png`): " + "; ".join(f"{name}: {saturation.push_line(rows)}"
+                                                              for name, rows in clipped.items()) + ".")
     return out
 
 

@@ -1,0 +1,26 @@
+"""Where the motors clip (jumpilc_core.saturation): the census counts a motor's command beyond what it gave, per phase."""
+
+import numpy as np
+
+from jumpilc_core import saturation, trial
+from jumpilc_core.ilc import Schedule
+
+
+def _log(n: int, tau_cmd: np.ndarray, tau_applied: np.ndarray) -> trial.TrialLog:
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
+    zeros = np.zeros((n, 3))
+    return trial.TrialLog.from_rows(np.arange(n) * 1e-3, zeros + [0, 0, 0.2], quat, zeros, zeros, np.zeros((n, 12)),
+                                    np.zeros((n, 12)), np.zeros((n, 4, 3)), tau_cmd=tau_cmd, tau_applied=tau_applied)
+
+
+def test_the_census_finds_the_rear_calves_clipped_in_the_push_and_nothing_else():
+    sched = Schedule(n_dc=40, n_c=60, n=100)
+    got = np.full((100, 12), 5.0)
+    cmd = got + 0.3  # within the learner's threshold: not clipped (a latency-sized difference)
+    cmd[45:60, [8, 11]] = got[45:60, [8, 11]] + 10.0  # the rear calves, in three quarters of the rear-only push
+    cells = saturation.census(_log(100, cmd, got), sched)
+    assert set(cells) == {f"all-leg {k}" for k in saturation.KINDS} | {"rear-only rear thigh", "rear-only rear calf"}
+    assert cells["rear-only rear calf"] == {"clipped": 0.75, "excess_nm": 10.0}
+    assert all(c["clipped"] == 0.0 and c["excess_nm"] == 0.0 for name, c in cells.items() if name != "rear-only rear calf")
+    line = saturation.push_line([{"k": 1, **cells}, {"k": 2, **cells}])
+    assert line == "75 % -> 75 % clipped (10 -> 10 N·m short)"
