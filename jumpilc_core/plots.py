@@ -639,21 +639,21 @@ def plot_image(image: np.ndarray, path_png: str | Path, title: str, pdf: bool = 
 
 def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: str, kind: str = "rear calf",
                     pdf: bool = True) -> Path:
-    """Runs' clipping over trials (:func:`jumpilc_core.saturation.run_census` rows, run name -> rows): the share of
-    the rear-only push in which ``kind``'s motors clipped (%) and the mean torque they fell short there (N*m)."""
+    """Runs' clipping over trials (:func:`jumpilc_core.saturation.run_census` rows, run name -> rows): the mean torque
+    ``kind``'s motors fell short of the command over the rear-only push (N*m) and the share the learner flags (%)."""
     with style():
         fig, axes = figure(1, 2, size=(9.0, 3.2))
         for name, rows in runs.items():
             k = [r["k"] for r in rows]
             cells = [r[f"rear-only {kind}"] for r in rows]
-            line, = axes[0, 0].plot(k, [100 * c["clipped"] for c in cells], marker="o", ms=3, label=name)
-            axes[0, 1].plot(k, [c["excess_nm"] for c in cells], marker="o", ms=3, color=line.get_color())
-        axes[0, 0].set_ylabel("rear-only push clipped (%)")
-        axes[0, 1].set_ylabel("torque short where clipped (N·m)")
+            line, = axes[0, 0].plot(k, [c["excess_nm"] for c in cells], marker="o", ms=3, label=name)
+            axes[0, 1].plot(k, [100 * c["clipped"] for c in cells], marker="o", ms=3, color=line.get_color())
+        axes[0, 0].set_ylabel("mean torque short over the push (N·m)")
+        axes[0, 1].set_ylabel("push flagged clipped by the learner (%)")
         for ax in axes[0]:
             ax.set_xlabel("trial")
             ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        axes[0, 0].set_ylim(-5, 105)
+        axes[0, 1].set_ylim(-5, 105)
         fig.suptitle(f"{title}: {kind} motors, commanded against given torque", fontsize=9)
         if runs:
             fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7)

@@ -6,8 +6,12 @@ surrogate-learned 40 cm jump can over-answer, while the TO at that plant's actua
 jump feasible (``bench/plant_feasibility.py``). This module reads what the learner itself sees in a run
 folder's trial logs, the commanded torque and the drivers' torque estimate, and counts the clipped instants
 with the learner's own test (:func:`jumpilc_core.ilc.constraints.clipped_motors`: command beyond the
-estimate by more than its threshold). A force change asked at a clipped instant does not reach the robot
-unless it is larger than the excess there, so the SRB model's prediction of such a step is off by that part.
+estimate by more than its threshold), and the mean |commanded - given| torque over the phase (no threshold).
+A force change asked at a clipped instant does not reach the robot unless it is larger than the excess there,
+so the SRB model's prediction of such a step is off by that part. On the surrogates the learner's 0.5 N*m
+test also flags differences of a few tenths to 2-3 N*m that are no limit: most likely the latency (the drivers
+close the PD on the present joint state while the logged command was computed 2-3 ms earlier; shifting the
+command by the latency does not remove them); the mean shortfall tells a limit (tens of N*m) from those.
 
 Phases: the all-leg stance (t < N_dc) and the rear-only push (N_dc <= t < N_c); joint kinds per 2D leg,
 each the mean over the left and right motor. Only trial logs are read; nothing here changes a run.
@@ -31,8 +35,8 @@ PHASES = (("all-leg", ("front", "rear")), ("rear-only", ("rear",)))
 
 
 def census(log: trial.TrialLog, sched: Schedule) -> dict[str, dict[str, float]]:
-    """Per "<phase> <joint kind>": {"clipped": share of the phase's motor-instants clipped, "excess_nm": the mean
-    |commanded - given| torque at those instants (0 when none)}."""
+    """Per "<phase> <joint kind>": {"clipped": share of the phase's motor-instants the learner's test flags as
+    clipped, "excess_nm": the mean |commanded - given| torque over all of the phase's motor-instants}."""
     clipped = constraints.clipped_motors(log, sched.n_c) != 0
     excess = np.abs(np.asarray(log.tau_cmd[: sched.n_c], float) - np.asarray(log.tau_applied[: sched.n_c], float))
     rows = {"all-leg": slice(0, sched.n_dc), "rear-only": slice(sched.n_dc, sched.n_c)}
@@ -41,7 +45,7 @@ def census(log: trial.TrialLog, sched: Schedule) -> dict[str, dict[str, float]]:
         for kind, motors in KINDS.items():
             if kind.split()[0] in legs:
                 c, e = clipped[rows[phase]][:, motors], excess[rows[phase]][:, motors]
-                out[f"{phase} {kind}"] = {"clipped": float(c.mean()), "excess_nm": float(e[c].mean()) if c.any() else 0.0}
+                out[f"{phase} {kind}"] = {"clipped": float(c.mean()), "excess_nm": float(e.mean())}
     return out
 
 
@@ -54,10 +58,11 @@ def run_census(run: str | Path) -> list[dict]:
 
 
 def push_line(rows: list[dict], kind: str = "rear calf") -> str:
-    """The rear-only push of a run's first and last trial in words, e.g. "93 % -> 48 % clipped (14 -> 5 N*m short)"."""
+    """The rear-only push of a run's first and last trial in words: "16 -> 64 N·m short on average (64 % -> 100 %
+    flagged clipped)"."""
     a, b = rows[0][f"rear-only {kind}"], rows[-1][f"rear-only {kind}"]
-    return (f"{100 * a['clipped']:.0f} % -> {100 * b['clipped']:.0f} % clipped "
-            f"({a['excess_nm']:.0f} -> {b['excess_nm']:.0f} N·m short)")
+    return (f"{a['excess_nm']:.0f} -> {b['excess_nm']:.0f} N·m short on average "
+            f"({100 * a['clipped']:.0f} % -> {100 * b['clipped']:.0f} % flagged clipped)")
 
 
 def table_census(rows: list[dict]) -> dict[str, list[dict]]:

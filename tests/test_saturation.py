@@ -20,7 +20,9 @@ def test_the_census_finds_the_rear_calves_clipped_in_the_push_and_nothing_else()
     cmd[45:60, [8, 11]] = got[45:60, [8, 11]] + 10.0  # the rear calves, in three quarters of the rear-only push
     cells = saturation.census(_log(100, cmd, got), sched)
     assert set(cells) == {f"all-leg {k}" for k in saturation.KINDS} | {"rear-only rear thigh", "rear-only rear calf"}
-    assert cells["rear-only rear calf"] == {"clipped": 0.75, "excess_nm": 10.0}
-    assert all(c["clipped"] == 0.0 and c["excess_nm"] == 0.0 for name, c in cells.items() if name != "rear-only rear calf")
+    assert cells["rear-only rear calf"]["clipped"] == 0.75
+    assert abs(cells["rear-only rear calf"]["excess_nm"] - (0.75 * 10.0 + 0.25 * 0.3)) < 1e-9  # the push's mean
+    others = [c for name, c in cells.items() if name != "rear-only rear calf"]
+    assert all(c["clipped"] == 0.0 and abs(c["excess_nm"] - 0.3) < 1e-9 for c in others)
     line = saturation.push_line([{"k": 1, **cells}, {"k": 2, **cells}])
-    assert line == "75 % -> 75 % clipped (10 -> 10 N·m short)"
+    assert line == "8 -> 8 N·m short on average (75 % -> 75 % flagged clipped)"
