@@ -3,12 +3,14 @@
 Notebook 06 records the same census for every surrogate run of Table II (``figures/06_saturation_*.png``,
 ``findings.md``); this script prints it for any run folder, e.g. a tuning run or a nominal one.
 
-What it showed (2026-12-20, the learner of stop 30): on the ``paper`` surrogate the rear calves clip in
-93-100 % of the rear-only push, 14 N*m short of the command at trial 1 of forward 50 cm from the
-surrogate-learned 40 cm jump and 24 -> 65 N*m from trial 1 to trial 20 of box (60, 10) cm from scratch (the
-learner keeps asking for torque that does not arrive); on the ``tuning`` gap plant 87-100 % at 7-18 N*m; on
-the nominal plant's box (50, 40) cm 2-38 % at 1-2 N*m. The 0.5-2.5 N*m seen on nearly every surrogate motor,
-in every phase, is the command-to-estimate latency (2-3 ms), not a limit.
+What it showed (2026-12-20, the learner of stop 31; mean |commanded - given| torque of the rear calves over the
+rear-only push, first -> last trial, and the share the learner's 0.5 N*m test flags): on the ``paper`` surrogate
+the boxes wind up, box (60, 10) cm from scratch 16 -> 64 N*m (64 % -> 100 %), box (50, 20) cm 19 -> 73 N*m: the
+learner keeps asking the rear calves for torque that does not arrive; the forward jumps that reach settle at
+5-6 N*m (forward 50 cm from the 40 cm jump 9 -> 6). On ``mild`` 2-3 N*m in every run, though the test flags
+64-92 % of the push: differences of that size are no limit (:mod:`jumpilc_core.saturation`). On the nominal
+plant's box (50, 40) cm 0.1-0.9 N*m (7-38 %). With the learner of stop 30, the mean over the flagged instants only:
+14 N*m at trial 1 of forward 50 cm from the 40 cm jump, 24 -> 65 N*m over box (60, 10) cm from scratch.
 
     .venv/bin/python bench/plant_saturation.py RUN_FOLDER [RUN_FOLDER ...]
 """

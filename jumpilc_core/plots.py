@@ -648,8 +648,8 @@ def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: st
             cells = [r[f"rear-only {kind}"] for r in rows]
             line, = axes[0, 0].plot(k, [c["excess_nm"] for c in cells], marker="o", ms=3, label=name)
             axes[0, 1].plot(k, [100 * c["clipped"] for c in cells], marker="o", ms=3, color=line.get_color())
-        axes[0, 0].set_ylabel("mean torque short over the push (N·m)")
-        axes[0, 1].set_ylabel("push flagged clipped by the learner (%)")
+        axes[0, 0].set_ylabel("torque short, push mean (N·m)")
+        axes[0, 1].set_ylabel("push flagged clipped (%)")
         for ax in axes[0]:
             ax.set_xlabel("trial")
             ax.xaxis.set_major_locator(MaxNLocator(integer=True))
