@@ -27,8 +27,9 @@ task is feasible under all three: the model (peak motor torque in the reference:
 the boxes at 28.5, costs 29.8 / 29.0 against 24.0 / 22.7) and ``driving`` (21.4 N*m: costs 75.3 / 71.9).
 So the ``paper`` level's boxes are not beyond its actuators in the model's dynamics and phases: a command
 exists that the learner does not find. Learning box (60, 10) cm from scratch on the level from such
-references (``--learn box60x10 --margins 0.64,0.75``; 2.5 min a run) is worse than from the tables'
-reference (not reached, 7 bad landings, x and pitch converging, z 4-5 cm low): at 0.64 not reached,
+references (``--learn box60x10 --margins 0.64,0.75``; 2.5 min a run; the learner of stop 30, before the retune
+of 2026-12-20) is worse than from the tables' reference with that learner (not reached, 7 bad landings, x and
+pitch converging, z 4-5 cm low): at 0.64 not reached,
 bad landings in trials 1-9 and 15, x 20-50 cm short from trial 9 on; at 0.75 not reached, 10 bad
 landings (trial 8 at e_theta -252 deg). A reference planned weaker lands shorter on the weak plant
 (trial 1 e_x -19.7 cm at 0.64), and the learner has to add the same torque the plant lacks.
