@@ -11,7 +11,10 @@ Tuned values, where they live, and the study that chooses each (all on :data:`TU
   scratch, ``stage1_trials`` and ``stage2_trials`` (the paper's are 5 and 5), then ``ILCConfig.qu``
   (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, the history-corrected sensitivity's
   ``history_trials``, ``history_ridge`` and ``history_max_gain`` (:mod:`jumpilc_core.ilc.sensitivity`; 0: none) and Stage III's
-  per-component ``goal_gain``, one after the other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
+  per-component ``goal_gain``, then ``clipped_hold`` (no more torque asked of a motor where trial k's log shows its
+  command beyond what it gave by more than the threshold: off, 5 or 10 N*m; added in issue 15's eleventh session,
+  after ``jumpilc_core.saturation`` showed the ``paper`` surrogate's rear calves tens of N*m short in the push and
+  the 0.5 N*m of the tenth session's hold flagging differences of a few N*m that are no limit), one after the other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
   proposed learner's cost; every method then runs on the chosen controller); the last sweep's winner
   is the chosen combination, so it has been run as it is;
 * the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
@@ -136,7 +139,8 @@ ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001
                   "knee_margin": (0.002, 0.005, 0.01), "history_trials": (0, 3, 5), "history_ridge": (10.0, 20.0, 40.0),
                   "history_max_gain": (2.0, 1.5, 4.0),
                   "goal_gain": ((1.0, 1.0, 1.0), (1.0, 1.0, 1.5), (1.0, 1.0, 2.0), (1.5, 1.5, 1.5),
-                                (1.0, 1.5, 1.5), (1.5, 1.0, 1.5))}
+                                (1.0, 1.5, 1.5), (1.5, 1.0, 1.5)),
+                  "clipped_hold": (None, 5.0, 10.0)}
 """The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""
 PD_GAINS = tuple(itertools.product((5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0), (0.0, 0.05, 0.1, 0.5)))
 """(L_p, L_d) of the PD-type ILC."""

@@ -790,3 +790,13 @@ def test_clipped_hold_asks_a_clipped_motor_for_no_more_and_the_check_finds_it_by
     assert check.check_force_profile(held, clipped, sched, on, u_k=u)["torque"] < 1e-6
     assert check.check_force_profile(free, clipped, sched, on, u_k=u)["torque"] > 0.1
     assert check.check_force_profile(free, clipped, sched, ilc.ILCConfig(), u_k=u)["torque"] < 1e-6
+
+
+def test_clipped_hold_is_a_threshold_and_the_old_switch_still_reads():
+    """``ILCConfig.clipped_hold``: None (off) or a threshold in N*m; True / False (the tenth session's switch) read as
+    the learner's 0.5 N*m / off, so run folders made then load; a threshold <= 0 is an error naming the field."""
+    assert ilc.ILCConfig(clipped_hold=True).clipped_hold == 0.5 and ilc.ILCConfig(clipped_hold=False).clipped_hold is None
+    assert ilc.ILCConfig.from_dict({**ilc.ILCConfig().to_dict(), "clipped_hold": False}).clipped_hold is None
+    assert ilc.ILCConfig(clipped_hold=5.0).paper_literal().clipped_hold is None
+    with pytest.raises(ValueError, match="clipped_hold"):
+        ilc.ILCConfig(clipped_hold=0.0)

@@ -99,21 +99,20 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
         v_hi, v_lo = np.maximum(v_hi, volt_r), np.minimum(v_lo, volt_r)
     viol["torque"] = float(np.max(np.maximum(tau - t_hi, t_lo - tau)[motor_on], initial=0.0))
     viol["voltage"] = float(np.max(np.maximum(volt - v_hi, v_lo - volt)[motor_on], initial=0.0))
-    if cfg.clipped_hold and np.any(log.tau_cmd[:n_c]):
+    if cfg.clipped_hold is not None and np.any(log.tau_cmd[:n_c]):
         viol["torque"] = max(viol["torque"], _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on,
-                                                                     (t_lo, t_hi, v_lo, v_hi), rho, sigma * qd))
+                                                                     (t_lo, t_hi, v_lo, v_hi), rho, sigma * qd,
+                                                                     cfg.clipped_hold))
     return {k: max(0.0, float(v)) for k, v in viol.items()}
 
 
-def _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on, band, rho, back_emf) -> float:
+def _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on, band, rho, back_emf, threshold: float) -> float:
     """``cfg.clipped_hold``: how far a motor that clipped its command in trial k is asked for more that way.
 
-    Clipped: the log's command beyond the torque the motor gave by more than ``CLIPPED_NM``, found here from the
+    Clipped: the log's command beyond the torque the motor gave by more than ``threshold`` (N*m), found here from the
     log's two torque columns; the feed-forward ``ff`` (of the checked profile, by the kernel) may not pass trial k's own (``u_k``, by the kernel) on
     that side, unless trial k's was outside the band, where the band's edge is the bound.
     """
-    from .constraints import CLIPPED_NM
-
     if u_k is None:
         raise ValueError("cfg.clipped_hold: the check needs trial k's profile u_k for its feed-forward torque")
     t_lo, t_hi, v_lo, v_hi = band
@@ -121,8 +120,8 @@ def _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on, band, rho, b
     band_hi = np.minimum(t_hi, (v_hi - back_emf) / rho) - fb
     ff_k = _feedforward(np.asarray(u_k, float), log, n_c, ly, g)
     gap = np.asarray(log.tau_cmd[:n_c], float) - np.asarray(log.tau_applied[:n_c], float)
-    over = np.where(gap > CLIPPED_NM, ff - np.maximum(ff_k, band_lo), -np.inf)
-    under = np.where(gap < -CLIPPED_NM, np.minimum(ff_k, band_hi) - ff, -np.inf)
+    over = np.where(gap > threshold, ff - np.maximum(ff_k, band_lo), -np.inf)
+    under = np.where(gap < -threshold, np.minimum(ff_k, band_hi) - ff, -np.inf)
     return float(np.max(np.maximum(over, under)[motor_on], initial=0.0))
 
 

@@ -80,7 +80,11 @@ class ILCConfig:
     feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
                                           # feedback torque; "saturated": only where trial k's commanded torque
                                           # left the band (constraints.feedback_torques); None: off
-    clipped_hold: bool = False  # where trial k's log shows a motor clipped its command (a plant weaker than the model),
+    clipped_hold: float | None = None  # N*m: where trial k's log shows a motor's command beyond the torque it gave by
+                                # more than this (a plant weaker than the model; True: 0.5), the next feed-forward asks
+                                # it for no more torque that way than trial k's (constraints.clipped_motors; swept on the
+                                # tuning set since issue 15's eleventh session); None: off. Was (tenth session):
+                                # where trial k's log shows a motor clipped its command (a plant weaker than the model),
                                 # the next feed-forward asks it for no more torque that way than trial k's
                                 # (constraints.clipped_motors)
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
@@ -95,6 +99,10 @@ class ILCConfig:
             raise ValueError(f"ILCConfig.rear_only_fixed must be None, 'flat' or 'always', got {self.rear_only_fixed!r}")
         if self.transfer not in TRANSFERS:
             raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {self.transfer!r}")
+        if isinstance(self.clipped_hold, bool):  # the switch of the tenth session: on at the learner's 0.5 N*m
+            object.__setattr__(self, "clipped_hold", 0.5 if self.clipped_hold else None)
+        if self.clipped_hold is not None and not self.clipped_hold > 0:
+            raise ValueError(f"ILCConfig.clipped_hold must be None or a threshold > 0 N*m, got {self.clipped_hold!r}")
         if self.feedback_headroom not in (None, "all", "saturated"):
             raise ValueError(f"ILCConfig.feedback_headroom must be None, 'all' or 'saturated', got {self.feedback_headroom!r}")
 
@@ -135,7 +143,7 @@ class ILCConfig:
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, fallback_solver=False, accept_almost_solved=False,
                                    skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,
-                                   feedback_headroom=None, clipped_hold=False, safeguard=False, history_trials=0,
+                                   feedback_headroom=None, clipped_hold=None, safeguard=False, history_trials=0,
                                    goal_gain=(1.0, 1.0, 1.0))
 
     @property

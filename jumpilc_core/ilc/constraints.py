@@ -88,19 +88,19 @@ CLIPPED_NM = 0.5
 """A motor sample is clipped when its commanded torque exceeds the torque it gave by more than this (N*m)."""
 
 
-def clipped_motors(log: trial.TrialLog, n_c: int) -> np.ndarray:
+def clipped_motors(log: trial.TrialLog, n_c: int, threshold: float = CLIPPED_NM) -> np.ndarray:
     """(n_c, 12) in {-1, 0, +1}: the side on which each motor clipped its command at each instant of trial k.
 
     From the log's commanded and applied torques (a robot's drivers report the latter,
     :func:`jumpilc_core.hardware.motor_torque_estimate`): +1 where the command was above the torque the motor
-    gave by more than :data:`CLIPPED_NM`, -1 where below, 0 elsewhere and for a log without commanded torques.
+    gave by more than ``threshold`` (N*m; ``ILCConfig.clipped_hold``'s, default :data:`CLIPPED_NM`), -1 where below, 0 elsewhere and for a log without commanded torques.
     Whatever clipped it (the current limit, the battery's band at that speed, a plant weaker than the model),
     the motor gave all it had there (``ILCConfig.clipped_hold``).
     """
     cmd, got = np.asarray(log.tau_cmd[:n_c], float), np.asarray(log.tau_applied[:n_c], float)
     if not np.any(cmd):
         return np.zeros((n_c, 12), int)
-    return np.where(cmd > got + CLIPPED_NM, 1, np.where(cmd < got - CLIPPED_NM, -1, 0))
+    return np.where(cmd > got + threshold, 1, np.where(cmd < got - threshold, -1, 0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -173,8 +173,8 @@ def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
             cmd = log.tau_cmd[:n_c]
             fb = np.where((cmd > hi) | (cmd < lo), fb, 0.0)
         lo, hi = lo - fb, hi - fb
-    if cfg.clipped_hold:  # no more torque that way from a motor that gave all it had at that instant
-        side = clipped_motors(log, n_c)
+    if cfg.clipped_hold is not None:  # no more torque that way from a motor that gave all it had at that instant
+        side = clipped_motors(log, n_c, cfg.clipped_hold)
         hi = np.where(side > 0, np.minimum(hi, np.maximum(ff_k, lo)), hi)
         lo = np.where(side < 0, np.maximum(lo, np.minimum(ff_k, hi)), lo)
     for leg in range(4):
