@@ -97,7 +97,8 @@ figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and tabl
 
 notebooks: setup $(EXECUTED) ## Execute the experiment notebooks (build/notebooks/)
 
-# The tuning study (notebook 00_tuning, about 6 min on 2 cores with its thirteen tasks, make tuning on 2026-12-20): chooses every tuned value on the tuning
+# The tuning study (notebook 00_tuning, about 7 min on 2 cores with its fifteen tasks, make tuning on 2026-12-20; several GB
+# of run folders per code version: make clean-runs removes the other versions'): chooses every tuned value on the tuning
 # set (jumpilc_core.tuning) and writes figures/tuning.{md,json}, tuning_qu.md and nothing else (the tables stay as the
 # last make figures wrote them; its findings.md quotes tuning.json); the code's defaults must be
 # its choice (tests/test_tuning.py). Not part of make figures: the tables use the values in the code.
@@ -113,6 +114,7 @@ $(SKILL_DIR)/%.npz: $(REF_DIR)/%.npz $(CORE_SRC) | $(STAMP)
 # A failed run leaves build/notebooks/NN.partial.ipynb (with the error) and no target: it reruns.
 $(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP)
 	@mkdir -p $(@D)
+	@$(PY) -m jumpilc_core clean-runs --root build/experiments --warn-over 20
 	@$(PY) -m jumpilc_core.manifest progress $* start $(NOTEBOOKS)
 	$(PAPERMILL) $< $(@D)/$*.partial.ipynb \
 	  $(if $(filter $*,$(DASK_NBS)),-p workers $(WORKERS) -p scheduler "$(DASK_SCHEDULER)") $(NB_PARAMS)

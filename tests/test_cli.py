@@ -459,3 +459,16 @@ def test_learn_and_hw_init_take_what_a_skill_transfers_and_record_it(tmp_path, c
         cli.main(["learn", "--skill", str(skill_fwd40), "--target-x", "0.5", "--out", str(tmp_path / "x"),
                   "--transfer", "both"])
     assert "invalid choice: 'both'" in capsys.readouterr().err
+
+
+def test_clean_runs_warns_about_old_run_folders_and_removes_nothing(tmp_path, capsys):
+    """`jumpilc clean-runs --warn-over GB` (make runs it before each notebook): one line on stderr when the other
+    code versions' run folders exceed GB, nothing otherwise; nothing removed; no folder yet is no warning."""
+    (tmp_path / "00_t/code-000000000000").mkdir(parents=True)
+    (tmp_path / "00_t/code-000000000000/big.npz").write_bytes(b"x" * 2000)
+    assert cli.main(["clean-runs", "--root", str(tmp_path), "--warn-over", "1e-6"]) == 0
+    err = capsys.readouterr().err
+    assert "GB of run folders of other code versions" in err and "make clean-runs" in err
+    assert cli.main(["clean-runs", "--root", str(tmp_path), "--warn-over", "1"]) == 0
+    assert capsys.readouterr().err == "" and (tmp_path / "00_t/code-000000000000/big.npz").exists()
+    assert cli.main(["clean-runs", "--root", str(tmp_path / "missing"), "--warn-over", "1"]) == 0

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -155,6 +156,9 @@ def build_clean_runs(p: argparse.ArgumentParser) -> None:
     p.add_argument("--root", type=Path, default=Path("build/experiments"), metavar="DIR",
                    help="the experiments' folder: its */code-<key>/ run folders are swept (default: %(default)s)")
     p.add_argument("--dry-run", action="store_true", help="list what would be removed and its size; remove nothing")
+    p.add_argument("--warn-over", type=float, default=None, metavar="GB",
+                   help="remove nothing; print one line to stderr if the other versions' run folders exceed GB "
+                        "(make runs it before each notebook: a tuning study writes gigabytes per code version)")
 
 
 def run_clean_runs(args: argparse.Namespace) -> int:
@@ -164,10 +168,17 @@ def run_clean_runs(args: argparse.Namespace) -> int:
     from .. import experiments
 
     if not args.root.is_dir():
+        if args.warn_over is not None:  # nothing run yet: nothing to warn about
+            return 0
         raise FileNotFoundError(f"{args.root}: no such folder (--root)")
     keep = f"code-{experiments.code_key()}"
     stale = sorted(p for p in args.root.glob("*/code-*") if p.is_dir() and p.name != keep)
     size = sum(f.stat().st_size for p in stale for f in p.rglob("*") if f.is_file())
+    if args.warn_over is not None:
+        if size > args.warn_over * 1e9:
+            print(f"note: {size / 1e9:.1f} GB of run folders of other code versions under {args.root} "
+                  f"({len(stale)} folders); make clean-runs removes them", file=sys.stderr)
+        return 0
     if not args.dry_run:
         for p in stale:
             shutil.rmtree(p)
