@@ -24,12 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import trial
+from . import robot, trial
 from .ilc import Schedule, constraints
 from .ilc.runfolder import load_command, trial_path
 
-KINDS = {"front thigh": (1, 4), "front calf": (2, 5), "rear thigh": (7, 10), "rear calf": (8, 11)}
-"""Joint kind -> its two motors (left and right), in :data:`jumpilc_core.robot.JOINT_NAMES` order."""
+KINDS = {f"{end} {kind}": tuple(robot.JOINT_NAMES.index(f"{leg}_{kind}_joint")
+                                 for leg in robot.LEGS if leg[0] == end[0].upper())
+         for end in ("front", "rear") for kind in ("thigh", "calf")}
+"""Joint kind -> its two motors (left and right), indices into :data:`jumpilc_core.robot.JOINT_NAMES`."""
 PHASES = (("all-leg", ("front", "rear")), ("rear-only", ("rear",)))
 """The stance phases and the legs on the ground in each."""
 

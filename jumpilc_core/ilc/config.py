@@ -25,6 +25,10 @@ QU_DT = 0.001
 TRANSFERS = ("skill", "correction")
 """``ILCConfig.transfer`` values: what a run from a skill starts from (:mod:`.transfer`)."""
 
+CLIPPED_NM = 0.5
+"""N*m: a motor sample is clipped when its commanded torque exceeds the torque it gave by more than this (the default
+threshold of :func:`jumpilc_core.ilc.constraints.clipped_motors`; ``ILCConfig.clipped_hold = True``)."""
+
 STAGES = {1: "contact priority", 2: "hybrid", 3: "goal priority", 0: "whole trajectory"}
 """Stage number -> name (0: the whole-trajectory window of the ILC-MPC baseline)."""
 
@@ -81,12 +85,9 @@ class ILCConfig:
                                           # feedback torque; "saturated": only where trial k's commanded torque
                                           # left the band (constraints.feedback_torques); None: off
     clipped_hold: float | None = None  # N*m: where trial k's log shows a motor's command beyond the torque it gave by
-                                # more than this (a plant weaker than the model; True: 0.5), the next feed-forward asks
-                                # it for no more torque that way than trial k's (constraints.clipped_motors; swept on the
-                                # tuning set since issue 15's eleventh session); None: off. Was (tenth session):
-                                # where trial k's log shows a motor clipped its command (a plant weaker than the model),
-                                # the next feed-forward asks it for no more torque that way than trial k's
-                                # (constraints.clipped_motors)
+                                # more than this (a plant weaker than the model; True: CLIPPED_NM), the next feed-forward
+                                # asks it for no more torque that way than trial k's (constraints.clipped_motors; swept on
+                                # the tuning set since issue 15's eleventh session); None: off
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
@@ -99,8 +100,8 @@ class ILCConfig:
             raise ValueError(f"ILCConfig.rear_only_fixed must be None, 'flat' or 'always', got {self.rear_only_fixed!r}")
         if self.transfer not in TRANSFERS:
             raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {self.transfer!r}")
-        if isinstance(self.clipped_hold, bool):  # the switch of the tenth session: on at the learner's 0.5 N*m
-            object.__setattr__(self, "clipped_hold", 0.5 if self.clipped_hold else None)
+        if isinstance(self.clipped_hold, bool):  # the switch of the tenth session: on at the learner's CLIPPED_NM
+            object.__setattr__(self, "clipped_hold", CLIPPED_NM if self.clipped_hold else None)
         if self.clipped_hold is not None and not self.clipped_hold > 0:
             raise ValueError(f"ILCConfig.clipped_hold must be None or a threshold > 0 N*m, got {self.clipped_hold!r}")
         if self.feedback_headroom not in (None, "all", "saturated"):

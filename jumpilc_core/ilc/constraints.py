@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import robot, srb, trial
-from .config import ILCConfig, Schedule
+from .config import CLIPPED_NM, ILCConfig, Schedule
 
 
 def torque_map(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None) -> np.ndarray:
@@ -82,10 +82,6 @@ def feedback_torques(log: trial.TrialLog, uk: np.ndarray, n_c: int,
     if not np.any(cmd):
         return np.zeros((n_c, 12))
     return cmd - motor_feedforward(torque_map(log, n_c, params) if C is None else C, uk)
-
-
-CLIPPED_NM = 0.5
-"""A motor sample is clipped when its commanded torque exceeds the torque it gave by more than this (N*m)."""
 
 
 def clipped_motors(log: trial.TrialLog, n_c: int, threshold: float = CLIPPED_NM) -> np.ndarray:
