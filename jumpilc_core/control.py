@@ -34,6 +34,20 @@ cost the tuning set's tall box, box (55, 30) cm from the 40 cm jump, 1-3 trials)
 plant and Stage III's goal gain 1.5 on the pitch it chose 20 ms (``figures/tuning.md``). ``swing_lead = 0``
 plays the reference as planned.
 
+Landing foot placement (``ControllerConfig.land_pitch_gain`` g, :func:`_place_feet`; issue 15, twelfth session):
+the landing posture is a crouch in the trunk frame, so a trunk that comes down pitched nose-down by theta
+puts its feet theta behind where the crouch means them, and the robot vaults over its front feet (the bad
+landings left in the tuning set: +30 and +48 deg at touch-down on its gap plant; Table II's mild surrogate
+boxes from scratch: +21 deg at trial 1, the TO reference's own trial). With g > 0 the thigh set-points in
+flight turn by -g w(t) theta (measured pitch, + nose down; w rises from 0 at the scheduled take-off, where the
+plan itself is pitched, to 1 where the flight's reference ends), so at g = 1 the legs come down pointing as
+the posture points them on a level trunk; after touch-down the last flight offset stays on the landing
+posture (not the present pitch: the planted legs keep their stiffness against the trunk's rotation). The
+calves, the stance and g = 0 are untouched. It is a feedback law of the robot's controller (the trunk
+attitude it has from its IMU), not part of the command: a robot's controller implements it from
+``config.json``'s "controller". The gain is chosen on the tuning set (``figures/tuning.md``);
+``bench/landing_placement.py`` replays single trials with it.
+
 Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
 
 The inner loop is compiled with numba (:func:`control_kernel`); it reads one sensor row (see
@@ -87,10 +101,14 @@ class ControllerConfig:
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
     swing_lead: float = 0.02  # s: the flight's joint reference ends this long before the scheduled touch-down
                              # (module docstring, reference_clock); chosen on the tuning set (figures/tuning.md)
+    land_pitch_gain: float = 0.0  # foot placement for the landing (module docstring, _place_feet): in flight the
+                                  # thighs turn by up to -gain x the measured trunk pitch, held after touch-down; 0: none
 
     def __post_init__(self):
         if not 0.0 <= self.swing_lead < 0.2:
             raise ValueError(f"ControllerConfig.swing_lead must be in [0, 0.2) s, got {self.swing_lead!r}")
+        if not 0.0 <= self.land_pitch_gain <= 2.0:
+            raise ValueError(f"ControllerConfig.land_pitch_gain must be in [0, 2], got {self.land_pitch_gain!r}")
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -98,9 +116,9 @@ class ControllerConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "ControllerConfig":
-        """From :meth:`to_dict`'s JSON; a record made before ``swing_lead`` existed played the reference as
-        planned (0), whatever today's default."""
-        return cls(**{"swing_lead": 0.0, **d})
+        """From :meth:`to_dict`'s JSON; a record made before ``swing_lead`` (``land_pitch_gain``) existed played
+        the reference as planned (held the landing posture as given): 0, whatever today's default."""
+        return cls(**{"swing_lead": 0.0, "land_pitch_gain": 0.0, **d})
 
 
 @dataclass(frozen=True, eq=False)
@@ -217,24 +235,24 @@ class JumpController:
         self._ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
         c = command
         # packed parameters of the kernel: schedule (6), gains (8), link lengths (2), lateral offsets (4),
-        # landing posture (4), stance gains (2), swing lead (1)
+        # landing posture (4), stance gains (2), swing lead (1), landing pitch gain (1)
         self.packed = np.concatenate([
             [c.t_dc, c.t_sc, c.t_fl, c.u_dt, c.t_ref[0], c.t_ref[1] - c.t_ref[0]],
             [cfg.kp, cfg.kd, cfg.kp_abduction, cfg.kd_abduction, cfg.kp_land, cfg.kd_land, cfg.touchdown_force,
              cfg.min_flight],
             [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float),
             [cfg.kp if cfg.kp_stance is None else cfg.kp_stance, cfg.kd if cfg.kd_stance is None else cfg.kd_stance],
-            [cfg.swing_lead]])
+            [cfg.swing_lead, cfg.land_pitch_gain]])
         self.q_ref = np.ascontiguousarray(c.q_ref, float)
         self.qd_ref = np.ascontiguousarray(c.qd_ref, float)
         self.u = np.ascontiguousarray(c.u, float)
         self.tau_j = np.ascontiguousarray(c.tau_j, float).reshape(-1, 4)
-        self.state = np.zeros(2)  # [phase, touchdown time (or -1)]
+        self.state = np.zeros(3)  # [phase, touchdown time (or -1), landing thigh offset (rad, _place_feet)]
         self.reset()
 
     def reset(self) -> None:
         """Start a new trial."""
-        self.state[:] = (0.0, -1.0)
+        self.state[:] = (0.0, -1.0, 0.0)
 
     @property
     def touchdown_time(self) -> float | None:
@@ -291,20 +309,22 @@ def _set_points(out, j, q_des, qd_des, kp, kd):
 
 @numba.njit(cache=True)
 def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
-    """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time]."""
+    """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time, thigh offset]."""
     kpa, kda = prm[8], prm[9]
     l1, l2 = prm[14], prm[15]
+    R = np.empty((3, 3))
+    _quat_to_rot(sensor[3], sensor[4], sensor[5], sensor[6], R)
+    pitch = np.arctan2(R[0, 2], R[2, 2])  # + nose down (trial.TrialLog's pitch)
     phase = _update_phase(t, sensor, state, prm)
     qs = np.empty(4)
     qds = np.empty(4)
     gp, gd = _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds)
+    _place_feet(t, phase, prm, state, pitch, qs)
     uf = np.zeros(4)
     k = _force_profile(t, phase, prm[3], u, uf)
     for j in range(4):
         out[36 + j] = uf[j]
     out[40] = phase
-    R = np.empty((3, 3))
-    _quat_to_rot(sensor[3], sensor[4], sensor[5], sensor[6], R)
     J = np.empty((3, 3))
     for leg in range(4):
         pair = 0 if leg < 2 else 1  # FR, FL front; RR, RL rear
@@ -415,6 +435,24 @@ def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
             qds[j] = rate * ((1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j])
         gp, gd = kp, kd
     return gp, gd
+
+
+@numba.njit(cache=True)
+def _place_feet(t, phase, prm, state, pitch, qs):
+    """Landing foot placement (``ControllerConfig.land_pitch_gain`` g = ``prm[27]``; module docstring): in flight the
+    thigh set-points turn by -g w(t) x the trunk pitch, w rising linearly from 0 at the scheduled take-off to 1 where
+    the flight's reference ends (``swing_lead`` before the scheduled touch-down); after touch-down the offset stays
+    at its last flight value (``state[2]``), so the planted legs keep their stiffness."""
+    g = prm[27]
+    if g == 0.0:
+        return
+    if phase == 2.0:
+        t_c, span = prm[0] + prm[1], max(prm[2] - prm[26], 1e-3)
+        state[2] = -g * min(1.0, max(0.0, (t - t_c) / span)) * pitch
+    elif phase != 3.0:
+        return
+    qs[0] += state[2]
+    qs[2] += state[2]
 
 
 @numba.njit(cache=True)

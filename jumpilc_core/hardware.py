@@ -7,6 +7,8 @@ A hardware run folder (``HWRUN``)::
     commands/trial_NNN.npz      what trial NNN executes (joint reference, force profile at 1 ms)
     commands/trial_NNN.csv      the same at 1 kHz for the robot: time_s, u_<leg>_<axis>_n, q_ref_<joint>_rad,
                                 qd_ref_<joint>_radps (legs front/rear, axes x/z; joints in robot.JOINT_NAMES)
+                                (the robot's controller adds its landing: the posture and, with the config's
+                                land_pitch_gain, the foot placement by the trunk pitch, jumpilc_core.control)
     forces/u_NNN.npy            the force profile of trial NNN (n_c, 4), N
     trials/trial_NNN.npz        trial NNN's log, built from its Motive CSV and robot log (source "hardware")
     reports/trial_NNN.png       a plot of trial NNN

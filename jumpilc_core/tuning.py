@@ -5,7 +5,10 @@ Tuned values, where they live, and the study that chooses each (all on :data:`TU
 * the robot controller's ``ControllerConfig.swing_lead`` (how early the flight's swing ends) and its landing
   gains ``kd_land``, ``kp_land`` (the PD to the crouch after touch-down; swept since issue 15's eleventh session,
   after Table II's surrogate runs from scratch showed bad landings at trial 1, the TO reference's own first
-  trial before any learning: the table suggested the candidates, the tuning set chooses), then
+  trial before any learning: the table suggested the candidates, the tuning set chooses) and the landing foot
+  placement's ``land_pitch_gain`` (:mod:`jumpilc_core.control`; added in the twelfth session after the tuning set's
+  own bad landings at +30 and +48 deg and Table II's mild surrogate boxes at +21 deg came down nose-down and vaulted
+  over the front feet, ``bench/landing_placement.py``; 0 is the controller without it), then
   ``ILCConfig.transfer`` (what a run from a skill starts from: the skill, or its learned correction on
   the target's TO reference, :mod:`jumpilc_core.ilc.transfer`), then the stage lengths of a run from
   scratch, ``stage1_trials`` and ``stage2_trials`` (the paper's are 5 and 5), then ``ILCConfig.qu``
@@ -129,7 +132,7 @@ SKILL_TASKS = tuple(t for t in TUNING_TASKS if t.start == "skill")
 QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
 CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1), "kd_land": (5.0, 2.0, 10.0, 20.0),
-                         "kp_land": (100.0, 50.0, 200.0)}
+                         "kp_land": (100.0, 50.0, 200.0), "land_pitch_gain": (0.0, 0.5, 1.0, 1.5)}
 """Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
 TRANSFER_CANDIDATES = {"transfer": ilc.config.TRANSFERS}
 """What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`), swept next."""

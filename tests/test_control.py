@@ -203,6 +203,40 @@ def test_the_swing_lead_plays_the_flight_reference_early_and_holds_the_landing_p
     assert control.ControllerConfig.from_dict({"kp": 100.0}).swing_lead == 0.0  # an old record: as planned
 
 
+def test_the_landing_foot_placement_turns_the_thighs_against_the_pitch_and_holds_it_after_touch_down():
+    """land_pitch_gain g: in flight the thigh set-points move by -g w theta (w from 0 at the scheduled take-off to
+    1 where the reference ends, swing_lead early), the calves and stance untouched; after touch-down the offset of
+    the last flight step stays on the landing posture; g = 0 and an old record leave the set-points as planned."""
+    cmd = control.handset_jump()
+    t_c, t_fl, lead, g, th = cmd.t_contact, cmd.t_fl, 0.02, 0.8, 0.3  # theta 0.3 rad nose down
+    quat = (np.cos(th / 2), 0.0, np.sin(th / 2), 0.0)
+    thighs, calves = [control.CMD_Q_DES + i for i in (1, 4, 7, 10)], [control.CMD_Q_DES + i for i in (2, 5, 8, 11)]
+
+    def set_points(ctrl, t, touch=False):
+        row = _sensor_row(np.zeros(12), quat)
+        if touch:
+            row[37 + 2] = 100.0  # the FR foot's normal force: a touch-down
+        out = np.zeros(control.COMMAND_SIZE)
+        ctrl.compute(t, row, out)
+        return out
+
+    for t, w in ((0.5 * t_c, None), (t_c + 0.5 * (t_fl - lead), 0.5), (t_c + t_fl - 0.5 * lead, 1.0)):
+        a = set_points(control.JumpController(cmd, control.ControllerConfig(swing_lead=lead, land_pitch_gain=g)), t)
+        b = set_points(control.JumpController(cmd, control.ControllerConfig(swing_lead=lead)), t)
+        np.testing.assert_allclose(a[thighs] - b[thighs], 0.0 if w is None else -g * w * th, atol=1e-12)
+        np.testing.assert_allclose(a[calves], b[calves], atol=1e-12)
+    ctrl = control.JumpController(cmd, control.ControllerConfig(swing_lead=lead, land_pitch_gain=g))
+    set_points(ctrl, t_c + t_fl - 0.5 * lead)
+    quat = (1.0, 0.0, 0.0, 0.0)  # level at touch-down: the offset stays the flight's
+    landed = set_points(ctrl, t_c + t_fl, touch=True)
+    assert ctrl.touchdown_time is not None
+    np.testing.assert_allclose(landed[thighs], np.array([cmd.q_land[0]] * 2 + [cmd.q_land[2]] * 2) - g * th, atol=1e-12)
+    np.testing.assert_allclose(landed[calves], [cmd.q_land[1]] * 2 + [cmd.q_land[3]] * 2, atol=1e-12)
+    with pytest.raises(ValueError, match="land_pitch_gain"):
+        control.ControllerConfig(land_pitch_gain=-0.1)
+    assert control.ControllerConfig.from_dict({"kp": 100.0}).land_pitch_gain == 0.0  # an old record: none
+
+
 def test_without_a_swing_lead_the_front_legs_are_still_swinging_just_before_touch_down():
     """Trial 1 of the tuning reference box (45, 15) cm: 20 ms before the scheduled touch-down the front thigh is
     still 0.3 rad and more behind its landing posture (the PD lags the TO's fast swing); with a 40 ms lead it is
