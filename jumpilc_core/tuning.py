@@ -182,11 +182,19 @@ def text(v) -> str:
     return v if isinstance(v, str) else "none" if v is None else f"{v:g}"
 
 
+SLUG_KEYS = {"swing_lead": "lead", "kd_land": "kdl", "kp_land": "kpl", "land_pitch_gain": "lpg", "transfer": "tr",
+             "stage1_trials": "s1", "stage2_trials": "s2", "qu": "qu", "stance_trust": "trust", "reach_margin": "reach",
+             "knee_margin": "knee", "history_trials": "ht", "history_ridge": "hr", "history_max_gain": "hg",
+             "goal_gain": "gg", "clipped_hold": "hold", "skill_qu": "squ"}
+"""Short names of the tuned fields in a candidate's folder name (the full names overran the file system's 255
+characters; the folder's ``config.json`` files carry every value by its name)."""
+
+
 def _slug(changes: dict) -> str:
-    """Folder of a candidate: every tuned value it runs with (equal configurations share a folder)."""
+    """Folder of a candidate: every tuned value it runs with, by :data:`SLUG_KEYS` (equal configurations share one)."""
     c, cc = configs(changes)
-    return "_".join([f"{k}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES]
-                    + [f"{k}{text(getattr(c, k))}" for k in TUNED_ILC_FIELDS + ("skill_qu",)])
+    return "_".join([f"{SLUG_KEYS[k]}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES]
+                    + [f"{SLUG_KEYS[k]}{text(getattr(c, k))}" for k in TUNED_ILC_FIELDS + ("skill_qu",)])
 
 
 def _task_slug(t: TuningTask) -> str:

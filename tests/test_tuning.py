@@ -71,3 +71,16 @@ def test_the_tuning_set_has_runs_from_a_jump_learned_on_its_gap_plant():
     plant_skill = [t for t in tuning.TUNING_TASKS if t.start == "plant_skill"]
     assert plant_skill and all(t.plant != "nominal" for t in plant_skill)
     assert any(t.z > 0 for t in plant_skill) and any(t.z == 0 for t in plant_skill)
+
+
+def test_every_candidates_folder_name_is_short_and_names_every_tuned_field_once():
+    """A candidate's folder (tuning._slug) stays within the file system's 255 characters for the longest value of
+    every candidate list, and every tuned field has its own short name (no two fields share one)."""
+    from jumpilc_core import tuning
+
+    fields = (*tuning.CONTROLLER_CANDIDATES, *tuning.TUNED_ILC_FIELDS, "skill_qu")
+    assert set(tuning.SLUG_KEYS) == set(fields) and len(set(tuning.SLUG_KEYS.values())) == len(fields)
+    cands = {**tuning.CONTROLLER_CANDIDATES, **tuning.TRANSFER_CANDIDATES, **tuning.STAGE_CANDIDATES,
+             "qu": tuning.QU_CANDIDATES, **tuning.ILC_CANDIDATES}
+    longest = {k: max(v, key=lambda x: len(tuning.text(x))) for k, v in cands.items()}
+    assert len(tuning._slug(longest)) < 255
