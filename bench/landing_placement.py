@@ -12,7 +12,26 @@ name, :data:`jumpilc_core.tuning.TUNING_TASKS`; simulation state) with each gain
 gain: the landing pitch, the largest |pitch| after touch-down, bad landing, crash and the errors at N. A
 replay is no learning run (the learner would answer each trial), only the landing's own answer.
 
+What it showed (2026-12-20, the trials of stop 31's runs, 6 s for four trials at four gains; landing pitch at
+touch-down -> largest |pitch| after it, for g = 0 / 0.5 / 1 / 1.5):
+
+* tuning gap, box (45, 15) cm from the 40 cm jump learned on it, trial 1: +30 deg -> 156 / 118 / 84 / 76 deg, bad at
+  every gain (crash only at 0);
+* tuning gap, box (45, 15) cm from the 40 cm jump, trial 1: +48 -> 117 / 199 / 183 / 144 deg, bad at every gain;
+* ``--level mild``, box (50, 20) cm from scratch, trial 1 (Table II's: the table suggested the candidates): +21 ->
+  118 / 84 / 48 / 46 deg, saved from g = 1 (landing pitch +21.2 -> +25.2 deg at g = 1: the thighs turned against
+  the pitch turn the trunk further the same way, the legs' reaction);
+* the same, box (60, 10) cm: +14 -> 176 / 171 / 161 / 160 deg, bad at every gain.
+
+A first design that turned the thighs only in the held posture (the last ``swing_lead`` of the flight) and froze
+-g x the pitch at touch-down made all four worse (up to 180-205 deg). In learning runs (``make tuning``,
+``figures/tuning.md``) the gain costs 57 / 60 / 81 / 96: at 1 the flat jumps get crash trials they did not have
+(forward 55 cm from the 40 cm jump on soft ground, the payload jump, the tuning gap's forward 45 cm from the jump
+and forward 55 cm from scratch) and come slower (forward 55 and 70 cm from the jump 1 -> 3 trials), and no bad
+landing of the tuning set goes away. It stays 0 (off).
+
     .venv/bin/python bench/landing_placement.py RUN:K [RUN:K ...] [--gains 0,0.5,1]
+    .venv/bin/python bench/landing_placement.py TABLE2_SURROGATE_RUN:1 --level mild
 """
 
 from __future__ import annotations

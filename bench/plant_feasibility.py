@@ -43,6 +43,8 @@ from __future__ import annotations
 import argparse
 import time
 
+import numpy as np
+
 from pathlib import Path
 
 from jumpilc_core import experiments, ilc, robot, surrogate, to
@@ -81,14 +83,55 @@ def learn_with_margin(task: str, margin: float, level: str) -> None:
         print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
 
 
+def learn_in_envelope(task: str, torque_nm: float | None, battery_v: float | None, level: str) -> None:
+    """Learn ``task`` from scratch on the level (simulation state, no MoCap) with the model's actuator envelope set
+    to ``torque_nm`` and ``battery_v`` for both the planner and the learner's QP (the robot as its trial-1 log shows
+    it ran: the drivers' torque capped there, the estimated voltage capped there), the robot otherwise nominal.
+    None, None: the tables' reference and the code's learner, the baseline on the same path."""
+    import dataclasses
+
+    x, z = TASKS[task]
+    base = robot.RobotParams.default()
+    OUT.mkdir(parents=True, exist_ok=True)
+    if torque_nm is None:
+        out, start = OUT / f"{level}_{task}_sim_state", ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz")
+    else:
+        env = base.replace(torque_limit=tuple(min(t, torque_nm) for t in base.torque_limit), battery_voltage=battery_v)
+        ref = to.solve(to.JumpTask(x=x, z=z), params=env)
+        ref.meta["robot"] = base.to_dict()  # the file is for the A1; the envelope is the learner's, in memory
+        ref.meta["digest"] = f"{task}-envelope-{torque_nm}-{battery_v}"
+        out = OUT / f"{level}_{task}_envelope{torque_nm:g}_{battery_v:g}"
+        ref.save(out.with_suffix(".npz"))
+        start = dataclasses.replace(ilc.Start.from_reference(out.with_suffix(".npz")), robot_params=env)
+    target = ilc.Target(x, z)
+    plant = surrogate.level(level).plant_config(target)
+    if torque_nm is not None:  # the same plant, its robot's figures the learner's: the motors' peak is unchanged
+        peak = plant.motor_torque_limit
+        plant = dataclasses.replace(plant, robot=plant.robot.replace(torque_limit=env.torque_limit,
+                                                                     battery_voltage=env.battery_voltage),
+                                    motor_torque_scale=plant.motor_torque_scale * base.torque_limit[0] / env.torque_limit[0])
+        assert np.allclose(plant.motor_torque_limit, peak), (plant.motor_torque_limit, peak)
+    s = ilc.learn(start, target, out, plant, max_trials=20)
+    row = experiments._row_of(s)
+    print(f"{task} from scratch on {level} (simulation state), envelope {torque_nm} N*m, {battery_v} V: reached at "
+          f"{row['reached_at']}, bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
+    for k, e in enumerate(row["errors"], 1):
+        print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", default="paper")
     ap.add_argument("--tasks", default="fwd50,fwd60,box50x20,box60x10")
     ap.add_argument("--learn", default=None, help="a task to learn on the level from references with a torque margin")
     ap.add_argument("--margins", default="0.64,0.75")
+    ap.add_argument("--envelope", default=None, help="TORQUE_NM,BATTERY_V: plan and learn --learn within it (simulation "
+                    "state); 'none': the tables' reference and learner on the same path")
     args = ap.parse_args()
-    if args.learn:
+    if args.learn and args.envelope:
+        env = (None, None) if args.envelope == "none" else tuple(map(float, args.envelope.split(",")))
+        learn_in_envelope(args.learn, *env, args.level)
+    elif args.learn:
         for m in args.margins.split(","):
             learn_with_margin(args.learn, float(m), args.level)
     for name, params in bounds(args.level).items():
