@@ -34,8 +34,24 @@ bad landings in trials 1-9 and 15, x 20-50 cm short from trial 9 on; at 0.75 not
 landings (trial 8 at e_theta -252 deg). A reference planned weaker lands shorter on the weak plant
 (trial 1 e_x -19.7 cm at 0.64), and the learner has to add the same torque the plant lacks.
 
+``--learn TASK --envelope TORQUE_NM,BATTERY_V`` plans TASK's reference within that actuator envelope *and* gives
+the learner's QP the same limits (the robot as its own trial-1 log shows it ran: on the ``paper`` level the drivers'
+torque estimate tops out at 28.5 N*m and the estimated voltage at 19.5 V in every motor that clips), then learns it
+from scratch on the level in simulation state (no MoCap; ``--envelope none``: the tables' reference and learner on
+the same path, the baseline). What it showed (2026-12-20, the learner of stop 31, 2.5 min a run):
+
+* box (60, 10) cm, baseline: not reached; bad landings in trials 1, 2, 4, 8, crashes in 1-4 and 6; from trial 13
+  it creeps at (-1.6, -2.5, +0.9) (cm, cm, deg), 0.6 cm and 0.5 cm outside the tolerances, by 0.1 cm per trial;
+* envelope 28.5 N*m, 19.5 V: the same fixed point (-1.5, -2.5, +1.0) at trial 20; bad landings 2-4 and 7;
+* envelope 21.4 N*m (the gear efficiency on top, which no log shows), 19.5 V: z stays 3-5 cm low, 6 bad landings;
+* box (50, 20) cm, envelope 28.5 N*m, 19.5 V: not reached, z 3-4 cm low from trial 11.
+
+A reference and a QP that know the plant's limits do not move the fixed point: the learner ends where the
+clipped rear calves leave it with either model.
+
     .venv/bin/python bench/plant_feasibility.py [--level paper] [--tasks fwd50,fwd60,box50x20,box60x10]
     .venv/bin/python bench/plant_feasibility.py --tasks "" --learn box60x10 --margins 0.64,0.75
+    .venv/bin/python bench/plant_feasibility.py --tasks "" --learn box60x10 --envelope 28.5,19.5
 """
 
 from __future__ import annotations
