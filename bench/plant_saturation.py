@@ -32,7 +32,10 @@ def main() -> None:
         print(run)
         for row in {r["k"]: r for r in (rows[0], rows[-1])}.values():
             print(f"  trial {row['k']:2d}: " + "; ".join(f"{name} {100 * c['clipped']:.0f} % ({c['excess_nm']:.1f} N*m)"
-                                                       for name, c in row.items() if name != "k"))
+                                                       for name, c in row.items() if name not in ("k", "qp_at_bound")))
+            if row.get("qp_at_bound"):
+                print("    the update after it: QP torque rows at their bound " +
+                      ", ".join(f"{kind} {n}" for kind, n in row["qp_at_bound"].items()))
 
 
 if __name__ == "__main__":

@@ -14,7 +14,11 @@ close the PD on the present joint state while the logged command was computed 2-
 command by the latency does not remove them); the mean shortfall tells a limit (tens of N*m) from those.
 
 Phases: the all-leg stance (t < N_dc) and the rear-only push (N_dc <= t < N_c); joint kinds per 2D leg,
-each the mean over the left and right motor. Only trial logs are read; nothing here changes a run.
+each the mean over the left and right motor. Besides the logs, the update reports say where the learner's own
+model is stuck: the QP rows its solution sat on (``active_torque_rows``, :meth:`jumpilc_core.ilc.problem.QPProblem.
+active_rows`; twelfth session): on the ``paper`` surrogate's box (60, 10) cm from scratch the update after trial 19
+held 168 rows of the rear calves at their torque/voltage bound and predicted 0.2-0.5 cm of the 3.6 cm of height it
+asked for (re-solved from that run's files), so the fixed point there is the learner's model at its limit, not only the plant. Nothing here changes a run.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ import numpy as np
 
 from . import robot, trial
 from .ilc import Schedule, constraints
-from .ilc.runfolder import load_command, trial_path
+from .ilc.runfolder import load_command, load_reports, trial_path
 
 KINDS = {f"{end} {kind}": tuple(robot.JOINT_NAMES.index(f"{leg}_{kind}_joint")
                                  for leg in robot.LEGS if leg[0] == end[0].upper())
@@ -51,20 +55,35 @@ def census(log: trial.TrialLog, sched: Schedule) -> dict[str, dict[str, float]]:
     return out
 
 
+def qp_bound_rows(report: dict) -> dict[str, int] | None:
+    """Per joint kind (:data:`KINDS`), the torque/voltage rows the learner's QP solution sat on in one update report
+    (``active_torque_rows``, both motors and every stance instant together); None for a report without them."""
+    rows = report.get("active_torque_rows")
+    if rows is None:
+        return None
+    return {kind: sum(rows.get(robot.JOINT_NAMES[m], 0) for m in motors) for kind, motors in KINDS.items()}
+
+
 def run_census(run: str | Path) -> list[dict]:
-    """One row per trial of a run folder: {"k": k, "<phase> <kind>": census cell, ...}."""
+    """One row per trial of a run folder: {"k": k, "<phase> <kind>": census cell, ..., "qp_at_bound": per kind the
+    torque rows the update after trial k held at their bound (:func:`qp_bound_rows`; None without that update)}."""
     run = Path(run)
     sched = Schedule.of(load_command(run, 1))
     n = len(json.loads((run / "summary.json").read_text())["trials"])
-    return [{"k": k, **census(trial.TrialLog.load(trial_path(run, k)), sched)} for k in range(1, n + 1)]
+    reports = load_reports(run)
+    return [{"k": k, **census(trial.TrialLog.load(trial_path(run, k)), sched),
+             "qp_at_bound": qp_bound_rows(reports.get(str(k), {}))} for k in range(1, n + 1)]
 
 
 def push_line(rows: list[dict], kind: str = "rear calf") -> str:
     """The rear-only push of a run's first and last trial in words: "16 -> 64 N·m short on average (64 % -> 100 %
-    flagged clipped)"."""
+    flagged clipped)", and where the run's updates record it, the QP's own rows at their torque bound in the last
+    update (the learner's model holding those motors at their limit)."""
     a, b = rows[0][f"rear-only {kind}"], rows[-1][f"rear-only {kind}"]
-    return (f"{a['excess_nm']:.0f} -> {b['excess_nm']:.0f} N·m short on average "
+    line = (f"{a['excess_nm']:.0f} -> {b['excess_nm']:.0f} N·m short on average "
             f"({100 * a['clipped']:.0f} % -> {100 * b['clipped']:.0f} % flagged clipped)")
+    last = next((r["qp_at_bound"] for r in reversed(rows) if r.get("qp_at_bound") is not None), None)
+    return line + (f", {last[kind]} of the QP's {kind} torque rows at their bound in the last update" if last else "")
 
 
 def table_census(rows: list[dict]) -> dict[str, list[dict]]:

@@ -800,3 +800,26 @@ def test_clipped_hold_is_a_threshold_and_the_old_switch_still_reads():
     assert ilc.ILCConfig(clipped_hold=5.0).paper_literal().clipped_hold is None
     with pytest.raises(ValueError, match="clipped_hold"):
         ilc.ILCConfig(clipped_hold=0.0)
+
+
+def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first_trial):
+    """report["active_rows"] / ["active_torque_rows"]: recounted here from the returned u_{k+1} (z rebuilt from it
+    and the SRB prediction, slack h - G z); on a target far beyond the trial (0.75, 0.3) the push's torque rows bind,
+    and the motors named are the ones those rows belong to."""
+    from jumpilc_core import robot
+    from jumpilc_core.ilc import check
+
+    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
+    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    pb = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    dx = check.srb_prediction(log, u_next - u, sched, model)
+    z = np.r_[(u_next - u).ravel()[pb.layout.free], dx[pb.layout.chain].ravel()]
+    slack = pb.h - pb.G @ z
+    tight = slack <= 1e-6 * (1 + np.abs(pb.h))
+    assert rep["band_rows_relaxed"] == 0  # so the solver's rhs is the problem's
+    for fam in ("friction", "torque/voltage", "leg reach", "knee clearance"):
+        assert rep["active_rows"][fam] == np.count_nonzero(tight & pb.rows_of(fam)), fam
+    assert rep["active_rows"]["torque/voltage"] > 0
+    motors = pb.meta["motor"][tight & pb.rows_of("torque/voltage")]
+    assert rep["active_torque_rows"] == {robot.JOINT_NAMES[m]: int(np.count_nonzero(motors == m)) for m in set(motors)}
+    assert sum(rep["active_torque_rows"].values()) == rep["active_rows"]["torque/voltage"]

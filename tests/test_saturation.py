@@ -26,3 +26,20 @@ def test_the_census_finds_the_rear_calves_clipped_in_the_push_and_nothing_else()
     assert all(c["clipped"] == 0.0 and abs(c["excess_nm"] - 0.3) < 1e-9 for c in others)
     line = saturation.push_line([{"k": 1, **cells}, {"k": 2, **cells}])
     assert line == "8 -> 8 N·m short on average (75 % -> 75 % flagged clipped)"
+
+
+def test_the_qp_rows_at_their_torque_bound_are_summed_per_joint_kind_and_told_for_the_last_update():
+    """qp_bound_rows: an update report's active_torque_rows (per motor) summed over each kind's two motors; push_line
+    names the last update that has them, and says nothing of them for reports made before they were recorded."""
+    from jumpilc_core import robot
+
+    rep = {"active_torque_rows": {"RR_calf_joint": 48, "RL_calf_joint": 120, "FR_thigh_joint": 2}}
+    got = saturation.qp_bound_rows(rep)
+    assert got["rear calf"] == 168 and got["front thigh"] == 2 and got["rear thigh"] == 0 and got["front calf"] == 0
+    assert set(got) == set(saturation.KINDS) and saturation.qp_bound_rows({}) is None
+    assert all(robot.JOINT_NAMES[m].split("_")[1] == k.split()[1] for k, ms in saturation.KINDS.items() for m in ms)
+    cell = {"clipped": 0.5, "excess_nm": 10.0}
+    cells = {f"rear-only {k}": cell for k in ("rear thigh", "rear calf")}
+    rows = [{"k": 1, **cells, "qp_at_bound": got}, {"k": 2, **cells, "qp_at_bound": None}]
+    assert saturation.push_line(rows).endswith(", 168 of the QP's rear calf torque rows at their bound in the last update")
+    assert "QP" not in saturation.push_line([{**r, "qp_at_bound": None} for r in rows])

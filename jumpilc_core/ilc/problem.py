@@ -109,6 +109,22 @@ class QPProblem:
         names, code = self.family_index
         return code == names.index(family) if family in names else np.zeros(len(code), bool)
 
+    def active_rows(self, z: np.ndarray, h: np.ndarray | None = None, tol: float = 1e-6) -> tuple[dict, dict]:
+        """Where solution ``z`` sits on its constraints: ({family: rows at their bound}, {motor: torque/voltage rows at
+        theirs}); a row is at its bound where its slack h - G z is at most ``tol`` (1 + |h|), ``h`` the right-hand
+        side the solver used (default the problem's). "force bounds" counts the f_z variables at f_min or f_max."""
+        h = self.h if h is None else h
+        at = (h - self.G @ z) <= tol * (1.0 + np.abs(h))
+        names, code = self.family_index
+        fams = {f: int(np.count_nonzero(at & (code == i))) for i, f in enumerate(names)}
+        nu = self.layout.nu
+        bounded = np.isfinite(self.lb[:nu]) | np.isfinite(self.ub[:nu])
+        near = (np.abs(z[:nu] - self.lb[:nu]) <= tol * (1 + np.abs(self.lb[:nu]))) | \
+               (np.abs(z[:nu] - self.ub[:nu]) <= tol * (1 + np.abs(self.ub[:nu])))
+        fams["force bounds"] = int(np.count_nonzero(bounded & near))
+        motors = self.meta["motor"][at & self.rows_of("torque/voltage")]
+        return fams, {int(m): int(c) for m, c in zip(*np.unique(motors, return_counts=True))}
+
     @property
     def all_families(self) -> tuple[str, ...]:
         """Every constraint family of the problem: G's row families, the force bounds and the SRB dynamics."""

@@ -52,6 +52,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
                        f"{', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
     u_next = uk + lay.input_change(out.z)
     u_next[~sched.stance_mask()] = 0.0
+    active, motors = problem.active_rows(out.z, out.h)
     dxn = dx[n_c].copy()  # the checked Delta_x at N_c, carried through the flight
     dxn[:3] += (n - n_c) * dt * dxn[3:]
     report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "qp_check_s": check_s,
@@ -60,7 +61,8 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
               "predicted_final_change": dxn.tolist(),
               "solver": out.solver, "qp_status": out.status,
               "step_scale": np.asarray(step_scale, float).tolist(),
-              "qp_iterations": list(out.iterations)}
+              "qp_iterations": list(out.iterations),
+              "active_rows": active, "active_torque_rows": {robot.JOINT_NAMES[m]: c for m, c in motors.items()}}
     return u_next, report
 
 
