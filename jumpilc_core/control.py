@@ -85,6 +85,16 @@ CMD_TAU_FF, CMD_Q_DES, CMD_QD_DES, CMD_KP, CMD_KD = (COMMAND_LAYOUT[k][0] for k 
 """First columns of the row's feed-forward and LowCmd parts (the compiled kernels index the row with them)."""
 
 
+def sagittal_joint_ranges(params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) (4,) rad of the command's sagittal joints (front thigh, front calf, rear thigh, rear calf): the
+    URDF's limits of each pair's right leg (the left legs mirror them). Here rather than in :mod:`jumpilc_core.robot`,
+    whose source is part of every TO reference's digest (:func:`jumpilc_core.to.cache.reference_digest`)."""
+    desc = robot.load_description(params)
+    joints = [desc.joint(f"{robot.LEG_PAIRS[pair][0]}_{kind}_joint") for pair in ("front", "rear")
+              for kind in ("thigh", "calf")]
+    return np.array([j.lower for j in joints], float), np.array([j.upper for j in joints], float)
+
+
 @dataclass(frozen=True)
 class ControllerConfig:
     """Gains and detection thresholds of the jump controller (SI units)."""
@@ -177,11 +187,13 @@ class JumpCommand:
         """The same command with another joint-torque feed-forward (M, 4), N*m per motor."""
         return dataclasses.replace(self, tau_j=np.asarray(tau_j, float), meta={**self.meta, **meta})
 
-    def with_joint_offset(self, dq: np.ndarray) -> "JumpCommand":
+    def with_joint_offset(self, dq: np.ndarray, bounds: tuple[np.ndarray, np.ndarray] | None = None) -> "JumpCommand":
         """The command with its joint reference moved by ``dq`` (M, 4; rad, sample i at t = i u_dt, zero after).
 
         The reference is resampled to the ``u_dt`` grid (exact for a reference already on it) and
-        ``qd_ref`` gets the offset's time derivative. A zero offset returns the command unchanged.
+        ``qd_ref`` gets the offset's time derivative. ``bounds`` (lower, upper) (4,) rad: the moved reference is
+        held within them (the joints' ranges, :func:`sagittal_joint_ranges`), the rate following
+        the offset that remains. A zero offset returns the command unchanged.
         """
         dq = np.asarray(dq, float)
         if not np.any(dq):
@@ -193,6 +205,8 @@ class JumpCommand:
         off[ok] = dq[i[ok]]
         q = np.stack([np.interp(t, self.t_ref, self.q_ref[:, j]) for j in range(4)], axis=1)
         qd = np.stack([np.interp(t, self.t_ref, self.qd_ref[:, j]) for j in range(4)], axis=1)
+        if bounds is not None:  # within the joint ranges (a reference already outside is brought back to them)
+            off = np.clip(q + off, bounds[0], bounds[1]) - q
         return dataclasses.replace(self, t_ref=t, q_ref=q + off, qd_ref=qd + np.gradient(off, self.u_dt, axis=0))
 
     def digest(self) -> str:

@@ -199,14 +199,17 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     executed = ilc.load_command(run, 2)  # the simple jump's learned joint reference and forces
     np.testing.assert_array_equal(s.command.q_ref, executed.q_ref)
     np.testing.assert_array_equal(s.command.u, np.load(run / "forces" / "u_002.npy"))
-    # trial 2's joint reference is trial 1's moved by the joint-reference change of the first update
+    # trial 2's joint reference is trial 1's moved by the joint-reference change of the first update, within the
+    # joints' ranges (the TO reference's calves reach their stop at lift-off)
     sched = ilc.Schedule.of(start.command)
     log1 = trial.TrialLog.load(run / "trials" / "trial_001.npz")
     du = np.load(run / "forces" / "u_002.npy") - np.load(run / "forces" / "u_001.npy")
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
     assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
-    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq).q_ref, atol=1e-12)
+    from jumpilc_core import control
+    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq, control.sagittal_joint_ranges()).q_ref,
+                               atol=1e-12)
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -823,3 +826,33 @@ def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first
     motors = pb.meta["motor"][tight & pb.rows_of("torque/voltage")]
     assert rep["active_torque_rows"] == {robot.JOINT_NAMES[m]: int(np.count_nonzero(motors == m)) for m in set(motors)}
     assert sum(rep["active_torque_rows"].values()) == rep["active_rows"]["torque/voltage"]
+
+
+def test_the_learners_joint_reference_stays_within_the_joint_ranges(first_trial, monkeypatch):
+    """Issue 15, twelfth session: on the paper surrogate the rear calves' reference had walked to +0.7 rad, 1.6 rad
+    past the joint's stop (each update adds its offset to a reference that already led the measured calf). The next
+    command's reference is held within the URDF ranges, its rate following the offset that remains; within them the
+    offset is as computed."""
+    from jumpilc_core import control
+    from jumpilc_core.ilc import update
+
+    start, log, sched, body, model, u = update_inputs(first_trial)
+    lo, hi = control.sagittal_joint_ranges()
+    cmd = start.command
+    n = sched.n_c + 50
+    small = np.zeros((n, 4))
+    small[: sched.n_c, 0] = 0.01  # front thigh: far inside its range
+    big = small.copy()
+    big[: sched.n_c, 3] = 3.0  # rear calf: far past its upper stop
+    monkeypatch.setattr(update, "joint_reference_change", lambda *a, **k: big)
+    nxt, _ = update.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(), model)
+    assert np.all(nxt.q_ref >= lo - 1e-12) and np.all(nxt.q_ref <= hi + 1e-12)
+    assert np.isclose(nxt.q_ref[: sched.n_c, 3], hi[3]).mean() > 0.9  # the calf held at its stop
+    free = cmd.with_joint_offset(small)  # unbounded, within the ranges anyway
+    t = free.t_ref[: sched.n_c]
+    np.testing.assert_allclose(nxt.q_ref[: sched.n_c, 0], free.q_ref[: sched.n_c, 0], atol=1e-12)
+    np.testing.assert_allclose(free.q_ref[: sched.n_c, 0] - np.interp(t, cmd.t_ref, cmd.q_ref[:, 0]), 0.01, atol=1e-12)
+    held = cmd.with_joint_offset(big, (lo, hi))
+    np.testing.assert_allclose(held.qd_ref - np.stack([np.interp(held.t_ref, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)], 1),
+                               np.gradient(held.q_ref - np.stack([np.interp(held.t_ref, cmd.t_ref, cmd.q_ref[:, j])
+                                                                  for j in range(4)], 1), cmd.u_dt, axis=0), atol=1e-9)
