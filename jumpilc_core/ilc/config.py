@@ -41,7 +41,7 @@ class ILCError(RuntimeError):
 class ILCConfig:
     """Settings of the learner (SI units; weights as in the paper)."""
 
-    stage1_trials: int = 2  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
+    stage1_trials: int = 1  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
     stage2_trials: int = 3  # trials of Stage II after it (the paper's 5; tuning set)
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
     qu: float = 1e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
@@ -68,7 +68,7 @@ class ILCConfig:
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
     transfer: str = "correction"  # from a skill: "skill", its own command (the paper's); "correction", its learned
                              # correction on the target's own TO reference (.transfer; issue 15; tuning set)
-    skill_qu: float | None = 3e-7  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
+    skill_qu: float | None = 1e-7  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
                                    # correction that is the skill itself); None: qu (.transfer; tuning set)
     goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.5)  # Stage III asks for this multiple of the errors at N
                                                             # (x, z, pitch and their rates; a learning gain; tuning set)
