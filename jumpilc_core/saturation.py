@@ -16,7 +16,7 @@ command by the latency does not remove them); the mean shortfall tells a limit (
 Phases: the all-leg stance (t < N_dc) and the rear-only push (N_dc <= t < N_c); joint kinds per 2D leg,
 each the mean over the left and right motor. Besides the logs, the update reports say where the learner's own
 model is stuck: the QP rows its solution sat on (``active_torque_rows``, :meth:`jumpilc_core.ilc.problem.QPProblem.
-active_rows`; twelfth session): on the ``paper`` surrogate's box (60, 10) cm from scratch the update after trial 19
+active_rows`; twelfth session): with the learner of stop 31, on the ``paper`` surrogate's box (60, 10) cm from scratch the update after trial 19
 held 168 rows of the rear calves at their torque/voltage bound and predicted 0.2-0.5 cm of the 3.6 cm of height it
 asked for (re-solved from that run's files), so the fixed point there is the learner's model at its limit, not only the plant. Nothing here changes a run.
 """

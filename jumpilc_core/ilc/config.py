@@ -68,7 +68,7 @@ class ILCConfig:
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
     transfer: str = "correction"  # from a skill: "skill", its own command (the paper's); "correction", its learned
                              # correction on the target's own TO reference (.transfer; issue 15; tuning set)
-    skill_qu: float | None = 1e-7  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
+    skill_qu: float | None = 3e-8  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
                                    # correction that is the skill itself); None: qu (.transfer; tuning set)
     goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.5)  # Stage III asks for this multiple of the errors at N
                                                             # (x, z, pitch and their rates; a learning gain; tuning set)
@@ -92,7 +92,7 @@ class ILCConfig:
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
-    history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm;
+    history_max_gain: float = 4.0  # the corrected final error is at most this times the measured one (scaled norm;
                                    # swept on the tuning set since issue 15's tenth session)
     history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
 
