@@ -104,7 +104,7 @@ class ControllerConfig:
     kp_abduction: float = 100.0  # N*m/rad, holds abduction at 0
     kd_abduction: float = 2.0
     kp_land: float = 100.0
-    kd_land: float = 20.0  # more damping than in the jump: absorbs the landing without bouncing (tuning set)
+    kd_land: float = 5.0  # more damping than in the jump: absorbs the landing without bouncing
     kp_stance: float | None = None  # N*m/rad on legs in scheduled contact; None: kp (the paper)
     kd_stance: float | None = None  # N*m*s/rad on legs in scheduled contact; None: kd
     touchdown_force: float = 20.0  # N, normal force of one foot

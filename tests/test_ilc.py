@@ -125,13 +125,13 @@ def test_checker_catches_violations_and_errors_are_clear(first_trial):
     sched = ilc.Schedule.of(start.command)
     cfg = ilc.ILCConfig()
     u = start.command.u[: sched.n_c].copy()
-    c0 = ilc.check_force_profile(u, log, sched, cfg, u_k=u)
+    c0 = ilc.check_force_profile(u, log, sched, cfg)
     assert c0["swing_zero"] == 0 and c0["normal_force"] == 0 and c0["friction"] <= 1e-6  # the TO's f_d
     bad = u.copy()
     bad[100, 2] = 2 * bad[100, 3]  # outside the friction cone
     bad[500, 0] = 10.0  # front leg in swing
     bad[450, 3] = 5000.0  # far above f_max and the motors
-    c = ilc.check_force_profile(bad, log, sched, cfg, u_k=u)
+    c = ilc.check_force_profile(bad, log, sched, cfg)
     assert c["friction"] > 1 and c["swing_zero"] == 10.0 and c["normal_force"] > 1000 and c["torque"] > 1
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
@@ -158,7 +158,7 @@ def test_stage_schedule():
 
 def _run(start, out, k):
     return ilc.learn(start, ilc.Target(0.6), out, ilc.plant_for(ilc.Target(0.6), mode="planar"),
-                     max_trials=k, duration=1.1, stop_when_reached=False)  # k trials, whether or not reached
+                     max_trials=k, duration=1.1)
 
 
 def test_run_folder_resumes_with_identical_results(ref_path, tmp_path):
@@ -199,17 +199,14 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     executed = ilc.load_command(run, 2)  # the simple jump's learned joint reference and forces
     np.testing.assert_array_equal(s.command.q_ref, executed.q_ref)
     np.testing.assert_array_equal(s.command.u, np.load(run / "forces" / "u_002.npy"))
-    # trial 2's joint reference is trial 1's moved by the joint-reference change of the first update, within the
-    # joints' ranges (the TO reference's calves reach their stop at lift-off)
+    # trial 2's joint reference is trial 1's moved by the joint-reference change of the first update
     sched = ilc.Schedule.of(start.command)
     log1 = trial.TrialLog.load(run / "trials" / "trial_001.npz")
     du = np.load(run / "forces" / "u_002.npy") - np.load(run / "forces" / "u_001.npy")
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
     assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
-    from jumpilc_core import control
-    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq, control.sagittal_joint_ranges()).q_ref,
-                               atol=1e-12)
+    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq).q_ref, atol=1e-12)
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -490,13 +487,13 @@ def test_band_that_the_measured_speeds_leave_empty_is_relaxed_not_failed(first_t
     qd[sched.n_c - 30: sched.n_c, [8, 11]] += 30.0  # rear calves far faster than the motors allow
     fast = dataclasses.replace(log, qd=qd)
     cfg = ilc.ILCConfig()
-    assert ilc.check_force_profile(u, fast, sched, cfg, u_k=u)["voltage"] > 1.0  # u_k itself is outside
+    assert ilc.check_force_profile(u, fast, sched, cfg)["voltage"] > 1.0  # u_k itself is outside
     body = start.target_state(ilc.Target(0.6))
     u_next, rep = ilc.ilc_update(fast, u, body, sched, 3, cfg, model, trial_index=3)
     assert rep["band_rows_relaxed"] > 0 and max(rep["checks"].values()) <= 1e-6
-    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u, u_k=u)["voltage"] <= 1e-6
-    v_next = ilc.check_force_profile(u_next, fast, sched, cfg, u_k=u)["voltage"]
-    assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg, u_k=u)["voltage"] + 1e-6
+    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u)["voltage"] <= 1e-6
+    v_next = ilc.check_force_profile(u_next, fast, sched, cfg)["voltage"]
+    assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg)["voltage"] + 1e-6
 
 
 def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_checks(first_trial, monkeypatch):
@@ -556,7 +553,7 @@ def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
     free = ilc.ILCConfig(reach_margin=None, knee_margin=None, stance_trust=0.0)
     u_free, _ = ilc.ilc_update(log, u, body, sched, 3, free, model)  # the same QP without the workspace rows
-    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig(), u_k=u).values()) <= 1e-6  # old check: fine
+    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig()).values()) <= 1e-6  # old check: fine
     problem = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
     dx = check.srb_prediction(log, u_free - u, sched, model)
     z = np.r_[(u_free - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]  # a consistent iterate
@@ -692,7 +689,7 @@ def test_feedback_headroom_bounds_the_motors_whole_torque_and_the_check_rederive
     hot = dataclasses.replace(log, tau_cmd=log.tau_cmd.copy())
     hot.tau_cmd[:n_c, 8] += 25.0  # one rear calf's feedback pushes 25 N*m more over the whole stance
     cfg = ilc.ILCConfig(feedback_headroom="all")
-    plain = ilc.check_force_profile(u, hot, sched, ilc.ILCConfig(), u_k=u)
+    plain = ilc.check_force_profile(u, hot, sched, ilc.ILCConfig())
     strict = ilc.check_force_profile(u, hot, sched, cfg, u_k=u)
     assert plain["torque"] <= 1e-6 < strict["torque"]  # u_k fits the motor's band, not with the feedback on top
     u_next, rep = ilc.ilc_update(hot, u, body, sched, 3, cfg, model, trial_index=3)
@@ -706,7 +703,7 @@ def test_feedback_headroom_bounds_the_motors_whole_torque_and_the_check_rederive
     mild = dataclasses.replace(log, tau_cmd=log.tau_cmd - log.tau_pd)  # the command is the feed-forward alone
     mild.tau_cmd[:n_c, 8] += 0.5  # and a small feedback, within the torque limit (the voltage band may still count)
     assert (ilc.check_force_profile(u, mild, sched, sat, u_k=u)["torque"]
-            == ilc.check_force_profile(u, mild, sched, ilc.ILCConfig(), u_k=u)["torque"]) and strict["torque"] > 1e-6
+            == ilc.check_force_profile(u, mild, sched, ilc.ILCConfig())["torque"]) and strict["torque"] > 1e-6
     with pytest.raises(ValueError, match="feedback_headroom"):
         ilc.ILCConfig(feedback_headroom="some")
 
@@ -828,31 +825,28 @@ def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first
     assert sum(rep["active_torque_rows"].values()) == rep["active_rows"]["torque/voltage"]
 
 
-def test_the_learners_joint_reference_stays_within_the_joint_ranges(first_trial, monkeypatch):
-    """Issue 15, twelfth session: on the paper surrogate the rear calves' reference had walked to +0.7 rad, 1.6 rad
-    past the joint's stop (each update adds its offset to a reference that already led the measured calf). The next
-    command's reference is held within the URDF ranges, its rate following the offset that remains; within them the
-    offset is as computed."""
+def test_the_joint_range_hold_keeps_the_next_reference_within_the_joint_ranges(first_trial, monkeypatch):
+    """ILCConfig.joint_range_hold (issue 15, twelfth session; off by default): on the paper surrogate the rear calves'
+    reference had walked to +0.7 rad, 1.6 rad past the joint's stop (each update adds its offset to a reference that
+    already led the measured calf). With the hold the next command's reference is within the URDF ranges, its rate
+    following the offset that remains, and within them the offset is as computed; off, the offset is added as is."""
     from jumpilc_core import control
     from jumpilc_core.ilc import update
 
     start, log, sched, body, model, u = update_inputs(first_trial)
     lo, hi = control.sagittal_joint_ranges()
     cmd = start.command
-    n = sched.n_c + 50
-    small = np.zeros((n, 4))
-    small[: sched.n_c, 0] = 0.01  # front thigh: far inside its range
-    big = small.copy()
+    big = np.zeros((sched.n_c + 50, 4))
+    big[: sched.n_c, 0] = 0.01  # front thigh: far inside its range
     big[: sched.n_c, 3] = 3.0  # rear calf: far past its upper stop
     monkeypatch.setattr(update, "joint_reference_change", lambda *a, **k: big)
-    nxt, _ = update.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(), model)
-    assert np.all(nxt.q_ref >= lo - 1e-12) and np.all(nxt.q_ref <= hi + 1e-12)
-    assert np.isclose(nxt.q_ref[: sched.n_c, 3], hi[3]).mean() > 0.9  # the calf held at its stop
-    free = cmd.with_joint_offset(small)  # unbounded, within the ranges anyway
-    t = free.t_ref[: sched.n_c]
-    np.testing.assert_allclose(nxt.q_ref[: sched.n_c, 0], free.q_ref[: sched.n_c, 0], atol=1e-12)
-    np.testing.assert_allclose(free.q_ref[: sched.n_c, 0] - np.interp(t, cmd.t_ref, cmd.q_ref[:, 0]), 0.01, atol=1e-12)
-    held = cmd.with_joint_offset(big, (lo, hi))
-    np.testing.assert_allclose(held.qd_ref - np.stack([np.interp(held.t_ref, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)], 1),
-                               np.gradient(held.q_ref - np.stack([np.interp(held.t_ref, cmd.t_ref, cmd.q_ref[:, j])
-                                                                  for j in range(4)], 1), cmd.u_dt, axis=0), atol=1e-9)
+    held, _ = update.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(joint_range_hold=True), model)
+    assert np.all(held.q_ref >= lo - 1e-12) and np.all(held.q_ref <= hi + 1e-12)
+    assert np.isclose(held.q_ref[: sched.n_c, 3], hi[3]).mean() > 0.9  # the calf held at its stop
+    free, _ = update.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(), model)
+    assert free.q_ref[: sched.n_c, 3].max() > hi[3] + 2.0  # off (the default): past the stop
+    t = held.t_ref
+    q0 = np.stack([np.interp(t, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)], 1)
+    qd0 = np.stack([np.interp(t, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)], 1)
+    np.testing.assert_allclose(held.q_ref[: sched.n_c, 0] - q0[: sched.n_c, 0], 0.01, atol=1e-12)
+    np.testing.assert_allclose(held.qd_ref - qd0, np.gradient(held.q_ref - q0, cmd.u_dt, axis=0), atol=1e-9)

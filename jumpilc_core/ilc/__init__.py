@@ -14,10 +14,9 @@ Where things are
   default, like ``ILCConfig.feedback_headroom`` -- the torque band left over by trial k's joint feedback,
   :func:`.constraints.feedback_torques` -- ``ILCConfig.measured_contact`` -- no force effect where trial k
   measured the leg in the air, :func:`jumpilc_core.srb.measured_contact` -- ``ILCConfig.rear_only_fixed`` --
-  the rear legs' forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only`; ``bench/learner_variants.py``).
-  ``ILCConfig.clipped_hold`` -- no more torque asked of a motor where trial k's log shows it clipped by more than
-  the threshold, :func:`.constraints.clipped_motors` -- is on since issue 15's twelfth session (10 N*m, chosen by
-  ``make tuning`` once the joint reference is held within the joints' ranges).
+  the rear legs' forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only` -- and
+  ``ILCConfig.clipped_hold`` -- no more torque asked of a motor where trial k's log shows it clipped,
+  :func:`.constraints.clipped_motors`; ``bench/learner_variants.py``).
 * :mod:`.sensitivity` -- Stage III's final sensitivity corrected from the run's history; since issue 15's
   ninth session ``make tuning`` sweeps its window and ridge, and it chose a window of 3 updates (the default).
   Stage III's per-component ``ILCConfig.goal_gain`` is a tuned value too: the tuning set with its gap plant

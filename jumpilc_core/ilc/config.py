@@ -42,9 +42,9 @@ class ILCConfig:
     """Settings of the learner (SI units; weights as in the paper)."""
 
     stage1_trials: int = 1  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
-    stage2_trials: int = 3  # trials of Stage II after it (the paper's 5; tuning set)
+    stage2_trials: int = 2  # trials of Stage II after it (the paper's 5; tuning set)
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 1e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
+    qu: float = 1e-6  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
@@ -68,7 +68,7 @@ class ILCConfig:
                               # measured log; Stage III) towards the new target (ilc.run.first_command; issue 15)
     transfer: str = "correction"  # from a skill: "skill", its own command (the paper's); "correction", its learned
                              # correction on the target's own TO reference (.transfer; issue 15; tuning set)
-    skill_qu: float | None = 3e-8  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
+    skill_qu: float | None = 1e-7  # Q^u of a run that learns from a skill's own command (the paper's transfer, or a
                                    # correction that is the skill itself); None: qu (.transfer; tuning set)
     goal_gain: tuple[float, float, float] = (1.0, 1.0, 1.5)  # Stage III asks for this multiple of the errors at N
                                                             # (x, z, pitch and their rates; a learning gain; tuning set)
@@ -84,17 +84,21 @@ class ILCConfig:
     feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
                                           # feedback torque; "saturated": only where trial k's commanded torque
                                           # left the band (constraints.feedback_torques); None: off
-    clipped_hold: float | None = 10.0  # N*m: where trial k's log shows a motor's command beyond the torque it gave by
+    clipped_hold: float | None = None  # N*m: where trial k's log shows a motor's command beyond the torque it gave by
                                 # more than this (a plant weaker than the model; True: CLIPPED_NM), the next feed-forward
                                 # asks it for no more torque that way than trial k's (constraints.clipped_motors; swept on
-                                # the tuning set since issue 15's eleventh session, chosen at 10 in the twelfth once the
-                                # joint reference is held within the joints' ranges); None: off
+                                # the tuning set since issue 15's eleventh session); None: off
     safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
     safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
     safeguard_min_scale: float = 0.125  # the shortest retried step
-    history_max_gain: float = 4.0  # the corrected final error is at most this times the measured one (scaled norm;
+    history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm;
                                    # swept on the tuning set since issue 15's tenth session)
     history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
+    joint_range_hold: bool = False  # the next joint reference held within the joints' ranges (control.
+                                    # sagittal_joint_ranges): each update adds its offset to a reference that already
+                                    # leads the measured joint, and on the paper surrogate the rear calves' reference
+                                    # walked 1.6 rad past the stop; on, with make tuning's retune, it broke surrogate
+                                    # runs (QP failures with the clipped hold it chose; issue 15, twelfth session)
 
     def __post_init__(self):
         if self.rear_only_fixed not in (None, "flat", "always"):

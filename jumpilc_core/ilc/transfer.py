@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, files, to
+from .. import files, to
 from .config import TRANSFERS
 from .start import Start, Target
 ROOT = Path(__file__).resolve().parents[2]
@@ -138,8 +138,7 @@ def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path)
     cmd = target_ref.command
     if (cmd.t_dc, cmd.t_sc, cmd.t_fl) != (skill.command.t_dc, skill.command.t_sc, skill.command.t_fl):
         raise ValueError(f"{target_ref.source}: its contact schedule differs from the skill's {skill.source}")
-    cmd = cmd.with_u(cmd.u[: len(du)] + du, source="transfer").with_joint_offset(
-        dq, control.sagittal_joint_ranges(target_ref.robot_params))
+    cmd = cmd.with_u(cmd.u[: len(du)] + du, source="transfer").with_joint_offset(dq)
     meta = {"name": Path(out).stem, "target": target_ref.source_target.to_dict(), "transfer": "correction",
             "skill": {"path": str(skill.source), "digest": skill.digest},
             "skill_reference": {"path": str(source.source), "digest": source.digest},

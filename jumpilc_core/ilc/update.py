@@ -142,6 +142,6 @@ def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np
     if cfg.follow_reference:
         dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s,
                                     model_contact(log, sched.n_c, cfg))
-        nxt = nxt.with_joint_offset(dq, control.sagittal_joint_ranges(params))  # a PD target past a joint's stop
-        report["max_abs_dq_rad"] = float(np.abs(dq).max())                    # would drive it into the stop
+        nxt = nxt.with_joint_offset(dq, control.sagittal_joint_ranges(params) if cfg.joint_range_hold else None)
+        report["max_abs_dq_rad"] = float(np.abs(dq).max())
     return nxt, report
