@@ -850,3 +850,22 @@ def test_the_joint_range_hold_keeps_the_next_reference_within_the_joint_ranges(f
     qd0 = np.stack([np.interp(t, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)], 1)
     np.testing.assert_allclose(held.q_ref[: sched.n_c, 0] - q0[: sched.n_c, 0], 0.01, atol=1e-12)
     np.testing.assert_allclose(held.qd_ref - qd0, np.gradient(held.q_ref - q0, cmd.u_dt, axis=0), atol=1e-9)
+
+
+def test_the_clipped_hold_and_a_relaxed_band_agree_between_the_qp_and_the_check(first_trial):
+    """Issue 15, twelfth session: where trial k's torque was outside the band (the band relaxed) and the motor had
+    clipped below its command, the check's hold bound was the relaxed edge (trial k's torque) while the QP's is the
+    band's edge, and the check refused the QP's solution (0.03 N*m on the mild surrogate's box (60, 10) cm). Both use
+    the band's edge now: the update passes its own check."""
+    import dataclasses
+
+    start, log, sched, body, model, u = update_inputs(first_trial)
+    qd = log.qd.copy()
+    qd[sched.n_c - 30: sched.n_c, [8, 11]] += 30.0  # rear calves too fast: u_k outside their voltage band there
+    cmd = log.tau_cmd.copy()
+    cmd[sched.n_c - 30: sched.n_c, [8, 11]] = log.tau_applied[sched.n_c - 30: sched.n_c, [8, 11]] - 20.0  # clipped below
+    fast = dataclasses.replace(log, qd=qd, tau_cmd=cmd)
+    cfg = ilc.ILCConfig(clipped_hold=10.0)
+    u_next, rep = ilc.ilc_update(fast, u, body, sched, 3, cfg, model, trial_index=3)
+    assert rep["band_rows_relaxed"] > 0 and max(rep["checks"].values()) <= 1e-6
+    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u, u_k=u)["torque"] <= 1e-6

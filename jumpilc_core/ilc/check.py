@@ -92,6 +92,7 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
     ff = _feedforward(u, log, n_c, ly, g)
     tau = ff + fb
     volt = rho * tau + sigma * qd
+    band = (t_lo, t_hi, v_lo, v_hi)  # the band itself: the clipped hold's edge, as in the QP (not the relaxed one)
     if u_relax is not None:  # as far outside as the relaxed profile, on the same side
         tau_r = _feedforward(u_relax, log, n_c, ly, g) + fb
         volt_r = rho * tau_r + sigma * qd
@@ -101,8 +102,7 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
     viol["voltage"] = float(np.max(np.maximum(volt - v_hi, v_lo - volt)[motor_on], initial=0.0))
     if cfg.clipped_hold is not None and np.any(log.tau_cmd[:n_c]):
         viol["torque"] = max(viol["torque"], _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on,
-                                                                     (t_lo, t_hi, v_lo, v_hi), rho, sigma * qd,
-                                                                     cfg.clipped_hold))
+                                                                     band, rho, sigma * qd, cfg.clipped_hold))
     return {k: max(0.0, float(v)) for k, v in viol.items()}
 
 
@@ -111,7 +111,10 @@ def _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on, band, rho, b
 
     Clipped: the log's command beyond the torque the motor gave by more than ``threshold`` (N*m), found here from the
     log's two torque columns; the feed-forward ``ff`` (of the checked profile, by the kernel) may not pass trial k's own (``u_k``, by the kernel) on
-    that side, unless trial k's was outside the band, where the band's edge is the bound.
+    that side, unless trial k's was outside the band, where the band's edge is the bound: the band itself, not the
+    one widened to a relaxed profile (issue 15, twelfth session: with the relaxed edge the check asked a motor clipped
+    below, whose trial-k torque was above the band, to stay at trial k's torque while the QP let it come down to the
+    edge, and refused the QP's solution by 0.03 N*m: every surrogate box run with the hold on stopped there).
     """
     if u_k is None:
         raise ValueError("cfg.clipped_hold: the check needs trial k's profile u_k for its feed-forward torque")
