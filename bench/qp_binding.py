@@ -54,10 +54,7 @@ def main() -> None:
     ap.add_argument("k", type=int)
     a = ap.parse_args()
     config = json.loads((a.run / "config.json").read_text())
-    cfg = ILCConfig(**config["ilc"])
-    start = ilc.Start.from_reference(a.run / "start.npz") if config["start"]["kind"] == "reference" \
-        else ilc.Start.from_skill(a.run / "start.npz")
-    target = ilc.Target(config["target"]["x"], config["target"]["z"], config["target"].get("pitch", 0.0))
+    cfg, start, target = ILCConfig.from_dict(config["ilc"]), ilc.Start.from_run(a.run), ilc.Target(**config["target"])
     cmd, log = ilc.load_command(a.run, a.k), trial.TrialLog.load(a.run / "trials" / f"trial_{a.k:03d}.npz")
     sched = Schedule.of(cmd)
     body = start.target_state(target, cfg.target_velocity_shift)
