@@ -198,7 +198,7 @@ def fwd60():
     sched = ilc.Schedule.of(start.command)
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = np.array(start.command.u[: sched.n_c], float)
-    cfg = ilc.ILCConfig()
+    cfg = ilc.ILCConfig(clipped_hold=None)  # the loop reference predates the clipped hold (tested in test_ilc)
     pb = build_problem(log, u, start.target_state(ilc.Target(0.6)), sched, 1, cfg, model)
     return log, sched, model, u, cfg, pb
 

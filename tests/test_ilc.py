@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jumpilc_core import ilc, sim, srb, to, trial
+from jumpilc_core import control, ilc, sim, srb, to, trial
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -125,13 +125,13 @@ def test_checker_catches_violations_and_errors_are_clear(first_trial):
     sched = ilc.Schedule.of(start.command)
     cfg = ilc.ILCConfig()
     u = start.command.u[: sched.n_c].copy()
-    c0 = ilc.check_force_profile(u, log, sched, cfg)
+    c0 = ilc.check_force_profile(u, log, sched, cfg, u_k=u)
     assert c0["swing_zero"] == 0 and c0["normal_force"] == 0 and c0["friction"] <= 1e-6  # the TO's f_d
     bad = u.copy()
     bad[100, 2] = 2 * bad[100, 3]  # outside the friction cone
     bad[500, 0] = 10.0  # front leg in swing
     bad[450, 3] = 5000.0  # far above f_max and the motors
-    c = ilc.check_force_profile(bad, log, sched, cfg)
+    c = ilc.check_force_profile(bad, log, sched, cfg, u_k=u)
     assert c["friction"] > 1 and c["swing_zero"] == 10.0 and c["normal_force"] > 1000 and c["torque"] > 1
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
@@ -158,7 +158,7 @@ def test_stage_schedule():
 
 def _run(start, out, k):
     return ilc.learn(start, ilc.Target(0.6), out, ilc.plant_for(ilc.Target(0.6), mode="planar"),
-                     max_trials=k, duration=1.1)
+                     max_trials=k, duration=1.1, stop_when_reached=False)
 
 
 def test_run_folder_resumes_with_identical_results(ref_path, tmp_path):
@@ -206,7 +206,8 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
     assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
-    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq).q_ref, atol=1e-12)
+    held = control.sagittal_joint_ranges() if ilc.ILCConfig().joint_range_hold else None
+    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq, held).q_ref, atol=1e-12)
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -487,13 +488,40 @@ def test_band_that_the_measured_speeds_leave_empty_is_relaxed_not_failed(first_t
     qd[sched.n_c - 30: sched.n_c, [8, 11]] += 30.0  # rear calves far faster than the motors allow
     fast = dataclasses.replace(log, qd=qd)
     cfg = ilc.ILCConfig()
-    assert ilc.check_force_profile(u, fast, sched, cfg)["voltage"] > 1.0  # u_k itself is outside
+    assert ilc.check_force_profile(u, fast, sched, cfg, u_k=u)["voltage"] > 1.0  # u_k itself is outside
     body = start.target_state(ilc.Target(0.6))
     u_next, rep = ilc.ilc_update(fast, u, body, sched, 3, cfg, model, trial_index=3)
     assert rep["band_rows_relaxed"] > 0 and max(rep["checks"].values()) <= 1e-6
-    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u)["voltage"] <= 1e-6
-    v_next = ilc.check_force_profile(u_next, fast, sched, cfg)["voltage"]
-    assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg)["voltage"] + 1e-6
+    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u, u_k=u)["voltage"] <= 1e-6
+    v_next = ilc.check_force_profile(u_next, fast, sched, cfg, u_k=u)["voltage"]
+    assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg, u_k=u)["voltage"] + 1e-6
+
+
+def test_workspace_rows_that_trial_ks_stance_breaks_are_relaxed_not_failed(first_trial):
+    """Issue 15, thirteenth session: a plant whose legs are not the model's can stand beyond the model's reach in
+    trial k (the paper gap's 2 kg payload: 60 reach and 103 knee rows broken at z = 0, the QP infeasible whatever it
+    asks). Those rows may get no worse than trial k's (reported), and the check bounds them by trial k's own
+    distance, which it re-derives; without that allowance the same solution fails it."""
+    import dataclasses
+
+    from jumpilc_core.ilc import check
+
+    start, log, sched, body, model, u = update_inputs(first_trial)
+    q = log.q.copy()
+    q[1:40, [8, 11]] = -0.5  # rear calves measured beyond their stop: hip-to-foot past the model's reach
+    bent = dataclasses.replace(log, q=q)
+    cfg = ilc.ILCConfig()
+    broken = int((ilc.reach_constraints(bent, sched, cfg.reach_margin).r < 0).sum())
+    assert broken > 0
+    with pytest.raises(ilc.ILCError, match="QP failed"):
+        ilc.ilc_update(bent, u, body, sched, 3, dataclasses.replace(cfg, relax_workspace=False), model, trial_index=1)
+    u_next, rep = ilc.ilc_update(bent, u, body, sched, 3, cfg, model, trial_index=1)
+    assert rep["workspace_rows_relaxed"] >= broken and "workspace relaxed" in rep["qp_status"]
+    assert max(rep["checks"].values()) <= 1e-6
+    pb = ilc.build_problem(bent, u, body, sched, 3, cfg, model)
+    dx = check.srb_prediction(bent, u_next - u, sched, model)
+    assert check.reach_violation(pb, bent, dx, cfg.reach_margin, relaxed=True) <= 1e-6
+    assert check.reach_violation(pb, bent, dx, cfg.reach_margin) > 1e-3  # trial k's own excess, cm
 
 
 def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_checks(first_trial, monkeypatch):
@@ -553,7 +581,7 @@ def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
     free = ilc.ILCConfig(reach_margin=None, knee_margin=None, stance_trust=0.0)
     u_free, _ = ilc.ilc_update(log, u, body, sched, 3, free, model)  # the same QP without the workspace rows
-    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig()).values()) <= 1e-6  # old check: fine
+    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig(), u_k=u).values()) <= 1e-6  # old check: fine
     problem = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
     dx = check.srb_prediction(log, u_free - u, sched, model)
     z = np.r_[(u_free - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]  # a consistent iterate
@@ -689,7 +717,7 @@ def test_feedback_headroom_bounds_the_motors_whole_torque_and_the_check_rederive
     hot = dataclasses.replace(log, tau_cmd=log.tau_cmd.copy())
     hot.tau_cmd[:n_c, 8] += 25.0  # one rear calf's feedback pushes 25 N*m more over the whole stance
     cfg = ilc.ILCConfig(feedback_headroom="all")
-    plain = ilc.check_force_profile(u, hot, sched, ilc.ILCConfig())
+    plain = ilc.check_force_profile(u, hot, sched, ilc.ILCConfig(), u_k=u)
     strict = ilc.check_force_profile(u, hot, sched, cfg, u_k=u)
     assert plain["torque"] <= 1e-6 < strict["torque"]  # u_k fits the motor's band, not with the feedback on top
     u_next, rep = ilc.ilc_update(hot, u, body, sched, 3, cfg, model, trial_index=3)
@@ -703,7 +731,7 @@ def test_feedback_headroom_bounds_the_motors_whole_torque_and_the_check_rederive
     mild = dataclasses.replace(log, tau_cmd=log.tau_cmd - log.tau_pd)  # the command is the feed-forward alone
     mild.tau_cmd[:n_c, 8] += 0.5  # and a small feedback, within the torque limit (the voltage band may still count)
     assert (ilc.check_force_profile(u, mild, sched, sat, u_k=u)["torque"]
-            == ilc.check_force_profile(u, mild, sched, ilc.ILCConfig())["torque"]) and strict["torque"] > 1e-6
+            == ilc.check_force_profile(u, mild, sched, ilc.ILCConfig(), u_k=u)["torque"]) and strict["torque"] > 1e-6
     with pytest.raises(ValueError, match="feedback_headroom"):
         ilc.ILCConfig(feedback_headroom="some")
 

@@ -28,10 +28,9 @@ def rows(skills):
 @pytest.mark.parametrize("name", [
     "box (60, 30) cm",
     pytest.param("box (50, 40) cm", marks=pytest.mark.xfail(strict=True, reason=(
-        "issue 15, eleventh session: with Q^u 1e-6, Stage II of 2 trials and the history ridge 20 chosen on the tuning "
-        "set (which since then has runs from a 40 cm jump learned on its gap plant) the box is reached at trial 19 "
-        "(figures/table2.md): from trial 3 x and z are within tolerance or near it while the pitch stays 2-7 deg; "
-        "the tenth session's learner reached it at trial 6, one more than the paper's 5"))),
+        "issue 15: reached at trial 9 (figures/table2.md; 19 until the thirteenth session, whose transferred command 1 "
+        "lies in the learner's force set); the joint-range hold with its retune reached it at trial 3, but the tuning "
+        "set cost 61 with it against 58 without, so it is off (bench/patches/issue15_joint_range_hold_retuned.diff)"))),
 ])
 def test_a_tall_box_is_reached_from_the_60_cm_jump_within_the_papers_count(rows, name):
     row = rows[name]

@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import experiments, files, ilc, to
+from jumpilc_core import control, experiments, files, ilc, to
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 CORRECTION = ilc.ILCConfig(stages="goal", transfer="correction")
@@ -30,16 +30,25 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
     assert info["target_reference"] == str(experiments.REFERENCES / "box50x20.npz")
     n_c = int(round(skill.command.t_contact / 1e-3))
     # forces: the target's reference plus the skill's own change of its reference's forces, sample by sample
+    # (where that sum leaves the learner's force set, brought into it: test_a_transferred_force_profile_...)
     want_u = ref_t.command.u[:n_c] + (skill.command.u[:n_c] - source.command.u[:n_c])
-    assert np.allclose(start.command.u[:n_c], want_u)
+    cfg = ilc.ILCConfig()
+    inside = np.ones(n_c, bool)
+    for i in (0, 2):
+        inside &= (np.abs(want_u[:, i]) <= cfg.mu * want_u[:, i + 1]) | (want_u[:, i + 1] == 0)
+        inside &= (want_u[:, i + 1] == 0) | ((want_u[:, i + 1] >= cfg.f_min) & (want_u[:, i + 1] <= cfg.f_max))
+    assert inside.mean() > 0.5
+    assert np.allclose(start.command.u[:n_c][inside], want_u[inside])
     assert not np.allclose(start.command.u[:n_c], skill.command.u[:n_c])
-    # joints: the skill's offset from its reference, on the target's reference (independent interpolation)
+    # joints: the skill's offset from its reference, on the target's reference (independent interpolation), held
+    # within the joints' URDF ranges if ILCConfig.joint_range_hold
     t = start.command.t_ref[: n_c]
+    lo, hi = control.sagittal_joint_ranges() if cfg.joint_range_hold else (np.full(4, -np.inf), np.full(4, np.inf))
     for j in range(4):
         offset = np.interp(t, skill.command.t_ref, skill.command.q_ref[:, j]) - np.interp(t, source.command.t_ref,
                                                                                           source.command.q_ref[:, j])
-        assert np.allclose(start.command.q_ref[:n_c, j], np.interp(t, ref_t.command.t_ref, ref_t.command.q_ref[:, j])
-                           + offset, atol=1e-9)
+        want_q = np.interp(t, ref_t.command.t_ref, ref_t.command.q_ref[:, j]) + offset
+        assert np.allclose(start.command.q_ref[:n_c, j], np.clip(want_q, lo[j], hi[j]), atol=1e-9)
     assert np.array_equal(start.body_ref, ref_t.body_ref)
     assert start.source_target == ilc.Target(0.5, 0.2)
     # the run folder keeps it: a rerun reuses the file, another transfer into it is refused
@@ -47,6 +56,20 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
     assert again.digest == start.digest
     with pytest.raises(FileExistsError, match="transfer.npz holds another transfer"):
         ilc.transfer.start_for(skill, ilc.Target(0.6, 0.1), tmp_path / "run", CORRECTION)
+
+
+def test_a_transferred_force_profile_is_brought_into_the_learners_force_set():
+    """Issue 15, thirteenth session: a correction on another jump's reference can leave the friction cone (the paper
+    surrogate's forward 60 cm from its 40 cm jump: up to 21 N, and the update after trial 1 infeasible)."""
+    from jumpilc_core.ilc.constraints import within_force_limits
+
+    mask = np.array([[True, True, True, True], [False, False, True, True]])
+    u = np.array([[50.0, 60.0, -10.0, 2.0],   # |f_x| > mu f_z; f_z below f_min
+                  [9.0, 9.0, 100.0, 900.0]])  # swing front leg; f_z above f_max
+    got = within_force_limits(u, mask, mu=0.6, f_min=5.0, f_max=500.0)
+    np.testing.assert_allclose(got, [[36.0, 60.0, -3.0, 5.0], [0.0, 0.0, 100.0, 500.0]])
+    inside = np.array([[10.0, 60.0, -1.0, 20.0], [0.0, 0.0, 3.0, 400.0]])
+    np.testing.assert_array_equal(within_force_limits(inside, mask, 0.6, 5.0, 500.0), inside)
 
 
 def test_the_skills_own_reference_transfers_the_skill_and_the_paper_transfer_is_the_skill(skill40, tmp_path):

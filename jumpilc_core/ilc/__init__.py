@@ -92,6 +92,10 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
   no driving torque), the strict QP is infeasible; it is then re-solved with those rows allowed to
   stay as far outside as u_k, on the same side (``band_rows_relaxed`` in the report), and checked
   with the same allowance.
+* **Workspace rows relaxed where trial k's stance breaks them** (``relax_workspace``): on a plant whose legs are
+  not the model's, trial k's measured stance can be beyond the model's leg reach or knee clearance; the strict QP
+  is then infeasible, and is re-solved with those rows allowed to get no worse than trial k's
+  (``workspace_rows_relaxed``), the check bounding them by trial k's own stance, which it re-derives.
 
 * **Solver fallbacks** (``fallback_solver``, ``accept_almost_solved``): a stalled solver is
   followed by the other one, once; a stalled solver's last iterate (at its iteration budget) is

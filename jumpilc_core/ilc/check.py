@@ -18,7 +18,8 @@ holds is re-checked, and a family without a check here is an error:
   re-derives that first-order model from its own nonlinear geometry (hip of the moved body by a
   rigid transform; knee by the intersection of the thigh and calf circles, in the world frame),
   differentiated numerically (central differences, all rows at once), and evaluates it at the
-  simulated Delta x;
+  simulated Delta x (with the workspace rows relaxed, an instant where trial k's own stance is beyond
+  the limit is bounded by trial k's own distance or knee height, evaluated here);
 * row coverage: the rows' metadata covers exactly the instants, legs, motors and sides the
   schedule and the configuration require (:func:`row_coverage`: per family the rows' (t, leg,
   motor, side) as a set against a table of the required ones; missing or extra rows count as
@@ -212,8 +213,12 @@ def _leg_rows(problem, family: str, leg: int) -> np.ndarray:
 
 
 def reach_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
-                    params: robot.RobotParams | None = None) -> float:
-    """Largest excess (m) of the first-order hip-to-foot distance over the leg's reach minus ``margin``."""
+                    params: robot.RobotParams | None = None, relaxed: bool = False) -> float:
+    """Largest excess (m) of the first-order hip-to-foot distance over the leg's reach minus ``margin``.
+
+    ``relaxed`` (the workspace rows relaxed, :mod:`jumpilc_core.ilc.solve`): at an instant where trial k's own
+    distance (dx = 0, re-derived here) is beyond the limit, the bound is trial k's distance instead.
+    """
     g = robot.leg_geometry(params)
     q2 = g.calf_range[1]  # the most extended calf angle the joint allows
     d_max = float(np.hypot(g.calf_length * np.sin(q2), g.thigh_length + g.calf_length * np.cos(q2)))
@@ -229,7 +234,10 @@ def reach_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
                 return np.sqrt((hx - fx) ** 2 + (hz - fz) ** 2)
 
             dist = _first_order(distance, dx[t, :3])
-            worst = max(worst, float((dist - (d_max - margin)).max()))
+            limit = d_max - margin
+            if relaxed:
+                limit = np.maximum(limit, distance(np.zeros((1, len(t), 3)))[0])
+            worst = max(worst, float((dist - limit).max()))
     return worst
 
 
@@ -248,8 +256,11 @@ def _knee(hx: np.ndarray, hz: np.ndarray, fx: np.ndarray, fz: np.ndarray, l1: fl
 
 
 def knee_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
-                   params: robot.RobotParams | None = None) -> float:
-    """Largest depth (m) of the first-order knee (thigh capsule) height below the foot's ground plus ``margin``."""
+                   params: robot.RobotParams | None = None, relaxed: bool = False) -> float:
+    """Largest depth (m) of the first-order knee (thigh capsule) height below the foot's ground plus ``margin``.
+
+    ``relaxed``: at an instant where trial k's own knee (dx = 0) is below that floor, the floor is trial k's knee.
+    """
     p = params or robot.RobotParams.default()
     g = robot.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
@@ -270,8 +281,13 @@ def knee_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
         dnx, dnz = _knee(hx0, hz0, fx, fz, l1, l2, -np.ones(len(t)))
         branch = np.where(np.sqrt((ux - kx0) ** 2 + (uz - kz0) ** 2) <= np.sqrt((dnx - kx0) ** 2 + (dnz - kz0) ** 2),
                           1.0, -1.0)
-        height = _first_order(lambda d: _knee(*_moved_hip(log, t, d, pair, g), fx, fz, l1, l2, branch)[1], dx[t, :3])
+        def knee_z(d):
+            return _knee(*_moved_hip(log, t, d, pair, g), fx, fz, l1, l2, branch)[1]
+
+        height = _first_order(knee_z, dx[t, :3])
         floor = fz - p.foot_radius + p.thigh_capsule_radius + margin
+        if relaxed:
+            floor = np.minimum(floor, knee_z(np.zeros((1, len(t), 3)))[0])
         worst = max(worst, float((floor - height).max()))
     return worst
 
@@ -346,10 +362,12 @@ CHECKED = {"force bounds": ("normal_force",), "friction": ("friction",), "torque
 
 def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
                    model: srb.SRBParams, params: robot.RobotParams | None = None,
-                   relaxed: bool = False, fixed_rear_only: bool = False) -> tuple[dict, np.ndarray]:
+                   relaxed: bool = False, fixed_rear_only: bool = False,
+                   relaxed_workspace: bool = False) -> tuple[dict, np.ndarray]:
     """Largest violation per check key (see :data:`CHECKED`) of solution ``z``, and the re-derived Delta x (N_c+1, 6).
 
-    ``relaxed``: the band rows were relaxed to u_k's own side (:mod:`jumpilc_core.ilc.solve`).
+    ``relaxed``: the band rows were relaxed to u_k's own side (:mod:`jumpilc_core.ilc.solve`);
+    ``relaxed_workspace``: the leg-workspace rows to trial k's own stance (:func:`reach_violation`, :func:`knee_violation`).
     ``fixed_rear_only``: the rear legs' forces of the rear-only stance must equal trial k's ("rear_only_fixed",
     the largest change over the rear legs' samples from the end of all-leg contact to the end of contact).
     """
@@ -364,9 +382,10 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog,
     checks["srb_dynamics"] = float(np.abs(lay.state_change(z) - dx[lay.chain]).max())
     families = problem.family_index[0]
     if "leg reach" in families:
-        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params))
+        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params, relaxed_workspace))
     if "knee clearance" in families:
-        checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params))
+        checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params,
+                                                           relaxed_workspace))
     checks["row_coverage"] = row_coverage(problem, sched, cfg)
     if fixed_rear_only:
         late = np.s_[sched.n_dc:sched.n_c, 2:4]  # u columns: front x, front z, rear x, rear z

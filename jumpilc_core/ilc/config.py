@@ -62,6 +62,8 @@ class ILCConfig:
     ballistic_after_touchdown: bool = True  # errors after an early touch-down from the flight model (learning_errors)
     target_velocity_shift: bool = True  # a moved target gets the matching final velocity (Start.target_state)
     relax_band: bool = True  # band rows u_k itself breaks at trial k's speeds may stay as far outside (solve)
+    relax_workspace: bool = True  # leg reach / knee rows trial k's stance itself breaks may get no worse (solve;
+                                  # issue 15, thirteenth session: a plant with other legs than the model's)
     fallback_solver: bool = True  # a stalled solver: the other one, once (solve)
     accept_almost_solved: bool = True  # a stalled solver's last iterate, if the full check passes (solve)
     skill_prior: bool = True  # from a skill: command 1 is already an update, from the skill's own last trial (its
@@ -97,8 +99,9 @@ class ILCConfig:
     joint_range_hold: bool = False  # the next joint reference held within the joints' ranges (control.
                                     # sagittal_joint_ranges): each update adds its offset to a reference that already
                                     # leads the measured joint, and on the paper surrogate the rear calves' reference
-                                    # walked 1.6 rad past the stop; on, with make tuning's retune, it broke surrogate
-                                    # runs (QP failures with the clipped hold it chose; issue 15, twelfth session)
+                                    # walked 1.6 rad past the stop (issue 15, twelfth session); off because on, at the
+                                    # values make tuning then chose (bench/patches/issue15_joint_range_hold_retuned.diff),
+                                    # the tuning set cost 61 against 58 off (thirteenth session)
 
     def __post_init__(self):
         if self.rear_only_fixed not in (None, "flat", "always"):
@@ -147,8 +150,8 @@ class ILCConfig:
         return dataclasses.replace(self, qu=1e-5, stage1_trials=5, stage2_trials=5, follow_reference=False,
                                    reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
-                                   relax_band=False, fallback_solver=False, accept_almost_solved=False,
-                                   skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,
+                                   relax_band=False, relax_workspace=False, fallback_solver=False,
+                                   accept_almost_solved=False, skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,
                                    feedback_headroom=None, clipped_hold=None, safeguard=False, history_trials=0,
                                    goal_gain=(1.0, 1.0, 1.0))
 
@@ -177,7 +180,7 @@ class ILCConfig:
 
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
-             "target_velocity_shift", "relax_band", "fallback_solver", "accept_almost_solved", "skill_prior",
+             "target_velocity_shift", "relax_band", "relax_workspace", "fallback_solver", "accept_almost_solved", "skill_prior",
              "transfer", "rear_only_fixed", "measured_contact", "feedback_headroom", "clipped_hold", "safeguard", "history_trials")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 

@@ -3,14 +3,22 @@
 Policy (each step only if the previous one found no solution, and only where :class:`ILCConfig`
 allows it; ``--paper-literal`` allows none): the configured solver; the same with the battery-band
 rows relaxed where u_k itself is outside the band at trial k's speeds (those rows may stay as far
-outside as u_k, on the same side; ``relax_band``); the fallback solver once (:data:`FALLBACK`,
+outside as u_k, on the same side; ``relax_band``) and the leg-workspace rows relaxed where trial k's
+measured stance is already outside them (the first-order reach or knee clearance may get no worse than
+trial k's; ``relax_workspace``); the fallback solver once (:data:`FALLBACK`,
 ``fallback_solver``); the last iterate of a solver that stalled (at its iteration budget, Clarabel's
 "almost solved", or PIQP's residual test met without its complementarity test; of several, the one
 of lowest cost; ``accept_almost_solved``). Every candidate, plain solves included, then passes the
 full independent check (:mod:`jumpilc_core.ilc.check`) at 1e-6 or the update fails.
 :attr:`Outcome.status` says which path produced the solution:
-"solved", "solved by the other solver", "almost solved, fully checked", and "band relaxed: N rows"
-(joined with "; " when several apply).
+"solved", "solved by the other solver", "almost solved, fully checked", "band relaxed: N rows" and
+"workspace relaxed: N rows" (joined with "; " when several apply).
+
+Why the workspace relaxation (issue 15, thirteenth session): on a plant whose legs are not the model's (the
+``paper`` surrogate's longer calves) the measured hip-to-foot distance can exceed the model's reach, and the
+plant's knees come lower than the model's; every such row is then broken at z = 0 and the QP is infeasible
+whatever it asks (Table I's 2 kg payload on the paper gap, trial 14: 60 reach and 103 knee rows, infeasible by
+HiGHS with or without every other addition).
 
 Every solver runs on a bounded iteration budget (:data:`BUDGET`), so a stalled solve is detected
 after at most that many iterations instead of running for minutes (before issue 14, Clarabel
@@ -34,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .config import STAGES, ILCConfig, ILCError
-from .problem import QPProblem
+from .problem import WORKSPACE_FAMILIES, QPProblem
 
 SOLVERS = ("piqp", "clarabel", "osqp")
 """The QP solvers the learner can use (``ILCConfig.solver``, ``--qp-solver``)."""
@@ -127,7 +135,7 @@ def call_solver(solver: str, pb: QPProblem, h: np.ndarray) -> Attempt:
 
 @dataclass(frozen=True, eq=False)
 class Outcome:
-    """A QP solution candidate: z, which solver (and how) produced it, the band rows relaxed, the rhs used."""
+    """A QP solution candidate: z, which solver (and how) produced it, the band and workspace rows relaxed, the rhs."""
 
     z: np.ndarray
     solver: str
@@ -137,11 +145,14 @@ class Outcome:
     other_solver: bool = False
     almost_solved: bool = False
     iterations: tuple[int, ...] = ()  # of every solver call, in order
+    n_relaxed_workspace: int = 0
 
     @property
     def status(self) -> str:
         """How the solution was found (module docstring): "solved" for a plain solve."""
         parts = [f"band relaxed: {self.n_relaxed} rows"] if self.n_relaxed else []
+        if self.n_relaxed_workspace:
+            parts.append(f"workspace relaxed: {self.n_relaxed_workspace} rows")
         if self.almost_solved:
             parts.append("almost solved, fully checked")
         elif self.other_solver:
@@ -178,15 +189,17 @@ def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outco
     hin = problem.h
     used = cfg.solver
     z = attempt(cfg.solver, hin)
-    relax = problem.rows_of(BAND) & (hin < 0)
-    n_relaxed = 0
+    relax = problem.rows_of(BAND) & (hin < 0) & cfg.relax_band
+    relax_ws = np.any([problem.rows_of(f) for f in WORKSPACE_FAMILIES], axis=0) & (hin < 0) & cfg.relax_workspace
+    n_relaxed = n_ws = 0
     h_used = hin
-    if z is None and relax.any() and cfg.relax_band:
+    if z is None and (relax.any() or relax_ws.any()):
         # u_k itself is outside some motors' band at the speeds trial k reached (typically near
-        # lift-off, where back-EMF leaves the motor no driving torque): those rows may stay as
-        # far outside as u_k, on the same side, instead of failing the update (reported)
-        n_relaxed = int(relax.sum())
-        h_used = np.where(relax, 0.0, hin)
+        # lift-off, where back-EMF leaves the motor no driving torque), or trial k's stance itself is
+        # outside some workspace rows: those rows may stay as far outside as trial k, on the same side,
+        # instead of failing the update (reported)
+        n_relaxed, n_ws = int(relax.sum()), int(relax_ws.sum())
+        h_used = np.where(relax | relax_ws, 0.0, hin)
         z = attempt(cfg.solver, h_used)
     other = almost = False
     if z is None and cfg.fallback_solver:  # an interior-point solver can stall on badly scaled trials
@@ -207,4 +220,4 @@ def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outco
                        f"not converged within {', '.join(map(str, attempt.iterations))} iterations); tightest "
                        f"constraint family at the current profile: {worst}"
                        + ("" if cfg.fallback_solver else " (the paper's QP as written: no fallback, the run stops)"))
-    return Outcome(z, used, n_relaxed, h_used, solve_s, other, almost, tuple(attempt.iterations))
+    return Outcome(z, used, n_relaxed, h_used, solve_s, other, almost, tuple(attempt.iterations), n_ws)

@@ -9,7 +9,12 @@ Two transfers (``ILCConfig.transfer``), for a run that starts from a skill (:fun
   force du = u_s - u_ref,s over the contact phases and the joint offset dq = q_s - q_ref,s (the
   following joint reference's, :mod:`.update`). Command 1 is the target's TO reference plus that
   correction: u_ref,T + du, q_ref,T + dq; the body reference is the target's TO body trajectory.
-  Stage III then learns from there as from any skill.
+  That force profile is brought into the learner's force set (:func:`jumpilc_core.ilc.constraints.
+  within_force_limits`: f_min <= f_z <= f_max, then |f_x| <= mu f_z), and with ``ILCConfig.joint_range_hold`` the
+  joint reference into the joints' ranges, as every later command is: the sum of a correction and another
+  jump's reference can leave the friction cone (the ``paper`` surrogate's forward 60 cm from its 40 cm jump, issue
+  15, thirteenth session: 133 friction rows and 5 force bounds broken by up to 21 N at command 1, and the update
+  after trial 1 infeasible). Stage III then learns from there as from any skill.
 
 Why (issue 15): a skill's joint reference and timing belong to its own jump. A box 30-40 cm higher
 than the skill's landing needs about 1 m/s more take-off speed and another pitch rate (the forward
@@ -42,8 +47,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import files, to
-from .config import TRANSFERS
+from .. import control, files, to
+from .config import TRANSFERS, ILCConfig, Schedule
+from .constraints import within_force_limits
 from .start import Start, Target
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCES = ROOT / "data" / "references"
@@ -132,13 +138,20 @@ def correction(skill: Start, source: Start) -> tuple[np.ndarray, np.ndarray]:
     return du, dq
 
 
-def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path) -> Path:
-    """Write ``out``: the target's reference ``target_ref`` plus the skill's correction, as a skill file."""
+def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path, cfg: ILCConfig | None = None) -> Path:
+    """Write ``out``: the target's reference ``target_ref`` plus the skill's correction, as a skill file.
+
+    The force profile is brought into ``cfg``'s force set and, with its ``joint_range_hold``, the joint reference
+    into the joints' ranges (module docstring; ``cfg`` None: :class:`ILCConfig`'s defaults).
+    """
+    cfg = cfg or ILCConfig()
     du, dq = correction(skill, source)
     cmd = target_ref.command
     if (cmd.t_dc, cmd.t_sc, cmd.t_fl) != (skill.command.t_dc, skill.command.t_sc, skill.command.t_fl):
         raise ValueError(f"{target_ref.source}: its contact schedule differs from the skill's {skill.source}")
-    cmd = cmd.with_u(cmd.u[: len(du)] + du, source="transfer").with_joint_offset(dq)
+    u = within_force_limits(cmd.u[: len(du)] + du, Schedule.of(cmd).stance_mask(), cfg.mu, cfg.f_min, cfg.f_max)
+    bounds = control.sagittal_joint_ranges(skill.robot_params.nominal()) if cfg.joint_range_hold else None
+    cmd = cmd.with_u(u, source="transfer").with_joint_offset(dq, bounds)
     meta = {"name": Path(out).stem, "target": target_ref.source_target.to_dict(), "transfer": "correction",
             "skill": {"path": str(skill.source), "digest": skill.digest},
             "skill_reference": {"path": str(source.source), "digest": source.digest},
@@ -164,13 +177,14 @@ def start_for(start: Start, target: Target, run: str | Path, cfg) -> tuple[Start
     transferred (module docstring; None for a start that is a reference). A run that learns from a skill's own
     command weighs the force change with ``cfg.skill_qu`` (the paper's transfer's Q^u, chosen on the tuning set's
     skill tasks) where it is set. A target whose TO fails learns from the skill itself, and says why."""
-    start, info = _start_for(start, target, run, cfg.transfer)
+    start, info = _start_for(start, target, run, cfg.transfer, cfg)
     if info is not None and info["transfer"] == "skill" and cfg.skill_qu is not None:
         cfg = dataclasses.replace(cfg, qu=cfg.skill_qu)
     return start, cfg, info
 
 
-def _start_for(start: Start, target: Target, run: str | Path, transfer: str) -> tuple[Start, dict | None]:
+def _start_for(start: Start, target: Target, run: str | Path, transfer: str,
+               cfg: ILCConfig | None = None) -> tuple[Start, dict | None]:
     if transfer not in TRANSFERS:
         raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {transfer!r}")
     if start.kind != "skill":
@@ -186,6 +200,6 @@ def _start_for(start: Start, target: Target, run: str | Path, transfer: str) -> 
     if target_ref.digest == source.digest:
         return start, {"transfer": "skill", "reason": "the target's TO reference is the skill's own"}
     Path(run).mkdir(parents=True, exist_ok=True)
-    out = transferred(start, source, target_ref, Path(run) / "transfer.npz")
+    out = transferred(start, source, target_ref, Path(run) / "transfer.npz", cfg)
     return (Start.from_skill(out, robot_name=start.robot_params.name),
             {"transfer": "correction", "skill": start.source, "target_reference": str(path)})

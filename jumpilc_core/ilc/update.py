@@ -44,7 +44,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     uk = np.asarray(u_k, float).reshape(n_c, 4)
     t1 = time.perf_counter()
     checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0,
-                                fixed_rear_only=fixed_rear_only)
+                                fixed_rear_only=fixed_rear_only, relaxed_workspace=out.n_relaxed_workspace > 0)
     check_s = time.perf_counter() - t1
     bad = {k: v for k, v in checks.items() if not v <= cfg.check_tol}  # NaN counts as a violation
     if bad:
@@ -57,7 +57,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     dxn[:3] += (n - n_c) * dt * dxn[3:]
     report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "qp_check_s": check_s,
               "n_variables": int(lay.nu + lay.nx), "n_input_variables": int(lay.nu), "checks": checks,
-              "band_rows_relaxed": out.n_relaxed, "predicted_final_error": (dxn - problem.errors[n]).tolist(),
+              "band_rows_relaxed": out.n_relaxed, "workspace_rows_relaxed": out.n_relaxed_workspace, "predicted_final_error": (dxn - problem.errors[n]).tolist(),
               "predicted_final_change": dxn.tolist(),
               "solver": out.solver, "qp_status": out.status,
               "step_scale": np.asarray(step_scale, float).tolist(),
