@@ -39,6 +39,11 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
         inside &= (want_u[:, i + 1] == 0) | ((want_u[:, i + 1] >= cfg.f_min) & (want_u[:, i + 1] <= cfg.f_max))
     assert inside.mean() > 0.5
     assert np.allclose(start.command.u[:n_c][inside], want_u[inside])
+    got, stance = start.command.u[:n_c], ilc.Schedule.of(start.command).stance_mask()
+    for i in (0, 2):  # and every stance sample within the force bounds and the friction cone (12 % were outside)
+        on = stance[:, i + 1]
+        assert np.all((got[on, i + 1] >= cfg.f_min) & (got[on, i + 1] <= cfg.f_max))
+        assert np.all(np.abs(got[on, i]) <= cfg.mu * got[on, i + 1] + 1e-12)
     assert not np.allclose(start.command.u[:n_c], skill.command.u[:n_c])
     # joints: the skill's offset from its reference, on the target's reference (independent interpolation), held
     # within the joints' URDF ranges if ILCConfig.joint_range_hold
