@@ -202,13 +202,8 @@ class SRBMPC:
 
         Swing legs get zero force, f_min <= f_z <= f_max and |f_x| <= mu f_z per 2D leg in contact.
         """
-        U = U.copy()
-        for pair in (0, 1):
-            fx, fz = U[:, 2 * pair], U[:, 2 * pair + 1]
-            fz[:] = np.clip(fz, self.cfg.f_min, self.cfg.f_max)
-            fx[:] = np.clip(fx, -self.cfg.mu * fz, self.cfg.mu * fz)
-            U[~contact[:, pair], 2 * pair:2 * pair + 2] = 0.0
-        return U
+        return ilc.constraints.within_force_limits(U, np.repeat(contact, 2, axis=1), self.cfg.mu, self.cfg.f_min,
+                                                   self.cfg.f_max)
 
     def __call__(self, k: int, t: float, sensor: np.ndarray, controller: control.JumpController) -> None:
         """``on_step`` hook: every ``period`` steps in contact, plan and write the forces into the controller."""

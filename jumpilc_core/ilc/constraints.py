@@ -103,7 +103,7 @@ def within_force_limits(u: np.ndarray, mask: np.ndarray, mu: float, f_min: float
     """Force profile ``u`` (n_c, 4: f_x, f_z per 2D leg) brought into the force set the learner holds every profile to:
     at each stance instant (``mask``, :meth:`Schedule.stance_mask`) f_z clipped to [f_min, f_max], then f_x to
     [-mu f_z, mu f_z]; zero outside stance. A profile already in the set comes back unchanged."""
-    out = np.where(mask, np.asarray(u, float), 0.0)
+    out = np.array(u, float)
     fz = np.clip(out[:, 1::2], f_min, f_max)
     out[:, 0::2] = np.clip(out[:, 0::2], -mu * fz, mu * fz)
     out[:, 1::2] = fz
