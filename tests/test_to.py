@@ -148,3 +148,26 @@ def test_reference_digest_covers_every_module_of_the_package(tmp_path, monkeypat
         (d / p.name).write_bytes(p.read_bytes())
     monkeypatch.setattr(cache, "_sources", lambda: sorted(d.glob("*.py"), key=lambda p: p.name))
     assert to.reference_digest(task, cfg, params) == base
+
+
+def test_a_reference_planned_with_a_torque_margin_stays_within_it_and_the_check_holds_it_there(tmp_path):
+    """TOConfig.torque_margin (issue 15): box (45, 15) cm needs 30.8 N*m of a motor at the full limit; planned with
+    0.85 it stays within 0.85 x 33.5 N*m, the check re-derives that bound from the file's config, and a file that
+    claims a margin its torques break is flagged."""
+    full = to.reference(0.45, 0.15, out=tmp_path / "full.npz", config=to.TOConfig(torque_margin=1.0))
+    cfg = to.TOConfig(torque_margin=0.85)
+    ref = to.reference(0.45, 0.15, out=tmp_path / "margin.npz", config=cfg)
+    limit = robot.RobotParams.default().torque_limit[0]
+    assert abs(full.motor_torque_voltage()[0]).max() > 0.86 * limit
+    assert abs(ref.motor_torque_voltage()[0]).max() <= 0.85 * limit + 1e-6
+    assert ref.meta["config"]["torque_margin"] == 0.85 and max(ref.meta["checks"].values()) <= 1e-6
+    assert to.reference_digest(to.JumpTask(0.45, 0.15), cfg.for_robot(), robot.RobotParams.default()) != \
+        to.reference_digest(to.JumpTask(0.45, 0.15), to.TOConfig(torque_margin=1.0).for_robot(), robot.RobotParams.default())
+    full.meta["config"] = {**full.meta["config"], "torque_margin": 0.85}
+    assert to.check_reference(full)["torque"] > 1.0
+    # a reference from before the field was planned at the full limit; a margin outside (0, 1] is refused
+    old = {k: v for k, v in full.meta["config"].items() if k != "torque_margin"}
+    assert to.TOConfig.from_dict(old).torque_margin == 1.0
+    for bad in (0.0, 1.2, -0.5):
+        with pytest.raises(ValueError, match="torque_margin must be in"):
+            to.TOConfig(torque_margin=bad)

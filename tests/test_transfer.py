@@ -161,3 +161,31 @@ def test_a_skill_learned_from_a_skill_or_a_transfer_is_measured_against_the_refe
               cfg, max_trials=1)
     t50 = ilc.Start.from_skill(ilc.export_skill(tmp_path / "t50", tmp_path / "t50.npz"))
     assert ilc.transfer.skill_reference(t50).source == str(experiments.REFERENCES / "fwd50.npz")
+
+
+def test_a_skills_target_reference_is_planned_as_the_skills_own_was(skill40, tmp_path, monkeypatch):
+    """A skill learned on a reference planned with a torque margin gets its targets' references planned with that
+    margin (ilc.transfer.planned_with), solved under a name with their digest beside the code's own references."""
+    monkeypatch.setattr(ilc.transfer, "SOLVED", tmp_path / "solved")
+    m = 0.85 if to.TOConfig().torque_margin != 0.85 else 0.8  # a margin that is not the code's
+    cfg = to.TOConfig(torque_margin=m)
+    to.reference(0.4, 0.0, out=tmp_path / "fwd40.npz", config=cfg)
+    ref40 = ilc.Start.from_reference(tmp_path / "fwd40.npz")
+    assert ilc.transfer.planned_with(ref40) == cfg.for_robot()
+    assert ilc.transfer.planned_with(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz")) == \
+        to.TOConfig().for_robot()
+    path = ilc.transfer.target_reference(ilc.Target(0.45, 0.15), ref40.robot_params, cfg)
+    assert path.parent == tmp_path / "solved" and path.name.startswith("box45x15_") and path.name != "box45x15.npz"
+    planned = to.Reference.load(path)
+    assert planned.meta["config"]["torque_margin"] == m
+    assert abs(planned.motor_torque_voltage()[0]).max() <= m * ref40.robot_params.torque_limit[0] + 1e-6
+    # the code's own TO finds the file of data/references
+    assert ilc.transfer.target_reference(ilc.Target(0.45, 0.15), ref40.robot_params) == \
+        experiments.REFERENCES / "box45x15.npz"
+    # a transfer asks for its target's reference with the TO settings of the skill's own reference (here taken to
+    # be the margin's)
+    asked = []
+    monkeypatch.setattr(ilc.transfer, "target_reference", lambda t, p, c=None: asked.append(c) or path)
+    monkeypatch.setattr(ilc.transfer, "skill_reference", lambda skill: ref40)
+    ilc.transfer.start_for(ilc.Start.from_skill(skill40), ilc.Target(0.45, 0.15), tmp_path / "run", CORRECTION)
+    assert asked == [cfg.for_robot()]

@@ -130,6 +130,9 @@ def build_reference(p: argparse.ArgumentParser) -> None:
                    help="final trunk pitch, degrees, positive nose-down (default: %(default)s)")
     p.add_argument("--flight", type=POSITIVE, default=None, metavar="S",
                    help="flight phase length, seconds (default: the TO config's 0.4 s)")
+    p.add_argument("--torque-margin", type=POSITIVE, default=None, metavar="F",
+                   help="plan with at most this fraction of each motor's peak torque, in (0, 1] (default: the TO "
+                        "config's, 1)")
     add_out_arg(p, "FILE.npz", "reference file (+ FILE.json metadata); reused when its inputs are unchanged")
     p.add_argument("--verbose", action="store_true", help="show IPOPT's iteration log")
     add_robot_arg(p)
@@ -169,6 +172,12 @@ def run_reference(args: argparse.Namespace) -> int:
     cfg = to.TOConfig()
     if args.flight is not None:
         cfg = dataclasses.replace(cfg, n_fl=int(round(args.flight / cfg.dt)))
+    if args.torque_margin is not None:
+        try:
+            cfg = dataclasses.replace(cfg, torque_margin=args.torque_margin)
+        except ValueError as exc:
+            print(f"jumpilc reference: error: --torque-margin: {exc}", file=sys.stderr)
+            return 2
     before = args.out.stat().st_mtime_ns if args.out.exists() else None
     ref = to.reference(args.x, args.z, box_height=args.box_height, pitch=math.radians(args.pitch), out=args.out,
                        config=cfg, params=robot.RobotParams.load(args.robot), verbose=args.verbose)

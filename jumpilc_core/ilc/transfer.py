@@ -68,11 +68,14 @@ def reference_dir(robot_name: str, root: Path = REFERENCES) -> Path:
     return root if robot_name == "a1" else root / robot_name
 
 
-def target_reference(target: Target, params) -> Path:
-    """The TO reference file of ``target`` for the robot ``params``: a current one of ``data/references``, else
-    one solved (or reused) in ``build/references`` (module docstring). A TO that fails raises RuntimeError."""
+def target_reference(target: Target, params, config: "to.TOConfig | None" = None) -> Path:
+    """The TO reference file of ``target`` for the robot ``params``, planned with ``config`` (None: the code's
+    :class:`jumpilc_core.to.TOConfig`): a current one of ``data/references``, else one solved (or reused) in
+    ``build/references``, under a name with its digest when ``config`` is not the code's (module docstring).
+    A TO that fails raises RuntimeError."""
     task = to.JumpTask(x=target.x, z=target.z, pitch=target.pitch)
-    digest = to.reference_digest(task, to.TOConfig().for_robot(params), params)
+    cfg = (config or to.TOConfig()).for_robot(params)
+    digest = to.reference_digest(task, cfg, params)
     known = reference_dir(params.name) / f"{task.name}.npz"
     if known.exists() and target.pitch == 0.0:
         try:
@@ -81,6 +84,7 @@ def target_reference(target: Target, params) -> Path:
         except files.NPZ_ERRORS:
             pass
     name = task.name if target.pitch == 0.0 else f"{task.name}_pitch{target.pitch:.4f}"
+    name = name if cfg == to.TOConfig().for_robot(params) else f"{name}_{digest[:8]}"
     out = reference_dir(params.name, SOLVED) / f"{name}.npz"
     out.parent.mkdir(parents=True, exist_ok=True)
     failed = out.with_suffix(".failed.json")
@@ -88,7 +92,7 @@ def target_reference(target: Target, params) -> Path:
     if record.get("digest") == digest:
         raise RuntimeError(f"{record['error']} (recorded in {failed})")
     try:
-        to.reference(target.x, target.z, pitch=target.pitch, out=out, params=params)
+        to.reference(target.x, target.z, pitch=target.pitch, out=out, config=cfg, params=params)
     except RuntimeError as exc:
         files.atomic_write_json(failed, {"digest": digest, "error": str(exc)})
         raise
@@ -124,6 +128,13 @@ def _recorded(src: dict, by: Path, skill: Start, load) -> Start:
         raise ValueError(f"{by}: learned from the file with digest {src.get('digest')!r}, but {path} has digest "
                          f"{found.digest!r}; relearn the skill (make skills) or restore that file")
     return found
+
+
+def planned_with(reference: Start) -> "to.TOConfig":
+    """The TO settings a reference start was planned with (its file's meta "config"): a skill's target reference is
+    planned as the skill's own was (e.g. with the same ``torque_margin``), so that the correction moves between
+    references of one kind."""
+    return to.TOConfig.from_dict(to.Reference.load(reference.source).meta["config"])
 
 
 def correction(skill: Start, source: Start) -> tuple[np.ndarray, np.ndarray]:
@@ -193,7 +204,7 @@ def _start_for(start: Start, target: Target, run: str | Path, transfer: str,
         return start, {"transfer": "skill"}
     source = skill_reference(start)
     try:
-        path = target_reference(target, start.robot_params)
+        path = target_reference(target, start.robot_params, planned_with(source))
     except RuntimeError as exc:
         return start, {"transfer": "skill", "reason": f"the target's TO reference failed: {exc}"}
     target_ref = Start.from_reference(path, robot_name=start.robot_params.name)

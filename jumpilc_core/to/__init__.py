@@ -17,7 +17,7 @@ Design (Crocoddyl's split: a model, a problem, a solver, a result), one module p
   Constraints: initial configuration at rest; stance feet fixed on the ground, swing feet and flight
   without force; final trunk x, z, pitch and the pre-landing joint posture; joint angle, speed
   and torque limits of the robot's URDF per joint kind (A1: 21 rad/s, 33.5 N*m per motor, doubled for a
-  lumped pair); the motor voltage |rho*tau/2 + sigma*qd| <= the battery's (A1: 21.5 V) per motor; friction cone mu = 0.6 and f_z >= f_min on stance feet;
+  lumped pair), the torque's times ``TOConfig.torque_margin`` (an actuator margin; 1 by default); the motor voltage |rho*tau/2 + sigma*qd| <= the battery's (A1: 21.5 V) per motor; friction cone mu = 0.6 and f_z >= f_min on stance feet;
   clearance of feet, knees and trunk corners from the ground and the box. Cost: torque, torque and
   force rates (smoothness), joint speeds.
 * :mod:`.solver` — :func:`solve`: IPOPT (MUMPS) on the problem, built once per configuration; warm

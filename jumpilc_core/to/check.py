@@ -18,7 +18,7 @@ _FRAMES = ("front_foot", "rear_foot", "front_knee", "rear_knee")
 def check_reference(ref: Reference, params: robot.RobotParams | None = None) -> dict:
     """Largest violation (>= 0, SI units) of every constraint family of the TO, recomputed with Pinocchio."""
     params = params or robot.RobotParams.default()
-    cfg = TOConfig(**{k: v for k, v in ref.meta["config"].items()}).for_robot(params)
+    cfg = TOConfig.from_dict(ref.meta["config"]).for_robot(params)
     task = JumpTask(**ref.meta["task"])
     box = box_for(task, cfg, params)
     pm = robot.sagittal_model(params)
@@ -123,7 +123,7 @@ def _check_bounds(viol: dict, ref: Reference, cfg: TOConfig, task: JumpTask, par
     _up(viol, "joint_angle", max((lo_q - Q[:, 3:]).max(), (Q[:, 3:] - hi_q).max()))
     _up(viol, "joint_speed", (np.abs(Vv[:, 3:]) - params.per_sagittal(params.joint_speed_limit)).max())
     _up(viol, "pitch", np.abs(Q[:, 2]).max() - cfg.max_pitch)
-    _up(viol, "torque", (np.abs(ref.tau) - 2 * params.per_sagittal(params.torque_limit)).max())
+    _up(viol, "torque", (np.abs(ref.tau) - cfg.torque_margin * 2 * params.per_sagittal(params.torque_limit)).max())
     rho, sigma = params.per_sagittal(params.rho_kind), params.per_sagittal(params.sigma_kind)
     for vv in (Vv[:-1, 3:], Vv[1:, 3:]):
         _up(viol, "voltage", np.abs(rho * ref.tau / 2 + sigma * vv).max() - params.battery_voltage)

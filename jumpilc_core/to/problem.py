@@ -4,7 +4,7 @@ Semi-implicit Euler transcription: M(q_k)(v_{k+1}-v_k)/dt + h(q_k, v_k) = S tau_
 q_{k+1} = q_k + dt v_{k+1}. Constraints: initial configuration at rest; stance feet fixed on the
 ground, swing feet and flight without force; final trunk x, z, pitch and the pre-landing joint
 posture; joint angle, speed and torque limits of the robot's URDF per joint kind (A1: 21 rad/s, 33.5 N*m
-per motor, doubled for a lumped pair); the motor voltage |rho*tau/2 + sigma*qd| <= the battery's (A1: 21.5 V); friction cone mu = 0.6 and
+per motor, doubled for a lumped pair; times ``TOConfig.torque_margin``); the motor voltage |rho*tau/2 + sigma*qd| <= the battery's (A1: 21.5 V); friction cone mu = 0.6 and
 f_z >= f_min on stance feet; clearance of feet, knees and trunk corners from the ground and the box.
 Cost: torque, torque and force rates (smoothness), joint speeds. The task enters as bounds (final
 height, pitch, CoM x; set by :func:`jumpilc_core.to.solver.solve`) and parameters (box edge and height),
@@ -104,7 +104,7 @@ def _add_variables(nlp: _NLP, cfg: TOConfig, params: robot.RobotParams, front, r
     """Decision variables X, V (7, N+1), Tau, F (4, N) with bounds: joint angles, pitch, speeds, torques;
     initial state; final posture; stance legs f_z >= f_min, swing legs fixed at zero force."""
     n = cfg.n
-    tau_max = np.tile(2 * params.per_sagittal(params.torque_limit)[:, None], (1, n))
+    tau_max = np.tile(cfg.torque_margin * 2 * params.per_sagittal(params.torque_limit)[:, None], (1, n))
     inf = np.inf
     lbx = np.tile(np.r_[-inf, -inf, -cfg.max_pitch, lo_q][:, None], (1, n + 1))
     ubx = np.tile(np.r_[inf, inf, cfg.max_pitch, hi_q][:, None], (1, n + 1))

@@ -52,12 +52,26 @@ class TOConfig:
     f_min: float = 10.0  # N per stance 2D leg
     clearance: float = 0.02  # m, feet, knees and trunk corners above terrain
     max_pitch: float = 0.45  # rad, |pitch| bound over the whole jump
+    torque_margin: float = 1.0  # the reference may use this fraction of each motor's peak torque (1: all of it, the
+    # paper's); an actuator margin the plant and the learner can spend (the learner's QP keeps the robot's full
+    # limit); a reference records it in its meta "config". Not a tuned value: the tuning set chose 0.8 (issue 15,
+    # fourteenth session, bench/patches/issue15_torque_margin_study.diff), which lost 14 cells of the map, so the
+    # code plans at 1
     weight_tau: float = 1e-3
     weight_dtau: float = 1e-2
     weight_df: float = 1e-4
     weight_qd: float = 1e-3
     max_iter: int = 1000
     tol: float = 1e-8
+
+    def __post_init__(self):
+        if not 0.0 < self.torque_margin <= 1.0:
+            raise ValueError(f"TOConfig.torque_margin must be in (0, 1], got {self.torque_margin!r}")
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "TOConfig":
+        """The config a reference's meta records; one made before ``torque_margin`` existed was planned at 1."""
+        return cls(**{"torque_margin": 1.0, **d})
 
     def for_robot(self, params: robot.RobotParams | None = None) -> "TOConfig":
         """This config with the robot's nominal crouch (``crouch_height``, ``landing_height``) where it has None."""
