@@ -140,7 +140,7 @@ class ILCConfig:
         (5 trials of Stage I, 5 of Stage II).
 
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
-        flight model after an early touch-down, the moved target's velocity, the band relaxation,
+        flight model after an early touch-down, the moved target's velocity, the band and workspace relaxations,
         both solver fallbacks, the update from a skill's own last trial before trial 1, the transfer of a
         skill's correction instead of the skill (the paper transfers the skill), and the
         other additions (the fixed rear-only stance, the measured contact, the feedback headroom,
