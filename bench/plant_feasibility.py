@@ -33,6 +33,15 @@ pitch converging, z 4-5 cm low): at 0.64 not reached,
 bad landings in trials 1-9 and 15, x 20-50 cm short from trial 9 on; at 0.75 not reached, 10 bad
 landings (trial 8 at e_theta -252 deg). A reference planned weaker lands shorter on the weak plant
 (trial 1 e_x -19.7 cm at 0.64), and the learner has to add the same torque the plant lacks.
+With the learner of stop 33 (2026-12-20, fourteenth session; 30 s for both runs): at 0.75 not reached (bad
+landings in trials 3-5; from trial 16 within 2-5 cm), at 0.85 **reached at trial 8** (bad landings in trials 2-4;
+trial 8 at (+0.6, +0.8, +1.4) cm, cm, deg), where the tables' reference (1.0) is not reached in 20. This is a
+Table II task, so it chose nothing: it led to ``TOConfig.torque_margin`` (a reference's actuator margin) and a
+study of it on the tuning set, with a box from scratch on its gap plant added
+(``bench/patches/issue15_torque_margin_study.diff``): the study chose 0.8 and moved five other values; the tables
+gained (nominal box (50, 40) cm from the 60 cm jump 9 -> 5, the paper surrogate's forward 60 cm from its jump
+reached at 4) and the generalisation map lost 14 cells (71 -> 57), so the code plans at 1 (the stop note of that
+session has every number).
 
 ``--learn TASK --envelope TORQUE_NM,BATTERY_V`` plans TASK's reference within that actuator envelope *and* gives
 the learner's QP the same limits (the robot as its own trial-1 log shows it ran: on the ``paper`` level the drivers'
