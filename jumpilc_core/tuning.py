@@ -323,28 +323,34 @@ def paper_transfer_study(out: str | Path, chosen: dict, tasks=SKILL_TASKS, qu=QU
 # ============================================================================================
 # Baselines
 # ============================================================================================
+def _controller_folder(cc: control.ControllerConfig) -> str:
+    """A run folder's name part for the controller the baselines' studies run on (its tuned fields)."""
+    return "_".join(f"{SLUG_KEYS[k]}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES)
+
+
 def _pd_job(args) -> dict:
-    out, lp, ld, task = args
+    out, lp, ld, task, cc = args
     from . import baselines
 
     experiments._job_logging()
-    run = Path(out) / f"lp{lp:g}_ld{ld:g}" / _task_slug(task)
+    run = Path(out) / _controller_folder(cc) / f"lp{lp:g}_ld{ld:g}" / _task_slug(task)
     s = ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz"), task.target, run,
-                  _plant(task), method="pd-ilc", pd_config=baselines.PDILCConfig(lp=lp, ld=ld), max_trials=20,
-                  stop_when_reached=False)
+                  _plant(task), controller_config=cc, method="pd-ilc", pd_config=baselines.PDILCConfig(lp=lp, ld=ld),
+                  max_trials=20, stop_when_reached=False)
     last = s["trials"][-1]
     return {"lp": lp, "ld": ld, "task": task.name, "eps_last": last["joint_err_rad"],
             "bad_landings": int(sum(r["bad_landing"] for r in s["trials"]))}
 
 
 def pd_ilc_study(out: str | Path, tasks=BASELINE_TASKS, gains=PD_GAINS, workers: int = 2,
-                 scheduler: str | None = None) -> dict:
-    """The PD-type ILC's (L_p, L_d) on the tuning references (criterion: module docstring)."""
+                 scheduler: str | None = None, controller: control.ControllerConfig | None = None) -> dict:
+    """The PD-type ILC's (L_p, L_d) on the tuning references, on ``controller`` (the ILC study's choice; None: the
+    code's; criterion: module docstring)."""
     from . import baselines
 
-    now = baselines.PDILCConfig()
+    now, cc = baselines.PDILCConfig(), controller or control.ControllerConfig()
     gains = first_default(gains, (now.lp, now.ld))
-    runs = experiments.run_tasks(_pd_job, [(Path(out), lp, ld, t) for lp, ld in gains for t in tasks], workers,
+    runs = experiments.run_tasks(_pd_job, [(Path(out), lp, ld, t, cc) for lp, ld in gains for t in tasks], workers,
                                  scheduler)
     rows = []
     for lp, ld in gains:
@@ -358,28 +364,29 @@ def pd_ilc_study(out: str | Path, tasks=BASELINE_TASKS, gains=PD_GAINS, workers:
 
 
 def _mpc_job(args) -> dict:
-    out, wp, r, task = args
+    out, wp, r, task, cc = args
     from . import mpc
 
     experiments._job_logging()
     base = mpc.MPCConfig()
     cfg = dataclasses.replace(base, q=(wp, wp, wp / 2, *base.q[3:]), r=r)
-    run = Path(out) / f"wp{wp:g}_r{r:g}" / _task_slug(task)
+    run = Path(out) / _controller_folder(cc) / f"wp{wp:g}_r{r:g}" / _task_slug(task)
     row = mpc.run(ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz"), task.target, run,
-                  _plant(task), cfg)["trials"][0]
+                  _plant(task), cfg, controller_config=cc)["trials"][0]
     score = max(abs(row["e_x_cm"]) / 1.0, abs(row["e_z_cm"]) / 2.0, abs(row["e_theta_deg"]) / 2.0)
     return {"position_weight": wp, "r": r, "task": task.name, "score": score,
             "errors": [row["e_x_cm"], row["e_z_cm"], row["e_theta_deg"]]}
 
 
 def mpc_study(out: str | Path, tasks=BASELINE_TASKS, weights=MPC_WEIGHTS, workers: int = 2,
-              scheduler: str | None = None) -> dict:
-    """The SRB-MPC's (position weight, R) on the tuning references (criterion: module docstring)."""
+              scheduler: str | None = None, controller: control.ControllerConfig | None = None) -> dict:
+    """The SRB-MPC's (position weight, R) on the tuning references, on ``controller`` (the ILC study's choice;
+    None: the code's; criterion: module docstring)."""
     from . import mpc
 
-    now = mpc.MPCConfig()
+    now, cc = mpc.MPCConfig(), controller or control.ControllerConfig()
     weights = first_default(weights, (now.q[0], now.r))
-    runs = experiments.run_tasks(_mpc_job, [(Path(out), wp, r, t) for wp, r in weights for t in tasks], workers,
+    runs = experiments.run_tasks(_mpc_job, [(Path(out), wp, r, t, cc) for wp, r in weights for t in tasks], workers,
                                  scheduler)
     rows = []
     for wp, r in weights:
@@ -417,10 +424,11 @@ def study(out: str | Path, workers: int = 2, scheduler: str | None = None, quick
                "mpc": mpc_study(out / "mpc", tasks[1:], (), workers, scheduler)}
     else:
         ilc_res = ilc_study(out / "ilc", workers=workers, scheduler=scheduler)
+        cc = configs(ilc_res["chosen"])[1]  # every method runs on the chosen controller
         res = {"ilc": ilc_res,
                "paper_transfer": paper_transfer_study(out / "ilc", ilc_res["chosen"], workers=workers, scheduler=scheduler),
-               "pd_ilc": pd_ilc_study(out / "pd_ilc", workers=workers, scheduler=scheduler),
-               "mpc": mpc_study(out / "mpc", workers=workers, scheduler=scheduler)}
+               "pd_ilc": pd_ilc_study(out / "pd_ilc", workers=workers, scheduler=scheduler, controller=cc),
+               "mpc": mpc_study(out / "mpc", workers=workers, scheduler=scheduler, controller=cc)}
     res["defaults_in_code"] = current_defaults()
     res["tasks"] = [dataclasses.asdict(t) for t in TUNING_TASKS]
     res["quick"] = quick

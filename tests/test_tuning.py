@@ -84,3 +84,31 @@ def test_every_candidates_folder_name_is_short_and_names_every_tuned_field_once(
              "qu": tuning.QU_CANDIDATES, **tuning.ILC_CANDIDATES}
     longest = {k: max(v, key=lambda x: len(tuning.text(x))) for k, v in cands.items()}
     assert len(tuning._slug(longest)) < 255
+
+
+def test_the_baselines_studies_run_on_the_controller_the_ilc_study_chose(monkeypatch, tmp_path):
+    """Issue 15, fifteenth session: the PD-type ILC's and the SRB-MPC's studies ran on the code's controller, so a
+    pass of make tuning that moved the controller's values chose their gains for the controller it had replaced."""
+    from jumpilc_core import control
+
+    lead = next(v for v in tuning.CONTROLLER_CANDIDATES["swing_lead"] if v != control.ControllerConfig().swing_lead)
+    chosen = control.ControllerConfig(swing_lead=lead)
+    monkeypatch.setattr(tuning, "ilc_study", lambda *a, **k: {"chosen": {"swing_lead": lead}, "rows": []})
+    monkeypatch.setattr(tuning, "paper_transfer_study", lambda *a, **k: {"chosen": {}, "rows": []})
+    seen = {}
+
+    class Dispatched(Exception):
+        pass
+
+    def run_tasks(job, args, workers, scheduler):
+        seen[job.__name__] = {a[-1] for a in args}  # the controller each run is given
+        raise Dispatched
+
+    monkeypatch.setattr(experiments, "run_tasks", run_tasks)
+    with pytest.raises(Dispatched):
+        tuning.study(tmp_path)
+    assert seen["_pd_job"] == {chosen}
+    with pytest.raises(Dispatched):
+        tuning.mpc_study(tmp_path, controller=chosen)
+    assert seen["_mpc_job"] == {chosen}
+    assert f"lead{tuning.text(lead)}_" in tuning._controller_folder(chosen)  # its runs do not resume another's
