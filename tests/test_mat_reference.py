@@ -89,3 +89,27 @@ def test_learning_from_the_labs_60_cm_reference_reaches_the_target(tmp_path, cap
     assert cli.main(["reference", "import", str(LAB / "jumpingFull_A1_1ms_h00_d60_interp.mat"), "--out", str(out)]) == 0
     s = ilc.learn(ilc.Start.from_reference(out), ilc.Target(0.6), tmp_path / "run", max_trials=20)
     assert s["reached_at_trial"] is not None and not any(r["bad_landing"] for r in s["trials"])
+
+
+def test_a_skill_learned_from_a_1_ms_lab_file_transfers_as_the_skill_itself_at_once(tmp_path, monkeypatch):
+    """Issue 15, fifteenth session: a skill's targets are planned with its reference's TO settings; an imported lab
+    file's are a 1 ms grid, on which the TO ran 1000 iterations (330 s) unconverged. The transfer says so at once
+    and starts from the skill, without solving anything."""
+    import dataclasses
+
+    ours = to.Reference.load(experiments.REFERENCES / "fwd40.npz")
+    mat = tmp_path / "fwd40.mat"
+    scipy.io.savemat(mat, _lab_layout(ours))
+    mat_reference.import_reference(mat, tmp_path / "fwd40_lab.npz")
+    lab_ref = ilc.Start.from_reference(tmp_path / "fwd40_lab.npz")
+    assert ilc.transfer.planned_with(lab_ref).dt == 0.001 != to.TOConfig().dt
+    skill = dataclasses.replace(lab_ref, kind="skill")  # a skill learned from it (only its reference is read)
+    monkeypatch.setattr(ilc.transfer, "skill_reference", lambda s: lab_ref)
+
+    def no_solve(*a, **k):
+        raise AssertionError("the target's reference was asked for")
+
+    monkeypatch.setattr(ilc.transfer, "target_reference", no_solve)
+    start, _, info = ilc.transfer.start_for(skill, ilc.Target(0.45), tmp_path / "run", ilc.ILCConfig())
+    assert start is skill and info["transfer"] == "skill"
+    assert "1 ms grid" in info["reason"] and "fwd40_lab.npz" in info["reason"]

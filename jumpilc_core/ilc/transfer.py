@@ -28,7 +28,12 @@ The target's reference is ``data/references/<name>.npz`` (``<robot>/`` for robot
 where its content digest is current, else it is solved once into ``build/references/`` (a few s;
 :func:`target_reference`). A solve that fails is recorded beside it (``<name>.failed.json``, with the
 digest), so that later runs with the same digest fall back at once instead of solving it again. The
-skill's own reference is the file its run recorded (digest checked).
+skill's own reference is the file its run recorded (digest checked). The target's reference is planned with the
+TO settings the skill's reference records (:func:`planned_with`, e.g. its ``torque_margin``), so the correction moves
+between references of one kind. A skill learned from a reference on another grid than the TO's (a lab file imported
+at 1 ms, :mod:`jumpilc_core.mat_reference`: the lab's forward 40 cm has phases of 0.494, 0.302 and 0.403 s, which
+no 10 ms grid holds) starts from the skill itself, and says why: the TO on that 1 ms grid (1199 knots) did not
+converge for forward 45 cm in 1000 IPOPT iterations (330 s, issue 15, fifteenth session).
 When the target's reference is the skill's own (e.g. the payload jump from the forward 60 cm jump),
 the transfer is the skill itself, with its last trial for the skill prior. A run that learns from a
 skill's own command (either transfer) weighs the force change with ``ILCConfig.skill_qu``, the Q^u the
@@ -203,8 +208,13 @@ def _start_for(start: Start, target: Target, run: str | Path, transfer: str,
     if transfer == "skill":
         return start, {"transfer": "skill"}
     source = skill_reference(start)
+    planned = planned_with(source)
+    if planned.dt != to.TOConfig().dt:
+        return start, {"transfer": "skill", "reason": f"the skill's reference {source.source} is on a "
+                       f"{planned.dt * 1e3:g} ms grid (phases {source.command.t_dc:g}, {source.command.t_sc:g}, "
+                       f"{source.command.t_fl:g} s), on which the TO plans no target (module docstring)"}
     try:
-        path = target_reference(target, start.robot_params, planned_with(source))
+        path = target_reference(target, start.robot_params, planned)
     except RuntimeError as exc:
         return start, {"transfer": "skill", "reason": f"the target's TO reference failed: {exc}"}
     target_ref = Start.from_reference(path, robot_name=start.robot_params.name)
