@@ -44,7 +44,7 @@ reached at 4) and the generalisation map lost 14 cells (71 -> 57), so the code p
 session has every number).
 
 With the learner of stop 33 (2026-12-21, fifteenth session; about 1 min a run): box (50, 20) cm is not reached from
-a reference at 0.85 (z 4-4.5 cm low from trial 12; bad landings in trials 1, 3-5, 7) nor at 0.8 (z about 3 cm low
+a reference at 0.85 (z 3.9-4.6 cm low from trial 12; bad landings in trials 1, 3-5, 7) nor at 0.8 (z 2.3-3.6 cm low
 from trial 8; bad landings in trials 3, 4), and forward 60 cm is reached at 14 from 0.85, as from the tables'
 reference. A reference re-planned once at the torque trial 1's log shows would therefore help box (60, 10) cm
 alone; it was not built (the stop note of that session).
