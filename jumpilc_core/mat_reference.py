@@ -146,8 +146,8 @@ def from_mat(path: str | Path, params: robot.RobotParams | None = None):
     body[:, 0] -= body[0, 0]
     surface = landing_surface(q[-1], params)
     task = {"x": round(float(Q[0, -1]), 3) + 0.0, "z": surface, "pitch": float(Q[2, -1]), "box_height": None}
-    cfg = {**to.TOConfig().to_dict(), "torque_margin": 1.0, "dt": DT, "n_dc": n_dc, "n_sc": n_sc, "n_fl": n_fl, "start_height": z0,
-           "landing_height": float(q[-1, 1] - surface)}
+    cfg = {**to.TOConfig().to_dict(), "torque_margin": 1.0, "dt": DT, "n_dc": n_dc, "n_sc": n_sc, "n_fl": n_fl,
+           "start_height": z0, "landing_height": float(q[-1, 1] - surface)}
     meta = {"name": path.stem, "task": task, "config": cfg, "digest": _digest(path), "robot": params.to_dict(),
             "source": {"kind": "matlab (DRCL-USC layout)", "file": str(path), "n_samples": n_tot},
             "phases_s": [n_dc * DT, n_sc * DT, n_fl * DT]}

@@ -193,8 +193,14 @@ characters; the folder's ``config.json`` files carry every value by its name).""
 def _slug(changes: dict) -> str:
     """Folder of a candidate: every tuned value it runs with, by :data:`SLUG_KEYS` (equal configurations share one)."""
     c, cc = configs(changes)
-    return "_".join([f"{SLUG_KEYS[k]}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES]
-                    + [f"{SLUG_KEYS[k]}{text(getattr(c, k))}" for k in TUNED_ILC_FIELDS + ("skill_qu",)])
+    return "_".join([_controller_folder(cc)] + [f"{SLUG_KEYS[k]}{text(getattr(c, k))}"
+                                                 for k in TUNED_ILC_FIELDS + ("skill_qu",)])
+
+
+def _controller_folder(cc: control.ControllerConfig) -> str:
+    """A run folder's name part for a controller: its tuned fields, by :data:`SLUG_KEYS` (the start of a candidate's
+    folder, :func:`_slug`, and the baselines' studies' folder of the controller they run on)."""
+    return "_".join(f"{SLUG_KEYS[k]}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES)
 
 
 def _task_slug(t: TuningTask) -> str:
@@ -323,11 +329,6 @@ def paper_transfer_study(out: str | Path, chosen: dict, tasks=SKILL_TASKS, qu=QU
 # ============================================================================================
 # Baselines
 # ============================================================================================
-def _controller_folder(cc: control.ControllerConfig) -> str:
-    """A run folder's name part for the controller the baselines' studies run on (its tuned fields)."""
-    return "_".join(f"{SLUG_KEYS[k]}{text(getattr(cc, k))}" for k in CONTROLLER_CANDIDATES)
-
-
 def _pd_job(args) -> dict:
     out, lp, ld, task, cc = args
     from . import baselines
