@@ -134,7 +134,7 @@ change, ``bench/patches/issue15_freeze_rear_only.diff`` on commit 44b5056 for th
   363. Like the freeze above: on the surrogate a box needs the late push even where the motors clip.
 
 ``--perturb K`` runs K seeded copies of each plant besides it (trunk mass +-3 %, ground stiffness +-15 %,
-on the surrogate joint friction +-30 %; :data:`PERTURBATION`), to tell a variant's effect from the chaos
+on the surrogate joint friction +-30 %; :func:`jumpilc_core.tuning.perturbed`), to tell a variant's effect from the chaos
 of one run. With K = 2 (2026-12-18, 2 min 40 s for four variants; summed cost, base 956): ``feedback_all``
 1108, ``feedback_saturated`` 1052, ``measured_contact`` 1145. Each effect above holds on all three copies:
 the two feedback variants make forward 55 cm from scratch on the surrogate safe from trial 8 (7 unsafe
@@ -243,11 +243,8 @@ way to add the impulse the weaker plant lacks. **Not adopted**; off by default.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 from pathlib import Path
-
-import numpy as np
 
 from jumpilc_core import experiments, ilc, surrogate, tuning
 
@@ -305,27 +302,12 @@ TALL_BOX = next(t for t in tuning.TUNING_TASKS if t.start == "skill" and t.z >= 
 TARGETS = {**tuning.TUNING_REFERENCES, f"box{TALL_BOX.x * 100:.0f}x{TALL_BOX.z * 100:.0f}": (TALL_BOX.x, TALL_BOX.z)}
 
 
-PERTURBATION = {"trunk_mass": 0.03, "ground_stiffness": 0.15, "joint_friction": 0.3}
-"""--perturb: relative half-widths of the uniform draws that make a plant's perturbed copies."""
-
-
 def plant_copy(plant: str, target: ilc.Target, i: int):
     """The plant config of run ``i`` (``plant``: "nominal" or a surrogate level; 0: the plant itself; i > 0: a seeded
     copy with the trunk mass, the ground stiffness and, on a surrogate, the joint friction drawn around it,
-    :data:`PERTURBATION`)."""
-    from jumpilc_core import robot, sim
-
-    if i == 0:
-        return ilc.plant_for(target) if plant == "nominal" else surrogate.level(plant).plant_config(target)
-    a, b, c = np.random.default_rng(i).uniform(-1.0, 1.0, 3) * list(PERTURBATION.values())
-    if plant != "nominal":
-        spec = surrogate.level(plant)
-        return dataclasses.replace(spec, trunk_mass_scale=spec.trunk_mass_scale * (1 + a),
-                                   ground_k_npm=spec.ground_k_npm * (1 + b),
-                                   joint_friction_nm=spec.joint_friction_nm * (1 + c)).plant_config(target)
-    hard = sim.Ground.hard()
-    return ilc.plant_for(target, ground=dataclasses.replace(hard, stiffness=hard.stiffness * (1 + b)),
-                         params=robot.RobotParams.default().replace(mass_scale=(("trunk", 1 + a),)))
+    :func:`jumpilc_core.tuning.perturbed`)."""
+    base = ilc.plant_for(target) if plant == "nominal" else surrogate.level(plant).plant_config(target)
+    return tuning.perturbed(base, i)
 
 
 def variant_skill(out: Path, variant: str) -> Path:
@@ -370,7 +352,7 @@ def main() -> None:
     ap.add_argument("--gap", default="paper", help="the surrogate level of the gap plant (default: %(default)s; "
                                                    "tuning: the tuning set's own)")
     ap.add_argument("--perturb", type=int, default=0,
-                    help="also run K seeded perturbed copies of each plant (PERTURBATION); costs are summed")
+                    help="also run K seeded perturbed copies of each plant (tuning.perturbed); costs are summed")
     ap.add_argument("--skill-per-variant", action="store_true",
                     help="each variant starts the skill tasks from the 40 cm jump learned by its own learner")
     a = ap.parse_args()

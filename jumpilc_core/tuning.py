@@ -54,10 +54,25 @@ surrogate, whose first steps there over-answered (forward 50 cm: pitch moved thr
 prediction), and the tuning set had no run of that kind; ``bench/plant_saturation.py`` measures the clipped
 rear motors behind it. The table showed the kind missing; the tasks are the tuning set's own targets.
 
+The study's noise (issue 15, sixteenth session). Until then a candidate replaced the code's value whenever it cost
+less, by however little. The fifteenth session's harder tuning set moved two values by 1 and 5 (the swing lead 0.02 ->
+0.04 s at 102 against 103, the paper's transfer's Q^u 1e-7 -> 1e-8 at 76 against 81), and those two values cost
+Table II rows it measured (its stop note; ``bench/harder_set_trace.py``). Whether a difference of that size means
+anything was never measured, so ``bench/tuning_noise.py`` measured it on tuning tasks only (2026-12-21, 6 min): eight
+candidates, each the code's values with one value moved, against the code's values on the tuning set's plants and
+on four seeded perturbed copies of them (:func:`perturbed`: trunk mass +-3 %, ground stiffness +-15 %, the gap
+plant's joint friction +-30 %). The spread (standard deviation over the five plants) of one task's cost
+difference, pooled over tasks and candidates, is 0.96; of the difference summed over the fifteen tasks, 2.0 pooled
+(one candidate's 4.0), and over those and the harder set's two more tasks 3.2 (3.7 for the 40 ms swing lead, whose
+difference there was -1, +6, -1, -3, -3 over the five plants). :data:`CHOICE_NOISE_PER_TASK` is the per-task value
+rounded, 1.0, and the margin over n tasks 1.0 x sqrt(n) (3.9 for fifteen tasks), the larger of the two estimates;
+the rule was set after the fifteenth session's tables had shown which small wins cost rows, and says so here.
+
 Criterion (ILC studies): the cost of a candidate is the sum over the tuning tasks of the trials to
 the target (the task's cap + 5 when not reached within it) plus 3 per bad-landing or crash trial;
-the lowest cost wins, and a tie keeps the value the code has (so rerunning the study after adopting
-its choice chooses the same values). PD-type ILC: the law's own objective, the lowest mean joint-tracking error epsilon at the
+the lowest cost wins if it is lower than the cost of the value the code has by more than the study's noise,
+:func:`choice_margin` (n tasks: :data:`CHOICE_NOISE_PER_TASK` x sqrt(n)); otherwise, and on a tie, the code's
+value stays (so rerunning the study after adopting its choice chooses the same values). PD-type ILC: the law's own objective, the lowest mean joint-tracking error epsilon at the
 last trial (mean over the four sagittal joints and the tuning references) among the gains with no
 bad landing. SRB-MPC: the lowest worst error relative to the learner's tolerances (1 cm, 2 cm,
 2 deg) over the tuning references. Results: ``figures/tuning.md`` and ``figures/tuning.json``
@@ -71,6 +86,8 @@ import dataclasses
 import itertools
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from . import control, experiments, files, ilc
 
@@ -207,13 +224,40 @@ def _task_slug(t: TuningTask) -> str:
     return experiments._slug(t.name)
 
 
-def _plant(task: TuningTask):
+def _plant(task: TuningTask, copy: int = 0):
+    """A tuning task's plant; ``copy`` > 0: its seeded perturbed copy (:func:`perturbed`)."""
     from . import sim, surrogate
 
     if task.plant != "nominal":  # the gap plant's ground replaces the task's
-        return dataclasses.replace(surrogate.level(task.plant).plant_config(task.target),
-                                   payload=sim.Payload(task.payload_kg) if task.payload_kg > 0 else None)
-    return ilc.plant_for(task.target, ground=sim.Ground.named(task.ground), payload_kg=task.payload_kg)
+        plant = dataclasses.replace(surrogate.level(task.plant).plant_config(task.target),
+                                    payload=sim.Payload(task.payload_kg) if task.payload_kg > 0 else None)
+    else:
+        plant = ilc.plant_for(task.target, ground=sim.Ground.named(task.ground), payload_kg=task.payload_kg)
+    return perturbed(plant, copy)
+
+
+PERTURBATION = {"trunk_mass": 0.03, "ground_stiffness": 0.15, "joint_friction": 0.3}
+"""Relative half-widths of the uniform draws of a plant's perturbed copy (:func:`perturbed`)."""
+
+
+def perturbed(plant, copy: int):
+    """Copy ``copy`` of a plant config: 0, the plant itself; otherwise its trunk mass, ground stiffness and joint
+    friction (none on the model) each scaled by 1 + a uniform draw within :data:`PERTURBATION`, seeded by ``copy``
+    (the same draws for every plant of one copy). The tuning study's noise is measured on such copies
+    (``bench/tuning_noise.py``, :func:`choice_margin`)."""
+    if copy == 0:
+        return plant
+    a, b, c = np.random.default_rng(copy).uniform(-1.0, 1.0, 3) * list(PERTURBATION.values())
+    scale = dict(plant.robot.mass_scale)
+    scale["trunk"] = scale.get("trunk", 1.0) * (1 + a)
+    return dataclasses.replace(plant, robot=plant.robot.replace(mass_scale=tuple(scale.items())),
+                               ground=dataclasses.replace(plant.ground, stiffness=plant.ground.stiffness * (1 + b)),
+                               joint_friction=plant.joint_friction * (1 + c))
+
+
+def _folder(out, changes: dict, copy: int = 0) -> Path:
+    """A candidate's run folder (on plant copy ``copy``: :func:`perturbed`)."""
+    return Path(out) / (_slug(changes) + (f"_copy{copy}" if copy else ""))
 
 
 # ============================================================================================
@@ -221,41 +265,42 @@ def _plant(task: TuningTask):
 # ============================================================================================
 def _skill_job(args) -> str:
     """Learn the forward 40 cm jump with a candidate's settings; export it; its path."""
-    out, changes, max_trials = args
+    out, changes, max_trials, copy = args
     experiments._job_logging()
     cfg, cc = configs(changes)
-    folder = Path(out) / _slug(changes)
-    ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{SKILL}.npz"), ilc.Target(0.4), folder / SKILL,
-              cfg=cfg, controller_config=cc, max_trials=max_trials,
-              on_trial=experiments._trial_line(f"{_slug(changes)}/{SKILL}"))
+    folder = _folder(out, changes, copy)
+    target = ilc.Target(0.4)
+    ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{SKILL}.npz"), target, folder / SKILL,
+              perturbed(ilc.plant_for(target), copy) if copy else None, cfg=cfg, controller_config=cc, max_trials=max_trials,
+              on_trial=experiments._trial_line(f"{folder.name}/{SKILL}"))
     return str(ilc.export_skill(folder / SKILL, folder / f"skill_{SKILL}.npz"))
 
 
 def _plant_skill_job(args) -> str:
     """Learn the forward 40 cm jump again on a gap plant from a candidate's skill (Stage III); export it; its path."""
-    out, changes, plant, max_trials = args
+    out, changes, plant, max_trials, copy = args
     experiments._job_logging()
     cfg, cc = configs(changes, ilc.ILCConfig(stages="goal"))
-    folder = Path(out) / _slug(changes)
+    folder = _folder(out, changes, copy)
     task = TuningTask(f"forward 40 cm on {plant}", 0.4, 0.0, "skill", plant=plant)
     run = folder / f"{SKILL}_{plant}"
-    ilc.learn(ilc.Start.from_skill(folder / f"skill_{SKILL}.npz"), task.target, run, _plant(task), cfg=cfg,
-              controller_config=cc, max_trials=max_trials, on_trial=experiments._trial_line(f"{_slug(changes)}/{run.name}"))
+    ilc.learn(ilc.Start.from_skill(folder / f"skill_{SKILL}.npz"), task.target, run, _plant(task, copy), cfg=cfg,
+              controller_config=cc, max_trials=max_trials, on_trial=experiments._trial_line(f"{folder.name}/{run.name}"))
     return str(ilc.export_skill(run, folder / f"skill_{SKILL}_{plant}.npz"))
 
 
 def _task_job(args) -> dict:
     """One tuning run of a candidate: its row (reached_at, trials, bad trials, cost)."""
-    out, changes, task = args
+    out, changes, task, copy = args
     experiments._job_logging()
-    folder = Path(out) / _slug(changes)
+    folder = _folder(out, changes, copy)
     cfg, cc = configs(changes, ilc.ILCConfig() if task.start == "reference" else ilc.ILCConfig(stages="goal"))
     start = {"skill": lambda: ilc.Start.from_skill(folder / f"skill_{SKILL}.npz"),
              "plant_skill": lambda: ilc.Start.from_skill(folder / f"skill_{SKILL}_{task.plant}.npz"),
              "reference": lambda: ilc.Start.from_reference(experiments.REFERENCES / f"{task.reference}.npz")}[task.start]()
     run = folder / f"{task.start}_{_task_slug(task)}"
-    s = ilc.learn(start, task.target, run, _plant(task), cfg=cfg, controller_config=cc, max_trials=task.max_trials,
-                  on_trial=experiments._trial_line(f"{_slug(changes)}/{run.name}"))
+    s = ilc.learn(start, task.target, run, _plant(task, copy), cfg=cfg, controller_config=cc, max_trials=task.max_trials,
+                  on_trial=experiments._trial_line(f"{folder.name}/{run.name}"))
     return {**experiments._row_of(s), "task": task.name, "cost": run_cost(s, task.max_trials)}
 
 
@@ -272,15 +317,16 @@ SKILL_TRIALS = 20
 
 
 def _candidates_run(out: Path, candidates: list[dict], tasks, workers: int, scheduler,
-                    skill_trials: int = SKILL_TRIALS) -> list[dict]:
-    """Each candidate's skill, then every (candidate, task) run; one row per candidate with its cost."""
+                    skill_trials: int = SKILL_TRIALS, copy: int = 0) -> list[dict]:
+    """Each candidate's skill, then every (candidate, task) run, on plant copy ``copy`` (:func:`perturbed`; 0: the
+    tuning set's plants); one row per candidate with its cost."""
     if any(t.start != "reference" for t in tasks):
-        experiments.run_tasks(_skill_job, [(out, c, skill_trials) for c in candidates], workers, scheduler)
+        experiments.run_tasks(_skill_job, [(out, c, skill_trials, copy) for c in candidates], workers, scheduler)
     plants = sorted({t.plant for t in tasks if t.start == "plant_skill"})
     if plants:
-        experiments.run_tasks(_plant_skill_job, [(out, c, p, skill_trials) for c in candidates for p in plants],
+        experiments.run_tasks(_plant_skill_job, [(out, c, p, skill_trials, copy) for c in candidates for p in plants],
                               workers, scheduler)
-    jobs = [(out, c, t) for c in candidates for t in tasks]
+    jobs = [(out, c, t, copy) for c in candidates for t in tasks]
     runs = experiments.run_tasks(_task_job, jobs, workers, scheduler)
     rows = []
     for i, c in enumerate(candidates):
@@ -294,9 +340,22 @@ def first_default(values, default) -> tuple:
     return (default,) + tuple(v for v in values if v != default)
 
 
-def choose(rows: list[dict]) -> dict:
-    """The lowest-cost row; a tie keeps the earliest (the code's current value comes first)."""
-    return min(rows, key=lambda r: r["cost"])  # min keeps the first of equal keys
+CHOICE_NOISE_PER_TASK = 1.0
+"""The spread (standard deviation) of one tuning task's cost difference between two candidates over seeded perturbed
+copies of the plants (``bench/tuning_noise.py``; module docstring, criterion)."""
+
+
+def choice_margin(n_tasks: int) -> float:
+    """By how much a candidate's cost must be lower than the code's value's over ``n_tasks`` tasks to replace it: the
+    noise of such a difference, :data:`CHOICE_NOISE_PER_TASK` x sqrt(n_tasks) (module docstring, criterion)."""
+    return CHOICE_NOISE_PER_TASK * float(np.sqrt(n_tasks))
+
+
+def choose(rows: list[dict], margin: float = 0.0) -> dict:
+    """The lowest-cost row if its cost is lower than the first row's (the code's current value) by more than
+    ``margin``; otherwise the first row (a tie keeps it)."""
+    best = min(rows, key=lambda r: r["cost"])  # min keeps the first of equal keys
+    return best if best["cost"] < rows[0]["cost"] - margin else rows[0]
 
 
 def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_CANDIDATES, workers: int = 2,
@@ -311,7 +370,7 @@ def ilc_study(out: str | Path, tasks=TUNING_TASKS, qu=QU_CANDIDATES, others=ILC_
     for field, values in {**controller, **transfer, **stages, "qu": qu, **others}.items():
         cands = [{**chosen, field: v} for v in first_default(values, now(field))]
         result[field] = _candidates_run(out, cands, tasks, workers, scheduler, skill_trials)
-        chosen[field] = choose(result[field])["changes"][field]
+        chosen[field] = choose(result[field], choice_margin(len(tasks)))["changes"][field]
     result["chosen"] = chosen
     return result
 
@@ -323,7 +382,7 @@ def paper_transfer_study(out: str | Path, chosen: dict, tasks=SKILL_TASKS, qu=QU
     other values ``chosen`` by :func:`ilc_study`; {"skill_qu": rows, "chosen": {"skill_qu": ...}}."""
     cands = [{**chosen, "transfer": "skill", "skill_qu": v} for v in first_default(qu, ilc.ILCConfig().skill_qu)]
     rows = _candidates_run(Path(out), cands, tasks, workers, scheduler, skill_trials)
-    return {"skill_qu": rows, "chosen": {"skill_qu": choose(rows)["changes"]["skill_qu"]}}
+    return {"skill_qu": rows, "chosen": {"skill_qu": choose(rows, choice_margin(len(tasks)))["changes"]["skill_qu"]}}
 
 
 # ============================================================================================
@@ -486,7 +545,9 @@ def markdown(result: dict) -> str:
          "Generated by `jumpilc report` from notebook `00_tuning` (`jumpilc_core.tuning`). **Simulation.**",
          "Cells: the trial at which the target was reached (\"—\": not within the task's cap), with bad-landing and crash trials.",
          f"Cost: trials to target (cap + {UNREACHED_PENALTY} if not reached) + {BAD_TRIAL_PENALTY} per bad-landing "
-         "or crash trial, summed over the tasks; the lowest wins, a tie keeps the value before the study (listed first).",
+         "or crash trial, summed over the tasks; the lowest wins if it beats the value before the study (listed first) by "
+         f"more than the study's noise, {CHOICE_NOISE_PER_TASK:g} x sqrt(tasks) ({choice_margin(len(result['tasks'])):.1f} "
+         "here); otherwise that value stays.",
          "The tuning tasks are disjoint from every Table I and Table II task.", "",
          "## Tuning tasks", "", "| task | start | plant | ground | payload (kg) | trial cap |", "|---|---|---|---|---|---|"]
     L += [f"| {t['name']} | {START_TEXT[t['start']]} | "

@@ -112,3 +112,34 @@ def test_the_baselines_studies_run_on_the_controller_the_ilc_study_chose(monkeyp
         tuning.mpc_study(tmp_path, controller=chosen)
     assert seen["_mpc_job"] == {chosen}
     assert f"lead{tuning.text(lead)}_" in tuning._controller_folder(chosen)  # its runs do not resume another's
+
+
+def test_a_plant_copy_moves_trunk_mass_ground_and_friction_within_its_bounds_and_copy_0_is_the_plant():
+    """The tuning study's noise is measured on seeded perturbed copies of its plants (bench/tuning_noise.py)."""
+    import dataclasses
+
+    nominal, gap = (tuning._plant(t) for t in (tuning.TUNING_TASKS[0], tuning.TUNING_TASKS[10]))
+    assert gap.joint_friction > 0 and nominal.joint_friction == 0
+    assert tuning.perturbed(nominal, 0) is nominal and tuning._plant(tuning.TUNING_TASKS[10], 0) == gap
+    for copy in (1, 2, 3):
+        p, g = tuning.perturbed(nominal, copy), tuning.perturbed(gap, copy)
+        k_n, k_g = p.ground.stiffness / nominal.ground.stiffness, g.ground.stiffness / gap.ground.stiffness
+        m_n = dict(p.robot.mass_scale)["trunk"]
+        m_g = dict(g.robot.mass_scale)["trunk"] / dict(gap.robot.mass_scale)["trunk"]
+        assert k_n == pytest.approx(k_g) and m_n == pytest.approx(m_g)  # one copy draws once for every plant
+        assert 0 < abs(k_n - 1) <= tuning.PERTURBATION["ground_stiffness"]
+        assert 0 < abs(m_n - 1) <= tuning.PERTURBATION["trunk_mass"]
+        assert 0 < abs(g.joint_friction / gap.joint_friction - 1) <= tuning.PERTURBATION["joint_friction"]
+        assert p.joint_friction == 0 and dataclasses.replace(p, robot=nominal.robot, ground=nominal.ground) == nominal
+        assert dict(g.robot.com_shift) == dict(gap.robot.com_shift)  # only the three drawn values move
+    assert tuning.perturbed(nominal, 1) != tuning.perturbed(nominal, 2)
+    assert tuning._folder("o", {}, 0).name == tuning._slug({}) and tuning._folder("o", {}, 2).name.endswith("_copy2")
+
+
+def test_a_candidate_replaces_the_codes_value_only_when_it_wins_by_more_than_the_margin():
+    code, better, best = ({"cost": c, "changes": {"qu": q}} for c, q in ((60, 1), (57, 2), (55, 3)))
+    assert tuning.choose([code, better, best], 0.0) is best
+    assert tuning.choose([code, better], 3.0) is code  # by exactly the margin: kept
+    assert tuning.choose([code, better, best], 3.0) is best and tuning.choose([code, best], 5.0) is code
+    assert tuning.choose([best, code], 100.0) is best  # the code's value is never replaced by a worse one
+    assert tuning.choice_margin(4) == pytest.approx(2 * tuning.choice_margin(1)) and tuning.choice_margin(1) > 0

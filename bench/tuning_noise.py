@@ -1,0 +1,128 @@
+"""The tuning study's own noise: how far a cost difference between two candidates moves when the plants move a little.
+
+The tuning study (:mod:`jumpilc_core.tuning`) compares candidates by one number each, the cost of one run per tuning
+task on one plant per task. A learning run is chaotic in its details (one bad landing more is 3, one trial more is
+1), so two candidates that are equally good can differ by a few. This script measures by how much: it runs some
+candidates on the tuning set's own plants (copy 0, as ``make tuning`` does) and on K seeded perturbed copies of every
+plant of the study (:func:`jumpilc_core.tuning.perturbed`: trunk mass +-3 %, ground stiffness +-15 %, on the gap plant
+joint friction +-30 %, the same draws for the 40 cm skill's plant, every task's and the gap plant's 40 cm jump), and
+reports, for each candidate against the code's values, the cost difference on every copy. The spread (standard
+deviation over the copies) of that difference is the noise of one comparison; pooled over the candidates it is
+the study's noise, from which :data:`jumpilc_core.tuning.CHOICE_NOISE_PER_TASK` is set.
+
+The candidates are the code's values and one other value each of the fields the fifteenth session's harder tuning
+set moved (``bench/patches/issue15_harder_tuning_set.diff``); the tasks are the tuning set and, separately summed,
+that set's two extra tasks (box (70, 35) cm from the 40 cm jump, box (45, 15) cm from scratch on the tuning gap).
+Every task is a tuning task (none is a table's), so this chooses nothing on a table.
+
+    .venv/bin/python bench/tuning_noise.py [--copies 4] [--candidates base,lead0.04,...] [--out DIR] [--workers 2]
+
+What it showed (2026-12-21, code of 1573bfe, ``--copies 4``, 6 min on 2 cores; cost differences against the code's
+values on copies 0-4, the fifteen tasks / the two extra tasks):
+
+* the 40 ms swing lead: +5, +9, +2, +3, -2 / -6, -3, -3, -6, -1 (summed over both: -1 on the plants themselves,
+  where the fifteenth session's study chose it, then +6, -1, -3, -3);
+* kd_land 20: 0, 0, 0, 0, -3 / -4, -5, -1, -6, -5;
+* Q^u 3e-7: +6, 0, 0, +5, +1 / -19, -15, -16, -19, -16;
+* history window 5: +2, 0, +1, +1, +1 / -3, -12, -14, -17, -12;
+* ridge 40: +1, +1, -3, 0, -1 / 0, 0, 0, 0, -1;
+* reach margin 0.003: +8, +12, +9, +11, +9 / 0, 0, +3, 0, 0;
+* knee margin 0.005: 0 on every copy / 0, -7, 0, -8, 0;
+* Stage II of 3 trials: 0, 0, -1, 0, -1 / 0, -3, 0, 0, +3.
+
+The spread of a difference over the five plants, pooled over the candidates: 2.0 on the fifteen tasks, 2.8 on the
+two, 3.2 on all seventeen; of one task's difference, pooled over tasks and candidates, 0.96 (x sqrt(15) = 3.7). The
+code's values cost 58, 58, 65, 64, 65 on the fifteen tasks and 45, 45, 42, 45, 46 on the two over the five plants.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from jumpilc_core import experiments, tuning
+
+CANDIDATES = {"base": {}, "lead0.04": {"swing_lead": 0.04}, "kdl20": {"kd_land": 20.0}, "qu3e-7": {"qu": 3e-7},
+              "ht5": {"history_trials": 5}, "hr40": {"history_ridge": 40.0}, "reach0.003": {"reach_margin": 0.003},
+              "knee0.005": {"knee_margin": 0.005}, "s2_3": {"stage2_trials": 3}}
+"""Candidates by name: changes on the code's values."""
+EXTRA_TASKS = (
+    tuning.TuningTask("box (70, 35) cm from the 40 cm jump", 0.70, 0.35, "skill"),
+    tuning.TuningTask("box (45, 15) cm from scratch, tuning gap", 0.45, 0.15, "reference", "box45x15", max_trials=20,
+                      plant="tuning"),
+)
+"""The fifteenth session's two extra tuning tasks (their costs are summed apart)."""
+
+
+def costs(out: Path, names: list[str], copies: int, workers: int) -> dict:
+    """{name: {"set": [cost per copy], "extra": [...], "tasks": [[cost per task] per copy]}} over copies 0..copies."""
+    cands = [CANDIDATES[n] for n in names]
+    res = {n: {"set": [], "extra": [], "tasks": []} for n in names}
+    tasks = tuning.TUNING_TASKS + EXTRA_TASKS
+    n_set = len(tuning.TUNING_TASKS)
+    for copy in range(copies + 1):
+        rows = tuning._candidates_run(out, cands, tasks, workers, None, copy=copy)
+        for n, row in zip(names, rows):
+            res[n]["set"].append(sum(r["cost"] for r in row["runs"][:n_set]))
+            res[n]["extra"].append(sum(r["cost"] for r in row["runs"][n_set:]))
+            res[n]["tasks"].append([r["cost"] for r in row["runs"]])
+        print(f"copy {copy}: " + ", ".join(f"{n} {res[n]['set'][-1]}+{res[n]['extra'][-1]}" for n in names), flush=True)
+    return res
+
+
+def noise(res: dict, part: str) -> dict:
+    """Per candidate against "base": the differences per copy and their spread; the pooled spread."""
+    base = np.array(res["base"][part] if part != "both" else np.add(res["base"]["set"], res["base"]["extra"]))
+    out, variances = {}, []
+    for n, r in res.items():
+        if n == "base":
+            continue
+        c = np.array(r[part] if part != "both" else np.add(r["set"], r["extra"]))
+        d = c - base
+        out[n] = {"differences": d.tolist(), "std": float(d.std(ddof=1))}
+        variances.append(d.var(ddof=1))
+    out["pooled_std"] = float(np.sqrt(np.mean(variances)))
+    out["base_cost_std"] = float(base.std(ddof=1))
+    return out
+
+
+def per_task_noise(res: dict) -> float:
+    """The pooled spread (std over copies) of one task's cost difference, candidate against "base", over every task
+    and candidate: the noise of a sum over n tasks is about this times sqrt(n) where the tasks' noises are
+    independent."""
+    base = np.array(res["base"]["tasks"])  # copies x tasks
+    d = np.concatenate([np.array(r["tasks"]) - base for n, r in res.items() if n != "base"], axis=1)
+    return float(np.sqrt(np.mean(d.var(axis=0, ddof=1))))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--copies", type=int, default=4, help="perturbed copies besides the plants themselves")
+    ap.add_argument("--candidates", default=",".join(CANDIDATES))
+    ap.add_argument("--out", type=Path, default=None,
+                    help="run folders (default: build/bench/tuning_noise/code-<code key>, reused while the code is)")
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    a.out = a.out or Path("build/bench/tuning_noise") / f"code-{experiments.code_key()}"
+    names = a.candidates.split(",")
+    if names[0] != "base":
+        raise SystemExit(f"--candidates must start with 'base' (the code's values), got {names[0]!r}")
+    res = costs(a.out, names, a.copies, a.workers)
+    report = {"costs": res, **{part: noise(res, part) for part in ("set", "extra", "both")},
+              "per_task_std": per_task_noise(res)}
+    for part in ("set", "extra", "both"):
+        r = report[part]
+        print(f"{part}: pooled std of a difference {r['pooled_std']:.1f}, of base's cost {r['base_cost_std']:.1f}; "
+              + "; ".join(f"{n} {v['differences']} (std {v['std']:.1f})" for n, v in r.items() if isinstance(v, dict)))
+    n = len(tuning.TUNING_TASKS)
+    print(f"per task: std of a difference {report['per_task_std']:.2f}; times sqrt({n}) "
+          f"{report['per_task_std'] * np.sqrt(n):.1f}")
+    a.out.mkdir(parents=True, exist_ok=True)
+    (a.out / "noise.json").write_text(json.dumps(report, indent=1))
+
+
+if __name__ == "__main__":
+    main()
