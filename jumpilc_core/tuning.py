@@ -72,8 +72,8 @@ Criterion (ILC studies): the cost of a candidate is the sum over the tuning task
 the target (the task's cap + 5 when not reached within it) plus 3 per bad-landing or crash trial;
 the lowest cost wins if it is lower than the cost of the value the code has by more than the study's noise,
 :func:`choice_margin` (n tasks: :data:`CHOICE_NOISE_PER_TASK` x sqrt(n)); otherwise, and on a tie, the code's
-value stays (so rerunning the study after adopting its choice chooses the same values). PD-type ILC: the law's own objective, the lowest mean joint-tracking error epsilon at the
-last trial (mean over the four sagittal joints and the tuning references) among the gains with no
+value stays (so rerunning the study after adopting its choice chooses the same values). PD-type ILC: the law's
+own objective, the lowest mean joint-tracking error epsilon at the last trial (mean over the four sagittal joints and the tuning references) among the gains with no
 bad landing. SRB-MPC: the lowest worst error relative to the learner's tolerances (1 cm, 2 cm,
 2 deg) over the tuning references. Results: ``figures/tuning.md`` and ``figures/tuning.json``
 (``jumpilc report`` from notebook ``00_tuning``); a test checks that the code's defaults are the
@@ -270,8 +270,9 @@ def _skill_job(args) -> str:
     cfg, cc = configs(changes)
     folder = _folder(out, changes, copy)
     target = ilc.Target(0.4)
-    ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{SKILL}.npz"), target, folder / SKILL,
-              perturbed(ilc.plant_for(target), copy) if copy else None, cfg=cfg, controller_config=cc, max_trials=max_trials,
+    plant = perturbed(ilc.plant_for(target), copy) if copy else None  # None: learn's own plant for the target
+    ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / f"{SKILL}.npz"), target, folder / SKILL, plant,
+              cfg=cfg, controller_config=cc, max_trials=max_trials,
               on_trial=experiments._trial_line(f"{folder.name}/{SKILL}"))
     return str(ilc.export_skill(folder / SKILL, folder / f"skill_{SKILL}.npz"))
 
@@ -546,7 +547,7 @@ def markdown(result: dict) -> str:
          "Cells: the trial at which the target was reached (\"—\": not within the task's cap), with bad-landing and crash trials.",
          f"Cost: trials to target (cap + {UNREACHED_PENALTY} if not reached) + {BAD_TRIAL_PENALTY} per bad-landing "
          "or crash trial, summed over the tasks; the lowest wins if it beats the value before the study (listed first) by "
-         f"more than the study's noise, {CHOICE_NOISE_PER_TASK:g} x sqrt(tasks) ({choice_margin(len(result['tasks'])):.1f} "
+         f"more than the study's noise, {CHOICE_NOISE_PER_TASK:.1f} x sqrt(tasks) ({choice_margin(len(result['tasks'])):.1f} "
          "here); otherwise that value stays.",
          "The tuning tasks are disjoint from every Table I and Table II task.", "",
          "## Tuning tasks", "", "| task | start | plant | ground | payload (kg) | trial cap |", "|---|---|---|---|---|---|"]
