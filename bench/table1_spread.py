@@ -1,0 +1,79 @@
+"""How much of a Table I count is the case, how much the one plant it ran on? The proposed ILC on perturbed copies.
+
+Table I runs each learner once per case (forward 60 cm on soft ground, hard ground, with a 2 kg payload) on one
+plant. This script runs the proposed ILC again on K seeded copies of a case's plant (:func:`jumpilc_core.tuning.perturbed`:
+trunk mass +-3 %, ground stiffness +-15 %, joint friction +-30 % where the plant has any), on the nominal plant or with
+a surrogate level's robot-side gap (``--gap paper``: Table I's second regime; simulation state, no MoCap), from the
+forward 60 cm TO reference, up to 20 trials, stopping at the target. Copy 0 is the table's own plant and reproduces
+its count. It chooses nothing: it says whether a row's count is what the case costs the learner or one draw of it.
+Simulation. Unsafe trials: bad landings and crash trials.
+
+What it showed (2026-12-21, sixteenth session, ``--gap paper --copies 4``, about 4 min on 2 cores; trial reached,
+copies 0-4; "-": not in 20):
+
+* the code's learner (stop 33's values): soft ground 14, 19, 12, 12, 14; hard ground 17, 18, 14, 17, 16; payload
+  -, -, -, 16, - (so the table's "not reached" for the payload is what the case costs it, and so are 14 and 17);
+* the fifteenth session's harder tuning set under the noise rule (``bench/patches/issue15_harder_set_with_margin.diff``,
+  Stage II of 5 trials; run in a clone with the patch applied): soft ground 19, -, -, -, - (10-18 unsafe trials);
+  hard ground 14, 14, 14, 16, 14; payload 14, 12, 15, 13, -. Its gain on the payload and its loss on soft ground
+  both hold on the copies.
+
+    .venv/bin/python bench/table1_spread.py [--gap paper|none] [--copies 4] [--cases "soft ground,2 kg payload"]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+
+from jumpilc_core import experiments, ilc, sim, surrogate, tuning
+
+OUT = Path("build/bench/table1_spread")
+
+
+def case_plant(case: str, gap: str, copy: int) -> sim.PlantConfig:
+    """Table I's plant of ``case`` (its ground and payload), with the ``gap`` level's robot-side sources unless
+    "none", as copy ``copy`` (:func:`jumpilc_core.tuning.perturbed`)."""
+    ground, payload = experiments.CONDITIONS[case]
+    plant = ilc.plant_for(ilc.Target(0.6), ground=sim.Ground.named(ground), payload_kg=payload)
+    if gap != "none":
+        plant = dataclasses.replace(plant, **surrogate.level(gap).robot_changes())
+    return tuning.perturbed(plant, copy)
+
+
+def _job(args) -> dict:
+    out, case, gap, copy = args
+    experiments._job_logging()
+    folder = Path(out) / f"{gap}_{experiments._slug(case)}_copy{copy}"
+    s = ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz"), ilc.Target(0.6), folder,
+                  case_plant(case, gap, copy), max_trials=20, on_trial=experiments._trial_line(folder.name))
+    unsafe = sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"])
+    return {"case": case, "gap": gap, "copy": copy, "reached_at": s["reached_at_trial"], "unsafe_trials": unsafe}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--gap", default="paper", help="a surrogate level, or none: the nominal plant (default: %(default)s)")
+    ap.add_argument("--copies", type=int, default=4, help="perturbed copies besides the plant itself")
+    ap.add_argument("--cases", default=",".join(experiments.CONDITIONS), help="Table I cases, comma-separated")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="run folders (default: build/bench/table1_spread/code-<code key>, reused while the code is)")
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    cases = a.cases.split(",")
+    unknown = [c for c in cases if c not in experiments.CONDITIONS]
+    if unknown:
+        raise SystemExit(f"--cases: unknown {unknown}; Table I's are {list(experiments.CONDITIONS)}")
+    out = a.out or OUT / f"code-{experiments.code_key()}"
+    rows = experiments.run_tasks(_job, [(out, c, a.gap, i) for c in cases for i in range(a.copies + 1)], a.workers)
+    for c in cases:
+        cells = ", ".join(f"{r['reached_at'] or '-'} ({r['unsafe_trials']} unsafe)" for r in rows if r["case"] == c)
+        print(f"{c} ({a.gap}): {cells}")
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "rows.json").write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
