@@ -24,31 +24,21 @@ copies 0-4; "-": not in 20):
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 from pathlib import Path
 
-from jumpilc_core import experiments, ilc, sim, surrogate, tuning
+from jumpilc_core import experiments, ilc, tuning
 
 OUT = Path("build/bench/table1_spread")
-
-
-def case_plant(case: str, gap: str, copy: int) -> sim.PlantConfig:
-    """Table I's plant of ``case`` (its ground and payload), with the ``gap`` level's robot-side sources unless
-    "none", as copy ``copy`` (:func:`jumpilc_core.tuning.perturbed`)."""
-    ground, payload = experiments.CONDITIONS[case]
-    plant = ilc.plant_for(ilc.Target(0.6), ground=sim.Ground.named(ground), payload_kg=payload)
-    if gap != "none":
-        plant = dataclasses.replace(plant, **surrogate.level(gap).robot_changes())
-    return tuning.perturbed(plant, copy)
 
 
 def _job(args) -> dict:
     out, case, gap, copy = args
     experiments._job_logging()
     folder = Path(out) / f"{gap}_{experiments._slug(case)}_copy{copy}"
-    s = ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz"), ilc.Target(0.6), folder,
-                  case_plant(case, gap, copy), max_trials=20, on_trial=experiments._trial_line(folder.name))
+    plant = tuning.perturbed(experiments.table1_plant(case, gap), copy)
+    s = ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz"), ilc.Target(0.6), folder, plant,
+                  max_trials=20, on_trial=experiments._trial_line(folder.name))
     unsafe = sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"])
     return {"case": case, "gap": gap, "copy": copy, "reached_at": s["reached_at_trial"], "unsafe_trials": unsafe}
 

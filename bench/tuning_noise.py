@@ -57,35 +57,31 @@ EXTRA_TASKS = (
 """The fifteenth session's two extra tuning tasks (their costs are summed apart)."""
 
 
+PARTS = {"set": slice(0, len(tuning.TUNING_TASKS)), "extra": slice(len(tuning.TUNING_TASKS), None), "both": slice(None)}
+"""The task columns of each sum: the tuning set, the extra tasks, all of them."""
+
+
 def costs(out: Path, names: list[str], copies: int, workers: int) -> dict:
-    """{name: {"set": [cost per copy], "extra": [...], "tasks": [[cost per task] per copy]}} over copies 0..copies."""
+    """{name: [[cost per task (the tuning set's, then the extra tasks)] per copy]} over copies 0..copies."""
     cands = [CANDIDATES[n] for n in names]
-    res = {n: {"set": [], "extra": [], "tasks": []} for n in names}
-    tasks = tuning.TUNING_TASKS + EXTRA_TASKS
-    n_set = len(tuning.TUNING_TASKS)
+    res = {n: [] for n in names}
     for copy in range(copies + 1):
-        rows = tuning._candidates_run(out, cands, tasks, workers, None, copy=copy)
+        rows = tuning._candidates_run(out, cands, tuning.TUNING_TASKS + EXTRA_TASKS, workers, None, copy=copy)
         for n, row in zip(names, rows):
-            res[n]["set"].append(sum(r["cost"] for r in row["runs"][:n_set]))
-            res[n]["extra"].append(sum(r["cost"] for r in row["runs"][n_set:]))
-            res[n]["tasks"].append([r["cost"] for r in row["runs"]])
-        print(f"copy {copy}: " + ", ".join(f"{n} {res[n]['set'][-1]}+{res[n]['extra'][-1]}" for n in names), flush=True)
+            res[n].append([r["cost"] for r in row["runs"]])
+        print(f"copy {copy}: " + ", ".join(f"{n} {sum(res[n][-1][PARTS['set']])}+{sum(res[n][-1][PARTS['extra']])}"
+                                           for n in names), flush=True)
     return res
 
 
 def noise(res: dict, part: str) -> dict:
-    """Per candidate against "base": the differences per copy and their spread; the pooled spread."""
-    base = np.array(res["base"][part] if part != "both" else np.add(res["base"]["set"], res["base"]["extra"]))
-    out, variances = {}, []
-    for n, r in res.items():
-        if n == "base":
-            continue
-        c = np.array(r[part] if part != "both" else np.add(r["set"], r["extra"]))
-        d = c - base
-        out[n] = {"differences": d.tolist(), "std": float(d.std(ddof=1))}
-        variances.append(d.var(ddof=1))
-    out["pooled_std"] = float(np.sqrt(np.mean(variances)))
-    out["base_cost_std"] = float(base.std(ddof=1))
+    """Per candidate against "base": the differences of the ``part`` sums per copy and their spread; the pooled
+    spread."""
+    sums = {n: np.array(r)[:, PARTS[part]].sum(axis=1) for n, r in res.items()}
+    out = {n: {"differences": (c - sums["base"]).tolist(), "std": float((c - sums["base"]).std(ddof=1))}
+           for n, c in sums.items() if n != "base"}
+    out["pooled_std"] = float(np.sqrt(np.mean([v["std"] ** 2 for v in out.values()])))
+    out["base_cost_std"] = float(sums["base"].std(ddof=1))
     return out
 
 
@@ -93,8 +89,8 @@ def per_task_noise(res: dict) -> float:
     """The pooled spread (std over copies) of one task's cost difference, candidate against "base", over every task
     and candidate: the noise of a sum over n tasks is about this times sqrt(n) where the tasks' noises are
     independent."""
-    base = np.array(res["base"]["tasks"])  # copies x tasks
-    d = np.concatenate([np.array(r["tasks"]) - base for n, r in res.items() if n != "base"], axis=1)
+    base = np.array(res["base"])  # copies x tasks
+    d = np.concatenate([np.array(r) - base for n, r in res.items() if n != "base"], axis=1)
     return float(np.sqrt(np.mean(d.var(axis=0, ddof=1))))
 
 

@@ -325,16 +325,23 @@ TABLE1_METHODS = tuple(METHODS) + ("ILC-MPC" + LITERAL, "proposed ILC" + LITERAL
 REPORT_TRIALS = (1, 5, 10, 15, 20)
 
 
-def _table1_job(args) -> tuple[str, str, dict]:
+def table1_plant(case: str, gap: str = "none"):
+    """Table I's plant of ``case`` (forward 60 cm on its ground, with its payload), with the ``gap`` level's
+    robot-side sources (plant only) unless ``gap`` is "none"."""
     from . import sim
 
+    ground, payload = CONDITIONS[case]
+    plant = ilc.plant_for(ilc.Target(0.6), ground=sim.Ground.named(ground), payload_kg=payload)
+    if gap != "none":  # the case's ground and payload, plus the level's robot-side sources
+        plant = dataclasses.replace(plant, **surrogates.level(gap).robot_changes())
+    return plant
+
+
+def _table1_job(args) -> tuple[str, str, dict]:
     out, case, method, max_trials, gap = args
     _job_logging()
-    ground, payload = CONDITIONS[case]
     target = ilc.Target(0.6)
-    plant = ilc.plant_for(target, ground=sim.Ground.soft() if ground == "soft" else None, payload_kg=payload)
-    if gap != "none":  # the case's ground and payload, plus the level's robot-side sources (plant only)
-        plant = dataclasses.replace(plant, **surrogates.level(gap).robot_changes())
+    plant = table1_plant(case, gap)
     literal = method.endswith(LITERAL)
     name = METHODS[method.removesuffix(LITERAL)]
     folder = Path(out) / f"{'' if gap == 'none' else f'gap-{gap}_'}{_slug(case)}_{name}{'_paper_literal' if literal else ''}"
