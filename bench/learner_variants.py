@@ -236,6 +236,31 @@ and on the gap plant nothing is reached (forward 55 cm from scratch 4 -> not, fr
 14 -> not and 4 -> not): the motors that clip are the rear legs' in the push, and holding them leaves the QP no
 way to add the impulse the weaker plant lacks. **Not adopted**; off by default.
 
+Seventeenth session (2026-12-21, code of 65aa35f; not kept in the code: ``bench/patches/
+issue15_stage2_unsafe_history_normalized_goal_qe.diff`` adds the three switches, these variants and the same
+candidates to ``bench/tuning_noise.py``; ``--perturb 2``, 30-80 s a run of this script; costs summed over the
+three copies, base 390 with ``--gap tuning``, 585 with ``--gap paper``):
+
+* ``stage2_after_unsafe`` (a Stage III update after a trial that landed bad or crashed is Stage II's, from the
+  trial's log): on every run 516 -- box (45, 15) cm from the jump on the tuning gap 3 -> 17-19 (6 unsafe trials),
+  box (55, 30) cm from it 12-14 -> 20 unsafe; only in runs from scratch 374 (the gap box from scratch reached at
+  12 on one copy of three, never before) and 546 on the ``paper`` gap (that box's unsafe trials 8, 8, 6 -> 3, 3, 7).
+  Stage II of 5 trials (``stages_1_5``) costs 345 here, with or without the switch: the switch adds nothing a
+  longer Stage II does not.
+* the history map fitted on pairs divided by their predicted move's norm (the ridge then counts as pseudo-pairs
+  of the model; with ridge 20 on unnormalised pairs the fitted map stays within 0.1 of I for x and z in the
+  ``paper`` surrogate's forward 60 cm from the jump, where the plant answered 0.3 of the x move and about 0 of
+  the z move), ridge 1, capped per component: 350 (gap box from scratch reached at 11-17 on all three copies;
+  the gap runs from the jump 1-2 trials slower); on ``bench/tuning_noise.py``'s tuning set (``--copies 2``, 2 min)
+  +4, +3, -1 on the fifteen tasks and -3, -12, -5 on the two extra ones; ridge 0.5 / 2 capped per component, ridge
+  1 diagonal capped per component, ridge 1 with the norm cap: +3, +3, -1 / +4, +4, 0 / +7, +10, 0 / +3, +2, -1 on
+  the fifteen. None is below the base on the fifteen tasks by more than 1.
+* Stage III's Q^e on (x, z, pitch) in tolerance units at z's weight (12, 3, 0.98; the paper's is 1, 3, 3 in
+  every stage, which weighs a pitch tolerance 37 times an x tolerance): +15, +14, +10 on the fifteen tuning tasks
+  (copies 0-2); (3, 3, 3) +8, +6, +3; (6, 3, 1.5) +10, +7, +4. The paper's weights are better.
+
+None adopted.
+
     .venv/bin/python bench/learner_variants.py [--out DIR] [--variants base,safeguard] [--gap paper|tuning]
                                                [--perturb K] [--skill-per-variant]
 """
