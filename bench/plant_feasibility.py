@@ -64,9 +64,35 @@ the same path, the baseline). What it showed (2026-12-20, the learner of stop 31
 A reference and a QP that know the plant's limits do not move the fixed point: the learner ends where the
 clipped rear calves leave it with either model.
 
+Seventeenth session (2026-12-21, the learner of stop 33, code of 65aa35f). A fourth bound, ``driving_band``: as
+``driving`` with the gear loss in the battery band too (the motor turns tau / eta into volts: winding resistance /
+eta). Every [Exp] task is still feasible there (box (50, 20) cm cost 101, box (60, 10) cm 38.4, forward 60 cm
+19.8). References planned at the margins 0.64 and 0.7 (``--margins 0.64,0.7``, 45 s) do not reach box (50, 20) cm
+either: z at N 2.6-4.5 cm low in trials 14-20 at both. ``--learn TASKS --bound B`` learns from a reference planned
+at one of the bounds, the plant's own figures (trunk mass, peak torque, gear loss, battery under load), which no
+learner is given: an oracle that says what a reference the plant can execute would be worth (Table II tasks, so
+it chose nothing). From scratch on ``paper`` through MoCap files (about 25 s a run; the tables' reference, for
+comparison: box (50, 20) cm not reached with 5 bad landings, forward 60 cm 14 with 4, box (60, 10) cm not with 4):
+
+* ``driving_band``: box (50, 20) cm **reached at 19 with no bad landing** (trial 1 at (-2.8, -3.1, +2.7) cm, cm,
+  deg, where the tables' reference's trial 1 is at (-30.5, -26.7, +88.8)); forward 60 cm at 6 (1 bad landing);
+  box (60, 10) cm not reached (1 bad landing; z at N 3.0-3.4 cm low from trial 9); forward 50 cm at 4 (1);
+* ``driving_band_model_mass`` (the same with the model's trunk mass): box (50, 20) cm not (1 bad landing), forward
+  60 cm at 8 (1), box (60, 10) cm not (none);
+* ``logged`` (only what a robot log shows: the drivers' 28.5 N*m and the battery's 19.5 V under load, the model's
+  mass and gears): box (50, 20) cm not (6 bad landings), forward 60 cm at 13 (4), box (60, 10) cm at 8 (3).
+
+So the reference, planned for the model's actuators, is most of what keeps the learner from the paper surrogate's
+boxes: with the plant's own figures the first trial lands near the box and one of the two boxes is reached. Which
+figures matter changes from task to task, and the two a log cannot show (the gear loss and the trunk mass) matter
+most; a reference re-planned from trial 1's log would need them estimated from the motion, and the trunk-only
+momentum of a trial (``log.body_state``) is no measure of them: the impulse of the logged torques through the legs'
+Jacobians matched the trunk's momentum change to 0.46 (x) and 1.14 (z) on the nominal plant itself. Not built.
+
     .venv/bin/python bench/plant_feasibility.py [--level paper] [--tasks fwd50,fwd60,box50x20,box60x10]
     .venv/bin/python bench/plant_feasibility.py --tasks "" --learn box60x10 --margins 0.64,0.75
     .venv/bin/python bench/plant_feasibility.py --tasks "" --learn box60x10 --envelope 28.5,19.5
+    .venv/bin/python bench/plant_feasibility.py --tasks "" --learn box50x20,fwd60 --bound driving_band
 """
 
 from __future__ import annotations
@@ -93,7 +119,10 @@ def bounds(level: str) -> dict[str, robot.RobotParams]:
     peak = base.replace(torque_limit=tuple(sur.motor_torque_scale * t for t in base.torque_limit),
                         battery_voltage=sur.battery_voltage_v, mass_scale=(("trunk", sur.trunk_mass_scale),))
     drive = peak.replace(torque_limit=tuple(sur.gear_efficiency * t for t in peak.torque_limit))
-    return {"model": base, "peak": peak, "driving": drive}
+    band = drive.replace(winding_resistance=drive.winding_resistance / sur.gear_efficiency)
+    logged = base.replace(torque_limit=peak.torque_limit, battery_voltage=peak.battery_voltage)
+    return {"model": base, "peak": peak, "driving": drive, "driving_band": band,
+            "driving_band_model_mass": band.replace(mass_scale=()), "logged": logged}
 
 
 def learn_with_margin(task: str, margin: float, level: str) -> None:
@@ -112,6 +141,26 @@ def learn_with_margin(task: str, margin: float, level: str) -> None:
           f"bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
     for k, e in enumerate(row["errors"], 1):
         print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
+
+
+def learn_from_bound(task: str, bound: str, level: str) -> dict:
+    """An oracle, not a learner: learn ``task`` from scratch on the level (through MoCap files, as Table II's surrogate
+    rows, 20 trials) from a reference planned at one of :func:`bounds` -- the plant's own actuator figures and trunk
+    mass, which no learner is given. What a reference the plant can execute would be worth; the learner is the code's."""
+    x, z = TASKS[task]
+    ref = to.solve(to.JumpTask(x=x, z=z), params=bounds(level)[bound])
+    ref.meta["robot"] = robot.RobotParams.default().to_dict()  # for the nominal robot; only the planner saw the bound
+    ref.meta["digest"] = f"{task}-bound-{bound}"
+    out = OUT / f"{level}_{task}_bound_{bound}"
+    OUT.mkdir(parents=True, exist_ok=True)
+    ref.save(OUT / f"{out.name}_reference.npz")
+    row = experiments._row_of(experiments.surrogate_run(out, ilc.Start.from_reference(OUT / f"{out.name}_reference.npz"),
+                                                        ilc.Target(x, z), 20, surrogate.level(level)))
+    print(f"{task} from scratch on {level}, reference planned at the bound {bound!r}: reached at {row['reached_at']}, "
+          f"bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
+    for k, e in enumerate(row["errors"], 1):
+        print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
+    return row
 
 
 def learn_in_envelope(task: str, torque_nm: float | None, battery_v: float | None, level: str) -> None:
@@ -156,10 +205,15 @@ def main() -> None:
     ap.add_argument("--tasks", default="fwd50,fwd60,box50x20,box60x10")
     ap.add_argument("--learn", default=None, help="a task to learn on the level from references with a torque margin")
     ap.add_argument("--margins", default="0.64,0.75")
+    ap.add_argument("--bound", default=None, help="with --learn: plan its reference at this bound of the level "
+                    "(model, peak, driving, driving_band; an oracle, module docstring)")
     ap.add_argument("--envelope", default=None, help="TORQUE_NM,BATTERY_V: plan and learn --learn within it (simulation "
                     "state); 'none': the tables' reference and learner on the same path")
     args = ap.parse_args()
-    if args.learn and args.envelope:
+    if args.learn and args.bound:
+        for task in args.learn.split(","):
+            learn_from_bound(task, args.bound, args.level)
+    elif args.learn and args.envelope:
         env = (None, None) if args.envelope == "none" else tuple(map(float, args.envelope.split(",")))
         learn_in_envelope(args.learn, *env, args.level)
     elif args.learn:
