@@ -37,8 +37,8 @@ log = logging.getLogger("jumpilc.experiments")
 """Progress: one line per trial and per finished run (forwarded from Dask workers to the caller)."""
 
 
-PRESENTATION = ("cli", "findings.py", "manifest.py", "plots.py", "readme.py", "render.py", "report", "saturation.py", "site.py",
-                "grid_plots.py", "reference_plots.py", "story_plots.py", "video.py")
+PRESENTATION = ("cli", "findings.py", "manifest.py", "plots.py", "readme.py", "render.py", "report", "response.py",
+                "saturation.py", "site.py", "grid_plots.py", "reference_plots.py", "story_plots.py", "video.py")
 """Package parts that only present results (command line, tables, plots): not in :func:`code_key`."""
 
 

@@ -18,7 +18,7 @@ NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table
                "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
                "generalisation_map": ("07_generalisation_map",), "table2_detail": ("05_simple_to_hard", "06_hardware_logs"),
                "surrogate_sources": ("06_hardware_logs",), "lab_references": ("01_references",),
-               "other_robots": ("08_other_robots",)}
+               "other_robots": ("08_other_robots",), "goal_misses": ("05_simple_to_hard", "06_hardware_logs")}
 """Output stem -> the notebooks whose results it is made from (the others: their ``NN_`` prefix)."""
 OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
 TUNING_FILES = ("tuning", "tuning_qu", "00_tuning_ilc")

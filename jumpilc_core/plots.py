@@ -658,3 +658,44 @@ def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: st
         if runs:
             fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7)
         return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_response(misses: list[dict], path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """The plant's answer to the learner in the runs that miss a goal (:func:`jumpilc_core.response.table_misses`):
+    per component (x, z, pitch), each update's asked move against the move the next trial measured, in tolerance
+    units on symmetric-log axes (linear within one tolerance); the dashed line is the SRB model's prediction
+    (answered = asked), the shaded band the tolerance."""
+    from . import response
+
+    with style():
+        fig, axes = figure(1, 3, size=(10.5, 3.4))
+        for m in misses:
+            mv = m["moves"]
+            if not mv:
+                continue
+            tol = [m["stall"]["components"][c]["tolerance"] for c in response.COMPONENTS] if m["stall"]["components"] \
+                else [1.0, 1.0, 1.0]
+            label = f"{m['task']}, {m['start']} ({m['plant']})"
+            color = None
+            for i, ax in enumerate(axes[0]):
+                a = [v["asked"][i] / tol[i] for v in mv]
+                b = [v["answered"][i] / tol[i] for v in mv]
+                pts, = ax.plot(a, b, marker="o", ms=3, ls="none", alpha=0.8, color=color, label=label)
+                color = pts.get_color()
+        for ax, c in zip(axes[0], response.COMPONENTS):
+            ax.set_xscale("symlog", linthresh=1.0)
+            ax.set_yscale("symlog", linthresh=1.0)
+            lo, hi = ax.get_xlim()
+            ax.plot([lo, hi], [lo, hi], ls="--", lw=0.8, color="0.4")
+            ax.axhspan(-1, 1, color="0.9", zorder=0)
+            ax.axhline(0, lw=0.5, color="0.6")
+            ax.axvline(0, lw=0.5, color="0.6")
+            ax.set_xlabel(f"{c}: move asked (tolerances)")
+            ax.set_ylabel(f"{c}: move measured (tolerances)")
+        fig.suptitle(f"{title}: what the learner asked for and what the next trial did", fontsize=9)
+        if any(m["moves"] for m in misses):
+            fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7)
+        else:
+            axes[0, 1].text(0.5, 0.6, "no run misses its goal" if not misses else "no update to show",
+                            transform=axes[0, 1].transAxes, ha="center", fontsize=9)
+        return save_figure(fig, path_png, pdf=pdf)

@@ -3,7 +3,7 @@
 Layout: :mod:`.args` holds the argument validator :func:`~.args.number` and the option groups that
 several commands share (target, start, ground, solver, trial cap, ...); the commands live in
 :mod:`.simulation` (demo, info, reference, learn, mpc, skill), :mod:`.hardware_loop` (ingest, hw,
-surrogate), :mod:`.results` (sweep, report, site, clean-runs) and :mod:`.video` (video).
+surrogate), :mod:`.results` (sweep, report, site, clean-runs, diagnose) and :mod:`.video` (video).
 
 Adding a command: write ``build_<name>(parser)`` that declares its arguments (with the shared
 groups of :mod:`.args` where they apply) and ``run_<name>(args)`` that does the work and returns an
@@ -23,8 +23,8 @@ from collections.abc import Callable
 
 from .args import number
 from .hardware_loop import build_hw, build_ingest, build_surrogate, run_hw, run_ingest, run_surrogate
-from .results import (build_clean_runs, build_report, build_site, build_sweep, run_clean_runs, run_report, run_site,
-                      run_sweep)
+from .results import (build_clean_runs, build_diagnose, build_report, build_site, build_sweep, run_clean_runs,
+                      run_diagnose, run_report, run_site, run_sweep)
 from .simulation import (build_demo, build_info, build_learn, build_mpc, build_reference, build_skill, run_demo,
                          run_info, run_learn, run_mpc, run_reference, run_skill)
 from .video import build_video, run_video
@@ -49,6 +49,9 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "site": (build_site, run_site, "the executed notebooks as HTML pages with an index of every figure and table"),
     "clean-runs": (build_clean_runs, run_clean_runs,
                    "remove the run folders of other code versions (build/experiments/*/code-<key>, all but the current)"),
+    "diagnose": (build_diagnose, run_diagnose,
+                 "why a learning run ends where it does: what each update asked of the body at N, what the next "
+                 "trial did, and the cause of each component still outside its tolerance"),
     "mpc": (build_mpc, run_mpc, "one jump with the SRB convex MPC baseline tracking a TO reference"),
     "hw": (build_hw, run_hw, "file-driven hardware learning loop (init, next-trial)"),
     "surrogate": (build_surrogate, run_surrogate, "play the robot in simulation for a hardware run (run-trial, loop)"),

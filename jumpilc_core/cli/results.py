@@ -185,3 +185,29 @@ def run_clean_runs(args: argparse.Namespace) -> int:
     print_json({"kept": keep, ("would_remove" if args.dry_run else "removed"): [str(p) for p in stale],
                 "bytes": size, "dry_run": args.dry_run})
     return 0
+
+
+def build_diagnose(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``jumpilc diagnose``."""
+    p.add_argument("run", type=Path, metavar="RUN",
+                   help="a learning run folder (simulated or hardware): its summary.json and updates.json are read")
+    p.add_argument("--last", type=COUNT, default=None, metavar="K",
+                   help="trials at the end of the run (before the one that reached) over which a stall is measured "
+                        "(default: jumpilc_core.response.LAST)")
+    p.add_argument("--json", action="store_true", help="print the diagnosis as JSON instead of text")
+
+
+def run_diagnose(args: argparse.Namespace) -> int:
+    """Print why a run ends where it does: each update's asked and answered moves, the stalled components' causes."""
+    from .. import response
+
+    for name in ("summary.json", "updates.json"):
+        if not (args.run / name).is_file():
+            raise FileNotFoundError(f"{args.run / name}: not found; RUN must be a learning run folder "
+                                    "(jumpilc learn --out, jumpilc hw init, a notebook's run folder)")
+    last = args.last or response.LAST
+    if args.json:
+        print_json({"stall": response.stall(args.run, last), "moves": response.moves(args.run)})
+    else:
+        print(response.run_text(args.run, last))
+    return 0

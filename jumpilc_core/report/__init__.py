@@ -17,7 +17,8 @@ One module per output (the package is what ``jumpilc report`` runs):
 * :mod:`.inputs` -- the paper's numbers and the result files;
 * :mod:`.format` -- csv, markdown and LaTeX writers, shared cell formats;
 * :mod:`.table1`, :mod:`.table2` -- the paper's two tables (and Table II's per-run detail);
-* :mod:`.side_tables` -- the surrogate's sources and the lab's references next to ours;
+* :mod:`.side_tables` -- the surrogate's sources, the lab's references next to ours, and the goals missed
+  (``goal_misses.md``, diagnosed by :mod:`jumpilc_core.response` in notebooks 05 and 06);
 * :mod:`.qp` -- the QP updates that were not a plain solve, and the solve times;
 * :mod:`.paper_vs_ours` -- ``paper_vs_ours.md`` and our fixed settings;
 * this module -- :func:`write_all` and :func:`write_tuning`, which write the files.
@@ -37,7 +38,7 @@ from .format import NOT_RUN, _fmt, _md, _write_table
 from .inputs import PAPER, ROOT, TRIALS, load_results, paper_numbers
 from .paper_vs_ours import our_settings, paper_vs_ours
 from .qp import _qp_runs, qp_note, qp_time_line
-from .side_tables import gap_sources_md, lab_references_md
+from .side_tables import gap_sources_md, goal_misses_md, lab_references_md
 from .table1 import GAP_SOURCE, LITERAL, _table1_ours, table1_rows
 from .table2 import ON_BOX_CLEARANCE, SURROGATES, _detail, table2_detail_rows, table2_rows
 
@@ -123,6 +124,9 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     gap_md = gap_sources_md(res)
     if gap_md:
         out.append(files.atomic_write_bytes(fig_dir / "surrogate_sources.md", gap_md.encode()))
+    misses_md = goal_misses_md(res)
+    if misses_md:
+        out.append(files.atomic_write_bytes(fig_dir / "goal_misses.md", misses_md.encode()))
     lab_md = lab_references_md(res)
     if lab_md:
         out.append(files.atomic_write_bytes(fig_dir / "lab_references.md", lab_md.encode()))

@@ -43,3 +43,17 @@ def lab_references_md(res: dict) -> str | None:
             f"targets both have (notebook 01; figure `01_lab_vs_ours.png`). Limits: {robot.kind_text(p.torque_limit, 'g')} N m and "
             f"{p.battery_voltage:g} V per motor.\n\n"
             + _md(header, body))
+
+
+def goal_misses_md(res: dict) -> str | None:
+    """``goal_misses.md`` from notebooks 05 and 06's ``goal_misses`` and ``unsafe`` (:mod:`jumpilc_core.response`);
+    None when neither ran."""
+    from .. import response
+
+    sim, sur = (res.get("05_simple_to_hard") or {}), (res.get("06_hardware_logs") or {})
+    if sim.get("goal_misses") is None and sur.get("goal_misses") is None:
+        return None
+    by_level = lambda d, key: [m for lvl in (d.get(key) or {}) for m in d[key][lvl]]  # noqa: E731
+    misses = list(sim.get("goal_misses") or []) + by_level(sur, "goal_misses")
+    unsafe = list(sim.get("unsafe") or []) + by_level(sur, "unsafe")
+    return response.markdown(misses, unsafe)
