@@ -19,6 +19,11 @@ step asks for nearly the whole pitch error and the surrogate delivers 0.06-0.6 o
 the opposite sign from update 6.
 
     .venv/bin/python bench/ilc_response.py RUN_FOLDER
+
+Since 2026-12-21 ``jumpilc diagnose RUN`` (:mod:`jumpilc_core.response`) measures the same answer from a run folder's
+summary and update reports alone (the table's errors at N, no trial log), and names the cause of each component a
+run ends outside its tolerance; this script stays for the learner's own errors (the flight continued after an
+early touch-down), which only the trial logs give.
 """
 
 from __future__ import annotations
