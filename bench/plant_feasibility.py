@@ -109,7 +109,8 @@ from jumpilc_core import experiments, ilc, robot, surrogate, to
 OUT = Path("build/bench/plant_feasibility")
 
 TASKS = {"fwd50": (0.5, 0.0), "fwd60": (0.6, 0.0), "box50x20": (0.5, 0.2), "box60x10": (0.6, 0.1),
-         "box50x40": (0.5, 0.4), "box60x30": (0.6, 0.3), "fwd40": (0.4, 0.0)}
+         "box50x40": (0.5, 0.4), "box60x30": (0.6, 0.3), "fwd40": (0.4, 0.0),
+         "fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}  # the last two: the tuning set's references' targets
 
 
 def bounds(level: str) -> dict[str, robot.RobotParams]:
