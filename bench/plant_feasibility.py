@@ -82,6 +82,10 @@ comparison: box (50, 20) cm not reached with 5 bad landings, forward 60 cm 14 wi
 * ``logged`` (only what a robot log shows: the drivers' 28.5 N*m and the battery's 19.5 V under load, the model's
   mass and gears): box (50, 20) cm not (6 bad landings), forward 60 cm at 13 (4), box (60, 10) cm at 8 (3).
 
+On the tuning set's own gap level (``--level tuning --learn fwd55,box45x15``, the tuning references' targets,
+through MoCap files): the code's reference (``--bound model``) reaches forward 55 cm at 17 (bad landings none) and
+box (45, 15) cm not at all (2), ``logged`` at 6 and not (1), ``driving_band`` at 6 and **5** (none).
+
 So the reference, planned for the model's actuators, is most of what keeps the learner from the paper surrogate's
 boxes: with the plant's own figures the first trial lands near the box and one of the two boxes is reached. Which
 figures matter changes from task to task, and the two a log cannot show (the gear loss and the trunk mass) matter
