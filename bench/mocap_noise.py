@@ -23,6 +23,11 @@ and z over trials 8-15 (``jumpilc diagnose RUN --last 8``), 0.18 and 0.14 over t
 (0.22 and 0.14 in the run with the level's MoCap as it is). The noise itself is not the stall: the no-noise run was within tolerance at trial 4 and
 stopped there. The tuning set's gap tasks, in simulation state, do not see this kind of run.
 
+With the history map fitted on normalised pairs (ridge 1, capped per component; the switch of
+``bench/patches/issue15_stage2_unsafe_history_normalized_goal_qe.diff`` as the default, in a scratch clone): forward
+55 cm through MoCap files as the level is at 14 (plant gains over the last five trials 0.37 in x, 0.21 in z), box
+(45, 15) cm not reached either way (bad landings in trials 2-3 with the code's learner).
+
     .venv/bin/python bench/mocap_noise.py [--level tuning] [--task fwd55|box45x15] [--variants as_is,no_noise,...]
 """
 
