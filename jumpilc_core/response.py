@@ -222,7 +222,7 @@ def markdown(misses: list[dict], unsafe: list[dict] | None = None) -> str:
             "the asked move the plant gave (gain; 1: as the SRB model predicts).\n\n")
     cols = ["task", "start", "plant", "goal (trials)", "ours", "stalled at the end (last trials)",
             "residual x / z / pitch", "gain x / z / pitch", "cause (per stalled component)", "unsafe trials",
-            "drivers' peak torque (N·m)"]
+            "largest logged motor torque per trial, least-most (N·m)"]
     lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
     for m in misses:
         s = m["stall"]
@@ -267,7 +267,9 @@ def run_text(run: str | Path, last: int = LAST) -> str:
                      f"{f(m['answered'])} {f(m['expected'])}")
     s = stall(run, last)
     lines.append(f"reached at trial {s['reached_at']}" if s["reached_at"] else f"not reached in {s['trials']} trials")
-    for c in COMPONENTS:
+    if not s["components"]:
+        lines.append("  no trial before the one that reached: nothing to judge")
+    for c in COMPONENTS if s["components"] else ():
         cell = s["components"][c]
         lines.append(f"  {_component_text(c, cell)}: residual {_number(cell['residual'])}, gain "
                      f"{_number(cell['gain'], '{:+.2f}')} (tolerance units, last {len(s['last_trials'])} trials)"

@@ -78,6 +78,9 @@ def test_a_run_that_ends_in_bad_landings_has_no_stall_to_measure_and_each_is_att
 def test_a_run_reached_late_is_judged_on_the_trials_before_it_reached(tmp_path):
     s = response.stall(_run(tmp_path, "a", n=9, reached_at=9))
     assert s["last_trials"] == [4, 5, 6, 7, 8]
+    first = response.stall(_run(tmp_path, "b", n=1, reached_at=1))
+    assert first["last_trials"] == [] and first["stalled"] == []
+    assert "nothing to judge" in response.run_text(tmp_path / "b")
 
 
 def test_only_runs_that_miss_their_goal_are_diagnosed_and_the_table_names_the_cause(tmp_path):
