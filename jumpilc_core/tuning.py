@@ -23,10 +23,15 @@ Tuned values, where they live, and the study that chooses each (all on :data:`TU
 * the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
 * the SRB-MPC's position weight and force weight ``MPCConfig.q[:3]`` / ``r`` (:func:`mpc_study`).
 
-The tuning set covers every kind of run the tables and the generalisation map make: from a TO
+On the model, the tuning set covers every kind of run the tables and the generalisation map make: from a TO
 reference and from the learned 40 cm jump, on hard and soft ground, flat and onto boxes, and with a
 payload the skill did not learn with (where the target is the skill's own, the transfer is the skill
-itself: Table II's payload jump, the map's payload cells). The last two kinds from the jump were added
+itself: Table II's payload jump, the map's payload cells). On a gap plant it does not (issue 15, seventeenth
+session): its gap tasks run in simulation state, while Table II's surrogate rows learn through MoCap files (forward
+55 cm from scratch on the tuning gap takes 4 trials in simulation state and 17 through MoCap files, 4 again without
+the 0.5 mm position noise; ``bench/mocap_noise.py``); it has no box from scratch on a gap plant (the harder set of
+``bench/patches/issue15_harder_set_with_margin.diff`` adds one, and the study then chose Stage II of 5 trials, which
+cost Table I rows); and no gap plant on soft ground or with a payload (Table I's gap rows). The last two kinds from the jump were added
 in issue 15's eighth session, after the map showed a stance trust chosen without them (0.5, by one
 trial) slowing every soft-ground and payload cell; the note of that session says so.
 
