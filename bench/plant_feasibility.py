@@ -130,42 +130,41 @@ def bounds(level: str) -> dict[str, robot.RobotParams]:
             "driving_band_model_mass": band.replace(mass_scale=()), "logged": logged}
 
 
-def learn_with_margin(task: str, margin: float, level: str) -> None:
-    """Learn ``task`` from scratch on the level from a reference planned at ``margin`` times the torque limit."""
+def learn_from(ref, name: str, task: str, level: str, what: str) -> dict:
+    """Learn ``task`` from scratch on the level (through MoCap files, as Table II's surrogate rows, 20 trials) from the
+    reference ``ref`` (for the nominal robot: only its planner saw other limits), saved as ``OUT/<name>_reference.npz``
+    into run folder ``OUT/<name>``; print its trials (``what``: how the reference was planned) and return its row."""
     x, z = TASKS[task]
-    base = robot.RobotParams.default()
-    ref = to.solve(to.JumpTask(x=x, z=z), params=base.replace(torque_limit=tuple(margin * t for t in base.torque_limit)))
-    ref.meta["robot"] = base.to_dict()  # for the nominal robot; only the planner's torque limit was lower
-    ref.meta["digest"] = f"{task}-torque-margin-{margin}"
-    out = OUT / f"{level}_{task}_margin{margin}"
+    ref.meta["robot"] = robot.RobotParams.default().to_dict()
     OUT.mkdir(parents=True, exist_ok=True)
-    ref.save(out.with_suffix(".npz"))
-    row = experiments._row_of(experiments.surrogate_run(out, ilc.Start.from_reference(out.with_suffix(".npz")),
-                                                        ilc.Target(x, z), 20, surrogate.level(level)))
-    print(f"{task} from scratch on {level}, reference at {margin} x the torque limit: reached at {row['reached_at']}, "
-          f"bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
-    for k, e in enumerate(row["errors"], 1):
-        print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
-
-
-def learn_from_bound(task: str, bound: str, level: str) -> dict:
-    """An oracle, not a learner: learn ``task`` from scratch on the level (through MoCap files, as Table II's surrogate
-    rows, 20 trials) from a reference planned at one of :func:`bounds` -- the plant's own actuator figures and trunk
-    mass, which no learner is given. What a reference the plant can execute would be worth; the learner is the code's."""
-    x, z = TASKS[task]
-    ref = to.solve(to.JumpTask(x=x, z=z), params=bounds(level)[bound])
-    ref.meta["robot"] = robot.RobotParams.default().to_dict()  # for the nominal robot; only the planner saw the bound
-    ref.meta["digest"] = f"{task}-bound-{bound}"
-    out = OUT / f"{level}_{task}_bound_{bound}"
-    OUT.mkdir(parents=True, exist_ok=True)
-    ref.save(OUT / f"{out.name}_reference.npz")
-    row = experiments._row_of(experiments.surrogate_run(out, ilc.Start.from_reference(OUT / f"{out.name}_reference.npz"),
-                                                        ilc.Target(x, z), 20, surrogate.level(level)))
-    print(f"{task} from scratch on {level}, reference planned at the bound {bound!r}: reached at {row['reached_at']}, "
+    path = OUT / f"{name}_reference.npz"
+    ref.save(path)
+    row = experiments._row_of(experiments.surrogate_run(OUT / name, ilc.Start.from_reference(path), ilc.Target(x, z),
+                                                        20, surrogate.level(level)))
+    print(f"{task} from scratch on {level}, reference {what}: reached at {row['reached_at']}, "
           f"bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
     for k, e in enumerate(row["errors"], 1):
         print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
     return row
+
+
+def learn_with_margin(task: str, margin: float, level: str) -> dict:
+    """Learn ``task`` from scratch on the level from a reference planned at ``margin`` times the torque limit."""
+    x, z = TASKS[task]
+    base = robot.RobotParams.default()
+    ref = to.solve(to.JumpTask(x=x, z=z), params=base.replace(torque_limit=tuple(margin * t for t in base.torque_limit)))
+    ref.meta["digest"] = f"{task}-torque-margin-{margin}"
+    return learn_from(ref, f"{level}_{task}_margin{margin}", task, level, f"at {margin} x the torque limit")
+
+
+def learn_from_bound(task: str, bound: str, level: str) -> dict:
+    """An oracle, not a learner: learn ``task`` from scratch on the level from a reference planned at one of
+    :func:`bounds` -- the plant's own actuator figures and trunk mass, which no learner is given. What a reference the
+    plant can execute would be worth; the learner is the code's."""
+    x, z = TASKS[task]
+    ref = to.solve(to.JumpTask(x=x, z=z), params=bounds(level)[bound])
+    ref.meta["digest"] = f"{task}-bound-{bound}"
+    return learn_from(ref, f"{level}_{task}_bound_{bound}", task, level, f"planned at the bound {bound!r}")
 
 
 def learn_in_envelope(task: str, torque_nm: float | None, battery_v: float | None, level: str) -> None:
@@ -211,7 +210,7 @@ def main() -> None:
     ap.add_argument("--learn", default=None, help="a task to learn on the level from references with a torque margin")
     ap.add_argument("--margins", default="0.64,0.75")
     ap.add_argument("--bound", default=None, help="with --learn: plan its reference at this bound of the level "
-                    "(model, peak, driving, driving_band; an oracle, module docstring)")
+                    f"({', '.join(bounds('paper'))}; an oracle, module docstring)")
     ap.add_argument("--envelope", default=None, help="TORQUE_NM,BATTERY_V: plan and learn --learn within it (simulation "
                     "state); 'none': the tables' reference and learner on the same path")
     args = ap.parse_args()

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import files, report, saturation
+from . import files, report, response, saturation
 from .ilc.config import ILCConfig
 
 NOT_RUN = report.NOT_RUN
@@ -177,11 +177,9 @@ def tuning_claims(res: dict, saved: str | Path | None = None) -> list[str]:
 def goal_miss_claims(res: dict) -> list[str]:
     """Issue 15's goals missed by the Table II runs (simulation and surrogates), each with its stalled components'
     cause in a word (``figures/goal_misses.md`` has the numbers; :mod:`jumpilc_core.response`)."""
-    sim, sur = res.get("05_simple_to_hard") or {}, res.get("06_hardware_logs") or {}
-    if sim.get("goal_misses") is None and sur.get("goal_misses") is None:
+    misses = response.saved(res, "goal_misses")
+    if misses is None:
         return []
-    misses = list(sim.get("goal_misses") or []) + [m for lvl in (sur.get("goal_misses") or {})
-                                                  for m in sur["goal_misses"][lvl]]
     if not misses:
         return ["Issue 15's goals (Table II rows, simulation and surrogates): every one met."]
 

@@ -66,12 +66,21 @@ def _errors(summary: dict) -> dict[int, np.ndarray]:
     return {r["k"]: np.array([r["e_x_cm"], r["e_z_cm"], r["e_theta_deg"]], float) for r in summary["trials"]}
 
 
+def _unsafe(row: dict) -> bool:
+    """Whether a summary row's trial landed badly or crashed."""
+    return bool(row.get("bad_landing") or row.get("crashed"))
+
+
 def moves(run: str | Path) -> list[dict]:
     """Per update k that trial k+1 followed: {"k", "stage", "error" (E_k), "asked", "answered", "expected"} (cm, cm,
     deg; module docstring)."""
-    errors = _errors(_summary(run))
+    return _moves(_summary(run), load_reports(run))
+
+
+def _moves(summary: dict, reports: dict) -> list[dict]:
+    errors = _errors(summary)
     out = []
-    for key, rep in sorted(load_reports(run).items(), key=lambda kv: int(kv[0])):
+    for key, rep in sorted(reports.items(), key=lambda kv: int(kv[0])):
         k = int(key)
         if k < 1 or k + 1 not in errors or "predicted_final_change" not in rep or rep.get("step_from", k) != k:
             continue
@@ -102,7 +111,7 @@ def stall(run: str | Path, last: int = LAST) -> dict:
         return {"trials": len(summary["trials"]), "reached_at": reached, "last_trials": [], "components": {},
                 "stalled": [], "unsafe_trials": [], "max_torque_nm": None, "updates": 0}
     tail = np.array([errors[k] for k in ks])
-    made = [m for m in moves(run) if m["k"] + 1 in ks]
+    made = [m for m in _moves(summary, load_reports(run)) if m["k"] + 1 in ks]
     comps = {}
     for i, c in enumerate(COMPONENTS):
         outside = int(np.sum(np.abs(tail[:, i]) > tol[i]))
@@ -115,15 +124,15 @@ def stall(run: str | Path, last: int = LAST) -> dict:
                         gain=gain(asked, answered), asked=float(np.median(np.abs(asked))))
         comps[c] = cell
     rows = summary["trials"]
-    unsafe_tail = [r["k"] for r in rows if r["k"] in ks and (r.get("bad_landing") or r.get("crashed"))]
+    unsafe_tail = [r["k"] for r in rows if r["k"] in ks and _unsafe(r)]
     for cell in comps.values():
         stalled = 2 * cell["outside"] > len(ks)
         cell["verdict"] = None if not stalled else (
             f"the run ends in unsafe trials ({len(unsafe_tail)} of its last {len(ks)}), no stall to measure"
             if 2 * len(unsafe_tail) > len(ks) else verdict(cell))
-    return {"trials": len(rows), "reached_at": summary["reached_at_trial"], "last_trials": ks, "components": comps,
+    return {"trials": len(rows), "reached_at": reached, "last_trials": ks, "components": comps,
             "stalled": [c for c in COMPONENTS if comps[c]["verdict"]],
-            "unsafe_trials": [r["k"] for r in rows if r.get("bad_landing") or r.get("crashed")],
+            "unsafe_trials": [r["k"] for r in rows if _unsafe(r)],
             "max_torque_nm": [float(min(r["max_abs_torque_nm"] for r in rows)),
                               float(max(r["max_abs_torque_nm"] for r in rows))] if rows else None,
             "updates": len(made)}
@@ -187,12 +196,21 @@ def table_unsafe(rows: list[dict], plant: str) -> list[dict]:
     out = []
     for r, _, label, run in _goal_runs(rows):
         rows_k = _summary(run["folder"])["trials"]
-        unsafe = [t["k"] for t in rows_k if t.get("bad_landing") or t.get("crashed")]
+        unsafe = [t["k"] for t in rows_k if _unsafe(t)]
         if unsafe:
+            reports = load_reports(run["folder"])
             out.append({"task": r["task"], "start": label, "plant": plant, "trials": len(rows_k),
-                        "unsafe_trials": unsafe,
-                        "made_by": [made_by(rows_k, k, load_reports(run["folder"])) for k in unsafe]})
+                        "unsafe_trials": unsafe, "made_by": [made_by(rows_k, k, reports) for k in unsafe]})
     return out
+
+
+def saved(res: dict, key: str) -> list[dict] | None:
+    """The rows notebooks 05 (a list) and 06 (per surrogate level) saved under ``key`` ("goal_misses", "unsafe") in
+    the experiments' results ``res``, in one list; None when neither saved any."""
+    sim, sur = res.get("05_simple_to_hard") or {}, res.get("06_hardware_logs") or {}
+    if sim.get(key) is None and sur.get(key) is None:
+        return None
+    return list(sim.get(key) or []) + [m for lvl in (sur.get(key) or {}) for m in sur[key][lvl]]
 
 
 def _short(m: dict) -> str:

@@ -50,10 +50,5 @@ def goal_misses_md(res: dict) -> str | None:
     None when neither ran."""
     from .. import response
 
-    sim, sur = (res.get("05_simple_to_hard") or {}), (res.get("06_hardware_logs") or {})
-    if sim.get("goal_misses") is None and sur.get("goal_misses") is None:
-        return None
-    by_level = lambda d, key: [m for lvl in (d.get(key) or {}) for m in d[key][lvl]]  # noqa: E731
-    misses = list(sim.get("goal_misses") or []) + by_level(sur, "goal_misses")
-    unsafe = list(sim.get("unsafe") or []) + by_level(sur, "unsafe")
-    return response.markdown(misses, unsafe)
+    misses = response.saved(res, "goal_misses")
+    return None if misses is None else response.markdown(misses, response.saved(res, "unsafe") or [])
