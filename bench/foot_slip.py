@@ -24,7 +24,7 @@ import json
 import numpy as np
 
 from jumpilc_core import ilc, sim, to
-from jumpilc_core.ilc import config, error_signal
+from jumpilc_core import ilc
 
 REFERENCES = {"fwd40": (0.4, 0.0), "fwd50": (0.5, 0.0), "fwd55": (0.55, 0.0), "fwd60": (0.6, 0.0),
               "box45x15": (0.45, 0.15), "box50x20": (0.5, 0.2), "box60x10": (0.6, 0.1),
@@ -38,19 +38,19 @@ def stance_slide(name: str, friction: float) -> dict:
     path = f"data/references/{name}.npz"
     start, ref = ilc.Start.from_reference(path), to.Reference.load(path)
     target = ilc.Target(x, z)
-    base = ilc.plant_for(target)
+    base = sim.plant_for(target)
     plant = sim.Plant(dataclasses.replace(base, ground=dataclasses.replace(base.ground, friction=friction)))
     feet = []
     log = sim.run_trial(plant, start.command, compiled=False,
                         on_step=lambda k, t, s, c: feet.append(plant.foot_positions()))
-    sched = config.Schedule.of(start.command)
+    sched = ilc.Schedule.of(start.command)
     p = np.array(feet)
     slide = 0.0
     for leg, end in ((0, sched.n_dc), (1, sched.n_dc), (2, sched.n_c), (3, sched.n_c)):
         slide = max(slide, float(np.abs(p[:end, leg, 0] - p[0, leg, 0]).max()))
     f = ref.force_1ms()
     ratio = float(max(np.max(np.abs(f[:, 2 * i]) / np.maximum(f[:, 2 * i + 1], 1e-9)) for i in (0, 1)))
-    e = -error_signal.body_errors(log, start.target_state(target), sched.n)[sched.n, :3] * [100, 100, np.rad2deg(1)]
+    e = -ilc.body_errors(log, start.target_state(target), sched.n)[sched.n, :3] * [100, 100, np.rad2deg(1)]
     return {"reference": name, "friction": friction, "slide_cm": round(100 * slide, 1), "planned_ratio": round(ratio, 2),
             "e_N": [round(float(v), 1) for v in e], "crashed": bool(log.crashed), "bad_landing": bool(log.bad_landing)}
 

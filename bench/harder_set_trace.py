@@ -42,7 +42,9 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from jumpilc_core import control, experiments, ilc, surrogate
+from jumpilc_core import control, experiments, ilc
+from jumpilc_core.experiments import results
+from jumpilc_core.sim import surrogate
 
 STOP33 = {"swing_lead": 0.02, "kd_land": 5.0, "stage2_trials": 2, "qu": 1e-6, "reach_margin": 0.001,
           "knee_margin": 0.01, "history_trials": 3, "history_ridge": 20.0, "skill_qu": 1e-7}
@@ -65,7 +67,7 @@ def chain(out: Path) -> str:
     s = experiments.surrogate_run(out / "fwd50", ilc.Start.from_skill(out / "skill_surrogate_fwd40.npz"),
                                   ilc.Target(0.5), 20, surrogate.level("paper"))
     return (f"sim fwd40 {r['simulation']['reached_at']}, surrogate fwd40 {r['surrogate']['reached_at']}, "
-            f"forward 50 cm from it {experiments._row_of(s)['reached_at']}")
+            f"forward 50 cm from it {results._row_of(s)['reached_at']}")
 
 
 def box(out: Path) -> str:

@@ -17,17 +17,21 @@ from pathlib import Path
 import numpy as np
 
 try:
-    from jumpilc_core import ilc, srb, trial
+    from jumpilc_core import ilc
+    from jumpilc_core.io import trial_log
+    from jumpilc_core.model import srb
 except ImportError:  # run from a checkout without the editable install
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from jumpilc_core import ilc, srb, trial
+    from jumpilc_core import ilc
+    from jumpilc_core.io import trial_log
+    from jumpilc_core.model import srb
 
 
 def main(run: str, k: int = 1) -> dict:
     """Print the comparison of trials k and k+1 of run folder ``run``; return per-phase means."""
     run = Path(run)
-    l1 = trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
-    l2 = trial.TrialLog.load(run / "trials" / f"trial_{k + 1:03d}.npz")
+    l1 = trial_log.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz")
+    l2 = trial_log.TrialLog.load(run / "trials" / f"trial_{k + 1:03d}.npz")
     c1, c2 = ilc.load_command(run, k), ilc.load_command(run, k + 1)
     u1, u2 = np.load(run / "forces" / f"u_{k:03d}.npy"), np.load(run / "forces" / f"u_{k + 1:03d}.npy")
     start = ilc.Start.from_config(json.loads((run / "config.json").read_text())["start"])

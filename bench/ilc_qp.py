@@ -22,10 +22,12 @@ import warnings
 from pathlib import Path
 
 try:
-    from jumpilc_core import ilc, sim, srb
+    from jumpilc_core import ilc, sim
+    from jumpilc_core.model import srb
 except ImportError:  # run from a checkout without the editable install
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from jumpilc_core import ilc, sim, srb
+    from jumpilc_core import ilc, sim
+    from jumpilc_core.model import srb
 
 warnings.filterwarnings("ignore", category=UserWarning)
 
@@ -33,7 +35,7 @@ warnings.filterwarnings("ignore", category=UserWarning)
 def first_trial():
     """(log, u, body target, schedule, model) of forward 60 cm's first simulated trial (the committed reference)."""
     start = ilc.Start.from_reference(Path(__file__).resolve().parents[1] / "data" / "references" / "fwd60.npz")
-    log = sim.run_trial(sim.Plant(ilc.plant_for(ilc.Target(0.6))), start.command, 1.5)
+    log = sim.run_trial(sim.Plant(sim.plant_for(ilc.Target(0.6))), start.command, 1.5)
     sched = ilc.Schedule.of(start.command)
     return log, start.command.u[: sched.n_c], start.target_state(ilc.Target(0.6)), sched, \
         srb.SRBParams.from_robot(start.command.q_ref[0])

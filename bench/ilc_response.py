@@ -20,7 +20,7 @@ the opposite sign from update 6.
 
     .venv/bin/python bench/ilc_response.py RUN_FOLDER
 
-Since 2026-12-21 ``jumpilc diagnose RUN`` (:mod:`jumpilc_core.response`) measures the same answer from a run folder's
+Since 2026-12-21 ``jumpilc diagnose RUN`` (:mod:`jumpilc_core.analysis.response`) measures the same answer from a run folder's
 summary and update reports alone (the table's errors at N, no trial log), and names the cause of each component a
 run ends outside its tolerance; this script stays for the learner's own errors (the flight continued after an
 early touch-down), which only the trial logs give.
@@ -33,7 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpilc_core import files, ilc, trial
+from jumpilc_core import ilc
+from jumpilc_core.io import files, trial_log
 
 SCALE = np.array([100.0, 100.0, np.rad2deg(1.0)])  # m, m, rad -> cm, cm, deg
 
@@ -49,7 +50,7 @@ def main() -> None:
     err = {}
     k = 1
     while ilc.trial_path(run, k).exists():
-        err[k] = ilc.learning_errors(trial.TrialLog.load(ilc.trial_path(run, k)), body, n)[n][:3]
+        err[k] = ilc.learning_errors(trial_log.TrialLog.load(ilc.trial_path(run, k)), body, n)[n][:3]
         k += 1
     print("update  error before (cm, cm, deg)     predicted move            measured move             measured / predicted")
     for k in sorted(err):

@@ -20,10 +20,12 @@ from pathlib import Path
 import numpy as np
 
 try:
-    from jumpilc_core import control, ilc, sim, srb
+    from jumpilc_core import control, ilc, sim
+    from jumpilc_core.model import srb
 except ImportError:  # run from a checkout without the editable install
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from jumpilc_core import control, ilc, sim, srb
+    from jumpilc_core import control, ilc, sim
+    from jumpilc_core.model import srb
 
 PROBES = (("rear z +10 N, rear-leg phase", 3, 400, 600, 10.0), ("front z +10 N, last 100 ms of all-leg", 1, 300, 400, 10.0),
           ("rear x +10 N, rear-leg phase", 2, 400, 600, 10.0))
@@ -41,7 +43,7 @@ def main(stance_kp=(100.0, 20.0, 0.0)) -> dict:
     start = ilc.Start.from_reference(Path(__file__).resolve().parents[1] / "data" / "references" / "fwd60.npz")
     sched = ilc.Schedule.of(start.command)
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
+    plant = sim.Plant(sim.plant_for(ilc.Target(0.6)))
     u0 = start.command.u[: sched.n_c]
     out = {}
     for kp in stance_kp:

@@ -5,10 +5,10 @@ Issue 15: the bad landings left are nose-down touch-downs (tuning set: +30 and +
 the TO reference's own trial), after which the robot vaults over its front feet. The landing controller
 holds a crouch in the trunk frame, so a trunk pitched nose-down by theta puts the front feet theta behind
 where the crouch means them. ``ControllerConfig.land_pitch_gain`` g turns the held posture's thighs by
--g x theta (frozen at touch-down; :func:`jumpilc_core.control._place_feet`).
+-g x theta (frozen at touch-down; :func:`jumpilc_core.control.kernels._place_feet`).
 
 This script replays the commands of given trials of tuning run folders (the task's plant from the folder
-name, :data:`jumpilc_core.tuning.TUNING_TASKS`; simulation state) with each gain and prints, per trial and
+name, :data:`jumpilc_core.experiments.tuning_set.TUNING_TASKS`; simulation state) with each gain and prints, per trial and
 gain: the landing pitch, the largest |pitch| after touch-down, bad landing, crash and the errors at N. A
 replay is no learning run (the learner would answer each trial), only the landing's own answer.
 
@@ -43,21 +43,23 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpilc_core import control, ilc, sim, surrogate, tuning
+from jumpilc_core import control, ilc, sim
+from jumpilc_core.experiments import tuning, tuning_set
+from jumpilc_core.sim import surrogate
 
 
-def task_of(run: Path) -> tuning.TuningTask:
+def task_of(run: Path) -> tuning_set.TuningTask:
     """The tuning task whose run folder ``run`` is (by its name)."""
-    for t in tuning.TUNING_TASKS:
+    for t in tuning_set.TUNING_TASKS:
         if run.name == f"{t.start}_{tuning._task_slug(t)}":
             return t
-    raise SystemExit(f"{run}: not a tuning task's run folder (names: {[t.name for t in tuning.TUNING_TASKS]})")
+    raise SystemExit(f"{run}: not a tuning task's run folder (names: {[t.name for t in tuning_set.TUNING_TASKS]})")
 
 
 def plant_of(run: Path, level: str | None) -> sim.PlantConfig:
     """A tuning run's plant, or with ``level`` that surrogate level's plant for the run's target (simulation state)."""
     if level is None:
-        return tuning._plant(task_of(run))
+        return tuning_set._plant(task_of(run))
     tgt = json.loads((run / "summary.json").read_text())["target"]
     return surrogate.level(level).plant_config(ilc.Target(tgt["x"], tgt["z"]))
 

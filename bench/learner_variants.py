@@ -1,12 +1,12 @@
 """Learner additions tried for issue 15 on the tuning set, nominal plant and ``paper`` gap (simulation state).
 
 Each variant of :class:`jumpilc_core.ilc.ILCConfig` learns the two tuning references (forward
-55 cm and box (45, 15) cm; :data:`jumpilc_core.tuning.TUNING_REFERENCES`, disjoint from every table
+55 cm and box (45, 15) cm; :data:`jumpilc_core.experiments.tuning_set.TUNING_REFERENCES`, disjoint from every table
 task) from scratch (three stages) and from the learned forward 40 cm jump (Stage III), on the
 nominal plant and on the same plant with the ``paper`` surrogate's robot-side sources and ground
-(:meth:`jumpilc_core.surrogate.Surrogate.plant_config`; simulation state, no MoCap), 20 trials
+(:meth:`jumpilc_core.sim.surrogate.Surrogate.plant_config`; simulation state, no MoCap), 20 trials
 each. Per run: the trial that reached the target and the number of unsafe (bad-landing or crash)
-trials; per variant the tuning cost (:func:`jumpilc_core.tuning.run_cost`: trials to the target,
+trials; per variant the tuning cost (:func:`jumpilc_core.experiments.tuning.run_cost`: trials to the target,
 25 when not reached, plus 3 per unsafe trial). A variant is adopted only if it lowers the cost and
 makes no run worse.
 
@@ -90,7 +90,7 @@ on the surrogate 21 -> 27), ``safeguard`` 346, ``no_skill_prior`` 240 (the skill
 Since 2026-12-18 (fourth session) the bench also runs the tuning set's tall box, box (55, 30) cm from
 the 40 cm jump (:data:`TALL_BOX`; the tuning set has no TO reference for it), on both plants: ten runs,
 so costs are not comparable with the ones above. Base 323 (30 s). Then the take-off became the start of
-the first *long* airborne run (:func:`jumpilc_core.trial.flight_run`: a 10-60 ms hop in the push-off,
+the first *long* airborne run (:func:`jumpilc_core.io.trial_log.flight_run`: a 10-60 ms hop in the push-off,
 measured on tall-box trials, had been taken for the flight, and the learner's errors continued a
 "flight" that ended 25 ms after it began): base 323 again, two surrogate runs moved the opposite ways
 (box (45, 15) cm from scratch 11 -> 20 unsafe trials, box (55, 30) cm from the jump 20 -> 11). On that
@@ -134,7 +134,7 @@ change, ``bench/patches/issue15_freeze_rear_only.diff`` on commit 44b5056 for th
   363. Like the freeze above: on the surrogate a box needs the late push even where the motors clip.
 
 ``--perturb K`` runs K seeded copies of each plant besides it (trunk mass +-3 %, ground stiffness +-15 %,
-on the surrogate joint friction +-30 %; :func:`jumpilc_core.tuning.perturbed`), to tell a variant's effect from the chaos
+on the surrogate joint friction +-30 %; :func:`jumpilc_core.experiments.tuning_set.perturbed`), to tell a variant's effect from the chaos
 of one run. With K = 2 (2026-12-18, 2 min 40 s for four variants; summed cost, base 956): ``feedback_all``
 1108, ``feedback_saturated`` 1052, ``measured_contact`` 1145. Each effect above holds on all three copies:
 the two feedback variants make forward 55 cm from scratch on the surrogate safe from trial 8 (7 unsafe
@@ -211,7 +211,7 @@ all three copies, the tall box on the nominal plant 5 in all three; but forward 
 on both plants (nominal 3 / 4 / 3 -> 4 / 5 / 3, surrogate 11 / 11 / 10 -> 12 / 13 / 12). It makes runs
 worse: **not adopted**, and no history variant is in the code's defaults.
 The controller's swing lead (``ControllerConfig.swing_lead``; variants may now set controller fields, split off by
-:func:`jumpilc_core.tuning.configs`; 2026-12-18, 30 s for three variants, base 272): 0.04 s 265, 0.06 s 255 -- on the
+:func:`jumpilc_core.experiments.tuning_set.configs`; 2026-12-18, 30 s for three variants, base 272): 0.04 s 265, 0.06 s 255 -- on the
 surrogate box (45, 15) cm from scratch 9 -> 5 / 3 unsafe trials and forward 55 cm from the jump 11 -> 10 / 9, but the
 nominal tall box from the jump 5 -> 8 in both. ``make tuning`` chose 0 (``figures/tuning.md``). The history map on
 z only (``issue15_history_components.diff``, ``JUMPILC_HIST_ONLY=1``) with a diagonal fit: ridge 20 284, ridge 5
@@ -227,7 +227,7 @@ with Stage I of one trial (7 with the paper's five: Stage I holds the pitch erro
 are within tolerance from trial 2); on the surrogate the unsafe trials of a run from scratch fall from 7-8 to
 3-4 (Stage I's tip-overs), and forward 55 cm from scratch is reached at 7 with (1, 2) and (2, 1). The cost:
 box (55, 30) cm from the 40 cm jump (nominal) 2 -> 3 with Stage I of one trial (its skill is learned
-differently). ``make tuning`` then sweeps both lengths on the tuning set (``jumpilc_core.tuning``).
+differently). ``make tuning`` then sweeps both lengths on the tuning set (``jumpilc_core.experiments.tuning``).
 ``--gap tuning`` runs the gap tasks on the tuning set's own gap plant (surrogate level ``tuning``) instead of
 ``paper``. ``clipped_hold`` (``ILCConfig.clipped_hold``: where trial k's log shows a motor clipped its command,
 the next feed-forward asks it for no more that way; tenth session, on the code of 8e71938, ``--gap tuning``,
@@ -271,7 +271,9 @@ import argparse
 import json
 from pathlib import Path
 
-from jumpilc_core import experiments, ilc, surrogate, tuning
+from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.experiments import tuning, tuning_set
+from jumpilc_core.sim import surrogate
 
 VARIANTS = {
     "base": {},  # the code's learner (since the skill prior's adoption: with it)
@@ -322,17 +324,17 @@ VARIANTS = {
 MAX_TRIALS = 20
 
 
-TALL_BOX = next(t for t in tuning.TUNING_TASKS if t.start == "skill" and t.z >= 0.3)
+TALL_BOX = next(t for t in tuning_set.TUNING_TASKS if t.start == "skill" and t.z >= 0.3)
 """The tuning set's tall box (from the 40 cm jump only: the tuning set has no TO reference for it)."""
-TARGETS = {**tuning.TUNING_REFERENCES, f"box{TALL_BOX.x * 100:.0f}x{TALL_BOX.z * 100:.0f}": (TALL_BOX.x, TALL_BOX.z)}
+TARGETS = {**tuning_set.TUNING_REFERENCES, f"box{TALL_BOX.x * 100:.0f}x{TALL_BOX.z * 100:.0f}": (TALL_BOX.x, TALL_BOX.z)}
 
 
 def plant_copy(plant: str, target: ilc.Target, i: int):
     """The plant config of run ``i`` (``plant``: "nominal" or a surrogate level; 0: the plant itself; i > 0: a seeded
     copy with the trunk mass, the ground stiffness and, on a surrogate, the joint friction drawn around it,
-    :func:`jumpilc_core.tuning.perturbed`)."""
-    base = ilc.plant_for(target) if plant == "nominal" else surrogate.level(plant).plant_config(target)
-    return tuning.perturbed(base, i)
+    :func:`jumpilc_core.experiments.tuning_set.perturbed`)."""
+    base = sim.plant_for(target) if plant == "nominal" else surrogate.level(plant).plant_config(target)
+    return tuning_set.perturbed(base, i)
 
 
 def variant_skill(out: Path, variant: str) -> Path:
@@ -340,8 +342,8 @@ def variant_skill(out: Path, variant: str) -> Path:
     path = Path(out) / variant / "skill_fwd40.npz"
     if not path.exists():
         run = Path(out) / variant / "skill_fwd40_run"
-        cfg, cc = tuning.configs(VARIANTS[variant])
-        ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(experiments.SIMPLE["fwd40"]),
+        cfg, cc = tuning_set.configs(VARIANTS[variant])
+        sim.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(experiments.SIMPLE["fwd40"]),
                   run, cfg=cfg, controller_config=cc, max_trials=20)
         ilc.export_skill(run, path)
     return path
@@ -360,9 +362,9 @@ def _job(args) -> dict:
     else:
         skill = variant_skill(out, variant) if own_skill else experiments.cached_skill("fwd40")
         start, stages = ilc.Start.from_skill(skill), "goal"
-    cfg, cc = tuning.configs(VARIANTS[variant], ilc.ILCConfig(stages=stages))  # controller fields: ControllerConfig
+    cfg, cc = tuning_set.configs(VARIANTS[variant], ilc.ILCConfig(stages=stages))  # controller fields: ControllerConfig
     name = f"{task}_{kind}_{plant}" + (f"_p{i}" if i else "")
-    s = ilc.learn(start, target, Path(out) / variant / name, plant_copy(plant, target, i), cfg, cc, max_trials=MAX_TRIALS)
+    s = sim.learn(start, target, Path(out) / variant / name, plant_copy(plant, target, i), cfg, cc, max_trials=MAX_TRIALS)
     unsafe = sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"])
     return {"variant": variant, "task": task, "start": kind, "plant": plant, "copy": i,
             "reached_at": s["reached_at_trial"], "unsafe_trials": unsafe, "cost": tuning.run_cost(s, MAX_TRIALS)}
@@ -386,7 +388,7 @@ def main() -> None:
     if a.skill_per_variant:
         experiments.run_tasks(_skill_job, [(a.out, v) for v in a.variants.split(",")], a.workers)
     jobs = [(a.out, v, t, k, p, i, a.skill_per_variant) for v in a.variants.split(",") for t in TARGETS
-            for k in (("scratch", "skill") if t in tuning.TUNING_REFERENCES else ("skill",)) for p in ("nominal", a.gap)
+            for k in (("scratch", "skill") if t in tuning_set.TUNING_REFERENCES else ("skill",)) for p in ("nominal", a.gap)
             for i in range(a.perturb + 1)]
     rows = experiments.run_tasks(_job, jobs, a.workers)
     for v in a.variants.split(","):

@@ -1,9 +1,9 @@
 """What the MoCap measurement costs the learner: a tuning task on a surrogate level through MoCap files, with the
 level's MoCap noise and without parts of it (simulation; the surrogate is simulation too; chooses nothing).
 
-The tuning set's gap tasks run in simulation state (:mod:`jumpilc_core.tuning`: the learner reads the simulator's
+The tuning set's gap tasks run in simulation state (:mod:`jumpilc_core.experiments.tuning`: the learner reads the simulator's
 trunk state), Table II's surrogate rows through MoCap files (the trunk from a simulated Motive take: 240 Hz, 0.5 mm
-and 0.2 deg of noise, 0.5 % occluded frames; :mod:`jumpilc_core.surrogate`). This script learns one tuning
+and 0.2 deg of noise, 0.5 % occluded frames; :mod:`jumpilc_core.sim.surrogate`). This script learns one tuning
 reference from scratch on a level through MoCap files (``experiments.surrogate_run``), with the level's MoCap as it
 is and with the position noise, the rotation noise or the occlusions alone, none of them, and other noise seeds,
 then prints each run's trials and ``jumpilc diagnose``'s verdict of its end.
@@ -37,11 +37,14 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from jumpilc_core import experiments, ilc, response, surrogate
+from jumpilc_core import experiments, ilc
+from jumpilc_core.analysis import response
+from jumpilc_core.experiments import results
+from jumpilc_core.sim import surrogate
 
 OUT = Path("build/bench/mocap_noise")
 TASKS = {"fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}
-"""The tuning set's TO references (:data:`jumpilc_core.tuning.TUNING_REFERENCES`), by name -> target (m)."""
+"""The tuning set's TO references (:data:`jumpilc_core.experiments.tuning_set.TUNING_REFERENCES`), by name -> target (m)."""
 QUIET = dict(mocap_noise_pos_m=0.0, mocap_noise_rot_deg=0.0, mocap_occlusion_rate=0.0)
 VARIANTS = {"as_is": {}, "no_noise": QUIET, "pos_only": dict(mocap_noise_rot_deg=0.0, mocap_occlusion_rate=0.0),
             "rot_only": dict(mocap_noise_pos_m=0.0, mocap_occlusion_rate=0.0),
@@ -56,7 +59,7 @@ def run(level: str, task: str, variant: str) -> dict:
     spec = dataclasses.replace(surrogate.level(level), **VARIANTS[variant])
     out = OUT / f"code-{experiments.code_key()}" / f"{level}_{task}_{variant}"
     start = ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz")
-    row = experiments._row_of(experiments.surrogate_run(out, start, ilc.Target(x, z), 20, spec))
+    row = results._row_of(experiments.surrogate_run(out, start, ilc.Target(x, z), 20, spec))
     return {**row, "folder": str(out)}
 
 

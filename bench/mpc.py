@@ -2,7 +2,7 @@
 
 Prints the median, 95th percentile and maximum solve time per call (build of the condensed QP +
 OSQP solve, warm-started) and the landing error. Last line: one JSON object. Goal: median <= 2 ms
-(500 Hz). The MPC's weights are chosen on the tuning set (``jumpilc_core.tuning.mpc_study``,
+(500 Hz). The MPC's weights are chosen on the tuning set (``jumpilc_core.experiments.tuning.mpc_study``,
 notebook ``00_tuning``), not here. Run from the repo root: ``.venv/bin/python bench/mpc.py``.
 """
 
@@ -14,24 +14,26 @@ import tempfile
 from pathlib import Path
 
 try:
-    from jumpilc_core import ilc, mpc
+    from jumpilc_core import ilc
+    from jumpilc_core.baselines import srb_mpc
 except ImportError:  # run from a checkout without the editable install
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from jumpilc_core import ilc, mpc
+    from jumpilc_core import ilc
+    from jumpilc_core.baselines import srb_mpc
 
 REFERENCES = Path(__file__).resolve().parents[1] / "data" / "references"
 TASKS = {"box50x20": ("box50x20.npz", 0.5, 0.2)}
 
 
-def jump(task: str, cfg: mpc.MPCConfig, folder: Path) -> dict:
+def jump(task: str, cfg: srb_mpc.MPCConfig, folder: Path) -> dict:
     """One MPC jump of ``task``; its summary row."""
     ref, x, z = TASKS[task]
-    return mpc.run(ilc.Start.from_reference(REFERENCES / ref), ilc.Target(x, z), folder, cfg=cfg)["trials"][0]
+    return srb_mpc.run(ilc.Start.from_reference(REFERENCES / ref), ilc.Target(x, z), folder, cfg=cfg)["trials"][0]
 
 
 def main() -> dict:
     """Run the timing; return the final JSON object."""
-    base = mpc.MPCConfig()
+    base = srb_mpc.MPCConfig()
     with tempfile.TemporaryDirectory() as tmp:
         out = {}
         row = jump("box50x20", base, Path(tmp) / "timing")

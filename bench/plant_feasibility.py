@@ -108,7 +108,10 @@ import numpy as np
 
 from pathlib import Path
 
-from jumpilc_core import experiments, ilc, robot, surrogate, to
+from jumpilc_core import experiments, ilc, sim, to
+from jumpilc_core.experiments import results
+from jumpilc_core.model import robot
+from jumpilc_core.sim import surrogate
 
 OUT = Path("build/bench/plant_feasibility")
 
@@ -139,7 +142,7 @@ def learn_from(ref, name: str, task: str, level: str, what: str) -> dict:
     OUT.mkdir(parents=True, exist_ok=True)
     path = OUT / f"{name}_reference.npz"
     ref.save(path)
-    row = experiments._row_of(experiments.surrogate_run(OUT / name, ilc.Start.from_reference(path), ilc.Target(x, z),
+    row = results._row_of(experiments.surrogate_run(OUT / name, ilc.Start.from_reference(path), ilc.Target(x, z),
                                                         20, surrogate.level(level)))
     print(f"{task} from scratch on {level}, reference {what}: reached at {row['reached_at']}, "
           f"bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
@@ -195,8 +198,8 @@ def learn_in_envelope(task: str, torque_nm: float | None, battery_v: float | Non
                                                                      battery_voltage=env.battery_voltage),
                                     motor_torque_scale=plant.motor_torque_scale * base.torque_limit[0] / env.torque_limit[0])
         assert np.allclose(plant.motor_torque_limit, peak), (plant.motor_torque_limit, peak)
-    s = ilc.learn(start, target, out, plant, max_trials=20)
-    row = experiments._row_of(s)
+    s = sim.learn(start, target, out, plant, max_trials=20)
+    row = results._row_of(s)
     print(f"{task} from scratch on {level} (simulation state), envelope {torque_nm} N*m, {battery_v} V: reached at "
           f"{row['reached_at']}, bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
     for k, e in enumerate(row["errors"], 1):

@@ -57,7 +57,8 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpilc_core import experiments, ilc, robot, sim
+from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.model import robot
 
 WINDOWS_MS = ((0, 400), (400, 500), (500, 600))
 PROBES_MS = (540, 560, 580)
@@ -80,11 +81,11 @@ def main() -> None:
     tag = f"{a.skill}_{a.x:g}_{a.z:g}_{a.transfer}_qu{a.qu:g}_r{a.reach_margin:g}_v{a.battery_v}_s{a.torque_scale}"
     out = a.out or Path("build/bench/power_limit") / f"code-{experiments.code_key()}" / tag
     target = ilc.Target(a.x, a.z)
-    plant_cfg = ilc.plant_for(target)
+    plant_cfg = sim.plant_for(target)
     plant_cfg = dataclasses.replace(plant_cfg, **{k: v for k, v in (("battery_voltage", a.battery_v),
                                                                     ("motor_torque_scale", a.torque_scale)) if v})
     cfg = ilc.ILCConfig(stages="goal", transfer=a.transfer, qu=a.qu, reach_margin=a.reach_margin)
-    s = ilc.learn(ilc.Start.from_skill(experiments.cached_skill(a.skill)), target, out, plant_cfg, cfg,
+    s = sim.learn(ilc.Start.from_skill(experiments.cached_skill(a.skill)), target, out, plant_cfg, cfg,
                   max_trials=a.trials)
     reports = ilc.load_reports(out)
     plant = sim.Plant(plant_cfg)

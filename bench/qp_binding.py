@@ -5,7 +5,7 @@ the update report's step scale and asked final error, the run's ILC settings) an
 learner did, then with one family of constraints dropped or widened at a time: the stance trust region,
 the leg reach and knee clearance rows, the motors' torque and voltage limits at 1.5x, all three, and Q^u
 at a hundredth. Prints, per variant, the QP's predicted change of (x, z, pitch) at N and the rows at their
-bound (``active_rows`` of the update report, :meth:`jumpilc_core.ilc.problem.QPProblem.active_rows`),
+bound (``active_rows`` of the update report, :meth:`jumpilc_core.ilc.QPProblem.active_rows`),
 next to what the update asked for. A variant that gives what was asked names the family that holds the
 learner's model back; nothing here changes a run.
 
@@ -31,8 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpilc_core import ilc, robot, srb, trial
-from jumpilc_core.ilc.config import ILCConfig, Schedule
+from jumpilc_core import ilc
+from jumpilc_core.io import trial_log
+from jumpilc_core.model import robot, srb
+from jumpilc_core.ilc import ILCConfig, Schedule
 
 CM_DEG = np.array([100.0, 100.0, np.degrees(1.0)])
 
@@ -55,7 +57,7 @@ def main() -> None:
     a = ap.parse_args()
     config = json.loads((a.run / "config.json").read_text())
     cfg, start, target = ILCConfig.from_dict(config["ilc"]), ilc.Start.from_run(a.run), ilc.Target(**config["target"])
-    cmd, log = ilc.load_command(a.run, a.k), trial.TrialLog.load(a.run / "trials" / f"trial_{a.k:03d}.npz")
+    cmd, log = ilc.load_command(a.run, a.k), trial_log.TrialLog.load(a.run / "trials" / f"trial_{a.k:03d}.npz")
     sched = Schedule.of(cmd)
     body = start.target_state(target, cfg.target_velocity_shift)
     model = srb.SRBParams.from_robot(start.command.q_ref[0], start.robot_params.nominal())

@@ -1,7 +1,7 @@
 """Benchmark: the QP solvers (and PIQP's KKT backends) on the learner's own QPs, from the tuning set only.
 
 This chose the learner's default solver and its settings (:mod:`jumpilc_core.ilc.solve`), so it runs on the
-tuning set's tasks (:data:`jumpilc_core.tuning.TUNING_REFERENCES`: forward 55 cm, box (45, 15) cm), never on
+tuning set's tasks (:data:`jumpilc_core.experiments.tuning_set.TUNING_REFERENCES`: forward 55 cm, box (45, 15) cm), never on
 the tables' tasks. Per task: a 10-trial learning run (simulation, hard ground; stages I and II) in a
 temporary folder, then every update's QP is rebuilt from the run's trial logs and commands and solved by
 each candidate (same problem, same tolerance :data:`jumpilc_core.ilc.solve.TOL`, each on its iteration
@@ -23,10 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpilc_core import experiments, ilc, robot, srb, trial, tuning
-from jumpilc_core.ilc import runfolder, solve
-from jumpilc_core.ilc.check import check_solution
-from jumpilc_core.ilc.problem import build_problem
+from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.experiments import tuning_set
+from jumpilc_core.io import trial_log
+from jumpilc_core.model import robot, srb
+from jumpilc_core import ilc
+from jumpilc_core.ilc import solve
+from jumpilc_core.ilc import check_solution
+from jumpilc_core.ilc import build_problem
 
 warnings.filterwarnings("ignore", category=UserWarning)
 
@@ -48,18 +52,18 @@ returned on the first after 10 min (killed)."""
 
 def problems(task: str, out: Path, trials: int):
     """(problem, u_k, log, sched, cfg, model) of every update of a ``trials``-trial learning run of ``task``."""
-    x, z = tuning.TUNING_REFERENCES[task]
+    x, z = tuning_set.TUNING_REFERENCES[task]
     start, target, cfg = ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz"), ilc.Target(x, z), ilc.ILCConfig()
     run = out / task
-    ilc.learn(start, target, run, cfg=cfg, max_trials=trials, stop_when_reached=False)
+    sim.learn(start, target, run, cfg=cfg, max_trials=trials, stop_when_reached=False)
     sched = ilc.Schedule.of(start.command)
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     body = start.target_state(target)
     for k in range(1, trials):
-        path = runfolder.trial_path(run, k)
+        path = ilc.trial_path(run, k)
         if not path.exists():
             break
-        log, u = trial.TrialLog.load(path), runfolder.load_command(run, k).u[: sched.n_c]
+        log, u = trial_log.TrialLog.load(path), ilc.load_command(run, k).u[: sched.n_c]
         pb = build_problem(log, u, body, sched, cfg.stage(k), cfg, model, robot.RobotParams.default())
         yield pb, np.asarray(u, float).reshape(sched.n_c, 4), log, sched, cfg, model
 
@@ -93,7 +97,7 @@ def main() -> dict:
     stats = {c: {"times": [], "iters": [], "unsolved": 0, "check": 0.0, "dz": 0.0} for c in names}
     n_qp = 0
     with tempfile.TemporaryDirectory() as tmp:
-        for task in tuning.TUNING_REFERENCES:
+        for task in tuning_set.TUNING_REFERENCES:
             for pb, u, log, sched, cfg, model in problems(task, Path(tmp), args.trials):
                 n_qp += 1
                 ref = None
@@ -111,7 +115,7 @@ def main() -> dict:
                     s["dz"] = max(s["dz"], float(np.abs(att.x[: pb.layout.nu] - ref[: pb.layout.nu]).max()))
                 print(f"{task} QP {n_qp} (stage {pb.stage}): " + ", ".join(
                     f"{c} {1e3 * stats[c]['times'][-1]:.0f} ms" for c in names), flush=True)
-    out = {"qps": n_qp, "tasks": list(tuning.TUNING_REFERENCES)}
+    out = {"qps": n_qp, "tasks": list(tuning_set.TUNING_REFERENCES)}
     for c in names:
         s = stats[c]
         out[c] = {"median_ms": round(1e3 * statistics.median(s["times"]), 1), "max_ms": round(1e3 * max(s["times"]), 1),

@@ -26,7 +26,8 @@ import dataclasses
 import json
 from pathlib import Path
 
-from jumpilc_core import control, experiments, ilc, robot, to
+from jumpilc_core import control, experiments, ilc, sim, to
+from jumpilc_core.model import legs, robot
 
 TASK_X = 0.45
 A1_HEIGHTS = (0.20, 0.26)
@@ -34,7 +35,7 @@ A1_HEIGHTS = (0.20, 0.26)
 
 def candidates(p: robot.RobotParams) -> dict:
     """name -> (TO crouch height, landing height, controller config)."""
-    g = robot.leg_geometry(p)
+    g = legs.leg_geometry(p)
     scale = (g.thigh_length + g.calf_length) / 0.400
     cc = control.ControllerConfig()
     return {"a1": (*A1_HEIGHTS, cc),
@@ -57,8 +58,8 @@ def main() -> None:
         ref_path.parent.mkdir(parents=True, exist_ok=True)
         to.reference(TASK_X, 0.0, out=ref_path, config=cfg, params=p)
         target = ilc.Target(TASK_X)
-        s = ilc.learn(ilc.Start.from_reference(ref_path, robot_name=a.robot), target, out / name,
-                      ilc.plant_for(target, params=p), controller_config=cc, max_trials=20)
+        s = sim.learn(ilc.Start.from_reference(ref_path, robot_name=a.robot), target, out / name,
+                      sim.plant_for(target, params=p), controller_config=cc, max_trials=20)
         t = s["trials"]
         rows.append({"candidate": name, "crouch_m": crouch, "landing_m": land, "reached_at": s["reached_at_trial"],
                      "bad_landings": sum(r["bad_landing"] for r in t), "crash_trials": sum(r["crashed"] for r in t),

@@ -26,7 +26,8 @@ try:
 except ImportError:  # not installed: run from the checkout
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from jumpilc_core import control, sim  # noqa: E402
+from jumpilc_core import control, sim
+from jumpilc_core.model import world  # noqa: E402
 
 TRIAL_S = 1.5
 REPEATS = 5
@@ -36,7 +37,7 @@ MODES = ("3d", "planar")
 
 def time_mode(mode: str, repeats: int = REPEATS, duration: float = TRIAL_S) -> list[float]:
     """Wall times (s) of ``repeats`` trials of ``duration`` s on the ``mode`` plant, after one warm-up."""
-    plant = sim.Plant(sim.PlantConfig(mode=mode, ground=sim.Ground.hard()))
+    plant = sim.Plant(sim.PlantConfig(mode=mode, ground=world.Ground.hard()))
     cmd = control.handset_jump(0.3)
     sim.run_trial(plant, cmd, duration)  # warm-up: numba compilation, caches
     walls = []

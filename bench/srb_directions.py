@@ -60,10 +60,13 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpilc_core import experiments, ilc, sim, srb, surrogate, trial
-from jumpilc_core.ilc import runfolder
+from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.io import trial_log
+from jumpilc_core.model import srb
+from jumpilc_core.sim import surrogate
+from jumpilc_core import ilc
 
-TASK = (0.55, 0.0)  # forward 55 cm, a tuning-set target (jumpilc_core.tuning.TUNING_TASKS)
+TASK = (0.55, 0.0)  # forward 55 cm, a tuning-set target (jumpilc_core.experiments.tuning_set.TUNING_TASKS)
 DIRECTIONS = (("front f_z, all-leg stance", 1, "all"), ("front f_x, all-leg stance", 0, "all"),
               ("rear f_z, all-leg stance", 3, "all"), ("rear f_x, all-leg stance", 2, "all"),
               ("rear f_z, rear-only stance", 3, "rear"), ("rear f_x, rear-only stance", 2, "rear"),
@@ -78,8 +81,8 @@ def probe(run: Path, k: int, plant: sim.Plant, target: ilc.Target, amplitude: fl
     """Measured and predicted change at N of each direction's step added to trial k's command of ``run``."""
     start = ilc.Start.from_skill(experiments.cached_skill("fwd40"))
     body = start.target_state(target)
-    cmd = runfolder.load_command(run, k)
-    log = trial.TrialLog.load(ilc.trial_path(run, k))
+    cmd = ilc.load_command(run, k)
+    log = trial_log.TrialLog.load(ilc.trial_path(run, k))
     sched = ilc.Schedule.of(cmd)
     n, n_c = sched.n, sched.n_c
     model = srb.SRBParams.from_robot(cmd.q_ref[0])
@@ -109,7 +112,7 @@ def probe(run: Path, k: int, plant: sim.Plant, target: ilc.Target, amplitude: fl
 
 def rear_calf_torques(run: Path, k: int) -> list[tuple[int, float, float]]:
     """Trial k's rear-right calf torque, (ms, commanded N*m, applied N*m), at a few stance instants."""
-    log = trial.TrialLog.load(ilc.trial_path(run, k))
+    log = trial_log.TrialLog.load(ilc.trial_path(run, k))
     return [(t, float(log.tau_cmd[t, 8]), float(log.tau_applied[t, 8])) for t in (100, 300, 450, 550, 590)]
 
 
@@ -122,14 +125,14 @@ def main() -> None:
     a = ap.parse_args()
     target = ilc.Target(*TASK)
     ideal, paper = surrogate.level("ideal"), surrogate.level("paper")
-    plants = [("nominal", ilc.plant_for(target)), ("paper surrogate", paper.plant_config(target))]
+    plants = [("nominal", sim.plant_for(target)), ("paper surrogate", paper.plant_config(target))]
     plants += [(f"model + {k}", dataclasses.replace(ideal, **{k: getattr(paper, k)}).plant_config(target))
                for k in filter(None, a.sources.split(","))]
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         for name, pc in plants:
             run = Path(tmp) / name.replace(" ", "_").replace("+", "plus")
-            ilc.learn(ilc.Start.from_skill(experiments.cached_skill("fwd40")), target, run, pc,
+            sim.learn(ilc.Start.from_skill(experiments.cached_skill("fwd40")), target, run, pc,
                       ilc.ILCConfig(stages="goal"), max_trials=a.trial)
             out[name] = probe(run, a.trial, sim.Plant(pc), target, a.amplitude)
             print(f"{name} (trial {a.trial}, +{a.amplitude:g} N; change at N in cm, cm, deg)")

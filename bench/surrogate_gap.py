@@ -29,7 +29,8 @@ import argparse
 import dataclasses
 import itertools
 
-from jumpilc_core import experiments, ilc, surrogate
+from jumpilc_core import experiments, ilc
+from jumpilc_core.sim import surrogate
 
 
 def main() -> None:

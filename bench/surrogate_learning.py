@@ -3,7 +3,7 @@
 Forward 55 cm from the learned forward 40 cm jump (a tuning task), 15 trials, the code's learner, on:
 the ``paper`` surrogate's plant with one source set back to the model's value ("paper minus"), and
 the model (``ideal``) with only that source ("model plus"); simulation state, no MoCap (like
-:meth:`jumpilc_core.surrogate.Surrogate.plant_config`). Per run: the trial that reached the target,
+:meth:`jumpilc_core.sim.surrogate.Surrogate.plant_config`). Per run: the trial that reached the target,
 the unsafe (bad-landing or crash) trials, and e_theta of the first trials. ``figures/surrogate_sources.md``
 shows each source's effect on the first trial of the 40 cm jump; this shows its effect on learning.
 
@@ -36,7 +36,8 @@ import json
 import tempfile
 from pathlib import Path
 
-from jumpilc_core import experiments, ilc, surrogate
+from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.sim import surrogate
 
 TASK = (0.55, 0.0)
 MAX_TRIALS = 15
@@ -49,7 +50,7 @@ def _job(args) -> dict:
             else dataclasses.replace(ideal, **{name: getattr(paper, name)}))
     target = ilc.Target(*TASK)
     start = ilc.Start.from_skill(experiments.cached_skill("fwd40"))
-    s = ilc.learn(start, target, Path(out) / f"{mode.replace(' ', '_')}_{name}", spec.plant_config(target),
+    s = sim.learn(start, target, Path(out) / f"{mode.replace(' ', '_')}_{name}", spec.plant_config(target),
                   ilc.ILCConfig(stages="goal"), max_trials=MAX_TRIALS)
     return {"mode": mode, "source": name, "reached_at": s["reached_at_trial"],
             "unsafe_trials": sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"]),

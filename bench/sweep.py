@@ -16,7 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from jumpilc_core import experiments, sweep
+from jumpilc_core import experiments
+from jumpilc_core.experiments import sweep
 
 ROUND_TRIPS = 50
 """Timed trivial tasks of the overhead measurement (after one warm-up)."""

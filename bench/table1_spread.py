@@ -1,7 +1,7 @@
 """How much of a Table I count is the case, how much the one plant it ran on? The proposed ILC on perturbed copies.
 
 Table I runs each learner once per case (forward 60 cm on soft ground, hard ground, with a 2 kg payload) on one
-plant. This script runs the proposed ILC again on K seeded copies of a case's plant (:func:`jumpilc_core.tuning.perturbed`:
+plant. This script runs the proposed ILC again on K seeded copies of a case's plant (:func:`jumpilc_core.experiments.tuning_set.perturbed`:
 trunk mass +-3 %, ground stiffness +-15 %, joint friction +-30 % where the plant has any), on the nominal plant or with
 a surrogate level's robot-side gap (``--gap paper``: Table I's second regime; simulation state, no MoCap), from the
 forward 60 cm TO reference, up to 20 trials, stopping at the target. Copy 0 is the table's own plant and reproduces
@@ -27,18 +27,19 @@ import argparse
 import json
 from pathlib import Path
 
-from jumpilc_core import experiments, ilc, tuning
+from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.experiments import results, runner, tuning_set
 
 OUT = Path("build/bench/table1_spread")
 
 
 def _job(args) -> dict:
     out, case, gap, copy = args
-    experiments._job_logging()
-    folder = Path(out) / f"{gap}_{experiments._slug(case)}_copy{copy}"
-    plant = tuning.perturbed(experiments.table1_plant(case, gap), copy)
-    s = ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz"), ilc.Target(0.6), folder, plant,
-                  max_trials=20, on_trial=experiments._trial_line(folder.name))
+    runner._job_logging()
+    folder = Path(out) / f"{gap}_{results._slug(case)}_copy{copy}"
+    plant = tuning_set.perturbed(experiments.table1_plant(case, gap), copy)
+    s = sim.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz"), ilc.Target(0.6), folder, plant,
+                  max_trials=20, on_trial=runner._trial_line(folder.name))
     unsafe = sum(bool(r["bad_landing"] or r["crashed"]) for r in s["trials"])
     return {"case": case, "gap": gap, "copy": copy, "reached_at": s["reached_at_trial"], "unsafe_trials": unsafe}
 

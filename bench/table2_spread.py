@@ -30,6 +30,8 @@ import sys
 from pathlib import Path
 
 from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.experiments import results, runner
+from jumpilc_core.model import world
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import learner_variants  # noqa: E402  (bench/: the perturbed copies' one definition)
@@ -39,7 +41,7 @@ OUT = Path("build/bench/table2_spread")
 
 def _job(args) -> dict:
     out, task, kind, i, changes = args
-    experiments._job_logging()
+    runner._job_logging()
     if kind == "skill":
         start, cfg = ilc.Start.from_skill(experiments.SKILLS / f"{task.skill}.npz"), ilc.ILCConfig(stages="goal")
     else:
@@ -47,11 +49,11 @@ def _job(args) -> dict:
     cfg = dataclasses.replace(cfg, **changes)
     plant = learner_variants.plant_copy("nominal", task.target, i)
     if task.payload_kg:
-        plant = dataclasses.replace(plant, payload=sim.Payload(task.payload_kg))
+        plant = dataclasses.replace(plant, payload=world.Payload(task.payload_kg))
     tag = "".join(f"_{k}{v}" for k, v in changes.items()).replace(" ", "").replace(",", "-")
-    folder = out / f"{kind}_{experiments._slug(task.name)}{tag}_copy{i}"
-    s = ilc.learn(start, task.target, folder, plant, cfg=cfg, max_trials=20, on_trial=experiments._trial_line(folder.name))
-    return {"task": task.name, "kind": kind, "copy": i, **experiments._row_of(s)}
+    folder = out / f"{kind}_{results._slug(task.name)}{tag}_copy{i}"
+    s = sim.learn(start, task.target, folder, plant, cfg=cfg, max_trials=20, on_trial=runner._trial_line(folder.name))
+    return {"task": task.name, "kind": kind, "copy": i, **results._row_of(s)}
 
 
 def main() -> None:

@@ -1,14 +1,14 @@
 """The tuning study's own noise: how far a cost difference between two candidates moves when the plants move a little.
 
-The tuning study (:mod:`jumpilc_core.tuning`) compares candidates by one number each, the cost of one run per tuning
+The tuning study (:mod:`jumpilc_core.experiments.tuning`) compares candidates by one number each, the cost of one run per tuning
 task on one plant per task. A learning run is chaotic in its details (one bad landing more is 3, one trial more is
 1), so two candidates that are equally good can differ by a few. This script measures by how much: it runs some
 candidates on the tuning set's own plants (copy 0, as ``make tuning`` does) and on K seeded perturbed copies of every
-plant of the study (:func:`jumpilc_core.tuning.perturbed`: trunk mass +-3 %, ground stiffness +-15 %, on the gap plant
+plant of the study (:func:`jumpilc_core.experiments.tuning_set.perturbed`: trunk mass +-3 %, ground stiffness +-15 %, on the gap plant
 joint friction +-30 %, the same draws for the 40 cm skill's plant, every task's and the gap plant's 40 cm jump), and
 reports, for each candidate against the code's values, the cost difference on every copy. The spread (standard
 deviation over the copies) of that difference is the noise of one comparison; pooled over the candidates it is
-the study's noise, from which :data:`jumpilc_core.tuning.CHOICE_NOISE_PER_TASK` is set.
+the study's noise, from which :data:`jumpilc_core.experiments.tuning_set.CHOICE_NOISE_PER_TASK` is set.
 
 The candidates are the code's values and one other value each of the fields the fifteenth session's harder tuning
 set moved (``bench/patches/issue15_harder_tuning_set.diff``); the tasks are the tuning set and, separately summed,
@@ -43,21 +43,22 @@ from pathlib import Path
 
 import numpy as np
 
-from jumpilc_core import experiments, tuning
+from jumpilc_core import experiments
+from jumpilc_core.experiments import tuning, tuning_set
 
 CANDIDATES = {"base": {}, "lead0.04": {"swing_lead": 0.04}, "kdl20": {"kd_land": 20.0}, "qu3e-7": {"qu": 3e-7},
               "ht5": {"history_trials": 5}, "hr40": {"history_ridge": 40.0}, "reach0.003": {"reach_margin": 0.003},
               "knee0.005": {"knee_margin": 0.005}, "s2_3": {"stage2_trials": 3}}
 """Candidates by name: changes on the code's values."""
 EXTRA_TASKS = (
-    tuning.TuningTask("box (70, 35) cm from the 40 cm jump", 0.70, 0.35, "skill"),
-    tuning.TuningTask("box (45, 15) cm from scratch, tuning gap", 0.45, 0.15, "reference", "box45x15", max_trials=20,
+    tuning_set.TuningTask("box (70, 35) cm from the 40 cm jump", 0.70, 0.35, "skill"),
+    tuning_set.TuningTask("box (45, 15) cm from scratch, tuning gap", 0.45, 0.15, "reference", "box45x15", max_trials=20,
                       plant="tuning"),
 )
 """The fifteenth session's two extra tuning tasks (their costs are summed apart)."""
 
 
-PARTS = {"set": slice(0, len(tuning.TUNING_TASKS)), "extra": slice(len(tuning.TUNING_TASKS), None), "both": slice(None)}
+PARTS = {"set": slice(0, len(tuning_set.TUNING_TASKS)), "extra": slice(len(tuning_set.TUNING_TASKS), None), "both": slice(None)}
 """The task columns of each sum: the tuning set, the extra tasks, all of them."""
 
 
@@ -66,7 +67,7 @@ def costs(out: Path, names: list[str], copies: int, workers: int) -> dict:
     cands = [CANDIDATES[n] for n in names]
     res = {n: [] for n in names}
     for copy in range(copies + 1):
-        rows = tuning._candidates_run(out, cands, tuning.TUNING_TASKS + EXTRA_TASKS, workers, None, copy=copy)
+        rows = tuning._candidates_run(out, cands, tuning_set.TUNING_TASKS + EXTRA_TASKS, workers, None, copy=copy)
         for n, row in zip(names, rows):
             res[n].append([r["cost"] for r in row["runs"]])
         print(f"copy {copy}: " + ", ".join(f"{n} {sum(res[n][-1][PARTS['set']])}+{sum(res[n][-1][PARTS['extra']])}"
@@ -113,7 +114,7 @@ def main() -> None:
         r = report[part]
         print(f"{part}: pooled std of a difference {r['pooled_std']:.1f}, of base's cost {r['base_cost_std']:.1f}; "
               + "; ".join(f"{n} {v['differences']} (std {v['std']:.1f})" for n, v in r.items() if isinstance(v, dict)))
-    n = len(tuning.TUNING_TASKS)
+    n = len(tuning_set.TUNING_TASKS)
     print(f"per task: std of a difference {report['per_task_std']:.2f}; times sqrt({n}) "
           f"{report['per_task_std'] * np.sqrt(n):.1f}")
     a.out.mkdir(parents=True, exist_ok=True)

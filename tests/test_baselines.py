@@ -6,7 +6,10 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import baselines, control, ilc, mpc, sim, srb, to
+from jumpilc_core import control, ilc, sim, to
+from jumpilc_core.baselines import srb_mpc
+from jumpilc_core.ilc import pd_type
+from jumpilc_core.model import srb
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -41,45 +44,45 @@ def test_joint_torque_feedforward_reaches_the_motors(ref60):
 
 def test_pd_law_is_the_shifted_pd_update_with_torque_bounds(ref60):
     start = ilc.Start.from_reference(ref60)
-    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6), mode="planar"))
+    plant = sim.Plant(sim.plant_for(ilc.Target(0.6), mode="planar"))
     log = sim.run_trial(plant, start.command, 1.1)
     n = start.command.n_eval
-    cfg = baselines.PDILCConfig(lp=20.0, ld=0.05, shift_s=0.001)
-    e, de = baselines.joint_errors(log, start.command, n)
-    tau, rep = baselines.pd_ilc_update(log, start.command, n, cfg)
+    cfg = pd_type.PDILCConfig(lp=20.0, ld=0.05, shift_s=0.001)
+    e, de = pd_type.joint_errors(log, start.command, n)
+    tau, rep = pd_type.pd_ilc_update(log, start.command, n, cfg)
     t = 300
     np.testing.assert_allclose(tau[t], 20.0 * e[t + 1] + 0.05 * de[t + 1], atol=1e-12)
     np.testing.assert_allclose(tau[n - 1], 20.0 * e[n] + 0.05 * de[n], atol=1e-12)
-    big, rep2 = baselines.pd_ilc_update(log, start.command, n, baselines.PDILCConfig(lp=1e5, ld=0.0))
+    big, rep2 = pd_type.pd_ilc_update(log, start.command, n, pd_type.PDILCConfig(lp=1e5, ld=0.0))
     assert np.abs(big).max() == pytest.approx(33.5) and rep2["saturated_samples"] > 0
-    eps = baselines.tracking_criterion(log, start.command, n)
+    eps = pd_type.tracking_criterion(log, start.command, n)
     np.testing.assert_allclose(eps, np.abs(e[1:]).mean(axis=0))
 
 
 def test_pd_ilc_learns_joint_tracking_over_20_trials(ref60, tmp_path):
     """Physics: the PD-type ILC cuts the rear thigh/calf tracking error (paper: by about 62 %), 3D plant."""
-    s = ilc.learn(ilc.Start.from_reference(ref60), ilc.Target(0.6), tmp_path / "pd", method="pd-ilc",
+    s = sim.learn(ilc.Start.from_reference(ref60), ilc.Target(0.6), tmp_path / "pd", method="pd-ilc",
                   max_trials=20, stop_when_reached=False)
     rows = s["trials"]
     assert len(rows) == 20 and all(r["stage"] is None for r in rows)
     e1, e20 = np.array(rows[0]["joint_err_rad"]), np.array(rows[-1]["joint_err_rad"])
     print("epsilon trial 1", e1.round(4), "trial 20", e20.round(4), "reduction", (1 - e20 / e1).round(2))
     assert np.all(e20[2:] < 0.6 * e1[2:])  # rear thigh and calf
-    assert json.loads((tmp_path / "pd" / "config.json").read_text())["pd_ilc"]["lp"] == baselines.PDILCConfig().lp
+    assert json.loads((tmp_path / "pd" / "config.json").read_text())["pd_ilc"]["lp"] == pd_type.PDILCConfig().lp
 
 
 def test_ilc_mpc_is_the_same_qp_over_the_whole_trajectory(ref60, tmp_path):
-    s = ilc.learn(ilc.Start.from_reference(ref60), ilc.Target(0.6), tmp_path / "m", method="ilc-mpc", max_trials=2)
+    s = sim.learn(ilc.Start.from_reference(ref60), ilc.Target(0.6), tmp_path / "m", method="ilc-mpc", max_trials=2)
     assert [r["stage"] for r in s["trials"]] == [0, 0]
     cfg = json.loads((tmp_path / "m" / "config.json").read_text())
     assert cfg["method"] == "ilc-mpc" and cfg["ilc"]["stages"] == "whole"
     with pytest.raises(ValueError, match="unknown method"):
-        ilc.learn(ilc.Start.from_reference(ref60), ilc.Target(0.6), tmp_path / "x", method="nope")
+        sim.learn(ilc.Start.from_reference(ref60), ilc.Target(0.6), tmp_path / "x", method="nope")
 
 
 def test_mpc_prediction_equals_the_srb_model_and_forces_respect_the_cone(ref60):
     start = ilc.Start.from_reference(ref60)
-    m = mpc.SRBMPC(start.command, start.target_state(ilc.Target(0.6)))
+    m = srb_mpc.SRBMPC(start.command, start.target_state(ilc.Target(0.6)))
     m.x0 = np.array([0.0, 0.2, 0.0, 0.0, 0.0, 0.0])
     x = np.array([0.01, 0.19, 0.02, 0.1, -0.05, 0.3])
     feet = np.array([[0.18, 0.02], [-0.2, 0.02]])
@@ -106,7 +109,7 @@ def test_mpc_box_jump_runs_and_logs_its_solve_times(tmp_path):
     """The SRB-MPC baseline jumps box (50, 20) cm in the 3D plant, one QP every 5 ms in contact."""
     ref = tmp_path / "box50x20.npz"
     to.reference(0.5, 0.2, out=ref)
-    s = mpc.run(ilc.Start.from_reference(ref), ilc.Target(0.5, 0.2), tmp_path / "mpc")
+    s = srb_mpc.run(ilc.Start.from_reference(ref), ilc.Target(0.5, 0.2), tmp_path / "mpc")
     row = s["trials"][0]
     assert row["mpc_solve_ms"]["calls"] == int(round(0.6 / 0.005)) and row["mpc_solve_ms"]["not_solved"] == 0
     # measured with the weights chosen on the tuning set, on the 0.8 floor: 50.8 cm of 50 (e_z -3.5 cm,

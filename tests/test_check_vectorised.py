@@ -12,10 +12,13 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import control, experiments, ilc, robot, sim, srb, trial
+from jumpilc_core import control, experiments, ilc, sim
+from jumpilc_core.io import trial_log
+from jumpilc_core.model import legs, robot, srb
+from jumpilc_core import ilc
 from jumpilc_core.ilc import check
-from jumpilc_core.ilc.config import ILCError
-from jumpilc_core.ilc.problem import build_problem
+from jumpilc_core.ilc import ILCError
+from jumpilc_core.ilc import build_problem
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -28,13 +31,13 @@ FORCE_KEYS = ("swing_zero", "normal_force", "friction", "torque", "voltage")
 def ref_check_force_profile(u, log, sched, cfg, params=None, u_relax=None):
     p = params or robot.RobotParams.default()
     desc = robot.load_description(params)
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     ly = [desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS]
     mask = sched.stance_mask()
     viol = {"swing_zero": 0.0, "normal_force": 0.0, "friction": 0.0, "torque": 0.0, "voltage": 0.0}
     swing = np.abs(u[~mask]).max() if (~mask).any() else 0.0
     viol["swing_zero"] = float(swing)
-    R_all = trial.quat_to_matrix(log.base_quat[: sched.n_c])
+    R_all = trial_log.quat_to_matrix(log.base_quat[: sched.n_c])
     J = np.empty((3, 3))
     for t in range(sched.n_c):
         for pair in (0, 1):
@@ -114,7 +117,7 @@ def _ref_leg_rows(problem, family, leg):
 
 
 def ref_reach_violation(problem, log, dx, margin, params=None):
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     q2 = g.calf_range[1]
     d_max = float(np.hypot(g.calf_length * np.sin(q2), g.thigh_length + g.calf_length * np.cos(q2)))
     feet = check._sagittal_feet(log, problem.layout.n_c, g)
@@ -140,7 +143,7 @@ def _ref_knee(hip, foot, l1, l2, branch):
 
 def ref_knee_violation(problem, log, dx, margin, params=None):
     p = params or robot.RobotParams.default()
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
     feet = check._sagittal_feet(log, problem.layout.n_c, g)
     q = log.q.reshape(len(log), 4, 3)
@@ -193,7 +196,7 @@ def assert_same(new, ref):
 @pytest.fixture(scope="module")
 def fwd60():
     start = ilc.Start.from_reference(experiments.ROOT / "data/references/fwd60.npz")
-    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
+    plant = sim.Plant(sim.plant_for(ilc.Target(0.6)))
     log = sim.run_trial(plant, start.command, 1.5)
     sched = ilc.Schedule.of(start.command)
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
@@ -232,7 +235,7 @@ def test_force_profile_matches_the_loop_reference(fwd60):
         for relax_name, relax in (("no relax", None), ("relax to u_k", u), ("relax to 2.5 u_k", 2.5 * u),
                                   ("relax to a random profile", u + rng.normal(scale=80.0, size=u.shape))):
             ref = ref_check_force_profile(prof, log, sched, cfg, u_relax=relax)
-            new = check.check_force_profile(prof, log, sched, cfg, u_relax=relax)
+            new = ilc.check_force_profile(prof, log, sched, cfg, u_relax=relax)
             assert_same(new, ref)
             if relax is None:
                 worst = {k: max(worst[k], ref[k]) for k in FORCE_KEYS}
@@ -240,15 +243,15 @@ def test_force_profile_matches_the_loop_reference(fwd60):
     assert all(v > 1e-3 for v in worst.values()), worst
     # and the relaxed band is used: 3 u_k is outside its band, less so relative to 2.5 u_k
     big = 3.0 * u
-    assert (check.check_force_profile(big, log, sched, cfg, u_relax=2.5 * u)["torque"]
-            < check.check_force_profile(big, log, sched, cfg)["torque"])
+    assert (ilc.check_force_profile(big, log, sched, cfg, u_relax=2.5 * u)["torque"]
+            < ilc.check_force_profile(big, log, sched, cfg)["torque"])
 
 
 def test_feedforward_kernel_is_the_controllers_logged_feedforward(fwd60):
     """control.feedforward_torques reproduces the tau_ff the controller logged (proposed method: no tau_j)."""
     log, sched, model, u, cfg, pb = fwd60
     n = sched.n_c
-    desc, g = robot.load_description(), robot.leg_geometry()
+    desc, g = robot.load_description(), legs.leg_geometry()
     ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
     out = np.empty((n, 12))
     control.feedforward_torques(np.ascontiguousarray(log.q[:n]), np.ascontiguousarray(log.base_quat[:n]),
@@ -256,7 +259,7 @@ def test_feedforward_kernel_is_the_controllers_logged_feedforward(fwd60):
     assert np.abs(log.tau_ff[:n]).max() > 10.0
     np.testing.assert_allclose(out, log.tau_ff[:n], rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="instants"):  # a short profile is refused, not read past its end
-        check.check_force_profile(u, log, sched, cfg, u_relax=u[:-1])
+        ilc.check_force_profile(u, log, sched, cfg, u_relax=u[:-1])
 
 
 def _z_of(pb, du, dx, rng=None, noise=0.0):
@@ -279,7 +282,7 @@ def test_check_solution_and_workspace_match_the_reference(fwd60):
             z = _z_of(pb, du, dx, rng, noise=1e-3 * scale)
             for relaxed in (False, True):
                 ref, dx_ref = ref_check_solution(pb, z, u, log, sched, cfg, model, relaxed=relaxed)
-                new, dx_new = check.check_solution(pb, z, u, log, sched, cfg, model, relaxed=relaxed)
+                new, dx_new = ilc.check_solution(pb, z, u, log, sched, cfg, model, relaxed=relaxed)
                 assert_same(new, ref)
                 np.testing.assert_array_equal(dx_new, dx_ref)
                 worst = {k: max(worst[k], ref[k]) for k in worst}
@@ -374,8 +377,8 @@ def test_check_solution_counts_tampered_rows_as_today(fwd60):
     short = _take(pb, np.flatnonzero(~((fam == "leg reach") & (pb.meta["t"] == 50))))
     for problem in (pb, short, _take(pb, np.r_[np.arange(len(fam)), 5])):
         ref, _ = ref_check_solution(problem, z, u, log, sched, cfg, model)
-        new, _ = check.check_solution(problem, z, u, log, sched, cfg, model)
+        new, _ = ilc.check_solution(problem, z, u, log, sched, cfg, model)
         assert_same(new, ref)
-    assert check.check_solution(short, z, u, log, sched, cfg, model)[0]["row_coverage"] == 2
+    assert ilc.check_solution(short, z, u, log, sched, cfg, model)[0]["row_coverage"] == 2
     with pytest.raises(ILCError, match="no independent check"):
-        check.check_solution(_edit(pb, 0, family="new family"), z, u, log, sched, cfg, model)
+        ilc.check_solution(_edit(pb, 0, family="new family"), z, u, log, sched, cfg, model)

@@ -12,8 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from jumpilc_core import cli, trial
-from jumpilc_core.cli import args as cli_args
+from jumpilc_core import cli
+from jumpilc_core.io import trial_log
+from jumpilc_core import cli
+from jumpilc_core.cli import args
 from jumpilc_core.cli import output
 
 DEMO_KEYS = {"mode", "ground", "takeoff_s", "touchdown_s", "jump_dx_cm", "landing_pitch_deg", "bad_landing",
@@ -30,7 +32,7 @@ def test_demo_writes_log_plot_and_json(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert pdf.read_bytes()[:5] == b"%PDF-"
     assert not list(out.glob(".*.tmp")), "temporary files left behind"
-    log = trial.TrialLog.load(npz)
+    log = trial_log.TrialLog.load(npz)
     assert log.meta["source"] == "simulation"
     assert log.meta["plant"] == "planar"
     assert len(log) == 1000
@@ -153,7 +155,7 @@ def _option(path: list[str], option: str) -> argparse.Action:
     ({"minimum": 0, "finite": False}, {"inf": float("inf"), "2": 2.0}, ["-1", "nan"]),
 ])
 def test_number_validator(kwargs, good, bad):
-    parse = cli_args.number(**kwargs)
+    parse = cli.number(**kwargs)
     for text, value in good.items():
         got = parse(text)
         assert got == value and type(got) is kwargs.get("kind", float), text
@@ -162,7 +164,7 @@ def test_number_validator(kwargs, good, bad):
             parse(text)
         assert repr(text) in str(e.value), (text, str(e.value))
     with pytest.raises(TypeError):
-        cli_args.number(str)
+        cli.number(str)
 
 
 @pytest.mark.parametrize("argv, option, value", [
@@ -231,9 +233,9 @@ def _same_option(paths: list[list[str]], option: str, ignore_help: bool = False)
 def test_target_group_is_shared():
     takers = [["learn"], ["mpc"], ["hw", "init"]]
     x = _same_option(takers, "--target-x")
-    assert x.help == "forward jump distance, m" and x.required and x.type is cli_args.POSITIVE
-    assert _same_option(takers, "--target-z").type is cli_args.NONNEGATIVE
-    assert _same_option([["learn"], ["hw", "init"]], "--target-pitch").type is cli_args.FINITE
+    assert x.help == "forward jump distance, m" and x.required and x.type is args.POSITIVE
+    assert _same_option(takers, "--target-z").type is args.NONNEGATIVE
+    assert _same_option([["learn"], ["hw", "init"]], "--target-pitch").type is args.FINITE
     assert not any("--target-pitch" in a.option_strings for a in _subparser(["mpc"])._actions)
 
 
@@ -242,11 +244,11 @@ def test_start_ground_cap_seed_and_axis_groups_are_shared(tmp_path, capsys, monk
         _same_option([["learn"], ["hw", "init"]], option)
     for option in ("--ground", "--payload-kg"):  # help names who it is hidden from: the learner, the MPC
         _same_option([["learn"], ["mpc"]], option, ignore_help=True)
-    assert _option(["mpc"], "--ground").type is cli_args.ground
+    assert _option(["mpc"], "--ground").type is args.ground
     cap = _same_option([["learn"], ["surrogate", "loop"]], "--max-trials")
-    assert cap.type is cli_args.COUNT and cap.default == 20
-    assert _option(["skill", "simple"], "--max-trials").type is cli_args.COUNT
-    assert _same_option([["surrogate", "run-trial"], ["surrogate", "loop"]], "--seed").type is cli_args.SEED
+    assert cap.type is args.COUNT and cap.default == 20
+    assert _option(["skill", "simple"], "--max-trials").type is args.COUNT
+    assert _same_option([["surrogate", "run-trial"], ["surrogate", "loop"]], "--seed").type is args.SEED
     for option in ("--up-axis", "--forward-axis"):
         _same_option([["ingest"], ["hw", "next-trial"]], option)
     monkeypatch.chdir(tmp_path)
@@ -327,6 +329,7 @@ def test_progress_on_a_terminal_draws_a_tqdm_bar_with_lines_above_it():
 
 def test_run_tasks_calls_on_done_once_per_job_with_increasing_counts():
     from jumpilc_core import experiments
+    from jumpilc_core.experiments import runner
 
     calls = []
     rows = experiments.run_tasks(lambda j: {"job": j}, [3, 1, 2], workers=1,
@@ -367,6 +370,7 @@ def test_surrogate_loop_off_a_terminal_counts_its_trials_and_resumes_the_count(t
 def skill_fwd40(tmp_path_factory):
     """A one-trial simple skill (its learning run in a temporary folder)."""
     from jumpilc_core import experiments
+    from jumpilc_core.experiments import runner
 
     return experiments.simple_skill(tmp_path_factory.mktemp("skill"), "fwd40", 1)
 
@@ -374,11 +378,13 @@ def skill_fwd40(tmp_path_factory):
 @pytest.mark.parametrize("terminal", [False, True])
 def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsys, monkeypatch, skill_fwd40, terminal):
     """`jumpilc sweep`: one line per finished cell naming it; the cells' trial lines once; no "[i/n done]" lines."""
-    from jumpilc_core import experiments, grid_plots, sweep
+    from jumpilc_core import experiments
+    from jumpilc_core.experiments import runner, sweep
+    from jumpilc_core.viz import grid
 
     def fake_cell(job):
         out, skill, cell, cap = job
-        experiments._trial_line(cell.id)({"k": 1, "stage": 3, "e_x_cm": 1.0, "e_z_cm": 0.5, "e_theta_deg": 2.0})
+        runner._trial_line(cell.id)({"k": 1, "stage": 3, "e_x_cm": 1.0, "e_z_cm": 0.5, "e_theta_deg": 2.0})
         return {"cell": cell.id, "x_cm": round(100 * cell.x, 3), "z_cm": round(100 * cell.z, 3),
                 "ground": cell.ground_name, "payload_kg": cell.payload_kg, "max_trials": cap,
                 "reached_at": 1 if cell.x < 0.5 else None, "trials": 1 if cell.x < 0.5 else cap, "bad_landings": 0,
@@ -412,6 +418,7 @@ def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsy
 def test_clean_runs_removes_only_other_code_versions(tmp_path, capsys):
     """`jumpilc clean-runs`: every */code-<key>/ but the current key's goes (after a dry run that removes nothing)."""
     from jumpilc_core import experiments
+    from jumpilc_core.experiments import runner
 
     keep = f"code-{experiments.code_key()}"
     for rel in (f"05_x/{keep}/run/a.npz", "05_x/code-000000000000/run/b.npz", "07_y/code-111111111111/c.json",

@@ -6,8 +6,9 @@ import warnings
 
 import pytest
 
-from jumpilc_core import cli, experiments, hardware, ilc, mocap
-from jumpilc_core.mocap import clock
+from jumpilc_core import cli, experiments, hardware, ilc
+from jumpilc_core.io import mocap, trial_log
+from jumpilc_core.io.mocap import clock
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -17,7 +18,7 @@ SHIFT_S = 0.2  # the robot's clock runs 200 ms ahead: MoCap time = robot time - 
 @pytest.fixture(scope="module")
 def trial_files(tmp_path_factory):
     """One surrogate trial (simulation, mild level): its take, its robot log, and the log with a clock 200 ms ahead."""
-    from jumpilc_core import surrogate
+    from jumpilc_core.sim import surrogate
 
     run = tmp_path_factory.mktemp("clock") / "run"
     hardware.init(run, ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(0.4))
@@ -79,5 +80,5 @@ def test_ingest_and_next_trial_take_the_offset_options(trial_files, tmp_path, ca
         cli.main(["ingest", "--mocap", str(take), "--rigid-body", "Robot", "--offset-ms", "nan", "--out", str(out)])
     assert cli.main(["hw", "next-trial", str(run), "--mocap", str(take), "--robot-log", str(ahead),
                      "--offset-ms", "-200"]) == 0
-    log = hardware.trial.TrialLog.load(ilc.trial_path(run, 1))
+    log = trial_log.TrialLog.load(ilc.trial_path(run, 1))
     assert log.meta["clock"] == {**log.meta["clock"], "offset_s": -SHIFT_S, "source": "given", "disagrees": False}

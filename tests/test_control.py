@@ -6,7 +6,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jumpilc_core import control, robot, sim
+from jumpilc_core import control, sim
+from jumpilc_core.model import robot
+from jumpilc_core.model.legs import leg_geometry, standing_configuration
 
 P = robot.RobotParams.default()
 
@@ -17,7 +19,7 @@ def test_leg_jacobian_matches_pinocchio():
     pd = pm.createData()
     iq, iv = robot.pinocchio_indices(pm)
     desc = robot.load_description()
-    g = robot.leg_geometry()
+    g = leg_geometry()
     rng = np.random.default_rng(7)
     J = np.empty((3, 3))
     for _ in range(20):
@@ -53,7 +55,7 @@ def test_feedforward_is_minus_jacobian_transpose_times_force():
     k = int(round(0.1 / cmd.u_dt))
     u = cmd.u[k]
     R = pin.Quaternion(quat[0], quat[1], quat[2], quat[3]).toRotationMatrix()
-    desc, g = robot.load_description(), robot.leg_geometry()
+    desc, g = robot.load_description(), leg_geometry()
     J = np.empty((3, 3))
     for li, leg in enumerate(robot.LEGS):
         f = np.array([u[0], 0, u[1]]) / 2 if li < 2 else np.array([u[2], 0, u[3]]) / 2
@@ -84,7 +86,7 @@ def test_the_command_rows_set_points_and_gains_give_the_pd_torque_a_motor_driver
 def test_feedforward_produces_the_commanded_ground_force():
     """Standing with u = the weight split front/rear, the feet push with u and PD barely works."""
     plant = sim.Plant(sim.PlantConfig(mode="3d"))
-    stand = robot.standing_configuration(0.27)
+    stand = standing_configuration(0.27)
     sq = np.array([stand["hip"], stand["knee"]] * 2)
     W = plant.model.body_subtreemass[1] * 9.81
     # static split from the trunk-frame CoM x of the whole robot in this posture (Pinocchio)
@@ -92,7 +94,7 @@ def test_feedforward_produces_the_commanded_ground_force():
     sd = ms.createData()
     q = np.array([0.0, 0.27, 0.0, *sq])
     com_x = pin.centerOfMass(ms, sd, q)[0]
-    g = robot.leg_geometry()
+    g = leg_geometry()
     front = W * (com_x - g.hip_x["rear"]) / (g.hip_x["front"] - g.hip_x["rear"])
     u = np.tile([0.0, front, 0.0, W - front], (3000, 1))
     t_ref, q_ref, qd_ref = control.sagittal_reference_from_keyframes([0.0, 3.0], [sq, sq])
@@ -241,14 +243,14 @@ def test_without_a_swing_lead_the_front_legs_are_still_swinging_just_before_touc
     """Trial 1 of the tuning reference box (45, 15) cm: 20 ms before the scheduled touch-down the front thigh is
     still 0.3 rad and more behind its landing posture (the PD lags the TO's fast swing); with a 40 ms lead it is
     within 0.1 rad (measured 0.41 and 0.08)."""
-    from jumpilc_core import experiments, ilc
+    from jumpilc_core import experiments, ilc, sim
 
     st = ilc.Start.from_reference(experiments.REFERENCES / "box45x15.npz")
     c = st.command
     i = int(round((c.t_dc + c.t_sc + c.t_fl - 0.02) / 0.001))
     lag = {}
     for lead in (0.0, 0.04):
-        log = sim.run_trial(sim.Plant(ilc.plant_for(ilc.Target(0.45, 0.15))), c, 1.2,
+        log = sim.run_trial(sim.Plant(sim.plant_for(ilc.Target(0.45, 0.15))), c, 1.2,
                             control.ControllerConfig(swing_lead=lead))
         lag[lead] = abs(log.sagittal_q()[i, 0] - c.q_land[0])
     assert lag[0.0] > 0.3 and lag[0.04] < 0.1

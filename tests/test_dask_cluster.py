@@ -18,7 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from jumpilc_core import experiments, ilc, sweep
+from jumpilc_core import experiments, ilc
+from jumpilc_core.experiments import sweep
+from jumpilc_core.ilc import transfer
 
 DASK = Path(sys.executable).with_name("dask")
 GRID = {"x_cm": [55, 70], "z_cm": [5, 35], "ground": ["hard"], "max_trials": 3}
@@ -106,7 +108,7 @@ def _solve_references(skill: Path) -> None:
     for x in GRID["x_cm"]:
         for z in GRID["z_cm"]:
             try:
-                ilc.transfer.target_reference(ilc.Target(x / 100, z / 100), params)
+                transfer.target_reference(ilc.Target(x / 100, z / 100), params)
             except RuntimeError:  # recorded; the cell learns from the skill itself
                 pass
 

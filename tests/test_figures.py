@@ -4,8 +4,8 @@ the bad-landing / crash marks drawn where the rows say, the trials a story shows
 import numpy as np
 import pytest
 
-from jumpilc_core import experiments, plots, story_plots
-from jumpilc_core.trial import TrialLog
+from jumpilc_core import experiments, viz
+from jumpilc_core.io.trial_log import TrialLog
 
 
 @pytest.fixture
@@ -24,15 +24,15 @@ def captured(monkeypatch):
 
 def test_every_method_and_source_has_one_fixed_colour():
     for m in (*experiments.TABLE1_METHODS, "SRB-MPC"):
-        assert plots.STYLE.color(m) == plots.STYLE.method[m]
-    assert plots.STYLE.color("paper surrogate (simulation), from the skill") == plots.STYLE.source["paper surrogate"]
-    assert plots.STYLE.color("paper") == plots.STYLE.source["paper"]
-    assert plots.STYLE.color("simulation (nominal A1)") == plots.STYLE.source["simulation"]
-    assert plots.STYLE.color("forward 50 cm", 1) == plots.STYLE.series[1]  # neither: the series cycle
-    shades = plots.STYLE.trial_shades(5)
+        assert viz.STYLE.color(m) == viz.STYLE.method[m]
+    assert viz.STYLE.color("paper surrogate (simulation), from the skill") == viz.STYLE.source["paper surrogate"]
+    assert viz.STYLE.color("paper") == viz.STYLE.source["paper"]
+    assert viz.STYLE.color("simulation (nominal A1)") == viz.STYLE.source["simulation"]
+    assert viz.STYLE.color("forward 50 cm", 1) == viz.STYLE.series[1]  # neither: the series cycle
+    shades = viz.STYLE.trial_shades(5)
     assert len(shades) == 5 and sum(shades[0][:3]) > sum(shades[-1][:3])  # early trials lighter
     with pytest.raises(TypeError):
-        plots.STYLE.method["proposed ILC"] = "#000000"  # read-only
+        viz.STYLE.method["proposed ILC"] = "#000000"  # read-only
 
 
 def _points(ax, marker):
@@ -45,7 +45,7 @@ def test_table2_curves_mark_the_papers_count_bad_landings_and_crashes(captured):
     rows = [{"task": "box (50, 20) cm", "paper_from_skill": 9,
              "from_skill": {"errors": errs, "bad_landing_trials": [2], "crash_trials": [1]}},
             {"task": "forward 50 cm", "paper_from_skill": None, "from_skill": {"errors": errs}}]
-    plots.plot_table2_learning(rows, "from_skill", "x.png", "t", stage_bounds=())
+    viz.plot_table2_learning(rows, "from_skill", "x.png", "t", stage_bounds=())
     ax = captured[0].axes[0]  # e_x
     assert (9.0, 0.0) in _points(ax, "D")  # the paper reached box (50, 20) cm at trial 9
     assert len(_points(ax, "D")) == 1  # not for a task the paper did not reach
@@ -57,7 +57,7 @@ def test_table2_curves_mark_the_papers_count_bad_landings_and_crashes(captured):
 
 def test_table1_curves_show_the_papers_unsigned_errors_as_plus_minus(captured):
     errs = [[-2.0, 1.0, 3.0]] * 5
-    plots.plot_learning_errors({"proposed ILC": errs}, "x.png", paper={"proposed ILC": {1: [16.0, 18.0, 3.0],
+    viz.plot_learning_errors({"proposed ILC": errs}, "x.png", paper={"proposed ILC": {1: [16.0, 18.0, 3.0],
                                                                                         5: [1.5, 2.0, 26.0]}})
     ax_x, _, ax_th = captured[0].axes[:3]
     # our |e_x| <= 2 cm sets the axis at 3 tolerances (3 cm): the paper's 16 cm sits clipped at its edge
@@ -70,7 +70,7 @@ def test_table1_curves_show_the_papers_unsigned_errors_as_plus_minus(captured):
 @pytest.mark.parametrize("n, reached, want", [(8, 8, [1, 4, 8]), (20, None, [1, 10, 20]), (6, 3, [1, 2, 3]),
                                               (1, 1, [1]), (2, None, [1, 2])])
 def test_a_story_shows_the_first_a_middle_and_the_reached_or_last_trial(n, reached, want):
-    assert story_plots.story_trials(n, reached) == want
+    assert viz.story_trials(n, reached) == want
 
 
 def _log(scale: float) -> TrialLog:
@@ -93,7 +93,7 @@ def _log(scale: float) -> TrialLog:
 
 def test_rear_forces_figure_draws_command_measurement_and_the_friction_cone(captured):
     logs = {1: _log(0.8), 2: _log(1.0)}
-    story_plots.plot_rear_forces(logs, "x.png", "t", mu=0.6)
+    viz.plot_rear_forces(logs, "x.png", "t", mu=0.6)
     ax_x, ax_z = captured[0].axes[:2]
     ys = [line.get_ydata() for line in ax_z.get_lines()]
     assert any(np.isclose(np.max(y), 200.0) for y in ys) and any(np.isclose(np.max(y), 160.0) for y in ys)
@@ -104,14 +104,14 @@ def test_rear_forces_figure_draws_command_measurement_and_the_friction_cone(capt
 def test_the_torque_speed_figure_draws_the_motor_envelope_and_each_trials_stance_path(captured):
     """The envelope is the motor model's (torque limit, then (V - sigma qd) / rho); each trial adds its applied
     (solid) and commanded (dotted) stance path, nothing after take-off."""
-    from jumpilc_core import robot
+    from jumpilc_core.model import robot
 
     p = robot.RobotParams.default()
     log = _log(1.0)
     log.qd[:, 8] = np.linspace(0.0, 20.0, len(log.t))
     log.tau_cmd[:, 8] = 30.0
     log.tau_applied[:, 8] = np.minimum(30.0, (p.battery_voltage - p.sigma_kind[2] * log.qd[:, 8]) / p.rho_kind[2])
-    plots.plot_torque_speed({"trial 1": log}, "x.png", "t", motors=((8, "rear calf"),))
+    viz.plot_torque_speed({"trial 1": log}, "x.png", "t", motors=((8, "rear calf"),))
     ax = captured[0].axes[0]
     env = ax.get_lines()[0]
     qd, hi = env.get_xdata(), env.get_ydata()

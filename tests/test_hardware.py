@@ -6,7 +6,10 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, hardware, ilc, mocap, sim, surrogate, to, trial
+from jumpilc_core import cli, hardware, ilc, sim, to
+from jumpilc_core.io import mocap, trial_log
+from jumpilc_core.model import world
+from jumpilc_core.sim import surrogate
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -41,13 +44,13 @@ def test_loop_closes_through_files_only(tmp_path, capsys):
         assert cli.main(["hw", "next-trial", str(run), "--mocap", out["mocap"], "--robot-log", out["robot_log"]]) == 0
         row = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
         assert row["k"] == k and row["next_command"].endswith(f"trial_{k + 1:03d}.csv")
-    log = trial.TrialLog.load(run / "trials" / "trial_001.npz")
+    log = trial_log.TrialLog.load(run / "trials" / "trial_001.npz")
     assert log.meta["source"] == "hardware" and log.meta["joints_available"]
     assert (run / "reports" / "trial_002.png").exists()
     summary = json.loads((run / "summary.json").read_text())
     assert [r["k"] for r in summary["trials"]] == [1, 2]
     # the MoCap-built trial agrees with the simulator's own log of the same command
-    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
+    plant = sim.Plant(sim.plant_for(ilc.Target(0.6)))
     start = ilc.Start.from_reference(ref)
     direct = sim.run_trial(plant, start.command, 1.5)
     body = start.target_state(ilc.Target(0.6))
@@ -75,12 +78,12 @@ def test_loop_closes_through_files_only(tmp_path, capsys):
 
 
 def test_mis_modelled_surrogate_differs_from_the_model():
-    sur = hardware.Surrogate()
+    sur = surrogate.Surrogate()
     pc = sur.plant_config(ilc.Target(0.6))
     plant = sim.Plant(pc)
-    nominal = sim.Plant(ilc.plant_for(ilc.Target(0.6)))
+    nominal = sim.Plant(sim.plant_for(ilc.Target(0.6)))
     assert plant.model.body_subtreemass[1] - nominal.model.body_subtreemass[1] == pytest.approx(0.08 * 6.0)
-    assert pc.latency_steps == 3 and pc.ground.stiffness != sim.Ground.hard().stiffness
+    assert pc.latency_steps == 3 and pc.ground.stiffness != world.Ground.hard().stiffness
     import mujoco
 
     for p in (plant, nominal):
@@ -151,21 +154,22 @@ def test_surrogate_loop_runs_through_files_and_resumes(tmp_path, capsys):
 
 def test_damaged_run_files_are_named_in_the_error(tmp_path):
     """Issue 16: a corrupted trial, command or reference npz, or a damaged JSON file, says which file it is."""
-    from jumpilc_core import experiments, files
-    from jumpilc_core.ilc import runfolder
+    from jumpilc_core import experiments
+    from jumpilc_core.io import files
+    from jumpilc_core import ilc
 
     ref = experiments.REFERENCES / "fwd40.npz"
     start = ilc.Start.from_reference(ref)
     run = tmp_path / "run"
-    ilc.learn(start, ilc.Target(0.4), run, ilc.plant_for(ilc.Target(0.4), mode="planar"), max_trials=1, duration=1.1)
-    log_path = runfolder.trial_path(run, 1)
+    sim.learn(start, ilc.Target(0.4), run, sim.plant_for(ilc.Target(0.4), mode="planar"), max_trials=1, duration=1.1)
+    log_path = ilc.trial_path(run, 1)
     data = bytearray(log_path.read_bytes())
     data[len(data) // 2: len(data) // 2 + 64] = b"\0" * 64  # damage inside one array's data
     log_path.write_bytes(bytes(data))
     with pytest.raises(files.FileContentError, match=str(log_path)):
-        trial.TrialLog.load(log_path)
+        trial_log.TrialLog.load(log_path)
     with pytest.raises(files.FileContentError, match=str(log_path)):  # a resume reads it back
-        ilc.learn(start, ilc.Target(0.4), run, ilc.plant_for(ilc.Target(0.4), mode="planar"), max_trials=2,
+        sim.learn(start, ilc.Target(0.4), run, sim.plant_for(ilc.Target(0.4), mode="planar"), max_trials=2,
                   duration=1.1)
     cut = tmp_path / "cut.npz"
     cut.write_bytes(ref.read_bytes()[:5000])
@@ -173,4 +177,4 @@ def test_damaged_run_files_are_named_in_the_error(tmp_path):
         ilc.Start.from_reference(cut)
     (run / "updates.json").write_text('{"1": {"stage": 1,')
     with pytest.raises(files.FileContentError, match=f"{run / 'updates.json'}:1: not valid JSON"):
-        runfolder.load_reports(run)
+        ilc.load_reports(run)

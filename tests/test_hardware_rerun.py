@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, experiments, files, hardware, ilc, surrogate, trial
+from jumpilc_core import cli, experiments, hardware, ilc, sim
+from jumpilc_core.io import files, trial_log
+from jumpilc_core.sim import surrogate
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -78,7 +80,7 @@ def _named(filename: str):
 
 KILL_POINTS = {
     "takes.json recorded": (files, "atomic_write_json", _named("takes.json"), 1),
-    "trial log written": (trial.TrialLog, "save", lambda args: True, 1),
+    "trial log written": (trial_log.TrialLog, "save", lambda args: True, 1),
     "next command written, no report": (files, "atomic_write_npz", _named("trial_002.npz"), 1),
     "update report written": (files, "atomic_write_json", _named("updates.json"), 1),
     "summary written, no PNG": (files, "atomic_write_json", _named("summary.json"), 2),
@@ -121,7 +123,7 @@ def test_a_killed_next_trial_rerun_gives_the_uninterrupted_run(executed, tmp_pat
 
 def test_a_failed_step_leaves_the_run_as_it_was(executed, tmp_path, monkeypatch):
     """A take too short, or an update the learner cannot make: nothing written, the same call works once fixed."""
-    from jumpilc_core.ilc import run as ilc_run
+    from jumpilc_core.ilc import loop as ilc_run
 
     run, take, rlog = _copy(executed, tmp_path / "run")
     before = _state(run)
@@ -145,21 +147,21 @@ def test_a_failed_step_leaves_the_run_as_it_was(executed, tmp_path, monkeypatch)
 
 
 def _learn(out):
-    return ilc.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(0.4), out,
-                     ilc.plant_for(ilc.Target(0.4), mode="planar"), max_trials=3, duration=1.1,
+    return sim.learn(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"), ilc.Target(0.4), out,
+                     sim.plant_for(ilc.Target(0.4), mode="planar"), max_trials=3, duration=1.1,
                      stop_when_reached=False)
 
 
 @pytest.mark.parametrize("point", ["trial 2's log written", "command 3 written, no report"])
 def test_a_killed_learn_rerun_gives_the_uninterrupted_run(tmp_path, monkeypatch, point):
-    from jumpilc_core.ilc import run as ilc_run
+    from jumpilc_core.ilc import loop as ilc_run
 
     ref = tmp_path / "a" / "run"
     _learn(ref)
     run = tmp_path / "b" / "run"
     with monkeypatch.context() as m:
         if point == "trial 2's log written":
-            _kill_after(m, trial.TrialLog, "save", lambda args: Path(args[1]).name == "trial_002.npz")
+            _kill_after(m, trial_log.TrialLog, "save", lambda args: Path(args[1]).name == "trial_002.npz")
         else:
             _kill_after(m, ilc_run, "save_command", lambda args: args[1] == 3)
         with pytest.raises(Killed):
@@ -170,7 +172,7 @@ def test_a_killed_learn_rerun_gives_the_uninterrupted_run(tmp_path, monkeypatch,
 
 @pytest.mark.parametrize("point", ["trial 2's take written", "trial 2's log written"])
 def test_a_killed_surrogate_loop_rerun_gives_the_uninterrupted_run(executed, tmp_path, monkeypatch, point):
-    from jumpilc_core import mocap
+    from jumpilc_core.io import mocap
 
     ref, _, _ = _copy(executed, tmp_path / "ref")
     hardware.surrogate_loop(ref, 3, surrogate.level("ideal"))
@@ -179,7 +181,7 @@ def test_a_killed_surrogate_loop_rerun_gives_the_uninterrupted_run(executed, tmp
         if point == "trial 2's take written":
             _kill_after(m, mocap, "write_take", lambda args: Path(args[0]).name == "trial_002_take.csv")
         else:
-            _kill_after(m, trial.TrialLog, "save", lambda args: Path(args[1]).name == "trial_002.npz")
+            _kill_after(m, trial_log.TrialLog, "save", lambda args: Path(args[1]).name == "trial_002.npz")
         with pytest.raises(Killed):
             hardware.surrogate_loop(run, 3, surrogate.level("ideal"))
     hardware.surrogate_loop(run, 3, surrogate.level("ideal"))

@@ -8,7 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jumpilc_core import control, ilc, sim, srb, to, trial
+from jumpilc_core import ilc, sim, to
+from jumpilc_core.io import trial_log
+from jumpilc_core.model import legs, srb, world
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -23,7 +25,7 @@ def ref_path(tmp_path_factory):
 @pytest.fixture(scope="module")
 def first_trial(ref_path):
     start = ilc.Start.from_reference(ref_path)
-    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6), mode="planar"))
+    plant = sim.Plant(sim.plant_for(ilc.Target(0.6), mode="planar"))
     log = sim.run_trial(plant, start.command, 1.1)
     return start, log
 
@@ -83,7 +85,8 @@ def test_piqp_and_clarabel_agree_on_the_default_qp(first_trial):
     With Q^u = 1e-8 (the 2026-12-18 retune) the cost is flat along some force directions: in Stage II
     Clarabel stops 1.5e-7 (relative) above PIQP's objective with forces 1.2 N (1.8 % of the 66 N change)
     away; with 3e-8 it was 0.3 N. The objective is what both solvers certify, so it is what is compared."""
-    from jumpilc_core.ilc import problem, solve
+    from jumpilc_core import ilc
+    from jumpilc_core.ilc import solve
 
     start, log, sched, body, model, u = update_inputs(first_trial)
     for stage in (1, 2, 3):
@@ -91,7 +94,7 @@ def test_piqp_and_clarabel_agree_on_the_default_qp(first_trial):
         u_c, rep_c = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(solver="clarabel"), model)
         assert rep_p["solver"] == "piqp" and rep_p["qp_status"] == "solved" and max(rep_p["checks"].values()) <= 1e-6
         assert np.abs(u_p - u_c).max() < 5e-2 * np.abs(u_c - u).max()
-        pb = problem.build_problem(log, u, body, sched, stage, ilc.ILCConfig(), model)
+        pb = ilc.build_problem(log, u, body, sched, stage, ilc.ILCConfig(), model)
         obj = {}
         for name in ("piqp", "clarabel"):
             att = solve.call_solver(name, pb, pb.h)
@@ -157,7 +160,7 @@ def test_stage_schedule():
 
 
 def _run(start, out, k):
-    return ilc.learn(start, ilc.Target(0.6), out, ilc.plant_for(ilc.Target(0.6), mode="planar"),
+    return sim.learn(start, ilc.Target(0.6), out, sim.plant_for(ilc.Target(0.6), mode="planar"),
                      max_trials=k, duration=1.1, stop_when_reached=False)
 
 
@@ -175,8 +178,8 @@ def test_run_folder_resumes_with_identical_results(ref_path, tmp_path):
     for k in (1, 2, 3):
         np.testing.assert_array_equal(np.load(tmp_path / "full" / "forces" / f"u_{k:03d}.npy"),
                                       np.load(part / "forces" / f"u_{k:03d}.npy"))
-        a = trial.TrialLog.load(tmp_path / "full" / "trials" / f"trial_{k:03d}.npz")
-        b = trial.TrialLog.load(part / "trials" / f"trial_{k:03d}.npz")
+        a = trial_log.TrialLog.load(tmp_path / "full" / "trials" / f"trial_{k:03d}.npz")
+        b = trial_log.TrialLog.load(part / "trials" / f"trial_{k:03d}.npz")
         np.testing.assert_array_equal(a.body_state(), b.body_state())
     summary = json.loads((part / "summary.json").read_text())
     row = summary["trials"][0]
@@ -186,7 +189,7 @@ def test_run_folder_resumes_with_identical_results(ref_path, tmp_path):
     assert {"reached_at_trial", "target", "method"} <= set(summary)
     # a different configuration in the same folder is refused
     with pytest.raises(ilc.ILCError, match="different configuration"):
-        ilc.learn(start, ilc.Target(0.5), part, ilc.plant_for(ilc.Target(0.6), mode="planar"), max_trials=3,
+        sim.learn(start, ilc.Target(0.5), part, sim.plant_for(ilc.Target(0.6), mode="planar"), max_trials=3,
                   duration=1.1)
 
 
@@ -201,32 +204,32 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     np.testing.assert_array_equal(s.command.u, np.load(run / "forces" / "u_002.npy"))
     # trial 2's joint reference is trial 1's moved by the joint-reference change of the first update
     sched = ilc.Schedule.of(start.command)
-    log1 = trial.TrialLog.load(run / "trials" / "trial_001.npz")
+    log1 = trial_log.TrialLog.load(run / "trials" / "trial_001.npz")
     du = np.load(run / "forces" / "u_002.npy") - np.load(run / "forces" / "u_001.npy")
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
     assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
-    held = control.sagittal_joint_ranges() if ilc.ILCConfig().joint_range_hold else None
+    held = legs.sagittal_joint_ranges() if ilc.ILCConfig().joint_range_hold else None
     np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq, held).q_ref, atol=1e-12)
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
-    out = ilc.learn(s, ilc.Target(0.65), tmp_path / "transfer", ilc.plant_for(ilc.Target(0.65), mode="planar"),
+    out = sim.learn(s, ilc.Target(0.65), tmp_path / "transfer", sim.plant_for(ilc.Target(0.65), mode="planar"),
                     cfg=ilc.ILCConfig(stages="goal"), max_trials=2, duration=1.1)
     assert [r["stage"] for r in out["trials"]] == [3, 3]
     shutil.rmtree(tmp_path / "transfer")
 
 
 def test_box_target_gets_a_box_under_the_landing():
-    pc = ilc.plant_for(ilc.Target(0.5, 0.2))
+    pc = sim.plant_for(ilc.Target(0.5, 0.2))
     assert len(pc.boxes) == 1 and pc.boxes[0].height == pytest.approx(0.2)
     assert pc.boxes[0].front_x < 0.5 - 0.18  # in front of the rear feet's landing point
 
 
 def test_leg_inverse_kinematics_inverts_the_forward_map_and_clamps_to_reach():
-    from jumpilc_core import robot
+    from jumpilc_core.model import legs, robot
 
-    g = robot.leg_geometry()
+    g = legs.leg_geometry()
     rng = np.random.default_rng(1)
     q1 = rng.uniform(-0.5, 1.5, 200)
     q2 = rng.uniform(g.calf_range[0] + 0.05, g.calf_range[1] - 0.05, 200)
@@ -260,7 +263,7 @@ def test_joint_offset_resamples_the_reference_to_1ms(first_trial):
 
 def test_joint_reference_change_keeps_the_stance_feet_where_they_were(first_trial):
     """Legs moved by Delta q put the predicted body over the measured feet (leg kinematics, 1e-6 m)."""
-    from jumpilc_core import robot
+    from jumpilc_core.model import legs, robot
 
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
@@ -271,7 +274,7 @@ def test_joint_reference_change_keeps_the_stance_feet_where_they_were(first_tria
     dq = ilc.joint_reference_change(log, du, sched, model)
     dx = srb.predict_state_change(srb.input_matrices(log, sched.n_c, model), du, sched.n_c)
     assert dx[599, 1] > 0.002 and np.abs(dq[:300]).max() < 1e-12  # the body rises; nothing before the change
-    g = robot.leg_geometry()
+    g = legs.leg_geometry()
     feet = srb.foot_positions(log)
     q = log.sagittal_q()
     for t in (350, 450, 550):
@@ -307,7 +310,7 @@ def test_following_the_reference_makes_the_commanded_force_reach_the_ground(firs
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
-    plant = sim.Plant(ilc.plant_for(ilc.Target(0.6), mode="planar"))
+    plant = sim.Plant(sim.plant_for(ilc.Target(0.6), mode="planar"))
     u = start.command.u[: sched.n_c]
     du = np.zeros_like(u)
     du[400:560, 3] = 20.0
@@ -325,8 +328,8 @@ def test_following_the_reference_makes_the_commanded_force_reach_the_ground(firs
 def test_forward_60_from_scratch_reaches_the_target(ref_path, tmp_path, ground):
     """Issue 4's first criterion: forward 60 cm from the TO reference, 3D plant, within 20 trials, no bad landing."""
     start = ilc.Start.from_reference(ref_path)
-    g = sim.Ground.hard() if ground == "hard" else sim.Ground.soft()
-    out = ilc.learn(start, ilc.Target(0.6), tmp_path / ground, ilc.plant_for(ilc.Target(0.6), ground=g),
+    g = world.Ground.hard() if ground == "hard" else world.Ground.soft()
+    out = sim.learn(start, ilc.Target(0.6), tmp_path / ground, sim.plant_for(ilc.Target(0.6), ground=g),
                     max_trials=20)
     rows = out["trials"]
     print(ground, [(r["k"], round(r["e_x_cm"], 1), round(r["e_z_cm"], 1), round(r["e_theta_deg"], 1)) for r in rows])
@@ -342,7 +345,7 @@ def skill40(tmp_path_factory):
     d = tmp_path_factory.mktemp("skill40")
     to.reference(0.4, 0.0, out=d / "fwd40.npz")
     start = ilc.Start.from_reference(d / "fwd40.npz")
-    out = ilc.learn(start, ilc.Target(0.4), d / "run", ilc.plant_for(ilc.Target(0.4)), max_trials=20)
+    out = sim.learn(start, ilc.Target(0.4), d / "run", sim.plant_for(ilc.Target(0.4)), max_trials=20)
     assert out["reached_at_trial"] is not None
     return ilc.export_skill(d / "run", d / "skill40.npz")
 
@@ -354,7 +357,7 @@ def test_transfer_from_the_40cm_skill_reaches_the_target(skill40, tmp_path, x, z
     (caps from before the transfer: the counts it guarded were 12 and the paper's 9)."""
     start = ilc.Start.from_skill(skill40)
     target = ilc.Target(x, z)
-    out = ilc.learn(start, target, tmp_path / "run", ilc.plant_for(target), cfg=ilc.ILCConfig(stages="goal"),
+    out = sim.learn(start, target, tmp_path / "run", sim.plant_for(target), cfg=ilc.ILCConfig(stages="goal"),
                     max_trials=cap)
     rows = out["trials"]
     print((x, z), [(r["k"], round(r["e_x_cm"], 1), round(r["e_z_cm"], 1), round(r["e_theta_deg"], 1)) for r in rows])
@@ -366,7 +369,7 @@ def test_transfer_from_the_40cm_skill_reaches_the_target(skill40, tmp_path, x, z
 def test_exporting_a_skill_again_keeps_the_file_so_runs_copies_of_it_stay_valid(skill40, tmp_path, monkeypatch):
     """A rerun under a new code version re-exports the same learned jump: the file is kept byte for byte
     (it was rewritten with the new version, and the runs that had copied it then refused to resume)."""
-    from jumpilc_core import files
+    from jumpilc_core.io import files
 
     run = Path(json.loads(skill40.with_suffix(".json").read_text())["from_run"])
     first = ilc.export_skill(run, tmp_path / "again.npz").read_bytes()
@@ -387,7 +390,7 @@ def test_a_skill_carries_its_last_trial_and_trial_1_is_already_an_update_from_it
     first = {}
     for prior in (False, True):
         cfg = ilc.ILCConfig(stages="goal", skill_prior=prior, transfer="skill")  # the prior is the skill's own
-        out = ilc.learn(start, target, tmp_path / f"prior_{prior}", ilc.plant_for(target), cfg=cfg, max_trials=1)
+        out = sim.learn(start, target, tmp_path / f"prior_{prior}", sim.plant_for(target), cfg=cfg, max_trials=1)
         first[prior] = out["trials"][0]["e_x_cm"]
         reports = json.loads((tmp_path / f"prior_{prior}" / "updates.json").read_text()) \
             if (tmp_path / f"prior_{prior}" / "updates.json").exists() else {}
@@ -412,11 +415,11 @@ def test_knee_clearance_linearisation_and_limit_hold(first_trial):
     tr = t[rear][::50]
     rng = np.random.default_rng(3)
     d = rng.normal(scale=[2e-3, 2e-3, 5e-3], size=(len(tr), 3))
-    h0 = ilc.knee_heights(log, tr, np.zeros((len(tr), 3)), "rear", feet[tr, 1])
-    h1 = ilc.knee_heights(log, tr, d, "rear", feet[tr, 1])
+    h0 = srb.knee_heights(log, tr, np.zeros((len(tr), 3)), "rear", feet[tr, 1])
+    h1 = srb.knee_heights(log, tr, d, "rear", feet[tr, 1])
     np.testing.assert_allclose(h1 - h0, -np.einsum("ij,ij->i", c[rear][::50], d), rtol=0.05, atol=1e-4)
     # lowering the whole body by 1 cm lowers the knees (the feet stay put)
-    assert np.all(ilc.knee_heights(log, tr, np.tile([0, -0.01, 0], (len(tr), 1)), "rear", feet[tr, 1]) - h0 < -0.002)
+    assert np.all(srb.knee_heights(log, tr, np.tile([0, -0.01, 0], (len(tr), 1)), "rear", feet[tr, 1]) - h0 < -0.002)
     # ask for a much higher box: the learner wants a deeper crouch; the predicted knees stay clear
     body = start.target_state(ilc.Target(0.6, 0.3))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
@@ -438,18 +441,18 @@ def test_errors_after_an_early_touchdown_follow_the_flight():
     ff = np.zeros((len(t), 4, 3))
     ff[:20, :, 2] = 30.0
     ff[td:, :, 2] = 30.0
-    from jumpilc_core import robot
+    from jumpilc_core.model import legs, robot
 
     c = np.array(robot.load_description().links["trunk"].com)
     quat = np.stack([np.cos(th / 2), 0 * th, np.sin(th / 2), 0 * th], axis=1)
-    R = trial.quat_to_matrix(quat)
+    R = trial_log.quat_to_matrix(quat)
     rc = R @ c
     base = np.stack([x, 0 * x, z], axis=1) - rc
     flying = (np.arange(len(t)) < td)[:, None]
     omega = flying * np.array([0.0, w, 0.0])
     v_com = flying * np.stack([vx + 0 * s, 0 * s, vz - srb.GRAVITY * s], axis=1)
     vel = v_com - np.cross(omega, rc)  # trunk-origin velocity whose CoM velocity is v_com
-    log = trial.TrialLog.from_rows(t, base, quat, vel, omega, np.zeros((len(t), 12)), np.zeros((len(t), 12)), ff)
+    log = trial_log.TrialLog.from_rows(t, base, quat, vel, omega, np.zeros((len(t), 12)), np.zeros((len(t), 12)), ff)
     assert log.touchdown_t == pytest.approx(t[td])
     ref = np.zeros((n + 1, 6))
     raw = ilc.body_errors(log, ref, n)
@@ -504,6 +507,7 @@ def test_workspace_rows_that_trial_ks_stance_breaks_are_relaxed_not_failed(first
     distance, which it re-derives; without that allowance the same solution fails it."""
     import dataclasses
 
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import check
 
     start, log, sched, body, model, u = update_inputs(first_trial)
@@ -575,6 +579,7 @@ def test_a_stalled_solve_stops_at_its_iteration_budget_and_the_fallback_solves(f
 def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_accepted(first_trial, monkeypatch):
     """Fix 1 of issue 13: an "almost solved" iterate that keeps forces, torques and voltages but moves the legs
     beyond their reach (and the knees towards the ground) passed the old force-only check; the full check refuses it."""
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import check, solve
 
     # far and high: the legs would like to go beyond reach
@@ -599,6 +604,7 @@ def test_the_full_check_catches_a_broken_srb_chain_and_missing_rows(first_trial)
     """The check re-derives the SRB prediction (its own forward simulation) and the rows the schedule needs."""
     import dataclasses
 
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import check
 
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.62))
@@ -610,11 +616,11 @@ def test_the_full_check_catches_a_broken_srb_chain_and_missing_rows(first_trial)
     np.testing.assert_allclose(dx, srb.predict_state_change(srb.input_matrices(log, sched.n_c, model), u_next - u,
                                                             sched.n_c), atol=1e-12)  # two derivations agree
     z = np.r_[(u_next - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]
-    ok, _ = check.check_solution(problem, z, u, log, sched, cfg, model)
+    ok, _ = ilc.check_solution(problem, z, u, log, sched, cfg, model)
     assert max(ok.values()) <= 1e-6
     z_bad = z.copy()
     z_bad[problem.layout.nu + 6 * 100 + 1] += 1e-4  # Delta z at one instant off the model
-    bad, _ = check.check_solution(problem, z_bad, u, log, sched, cfg, model)
+    bad, _ = ilc.check_solution(problem, z_bad, u, log, sched, cfg, model)
     assert bad["srb_dynamics"] == pytest.approx(1e-4, rel=1e-6)
     keep = ~(problem.rows_of("leg reach") & (problem.meta["t"] == 50))  # drop a reach row
     short = dataclasses.replace(problem, G=problem.G[np.flatnonzero(keep)], h=problem.h[keep],
@@ -622,7 +628,7 @@ def test_the_full_check_catches_a_broken_srb_chain_and_missing_rows(first_trial)
                                 meta={k: v[keep] for k, v in problem.meta.items()})
     assert check.row_coverage(short, sched, cfg) == 2  # front and rear reach rows at t = 50
     with pytest.raises(ilc.ILCError, match="no independent check"):
-        check.check_solution(dataclasses.replace(problem, families=problem.families[:-1] + ("new family",)), z, u,
+        ilc.check_solution(dataclasses.replace(problem, families=problem.families[:-1] + ("new family",)), z, u,
                              log, sched, cfg, model)
 
 
@@ -669,11 +675,11 @@ def test_a_failed_update_ends_the_run_and_the_summary_says_why(ref_path, tmp_pat
     """The run stops at the update it cannot make; summary.json records it; rerunning resumes to the same stop."""
     start = ilc.Start.from_reference(ref_path)
     cfg = ilc.ILCConfig(f_min=450.0).paper_literal()  # no profile keeps every stance force above 450 N
-    s = ilc.learn(start, ilc.Target(0.6), tmp_path / "run", ilc.plant_for(ilc.Target(0.6), mode="planar"), cfg,
+    s = sim.learn(start, ilc.Target(0.6), tmp_path / "run", sim.plant_for(ilc.Target(0.6), mode="planar"), cfg,
                   max_trials=3, duration=1.1)
     assert len(s["trials"]) == 1 and s["stopped"]["after_trial"] == 1 and "QP failed" in s["stopped"]["reason"]
     assert s["qp_status_counts"] == {"failed": 1} and s["paper_literal"]
-    again = ilc.learn(start, ilc.Target(0.6), tmp_path / "run", ilc.plant_for(ilc.Target(0.6), mode="planar"), cfg,
+    again = sim.learn(start, ilc.Target(0.6), tmp_path / "run", sim.plant_for(ilc.Target(0.6), mode="planar"), cfg,
                       max_trials=3, duration=1.1)
     assert again["stopped"] == s["stopped"]
 
@@ -684,16 +690,16 @@ def test_knee_rows_use_the_true_knee_when_the_logged_calf_is_beyond_its_limit(fi
     limit really puts it. The knee height at Delta x = 0 must be the logged posture's."""
     import dataclasses
 
-    from jumpilc_core import robot
+    from jumpilc_core.model import legs, robot
 
     start, log = first_trial
-    g = robot.leg_geometry()
+    g = legs.leg_geometry()
     q = log.q.copy()
     t = np.arange(200, 220)
     q[t[:, None], [8, 11]] = g.calf_range[0] - 0.15  # both rear calves 0.15 rad beyond their most bent limit
     deep = dataclasses.replace(log, q=q)
     feet = srb.foot_positions(deep)
-    h = ilc.knee_heights(deep, t, np.zeros((len(t), 3)), "rear", feet[t, 1])
+    h = srb.knee_heights(deep, t, np.zeros((len(t), 3)), "rear", feet[t, 1])
     sq = deep.sagittal_q()
     c, s = np.cos(deep.pitch[t]), np.sin(deep.pitch[t])
     kx, kz = g.hip_x["rear"] - g.thigh_length * np.sin(sq[t, 2]), g.hip_z["rear"] - g.thigh_length * np.cos(sq[t, 2])
@@ -707,6 +713,7 @@ def test_feedback_headroom_bounds_the_motors_whole_torque_and_the_check_rederive
     it. "saturated" counts the feedback only where trial k's command left the band."""
     import dataclasses
 
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import constraints
 
     start, log, sched, body, model, u = update_inputs(first_trial)
@@ -741,6 +748,7 @@ def test_measured_contact_gives_no_force_effect_where_the_log_has_the_leg_off_th
     lift-off), the SRB model's force there reaches no body, in the QP and in the check's own re-derivation alike."""
     import dataclasses
 
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import check
 
     start, log, sched, body, model, u = update_inputs(first_trial)
@@ -750,7 +758,7 @@ def test_measured_contact_gives_no_force_effect_where_the_log_has_the_leg_off_th
     on = srb.measured_contact(early, n_c)
     fz = log.foot_force[:n_c, :, 2]
     assert on.shape == (n_c, 2) and not on[n_c - 20:, 1].any()
-    np.testing.assert_array_equal(on[: n_c - 20, 1], (fz[: n_c - 20, 2:] > trial.CONTACT_FORCE).any(axis=1))
+    np.testing.assert_array_equal(on[: n_c - 20, 1], (fz[: n_c - 20, 2:] > trial_log.CONTACT_FORCE).any(axis=1))
     assert on[1: n_c - 40, 1].all()  # loaded through the stance (the first sample is the drop onto the ground)
     B = srb.input_matrices(early, n_c, model, sched.dt, contact=on)
     B0 = srb.input_matrices(early, n_c, model, sched.dt)
@@ -771,6 +779,7 @@ def test_rear_only_fixed_keeps_the_rear_only_stance_forces_and_the_check_rederiv
     """``rear_only_fixed``: the update keeps the rear legs' forces of the rear-only stance (N_dc <= t < N_c) at trial
     k's and changes the rest; the check measures that itself, and a profile that changes them fails it. "flat" fixes
     them only for a target not above the start."""
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import check
 
     start, log, sched, body, model, u = update_inputs(first_trial)
@@ -787,7 +796,7 @@ def test_rear_only_fixed_keeps_the_rear_only_stance_forces_and_the_check_rederiv
     problem = ilc.build_problem(log, u, body, sched, 3, cfg, model, fixed_rear_only=True)
     z = np.zeros(problem.layout.nu + problem.layout.nx)
     z[: problem.layout.nu] = (free - u).ravel()[problem.layout.free]
-    bad, _ = check.check_solution(problem, z, u, log, sched, cfg, model, fixed_rear_only=True)
+    bad, _ = ilc.check_solution(problem, z, u, log, sched, cfg, model, fixed_rear_only=True)
     assert bad["rear_only_fixed"] == pytest.approx(np.abs(free[n_dc:n_c, 2:] - u[n_dc:n_c, 2:]).max())
     with pytest.raises(ValueError, match="rear_only_fixed"):
         ilc.ILCConfig(rear_only_fixed="boxes")
@@ -798,6 +807,7 @@ def test_clipped_hold_asks_a_clipped_motor_for_no_more_and_the_check_finds_it_by
     feed-forward on that side stays at trial k's; the independent check re-derives the clipping and the hold."""
     import dataclasses
 
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import check, constraints
 
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.7))
@@ -807,7 +817,7 @@ def test_clipped_hold_asks_a_clipped_motor_for_no_more_and_the_check_finds_it_by
     clipped = dataclasses.replace(log, tau_cmd=cmd)
     side = constraints.clipped_motors(clipped, sched.n_c)
     assert list(np.flatnonzero(side.any(axis=0))) == rear_thighs and side[window, rear_thighs].all()
-    C = constraints.torque_map(clipped, sched.n_c)
+    C = ilc.torque_map(clipped, sched.n_c)
     ff_k = constraints.motor_feedforward(C, u)
     free, _ = ilc.ilc_update(clipped, u, body, sched, 3, ilc.ILCConfig(), model)
     held, _ = ilc.ilc_update(clipped, u, body, sched, 3, ilc.ILCConfig(clipped_hold=True), model)
@@ -815,9 +825,9 @@ def test_clipped_hold_asks_a_clipped_motor_for_no_more_and_the_check_finds_it_by
     assert more(free) > 0.1  # without the hold the update asks those motors for more
     assert more(held) < 1e-6
     on = ilc.ILCConfig(clipped_hold=True)
-    assert check.check_force_profile(held, clipped, sched, on, u_k=u)["torque"] < 1e-6
-    assert check.check_force_profile(free, clipped, sched, on, u_k=u)["torque"] > 0.1
-    assert check.check_force_profile(free, clipped, sched, ilc.ILCConfig(), u_k=u)["torque"] < 1e-6
+    assert ilc.check_force_profile(held, clipped, sched, on, u_k=u)["torque"] < 1e-6
+    assert ilc.check_force_profile(free, clipped, sched, on, u_k=u)["torque"] > 0.1
+    assert ilc.check_force_profile(free, clipped, sched, ilc.ILCConfig(), u_k=u)["torque"] < 1e-6
 
 
 def test_clipped_hold_is_a_threshold_and_the_old_switch_still_reads():
@@ -834,7 +844,8 @@ def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first
     """report["active_rows"] / ["active_torque_rows"]: recounted here from the returned u_{k+1} (z rebuilt from it
     and the SRB prediction, slack h - G z); on a target far beyond the trial (0.75, 0.3) the push's torque rows bind,
     and the motors named are the ones those rows belong to."""
-    from jumpilc_core import robot
+    from jumpilc_core.model import legs, robot
+    from jumpilc_core import ilc
     from jumpilc_core.ilc import check
 
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
@@ -858,20 +869,20 @@ def test_the_joint_range_hold_keeps_the_next_reference_within_the_joint_ranges(f
     reference had walked to +0.7 rad, 1.6 rad past the joint's stop (each update adds its offset to a reference that
     already led the measured calf). With the hold the next command's reference is within the URDF ranges, its rate
     following the offset that remains, and within them the offset is as computed; off, the offset is added as is."""
-    from jumpilc_core import control
-    from jumpilc_core.ilc import update
+    from jumpilc_core.model import legs
+    from jumpilc_core import ilc
 
     start, log, sched, body, model, u = update_inputs(first_trial)
-    lo, hi = control.sagittal_joint_ranges()
+    lo, hi = legs.sagittal_joint_ranges()
     cmd = start.command
     big = np.zeros((sched.n_c + 50, 4))
     big[: sched.n_c, 0] = 0.01  # front thigh: far inside its range
     big[: sched.n_c, 3] = 3.0  # rear calf: far past its upper stop
     monkeypatch.setattr(update, "joint_reference_change", lambda *a, **k: big)
-    held, _ = update.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(joint_range_hold=True), model)
+    held, _ = ilc.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(joint_range_hold=True), model)
     assert np.all(held.q_ref >= lo - 1e-12) and np.all(held.q_ref <= hi + 1e-12)
     assert np.isclose(held.q_ref[: sched.n_c, 3], hi[3]).mean() > 0.9  # the calf held at its stop
-    free, _ = update.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(), model)
+    free, _ = ilc.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(), model)
     assert free.q_ref[: sched.n_c, 3].max() > hi[3] + 2.0  # off (the default): past the stop
     t = held.t_ref
     q0 = np.stack([np.interp(t, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)], 1)

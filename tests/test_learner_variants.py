@@ -6,8 +6,9 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import ilc, sim, srb, to
-from jumpilc_core.ilc import safeguard, sensitivity
+from jumpilc_core import ilc, sim, to
+from jumpilc_core.model import srb
+from jumpilc_core.ilc import sensitivity
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -17,7 +18,7 @@ def first_trial(tmp_path_factory):
     path = tmp_path_factory.mktemp("ref") / "fwd60.npz"
     to.reference(0.6, 0.0, out=path)
     start = ilc.Start.from_reference(path)
-    log = sim.run_trial(sim.Plant(ilc.plant_for(ilc.Target(0.6), mode="planar")), start.command, 1.1)
+    log = sim.run_trial(sim.Plant(sim.plant_for(ilc.Target(0.6), mode="planar")), start.command, 1.1)
     return start, log
 
 
@@ -44,16 +45,16 @@ def test_a_shorter_step_asks_the_qp_for_that_share_of_the_errors(first_trial):
 
 
 def test_stage_three_asks_for_the_tuned_goal_gain_and_the_papers_update_for_none():
-    from jumpilc_core.ilc import run
+    from jumpilc_core.ilc import loop
 
     cfg = ilc.ILCConfig()
     assert cfg.goal_gain == (1.0, 1.0, 1.5) and cfg.paper_literal().goal_gain == (1.0, 1.0, 1.0)
     goal = ilc.ILCConfig(stages="goal")
-    b, scale, final, extra = run._step_plan(4, {}, {}, None, None, goal)
+    b, scale, final, extra = loop._step_plan(4, {}, {}, None, None, goal)
     assert b == 4 and final is None and extra == {}
     np.testing.assert_array_equal(scale, [1.0, 1.0, 1.5, 1.0, 1.0, 1.5])  # (x, z, pitch) and their rates
-    assert cfg.stage(1) == 1 and run._step_plan(1, {}, {}, None, None, cfg)[1] == 1.0  # Stages I and II: no gain
-    assert run._step_plan(4, {}, {}, None, None, goal.paper_literal())[1] == 1.0
+    assert cfg.stage(1) == 1 and loop._step_plan(1, {}, {}, None, None, cfg)[1] == 1.0  # Stages I and II: no gain
+    assert loop._step_plan(4, {}, {}, None, None, goal.paper_literal())[1] == 1.0
 
 
 def test_the_safeguard_retries_a_much_worse_trial_at_half_the_step(monkeypatch):

@@ -12,7 +12,9 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from jumpilc_core import cli, mocap, robot, trial
+from jumpilc_core import cli
+from jumpilc_core.io import mocap, trial_log
+from jumpilc_core.model import robot
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "data" / "mocap_public"
 DS1 = SHARED / "decar_dataset1_position_calibration.csv"
@@ -216,7 +218,7 @@ def test_real_cli_ingest_end_to_end(tmp_path, capsys):
     assert summary["duration_s"] == pytest.approx(711 / 120, abs=1e-4)
     assert summary["takeoff_s"] is None and summary["touchdown_s"] is None
     assert abs(summary["dx_m"]) < 1e-3 and abs(summary["dz_m"]) < 1e-3  # a static calibration take
-    log = trial.TrialLog.load(out)
+    log = trial_log.TrialLog.load(out)
     assert log.meta["source"] == "hardware" and log.meta["joints_available"] is False
     assert len(log) == 5926 and np.allclose(np.diff(log.t), 1e-3)
     assert summary["pitch_deg"] == pytest.approx(np.rad2deg(log.pitch[-1]), abs=0.01)
@@ -301,7 +303,7 @@ def test_synthetic_round_trip(poses, rotation_type, units, axes, fmt, timecode, 
     assert len(take) == len(p) and not take.dropped.any() and take.rate_hz == rate
     np.testing.assert_allclose(take.t, np.arange(len(p)) / rate, atol=1e-12)
     np.testing.assert_allclose(take.pos, p, atol=1e-6)
-    np.testing.assert_allclose(trial.quat_to_matrix(take.quat), R, atol=1e-6)
+    np.testing.assert_allclose(trial_log.quat_to_matrix(take.quat), R, atol=1e-6)
     assert take.quat[0, 0] >= 0 and take.meta["format_version"] == fmt
     assert take.meta["extra_columns"] == (["TimeCode"] if timecode else [])
     assert take.meta["rigid_bodies"] == sorted([name, "Other"])
@@ -317,7 +319,7 @@ def test_formats_units_and_up_axis_explicit(tmp_path):
     assert f.read_text().splitlines()[5].startswith(",Parent,")
     take = mocap.read_take(f, "RigidBody", up_axis="z")
     np.testing.assert_allclose(take.pos, p, atol=1e-12)
-    np.testing.assert_allclose(trial.quat_to_matrix(take.quat), R, atol=1e-12)
+    np.testing.assert_allclose(trial_log.quat_to_matrix(take.quat), R, atol=1e-12)
     assert take.meta["length_units"] == "Millimeters" and take.meta["extra_columns"] == ["TimeCode"]
     f2 = write(tmp_path, motive_csv(p_m * 100, rot_cells(R_m, "Quaternion"), units="Centimeters"), "cm.csv")
     np.testing.assert_allclose(mocap.read_take(f2, "RigidBody", up_axis="z").pos, p, atol=1e-12)
@@ -560,7 +562,7 @@ def test_cli_refuses_overwrite(tmp_path, capsys):
     rc, _, err = run_cli(argv, capsys)
     assert rc == 1 and "exists" in err and "--overwrite" in err and out.read_bytes() == before
     assert run_cli([*argv, "--overwrite", "--forward-axis=-x"], capsys)[0] == 0
-    assert trial.TrialLog.load(out).x[-1] < trial.TrialLog.load(out).x[0]  # moving along Motive +X = backwards
+    assert trial_log.TrialLog.load(out).x[-1] < trial_log.TrialLog.load(out).x[0]  # moving along Motive +X = backwards
 
 
 # ------------------------------------------------------------------------------------------ robot log
@@ -643,5 +645,5 @@ def test_align_and_build_trial_log_with_robot_log(tmp_path):
     np.testing.assert_allclose(log.xd[1:-1], 1.0, atol=1e-9)
     with pytest.raises(ValueError, match="hardware"):
         mocap.build_trial_log(take, meta={"source": "simulation"})
-    saved = trial.TrialLog.load(log.save(tmp_path / "hw.npz"))
+    saved = trial_log.TrialLog.load(log.save(tmp_path / "hw.npz"))
     assert saved.equals(log)

@@ -7,7 +7,9 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import experiments, hardware, ilc, mocap, surrogate
+from jumpilc_core import experiments, hardware, ilc
+from jumpilc_core.io import mocap
+from jumpilc_core.sim import surrogate
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 

@@ -203,7 +203,7 @@ def test_the_site_indexes_every_output_and_its_pages_load_their_figures(quick_ru
     in headless Chromium (where installed) no image is broken and the screenshots are not blank."""
     import re
 
-    from jumpilc_core import site
+    from jumpilc_core.report import site
 
     index = site.build(tmp_path / "site", quick_runs / "executed", quick_runs / "figures")
     text = index.read_text()

@@ -6,7 +6,9 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, ilc, other_robots, robot, to
+from jumpilc_core import cli, ilc, sim, to
+from jumpilc_core.experiments import other_robots
+from jumpilc_core.model import robot
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -49,9 +51,9 @@ def test_a_reference_of_one_robot_with_another_is_an_error_naming_both(tmp_path,
     assert cli.main(args) == 1
     err = capsys.readouterr().err
     assert "'go1'" in err and "'go2'" in err and not (tmp_path / "r").exists()
-    a1_plant = ilc.plant_for(ilc.Target(0.4))  # an A1 plant for a Go1 reference
+    a1_plant = sim.plant_for(ilc.Target(0.4))  # an A1 plant for a Go1 reference
     with pytest.raises(ilc.ILCError, match="the plant is a 'a1' but .* is for the robot 'go1'"):
-        ilc.learn(start, ilc.Target(0.4), tmp_path / "mixed", a1_plant, max_trials=1)
+        sim.learn(start, ilc.Target(0.4), tmp_path / "mixed", a1_plant, max_trials=1)
 
 
 def test_a_go1_run_and_its_skill_record_the_robot(tmp_path, capsys):
@@ -63,9 +65,9 @@ def test_a_go1_run_and_its_skill_record_the_robot(tmp_path, capsys):
     capsys.readouterr()
     cfg = json.loads((run / "config.json").read_text())
     assert cfg["plant"]["robot"]["name"] == "go1"
-    from jumpilc_core import trial
+    from jumpilc_core.io import trial_log
 
-    log = trial.TrialLog.load(run / "trials" / "trial_001.npz")
+    log = trial_log.TrialLog.load(run / "trials" / "trial_001.npz")
     assert log.meta["plant_config"]["robot"]["name"] == "go1"
     p = robot.RobotParams.load("go1")
     np.testing.assert_allclose(log.voltage, p.per_joint(p.rho_kind) * log.tau_applied

@@ -5,16 +5,17 @@ import os
 import numpy as np
 import pytest
 
-from jumpilc_core import control, render, sim
+from jumpilc_core import control, sim, viz
+from jumpilc_core.model import world
 
 pytestmark = pytest.mark.skipif(os.environ.get("MUJOCO_GL") not in ("osmesa", "egl"),
                                 reason="offscreen rendering needs MUJOCO_GL=osmesa (or egl)")
 
 
 def test_strobe_has_a_light_sky_the_robot_in_its_colour_and_a_green_target_post():
-    plant = sim.Plant(sim.PlantConfig(boxes=(sim.Box(front_x=0.45, height=0.1),)))
+    plant = sim.Plant(sim.PlantConfig(boxes=(world.Box(front_x=0.45, height=0.1),)))
     log = sim.run_trial(plant, control.handset_jump(0.36), 1.0)
-    img = render.render_strobe(plant, log, np.linspace(0.3, 0.9, 4), 320, 160, color="#c44e52",
+    img = viz.render_strobe(plant, log, np.linspace(0.3, 0.9, 4), 320, 160, color="#c44e52",
                                target_x=float(log.x[0] + 0.36)).astype(int)
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
     assert img[:10].mean() > 200  # the sky above the floor is light, not MuJoCo's black

@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from jumpilc_core import experiments, report
+from jumpilc_core.report import format, table2
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "paper" / "TARGETS.md"
 
@@ -55,7 +56,7 @@ def test_tables_without_results_say_not_run_and_never_show_the_paper_as_ours(tmp
 
 
 def test_markdown_cells_escape_bars():
-    assert report._md(["a"], [["|x|"]]).splitlines()[2] == "| \\|x\\| |"
+    assert format._md(["a"], [["|x|"]]).splitlines()[2] == "| \\|x\\| |"
 
 
 def test_run_tasks_on_an_existing_dask_cluster():
@@ -94,7 +95,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_the_readme_quotes_only_current_generated_files():
     """Issue 13, fix 6: every results block of README.md is a verbatim copy of a file `jumpilc report` wrote."""
-    from jumpilc_core import readme
+    from jumpilc_core.report import readme
 
     quoted = {path for path, _ in readme.blocks(ROOT / "README.md")}
     assert {"figures/table2.md", "figures/table1_hard_ground.md", "figures/findings.md", "figures/tuning_qu.md",
@@ -103,7 +104,7 @@ def test_the_readme_quotes_only_current_generated_files():
 
 
 def test_readme_update_rewrites_stale_blocks_and_names_a_missing_file(tmp_path):
-    from jumpilc_core import readme
+    from jumpilc_core.report import readme
 
     (tmp_path / "figures").mkdir()
     (tmp_path / "figures" / "t.md").write_text("| a |\n|---|\n| 2 |\n")
@@ -128,7 +129,9 @@ def test_qp_status_notes_count_what_was_not_a_plain_solve():
 
 def test_committed_references_are_current():
     """The digests in data/references/ match the current TO code and robot, so make figures re-solves nothing."""
-    from jumpilc_core import other_robots, robot, to
+    from jumpilc_core import to
+    from jumpilc_core.experiments import other_robots
+    from jumpilc_core.model import robot
 
     refs = sorted((ROOT / "data" / "references").glob("*.npz"))
     assert len(refs) == 9
@@ -151,7 +154,8 @@ def test_committed_references_are_current():
 
 def test_tuning_choice_is_stated_from_the_saved_study_when_make_figures_did_not_run_it(tmp_path):
     """A fresh clone's `make figures` does not rerun the 30 min study; findings quote its saved tuning.json."""
-    from jumpilc_core import findings, files
+    from jumpilc_core.io import files
+    from jumpilc_core.report import findings
 
     saved = files.atomic_write_json(tmp_path / "tuning.json", {"chosen": {
         "ilc": {"qu": 3e-08, "stance_trust": 0.2}, "pd_ilc": {"lp": 20.0, "ld": 0.05},
@@ -167,6 +171,7 @@ def test_tuning_choice_is_stated_from_the_saved_study_when_make_figures_did_not_
 
 def test_lab_reference_table_is_written_from_notebook_01s_rows():
     from jumpilc_core import report
+    from jumpilc_core.report import format, table2
 
     assert report.lab_references_md({}) is None
     row = {"task": "forward 40 cm", "source": "lab (DRCL-USC TO, MATLAB)", "all_leg_s": 0.494, "rear_leg_s": 0.302,
@@ -179,7 +184,7 @@ def test_lab_reference_table_is_written_from_notebook_01s_rows():
 
 def test_make_figures_progress_lines_give_the_estimate_and_the_elapsed_time(tmp_path):
     """Issue 18: one line per notebook, with last run's duration as the estimate and what is left after it."""
-    from jumpilc_core import manifest
+    from jumpilc_core.report import manifest
 
     t = tmp_path / "timings.md"
     t.write_text("| notebook | duration (min) |\n|---|---|\n| notebooks/05_simple_to_hard.ipynb | 0.6 |\n"
@@ -196,17 +201,18 @@ def test_the_tables_give_the_papers_bad_landing_count_beside_ours():
     """Table II's detail and Table I carry both counts: ours (tipped over after touch-down) and the paper's
     (landing angle above 70 deg), with the trials; Table I's paper row fills only the paper's count."""
     from jumpilc_core import report
+    from jumpilc_core.report import format, table2
 
     run = {"errors": [[-5.0, -3.0, 9.0], [0.5, 1.0, 1.0]], "end_z_m": [0.5, 0.5], "crash_trials": [],
            "bad_landings": 1, "bad_landing_angle_trials": [], "reached_at": 2, "trials": 2}
-    row = report._detail({"task": "box (60, 30) cm", "z": 0.3}, run, "simulation", "from scratch", (1.0, 2.0))
+    row = table2._detail({"task": "box (60, 30) cm", "z": 0.3}, run, "simulation", "from scratch", (1.0, 2.0))
     hd, _ = report.table2_detail_rows({}, report.paper_numbers())
     assert len(row) == len(hd)
     assert row[hd.index("bad landings (tipped over after touch-down)")] == 1
     assert row[hd.index("landing angle above 70° (the paper's count)")] == "0"
     run2 = {**run, "bad_landing_angle_trials": [1, 4]}
-    assert report._detail({"task": "x", "z": 0.0}, run2, "p", "s", (1.0, 2.0))[7] == "2 (trials 1, 4)"
-    assert report._detail({"task": "x", "z": 0.0}, {k: v for k, v in run.items() if k != "bad_landing_angle_trials"},
+    assert table2._detail({"task": "x", "z": 0.0}, run2, "p", "s", (1.0, 2.0))[7] == "2 (trials 1, 4)"
+    assert table2._detail({"task": "x", "z": 0.0}, {k: v for k, v in run.items() if k != "bad_landing_angle_trials"},
                           "p", "s", (1.0, 2.0))[7] == "—"  # a result file from before the field: not invented
     h1, rows1 = report.table1_rows({}, report.paper_numbers())
     i = h1.index("landing angle above 70° (the paper's count)")
@@ -218,6 +224,7 @@ def test_table_ii_gives_the_papers_transfer_beside_ours_when_it_ran():
     """From the simple jump: ours (the skill's correction) and, when notebook 05 ran it, the paper's transfer (the
     skill's own command) in its own column and detail rows; without it the table keeps its columns."""
     from jumpilc_core import report
+    from jumpilc_core.report import format, table2
 
     paper = report.paper_numbers()
     run = lambda k: {"reached_at": k, "trials": k, "errors": [[0.0, 0.0, 0.0]] * k, "bad_landings": 0}  # noqa: E731
@@ -238,7 +245,9 @@ def test_table_ii_gives_the_papers_transfer_beside_ours_when_it_ran():
 
 def test_make_tunings_report_writes_only_the_studys_files_and_leaves_the_tables(tmp_path, monkeypatch):
     """`make tuning` on a fresh clone (no other notebook run) must not turn the tables into "not run"."""
-    from jumpilc_core import cli, files, tuning
+    from jumpilc_core import cli
+    from jumpilc_core.experiments import tuning
+    from jumpilc_core.io import files
 
     monkeypatch.setattr(tuning, "markdown", lambda t: f"md {t['ilc']['chosen']['qu']}\n")
     monkeypatch.setattr(tuning, "qu_markdown", lambda t: "qu\n")

@@ -1,11 +1,11 @@
-"""Why a run stalls (jumpilc_core.response), on run folders whose plant answers are known by construction."""
+"""Why a run stalls (jumpilc_core.analysis.response), on run folders whose plant answers are known by construction."""
 
 import json
 
 import numpy as np
 import pytest
 
-from jumpilc_core import response
+from jumpilc_core.analysis import response
 from jumpilc_core.cli import main
 
 TOL = {"x_cm": 1.0, "z_cm": 2.0, "theta_deg": 2.0}

@@ -5,7 +5,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jumpilc_core import robot
+from jumpilc_core.model import legs, mujoco_spec, robot
 
 RNG_SEED = 20261212
 URDF_MASS = {"a1": 13.741, "go1": 13.100529, "go2": 16.085}
@@ -19,7 +19,7 @@ def models(request):
     p = robot.RobotParams.load(request.param)
     pm = robot.pinocchio_model(p)
     spec = mujoco.MjSpec()
-    robot.add_robot_to_spec(spec, root="free", params=p)
+    mujoco_spec.add_robot_to_spec(spec, root="free", params=p)
     mm = spec.compile()
     return pm, mm, p
 
@@ -82,11 +82,11 @@ def test_foot_positions_agree_at_random_configurations(models):
 def test_planar_root_matches_free_root_kinematics(name):
     p = robot.RobotParams.load(name)
     spec = mujoco.MjSpec()
-    robot.add_robot_to_spec(spec, root="planar", base_height=0.0, params=p)
+    mujoco_spec.add_robot_to_spec(spec, root="planar", base_height=0.0, params=p)
     mm = spec.compile()
     md = mujoco.MjData(mm)
     spec2 = mujoco.MjSpec()
-    robot.add_robot_to_spec(spec2, root="free", base_height=0.0, params=p)
+    mujoco_spec.add_robot_to_spec(spec2, root="free", base_height=0.0, params=p)
     m2 = spec2.compile()
     d2 = mujoco.MjData(m2)
     x, z, pitch = 0.3, 0.25, 0.4
@@ -106,7 +106,7 @@ def test_sagittal_model_mass_and_geometry(name):
     ms = robot.sagittal_model(p)
     # all links but the URDF's 'base' above the trunk (Go1: 1 mg)
     assert sum(I.mass for I in ms.inertias) == pytest.approx(robot.load_description(p).total_mass, abs=2e-6)
-    g = robot.leg_geometry(p)
+    g = legs.leg_geometry(p)
     hip_x, length = GEOMETRY[name]
     assert g.thigh_length == pytest.approx(length) and g.calf_length == pytest.approx(length)
     assert g.hip_x["front"] == pytest.approx(hip_x) and g.hip_x["rear"] == pytest.approx(-hip_x)
@@ -192,7 +192,7 @@ def test_parameter_override_reaches_every_model():
     heavy = base.replace(mass_scale=(("trunk", 1.5),))
     pm = robot.pinocchio_model(heavy)
     spec = mujoco.MjSpec()
-    robot.add_robot_to_spec(spec, params=heavy)
+    mujoco_spec.add_robot_to_spec(spec, params=heavy)
     mm = spec.compile()
     ms = robot.sagittal_model(heavy)
     expected = 13.741 + 3.0
@@ -247,10 +247,10 @@ def test_standing_configuration_puts_feet_under_hips(name):
     p = robot.RobotParams.load(name)
     ms = robot.sagittal_model(p)
     sd = ms.createData()
-    s = robot.standing_configuration(0.28, p)
+    s = legs.standing_configuration(0.28, p)
     q = np.array([0.0, 0.28, 0.0, s["hip"], s["knee"], s["hip"], s["knee"]])
     pin.framesForwardKinematics(ms, sd, q)
-    g = robot.leg_geometry(p)
+    g = legs.leg_geometry(p)
     for pair in ("front", "rear"):
         foot = sd.oMf[ms.getFrameId(f"{pair}_foot")].translation
         assert foot[0] == pytest.approx(g.hip_x[pair], abs=1e-9)

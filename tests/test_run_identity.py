@@ -6,7 +6,9 @@ import warnings
 
 import pytest
 
-from jumpilc_core import experiments, files, hardware, ilc, robot
+from jumpilc_core import experiments, hardware, ilc, sim
+from jumpilc_core.io import files
+from jumpilc_core.model import robot
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -14,8 +16,8 @@ REF = experiments.REFERENCES / "fwd40.npz"
 
 
 def _learn(out, target=0.4, trials=2):
-    return ilc.learn(ilc.Start.from_reference(REF), ilc.Target(target), out,
-                     ilc.plant_for(ilc.Target(target), mode="planar"), max_trials=trials, duration=1.1)
+    return sim.learn(ilc.Start.from_reference(REF), ilc.Target(target), out,
+                     sim.plant_for(ilc.Target(target), mode="planar"), max_trials=trials, duration=1.1)
 
 
 def test_a_foreign_or_moved_trial_file_is_refused_on_resume(tmp_path):

@@ -1,15 +1,16 @@
-"""Where the motors clip (jumpilc_core.saturation): the census counts a motor's command beyond what it gave, per phase."""
+"""Where the motors clip (jumpilc_core.analysis.saturation): the census counts a motor's command beyond what it gave, per phase."""
 
 import numpy as np
 
-from jumpilc_core import saturation, trial
+from jumpilc_core.analysis import saturation
+from jumpilc_core.io import trial_log
 from jumpilc_core.ilc import Schedule
 
 
-def _log(n: int, tau_cmd: np.ndarray, tau_applied: np.ndarray) -> trial.TrialLog:
+def _log(n: int, tau_cmd: np.ndarray, tau_applied: np.ndarray) -> trial_log.TrialLog:
     quat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
     zeros = np.zeros((n, 3))
-    return trial.TrialLog.from_rows(np.arange(n) * 1e-3, zeros + [0, 0, 0.2], quat, zeros, zeros, np.zeros((n, 12)),
+    return trial_log.TrialLog.from_rows(np.arange(n) * 1e-3, zeros + [0, 0, 0.2], quat, zeros, zeros, np.zeros((n, 12)),
                                     np.zeros((n, 12)), np.zeros((n, 4, 3)), tau_cmd=tau_cmd, tau_applied=tau_applied)
 
 
@@ -31,7 +32,7 @@ def test_the_census_finds_the_rear_calves_clipped_in_the_push_and_nothing_else()
 def test_the_qp_rows_at_their_torque_bound_are_summed_per_joint_kind_and_told_for_the_last_update():
     """qp_bound_rows: an update report's active_torque_rows (per motor) summed over each kind's two motors; push_line
     names the last update that has them, and says nothing of them for reports made before they were recorded."""
-    from jumpilc_core import robot
+    from jumpilc_core.model import robot
 
     rep = {"active_torque_rows": {"RR_calf_joint": 48, "RL_calf_joint": 120, "FR_thigh_joint": 2}}
     got = saturation.qp_bound_rows(rep)

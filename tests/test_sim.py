@@ -6,10 +6,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from jumpilc_core import control, robot, sim, trial
+from jumpilc_core import control, sim
+from jumpilc_core.io import trial_log
+from jumpilc_core.model import legs, mujoco_spec, robot, world
 
 P = robot.RobotParams.default()
-STAND = robot.standing_configuration(0.27)
+STAND = legs.standing_configuration(0.27)
 SQ = np.array([STAND["hip"], STAND["knee"], STAND["hip"], STAND["knee"]])
 
 
@@ -34,7 +36,7 @@ def _stand(plant: sim.Plant, steps: int, extra_down_force: float = 0.0, x: float
     return {"pen": np.mean(pen, axis=0), "fz": np.mean(fz, axis=0)}
 
 
-@pytest.mark.parametrize("ground", [sim.Ground.hard(), sim.Ground.soft()], ids=["hard", "soft"])
+@pytest.mark.parametrize("ground", [world.Ground.hard(), world.Ground.soft()], ids=["hard", "soft"])
 def test_static_sinkage_matches_requested_stiffness(ground):
     """Standing on four feet, the mean sinkage is weight / (4 K): the stiffness is physical, in N/m."""
     plant = sim.Plant(sim.PlantConfig(ground=ground))
@@ -46,7 +48,7 @@ def test_static_sinkage_matches_requested_stiffness(ground):
     assert s["pen"].mean() == pytest.approx(expected, rel=0.10)
 
 
-@pytest.mark.parametrize("ground", [sim.Ground.hard(), sim.Ground.soft()], ids=["hard", "soft"])
+@pytest.mark.parametrize("ground", [world.Ground.hard(), world.Ground.soft()], ids=["hard", "soft"])
 def test_force_penetration_slope_is_stiffness(ground):
     """Extra downward loads on the trunk: d(total normal force) / d(mean sinkage) = 4 K within 10 %."""
     plant = sim.Plant(sim.PlantConfig(ground=ground))
@@ -61,7 +63,7 @@ def test_force_penetration_slope_is_stiffness(ground):
     assert np.diff(force) == pytest.approx([20.0, 20.0], rel=0.02)
 
 
-@pytest.mark.parametrize("ground", [sim.Ground.hard(), sim.Ground.soft()], ids=["hard", "soft"])
+@pytest.mark.parametrize("ground", [world.Ground.hard(), world.Ground.soft()], ids=["hard", "soft"])
 def test_drop_test_shows_requested_damping(ground):
     """Drop the robot from 4 cm with its joints PD-held and regress each foot's measured normal force.
 
@@ -162,7 +164,7 @@ def test_other_robots_sink_by_weight_over_four_k(name):
     """Ground sinkage is physical for the Go1 and Go2 too (their own weight and standing posture)."""
     p = robot.RobotParams.load(name)
     plant = sim.Plant(sim.PlantConfig(robot=p))
-    stand = robot.standing_configuration(0.27, p)
+    stand = legs.standing_configuration(0.27, p)
     sq = np.array([stand["hip"], stand["knee"]] * 2)
     plant.reset(0.0, plant.settle_height(0.0, sq), 0.0, sq)
     q_target = sim.sagittal_to_joints(sq)
@@ -175,7 +177,7 @@ def test_other_robots_sink_by_weight_over_four_k(name):
             feet = plant.foot_positions()
             pen.append(plant.terrain_height(feet[:, 0], feet[:, 1]) + p.foot_radius - feet[:, 2])
     weight = plant.model.body_subtreemass[1] * 9.81
-    assert np.mean(pen) == pytest.approx(weight / (4 * sim.Ground.hard().stiffness), rel=0.10)
+    assert np.mean(pen) == pytest.approx(weight / (4 * world.Ground.hard().stiffness), rel=0.10)
 
 
 @pytest.fixture(scope="module")
@@ -242,7 +244,7 @@ def test_planar_and_3d_plants_agree_on_a_symmetric_jump(demo_logs):
 
 def test_payload_is_in_the_plant_only():
     plain = sim.Plant(sim.PlantConfig(mode="planar"))
-    loaded = sim.Plant(sim.PlantConfig(mode="planar", payload=sim.Payload(mass=2.0)))
+    loaded = sim.Plant(sim.PlantConfig(mode="planar", payload=world.Payload(mass=2.0)))
     assert loaded.model.body_subtreemass[1] - plain.model.body_subtreemass[1] == pytest.approx(2.0)
     # the controller sees the same robot model
     cmd = control.handset_jump(0.3)
@@ -255,7 +257,7 @@ def test_payload_is_in_the_plant_only():
 
 
 def test_box_top_is_compliant_ground_and_sides_are_rigid():
-    box = sim.Box(front_x=-0.5, height=0.2, depth=1.0)  # the robot stands on the box top
+    box = world.Box(front_x=-0.5, height=0.2, depth=1.0)  # the robot stands on the box top
     plant = sim.Plant(sim.PlantConfig(boxes=(box,)))
     assert plant.terrain_height(0.0, 0.0) == pytest.approx(0.2)
     assert plant.terrain_height(0.6, 0.0) == pytest.approx(0.0)
@@ -264,10 +266,10 @@ def test_box_top_is_compliant_ground_and_sides_are_rigid():
     assert s["fz"].sum() == pytest.approx(weight, rel=0.01)
     assert s["pen"].mean() == pytest.approx(weight / (4 * 2e4), rel=0.10)
     # a foot pushed sideways into a box side meets a rigid wall
-    plant2 = sim.Plant(sim.PlantConfig(boxes=(sim.Box(front_x=0.25, height=0.3),)))
+    plant2 = sim.Plant(sim.PlantConfig(boxes=(world.Box(front_x=0.25, height=0.3),)))
     m2 = plant2.model
-    assert m2.geom("box0_sides").conaffinity & robot.FOOT_CONTYPE
-    assert not m2.geom("box0").conaffinity & robot.FOOT_CONTYPE
+    assert m2.geom("box0_sides").conaffinity & mujoco_spec.FOOT_CONTYPE
+    assert not m2.geom("box0").conaffinity & mujoco_spec.FOOT_CONTYPE
 
 
 def test_collapse_is_flagged_as_crash():
@@ -285,15 +287,15 @@ def test_plant_config_validation():
     with pytest.raises(ValueError, match="mode"):
         sim.PlantConfig(mode="2d")
     with pytest.raises(ValueError, match="ground"):
-        sim.Ground.named("mud")
-    cfg = sim.PlantConfig(ground=sim.Ground(5e3, 1e3), payload=sim.Payload(1.0, (0.05, 0, 0.08)))
+        world.Ground.named("mud")
+    cfg = sim.PlantConfig(ground=world.Ground(5e3, 1e3), payload=world.Payload(1.0, (0.05, 0, 0.08)))
     assert dataclasses.asdict(cfg)["ground"]["stiffness"] == 5e3
 
 
 def test_trial_log_round_trip(tmp_path, demo_logs):
     log = demo_logs[1]["planar"][0]
     path = log.save(tmp_path / "trial_001.npz")
-    back = trial.TrialLog.load(path)
+    back = trial_log.TrialLog.load(path)
     assert back.equals(log)
     with pytest.raises(FileExistsError):
         log.save(path)
@@ -310,10 +312,10 @@ def test_the_controller_runs_on_the_nominal_model_when_the_plant_is_mis_modelled
     plant = sim.Plant(sim.PlantConfig(robot=wrong))
     cmd = control.handset_jump(0.36)
     log = sim.run_trial(plant, cmd, 0.4)
-    desc, mine = robot.load_description(nominal), robot.leg_geometry(nominal)
-    true_calf = robot.leg_geometry(wrong).calf_length
+    desc, mine = robot.load_description(nominal), legs.leg_geometry(nominal)
+    true_calf = legs.leg_geometry(wrong).calf_length
     assert true_calf == pytest.approx(mine.calf_length - 0.005)
-    R = trial.quat_to_matrix(log.base_quat)
+    R = trial_log.quat_to_matrix(log.base_quat)
     J = np.empty((3, 3))
     for k in (50, 150, 250):  # stance instants of the hand-set jump
         f = np.array([log.u[k, 2], 0.0, log.u[k, 3]]) / 2  # rear pair, one foot
@@ -330,7 +332,7 @@ def test_the_controller_runs_on_the_nominal_model_when_the_plant_is_mis_modelled
 def test_a_trial_that_tips_over_is_a_bad_landing_whether_or_not_its_feet_touch_down():
     """The paper's bad landing (|pitch| > 70 deg after touch-down); with no touch-down detected (the robot
     ended on its back or knees) the check runs from take-off, and with no take-off over the whole trial."""
-    from jumpilc_core.trial import landing_check
+    from jumpilc_core.io.trial_log import landing_check
 
     t = np.linspace(0.0, 1.5, 1501)
     flip = np.where(t > 0.8, np.deg2rad(80.0), 0.0)  # tips over at 0.8 s
@@ -349,7 +351,7 @@ def test_the_flight_is_the_first_long_airborne_run_not_a_hop_in_the_push_off_or_
     """A 57 ms hop in the push-off (a rear foot touches again, the jump goes on) is not the take-off, and a
     long fall off the box after the landing is not the flight either; a lone short flight still is one. The rule's
     limit, pinned here: a fall more than twice as long as the flight before it is taken for the flight."""
-    from jumpilc_core.trial import flight_run
+    from jumpilc_core.io.trial_log import flight_run
 
     air = np.zeros(1500, bool)
     air[539:596] = True  # hop (57 ms), measured on a tall-box trial
@@ -371,15 +373,15 @@ def _stance_slide(friction: float) -> float:
     """Largest slide (m) of a foot during its scheduled stance, trial 1 of the box (50, 40) cm reference."""
     import dataclasses
 
+    from jumpilc_core import ilc, sim
     from jumpilc_core import ilc
-    from jumpilc_core.ilc import config
 
     start = ilc.Start.from_reference("data/references/box50x40.npz")
-    base = ilc.plant_for(ilc.Target(0.5, 0.4))
+    base = sim.plant_for(ilc.Target(0.5, 0.4))
     plant = sim.Plant(dataclasses.replace(base, ground=dataclasses.replace(base.ground, friction=friction)))
     feet = []
     sim.run_trial(plant, start.command, 0.65, compiled=False, on_step=lambda k, t, s, c: feet.append(plant.foot_positions()))
-    p, sched = np.array(feet), config.Schedule.of(start.command)
+    p, sched = np.array(feet), ilc.Schedule.of(start.command)
     ends = (sched.n_dc, sched.n_dc, sched.n_c, sched.n_c)
     return max(float(np.abs(p[:end, leg, 0] - p[0, leg, 0]).max()) for leg, end in enumerate(ends))
 
@@ -390,15 +392,15 @@ def test_a_plan_on_the_papers_friction_cone_does_not_slide_on_the_floor():
     The box (50, 40) cm reference asks for f_x / f_z = 0.60 in its push-off: on a 0.6 floor its rear
     feet slid 13 cm and the jump fell 37 cm short (bench/foot_slip.py).
     """
-    assert sim.Ground.hard().friction == sim.Ground.soft().friction == 0.8
-    assert _stance_slide(sim.Ground.hard().friction) < 0.01
+    assert world.Ground.hard().friction == world.Ground.soft().friction == 0.8
+    assert _stance_slide(world.Ground.hard().friction) < 0.01
     assert _stance_slide(0.6) > 0.05
 
 
 def test_the_papers_bad_landing_count_reads_the_landing_angle_and_ours_the_whole_landing():
     """The paper counts a landing angle (pitch at touch-down) above 70 deg; ours also counts a robot that tips
     over after touching down level (our landing controller's failure). No touch-down: both count a tip-over."""
-    from jumpilc_core.trial import landing_check
+    from jumpilc_core.io.trial_log import landing_check
 
     t = np.linspace(0.0, 1.5, 1501)
     tips_after = np.where(t > 1.1, np.deg2rad(90.0), np.deg2rad(9.0))  # lands at 9 deg, tips over later

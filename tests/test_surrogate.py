@@ -7,7 +7,10 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, experiments, hardware, ilc, mocap, sim, surrogate, to
+from jumpilc_core import cli, experiments, hardware, ilc, sim, to
+from jumpilc_core.io import mocap
+from jumpilc_core.model import world
+from jumpilc_core.sim import surrogate
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -32,7 +35,7 @@ def test_cli_level_names_are_the_modules():
 
 def test_mild_level_is_the_issue_6_surrogate():
     mild = surrogate.level("mild").plant_config(ilc.Target(0.6))
-    assert mild.ground == sim.Ground(1.2e4, 2.0e3) and mild.latency_steps == 3
+    assert mild.ground == world.Ground(1.2e4, 2.0e3) and mild.latency_steps == 3
     assert mild.motor_torque_scale == 1.0 and mild.gear_efficiency == 1.0 and mild.battery_voltage is None
     assert dict(mild.robot.mass_scale) == {"trunk": 1.08} and mild.robot.calf_length_delta == -0.005
 
@@ -103,7 +106,7 @@ def test_motor_sources_act_in_the_plant_only():
     np.testing.assert_allclose(tau, -10.0)
     lo, hi = plant.motor_limits(np.zeros(12))
     assert hi.max() == pytest.approx(0.85 * 33.5)
-    nominal = sim.Plant(ilc.plant_for(ilc.Target(0.4)))
+    nominal = sim.Plant(sim.plant_for(ilc.Target(0.4)))
     np.testing.assert_allclose(nominal.apply_motor_model(np.full(12, 10.0), qd), 10.0)
 
 

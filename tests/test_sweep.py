@@ -4,7 +4,8 @@ import json
 
 import pytest
 
-from jumpilc_core import experiments, grid_plots, sweep
+from jumpilc_core import experiments, viz
+from jumpilc_core.experiments import sweep
 
 
 def test_grid_axes_ranges_and_errors(tmp_path):
@@ -55,7 +56,7 @@ def test_tiny_sweep_on_a_local_dask_cluster_resumes_without_rerunning(tmp_path):
     assert again == rows and {p: p.stat().st_mtime_ns for p in logs} == stamp  # read back, nothing rerun
     csv_lines = (tmp_path / "sw" / "generalisation_map.csv").read_text().splitlines()
     assert len(csv_lines) == 5
-    png = grid_plots.plot_generalisation_map(rows, tmp_path / "map.png", "tiny")
+    png = viz.plot_generalisation_map(rows, tmp_path / "map.png", "tiny")
     assert png.stat().st_size > 10_000 and png.with_suffix(".pdf").exists()
     other = experiments.simple_skill(tmp_path / "b", "fwd40", 1)
     with pytest.raises(ValueError, match="another skill"):

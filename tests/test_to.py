@@ -6,7 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jumpilc_core import robot, sim, to
+from jumpilc_core import sim, to
+from jumpilc_core.model import robot, world
 
 
 @pytest.fixture(scope="module")
@@ -91,7 +92,7 @@ def test_first_trial_in_mujoco_lands_near_the_target(fwd60):
     ref, _ = fwd60
     cmd = ref.to_command()
     np.testing.assert_allclose(cmd.u[::10][: ref.n_dc], ref.f[: ref.n_dc], atol=1e-9)
-    plant = sim.Plant(sim.PlantConfig(mode="3d", ground=sim.Ground.hard()))
+    plant = sim.Plant(sim.PlantConfig(mode="3d", ground=world.Ground.hard()))
     log = sim.run_trial(plant, cmd, 1.5)
     assert log.takeoff_t is not None and log.touchdown_t is not None
     flight = log.touchdown_t - log.takeoff_t

@@ -7,7 +7,10 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import control, experiments, files, ilc, to
+from jumpilc_core import experiments, ilc, sim, to
+from jumpilc_core.ilc import transfer
+from jumpilc_core.io import files
+from jumpilc_core.model import legs
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 CORRECTION = ilc.ILCConfig(stages="goal", transfer="correction")
@@ -21,10 +24,10 @@ def skill40(tmp_path_factory):
 
 def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(skill40, tmp_path):
     skill = ilc.Start.from_skill(skill40)
-    source = ilc.transfer.skill_reference(skill)
+    source = transfer.skill_reference(skill)
     assert source.digest == json.loads(str(files.read_npz(skill40)["meta_json"]))["source"]["digest"]
     target = ilc.Target(0.5, 0.2)
-    start, _, info = ilc.transfer.start_for(skill, target, tmp_path / "run", CORRECTION)
+    start, _, info = transfer.start_for(skill, target, tmp_path / "run", CORRECTION)
     assert info["transfer"] == "correction" and start.kind == "skill" and start.prior_log is None
     ref_t = ilc.Start.from_reference(experiments.REFERENCES / "box50x20.npz")
     assert info["target_reference"] == str(experiments.REFERENCES / "box50x20.npz")
@@ -48,7 +51,7 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
     # joints: the skill's offset from its reference, on the target's reference (independent interpolation), held
     # within the joints' URDF ranges if ILCConfig.joint_range_hold
     t = start.command.t_ref[: n_c]
-    lo, hi = control.sagittal_joint_ranges() if cfg.joint_range_hold else (np.full(4, -np.inf), np.full(4, np.inf))
+    lo, hi = legs.sagittal_joint_ranges() if cfg.joint_range_hold else (np.full(4, -np.inf), np.full(4, np.inf))
     for j in range(4):
         offset = np.interp(t, skill.command.t_ref, skill.command.q_ref[:, j]) - np.interp(t, source.command.t_ref,
                                                                                           source.command.q_ref[:, j])
@@ -57,10 +60,10 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
     assert np.array_equal(start.body_ref, ref_t.body_ref)
     assert start.source_target == ilc.Target(0.5, 0.2)
     # the run folder keeps it: a rerun reuses the file, another transfer into it is refused
-    again, _, _ = ilc.transfer.start_for(skill, target, tmp_path / "run", CORRECTION)
+    again, _, _ = transfer.start_for(skill, target, tmp_path / "run", CORRECTION)
     assert again.digest == start.digest
     with pytest.raises(FileExistsError, match="transfer.npz holds another transfer"):
-        ilc.transfer.start_for(skill, ilc.Target(0.6, 0.1), tmp_path / "run", CORRECTION)
+        transfer.start_for(skill, ilc.Target(0.6, 0.1), tmp_path / "run", CORRECTION)
 
 
 def test_a_transferred_force_profile_is_brought_into_the_learners_force_set():
@@ -80,19 +83,19 @@ def test_a_transferred_force_profile_is_brought_into_the_learners_force_set():
 def test_the_skills_own_reference_transfers_the_skill_and_the_paper_transfer_is_the_skill(skill40, tmp_path):
     skill = ilc.Start.from_skill(skill40)
     cfg = ilc.ILCConfig(stages="goal", transfer="correction", qu=3e-6, skill_qu=1e-8)
-    start, c, info = ilc.transfer.start_for(skill, ilc.Target(0.4), tmp_path / "own", cfg)
+    start, c, info = transfer.start_for(skill, ilc.Target(0.4), tmp_path / "own", cfg)
     assert start is skill and "skill's own" in info["reason"]  # same reference: the skill, with its prior
     assert c.qu == 1e-8  # learning from the skill's own command: its Q^u
-    start, c, info = ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "paper",
+    start, c, info = transfer.start_for(skill, ilc.Target(0.6), tmp_path / "paper",
                                             dataclasses.replace(cfg, transfer="skill"))
     assert start is skill and info == {"transfer": "skill"} and c.qu == 1e-8
-    assert ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "corr", cfg)[1].qu == 3e-6
-    assert ilc.transfer.start_for(skill, ilc.Target(0.6), tmp_path / "p2",
+    assert transfer.start_for(skill, ilc.Target(0.6), tmp_path / "corr", cfg)[1].qu == 3e-6
+    assert transfer.start_for(skill, ilc.Target(0.6), tmp_path / "p2",
                                   dataclasses.replace(cfg, transfer="skill", skill_qu=None))[1].qu == 3e-6
     ref = ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz")
-    assert ilc.transfer.start_for(ref, ilc.Target(0.6), tmp_path / "ref", cfg) == (ref, cfg, None)
+    assert transfer.start_for(ref, ilc.Target(0.6), tmp_path / "ref", cfg) == (ref, cfg, None)
     with pytest.raises(ValueError, match="transfer must be one of"):
-        ilc.transfer._start_for(skill, ilc.Target(0.6), tmp_path / "bad", "both")
+        transfer._start_for(skill, ilc.Target(0.6), tmp_path / "bad", "both")
     with pytest.raises(ValueError, match="ILCConfig.transfer must be"):
         ilc.ILCConfig(transfer="both")
     assert ilc.ILCConfig().paper_literal().transfer == "skill"
@@ -106,7 +109,7 @@ def test_a_skill_whose_reference_changed_is_refused_naming_both_digests(skill40,
     files.atomic_write_npz(tmp_path / "stale.npz", z)
     skill = dataclasses.replace(ilc.Start.from_skill(skill40), source=str(tmp_path / "stale.npz"))
     with pytest.raises(ValueError, match="digest '0000000000000000'.*relearn the skill"):
-        ilc.transfer.start_for(skill, ilc.Target(0.5), tmp_path / "run", CORRECTION)
+        transfer.start_for(skill, ilc.Target(0.5), tmp_path / "run", CORRECTION)
 
 
 def test_a_target_the_to_cannot_solve_learns_from_the_skill_and_says_why(skill40, tmp_path, monkeypatch):
@@ -119,23 +122,23 @@ def test_a_target_the_to_cannot_solve_learns_from_the_skill_and_says_why(skill40
     monkeypatch.setattr(to, "reference", fail)
     monkeypatch.setattr(ilc.transfer, "SOLVED", tmp_path / "solved")
     skill = ilc.Start.from_skill(skill40)
-    start, _, info = ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run", CORRECTION)
+    start, _, info = transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run", CORRECTION)
     assert start is skill and info["transfer"] == "skill" and "Infeasible_Problem_Detected" in info["reason"]
     # the failure is recorded with its digest: the next run falls back without solving again, and says where
     record = tmp_path / "solved" / "box90x60.failed.json"
     assert files.read_json(record)["digest"] and len(solves) == 1
-    _, _, again = ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run2", CORRECTION)
+    _, _, again = transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run2", CORRECTION)
     assert len(solves) == 1 and "Infeasible_Problem_Detected" in again["reason"] and str(record) in again["reason"]
     # a record of another digest (other code or robot) is not trusted: the TO is solved again
     files.atomic_write_json(record, {**files.read_json(record), "digest": "0000000000000000"})
-    ilc.transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run3", CORRECTION)
+    transfer.start_for(skill, ilc.Target(0.9, 0.6), tmp_path / "run3", CORRECTION)
     assert len(solves) == 2
 
 
 def test_a_run_records_its_transfer_and_trial_1_runs_the_transferred_command(skill40, tmp_path):
     target = ilc.Target(0.5)
     cfg = ilc.ILCConfig(stages="goal", transfer="correction")
-    ilc.learn(ilc.Start.from_skill(skill40), target, tmp_path / "run", ilc.plant_for(target), cfg, max_trials=1)
+    sim.learn(ilc.Start.from_skill(skill40), target, tmp_path / "run", sim.plant_for(target), cfg, max_trials=1)
     config = json.loads((tmp_path / "run" / "config.json").read_text())
     assert config["transfer"]["transfer"] == "correction" and config["ilc"]["transfer"] == "correction"
     start = ilc.Start.from_run(tmp_path / "run")
@@ -144,7 +147,7 @@ def test_a_run_records_its_transfer_and_trial_1_runs_the_transferred_command(ski
     cmd1 = ilc.load_command(tmp_path / "run", 1)
     assert np.allclose(cmd1.u, transferred.command.u[: cmd1.u.shape[0]])
     # resuming with the same skill start learns on from the same transfer
-    s = ilc.learn(ilc.Start.from_skill(skill40), target, tmp_path / "run", ilc.plant_for(target), cfg, max_trials=2)
+    s = sim.learn(ilc.Start.from_skill(skill40), target, tmp_path / "run", sim.plant_for(target), cfg, max_trials=2)
     assert len(s["trials"]) >= 1
 
 
@@ -152,15 +155,15 @@ def test_a_skill_learned_from_a_skill_or_a_transfer_is_measured_against_the_refe
     """A skill learned from a skill (e.g. the surrogate's, from the simulation's) or from a transfer has the TO
     reference underneath the chain as its own."""
     cfg = ilc.ILCConfig(stages="goal")
-    ilc.learn(ilc.Start.from_skill(skill40), ilc.Target(0.4), tmp_path / "again", ilc.plant_for(ilc.Target(0.4)),
+    sim.learn(ilc.Start.from_skill(skill40), ilc.Target(0.4), tmp_path / "again", sim.plant_for(ilc.Target(0.4)),
               cfg, max_trials=1)
     again = ilc.Start.from_skill(ilc.export_skill(tmp_path / "again", tmp_path / "again.npz"))
-    assert ilc.transfer.skill_reference(again).digest == ilc.transfer.skill_reference(
+    assert transfer.skill_reference(again).digest == transfer.skill_reference(
         ilc.Start.from_skill(skill40)).digest
-    ilc.learn(ilc.Start.from_skill(skill40), ilc.Target(0.5), tmp_path / "t50", ilc.plant_for(ilc.Target(0.5)),
+    sim.learn(ilc.Start.from_skill(skill40), ilc.Target(0.5), tmp_path / "t50", sim.plant_for(ilc.Target(0.5)),
               cfg, max_trials=1)
     t50 = ilc.Start.from_skill(ilc.export_skill(tmp_path / "t50", tmp_path / "t50.npz"))
-    assert ilc.transfer.skill_reference(t50).source == str(experiments.REFERENCES / "fwd50.npz")
+    assert transfer.skill_reference(t50).source == str(experiments.REFERENCES / "fwd50.npz")
 
 
 def test_a_skills_target_reference_is_planned_as_the_skills_own_was(skill40, tmp_path, monkeypatch):
@@ -171,21 +174,21 @@ def test_a_skills_target_reference_is_planned_as_the_skills_own_was(skill40, tmp
     cfg = to.TOConfig(torque_margin=m)
     to.reference(0.4, 0.0, out=tmp_path / "fwd40.npz", config=cfg)
     ref40 = ilc.Start.from_reference(tmp_path / "fwd40.npz")
-    assert ilc.transfer.planned_with(ref40) == cfg.for_robot()
-    assert ilc.transfer.planned_with(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz")) == \
+    assert transfer.planned_with(ref40) == cfg.for_robot()
+    assert transfer.planned_with(ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz")) == \
         to.TOConfig().for_robot()
-    path = ilc.transfer.target_reference(ilc.Target(0.45, 0.15), ref40.robot_params, cfg)
+    path = transfer.target_reference(ilc.Target(0.45, 0.15), ref40.robot_params, cfg)
     assert path.parent == tmp_path / "solved" and path.name.startswith("box45x15_") and path.name != "box45x15.npz"
     planned = to.Reference.load(path)
     assert planned.meta["config"]["torque_margin"] == m
     assert abs(planned.motor_torque_voltage()[0]).max() <= m * ref40.robot_params.torque_limit[0] + 1e-6
     # the code's own TO finds the file of data/references
-    assert ilc.transfer.target_reference(ilc.Target(0.45, 0.15), ref40.robot_params) == \
+    assert transfer.target_reference(ilc.Target(0.45, 0.15), ref40.robot_params) == \
         experiments.REFERENCES / "box45x15.npz"
     # a transfer asks for its target's reference with the TO settings of the skill's own reference (here taken to
     # be the margin's)
     asked = []
     monkeypatch.setattr(ilc.transfer, "target_reference", lambda t, p, c=None: asked.append(c) or path)
     monkeypatch.setattr(ilc.transfer, "skill_reference", lambda skill: ref40)
-    ilc.transfer.start_for(ilc.Start.from_skill(skill40), ilc.Target(0.45, 0.15), tmp_path / "run", CORRECTION)
+    transfer.start_for(ilc.Start.from_skill(skill40), ilc.Target(0.45, 0.15), tmp_path / "run", CORRECTION)
     assert asked == [cfg.for_robot()]

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from jumpilc_core import experiments, tuning
+from jumpilc_core import experiments
+from jumpilc_core.experiments import tuning, tuning_set
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -20,20 +21,20 @@ def _table_targets():
 def test_the_tuning_set_is_disjoint_from_every_table_task():
     tables = _table_targets()
     assert len(tables) == 6
-    for t in tuning.TUNING_TASKS:
+    for t in tuning_set.TUNING_TASKS:
         assert all(abs(t.x - x) > 1e-9 or abs(t.z - z) > 1e-9 for x, z in tables), t.name
-    for name, (x, z) in tuning.TUNING_REFERENCES.items():
+    for name, (x, z) in tuning_set.TUNING_REFERENCES.items():
         assert (x, z) not in tables and (ROOT / "data" / "references" / f"{name}.npz").exists()
-    assert {t.reference for t in tuning.BASELINE_TASKS} <= set(tuning.TUNING_REFERENCES)
+    assert {t.reference for t in tuning_set.BASELINE_TASKS} <= set(tuning_set.TUNING_REFERENCES)
 
 
 def test_the_tuning_sets_gap_plant_is_no_tables_plant():
-    from jumpilc_core import surrogate
+    from jumpilc_core.sim import surrogate
 
-    gaps = {t.plant for t in tuning.TUNING_TASKS} - {"nominal"}
+    gaps = {t.plant for t in tuning_set.TUNING_TASKS} - {"nominal"}
     assert gaps == {"tuning"}  # the tables' surrogates are "mild" and "paper"
-    for t in tuning.TUNING_TASKS:
-        plant = tuning._plant(t)
+    for t in tuning_set.TUNING_TASKS:
+        plant = tuning_set._plant(t)
         if t.plant == "nominal":
             assert plant.motor_torque_scale == 1.0 and plant.latency_steps == 0, t.name
         else:
@@ -66,9 +67,9 @@ def test_the_codes_tuned_values_are_the_ones_the_study_chose():
 
 def test_the_tuning_set_has_runs_from_a_jump_learned_on_its_gap_plant():
     """Table II's surrogate rows start from the 40 cm jump learned on the surrogate; the tuning set has that kind too."""
-    starts = {t.start for t in tuning.TUNING_TASKS}
-    assert starts == set(tuning.START_TEXT) == {"skill", "reference", "plant_skill"}
-    plant_skill = [t for t in tuning.TUNING_TASKS if t.start == "plant_skill"]
+    starts = {t.start for t in tuning_set.TUNING_TASKS}
+    assert starts == set(tuning_set.START_TEXT) == {"skill", "reference", "plant_skill"}
+    plant_skill = [t for t in tuning_set.TUNING_TASKS if t.start == "plant_skill"]
     assert plant_skill and all(t.plant != "nominal" for t in plant_skill)
     assert any(t.z > 0 for t in plant_skill) and any(t.z == 0 for t in plant_skill)
 
@@ -76,12 +77,12 @@ def test_the_tuning_set_has_runs_from_a_jump_learned_on_its_gap_plant():
 def test_every_candidates_folder_name_is_short_and_names_every_tuned_field_once():
     """A candidate's folder (tuning._slug) stays within the file system's 255 characters for the longest value of
     every candidate list, and every tuned field has its own short name (no two fields share one)."""
-    from jumpilc_core import tuning
+    from jumpilc_core.experiments import tuning, tuning_set
 
-    fields = (*tuning.CONTROLLER_CANDIDATES, *tuning.TUNED_ILC_FIELDS, "skill_qu")
+    fields = (*tuning_set.CONTROLLER_CANDIDATES, *tuning_set.TUNED_ILC_FIELDS, "skill_qu")
     assert set(tuning.SLUG_KEYS) == set(fields) and len(set(tuning.SLUG_KEYS.values())) == len(fields)
-    cands = {**tuning.CONTROLLER_CANDIDATES, **tuning.TRANSFER_CANDIDATES, **tuning.STAGE_CANDIDATES,
-             "qu": tuning.QU_CANDIDATES, **tuning.ILC_CANDIDATES}
+    cands = {**tuning_set.CONTROLLER_CANDIDATES, **tuning_set.TRANSFER_CANDIDATES, **tuning_set.STAGE_CANDIDATES,
+             "qu": tuning_set.QU_CANDIDATES, **tuning_set.ILC_CANDIDATES}
     longest = {k: max(v, key=lambda x: len(tuning.text(x))) for k, v in cands.items()}
     assert len(tuning._slug(longest)) < 255
 
@@ -91,7 +92,7 @@ def test_the_baselines_studies_run_on_the_controller_the_ilc_study_chose(monkeyp
     pass of make tuning that moved the controller's values chose their gains for the controller it had replaced."""
     from jumpilc_core import control
 
-    lead = next(v for v in tuning.CONTROLLER_CANDIDATES["swing_lead"] if v != control.ControllerConfig().swing_lead)
+    lead = next(v for v in tuning_set.CONTROLLER_CANDIDATES["swing_lead"] if v != control.ControllerConfig().swing_lead)
     chosen = control.ControllerConfig(swing_lead=lead)
     monkeypatch.setattr(tuning, "ilc_study", lambda *a, **k: {"chosen": {"swing_lead": lead}, "rows": []})
     monkeypatch.setattr(tuning, "paper_transfer_study", lambda *a, **k: {"chosen": {}, "rows": []})
@@ -118,21 +119,21 @@ def test_a_plant_copy_moves_trunk_mass_ground_and_friction_within_its_bounds_and
     """The tuning study's noise is measured on seeded perturbed copies of its plants (bench/tuning_noise.py)."""
     import dataclasses
 
-    nominal, gap = (tuning._plant(t) for t in (tuning.TUNING_TASKS[0], tuning.TUNING_TASKS[10]))
+    nominal, gap = (tuning_set._plant(t) for t in (tuning_set.TUNING_TASKS[0], tuning_set.TUNING_TASKS[10]))
     assert gap.joint_friction > 0 and nominal.joint_friction == 0
-    assert tuning.perturbed(nominal, 0) is nominal and tuning._plant(tuning.TUNING_TASKS[10], 0) == gap
+    assert tuning_set.perturbed(nominal, 0) is nominal and tuning_set._plant(tuning_set.TUNING_TASKS[10], 0) == gap
     for copy in (1, 2, 3):
-        p, g = tuning.perturbed(nominal, copy), tuning.perturbed(gap, copy)
+        p, g = tuning_set.perturbed(nominal, copy), tuning_set.perturbed(gap, copy)
         k_n, k_g = p.ground.stiffness / nominal.ground.stiffness, g.ground.stiffness / gap.ground.stiffness
         m_n = dict(p.robot.mass_scale)["trunk"]
         m_g = dict(g.robot.mass_scale)["trunk"] / dict(gap.robot.mass_scale)["trunk"]
         assert k_n == pytest.approx(k_g) and m_n == pytest.approx(m_g)  # one copy draws once for every plant
-        assert 0 < abs(k_n - 1) <= tuning.PERTURBATION["ground_stiffness"]
-        assert 0 < abs(m_n - 1) <= tuning.PERTURBATION["trunk_mass"]
-        assert 0 < abs(g.joint_friction / gap.joint_friction - 1) <= tuning.PERTURBATION["joint_friction"]
+        assert 0 < abs(k_n - 1) <= tuning_set.PERTURBATION["ground_stiffness"]
+        assert 0 < abs(m_n - 1) <= tuning_set.PERTURBATION["trunk_mass"]
+        assert 0 < abs(g.joint_friction / gap.joint_friction - 1) <= tuning_set.PERTURBATION["joint_friction"]
         assert p.joint_friction == 0 and dataclasses.replace(p, robot=nominal.robot, ground=nominal.ground) == nominal
         assert dict(g.robot.com_shift) == dict(gap.robot.com_shift)  # only the three drawn values move
-    assert tuning.perturbed(nominal, 1) != tuning.perturbed(nominal, 2)
+    assert tuning_set.perturbed(nominal, 1) != tuning_set.perturbed(nominal, 2)
     assert tuning._folder("o", {}, 0).name == tuning._slug({}) and tuning._folder("o", {}, 2).name.endswith("_copy2")
 
 
@@ -142,4 +143,4 @@ def test_a_candidate_replaces_the_codes_value_only_when_it_wins_by_more_than_the
     assert tuning.choose([code, better], 3.0) is code  # by exactly the margin: kept
     assert tuning.choose([code, better, best], 3.0) is best and tuning.choose([code, best], 5.0) is code
     assert tuning.choose([best, code], 100.0) is best  # the code's value is never replaced by a worse one
-    assert tuning.choice_margin(4) == pytest.approx(2 * tuning.choice_margin(1)) and tuning.choice_margin(1) > 0
+    assert tuning_set.choice_margin(4) == pytest.approx(2 * tuning_set.choice_margin(1)) and tuning_set.choice_margin(1) > 0

@@ -8,7 +8,9 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, experiments, hardware, ilc, render, surrogate, trial
+from jumpilc_core import cli, experiments, hardware, ilc, viz
+from jumpilc_core.io import trial_log
+from jumpilc_core.sim import surrogate
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -38,7 +40,7 @@ def _decode(path):
 
 @needs_gl
 def test_video_of_first_and_last_trial_decodes_small_labelled_and_not_blank(run, tmp_path, capsys):
-    from jumpilc_core import sim, video
+    from jumpilc_core import sim, viz
 
     out = tmp_path / "clip.mp4"
     assert cli.main(["video", str(run), "--out", str(out), *SMALL]) == 0  # default --trials 1,last
@@ -48,26 +50,26 @@ def test_video_of_first_and_last_trial_decodes_small_labelled_and_not_blank(run,
     assert not list(tmp_path.glob(".*")), "temporary files left behind"
     meta, frames = _decode(out)
     assert meta["codec"] == "h264" and meta["pix_fmt"].startswith("yuv420p") and meta["size"] == (W, H)
-    logs = [trial.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz") for k in (1, 2)]
-    want = sum(len(video.frame_times(log, FPS)) + round(video.HOLD_S * FPS) for log in logs)
+    logs = [trial_log.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz") for k in (1, 2)]
+    want = sum(len(viz.frame_times(log, FPS)) + round(viz.HOLD_S * FPS) for log in logs)
     assert len(frames) == facts["frames"] == want
     assert facts["duration_s"] == pytest.approx(want / FPS, abs=0.11)
-    assert want == pytest.approx(FPS * (logs[0].t[-1] + logs[1].t[-1] + 2 * video.HOLD_S), abs=2)
+    assert want == pytest.approx(FPS * (logs[0].t[-1] + logs[1].t[-1] + 2 * viz.HOLD_S), abs=2)
     assert all(f.std() > 20 for f in frames), "a blank frame"
     assert frames[0][: H // 3].mean() > 200  # the light sky, not MuJoCo's black
 
     # the same first frame rendered without a label: the label's strip differs, the scene below it does not
-    pc, source = render.run_plant(run)
+    pc, source = viz.run_plant(run)
     assert pc.mode == "3d" and source == "simulation"  # the planar run is shown on the 3D plant
     plant = sim.Plant(pc)
     target_x = float(logs[0].x[0] + 0.4)
-    bare = next(video.trial_frames(plant, logs[0], FPS, W, H, target_x)).astype(float)
+    bare = next(viz.trial_frames(plant, logs[0], FPS, W, H, target_x)).astype(float)
     got = frames[0].astype(float)
     strip = np.s_[: H // 6, : W // 2]
     assert np.abs(got[strip] - bare[strip]).mean() > 10  # "trial 1 of 2 — proposed ILC — simulation"
     scene = np.s_[H // 4: 3 * H // 4]
     assert np.abs(got[scene] - bare[scene]).mean() < 4  # codec loss only
-    assert video.trial_label(1, 2, video.method_name({"method": "proposed"}), source) == \
+    assert viz.trial_label(1, 2, viz.method_name({"method": "proposed"}), source) == \
         "trial 1 of 2 \N{EM DASH} proposed ILC \N{EM DASH} simulation"
     green = (bare[..., 1] > 120) & (bare[..., 0] < 100) & (bare[..., 2] < 130)
     assert green.sum() > 3  # the target post
@@ -122,13 +124,13 @@ def test_help_lists_the_command_and_its_options(capsys):
 
 
 def test_hardware_runs_are_surrogate_simulation_or_refused(tmp_path):
-    from jumpilc_core import video
+    from jumpilc_core import viz
 
     hw = hardware.init(tmp_path / "hw", ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"),
                        ilc.Target(0.4))
     with pytest.raises(ValueError, match="hardware run with robot data"):
-        render.run_plant(hw)  # robot data: not rendered as if it were simulation
+        viz.run_plant(hw)  # robot data: not rendered as if it were simulation
     surrogate.save(surrogate.level("paper"), hw / "surrogate.json")
-    pc, source = render.run_plant(hw)
+    pc, source = viz.run_plant(hw)
     assert source == "paper surrogate (simulation)" and pc.mode == "3d"
     assert pc.joint_damping == surrogate.level("paper").joint_damping_nms  # the surrogate's own plant

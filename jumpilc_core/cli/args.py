@@ -68,11 +68,11 @@ SEED = number(int, minimum=0)
 
 
 def ground(text: str):
-    """argparse type: 'hard', 'soft' or 'K,D' (finite N/m > 0, N*s/m >= 0) -> :class:`jumpilc_core.sim.Ground`."""
-    from .. import sim
+    """argparse type: 'hard', 'soft' or 'K,D' (finite N/m > 0, N*s/m >= 0) -> :class:`jumpilc_core.model.world.Ground`."""
+    from ..model import world
 
     if text in ("hard", "soft"):
-        return sim.Ground.named(text)
+        return world.Ground.named(text)
     try:
         k, d = (float(v) for v in text.split(","))
     except ValueError:
@@ -81,7 +81,7 @@ def ground(text: str):
         raise argparse.ArgumentTypeError(f"ground stiffness and damping must be finite numbers, got {text!r}")
     if k <= 0 or d < 0:
         raise argparse.ArgumentTypeError("ground stiffness must be > 0 and damping >= 0")
-    return sim.Ground(k, d)
+    return world.Ground(k, d)
 
 
 # ------------------------------------------------------------------------------------ shared groups
@@ -105,7 +105,7 @@ def add_start_args(p: argparse.ArgumentParser, required: bool = True) -> None:
 
 
 ROBOT_CHOICES = ("a1", "go1", "go2")
-"""``--robot`` values (:data:`jumpilc_core.robot.ROBOTS`; repeated here so that ``--help`` imports nothing heavy)."""
+"""``--robot`` values (:data:`jumpilc_core.model.robot.ROBOTS`; repeated here so that ``--help`` imports nothing heavy)."""
 
 
 def add_robot_arg(p: argparse.ArgumentParser, builds: bool = True) -> None:
@@ -215,11 +215,11 @@ def add_take_options(p: argparse.ArgumentParser) -> None:
 
 
 def take_read_options(args: argparse.Namespace) -> dict:
-    """The keyword arguments of :func:`jumpilc_core.mocap.read_take` from :func:`add_take_options`' arguments."""
+    """The keyword arguments of :func:`jumpilc_core.io.mocap.read_take` from :func:`add_take_options`' arguments."""
     return {"up_axis": args.up_axis, "forward_axis": args.forward_axis, "max_gap_s": args.max_gap_ms / 1000.0,
             "marker_to_com": tuple(args.marker_to_com), "origin": None if args.origin == "none" else args.origin}
 
 
 def offset_seconds(args: argparse.Namespace) -> float | str | None:
-    """``--offset-ms`` as :func:`jumpilc_core.mocap.build_trial_log` takes it: None, "auto" or seconds."""
+    """``--offset-ms`` as :func:`jumpilc_core.io.mocap.build_trial_log` takes it: None, "auto" or seconds."""
     return args.offset_ms if args.offset_ms in (None, "auto") else args.offset_ms / 1000.0

@@ -30,7 +30,7 @@ def build_ingest(p: argparse.ArgumentParser) -> None:
 
 def run_ingest(args: argparse.Namespace) -> int:
     """Read a MoCap take (+ robot log), write its hardware trial log atomically, print a JSON summary."""
-    from .. import mocap
+    from ..io import mocap
 
     out: Path = args.out
     if out.exists() and not args.overwrite:
@@ -112,7 +112,7 @@ def run_hw(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------- surrogate
-LEVEL_NAMES = ("mild", "paper", "tuning", "ideal")  # jumpilc_core.surrogate.LEVELS (checked by a test; --help stays fast)
+LEVEL_NAMES = ("mild", "paper", "tuning", "ideal")  # jumpilc_core.sim.surrogate.LEVELS (checked by a test; --help stays fast)
 
 
 def _add_spec_args(p: argparse.ArgumentParser) -> None:
@@ -186,7 +186,8 @@ def _run_surrogate_loop(args: argparse.Namespace, sur) -> int:
 
 def run_surrogate(args: argparse.Namespace) -> int:
     """Write a spec, or run the pending trial (or the whole loop) on the simulated surrogate; one JSON line."""
-    from .. import hardware, surrogate
+    from .. import hardware
+    from ..sim import surrogate
 
     if args.surrogate_command == "spec":
         path = surrogate.save(surrogate.level(args.level), args.out, level_name=args.level)
@@ -205,3 +206,36 @@ def run_surrogate(args: argparse.Namespace) -> int:
     take, rlog = hardware.surrogate_run_trial(args.run, sur, seed=args.seed)
     print_json({"source": "simulation", "surrogate": str(name), "mocap": str(take), "robot_log": str(rlog)})
     return 0
+
+
+# ---- merged from elsewhere ----
+"""TODO: docstring (split from jumpilc_core/hardware.py)."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import ilc
+from ..control import command
+from ..io import files, mocap, trial_log
+from ..model import robot
+from ..sim import plant
+from ..sim.surrogate import Surrogate
+
+
+def _trial_report(run: Path, k: int, stage) -> None:
+    """``reports/trial_NNN.png`` of an ingested trial (written once)."""
+    from .. import viz
+
+    path = run / "reports" / f"trial_{k:03d}.png"
+    if not path.exists():  # PNG only: with the PDF the report took 2 s of each 2.5 s call (issue 14)
+        viz.plot_trial(trial_log.TrialLog.load(ilc.trial_path(run, k)), path,
+                         title=f"hardware trial {k} (stage {stage})", pdf=False)
+
+

@@ -11,7 +11,7 @@ from contextlib import contextmanager
 
 def print_json(obj: dict) -> None:
     """Print ``obj`` as one JSON line on stdout."""
-    from .. import files
+    from ..io import files
 
     print(files.to_json(obj), flush=True)
 

@@ -80,7 +80,8 @@ def _log_lines_to(bar):
 
 def run_sweep(args: argparse.Namespace) -> int:
     """A trials-to-target map over a grid of targets and conditions; JSON summary with the envelope."""
-    from .. import grid_plots, sweep
+    from .. import viz
+    from ..experiments import sweep
 
     grids = sweep.load_grids(args.grid)
     if not args.skill.exists():
@@ -91,7 +92,7 @@ def run_sweep(args: argparse.Namespace) -> int:
     with progress(len(sweep.cells_of(grids)), f"sweep {args.out.name}", "cell") as bar, _log_lines_to(bar):
         rows = sweep.sweep(args.skill, grids, args.out, workers=args.workers, scheduler=args.scheduler,
                            on_done=lambda done, total, row: bar.update(_cell_line(row)))
-    png = grid_plots.plot_generalisation_map(rows, args.figure or args.out / "generalisation_map.png",
+    png = viz.plot_generalisation_map(rows, args.figure or args.out / "generalisation_map.png",
                                         f"trials to target from {args.skill.stem} (MuJoCo simulation)")
     print_json({"cells": len(rows), "reached": sum(1 for r in rows if r.get("reached_at")),
                 "errors": sum(1 for r in rows if r.get("error")), "csv": str(args.out / "generalisation_map.csv"),
@@ -110,7 +111,7 @@ def build_site(p: argparse.ArgumentParser) -> None:
 
 def run_site(args: argparse.Namespace) -> int:
     """The executed notebooks as HTML pages and an index of every output; one JSON line."""
-    from .. import site
+    from ..report import site
 
     index = site.build(args.out, args.notebooks, args.figures)
     print_json({"site": str(args.out), "index": str(index),
@@ -144,7 +145,7 @@ def run_report(args: argparse.Namespace) -> int:
     else:
         paths = report.write_all(args.results, args.figures, args.notebooks)
     if args.readme is not None:
-        from .. import readme
+        from ..report import readme
 
         paths.append(readme.update(args.readme))
     print_json({"written": [str(p) for p in paths]})
@@ -199,7 +200,7 @@ def build_diagnose(p: argparse.ArgumentParser) -> None:
 
 def run_diagnose(args: argparse.Namespace) -> int:
     """Print why a run ends where it does: each update's asked and answered moves, the stalled components' causes."""
-    from .. import response
+    from ..analysis import response
 
     for name in ("summary.json", "updates.json"):
         if not (args.run / name).is_file():

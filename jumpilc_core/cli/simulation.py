@@ -36,17 +36,18 @@ def run_demo(args: argparse.Namespace) -> int:
     """Simulate one hand-set jump, save its trial log and plot, print a JSON summary."""
     import numpy as np
 
-    from .. import control, plots, robot, sim
+    from .. import control, sim, viz
+    from ..model import robot, world
 
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     params = robot.RobotParams.load(args.robot)
-    plant = sim.Plant(sim.PlantConfig(mode=args.mode, ground=sim.Ground.named(args.ground), robot=params))
+    plant = sim.Plant(sim.PlantConfig(mode=args.mode, ground=world.Ground.named(args.ground), robot=params))
     cmd = control.handset_jump(args.distance, params)
     log = sim.run_trial(plant, cmd, args.duration,
                         meta={"source": "simulation", "ground": args.ground, "cli": "jumpilc demo"})
     npz = log.save(out / "demo_trial.npz", overwrite=True)
-    png = plots.plot_trial(log, out / "demo_jump.png",
+    png = viz.plot_trial(log, out / "demo_jump.png",
                            title=f"Hand-set jump, {args.distance * 100:.0f} cm hint, {args.mode} plant, "
                                  f"{args.ground} ground (simulation)")
     lp = log.meta.get("landing_pitch")
@@ -84,7 +85,8 @@ def run_info(args: argparse.Namespace) -> int:
     import numpy as np
     import pinocchio
 
-    from .. import files, robot
+    from ..io import files
+    from ..model import robot
 
     p = robot.RobotParams.load(args.robot)
     desc = robot.load_description(p)
@@ -140,9 +142,9 @@ def build_reference(p: argparse.ArgumentParser) -> None:
 
 def _run_reference_import(args: argparse.Namespace) -> int:
     """``jumpilc reference import FILE.mat --out REF.npz``: convert, re-check, write; a JSON summary."""
-    from .. import mat_reference
+    from ..to import mat_import
 
-    ref = mat_reference.import_reference(args.mat, args.out, overwrite=args.overwrite)
+    ref = mat_import.import_reference(args.mat, args.out, overwrite=args.overwrite)
     m = ref.meta
     print_json({"name": m["name"], "file": str(args.out), "source": m["source"], "task": m["task"],
                 "phases_s": [rnd(v, 3) for v in m["phases_s"]], "start_height_m": rnd(m["config"]["start_height"], 4),
@@ -157,7 +159,8 @@ def run_reference(args: argparse.Namespace) -> int:
     import dataclasses
     import math
 
-    from .. import robot, to
+    from .. import to
+    from ..model import robot
 
     if args.action == "import":
         if args.mat is None:
@@ -224,7 +227,7 @@ def _learn_setup(args: argparse.Namespace):
     import dataclasses
     import math
 
-    from .. import ilc
+    from .. import ilc, sim
 
     target = ilc.Target(args.target_x, args.target_z, math.radians(args.target_pitch))
     if args.reference is not None:
@@ -238,7 +241,7 @@ def _learn_setup(args: argparse.Namespace):
         cfg = dataclasses.replace(cfg, transfer=args.transfer)
     if args.qu is not None:  # also for a run that learns from a skill's own command (ILCConfig.skill_qu)
         cfg = dataclasses.replace(cfg, qu=args.qu, skill_qu=None)
-    plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg,
+    plant = sim.plant_for(target, ground=args.ground, payload_kg=args.payload_kg,
                           mode="planar" if args.planar else "3d", params=start.robot_params)
     return start, target, cfg, plant
 
@@ -247,7 +250,8 @@ def _learn_gains(args: argparse.Namespace):
     """``(controller config, PD-type ILC config)`` of ``jumpilc learn`` from its arguments."""
     import dataclasses
 
-    from .. import baselines, control
+    from .. import control
+    from ..ilc import pd_type
 
     gains = control.ControllerConfig(kp=args.kp, kd=args.kd, kp_stance=args.kp_stance, kd_stance=args.kd_stance)
     if args.swing_lead is not None:
@@ -255,7 +259,7 @@ def _learn_gains(args: argparse.Namespace):
             gains = dataclasses.replace(gains, swing_lead=args.swing_lead)
         except ValueError as exc:
             raise SystemExit(f"jumpilc learn: --swing-lead {args.swing_lead}: {exc}") from None
-    pd = baselines.PDILCConfig()
+    pd = pd_type.PDILCConfig()
     pd = dataclasses.replace(pd, lp=pd.lp if args.pd_lp is None else args.pd_lp,
                              ld=pd.ld if args.pd_ld is None else args.pd_ld)
     return gains, pd
@@ -283,12 +287,12 @@ def _learn_trial_printer(method: str, bar):
 
 def run_learn(args: argparse.Namespace) -> int:
     """Learn a jump over simulated trials; one line per trial, a JSON summary last."""
-    from .. import ilc
+    from .. import ilc, sim
 
     start, target, cfg, plant = _learn_setup(args)
     gains, pd = _learn_gains(args)
     with progress(args.max_trials, f"learn {args.out.name}", "trial") as bar:
-        summary = ilc.learn(start, target, args.out, plant, cfg, controller_config=gains, max_trials=args.max_trials,
+        summary = sim.learn(start, target, args.out, plant, cfg, controller_config=gains, max_trials=args.max_trials,
                             duration=args.duration, method=args.method, on_trial=_learn_trial_printer(args.method, bar),
                             pd_config=pd if args.method == "pd-ilc" else None, stop_when_reached=not args.all_trials)
     last = summary["trials"][-1]
@@ -324,13 +328,14 @@ def run_mpc(args: argparse.Namespace) -> int:
     """One jump with the SRB convex MPC in the loop; JSON summary line."""
     import dataclasses
 
-    from .. import ilc, mpc
+    from .. import ilc, sim
+    from ..baselines import srb_mpc
 
     target = ilc.Target(args.target_x, args.target_z)
     start = ilc.Start.from_reference(args.reference, args.allow_other_robot, args.robot)
-    plant = ilc.plant_for(target, ground=args.ground, payload_kg=args.payload_kg, params=start.robot_params)
-    cfg = dataclasses.replace(mpc.MPCConfig(), period_s=args.period_ms / 1e3)
-    s = mpc.run(start, target, args.out, plant, cfg)
+    plant = sim.plant_for(target, ground=args.ground, payload_kg=args.payload_kg, params=start.robot_params)
+    cfg = dataclasses.replace(srb_mpc.MPCConfig(), period_s=args.period_ms / 1e3)
+    s = srb_mpc.run(start, target, args.out, plant, cfg)
     row = s["trials"][0]
     print_json({"run": str(args.out), "source": "simulation", "method": "srb-mpc",
                 "reached": s["reached_at_trial"] is not None, "x_reached_cm": rnd(row["x_cm_reached"], 2),
@@ -360,7 +365,7 @@ def build_skill(p: argparse.ArgumentParser) -> None:
 
 def run_skill(args: argparse.Namespace) -> int:
     """Export a skill from a run folder, or learn a cached simple jump."""
-    from .. import experiments, ilc
+    from .. import experiments, ilc, sim
 
     if args.skill_command == "simple":
         experiments.show_progress(sys.stderr)

@@ -13,7 +13,7 @@ Where things are
 * :mod:`.safeguard` -- the safeguarded step, an addition tried on the tuning set and not adopted (off by
   default, like ``ILCConfig.feedback_headroom`` -- the torque band left over by trial k's joint feedback,
   :func:`.constraints.feedback_torques` -- ``ILCConfig.measured_contact`` -- no force effect where trial k
-  measured the leg in the air, :func:`jumpilc_core.srb.measured_contact` -- ``ILCConfig.rear_only_fixed`` --
+  measured the leg in the air, :func:`jumpilc_core.model.srb.measured_contact` -- ``ILCConfig.rear_only_fixed`` --
   the rear legs' forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only` -- and
   ``ILCConfig.clipped_hold`` -- no more torque asked of a motor where trial k's log shows it clipped,
   :func:`.constraints.clipped_motors`; ``bench/learner_variants.py``).
@@ -32,7 +32,7 @@ trial log, the current force profile, the body reference and the stage; it never
 
 The QP (sparse lifted form, :mod:`.problem`). Variables: the free input changes Delta_u (stance
 legs only, 1 ms, t < N_c) and the predicted state changes Delta_x_t of the SRB model
-(:mod:`jumpilc_core.srb`) with Delta_x_{t+1} = A Delta_x_t + B_{k,t} Delta_u_t as equality rows. Cost:
+(:mod:`jumpilc_core.model.srb`) with Delta_x_{t+1} = A Delta_x_t + B_{k,t} Delta_u_t as equality rows. Cost:
 
     sum_{t in S_i} (e_{k,t} - Delta_x_t)^T Q^e (e_{k,t} - Delta_x_t) + sum_t Delta_u_t^T Q^u Delta_u_t,
 
@@ -102,7 +102,7 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
   used only if it passes the full independent check.
 
 Every tuned value (the transfer, Q^u, the stance trust weight, the two margins) is chosen on the one declared
-tuning set (:mod:`jumpilc_core.tuning`, disjoint from every Table I and II task).
+tuning set (:mod:`jumpilc_core.experiments.tuning`, disjoint from every Table I and II task).
 
 Runs (:func:`learn`, :func:`run_trials`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
 executed: joint reference and forces), ``trials/trial_NNN.npz`` (trial logs), ``forces/u_NNN.npy``
@@ -113,17 +113,17 @@ Errors reported as actual minus target at t = N (the paper's figures): e_x, e_z 
 """
 
 from .check import check_force_profile, check_solution
-from .config import STAGES, ILCConfig, ILCError, Schedule
+from .config import ILCConfig, ILCError, STAGES
+from .schedule import Schedule
 from .constraints import input_constraints, knee_constraints, reach_constraints, torque_bounds, torque_map
 from .error_signal import body_errors, learning_errors
 from .problem import Layout, QPProblem, build_problem
-from .run import (METHODS, RunSetup, SimulatedTrials, TrialSource, first_command, learn, plant_for, reached,
-                  run_trials, summary_row)
+from .loop import METHODS, RunSetup, TrialSource, first_command, reached, run_trials, summary_row
 from .runfolder import command_path, load_command, load_reports, save_command, trial_path
 from .start import Start, Target, export_skill
 from .update import condensed_update, ilc_update, joint_reference_change, next_command
 from . import transfer
-from ..srb import knee_heights
+
 
 __all__ = ["STAGES", "ILCConfig", "ILCError", "Schedule", "Start", "Target", "export_skill", "body_errors",
            "learning_errors", "input_constraints", "knee_constraints", "reach_constraints", "torque_bounds",

@@ -33,11 +33,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import control, robot, srb, trial
-from .config import ILCConfig, ILCError, Schedule
+from .. import control
+from ..io import trial_log
+from ..model import legs, robot, srb
+from .config import ILCConfig, ILCError
+from .schedule import Schedule
 
 
-def _feedforward(u: np.ndarray, log: trial.TrialLog, n_c: int, ly: np.ndarray, g: robot.LegGeometry) -> np.ndarray:
+def _feedforward(u: np.ndarray, log: trial_log.TrialLog, n_c: int, ly: np.ndarray, g: legs.LegGeometry) -> np.ndarray:
     """(n_c, 12) motor torques (N*m) of force profile ``u`` by the controller's own kernel, at the log's q and attitude."""
     u, q, quat = (np.ascontiguousarray(a[:n_c], float) for a in (u, log.q, log.base_quat))
     if u.shape != (n_c, 4) or q.shape != (n_c, 12) or quat.shape != (n_c, 4):  # the compiled kernel checks no bounds
@@ -48,7 +51,7 @@ def _feedforward(u: np.ndarray, log: trial.TrialLog, n_c: int, ly: np.ndarray, g
     return out
 
 
-def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
+def check_force_profile(u: np.ndarray, log: trial_log.TrialLog, sched: Schedule, cfg: ILCConfig,
                         params: robot.RobotParams | None = None, u_relax: np.ndarray | None = None,
                         u_k: np.ndarray | None = None) -> dict:
     """Largest violation (>= 0) per constraint family of force profile ``u`` (n_c, 4) for the next trial.
@@ -65,7 +68,7 @@ def check_force_profile(u: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg
     """
     p = params or robot.RobotParams.default()
     desc = robot.load_description(params)
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS], float)
     n_c = sched.n_c
     mask = sched.stance_mask()
@@ -132,7 +135,7 @@ def _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on, band, rho, b
 # ============================================================================================
 # The SRB prediction, re-derived
 # ============================================================================================
-def _sagittal_feet(log: trial.TrialLog, n: int, g: robot.LegGeometry) -> np.ndarray:
+def _sagittal_feet(log: trial_log.TrialLog, n: int, g: legs.LegGeometry) -> np.ndarray:
     """(n, 2 legs, 2) world (x, z) of the front and rear foot centres: left/right mean joint angles, planar legs."""
     q = log.q[:n].reshape(n, 4, 3)
     th = log.pitch[:n]
@@ -148,7 +151,7 @@ def _sagittal_feet(log: trial.TrialLog, n: int, g: robot.LegGeometry) -> np.ndar
     return out
 
 
-def srb_prediction(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
+def srb_prediction(log: trial_log.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
                    params: robot.RobotParams | None = None, measured_contact: bool = False) -> np.ndarray:
     """Delta x_t (t = 0..N_c; (N_c + 1, 6)) of the SRB model under Delta u (N_c, 4), feet where trial k had them.
 
@@ -158,13 +161,13 @@ def srb_prediction(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: 
     log (every instant, if the log has no foot forces).
     """
     n_c, dt = sched.n_c, sched.dt
-    r = _sagittal_feet(log, n_c, robot.leg_geometry(params))
+    r = _sagittal_feet(log, n_c, legs.leg_geometry(params))
     r[..., 0] -= log.x[:n_c, None]
     r[..., 1] -= log.z[:n_c, None]
     fx, fz = du[:, 0::2], du[:, 1::2]  # (n_c, 2 legs)
     load = np.asarray(log.foot_force[:n_c, :, 2], float)  # (n_c, 4 feet): front right, front left, rear ...
     if measured_contact and load.any():
-        on = np.maximum(load[:, [0, 2]], load[:, [1, 3]]) > trial.CONTACT_FORCE  # (n_c, 2 legs)
+        on = np.maximum(load[:, [0, 2]], load[:, [1, 3]]) > trial_log.CONTACT_FORCE  # (n_c, 2 legs)
         fx, fz = fx * on, fz * on
     acc = np.stack([fx.sum(axis=1) / model.mass, fz.sum(axis=1) / model.mass,
                     (r[..., 1] * fx - r[..., 0] * fz).sum(axis=1) / model.inertia], axis=1)
@@ -176,8 +179,8 @@ def srb_prediction(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: 
 # ============================================================================================
 # Leg workspace, re-derived
 # ============================================================================================
-def _moved_hip(log: trial.TrialLog, t: np.ndarray, dx: np.ndarray, pair: str,
-               g: robot.LegGeometry) -> tuple[np.ndarray, np.ndarray]:
+def _moved_hip(log: trial_log.TrialLog, t: np.ndarray, dx: np.ndarray, pair: str,
+               g: legs.LegGeometry) -> tuple[np.ndarray, np.ndarray]:
     """World x, z (each (..., len(t))) of the ``pair`` hip of the body moved by dx (..., len(t), 3).
 
     CoM + R(pitch + dpitch) (hip - CoM)_trunk.
@@ -212,14 +215,14 @@ def _leg_rows(problem, family: str, leg: int) -> np.ndarray:
     return problem.meta["t"][m]
 
 
-def reach_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
+def reach_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: float,
                     params: robot.RobotParams | None = None, relaxed: bool = False) -> float:
     """Largest excess (m) of the first-order hip-to-foot distance over the leg's reach minus ``margin``.
 
     ``relaxed`` (the workspace rows relaxed, :mod:`jumpilc_core.ilc.solve`): at an instant where trial k's own
     distance (dx = 0, re-derived here) is beyond the limit, the bound is trial k's distance instead.
     """
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     q2 = g.calf_range[1]  # the most extended calf angle the joint allows
     d_max = float(np.hypot(g.calf_length * np.sin(q2), g.thigh_length + g.calf_length * np.cos(q2)))
     feet = _sagittal_feet(log, problem.layout.n_c, g)
@@ -255,14 +258,14 @@ def _knee(hx: np.ndarray, hz: np.ndarray, fx: np.ndarray, fz: np.ndarray, l1: fl
     return hx + a * ex - bh * ez, hz + a * ez + bh * ex
 
 
-def knee_violation(problem, log: trial.TrialLog, dx: np.ndarray, margin: float,
+def knee_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: float,
                    params: robot.RobotParams | None = None, relaxed: bool = False) -> float:
     """Largest depth (m) of the first-order knee (thigh capsule) height below the foot's ground plus ``margin``.
 
     ``relaxed``: at an instant where trial k's own knee (dx = 0) is below that floor, the floor is trial k's knee.
     """
     p = params or robot.RobotParams.default()
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
     feet = _sagittal_feet(log, problem.layout.n_c, g)
     q = log.q.reshape(len(log), 4, 3)
@@ -360,7 +363,7 @@ CHECKED = {"force bounds": ("normal_force",), "friction": ("friction",), "torque
 """QP row family -> the check's keys (plus "swing_zero" and "row_coverage", always)."""
 
 
-def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial.TrialLog, sched: Schedule, cfg: ILCConfig,
+def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial_log.TrialLog, sched: Schedule, cfg: ILCConfig,
                    model: srb.SRBParams, params: robot.RobotParams | None = None,
                    relaxed: bool = False, fixed_rear_only: bool = False,
                    relaxed_workspace: bool = False) -> tuple[dict, np.ndarray]:

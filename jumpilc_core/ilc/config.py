@@ -5,7 +5,7 @@ Q^u convention (one, everywhere): ``ILCConfig.qu`` weighs the squared change of 
 the cost is sum_t qu |Delta u_t|^2 over the 1 ms samples t < N_c, exactly the paper's
 sum_t Delta u_t^T Q^u Delta u_t with Q^u = qu I. The paper's value, 1e-5, is ``qu = 1e-5`` in this
 unit. (Read instead as per 10 ms TO sample, the paper's value would be 1e-6 here; both readings are
-among the candidates of the tuning study, :mod:`jumpilc_core.tuning`.) At another force resolution
+among the candidates of the tuning study, :mod:`jumpilc_core.experiments.tuning`.) At another force resolution
 dt the weight per sample is qu * dt / QU_DT (:meth:`ILCConfig.qu_at`), so a profile's cost does not
 depend on its resolution. ``--qu`` sets it, with or without ``--paper-literal``.
 """
@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import control
+from ..control import command
+
 
 QU_DT = 0.001
 """s: the force-sample length Q^u is stated for (module docstring)."""
@@ -185,33 +186,3 @@ ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", 
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 
-@dataclass(frozen=True)
-class Schedule:
-    """Sample counts at 1 ms: all-leg contact ``n_dc``, end of contact ``n_c``, evaluation instant ``n``."""
-
-    n_dc: int
-    n_c: int
-    n: int
-    dt: float = 0.001
-
-    @classmethod
-    def of(cls, command: control.JumpCommand) -> "Schedule":
-        """The schedule of a command."""
-        dt = command.u_dt
-        return cls(int(round(command.t_dc / dt)), int(round(command.t_contact / dt)), command.n_eval, dt)
-
-    def window(self, stage: int) -> np.ndarray:
-        """Instants t (1..N) whose errors the stage weighs."""
-        return {1: np.arange(1, self.n_c + 1), 2: np.arange(self.n_dc, self.n + 1), 3: np.array([self.n]),
-                0: np.arange(1, self.n + 1)}[stage]
-
-    def stance_mask(self) -> np.ndarray:
-        """(n_c, 4) True where u may be non-zero: front legs during all-leg contact, rear legs in contact."""
-        m = np.zeros((self.n_c, 4), bool)
-        m[: self.n_dc, :2] = True
-        m[:, 2:] = True
-        return m
-
-    def stance_legs(self) -> tuple[tuple[int, str, int], ...]:
-        """Per 2D leg: (index 0/1, name 'front'/'rear', end of its scheduled stance in samples)."""
-        return ((0, "front", self.n_dc), (1, "rear", self.n_c))

@@ -1,6 +1,6 @@
 """The constraint rows of the learner's QP, one builder per family.
 
-On the free input changes Delta_u (stance legs, t-major; see :class:`jumpilc_core.ilc.problem.Layout`):
+On the free input changes Delta_u (stance legs, t-major; see :class:`jumpilc_core.ilc.Layout`):
 force bounds f_min <= f_z <= f_max (variable bounds), the friction cone |f_x| <= mu f_z, and per
 motor the feed-forward torque within the torque limit and the battery band at the measured joint
 speed (family "torque/voltage"). On the predicted state changes Delta_x_t: the leg reach
@@ -14,20 +14,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import robot, srb, trial
-from .config import CLIPPED_NM, ILCConfig, Schedule
+from ..io import trial_log
+from ..model import legs, robot, srb
+from .config import CLIPPED_NM, ILCConfig
+from .schedule import Schedule
 
 
-def torque_map(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None) -> np.ndarray:
+def torque_map(log: trial_log.TrialLog, n_c: int, params: robot.RobotParams | None = None) -> np.ndarray:
     """(n_c, 4 legs, 3 joints, 2) coefficients C with tau_ff[leg] = C[leg] @ (u_pair_x, u_pair_z), N*m per N.
 
     The controller's map: each foot gets half its pair's force, tau = -J(q)^T R^T (u/2), with the
     log's measured joint angles and trunk orientation (vectorised numpy; the kernel is in control).
     """
     desc = robot.load_description(params)
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
-    R = trial.quat_to_matrix(log.base_quat[:n_c])  # world <- trunk
+    R = trial_log.quat_to_matrix(log.base_quat[:n_c])  # world <- trunk
     out = np.empty((n_c, 4, 3, 2))
     q = log.q[:n_c].reshape(n_c, 4, 3)
     for leg_i, leg in enumerate(robot.LEGS):
@@ -47,7 +49,7 @@ def torque_map(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None =
     return out
 
 
-def torque_bounds(log: trial.TrialLog, n_c: int, params: robot.RobotParams | None = None):
+def torque_bounds(log: trial_log.TrialLog, n_c: int, params: robot.RobotParams | None = None):
     """(lo, hi) per motor (n_c, 12), N*m: torque limit and battery band at the log's joint speeds."""
     p = params or robot.RobotParams.default()
     qd = log.qd[:n_c]
@@ -68,7 +70,7 @@ def motor_feedforward(C: np.ndarray, uk: np.ndarray) -> np.ndarray:
     return ff
 
 
-def feedback_torques(log: trial.TrialLog, uk: np.ndarray, n_c: int,
+def feedback_torques(log: trial_log.TrialLog, uk: np.ndarray, n_c: int,
                      params: robot.RobotParams | None = None, C: np.ndarray | None = None) -> np.ndarray:
     """(n_c, 12) N*m: trial k's joint feedback torque, its commanded motor torque minus the feed-forward of u_k.
 
@@ -84,7 +86,7 @@ def feedback_torques(log: trial.TrialLog, uk: np.ndarray, n_c: int,
     return cmd - motor_feedforward(torque_map(log, n_c, params) if C is None else C, uk)
 
 
-def clipped_motors(log: trial.TrialLog, n_c: int, threshold: float = CLIPPED_NM) -> np.ndarray:
+def clipped_motors(log: trial_log.TrialLog, n_c: int, threshold: float = CLIPPED_NM) -> np.ndarray:
     """(n_c, 12) in {-1, 0, +1}: the side on which each motor clipped its command at each instant of trial k.
 
     From the log's commanded and applied torques (a robot's drivers report the latter,
@@ -115,7 +117,7 @@ class InputRows:
     """Rows G du <= h on the free input changes, bounds lb <= du <= ub, and each row's family and metadata.
 
     ``meta`` holds one integer array per key, aligned with the rows: ``t`` (instant), ``leg`` (2D leg:
-    0 front, 1 rear), ``motor`` (0..11, :data:`jumpilc_core.robot.JOINT_NAMES`; -1 for friction rows)
+    0 front, 1 rear), ``motor`` (0..11, :data:`jumpilc_core.model.robot.JOINT_NAMES`; -1 for friction rows)
     and ``side`` (+1: upper limit or +f_x, -1: lower limit or -f_x).
     """
 
@@ -127,7 +129,7 @@ class InputRows:
     meta: dict
 
 
-def input_constraints(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig,
+def input_constraints(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig,
                       params: robot.RobotParams | None = None) -> InputRows:
     """Constraints on the free input changes (:class:`InputRows`): G du <= h and lb <= du <= ub.
 
@@ -211,7 +213,7 @@ def _stance_instants(sched: Schedule):
     return [(i, pair, np.arange(1, end)) for i, pair, end in sched.stance_legs()]
 
 
-def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
+def reach_constraints(log: trial_log.TrialLog, sched: Schedule, margin: float,
                       params: robot.RobotParams | None = None) -> StateRows:
     """Linearised leg-reach limits on the predicted state change (family "leg reach").
 
@@ -221,7 +223,7 @@ def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
     h_t the measured hip-to-foot vector and n_t = h_t / |h_t| (world x, z). Without it the learner can
     ask for a stance motion the leg cannot make, and the foot leaves the ground before the schedule.
     """
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
     d_max = float(np.sqrt(l1 ** 2 + l2 ** 2 + 2 * l1 * l2 * np.cos(g.calf_range[1])))
     feet = srb.foot_positions(log, params)
@@ -242,7 +244,7 @@ def reach_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
     return StateRows(np.concatenate(T), np.concatenate(L), np.concatenate(C), np.concatenate(R))
 
 
-def knee_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
+def knee_constraints(log: trial_log.TrialLog, sched: Schedule, margin: float,
                      params: robot.RobotParams | None = None) -> StateRows:
     """Linearised knee clearance on the predicted state change (family "knee clearance").
 
@@ -250,7 +252,7 @@ def knee_constraints(log: trial.TrialLog, sched: Schedule, margin: float,
     body, with the foot where trial k measured it and the leg posture from the inverse kinematics,
     stays ``margin`` (m) above the ground under the foot (foot centre minus foot radius): the deep
     crouch a longer jump asks for must not put the knees on the ground. Derivatives by central
-    differences of :func:`jumpilc_core.srb.knee_heights` (1e-5 m, rad).
+    differences of :func:`jumpilc_core.model.srb.knee_heights` (1e-5 m, rad).
     """
     p = params or robot.RobotParams.default()
     feet = srb.foot_positions(log, params)

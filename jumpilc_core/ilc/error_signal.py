@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import srb, trial
+from ..io import trial_log
+from ..model import srb
 from .config import ILCError
 
 
-def body_errors(log: trial.TrialLog, body_ref: np.ndarray, n: int) -> np.ndarray:
+def body_errors(log: trial_log.TrialLog, body_ref: np.ndarray, n: int) -> np.ndarray:
     """e_{k,t} = x_ref,t - x_{k,t} for t = 0..n (n+1, 6); x measured from the trial's start."""
     x = log.body_state()[: n + 1].copy()
     if len(x) < n + 1:
@@ -17,7 +18,7 @@ def body_errors(log: trial.TrialLog, body_ref: np.ndarray, n: int) -> np.ndarray
     return body_ref[: n + 1] - x
 
 
-def learning_errors(log: trial.TrialLog, body_ref: np.ndarray, n: int, ballistic: bool = True) -> np.ndarray:
+def learning_errors(log: trial_log.TrialLog, body_ref: np.ndarray, n: int, ballistic: bool = True) -> np.ndarray:
     """The errors the learner uses (n+1, 6): :func:`body_errors`, continued ballistically after an early touch-down.
 
     The SRB model holds the robot in flight until t = N. When trial k touches down before N, the

@@ -2,7 +2,7 @@
 
 Sparse lifted form. Variables z = (Delta_u, Delta_x): the free input changes Delta_u (stance legs
 only, 1 ms, t < N_c; :class:`Layout`) and the predicted state changes Delta_x_{t_a..N_c} of the SRB
-model (:mod:`jumpilc_core.srb`), tied by the equality rows ("SRB dynamics")
+model (:mod:`jumpilc_core.model.srb`), tied by the equality rows ("SRB dynamics")
 
     Delta_x_{t_a} = G_{t_a} Delta_u,    Delta_x_{t+1} = A Delta_x_t + B_{k,t} Delta_u_t  (t_a <= t < N_c).
 
@@ -20,9 +20,11 @@ from functools import cached_property
 
 import numpy as np
 
-from .. import robot, srb, trial
+from ..io import trial_log
+from ..model import robot, srb
 from . import constraints
-from .config import ILCConfig, ILCError, Schedule
+from .config import ILCConfig, ILCError
+from .schedule import Schedule
 from .error_signal import learning_errors
 
 
@@ -131,7 +133,7 @@ class QPProblem:
         return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
 
 
-def model_contact(log: trial.TrialLog, n_c: int, cfg: ILCConfig) -> np.ndarray | None:
+def model_contact(log: trial_log.TrialLog, n_c: int, cfg: ILCConfig) -> np.ndarray | None:
     """The SRB model's contact mask of an update: trial k's measured contact with ``cfg.measured_contact``, else None."""
     return srb.measured_contact(log, n_c) if cfg.measured_contact else None
 
@@ -231,7 +233,7 @@ WORKSPACE_FAMILIES = ("leg reach", "knee clearance")
 """Row families on the predicted state change (built when their margin in :class:`ILCConfig` is not None)."""
 
 
-def _inequalities(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig, lay: Layout,
+def _inequalities(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig, lay: Layout,
                   params: robot.RobotParams | None):
     """(G, h, lb, ub, families, meta): input rows and bounds, then the leg-workspace rows on Delta_x."""
     import scipy.sparse as sp
@@ -257,7 +259,7 @@ def _inequalities(log: trial.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILC
     return Gin, hin, lb, ub, families, {k: np.concatenate(v) for k, v in meta.items()}
 
 
-def build_problem(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
+def build_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                   cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                   name: str = "this trial", error_scale: float = 1.0,
                   final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> QPProblem:

@@ -13,8 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, files
-from .config import Schedule
+from .. import control
+from ..io import files
+from .schedule import Schedule
 
 
 def command_path(run: str | Path, k: int) -> Path:

@@ -37,8 +37,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import trial
-from .config import ILCConfig, Schedule
+from ..io import trial_log
+from .config import ILCConfig
+from .schedule import Schedule
 from .error_signal import learning_errors
 
 

@@ -14,8 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, files, robot, trial
-from .config import ILCError, Schedule
+from .. import control
+from ..io import files, trial_log
+from ..model import robot
+from .config import ILCError
+from .schedule import Schedule
 from .runfolder import load_command, trial_path
 
 
@@ -74,7 +77,7 @@ class Start:
     source: str  # file it came from
     digest: str
     robot_params: robot.RobotParams = field(default_factory=robot.RobotParams.default)  # the robot it is for
-    prior_log: trial.TrialLog | None = None  # a skill's own last trial (the measured log of its command)
+    prior_log: trial_log.TrialLog | None = None  # a skill's own last trial (the measured log of its command)
 
     @classmethod
     def from_reference(cls, path: str | Path, allow_other_robot: bool = False,
@@ -112,7 +115,7 @@ class Start:
         t = meta["target"]
         prior = None
         if "prior_meta_json" in z:  # skills exported since issue 15's skill prior carry their last trial's log
-            prior = trial.TrialLog.from_arrays(z, "prior_", path)
+            prior = trial_log.TrialLog.from_arrays(z, "prior_", path)
         return cls(cmd, body, Target(t["x"], t["z"], t["pitch"]), "skill", str(path), meta["digest"], params, prior)
 
     @classmethod
@@ -187,7 +190,7 @@ def export_skill(run: str | Path, out: str | Path) -> Path:
     k = summary.get("reached_at_trial") or rows[-1]["k"]
     start = Start.from_run(run)
     cmd = load_command(run, k)
-    log = trial.TrialLog.load(trial_path(run, k))
+    log = trial_log.TrialLog.load(trial_path(run, k))
     target = Target(**cfg["target"])
     body_ref = start.target_state(target, cfg["ilc"].get("target_velocity_shift", True))
     meta = {"name": Path(out).stem, "target": target.to_dict(), "from_run": str(run), "trial": k,

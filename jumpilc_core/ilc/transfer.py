@@ -31,7 +31,7 @@ digest), so that later runs with the same digest fall back at once instead of so
 skill's own reference is the file its run recorded (digest checked). The target's reference is planned with the
 TO settings the skill's reference records (:func:`planned_with`, e.g. its ``torque_margin``), so the correction moves
 between references of one kind. A skill learned from a reference on another grid than the TO's (a lab file imported
-at 1 ms, :mod:`jumpilc_core.mat_reference`: the lab's forward 40 cm has phases of 0.494, 0.302 and 0.403 s, which
+at 1 ms, :mod:`jumpilc_core.to.mat_import`: the lab's forward 40 cm has phases of 0.494, 0.302 and 0.403 s, which
 no 10 ms grid holds) starts from the skill itself, and says why: the TO on that 1 ms grid (1199 knots) did not
 converge for forward 45 cm in 1000 IPOPT iterations (330 s, issue 15, fifteenth session).
 When the target's reference is the skill's own (e.g. the payload jump from the forward 60 cm jump),
@@ -52,8 +52,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, files, to
-from .config import TRANSFERS, ILCConfig, Schedule
+from .. import to
+from ..io import files
+from ..model import legs
+from .config import ILCConfig, TRANSFERS
+from .schedule import Schedule
 from .constraints import within_force_limits
 from .start import Start, Target
 ROOT = Path(__file__).resolve().parents[2]
@@ -166,7 +169,7 @@ def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path,
     if (cmd.t_dc, cmd.t_sc, cmd.t_fl) != (skill.command.t_dc, skill.command.t_sc, skill.command.t_fl):
         raise ValueError(f"{target_ref.source}: its contact schedule differs from the skill's {skill.source}")
     u = within_force_limits(cmd.u[: len(du)] + du, Schedule.of(cmd).stance_mask(), cfg.mu, cfg.f_min, cfg.f_max)
-    bounds = control.sagittal_joint_ranges(skill.robot_params.nominal()) if cfg.joint_range_hold else None
+    bounds = legs.sagittal_joint_ranges(skill.robot_params.nominal()) if cfg.joint_range_hold else None
     cmd = cmd.with_u(u, source="transfer").with_joint_offset(dq, bounds)
     meta = {"name": Path(out).stem, "target": target_ref.source_target.to_dict(), "transfer": "correction",
             "skill": {"path": str(skill.source), "digest": skill.digest},

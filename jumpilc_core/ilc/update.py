@@ -1,6 +1,6 @@
 """One learning update: trial k's log and command -> trial k+1's force profile (and joint reference).
 
-:func:`ilc_update` builds the QP (:func:`jumpilc_core.ilc.problem.build_problem`), solves it with the
+:func:`ilc_update` builds the QP (:func:`jumpilc_core.ilc.build_problem`), solves it with the
 fallback policy (:func:`jumpilc_core.ilc.solve.solve`), checks the result independently
 (:mod:`jumpilc_core.ilc.check`) and returns u_{k+1} with a report. :func:`next_command` adds the
 joint-reference change (:func:`joint_reference_change`). :func:`condensed_update` is the paper's
@@ -13,16 +13,19 @@ import time
 
 import numpy as np
 
-from .. import control, robot, srb, trial
+from .. import control
+from ..io import trial_log
+from ..model import legs, robot, srb
 from .check import check_solution
-from .config import STAGES, ILCConfig, ILCError, Schedule
+from .config import ILCConfig, ILCError, STAGES
+from .schedule import Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
 from .problem import build_problem, model_contact
 from .solve import solve
 
 
-def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
+def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                trial_index: int | None = None, step_scale: float = 1.0,
                final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> tuple[np.ndarray, dict]:
@@ -66,7 +69,7 @@ def ilc_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched
     return u_next, report
 
 
-def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
+def condensed_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                      cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None) -> np.ndarray:
     """The paper's compact QP with the dense condensed Hessian W = 2(G^T Q^e G + Q^u), h = -2 G^T Q^e e.
 
@@ -95,7 +98,7 @@ def condensed_update(log: trial.TrialLog, u_k: np.ndarray, body_ref: np.ndarray,
     return uk + du.reshape(sched.n_c, 4)
 
 
-def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
+def joint_reference_change(log: trial_log.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
                            params: robot.RobotParams | None = None, blend_s: float = 0.06,
                            contact: np.ndarray | None = None) -> np.ndarray:
     """Delta q_d (n_c + blend, 4) at 1 ms, rad: stance legs follow the SRB-predicted body change of ``du``.
@@ -105,12 +108,12 @@ def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule,
     URDF leg's inverse kinematics (clamped to the calf range), and Delta q = q' - q is their change
     from trial k's measured posture. After each leg's scheduled lift-off (front: N_dc, rear: N_c)
     the offset fades linearly to zero over ``blend_s``. Logs only: feet, pose and joints as measured.
-    ``contact``: the SRB model's measured-contact mask (:func:`jumpilc_core.srb.measured_contact`), if the update used it.
+    ``contact``: the SRB model's measured-contact mask (:func:`jumpilc_core.model.srb.measured_contact`), if the update used it.
     """
     n_c, dt = sched.n_c, sched.dt
     B = srb.input_matrices(log, n_c, model, dt, params, contact)
     dx = srb.predict_state_change(B, np.asarray(du, float).reshape(n_c, 4), n_c, dt)
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     feet = srb.foot_positions(log, params)
     nb = int(round(blend_s / dt))
     out = np.zeros((n_c + nb, 4))
@@ -126,7 +129,7 @@ def joint_reference_change(log: trial.TrialLog, du: np.ndarray, sched: Schedule,
     return out
 
 
-def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
+def next_command(log: trial_log.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
                  stage: int, cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                  trial_index: int | None = None, step_scale: float = 1.0,
                  final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> tuple[control.JumpCommand, dict]:
@@ -142,6 +145,6 @@ def next_command(log: trial.TrialLog, command: control.JumpCommand, body_ref: np
     if cfg.follow_reference:
         dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s,
                                     model_contact(log, sched.n_c, cfg))
-        nxt = nxt.with_joint_offset(dq, control.sagittal_joint_ranges(params) if cfg.joint_range_hold else None)
+        nxt = nxt.with_joint_offset(dq, legs.sagittal_joint_ranges(params) if cfg.joint_range_hold else None)
         report["max_abs_dq_rad"] = float(np.abs(dq).max())
     return nxt, report

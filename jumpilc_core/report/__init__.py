@@ -9,7 +9,7 @@ results, parsed here) and the executed notebooks (for the manifest), and writes:
   paper's row and ours (simulation; Table II's [Exp] rows also on the hardware surrogate, which is
   simulation too) side by side;
 * ``paper_vs_ours.md``: every number of TARGETS.md next to ours, with how far apart they are;
-* ``manifest.json`` and ``timings.md`` (:mod:`jumpilc_core.manifest`): for every output file, the
+* ``manifest.json`` and ``timings.md`` (:mod:`jumpilc_core.report.manifest`): for every output file, the
   notebook that made it, its parameters, the code version and the time.
 
 One module per output (the package is what ``jumpilc report`` runs):
@@ -18,7 +18,7 @@ One module per output (the package is what ``jumpilc report`` runs):
 * :mod:`.format` -- csv, markdown and LaTeX writers, shared cell formats;
 * :mod:`.table1`, :mod:`.table2` -- the paper's two tables (and Table II's per-run detail);
 * :mod:`.side_tables` -- the surrogate's sources, the lab's references next to ours, and the goals missed
-  (``goal_misses.md``, diagnosed by :mod:`jumpilc_core.response` in notebooks 05 and 06);
+  (``goal_misses.md``, diagnosed by :mod:`jumpilc_core.analysis.response` in notebooks 05 and 06);
 * :mod:`.qp` -- the QP updates that were not a plain solve, and the solve times;
 * :mod:`.paper_vs_ours` -- ``paper_vs_ours.md`` and our fixed settings;
 * this module -- :func:`write_all` and :func:`write_tuning`, which write the files.
@@ -31,9 +31,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import files
-from ..ilc.config import ILCConfig
-from ..manifest import manifest, timings_md
+from ..io import files
+
+from .manifest import manifest, timings_md
 from .format import NOT_RUN, _fmt, _md, _write_table
 from .inputs import PAPER, ROOT, TRIALS, load_results, paper_numbers
 from .paper_vs_ours import our_settings, paper_vs_ours
@@ -53,7 +53,7 @@ __all__ = ["GAP_SOURCE", "LITERAL", "NOT_RUN", "ON_BOX_CLEARANCE", "PAPER", "ROO
 
 def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) -> list[Path]:
     """The README's generated files: Table I's hard-ground rows, the findings, the tuning study."""
-    from .. import findings
+    from . import findings
 
     hard = [r for r in rows1 if r[0] == "hard ground"]
     out = [files.atomic_write_bytes(fig_dir / "table1_hard_ground.md", _md(h1, hard).encode()),
@@ -64,7 +64,8 @@ def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) 
 
 def _write_tuning(fig_dir: Path, res: dict) -> list[Path]:
     """The tuning study's files (``tuning.md``, ``tuning_qu.md``, ``tuning.json``) from notebook 00's results."""
-    from .. import tuning
+    from . import tuning
+    from ..experiments import tuning
 
     t = (res.get("00_tuning") or {}).get("tuning")
     if not t or t.get("quick"):  # a smoke run never replaces the study's files

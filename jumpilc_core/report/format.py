@@ -6,7 +6,7 @@ import csv
 import io
 from pathlib import Path
 
-from .. import files
+from ..io import files
 
 NOT_RUN = "not run"
 """A number missing from the results."""

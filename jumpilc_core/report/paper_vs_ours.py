@@ -91,7 +91,7 @@ def _envelope_section(res: dict) -> list[str]:
 
 def _other_results(res: dict) -> dict[str, str]:
     """Ours for each bullet of the paper's "Other reported results" (keyed by the bullet's opening words)."""
-    from .. import robot
+    from ..model import robot
 
     a1 = robot.RobotParams.default()  # the paper's robot: its limits in the text
     out: dict[str, str] = {}
@@ -149,13 +149,15 @@ def _other_results(res: dict) -> dict[str, str]:
 
 def our_settings(res: dict) -> dict[str, str]:
     """Ours for the paper's fixed settings, from the code's one source of truth (URDF + config) and the results."""
-    from .. import control, ilc, robot, sim, to, trial
+    from .. import control, ilc, to
+    from ..io import trial_log
+    from ..model import robot, world
 
     p = robot.RobotParams.default()
     desc = robot.load_description(p)
     m = {k: desc.links[k].mass for k in ("trunk", "FR_hip", "FR_thigh", "FR_calf", "FR_foot")}
     c, cfg, tc = control.ControllerConfig(), ilc.ILCConfig(), to.TOConfig()
-    hard, soft = sim.Ground.hard(), sim.Ground.soft()
+    hard, soft = world.Ground.hard(), world.Ground.soft()
     refs = res.get("01_references", {}).get("references", [])
     fl = sorted({r["flight_s"] for r in refs})
     return {
@@ -177,8 +179,8 @@ def our_settings(res: dict) -> dict[str, str]:
         "stage schedule": f"Stage I trials 1-{cfg.stage1_trials}, Stage II {cfg.stage1_trials + 1}-"
                           f"{cfg.stage1_trials + cfg.stage2_trials}, Stage III until reached",
         "bad landing": (f"two counts: the paper's, the landing angle (pitch at touch-down) above "
-                        f"{np.rad2deg(trial.BAD_LANDING_PITCH):.0f} degrees; and ours, stricter, |pitch| above "
-                        f"{np.rad2deg(trial.BAD_LANDING_PITCH):.0f} degrees at any time after touch-down (it also counts "
+                        f"{np.rad2deg(trial_log.BAD_LANDING_PITCH):.0f} degrees; and ours, stricter, |pitch| above "
+                        f"{np.rad2deg(trial_log.BAD_LANDING_PITCH):.0f} degrees at any time after touch-down (it also counts "
                         "the robots our landing controller, a PD to a crouch, lets tip over)"),
         "ground models": f"hard ({hard.stiffness:g}, {hard.damping:g}); soft ({soft.stiffness:g}, {soft.damping:g}); "
                          "unknown to the learners",

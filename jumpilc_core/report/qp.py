@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..manifest import NOTEBOOK_OF
+from .manifest import NOTEBOOK_OF
 from .format import NOT_RUN, _cell
 from .table2 import SURROGATES
 

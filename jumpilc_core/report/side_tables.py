@@ -28,7 +28,7 @@ def lab_references_md(res: dict) -> str | None:
     rows = res.get("01_references", {}).get("lab_comparison")
     if not rows:
         return None
-    from .. import robot
+    from ..model import robot
 
     p = robot.RobotParams.default()
     header = ["task", "reference", "all-leg / rear-leg / flight (s)", "take-off v_x, v_z (m/s)",
@@ -46,9 +46,9 @@ def lab_references_md(res: dict) -> str | None:
 
 
 def goal_misses_md(res: dict) -> str | None:
-    """``goal_misses.md`` from notebooks 05 and 06's ``goal_misses`` and ``unsafe`` (:mod:`jumpilc_core.response`);
+    """``goal_misses.md`` from notebooks 05 and 06's ``goal_misses`` and ``unsafe`` (:mod:`jumpilc_core.analysis.response`);
     None when neither ran."""
-    from .. import response
+    from ..analysis import response
 
     misses = response.saved(res, "goal_misses")
     return None if misses is None else response.markdown(misses, response.saved(res, "unsafe") or [])

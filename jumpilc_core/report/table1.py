@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ..manifest import NOTEBOOK_OF
+from .manifest import NOTEBOOK_OF
 from .format import NOT_RUN, _err3, _trials_cell
 from .inputs import TRIALS
 from .qp import qp_note

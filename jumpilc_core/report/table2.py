@@ -98,7 +98,7 @@ def _detail(task: dict, run: dict | None, plant: str, start: str, tol_cm: tuple[
 def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Per Table II run: trials to the full target, to the position only (pitch ignored), first on the box, safety."""
     from ..experiments import TABLE2_TASKS
-    from ..ilc.config import ILCConfig
+    from ..ilc import ILCConfig
 
     z_of = {t.name: t.z for t in TABLE2_TASKS}
     cfg = ILCConfig()  # the learner's own tolerances (the runs use the defaults)

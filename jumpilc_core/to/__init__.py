@@ -4,7 +4,7 @@ Design (Crocoddyl's split: a model, a problem, a solver, a result), one module p
 ------------------------------------------------------------------------------------------
 * :mod:`.dynamics` — :class:`SagittalDynamics`, the 7-DoF sagittal A1 (x, z, pitch, front hip/knee,
   rear hip/knee; left and right legs lumped) as CasADi expressions, derived by Newton-Euler from the
-  parameters of :func:`jumpilc_core.robot.sagittal_model` (the one robot source): M(q) a + h(q, v),
+  parameters of :func:`jumpilc_core.model.robot.sagittal_model` (the one robot source): M(q) a + h(q, v),
   M = d(ID)/da, h = ID(q, v, 0). Tests compare them and the foot Jacobians with Pinocchio. The NLP
   uses the inverse dynamics directly (compact, no matrix inverse).
 * :mod:`.task` — :class:`JumpTask`, what to jump: forward distance x of the trunk CoM and height z of

@@ -6,7 +6,8 @@ import dataclasses
 import hashlib
 from pathlib import Path
 
-from .. import files, robot
+from ..io import files
+from ..model import robot
 from .check import check_reference
 from .result import Reference
 from .solver import solve
@@ -20,7 +21,7 @@ def _sources() -> list[Path]:
 
 def reference_digest(task: JumpTask, cfg: TOConfig, params: robot.RobotParams) -> str:
     """Content hash of everything a reference depends on: task, config, robot, the sources of every module
-    of this package (sorted by name) and of :mod:`jumpilc_core.robot`."""
+    of this package (sorted by name) and of :mod:`jumpilc_core.model.robot`."""
     h = hashlib.sha256()
     h.update(files.to_json({"task": dataclasses.asdict(task), "config": cfg.to_dict(),
                             "robot": params.to_dict()}).encode())

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import robot
+from ..model import legs, robot
 from .problem import TERRAIN_SHARPNESS
 from .result import Reference
 from .task import JumpTask, TOConfig, _schedule, box_for, initial_posture, landing_posture
@@ -112,7 +112,7 @@ def _check_knots(viol: dict, ref: Reference, cfg: TOConfig, params: robot.RobotP
 
 def _check_bounds(viol: dict, ref: Reference, cfg: TOConfig, task: JumpTask, params: robot.RobotParams) -> None:
     """Initial state, final target, joint angle/speed, pitch, torque and motor-voltage limits."""
-    lo_q, hi_q = robot.sagittal_joint_limits(params)
+    lo_q, hi_q = legs.sagittal_joint_limits(params)
     Q, Vv = ref.q, ref.v
     q0 = np.r_[0.0, cfg.start_height, 0.0, initial_posture(cfg, params)]
     _up(viol, "initial", max(np.abs(Q[0] - q0).max(), np.abs(Vv[0]).max()))

@@ -1,6 +1,6 @@
 """The model: the 7-DoF sagittal A1 as CasADi expressions (inverse dynamics, mass matrix, bias forces, points).
 
-Derived by Newton-Euler from the parameters of :func:`jumpilc_core.robot.sagittal_model` (the one
+Derived by Newton-Euler from the parameters of :func:`jumpilc_core.model.robot.sagittal_model` (the one
 robot source): a forward pass gives every body's CoM acceleration and angular acceleration, each
 joint's generalised force is the moment of its subtree's inertial and gravity wrenches about the
 joint (the root's: their sum), i.e. M(q) a + h(q, v). M = d(ID)/da, h = ID(q, v, 0). Units: SI.
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import robot
+from ..model import robot
 
 
 class SagittalDynamics:

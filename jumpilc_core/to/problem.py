@@ -7,7 +7,7 @@ posture; joint angle, speed and torque limits of the robot's URDF per joint kind
 per motor, doubled for a lumped pair; times ``TOConfig.torque_margin``); the motor voltage |rho*tau/2 + sigma*qd| <= the battery's (A1: 21.5 V); friction cone mu = 0.6 and
 f_z >= f_min on stance feet; clearance of feet, knees and trunk corners from the ground and the box.
 Cost: torque, torque and force rates (smoothness), joint speeds. The task enters as bounds (final
-height, pitch, CoM x; set by :func:`jumpilc_core.to.solver.solve`) and parameters (box edge and height),
+height, pitch, CoM x; set by :func:`jumpilc_core.to.solve`) and parameters (box edge and height),
 so one problem serves every task of a configuration. The expressions are built in a fixed order: IPOPT's
 iterates depend on the exact expression graph.
 """
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import robot
+from ..model import legs, robot
 from .dynamics import SagittalDynamics
 from .task import TOConfig, _schedule, initial_posture, landing_posture
 
@@ -81,7 +81,7 @@ def build_problem(cfg: TOConfig, params: robot.RobotParams) -> JumpProblem:
     dyn = SagittalDynamics(params)
     n = cfg.n
     front, rear = _schedule(cfg)
-    lo_q, hi_q = robot.sagittal_joint_limits(params)
+    lo_q, hi_q = legs.sagittal_joint_limits(params)
     q0 = np.r_[0.0, cfg.start_height, 0.0, initial_posture(cfg, params)]
     ql = landing_posture(cfg, params)
     P = ca.SX.sym("p", 2)  # box front edge x, box height (0: flat ground)

@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, files, robot
+from .. import control
+from ..io import files
+from ..model import robot
 
 FORCE_COLS = ("front_x", "front_z", "rear_x", "rear_z")
 JOINT_COLS = ("front_hip", "front_knee", "rear_hip", "rear_knee")

@@ -8,7 +8,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import files, robot
+from ..io import files
+from ..model import robot
 from .dynamics import SagittalDynamics
 from .problem import build_problem
 from .result import Reference

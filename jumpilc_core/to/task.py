@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import robot
+from ..model import legs, robot
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class TOConfig:
     n_fl: int = 40
     start_height: float | None = None  # trunk origin height of the initial crouch, m; None: the robot's crouch_height
     landing_height: float | None = None  # trunk origin height above the surface at touch-down (pre-landing posture),
-    # m; None: the robot's landing_height (jumpilc_core.robot.RobotParams)
+    # m; None: the robot's landing_height (jumpilc_core.model.robot.RobotParams)
     mu: float = 0.6
     f_min: float = 10.0  # N per stance 2D leg
     clearance: float = 0.02  # m, feet, knees and trunk corners above terrain
@@ -91,25 +91,25 @@ class TOConfig:
 
 def initial_posture(cfg: TOConfig, params: robot.RobotParams | None = None) -> np.ndarray:
     """The crouch the jump starts from: feet under the hips, trunk origin at ``cfg.start_height``."""
-    s = robot.standing_configuration(cfg.for_robot(params).start_height, params)
+    s = legs.standing_configuration(cfg.for_robot(params).start_height, params)
     return np.array([s["hip"], s["knee"]] * 2)
 
 
 def landing_posture(cfg: TOConfig, params: robot.RobotParams | None = None) -> np.ndarray:
     """The pre-landing posture: feet under the hips with the trunk origin ``cfg.landing_height`` above them."""
-    s = robot.standing_configuration(cfg.for_robot(params).landing_height, params)
+    s = legs.standing_configuration(cfg.for_robot(params).landing_height, params)
     return np.array([s["hip"], s["knee"]] * 2)
 
 
 def box_for(task: JumpTask, cfg: TOConfig, params: robot.RobotParams | None = None):
     """The box of a task (``sim.Box``) or None: front edge ``box_margin`` behind the rear feet's landing x."""
-    from .. import sim
+    from ..model import world
 
     if task.surface <= 0:
         return None
-    g = robot.leg_geometry(params)
+    g = legs.leg_geometry(params)
     rear_landing_x = task.x + g.hip_x["rear"]
-    return sim.Box(front_x=rear_landing_x - task.box_margin, height=task.surface)
+    return world.Box(front_x=rear_landing_x - task.box_margin, height=task.surface)
 
 
 def _schedule(cfg: TOConfig) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,1 @@
+"""TODO: docstring of jumpilc_core.analysis."""

@@ -1,0 +1,138 @@
+"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import logging
+import sys
+import time
+from collections.abc import Callable
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import hardware, ilc, sim
+from ..io import files
+from ..sim.surrogate import Surrogate
+from ..sim import surrogate as surrogates
+from .cache import REFERENCES
+from .results import _row_of, _slug
+from .runner import _job_logging, _trial_line, log, run_tasks
+from .tasks import EXP_TASKS, Task
+
+
+def surrogate_run(out: str | Path, start: ilc.Start, target: ilc.Target, max_trials: int = 20,
+                  surrogate: Surrogate | None = None, seed: int = 0) -> dict:
+    """One hardware-path learning run on the surrogate in folder ``out`` (created or resumed); its summary."""
+    out = Path(out)
+    if not (out / "config.json").exists():
+        hardware.init(out, start, target)
+    return hardware.surrogate_loop(out, max_trials, surrogate, seed=seed, on_trial=_trial_line(out.name))
+
+
+def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int = 20,
+                     surrogate: Surrogate | None = None, sim_out: str | Path | None = None) -> dict:
+    """Forward 40 cm learned in simulation (from its TO reference), then moved to the surrogate (Stage III).
+
+    Writes ``sim_fwd40/`` (simulated learning run) and ``skill_sim_fwd40.npz`` into ``sim_out``
+    (default ``out``; several surrogate levels can share one simulated run), ``surrogate_fwd40/``
+    (hardware-path run on the surrogate) and ``skill_surrogate_fwd40.npz`` (the surrogate-learned
+    40 cm jump, the start of :func:`table2_exp`) into ``out``. Returns {"simulation": row, "surrogate": row}.
+    """
+    out = Path(out)
+    sim_out = out if sim_out is None else Path(sim_out)
+    target = ilc.Target(0.4)
+    sim = sim.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, sim_out / "sim_fwd40",
+                    max_trials=sim_max_trials, on_trial=_trial_line("sim_fwd40"))
+    skill = ilc.export_skill(sim_out / "sim_fwd40", sim_out / "skill_sim_fwd40.npz")
+    hw = surrogate_run(out / "surrogate_fwd40", ilc.Start.from_skill(skill), target, max_trials, surrogate)
+    if hw["trials"]:
+        ilc.export_skill(out / "surrogate_fwd40", out / "skill_surrogate_fwd40.npz")
+    return {"simulation": {**_row_of(sim), "plant": "MuJoCo (simulation)", "folder": str(sim_out / "sim_fwd40")},
+            "surrogate": {**_row_of(hw), "plant": "surrogate (simulation)", "folder": str(out / "surrogate_fwd40")}}
+
+
+def first_trial(start: ilc.Start, target: ilc.Target, plant_config) -> dict:
+    """Trial 1 of ``start`` on a plant (simulation state, no MoCap): its summary row (errors at t = N)."""
+    from .. import sim
+
+    sched = ilc.Schedule.of(start.command)
+    log = sim.run_trial(sim.Plant(plant_config), start.command.with_u(start.command.u[: sched.n_c], trial=1), 1.5)
+    return ilc.summary_row(1, 1, log, start.target_state(target), sched.n, None)
+
+
+def gap_sources(skill: str | Path, level: str = "paper") -> list[dict]:
+    """Each physical source of a surrogate level alone, then all of them: trial 1 of ``skill`` (forward 40 cm).
+
+    Trial 1 runs on the nominal plant (hard ground, :meth:`Surrogate.plant_config` of the ``ideal``
+    level) with one field set to the level's value; simulation state, no MoCap. Rows: source, value,
+    why (the level's reason, :data:`jumpilc_core.sim.surrogate.PAPER_SOURCES`), landing x (cm; the
+    target is 40 cm), errors at N and whether it landed badly or crashed; and the same trial on the
+    level with every source but that one (``without_*``: what the source adds to the others, which
+    differs from its effect alone where sources interact).
+    """
+    start, target = ilc.Start.from_skill(skill), ilc.Target(0.4)
+    ideal, spec = surrogates.level("ideal"), surrogates.level(level)
+    why = {k: w for k, (_, w) in surrogates.PAPER_SOURCES.items()} if level == "paper" else {}
+
+    def row(source: str, value, sur) -> dict:
+        r = first_trial(start, target, sur.plant_config(target))
+        return {"source": source, "value": value, "why": why.get(source, ""), "landing_x_cm": 40.0 + r["e_x_cm"],
+                **{k: r[k] for k in ("e_x_cm", "e_z_cm", "e_theta_deg", "bad_landing", "crashed")}}
+
+    def without(name: str) -> dict:
+        r = first_trial(start, target, dataclasses.replace(spec, **{name: getattr(ideal, name)}).plant_config(target))
+        return {"without_landing_x_cm": 40.0 + r["e_x_cm"], "without_e_z_cm": r["e_z_cm"],
+                "without_e_theta_deg": r["e_theta_deg"]}
+
+    rows = [row("none (the model)", None, ideal)]
+    values = spec.to_dict()
+    for name in surrogates.PAPER_SOURCES:
+        if getattr(spec, name) != getattr(ideal, name):
+            rows.append({**row(name, values[name], dataclasses.replace(ideal, **{name: getattr(spec, name)})),
+                         **without(name)})
+    rows.append(row(f"all ({level})", None, spec))
+    return rows
+
+
+def _table2_job(args) -> tuple[str, str, dict]:
+    out, task, kind, max_trials, surrogate = args
+    _job_logging()
+    folder = Path(out) / f"{kind}_{_slug(task.name)}"
+    start = (ilc.Start.from_skill(Path(out) / "skill_surrogate_fwd40.npz") if kind == "skill"
+             else ilc.Start.from_reference(REFERENCES / task.reference))
+    try:
+        return task.name, kind, {**_row_of(surrogate_run(folder, start, task.target, max_trials, surrogate)),
+                                 "folder": str(folder)}
+    except (ilc.ILCError, RuntimeError, ValueError) as exc:  # reported in the table, the folder kept
+        return task.name, kind, {"reached_at": None, "trials": None, "bad_landings": None, "error": str(exc)}
+
+
+def table2_exp(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = EXP_TASKS, from_scratch: bool = True,
+               workers: int = 2, surrogate: Surrogate | None = None, scheduler: str | None = None) -> list[dict]:
+    """Table II's [Exp] rows on the surrogate: each task from its TO reference and from the surrogate's 40 cm skill.
+
+    Runs :func:`sim_to_surrogate` first if its skill is missing. One row per task with the paper's
+    counts next to ours (``ours_*``: trial at which the target was reached, None if not within
+    ``max_trials``); also written to ``out/table2_exp.json``.
+    """
+    out = Path(out)
+    if not (out / "skill_surrogate_fwd40.npz").exists():
+        sim_to_surrogate(out, max_trials, surrogate=surrogate)
+    jobs = [(out, t, kind, max_trials, surrogate) for t in tasks
+            for kind in (("scratch", "skill") if from_scratch else ("skill",))]
+    results = run_tasks(_table2_job, jobs, workers, scheduler)
+    by = {(name, kind): r for name, kind, r in results}
+    rows = []
+    for t in tasks:
+        sk = by[(t.name, "skill")]
+        sc = by.get((t.name, "scratch"))
+        rows.append({"task": t.name, "plant": "surrogate (simulation)",
+                     "paper_from_scratch": t.paper_from_scratch, "ours_from_scratch": None if sc is None else sc["reached_at"],
+                     "paper_from_skill": t.paper_from_skill, "ours_from_skill": sk["reached_at"],
+                     "max_trials": max_trials, "from_skill": sk, "from_scratch": sc})
+    files.atomic_write_json(out / "table2_exp.json", rows, overwrite=True)
+    return rows
+
+

@@ -1,0 +1,98 @@
+"""The paper's experiments as functions of their parameters that write (and resume) their own run folders.
+
+Design: each experiment is a function ``f(out, **parameters) -> rows`` that creates one run folder
+per learning run under ``out`` (simulated runs through :func:`jumpilc_core.sim.learn`, hardware-path
+runs through :mod:`jumpilc_core.hardware`), skips the work a previous call already finished
+(every run folder resumes), and returns plain rows (dicts) for tables and plots. The notebooks call
+these functions and plot; they hold no algorithm.
+
+Hardware path on the surrogate (issue 6): the learner runs the file-driven hardware loop, so it reads
+each trial only from a Motive CSV and a robot log, as on the robot. The files are produced by
+:class:`jumpilc_core.sim.surrogate.Surrogate`, a deliberately mis-modelled simulated A1. All its rows are
+labelled ``plant = "surrogate (simulation)"``; nothing here is a hardware result.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import logging
+import sys
+import time
+from collections.abc import Callable
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import ilc
+from ..hardware import loop
+from ..io import files
+from ..sim import surrogate as surrogates
+
+
+@dataclass(frozen=True)
+class Task:
+    """A jump target with the reference it is optimised in and the paper's Table II counts (trials)."""
+
+    name: str
+    x: float  # m forward
+    z: float  # m, landing surface height
+    reference: str  # file name in :data:`REFERENCES`
+    paper_from_scratch: int | None
+    paper_from_skill: int | None
+    skill: str = "fwd40"  # the simple jump it starts from: "fwd40" or "fwd60"
+    payload_kg: float = 0.0  # unknown to the learner
+    paper_source: str = "Exp"  # Table II's tag: "Exp" (hardware) or "Sim"
+
+    @property
+    def target(self) -> ilc.Target:
+        """The learner's target."""
+        return ilc.Target(self.x, self.z)
+
+
+# Table II's [Exp] rows (paper, hardware): trials to the target from scratch and from the learned 40 cm jump
+EXP_TASKS = (
+    Task("forward 50 cm", 0.5, 0.0, "fwd50.npz", 15, 3),
+    Task("forward 60 cm", 0.6, 0.0, "fwd60.npz", 19, 7),
+    Task("box (50, 20) cm", 0.5, 0.2, "box50x20.npz", 19, 9),
+    Task("box (60, 10) cm", 0.6, 0.1, "box60x10.npz", 18, 8),
+)
+PAPER_SIM_TO_HW = {"first_jump_cm": 19.0, "more_trials": 9}
+"""Paper: the 40 cm jump learned in simulation first reaches 19 cm on hardware, then 9 more trials to 40 cm."""
+
+
+# ============================================================================================
+# Table I: one task (forward 60 cm) under ground and payload uncertainty, three learners (simulation)
+# ============================================================================================
+CONDITIONS = {"soft ground": ("soft", 0.0), "hard ground": ("hard", 0.0), "2 kg payload": ("hard", 2.0)}
+"""Table I's cases: ground (hard/soft, unknown to the learners) and payload (kg, unknown)."""
+METHODS = {"PD-type ILC": "pd-ilc", "ILC-MPC": "ilc-mpc", "proposed ILC": "proposed"}
+LITERAL = " (paper's QP as written)"
+"""Suffix of Table I's extra rows: the method with :meth:`jumpilc_core.ilc.ILCConfig.paper_literal`."""
+TABLE1_METHODS = tuple(METHODS) + ("ILC-MPC" + LITERAL, "proposed ILC" + LITERAL)
+"""Table I's learners: the paper's three, and the two QP learners with the paper's QP as written."""
+REPORT_TRIALS = (1, 5, 10, 15, 20)
+
+
+GAPS = ("none", "paper")
+"""Table I's regimes: the nominal plant, and the same plant with the ``paper`` surrogate's robot-side gap."""
+
+
+# ============================================================================================
+# Table II (simulation): all seven tasks, from scratch vs from the learned simple jump
+# ============================================================================================
+TABLE2_TASKS = EXP_TASKS + (
+    Task("box (50, 40) cm", 0.5, 0.4, "box50x40.npz", 20, 5, "fwd60", 0.0, "Sim"),
+    Task("box (60, 30) cm", 0.6, 0.3, "box60x30.npz", 18, 4, "fwd60", 0.0, "Sim"),
+    Task("2 kg payload, 60 cm", 0.6, 0.0, "fwd60.npz", 20, 9, "fwd60", 2.0, "Sim"),
+)
+"""Table II's seven rows: [Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm."""
+
+
+# ============================================================================================
+# Notebook helpers: references, limits of a jump, result files
+# ============================================================================================
+REFERENCE_NAMES = ("fwd40", "fwd50", "fwd60", "box50x20", "box60x10", "box50x40", "box60x30")
+"""The paper's jump references (``make references``): forward 40/50/60 cm and the four boxes."""
+
+

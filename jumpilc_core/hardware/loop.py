@@ -1,0 +1,267 @@
+"""The file-driven hardware learning loop: command files out, motion capture and robot logs in.
+
+A hardware run folder (``HWRUN``)::
+
+    config.json                 target, start (reference or skill), ILC and controller settings
+    start.npz                   the run's own copy of its reference or skill (content digest in config.json)
+    commands/trial_NNN.npz      what trial NNN executes (joint reference, force profile at 1 ms)
+    commands/trial_NNN.csv      the same at 1 kHz for the robot: time_s, u_<leg>_<axis>_n, q_ref_<joint>_rad,
+                                qd_ref_<joint>_radps (legs front/rear, axes x/z; joints in robot.JOINT_NAMES)
+                                (the robot's controller adds its landing: the posture and, with the config's
+                                land_pitch_gain, the foot placement by the trunk pitch, jumpilc_core.control)
+    forces/u_NNN.npy            the force profile of trial NNN (n_c, 4), N
+    trials/trial_NNN.npz        trial NNN's log, built from its Motive CSV and robot log (source "hardware")
+    reports/trial_NNN.png       a plot of trial NNN
+    takes.json                  per trial, the content digest and paths of the files it was ingested from
+    summary.json                a row per ingested trial (the learner's summary rows), reached_at_trial
+
+``init`` writes trial 1's command; ``next_trial`` ingests the oldest executed-but-not-ingested
+trial, solves the ILC update from its log only and writes the next command. Nothing is overwritten;
+a killed call is repeated safely (pending updates are completed first), and the same take given
+twice is ingested once (its digest is recorded). :func:`surrogate_run_trial`
+plays the robot: it executes a pending command on a simulated plant and writes the two files a real
+robot and Motive would produce (so the loop can be exercised end to end here; labelled simulation).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import control, ilc, sim
+from ..ilc import transfer
+from ..io import files, mocap, trial_log
+from ..model import robot
+from ..sim.surrogate import Surrogate
+from ..cli.hardware_loop import _trial_report
+
+
+LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
+
+
+def command_csv(cmd: control.JumpCommand, swing_lead: float = 0.0) -> bytes:
+    """The 1 kHz command table of a trial (see the module docstring), as CSV bytes: the joint reference as the
+    controller plays it with ``swing_lead`` (:func:`jumpilc_core.control.reference_at`; until a touch-down)."""
+    n = int(round(cmd.t_ref[-1] / cmd.u_dt)) + 1
+    t = np.arange(n) * cmd.u_dt
+    u = np.zeros((n, 4))
+    m = min(n, len(cmd.u))
+    u[:m] = cmd.u[:m]
+    qs, qds = control.reference_at(t, cmd, swing_lead)
+    q12 = np.stack([sim.sagittal_to_joints(r) for r in qs])
+    qd12 = np.stack([sim.sagittal_to_joints(r) for r in qds])
+    header = (["time_s"] + [f"u_{a}_n" for a in LEG_AXES] + [f"q_ref_{j}_rad" for j in robot.JOINT_NAMES]
+              + [f"qd_ref_{j}_radps" for j in robot.JOINT_NAMES])
+    buf = io.StringIO()
+    np.savetxt(buf, np.concatenate([t[:, None], u, q12, qd12], axis=1), delimiter=",", fmt="%.9g",
+               header=",".join(header), comments="")
+    return buf.getvalue().encode()
+
+
+def _write_command(run: Path, k: int, cmd: control.JumpCommand, sched: ilc.Schedule, overwrite: bool = False) -> None:
+    """Trial k's command set: force profile, 1 kHz csv, and the npz last (it marks the command as complete)."""
+    ilc.save_command(run, k, cmd, sched, overwrite=overwrite, csv=command_csv(cmd, _controller(run).swing_lead))
+
+
+def _controller(run: Path) -> control.ControllerConfig:
+    """The controller settings a hardware run records in its config.json."""
+    return control.ControllerConfig.from_dict(files.read_json(Path(run) / "config.json")["controller"])
+
+
+def init(run: str | Path, start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConfig | None = None,
+         controller_config: control.ControllerConfig | None = None) -> Path:
+    """Create a hardware run folder and write trial 1's command; refuse an existing run."""
+    run = Path(run)
+    if (run / "config.json").exists():
+        raise FileExistsError(f"{run} already holds a hardware run")
+    cfg = cfg or (ilc.ILCConfig() if start.kind == "reference" else ilc.ILCConfig(stages="goal"))
+    run.mkdir(parents=True, exist_ok=True)
+    start, cfg, transferred = transfer.start_for(start, target, run, cfg)
+    config = {"method": "proposed", "target": target.to_dict(), "start": start.copy_into(run),
+              "ilc": cfg.to_dict(), "controller": (controller_config or control.ControllerConfig()).to_dict(),
+              "plant": "hardware", "code_version": files.code_version()}
+    if transferred is not None:
+        config["transfer"] = transferred
+    files.atomic_write_json(run / "config.json", config, overwrite=False)
+    sched = ilc.Schedule.of(start.command)
+    cmd1, report0 = ilc.first_command(start, target, cfg)
+    if report0 is not None:  # the update before trial 1 (from the skill's own last trial)
+        files.atomic_write_json(run / "updates.json", {"0": report0}, overwrite=True)
+    _write_command(run, 1, cmd1, sched)
+    return run
+
+
+def _load(run: Path):
+    cfg_d = files.read_json(run / "config.json")
+    start = ilc.Start.from_run(run)
+    return cfg_d, start, ilc.ILCConfig.from_dict(cfg_d["ilc"]), ilc.Target(**cfg_d["target"])
+
+
+def pending_trial(run: str | Path) -> int | None:
+    """The trial whose command exists but whose log has not been ingested (None if none)."""
+    run = Path(run)
+    k = 1
+    while ilc.command_path(run, k).exists():
+        if not ilc.trial_path(run, k).exists():
+            return k
+        k += 1
+    return None
+
+
+@dataclass
+class MotiveFiles:
+    """The trial source of the hardware path: trial ``k``'s log from its Motive CSV and robot log.
+
+    Only the pending trial ``k`` has files (None: no trial has; the loop then only completes pending
+    updates). The log must last up to the evaluation instant. Commands get their 1 kHz CSV.
+    """
+
+    k: int | None = None
+    mocap_csv: Path | None = None
+    robot_log_csv: Path | None = None
+    rigid_body: str = "Robot"
+    read_kw: dict = field(default_factory=dict)
+    run: str = ""
+    name: str = "hardware"
+    offset_s: float | str | None = None  # MoCap minus robot clock: None (checked), "auto" or s (mocap.clock)
+    params: robot.RobotParams | None = None  # the run's robot (nominal model; None: the A1)
+
+    def trial(self, k: int, command: control.JumpCommand) -> trial_log.TrialLog | None:
+        """Trial k's log from the files (None for any other trial)."""
+        if k != self.k:
+            return None
+        take = mocap.read_take(self.mocap_csv, self.rigid_body, **self.read_kw)
+        rlog = mocap.read_robot_log(self.robot_log_csv) if self.robot_log_csv is not None else None
+        log = mocap.build_trial_log(take, rlog, meta={"run": self.run, "trial": k}, offset_s=self.offset_s,
+                                    params=self.params)
+        n = ilc.Schedule.of(command).n
+        if len(log) < n + 1:
+            raise ValueError(f"{self.mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
+                             f"{(n + 1) / 1000:.3f} s (up to the evaluation instant)")
+        return log
+
+    def command_csv(self, command: control.JumpCommand) -> bytes:
+        """The robot's 1 kHz command table (with the run's controller settings)."""
+        return command_csv(command, _controller(Path(self.run)).swing_lead)
+
+
+def _advance(run: Path, source: MotiveFiles) -> dict:
+    """The shared trial loop over the run's ingested trials (plus the source's); the next command after the last."""
+    cfg_d, start, cfg, target = _load(run)
+    source = dataclasses.replace(source, params=start.robot_params.nominal())
+    setup = ilc.RunSetup(start, target, cfg, cfg_d["method"])
+    return ilc.run_trials(run, setup, source, max_trials=10 ** 6, update_after_last=True)
+
+
+def take_digest(mocap_csv: str | Path, robot_log_csv: str | Path | None) -> str:
+    """Content hash (sha256, 16 hex) of a trial's files: the Motive CSV and the robot log (if any)."""
+    h = hashlib.sha256(Path(mocap_csv).read_bytes())
+    h.update(b"\0" + (Path(robot_log_csv).read_bytes() if robot_log_csv is not None else b""))
+    return h.hexdigest()[:16]
+
+
+def _takes(run: Path) -> dict:
+    """``takes.json``: trial k -> the digest and paths of the files it was (or is being) ingested from."""
+    path = run / "takes.json"
+    return files.read_json(path) if path.exists() else {}
+
+
+def _used_take(run: Path, digest: str, k: int) -> int | None:
+    """The ingested trial that was built from the take with ``digest`` (None: none; k itself is pending)."""
+    for j, rec in _takes(run).items():
+        if rec["digest"] == digest and int(j) != k and ilc.trial_path(run, int(j)).exists():
+            return int(j)
+    return None
+
+
+def _snapshot(run: Path) -> tuple[set, dict]:
+    """The run folder's files and the bytes of the ones a step rewrites (its JSON files)."""
+    names = {p for p in run.rglob("*") if p.is_file()}
+    return names, {p: p.read_bytes() for p in names if p.parent == run and p.suffix == ".json"}
+
+
+def _restore(run: Path, snap: tuple[set, dict]) -> None:
+    """Put the run folder back as :func:`_snapshot` saw it: new files removed, rewritten JSON files restored."""
+    names, saved = snap
+    for p in {p for p in run.rglob("*") if p.is_file()} - names:
+        p.unlink()
+    for p, data in saved.items():
+        if not p.exists() or p.read_bytes() != data:
+            files.atomic_write_bytes(p, data, overwrite=True)
+
+
+def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path | None, rigid_body: str,
+               offset_s: float | str | None = None, *, keep_failed: bool = False, **read_kw) -> dict:
+    """Ingest the pending trial's files, update the force profile, write the next command; return its row.
+
+    Idempotent: the take's content digest (:func:`take_digest`) is recorded in ``takes.json``
+    before the trial is ingested. The take of the last ingested trial again is a no-op (the row
+    comes back with ``"already_ingested": True``; a rerun after success or after a kill); a take
+    of an earlier trial is an error. Pending updates of earlier trials (a call killed after
+    ingesting) are completed first; an ingested trial is never ingested or overwritten again.
+    ``offset_s`` (MoCap minus robot clock: None, "auto" or s; :mod:`jumpilc_core.io.mocap.clock`) and
+    ``read_kw`` (:func:`jumpilc_core.io.mocap.read_take`'s options: axes, ``marker_to_com``,
+    ``origin``, ``max_gap_s``) say how the files are read.
+
+    A call that fails (unreadable files, a clock disagreement, an update the learner cannot make)
+    leaves the run exactly as it was before it, so the same command can be rerun once the cause is
+    fixed. ``keep_failed`` (the simulated :func:`surrogate_loop`, as :func:`jumpilc_core.sim.learn`
+    does): a failed update keeps the ingested trial and ends the run (``summary["stopped"]``).
+    """
+    run = Path(run)
+    snap = _snapshot(run)
+    try:
+        return _next_trial(run, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv), rigid_body,
+                           offset_s, read_kw)
+    except Exception as exc:
+        if not (keep_failed and isinstance(exc, UpdateFailed)):
+            _restore(run, snap)  # then the error as raised (it names the file and the value)
+        raise
+
+
+class UpdateFailed(ilc.ILCError):
+    """The trial was ingested but the learner could not make the update after it."""
+
+
+def _complete(run: Path) -> dict:
+    """Complete what a killed call left: pending updates, and the reports of ingested trials; the run's summary."""
+    summary = _advance(run, MotiveFiles(run=str(run)))
+    for row in summary["trials"]:
+        _trial_report(run, row["k"], row["stage"])
+    return summary
+
+
+def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_body: str, offset_s, read_kw) -> dict:
+    """:func:`next_trial` without the restore on failure."""
+    summary = _complete(run)  # completes any pending update and report
+    digest = take_digest(mocap_csv, robot_log_csv)
+    k = pending_trial(run)
+    used = _used_take(run, digest, k)
+    last = summary["trials"][-1]["k"] if summary["trials"] else None
+    if used is not None and used == last:  # (its report: written by _complete)
+        return {**summary["trials"][-1], "already_ingested": True}
+    if used is not None:
+        raise ValueError(f"{mocap_csv}: this take (digest {digest}) was ingested as trial {used}; the run has "
+                         f"{last} trials and a take is used for one trial only")
+    if summary["reached_at_trial"] is not None:
+        raise RuntimeError(f"{run}: the target was reached at trial {summary['reached_at_trial']}")
+    if k is None:
+        raise RuntimeError(f"{run}: no pending command")
+    takes = _takes(run)
+    takes[str(k)] = {"digest": digest, "mocap": str(mocap_csv),
+                     "robot_log": None if robot_log_csv is None else str(robot_log_csv)}
+    files.atomic_write_json(run / "takes.json", takes, overwrite=True)  # before the log: a kill cannot lose it
+    summary = _advance(run, MotiveFiles(k, mocap_csv, robot_log_csv, rigid_body, dict(read_kw), str(run),
+                                        offset_s=offset_s))
+    row = summary["trials"][-1]
+    if summary["stopped"]:
+        raise UpdateFailed(f"{run}: trial {k}'s update failed: {summary['stopped']['reason']}")
+    _trial_report(run, k, row["stage"])
+    return row
+
+

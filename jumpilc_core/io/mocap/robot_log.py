@@ -1,0 +1,179 @@
+"""The robot-side log CSV (joints, torques, foot forces, phase; columns in the :mod:`jumpilc_core.io.mocap` docstring).
+
+:func:`read_robot_log` runs :func:`_robot_header` (columns present, required and optional),
+:func:`_robot_rows` (the numbers, row by row), :func:`_check_robot_time` and :func:`_robot_log_from`
+(the column groups, ``phase`` checked to be integer); :func:`write_robot_log` writes the same format.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import files
+from ...model import robot
+from .csvfile import RobotLogError, _is_blank, _read_rows
+
+
+@dataclass(frozen=True, eq=False)
+class RobotLog:
+    """The robot's own log: joints (rad, rad/s), torques (N*m), foot normal forces (N) against time (s)."""
+
+    t: np.ndarray  # (N,) s, robot clock
+    q: np.ndarray  # (N, 12) rad, robot.JOINT_NAMES order
+    qd: np.ndarray  # (N, 12) rad/s
+    tau: np.ndarray  # (N, 12) applied torque, N*m
+    tau_cmd: np.ndarray | None = None  # (N, 12) commanded torque, N*m
+    foot_force_z: np.ndarray | None = None  # (N, 4) normal ground force per leg (robot.LEGS), N
+    phase: np.ndarray | None = None  # (N,) int
+    meta: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+@dataclass(frozen=True)
+class _RobotHeader:
+    """The header line of a robot log and the columns to read, in order."""
+
+    line: int  # 1-based line of the header
+    width: int  # number of header cells
+    wanted: list  # column names read: time, q, qd, tau, [tau_cmd], [foot_force_z], [phase]
+    jcols: list  # their cell indices
+    has_tau_cmd: bool
+    has_foot_force: bool
+    has_phase: bool
+
+
+def _robot_columns() -> dict[str, list[str]]:
+    """Column names per group: q, qd, tau, tau_cmd (robot.JOINT_NAMES), foot_force_z (robot.LEGS)."""
+    j = robot.JOINT_NAMES
+    return {"q": [f"q_{n}" for n in j], "qd": [f"qd_{n}" for n in j], "tau": [f"tau_{n}" for n in j],
+            "tau_cmd": [f"tau_cmd_{n}" for n in j], "foot_force_z": [f"foot_force_{leg}_z" for leg in robot.LEGS]}
+
+
+def read_robot_log(path: str | Path) -> RobotLog:
+    """Read a robot-side log CSV (columns in the package docstring; SI units) into a :class:`RobotLog`."""
+    path = Path(path)
+    rows = [(ln, r) for ln, r in _read_rows(path, RobotLogError) if not _is_blank(r)]
+    if not rows:
+        raise RobotLogError(path, "empty file", 1)
+    h = _robot_header(path, rows[0])
+    data, lines = _robot_rows(path, rows, h)
+    _check_robot_time(path, data[:, 0], lines)
+    return _robot_log_from(path, data, lines, h)
+
+
+def _robot_header(path: Path, first: tuple[int, list[str]]) -> _RobotHeader:
+    """Check the header line (no duplicates, required columns, optional groups all or none)."""
+    line_h, header = first
+    header = [h.strip() for h in header]
+    dup = sorted({h for h in header if h and header.count(h) > 1})
+    if dup:
+        raise RobotLogError(path, f"duplicate columns: {', '.join(dup)}", line_h)
+    index = {h: i for i, h in enumerate(header)}
+    groups = _robot_columns()
+    required = ["time"] + groups["q"] + groups["qd"] + groups["tau"]
+    missing = [c for c in required if c not in index]
+    if missing:
+        shown = ", ".join(missing[:6]) + (f", ... ({len(missing)} missing)" if len(missing) > 6 else "")
+        raise RobotLogError(path, f"missing columns: {shown}; required: time, q_<JOINT>, qd_<JOINT>, tau_<JOINT> "
+                                  "for the 12 joints of robot.JOINT_NAMES", line_h)
+    optional = {}
+    for g in ("tau_cmd", "foot_force_z"):
+        present = [c for c in groups[g] if c in index]
+        if present and len(present) != len(groups[g]):
+            absent = [c for c in groups[g] if c not in index]
+            raise RobotLogError(path, f"incomplete optional columns {g}: missing {', '.join(absent)} "
+                                      "(give all or none)", line_h)
+        optional[g] = bool(present)
+    has_phase = "phase" in index
+    wanted = required + (groups["tau_cmd"] if optional["tau_cmd"] else []) + \
+        (groups["foot_force_z"] if optional["foot_force_z"] else []) + (["phase"] if has_phase else [])
+    return _RobotHeader(line=line_h, width=len(header), wanted=wanted, jcols=[index[c] for c in wanted],
+                        has_tau_cmd=optional["tau_cmd"], has_foot_force=optional["foot_force_z"], has_phase=has_phase)
+
+
+def _robot_rows(path: Path, rows: list[tuple[int, list[str]]], h: _RobotHeader) -> tuple[np.ndarray, np.ndarray]:
+    """(R, len(wanted)) finite numbers of the data rows and the 1-based line of each row."""
+    data = np.empty((len(rows) - 1, len(h.wanted)))
+    lines = np.empty(len(rows) - 1, np.int64)
+    for r, (line, row) in enumerate(rows[1:]):
+        if len(row) != h.width:
+            last = r == len(rows) - 2
+            raise RobotLogError(path, f"row has {len(row)} cells but the header has {h.width}"
+                                      + (" (truncated file: partial last row)" if last else ""), line)
+        for c, j in enumerate(h.jcols):
+            try:
+                v = float(row[j])
+            except ValueError:
+                raise RobotLogError(path, f"column {h.wanted[c]!r}: {row[j]!r} is not a number", line) from None
+            if not math.isfinite(v):
+                raise RobotLogError(path, f"column {h.wanted[c]!r}: non-finite value {row[j]!r}", line)
+            data[r, c] = v
+        lines[r] = line
+    if len(data) == 0:
+        raise RobotLogError(path, "no data rows after the header", h.line)
+    return data, lines
+
+
+def _check_robot_time(path: Path, t: np.ndarray, lines: np.ndarray) -> None:
+    """Robot time must increase strictly."""
+    bad = np.nonzero(np.diff(t) <= 0)[0]
+    if len(bad):
+        i = int(bad[0]) + 1
+        raise RobotLogError(path, f"time {t[i]!r} s after {t[i - 1]!r} s: time must increase strictly", int(lines[i]))
+
+
+def _robot_log_from(path: Path, data: np.ndarray, lines: np.ndarray, h: _RobotHeader) -> RobotLog:
+    """Split the columns of ``data`` (in ``h.wanted`` order) into a :class:`RobotLog`; ``phase`` must be integer."""
+    t = data[:, 0]
+    c = 1
+    out = {}
+    for g in ("q", "qd", "tau"):
+        out[g] = data[:, c:c + 12]
+        c += 12
+    tau_cmd = ff = phase = None
+    if h.has_tau_cmd:
+        tau_cmd = data[:, c:c + 12]
+        c += 12
+    if h.has_foot_force:
+        ff = data[:, c:c + 4]
+        c += 4
+    if h.has_phase:
+        p = data[:, c]
+        nonint = np.nonzero(p != np.round(p))[0]
+        if len(nonint):
+            raise RobotLogError(path, f"column 'phase': {p[nonint[0]]!r} is not an integer", int(lines[nonint[0]]))
+        phase = p.astype(np.int64)
+    return RobotLog(t=t, q=out["q"], qd=out["qd"], tau=out["tau"], tau_cmd=tau_cmd, foot_force_z=ff, phase=phase,
+                    meta={"file": str(path), "rows": int(len(t)), "has_tau_cmd": h.has_tau_cmd,
+                          "has_foot_force": h.has_foot_force, "has_phase": h.has_phase})
+
+
+def write_robot_log(path: str | Path, log: RobotLog, overwrite: bool = False) -> Path:
+    """Write ``log`` as a robot-side log CSV (the format :func:`read_robot_log` reads; exact floats), atomically."""
+    g = _robot_columns()
+    header = ["time"] + g["q"] + g["qd"] + g["tau"]
+    blocks = [np.asarray(log.t, float)[:, None], log.q, log.qd, log.tau]
+    if log.tau_cmd is not None:
+        header += g["tau_cmd"]
+        blocks.append(log.tau_cmd)
+    if log.foot_force_z is not None:
+        header += g["foot_force_z"]
+        blocks.append(log.foot_force_z)
+    data = np.concatenate([np.asarray(b, float) for b in blocks], axis=1)
+    buf = io.StringIO(newline="")
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header + (["phase"] if log.phase is not None else []))
+    for k, row in enumerate(data):
+        cells = [repr(float(v)) for v in row]
+        if log.phase is not None:
+            cells.append(str(int(log.phase[k])))
+        w.writerow(cells)
+    return files.atomic_write_bytes(path, buf.getvalue().encode(), overwrite=overwrite)

@@ -1,0 +1,83 @@
+"""TODO: docstring (split from jumpilc_core/sim.py)."""
+
+from __future__ import annotations
+
+import ctypes
+import dataclasses
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import mujoco
+import numba
+import numpy as np
+
+from . import robot
+from ..control import command
+from ..io import files, trial_log
+from ..viz import render_strobe  # noqa: F401  (sim.render_strobe)
+
+
+@dataclass(frozen=True)
+class Ground:
+    """Compliant ground per foot: normal stiffness (N/m) and damping (N*s/m), friction coefficient.
+
+    ``tangential_stiffness`` (N/m) and ``tangential_damping`` (N*s/m) set the stick spring of the
+    friction model; they are ours (the paper gives only the normal pair).
+
+    ``friction`` is the floor's: 0.8, rubber feet on a lab floor (MuJoCo Menagerie's A1 gives its
+    feet 0.8, with contact priority over the floor). The planners' cone is the paper's
+    mu = 0.6 (TO and learner), which the paper enforces "to prevent slippery": a plan on that cone
+    must not slide on the floor it was made for. Until 2026-12-18 the floor was 0.6 too, and the box
+    (50, 40) cm reference's rear feet, planned on the cone (f_x / f_z = 0.60 for 80 ms), slid 13 cm
+    backwards in the push-off (``bench/foot_slip.py``).
+    """
+
+    stiffness: float = 2e4
+    damping: float = 3e3
+    friction: float = 0.8
+    tangential_stiffness: float = 5e4
+    tangential_damping: float = 1e3
+
+    @classmethod
+    def hard(cls) -> "Ground":
+        """The paper's hard ground: (2e4 N/m, 3e3 N*s/m)."""
+        return cls(2e4, 3e3)
+
+    @classmethod
+    def soft(cls) -> "Ground":
+        """The paper's soft ground: (2e3 N/m, 5e2 N*s/m)."""
+        return cls(2e3, 5e2)
+
+    @classmethod
+    def named(cls, name: str) -> "Ground":
+        """'hard' or 'soft'."""
+        if name not in ("hard", "soft"):
+            raise ValueError(f"unknown ground {name!r}: use 'hard', 'soft' or Ground(stiffness, damping)")
+        return getattr(cls, name)()
+
+
+@dataclass(frozen=True)
+class Box:
+    """A box obstacle: front edge at x = ``front_x`` (m), top at ``height`` (m), centred on y = 0."""
+
+    front_x: float
+    height: float
+    depth: float = 1.0
+    width: float = 1.2
+    rigid_margin: float = 0.05
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Whether points (x, y) lie over the box top."""
+        return (x >= self.front_x) & (x <= self.front_x + self.depth) & (np.abs(y) <= self.width / 2)
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A mass (kg) rigidly attached to the trunk at ``offset`` (m, trunk frame); a uniform box of ``size`` (m)."""
+
+    mass: float = 2.0
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.08)
+    size: tuple[float, float, float] = (0.12, 0.10, 0.05)
+
+

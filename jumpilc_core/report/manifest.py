@@ -1,0 +1,112 @@
+"""Where every output of ``make figures`` came from: ``figures/manifest.json`` and ``figures/timings.md``.
+
+For every file in ``figures/``: the notebook that made it (by its ``NN_`` prefix, or
+:data:`NOTEBOOK_OF` for the report's tables), that notebook's Papermill parameters, the code
+version and the time; and each executed notebook's duration. Written by ``jumpilc report``
+(:func:`jumpilc_core.report.write_all`); it reads the executed notebooks only.
+"""
+
+from __future__ import annotations
+
+import json
+from datetime import datetime, timezone
+from pathlib import Path
+
+from ..io import files
+
+NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
+               "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
+               "generalisation_map": ("07_generalisation_map",), "table2_detail": ("05_simple_to_hard", "06_hardware_logs"),
+               "surrogate_sources": ("06_hardware_logs",), "lab_references": ("01_references",),
+               "other_robots": ("08_other_robots",), "goal_misses": ("05_simple_to_hard", "06_hardware_logs")}
+"""Output stem -> the notebooks whose results it is made from (the others: their ``NN_`` prefix)."""
+OTHER_SOURCES = {"demo_jump.png": "jumpilc demo (make figures)"}
+TUNING_FILES = ("tuning", "tuning_qu", "00_tuning_ilc")
+"""Outputs of ``make tuning`` (notebook 00_tuning), kept in figures/ when make figures does not rerun it."""
+
+
+def _notebook_record(executed: Path) -> dict:
+    """An executed notebook: its file, Papermill parameters, start, end, duration and exception."""
+    nb = json.loads(executed.read_text())
+    params: dict = {}
+    for cell in nb["cells"]:
+        tags = cell.get("metadata", {}).get("tags", [])
+        if cell["cell_type"] == "code" and ("parameters" in tags or "injected-parameters" in tags):
+            exec("".join(cell["source"]), {}, params)  # noqa: S102 - our own notebooks' parameter cells
+    pm = nb.get("metadata", {}).get("papermill", {})
+    return {"notebook": f"notebooks/{executed.name}", "executed": str(executed), "parameters": params,
+            "started": pm.get("start_time"), "finished": pm.get("end_time"),
+            "duration_s": pm.get("duration"), "exception": pm.get("exception")}
+
+
+def timings_md(notebooks: str | Path) -> str:
+    """``figures/timings.md``: each executed notebook's Papermill duration, and their sum."""
+    recs = [_notebook_record(p) for p in sorted(Path(notebooks).glob("[0-9][0-9]_*.ipynb"))]
+    L = ["| notebook | duration (min) |", "|---|---|"]
+    L += [f"| {r['notebook']} | {r['duration_s'] / 60:.1f} |" for r in recs if r.get("duration_s") is not None]
+    total = sum(r["duration_s"] or 0 for r in recs)
+    return ("Papermill's durations of the notebooks of the last `make figures` (this machine; the environment "
+            "and the skill cache not included).\n\n" + "\n".join(L) + f"\n| all | {total / 60:.1f} |\n")
+
+
+def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
+    """For every file in ``fig_dir`` and its subfolders (keyed by its path there, e.g. ``videos/04_x.mp4``): the
+    notebook that made it (by its ``NN_`` prefix), parameters, code, time."""
+    fig_dir, notebooks = Path(fig_dir), Path(notebooks)
+    nbs = {p.name[:2]: _notebook_record(p) for p in sorted(notebooks.glob("[0-9][0-9]_*.ipynb"))}
+    entries = {}
+    for f in sorted(fig_dir.rglob("*")):  # figures/videos/ too, named by their path under fig_dir
+        rel = f.relative_to(fig_dir).as_posix()
+        if rel == "manifest.json" or not f.is_file() or any(part.startswith(".") for part in f.relative_to(fig_dir).parts):
+            continue
+        src = [nbs[n[:2]] for n in NOTEBOOK_OF.get(f.stem, ()) if n[:2] in nbs]
+        if not src and f.name[:2] in nbs:
+            src = [nbs[f.name[:2]]]
+        if f.stem in ("paper_vs_ours", "findings", "timings"):
+            src = list(nbs.values())
+        by_report = f.suffix in (".csv", ".md", ".tex") or f.name == "tuning.json"
+        made_by = [s["notebook"] for s in src] + (["jumpilc report"] if by_report else [])
+        if f.stem in TUNING_FILES and "00" not in nbs:  # written by make tuning, not by this make figures
+            made_by = ["make tuning (notebooks/00_tuning.ipynb, then jumpilc report)"]
+        entries[rel] = {"made_by": made_by or [OTHER_SOURCES.get(f.name, "unknown: not made by make figures")],
+                           "parameters": {s["notebook"]: s["parameters"] for s in src},
+                           "notebook_finished": {s["notebook"]: s["finished"] for s in src},
+                           "sha256": files.content_digest(f),
+                           "written": datetime.fromtimestamp(f.stat().st_mtime, timezone.utc).isoformat()}
+    return {"code_version": files.code_version(), "generated": datetime.now(timezone.utc).isoformat(),
+            "notebooks": list(nbs.values()), "outputs": entries}
+
+
+def last_durations(timings: str | Path = "figures/timings.md") -> dict[str, float]:
+    """Notebook stem -> minutes in the last ``make figures`` (``figures/timings.md``; empty if absent)."""
+    path = Path(timings)
+    if not path.exists():
+        return {}
+    rows = (line.split("|") for line in path.read_text().splitlines() if line.startswith("| notebooks/"))
+    return {Path(r[1].strip()).stem: float(r[2]) for r in rows}
+
+
+def progress_line(name: str, phase: str, order: list[str], marks: str | Path = "build/notebooks",
+                  timings: str | Path = "figures/timings.md") -> str:
+    """One line of ``make figures``' progress for notebook ``name``: ``phase`` "start" (its estimate from the
+    last run and what is left after it, the later notebooks of ``order`` counted as if they all rerun) or
+    "done" (its elapsed time, from the mark "start" left in ``marks``)."""
+    est = last_durations(timings)
+    mark = Path(marks) / f".{name}.started"
+    if phase == "start":
+        mark.parent.mkdir(parents=True, exist_ok=True)
+        mark.write_text(datetime.now(timezone.utc).isoformat())
+        later = order[order.index(name) + 1:] if name in order else []
+        left = est.get(name, 0.0) + sum(est.get(n, 0.0) for n in later)
+        mine = f"about {est[name]:.1f} min" if name in est else "no estimate"
+        return f"[make figures] {name}: started ({mine} last time; at most about {left:.1f} min left with the later ones)"
+    started = datetime.fromisoformat(mark.read_text()) if mark.exists() else None
+    took = f"{(datetime.now(timezone.utc) - started).total_seconds() / 60:.1f} min" if started else "unknown time"
+    return f"[make figures] {name}: done in {took}"
+
+
+if __name__ == "__main__":  # make figures: python -m jumpilc_core.report.manifest progress NAME start|done NB1 NB2 ...
+    import sys
+
+    _, _cmd, _name, _phase, *_order = sys.argv
+    print(progress_line(_name, _phase, _order), flush=True)

@@ -1,0 +1,117 @@
+"""Trials-to-target grids as heat maps: the generalisation map (``jumpilc sweep``, notebook 07) and the tuning
+study (notebook 00). Split from :mod:`jumpilc_core.viz`, whose style, figure and save helpers they use."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.lines
+import numpy as np
+
+from .style import STYLE, figure, save_figure, style
+
+
+def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """Trials-to-target heat maps of a sweep (cm): x across; box height z up (one panel per condition
+    with several heights); and, when there are several conditions, one row per (ground, payload) at z = 0.
+
+    Reached cells are coloured and labelled by the trial that reached; unreached cells are grey with
+    a cross ("QP" when the update failed); cells with bad landings carry a red ring and their count.
+    """
+    import matplotlib as mpl
+
+    cond = lambda r: (r["ground"], r["payload_kg"])  # noqa: E731
+    conds = sorted({cond(r) for r in rows}, key=lambda c: (c[1], c[0] != "hard", str(c[0])))
+    name = lambda c: f"{c[0]}, {c[1]:g} kg"  # noqa: E731
+    cap = max(r["max_trials"] for r in rows)
+    cmap = mpl.colormaps["viridis_r"].resampled(cap)
+    panels = []  # (title, cells by (row, col), row labels, col labels, ylabel)
+    for c in conds:
+        sel = [r for r in rows if cond(r) == c]
+        zs = sorted({r["z_cm"] for r in sel})
+        if len(zs) > 1:
+            xs = sorted({r["x_cm"] for r in sel})
+            panels.append((f"ground {c[0]}, payload {c[1]:g} kg", {(zs.index(r["z_cm"]), xs.index(r["x_cm"])): r for r in sel},
+                           [f"{v:g}" for v in zs], [f"{v:g}" for v in xs], "box height z (cm)"))
+    flat = [r for r in rows if r["z_cm"] == 0]
+    fconds = [c for c in conds if any(cond(r) == c for r in flat)]
+    if len(fconds) > 1 or not panels:
+        # only the distances run under every condition (a denser row is in its own panel already)
+        xs = sorted(set.intersection(*({r["x_cm"] for r in flat if cond(r) == c} for c in fconds)))
+        flat = [r for r in flat if r["x_cm"] in xs]
+        panels.append(("flat ground: conditions (unknown to the learner)",
+                       {(fconds.index(cond(r)), xs.index(r["x_cm"])): r for r in flat},
+                       [name(c) for c in fconds], [f"{v:g}" for v in xs], "ground, payload"))
+    with style():
+        widths = [max(3.5, 0.42 * len(p[3]) + 1.6) for p in panels]
+        height = max(2.6, 0.42 * max(len(p[2]) for p in panels) + 1.8)
+        fig, axes = figure(1, len(panels), size=(sum(widths) + 1.2, height), gridspec_kw={"width_ratios": widths})
+        for ax, (ptitle, cells, ylab, xlab, ylabel) in zip(axes[0], panels):
+            grid = np.full((len(ylab), len(xlab)), np.nan)
+            for (i, j), r in cells.items():
+                if r.get("reached_at"):
+                    grid[i, j] = r["reached_at"]
+                    ax.text(j, i, str(r["reached_at"]), ha="center", va="center", fontsize=7,
+                            color="white" if r["reached_at"] > cap / 2 else "black", zorder=3)
+                else:
+                    ax.add_patch(mpl.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color="#d9d9d9", zorder=1))
+                    ax.text(j, i, "QP" if r.get("error") else "×", ha="center", va="center", fontsize=7,
+                            color="#555555", zorder=3)
+                if r.get("bad_landings"):
+                    ax.plot([j], [i], marker="o", ms=17, mfc="none", mec=STYLE.bad["color"], mew=1.3, zorder=4)
+                    ax.text(j + 0.32, i + 0.3, str(r["bad_landings"]), color=STYLE.bad["color"], fontsize=6, ha="center", zorder=4)
+            im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=0.5, vmax=cap + 0.5, aspect="auto",
+                           extent=(-0.5, len(xlab) - 0.5, -0.5, len(ylab) - 0.5), zorder=2)
+            ax.set_xlim(-0.5, len(xlab) - 0.5)
+            ax.set_ylim(-0.5, len(ylab) - 0.5)
+            ax.set_xticks(range(len(xlab)), xlab)
+            ax.set_yticks(range(len(ylab)), ylab)
+            ax.set_xlabel("forward distance x (cm)")
+            ax.set_ylabel(ylabel)
+            ax.set_title(ptitle, fontsize=9)
+            ax.grid(False)
+        fig.colorbar(im, ax=axes[0].tolist(), label=f"trials to target (× = not in {cap})", shrink=0.9)
+        keys = [(mpl.patches.Patch(color=cmap(0.4)), "number: the trial that reached the target"),
+                (mpl.patches.Patch(color="#d9d9d9"), f"×: not reached in {cap} trials"),
+                (mpl.patches.Patch(color="#d9d9d9"), "QP: the learner's update failed (the run stopped)"),
+                (matplotlib.lines.Line2D([], [], ls="none", marker="o", ms=9, mfc="none", mec=STYLE.bad["color"], mew=1.3),
+                 "red ring, n: n trials with a bad landing")]
+        fig.legend([k for k, _ in keys], [t for _, t in keys], loc="outside lower center", ncol=4, fontsize=7,
+                   frameon=False)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """The ILC tuning study (:func:`jumpilc_core.experiments.tuning.ilc_study`): one panel per swept value.
+
+    Rows: candidates (the chosen one in bold, its cost after the name); columns: tuning tasks; cells:
+    the trial at which the target was reached ("—" not within the cap), red where a run had bad
+    landings.
+    """
+    from ..experiments.tuning import text  # here: tuning imports the experiments, which import these plots
+
+    fields = [k for k in study if k != "chosen" and study[k]]
+    with style():
+        fig, axes = figure(len(fields), 1, size=(11.0, 1.0 + 1.1 * sum(len(study[f]) for f in fields)))
+        for ax, field in zip(axes[:, 0], fields):
+            rows = study[field]
+            tasks = [r["task"] for r in rows[0]["runs"]]
+            reached = np.array([[np.nan if r["reached_at"] is None else r["reached_at"] for r in row["runs"]]
+                                for row in rows], float)
+            ax.imshow(np.nan_to_num(reached, nan=25.0), cmap="viridis_r", vmin=1, vmax=25, aspect="auto")
+            ax.grid(False)
+            for i, row in enumerate(rows):
+                for j, r in enumerate(row["runs"]):
+                    bad = r["bad_landings"]
+                    ax.text(j, i, "—" if r["reached_at"] is None else str(r["reached_at"]), ha="center",
+                            va="center", color=STYLE.bad["color"] if bad else "white", fontsize=8)
+            chosen = study["chosen"].get(field)
+            names = [f"{field} = {text(row['changes'][field])} (cost {row['cost']})" for row in rows]
+            ax.set_yticks(range(len(rows)), names)
+            for lab, row in zip(ax.get_yticklabels(), rows):
+                lab.set_fontweight("bold" if row["changes"][field] == chosen else "normal")
+            ax.set_xticks(range(len(tasks)), [t.replace(" from the 40 cm jump", "\n(40 cm jump)")
+                                              .replace(" from scratch", "\n(scratch)") for t in tasks], fontsize=7)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)

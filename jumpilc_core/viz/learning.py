@@ -1,0 +1,228 @@
+"""TODO: docstring (split from jumpilc_core/plots.py)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from pathlib import Path
+
+import matplotlib
+import matplotlib.lines
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+
+from ..control import command
+from ..io import files
+from ..model import robot
+from ..ilc import ILCConfig
+from ..io.mocap import pitch_from_quat
+from ..io.trial_log import BAD_LANDING_PITCH, TrialLog
+from .style import STYLE, _legend_title_save, _runs, figure, save_figure, style
+
+
+STAGE_BOUNDS = ILCConfig().stage_bounds()
+"""The last trials of Stages I and II in a three-stage run (ILCConfig's default schedule)."""
+
+
+def _axis_limit(series: dict, i: int, tol: float) -> tuple[float, list[str]]:
+    """Half-range of panel ``i``: the largest |error| of the runs that stay within 25 tolerances (at least 3
+    tolerances), so that diverging runs do not set the scale; and the names of the runs that go beyond it."""
+    arrays = {name: np.asarray(errs, float).reshape(-1, 3)[:, i] for name, errs in series.items() if len(errs)}
+    tame = [np.abs(a).max() for a in arrays.values() if np.abs(a).max() <= 25 * tol]
+    lim = max(3 * tol, 1.15 * max(tame, default=0.0))
+    if not tame:  # every run diverges: show them all
+        lim = max(lim, 1.05 * max((np.abs(a).max() for a in arrays.values()), default=lim))
+    return lim, [name for name, a in arrays.items() if np.abs(a).max() > lim]
+
+
+def _mark_legend(handles: list, names: list, bad: dict | None, crash: dict | None) -> None:
+    """Append the bad-landing and crash-trial keys to a legend when any run has one."""
+    if any((bad or {}).values()):
+        handles.append(matplotlib.lines.Line2D([], [], **STYLE.bad))
+        names.append("bad landing (|pitch| > 70°)")
+    if any((crash or {}).values()):
+        handles.append(matplotlib.lines.Line2D([], [], **STYLE.crash))
+        names.append("crash trial (knee or trunk contact)")
+
+
+def _paper_envelope(ax, values: dict, i: int, lim: float, color: str) -> bool:
+    """The paper's unsigned error at its trials as +-|e| diamonds joined by a thin line; True if any is clipped."""
+    clipped = False
+    for k, v in values.items():
+        e = abs(float(v[i]))
+        clipped |= e > lim
+        e = min(e, lim)
+        ax.plot([k, k], [-e, e], color=color, lw=0.7, alpha=0.7, zorder=2)
+        ax.plot([k, k], [-e, e], **{**STYLE.paper, "mfc": "white", "mec": color, "ms": 4.0}, zorder=4)
+    return clipped
+
+
+def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: str | None = None,
+                         tolerances: tuple[float, float, float] = (1.0, 2.0, 2.0), pdf: bool = True,
+                         stage_bounds: tuple[int, ...] = STAGE_BOUNDS, bad: dict[str, list[int]] | None = None,
+                         crash: dict[str, list[int]] | None = None, paper: dict[str, dict] | None = None,
+                         paper_reached: dict[str, int | None] | None = None,
+                         colors: dict[str, str] | None = None) -> Path:
+    """Errors at t = N over trials, one line per run: ``series`` name -> [[e_x cm, e_z cm, e_theta deg], ...].
+
+    Three panels (e_x, e_z in cm, e_theta in degrees) with the reached-tolerance band shaded
+    (default |e_x| <= 1 cm, |e_z| <= 2 cm, |e_theta| <= 2 deg). Colours: ``colors`` name -> colour, else
+    :meth:`FigureStyle.color` (a method's colour is the same as in the bar figures). The axes show the
+    runs that stay within 25 tolerances; a diverging run is clipped at the axis edge (triangles there,
+    "clipped" in the legend). ``stage_bounds``: dotted lines after those trials, the stage boundaries
+    of three-stage runs (pass () for Stage-III-only runs). ``bad`` / ``crash``: run name -> its trials
+    that landed badly (red cross) / crashed (hollow square). The paper's numbers: ``paper`` run name ->
+    {trial: [|e_x|, |e_z|, |e_theta|]} (its Table I gives magnitudes: drawn as +-|e| hollow diamonds in
+    the run's colour), ``paper_reached`` run name -> the trial the paper reached at (a diamond in the run's
+    colour on the zero line, stacked up the band where several share a trial; None: not reached). Written as PNG (+ PDF).
+    """
+    labels = ("$e_x$ (cm)", "$e_z$ (cm)", r"$e_\theta$ (deg)")
+    color = {name: (colors or {}).get(name) or STYLE.color(name, i) for i, name in enumerate(series)}
+    with style():
+        fig, axes = figure(1, 3, size=(9.0, 3.6))
+        clipped: set[str] = set()
+        paper_clipped = False
+        for i, ax in enumerate(axes[0]):
+            lim, beyond = _axis_limit(series, i, tolerances[i])
+            clipped |= set(beyond)
+            ax.axhspan(-tolerances[i], tolerances[i], color=STYLE.band, alpha=0.15, lw=0)
+            ax.axhline(0.0, color="k", lw=0.6)
+            for b in stage_bounds:
+                ax.axvline(b + 0.5, **STYLE.stage)
+            for name, errs in series.items():
+                e = np.asarray(errs, float).reshape(-1, 3)
+                if not len(e):
+                    continue
+                k = np.arange(1, len(e) + 1)
+                y = np.clip(e[:, i], -lim, lim)
+                ax.plot(k, y, marker="o", ms=3, color=color[name], label=name)
+                for marks, spec, z in (((bad or {}).get(name, ()), STYLE.bad, 5), ((crash or {}).get(name, ()), STYLE.crash, 2.5)):
+                    ks = [j for j in marks if 1 <= j <= len(e)]
+                    if ks:
+                        ax.plot(ks, y[np.array(ks) - 1], **spec, zorder=z)
+                for marker, out in (("^", e[:, i] > lim), ("v", e[:, i] < -lim)):
+                    if out.any():
+                        ax.scatter(k[out], y[out], marker=marker, s=28, color=color[name], zorder=3, clip_on=False)
+                if (paper or {}).get(name):
+                    paper_clipped |= _paper_envelope(ax, paper[name], i, lim, color[name])
+                if (paper_reached or {}).get(name):  # stacked up the band where several share a trial
+                    same = [n for n in series if (paper_reached or {}).get(n) == paper_reached[name]]
+                    ax.plot([paper_reached[name]], [0.3 * tolerances[i] * same.index(name)],
+                            **{**STYLE.paper, "color": color[name], "mec": STYLE.paper["color"], "mew": 0.9}, zorder=6)
+            ax.set_ylim(-1.05 * lim, 1.05 * lim)
+            ax.set_xlabel("trial")
+            ax.set_ylabel(labels[i])
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        if stage_bounds:
+            top = axes[0, 0]
+            for b, text in zip((0, *stage_bounds), ("I", "II", "III")):
+                top.text(b + 0.7, 1.0, f"Stage {text}", transform=top.get_xaxis_transform(), fontsize=6.5,
+                         color="0.35", va="bottom")
+        if series:
+            handles, names = axes[0, 0].get_legend_handles_labels()
+            names = [f"{n} (clipped ▲▼)" if n in clipped else n for n in names]
+            _mark_legend(handles, names, bad, crash)
+            if any((paper or {}).values()):
+                handles.append(matplotlib.lines.Line2D([], [], **{**STYLE.paper, "mfc": "white", "mec": "0.3", "ms": 4.0}))
+                names.append("paper: ±|e| at its trials (its Table I)" + (", clipped at the edge" if paper_clipped else ""))
+            if any((paper_reached or {}).values()):
+                handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper))
+                names.append("paper: reached at that trial (in the run's colour)")
+            fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
+        if title:
+            fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_table2_learning(rows: list[dict], kind: str, path_png: str | Path, title: str, suffix: str = "",
+                         stage_bounds: tuple[int, ...] = STAGE_BOUNDS, pdf: bool = True) -> Path:
+    """:func:`plot_learning_errors` of Table II rows (``experiments.table2`` / ``table2_exp``): one line per task
+    from ``kind`` ("from_skill" or "from_scratch"), named task + ``suffix``, with its bad landings and
+    crash trials marked and the paper's count (``paper_<kind>``) as a diamond on the zero line."""
+    runs = {f"{r['task']}{suffix}": (r, r[kind]) for r in rows if r.get(kind) and r[kind].get("errors")}
+    return plot_learning_errors({n: run["errors"] for n, (_, run) in runs.items()}, path_png, title,
+                                stage_bounds=stage_bounds, pdf=pdf,
+                                bad={n: run.get("bad_landing_trials", []) for n, (_, run) in runs.items()},
+                                crash={n: run.get("crash_trials", []) for n, (_, run) in runs.items()},
+                                paper_reached={n: r.get(f"paper_{kind}") for n, (r, _) in runs.items()})
+
+
+def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(1, 5, 10, 15, 20),
+                    pdf: bool = True, paper: list[dict] | None = None) -> Path:
+    """Table I's bar figure: |e_x|, |e_z| (cm) and |e_theta| (deg) at the given trials, one bar group per method.
+
+    ``paper``: the paper's rows of the same case (``report.paper_numbers()["table1"]``): a black diamond at
+    the paper's value over the bar of the same method and trial. A red cross over a bar: that trial
+    landed badly; the legend gives each method's bad landings over all its trials.
+    """
+    labels = ("$|e_x|$ (cm)", "$|e_z|$ (cm)", r"$|e_\theta|$ (deg)")
+    theirs = {r["method"]: r["errors"] for r in (paper or [])}
+    with style():
+        fig, axes = figure(1, 3, size=(10.0, 3.2))
+        w = 0.8 / max(len(rows), 1)
+        for i, ax in enumerate(axes[0]):
+            for m, row in enumerate(rows):
+                ks = [k for k in trials if k in row["errors"] or str(k) in row["errors"]]
+                vals = [row["errors"].get(k, row["errors"].get(str(k)))[i] for k in ks]
+                x = np.arange(len(ks)) + (m - (len(rows) - 1) / 2) * w
+                bad = set(row.get("bad_landing_trials") or ())
+                label = f"{row['method']} (bad landings: {len(bad)})" if "bad_landing_trials" in row else row["method"]
+                ax.bar(x, vals, w, color=STYLE.color(row["method"], m), label=label)
+                for xi, k, v in zip(x, ks, vals):
+                    if k in bad:
+                        ax.plot([xi], [v], **STYLE.bad)
+                ref = theirs.get(row["method"])
+                if ref is not None:
+                    pv = [ref[k][i] if k in ref else np.nan for k in ks]
+                    ax.plot(x, pv, **STYLE.paper)
+                ax.set_xticks(np.arange(len(ks)), [str(k) for k in ks])
+            ax.set_xlabel("trial")
+            ax.set_ylabel(labels[i])
+        handles, names = axes[0, 0].get_legend_handles_labels()
+        if theirs:
+            handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper))
+            names.append("paper (its Table I, same method and trial)")
+        if any(r.get("bad_landing_trials") for r in rows):
+            handles.append(matplotlib.lines.Line2D([], [], **STYLE.bad))
+            names.append("bad landing at that trial")
+        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=None, pdf: bool = True) -> Path:
+    """Learning progress: trunk x, z (cm) and pitch (deg) over time, one line per trial; contact phases shaded.
+
+    ``logs``: label -> :class:`TrialLog` (in trial order, drawn light to dark); ``target``: optional
+    (x, z) of the final state to mark, m.
+    """
+    with style():
+        fig, axes = figure(1, 3, size=(11.0, 3.2), sharex=True)
+        shades = STYLE.trial_shades(len(logs))
+        first = next(iter(logs.values()))
+        _ph = first.phase
+        for ax in axes[0]:
+            for ph, a, b in _runs(_ph):
+                if 0 <= ph < 2:
+                    ax.axvspan(first.t[a], first.t[b - 1], color=STYLE.phase[ph], alpha=0.12, lw=0, zorder=0)
+        for i, (lab, log) in enumerate(logs.items()):
+            col = shades[i]
+            axes[0, 0].plot(log.t, 100 * (log.x - log.x[0]), color=col, label=lab)
+            axes[0, 1].plot(log.t, 100 * log.z, color=col)
+            axes[0, 2].plot(log.t, np.rad2deg(log.pitch), color=col)
+        if target is not None:
+            n_eval = first.meta.get("n_eval")
+            if n_eval is not None:
+                te = first.t[n_eval]
+                axes[0, 0].plot([te], [100 * target[0]], "*", ms=11, color=STYLE.target, mec="k", mew=0.5, label="target")
+                axes[0, 1].plot([te], [100 * target[1]], "*", ms=11, color=STYLE.target, mec="k", mew=0.5)
+        for ax, lab in zip(axes[0], ("x (cm)", "z (cm)", "pitch (deg)")):
+            ax.set_xlabel("time (s)")
+            ax.set_ylabel(lab)
+        return _legend_title_save(fig, axes[0, 0], title, path_png, pdf)
+
+

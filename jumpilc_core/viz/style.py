@@ -1,0 +1,191 @@
+"""Figures of trials: one matplotlib style for the project, figures written atomically as PNG + PDF.
+
+Units: code and logs are SI; plots show lengths in cm and angles in degrees (forces N, torques N*m,
+time s). No global pyplot state is used: figures are :class:`matplotlib.figure.Figure` objects
+rendered to bytes inside :func:`style` (a ``matplotlib.rc_context``), so any backend (Agg included)
+and any caller's rcParams are left as they were.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from pathlib import Path
+
+import matplotlib
+import matplotlib.lines
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+
+from ..control import command
+from ..io import files
+from ..model import robot
+from ..ilc import ILCConfig
+from ..io.mocap import pitch_from_quat
+from ..io.trial_log import BAD_LANDING_PITCH, TrialLog
+
+
+RC: dict = {
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "grid.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "legend.fontsize": 7.5,
+    "legend.framealpha": 0.85,
+    "lines.linewidth": 1.3,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "figure.dpi": 120,
+    "savefig.dpi": 120,
+    "pdf.fonttype": 42,  # TrueType fonts in PDFs (editable text)
+    "svg.fonttype": "none",
+}
+"""The project's matplotlib rcParams, applied only inside :func:`style`."""
+
+
+@dataclass(frozen=True)
+class FigureStyle:
+    """The one figure style of the project: every figure takes its colours and marks from :data:`STYLE`.
+
+    ``method``: a fixed colour per learning method (bars, curves, strobes); ``source``: per source of a
+    number (the paper, our simulation, the surrogates, the paper's lab); ``series``: the colour cycle of
+    runs that are neither (Table II tasks, robots); ``bad`` / ``crash`` / ``paper``: the marker of a bad
+    landing, of a crash trial (knee or trunk contact) and of the paper's value; ``band``: the reached
+    tolerance band; ``stage``: the stage-boundary lines; ``target`` / ``box_edge``: the target and the
+    box's front edge (plots and renders); ``limit``: actuator limits and dropped frames; ``trials``: the
+    colormap of several trials of one run (:meth:`trial_shades`, early trials light).
+    """
+
+    rc: Mapping[str, object]
+    method: Mapping[str, str]
+    source: Mapping[str, str]
+    series: tuple[str, ...]
+    phase: tuple[str, ...]
+    leg: Mapping[str, str]
+    bad: Mapping[str, object]
+    crash: Mapping[str, object]
+    paper: Mapping[str, object]
+    band: str
+    stage: Mapping[str, object]
+    target: str
+    box_edge: str
+    limit: str
+    trials: str
+
+    def color(self, name: str, i: int = 0) -> str:
+        """The colour of a run called ``name``: its method's, else its source's, else series colour ``i``."""
+        if name in self.method:
+            return self.method[name]
+        for key in sorted(self.source, key=len, reverse=True):  # "paper surrogate" before "paper"
+            if name.lower().startswith(key):
+                return self.source[key]
+        return self.series[i % len(self.series)]
+
+    def trial_shades(self, n: int) -> list:
+        """``n`` colours for trials 1..n of one run, light (early) to dark (late)."""
+        cmap = matplotlib.colormaps[self.trials]
+        return [cmap(0.82 - 0.72 * i / max(n - 1, 1)) for i in range(n)]
+
+
+_ro = MappingProxyType
+STYLE = FigureStyle(
+    rc=_ro(RC),
+    method=_ro({"PD-type ILC": "#8172b2", "ILC-MPC": "#dd8452", "proposed ILC": "#4c72b0", "SRB-MPC": "#c44e52",
+                "ILC-MPC (paper's QP as written)": "#f0b27a", "proposed ILC (paper's QP as written)": "#9fb7de"}),
+    source=_ro({"paper": "#222222", "simulation": "#4c72b0", "ours": "#4c72b0", "mild surrogate": "#2a9d8f",
+                "paper surrogate": "#b5651d", "surrogate": "#2a9d8f", "lab": "#c44e52"}),
+    series=("#4c72b0", "#dd8452", "#55a868", "#8172b2", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64b5cd"),
+    phase=("#4c72b0", "#dd8452", "#bbbbbb", "#55a868"),  # controller phases 0..3 (control.PHASES)
+    leg=_ro({"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}),  # front blue, rear orange
+    bad=_ro({"marker": "x", "ms": 6, "mew": 1.6, "color": "#c1121f", "ls": "none"}),
+    crash=_ro({"marker": "s", "ms": 5.0, "mew": 0.8, "mfc": "none", "mec": "#222222", "ls": "none", "alpha": 0.75}),
+    paper=_ro({"marker": "D", "ms": 4.5, "color": "#222222", "ls": "none"}),
+    band="#55a868",
+    stage=_ro({"color": "0.35", "ls": ":", "lw": 0.9}),
+    target="#2e9e54",
+    box_edge="#d97306",
+    limit="#c1121f",
+    trials="plasma",
+)
+"""The project's figure style (:class:`FigureStyle`)."""
+DPI = 120
+
+
+@contextlib.contextmanager
+def style() -> Iterator[None]:
+    """Apply the project's matplotlib rcParams (:data:`RC`) for the duration of the block."""
+    with matplotlib.rc_context(dict(STYLE.rc)):
+        yield
+
+
+def figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 4.0), **subplot_kw):
+    """A new pyplot-free figure (width, height in inches) and its axes array; call inside :func:`style`."""
+    fig = Figure(figsize=size, layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False, **subplot_kw)
+    return fig, axes
+
+
+def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True) -> Path:
+    """Write ``fig`` atomically to ``path_png`` (PNG, :data:`DPI`) and, if ``pdf``, the same stem as PDF."""
+    path_png = Path(path_png)
+    for fmt, path in (("png", path_png), ("pdf", path_png.with_suffix(".pdf"))):
+        if fmt == "pdf" and not pdf:
+            continue
+        buf = io.BytesIO()
+        # no timestamps in the metadata: the same figure gives the same bytes
+        meta = {"CreationDate": None} if fmt == "pdf" else {"Software": None}
+        fig.savefig(buf, format=fmt, dpi=DPI, metadata=meta)
+        files.atomic_write_bytes(path, buf.getvalue(), overwrite=True)
+    return path_png
+
+
+def _runs(values: np.ndarray) -> list[tuple[int, int, int]]:
+    """Contiguous runs of equal values as (value, first index, last index + 1)."""
+    values = np.asarray(values)
+    if len(values) == 0:
+        return []
+    edges = np.flatnonzero(np.diff(values)) + 1
+    starts = np.concatenate([[0], edges])
+    stops = np.concatenate([edges, [len(values)]])
+    return [(int(values[a]), int(a), int(b)) for a, b in zip(starts, stops)]
+
+
+# ============================================================================================
+# Experiment figures (notebooks 01-05)
+# ============================================================================================
+JOINT_LABELS = ("front thigh", "front calf", "rear thigh", "rear calf")
+
+def limit_lines(ax, limit: float) -> None:
+    """Dashed lines at +-limit (a torque or voltage bound)."""
+    for sgn in (1, -1):
+        ax.axhline(sgn * limit, color="k", ls="--", lw=0.8)
+
+
+def _legend_title_save(fig, ax, title: str, path_png: str | Path, pdf: bool) -> Path:
+    """The figure's legend (``ax``'s entries, below the panels), its title, and the saved PNG (and PDF)."""
+    handles, names = ax.get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
+    fig.suptitle(title)
+    return save_figure(fig, path_png, pdf=pdf)
+
+
+def plot_image(image: np.ndarray, path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """An RGB image (H, W, 3, uint8) as a figure with a title (e.g. a strobe snapshot)."""
+    with style():
+        h, w = image.shape[:2]
+        fig, ax = figure(1, 1, size=(8.0, 8.0 * h / w + 0.5))
+        ax = ax[0, 0]
+        ax.imshow(image)
+        ax.set_axis_off()
+        ax.set_title(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
