@@ -30,8 +30,8 @@ FIGURES  := figures/demo_jump.png
 # fwd<X>: X cm forward on flat ground; box<X>x<Z>: X cm forward onto a Z cm box. The files are
 # content-hashed: a rebuild reuses a reference whose inputs have not changed.
 REF_DIR    := data/references
-REF_SRC    := $(wildcard jumpilc_core/to.py jumpilc_core/to/*.py) jumpilc_core/robot.py jumpilc_core/resources/a1.json
-# (fwd55 and box45x15 belong to the tuning set, jumpilc_core.tuning; the others to the paper's tasks)
+REF_SRC    := $(wildcard jumpilc_core/to/*.py jumpilc_core/model/*.py) jumpilc_core/model/resources/a1.json
+# (fwd55 and box45x15 belong to the tuning set, jumpilc_core.experiments.tuning_set; the others to the paper's tasks)
 REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz box60x10.npz box50x40.npz box60x30.npz \
               fwd55.npz box45x15.npz)
 
@@ -49,7 +49,7 @@ NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_il
 DASK_NBS  := 00_tuning 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs 07_generalisation_map
 NB_BUILD  := build/notebooks
 RESULTS   := build/results
-CORE_SRC  := $(shell find jumpilc_core -name '*.py' -not -path '*/__pycache__/*') $(wildcard jumpilc_core/resources/*.json)
+CORE_SRC  := $(shell find jumpilc_core -name '*.py' -not -path '*/__pycache__/*') $(wildcard jumpilc_core/model/resources/*.json)
 SKILL_DIR := data/skills
 SKILLS    := $(SKILL_DIR)/fwd40.npz $(SKILL_DIR)/fwd60.npz
 WORKERS   ?= 2
@@ -99,7 +99,7 @@ notebooks: setup $(EXECUTED) ## Execute the experiment notebooks (build/notebook
 
 # The tuning study (notebook 00_tuning, about 7 min on 2 cores with its fifteen tasks, make tuning on 2026-12-20; several GB
 # of run folders per code version: make clean-runs removes the other versions'): chooses every tuned value on the tuning
-# set (jumpilc_core.tuning) and writes figures/tuning.{md,json}, tuning_qu.md and nothing else (the tables stay as the
+# set (jumpilc_core.experiments.tuning) and writes figures/tuning.{md,json}, tuning_qu.md and nothing else (the tables stay as the
 # last make figures wrote them; its findings.md quotes tuning.json); the code's defaults must be
 # its choice (tests/test_tuning.py). Not part of make figures: the tables use the values in the code.
 tuning: setup $(NB_BUILD)/00_tuning.ipynb ## Rerun the tuning study (notebook 00_tuning) and its tables
@@ -115,11 +115,11 @@ $(SKILL_DIR)/%.npz: $(REF_DIR)/%.npz $(CORE_SRC) | $(STAMP)
 $(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP)
 	@mkdir -p $(@D)
 	@$(PY) -m jumpilc_core clean-runs --root build/experiments --warn-over 20
-	@$(PY) -m jumpilc_core.manifest progress $* start $(NOTEBOOKS)
+	@$(PY) -m jumpilc_core.report.manifest progress $* start $(NOTEBOOKS)
 	$(PAPERMILL) $< $(@D)/$*.partial.ipynb \
 	  $(if $(filter $*,$(DASK_NBS)),-p workers $(WORKERS) -p scheduler "$(DASK_SCHEDULER)") $(NB_PARAMS)
 	mv $(@D)/$*.partial.ipynb $@
-	@$(PY) -m jumpilc_core.manifest progress $* done
+	@$(PY) -m jumpilc_core.report.manifest progress $* done
 
 $(NB_BUILD)/04_mpc_vs_ilc.ipynb: $(SKILL_DIR)/fwd40.npz
 $(NB_BUILD)/05_simple_to_hard.ipynb: $(SKILLS)
@@ -135,8 +135,7 @@ SITE ?= build/site
 site: setup ## The executed notebooks of make figures as HTML pages with an index of every output: make site [SITE=dir]
 	$(PY) -m jumpilc_core site --notebooks $(NB_BUILD) --figures figures --out $(SITE)
 
-figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) jumpilc_core/findings.py jumpilc_core/readme.py \
-                       jumpilc_core/tuning.py data/paper/TARGETS.md
+figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) data/paper/paper.json
 	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md
 
 references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump references into data/references/

@@ -24,7 +24,6 @@ import json
 import numpy as np
 
 from jumpilc_core import ilc, sim, to
-from jumpilc_core import ilc
 
 REFERENCES = {"fwd40": (0.4, 0.0), "fwd50": (0.5, 0.0), "fwd55": (0.55, 0.0), "fwd60": (0.6, 0.0),
               "box45x15": (0.45, 0.15), "box50x20": (0.5, 0.2), "box60x10": (0.6, 0.1),

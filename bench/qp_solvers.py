@@ -27,7 +27,6 @@ from jumpilc_core import experiments, ilc, sim
 from jumpilc_core.experiments import tuning_set
 from jumpilc_core.io import trial_log
 from jumpilc_core.model import robot, srb
-from jumpilc_core import ilc
 from jumpilc_core.ilc import solve
 from jumpilc_core.ilc import check_solution
 from jumpilc_core.ilc import build_problem

@@ -64,7 +64,6 @@ from jumpilc_core import experiments, ilc, sim
 from jumpilc_core.io import trial_log
 from jumpilc_core.model import srb
 from jumpilc_core.sim import surrogate
-from jumpilc_core import ilc
 
 TASK = (0.55, 0.0)  # forward 55 cm, a tuning-set target (jumpilc_core.experiments.tuning_set.TUNING_TASKS)
 DIRECTIONS = (("front f_z, all-leg stance", 1, "all"), ("front f_x, all-leg stance", 0, "all"),

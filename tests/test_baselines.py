@@ -10,6 +10,7 @@ from jumpilc_core import control, ilc, sim, to
 from jumpilc_core.baselines import srb_mpc
 from jumpilc_core.ilc import pd_type
 from jumpilc_core.model import srb
+from jumpilc_core.model.legs import sagittal_to_joints
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -30,7 +31,7 @@ def test_joint_torque_feedforward_reaches_the_motors(ref60):
     a, b = control.JumpController(cmd), control.JumpController(cmd.with_tau_j(tau))
     sensor = np.zeros(control.SENSOR_SIZE)
     sensor[3] = 1.0
-    sensor[13:25] = sim.sagittal_to_joints(cmd.q_ref[0])
+    sensor[13:25] = sagittal_to_joints(cmd.q_ref[0])
     out_a, out_b = np.zeros(control.COMMAND_SIZE), np.zeros(control.COMMAND_SIZE)
     a.compute(0.1, sensor, out_a)
     b.compute(0.1, sensor, out_b)

@@ -15,7 +15,6 @@ import pytest
 from jumpilc_core import control, experiments, ilc, sim
 from jumpilc_core.io import trial_log
 from jumpilc_core.model import legs, robot, srb
-from jumpilc_core import ilc
 from jumpilc_core.ilc import check
 from jumpilc_core.ilc import ILCError
 from jumpilc_core.ilc import build_problem
@@ -201,7 +200,7 @@ def fwd60():
     sched = ilc.Schedule.of(start.command)
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     u = np.array(start.command.u[: sched.n_c], float)
-    cfg = ilc.ILCConfig(clipped_hold=None)  # the loop reference predates the clipped hold (tested in test_ilc)
+    cfg = ilc.ILCConfig()
     pb = build_problem(log, u, start.target_state(ilc.Target(0.6)), sched, 1, cfg, model)
     return log, sched, model, u, cfg, pb
 

@@ -14,7 +14,6 @@ import pytest
 
 from jumpilc_core import cli
 from jumpilc_core.io import trial_log
-from jumpilc_core import cli
 from jumpilc_core.cli import args
 from jumpilc_core.cli import output
 
@@ -329,7 +328,6 @@ def test_progress_on_a_terminal_draws_a_tqdm_bar_with_lines_above_it():
 
 def test_run_tasks_calls_on_done_once_per_job_with_increasing_counts():
     from jumpilc_core import experiments
-    from jumpilc_core.experiments import runner
 
     calls = []
     rows = experiments.run_tasks(lambda j: {"job": j}, [3, 1, 2], workers=1,
@@ -370,7 +368,6 @@ def test_surrogate_loop_off_a_terminal_counts_its_trials_and_resumes_the_count(t
 def skill_fwd40(tmp_path_factory):
     """A one-trial simple skill (its learning run in a temporary folder)."""
     from jumpilc_core import experiments
-    from jumpilc_core.experiments import runner
 
     return experiments.simple_skill(tmp_path_factory.mktemp("skill"), "fwd40", 1)
 
@@ -378,9 +375,8 @@ def skill_fwd40(tmp_path_factory):
 @pytest.mark.parametrize("terminal", [False, True])
 def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsys, monkeypatch, skill_fwd40, terminal):
     """`jumpilc sweep`: one line per finished cell naming it; the cells' trial lines once; no "[i/n done]" lines."""
-    from jumpilc_core import experiments
+    from jumpilc_core import viz
     from jumpilc_core.experiments import runner, sweep
-    from jumpilc_core.viz import grid
 
     def fake_cell(job):
         out, skill, cell, cap = job
@@ -391,7 +387,7 @@ def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsy
                 "error": None}
 
     monkeypatch.setattr(sweep, "run_cell", fake_cell)
-    monkeypatch.setattr(grid_plots, "plot_generalisation_map", lambda rows, path, title: Path(path))
+    monkeypatch.setattr(viz, "plot_generalisation_map", lambda rows, path, title: Path(path))
     grid = tmp_path / "grid.yaml"
     grid.write_text("x_cm: [45, 50]\nground: [soft]\npayload_kg: 1\nmax_trials: 3\n")
     stream = _Terminal() if terminal else None
@@ -418,7 +414,6 @@ def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsy
 def test_clean_runs_removes_only_other_code_versions(tmp_path, capsys):
     """`jumpilc clean-runs`: every */code-<key>/ but the current key's goes (after a dry run that removes nothing)."""
     from jumpilc_core import experiments
-    from jumpilc_core.experiments import runner
 
     keep = f"code-{experiments.code_key()}"
     for rel in (f"05_x/{keep}/run/a.npz", "05_x/code-000000000000/run/b.npz", "07_y/code-111111111111/c.json",

@@ -8,7 +8,7 @@ import pytest
 
 from jumpilc_core import control, sim
 from jumpilc_core.model import robot
-from jumpilc_core.model.legs import leg_geometry, standing_configuration
+from jumpilc_core.model.legs import leg_geometry, sagittal_to_joints, standing_configuration
 
 P = robot.RobotParams.default()
 
@@ -49,7 +49,7 @@ def test_feedforward_is_minus_jacobian_transpose_times_force():
     ctrl = control.JumpController(cmd)
     th = 0.2
     quat = (np.cos(th / 2), 0.0, np.sin(th / 2), 0.0)
-    q12 = sim.sagittal_to_joints([0.7, -1.4, 0.8, -1.5])
+    q12 = sagittal_to_joints([0.7, -1.4, 0.8, -1.5])
     out = np.zeros(control.COMMAND_SIZE)
     ctrl.compute(0.1, _sensor_row(q12, quat), out)
     k = int(round(0.1 / cmd.u_dt))
@@ -69,7 +69,7 @@ def test_the_command_rows_set_points_and_gains_give_the_pd_torque_a_motor_driver
     """The LowCmd part of a command row (q_des, qd_des, Kp, Kd per motor) reproduces tau_pd at the sensed state."""
     cmd = control.handset_jump()
     ctrl = control.JumpController(cmd)
-    q12 = sim.sagittal_to_joints([0.7, -1.4, 0.8, -1.5]) + 0.01 * np.arange(12)
+    q12 = sagittal_to_joints([0.7, -1.4, 0.8, -1.5]) + 0.01 * np.arange(12)
     row = _sensor_row(q12, (1.0, 0.0, 0.0, 0.0))
     row[25:37] = np.linspace(-2.0, 2.0, 12)  # joint speeds
     out = np.zeros(control.COMMAND_SIZE)
@@ -160,19 +160,6 @@ def test_command_validation_and_digest():
     assert back.digest() == cmd.digest()
 
 
-def test_stance_gains_apply_to_legs_in_contact_only():
-    cmd = control.handset_jump()
-    ctrl = control.JumpController(cmd, control.ControllerConfig(kp_stance=0.0, kd_stance=0.0))
-    out = np.zeros(control.COMMAND_SIZE)
-    row = _sensor_row(np.zeros(12))
-    ctrl.compute(0.1, row, out)  # all-leg contact: no joint PD on thigh/calf
-    assert np.all(out[[1, 2, 4, 5, 7, 8, 10, 11]] == 0.0)
-    ctrl.compute(cmd.t_dc + 0.01, row, out)  # rear-leg contact: front legs swing under the normal PD
-    assert np.any(out[[1, 2]] != 0.0) and np.all(out[[7, 8]] == 0.0)
-    default = control.JumpController(cmd)  # the paper: the same PD in every phase
-    assert default.packed[24] == default.config.kp and default.packed[25] == default.config.kd
-
-
 def test_the_swing_lead_plays_the_flight_reference_early_and_holds_the_landing_posture():
     """With swing_lead L the kernel's flight set-points are the reference at t_c + (t - t_c) t_fl / (t_fl - L)
     (rates scaled alike), held at the landing posture from L before the scheduled touch-down; stance and L = 0
@@ -199,44 +186,10 @@ def test_the_swing_lead_plays_the_flight_reference_early_and_holds_the_landing_p
     np.testing.assert_allclose(qs[0], [np.interp(t_c + 0.1 * r, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)])
     table = np.loadtxt(io.BytesIO(hardware.command_csv(cmd, lead)), delimiter=",", skiprows=1)
     k = int(round((t_c + 0.1) / cmd.u_dt))
-    np.testing.assert_allclose(table[k, 5:17], sim.sagittal_to_joints(qs[0]), atol=1e-8)
+    np.testing.assert_allclose(table[k, 5:17], sagittal_to_joints(qs[0]), atol=1e-8)
     with pytest.raises(ValueError, match="swing_lead"):
         control.ControllerConfig(swing_lead=-0.01)
     assert control.ControllerConfig.from_dict({"kp": 100.0}).swing_lead == 0.0  # an old record: as planned
-
-
-def test_the_landing_foot_placement_turns_the_thighs_against_the_pitch_and_holds_it_after_touch_down():
-    """land_pitch_gain g: in flight the thigh set-points move by -g w theta (w from 0 at the scheduled take-off to
-    1 where the reference ends, swing_lead early), the calves and stance untouched; after touch-down the offset of
-    the last flight step stays on the landing posture; g = 0 and an old record leave the set-points as planned."""
-    cmd = control.handset_jump()
-    t_c, t_fl, lead, g, th = cmd.t_contact, cmd.t_fl, 0.02, 0.8, 0.3  # theta 0.3 rad nose down
-    quat = (np.cos(th / 2), 0.0, np.sin(th / 2), 0.0)
-    thighs, calves = [control.CMD_Q_DES + i for i in (1, 4, 7, 10)], [control.CMD_Q_DES + i for i in (2, 5, 8, 11)]
-
-    def set_points(ctrl, t, touch=False):
-        row = _sensor_row(np.zeros(12), quat)
-        if touch:
-            row[37 + 2] = 100.0  # the FR foot's normal force: a touch-down
-        out = np.zeros(control.COMMAND_SIZE)
-        ctrl.compute(t, row, out)
-        return out
-
-    for t, w in ((0.5 * t_c, None), (t_c + 0.5 * (t_fl - lead), 0.5), (t_c + t_fl - 0.5 * lead, 1.0)):
-        a = set_points(control.JumpController(cmd, control.ControllerConfig(swing_lead=lead, land_pitch_gain=g)), t)
-        b = set_points(control.JumpController(cmd, control.ControllerConfig(swing_lead=lead)), t)
-        np.testing.assert_allclose(a[thighs] - b[thighs], 0.0 if w is None else -g * w * th, atol=1e-12)
-        np.testing.assert_allclose(a[calves], b[calves], atol=1e-12)
-    ctrl = control.JumpController(cmd, control.ControllerConfig(swing_lead=lead, land_pitch_gain=g))
-    set_points(ctrl, t_c + t_fl - 0.5 * lead)
-    quat = (1.0, 0.0, 0.0, 0.0)  # level at touch-down: the offset stays the flight's
-    landed = set_points(ctrl, t_c + t_fl, touch=True)
-    assert ctrl.touchdown_time is not None
-    np.testing.assert_allclose(landed[thighs], np.array([cmd.q_land[0]] * 2 + [cmd.q_land[2]] * 2) - g * th, atol=1e-12)
-    np.testing.assert_allclose(landed[calves], [cmd.q_land[1]] * 2 + [cmd.q_land[3]] * 2, atol=1e-12)
-    with pytest.raises(ValueError, match="land_pitch_gain"):
-        control.ControllerConfig(land_pitch_gain=-0.1)
-    assert control.ControllerConfig.from_dict({"kp": 100.0}).land_pitch_gain == 0.0  # an old record: none
 
 
 def test_without_a_swing_lead_the_front_legs_are_still_swinging_just_before_touch_down():

@@ -17,8 +17,13 @@ def captured(monkeypatch):
         figs.append(fig)
         return path_png
 
-    monkeypatch.setattr(plots, "save_figure", keep)
-    monkeypatch.setattr(story_plots, "save_figure", keep)
+    import importlib
+    import pkgutil
+
+    for m in pkgutil.iter_modules(viz.__path__):
+        mod = importlib.import_module(f"jumpilc_core.viz.{m.name}")
+        if hasattr(mod, "save_figure"):
+            monkeypatch.setattr(mod, "save_figure", keep)
     return figs
 
 

@@ -107,7 +107,7 @@ def test_actuation_latency_delays_the_set_points_while_the_motors_pd_uses_the_pr
 
     cmd = control.handset_jump()
     cfg = control.ControllerConfig()
-    assert cfg.kp == cfg.kp_abduction and cfg.kd == cfg.kd_abduction and cfg.kp_stance is None
+    assert cfg.kp == cfg.kp_abduction and cfg.kd == cfg.kd_abduction
     plant = sim.Plant(sim.PlantConfig(mode="planar", latency_steps=3))
     log = sim.run_trial(plant, cmd, 0.3)
     k = np.arange(3, len(log))

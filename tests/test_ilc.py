@@ -128,13 +128,13 @@ def test_checker_catches_violations_and_errors_are_clear(first_trial):
     sched = ilc.Schedule.of(start.command)
     cfg = ilc.ILCConfig()
     u = start.command.u[: sched.n_c].copy()
-    c0 = ilc.check_force_profile(u, log, sched, cfg, u_k=u)
+    c0 = ilc.check_force_profile(u, log, sched, cfg)
     assert c0["swing_zero"] == 0 and c0["normal_force"] == 0 and c0["friction"] <= 1e-6  # the TO's f_d
     bad = u.copy()
     bad[100, 2] = 2 * bad[100, 3]  # outside the friction cone
     bad[500, 0] = 10.0  # front leg in swing
     bad[450, 3] = 5000.0  # far above f_max and the motors
-    c = ilc.check_force_profile(bad, log, sched, cfg, u_k=u)
+    c = ilc.check_force_profile(bad, log, sched, cfg)
     assert c["friction"] > 1 and c["swing_zero"] == 10.0 and c["normal_force"] > 1000 and c["torque"] > 1
     body = start.target_state(ilc.Target(0.6))
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
@@ -209,8 +209,7 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     model = srb.SRBParams.from_robot(start.command.q_ref[0])
     dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
     assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
-    held = legs.sagittal_joint_ranges() if ilc.ILCConfig().joint_range_hold else None
-    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq, held).q_ref, atol=1e-12)
+    np.testing.assert_allclose(executed.q_ref, start.command.with_joint_offset(dq).q_ref, atol=1e-12)
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -227,7 +226,6 @@ def test_box_target_gets_a_box_under_the_landing():
 
 
 def test_leg_inverse_kinematics_inverts_the_forward_map_and_clamps_to_reach():
-    from jumpilc_core.model import legs, robot
 
     g = legs.leg_geometry()
     rng = np.random.default_rng(1)
@@ -263,7 +261,6 @@ def test_joint_offset_resamples_the_reference_to_1ms(first_trial):
 
 def test_joint_reference_change_keeps_the_stance_feet_where_they_were(first_trial):
     """Legs moved by Delta q put the predicted body over the measured feet (leg kinematics, 1e-6 m)."""
-    from jumpilc_core.model import legs, robot
 
     start, log = first_trial
     sched = ilc.Schedule.of(start.command)
@@ -441,7 +438,7 @@ def test_errors_after_an_early_touchdown_follow_the_flight():
     ff = np.zeros((len(t), 4, 3))
     ff[:20, :, 2] = 30.0
     ff[td:, :, 2] = 30.0
-    from jumpilc_core.model import legs, robot
+    from jumpilc_core.model import robot
 
     c = np.array(robot.load_description().links["trunk"].com)
     quat = np.stack([np.cos(th / 2), 0 * th, np.sin(th / 2), 0 * th], axis=1)
@@ -491,13 +488,13 @@ def test_band_that_the_measured_speeds_leave_empty_is_relaxed_not_failed(first_t
     qd[sched.n_c - 30: sched.n_c, [8, 11]] += 30.0  # rear calves far faster than the motors allow
     fast = dataclasses.replace(log, qd=qd)
     cfg = ilc.ILCConfig()
-    assert ilc.check_force_profile(u, fast, sched, cfg, u_k=u)["voltage"] > 1.0  # u_k itself is outside
+    assert ilc.check_force_profile(u, fast, sched, cfg)["voltage"] > 1.0  # u_k itself is outside
     body = start.target_state(ilc.Target(0.6))
     u_next, rep = ilc.ilc_update(fast, u, body, sched, 3, cfg, model, trial_index=3)
     assert rep["band_rows_relaxed"] > 0 and max(rep["checks"].values()) <= 1e-6
-    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u, u_k=u)["voltage"] <= 1e-6
-    v_next = ilc.check_force_profile(u_next, fast, sched, cfg, u_k=u)["voltage"]
-    assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg, u_k=u)["voltage"] + 1e-6
+    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u)["voltage"] <= 1e-6
+    v_next = ilc.check_force_profile(u_next, fast, sched, cfg)["voltage"]
+    assert 0 < v_next <= ilc.check_force_profile(u, fast, sched, cfg)["voltage"] + 1e-6
 
 
 def test_workspace_rows_that_trial_ks_stance_breaks_are_relaxed_not_failed(first_trial):
@@ -586,7 +583,7 @@ def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
     free = ilc.ILCConfig(reach_margin=None, knee_margin=None, stance_trust=0.0)
     u_free, _ = ilc.ilc_update(log, u, body, sched, 3, free, model)  # the same QP without the workspace rows
-    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig(), u_k=u).values()) <= 1e-6  # old check: fine
+    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig()).values()) <= 1e-6  # old check: fine
     problem = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
     dx = check.srb_prediction(log, u_free - u, sched, model)
     z = np.r_[(u_free - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]  # a consistent iterate
@@ -690,7 +687,6 @@ def test_knee_rows_use_the_true_knee_when_the_logged_calf_is_beyond_its_limit(fi
     limit really puts it. The knee height at Delta x = 0 must be the logged posture's."""
     import dataclasses
 
-    from jumpilc_core.model import legs, robot
 
     start, log = first_trial
     g = legs.leg_geometry()
@@ -706,145 +702,11 @@ def test_knee_rows_use_the_true_knee_when_the_logged_calf_is_beyond_its_limit(fi
     np.testing.assert_allclose(h, deep.base_pos[t, 2] - s * kx + c * kz, atol=1e-9)  # the logged knee
 
 
-def test_feedback_headroom_bounds_the_motors_whole_torque_and_the_check_rederives_it(first_trial):
-    """With ``feedback_headroom`` the feed-forward's band is the motor's minus trial k's feedback torque (its
-    commanded torque minus the feed-forward of u_k): the independent check recomputes that feedback with the
-    controller's kernel, a profile that only the motor's own band allows fails it, and the update's solution passes
-    it. "saturated" counts the feedback only where trial k's command left the band."""
-    import dataclasses
-
-    from jumpilc_core import ilc
-    from jumpilc_core.ilc import constraints
-
-    start, log, sched, body, model, u = update_inputs(first_trial)
-    n_c = sched.n_c
-    on = np.repeat(sched.stance_mask()[:, [0, 0, 2, 2]], 3, axis=1)
-    fb = constraints.feedback_torques(log, u, n_c)
-    np.testing.assert_allclose(fb[on], log.tau_pd[:n_c][on], atol=1e-9)  # a simulated log: its PD torque
-    hot = dataclasses.replace(log, tau_cmd=log.tau_cmd.copy())
-    hot.tau_cmd[:n_c, 8] += 25.0  # one rear calf's feedback pushes 25 N*m more over the whole stance
-    cfg = ilc.ILCConfig(feedback_headroom="all")
-    plain = ilc.check_force_profile(u, hot, sched, ilc.ILCConfig(), u_k=u)
-    strict = ilc.check_force_profile(u, hot, sched, cfg, u_k=u)
-    assert plain["torque"] <= 1e-6 < strict["torque"]  # u_k fits the motor's band, not with the feedback on top
-    u_next, rep = ilc.ilc_update(hot, u, body, sched, 3, cfg, model, trial_index=3)
-    assert max(rep["checks"].values()) <= 1e-6
-    relax = u if rep["band_rows_relaxed"] else None
-    assert ilc.check_force_profile(u_next, hot, sched, cfg, u_relax=relax, u_k=u)["torque"] <= 1e-6
-    with pytest.raises(ValueError, match="u_k"):
-        ilc.check_force_profile(u, hot, sched, cfg)
-    sat = dataclasses.replace(cfg, feedback_headroom="saturated")
-    assert 1e-6 < ilc.check_force_profile(u, hot, sched, sat, u_k=u)["torque"] <= strict["torque"] + 1e-9
-    mild = dataclasses.replace(log, tau_cmd=log.tau_cmd - log.tau_pd)  # the command is the feed-forward alone
-    mild.tau_cmd[:n_c, 8] += 0.5  # and a small feedback, within the torque limit (the voltage band may still count)
-    assert (ilc.check_force_profile(u, mild, sched, sat, u_k=u)["torque"]
-            == ilc.check_force_profile(u, mild, sched, ilc.ILCConfig(), u_k=u)["torque"]) and strict["torque"] > 1e-6
-    with pytest.raises(ValueError, match="feedback_headroom"):
-        ilc.ILCConfig(feedback_headroom="some")
-
-
-def test_measured_contact_gives_no_force_effect_where_the_log_has_the_leg_off_the_ground(first_trial):
-    """``measured_contact``: where trial k measured a 2D leg in the air (here the rear feet 20 ms before the scheduled
-    lift-off), the SRB model's force there reaches no body, in the QP and in the check's own re-derivation alike."""
-    import dataclasses
-
-    from jumpilc_core import ilc
-    from jumpilc_core.ilc import check
-
-    start, log, sched, body, model, u = update_inputs(first_trial)
-    n_c = sched.n_c
-    early = dataclasses.replace(log, foot_force=log.foot_force.copy())
-    early.foot_force[n_c - 20:n_c, 2:, :] = 0.0  # both rear feet off the ground
-    on = srb.measured_contact(early, n_c)
-    fz = log.foot_force[:n_c, :, 2]
-    assert on.shape == (n_c, 2) and not on[n_c - 20:, 1].any()
-    np.testing.assert_array_equal(on[: n_c - 20, 1], (fz[: n_c - 20, 2:] > trial_log.CONTACT_FORCE).any(axis=1))
-    assert on[1: n_c - 40, 1].all()  # loaded through the stance (the first sample is the drop onto the ground)
-    B = srb.input_matrices(early, n_c, model, sched.dt, contact=on)
-    B0 = srb.input_matrices(early, n_c, model, sched.dt)
-    assert not B[n_c - 20:, :, 2:].any() and B0[n_c - 20:, :, 2:].any()
-    np.testing.assert_array_equal(B, B0 * np.repeat(on, 2, axis=1)[:, None, :])
-    du = np.zeros((n_c, 4))
-    du[n_c - 20:, 3] = 10.0
-    assert not check.srb_prediction(early, du, sched, model, measured_contact=True).any()
-    assert check.srb_prediction(early, du, sched, model)[-1, 4] > 0
-    cfg = ilc.ILCConfig(measured_contact=True)
-    u_next, rep = ilc.ilc_update(early, u, body, sched, 3, cfg, model, trial_index=3)
-    assert max(rep["checks"].values()) <= 1e-6
-    no_ff = dataclasses.replace(log, foot_force=np.zeros_like(log.foot_force))  # MoCap only: no measurement
-    assert srb.measured_contact(no_ff, n_c).all()
-
-
-def test_rear_only_fixed_keeps_the_rear_only_stance_forces_and_the_check_rederives_it(first_trial):
-    """``rear_only_fixed``: the update keeps the rear legs' forces of the rear-only stance (N_dc <= t < N_c) at trial
-    k's and changes the rest; the check measures that itself, and a profile that changes them fails it. "flat" fixes
-    them only for a target not above the start."""
-    from jumpilc_core import ilc
-    from jumpilc_core.ilc import check
-
-    start, log, sched, body, model, u = update_inputs(first_trial)
-    n_dc, n_c = sched.n_dc, sched.n_c
-    cfg = ilc.ILCConfig(rear_only_fixed="flat")
-    assert cfg.fixes_rear_only(0.0) and not cfg.fixes_rear_only(0.2)
-    assert ilc.ILCConfig(rear_only_fixed="always").fixes_rear_only(0.2) and not ilc.ILCConfig().fixes_rear_only(0.0)
-    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, cfg, model, trial_index=3, fixed_rear_only=True)
-    assert rep["checks"]["rear_only_fixed"] <= 1e-8 and max(rep["checks"].values()) <= 1e-6
-    np.testing.assert_allclose(u_next[n_dc:n_c, 2:], u[n_dc:n_c, 2:], rtol=0, atol=1e-8)  # at the bound, to the solver's precision
-    assert np.abs(u_next[:n_dc] - u[:n_dc]).max() > 1e-3  # the all-leg stance still learns
-    free, _ = ilc.ilc_update(log, u, body, sched, 3, cfg, model, trial_index=3)
-    assert np.abs(free[n_dc:n_c, 2:] - u[n_dc:n_c, 2:]).max() > 1e-3  # without it the rear-only stance changes
-    problem = ilc.build_problem(log, u, body, sched, 3, cfg, model, fixed_rear_only=True)
-    z = np.zeros(problem.layout.nu + problem.layout.nx)
-    z[: problem.layout.nu] = (free - u).ravel()[problem.layout.free]
-    bad, _ = ilc.check_solution(problem, z, u, log, sched, cfg, model, fixed_rear_only=True)
-    assert bad["rear_only_fixed"] == pytest.approx(np.abs(free[n_dc:n_c, 2:] - u[n_dc:n_c, 2:]).max())
-    with pytest.raises(ValueError, match="rear_only_fixed"):
-        ilc.ILCConfig(rear_only_fixed="boxes")
-
-
-def test_clipped_hold_asks_a_clipped_motor_for_no_more_and_the_check_finds_it_by_itself(first_trial):
-    """``clipped_hold``: where trial k's log shows a motor clipped (command above the torque it gave), the next
-    feed-forward on that side stays at trial k's; the independent check re-derives the clipping and the hold."""
-    import dataclasses
-
-    from jumpilc_core import ilc
-    from jumpilc_core.ilc import check, constraints
-
-    start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.7))
-    rear_thighs, window = [7, 10], slice(200, sched.n_dc)  # RR, RL thigh motors in the all-leg push
-    cmd = log.tau_applied.copy()  # no motor clipped but the rear thighs in the window
-    cmd[window, rear_thighs] = log.tau_applied[window, rear_thighs] + np.sign(log.tau_applied[window, rear_thighs]) * 3.0
-    clipped = dataclasses.replace(log, tau_cmd=cmd)
-    side = constraints.clipped_motors(clipped, sched.n_c)
-    assert list(np.flatnonzero(side.any(axis=0))) == rear_thighs and side[window, rear_thighs].all()
-    C = ilc.torque_map(clipped, sched.n_c)
-    ff_k = constraints.motor_feedforward(C, u)
-    free, _ = ilc.ilc_update(clipped, u, body, sched, 3, ilc.ILCConfig(), model)
-    held, _ = ilc.ilc_update(clipped, u, body, sched, 3, ilc.ILCConfig(clipped_hold=True), model)
-    more = lambda u_next: np.max((constraints.motor_feedforward(C, u_next) - ff_k)[side != 0] * side[side != 0])  # noqa: E731
-    assert more(free) > 0.1  # without the hold the update asks those motors for more
-    assert more(held) < 1e-6
-    on = ilc.ILCConfig(clipped_hold=True)
-    assert ilc.check_force_profile(held, clipped, sched, on, u_k=u)["torque"] < 1e-6
-    assert ilc.check_force_profile(free, clipped, sched, on, u_k=u)["torque"] > 0.1
-    assert ilc.check_force_profile(free, clipped, sched, ilc.ILCConfig(), u_k=u)["torque"] < 1e-6
-
-
-def test_clipped_hold_is_a_threshold_and_the_old_switch_still_reads():
-    """``ILCConfig.clipped_hold``: None (off) or a threshold in N*m; True / False (the tenth session's switch) read as
-    the learner's 0.5 N*m / off, so run folders made then load; a threshold <= 0 is an error naming the field."""
-    assert ilc.ILCConfig(clipped_hold=True).clipped_hold == 0.5 and ilc.ILCConfig(clipped_hold=False).clipped_hold is None
-    assert ilc.ILCConfig.from_dict({**ilc.ILCConfig().to_dict(), "clipped_hold": False}).clipped_hold is None
-    assert ilc.ILCConfig(clipped_hold=5.0).paper_literal().clipped_hold is None
-    with pytest.raises(ValueError, match="clipped_hold"):
-        ilc.ILCConfig(clipped_hold=0.0)
-
-
 def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first_trial):
     """report["active_rows"] / ["active_torque_rows"]: recounted here from the returned u_{k+1} (z rebuilt from it
     and the SRB prediction, slack h - G z); on a target far beyond the trial (0.75, 0.3) the push's torque rows bind,
     and the motors named are the ones those rows belong to."""
-    from jumpilc_core.model import legs, robot
+    from jumpilc_core.model import robot
     from jumpilc_core import ilc
     from jumpilc_core.ilc import check
 
@@ -864,47 +726,3 @@ def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first
     assert sum(rep["active_torque_rows"].values()) == rep["active_rows"]["torque/voltage"]
 
 
-def test_the_joint_range_hold_keeps_the_next_reference_within_the_joint_ranges(first_trial, monkeypatch):
-    """ILCConfig.joint_range_hold (issue 15, twelfth session; off by default): on the paper surrogate the rear calves'
-    reference had walked to +0.7 rad, 1.6 rad past the joint's stop (each update adds its offset to a reference that
-    already led the measured calf). With the hold the next command's reference is within the URDF ranges, its rate
-    following the offset that remains, and within them the offset is as computed; off, the offset is added as is."""
-    from jumpilc_core.model import legs
-    from jumpilc_core import ilc
-
-    start, log, sched, body, model, u = update_inputs(first_trial)
-    lo, hi = legs.sagittal_joint_ranges()
-    cmd = start.command
-    big = np.zeros((sched.n_c + 50, 4))
-    big[: sched.n_c, 0] = 0.01  # front thigh: far inside its range
-    big[: sched.n_c, 3] = 3.0  # rear calf: far past its upper stop
-    monkeypatch.setattr(update, "joint_reference_change", lambda *a, **k: big)
-    held, _ = ilc.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(joint_range_hold=True), model)
-    assert np.all(held.q_ref >= lo - 1e-12) and np.all(held.q_ref <= hi + 1e-12)
-    assert np.isclose(held.q_ref[: sched.n_c, 3], hi[3]).mean() > 0.9  # the calf held at its stop
-    free, _ = ilc.next_command(log, cmd, body, sched, 3, ilc.ILCConfig(), model)
-    assert free.q_ref[: sched.n_c, 3].max() > hi[3] + 2.0  # off (the default): past the stop
-    t = held.t_ref
-    q0 = np.stack([np.interp(t, cmd.t_ref, cmd.q_ref[:, j]) for j in range(4)], 1)
-    qd0 = np.stack([np.interp(t, cmd.t_ref, cmd.qd_ref[:, j]) for j in range(4)], 1)
-    np.testing.assert_allclose(held.q_ref[: sched.n_c, 0] - q0[: sched.n_c, 0], 0.01, atol=1e-12)
-    np.testing.assert_allclose(held.qd_ref - qd0, np.gradient(held.q_ref - q0, cmd.u_dt, axis=0), atol=1e-9)
-
-
-def test_the_clipped_hold_and_a_relaxed_band_agree_between_the_qp_and_the_check(first_trial):
-    """Issue 15, twelfth session: where trial k's torque was outside the band (the band relaxed) and the motor had
-    clipped below its command, the check's hold bound was the relaxed edge (trial k's torque) while the QP's is the
-    band's edge, and the check refused the QP's solution (0.03 N*m on the mild surrogate's box (60, 10) cm). Both use
-    the band's edge now: the update passes its own check."""
-    import dataclasses
-
-    start, log, sched, body, model, u = update_inputs(first_trial)
-    qd = log.qd.copy()
-    qd[sched.n_c - 30: sched.n_c, [8, 11]] += 30.0  # rear calves too fast: u_k outside their voltage band there
-    cmd = log.tau_cmd.copy()
-    cmd[sched.n_c - 30: sched.n_c, [8, 11]] = log.tau_applied[sched.n_c - 30: sched.n_c, [8, 11]] - 20.0  # clipped below
-    fast = dataclasses.replace(log, qd=qd, tau_cmd=cmd)
-    cfg = ilc.ILCConfig(clipped_hold=10.0)
-    u_next, rep = ilc.ilc_update(fast, u, body, sched, 3, cfg, model, trial_index=3)
-    assert rep["band_rows_relaxed"] > 0 and max(rep["checks"].values()) <= 1e-6
-    assert ilc.check_force_profile(u_next, fast, sched, cfg, u_relax=u, u_k=u)["torque"] <= 1e-6

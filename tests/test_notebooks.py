@@ -228,7 +228,6 @@ def _browser_check(browser: str, root: Path, pages: list[str], tmp: Path) -> Non
     import subprocess
     import threading
 
-    import numpy as np
     from matplotlib.image import imread
 
     class Quiet(http.server.SimpleHTTPRequestHandler):

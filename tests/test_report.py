@@ -171,7 +171,6 @@ def test_tuning_choice_is_stated_from_the_saved_study_when_make_figures_did_not_
 
 def test_lab_reference_table_is_written_from_notebook_01s_rows():
     from jumpilc_core import report
-    from jumpilc_core.report import format, table2
 
     assert report.lab_references_md({}) is None
     row = {"task": "forward 40 cm", "source": "lab (DRCL-USC TO, MATLAB)", "all_leg_s": 0.494, "rear_leg_s": 0.302,
@@ -201,7 +200,6 @@ def test_the_tables_give_the_papers_bad_landing_count_beside_ours():
     """Table II's detail and Table I carry both counts: ours (tipped over after touch-down) and the paper's
     (landing angle above 70 deg), with the trials; Table I's paper row fills only the paper's count."""
     from jumpilc_core import report
-    from jumpilc_core.report import format, table2
 
     run = {"errors": [[-5.0, -3.0, 9.0], [0.5, 1.0, 1.0]], "end_z_m": [0.5, 0.5], "crash_trials": [],
            "bad_landings": 1, "bad_landing_angle_trials": [], "reached_at": 2, "trials": 2}
@@ -224,7 +222,6 @@ def test_table_ii_gives_the_papers_transfer_beside_ours_when_it_ran():
     """From the simple jump: ours (the skill's correction) and, when notebook 05 ran it, the paper's transfer (the
     skill's own command) in its own column and detail rows; without it the table keeps its columns."""
     from jumpilc_core import report
-    from jumpilc_core.report import format, table2
 
     paper = report.paper_numbers()
     run = lambda k: {"reached_at": k, "trials": k, "errors": [[0.0, 0.0, 0.0]] * k, "bad_landings": 0}  # noqa: E731

@@ -9,6 +9,7 @@ import pytest
 from jumpilc_core import control, sim
 from jumpilc_core.io import trial_log
 from jumpilc_core.model import legs, mujoco_spec, robot, world
+from jumpilc_core.model.legs import sagittal_to_joints
 
 P = robot.RobotParams.default()
 STAND = legs.standing_configuration(0.27)
@@ -18,7 +19,7 @@ SQ = np.array([STAND["hip"], STAND["knee"], STAND["hip"], STAND["knee"]])
 def _stand(plant: sim.Plant, steps: int, extra_down_force: float = 0.0, x: float = 0.0) -> dict:
     """Hold the standing posture with joint PD (no feed-forward) and return averages of the last 200 steps."""
     plant.reset(x, plant.settle_height(0.0, SQ), 0.0, SQ)
-    q_target = sim.sagittal_to_joints(SQ)
+    q_target = sagittal_to_joints(SQ)
     trunk = plant.model.body("trunk").id
     plant.data.xfrc_applied[trunk, 2] = -extra_down_force
     row = np.empty(control.SENSOR_SIZE)
@@ -79,7 +80,7 @@ def test_drop_test_shows_requested_damping(ground):
     plant = sim.Plant(sim.PlantConfig(ground=ground))
     h = plant.settle_height(0.0, SQ)
     plant.reset(0.0, h + 0.04, 0.0, SQ)
-    q_target = sim.sagittal_to_joints(SQ)
+    q_target = sagittal_to_joints(SQ)
     row = np.empty(control.SENSOR_SIZE)
     m, d = plant.model, plant.data
     site = [m.site(f"{leg}_foot").id for leg in robot.LEGS]
@@ -167,7 +168,7 @@ def test_other_robots_sink_by_weight_over_four_k(name):
     stand = legs.standing_configuration(0.27, p)
     sq = np.array([stand["hip"], stand["knee"]] * 2)
     plant.reset(0.0, plant.settle_height(0.0, sq), 0.0, sq)
-    q_target = sim.sagittal_to_joints(sq)
+    q_target = sagittal_to_joints(sq)
     row = np.empty(control.SENSOR_SIZE)
     pen = []
     for k in range(1500):
@@ -374,7 +375,6 @@ def _stance_slide(friction: float) -> float:
     import dataclasses
 
     from jumpilc_core import ilc, sim
-    from jumpilc_core import ilc
 
     start = ilc.Start.from_reference("data/references/box50x40.npz")
     base = sim.plant_for(ilc.Target(0.5, 0.4))

@@ -30,7 +30,7 @@ def rows(skills):
     pytest.param("box (50, 40) cm", marks=pytest.mark.xfail(strict=True, reason=(
         "issue 15: reached at trial 9 (figures/table2.md; 19 until the thirteenth session, whose transferred command 1 "
         "lies in the learner's force set); the joint-range hold with its retune reached it at trial 3, but the tuning "
-        "set cost 61 with it against 58 without, so it is off (bench/patches/issue15_joint_range_hold_retuned.diff)"))),
+        "set cost 61 with it against 58 without, so it was dropped (docs/decisions.md)"))),
 ])
 def test_a_tall_box_is_reached_from_the_60_cm_jump_within_the_papers_count(rows, name):
     row = rows[name]

@@ -10,7 +10,6 @@ import pytest
 from jumpilc_core import experiments, ilc, sim, to
 from jumpilc_core.ilc import transfer
 from jumpilc_core.io import files
-from jumpilc_core.model import legs
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 CORRECTION = ilc.ILCConfig(stages="goal", transfer="correction")
@@ -48,15 +47,13 @@ def test_the_correction_is_what_the_skill_learned_put_on_the_targets_reference(s
         assert np.all((got[on, i + 1] >= cfg.f_min) & (got[on, i + 1] <= cfg.f_max))
         assert np.all(np.abs(got[on, i]) <= cfg.mu * got[on, i + 1] + 1e-12)
     assert not np.allclose(start.command.u[:n_c], skill.command.u[:n_c])
-    # joints: the skill's offset from its reference, on the target's reference (independent interpolation), held
-    # within the joints' URDF ranges if ILCConfig.joint_range_hold
+    # joints: the skill's offset from its reference, on the target's reference (independent interpolation)
     t = start.command.t_ref[: n_c]
-    lo, hi = legs.sagittal_joint_ranges() if cfg.joint_range_hold else (np.full(4, -np.inf), np.full(4, np.inf))
     for j in range(4):
         offset = np.interp(t, skill.command.t_ref, skill.command.q_ref[:, j]) - np.interp(t, source.command.t_ref,
                                                                                           source.command.q_ref[:, j])
         want_q = np.interp(t, ref_t.command.t_ref, ref_t.command.q_ref[:, j]) + offset
-        assert np.allclose(start.command.q_ref[:n_c, j], np.clip(want_q, lo[j], hi[j]), atol=1e-9)
+        assert np.allclose(start.command.q_ref[:n_c, j], want_q, atol=1e-9)
     assert np.array_equal(start.body_ref, ref_t.body_ref)
     assert start.source_target == ilc.Target(0.5, 0.2)
     # the run folder keeps it: a rerun reuses the file, another transfer into it is refused

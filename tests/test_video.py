@@ -40,7 +40,7 @@ def _decode(path):
 
 @needs_gl
 def test_video_of_first_and_last_trial_decodes_small_labelled_and_not_blank(run, tmp_path, capsys):
-    from jumpilc_core import sim, viz
+    from jumpilc_core import sim
 
     out = tmp_path / "clip.mp4"
     assert cli.main(["video", str(run), "--out", str(out), *SMALL]) == 0  # default --trials 1,last
@@ -124,7 +124,6 @@ def test_help_lists_the_command_and_its_options(capsys):
 
 
 def test_hardware_runs_are_surrogate_simulation_or_refused(tmp_path):
-    from jumpilc_core import viz
 
     hw = hardware.init(tmp_path / "hw", ilc.Start.from_reference(experiments.REFERENCES / "fwd40.npz"),
                        ilc.Target(0.4))

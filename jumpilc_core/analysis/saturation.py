@@ -5,10 +5,9 @@ Issue 15: on the ``paper`` surrogate the boxes are not reached (z at N stays 3-8
 surrogate-learned 40 cm jump can over-answer, while the TO at that plant's actuator limits finds every [Exp]
 jump feasible (``bench/plant_feasibility.py``). This module reads what the learner itself sees in a run
 folder's trial logs, the commanded torque and the drivers' torque estimate, and counts the clipped instants
-with the learner's own test (:func:`jumpilc_core.ilc.constraints.clipped_motors`: command beyond the
-estimate by more than its threshold), and the mean |commanded - given| torque over the phase (no threshold).
+with :func:`clipped_motors` (command beyond the estimate by more than :data:`CLIPPED_NM`), and the mean |commanded - given| torque over the phase (no threshold).
 A force change asked at a clipped instant does not reach the robot unless it is larger than the excess there,
-so the SRB model's prediction of such a step is off by that part. On the surrogates the learner's 0.5 N*m
+so the SRB model's prediction of such a step is off by that part. On the surrogates the 0.5 N*m
 test also flags differences of a few tenths to 2-3 N*m that are no limit: most likely the latency (the drivers
 close the PD on the present joint state while the logged command was computed 2-3 ms earlier; shifting the
 command by the latency does not remove them); the mean shortfall tells a limit (tens of N*m) from those.
@@ -30,8 +29,7 @@ import numpy as np
 
 from ..io import trial_log
 from ..model import robot
-from ..ilc import Schedule, constraints
-from ..ilc import load_command, load_reports, trial_path
+from ..ilc import Schedule, load_command, load_reports, trial_path
 
 KINDS = {f"{end} {kind}": tuple(robot.JOINT_NAMES.index(f"{leg}_{kind}_joint")
                                  for leg in robot.LEGS if leg[0] == end[0].upper())
@@ -39,12 +37,29 @@ KINDS = {f"{end} {kind}": tuple(robot.JOINT_NAMES.index(f"{leg}_{kind}_joint")
 """Joint kind -> its two motors (left and right), indices into :data:`jumpilc_core.model.robot.JOINT_NAMES`."""
 PHASES = (("all-leg", ("front", "rear")), ("rear-only", ("rear",)))
 """The stance phases and the legs on the ground in each."""
+CLIPPED_NM = 0.5
+"""N*m: a motor sample is clipped when its commanded torque exceeds the torque it gave by more than this."""
+
+
+def clipped_motors(log: trial_log.TrialLog, n_c: int, threshold: float = CLIPPED_NM) -> np.ndarray:
+    """(n_c, 12) in {-1, 0, +1}: the side on which each motor clipped its command at each instant of trial k.
+
+    From the log's commanded and applied torques (a robot's drivers report the latter,
+    :func:`jumpilc_core.hardware.motor_torque_estimate`): +1 where the command was above the torque the motor
+    gave by more than ``threshold`` (N*m), -1 where below, 0 elsewhere and for a log without commanded torques.
+    Whatever clipped it (the current limit, the battery's band at that speed, a plant weaker than the model),
+    the motor gave all it had there.
+    """
+    cmd, got = np.asarray(log.tau_cmd[:n_c], float), np.asarray(log.tau_applied[:n_c], float)
+    if not np.any(cmd):
+        return np.zeros((n_c, 12), int)
+    return np.where(cmd > got + threshold, 1, np.where(cmd < got - threshold, -1, 0))
 
 
 def census(log: trial_log.TrialLog, sched: Schedule) -> dict[str, dict[str, float]]:
     """Per "<phase> <joint kind>": {"clipped": share of the phase's motor-instants the learner's test flags as
     clipped, "excess_nm": the mean |commanded - given| torque over all of the phase's motor-instants}."""
-    clipped = constraints.clipped_motors(log, sched.n_c) != 0
+    clipped = clipped_motors(log, sched.n_c) != 0
     excess = np.abs(np.asarray(log.tau_cmd[: sched.n_c], float) - np.asarray(log.tau_applied[: sched.n_c], float))
     rows = {"all-leg": slice(0, sched.n_dc), "rear-only": slice(sched.n_dc, sched.n_c)}
     out = {}

@@ -1,1 +1,3 @@
-"""TODO: docstring of jumpilc_core.ilc.pd_type."""
+"""The SRB-MPC baseline (:mod:`.srb_mpc`). The learning baselines (ILC-MPC, PD-type ILC) are in
+:mod:`jumpilc_core.ilc`.
+"""

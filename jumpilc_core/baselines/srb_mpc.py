@@ -226,7 +226,6 @@ class SRBMPC:
 def run(start: ilc.Start, target: ilc.Target, out: str | Path, plant_config=None, cfg: MPCConfig | None = None,
         controller_config: control.ControllerConfig | None = None, duration: float = 1.5) -> dict:
     """One SRB-MPC jump into folder ``out`` (trial log, summary.json with the learner's row + mpc_solve_ms)."""
-    from .. import sim
 
     out = Path(out)
     cfg = cfg or MPCConfig()

@@ -145,15 +145,11 @@ def add_ground_args(p: argparse.ArgumentParser, unknown_to: str = "the learner")
 
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
-    """The low-level controller: PD gains ``--kp``, ``--kd``, ``--kp-stance``, ``--kd-stance``; ``--swing-lead``."""
+    """The low-level controller: PD gains ``--kp``, ``--kd``; ``--swing-lead``."""
     p.add_argument("--kp", type=NONNEGATIVE, default=100.0, metavar="NM_PER_RAD",
                    help="joint PD stiffness of the low-level controller, N*m/rad (default: the paper's %(default)s)")
     p.add_argument("--kd", type=NONNEGATIVE, default=2.0, metavar="NMS_PER_RAD",
                    help="joint PD damping, N*m*s/rad (default: the paper's %(default)s)")
-    p.add_argument("--kp-stance", type=NONNEGATIVE, default=None, metavar="NM_PER_RAD",
-                   help="joint PD stiffness on legs in scheduled contact (default: --kp, as in the paper)")
-    p.add_argument("--kd-stance", type=NONNEGATIVE, default=None, metavar="NMS_PER_RAD",
-                   help="joint PD damping on legs in scheduled contact (default: --kd)")
     p.add_argument("--swing-lead", type=NONNEGATIVE, default=None, metavar="S",
                    help="end the flight's leg swing this long before the scheduled touch-down and hold the landing "
                         "posture (jumpilc_core.control; default: the tuning set's choice, ControllerConfig's)")

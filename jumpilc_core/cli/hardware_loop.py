@@ -95,6 +95,7 @@ def _run_hw_next_trial(args: argparse.Namespace) -> int:
 
     row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, offset_s=offset_seconds(args),
                               **take_read_options(args))
+    write_reports(args.run)
     if row.get("already_ingested"):
         print(f"{args.mocap}: this take was already ingested as trial {row['k']} of {args.run}; nothing to do",
               file=sys.stderr)
@@ -102,6 +103,20 @@ def _run_hw_next_trial(args: argparse.Namespace) -> int:
     print_json({**{key: (rnd(v, 3) if isinstance(v, float) else v) for key, v in row.items()},
                 "next_command": None if k is None else str(args.run / "commands" / f"trial_{k:03d}.csv")})
     return 0
+
+
+def write_reports(run: Path) -> None:
+    """``reports/trial_NNN.png`` of every ingested trial that has none (a plot of its log; PNG only: with the PDF the
+    report took 2 s of each 2.5 s call)."""
+    from .. import ilc, viz
+    from ..io import files, trial_log
+
+    summary = run / "summary.json"
+    for row in files.read_json(summary)["trials"] if summary.exists() else ():
+        path = run / "reports" / f"trial_{row['k']:03d}.png"
+        if not path.exists():
+            viz.plot_trial(trial_log.TrialLog.load(ilc.trial_path(run, row["k"])), path,
+                           title=f"hardware trial {row['k']} (stage {row['stage']})", pdf=False)
 
 
 def run_hw(args: argparse.Namespace) -> int:
@@ -176,6 +191,7 @@ def _run_surrogate_loop(args: argparse.Namespace, sur) -> int:
     with progress(args.max_trials, f"surrogate loop {args.run.name}", "trial", initial=done) as bar:
         s = hardware.surrogate_loop(args.run, args.max_trials, sur, seed=args.seed,
                                     on_trial=lambda row: bar.update(_surrogate_trial_line(row)))
+    write_reports(args.run)
     last = s["trials"][-1] if s["trials"] else {}
     print_json({"run": str(args.run), "source": "simulation (surrogate)", "reached_at_trial": s["reached_at_trial"],
                 "trials": len(s["trials"]), "bad_landings": sum(r["bad_landing"] for r in s["trials"]),
@@ -206,36 +222,3 @@ def run_surrogate(args: argparse.Namespace) -> int:
     take, rlog = hardware.surrogate_run_trial(args.run, sur, seed=args.seed)
     print_json({"source": "simulation", "surrogate": str(name), "mocap": str(take), "robot_log": str(rlog)})
     return 0
-
-
-# ---- merged from elsewhere ----
-"""TODO: docstring (split from jumpilc_core/hardware.py)."""
-
-from __future__ import annotations
-
-import dataclasses
-import hashlib
-import io
-from dataclasses import dataclass, field
-from pathlib import Path
-
-import numpy as np
-
-from .. import ilc
-from ..control import command
-from ..io import files, mocap, trial_log
-from ..model import robot
-from ..sim import plant
-from ..sim.surrogate import Surrogate
-
-
-def _trial_report(run: Path, k: int, stage) -> None:
-    """``reports/trial_NNN.png`` of an ingested trial (written once)."""
-    from .. import viz
-
-    path = run / "reports" / f"trial_{k:03d}.png"
-    if not path.exists():  # PNG only: with the PDF the report took 2 s of each 2.5 s call (issue 14)
-        viz.plot_trial(trial_log.TrialLog.load(ilc.trial_path(run, k)), path,
-                         title=f"hardware trial {k} (stage {stage})", pdf=False)
-
-

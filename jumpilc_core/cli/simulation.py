@@ -253,7 +253,7 @@ def _learn_gains(args: argparse.Namespace):
     from .. import control
     from ..ilc import pd_type
 
-    gains = control.ControllerConfig(kp=args.kp, kd=args.kd, kp_stance=args.kp_stance, kd_stance=args.kd_stance)
+    gains = control.ControllerConfig(kp=args.kp, kd=args.kd)
     if args.swing_lead is not None:
         try:
             gains = dataclasses.replace(gains, swing_lead=args.swing_lead)
@@ -287,7 +287,7 @@ def _learn_trial_printer(method: str, bar):
 
 def run_learn(args: argparse.Namespace) -> int:
     """Learn a jump over simulated trials; one line per trial, a JSON summary last."""
-    from .. import ilc, sim
+    from .. import sim
 
     start, target, cfg, plant = _learn_setup(args)
     gains, pd = _learn_gains(args)
@@ -365,7 +365,7 @@ def build_skill(p: argparse.ArgumentParser) -> None:
 
 def run_skill(args: argparse.Namespace) -> int:
     """Export a skill from a run folder, or learn a cached simple jump."""
-    from .. import experiments, ilc, sim
+    from .. import experiments, ilc
 
     if args.skill_command == "simple":
         experiments.show_progress(sys.stderr)

@@ -1,13 +1,47 @@
-"""TODO: docstring (split from jumpilc_core/control.py)."""
+"""The 1 kHz jump controller: joint PD on the reference plus contact-force feed-forward (paper App. B).
+
+    tau = Kp (q_d - q) + Kd (qd_d - qd) + tau_ff,    tau_ff = -J(q)^T R^T u + tau_j
+
+``tau_j`` is an optional joint-torque feed-forward per sagittal joint (front thigh, front calf, rear
+thigh, rear calf; N*m per motor, the same on the left and right leg) at 1 ms until touch-down: the
+input of the PD-type ILC baseline (:mod:`jumpilc_core.ilc.pd_type`); empty for the proposed method.
+
+``u`` is the ground reaction force *on the robot* per 2D leg (front, rear; world x and z, N), the
+quantity of the single-rigid-body model; each of the leg pair's two feet is asked for half of it.
+J is the foot-position Jacobian of each leg's (abduction, thigh, calf) joints in the trunk frame and
+R the trunk orientation, so -J^T R^T u are the joint torques that press the foot on the ground with
+force u (the paper writes J^T R^T u for the force the foot applies to the ground). Kinematics come
+from :func:`jumpilc_core.model.legs.leg_geometry` (the URDF); no simulator state is read.
+
+Contact schedule (time-based, from the command): all-leg contact for t < T_dc (feed-forward on all
+legs), rear-leg contact until T_dc + T_sc (feed-forward on the rear legs only), then flight (PD only,
+no force). After touch-down (a foot's measured normal force above ``touchdown_force`` at least
+``min_flight`` after the scheduled take-off) a landing controller holds a crouch: PD to the
+command's landing posture with the landing gains. Joint references come at 10 ms (any uniform grid)
+and are linearly interpolated to the control instant; the force profile is given at 1 ms.
+
+Swing lead (``ControllerConfig.swing_lead``, :func:`jumpilc_core.control.command.reference_clock`): in flight the joint reference is
+played on a clock that runs t_fl / (t_fl - lead) times faster, so the swing the reference plans to end
+at the scheduled touch-down ends ``lead`` s before it, and the landing posture is held from then on
+(reference rates scaled alike, zero once held). The swing legs' PD (Kp 100, Kd 2) lags a fast swing
+(the TO's front thighs swing at up to 16 rad/s in the last 50 ms of the box jumps' flights), and a
+touch-down that comes a little early (a nose-down trunk lowers the front feet) then catches the front
+legs behind the trunk: on box (60, 30) cm from scratch the front feet landed 7.6 cm ahead of the CoM at
+1.35 m/s and the robot vaulted over them (|pitch| > 70 deg after touching down at 9 deg); with a 30-80 ms
+lead the same command lands and settles at 0.4 deg. Stance is not touched. The value is chosen on the
+tuning set (``figures/tuning.md``). ``swing_lead = 0`` plays the reference as planned.
+
+Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
+
+The inner loop is compiled with numba (:mod:`jumpilc_core.control.kernels`); it reads one sensor row and writes one
+command row (:mod:`jumpilc_core.control.layout`), so the same code serves simulation and a robot.
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-import numba
 import numpy as np
 
 from ..model import legs, robot
@@ -25,20 +59,14 @@ class ControllerConfig:
     kd_abduction: float = 2.0
     kp_land: float = 100.0
     kd_land: float = 5.0  # more damping than in the jump: absorbs the landing without bouncing
-    kp_stance: float | None = None  # N*m/rad on legs in scheduled contact; None: kp (the paper)
-    kd_stance: float | None = None  # N*m*s/rad on legs in scheduled contact; None: kd
     touchdown_force: float = 20.0  # N, normal force of one foot
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
     swing_lead: float = 0.02  # s: the flight's joint reference ends this long before the scheduled touch-down
                              # (module docstring, reference_clock); chosen on the tuning set (figures/tuning.md)
-    land_pitch_gain: float = 0.0  # foot placement for the landing (module docstring, _place_feet): in flight the
-                                  # thighs turn by up to -gain x the measured trunk pitch, held after touch-down; 0: none
 
     def __post_init__(self):
         if not 0.0 <= self.swing_lead < 0.2:
             raise ValueError(f"ControllerConfig.swing_lead must be in [0, 0.2) s, got {self.swing_lead!r}")
-        if not 0.0 <= self.land_pitch_gain <= 2.0:
-            raise ValueError(f"ControllerConfig.land_pitch_gain must be in [0, 2], got {self.land_pitch_gain!r}")
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -46,9 +74,18 @@ class ControllerConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "ControllerConfig":
-        """From :meth:`to_dict`'s JSON; a record made before ``swing_lead`` (``land_pitch_gain``) existed played
-        the reference as planned (held the landing posture as given): 0, whatever today's default."""
-        return cls(**{"swing_lead": 0.0, "land_pitch_gain": 0.0, **d})
+        """From :meth:`to_dict`'s JSON; a record made before ``swing_lead`` existed played the reference as planned:
+        0, whatever today's default. A field of a switch since removed (:data:`REMOVED`, ``docs/decisions.md``) is
+        dropped at its off value and refused, naming it, when it was on."""
+        on = sorted(k for k in set(d) & set(REMOVED) if d[k] not in (None, REMOVED[k]))
+        if on:
+            raise ValueError(f"ControllerConfig fields {on} were switches tried and removed (docs/decisions.md); this "
+                             f"record has them on ({', '.join(f'{k}={d[k]!r}' for k in on)})")
+        return cls(**{"swing_lead": 0.0, **{k: v for k, v in d.items() if k not in REMOVED}})
+
+
+REMOVED = {"kp_stance": None, "kd_stance": None, "land_pitch_gain": 0.0}
+"""Controller switches tried and removed (``docs/decisions.md``) and the off value an older record holds."""
 
 
 class JumpController:
@@ -64,24 +101,22 @@ class JumpController:
         self._ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
         c = command
         # packed parameters of the kernel: schedule (6), gains (8), link lengths (2), lateral offsets (4),
-        # landing posture (4), stance gains (2), swing lead (1), landing pitch gain (1)
+        # landing posture (4), swing lead (1)
         self.packed = np.concatenate([
             [c.t_dc, c.t_sc, c.t_fl, c.u_dt, c.t_ref[0], c.t_ref[1] - c.t_ref[0]],
             [cfg.kp, cfg.kd, cfg.kp_abduction, cfg.kd_abduction, cfg.kp_land, cfg.kd_land, cfg.touchdown_force,
              cfg.min_flight],
-            [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float),
-            [cfg.kp if cfg.kp_stance is None else cfg.kp_stance, cfg.kd if cfg.kd_stance is None else cfg.kd_stance],
-            [cfg.swing_lead, cfg.land_pitch_gain]])
+            [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float), [cfg.swing_lead]])
         self.q_ref = np.ascontiguousarray(c.q_ref, float)
         self.qd_ref = np.ascontiguousarray(c.qd_ref, float)
         self.u = np.ascontiguousarray(c.u, float)
         self.tau_j = np.ascontiguousarray(c.tau_j, float).reshape(-1, 4)
-        self.state = np.zeros(3)  # [phase, touchdown time (or -1), landing thigh offset (rad, _place_feet)]
+        self.state = np.zeros(2)  # [phase, touchdown time (or -1)]
         self.reset()
 
     def reset(self) -> None:
         """Start a new trial."""
-        self.state[:] = (0.0, -1.0, 0.0)
+        self.state[:] = (0.0, -1.0)
 
     @property
     def touchdown_time(self) -> float | None:

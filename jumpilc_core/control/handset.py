@@ -1,13 +1,8 @@
-"""TODO: docstring (split from jumpilc_core/control.py)."""
+"""A hand-set forward jump (no optimisation), for demos and benchmarks: keyframed joint reference, half-sine forces."""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import json
-from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
 from ..model import legs, robot

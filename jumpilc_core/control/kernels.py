@@ -1,16 +1,16 @@
-"""TODO: docstring (split from jumpilc_core/control.py)."""
+"""The controller's compiled inner loop (numba): one sensor row -> one command row (:func:`control_kernel`).
+
+The control law, the contact schedule, the swing lead and the landing are described in
+:mod:`jumpilc_core.control.controller`; :func:`feedforward_torques` evaluates the force feed-forward at many
+instants at once (for the learner's independent check, :mod:`jumpilc_core.ilc.check`).
+"""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import json
-from dataclasses import dataclass, field
 
 import numba
 import numpy as np
 
-from ..model import robot
 from .layout import CMD_KD, CMD_KP, CMD_QD_DES, CMD_Q_DES
 
 
@@ -59,17 +59,15 @@ def _set_points(out, j, q_des, qd_des, kp, kd):
 
 @numba.njit(cache=True)
 def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
-    """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time, thigh offset]."""
+    """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time]."""
     kpa, kda = prm[8], prm[9]
     l1, l2 = prm[14], prm[15]
     R = np.empty((3, 3))
     _quat_to_rot(sensor[3], sensor[4], sensor[5], sensor[6], R)
-    pitch = np.arctan2(R[0, 2], R[2, 2])  # + nose down (trial.TrialLog's pitch)
     phase = _update_phase(t, sensor, state, prm)
     qs = np.empty(4)
     qds = np.empty(4)
     gp, gd = _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds)
-    _place_feet(t, phase, prm, state, pitch, qs)
     uf = np.zeros(4)
     k = _force_profile(t, phase, prm[3], u, uf)
     for j in range(4):
@@ -81,9 +79,8 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
         base = 3 * leg
         q0, q1, q2 = sensor[13 + base], sensor[14 + base], sensor[15 + base]
         v0, v1, v2 = sensor[25 + base], sensor[26 + base], sensor[27 + base]
-        # PD: abduction to 0, thigh/calf to the sagittal reference (stance gains on legs in contact)
-        stance = phase == 0.0 or (phase == 1.0 and pair == 1)
-        kpl_, kdl_ = (prm[24], prm[25]) if stance else (gp, gd)
+        # PD: abduction to 0, thigh/calf to the sagittal reference
+        kpl_, kdl_ = gp, gd
         out[base] = kpa * (0.0 - q0) + kda * (0.0 - v0)
         out[base + 1] = kpl_ * (qs[2 * pair] - q1) + kdl_ * (qds[2 * pair] - v1)
         out[base + 2] = kpl_ * (qs[2 * pair + 1] - q2) + kdl_ * (qds[2 * pair + 1] - v2)
@@ -171,7 +168,7 @@ def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
         gp, gd = kpl, kdl
     else:
         n = q_ref.shape[0]
-        tc, rate = _reference_clock(t, prm[0] + prm[1], prm[2], prm[26]) if phase == 2.0 else (t, 1.0)
+        tc, rate = _reference_clock(t, prm[0] + prm[1], prm[2], prm[24]) if phase == 2.0 else (t, 1.0)
         s = (tc - t0) / dt_ref
         if s <= 0.0:
             i0, a = 0, 0.0
@@ -185,24 +182,6 @@ def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
             qds[j] = rate * ((1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j])
         gp, gd = kp, kd
     return gp, gd
-
-
-@numba.njit(cache=True)
-def _place_feet(t, phase, prm, state, pitch, qs):
-    """Landing foot placement (``ControllerConfig.land_pitch_gain`` g = ``prm[27]``; module docstring): in flight the
-    thigh set-points turn by -g w(t) x the trunk pitch, w rising linearly from 0 at the scheduled take-off to 1 where
-    the flight's reference ends (``swing_lead`` before the scheduled touch-down); after touch-down the offset stays
-    at its last flight value (``state[2]``), so the planted legs keep their stiffness."""
-    g = prm[27]
-    if g == 0.0:
-        return
-    if phase == 2.0:
-        t_c, span = prm[0] + prm[1], max(prm[2] - prm[26], 1e-3)
-        state[2] = -g * min(1.0, max(0.0, (t - t_c) / span)) * pitch
-    elif phase != 3.0:
-        return
-    qs[0] += state[2]
-    qs[2] += state[2]
 
 
 @numba.njit(cache=True)

@@ -1,16 +1,13 @@
-"""TODO: docstring (split from jumpilc_core/control.py)."""
+"""The rows the 1 kHz loop passes: one sensor row in, one command row out (column layouts), and the phase labels.
+
+The same rows serve the simulator (:mod:`jumpilc_core.sim`) and a robot; the compiled kernels index them by these
+columns.
+"""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import json
-from dataclasses import dataclass, field
 
-import numba
-import numpy as np
 
-from ..model import robot
 
 
 PHASES = ("all-leg contact", "rear-leg contact", "flight", "landed")

@@ -1,35 +1,27 @@
-"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+"""What an experiment can reuse: run folders keyed by the code's content (:func:`code_key`, :func:`run_root`) and
+the cache of learned simple jumps (:func:`cached_skill`).
+"""
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
-import logging
-import sys
-import time
-from collections.abc import Callable
-from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
 from .. import ilc, sim
-from ..hardware import loop
 from ..ilc import transfer
 from ..io import files
-from ..sim import surrogate as surrogates
 from .runner import _trial_line
 
-
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 REFERENCES = transfer.REFERENCES  # data/references (the learner's transfer looks there first)
 """The trajectory-optimised references of a checkout (``make references``)."""
 SKILLS = ROOT / "data" / "skills"
 """The cache of learned simple jumps (``make skills``; rebuilt when the code or the references change)."""
 
 
-PRESENTATION = ("cli", "findings.py", "manifest.py", "plots.py", "readme.py", "render.py", "report", "response.py",
-                "saturation.py", "site.py", "grid_plots.py", "reference_plots.py", "story_plots.py", "video.py")
-"""Package parts that only present results (command line, tables, plots): not in :func:`code_key`."""
+PRESENTATION = ("analysis", "viz", "report", "cli")
+"""The layers that only read and present results (diagnoses, figures, tables, the command line): not in
+:func:`code_key`."""
 
 
 def code_key(extra: tuple[Path, ...] = ()) -> str:
@@ -44,7 +36,7 @@ def code_key(extra: tuple[Path, ...] = ()) -> str:
     h = hashlib.sha256()
     pkg = ROOT / "jumpilc_core"
     code = [p for p in sorted(pkg.rglob("*.py")) if p.relative_to(pkg).parts[0] not in PRESENTATION]
-    paths = code + sorted((pkg / "resources").glob("*.json")) + sorted(REFERENCES.glob("*.npz"))
+    paths = code + sorted((pkg / "model" / "resources").glob("*.json")) + sorted(REFERENCES.glob("*.npz"))
     for path in [*paths, *map(Path, extra)]:
         h.update(str(path.relative_to(ROOT) if path.is_relative_to(ROOT) else path.name).encode())
         h.update(hashlib.sha256(path.read_bytes()).digest())

@@ -28,7 +28,6 @@ import numpy as np
 from . import results, runner
 from .. import ilc, sim, to
 from ..ilc import transfer
-from ..io import files
 from ..model import robot
 
 

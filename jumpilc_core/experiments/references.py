@@ -1,21 +1,9 @@
-"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+"""The TO references' figures (phases, peaks against the limits) and our references next to the lab's."""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import logging
-import sys
-import time
-from collections.abc import Callable
-from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
-from .. import ilc
-from ..hardware import loop
-from ..io import files
-from ..sim import surrogate as surrogates
 from .cache import REFERENCES, ROOT
 from .results import _slug
 

@@ -1,23 +1,14 @@
-"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+"""Result rows of learning runs (trials to target, bad landings, errors per trial), the notebooks' result files,
+and helpers that read run folders.
+"""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import logging
-import sys
-import time
-from collections.abc import Callable
-from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
 from .. import ilc
-from ..hardware import loop
 from ..io import files
-from ..sim import surrogate as surrogates
 from .cache import code_key
-from .runner import log
 
 
 def _slug(name: str) -> str:

@@ -1,21 +1,13 @@
-"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+"""Parallel experiment jobs on Dask (a given cluster or a local one) and the progress lines they print."""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
 import logging
 import sys
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
-from dataclasses import dataclass
-from pathlib import Path
 
-from .. import ilc
-from ..hardware import loop
-from ..io import files
-from ..sim import surrogate as surrogates
 
 
 log = logging.getLogger("jumpilc.experiments")

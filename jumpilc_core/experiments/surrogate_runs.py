@@ -1,15 +1,10 @@
-"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+"""Table II's [Exp] rows on the hardware surrogate (through MoCap files and robot logs), the forward 40 cm jump
+moved from simulation to the surrogate, and the surrogate level's sources one at a time. Simulation, all of it.
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import logging
-import sys
-import time
-from collections.abc import Callable
-from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
 from .. import hardware, ilc, sim
@@ -18,7 +13,7 @@ from ..sim.surrogate import Surrogate
 from ..sim import surrogate as surrogates
 from .cache import REFERENCES
 from .results import _row_of, _slug
-from .runner import _job_logging, _trial_line, log, run_tasks
+from .runner import _job_logging, _trial_line, run_tasks
 from .tasks import EXP_TASKS, Task
 
 
@@ -43,13 +38,13 @@ def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int 
     out = Path(out)
     sim_out = out if sim_out is None else Path(sim_out)
     target = ilc.Target(0.4)
-    sim = sim.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, sim_out / "sim_fwd40",
-                    max_trials=sim_max_trials, on_trial=_trial_line("sim_fwd40"))
+    simulated = sim.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, sim_out / "sim_fwd40",
+                          max_trials=sim_max_trials, on_trial=_trial_line("sim_fwd40"))
     skill = ilc.export_skill(sim_out / "sim_fwd40", sim_out / "skill_sim_fwd40.npz")
     hw = surrogate_run(out / "surrogate_fwd40", ilc.Start.from_skill(skill), target, max_trials, surrogate)
     if hw["trials"]:
         ilc.export_skill(out / "surrogate_fwd40", out / "skill_surrogate_fwd40.npz")
-    return {"simulation": {**_row_of(sim), "plant": "MuJoCo (simulation)", "folder": str(sim_out / "sim_fwd40")},
+    return {"simulation": {**_row_of(simulated), "plant": "MuJoCo (simulation)", "folder": str(sim_out / "sim_fwd40")},
             "surrogate": {**_row_of(hw), "plant": "surrogate (simulation)", "folder": str(out / "surrogate_fwd40")}}
 
 

@@ -1,19 +1,11 @@
-"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+"""Table I (simulation): forward 60 cm under ground and payload uncertainty, each learner for 20 trials."""
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import logging
-import sys
-import time
-from collections.abc import Callable
-from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
 from .. import ilc, sim
-from ..hardware import loop
 from ..io import files
 from ..sim import surrogate as surrogates
 from .cache import REFERENCES

@@ -1,22 +1,12 @@
-"""TODO: docstring (split from jumpilc_core/experiments.py)."""
+"""Table II (simulation): each task from scratch and from its learned simple jump; SRB-MPC against the ILC."""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import logging
-import sys
-import time
-from collections.abc import Callable
-from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
 from .. import ilc, sim
-from ..hardware import loop
 from ..ilc import transfer
 from ..io import files
-from ..sim import surrogate as surrogates
 from .cache import REFERENCES, simple_skill
 from .results import _row_of, _slug
 from .runner import _job_logging, _trial_line, run_tasks

@@ -1,33 +1,12 @@
-"""The paper's experiments as functions of their parameters that write (and resume) their own run folders.
-
-Design: each experiment is a function ``f(out, **parameters) -> rows`` that creates one run folder
-per learning run under ``out`` (simulated runs through :func:`jumpilc_core.sim.learn`, hardware-path
-runs through :mod:`jumpilc_core.hardware`), skips the work a previous call already finished
-(every run folder resumes), and returns plain rows (dicts) for tables and plots. The notebooks call
-these functions and plot; they hold no algorithm.
-
-Hardware path on the surrogate (issue 6): the learner runs the file-driven hardware loop, so it reads
-each trial only from a Motive CSV and a robot log, as on the robot. The files are produced by
-:class:`jumpilc_core.sim.surrogate.Surrogate`, a deliberately mis-modelled simulated A1. All its rows are
-labelled ``plant = "surrogate (simulation)"``; nothing here is a hardware result.
-"""
+"""The tables' tasks and cases: Table I's forward 60 cm under ground and payload uncertainty, Table II's seven
+targets with the paper's counts (read from :mod:`.paper`), the learners and regimes the tables run."""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import logging
-import sys
-import time
-from collections.abc import Callable
-from contextlib import contextmanager
 from dataclasses import dataclass
-from pathlib import Path
 
 from .. import ilc
-from ..hardware import loop
-from ..io import files
-from ..sim import surrogate as surrogates
+from . import paper
 
 
 @dataclass(frozen=True)
@@ -50,15 +29,21 @@ class Task:
         return ilc.Target(self.x, self.z)
 
 
+def _task(name: str, x: float, z: float, reference: str, *rest) -> Task:
+    """A Table II task with the paper's counts (:mod:`.paper`)."""
+    return Task(name, x, z, reference, *paper.table2_counts(name), *rest)
+
+
 # Table II's [Exp] rows (paper, hardware): trials to the target from scratch and from the learned 40 cm jump
 EXP_TASKS = (
-    Task("forward 50 cm", 0.5, 0.0, "fwd50.npz", 15, 3),
-    Task("forward 60 cm", 0.6, 0.0, "fwd60.npz", 19, 7),
-    Task("box (50, 20) cm", 0.5, 0.2, "box50x20.npz", 19, 9),
-    Task("box (60, 10) cm", 0.6, 0.1, "box60x10.npz", 18, 8),
+    _task("forward 50 cm", 0.5, 0.0, "fwd50.npz"),
+    _task("forward 60 cm", 0.6, 0.0, "fwd60.npz"),
+    _task("box (50, 20) cm", 0.5, 0.2, "box50x20.npz"),
+    _task("box (60, 10) cm", 0.6, 0.1, "box60x10.npz"),
 )
-PAPER_SIM_TO_HW = {"first_jump_cm": 19.0, "more_trials": 9}
-"""Paper: the 40 cm jump learned in simulation first reaches 19 cm on hardware, then 9 more trials to 40 cm."""
+PAPER_SIM_TO_HW = {"first_jump_cm": float(paper.value("sim_to_hardware", "first_jump_cm")),
+                   "more_trials": paper.value("sim_to_hardware", "more_trials")}
+"""Paper: the 40 cm jump learned in simulation first reaches this far on hardware, then this many more trials to 40 cm."""
 
 
 # ============================================================================================
@@ -82,9 +67,9 @@ GAPS = ("none", "paper")
 # Table II (simulation): all seven tasks, from scratch vs from the learned simple jump
 # ============================================================================================
 TABLE2_TASKS = EXP_TASKS + (
-    Task("box (50, 40) cm", 0.5, 0.4, "box50x40.npz", 20, 5, "fwd60", 0.0, "Sim"),
-    Task("box (60, 30) cm", 0.6, 0.3, "box60x30.npz", 18, 4, "fwd60", 0.0, "Sim"),
-    Task("2 kg payload, 60 cm", 0.6, 0.0, "fwd60.npz", 20, 9, "fwd60", 2.0, "Sim"),
+    _task("box (50, 40) cm", 0.5, 0.4, "box50x40.npz", "fwd60", 0.0, "Sim"),
+    _task("box (60, 30) cm", 0.6, 0.3, "box60x30.npz", "fwd60", 0.0, "Sim"),
+    _task("2 kg payload, 60 cm", 0.6, 0.0, "fwd60.npz", "fwd60", 2.0, "Sim"),
 )
 """Table II's seven rows: [Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm."""
 

@@ -1,98 +1,34 @@
-"""The one declared tuning set, the studies that choose every tuned value on it, and their criterion.
+"""The studies that choose every tuned value on the declared tuning set (:mod:`.tuning_set`), and nothing else.
 
-Tuned values, where they live, and the study that chooses each (all on :data:`TUNING_TASKS` only):
+Tuned values and the study that chooses each, on :data:`~.tuning_set.TUNING_TASKS` only:
 
-* the robot controller's ``ControllerConfig.swing_lead`` (how early the flight's swing ends) and its landing
-  gains ``kd_land``, ``kp_land`` (the PD to the crouch after touch-down; swept since issue 15's eleventh session,
-  after Table II's surrogate runs from scratch showed bad landings at trial 1, the TO reference's own first
-  trial before any learning: the table suggested the candidates, the tuning set chooses) and the landing foot
-  placement's ``land_pitch_gain`` (:mod:`jumpilc_core.control`; added in the twelfth session after the tuning set's
-  own bad landings at +30 and +48 deg and Table II's mild surrogate boxes at +21 deg came down nose-down and vaulted
-  over the front feet, ``bench/landing_placement.py``; 0 is the controller without it), then
-  ``ILCConfig.transfer`` (what a run from a skill starts from: the skill, or its learned correction on
-  the target's TO reference, :mod:`jumpilc_core.ilc.transfer`), then the stage lengths of a run from
-  scratch, ``stage1_trials`` and ``stage2_trials`` (the paper's are 5 and 5), then ``ILCConfig.qu``
-  (Q^u), then ``stance_trust``, ``reach_margin``, ``knee_margin``, the history-corrected sensitivity's
-  ``history_trials``, ``history_ridge`` and ``history_max_gain`` (:mod:`jumpilc_core.ilc.sensitivity`; 0: none) and Stage III's
-  per-component ``goal_gain``, then ``clipped_hold`` (no more torque asked of a motor where trial k's log shows its
-  command beyond what it gave by more than the threshold: off, 5 or 10 N*m; added in issue 15's eleventh session,
-  after ``jumpilc_core.analysis.saturation`` showed the ``paper`` surrogate's rear calves tens of N*m short in the push and
-  the 0.5 N*m of the tenth session's hold flagging differences of a few N*m that are no limit), one after the other, each swept at the values chosen before it (coordinate descent, :func:`ilc_study`, with the
-  proposed learner's cost; every method then runs on the chosen controller); the last sweep's winner
-  is the chosen combination, so it has been run as it is;
-* the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld`` (:func:`pd_ilc_study`);
-* the SRB-MPC's position weight and force weight ``MPCConfig.q[:3]`` / ``r`` (:func:`mpc_study`).
+* :func:`ilc_study`, coordinate descent with the proposed learner's cost: the controller's ``swing_lead``,
+  ``kd_land``, ``kp_land`` (:class:`jumpilc_core.control.ControllerConfig`), then ``ILCConfig.transfer``, the stage
+  lengths of a run from scratch (``stage1_trials``, ``stage2_trials``; the paper's are 5 and 5), ``qu`` (Q^u),
+  ``stance_trust``, ``reach_margin``, ``knee_margin``, the history-corrected sensitivity's ``history_trials``,
+  ``history_ridge``, ``history_max_gain`` and Stage III's ``goal_gain``; each swept at the values chosen before it, so
+  the last sweep's winner is a combination that has been run as it is; every method then runs on the chosen
+  controller;
+* :func:`paper_transfer_study`: the Q^u of a run from a skill's own command (the paper's transfer, ``skill_qu``);
+* :func:`pd_ilc_study`: the PD-type ILC's learning gains ``PDILCConfig.lp`` / ``ld``;
+* :func:`mpc_study`: the SRB-MPC's position weight and force weight ``MPCConfig.q[:3]`` / ``r``.
 
-On the model, the tuning set covers every kind of run the tables and the generalisation map make: from a TO
-reference and from the learned 40 cm jump, on hard and soft ground, flat and onto boxes, and with a
-payload the skill did not learn with (where the target is the skill's own, the transfer is the skill
-itself: Table II's payload jump, the map's payload cells). On a gap plant it does not (issue 15, seventeenth
-session): its gap tasks run in simulation state, while Table II's surrogate rows learn through MoCap files (forward
-55 cm from scratch on the tuning gap takes 4 trials in simulation state and 17 through MoCap files, 4 again without
-the 0.5 mm position noise; ``bench/mocap_noise.py``); it has no box from scratch on a gap plant (the harder set of
-``bench/patches/issue15_harder_set_with_margin.diff`` adds one, and the study then chose Stage II of 5 trials, which
-cost Table I rows); and no gap plant on soft ground or with a payload (Table I's gap rows). The last two kinds from the jump were added
-in issue 15's eighth session, after the map showed a stance trust chosen without them (0.5, by one
-trial) slowing every soft-ground and payload cell; the note of that session says so.
-
-Three tasks run on a gap plant (issue 15, ninth session): the surrogate level ``tuning``
-(:data:`jumpilc_core.sim.surrogate.TUNING_GAP`; simulation state, no MoCap), the ``paper`` level's kinds of
-physical source at other values, a smaller gap, and no table's plant (the tables' surrogates are ``mild``
-and ``paper``). Until then every tuned value was chosen on the model itself, so nothing could be chosen
-for a plant unlike it (the claim of issue 15); ``bench/learner_variants.py`` had measured such variants
-on the ``paper`` level, which therefore is not held out in kind, only in its values. Two goal-gain candidates with
-1.5 on z or on x as well as on the pitch were added in the tenth session after Table II showed the ``paper``
-surrogate's boxes from the 40 cm jump ending 2-8 cm low: the table suggested the candidates, the tuning set
-chooses among them.
-
-The tuning set is disjoint from every task of Table I (forward 60 cm on soft ground, hard ground and
-with the 2 kg payload) and Table II (forward 50 and 60 cm, boxes (50, 20), (60, 10), (50, 40) and
-(60, 30) cm, the payload jump; each from scratch and from its simple jump); a test checks it. No
-tuned value was chosen on any table task, and "held out" in this project means a task used to
-choose nothing. The skill tasks start from the forward 40 cm jump, learned from its TO reference
-with the candidate's own settings (that learning run is not scored; forward 40 cm is the [Exp] rows'
-simple jump, not a table row).
-
-Two tasks start from the forward 40 cm jump learned again on the gap plant (start ``plant_skill``; issue 15,
-eleventh session): Table II's surrogate rows from the simple jump start from the 40 cm jump learned on the
-surrogate, whose first steps there over-answered (forward 50 cm: pitch moved three times the SRB model's
-prediction), and the tuning set had no run of that kind; ``bench/plant_saturation.py`` measures the clipped
-rear motors behind it. The table showed the kind missing; the tasks are the tuning set's own targets.
-
-The study's noise (issue 15, sixteenth session). Until then a candidate replaced the code's value whenever it cost
-less, by however little. The fifteenth session's harder tuning set moved two values by 1 and 5 (the swing lead 0.02 ->
-0.04 s at 102 against 103, the paper's transfer's Q^u 1e-7 -> 1e-8 at 76 against 81), and those two values cost
-Table II rows it measured (its stop note; ``bench/harder_set_trace.py``). Whether a difference of that size means
-anything was never measured, so ``bench/tuning_noise.py`` measured it on tuning tasks only (2026-12-21, 6 min): eight
-candidates, each the code's values with one value moved, against the code's values on the tuning set's plants and
-on four seeded perturbed copies of them (:func:`perturbed`: trunk mass +-3 %, ground stiffness +-15 %, the gap
-plant's joint friction +-30 %). The spread (standard deviation over the five plants) of one task's cost
-difference, pooled over tasks and candidates, is 0.96; of the difference summed over the fifteen tasks, 2.0 pooled
-(one candidate's 4.0), and over those and the harder set's two more tasks 3.2 (3.7 for the 40 ms swing lead, whose
-difference there was -1, +6, -1, -3, -3 over the five plants). :data:`CHOICE_NOISE_PER_TASK` is the per-task value
-rounded, 1.0, and the margin over n tasks 1.0 x sqrt(n) (3.9 for fifteen tasks), the larger of the two estimates;
-the rule was set after the fifteenth session's tables had shown which small wins cost rows, and says so here.
-
-Criterion (ILC studies): the cost of a candidate is the sum over the tuning tasks of the trials to
-the target (the task's cap + 5 when not reached within it) plus 3 per bad-landing or crash trial;
-the lowest cost wins if it is lower than the cost of the value the code has by more than the study's noise,
-:func:`choice_margin` (n tasks: :data:`CHOICE_NOISE_PER_TASK` x sqrt(n)); otherwise, and on a tie, the code's
-value stays (so rerunning the study after adopting its choice chooses the same values). PD-type ILC: the law's
-own objective, the lowest mean joint-tracking error epsilon at the last trial (mean over the four sagittal joints and the tuning references) among the gains with no
-bad landing. SRB-MPC: the lowest worst error relative to the learner's tolerances (1 cm, 2 cm,
-2 deg) over the tuning references. Results: ``figures/tuning.md`` and ``figures/tuning.json``
-(``jumpilc report`` from notebook ``00_tuning``); a test checks that the code's defaults are the
-values the last study chose.
+Criterion (ILC studies, :func:`~.tuning_set.choice_margin`): a candidate's cost is the sum over the tuning tasks of
+the trials to the target (the task's cap + 5 when not reached) plus 3 per bad-landing or crash trial; the lowest wins
+only if it beats the value the code has by more than the study's measured noise, 1.0 x sqrt(tasks) (the spread of a
+task's cost difference over seeded perturbed copies of the plants, :func:`~.tuning_set.perturbed`; measured on tuning
+tasks only); otherwise, and on a tie, the code's value stays, so rerunning the study after adopting its choice
+chooses the same values. PD-type ILC: the lowest mean joint-tracking error at the last trial among the gains with no
+bad landing. SRB-MPC: the lowest worst error relative to the learner's tolerances over the tuning references.
+Results: ``figures/tuning.md`` and ``tuning.json`` (``make tuning``); a test checks that the code's defaults are the
+values the last study chose. What the tuning set lacks, and the values tried and dropped: ``docs/decisions.md``.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import itertools
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 
 from . import cache, results, runner
 from .. import control, ilc, sim
@@ -117,10 +53,10 @@ def text(v) -> str:
     return v if isinstance(v, str) else "none" if v is None else f"{v:g}"
 
 
-SLUG_KEYS = {"swing_lead": "lead", "kd_land": "kdl", "kp_land": "kpl", "land_pitch_gain": "lpg", "transfer": "tr",
+SLUG_KEYS = {"swing_lead": "lead", "kd_land": "kdl", "kp_land": "kpl", "transfer": "tr",
              "stage1_trials": "s1", "stage2_trials": "s2", "qu": "qu", "stance_trust": "trust", "reach_margin": "reach",
              "knee_margin": "knee", "history_trials": "ht", "history_ridge": "hr", "history_max_gain": "hg",
-             "goal_gain": "gg", "clipped_hold": "hold", "skill_qu": "squ"}
+             "goal_gain": "gg", "skill_qu": "squ"}
 """Short names of the tuned fields in a candidate's folder name (the full names overran the file system's 255
 characters; the folder's ``config.json`` files carry every value by its name)."""
 

@@ -1,18 +1,19 @@
-"""TODO: docstring (split from jumpilc_core/tuning.py)."""
+"""The one declared tuning set: its tasks and plants, the candidates the studies sweep, and the criterion.
+
+Every tuned value is chosen on these tasks only (:mod:`jumpilc_core.experiments.tuning`); they are disjoint from every
+Table I and Table II task and plant (a test checks it).
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from . import tasks
 from .. import control, ilc, sim
 from ..ilc import config
-from ..io import files
 
 
 TUNING_REFERENCES = {"fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}
@@ -73,7 +74,7 @@ SKILL_TASKS = tuple(t for t in TUNING_TASKS if t.start == "skill")
 QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
 CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1), "kd_land": (5.0, 2.0, 10.0, 20.0),
-                         "kp_land": (100.0, 50.0, 200.0), "land_pitch_gain": (0.0, 0.5, 1.0, 1.5)}
+                         "kp_land": (100.0, 50.0, 200.0)}
 """Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
 TRANSFER_CANDIDATES = {"transfer": config.TRANSFERS}
 """What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`), swept next."""
@@ -83,8 +84,7 @@ ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001
                   "knee_margin": (0.002, 0.005, 0.01), "history_trials": (0, 3, 5), "history_ridge": (10.0, 20.0, 40.0),
                   "history_max_gain": (2.0, 1.5, 4.0),
                   "goal_gain": ((1.0, 1.0, 1.0), (1.0, 1.0, 1.5), (1.0, 1.0, 2.0), (1.5, 1.5, 1.5),
-                                (1.0, 1.5, 1.5), (1.5, 1.0, 1.5)),
-                  "clipped_hold": (None, 5.0, 10.0)}
+                                (1.0, 1.5, 1.5), (1.5, 1.0, 1.5))}
 """The other ILC values, swept one after the other, each at the values chosen before it (coordinate descent)."""
 PD_GAINS = tuple(itertools.product((5.0, 10.0, 15.0, 20.0, 30.0, 50.0, 100.0), (0.0, 0.05, 0.1, 0.5)))
 """(L_p, L_d) of the PD-type ILC."""

@@ -11,16 +11,16 @@ A hardware run folder (``HWRUN``)::
                                 land_pitch_gain, the foot placement by the trunk pitch, jumpilc_core.control)
     forces/u_NNN.npy            the force profile of trial NNN (n_c, 4), N
     trials/trial_NNN.npz        trial NNN's log, built from its Motive CSV and robot log (source "hardware")
-    reports/trial_NNN.png       a plot of trial NNN
+    reports/trial_NNN.png       a plot of trial NNN (written by the command line, ``jumpilc hw next-trial``)
     takes.json                  per trial, the content digest and paths of the files it was ingested from
     summary.json                a row per ingested trial (the learner's summary rows), reached_at_trial
 
 ``init`` writes trial 1's command; ``next_trial`` ingests the oldest executed-but-not-ingested
 trial, solves the ILC update from its log only and writes the next command. Nothing is overwritten;
 a killed call is repeated safely (pending updates are completed first), and the same take given
-twice is ingested once (its digest is recorded). :func:`surrogate_run_trial`
-plays the robot: it executes a pending command on a simulated plant and writes the two files a real
-robot and Motive would produce (so the loop can be exercised end to end here; labelled simulation).
+twice is ingested once (its digest is recorded). The surrogate robot
+(:mod:`jumpilc_core.hardware.surrogate_robot`) plays the robot in simulation: it executes a pending command on a
+simulated plant and writes the two files a real robot and Motive would produce (labelled simulation).
 """
 
 from __future__ import annotations
@@ -33,12 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, ilc, sim
+from .. import control, ilc
 from ..ilc import transfer
 from ..io import files, mocap, trial_log
-from ..model import robot
-from ..sim.surrogate import Surrogate
-from ..cli.hardware_loop import _trial_report
+from ..model import legs, robot
 
 
 LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
@@ -53,8 +51,8 @@ def command_csv(cmd: control.JumpCommand, swing_lead: float = 0.0) -> bytes:
     m = min(n, len(cmd.u))
     u[:m] = cmd.u[:m]
     qs, qds = control.reference_at(t, cmd, swing_lead)
-    q12 = np.stack([sim.sagittal_to_joints(r) for r in qs])
-    qd12 = np.stack([sim.sagittal_to_joints(r) for r in qds])
+    q12 = np.stack([legs.sagittal_to_joints(r) for r in qs])
+    qd12 = np.stack([legs.sagittal_to_joints(r) for r in qds])
     header = (["time_s"] + [f"u_{a}_n" for a in LEG_AXES] + [f"q_ref_{j}_rad" for j in robot.JOINT_NAMES]
               + [f"qd_ref_{j}_radps" for j in robot.JOINT_NAMES])
     buf = io.StringIO()
@@ -229,21 +227,18 @@ class UpdateFailed(ilc.ILCError):
 
 
 def _complete(run: Path) -> dict:
-    """Complete what a killed call left: pending updates, and the reports of ingested trials; the run's summary."""
-    summary = _advance(run, MotiveFiles(run=str(run)))
-    for row in summary["trials"]:
-        _trial_report(run, row["k"], row["stage"])
-    return summary
+    """Complete what a killed call left (pending updates); the run's summary."""
+    return _advance(run, MotiveFiles(run=str(run)))
 
 
 def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_body: str, offset_s, read_kw) -> dict:
     """:func:`next_trial` without the restore on failure."""
-    summary = _complete(run)  # completes any pending update and report
+    summary = _complete(run)  # completes any pending update
     digest = take_digest(mocap_csv, robot_log_csv)
     k = pending_trial(run)
     used = _used_take(run, digest, k)
     last = summary["trials"][-1]["k"] if summary["trials"] else None
-    if used is not None and used == last:  # (its report: written by _complete)
+    if used is not None and used == last:
         return {**summary["trials"][-1], "already_ingested": True}
     if used is not None:
         raise ValueError(f"{mocap_csv}: this take (digest {digest}) was ingested as trial {used}; the run has "
@@ -261,7 +256,6 @@ def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_bo
     row = summary["trials"][-1]
     if summary["stopped"]:
         raise UpdateFailed(f"{run}: trial {k}'s update failed: {summary['stopped']['reason']}")
-    _trial_report(run, k, row["stage"])
     return row
 
 

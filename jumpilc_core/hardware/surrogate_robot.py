@@ -1,11 +1,11 @@
-"""TODO: docstring (split from jumpilc_core/hardware.py)."""
+"""The surrogate robot: plays a hardware run's pending command on a mis-modelled simulated A1 and writes the two
+files a robot and Motive would write (:func:`surrogate_run_trial`); :func:`surrogate_loop` alternates it with the
+file-driven learner until the target is reached. Everything it produces is simulation.
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import io
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np

@@ -1,27 +1,22 @@
-"""The three-stage iterative learning controller (paper Sec. III-D) and learning runs.
+"""The learners (paper Sec. III-D): the three-stage ILC, its one-window ILC-MPC variant, the PD-type ILC, and the loop.
 
 Where things are
 ----------------
-* :mod:`.config` -- :class:`ILCConfig` (every setting), :class:`Schedule` (contact schedule, stage windows).
-* :mod:`.start` -- :class:`Target`, :class:`Start` (a TO reference or a skill), :func:`export_skill`.
+* :mod:`.config` -- :class:`ILCConfig` (every setting); :mod:`.schedule` -- :class:`Schedule` (contact schedule,
+  stage windows).
+* :mod:`.start` -- :class:`Target`, :class:`Start` (a TO reference or a skill), :func:`export_skill`;
+  :mod:`.transfer` -- what a skill carries to a new target.
 * :mod:`.error_signal` -- the errors the learner uses (:func:`learning_errors`).
 * :mod:`.constraints` -- one builder per constraint family of the QP.
 * :mod:`.problem` -- the QP as data (:class:`QPProblem`) and its builder.
 * :mod:`.solve` -- the solver call and the fallback policy.
 * :mod:`.check` -- the independent check of a solution.
 * :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.
-* :mod:`.safeguard` -- the safeguarded step, an addition tried on the tuning set and not adopted (off by
-  default, like ``ILCConfig.feedback_headroom`` -- the torque band left over by trial k's joint feedback,
-  :func:`.constraints.feedback_torques` -- ``ILCConfig.measured_contact`` -- no force effect where trial k
-  measured the leg in the air, :func:`jumpilc_core.model.srb.measured_contact` -- ``ILCConfig.rear_only_fixed`` --
-  the rear legs' forces of the rear-only stance kept, :meth:`ILCConfig.fixes_rear_only` -- and
-  ``ILCConfig.clipped_hold`` -- no more torque asked of a motor where trial k's log shows it clipped,
-  :func:`.constraints.clipped_motors`; ``bench/learner_variants.py``).
-* :mod:`.sensitivity` -- Stage III's final sensitivity corrected from the run's history; since issue 15's
-  ninth session ``make tuning`` sweeps its window and ridge, and it chose a window of 3 updates (the default).
-  Stage III's per-component ``ILCConfig.goal_gain`` is a tuned value too: the tuning set with its gap plant
-  chose 1.5 on the pitch.
-* :mod:`.run` -- the resumable trial loop with a pluggable trial source; simulated learning runs.
+* :mod:`.sensitivity` -- Stage III's final sensitivity corrected from the run's history (window and ridge chosen on
+  the tuning set), and :mod:`.loop`'s Stage III goal gain (tuning set).
+* :mod:`.pd_type` -- the PD-type ILC baseline (a joint-torque feed-forward learned from joint errors).
+* :mod:`.loop` -- the resumable trial loop over a pluggable trial source (:class:`TrialSource`): a simulated plant
+  (:func:`jumpilc_core.sim.learn`) or a robot's files (:mod:`jumpilc_core.hardware`). The learner never builds a plant.
 * :mod:`.runfolder` -- the files of a run folder.
 
 Design
@@ -104,7 +99,7 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
 Every tuned value (the transfer, Q^u, the stance trust weight, the two margins) is chosen on the one declared
 tuning set (:mod:`jumpilc_core.experiments.tuning`, disjoint from every Table I and II task).
 
-Runs (:func:`learn`, :func:`run_trials`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
+Runs (:func:`run_trials`): a folder with ``config.json``, ``commands/trial_NNN.npz`` (what each trial
 executed: joint reference and forces), ``trials/trial_NNN.npz`` (trial logs), ``forces/u_NNN.npy``
 (each trial's force profile), ``updates.json`` (QP reports) and ``summary.json``; atomic writes,
 nothing overwritten, a killed run resumes from its last complete trial with identical results; a
@@ -112,23 +107,21 @@ failed update ends the run with ``summary["stopped"]`` saying why.
 Errors reported as actual minus target at t = N (the paper's figures): e_x, e_z (cm), e_theta (deg).
 """
 
+from . import transfer
 from .check import check_force_profile, check_solution
-from .config import ILCConfig, ILCError, STAGES
-from .schedule import Schedule
+from .config import STAGES, ILCConfig, ILCError
 from .constraints import input_constraints, knee_constraints, reach_constraints, torque_bounds, torque_map
 from .error_signal import body_errors, learning_errors
-from .problem import Layout, QPProblem, build_problem
 from .loop import METHODS, RunSetup, TrialSource, first_command, reached, run_trials, summary_row
+from .problem import Layout, QPProblem, build_problem
 from .runfolder import command_path, load_command, load_reports, save_command, trial_path
+from .schedule import Schedule
 from .start import Start, Target, export_skill
 from .update import condensed_update, ilc_update, joint_reference_change, next_command
-from . import transfer
-
 
 __all__ = ["STAGES", "ILCConfig", "ILCError", "Schedule", "Start", "Target", "export_skill", "body_errors",
            "learning_errors", "input_constraints", "knee_constraints", "reach_constraints", "torque_bounds",
-           "torque_map", "knee_heights", "Layout", "QPProblem", "build_problem", "check_force_profile", "check_solution",
+           "torque_map", "Layout", "QPProblem", "build_problem", "check_force_profile", "check_solution",
            "ilc_update", "condensed_update", "joint_reference_change", "next_command", "METHODS", "RunSetup",
-           "SimulatedTrials", "TrialSource", "first_command", "learn", "plant_for", "reached", "run_trials",
-           "summary_row",
+           "TrialSource", "first_command", "reached", "run_trials", "summary_row", "transfer",
            "command_path", "load_command", "load_reports", "save_command", "trial_path"]

@@ -52,8 +52,7 @@ def _feedforward(u: np.ndarray, log: trial_log.TrialLog, n_c: int, ly: np.ndarra
 
 
 def check_force_profile(u: np.ndarray, log: trial_log.TrialLog, sched: Schedule, cfg: ILCConfig,
-                        params: robot.RobotParams | None = None, u_relax: np.ndarray | None = None,
-                        u_k: np.ndarray | None = None) -> dict:
+                        params: robot.RobotParams | None = None, u_relax: np.ndarray | None = None) -> dict:
     """Largest violation (>= 0) per constraint family of force profile ``u`` (n_c, 4) for the next trial.
 
     Independent of the QP's matrices: the motor torques of every instant come from the controller's
@@ -61,10 +60,7 @@ def check_force_profile(u: np.ndarray, log: trial_log.TrialLog, sched: Schedule,
     :func:`jumpilc_core.control.leg_jacobian`), and each family's largest violation is taken over the
     (instant, leg) pairs in scheduled stance. With ``u_relax`` (the relaxed band of :func:`ilc_update`),
     a motor whose torque under ``u_relax`` is outside its torque or voltage band may stay as far
-    outside as that, on the same side. With ``cfg.feedback_headroom`` the limits bound the motor's
-    whole torque: the feed-forward plus trial k's feedback, its commanded torque minus the kernel's
-    feed-forward of ``u_k`` (trial k's profile, then required; zero feedback when the log has no
-    commanded torques).
+    outside as that, on the same side.
     """
     p = params or robot.RobotParams.default()
     desc = robot.load_description(params)
@@ -84,52 +80,16 @@ def check_force_profile(u: np.ndarray, log: trial_log.TrialLog, sched: Schedule,
     rho, sigma = p.per_joint(p.rho_kind), p.per_joint(p.sigma_kind)
     t_hi, v_hi = np.tile(p.per_joint(p.torque_limit), (n_c, 1)), np.full((n_c, 12), float(p.battery_voltage))
     t_lo, v_lo = -t_hi, -v_hi
-    fb = np.zeros((n_c, 12))
-    if cfg.feedback_headroom is not None and np.any(log.tau_cmd[:n_c]):
-        if u_k is None:
-            raise ValueError("cfg.feedback_headroom: the check needs trial k's profile u_k for its feedback torque")
-        cmd = np.asarray(log.tau_cmd[:n_c], float)
-        fb = cmd - _feedforward(np.asarray(u_k, float), log, n_c, ly, g)
-        if cfg.feedback_headroom == "saturated":  # only where trial k's command left the torque or voltage band
-            v_cmd = rho * cmd + sigma * qd
-            fb = np.where((np.abs(cmd) > t_hi) | (np.abs(v_cmd) > v_hi), fb, 0.0)
-    ff = _feedforward(u, log, n_c, ly, g)
-    tau = ff + fb
+    tau = _feedforward(u, log, n_c, ly, g)
     volt = rho * tau + sigma * qd
-    band = (t_lo, t_hi, v_lo, v_hi)  # the band itself: the clipped hold's edge, as in the QP (not the relaxed one)
     if u_relax is not None:  # as far outside as the relaxed profile, on the same side
-        tau_r = _feedforward(u_relax, log, n_c, ly, g) + fb
+        tau_r = _feedforward(u_relax, log, n_c, ly, g)
         volt_r = rho * tau_r + sigma * qd
         t_hi, t_lo = np.maximum(t_hi, tau_r), np.minimum(t_lo, tau_r)
         v_hi, v_lo = np.maximum(v_hi, volt_r), np.minimum(v_lo, volt_r)
     viol["torque"] = float(np.max(np.maximum(tau - t_hi, t_lo - tau)[motor_on], initial=0.0))
     viol["voltage"] = float(np.max(np.maximum(volt - v_hi, v_lo - volt)[motor_on], initial=0.0))
-    if cfg.clipped_hold is not None and np.any(log.tau_cmd[:n_c]):
-        viol["torque"] = max(viol["torque"], _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on,
-                                                                     band, rho, sigma * qd, cfg.clipped_hold))
     return {k: max(0.0, float(v)) for k, v in viol.items()}
-
-
-def _clipped_hold_violation(ff, u_k, log, n_c, ly, g, fb, motor_on, band, rho, back_emf, threshold: float) -> float:
-    """``cfg.clipped_hold``: how far a motor that clipped its command in trial k is asked for more that way.
-
-    Clipped: the log's command beyond the torque the motor gave by more than ``threshold`` (N*m), found here from the
-    log's two torque columns; the feed-forward ``ff`` (of the checked profile, by the kernel) may not pass trial k's own (``u_k``, by the kernel) on
-    that side, unless trial k's was outside the band, where the band's edge is the bound: the band itself, not the
-    one widened to a relaxed profile (issue 15, twelfth session: with the relaxed edge the check asked a motor clipped
-    below, whose trial-k torque was above the band, to stay at trial k's torque while the QP let it come down to the
-    edge, and refused the QP's solution by 0.03 N*m: every surrogate box run with the hold on stopped there).
-    """
-    if u_k is None:
-        raise ValueError("cfg.clipped_hold: the check needs trial k's profile u_k for its feed-forward torque")
-    t_lo, t_hi, v_lo, v_hi = band
-    band_lo = np.maximum(t_lo, (v_lo - back_emf) / rho) - fb  # the feed-forward's band (torque and voltage)
-    band_hi = np.minimum(t_hi, (v_hi - back_emf) / rho) - fb
-    ff_k = _feedforward(np.asarray(u_k, float), log, n_c, ly, g)
-    gap = np.asarray(log.tau_cmd[:n_c], float) - np.asarray(log.tau_applied[:n_c], float)
-    over = np.where(gap > threshold, ff - np.maximum(ff_k, band_lo), -np.inf)
-    under = np.where(gap < -threshold, np.minimum(ff_k, band_hi) - ff, -np.inf)
-    return float(np.max(np.maximum(over, under)[motor_on], initial=0.0))
 
 
 # ============================================================================================
@@ -152,23 +112,17 @@ def _sagittal_feet(log: trial_log.TrialLog, n: int, g: legs.LegGeometry) -> np.n
 
 
 def srb_prediction(log: trial_log.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
-                   params: robot.RobotParams | None = None, measured_contact: bool = False) -> np.ndarray:
+                   params: robot.RobotParams | None = None) -> np.ndarray:
     """Delta x_t (t = 0..N_c; (N_c + 1, 6)) of the SRB model under Delta u (N_c, 4), feet where trial k had them.
 
     m dv = (f_front + f_rear) dt, I d(pitch rate) = sum_i (r_iz f_ix - r_ix f_iz) dt (pitch nose-down),
-    dp = v dt; first order at the log's 1 ms, gravity cancels in the difference. ``measured_contact``:
-    a 2D leg's force counts only where one of its two feet carried more than the contact force in the
-    log (every instant, if the log has no foot forces).
+    dp = v dt; first order at the log's 1 ms, gravity cancels in the difference.
     """
     n_c, dt = sched.n_c, sched.dt
     r = _sagittal_feet(log, n_c, legs.leg_geometry(params))
     r[..., 0] -= log.x[:n_c, None]
     r[..., 1] -= log.z[:n_c, None]
     fx, fz = du[:, 0::2], du[:, 1::2]  # (n_c, 2 legs)
-    load = np.asarray(log.foot_force[:n_c, :, 2], float)  # (n_c, 4 feet): front right, front left, rear ...
-    if measured_contact and load.any():
-        on = np.maximum(load[:, [0, 2]], load[:, [1, 3]]) > trial_log.CONTACT_FORCE  # (n_c, 2 legs)
-        fx, fz = fx * on, fz * on
     acc = np.stack([fx.sum(axis=1) / model.mass, fz.sum(axis=1) / model.mass,
                     (r[..., 1] * fx - r[..., 0] * fz).sum(axis=1) / model.inertia], axis=1)
     vel = np.vstack([np.zeros(3), np.cumsum(dt * acc, axis=0)])
@@ -365,14 +319,11 @@ CHECKED = {"force bounds": ("normal_force",), "friction": ("friction",), "torque
 
 def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial_log.TrialLog, sched: Schedule, cfg: ILCConfig,
                    model: srb.SRBParams, params: robot.RobotParams | None = None,
-                   relaxed: bool = False, fixed_rear_only: bool = False,
-                   relaxed_workspace: bool = False) -> tuple[dict, np.ndarray]:
+                   relaxed: bool = False, relaxed_workspace: bool = False) -> tuple[dict, np.ndarray]:
     """Largest violation per check key (see :data:`CHECKED`) of solution ``z``, and the re-derived Delta x (N_c+1, 6).
 
     ``relaxed``: the band rows were relaxed to u_k's own side (:mod:`jumpilc_core.ilc.solve`);
     ``relaxed_workspace``: the leg-workspace rows to trial k's own stance (:func:`reach_violation`, :func:`knee_violation`).
-    ``fixed_rear_only``: the rear legs' forces of the rear-only stance must equal trial k's ("rear_only_fixed",
-    the largest change over the rear legs' samples from the end of all-leg contact to the end of contact).
     """
     missing = [f for f in problem.all_families if f not in CHECKED]
     if missing:
@@ -380,8 +331,8 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial_log.Trial
     lay = problem.layout
     u_next = u_k + lay.input_change(z)
     u_next[~sched.stance_mask()] = 0.0
-    checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None, u_k=u_k)
-    dx = srb_prediction(log, u_next - u_k, sched, model, params, cfg.measured_contact)
+    checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None)
+    dx = srb_prediction(log, u_next - u_k, sched, model, params)
     checks["srb_dynamics"] = float(np.abs(lay.state_change(z) - dx[lay.chain]).max())
     families = problem.family_index[0]
     if "leg reach" in families:
@@ -390,7 +341,4 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial_log.Trial
         checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params,
                                                            relaxed_workspace))
     checks["row_coverage"] = row_coverage(problem, sched, cfg)
-    if fixed_rear_only:
-        late = np.s_[sched.n_dc:sched.n_c, 2:4]  # u columns: front x, front z, rear x, rear z
-        checks["rear_only_fixed"] = float(np.abs(u_next[late] - u_k[late]).max(initial=0.0))
     return checks, dx

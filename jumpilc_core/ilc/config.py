@@ -1,4 +1,4 @@
-"""The learner's settings (:class:`ILCConfig`), the contact schedule and the stage windows (:class:`Schedule`).
+"""The learner's settings (:class:`ILCConfig`): the paper's parameters and the additions we adopted.
 
 Q^u convention (one, everywhere): ``ILCConfig.qu`` weighs the squared change of one force sample of
 :data:`QU_DT` = 1 ms, the learner's (and the paper's 1 kHz) grid, per force component and 2D leg:
@@ -17,18 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control import command
-
-
 QU_DT = 0.001
 """s: the force-sample length Q^u is stated for (module docstring)."""
 
 TRANSFERS = ("skill", "correction")
 """``ILCConfig.transfer`` values: what a run from a skill starts from (:mod:`.transfer`)."""
-
-CLIPPED_NM = 0.5
-"""N*m: a motor sample is clipped when its commanded torque exceeds the torque it gave by more than this (the default
-threshold of :func:`jumpilc_core.ilc.constraints.clipped_motors`; ``ILCConfig.clipped_hold = True``)."""
 
 STAGES = {1: "contact priority", 2: "hybrid", 3: "goal priority", 0: "whole trajectory"}
 """Stage number -> name (0: the whole-trajectory window of the ILC-MPC baseline)."""
@@ -78,43 +71,12 @@ class ILCConfig:
     history_trials: int = 3  # W > 0: Stage III corrects the SRB final sensitivity from the last W updates
                              # (.sensitivity; swept on the tuning set, which chose 3)
     history_ridge: float = 20.0  # pull of the fitted 3x3 map towards the model's (I), in tolerance-scaled units
-    # Additions tried on the tuning set and not adopted (off; bench/learner_variants.py measures them; issue 15):
-    rear_only_fixed: str | None = None  # "flat": on a target not above the start (z <= 0) the rear legs' forces in the
-                                        # rear-only stance keep trial k's values (the SRB model is least right there,
-                                        # bench/srb_directions.py); "always"; None: off
-    measured_contact: bool = False  # the SRB model's force reaches the body only where trial k measured the leg on
-                                    # the ground (srb.measured_contact)
-    feedback_headroom: str | None = None  # "all": the feed-forward torque's band is the motor's minus trial k's
-                                          # feedback torque; "saturated": only where trial k's commanded torque
-                                          # left the band (constraints.feedback_torques); None: off
-    clipped_hold: float | None = None  # N*m: where trial k's log shows a motor's command beyond the torque it gave by
-                                # more than this (a plant weaker than the model; True: CLIPPED_NM), the next feed-forward
-                                # asks it for no more torque that way than trial k's (constraints.clipped_motors; swept on
-                                # the tuning set since issue 15's eleventh session); None: off
-    safeguard: bool = False  # reject a trial much worse than the best, retry the step at half length (.safeguard)
-    safeguard_ratio: float = 1.5  # a trial whose stage cost exceeds this times the best trial's is rejected
-    safeguard_min_scale: float = 0.125  # the shortest retried step
     history_max_gain: float = 2.0  # the corrected final error is at most this times the measured one (scaled norm;
-                                   # swept on the tuning set since issue 15's tenth session)
-    history_diagonal: bool = False  # fit only the map's diagonal (per-component gains)
-    joint_range_hold: bool = False  # the next joint reference held within the joints' ranges (control.
-                                    # sagittal_joint_ranges): each update adds its offset to a reference that already
-                                    # leads the measured joint, and on the paper surrogate the rear calves' reference
-                                    # walked 1.6 rad past the stop (issue 15, twelfth session); off because on, at the
-                                    # values make tuning then chose (bench/patches/issue15_joint_range_hold_retuned.diff),
-                                    # the tuning set cost 61 against 58 off (thirteenth session)
+                                   # swept on the tuning set)
 
     def __post_init__(self):
-        if self.rear_only_fixed not in (None, "flat", "always"):
-            raise ValueError(f"ILCConfig.rear_only_fixed must be None, 'flat' or 'always', got {self.rear_only_fixed!r}")
         if self.transfer not in TRANSFERS:
             raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {self.transfer!r}")
-        if isinstance(self.clipped_hold, bool):  # the switch of the tenth session: on at the learner's CLIPPED_NM
-            object.__setattr__(self, "clipped_hold", CLIPPED_NM if self.clipped_hold else None)
-        if self.clipped_hold is not None and not self.clipped_hold > 0:
-            raise ValueError(f"ILCConfig.clipped_hold must be None or a threshold > 0 N*m, got {self.clipped_hold!r}")
-        if self.feedback_headroom not in (None, "all", "saturated"):
-            raise ValueError(f"ILCConfig.feedback_headroom must be None, 'all' or 'saturated', got {self.feedback_headroom!r}")
 
     def stage(self, k: int) -> int:
         """Stage of the update after trial ``k`` (1-based): 1, 2, 3, or 0 for the whole-trajectory window."""
@@ -132,10 +94,6 @@ class ILCConfig:
         """The last trials of Stages I and II in a three-stage run (none for the other schedules)."""
         return (self.stage1_trials, self.stage1_trials + self.stage2_trials) if self.stages == "three" else ()
 
-    def fixes_rear_only(self, target_z: float) -> bool:
-        """Whether the updates towards a target ``target_z`` m above the start keep the rear-only stance's forces."""
-        return self.rear_only_fixed == "always" or (self.rear_only_fixed == "flat" and target_z <= 0.0)
-
     def paper_literal(self) -> "ILCConfig":
         """This config with every addition to the paper's QP switched off, the paper's Q^u = 1e-5 and its stages
         (5 trials of Stage I, 5 of Stage II).
@@ -143,18 +101,15 @@ class ILCConfig:
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
         flight model after an early touch-down, the moved target's velocity, the band and workspace relaxations,
         both solver fallbacks, the update from a skill's own last trial before trial 1, the transfer of a
-        skill's correction instead of the skill (the paper transfers the skill), and the
-        other additions (the fixed rear-only stance, the measured contact, the feedback headroom,
-        the safeguarded step, the history-corrected sensitivity and Stage III's goal gain). Where
-        that QP is infeasible or unsolved, the run says so and stops.
+        skill's correction instead of the skill (the paper transfers the skill), the history-corrected
+        sensitivity and Stage III's goal gain. Where that QP is infeasible or unsolved, the run says so and stops.
         """
         return dataclasses.replace(self, qu=1e-5, stage1_trials=5, stage2_trials=5, follow_reference=False,
                                    reach_margin=None, knee_margin=None,
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, relax_workspace=False, fallback_solver=False,
-                                   accept_almost_solved=False, skill_prior=False, transfer="skill", skill_qu=None, rear_only_fixed=None, measured_contact=False,
-                                   feedback_headroom=None, clipped_hold=None, safeguard=False, history_trials=0,
-                                   goal_gain=(1.0, 1.0, 1.0))
+                                   accept_almost_solved=False, skill_prior=False, transfer="skill", skill_qu=None,
+                                   history_trials=0, goal_gain=(1.0, 1.0, 1.0))
 
     @property
     def is_paper_literal(self) -> bool:
@@ -172,17 +127,28 @@ class ILCConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "ILCConfig":
-        """From :meth:`to_dict`'s JSON (lists back to tuples); an unknown field is an error that names it."""
+        """From :meth:`to_dict`'s JSON (lists back to tuples). A field of a switch since removed (``docs/decisions.md``)
+        is dropped when it holds its off value (a run folder made before its removal); an unknown field, or a removed
+        switch that was on, is an error that names it."""
         known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(d) - known)
+        removed_on = sorted(k for k in set(d) & set(REMOVED) if d[k] != REMOVED[k])
+        if removed_on:
+            raise ValueError(f"ILCConfig fields {removed_on} were switches tried and removed (docs/decisions.md); this "
+                             f"config has them on ({', '.join(f'{k}={d[k]!r}' for k in removed_on)}); the code that "
+                             "ran them is in git history")
+        unknown = sorted(set(d) - known - set(REMOVED))
         if unknown:
             raise ValueError(f"unknown ILCConfig fields {unknown} (known: {sorted(known)})")
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items() if k in known})
 
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
-             "target_velocity_shift", "relax_band", "relax_workspace", "fallback_solver", "accept_almost_solved", "skill_prior",
-             "transfer", "rear_only_fixed", "measured_contact", "feedback_headroom", "clipped_hold", "safeguard", "history_trials")
+             "target_velocity_shift", "relax_band", "relax_workspace", "fallback_solver", "accept_almost_solved",
+             "skill_prior", "transfer", "history_trials")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
-
+REMOVED = {"rear_only_fixed": None, "measured_contact": False, "feedback_headroom": None, "clipped_hold": None,
+           "safeguard": False, "safeguard_ratio": 1.5, "safeguard_min_scale": 0.125, "history_diagonal": False,
+           "joint_range_hold": False}
+"""Switches tried on the tuning set and removed (``docs/decisions.md``), with the off value a run folder made before
+their removal records."""

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..io import trial_log
 from ..model import legs, robot, srb
-from .config import CLIPPED_NM, ILCConfig
+from .config import ILCConfig
 from .schedule import Schedule
 
 
@@ -68,37 +68,6 @@ def motor_feedforward(C: np.ndarray, uk: np.ndarray) -> np.ndarray:
         for j in range(3):
             ff[:, 3 * leg + j] = C[:, leg, j, 0] * uk[:, 2 * pair] + C[:, leg, j, 1] * uk[:, 2 * pair + 1]
     return ff
-
-
-def feedback_torques(log: trial_log.TrialLog, uk: np.ndarray, n_c: int,
-                     params: robot.RobotParams | None = None, C: np.ndarray | None = None) -> np.ndarray:
-    """(n_c, 12) N*m: trial k's joint feedback torque, its commanded motor torque minus the feed-forward of u_k.
-
-    From the log's commanded torques (``tau_cmd``; simulated logs and robot logs both carry them)
-    and :func:`torque_map` (``C``, if already built) at the log's joints and attitude; zeros when the
-    log has no commanded torques (a MoCap trial without a robot log). The motor's limits bound the
-    sum of the two, so the learner's next feed-forward has the band left over by the feedback it met
-    (``ILCConfig.feedback_headroom``).
-    """
-    cmd = np.asarray(log.tau_cmd[:n_c], float)
-    if not np.any(cmd):
-        return np.zeros((n_c, 12))
-    return cmd - motor_feedforward(torque_map(log, n_c, params) if C is None else C, uk)
-
-
-def clipped_motors(log: trial_log.TrialLog, n_c: int, threshold: float = CLIPPED_NM) -> np.ndarray:
-    """(n_c, 12) in {-1, 0, +1}: the side on which each motor clipped its command at each instant of trial k.
-
-    From the log's commanded and applied torques (a robot's drivers report the latter,
-    :func:`jumpilc_core.hardware.motor_torque_estimate`): +1 where the command was above the torque the motor
-    gave by more than ``threshold`` (N*m; ``ILCConfig.clipped_hold``'s, default :data:`CLIPPED_NM`), -1 where below, 0 elsewhere and for a log without commanded torques.
-    Whatever clipped it (the current limit, the battery's band at that speed, a plant weaker than the model),
-    the motor gave all it had there (``ILCConfig.clipped_hold``).
-    """
-    cmd, got = np.asarray(log.tau_cmd[:n_c], float), np.asarray(log.tau_applied[:n_c], float)
-    if not np.any(cmd):
-        return np.zeros((n_c, 12), int)
-    return np.where(cmd > got + threshold, 1, np.where(cmd < got - threshold, -1, 0))
 
 
 def within_force_limits(u: np.ndarray, mask: np.ndarray, mu: float, f_min: float, f_max: float) -> np.ndarray:
@@ -176,16 +145,6 @@ def input_constraints(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, 
     C = torque_map(log, n_c, params)
     ff_k = motor_feedforward(C, uk)
     lo, hi = torque_bounds(log, n_c, params)
-    if cfg.feedback_headroom is not None:  # the feed-forward's band: the motor's minus trial k's feedback torque
-        fb = feedback_torques(log, uk, n_c, params, C)
-        if cfg.feedback_headroom == "saturated":  # only where trial k's command left the band
-            cmd = log.tau_cmd[:n_c]
-            fb = np.where((cmd > hi) | (cmd < lo), fb, 0.0)
-        lo, hi = lo - fb, hi - fb
-    if cfg.clipped_hold is not None:  # no more torque that way from a motor that gave all it had at that instant
-        side = clipped_motors(log, n_c, cfg.clipped_hold)
-        hi = np.where(side > 0, np.minimum(hi, np.maximum(ff_k, lo)), hi)
-        lo = np.where(side < 0, np.maximum(lo, np.minimum(ff_k, hi)), lo)
     for leg in range(4):
         pair = 0 if leg < 2 else 1
         ts = np.flatnonzero(mask[:, 2 * pair])

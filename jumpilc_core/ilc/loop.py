@@ -12,8 +12,7 @@ Errors are reported as actual minus target at t = N (the paper's figures): e_x, 
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
@@ -21,12 +20,11 @@ import numpy as np
 
 from .. import control
 from ..io import files, trial_log
-from ..model import robot, srb
+from ..model import srb
 from .config import ILCConfig, ILCError
 from .schedule import Schedule
-from . import sensitivity, transfer
+from . import sensitivity
 from .error_signal import body_errors, learning_errors
-from .safeguard import choose_step
 from .runfolder import command_path, load_command, load_reports, save_command, trial_path
 from .start import Start, Target
 from .update import next_command
@@ -125,34 +123,31 @@ def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource,
 
 
 def _step_plan(k: int, logs: dict, reports: dict, body_target: np.ndarray, sched: Schedule, cfg: ILCConfig):
-    """How the update after trial k steps (the paper's update but for Stage III's tuned goal gain): (trial to step from,
-    step scale (scalar or per state component), position errors at N to ask for or None, report entries).
+    """How the update after trial k steps (the paper's update but for Stage III's tuned goal gain): (step scale
+    (scalar or per state component), position errors at N to ask for or None, report entries).
 
-    The safeguard (:mod:`.safeguard`) picks the trial and scale; Stage III multiplies the scale by
-    ``cfg.goal_gain``; with ``cfg.history_trials`` the asked final error comes from :mod:`.sensitivity`.
+    Stage III scales the step by ``cfg.goal_gain``; with ``cfg.history_trials`` the asked final error comes from
+    :mod:`.sensitivity`.
     """
-    b, scale = choose_step(k, logs, reports, body_target, sched, cfg) if cfg.safeguard else (k, 1.0)
-    extra = {"step_from": b, "safeguard_scale": scale} if cfg.safeguard else {}
+    scale = 1.0
     if cfg.stage(k) != 3:
-        return b, scale, None, extra
+        return scale, None, {}
     if any(g != 1.0 for g in cfg.goal_gain):
         scale = scale * np.tile(np.asarray(cfg.goal_gain, float), 2)  # (x, z, pitch, vx, vz, pitch rate)
     pred, meas = sensitivity.history_pairs(k, logs, reports, body_target, sched, cfg) if cfg.history_trials else ((), ())
     if not len(pred):
-        return b, scale, None, extra
-    m = sensitivity.estimate_map(pred, meas, cfg.history_ridge, cfg.history_diagonal)
-    e_n = learning_errors(logs[b], body_target, sched.n, cfg.ballistic_after_touchdown)[sched.n]
+        return scale, None, {}
+    m = sensitivity.estimate_map(pred, meas, cfg.history_ridge)
+    e_n = learning_errors(logs[k], body_target, sched.n, cfg.ballistic_after_touchdown)[sched.n]
     final = sensitivity.corrected_final_error(e_n, m, cfg)
-    return b, scale, final, {**extra, "sensitivity_map": m.tolist(), "history_pairs": len(pred),
-                             "asked_final_error": final.tolist()}
+    return scale, final, {"sensitivity_map": m.tolist(), "history_pairs": len(pred), "asked_final_error": final.tolist()}
 
 
 def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports: dict,
             source: TrialSource, sched: Schedule, body_target: np.ndarray, model: srb.SRBParams) -> dict:
     """The update after trial k: read back if command k+1 and its report exist, else computed and written.
 
-    ``logs``, ``cmds``: trial j -> its log and command, j = 1..k. The QP steps from trial k, or with
-    ``cfg.safeguard`` from the trial :func:`jumpilc_core.ilc.safeguard.choose_step` picks.
+    ``logs``, ``cmds``: trial j -> its log and command, j = 1..k; the QP steps from trial k.
     """
     from . import pd_type
 
@@ -163,10 +158,9 @@ def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports:
         tau, report = pd_type.pd_ilc_update(logs[k], cmds[k], sched.n, setup.pd_config, model_params)
         nxt = cmds[k].with_tau_j(tau, trial=k + 1)
     else:
-        b, scale, final, extra = _step_plan(k, logs, reports, body_target, sched, setup.cfg)
-        nxt, report = next_command(logs[b], cmds[b], body_target, sched, setup.cfg.stage(k), setup.cfg, model,
-                                   model_params, trial_index=k, step_scale=scale, final_error=final,
-                                   fixed_rear_only=setup.cfg.fixes_rear_only(setup.target.z))
+        scale, final, extra = _step_plan(k, logs, reports, body_target, sched, setup.cfg)
+        nxt, report = next_command(logs[k], cmds[k], body_target, sched, setup.cfg.stage(k), setup.cfg, model,
+                                   model_params, trial_index=k, step_scale=scale, final_error=final)
         report.update(extra)
     save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
     reports[str(k)] = report
@@ -221,8 +215,6 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
                 report = {"qp_solve_s": None, "qp_status": "failed"}
             row["qp_solve_s"] = report["qp_solve_s"]
             row["qp_status"] = report.get("qp_status")
-            if "step_from" in report:
-                row["step_from"], row["safeguard_scale"] = report["step_from"], report["safeguard_scale"]
         rows.append(row)
         if on_trial is not None:
             on_trial(row)
@@ -264,8 +256,7 @@ def first_command(start: Start, target: Target, cfg: ILCConfig,
     model = srb.SRBParams.from_robot(start.command.q_ref[0], params)
     body_target = start.target_state(target, cfg.target_velocity_shift)
     try:
-        nxt, report = next_command(start.prior_log, base, body_target, sched, 3, cfg, model, params, trial_index=0,
-                                   fixed_rear_only=cfg.fixes_rear_only(target.z))
+        nxt, report = next_command(start.prior_log, base, body_target, sched, 3, cfg, model, params, trial_index=0)
     except ILCError as exc:
         return base, {"qp_solve_s": None, "qp_status": "failed", "reason": str(exc), "from": "skill prior"}
     return nxt, {**report, "from": "skill prior"}

@@ -133,11 +133,6 @@ class QPProblem:
         return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
 
 
-def model_contact(log: trial_log.TrialLog, n_c: int, cfg: ILCConfig) -> np.ndarray | None:
-    """The SRB model's contact mask of an update: trial k's measured contact with ``cfg.measured_contact``, else None."""
-    return srb.measured_contact(log, n_c) if cfg.measured_contact else None
-
-
 def _chain_start(sched: Schedule, win: np.ndarray, cfg: ILCConfig) -> int:
     """First instant of the state chain: every stance instant when leg-workspace rows are on, else the window's."""
     return 1 if (cfg.reach_margin, cfg.knee_margin) != (None, None) else int(min(win.min(), sched.n_c))
@@ -262,17 +257,16 @@ def _inequalities(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg:
 def build_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                   cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                   name: str = "this trial", error_scale: float = 1.0,
-                  final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> QPProblem:
+                  final_error: np.ndarray | None = None) -> QPProblem:
     """The QP of the update after trial k (its log, its force profile ``u_k``) for ``stage``.
 
     The cost asks for ``error_scale`` times the measured errors (a shorter step), with the position
     errors at N replaced by ``final_error`` (3,) if given (:mod:`jumpilc_core.ilc.sensitivity`);
-    ``errors`` keeps the measured ones. ``fixed_rear_only``: the rear legs' input changes in the
-    rear-only stance (N_dc <= t < N_c) are bounded to zero (:meth:`ILCConfig.fixes_rear_only`).
+    ``errors`` keeps the measured ones.
     """
     n, n_c, dt = sched.n, sched.n_c, sched.dt
     e = learning_errors(log, body_ref, n, cfg.ballistic_after_touchdown)
-    B = srb.input_matrices(log, n_c, model, dt, params, model_contact(log, n_c, cfg))
+    B = srb.input_matrices(log, n_c, model, dt, params)
     win = sched.window(stage)
     lay = Layout.of(sched, _chain_start(sched, win, cfg))
     Aeq, beq = _dynamics(B, lay, sched.stance_mask(), dt)
@@ -282,10 +276,6 @@ def build_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray
     P, qvec = _cost(error_scale * ec, win, lay, cfg, dt)
     uk = np.asarray(u_k, float).reshape(n_c, 4)
     G, h, lb, ub, families, meta = _inequalities(log, uk, sched, cfg, lay, params)
-    if fixed_rear_only:
-        fixed = (lay.free % 4 >= 2) & (lay.free // 4 >= sched.n_dc)  # rear x, rear z after the front lift-off
-        lb[: lay.nu][fixed] = 0.0
-        ub[: lay.nu][fixed] = 0.0
     if np.any(lb > ub + 1e-12):
         raise ILCError(f"{name}: normal-force bounds are empty (f_min > f_max)")
     return QPProblem(lay, P, qvec, Aeq, beq, G, h, lb, ub, tuple(families), meta, e, stage)

@@ -1,8 +1,7 @@
-"""TODO: docstring (split from jumpilc_core/ilc/config.py)."""
+"""The contact schedule of a command at 1 ms and the instants each learning stage weighs."""
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np

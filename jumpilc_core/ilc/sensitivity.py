@@ -20,14 +20,14 @@ x moved by 0.6-0.9 of the predicted move at first and 0.35-0.55 later, pitch by 
 some trials against it (``bench/ilc_response.py``), so the goal-stage update drove pitch away. With ``ILCConfig.history_trials`` = W > 0, the goal-stage update after
 trial k
 
-1. collects the last W pairs (predicted change p_j, measured change m_j) of the updates j < k that
-   stepped from their own trial (from the update reports and the trial logs only), each scaled by
+1. collects the last W pairs (predicted change p_j, measured change m_j) of the updates j < k
+   (from the update reports and the trial logs only), each scaled by
    the tolerances (1 cm, 2 cm, 2 deg) so the three components weigh alike;
 2. fits the 3x3 map M with m ~ M p by least squares pulled towards the model (M = I) with weight
    ``history_ridge``: M = (sum m p^T + r I)(sum p p^T + r I)^-1;
 3. asks the QP for the predicted change that M turns into the measured error: e' = M^-1 e at N
    (positions; velocities as measured), capped at ``history_max_gain`` times |e| (scaled norm) so a
-   badly conditioned M cannot ask for an arbitrary step (``history_diagonal``: fit per-component gains only).
+   badly conditioned M cannot ask for an arbitrary step.
 
 With no pairs yet (the first update, or W = 0) M = I and the update is the paper's. Stage I and II
 (trajectory windows) are unchanged. The learner still sees only trial logs and its own reports.
@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..io import trial_log
 from .config import ILCConfig
 from .schedule import Schedule
 from .error_signal import learning_errors
@@ -58,19 +57,17 @@ def history_pairs(k: int, logs: dict, reports: dict, body_ref: np.ndarray, sched
     pred, meas = [], []
     for j in window:
         rep = reports.get(str(j), {})
-        if rep.get("step_from", j) != j or "predicted_final_change" not in rep or j + 1 not in err:
+        if "predicted_final_change" not in rep or j + 1 not in err:
             continue
         pred.append(s * np.asarray(rep["predicted_final_change"], float)[:3])
         meas.append(s * (err[j] - err[j + 1]))  # e = x_ref - x: the body moved by e_j - e_{j+1}
     return np.reshape(pred, (-1, 3)), np.reshape(meas, (-1, 3))
 
 
-def estimate_map(pred: np.ndarray, meas: np.ndarray, ridge: float, diagonal: bool = False) -> np.ndarray:
+def estimate_map(pred: np.ndarray, meas: np.ndarray, ridge: float) -> np.ndarray:
     """M (3, 3) with meas ~ M pred, least squares pulled towards I with weight ``ridge``."""
     a = meas.T @ pred + ridge * np.eye(3)
     b = pred.T @ pred + ridge * np.eye(3)
-    if diagonal:
-        return np.diag(np.diag(a) / np.diag(b))
     return np.linalg.solve(b.T, a.T).T
 
 

@@ -10,8 +10,7 @@ Two transfers (``ILCConfig.transfer``), for a run that starts from a skill (:fun
   following joint reference's, :mod:`.update`). Command 1 is the target's TO reference plus that
   correction: u_ref,T + du, q_ref,T + dq; the body reference is the target's TO body trajectory.
   That force profile is brought into the learner's force set (:func:`jumpilc_core.ilc.constraints.
-  within_force_limits`: f_min <= f_z <= f_max, then |f_x| <= mu f_z), and with ``ILCConfig.joint_range_hold`` the
-  joint reference into the joints' ranges, as every later command is: the sum of a correction and another
+  within_force_limits`: f_min <= f_z <= f_max, then |f_x| <= mu f_z), as every later command is: the sum of a correction and another
   jump's reference can leave the friction cone (the ``paper`` surrogate's forward 60 cm from its 40 cm jump, issue
   15, thirteenth session: 133 friction rows and 5 force bounds broken by up to 21 N at command 1, and the update
   after trial 1 infeasible). Stage III then learns from there as from any skill.
@@ -54,7 +53,6 @@ import numpy as np
 
 from .. import to
 from ..io import files
-from ..model import legs
 from .config import ILCConfig, TRANSFERS
 from .schedule import Schedule
 from .constraints import within_force_limits
@@ -160,8 +158,8 @@ def correction(skill: Start, source: Start) -> tuple[np.ndarray, np.ndarray]:
 def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path, cfg: ILCConfig | None = None) -> Path:
     """Write ``out``: the target's reference ``target_ref`` plus the skill's correction, as a skill file.
 
-    The force profile is brought into ``cfg``'s force set and, with its ``joint_range_hold``, the joint reference
-    into the joints' ranges (module docstring; ``cfg`` None: :class:`ILCConfig`'s defaults).
+    The force profile is brought into ``cfg``'s force set (module docstring; ``cfg`` None: :class:`ILCConfig`'s
+    defaults).
     """
     cfg = cfg or ILCConfig()
     du, dq = correction(skill, source)
@@ -169,8 +167,7 @@ def transferred(skill: Start, source: Start, target_ref: Start, out: str | Path,
     if (cmd.t_dc, cmd.t_sc, cmd.t_fl) != (skill.command.t_dc, skill.command.t_sc, skill.command.t_fl):
         raise ValueError(f"{target_ref.source}: its contact schedule differs from the skill's {skill.source}")
     u = within_force_limits(cmd.u[: len(du)] + du, Schedule.of(cmd).stance_mask(), cfg.mu, cfg.f_min, cfg.f_max)
-    bounds = legs.sagittal_joint_ranges(skill.robot_params.nominal()) if cfg.joint_range_hold else None
-    cmd = cmd.with_u(u, source="transfer").with_joint_offset(dq, bounds)
+    cmd = cmd.with_u(u, source="transfer").with_joint_offset(dq)
     meta = {"name": Path(out).stem, "target": target_ref.source_target.to_dict(), "transfer": "correction",
             "skill": {"path": str(skill.source), "digest": skill.digest},
             "skill_reference": {"path": str(source.source), "digest": source.digest},

@@ -21,18 +21,18 @@ from .config import ILCConfig, ILCError, STAGES
 from .schedule import Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
-from .problem import build_problem, model_contact
+from .problem import build_problem
 from .solve import solve
 
 
 def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,
                cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                trial_index: int | None = None, step_scale: float = 1.0,
-               final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> tuple[np.ndarray, dict]:
+               final_error: np.ndarray | None = None) -> tuple[np.ndarray, dict]:
     """One learning step: the next force profile u_{k+1} (n_c, 4) and a report (errors, solve time, checks).
 
     ``step_scale`` > 0: the QP is asked to remove that multiple of the trial's errors (its cost is built
-    from ``step_scale`` e_k; :mod:`jumpilc_core.ilc.safeguard`), so a shorter step is still the
+    from ``step_scale`` e_k; per state component: Stage III's goal gain), so a scaled step is still the
     solution of a QP under every constraint and checked as any other; 1 is the paper's update.
     """
     name = f"trial {trial_index}" if trial_index is not None else "this trial"
@@ -40,14 +40,14 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
     if not np.all(np.isfinite(step_scale) & (np.asarray(step_scale) > 0.0)):
         raise ValueError(f"{name}: step_scale must be positive numbers, got {step_scale!r}")
     problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name, error_scale=step_scale,
-                            final_error=final_error, fixed_rear_only=fixed_rear_only)
+                            final_error=final_error)
     build_s = time.perf_counter() - t0
     out = solve(problem, cfg, name)
     lay, n, n_c, dt = problem.layout, sched.n, sched.n_c, sched.dt
     uk = np.asarray(u_k, float).reshape(n_c, 4)
     t1 = time.perf_counter()
     checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0,
-                                fixed_rear_only=fixed_rear_only, relaxed_workspace=out.n_relaxed_workspace > 0)
+                                relaxed_workspace=out.n_relaxed_workspace > 0)
     check_s = time.perf_counter() - t1
     bad = {k: v for k, v in checks.items() if not v <= cfg.check_tol}  # NaN counts as a violation
     if bad:
@@ -83,7 +83,7 @@ def condensed_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndar
     mask = sched.stance_mask()
     free = np.flatnonzero(mask.ravel())
     e = learning_errors(log, body_ref, sched.n, cfg.ballistic_after_touchdown)
-    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params, model_contact(log, sched.n_c, cfg))
+    B = srb.input_matrices(log, sched.n_c, model, sched.dt, params)
     win = sched.window(stage)
     G = srb.lifted_matrix(B, win, sched.dt)[:, :, free].reshape(-1, len(free))
     Q = np.tile(np.asarray(cfg.qe, float), len(win))
@@ -99,8 +99,7 @@ def condensed_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndar
 
 
 def joint_reference_change(log: trial_log.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
-                           params: robot.RobotParams | None = None, blend_s: float = 0.06,
-                           contact: np.ndarray | None = None) -> np.ndarray:
+                           params: robot.RobotParams | None = None, blend_s: float = 0.06) -> np.ndarray:
     """Delta q_d (n_c + blend, 4) at 1 ms, rad: stance legs follow the SRB-predicted body change of ``du``.
 
     The SRB model predicts the body's change Delta x_t (t <= N_c) under the force change; with each
@@ -108,10 +107,9 @@ def joint_reference_change(log: trial_log.TrialLog, du: np.ndarray, sched: Sched
     URDF leg's inverse kinematics (clamped to the calf range), and Delta q = q' - q is their change
     from trial k's measured posture. After each leg's scheduled lift-off (front: N_dc, rear: N_c)
     the offset fades linearly to zero over ``blend_s``. Logs only: feet, pose and joints as measured.
-    ``contact``: the SRB model's measured-contact mask (:func:`jumpilc_core.model.srb.measured_contact`), if the update used it.
     """
     n_c, dt = sched.n_c, sched.dt
-    B = srb.input_matrices(log, n_c, model, dt, params, contact)
+    B = srb.input_matrices(log, n_c, model, dt, params)
     dx = srb.predict_state_change(B, np.asarray(du, float).reshape(n_c, 4), n_c, dt)
     g = legs.leg_geometry(params)
     feet = srb.foot_positions(log, params)
@@ -132,7 +130,7 @@ def joint_reference_change(log: trial_log.TrialLog, du: np.ndarray, sched: Sched
 def next_command(log: trial_log.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
                  stage: int, cfg: ILCConfig, model: srb.SRBParams, params: robot.RobotParams | None = None,
                  trial_index: int | None = None, step_scale: float = 1.0,
-                 final_error: np.ndarray | None = None, fixed_rear_only: bool = False) -> tuple[control.JumpCommand, dict]:
+                 final_error: np.ndarray | None = None) -> tuple[control.JumpCommand, dict]:
     """The next trial's command from one trial's log and command: the QP's force profile (and joint reference).
 
     ``trial_index``: the trial after which the update is made (the command is for the one after it);
@@ -140,11 +138,10 @@ def next_command(log: trial_log.TrialLog, command: control.JumpCommand, body_ref
     """
     u_k = np.asarray(command.u, float)[: sched.n_c]
     u_next, report = ilc_update(log, u_k, body_ref, sched, stage, cfg, model, params, trial_index, step_scale,
-                                final_error, fixed_rear_only)
+                                final_error)
     nxt = command.with_u(u_next, trial=None if trial_index is None else trial_index + 1)
     if cfg.follow_reference:
-        dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s,
-                                    model_contact(log, sched.n_c, cfg))
-        nxt = nxt.with_joint_offset(dq, legs.sagittal_joint_ranges(params) if cfg.joint_range_hold else None)
+        dq = joint_reference_change(log, u_next - u_k, sched, model, params, cfg.follow_blend_s)
+        nxt = nxt.with_joint_offset(dq)
         report["max_abs_dq_rad"] = float(np.abs(dq).max())
     return nxt, report

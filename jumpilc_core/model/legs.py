@@ -1,45 +1,16 @@
-"""TODO: docstring (split from jumpilc_core/control.py)."""
+"""The 2D legs of the sagittal model: hip positions, link lengths, forward and inverse kinematics, joint ranges.
+
+Every figure comes from the URDF (:func:`jumpilc_core.model.robot.load_description`); a leg pair (front, rear) lumps its
+left and right legs, joint order (thigh, calf).
+"""
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
-import json
-from dataclasses import dataclass, field
-
-import numba
-import numpy as np
-
-from . import robot
-
-
-def sagittal_joint_ranges(params: robot.RobotParams | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """(lower, upper) (4,) rad of the command's sagittal joints (front thigh, front calf, rear thigh, rear calf): the
-    URDF's limits of each pair's right leg (the left legs mirror them). Here rather than in :mod:`jumpilc_core.model.robot`,
-    whose source is part of every TO reference's digest (:func:`jumpilc_core.to.reference_digest`)."""
-    desc = robot.load_description(params)
-    joints = [desc.joint(f"{robot.LEG_PAIRS[pair][0]}_{kind}_joint") for pair in ("front", "rear")
-              for kind in ("thigh", "calf")]
-    return np.array([j.lower for j in joints], float), np.array([j.upper for j in joints], float)
-
-
-
-
-# ---- merged from elsewhere ----
-"""TODO: docstring (split from jumpilc_core/robot.py)."""
-
-from __future__ import annotations
-
-import dataclasses
-import importlib.metadata
-import json
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
-from functools import lru_cache
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
-from .robot import LEG_PAIRS, RobotParams, load_description
+
+from .robot import LEG_PAIRS, LEGS, RobotParams, load_description
 
 
 @dataclass(frozen=True)
@@ -112,3 +83,10 @@ def standing_configuration(height: float = 0.30, params: RobotParams | None = No
     knee = -np.arccos((d**2 - l1**2 - l2**2) / (2 * l1 * l2))
     hip = -np.arctan2(l2 * np.sin(knee), l1 + l2 * np.cos(knee))
     return {"hip": float(hip), "knee": float(knee)}
+
+
+def sagittal_to_joints(sagittal_q, abduction: float = 0.0) -> np.ndarray:
+    """2D joint values (front hip, front knee, rear hip, rear knee) to the 12 joints, left = right."""
+    fh, fk, rh, rk = sagittal_q
+    per_leg = {"FR": (abduction, fh, fk), "FL": (-abduction, fh, fk), "RR": (abduction, rh, rk), "RL": (-abduction, rh, rk)}
+    return np.array([v for leg in LEGS for v in per_leg[leg]], dtype=float)

@@ -1,16 +1,14 @@
-"""TODO: docstring (split from jumpilc_core/robot.py)."""
+"""The robot written into a MuJoCo ``MjSpec``: the URDF's bodies, joints and inertias, simple collision geometry.
+
+The URDF's meshes are ``.dae``/``.stl`` (MuJoCo cannot load the former), so collision geometry is simple: a trunk
+box, thigh and calf capsules, foot spheres; masses and inertias are exactly the URDF's. The world (ground, boxes,
+payload, actuators) is added by :mod:`jumpilc_core.sim.plant`.
+"""
 
 from __future__ import annotations
 
-import dataclasses
-import importlib.metadata
-import json
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
-from functools import lru_cache
-from pathlib import Path
-
 import numpy as np
+
 from .robot import Joint, LEGS, Link, RobotParams, load_description, rpy_to_matrix
 
 

@@ -92,33 +92,11 @@ def continuous_input_matrix(r: np.ndarray, model: SRBParams) -> np.ndarray:
 
 
 def input_matrices(log, n_c: int, model: SRBParams, dt: float = 0.001,
-                   params: robot.RobotParams | None = None, contact: np.ndarray | None = None) -> np.ndarray:
-    """B_{k,t} for t < n_c: (n_c, 6, 4), from the log's feet relative to its CoM.
-
-    ``contact`` (n_c, 2), optional: where a 2D leg is False (trial k measured it off the ground,
-    :func:`measured_contact`) its force reaches no body, and its columns of B_{k,t} are zero.
-    """
+                   params: robot.RobotParams | None = None) -> np.ndarray:
+    """B_{k,t} for t < n_c: (n_c, 6, 4), from the log's feet relative to its CoM."""
     feet = foot_positions(log, params)[:n_c]
     r = feet - np.stack([log.x[:n_c], log.z[:n_c]], axis=1)[:, None, :]  # (n_c, 2 legs, (x, z))
-    B = dt * continuous_input_matrix(r, model)
-    if contact is not None:
-        B = B * np.repeat(np.asarray(contact, float)[:n_c], 2, axis=1)[:, None, :]
-    return B
-
-
-def measured_contact(log, n_c: int) -> np.ndarray:
-    """(n_c, 2) bool: the front and rear 2D leg on the ground in trial k (a foot's normal force above contact).
-
-    From the log's foot normal forces (``foot_force``, legs in :data:`jumpilc_core.model.robot.LEGS` order:
-    front pair, then rear pair) and the log's own contact threshold; a log without foot forces (a MoCap
-    trial without a robot log) has no such measurement and counts every instant as contact.
-    """
-    from ..io.trial_log import CONTACT_FORCE
-
-    fz = np.asarray(log.foot_force, float)[:n_c, :, 2]
-    if not np.any(fz):
-        return np.ones((n_c, 2), bool)
-    return np.stack([np.any(fz[:, :2] > CONTACT_FORCE, axis=1), np.any(fz[:, 2:] > CONTACT_FORCE, axis=1)], axis=1)
+    return dt * continuous_input_matrix(r, model)
 
 
 def state_matrix(dt: float = 0.001) -> np.ndarray:

@@ -1,21 +1,13 @@
-"""TODO: docstring (split from jumpilc_core/sim.py)."""
+"""The robot's world as data: the ground's contact model, box obstacles and an unknown payload (SI units).
+
+Plans (the TO's box clearance) and the simulated plant (:mod:`jumpilc_core.sim.plant`) read the same records.
+"""
 
 from __future__ import annotations
 
-import ctypes
-import dataclasses
-from dataclasses import dataclass, field
-from functools import lru_cache
-from pathlib import Path
+from dataclasses import dataclass
 
-import mujoco
-import numba
 import numpy as np
-
-from . import robot
-from ..control import command
-from ..io import files, trial_log
-from ..viz import render_strobe  # noqa: F401  (sim.render_strobe)
 
 
 @dataclass(frozen=True)

@@ -2,13 +2,13 @@
 
 Design: every experiment notebook saves its rows as ``<results>/<notebook>.json``
 (:func:`jumpilc_core.experiments.save_results`). This module only reads those files, the paper's
-numbers (``data/paper/TARGETS.md``, a verbatim copy of the project brief's table of the paper's
-results, parsed here) and the executed notebooks (for the manifest), and writes:
+numbers (``data/paper/paper.json``, :mod:`jumpilc_core.experiments.paper`; checked against the paper's text in
+``data/paper/TARGETS.md``) and the executed notebooks (for the manifest), and writes:
 
 * ``table1.{csv,md,tex}`` and ``table2.{csv,md,tex}``: laid out like the paper's tables, the
   paper's row and ours (simulation; Table II's [Exp] rows also on the hardware surrogate, which is
   simulation too) side by side;
-* ``paper_vs_ours.md``: every number of TARGETS.md next to ours, with how far apart they are;
+* ``paper_vs_ours.md``: every number of the paper next to ours, with how far apart they are;
 * ``manifest.json`` and ``timings.md`` (:mod:`jumpilc_core.report.manifest`): for every output file, the
   notebook that made it, its parameters, the code version and the time.
 
@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..ilc.config import ILCConfig
 from ..io import files
 
 from .manifest import manifest, timings_md
@@ -64,15 +65,15 @@ def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) 
 
 def _write_tuning(fig_dir: Path, res: dict) -> list[Path]:
     """The tuning study's files (``tuning.md``, ``tuning_qu.md``, ``tuning.json``) from notebook 00's results."""
+    from ..experiments import tuning as study
     from . import tuning
-    from ..experiments import tuning
 
     t = (res.get("00_tuning") or {}).get("tuning")
     if not t or t.get("quick"):  # a smoke run never replaces the study's files
         return []
     return [files.atomic_write_bytes(fig_dir / "tuning.md", tuning.markdown(t).encode()),
             files.atomic_write_bytes(fig_dir / "tuning_qu.md", tuning.qu_markdown(t).encode()),
-            files.atomic_write_json(fig_dir / "tuning.json", tuning.summary(t))]
+            files.atomic_write_json(fig_dir / "tuning.json", study.summary(t))]
 
 
 def write_tuning(results: str | Path, fig_dir: str | Path) -> list[Path]:
@@ -120,7 +121,8 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
         "Table II runs in detail (simulation; the surrogates are simulation too): the trial that reached the full "
         "target, the first within the position tolerances only (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, pitch ignored), the "
         f"first that ended on the box (CoM at least {ON_BOX_CLEARANCE * 100:.0f} cm above the box top, no crash; "
-        "paper, simulation, box (60, 30) cm from the 60 cm jump: on the box after 3 attempts), bad landings and "
+        "paper, simulation, box (60, 30) cm from the 60 cm jump: on the box after "
+        f"{paper['box_60_30_from_60cm_jump']['on_the_box_attempt']} attempts), bad landings and "
         "crash trials. A run stops at the trial that reached.\n\n" + _md(hd, rowsd)).encode()))
     gap_md = gap_sources_md(res)
     if gap_md:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from . import format, qp, table1, table2
 from ..analysis import response, saturation
+from ..experiments.paper import value as paper_value
 from ..io import files
 from ..ilc import ILCConfig
 
@@ -85,6 +86,7 @@ def table1_claims(res: dict, paper: dict) -> list[str]:
 def surrogate_claims(res: dict, paper: dict) -> list[str]:
     """Table II's [Exp] rows on each surrogate level, and the forward 40 cm sim-to-surrogate story."""
     nb = res.get("06_hardware_logs", {})
+    hw = paper["sim_to_hardware"]
     out = []
     for lvl, key in table2.SURROGATES:
         rows = _runs(res, "06_hardware_logs", key)
@@ -92,9 +94,11 @@ def surrogate_claims(res: dict, paper: dict) -> list[str]:
         if story and story["surrogate"].get("errors"):
             s, h = story["simulation"], story["surrogate"]
             out.append(f"Forward 40 cm learned in simulation (reached at trial {s['reached_at']}) then run on the {lvl} "
-                       f"surrogate: its first jump lands at {40 + h['errors'][0][0]:.1f} cm of 40 (paper, hardware: 19 cm); "
-                       + (f"reached at surrogate trial {h['reached_at']} ({h['reached_at'] - 1} more; paper: 9 more)."
-                          if h.get("reached_at") else f"not reached in {len(h['errors'])} trials (paper: 9 more)."))
+                       f"surrogate: its first jump lands at {40 + h['errors'][0][0]:.1f} cm of 40 (paper, hardware: "
+                       f"{hw['first_jump_cm']:g} cm); "
+                       + (f"reached at surrogate trial {h['reached_at']} ({h['reached_at'] - 1} more; paper: "
+                          f"{hw['more_trials']} more)." if h.get("reached_at")
+                          else f"not reached in {len(h['errors'])} trials (paper: {hw['more_trials']} more)."))
         for kind, label in (("from_scratch", "from scratch"), ("from_skill", "from the surrogate-learned 40 cm jump")):
             got = [(t, run.get("reached_at"), run.get("bad_landings"), len(run.get("bad_landing_angle_trials") or ()))
                    for t, run in ((t, r.get(kind)) for t, r in rows.items()) if run]
@@ -136,7 +140,8 @@ def mpc_claims(res: dict) -> list[str]:
         return []
     mp = m["mpc"]
     return [f"SRB-MPC tracking the box (50, 20) cm reference reaches {50 + mp['e_x_cm']:.1f} cm of 50 "
-            f"(e_z {mp['e_z_cm']:+.1f} cm, e_θ {mp['e_theta_deg']:+.1f}°; paper: falls short at about 40 cm)."]
+            f"(e_z {mp['e_z_cm']:+.1f} cm, e_θ {mp['e_theta_deg']:+.1f}°; paper: falls short at about "
+            f"{paper_value('srb_mpc_box_50_20', 'falls_short_at_cm'):g} cm)."]
 
 
 def envelope_claims(res: dict) -> list[str]:

@@ -1,15 +1,13 @@
-"""TODO: docstring (split from jumpilc_core/other_robots.py)."""
+"""``figures/other_robots.md``: the Go1 and Go2 next to the A1 (references against each robot's limits, trials to
+target).
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 
-from .. import ilc, to
-from ..experiments import tasks
 from ..io import files
-from ..model import robot
 from ..experiments.other_robots import SCRATCH_CAP, SKILL_CAP
 
 

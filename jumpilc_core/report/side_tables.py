@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..experiments.paper import value as paper_value
 from .format import _md
 
 def gap_sources_md(res: dict) -> str | None:
@@ -20,7 +21,7 @@ def gap_sources_md(res: dict) -> str | None:
             "trial 1 of the forward 40 cm jump learned in simulation, on the nominal plant (hard ground) with only "
             "that source changed, then with all of them (simulation state, no MoCap; notebook 06); the last column: "
             "the level with every source but that one, what the source adds to the others (sources interact). "
-            "Paper, hardware: 19 cm.\n\n" + _md(header, body))
+            f"Paper, hardware: {paper_value('sim_to_hardware', 'first_jump_cm'):g} cm.\n\n" + _md(header, body))
 
 
 def lab_references_md(res: dict) -> str | None:

@@ -1,18 +1,9 @@
-"""TODO: docstring (split from jumpilc_core/tuning.py)."""
+"""``figures/tuning.md`` and ``tuning_qu.md``: the tuning set and every candidate's runs, from the study's result."""
 
 from __future__ import annotations
 
-import dataclasses
-import itertools
-from dataclasses import dataclass
-from pathlib import Path
 
-import numpy as np
 
-from .. import ilc
-from ..control import command
-from ..experiments import tasks
-from ..io import files
 from ..experiments.tuning import text
 from ..experiments.tuning_set import (BAD_TRIAL_PENALTY, CHOICE_NOISE_PER_TASK, CONTROLLER_CANDIDATES, START_TEXT,
                                       TUNED_ILC_FIELDS, UNREACHED_PENALTY, choice_margin)

@@ -1,4 +1,15 @@
-"""TODO: docstring of jumpilc_core.sim."""
-from .learning import (SimulatedTrials, learn)
-from .plant import (BOX_FOOT_CONAFFINITY, GROUND_CONAFFINITY, Measurement, Plant, PlantConfig, build_model, plant_for, sagittal_to_joints)
-from .rollout import (run_trial)
+"""The simulated robot: the MuJoCo plant, one trial with the controller in the loop, the hardware surrogate's gaps,
+and simulated learning runs.
+
+* :mod:`.plant` -- :class:`PlantConfig`, :class:`Plant` (compliant ground, motors, latency; only the plant carries
+  mis-modelling), :func:`plant_for` (a target's plant); :mod:`.kernels` -- its compiled kernels.
+* :mod:`.rollout` -- :func:`run_trial`: one trial into a trial log (the controller runs on the nominal model).
+* :mod:`.surrogate` -- the hardware surrogate's spec: how a simulated A1 differs from the learner's model.
+* :mod:`.learning` -- :func:`learn`: the learner's loop fed by the plant. Imports no plotting.
+"""
+
+from .learning import SimulatedTrials, learn
+from .plant import Measurement, Plant, PlantConfig, build_model, plant_for
+from .rollout import run_trial
+
+__all__ = ["SimulatedTrials", "learn", "Measurement", "Plant", "PlantConfig", "build_model", "plant_for", "run_trial"]

@@ -1,21 +1,16 @@
-"""TODO: docstring (split from jumpilc_core/sim.py)."""
+"""The plant's compiled kernels (numba): motor model, motor drivers' PD, compliant ground, sensing and crash test.
+
+Layouts of the packed index and parameter arrays (``Plant._iidx``, ``Plant._fprm``, ``Plant._mprm``) are the
+``_I_*`` and ``_F_*`` constants below; the physics they implement is described in :mod:`jumpilc_core.sim.plant`.
+"""
 
 from __future__ import annotations
 
-import ctypes
-import dataclasses
-from dataclasses import dataclass, field
-from functools import lru_cache
-from pathlib import Path
 
-import mujoco
 import numba
 import numpy as np
 
 from .. import control
-from ..io import files, trial_log
-from ..model import robot
-from ..viz import render_strobe  # noqa: F401  (sim.render_strobe)
 
 
 # index layout of Plant._iidx and parameter layout of Plant._fprm

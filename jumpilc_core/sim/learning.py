@@ -1,24 +1,22 @@
-"""TODO: docstring (split from jumpilc_core/ilc/run.py)."""
+"""Simulated learning runs: the learner's trial loop (:func:`jumpilc_core.ilc.run_trials`) fed by a MuJoCo plant.
+
+The robot's controller runs on the nominal model; only the plant carries the mis-modelling; the learner reads
+the trial logs only (:class:`SimulatedTrials`). :func:`learn` writes and resumes a run folder.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Protocol
 
-import numpy as np
 
 from .. import control
 from ..io import files, trial_log
-from ..model import robot, srb
 from ..ilc import ILCConfig, ILCError, Schedule
-from ..ilc import sensitivity, transfer
-from ..ilc import body_errors, learning_errors
-from ..ilc.safeguard import choose_step
-from ..ilc import command_path, load_command, load_reports, save_command, trial_path
+from ..ilc import transfer
+from ..ilc import command_path, load_reports, save_command
 from ..ilc import Start, Target
-from ..ilc import next_command
 from ..ilc.loop import METHODS, RunSetup, first_command, run_trials
 from .plant import plant_for
 

@@ -1,48 +1,9 @@
-"""TODO: docstring (split from jumpilc_core/ilc/run.py)."""
-
-from __future__ import annotations
-
-import dataclasses
-from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Protocol
-
-import numpy as np
-
-from ..control import command
-from ..io import files, trial_log
-from ..model import robot, srb
-from ..ilc import ILCConfig, ILCError, Schedule
-from ..ilc import sensitivity, transfer
-from ..ilc import body_errors, learning_errors
-from ..ilc.safeguard import choose_step
-from ..ilc import command_path, load_command, load_reports, save_command, trial_path
-from ..ilc import Start, Target
-from ..ilc import next_command
-
-
-def plant_for(target: Target, ground=None, payload_kg: float = 0.0, mode: str = "3d", params=None):
-    """The plant configuration of a target: ground, payload, and a box under the landing for z > 0."""
-    from . import plant
-    from .. import to
-    from ..model import world
-
-    ground = ground or world.Ground.hard()
-    box = to.box_for(to.JumpTask(target.x, target.z, target.pitch), to.TOConfig(), params) if target.z > 0 else None
-    return plant.PlantConfig(mode=mode, ground=ground, boxes=() if box is None else (box,),
-                           payload=world.Payload(payload_kg) if payload_kg > 0 else None,
-                           robot=params or robot.RobotParams.default())
-
-
-
-
-# ---- merged from elsewhere ----
 """The MuJoCo A1 plant: free-base (default) or planar A1, compliant ground, boxes, payload, motor limits.
 
 Design
 ------
 * Model: :func:`jumpilc_core.model.mujoco_spec.add_robot_to_spec` writes the URDF's bodies into an ``MjSpec``;
-  this module adds the world: ground, boxes, an optional payload rigidly attached to the trunk
+  this module adds the world (:mod:`jumpilc_core.model.world`): ground, boxes, an optional payload rigidly attached to the trunk
   (present in the plant only; no controller model knows of it), and actuators. Physics step 0.5 ms
   (``PlantConfig.timestep``), control at 1 kHz (``PlantConfig.control_dt``), implicit-fast
   integration.
@@ -79,27 +40,21 @@ Design
   surrogate's 3 ms then made the swing legs' PD nearly unstable, ``bench/surrogate_learning.py``.)
 
 The plant exposes :meth:`Plant.measure` (what a robot's sensors and motion capture would report) and
-:meth:`Plant.step` (apply one control period's torque command); the control loop itself lives in
-:func:`jumpilc_core.control.run_trial`, which writes a :class:`jumpilc_core.io.trial_log.TrialLog`. Offscreen
-rendering (:func:`render_strobe`) lives in :mod:`jumpilc_core.viz` and is re-exported here.
+:meth:`Plant.step` (apply one control period's torque command); the compiled kernels are in
+:mod:`jumpilc_core.sim.kernels`, one trial with the controller in the loop is :func:`jumpilc_core.sim.rollout.run_trial`,
+which writes a :class:`jumpilc_core.io.trial_log.TrialLog`. :func:`plant_for` is a target's plant.
 """
 
 from __future__ import annotations
 
-import ctypes
 import dataclasses
 from dataclasses import dataclass, field
-from functools import lru_cache
-from pathlib import Path
 
 import mujoco
-import numba
 import numpy as np
 
-from .. import control
-from ..io import files, trial_log
-from ..model import mujoco_spec, robot
-from ..viz import render_strobe  # noqa: F401  (sim.render_strobe)
+from .. import control, to
+from ..model import legs, mujoco_spec, robot
 from ..model.world import Box, Ground, Payload
 from .kernels import (_I_GN, _I_GX, _I_GY, _ground_kernel, _motor_apply_kernel, _motor_kernel, _motor_pd_kernel,
                       _sense_kernel, _terrain)
@@ -233,9 +188,9 @@ class Plant:
         else:
             d.qpos[:3] = (x, z, pitch)
         jq, jv = self._iidx[0:12], self._iidx[12:24]
-        d.qpos[jq] = sagittal_to_joints(sagittal_q)
+        d.qpos[jq] = legs.sagittal_to_joints(sagittal_q)
         if sagittal_qd is not None:
-            d.qvel[jv] = sagittal_to_joints(sagittal_qd, abduction=0.0)
+            d.qvel[jv] = legs.sagittal_to_joints(sagittal_qd, abduction=0.0)
         d.ctrl[:] = 0.0
         self._gstate[:] = 0.0
         self.t = 0.0
@@ -326,13 +281,6 @@ class Plant:
         return out
 
 
-def sagittal_to_joints(sagittal_q, abduction: float = 0.0) -> np.ndarray:
-    """2D joint values (front hip, front knee, rear hip, rear knee) to the 12 joints, left = right."""
-    fh, fk, rh, rk = sagittal_q
-    per_leg = {"FR": (abduction, fh, fk), "FL": (-abduction, fh, fk), "RR": (abduction, rh, rk), "RL": (-abduction, rh, rk)}
-    return np.array([v for leg in robot.LEGS for v in per_leg[leg]], dtype=float)
-
-
 def build_model(config: PlantConfig) -> mujoco.MjModel:
     """Compile the MuJoCo model of a plant configuration."""
     spec = mujoco.MjSpec()
@@ -400,3 +348,11 @@ def _add_actuators(spec: mujoco.MjSpec, g: Ground) -> None:
                 act.forcerange = [0.0, 1e6]
 
 
+def plant_for(target, ground=None, payload_kg: float = 0.0, mode: str = "3d", params=None) -> PlantConfig:
+    """The plant configuration of a target (x, z, pitch; e.g. :class:`jumpilc_core.ilc.Target`): ground, payload,
+    and a box under the landing for z > 0."""
+    ground = ground or Ground.hard()
+    box = to.box_for(to.JumpTask(target.x, target.z, target.pitch), to.TOConfig(), params) if target.z > 0 else None
+    return PlantConfig(mode=mode, ground=ground, boxes=() if box is None else (box,),
+                       payload=Payload(payload_kg) if payload_kg > 0 else None,
+                       robot=params or robot.RobotParams.default())

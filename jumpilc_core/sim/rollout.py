@@ -1,10 +1,10 @@
-"""TODO: docstring (split from jumpilc_core/sim.py)."""
+"""One simulated trial: the 1 kHz controller on the plant, compiled into one loop that calls MuJoCo's C step
+functions, into a :class:`jumpilc_core.io.trial_log.TrialLog` (:func:`run_trial`).
+"""
 
 from __future__ import annotations
 
 import ctypes
-import dataclasses
-from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
@@ -14,8 +14,6 @@ import numpy as np
 
 from .. import control
 from ..io import files, trial_log
-from ..model import robot
-from ..viz import render_strobe  # noqa: F401  (sim.render_strobe)
 from .kernels import _ground_kernel, _motor_apply_kernel, _motor_pd_kernel, _sense_kernel
 from .plant import Plant
 

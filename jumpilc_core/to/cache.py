@@ -7,28 +7,31 @@ import hashlib
 from pathlib import Path
 
 from ..io import files
-from ..model import robot
+from ..model import legs, robot, world
 from .check import check_reference
 from .result import Reference
 from .solver import solve
 from .task import JumpTask, TOConfig
 
 
+NOT_SOLVER = ("mat_import.py",)
+"""Modules of this package a solved reference does not depend on (the lab's references' import)."""
+
+
 def _sources() -> list[Path]:
-    """Every module of this package, sorted by file name."""
-    return sorted(Path(__file__).parent.glob("*.py"), key=lambda p: p.name)
+    """The solver's modules (this package's but :data:`NOT_SOLVER`, sorted by file name), then the model's it reads."""
+    own = sorted((p for p in Path(__file__).parent.glob("*.py") if p.name not in NOT_SOLVER), key=lambda p: p.name)
+    return own + [Path(m.__file__) for m in (robot, legs, world)]
 
 
 def reference_digest(task: JumpTask, cfg: TOConfig, params: robot.RobotParams) -> str:
-    """Content hash of everything a reference depends on: task, config, robot, the sources of every module
-    of this package (sorted by name) and of :mod:`jumpilc_core.model.robot`."""
+    """Content hash of everything a reference depends on: task, config, robot, and the sources of :func:`_sources`."""
     h = hashlib.sha256()
     h.update(files.to_json({"task": dataclasses.asdict(task), "config": cfg.to_dict(),
                             "robot": params.to_dict()}).encode())
     for path in _sources():
         h.update(path.name.encode())
         h.update(path.read_bytes())
-    h.update(Path(robot.__file__).read_bytes())
     return h.hexdigest()[:16]
 
 

@@ -129,7 +129,7 @@ def _digest(path: Path) -> str:
 
 def from_mat(path: str | Path, params: robot.RobotParams | None = None):
     """The :class:`jumpilc_core.to.Reference` of a lab .mat file (conventions: module docstring)."""
-    from . import check, result
+    from . import result
     from .task import TOConfig
 
     path = Path(path)
@@ -162,8 +162,7 @@ def from_mat(path: str | Path, params: robot.RobotParams | None = None):
 def import_reference(path: str | Path, out: str | Path, params: robot.RobotParams | None = None,
                      overwrite: bool = False):
     """Convert a lab .mat file, re-check it with our constraint check (``meta["checks"]``), write ``out``; it."""
-    from . import check, result
-    from .task import TOConfig
+    from . import check
 
     out = Path(out)
     if out.exists() and not overwrite:

@@ -1,11 +1,30 @@
-"""TODO: docstring of jumpilc_core.viz."""
-from .diagnostics import (plot_response, plot_saturation)
-from .forces import (plot_grf, plot_rear_motor_over_trials, plot_torque_speed)
-from .grid import (plot_generalisation_map, plot_tuning)
-from .learning import (STAGE_BOUNDS, plot_body_over_trials, plot_error_bars, plot_learning_errors, plot_table2_learning)
-from .references import (PHASE_NAMES, plot_reference, plot_reference_pairs, plot_robot_references)
-from .render import (EDGE_RGBA, SKY, TARGET_RGBA, render_strobe, run_log, run_plant, run_strobe, run_summary, run_trials, target_x)
-from .story import (plot_rear_forces, plot_snapshots, plot_story, run_rear_forces, run_snapshots, run_story, story_trials)
-from .style import (DPI, FigureStyle, JOINT_LABELS, RC, STYLE, figure, limit_lines, plot_image, save_figure, style)
-from .trials import (plot_takes, plot_trial)
-from .video import (BOX_RGBA, CRF, HOLD_S, LITERAL, MAX_BYTES, METHOD_NAMES, SEP, TEXT_RGB, error_text, frame_times, method_name, resolve_trials, trial_frames, trial_label, write_run_video)
+"""Every figure, strobe and video: one style (:mod:`.style`), each figure a function of result rows or run folders.
+
+* :mod:`.style` -- colours and marks per method and source, figure helpers; :mod:`.trials` -- one trial, MoCap takes;
+  :mod:`.learning` -- learning curves and error bars; :mod:`.forces` -- forces and motors over trials;
+  :mod:`.diagnostics` -- saturation and response; :mod:`.grid` -- the map and the tuning heat map;
+  :mod:`.references` -- the TO references; :mod:`.story` -- the paper's Fig. 1, 8-11 stand-ins;
+  :mod:`.render` -- MuJoCo strobes; :mod:`.video` -- MP4s of a run.
+
+Nothing below :mod:`jumpilc_core.experiments` imports this package.
+"""
+
+from .diagnostics import plot_response, plot_saturation
+from .forces import plot_grf, plot_rear_motor_over_trials, plot_torque_speed
+from .grid import plot_generalisation_map, plot_tuning
+from .learning import plot_body_over_trials, plot_error_bars, plot_learning_errors, plot_table2_learning
+from .references import plot_reference, plot_reference_pairs, plot_robot_references
+from .render import render_strobe, run_log, run_plant, run_strobe, run_summary, target_x
+from .story import (plot_rear_forces, plot_snapshots, plot_story, run_rear_forces, run_snapshots, run_story,
+                    story_trials)
+from .style import FigureStyle, JOINT_LABELS, STYLE, figure, limit_lines, plot_image, save_figure, style
+from .trials import plot_takes, plot_trial
+from .video import write_run_video
+
+__all__ = ["plot_response", "plot_saturation", "plot_grf", "plot_rear_motor_over_trials", "plot_torque_speed",
+           "plot_generalisation_map", "plot_tuning", "plot_body_over_trials", "plot_error_bars",
+           "plot_learning_errors", "plot_table2_learning", "plot_reference", "plot_reference_pairs",
+           "plot_robot_references", "render_strobe", "run_log", "run_plant", "run_strobe", "run_summary", "target_x",
+           "plot_rear_forces", "plot_snapshots", "plot_story", "run_rear_forces", "run_snapshots", "run_story",
+           "story_trials", "JOINT_LABELS", "STYLE", "FigureStyle", "figure", "limit_lines", "plot_image",
+           "save_figure", "style", "plot_takes", "plot_trial", "write_run_video"]

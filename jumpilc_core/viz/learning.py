@@ -1,26 +1,15 @@
-"""TODO: docstring (split from jumpilc_core/plots.py)."""
+"""Learning curves and error bars over trials, with the paper's values beside ours."""
 
 from __future__ import annotations
 
-import contextlib
-import io
-from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
-from types import MappingProxyType
 from pathlib import Path
 
 import matplotlib
 import matplotlib.lines
 import numpy as np
-from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from ..control import command
-from ..io import files
-from ..model import robot
 from ..ilc import ILCConfig
-from ..io.mocap import pitch_from_quat
-from ..io.trial_log import BAD_LANDING_PITCH, TrialLog
 from .style import STYLE, _legend_title_save, _runs, figure, save_figure, style
 
 

@@ -19,14 +19,8 @@ import matplotlib
 import matplotlib.lines
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
 
-from ..control import command
 from ..io import files
-from ..model import robot
-from ..ilc import ILCConfig
-from ..io.mocap import pitch_from_quat
-from ..io.trial_log import BAD_LANDING_PITCH, TrialLog
 
 
 RC: dict = {

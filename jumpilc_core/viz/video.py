@@ -31,7 +31,7 @@ from . import render
 from ..io import files, trial_log
 
 if TYPE_CHECKING:
-    from ..sim import Plant, PlantConfig
+    from ..sim import Plant
 
 MAX_BYTES = 2_000_000
 """The size budget of one video (bytes): the encoder's bit rate is capped to stay under it."""
