@@ -174,8 +174,8 @@ lock: $(UV) ## Regenerate environment.lock with uv (hashes, py3.11, linux x86_64
 	    -o $(LOCK)
 
 bench: setup ## Run the benchmarks (rollout real-time factor, TO solve time)
-	$(PY) bench/rollout.py
-	$(PY) bench/to.py
+	$(PY) benchmarks/rollout.py
+	$(PY) benchmarks/to.py
 
 # MoCap ingest: one trial log per Motive CSV, data/trials/<stem>.npz; an existing
 # trial is skipped. A robot log $(ROBOT_LOGS)/<stem>.csv is used when present.

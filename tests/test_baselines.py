@@ -117,7 +117,9 @@ def test_mpc_box_jump_runs_and_logs_its_solve_times(tmp_path):
     # e_theta -0.3 deg; on the 0.6 floor with r = 1e-4: 51.6 cm, -1.2 cm, +5.4 deg); the paper's SRB-MPC
     # fell short at about 40 cm (our plant is closer to the TO's model)
     assert abs(row["x_cm_reached"] - 50.8) < 1.5 and abs(row["e_z_cm"]) < 4.5 and not row["bad_landing"]
-    log = __import__("jumpilc_core.trial", fromlist=["TrialLog"]).TrialLog.load(tmp_path / "mpc" / "trials" / "trial_001.npz")
+    from jumpilc_core.io.trial_log import TrialLog
+
+    log = TrialLog.load(tmp_path / "mpc" / "trials" / "trial_001.npz")
     u = log.u[:600]
     assert np.all(np.abs(u[:, 2]) <= 0.6 * u[:, 3] + 1e-6) and u[:, 3].max() <= 400.0 + 1e-6
     assert np.abs(u[:, :2] - ilc.Start.from_reference(ref).command.u[:600, :2]).max() > 1.0  # the MPC acted

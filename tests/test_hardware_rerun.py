@@ -98,7 +98,8 @@ def test_same_take_twice_is_a_no_op_and_a_stale_take_an_error(executed, tmp_path
     assert cli.main(["hw", "next-trial", str(run), "--mocap", str(take), "--robot-log", str(rlog)]) == 0
     out = capsys.readouterr()
     assert "already ingested as trial 1" in out.err and json.loads(out.out)["already_ingested"] is True
-    assert _state(run) == before
+    after = _state(run)
+    assert after.pop("reports/trial_001.png").startswith(b"\x89PNG") and after == before  # the command line's report
     take2, rlog2 = hardware.surrogate_run_trial(run, surrogate.level("ideal"))
     assert hardware.next_trial(run, take2, rlog2, "Robot")["k"] == 2
     with pytest.raises(ValueError, match=r"was ingested as trial 1; the run has 2 trials"):

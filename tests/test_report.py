@@ -34,7 +34,7 @@ def test_the_tasks_carry_the_papers_counts():
 
 @pytest.mark.skipif(not SHARED.exists(), reason="the project's shared paper folder is not beside the checkout")
 def test_our_copy_of_the_papers_numbers_is_verbatim():
-    assert report.PAPER.read_text() == SHARED.read_text()
+    assert (report.PAPER.parent / "TARGETS.md").read_text() == SHARED.read_text()
 
 
 def test_tables_without_results_say_not_run_and_never_show_the_paper_as_ours(tmp_path):
@@ -245,9 +245,10 @@ def test_make_tunings_report_writes_only_the_studys_files_and_leaves_the_tables(
     from jumpilc_core import cli
     from jumpilc_core.experiments import tuning
     from jumpilc_core.io import files
+    from jumpilc_core.report import tuning as tuning_tables
 
-    monkeypatch.setattr(tuning, "markdown", lambda t: f"md {t['ilc']['chosen']['qu']}\n")
-    monkeypatch.setattr(tuning, "qu_markdown", lambda t: "qu\n")
+    monkeypatch.setattr(tuning_tables, "markdown", lambda t: f"md {t['ilc']['chosen']['qu']}\n")
+    monkeypatch.setattr(tuning_tables, "qu_markdown", lambda t: "qu\n")
     monkeypatch.setattr(tuning, "summary", lambda t: {"chosen": t["ilc"]["chosen"]})
     results, figs = tmp_path / "results", tmp_path / "figures"
     files.atomic_write_json(results / "00_tuning.json", {"tuning": {"quick": True, "ilc": {"chosen": {"qu": 1e-6}}}})

@@ -390,7 +390,7 @@ def test_a_plan_on_the_papers_friction_cone_does_not_slide_on_the_floor():
     """The planners' cone is mu = 0.6 "to prevent slippery"; the floor (sim.Ground, 0.8) holds the feet of a plan on it.
 
     The box (50, 40) cm reference asks for f_x / f_z = 0.60 in its push-off: on a 0.6 floor its rear
-    feet slid 13 cm and the jump fell 37 cm short (bench/foot_slip.py).
+    feet slid 13 cm and the jump fell 37 cm short (studies/foot_slip.py).
     """
     assert world.Ground.hard().friction == world.Ground.soft().friction == 0.8
     assert _stance_slide(world.Ground.hard().friction) < 0.01

@@ -1,6 +1,7 @@
 """Trajectory optimisation (Issue 3): CasADi dynamics = Pinocchio, constraints re-checked, MuJoCo first trial."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -130,10 +131,15 @@ def test_reference_digest_covers_every_module_of_the_package(tmp_path, monkeypat
 
     from jumpilc_core.to import cache
 
+    from jumpilc_core.model import legs, world
+
     sources = cache._sources()
+    own = [p.name for p in sources if p.parent.name == "to"]
+    assert own == sorted(own) and len(sources) == len(own) + 3
+    assert {n[:-3] for n in own} | {m[:-3] for m in cache.NOT_SOLVER} == \
+        {m.name for m in pkgutil.iter_modules(to.__path__)} | {"__init__"}
+    assert sources[-3:] == [Path(m.__file__) for m in (robot, legs, world)]
     names = [p.name for p in sources]
-    assert names == sorted(names)
-    assert {n[:-3] for n in names} == {m.name for m in pkgutil.iter_modules(to.__path__)} | {"__init__"}
     task, cfg, params = to.JumpTask(0.6), to.TOConfig(), robot.RobotParams.default()
     base = to.reference_digest(task, cfg, params)
     for changed in names:  # a one-byte change to any module of the package gives a new digest
@@ -141,13 +147,13 @@ def test_reference_digest_covers_every_module_of_the_package(tmp_path, monkeypat
         d.mkdir()
         for p in sources:
             (d / p.name).write_bytes(p.read_bytes() + (b"#" if p.name == changed else b""))
-        monkeypatch.setattr(cache, "_sources", lambda d=d: sorted(d.glob("*.py"), key=lambda p: p.name))
+        monkeypatch.setattr(cache, "_sources", lambda d=d: [d / p.name for p in sources])
         assert to.reference_digest(task, cfg, params) != base, changed
     d = tmp_path / "unchanged"
     d.mkdir()
     for p in sources:
         (d / p.name).write_bytes(p.read_bytes())
-    monkeypatch.setattr(cache, "_sources", lambda: sorted(d.glob("*.py"), key=lambda p: p.name))
+    monkeypatch.setattr(cache, "_sources", lambda: [d / p.name for p in sources])
     assert to.reference_digest(task, cfg, params) == base
 
 

@@ -116,7 +116,7 @@ def test_the_baselines_studies_run_on_the_controller_the_ilc_study_chose(monkeyp
 
 
 def test_a_plant_copy_moves_trunk_mass_ground_and_friction_within_its_bounds_and_copy_0_is_the_plant():
-    """The tuning study's noise is measured on seeded perturbed copies of its plants (bench/tuning_noise.py)."""
+    """The tuning study's noise is measured on seeded perturbed copies of its plants (studies/tuning_noise.py)."""
     import dataclasses
 
     nominal, gap = (tuning_set._plant(t) for t in (tuning_set.TUNING_TASKS[0], tuning_set.TUNING_TASKS[10]))

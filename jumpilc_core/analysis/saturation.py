@@ -3,7 +3,7 @@ motor's command exceeded what it gave, and by how much.
 
 Issue 15: on the ``paper`` surrogate the boxes are not reached (z at N stays 3-8 cm low) and a step from the
 surrogate-learned 40 cm jump can over-answer, while the TO at that plant's actuator limits finds every [Exp]
-jump feasible (``bench/plant_feasibility.py``). This module reads what the learner itself sees in a run
+jump feasible (``studies/plant_feasibility.py``). This module reads what the learner itself sees in a run
 folder's trial logs, the commanded torque and the drivers' torque estimate, and counts the clipped instants
 with :func:`clipped_motors` (command beyond the estimate by more than :data:`CLIPPED_NM`), and the mean |commanded - given| torque over the phase (no threshold).
 A force change asked at a clipped instant does not reach the robot unless it is larger than the excess there,

@@ -7,9 +7,6 @@ columns.
 from __future__ import annotations
 
 
-
-
-
 PHASES = ("all-leg contact", "rear-leg contact", "flight", "landed")
 
 # one sensor row: trunk origin position (3), quaternion w,x,y,z (4), world linear velocity of the

@@ -130,7 +130,7 @@ def perturbed(plant, copy: int):
     """Copy ``copy`` of a plant config: 0, the plant itself; otherwise its trunk mass, ground stiffness and joint
     friction (none on the model) each scaled by 1 + a uniform draw within :data:`PERTURBATION`, seeded by ``copy``
     (the same draws for every plant of one copy). The tuning study's noise is measured on such copies
-    (``bench/tuning_noise.py``, :func:`choice_margin`)."""
+    (``studies/tuning_noise.py``, :func:`choice_margin`)."""
     if copy == 0:
         return plant
     a, b, c = np.random.default_rng(copy).uniform(-1.0, 1.0, 3) * list(PERTURBATION.values())
@@ -143,7 +143,7 @@ def perturbed(plant, copy: int):
 
 CHOICE_NOISE_PER_TASK = 1.0
 """The spread (standard deviation) of one tuning task's cost difference between two candidates over seeded perturbed
-copies of the plants (``bench/tuning_noise.py``; module docstring, criterion)."""
+copies of the plants (``studies/tuning_noise.py``; module docstring, criterion)."""
 
 
 def choice_margin(n_tasks: int) -> float:

@@ -53,7 +53,7 @@ Q^u: the paper's QP as written; where it is infeasible or unsolved the run says 
 
 * **The joint reference follows the learned forces** (``follow_reference``). With the joint PD
   (Kp 100, Kd 2) tracking a fixed q_d, a commanded force change barely reaches the ground: the PD
-  pins the stance kinematics, and the take-off is stroke-limited (bench/ilc_sensitivity.py: +10 N
+  pins the stance kinematics, and the take-off is stroke-limited (studies/ilc_sensitivity.py: +10 N
   commanded on the rear legs gave -1.4 N measured; the learner then stalled at e.g. 5 cm and 6 deg
   off after 20 trials). So, with the force update, the stance legs' reference moves by Delta q: the
   SRB-predicted body change Delta x_t put over the feet where trial k measured them, through the

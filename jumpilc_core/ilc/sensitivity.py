@@ -1,23 +1,12 @@
 """The plant's sensitivity at the evaluation instant, estimated from the run's own history (the paper's future work).
 
-Tried for issue 15 first by hand (``bench/learner_variants.py``), not adopted then:
-with ridge 10 and gain cap 2 it helped one tuning run (box (45, 15) cm from the 40 cm jump on the
-nominal plant, 6 -> 4 trials) and hurt two (forward 55 cm from it, 7 -> 9; the same box on the
-``paper`` surrogate, 14 -> not reached in 20); with ridge 1 the fitted map swung from trial to trial
-and asked for pitch changes of 200 deg. Three trials of pairs do not pin a 3x3 map on a plant whose
-answer changes with the operating point.
-
-Since issue 15's ninth session ``make tuning`` sweeps ``history_trials`` (0, 3, 5) and ``history_ridge`` on the tuning
-set, which now has a gap plant (``surrogate`` level ``tuning``). Its first run there chose 0 (cost 57 against 59 for 3
-and 5); once Stage III's goal gain was 1.5 on the pitch and the swing lead 20 ms, it chose W = 3 (cost 51 -> 45: the gap
-plant's forward 45 cm and box (45, 15) cm from the 40 cm jump 7 -> 5 and 6 -> 4 trials, a bad landing and a crash
-fewer; forward 55 cm on soft ground 3 -> 4; ``figures/tuning.md``), which is the default. With the two tasks from the
-40 cm jump learned on the gap plant (eleventh session) it chose ridge 20 over 10 (cost 59 against 60).
+The window W and the ridge are chosen on the tuning set (``make tuning``, ``figures/tuning.md``; W = 0 is the
+paper's update).
 
 Each update predicts, through the SRB model, how much its force change moves the body's position
 at t = N (x, z, pitch); the next trial measures how much it did move. On the ``paper`` surrogate
 x moved by 0.6-0.9 of the predicted move at first and 0.35-0.55 later, pitch by 0.06-0.6 and after
-some trials against it (``bench/ilc_response.py``), so the goal-stage update drove pitch away. With ``ILCConfig.history_trials`` = W > 0, the goal-stage update after
+some trials against it (``jumpilc diagnose``), so the goal-stage update drove pitch away. With ``ILCConfig.history_trials`` = W > 0, the goal-stage update after
 trial k
 
 1. collects the last W pairs (predicted change p_j, measured change m_j) of the updates j < k

@@ -25,7 +25,7 @@ after at most that many iterations instead of running for minutes (before issue 
 stalled on some tall-box and surrogate trials and OSQP then ran 2e5 iterations, 70 s).
 
 Default solver: PIQP (proximal interior point, sparse LDL^T of the KKT system condensed in the
-inequalities), chosen by measurement on the tuning set's QPs (``bench/qp_solvers.py``: 18 QPs of
+inequalities), chosen by measurement on the tuning set's QPs (``benchmarks/qp_solvers.py``: 18 QPs of
 forward 55 cm and box (45, 15) cm, stages I and II). On this QP (about 2000 input variables, 3600
 state variables, 1.6e4 inequality rows) PIQP solved all 18 in about 21 iterations, median 40 ms;
 Clarabel all 18, median 151 ms; OSQP none within 20000 iterations (6.2 s each); QPALM took
@@ -77,7 +77,7 @@ class Attempt:
 
 PIQP_SETTINGS = dict(eps_abs=TOL, eps_rel=TOL, max_iter=BUDGET["piqp"], kkt_solver="sparse_ldlt_ineq_cond",
                      check_duality_gap=False)
-"""PIQP's settings. KKT backend by ``bench/qp_solvers.py`` on the tuning set's 18 QPs: the inequality-condensed
+"""PIQP's settings. KKT backend by ``benchmarks/qp_solvers.py`` on the tuning set's 18 QPs: the inequality-condensed
 LDL^T had the lowest median (39.6 ms; fully condensed 40.4 ms, plain LDL^T 45.7 ms).
 
 Termination: primal and dual residuals within :data:`TOL` absolute plus :data:`TOL` relative to the problem's

@@ -19,7 +19,7 @@ Why (issue 15): a skill's joint reference and timing belong to its own jump. A b
 than the skill's landing needs about 1 m/s more take-off speed and another pitch rate (the forward
 60 cm TO takes off at 1.5 m/s up and +0.9 rad/s, box (50, 40) cm's at 2.5 m/s and -3.5 rad/s). With
 the skill's joint reference, the rear calves reach their back-EMF band before the push ends, and
-Stage III's extra force arrives at a few per cent (``bench/power_limit.py``); the target's own TO
+Stage III's extra force arrives at a few per cent (``studies/power_limit.py``); the target's own TO
 reference plans that push within the motor model. The correction keeps what the robot taught the
 skill (its mis-modelling, e.g. on the hardware surrogate).
 

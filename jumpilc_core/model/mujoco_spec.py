@@ -38,23 +38,12 @@ def add_robot_to_spec(spec, root: str = "free", params: RobotParams | None = Non
     import mujoco
 
     desc = load_description(params)
-    p = desc.params
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     spec.compiler.fusestatic = True
     spec.compiler.autolimits = True
     spec.compiler.degree = False  # URDF angles are radians
-
-    def set_inertial(body, link: Link):
-        if link.mass == 0.0:  # collision-only links (fused into their parent by the compiler)
-            return
-        body.mass = link.mass
-        body.ipos = link.com
-        I = np.array(link.inertia)
-        body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
-        body.explicitinertial = True
-
     trunk = spec.worldbody.add_body(name="trunk", pos=[0.0, 0.0, base_height])
-    set_inertial(trunk, desc.links["trunk"])
+    _set_inertial(trunk, desc.links["trunk"])
     if root == "free":
         trunk.add_freejoint(name="root")
     elif root == "planar":
@@ -63,43 +52,53 @@ def add_robot_to_spec(spec, root: str = "free", params: RobotParams | None = Non
         trunk.add_joint(name="root_pitch", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
     else:
         raise ValueError(f"root must be 'free' or 'planar', got {root!r}")
-    bx = np.array(p.trunk_box) / 2
+    bx = np.array(desc.params.trunk_box) / 2
     trunk.add_geom(name="trunk", type=mujoco.mjtGeom.mjGEOM_BOX, size=bx, contype=ROBOT_CONTYPE, conaffinity=0)
     trunk.add_site(name="trunk", pos=[0, 0, 0])
-
-    def build(body, link_name: str):
-        for j in _legs_in_order(desc.children(link_name)):
-            child = body.add_body(name=j.child, pos=list(j.xyz), quat=list(matrix_to_quat(rpy_to_matrix(j.rpy))))
-            set_inertial(child, desc.links[j.child])
-            if j.type in ("revolute", "continuous"):
-                child.add_joint(
-                    name=j.name,
-                    type=mujoco.mjtJoint.mjJNT_HINGE,
-                    axis=list(j.axis),
-                    range=[j.lower, j.upper],
-                )
-            elif j.type != "fixed":
-                raise ValueError(f"unsupported joint type {j.type} in the A1 URDF")
-            leg = j.child[:2]
-            if j.child.endswith("_thigh"):
-                knee = desc.joint(f"{leg}_calf_joint").xyz
-                child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *knee],
-                               size=[p.thigh_capsule_radius, 0, 0], contype=ROBOT_CONTYPE, conaffinity=0)
-            elif j.child.endswith("_calf"):
-                foot = np.array(desc.joint(f"{leg}_foot_fixed").xyz)
-                end = foot * (1 - (p.foot_radius + p.calf_capsule_radius) / np.linalg.norm(foot))
-                # calves sink into compliant ground with the feet: they collide only with obstacle sides
-                child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *end],
-                               size=[p.calf_capsule_radius, 0, 0], contype=FOOT_CONTYPE, conaffinity=0)
-                child.add_site(name=f"{leg}_knee", pos=[0, 0, 0])
-            elif j.child.endswith("_foot"):
-                child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[p.foot_radius, 0, 0],
-                               contype=FOOT_CONTYPE, conaffinity=0)
-                child.add_site(name=j.child, pos=[0, 0, 0])
-            build(child, j.child)
-
-    build(trunk, "trunk")
+    _add_children(trunk, "trunk", desc)
     return trunk
+
+
+def _set_inertial(body, link: Link) -> None:
+    """The URDF link's mass, CoM and full inertia on a spec body (collision-only links: none; the compiler fuses them)."""
+    if link.mass == 0.0:
+        return
+    body.mass = link.mass
+    body.ipos = link.com
+    I = np.array(link.inertia)
+    body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+    body.explicitinertial = True
+
+
+def _add_children(body, link_name: str, desc) -> None:
+    """The links below ``link_name`` as bodies of ``body`` (recursively), with their joints, geoms and sites."""
+    import mujoco
+
+    p = desc.params
+    for j in _legs_in_order(desc.children(link_name)):
+        child = body.add_body(name=j.child, pos=list(j.xyz), quat=list(matrix_to_quat(rpy_to_matrix(j.rpy))))
+        _set_inertial(child, desc.links[j.child])
+        if j.type in ("revolute", "continuous"):
+            child.add_joint(name=j.name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(j.axis), range=[j.lower, j.upper])
+        elif j.type != "fixed":
+            raise ValueError(f"unsupported joint type {j.type} in the A1 URDF")
+        leg = j.child[:2]
+        if j.child.endswith("_thigh"):
+            knee = desc.joint(f"{leg}_calf_joint").xyz
+            child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *knee],
+                           size=[p.thigh_capsule_radius, 0, 0], contype=ROBOT_CONTYPE, conaffinity=0)
+        elif j.child.endswith("_calf"):
+            foot = np.array(desc.joint(f"{leg}_foot_fixed").xyz)
+            end = foot * (1 - (p.foot_radius + p.calf_capsule_radius) / np.linalg.norm(foot))
+            # calves sink into compliant ground with the feet: they collide only with obstacle sides
+            child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, *end],
+                           size=[p.calf_capsule_radius, 0, 0], contype=FOOT_CONTYPE, conaffinity=0)
+            child.add_site(name=f"{leg}_knee", pos=[0, 0, 0])
+        elif j.child.endswith("_foot"):
+            child.add_geom(name=j.child, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[p.foot_radius, 0, 0],
+                           contype=FOOT_CONTYPE, conaffinity=0)
+            child.add_site(name=j.child, pos=[0, 0, 0])
+        _add_children(child, j.child, desc)
 
 
 def _legs_in_order(joints: list[Joint]) -> list[Joint]:

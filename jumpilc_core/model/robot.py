@@ -233,11 +233,6 @@ class Description:
     joints: tuple[Joint, ...]
     urdf_xml: str = field(repr=False)
 
-    @property
-    def root_link(self) -> str:
-        """The link that carries the floating base (the trunk)."""
-        return "trunk"
-
     def children(self, link: str) -> list[Joint]:
         """Joints whose parent is ``link``, in URDF order."""
         return [j for j in self.joints if j.parent == link]
@@ -317,62 +312,58 @@ def load_description(params: RobotParams | None = None) -> Description:
     for name in list(scale) + list(shift):
         if name not in known:
             raise KeyError(f"override names unknown link {name!r}; links: {sorted(known)}")
-    links: dict[str, Link] = {}
-    for el in root.findall("link"):
-        name = el.get("name")
-        inert = el.find("inertial")
-        if inert is None:
-            links[name] = Link(name, 0.0, (0.0, 0.0, 0.0), ((0.0,) * 3,) * 3)
-            continue
-        org = inert.find("origin")
-        com = np.array(_floats(org.get("xyz") if org is not None else None))
-        rpy = _floats(org.get("rpy") if org is not None else None)
-        mass_el = inert.find("mass")
-        mass = float(mass_el.get("value"))
-        i_el = inert.find("inertia")
-        ixx, ixy, ixz, iyy, iyz, izz = (float(i_el.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
-        I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-        Rin = rpy_to_matrix(rpy)
-        I = Rin @ I @ Rin.T  # inertia about the CoM, expressed in the link frame
-        k = scale.get(name, 1.0)
-        mass, I = mass * k, I * k
-        com = com + np.array(shift.get(name, (0.0, 0.0, 0.0)))
-        # write the overridden values back so that Pinocchio reads exactly the same numbers
-        if org is None:
-            org = ET.SubElement(inert, "origin")
-        org.set("xyz", " ".join(repr(float(v)) for v in com))
-        org.set("rpy", "0 0 0")
-        mass_el.set("value", repr(float(mass)))
-        for key, val in zip(("ixx", "ixy", "ixz", "iyy", "iyz", "izz"), (I[0, 0], I[0, 1], I[0, 2], I[1, 1], I[1, 2], I[2, 2])):
-            i_el.set(key, repr(float(val)))
-        links[name] = Link(name, mass, tuple(com), tuple(tuple(r) for r in I))
-    joints = []
-    for el in root.findall("joint"):
-        if params.calf_length_delta and el.get("name", "").endswith("_foot_fixed"):
-            o = el.find("origin")
-            xyz = np.array(_floats(o.get("xyz")))
-            xyz[2] -= params.calf_length_delta  # the foot hangs below the knee along -z
-            o.set("xyz", " ".join(repr(float(v)) for v in xyz))
-        org = el.find("origin")
-        ax = el.find("axis")
-        lim = el.find("limit")
-        joints.append(
-            Joint(
-                name=el.get("name"),
-                type=el.get("type"),
-                parent=el.find("parent").get("link"),
-                child=el.find("child").get("link"),
-                xyz=_floats(org.get("xyz") if org is not None else None),
-                rpy=_floats(org.get("rpy") if org is not None else None),
-                axis=_floats(ax.get("xyz") if ax is not None else None) if ax is not None else (1.0, 0.0, 0.0),
-                lower=float(lim.get("lower", "-inf")) if lim is not None else -np.inf,
-                upper=float(lim.get("upper", "inf")) if lim is not None else np.inf,
-            )
-        )
+    links = {el.get("name"): _link(el, scale, shift) for el in root.findall("link")}
+    joints = [_joint(el, params.calf_length_delta) for el in root.findall("joint")]
     movable = sorted(j.name for j in joints if j.type in ("revolute", "continuous"))
     if movable != sorted(JOINT_NAMES):
         raise ValueError(f"{params.urdf}: unexpected actuated joints {movable}")
     return Description(params, links, tuple(joints), ET.tostring(root, encoding="unicode"))
+
+
+def _link(el, scale: dict, shift: dict) -> Link:
+    """A URDF link element's inertial data with the mass scale and CoM shift applied, written back into the element
+    (so that Pinocchio reads exactly the same numbers)."""
+    name = el.get("name")
+    inert = el.find("inertial")
+    if inert is None:
+        return Link(name, 0.0, (0.0, 0.0, 0.0), ((0.0,) * 3,) * 3)
+    org = inert.find("origin")
+    com = np.array(_floats(org.get("xyz") if org is not None else None))
+    rpy = _floats(org.get("rpy") if org is not None else None)
+    mass_el = inert.find("mass")
+    mass = float(mass_el.get("value"))
+    i_el = inert.find("inertia")
+    ixx, ixy, ixz, iyy, iyz, izz = (float(i_el.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))
+    I = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    Rin = rpy_to_matrix(rpy)
+    I = Rin @ I @ Rin.T  # inertia about the CoM, expressed in the link frame
+    k = scale.get(name, 1.0)
+    mass, I = mass * k, I * k
+    com = com + np.array(shift.get(name, (0.0, 0.0, 0.0)))
+    if org is None:
+        org = ET.SubElement(inert, "origin")
+    org.set("xyz", " ".join(repr(float(v)) for v in com))
+    org.set("rpy", "0 0 0")
+    mass_el.set("value", repr(float(mass)))
+    for key, val in zip(("ixx", "ixy", "ixz", "iyy", "iyz", "izz"), (I[0, 0], I[0, 1], I[0, 2], I[1, 1], I[1, 2], I[2, 2])):
+        i_el.set(key, repr(float(val)))
+    return Link(name, mass, tuple(com), tuple(tuple(r) for r in I))
+
+
+def _joint(el, calf_length_delta: float) -> Joint:
+    """A URDF joint element (a foot joint moved down by ``calf_length_delta``, written back into the element)."""
+    if calf_length_delta and el.get("name", "").endswith("_foot_fixed"):
+        o = el.find("origin")
+        xyz = np.array(_floats(o.get("xyz")))
+        xyz[2] -= calf_length_delta  # the foot hangs below the knee along -z
+        o.set("xyz", " ".join(repr(float(v)) for v in xyz))
+    org, ax, lim = el.find("origin"), el.find("axis"), el.find("limit")
+    return Joint(name=el.get("name"), type=el.get("type"), parent=el.find("parent").get("link"),
+                 child=el.find("child").get("link"), xyz=_floats(org.get("xyz") if org is not None else None),
+                 rpy=_floats(org.get("rpy") if org is not None else None),
+                 axis=_floats(ax.get("xyz")) if ax is not None else (1.0, 0.0, 0.0),
+                 lower=float(lim.get("lower", "-inf")) if lim is not None else -np.inf,
+                 upper=float(lim.get("upper", "inf")) if lim is not None else np.inf)
 
 
 # --------------------------------------------------------------------------------------------

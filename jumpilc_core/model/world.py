@@ -22,7 +22,7 @@ class Ground:
     mu = 0.6 (TO and learner), which the paper enforces "to prevent slippery": a plan on that cone
     must not slide on the floor it was made for. Until 2026-12-18 the floor was 0.6 too, and the box
     (50, 40) cm reference's rear feet, planned on the cone (f_x / f_z = 0.60 for 80 ms), slid 13 cm
-    backwards in the push-off (``bench/foot_slip.py``).
+    backwards in the push-off (``studies/foot_slip.py``).
     """
 
     stiffness: float = 2e4
@@ -58,10 +58,6 @@ class Box:
     depth: float = 1.0
     width: float = 1.2
     rigid_margin: float = 0.05
-
-    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """Whether points (x, y) lie over the box top."""
-        return (x >= self.front_x) & (x <= self.front_x + self.depth) & (np.abs(y) <= self.width / 2)
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ from pathlib import Path
 from ..ilc.config import ILCConfig
 from ..io import files
 
-from .manifest import manifest, timings_md
+from . import manifest
 from .format import NOT_RUN, _fmt, _md, _write_table
 from .inputs import PAPER, ROOT, TRIALS, load_results, paper_numbers
 from .paper_vs_ours import our_settings, paper_vs_ours
@@ -137,6 +137,6 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
                                         paper_vs_ours(res, paper, our_settings(res)).encode()))
     out += _write_extras(fig_dir, res, paper, h, rows)
     if notebooks is not None:
-        out.append(files.atomic_write_bytes(fig_dir / "timings.md", timings_md(notebooks).encode()))
-        out.append(files.atomic_write_json(fig_dir / "manifest.json", manifest(fig_dir, notebooks), overwrite=True))
+        out.append(files.atomic_write_bytes(fig_dir / "timings.md", manifest.timings_md(notebooks).encode()))
+        out.append(files.atomic_write_json(fig_dir / "manifest.json", manifest.manifest(fig_dir, notebooks), overwrite=True))
     return out

@@ -70,7 +70,6 @@ def _err3(e) -> str:
     return NOT_RUN if e is None else ", ".join(_fmt(abs(x)) for x in e)
 
 
-
 def _trials_cell(trials: list | None) -> str:
     """A count with its trials ("2 (trials 4, 5)"), "0", or "—" when the run predates the field."""
     if trials is None:

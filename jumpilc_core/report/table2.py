@@ -94,7 +94,6 @@ def _detail(task: dict, run: dict | None, plant: str, start: str, tol_cm: tuple[
             "—" if crashes is None else (", ".join(map(str, crashes)) or "none")]
 
 
-
 def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """Per Table II run: trials to the full target, to the position only (pitch ignored), first on the box, safety."""
     from ..experiments import TABLE2_TASKS

@@ -9,7 +9,7 @@ and simulated learning runs.
 """
 
 from .learning import SimulatedTrials, learn
-from .plant import Measurement, Plant, PlantConfig, build_model, plant_for
+from .plant import Plant, PlantConfig, build_model, plant_for
 from .rollout import run_trial
 
-__all__ = ["SimulatedTrials", "learn", "Measurement", "Plant", "PlantConfig", "build_model", "plant_for", "run_trial"]
+__all__ = ["SimulatedTrials", "learn", "Plant", "PlantConfig", "build_model", "plant_for", "run_trial"]

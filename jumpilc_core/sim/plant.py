@@ -37,9 +37,9 @@ Design
   gains and feed-forward meet the joint's *present* angle and speed (:func:`_motor_pd_kernel`): the
   latency delays the reference and the feed-forward, not the PD's own feedback. (Until 2026-12-18
   the whole torque computed by the controller was delayed, PD feedback included; the ``paper``
-  surrogate's 3 ms then made the swing legs' PD nearly unstable, ``bench/surrogate_learning.py``.)
+  surrogate's 3 ms then made the swing legs' PD nearly unstable, ``studies/surrogate_learning.py``.)
 
-The plant exposes :meth:`Plant.measure` (what a robot's sensors and motion capture would report) and
+The plant exposes :meth:`Plant.sense` (one sensor row: what a robot's sensors and motion capture would report) and
 :meth:`Plant.step` (apply one control period's torque command); the compiled kernels are in
 :mod:`jumpilc_core.sim.kernels`, one trial with the controller in the loop is :func:`jumpilc_core.sim.rollout.run_trial`,
 which writes a :class:`jumpilc_core.io.trial_log.TrialLog`. :func:`plant_for` is a target's plant.
@@ -125,26 +125,6 @@ class PlantConfig:
                           "robot": r})
 
 
-@dataclass
-class Measurement:
-    """What the sensors report at one control step (SI units, world frame unless stated).
-
-    ``base_pos``/``base_quat``: trunk frame origin and orientation (w, x, y, z); ``base_linvel``:
-    world velocity of the trunk origin; ``base_angvel``: world angular velocity; ``q``, ``qd``: the
-    12 joints in :data:`jumpilc_core.model.robot.JOINT_NAMES` order; ``foot_force``: ground force on each
-    foot (4, 3) in :data:`jumpilc_core.model.robot.LEGS` order.
-    """
-
-    t: float
-    base_pos: np.ndarray
-    base_quat: np.ndarray
-    base_linvel: np.ndarray
-    base_angvel: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    foot_force: np.ndarray
-
-
 class Plant:
     """A MuJoCo A1 built from a :class:`PlantConfig`; :meth:`step` advances one control period."""
 
@@ -219,15 +199,6 @@ class Plant:
         """
         qpos, qvel, xmat, _, _, act_force, site_xpos, _, _ = self._bufs
         return _sense_kernel(qpos, qvel, xmat, act_force, site_xpos, self._iidx, self._fprm, self._boxes, out)
-
-    def measure(self) -> Measurement:
-        """Sensor reading now, as a :class:`Measurement` (copies)."""
-        row = np.empty(control.SENSOR_SIZE)
-        self.sense(row)
-        L = control.SENSOR_LAYOUT
-        get = lambda k: row[L[k][0]:L[k][1]].copy()  # noqa: E731
-        return Measurement(self.t, get("pos"), get("quat"), get("linvel"), get("angvel"), get("q"), get("qd"),
-                           get("foot_force").reshape(4, 3))
 
     def foot_forces(self) -> np.ndarray:
         """Ground force on each foot (4, 3), N, world frame, from the last physics step."""

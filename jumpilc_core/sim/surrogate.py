@@ -14,7 +14,7 @@ Design
   ``paper``'s and ``mild``'s, a smaller gap; used to choose tuned values and in no table) and
   ``ideal`` (the nominal robot, clean MoCap: for checks of the file path itself). Each ``paper`` value is a named physical source with
   its reason in :data:`PAPER_SOURCES`; there is no factor on the result. How the values were
-  chosen: ``bench/surrogate_gap.py`` (the first trial of the simulation-learned 40 cm jump).
+  chosen: ``studies/surrogate_gap.py`` (the first trial of the simulation-learned 40 cm jump).
 * Files: :func:`save` writes every field (plus ``level`` and comment keys starting with ``_``);
   :func:`load` refuses unknown or missing fields and bad values, naming the file and the field.
   ``jumpilc surrogate spec --level LEVEL --out SPEC.json`` writes a built-in one.

@@ -54,9 +54,8 @@ class TOConfig:
     max_pitch: float = 0.45  # rad, |pitch| bound over the whole jump
     torque_margin: float = 1.0  # the reference may use this fraction of each motor's peak torque (1: all of it, the
     # paper's); an actuator margin the plant and the learner can spend (the learner's QP keeps the robot's full
-    # limit); a reference records it in its meta "config". Not a tuned value: the tuning set chose 0.8 (issue 15,
-    # fourteenth session, bench/patches/issue15_torque_margin_study.diff), which lost 14 cells of the map, so the
-    # code plans at 1
+    # limit); a reference records it in its meta "config". Not a tuned value (docs/decisions.md: the torque-margin
+    # study); the code plans at 1
     weight_tau: float = 1e-3
     weight_dtau: float = 1e-2
     weight_df: float = 1e-4

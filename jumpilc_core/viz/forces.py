@@ -64,7 +64,7 @@ def plot_torque_speed(logs: dict, path_png: str | Path, title: str, motors=((8, 
     the motor model's envelope: the torque limit and the battery band (+-V - sigma qd) / rho (``robot.RobotParams``).
 
     Where a late-stance path runs along the band, more commanded torque (the dotted lines above it) cannot
-    reach the joint: the joint is faster, so weaker (``bench/power_limit.py``).
+    reach the joint: the joint is faster, so weaker (``studies/power_limit.py``).
     """
     p = params or robot.RobotParams.default()
     with style():

@@ -1,5 +1,5 @@
 """Trials-to-target grids as heat maps: the generalisation map (``jumpilc sweep``, notebook 07) and the tuning
-study (notebook 00). Split from :mod:`jumpilc_core.viz`, whose style, figure and save helpers they use."""
+study (notebook 00)."""
 
 from __future__ import annotations
 
@@ -20,12 +20,33 @@ def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, 
     """
     import matplotlib as mpl
 
+    cap = max(r["max_trials"] for r in rows)
+    cmap = mpl.colormaps["viridis_r"].resampled(cap)
+    panels = _map_panels(rows)
+    with style():
+        widths = [max(3.5, 0.42 * len(p[3]) + 1.6) for p in panels]
+        height = max(2.6, 0.42 * max(len(p[2]) for p in panels) + 1.8)
+        fig, axes = figure(1, len(panels), size=(sum(widths) + 1.2, height), gridspec_kw={"width_ratios": widths})
+        for ax, panel in zip(axes[0], panels):
+            im = _map_panel(ax, panel, cap, cmap)
+        fig.colorbar(im, ax=axes[0].tolist(), label=f"trials to target (× = not in {cap})", shrink=0.9)
+        keys = [(mpl.patches.Patch(color=cmap(0.4)), "number: the trial that reached the target"),
+                (mpl.patches.Patch(color="#d9d9d9"), f"×: not reached in {cap} trials"),
+                (mpl.patches.Patch(color="#d9d9d9"), "QP: the learner's update failed (the run stopped)"),
+                (matplotlib.lines.Line2D([], [], ls="none", marker="o", ms=9, mfc="none", mec=STYLE.bad["color"], mew=1.3),
+                 "red ring, n: n trials with a bad landing")]
+        fig.legend([k for k, _ in keys], [t for _, t in keys], loc="outside lower center", ncol=4, fontsize=7,
+                   frameon=False)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)
+
+
+def _map_panels(rows: list[dict]) -> list[tuple]:
+    """The map's panels: (title, cells by (row, col), row labels, col labels, ylabel)."""
     cond = lambda r: (r["ground"], r["payload_kg"])  # noqa: E731
     conds = sorted({cond(r) for r in rows}, key=lambda c: (c[1], c[0] != "hard", str(c[0])))
     name = lambda c: f"{c[0]}, {c[1]:g} kg"  # noqa: E731
-    cap = max(r["max_trials"] for r in rows)
-    cmap = mpl.colormaps["viridis_r"].resampled(cap)
-    panels = []  # (title, cells by (row, col), row labels, col labels, ylabel)
+    panels = []
     for c in conds:
         sel = [r for r in rows if cond(r) == c]
         zs = sorted({r["z_cm"] for r in sel})
@@ -42,44 +63,38 @@ def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, 
         panels.append(("flat ground: conditions (unknown to the learner)",
                        {(fconds.index(cond(r)), xs.index(r["x_cm"])): r for r in flat},
                        [name(c) for c in fconds], [f"{v:g}" for v in xs], "ground, payload"))
-    with style():
-        widths = [max(3.5, 0.42 * len(p[3]) + 1.6) for p in panels]
-        height = max(2.6, 0.42 * max(len(p[2]) for p in panels) + 1.8)
-        fig, axes = figure(1, len(panels), size=(sum(widths) + 1.2, height), gridspec_kw={"width_ratios": widths})
-        for ax, (ptitle, cells, ylab, xlab, ylabel) in zip(axes[0], panels):
-            grid = np.full((len(ylab), len(xlab)), np.nan)
-            for (i, j), r in cells.items():
-                if r.get("reached_at"):
-                    grid[i, j] = r["reached_at"]
-                    ax.text(j, i, str(r["reached_at"]), ha="center", va="center", fontsize=7,
-                            color="white" if r["reached_at"] > cap / 2 else "black", zorder=3)
-                else:
-                    ax.add_patch(mpl.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color="#d9d9d9", zorder=1))
-                    ax.text(j, i, "QP" if r.get("error") else "×", ha="center", va="center", fontsize=7,
-                            color="#555555", zorder=3)
-                if r.get("bad_landings"):
-                    ax.plot([j], [i], marker="o", ms=17, mfc="none", mec=STYLE.bad["color"], mew=1.3, zorder=4)
-                    ax.text(j + 0.32, i + 0.3, str(r["bad_landings"]), color=STYLE.bad["color"], fontsize=6, ha="center", zorder=4)
-            im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=0.5, vmax=cap + 0.5, aspect="auto",
-                           extent=(-0.5, len(xlab) - 0.5, -0.5, len(ylab) - 0.5), zorder=2)
-            ax.set_xlim(-0.5, len(xlab) - 0.5)
-            ax.set_ylim(-0.5, len(ylab) - 0.5)
-            ax.set_xticks(range(len(xlab)), xlab)
-            ax.set_yticks(range(len(ylab)), ylab)
-            ax.set_xlabel("forward distance x (cm)")
-            ax.set_ylabel(ylabel)
-            ax.set_title(ptitle, fontsize=9)
-            ax.grid(False)
-        fig.colorbar(im, ax=axes[0].tolist(), label=f"trials to target (× = not in {cap})", shrink=0.9)
-        keys = [(mpl.patches.Patch(color=cmap(0.4)), "number: the trial that reached the target"),
-                (mpl.patches.Patch(color="#d9d9d9"), f"×: not reached in {cap} trials"),
-                (mpl.patches.Patch(color="#d9d9d9"), "QP: the learner's update failed (the run stopped)"),
-                (matplotlib.lines.Line2D([], [], ls="none", marker="o", ms=9, mfc="none", mec=STYLE.bad["color"], mew=1.3),
-                 "red ring, n: n trials with a bad landing")]
-        fig.legend([k for k, _ in keys], [t for _, t in keys], loc="outside lower center", ncol=4, fontsize=7,
-                   frameon=False)
-        fig.suptitle(title)
-        return save_figure(fig, path_png, pdf=pdf)
+    return panels
+
+
+def _map_panel(ax, panel: tuple, cap: int, cmap):
+    """One panel of the map: labelled cells, grey unreached ones, red rings; returns the image (for the colour bar)."""
+    import matplotlib as mpl
+
+    ptitle, cells, ylab, xlab, ylabel = panel
+    grid = np.full((len(ylab), len(xlab)), np.nan)
+    for (i, j), r in cells.items():
+        if r.get("reached_at"):
+            grid[i, j] = r["reached_at"]
+            ax.text(j, i, str(r["reached_at"]), ha="center", va="center", fontsize=7,
+                    color="white" if r["reached_at"] > cap / 2 else "black", zorder=3)
+        else:
+            ax.add_patch(mpl.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color="#d9d9d9", zorder=1))
+            ax.text(j, i, "QP" if r.get("error") else "×", ha="center", va="center", fontsize=7,
+                    color="#555555", zorder=3)
+        if r.get("bad_landings"):
+            ax.plot([j], [i], marker="o", ms=17, mfc="none", mec=STYLE.bad["color"], mew=1.3, zorder=4)
+            ax.text(j + 0.32, i + 0.3, str(r["bad_landings"]), color=STYLE.bad["color"], fontsize=6, ha="center", zorder=4)
+    im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=0.5, vmax=cap + 0.5, aspect="auto",
+                   extent=(-0.5, len(xlab) - 0.5, -0.5, len(ylab) - 0.5), zorder=2)
+    ax.set_xlim(-0.5, len(xlab) - 0.5)
+    ax.set_ylim(-0.5, len(ylab) - 0.5)
+    ax.set_xticks(range(len(xlab)), xlab)
+    ax.set_yticks(range(len(ylab)), ylab)
+    ax.set_xlabel("forward distance x (cm)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(ptitle, fontsize=9)
+    ax.grid(False)
+    return im
 
 
 def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True) -> Path:

@@ -83,25 +83,8 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
             for b in stage_bounds:
                 ax.axvline(b + 0.5, **STYLE.stage)
             for name, errs in series.items():
-                e = np.asarray(errs, float).reshape(-1, 3)
-                if not len(e):
-                    continue
-                k = np.arange(1, len(e) + 1)
-                y = np.clip(e[:, i], -lim, lim)
-                ax.plot(k, y, marker="o", ms=3, color=color[name], label=name)
-                for marks, spec, z in (((bad or {}).get(name, ()), STYLE.bad, 5), ((crash or {}).get(name, ()), STYLE.crash, 2.5)):
-                    ks = [j for j in marks if 1 <= j <= len(e)]
-                    if ks:
-                        ax.plot(ks, y[np.array(ks) - 1], **spec, zorder=z)
-                for marker, out in (("^", e[:, i] > lim), ("v", e[:, i] < -lim)):
-                    if out.any():
-                        ax.scatter(k[out], y[out], marker=marker, s=28, color=color[name], zorder=3, clip_on=False)
-                if (paper or {}).get(name):
-                    paper_clipped |= _paper_envelope(ax, paper[name], i, lim, color[name])
-                if (paper_reached or {}).get(name):  # stacked up the band where several share a trial
-                    same = [n for n in series if (paper_reached or {}).get(n) == paper_reached[name]]
-                    ax.plot([paper_reached[name]], [0.3 * tolerances[i] * same.index(name)],
-                            **{**STYLE.paper, "color": color[name], "mec": STYLE.paper["color"], "mew": 0.9}, zorder=6)
+                paper_clipped |= _plot_run(ax, i, name, errs, lim, color[name], tolerances[i], bad, crash, paper,
+                                           paper_reached, series)
             ax.set_ylim(-1.05 * lim, 1.05 * lim)
             ax.set_xlabel("trial")
             ax.set_ylabel(labels[i])
@@ -112,19 +95,52 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
                 top.text(b + 0.7, 1.0, f"Stage {text}", transform=top.get_xaxis_transform(), fontsize=6.5,
                          color="0.35", va="bottom")
         if series:
-            handles, names = axes[0, 0].get_legend_handles_labels()
-            names = [f"{n} (clipped ▲▼)" if n in clipped else n for n in names]
-            _mark_legend(handles, names, bad, crash)
-            if any((paper or {}).values()):
-                handles.append(matplotlib.lines.Line2D([], [], **{**STYLE.paper, "mfc": "white", "mec": "0.3", "ms": 4.0}))
-                names.append("paper: ±|e| at its trials (its Table I)" + (", clipped at the edge" if paper_clipped else ""))
-            if any((paper_reached or {}).values()):
-                handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper))
-                names.append("paper: reached at that trial (in the run's colour)")
-            fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
+            _learning_legend(fig, axes[0, 0], clipped, bad, crash, paper, paper_reached, paper_clipped)
         if title:
             fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
+
+
+def _plot_run(ax, i: int, name: str, errs, lim: float, color, tol: float, bad, crash, paper, paper_reached,
+              series) -> bool:
+    """One run's component ``i`` on ``ax`` (:func:`plot_learning_errors`): its line clipped at the axis edge, its bad
+    landings and crashes, the paper's envelope and reached trial; True if the paper's envelope was clipped."""
+    e = np.asarray(errs, float).reshape(-1, 3)
+    if not len(e):
+        return False
+    k = np.arange(1, len(e) + 1)
+    y = np.clip(e[:, i], -lim, lim)
+    ax.plot(k, y, marker="o", ms=3, color=color, label=name)
+    for marks, spec, z in (((bad or {}).get(name, ()), STYLE.bad, 5), ((crash or {}).get(name, ()), STYLE.crash, 2.5)):
+        ks = [j for j in marks if 1 <= j <= len(e)]
+        if ks:
+            ax.plot(ks, y[np.array(ks) - 1], **spec, zorder=z)
+    for marker, out in (("^", e[:, i] > lim), ("v", e[:, i] < -lim)):
+        if out.any():
+            ax.scatter(k[out], y[out], marker=marker, s=28, color=color, zorder=3, clip_on=False)
+    clipped = False
+    if (paper or {}).get(name):
+        clipped = _paper_envelope(ax, paper[name], i, lim, color)
+    if (paper_reached or {}).get(name):  # stacked up the band where several share a trial
+        same = [n for n in series if (paper_reached or {}).get(n) == paper_reached[name]]
+        ax.plot([paper_reached[name]], [0.3 * tol * same.index(name)],
+                **{**STYLE.paper, "color": color, "mec": STYLE.paper["color"], "mew": 0.9}, zorder=6)
+    return clipped
+
+
+def _learning_legend(fig, ax, clipped: set, bad, crash, paper, paper_reached, paper_clipped: bool) -> None:
+    """The legend of :func:`plot_learning_errors` below its panels: the runs (clipped ones marked), the marks, the
+    paper's."""
+    handles, names = ax.get_legend_handles_labels()
+    names = [f"{n} (clipped ▲▼)" if n in clipped else n for n in names]
+    _mark_legend(handles, names, bad, crash)
+    if any((paper or {}).values()):
+        handles.append(matplotlib.lines.Line2D([], [], **{**STYLE.paper, "mfc": "white", "mec": "0.3", "ms": 4.0}))
+        names.append("paper: ±|e| at its trials (its Table I)" + (", clipped at the edge" if paper_clipped else ""))
+    if any((paper_reached or {}).values()):
+        handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper))
+        names.append("paper: reached at that trial (in the run's colour)")
+    fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
 
 
 def plot_table2_learning(rows: list[dict], kind: str, path_png: str | Path, title: str, suffix: str = "",

@@ -207,6 +207,23 @@ def trial_label(k: int, n: int, name: str, source: str) -> str:
     return SEP.join(part for part in (f"trial {k} of {n}", name, source) if part)
 
 
+def _check_video_args(folder: Path, out: Path, fps: float, width: int, height: int, overwrite: bool) -> None:
+    """The arguments of :func:`write_run_video`, refused with a message that names the file or the value."""
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{folder}: no such run folder")
+    if not (folder / "config.json").is_file():
+        raise FileNotFoundError(f"{folder / 'config.json'}: not found ({folder} is not a run folder)")
+    if out.suffix.lower() != ".mp4":
+        raise ValueError(f"{out}: the video is an MP4 file; name it *.mp4")
+    if not overwrite and out.exists():
+        raise FileExistsError(f"{out} exists; pass overwrite=True (jumpilc video --overwrite) to replace it")
+    for name, v in (("width", width), ("height", height)):
+        if int(v) != v or v < 16 or v % 2:
+            raise ValueError(f"{name} {v}: must be an even number of pixels, at least 16")
+    if not fps > 0:
+        raise ValueError(f"fps {fps}: must be > 0")
+
+
 def write_run_video(folder: str | Path, trials: Sequence[int | str], out: str | Path, fps: float = 30,
                     width: int = 480, height: int = 270, *, label: str | None = None, color=None,
                     hold: float = HOLD_S, overwrite: bool = False, crf: int = CRF,
@@ -227,19 +244,7 @@ def write_run_video(folder: str | Path, trials: Sequence[int | str], out: str | 
     from .. import sim
 
     folder, out = Path(folder), Path(out)
-    if not folder.is_dir():
-        raise FileNotFoundError(f"{folder}: no such run folder")
-    if not (folder / "config.json").is_file():
-        raise FileNotFoundError(f"{folder / 'config.json'}: not found ({folder} is not a run folder)")
-    if out.suffix.lower() != ".mp4":
-        raise ValueError(f"{out}: the video is an MP4 file; name it *.mp4")
-    if not overwrite and out.exists():
-        raise FileExistsError(f"{out} exists; pass overwrite=True (jumpilc video --overwrite) to replace it")
-    for name, v in (("width", width), ("height", height)):
-        if int(v) != v or v < 16 or v % 2:
-            raise ValueError(f"{name} {v}: must be an even number of pixels, at least 16")
-    if not fps > 0:
-        raise ValueError(f"fps {fps}: must be > 0")
+    _check_video_args(folder, out, fps, width, height, overwrite)
     available = render.run_trials(folder)
     ks = resolve_trials(trials, available, folder)
     cfg = files.read_json(folder / "config.json")
