@@ -1,0 +1,95 @@
+"""Benchmark: one ILC update (build + solve + independent check, 1 ms resolution) per stage, as the learner runs it.
+
+Measured on the first simulated trial of the forward 60 cm reference (3D plant, hard ground): the
+learner's update :func:`jumpilc_core.ilc.ilc_update` with ``--qp-solver`` (default: the learner's default,
+PIQP) and, in the same run, with the baseline solver (``--baseline-solver``, default Clarabel: the
+solver of the learner before issue 14), median of ``--repeats`` calls per stage each, with the build /
+solve / check split. ``--dense`` adds the paper's compact QP with the dense condensed Hessian (seconds).
+Prints a line per stage and, last, the JSON line of :func:`benchmarks.record.record` (also appended to
+``build/benchmarks.jsonl``): ``solver``, ``baseline_solver``, ``repeats``, ``goal_s`` (the update time aimed
+at, :data:`GOAL_S`), ``stage1_s`` .. ``stage3_s`` (the learner's update, median), ``stageK_build_s`` /
+``_solve_s`` / ``_check_s``, ``baseline_stage1_s`` .. ``baseline_stage3_s``, with ``--dense``
+``stageK_dense_s``, ``ratio_min`` (smallest baseline / learner ratio) and ``input_variables``.
+
+    .venv/bin/python benchmarks/ilc_qp.py [--qp-solver piqp] [--baseline-solver clarabel] [--repeats 5] [--dense]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import time
+import warnings
+from pathlib import Path
+
+if __package__ in (None, ""):  # run as a script: this checkout's packages first
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.record import ROOT, record  # noqa: E402
+from jumpilc_core import ilc, sim  # noqa: E402
+from jumpilc_core.model import srb  # noqa: E402
+
+warnings.filterwarnings("ignore", category=UserWarning)
+
+GOAL_S = 0.02
+"""The update time aimed at, s (recorded as ``goal_s``)."""
+
+
+def first_trial():
+    """(log, u, body target, schedule, model) of forward 60 cm's first simulated trial (the committed reference)."""
+    start = ilc.Start.from_reference(ROOT / "data" / "references" / "fwd60.npz")
+    log = sim.run_trial(sim.Plant(sim.plant_for(ilc.Target(0.6))), start.command, 1.5)
+    sched = ilc.Schedule.of(start.command)
+    return log, start.command.u[: sched.n_c], start.target_state(ilc.Target(0.6)), sched, \
+        srb.SRBParams.from_robot(start.command.q_ref[0])
+
+
+def timed_updates(case, cfg: ilc.ILCConfig, stage: int, repeats: int) -> dict:
+    """Median wall time of ``repeats`` updates and of their build / solve / check parts (s), and the last report."""
+    log, u, body, sched, model = case
+    walls, reps = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _, rep = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+        walls.append(time.perf_counter() - t0)
+        reps.append(rep)
+    part = {k: statistics.median(r[f"qp_{k}_s"] for r in reps) for k in ("build", "solve", "check")}
+    return {"wall": statistics.median(walls), **part, "report": reps[-1]}
+
+
+def main() -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--qp-solver", default=ilc.ILCConfig().solver, help="the learner's solver (default: %(default)s)")
+    ap.add_argument("--baseline-solver", default="clarabel", help="the solver compared with (default: %(default)s)")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--dense", action="store_true", help="also the dense condensed QP (about 6 s per stage)")
+    args = ap.parse_args()
+    case = first_trial()
+    cfg = dataclasses.replace(ilc.ILCConfig(), solver=args.qp_solver)
+    base = dataclasses.replace(cfg, solver=args.baseline_solver)
+    out = {"solver": args.qp_solver, "baseline_solver": args.baseline_solver, "repeats": args.repeats, "goal_s": GOAL_S}
+    ratios = []
+    for stage in (1, 2, 3):
+        new, old = timed_updates(case, cfg, stage, args.repeats), timed_updates(case, base, stage, args.repeats)
+        ratios.append(old["wall"] / new["wall"])
+        rep = new["report"]
+        print(f"stage {stage}: {args.qp_solver} {new['wall'] * 1e3:7.1f} ms (build {new['build'] * 1e3:.1f}, solve "
+              f"{new['solve'] * 1e3:.1f}, check {new['check'] * 1e3:.1f}; {rep['qp_status']}, iterations "
+              f"{rep['qp_iterations']}); {args.baseline_solver} {old['wall'] * 1e3:7.1f} ms (solve {old['solve'] * 1e3:.1f}; "
+              f"{old['report']['qp_status']}); ratio {ratios[-1]:.1f}; {rep['n_variables']} variables", flush=True)
+        out.update({f"stage{stage}_s": round(new["wall"], 4), f"baseline_stage{stage}_s": round(old["wall"], 4),
+                    **{f"stage{stage}_{k}_s": round(new[k], 4) for k in ("build", "solve", "check")}})
+        if args.dense:
+            log, u, body, sched, model = case
+            t0 = time.perf_counter()
+            ilc.condensed_update(log, u, body, sched, stage, cfg.paper_literal(), model)
+            out[f"stage{stage}_dense_s"] = round(time.perf_counter() - t0, 3)
+    out["ratio_min"] = round(min(ratios), 2)
+    out["input_variables"] = int(rep["n_input_variables"])
+    return record("ilc_qp", out)
+
+
+if __name__ == "__main__":
+    main()
