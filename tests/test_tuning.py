@@ -105,7 +105,9 @@ def test_the_baselines_studies_run_on_the_controller_the_ilc_study_chose(monkeyp
         seen[job.__name__] = {a[-1] for a in args}  # the controller each run is given
         raise Dispatched
 
-    monkeypatch.setattr(experiments, "run_tasks", run_tasks)
+    from jumpilc_core.experiments import runner
+
+    monkeypatch.setattr(runner, "run_tasks", run_tasks)
     with pytest.raises(Dispatched):
         tuning.study(tmp_path)
     assert seen["_pd_job"] == {chosen}

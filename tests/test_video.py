@@ -11,6 +11,7 @@ import pytest
 from jumpilc_core import cli, experiments, hardware, ilc, viz
 from jumpilc_core.io import trial_log
 from jumpilc_core.sim import surrogate
+from jumpilc_core.viz import video
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
@@ -51,10 +52,10 @@ def test_video_of_first_and_last_trial_decodes_small_labelled_and_not_blank(run,
     meta, frames = _decode(out)
     assert meta["codec"] == "h264" and meta["pix_fmt"].startswith("yuv420p") and meta["size"] == (W, H)
     logs = [trial_log.TrialLog.load(run / "trials" / f"trial_{k:03d}.npz") for k in (1, 2)]
-    want = sum(len(viz.frame_times(log, FPS)) + round(viz.HOLD_S * FPS) for log in logs)
+    want = sum(len(video.frame_times(log, FPS)) + round(video.HOLD_S * FPS) for log in logs)
     assert len(frames) == facts["frames"] == want
     assert facts["duration_s"] == pytest.approx(want / FPS, abs=0.11)
-    assert want == pytest.approx(FPS * (logs[0].t[-1] + logs[1].t[-1] + 2 * viz.HOLD_S), abs=2)
+    assert want == pytest.approx(FPS * (logs[0].t[-1] + logs[1].t[-1] + 2 * video.HOLD_S), abs=2)
     assert all(f.std() > 20 for f in frames), "a blank frame"
     assert frames[0][: H // 3].mean() > 200  # the light sky, not MuJoCo's black
 
@@ -63,13 +64,13 @@ def test_video_of_first_and_last_trial_decodes_small_labelled_and_not_blank(run,
     assert pc.mode == "3d" and source == "simulation"  # the planar run is shown on the 3D plant
     plant = sim.Plant(pc)
     target_x = float(logs[0].x[0] + 0.4)
-    bare = next(viz.trial_frames(plant, logs[0], FPS, W, H, target_x)).astype(float)
+    bare = next(video.trial_frames(plant, logs[0], FPS, W, H, target_x)).astype(float)
     got = frames[0].astype(float)
     strip = np.s_[: H // 6, : W // 2]
     assert np.abs(got[strip] - bare[strip]).mean() > 10  # "trial 1 of 2 — proposed ILC — simulation"
     scene = np.s_[H // 4: 3 * H // 4]
     assert np.abs(got[scene] - bare[scene]).mean() < 4  # codec loss only
-    assert viz.trial_label(1, 2, viz.method_name({"method": "proposed"}), source) == \
+    assert video.trial_label(1, 2, video.method_name({"method": "proposed"}), source) == \
         "trial 1 of 2 \N{EM DASH} proposed ILC \N{EM DASH} simulation"
     green = (bare[..., 1] > 120) & (bare[..., 0] < 100) & (bare[..., 2] < 130)
     assert green.sum() > 3  # the target post

@@ -63,13 +63,13 @@ def run_video(args: argparse.Namespace) -> int:
         os.environ["MUJOCO_GL"] = "osmesa"  # headless: offscreen rendering without a display
     import imageio_ffmpeg
 
-    from .. import viz
+    from ..viz import render, video
 
-    path = viz.write_run_video(args.run, args.trials, args.out, args.fps, args.width, args.height,
+    path = video.write_run_video(args.run, args.trials, args.out, args.fps, args.width, args.height,
                                  overwrite=args.overwrite)
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
     print_json({"path": str(path), "bytes": path.stat().st_size, "frames": frames, "duration_s": rnd(seconds),
                 "fps": args.fps, "width": args.width, "height": args.height,
-                "trials": viz.resolve_trials(args.trials, viz.run_trials(args.run), args.run),
-                "source": viz.run_plant(args.run)[1]})
+                "trials": video.resolve_trials(args.trials, render.run_trials(args.run), args.run),
+                "source": render.run_plant(args.run)[1]})
     return 0

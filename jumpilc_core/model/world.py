@@ -20,9 +20,8 @@ class Ground:
     ``friction`` is the floor's: 0.8, rubber feet on a lab floor (MuJoCo Menagerie's A1 gives its
     feet 0.8, with contact priority over the floor). The planners' cone is the paper's
     mu = 0.6 (TO and learner), which the paper enforces "to prevent slippery": a plan on that cone
-    must not slide on the floor it was made for. Until 2026-12-18 the floor was 0.6 too, and the box
-    (50, 40) cm reference's rear feet, planned on the cone (f_x / f_z = 0.60 for 80 ms), slid 13 cm
-    backwards in the push-off (``studies/foot_slip.py``).
+    must not slide on the floor it was made for: on a floor of 0.6 the references' stance feet, planned on the
+    cone, slide in the push-off (``studies/foot_slip.py``, ``studies/results/foot_slip.md``).
     """
 
     stiffness: float = 2e4

@@ -8,13 +8,14 @@ Design
   :meth:`Surrogate.plant_config` turns it into a :class:`jumpilc_core.sim.PlantConfig`; the robot's
   controller and the learner never see it (they run on the nominal model and read files only).
 * Levels (:data:`LEVELS`): ``mild`` (the surrogate of issue #6, today's default), ``paper`` (a gap of
-  the size the paper met on hardware: the forward 40 cm jump learned in simulation lands at
-  15-25 cm on its first surrogate trial; paper: 19 cm), ``tuning`` (the tuning set's gap plant,
+  the size the paper met on hardware: the forward 40 cm jump learned in simulation lands at 15-25 cm of 40 on its
+  first surrogate trial, about where the paper's first hardware jump landed, ``data/paper/paper.json``), ``tuning`` (the tuning set's gap plant,
   :mod:`jumpilc_core.experiments.tuning`: the same kinds of source as ``paper``, every value different from
   ``paper``'s and ``mild``'s, a smaller gap; used to choose tuned values and in no table) and
   ``ideal`` (the nominal robot, clean MoCap: for checks of the file path itself). Each ``paper`` value is a named physical source with
   its reason in :data:`PAPER_SOURCES`; there is no factor on the result. How the values were
-  chosen: ``studies/surrogate_gap.py`` (the first trial of the simulation-learned 40 cm jump).
+  chosen: ``studies/surrogate_gap.py`` (the first trial of the simulation-learned 40 cm jump; its results in
+  ``studies/results/surrogate_gap.md``).
 * Files: :func:`save` writes every field (plus ``level`` and comment keys starting with ``_``);
   :func:`load` refuses unknown or missing fields and bad values, naming the file and the field.
   ``jumpilc surrogate spec --level LEVEL --out SPEC.json`` writes a built-in one.
