@@ -207,3 +207,10 @@ def test_without_a_swing_lead_the_front_legs_are_still_swinging_just_before_touc
                             control.ControllerConfig(swing_lead=lead))
         lag[lead] = abs(log.sagittal_q()[i, 0] - c.q_land[0])
     assert lag[0.0] > 0.3 and lag[0.04] < 0.1
+
+
+def test_a_controller_record_with_a_removed_switch_off_loads_and_one_with_it_on_is_refused():
+    old = {**control.ControllerConfig().to_dict(), "kp_stance": None, "kd_stance": None, "land_pitch_gain": 0.0}
+    assert control.ControllerConfig.from_dict(old) == control.ControllerConfig()
+    with pytest.raises(ValueError, match=r"land_pitch_gain=1\.0"):
+        control.ControllerConfig.from_dict({**old, "land_pitch_gain": 1.0})

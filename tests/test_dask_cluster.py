@@ -68,7 +68,7 @@ def cluster(tmp_path):
         for i in range(2):  # the package imported at start (while the test learns its skill), not by the first task
             procs.append(_spawn(tmp_path / f"w{i}.log", DASK, "worker", address, "--name", f"w{i}", "--nworkers", 1,
                                 "--nthreads", 1, "--no-dashboard", "--death-timeout", TIMEOUT_S,
-                                "--preload", "jumpilc_core.sweep"))
+                                "--preload", "jumpilc_core.experiments.sweep"))
         yield address, procs[1:]
     finally:
         for p in reversed(procs):

@@ -1,5 +1,6 @@
 """The three-stage ILC (Issue 4): SRB model, lifted G, QP, constraint checks, runs, skills."""
 
+import dataclasses
 import json
 import shutil
 import warnings
@@ -726,3 +727,15 @@ def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first
     assert sum(rep["active_torque_rows"].values()) == rep["active_rows"]["torque/voltage"]
 
 
+
+
+def test_a_config_of_a_run_made_before_the_switches_were_removed_loads_and_one_that_used_them_is_refused():
+    """The switches tried and removed (docs/decisions.md) are dropped from an old run folder's config at their off
+    value; a config that had one on is refused, naming the field and the value (its run cannot be resumed)."""
+    old = {**ilc.ILCConfig().to_dict(), **ilc.config.REMOVED}
+    assert ilc.ILCConfig.from_dict(old) == ilc.ILCConfig()
+    with pytest.raises(ValueError, match=r"clipped_hold=5\.0.*docs/decisions\.md|docs/decisions\.md.*clipped_hold=5\.0"):
+        ilc.ILCConfig.from_dict({**old, "clipped_hold": 5.0})
+    with pytest.raises(ValueError, match="unknown ILCConfig fields"):
+        ilc.ILCConfig.from_dict({**old, "no_such_switch": 1})
+    assert not set(ilc.config.REMOVED) & {f.name for f in dataclasses.fields(ilc.ILCConfig)}

@@ -107,9 +107,9 @@ def test_no_import_goes_up_the_layers():
 
 def test_the_physics_and_the_learner_import_no_plotting():
     mods = modules()
-    bad = [f"{m}: {sorted(set(ext) & set(PLOTTING))}" for m, p in mods.items()
-           if layer(m) in LAYERS[:LAYERS.index("experiments") + 1] and set(imports(m, p, mods)[1]) & set(PLOTTING)]
-    assert not bad, bad
+    lower = LAYERS[:LAYERS.index("experiments") + 1]
+    bad = {m: sorted(imports(m, p, mods)[1] & set(PLOTTING)) for m, p in mods.items() if layer(m) in lower}
+    assert not {m: b for m, b in bad.items() if b}
 
 
 def test_the_checks_find_what_they_look_for():

@@ -162,7 +162,7 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
                         "default: %(default)s)")
     p.add_argument("--qu", type=POSITIVE, default=None, metavar="W",
                    help="force-change weight Q^u per 1 ms force sample, the same unit with or without "
-                        "--paper-literal (default: ILCConfig.qu, chosen on the tuning set of jumpilc_core.tuning; "
+                        "--paper-literal (default: ILCConfig.qu, chosen on the tuning set of jumpilc_core.experiments.tuning; "
                         "with --paper-literal the paper's 1e-5)")
     p.add_argument("--paper-literal", action="store_true",
                    help="the paper's QP as written: Q^u = 1e-5 per 1 ms sample, fixed joint reference, no "

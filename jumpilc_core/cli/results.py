@@ -194,7 +194,7 @@ def build_diagnose(p: argparse.ArgumentParser) -> None:
                    help="a learning run folder (simulated or hardware): its summary.json and updates.json are read")
     p.add_argument("--last", type=COUNT, default=None, metavar="K",
                    help="trials at the end of the run (before the one that reached) over which a stall is measured "
-                        "(default: jumpilc_core.response.LAST)")
+                        "(default: jumpilc_core.analysis.response.LAST)")
     p.add_argument("--json", action="store_true", help="print the diagnosis as JSON instead of text")
 
 

@@ -118,7 +118,7 @@ def build_reference(p: argparse.ArgumentParser) -> None:
     """Arguments of ``jumpilc reference`` (and of ``jumpilc reference import FILE.mat --out REF.npz``)."""
     p.add_argument("action", nargs="?", choices=("import",), default=None,
                    help="'import FILE.mat': convert a MATLAB reference in the layout of the paper's lab "
-                        "(Q, F, tau at 1 ms; jumpilc_core.mat_reference) instead of solving one")
+                        "(Q, F, tau at 1 ms; jumpilc_core.to.mat_import) instead of solving one")
     p.add_argument("mat", nargs="?", type=Path, default=None, metavar="FILE.mat", help="the .mat file to import")
     p.add_argument("--overwrite", action="store_true", help="import: replace an existing --out file")
     p.add_argument("--x", type=POSITIVE, default=None, metavar="M",

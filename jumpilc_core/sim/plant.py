@@ -53,7 +53,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from .. import control, to
+from .. import to
 from ..model import legs, mujoco_spec, robot
 from ..model.world import Box, Ground, Payload
 from .kernels import (_I_GN, _I_GX, _I_GY, _ground_kernel, _motor_apply_kernel, _motor_kernel, _motor_pd_kernel,

@@ -227,7 +227,7 @@ def level(name: str) -> Surrogate:
 def save(spec: Surrogate, path: str | Path, level_name: str | None = None, overwrite: bool = False) -> Path:
     """Write ``spec`` as JSON (every field, SI units; refuses an existing file unless ``overwrite``)."""
     d = {"_comment": "jumpilc hardware-surrogate spec (simulation): plant-only differences from the A1 model "
-                     "and the simulated MoCap, SI units; see jumpilc_core.surrogate",
+                     "and the simulated MoCap, SI units; see jumpilc_core.sim.surrogate",
          **({"level": level_name} if level_name else {}), **spec.to_dict()}
     if level_name == "paper":
         d["_sources"] = {k: why for k, (_, why) in PAPER_SOURCES.items()}
