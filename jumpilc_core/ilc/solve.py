@@ -14,23 +14,16 @@ full independent check (:mod:`jumpilc_core.ilc.check`) at 1e-6 or the update fai
 "solved", "solved by the other solver", "almost solved, fully checked", "band relaxed: N rows" and
 "workspace relaxed: N rows" (joined with "; " when several apply).
 
-Why the workspace relaxation (issue 15, thirteenth session): on a plant whose legs are not the model's (the
-``paper`` surrogate's longer calves) the measured hip-to-foot distance can exceed the model's reach, and the
-plant's knees come lower than the model's; every such row is then broken at z = 0 and the QP is infeasible
-whatever it asks (Table I's 2 kg payload on the paper gap, trial 14: 60 reach and 103 knee rows, infeasible by
-HiGHS with or without every other addition).
+Why the workspace relaxation: on a plant whose legs are not the model's (the ``paper`` surrogate's longer calves) the
+measured hip-to-foot distance can exceed the model's reach and the plant's knees come lower than the model's; every
+such row is then broken at z = 0 and the QP is infeasible whatever it asks.
 
-Every solver runs on a bounded iteration budget (:data:`BUDGET`), so a stalled solve is detected
-after at most that many iterations instead of running for minutes (before issue 14, Clarabel
-stalled on some tall-box and surrogate trials and OSQP then ran 2e5 iterations, 70 s).
+Every solver runs on a bounded iteration budget (:data:`BUDGET`), so a stalled solve is detected after at most that
+many iterations instead of running for minutes.
 
-Default solver: PIQP (proximal interior point, sparse LDL^T of the KKT system condensed in the
-inequalities), chosen by measurement on the tuning set's QPs (``benchmarks/qp_solvers.py``: 18 QPs of
-forward 55 cm and box (45, 15) cm, stages I and II). On this QP (about 2000 input variables, 3600
-state variables, 1.6e4 inequality rows) PIQP solved all 18 in about 21 iterations, median 40 ms;
-Clarabel all 18, median 151 ms; OSQP none within 20000 iterations (6.2 s each); QPALM took
-0.8-1.7 s on the first two, and ProxQP had not returned on the first after 10 min.
-``--qp-solver clarabel`` keeps the solver used before issue 14 selectable.
+Default solver: PIQP (proximal interior point, sparse LDL^T of the KKT system condensed in the inequalities), chosen
+by measurement on the tuning set's QPs (``benchmarks/qp_solvers.py``: solved count, time and the check's result per
+solver); ``--qp-solver clarabel`` or ``osqp`` selects another.
 """
 
 from __future__ import annotations
@@ -77,8 +70,8 @@ class Attempt:
 
 PIQP_SETTINGS = dict(eps_abs=TOL, eps_rel=TOL, max_iter=BUDGET["piqp"], kkt_solver="sparse_ldlt_ineq_cond",
                      check_duality_gap=False)
-"""PIQP's settings. KKT backend by ``benchmarks/qp_solvers.py`` on the tuning set's 18 QPs: the inequality-condensed
-LDL^T had the lowest median (39.6 ms; fully condensed 40.4 ms, plain LDL^T 45.7 ms).
+"""PIQP's settings. KKT backend chosen by ``benchmarks/qp_solvers.py`` on the tuning set's QPs (the
+inequality-condensed LDL^T had the lowest median).
 
 Termination: primal and dual residuals within :data:`TOL` absolute plus :data:`TOL` relative to the problem's
 norms (PIQP's own test; an absolute 1e-9 alone was below the rounding floor of some QPs, 4e-9 with forces of
