@@ -55,6 +55,12 @@ SKILLS    := $(SKILL_DIR)/fwd40.npz $(SKILL_DIR)/fwd60.npz
 WORKERS   ?= 2
 DASK_SCHEDULER ?=
 NB_PARAMS ?=
+# The numerical kernels pinned (jumpilc_core/determinism.py sets the same for its own processes and their Dask
+# workers): exported so that a notebook kernel that imports numpy before jumpilc_core is pinned too.
+export OPENBLAS_CORETYPE ?= Haswell
+export OPENBLAS_NUM_THREADS ?= 1
+export NPY_DISABLE_CPU_FEATURES ?= X86_V4 AVX512_ICL AVX512_SPR
+export JUMPILC_FP_STRICT ?= 1
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 

@@ -91,12 +91,21 @@ def circles(g: dict[str, set[str]]) -> list[list[str]]:
 
 
 def test_every_module_lives_in_a_layer():
-    loose = [m for m in modules() if m.count(".") == 1 and m.split(".")[1] not in LAYERS + ("__main__",)]
+    loose = [m for m in modules() if m.count(".") == 1 and m.split(".")[1] not in LAYERS + ("__main__", "determinism")]
     assert not loose, f"modules outside the layer folders: {loose}"
 
 
 def test_no_import_circles():
     assert circles(graph()) == []
+
+
+def test_the_numerical_pins_come_before_any_layer():
+    """``jumpilc_core/__init__.py`` imports :mod:`jumpilc_core.determinism` before anything else, and it imports no
+    numerical library at its top (they must load after its pins)."""
+    first = next(n for n in ast.parse((PKG / "__init__.py").read_text()).body if isinstance(n, ast.ImportFrom))
+    assert [a.name for a in first.names] == ["determinism"]
+    top = [n for n in ast.parse((PKG / "determinism.py").read_text()).body if isinstance(n, (ast.Import, ast.ImportFrom))]
+    assert not {a.name.split(".")[0] for n in top for a in n.names} & {"numpy", "scipy", "mujoco", "numba", "piqp"}
 
 
 def test_no_import_goes_up_the_layers():

@@ -79,6 +79,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the ``jumpilc`` command line with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
+    if argv is None:  # a process of its own: restart it with the pinned start environment if it lacks it
+        from .. import determinism
+
+        determinism.reexec_if_unpinned()
     args = build_parser().parse_args(argv)  # exits 2 on invalid arguments, 0 on --help
     try:
         return int(args._run(args) or 0)

@@ -11,13 +11,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
-from .. import control
-from ..io import files, trial_log
-from ..ilc import ILCConfig, ILCError, Schedule
-from ..ilc import transfer
-from ..ilc import command_path, load_reports, save_command
-from ..ilc import Start, Target
+from .. import control, determinism
+from ..ilc import ILCConfig, ILCError, Schedule, Start, Target, command_path, load_reports, save_command, transfer
 from ..ilc.loop import METHODS, RunSetup, first_command, run_trials
+from ..io import files, trial_log
 from .plant import plant_for
 
 
@@ -75,6 +72,7 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     """
     from ..ilc import pd_type
 
+    determinism.check()  # warns (JUMPILC_FP_STRICT=1: raises) if this process's numerical kernels are not pinned
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
     out = Path(out)
