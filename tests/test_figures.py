@@ -127,3 +127,21 @@ def test_the_torque_speed_figure_draws_the_motor_envelope_and_each_trials_stance
     assert len(solid) == len(dotted) == 1
     assert solid[0].get_xdata().max() <= log.qd[log.t <= 0.6, 8].max() + 1e-9  # the stance only
     assert np.allclose(dotted[0].get_ydata(), 30.0)
+
+
+def test_a_png_with_the_same_pixels_is_not_rewritten(tmp_path):
+    """A committed figure changes only when its pixels do: the same pixels in other PNG bytes (another encoder) stay."""
+    from PIL import Image
+
+    from jumpilc_core.viz import style
+
+    fig, ax = style.figure(1, 1)
+    path = tmp_path / "f.png"
+    style.save_figure(fig, path, pdf=False)
+    Image.open(path).save(path, compress_level=1)  # the same pixels, other bytes
+    other = path.read_bytes()
+    style.save_figure(fig, path, pdf=False)
+    assert path.read_bytes() == other
+    ax[0, 0].plot([0, 1], [0, 1])
+    style.save_figure(fig, path, pdf=False)
+    assert path.read_bytes() != other

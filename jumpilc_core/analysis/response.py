@@ -232,7 +232,7 @@ def markdown(misses: list[dict], unsafe: list[dict] | None = None) -> str:
     """``figures/goal_misses.md``: one row per missed goal, the stalled components and their measured cause; then the
     runs with unsafe trials (``unsafe``, :func:`table_unsafe`)."""
     head = ("Issue 15's goals missed in the regenerated tables (simulation; the surrogates are simulation too), one "
-            "row per run, diagnosed from its run folder by `jumpilc_core.response` (`jumpilc diagnose RUN` prints one "
+            "row per run, diagnosed from its run folder by `jumpilc_core.analysis.response` (`jumpilc diagnose RUN` prints one "
             f"run's). Goal: from scratch, reached within the trial cap; from the simple jump, within the paper's count. "
             f"Over the run's last {LAST} trials: the components outside their tolerance (median error, how often "
             "outside); over the updates that made those trials, in tolerance units: the error the learner's own model "

@@ -57,7 +57,7 @@ def clipped_motors(log: trial_log.TrialLog, n_c: int, threshold: float = CLIPPED
 
 
 def census(log: trial_log.TrialLog, sched: Schedule) -> dict[str, dict[str, float]]:
-    """Per "<phase> <joint kind>": {"clipped": share of the phase's motor-instants the learner's test flags as
+    """Per "<phase> <joint kind>": {"clipped": share of the phase's motor-instants :func:`clipped_motors` flags as
     clipped, "excess_nm": the mean |commanded - given| torque over all of the phase's motor-instants}."""
     clipped = clipped_motors(log, sched.n_c) != 0
     excess = np.abs(np.asarray(log.tau_cmd[: sched.n_c], float) - np.asarray(log.tau_applied[: sched.n_c], float))

@@ -95,7 +95,7 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     note = ("Table I, forward 60 cm: |e_x| (cm), |e_z| (cm), |e_θ| (deg) at trials 1-20. "
             "'ours' rows are MuJoCo simulation (`make figures`, notebooks 02 and 03); "
             f"'{GAP_SOURCE}': the same plant (ground, payload) with the `paper` surrogate's robot-side gap "
-            "(jumpilc_core.surrogate: mass, foot, joint losses, latency, motors, battery; simulation state, no MoCap).")
+            "(jumpilc_core.sim.surrogate: mass, foot, joint losses, latency, motors, battery; simulation state, no MoCap).")
     h, rows = table1_rows(res, paper)
     per_case = max(1, sum(r[0] == rows[0][0] for r in rows)) if rows else 8
     out = _write_table(fig_dir, "table1", h, rows,
@@ -103,7 +103,7 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
                        "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cccl", group_rule_every=per_case)
     note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
              "simulation (notebook 05); 'ours (mild / paper surrogate)': the hardware surrogate at the two gap levels of "
-             "jumpilc_core.surrogate, through MoCap files, also simulation (notebook 06). "
+             "jumpilc_core.sim.surrogate, through MoCap files, also simulation (notebook 06). "
              "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm. From the simple jump, ours "
              f"starts from {TRANSFER_TEXT[ILCConfig().transfer]} (ILCConfig.transfer = {ILCConfig().transfer!r}, "
              "chosen on the tuning set); 'the paper's transfer': the simple jump's own command, as the paper does, at "

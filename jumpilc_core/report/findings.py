@@ -111,7 +111,7 @@ def surrogate_claims(res: dict, paper: dict) -> list[str]:
         clipped = (nb.get("saturation") or {}).get(lvl)
         if clipped:
             out.append(f"{lvl.capitalize()} surrogate (simulation), the rear calves in the rear-only push, first -> last "
-                       "trial (commanded torque beyond the drivers' estimate, and the share the learner's 0.5 N·m test flags; `figures/06_saturation_"
+                       "trial (commanded torque beyond the drivers' estimate, and the share the 0.5 N·m test flags; `figures/06_saturation_"
                        f"{lvl}_surrogate.png`): " + "; ".join(f"{name}: {saturation.push_line(rows)}"
                                                               for name, rows in clipped.items()) + ".")
     return out

@@ -17,7 +17,7 @@ from .references import plot_reference, plot_reference_pairs, plot_robot_referen
 from .render import render_strobe, run_log, run_plant, run_strobe, run_summary, target_x
 from .story import (plot_rear_forces, plot_snapshots, plot_story, run_rear_forces, run_snapshots, run_story,
                     story_trials)
-from .style import FigureStyle, JOINT_LABELS, STYLE, figure, limit_lines, plot_image, save_figure, style
+from .style import JOINT_LABELS, STYLE, FigureStyle, figure, limit_lines, plot_image, save_figure
 from .trials import plot_takes, plot_trial
 from .video import write_run_video
 
@@ -27,4 +27,4 @@ __all__ = ["plot_response", "plot_saturation", "plot_grf", "plot_rear_motor_over
            "plot_robot_references", "render_strobe", "run_log", "run_plant", "run_strobe", "run_summary", "target_x",
            "plot_rear_forces", "plot_snapshots", "plot_story", "run_rear_forces", "run_snapshots", "run_story",
            "story_trials", "JOINT_LABELS", "STYLE", "FigureStyle", "figure", "limit_lines", "plot_image",
-           "save_figure", "style", "plot_takes", "plot_trial", "write_run_video"]
+           "save_figure", "plot_takes", "plot_trial", "write_run_video"]

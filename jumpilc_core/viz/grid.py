@@ -97,6 +97,10 @@ def _map_panel(ax, panel: tuple, cap: int, cmap):
     return im
 
 
+TUNING_DPI = 100
+"""The tuning heat map's resolution (one panel per swept value: tall)."""
+
+
 def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True) -> Path:
     """The ILC tuning study (:func:`jumpilc_core.experiments.tuning.ilc_study`): one panel per swept value.
 
@@ -108,7 +112,8 @@ def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True)
 
     fields = [k for k in study if k != "chosen" and study[k]]
     with style():
-        fig, axes = figure(len(fields), 1, size=(11.0, 1.0 + 1.1 * sum(len(study[f]) for f in fields)))
+        # compact: 0.42 in a candidate, 1 in a panel's task labels (the heat map of every sweep was 8568 px tall)
+        fig, axes = figure(len(fields), 1, size=(11.0, 0.8 + sum(1.0 + 0.42 * len(study[f]) for f in fields)))
         for ax, field in zip(axes[:, 0], fields):
             rows = study[field]
             tasks = [r["task"] for r in rows[0]["runs"]]
@@ -129,4 +134,4 @@ def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True)
             ax.set_xticks(range(len(tasks)), [t.replace(" from the 40 cm jump", "\n(40 cm jump)")
                                               .replace(" from scratch", "\n(scratch)") for t in tasks], fontsize=7)
         fig.suptitle(title)
-        return save_figure(fig, path_png, pdf=pdf)
+        return save_figure(fig, path_png, pdf=pdf, dpi=TUNING_DPI)

@@ -127,8 +127,10 @@ def figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 4.0
     return fig, axes
 
 
-def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True) -> Path:
-    """Write ``fig`` atomically to ``path_png`` (PNG, :data:`DPI`) and, if ``pdf``, the same stem as PDF."""
+def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True, dpi: float | None = None) -> Path:
+    """Write ``fig`` atomically to ``path_png`` (PNG, ``dpi``, default :data:`DPI`) and, if ``pdf``, the same stem as
+    PDF. A PNG whose pixels equal the file already there is not rewritten (a committed figure changes only when its
+    pixels do, whatever the PNG encoder's version)."""
     path_png = Path(path_png)
     for fmt, path in (("png", path_png), ("pdf", path_png.with_suffix(".pdf"))):
         if fmt == "pdf" and not pdf:
@@ -136,9 +138,27 @@ def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True) -> Path:
         buf = io.BytesIO()
         # no timestamps in the metadata: the same figure gives the same bytes
         meta = {"CreationDate": None} if fmt == "pdf" else {"Software": None}
-        fig.savefig(buf, format=fmt, dpi=DPI, metadata=meta)
+        fig.savefig(buf, format=fmt, dpi=dpi or DPI, metadata=meta)
+        if fmt == "png" and _same_pixels(path, buf.getvalue()):
+            continue
         files.atomic_write_bytes(path, buf.getvalue(), overwrite=True)
     return path_png
+
+
+def _same_pixels(path: Path, png: bytes) -> bool:
+    """Whether the PNG file ``path`` exists and decodes to the same pixels as ``png``."""
+    if not path.is_file():
+        return False
+    old = path.read_bytes()
+    if old == png:
+        return True
+    import matplotlib.image
+
+    try:
+        a, b = matplotlib.image.imread(io.BytesIO(old), format="png"), matplotlib.image.imread(io.BytesIO(png), format="png")
+    except (OSError, ValueError, SyntaxError):
+        return False
+    return a.shape == b.shape and bool(np.array_equal(a, b))
 
 
 def _runs(values: np.ndarray) -> list[tuple[int, int, int]]:
