@@ -47,20 +47,11 @@ def line(benchmark: str, figures: dict) -> dict:
     return {"benchmark": benchmark, **figures, "machine": machine(), "code_version": files.code_version(), "utc": utc}
 
 
-def _plain(o):
-    """numpy scalars and arrays, paths: as JSON values."""
-    if hasattr(o, "tolist"):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON serialisable: {type(o)}")
-
-
 def record(benchmark: str, figures: dict, path: str | os.PathLike | None = None) -> dict:
     """Print the record of ``figures`` as one JSON line and append that line to ``path`` (default
     ``build/benchmarks.jsonl`` at the repository root); return the record."""
     rec = line(benchmark, figures)
-    text = json.dumps(rec, default=_plain)
+    text = json.dumps(rec, default=files.json_default)
     print(text, flush=True)
     path = Path(path) if path is not None else JSONL
     path.parent.mkdir(parents=True, exist_ok=True)

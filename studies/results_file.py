@@ -107,13 +107,6 @@ def table(rows: list[dict], columns: list[str] | None = None) -> str:
 
 def json_block(obj) -> str:
     """``obj`` as an indented JSON code block (numpy values allowed)."""
-    return "```json\n" + json.dumps(obj, indent=1, default=_plain) + "\n```"
+    from jumpilc_core.io import files
 
-
-def _plain(o):
-    """numpy scalars and arrays, paths: as JSON values."""
-    if hasattr(o, "tolist"):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON serialisable: {type(o)}")
+    return "```json\n" + json.dumps(obj, indent=1, default=files.json_default) + "\n```"

@@ -96,7 +96,7 @@ def _umask() -> int:
 
 def atomic_write_json(path: str | os.PathLike, obj, overwrite: bool = True) -> Path:
     """Write ``obj`` as indented JSON, atomically."""
-    return atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True, default=_json_default) + "\n").encode(),
+    return atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True, default=json_default) + "\n").encode(),
                               overwrite=overwrite)
 
 
@@ -118,7 +118,8 @@ def atomic_write_npy(path: str | os.PathLike, array, overwrite: bool = True) -> 
     return atomic_write_bytes(path, buf.getvalue(), overwrite=overwrite)
 
 
-def _json_default(o):
+def json_default(o):
+    """numpy scalars and arrays, paths: as JSON values (``json.dumps(..., default=json_default)``)."""
     if isinstance(o, np.generic):
         return o.item()
     if isinstance(o, np.ndarray):
@@ -130,7 +131,7 @@ def _json_default(o):
 
 def to_json(obj) -> str:
     """JSON text of ``obj`` (numpy values allowed), keys sorted."""
-    return json.dumps(obj, sort_keys=True, default=_json_default)
+    return json.dumps(obj, sort_keys=True, default=json_default)
 
 
 @lru_cache(maxsize=1)
