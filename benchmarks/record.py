@@ -50,6 +50,8 @@ def line(benchmark: str, figures: dict) -> dict:
 def record(benchmark: str, figures: dict, path: str | os.PathLike | None = None) -> dict:
     """Print the record of ``figures`` as one JSON line and append that line to ``path`` (default
     ``build/benchmarks.jsonl`` at the repository root); return the record."""
+    from jumpilc_core.io import files
+
     rec = line(benchmark, figures)
     text = json.dumps(rec, default=files.json_default)
     print(text, flush=True)
