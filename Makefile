@@ -121,11 +121,11 @@ $(SKILL_DIR)/%.npz: $(REF_DIR)/%.npz $(CORE_SRC) | $(STAMP)
 $(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP)
 	@mkdir -p $(@D)
 	@$(PY) -m jumpilc_core clean-runs --root build/experiments --warn-over 20
-	@$(PY) -m jumpilc_core.report.manifest progress $* start $(NOTEBOOKS)
+	@$(PY) -m jumpilc_core.report.progress $* start $(NOTEBOOKS)
 	$(PAPERMILL) $< $(@D)/$*.partial.ipynb \
 	  $(if $(filter $*,$(DASK_NBS)),-p workers $(WORKERS) -p scheduler "$(DASK_SCHEDULER)") $(NB_PARAMS)
 	mv $(@D)/$*.partial.ipynb $@
-	@$(PY) -m jumpilc_core.report.manifest progress $* done
+	@$(PY) -m jumpilc_core.report.progress $* done
 
 $(NB_BUILD)/04_mpc_vs_ilc.ipynb: $(SKILL_DIR)/fwd40.npz
 $(NB_BUILD)/05_simple_to_hard.ipynb: $(SKILLS)

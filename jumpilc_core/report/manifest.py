@@ -103,10 +103,3 @@ def progress_line(name: str, phase: str, order: list[str], marks: str | Path = "
     started = datetime.fromisoformat(mark.read_text()) if mark.exists() else None
     took = f"{(datetime.now(timezone.utc) - started).total_seconds() / 60:.1f} min" if started else "unknown time"
     return f"[make figures] {name}: done in {took}"
-
-
-if __name__ == "__main__":  # make figures: python -m jumpilc_core.report.manifest progress NAME start|done NB1 NB2 ...
-    import sys
-
-    _, _cmd, _name, _phase, *_order = sys.argv
-    print(progress_line(_name, _phase, _order), flush=True)
