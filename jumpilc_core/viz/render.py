@@ -26,9 +26,9 @@ def _hex_rgba(color: str | tuple | None):
 
 
 TARGET_RGBA = _hex_rgba(STYLE.target)
-"""The target marker (a green post at the target's x), :data:`plots.STYLE`'s target colour."""
+"""The target marker (a green post at the target's x), :data:`jumpilc_core.viz.style.STYLE`'s target colour."""
 EDGE_RGBA = _hex_rgba(STYLE.box_edge)
-"""The box's front edge (an orange post on its front face), :data:`plots.STYLE`'s box-edge colour."""
+"""The box's front edge (an orange post on its front face), :data:`jumpilc_core.viz.style.STYLE`'s box-edge colour."""
 SKY = 250.0
 """Grey level of the background above the floor."""
 

@@ -1,4 +1,4 @@
-"""Stand-ins for the paper's story figures (Fig. 1, 8, 9, 10 and 11), in the project's style (:data:`plots.STYLE`).
+"""Stand-ins for the paper's story figures (Fig. 1, 8, 9, 10 and 11), in the project's style (:data:`jumpilc_core.viz.style.STYLE`).
 
 - :func:`plot_story`: a learning run told by a few of its trials (the first, a middle one and the one
   that reached, else the last): trunk x, z and pitch against time with the target marked, and a
