@@ -11,10 +11,16 @@ import pytest
 from jumpilc_core import determinism
 
 ROOT = Path(__file__).resolve().parents[1]
-PROBE = """
-import hashlib, sys
+PRODUCT = """
+import hashlib
 import jumpilc_core  # first, as every entry point does
 import numpy as np
+rng = np.random.default_rng(0)
+a, b = rng.standard_normal((64, 1001)), rng.standard_normal((1001, 64))
+print(hashlib.sha256((a @ b).tobytes()).hexdigest()[:16])
+"""
+"""A matrix product through OpenBLAS: its bits tell the kernels."""
+RUN = """
 from jumpilc_core import experiments, ilc, sim
 from jumpilc_core.model import srb
 start, target = ilc.Start.from_reference(experiments.REFERENCES / "fwd50.npz"), ilc.Target(0.5)
@@ -24,20 +30,19 @@ log = sim.run_trial(sim.Plant(sim.plant_for(target)), cmd, 1.5)
 u, _ = ilc.ilc_update(log, cmd.u, start.target_state(target), sched, 1, ilc.ILCConfig(),
                       srb.SRBParams.from_robot(cmd.q_ref[0]))
 h = hashlib.sha256()
-for a in (log.x, log.zd, log.pitch, log.q, u):
-    h.update(np.ascontiguousarray(a, float).tobytes())
-rng = np.random.default_rng(0)
-a, b = rng.standard_normal((64, 1001)), rng.standard_normal((1001, 64))
-print(hashlib.sha256((a @ b).tobytes()).hexdigest()[:16], h.hexdigest())
+for x in (log.x, log.zd, log.pitch, log.q, u):
+    h.update(np.ascontiguousarray(x, float).tobytes())
+print(h.hexdigest())
 """
+"""A trial and the update after it: the simulator, the controller, the SRB model and PIQP."""
 
 
-def _digest(**env) -> str:
+def _digest(probe: str, **env) -> list[str]:
     clean = {k: v for k, v in os.environ.items() if k not in determinism.MODES["x86-64-v2"] and k != "JUMPILC_FP"}
-    out = subprocess.run([sys.executable, "-c", PROBE], env={**clean, **env}, cwd=ROOT, capture_output=True,
+    out = subprocess.run([sys.executable, "-c", probe], env={**clean, **env}, cwd=ROOT, capture_output=True,
                          text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
-    return out.stdout.split()[-2:]
+    return out.stdout.split()
 
 
 @pytest.mark.skipif(not {"avx2", "fma"} <= determinism._cpu_flags(), reason="the x86-64-v3 reference needs AVX2 and FMA")
@@ -45,10 +50,9 @@ def test_a_machine_that_would_pick_other_kernels_gets_the_same_bits():
     """OpenBLAS's Sandybridge kernels and PIQP's baseline build are what a CPU without AVX2 would load: with the pins
     a trial, an update and a matrix product are bitwise the default's; without them (JUMPILC_FP=off) the product
     is not (the probe sees the kernels, so the test can fail)."""
-    pinned = _digest()
-    assert _digest(OPENBLAS_CORETYPE="Sandybridge") == pinned
-    blas, _ = _digest(JUMPILC_FP="off", OPENBLAS_CORETYPE="Sandybridge")
-    assert blas != pinned[0]  # unpinned, the other kernels give other bits
+    pinned = _digest(PRODUCT + RUN)
+    assert _digest(PRODUCT + RUN, OPENBLAS_CORETYPE="Sandybridge") == pinned
+    assert _digest(PRODUCT, JUMPILC_FP="off", OPENBLAS_CORETYPE="Sandybridge") != pinned[:1]  # unpinned: other bits
 
 
 def test_an_unpinned_process_is_told_why():

@@ -41,6 +41,15 @@ def test_committed_notebooks_carry_no_outputs_and_have_parameters(path):
     assert {"quick", "out", "figures", "results"} <= set(ns)
 
 
+def _parameters(path: Path) -> dict:
+    """The literals of a notebook's parameters cell."""
+    nb = json.loads(path.read_text())
+    cell = next(c for c in nb["cells"] if "parameters" in c.get("metadata", {}).get("tags", []))
+    ns: dict = {}
+    exec("".join(cell["source"]), {}, ns)
+    return ns
+
+
 def _kernel() -> str:
     from jupyter_client.kernelspec import KernelSpecManager
 
@@ -60,8 +69,10 @@ def quick_runs(tmp_path_factory):
     executed.mkdir()
 
     def run(name):
-        pm.execute_notebook(str(NOTEBOOKS / f"{name}.ipynb"), str(executed / f"{name}.ipynb"),
-                            parameters={"quick": True, "out": str(tmp / name), "figures": str(fig), "results": str(res)},
+        params = {"quick": True, "out": str(tmp / name), "figures": str(fig), "results": str(res)}
+        if "workers" in _parameters(NOTEBOOKS / f"{name}.ipynb"):
+            params["workers"] = 1  # in the kernel's process: two kernels already fill the two cores (Dask: its tests)
+        pm.execute_notebook(str(NOTEBOOKS / f"{name}.ipynb"), str(executed / f"{name}.ipynb"), parameters=params,
                             kernel_name=_kernel(), progress_bar=False)
 
     # two kernels at a time (each notebook writes only its own files); the longest first
