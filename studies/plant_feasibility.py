@@ -90,8 +90,12 @@ def learn_from(ref, name: str, task: str, level: str, what: str) -> dict:
     ref.save(path)
     row = results._row_of(experiments.surrogate_run(OUT / name, ilc.Start.from_reference(path), ilc.Target(x, z),
                                                         20, surrogate.level(level)))
-    print(f"{task} from scratch on {level}, reference {what}: reached at {row['reached_at']}, "
-          f"bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
+    return _printed(row, f"{task} from scratch on {level}, reference {what}")
+
+
+def _printed(row: dict, what: str) -> dict:
+    """Print a learning run's row (when it reached, its unsafe trials, each trial's errors at N); return it."""
+    print(f"{what}: reached at {row['reached_at']}, bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
     for k, e in enumerate(row["errors"], 1):
         print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
     return row
@@ -146,11 +150,7 @@ def learn_in_envelope(task: str, torque_nm: float | None, battery_v: float | Non
         assert np.allclose(plant.motor_torque_limit, peak), (plant.motor_torque_limit, peak)
     s = sim.learn(start, target, out, plant, max_trials=20)
     row = results._row_of(s)
-    print(f"{task} from scratch on {level} (simulation state), envelope {torque_nm} N*m, {battery_v} V: reached at "
-          f"{row['reached_at']}, bad landings {row['bad_landing_trials']}, crashes {row['crash_trials']}")
-    for k, e in enumerate(row["errors"], 1):
-        print(f"  trial {k:2d}: e_x {e[0]:+6.1f} cm  e_z {e[1]:+6.1f} cm  e_theta {e[2]:+7.1f} deg")
-    return row
+    return _printed(row, f"{task} from scratch on {level} (simulation state), envelope {torque_nm} N*m, {battery_v} V")
 
 
 def learned(task: str, how: str, row: dict) -> str:

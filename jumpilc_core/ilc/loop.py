@@ -18,7 +18,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .. import control
+from .. import control, determinism
 from ..io import files, trial_log
 from ..model import srb
 from .config import ILCConfig, ILCError
@@ -184,8 +184,11 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
     """Run (or resume) the trials of run folder ``out`` (its command 1 written); write and return its summary.
 
     Trials 1..``max_trials``; the update after the last one is made only with ``update_after_last``
-    (the hardware path: the robot may go on). ``on_trial(row)`` is called after each trial.
+    (the hardware path: the robot may go on). ``on_trial(row)`` is called after each trial. Simulated or hardware,
+    the process's numerical kernels are checked first (:func:`jumpilc_core.determinism.check`: a warning, with
+    ``JUMPILC_FP_STRICT=1`` an error, when they are not pinned).
     """
+    determinism.check()
     out = Path(out)
     (out / "trials").mkdir(parents=True, exist_ok=True)
     start, cfg = setup.start, setup.cfg

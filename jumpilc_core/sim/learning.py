@@ -10,12 +10,12 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-
-from .. import control, determinism
+from .. import control
 from ..ilc import ILCConfig, ILCError, Schedule, Start, Target, command_path, load_reports, save_command, transfer
 from ..ilc.loop import METHODS, RunSetup, first_command, run_trials
 from ..io import files, trial_log
-from .plant import plant_for
+from .plant import Plant, plant_for
+from .rollout import run_trial
 
 
 @dataclass
@@ -31,12 +31,9 @@ class SimulatedTrials:
 
     def trial(self, k: int, command: control.JumpCommand) -> trial_log.TrialLog:
         """Simulate trial k (one plant for the whole run, reset at each trial)."""
-        from . import plant, rollout
-
         if self._plant is None:
-            self._plant = plant.Plant(self.plant_config)
-        return rollout.run_trial(self._plant, command, self.duration, self.controller_config,
-                             meta={**self.meta, "trial": k})
+            self._plant = Plant(self.plant_config)
+        return run_trial(self._plant, command, self.duration, self.controller_config, meta={**self.meta, "trial": k})
 
     def command_csv(self, command: control.JumpCommand) -> None:
         """No command file: the simulator reads the command directly."""
@@ -72,7 +69,6 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     """
     from ..ilc import pd_type
 
-    determinism.check()  # warns (JUMPILC_FP_STRICT=1: raises) if this process's numerical kernels are not pinned
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; one of {', '.join(METHODS)}")
     out = Path(out)
