@@ -1,17 +1,18 @@
-"""Benchmark: one ILC update (build + solve + independent check, 1 ms resolution) per stage, as the learner runs it.
+"""Benchmark: one ILC update (build + solve + independent check) per stage, as the learner runs it.
 
 Measured on the first simulated trial of the forward 60 cm reference (3D plant, hard ground): the
-learner's update :func:`jumpilc_core.ilc.ilc_update` with ``--qp-solver`` (default: the learner's default,
-PIQP) and, in the same run, with the baseline solver (``--baseline-solver``, default Clarabel: the
-solver of the learner before issue 14), median of ``--repeats`` calls per stage each, with the build /
-solve / check split. ``--dense`` adds the paper's compact QP with the dense condensed Hessian (seconds).
+learner's update :func:`jumpilc_core.ilc.ilc_update` with ``--formulation`` (default ``knots``, the QP on the
+10 ms knot grid, :mod:`jumpilc_core.ilc.knots`) and ``--qp-solver`` (default PIQP) and, in the same run, the
+baseline (``--baseline-formulation``, default ``1ms``, with ``--baseline-solver``, default PIQP: the 1 ms
+path of issue 14), median of ``--repeats`` calls per stage each, with the build / solve / check split. ``--dense`` adds the paper's compact QP with the dense condensed Hessian (seconds).
 Prints a line per stage and, last, the JSON line of :func:`benchmarks.record.record` (also appended to
-``build/benchmarks.jsonl``): ``solver``, ``baseline_solver``, ``repeats``, ``goal_s`` (the update time aimed
+``build/benchmarks.jsonl``): ``solver``, ``baseline_solver``, ``formulation``, ``baseline_formulation``, ``repeats``, ``goal_s`` (the update time aimed
 at, :data:`GOAL_S`), ``stage1_s`` .. ``stage3_s`` (the learner's update, median), ``stageK_build_s`` /
 ``_solve_s`` / ``_check_s``, ``baseline_stage1_s`` .. ``baseline_stage3_s``, with ``--dense``
 ``stageK_dense_s``, ``ratio_min`` (smallest baseline / learner ratio) and ``input_variables``.
 
-    .venv/bin/python benchmarks/ilc_qp.py [--qp-solver piqp] [--baseline-solver clarabel] [--repeats 5] [--dense]
+    .venv/bin/python benchmarks/ilc_qp.py [--formulation knots] [--qp-solver piqp] [--baseline-formulation 1ms]
+        [--baseline-solver piqp] [--repeats 5] [--dense]
 """
 
 from __future__ import annotations
@@ -33,8 +34,8 @@ from jumpilc_core.model import srb  # noqa: E402
 
 warnings.filterwarnings("ignore", category=UserWarning)
 
-GOAL_S = 0.02
-"""The update time aimed at, s (recorded as ``goal_s``)."""
+GOAL_S = 0.01
+"""The update time aimed at, s (recorded as ``goal_s``; issue 40)."""
 
 
 def first_trial():
@@ -62,22 +63,25 @@ def timed_updates(case, cfg: ilc.ILCConfig, stage: int, repeats: int) -> dict:
 def main() -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--qp-solver", default=ilc.ILCConfig().solver, help="the learner's solver (default: %(default)s)")
-    ap.add_argument("--baseline-solver", default="clarabel", help="the solver compared with (default: %(default)s)")
+    ap.add_argument("--baseline-solver", default="piqp", help="the solver compared with (default: %(default)s)")
+    ap.add_argument("--formulation", default="knots", choices=ilc.config.FORMULATIONS)
+    ap.add_argument("--baseline-formulation", default="1ms", choices=ilc.config.FORMULATIONS)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--dense", action="store_true", help="also the dense condensed QP (about 6 s per stage)")
     args = ap.parse_args()
     case = first_trial()
-    cfg = dataclasses.replace(ilc.ILCConfig(), solver=args.qp_solver)
-    base = dataclasses.replace(cfg, solver=args.baseline_solver)
-    out = {"solver": args.qp_solver, "baseline_solver": args.baseline_solver, "repeats": args.repeats, "goal_s": GOAL_S}
+    cfg = dataclasses.replace(ilc.ILCConfig(), solver=args.qp_solver, formulation=args.formulation)
+    base = dataclasses.replace(cfg, solver=args.baseline_solver, formulation=args.baseline_formulation)
+    out = {"solver": args.qp_solver, "baseline_solver": args.baseline_solver, "formulation": args.formulation,
+           "baseline_formulation": args.baseline_formulation, "repeats": args.repeats, "goal_s": GOAL_S}
     ratios = []
     for stage in (1, 2, 3):
         new, old = timed_updates(case, cfg, stage, args.repeats), timed_updates(case, base, stage, args.repeats)
         ratios.append(old["wall"] / new["wall"])
         rep = new["report"]
-        print(f"stage {stage}: {args.qp_solver} {new['wall'] * 1e3:7.1f} ms (build {new['build'] * 1e3:.1f}, solve "
+        print(f"stage {stage}: {args.formulation} {args.qp_solver} {new['wall'] * 1e3:7.1f} ms (build {new['build'] * 1e3:.1f}, solve "
               f"{new['solve'] * 1e3:.1f}, check {new['check'] * 1e3:.1f}; {rep['qp_status']}, iterations "
-              f"{rep['qp_iterations']}); {args.baseline_solver} {old['wall'] * 1e3:7.1f} ms (solve {old['solve'] * 1e3:.1f}; "
+              f"{rep['qp_iterations']}); {args.baseline_formulation} {args.baseline_solver} {old['wall'] * 1e3:7.1f} ms (solve {old['solve'] * 1e3:.1f}; "
               f"{old['report']['qp_status']}); ratio {ratios[-1]:.1f}; {rep['n_variables']} variables", flush=True)
         out.update({f"stage{stage}_s": round(new["wall"], 4), f"baseline_stage{stage}_s": round(old["wall"], 4),
                     **{f"stage{stage}_{k}_s": round(new[k], 4) for k in ("build", "solve", "check")}})

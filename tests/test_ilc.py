@@ -638,7 +638,8 @@ def test_paper_literal_turns_off_every_addition_and_does_not_quietly_relax(first
 
     lit = ilc.ILCConfig().paper_literal()
     assert lit.is_paper_literal and not ilc.ILCConfig().is_paper_literal and lit.qu == 1e-5
-    assert all(getattr(lit, f) in (False, None, 0.0) for f in config.ADDITIONS if f != "transfer")
+    assert all(getattr(lit, f) in (False, None, 0.0) for f in config.ADDITIONS if f not in ("transfer", "formulation"))
+    assert lit.formulation == "1ms"  # the paper's QP is at 1 ms
     assert lit.transfer == "skill" and lit.skill_qu is None  # the skill's own command, at the paper's Q^u
     assert lit.qu_at(0.001) == 1e-5 and ilc.ILCConfig(qu=2e-6).qu_at(0.001) == 2e-6  # one Q^u convention
     start, log = first_trial

@@ -156,10 +156,15 @@ def add_controller_args(p: argparse.ArgumentParser) -> None:
 
 
 def add_solver_args(p: argparse.ArgumentParser) -> None:
-    """The ILC's QP: ``--qp-solver``, ``--qu`` and ``--paper-literal``."""
+    """The ILC's QP: ``--qp-solver``, ``--formulation``, ``--qu`` and ``--paper-literal``."""
     p.add_argument("--qp-solver", choices=QP_SOLVERS, default=QP_SOLVERS[0],
                    help="the learner's QP solver, each on a bounded iteration budget (jumpilc_core.ilc.solve; "
                         "default: %(default)s)")
+    p.add_argument("--formulation", choices=("1ms", "knots"), default="1ms",
+                   help="the QP at 1 ms (the reference formulation, the paper's) or on the reference's 10 ms knot "
+                        "grid (jumpilc_core.ilc.knots: about 3x faster, forces within 40 N of the 1 ms optimum on the "
+                        "tuning set; the 1 ms QP where it finds no solution); --paper-literal uses 1 ms "
+                        "(default: %(default)s)")
     p.add_argument("--qu", type=POSITIVE, default=None, metavar="W",
                    help="force-change weight Q^u per 1 ms force sample, the same unit with or without "
                         "--paper-literal (default: ILCConfig.qu, chosen on the tuning set of jumpilc_core.experiments.tuning; "

@@ -234,7 +234,7 @@ def _learn_setup(args: argparse.Namespace):
         start, cfg = ilc.Start.from_reference(args.reference, args.allow_other_robot, args.robot), ilc.ILCConfig()
     else:
         start, cfg = ilc.Start.from_skill(args.skill, args.robot), ilc.ILCConfig(stages="goal")
-    cfg = dataclasses.replace(cfg, solver=args.qp_solver)
+    cfg = dataclasses.replace(cfg, solver=args.qp_solver, formulation=args.formulation)
     if args.paper_literal:
         cfg = cfg.paper_literal()
     if args.transfer is not None:

@@ -1,7 +1,8 @@
 """Independent check of the learner's QP solution: every constraint family re-derived with this module's own code.
 
-Nothing here reads the QP's matrices. From the trial log, the solution z (through the variable
-layout), the learner's model and the rows' own metadata (family, instant, leg), each family the QP
+Nothing here reads the QP's matrices. From the trial log, the solution z (through the problem's
+``input_change`` and ``predicted_states``: the 1 ms QP's variable layout or the knot QP's interpolation,
+:mod:`jumpilc_core.ilc.knots`), the learner's model and the rows' own metadata (family, instant, leg), each family the QP
 holds is re-checked, and a family without a check here is an error:
 
 * swing legs: zero force where the schedule has no stance; force bounds f_min <= f_z <= f_max;
@@ -179,7 +180,7 @@ def reach_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: fl
     g = legs.leg_geometry(params)
     q2 = g.calf_range[1]  # the most extended calf angle the joint allows
     d_max = float(np.hypot(g.calf_length * np.sin(q2), g.thigh_length + g.calf_length * np.cos(q2)))
-    feet = _sagittal_feet(log, problem.layout.n_c, g)
+    feet = _sagittal_feet(log, problem.n_c, g)
     worst = 0.0
     for i, pair in ((0, "front"), (1, "rear")):
         t = _leg_rows(problem, "leg reach", i)
@@ -221,7 +222,7 @@ def knee_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: flo
     p = params or robot.RobotParams.default()
     g = legs.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
-    feet = _sagittal_feet(log, problem.layout.n_c, g)
+    feet = _sagittal_feet(log, problem.n_c, g)
     q = log.q.reshape(len(log), 4, 3)
     worst = 0.0
     for i, pair, (a, b) in ((0, "front", (0, 1)), (1, "rear", (2, 3))):
@@ -307,8 +308,7 @@ def row_coverage(problem, sched: Schedule, cfg: ILCConfig) -> float:
     have[np.ravel_multi_index(tuple(rows if inside.all() else rows[:, inside]), req.shape)] = True
     extra = _distinct_rows(rows[:, ~inside & (label >= 0)]).shape[1]  # rows of a wanted family outside the table
     bad += int(np.count_nonzero(have != req.ravel())) + extra
-    n_chain = len(problem.layout.chain)
-    bad += abs(problem.Aeq.shape[0] - 6 * n_chain) // 6  # one 6-row block per instant of the state chain
+    bad += abs(problem.chain_blocks - len(problem.chain))  # one predicted state per instant of the state chain
     return float(bad)
 
 
@@ -328,12 +328,11 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial_log.Trial
     missing = [f for f in problem.all_families if f not in CHECKED]
     if missing:
         raise ILCError(f"no independent check for the QP row families {missing}")
-    lay = problem.layout
-    u_next = u_k + lay.input_change(z)
+    u_next = u_k + problem.input_change(z)
     u_next[~sched.stance_mask()] = 0.0
     checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None)
     dx = srb_prediction(log, u_next - u_k, sched, model, params)
-    checks["srb_dynamics"] = float(np.abs(lay.state_change(z) - dx[lay.chain]).max())
+    checks["srb_dynamics"] = float(np.abs(problem.predicted_states(z) - dx[problem.chain]).max())
     families = problem.family_index[0]
     if "leg reach" in families:
         checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params, relaxed_workspace))

@@ -23,6 +23,10 @@ QU_DT = 0.001
 TRANSFERS = ("skill", "correction")
 """``ILCConfig.transfer`` values: what a run from a skill starts from (:mod:`.transfer`)."""
 
+FORMULATIONS = ("1ms", "knots")
+"""``ILCConfig.formulation`` values: the 1 ms QP (:mod:`.problem`, the reference and the paper's) or the knot QP on the
+reference's 10 ms grid (:mod:`.knots`, the fast formulation of issue 40)."""
+
 STAGES = {1: "contact priority", 2: "hybrid", 3: "goal priority", 0: "whole trajectory"}
 """Stage number -> name (0: the whole-trajectory window of the ILC-MPC baseline)."""
 
@@ -46,6 +50,8 @@ class ILCConfig:
     tol_z: float = 0.02
     tol_pitch: float = float(np.deg2rad(2.0))
     solver: str = "piqp"  # or "clarabel", "osqp" (jumpilc_core.ilc.solve: why PIQP is the default)
+    formulation: str = "1ms"  # or "knots": the QP on the reference's 10 ms knot grid (.knots; with fallback_solver the
+                              # 1 ms QP where the knot QP finds no solution)
     check_tol: float = 1e-6
     stages: str = "three"  # 'three' (proposed), 'goal' (Stage III only: skills), 'whole' (ILC-MPC)
     follow_reference: bool = True  # joint reference follows the learned forces (see the module docstring)
@@ -75,6 +81,8 @@ class ILCConfig:
                                    # swept on the tuning set)
 
     def __post_init__(self):
+        if self.formulation not in FORMULATIONS:
+            raise ValueError(f"ILCConfig.formulation must be one of {FORMULATIONS}, got {self.formulation!r}")
         if self.transfer not in TRANSFERS:
             raise ValueError(f"ILCConfig.transfer must be one of {TRANSFERS}, got {self.transfer!r}")
 
@@ -100,7 +108,8 @@ class ILCConfig:
 
         Off: the following joint reference, the leg-reach and knee rows, the stance trust region, the
         flight model after an early touch-down, the moved target's velocity, the band and workspace relaxations,
-        both solver fallbacks, the update from a skill's own last trial before trial 1, the transfer of a
+        both solver fallbacks, the knot formulation (the paper's QP is at 1 ms), the update from a skill's own last
+        trial before trial 1, the transfer of a
         skill's correction instead of the skill (the paper transfers the skill), the history-corrected
         sensitivity and Stage III's goal gain. Where that QP is infeasible or unsolved, the run says so and stops.
         """
@@ -109,7 +118,7 @@ class ILCConfig:
                                    stance_trust=0.0, ballistic_after_touchdown=False, target_velocity_shift=False,
                                    relax_band=False, relax_workspace=False, fallback_solver=False,
                                    accept_almost_solved=False, skill_prior=False, transfer="skill", skill_qu=None,
-                                   history_trials=0, goal_gain=(1.0, 1.0, 1.0))
+                                   history_trials=0, goal_gain=(1.0, 1.0, 1.0), formulation="1ms")
 
     @property
     def is_paper_literal(self) -> bool:
@@ -144,7 +153,7 @@ class ILCConfig:
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
              "target_velocity_shift", "relax_band", "relax_workspace", "fallback_solver", "accept_almost_solved",
-             "skill_prior", "transfer", "history_trials")
+             "skill_prior", "transfer", "history_trials", "formulation")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
 
 REMOVED = {"rear_only_fixed": None, "measured_contact": False, "feedback_headroom": None, "clipped_hold": None,

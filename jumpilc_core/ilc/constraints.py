@@ -219,13 +219,12 @@ def knee_constraints(log: trial_log.TrialLog, sched: Schedule, margin: float,
     h = 1e-5
     for i, pair, t in _stance_instants(sched):
         foot = feet[t, i]
-        z0 = srb.knee_heights(log, t, np.zeros((len(t), 3)), pair, foot, params)
-        grad = np.empty((len(t), 3))
+        d = np.zeros((7, len(t), 3))  # 0, then +h e_j and -h e_j: all seven points in one call
         for j in range(3):
-            d = np.zeros((len(t), 3))
-            d[:, j] = h
-            grad[:, j] = (srb.knee_heights(log, t, d, pair, foot, params)
-                          - srb.knee_heights(log, t, -d, pair, foot, params)) / (2 * h)
+            d[1 + 2 * j, :, j], d[2 + 2 * j, :, j] = h, -h
+        k = srb.knee_heights(log, np.tile(t, 7), d.reshape(-1, 3), pair, np.tile(foot, (7, 1)), params).reshape(7, -1)
+        z0 = k[0]
+        grad = np.stack([(k[1 + 2 * j] - k[2 + 2 * j]) / (2 * h) for j in range(3)], axis=1)
         floor = foot[:, 1] - p.foot_radius + p.thigh_capsule_radius + margin
         T.append(t)
         L.append(np.full(len(t), i))

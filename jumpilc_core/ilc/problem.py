@@ -132,6 +132,30 @@ class QPProblem:
         """Every constraint family of the problem: G's row families, the force bounds and the SRB dynamics."""
         return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
 
+    # the independent check's interface (shared with jumpilc_core.ilc.knots.KnotProblem)
+    @property
+    def n_c(self) -> int:
+        """Instants of the contact phase."""
+        return self.layout.n_c
+
+    @property
+    def chain(self) -> np.ndarray:
+        """Instants whose state changes are variables."""
+        return self.layout.chain
+
+    @property
+    def chain_blocks(self) -> int:
+        """6-row blocks of the SRB dynamics rows (one per instant of the chain)."""
+        return self.Aeq.shape[0] // 6
+
+    def input_change(self, z: np.ndarray) -> np.ndarray:
+        """Delta u (n_c, 4) of solution ``z``."""
+        return self.layout.input_change(z)
+
+    def predicted_states(self, z: np.ndarray) -> np.ndarray:
+        """The solution's Delta x at :attr:`chain`'s instants."""
+        return self.layout.state_change(z)
+
 
 def _chain_start(sched: Schedule, win: np.ndarray, cfg: ILCConfig) -> int:
     """First instant of the state chain: every stance instant when leg-workspace rows are on, else the window's."""

@@ -1,7 +1,8 @@
 """One learning update: trial k's log and command -> trial k+1's force profile (and joint reference).
 
-:func:`ilc_update` builds the QP (:func:`jumpilc_core.ilc.build_problem`), solves it with the
-fallback policy (:func:`jumpilc_core.ilc.solve.solve`), checks the result independently
+:func:`ilc_update` builds the QP (:func:`jumpilc_core.ilc.build_problem`, or with ``ILCConfig.formulation =
+"knots"`` the knot QP of :mod:`jumpilc_core.ilc.knots`, falling back to the 1 ms QP where it finds no solution),
+solves it with the fallback policy (:func:`jumpilc_core.ilc.solve.solve`), checks the result independently
 (:mod:`jumpilc_core.ilc.check`) and returns u_{k+1} with a report. :func:`next_command` adds the
 joint-reference change (:func:`joint_reference_change`). :func:`condensed_update` is the paper's
 dense compact QP, kept as the reference formulation for tests and benchmarks.
@@ -21,6 +22,7 @@ from .config import ILCConfig, ILCError, STAGES
 from .schedule import Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
+from .knots import build_knot_problem, solve_knots
 from .problem import build_problem
 from .solve import solve
 
@@ -39,11 +41,23 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
     t0 = time.perf_counter()
     if not np.all(np.isfinite(step_scale) & (np.asarray(step_scale) > 0.0)):
         raise ValueError(f"{name}: step_scale must be positive numbers, got {step_scale!r}")
-    problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name, error_scale=step_scale,
-                            final_error=final_error)
-    build_s = time.perf_counter() - t0
-    out = solve(problem, cfg, name)
-    lay, n, n_c, dt = problem.layout, sched.n, sched.n_c, sched.dt
+    formulation, knot_failure = cfg.formulation, None
+    if formulation == "knots":
+        try:
+            problem = build_knot_problem(log, u_k, body_ref, sched, stage, cfg, model, params, error_scale=step_scale,
+                                         final_error=final_error)
+            build_s = time.perf_counter() - t0
+            out = solve_knots(problem, cfg, name)
+        except ILCError as exc:  # the knot QP is a restriction of the 1 ms QP: the 1 ms QP may still have a solution
+            if not cfg.fallback_solver:
+                raise
+            formulation, knot_failure, t0 = "1ms", str(exc), time.perf_counter()
+    if formulation == "1ms":
+        problem = build_problem(log, u_k, body_ref, sched, stage, cfg, model, params, name, error_scale=step_scale,
+                                final_error=final_error)
+        build_s = time.perf_counter() - t0
+        out = solve(problem, cfg, name)
+    n, n_c, dt = sched.n, sched.n_c, sched.dt
     uk = np.asarray(u_k, float).reshape(n_c, 4)
     t1 = time.perf_counter()
     checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0,
@@ -53,16 +67,25 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
     if bad:
         raise ILCError(f"{name}: the QP solution ({out.status}, {out.solver}) violates "
                        f"{', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
-    u_next = uk + lay.input_change(out.z)
+    u_next = uk + problem.input_change(out.z)
     u_next[~sched.stance_mask()] = 0.0
-    active, motors = problem.active_rows(out.z, out.h)
-    dxn = dx[n_c].copy()  # the checked Delta_x at N_c, carried through the flight
+    if formulation == "knots":
+        active, motors = problem.active_rows(out.z, out.bound)
+        sizes = {"n_variables": int(problem.n_variables), "n_input_variables": int(problem.n_knots),
+                 "qp_rounds": out.rounds, "qp_working_rows": out.working_rows}
+    else:
+        active, motors = problem.active_rows(out.z, out.h)
+        sizes = {"n_variables": int(problem.layout.nu + problem.layout.nx),
+                 "n_input_variables": int(problem.layout.nu)}
+    dxn = dx[n_c].copy()  # the checked Delta x at N_c, carried through the flight
     dxn[:3] += (n - n_c) * dt * dxn[3:]
+    status = out.status if knot_failure is None else f"{out.status}; 1 ms QP (knot QP: {knot_failure})"
     report = {"stage": stage, "qp_build_s": build_s, "qp_solve_s": out.solve_s, "qp_check_s": check_s,
-              "n_variables": int(lay.nu + lay.nx), "n_input_variables": int(lay.nu), "checks": checks,
-              "band_rows_relaxed": out.n_relaxed, "workspace_rows_relaxed": out.n_relaxed_workspace, "predicted_final_error": (dxn - problem.errors[n]).tolist(),
+              "formulation": formulation, **sizes, "checks": checks,
+              "band_rows_relaxed": out.n_relaxed, "workspace_rows_relaxed": out.n_relaxed_workspace,
+              "predicted_final_error": (dxn - problem.errors[n]).tolist(),
               "predicted_final_change": dxn.tolist(),
-              "solver": out.solver, "qp_status": out.status,
+              "solver": out.solver, "qp_status": status,
               "step_scale": np.asarray(step_scale, float).tolist(),
               "qp_iterations": list(out.iterations),
               "active_rows": active, "active_torque_rows": {robot.JOINT_NAMES[m]: c for m, c in motors.items()}}

@@ -1,0 +1,151 @@
+"""The knot QP (issue 40, ``ILCConfig.formulation = "knots"``): its maps re-derived, and against the 1 ms QP on tuning-set QPs."""
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+from jumpilc_core import experiments, ilc, sim
+from jumpilc_core.experiments import tuning_set
+from jumpilc_core.ilc import knots
+from jumpilc_core.io import trial_log
+from jumpilc_core.model import srb
+
+warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
+
+FORCE_GAP_N = 40.0
+"""N: the largest |u_knots - u_1ms| on the tuning-set QPs (measured 1.2-37.9 N per QP, each largest in the last 10 ms
+before the rear legs' lift-off, where the 1 ms optimum zig-zags from one sample to the next and a knot interval
+cannot; before those 10 ms up to 24 N in one QP, box (45, 15) cm stage II, and at most 7 N in the others)."""
+
+MEDIAN_GAP_N = 0.05
+"""N: the median of the difference over the stance samples (measured: 0.003-0.014 N)."""
+
+FINAL_GAP = np.array([0.002, 0.002, np.deg2rad(1.0)])
+"""m, m, rad: the predicted final position change of the two formulations (measured: within 0.9 mm and 0.8 deg)."""
+
+
+@pytest.fixture(scope="module")
+def tuning_qps(tmp_path_factory):
+    """(log, u_k, body, sched, stage, cfg, model) of the updates of a 4-trial run of each tuning-set reference (stages
+    I, II, II, III): tuning-set tasks only, never a table's."""
+    out = []
+    for task, (x, z) in tuning_set.TUNING_REFERENCES.items():
+        start, target, cfg = ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz"), ilc.Target(x, z), \
+            ilc.ILCConfig()
+        run = tmp_path_factory.mktemp(task)
+        sim.learn(start, target, run, cfg=cfg, max_trials=4, stop_when_reached=False)
+        sched = ilc.Schedule.of(start.command)
+        model = srb.SRBParams.from_robot(start.command.q_ref[0])
+        for k in range(1, 4):
+            log, u = trial_log.TrialLog.load(ilc.trial_path(run, k)), ilc.load_command(run, k).u[: sched.n_c]
+            out.append((log, np.asarray(u, float), start.target_state(target), sched, cfg.stage(k), cfg, model))
+    return out
+
+
+def test_the_knots_of_a_reference_reproduce_it_and_the_basis_is_its_interpolation(tuning_qps):
+    log, u, body, sched, *_ = tuning_qps[0]
+    grid = knots.KnotGrid.of(sched)
+    assert grid.linear_legs(u) == (True, True)  # a TO reference: linear between 10 ms knots, last knot held
+    np.testing.assert_allclose(grid.input_change(grid.knot_values(u)), u, atol=1e-9)
+    rng = np.random.default_rng(1)
+    bumpy = u + rng.normal(scale=1.0, size=u.shape) * sched.stance_mask()
+    assert grid.linear_legs(bumpy) == (False, False)
+    # the basis by its definition: knots every 10 ms and at the last stance sample, linear in between, zero out of stance
+    w = rng.normal(size=grid.nw)
+    du = grid.input_change(w)
+    for leg, _, end in sched.stance_legs():
+        kt = np.unique(np.r_[np.arange(0, end, knots.STEP), end - 1])
+        kn = w[grid.knot_cols[leg][:, None] + np.arange(2)]  # (knots, 2)
+        t = np.arange(end)
+        for c in range(2):
+            want = np.interp(t, kt, kn[:, c])
+            np.testing.assert_allclose(du[:end, 2 * leg + c], want, atol=1e-12)
+        assert np.all(du[end:, 2 * leg:2 * leg + 2] == 0.0)
+
+
+def test_interval_maps_and_cost_equal_the_1ms_chain_and_cost(tuning_qps):
+    """For random knots, the knot problem's states (its node equalities and intra-interval maps) equal the SRB model's
+    1 ms forward simulation, and its objective equals the 1 ms QP's objective at the same Delta u and Delta x."""
+    rng = np.random.default_rng(2)
+    for log, u, body, sched, stage, cfg, model in tuning_qps[:3]:
+        kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
+        pb = ilc.build_problem(log, u, body, sched, stage, cfg, model)
+        w = rng.normal(scale=20.0, size=kp.n_knots)
+        du = kp.grid.input_change(w)
+        B = srb.input_matrices(log, sched.n_c, model, sched.dt)
+        dx = srb.predict_state_change(B, du, sched.n_c, sched.dt)  # the model's own 1 ms recursion
+        X = dx[np.r_[kp.iv.tau, sched.n_c]]  # the nodes
+        z = np.r_[X.ravel(), w]
+        assert np.abs(kp.Aeq @ z - kp.beq).max() < 1e-10  # the node equalities hold on the true chain
+        np.testing.assert_allclose(kp.state_path(z), dx, atol=1e-10)
+        z1 = np.r_[du.ravel()[pb.layout.free], dx[pb.layout.chain].ravel()]
+        assert np.abs(pb.Aeq @ z1).max() < 1e-10
+        obj_knots = 0.5 * z @ (kp.P @ z) + kp.q @ z
+        obj_1ms = 0.5 * z1 @ (pb.P @ z1) + pb.q @ z1
+        assert obj_knots == pytest.approx(obj_1ms, rel=1e-9, abs=1e-9)
+
+
+def test_knot_update_meets_every_1ms_constraint_and_stays_near_the_1ms_optimum(tuning_qps):
+    gaps, medians, finals = [], [], []
+    for log, u, body, sched, stage, cfg, model in tuning_qps:
+        fast = dataclasses.replace(cfg, formulation="knots")
+        u_ref, rep_ref = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+        u_new, rep = ilc.ilc_update(log, u, body, sched, stage, fast, model)
+        assert rep["formulation"] == "knots", rep["qp_status"]
+        # the independent check, at every 1 ms sample, on the knot solution (ilc_update refuses > 1e-6; re-run here)
+        assert set(rep["checks"]) >= {"normal_force", "friction", "torque", "voltage", "srb_dynamics", "leg_reach",
+                                      "knee_clearance", "row_coverage", "swing_zero"}
+        assert max(rep["checks"].values()) <= 1e-6
+        assert ilc.check_force_profile(u_new, log, sched, fast) == pytest.approx(
+            {k: 0.0 for k in ("swing_zero", "normal_force", "friction", "torque", "voltage")}, abs=1e-6)
+        d = np.abs(u_new - u_ref)[sched.stance_mask()]
+        gaps.append(d.max())
+        medians.append(np.median(d))
+        finals.append(np.abs(np.subtract(rep["predicted_final_change"][:3], rep_ref["predicted_final_change"][:3])))
+    assert np.all(np.max(finals, axis=0) <= FINAL_GAP), finals
+    assert max(gaps) <= FORCE_GAP_N, gaps
+    assert np.median(medians) <= MEDIAN_GAP_N, medians
+
+
+def test_a_failed_knot_qp_falls_back_to_the_1ms_qp_and_says_so(tuning_qps, monkeypatch):
+    log, u, body, sched, stage, cfg, model = tuning_qps[0]
+    from jumpilc_core.ilc import update
+
+    def fail(*a, **k):
+        raise ilc.ILCError("planted failure")
+
+    monkeypatch.setattr(update, "solve_knots", fail)
+    fast = dataclasses.replace(cfg, formulation="knots")
+    _, rep = ilc.ilc_update(log, u, body, sched, stage, fast, model)
+    assert rep["formulation"] == "1ms" and "knot QP: planted failure" in rep["qp_status"]
+    with pytest.raises(ilc.ILCError, match="planted"):
+        ilc.ilc_update(log, u, body, sched, stage, dataclasses.replace(fast, fallback_solver=False), model)
+
+
+def test_constraint_generation_holds_the_rows_it_needs(tuning_qps, monkeypatch):
+    """Tighten one torque row the first round does not hold until it binds: the knot QP must find it, add it, meet it."""
+    log, u, body, sched, stage, cfg, model = tuning_qps[0]
+    kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
+    out = knots.solve_knots(kp, cfg)
+    c = kp.cand
+    val = c.value(kp.state_path(out.z), kp.input_change(out.z))
+    monkeypatch.setitem(knots.SEED_SLACK, 0, -np.inf)  # no torque row held from the first round
+    rows = np.flatnonzero((c.kind == 0) & (c.bound > 1.0))
+    r = rows[np.argmax(val[rows])]
+    assert val[r] > 0.6
+    tight = dataclasses.replace(c, bound=np.where(np.arange(len(c.bound)) == r, val[r] - 0.5, c.bound))
+    kp2 = dataclasses.replace(kp, cand=tight)
+    out2 = knots.solve_knots(kp2, cfg)
+    v2 = tight.value(kp2.state_path(out2.z), kp2.input_change(out2.z))
+    assert out2.rounds >= 2 and out2.working_rows >= 1
+    assert v2[r] <= tight.bound[r] + 1e-7
+    assert np.all(v2 <= out2.bound + 1e-7 * (1 + np.abs(out2.bound)))
+
+
+def test_formulation_is_validated_and_off_in_the_papers_qp():
+    with pytest.raises(ValueError, match="formulation"):
+        ilc.ILCConfig(formulation="10ms")
+    assert ilc.ILCConfig(formulation="knots").paper_literal().formulation == "1ms"
+    assert not dataclasses.replace(ilc.ILCConfig().paper_literal(), formulation="knots").is_paper_literal
