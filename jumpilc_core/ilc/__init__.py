@@ -9,6 +9,8 @@ Where things are
 * :mod:`.error_signal` -- the errors the learner uses (:func:`learning_errors`).
 * :mod:`.constraints` -- one builder per constraint family of the QP.
 * :mod:`.problem` -- the QP as data (:class:`QPProblem`) and its builder.
+* :mod:`.knots` -- the same QP on the reference's 10 ms knot grid, solved by constraint generation (the fast
+  formulation, ``ILCConfig.formulation = "knots"``; opt-in).
 * :mod:`.solve` -- the solver call and the fallback policy.
 * :mod:`.check` -- the independent check of a solution.
 * :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.

@@ -194,8 +194,8 @@ class Candidates:
     """The 1 ms rows the knot problem holds, as arrays (one entry per row): a row is ``coef . y <= bound``.
 
     ``kind``: 0 torque/voltage (``motor``, ``side``), 1 friction at a 1 ms sample, 2 force bound at a 1 ms
-    sample, 3 leg reach, 4 knee clearance. ``bound`` is the right-hand side on the change (relaxed where the
-    policy relaxes it: :meth:`relaxed`); ``value(dx, du)`` evaluates the rows' left-hand sides.
+    sample, 3 leg reach, 4 knee clearance. ``bound`` is the right-hand side on the change (:func:`solve_knots`
+    relaxes it where the policy of :mod:`.solve` does); :meth:`value` evaluates the rows' left-hand sides.
     """
 
     kind: np.ndarray
