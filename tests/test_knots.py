@@ -116,7 +116,7 @@ def test_a_failed_knot_qp_falls_back_to_the_1ms_qp_and_says_so(tuning_qps, monke
     def fail(*a, **k):
         raise ilc.ILCError("planted failure")
 
-    monkeypatch.setattr(update, "solve_knots", fail)
+    monkeypatch.setattr(update, "solve_knot_qp", fail)
     fast = dataclasses.replace(cfg, formulation="knots")
     _, rep = ilc.ilc_update(log, u, body, sched, stage, fast, model)
     assert rep["formulation"] == "1ms" and "knot QP: planted failure" in rep["qp_status"]

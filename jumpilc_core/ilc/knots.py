@@ -37,13 +37,14 @@ from __future__ import annotations
 import functools
 import itertools
 import time
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..io import trial_log
 from ..model import robot, srb
-from . import constraints
+from . import constraints, kernels
 from .config import STAGES, ILCConfig, ILCError
 from .error_signal import learning_errors
 from .schedule import Schedule
@@ -207,13 +208,21 @@ class Candidates:
     #                (0, side, 0); workspace: c on Delta x_t[:3]
     bound: np.ndarray
 
+    @functools.cached_property
+    def _terms(self):
+        """(rows on Delta u, their flat Delta u index of f_x, coefficients; rows on Delta x, flat Delta x index, c)."""
+        ws = self.kind >= 3
+        iu, ix = np.flatnonzero(~ws), np.flatnonzero(ws)
+        fu = 4 * self.t[iu] + 2 * self.leg[iu]
+        return iu, fu, self.a[iu, 0].copy(), self.a[iu, 1].copy(), ix, 6 * self.t[ix], self.a[ix].copy()
+
     def value(self, dx: np.ndarray, du: np.ndarray) -> np.ndarray:
         """Each row's left-hand side at the state change ``dx`` (n_c + 1, 6) and input change ``du`` (n_c, 4)."""
-        ws = self.kind >= 3
+        iu, fu, ax, az, ix, fx, ac = self._terms
         out = np.empty(len(self.kind))
-        tt, lg = self.t[~ws], self.leg[~ws]
-        out[~ws] = self.a[~ws, 0] * du[tt, 2 * lg] + self.a[~ws, 1] * du[tt, 2 * lg + 1]
-        out[ws] = (self.a[ws] * dx[self.t[ws], :3]).sum(axis=1)
+        d, x = du.ravel(), dx.ravel()
+        out[iu] = ax * d[fu] + az * d[fu + 1]
+        out[ix] = ac[:, 0] * x[fx] + ac[:, 1] * x[fx + 1] + ac[:, 2] * x[fx + 2]
         return out
 
 
@@ -293,10 +302,12 @@ class KnotProblem:
     grid: KnotGrid
     iv: Intervals
     n_x: int
-    P: object
-    q: np.ndarray
-    Aeq: object
-    beq: np.ndarray
+    Hb: np.ndarray  # (J, 14, 14): each interval's cost Hessian block on y_j = (X_j, w_loc(j)) (the 1/2 z^T P z form)
+    qb: np.ndarray  # (J, 14): its linear term
+    idx: np.ndarray  # (J, 14): the z columns of y_j
+    Hf: np.ndarray  # (6, 6): the flight instants' block on X_J
+    qf: np.ndarray  # (6,)
+    Lend: np.ndarray  # (J, 6, 14): X_{j+1} = Lend[j] y_j
     G0: object  # the knots' friction rows on w (always held)
     h0: np.ndarray
     lb: np.ndarray
@@ -307,6 +318,88 @@ class KnotProblem:
     errors: np.ndarray
     stage: int
     t_a: int
+    dt: float
+
+    # ------------------------------------------------------------------ the sparse QP (PIQP's form)
+    @functools.cached_property
+    def P(self):
+        """The cost Hessian on z (sparse; every diagonal entry present)."""
+        import scipy.sparse as sp
+
+        J, nz, idx = self.iv.n, self.n_variables, self.idx
+        blk = 6 * J + np.arange(6)
+        rows = np.concatenate([np.repeat(idx, 14, axis=1).ravel(), np.repeat(blk, 6), np.arange(nz)])
+        cols = np.concatenate([np.tile(idx, (1, 14)).ravel(), np.tile(blk, 6), np.arange(nz)])
+        vals = np.concatenate([self.Hb.ravel(), self.Hf.ravel(), np.zeros(nz)])
+        return sp.csc_matrix((vals, (rows, cols)), shape=(nz, nz))
+
+    @functools.cached_property
+    def q(self) -> np.ndarray:
+        """The cost's linear term on z."""
+        q = np.zeros(self.n_variables)
+        np.add.at(q, self.idx.ravel(), self.qb.ravel())
+        q[6 * self.iv.n + np.arange(6)] += self.qf
+        return q
+
+    @functools.cached_property
+    def Aeq(self):
+        """The dynamics rows: X_0 = 0, X_{j+1} - Lend[j] y_j = 0."""
+        import scipy.sparse as sp
+
+        J, idx = self.iv.n, self.idx
+        r0 = 6 + 6 * np.arange(J)
+        rows = [np.arange(6), (r0[:, None] + np.arange(6)).ravel(), np.repeat((r0[:, None] + np.arange(6)).ravel(), 14)]
+        cols = [np.arange(6), (6 * (np.arange(J) + 1))[:, None].repeat(6, 1).ravel() + np.tile(np.arange(6), J),
+                np.repeat(idx[:, None, :], 6, axis=1).ravel()]
+        vals = [np.ones(6), np.ones(6 * J), -self.Lend.ravel()]
+        return sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                             shape=(6 * (J + 1), self.n_variables))
+
+    @property
+    def beq(self) -> np.ndarray:
+        return np.zeros(6 * (self.iv.n + 1))
+
+    # ------------------------------------------------------------------ the QP on w alone (states eliminated)
+    @functools.cached_property
+    def condensed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(T, Pw, qw): the nodes' states X_j = T[j] w (j = 0..J; (J + 1, 6, nw)) and the cost on the knots,
+        1/2 w^T Pw w + qw^T w (the same cost as 1/2 z^T P z + q^T z on the z of those states).
+
+        X_{j+1} = X_j + (positions += length_j dt velocities) + Lend[j]'s knot part: the double integrator of the nodes,
+        summed in closed form (cumulative sums over the intervals), then Pw = sum_j Y_j^T Hb_j Y_j with
+        Y_j = (T[j]; the selection of w_loc(j)), and the flight block on X_J.
+        """
+        import scipy.sparse as sp
+
+        J, nw, nx, dt = self.iv.n, self.grid.nw, self.n_x, self.dt
+        cols = self.iv.cols - nx  # (J, 8): the knots of each interval
+        F = np.zeros((J, 6, nw))  # the knots' part of X_{j+1} - A_j X_j
+        np.add.at(F, (np.repeat(np.arange(J), 8)[:, None], np.arange(6)[None, :], np.repeat(cols.ravel(), 1)[:, None]),
+                  self.Lend[:, :, 6:].transpose(0, 2, 1).reshape(-1, 6))
+        tau_next = (self.iv.tau + self.iv.length).astype(float)
+        tau = np.r_[0.0, tau_next]  # tau_j, j = 0..J
+        T = np.zeros((J + 1, 6, nw))
+        cp = np.cumsum(F[:, :3], axis=0)
+        cv = np.cumsum(F[:, 3:], axis=0)
+        ctv = np.cumsum(tau_next[:, None, None] * F[:, 3:], axis=0)
+        T[1:, 3:] = cv
+        T[1:, :3] = cp + dt * (tau[1:, None, None] * cv - ctv)
+        T0 = T[:J]
+        Hb = self.Hb
+        A1 = T0.reshape(J * 6, nw)
+        Pw = A1.T @ (Hb[:, :6, :6] @ T0).reshape(J * 6, nw)
+        sel = sp.csr_matrix((np.ones(J * 8), (cols.ravel(), np.arange(J * 8))), shape=(nw, J * 8))
+        K = sel @ (Hb[:, 6:, :6] @ T0).reshape(J * 8, nw)
+        Pw += K + K.T
+        np.add.at(Pw, (np.repeat(cols, 8, axis=1).ravel(), np.tile(cols, (1, 8)).ravel()), Hb[:, 6:, 6:].ravel())
+        Pw += T[J].T @ self.Hf @ T[J]
+        qw = A1.T @ self.qb[:, :6].ravel() + sel @ self.qb[:, 6:].ravel() + T[J].T @ self.qf
+        return T, 0.5 * (Pw + Pw.T), qw
+
+    def z_of(self, w: np.ndarray) -> np.ndarray:
+        """The z of knots ``w`` with the nodes' states they imply."""
+        T = self.condensed[0]
+        return np.r_[T.reshape(-1, self.grid.nw) @ w, w]
 
     # ------------------------------------------------------------------ the check's interface
     @property
@@ -351,7 +444,7 @@ class KnotProblem:
 
     @property
     def n_variables(self) -> int:
-        return self.P.shape[0]
+        return self.n_x + self.grid.nw
 
     def knots(self, z: np.ndarray) -> np.ndarray:
         return z[self.n_x:]
@@ -438,17 +531,11 @@ def build_knot_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.nd
     Dr = iv.D.reshape(J, 4 * step, 8)
     H[:, 6:, 6:] += cfg.qu_at(dt) * (Dr.transpose(0, 2, 1) @ Dr)
     idx = np.concatenate([6 * np.arange(J)[:, None] + np.arange(6), iv.cols], axis=1)  # (J, 14) columns of y_j
-    rows = [np.repeat(idx, 14, axis=1).ravel()]
-    colsP = [np.tile(idx, (1, 14)).ravel()]
-    vals = [(2 * H).ravel()]
-    qvec = np.zeros(nz)
-    np.add.at(qvec, idx.ravel(), (-2 * g).ravel())
     # ---- flight instants: Delta x_t = A^(t - N_c) X_J (positions + (t - N_c) dt velocities), closed form
     fl = win[win > n_c]
+    Hf, gf = np.zeros((6, 6)), np.zeros(6)
     if len(fl):
         k = (fl - n_c) * dt
-        Hf = np.zeros((6, 6))
-        gf = np.zeros(6)
         for i in range(3):
             wp, wv, ep, ev = qe[i], qe[3 + i], ec[fl, i], ec[fl, 3 + i]
             Hf[i, i] = wp * len(fl)
@@ -456,33 +543,12 @@ def build_knot_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.nd
             Hf[3 + i, 3 + i] = wp * (k ** 2).sum() + wv * len(fl)
             gf[i] = wp * ep.sum()
             gf[3 + i] = wp * (k * ep).sum() + wv * ev.sum()
-        blk = 6 * J + np.arange(6)
-        rows.append(np.repeat(blk, 6))
-        colsP.append(np.tile(blk, 6))
-        vals.append((2 * Hf).ravel())
-        qvec[blk] += -2 * gf
-    rows.append(np.arange(nz))  # every diagonal entry present (a pattern that does not depend on the stage)
-    colsP.append(np.arange(nz))
-    vals.append(np.zeros(nz))
-    P = sp.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(colsP))), shape=(nz, nz))
-    # ---- dynamics: X_0 = 0, X_{j+1} = L[j, length_j] y_j
-    Lend = iv.L[np.arange(J), iv.length]  # (J, 6, 14)
-    er = [np.arange(6)]
-    ec_ = [np.arange(6)]
-    ev_ = [np.ones(6)]
-    r0 = 6 + 6 * np.arange(J)
-    er.append((r0[:, None] + np.arange(6)).ravel())
-    ec_.append((6 * (np.arange(J) + 1))[:, None].repeat(6, 1).ravel() + np.tile(np.arange(6), J))
-    ev_.append(np.ones(6 * J))
-    er.append(np.repeat((r0[:, None] + np.arange(6)).ravel(), 14))
-    ec_.append(np.repeat(idx[:, None, :], 6, axis=1).ravel())
-    ev_.append(-Lend.ravel())
-    Aeq = sp.csc_matrix((np.concatenate(ev_), (np.concatenate(er), np.concatenate(ec_))), shape=(6 * (J + 1), nz))
+    Lend = iv.L[np.arange(J), iv.length]  # (J, 6, 14): X_{j+1} = Lend[j] y_j
     # ---- knots' rows: friction cone and force bounds at each knot of each leg (on w)
     linear = grid.linear_legs(uk)
     wk = grid.knot_values(uk)
     fr, fc, fv, fh = [], [], [], []
-    lb, ub = np.full(nz, -np.inf), np.full(nz, np.inf)
+    lb, ub = np.full(n_x + grid.nw, -np.inf), np.full(n_x + grid.nw, np.inf)
     r = 0
     for leg in range(2):
         cx = grid.knot_cols[leg] + n_x
@@ -495,13 +561,13 @@ def build_knot_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.nd
             fv += [np.full(kk, sgn), np.full(kk, -cfg.mu)]
             fh.append(-(sgn * ux - cfg.mu * uz))
             r += kk
-    G0 = sp.csr_matrix((np.concatenate(fv), (np.concatenate(fr), np.concatenate(fc))), shape=(r, nz))
+    G0 = sp.csr_matrix((np.concatenate(fv), (np.concatenate(fr), np.concatenate(fc))), shape=(r, n_x + grid.nw))
     cand = _candidates(log, uk, sched, cfg, linear, params)
     families, meta = _row_table(sched, cfg.reach_margin is not None, cfg.knee_margin is not None)
     if np.any(lb > ub + 1e-12):
         raise ILCError("normal-force bounds are empty (f_min > f_max)")
-    return KnotProblem(grid, iv, n_x, P, qvec, Aeq, np.zeros(Aeq.shape[0]), G0, np.concatenate(fh), lb, ub, cand,
-                       families, meta, e, stage, t_a)
+    return KnotProblem(grid, iv, n_x, 2 * H, -2 * g, idx, 2 * Hf, -2 * gf, Lend, G0, np.concatenate(fh), lb, ub,
+                       cand, families, meta, e, stage, t_a, dt)
 
 
 def _rows_on_z(pb: KnotProblem, sel: np.ndarray):
@@ -531,7 +597,7 @@ def _rows_on_z(pb: KnotProblem, sel: np.ndarray):
         rr.append(np.repeat(kw, 14))
         cc.append(idx.ravel())
         vv.append(rowmap.ravel())
-    nz = pb.P.shape[0]
+    nz = pb.n_variables
     return sp.csr_matrix((np.concatenate(vv), (np.concatenate(rr), np.concatenate(cc))), shape=(len(sel), nz))
 
 
@@ -612,3 +678,118 @@ def solve_knots(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kn
                                time.perf_counter() - t0, bound)
         working |= viol
     raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
+
+
+# ============================================================================================
+# The dual active-set solve on the knots (states eliminated): the fast path
+# ============================================================================================
+DUAL_TOL = 1e-9
+"""Relative tolerance of the dual active set: a row is violated when its slack is below -DUAL_TOL (1 + |bound|)."""
+
+DUAL_MAX_STEPS = 400
+"""Active-set steps before the dual solve gives up (the update then uses the PIQP knot solve)."""
+
+
+def _w_rows(pb: KnotProblem, sel: np.ndarray) -> np.ndarray:
+    """Dense rows on w of candidates ``sel``: torque, friction and bound rows through the two knots of their instant,
+    workspace rows through the interval's map of Delta x_t[:3] with the node's state eliminated (X_j = T[j] w)."""
+    c, g, iv = pb.cand, pb.grid, pb.iv
+    T = pb.condensed[0]
+    out = np.zeros((len(sel), g.nw))
+    for r, i in enumerate(sel):
+        t, leg, a = c.t[i], c.leg[i], c.a[i]
+        if c.kind[i] < 3:
+            for col, wgt in ((g.col0[t, leg], g.a0[t, leg]), (g.col1[t, leg], g.a1[t, leg])):
+                out[r, col] += a[0] * wgt
+                out[r, col + 1] += a[1] * wgt
+        else:
+            j = min((t - 1) // g.step, iv.n - 1)
+            m = a @ iv.L[j, t - iv.tau[j], :3, :]  # (14,) on (X_j, w_loc(j))
+            out[r] += m[:6] @ T[j]
+            np.add.at(out[r], iv.cols[j] - pb.n_x, m[6:])
+    return out
+
+
+def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
+    """The knot QP on w alone by constraint generation with a dual active set (no relaxation: a QP it cannot solve
+    raises :class:`ILCError`, and :func:`solve_knot_qp` hands it to :func:`solve_knots`).
+
+    Rows: the knots' friction rows and force bounds, and the 1 ms candidates, all on w. Round 1 solves without rows
+    (w0 = -Pw^-1 qw); each round adds the rows the current solution breaks and solves the dual of the rows held,
+    min_{l >= 0} 1/2 l^T (G Pw^-1 G^T) l + (h - G w0)^T l, w = w0 - Pw^-1 G^T l (warm-started from the last l), until no
+    row is broken: the KKT conditions of the whole knot QP then hold.
+    """
+    import scipy.linalg as sla
+
+    t0 = time.perf_counter()
+    T, Pw, qw = pb.condensed
+    nx, nw = pb.n_x, pb.grid.nw
+    try:
+        L = sla.cholesky(Pw, lower=True, check_finite=False)
+    except np.linalg.LinAlgError as exc:
+        raise ILCError(f"{name}: the knot QP's Hessian is not positive definite") from exc
+    w0 = sla.cho_solve((L, True), -qw, check_finite=False)
+    G0 = pb.G0[:, nx:].toarray()
+    zb = np.isfinite(pb.lb[nx:]) | np.isfinite(pb.ub[nx:])
+    bcol = np.flatnonzero(zb)
+    c = pb.cand
+    n0, nb = G0.shape[0], len(bcol)
+    # all rows, one index space: [knot friction | upper bounds | lower bounds | candidates]
+    h_all = np.r_[pb.h0, pb.ub[nx:][bcol], -pb.lb[nx:][bcol], c.bound]
+    tol_all = DUAL_TOL * (1.0 + np.abs(h_all))
+
+    def lhs(w):
+        z = np.r_[T.reshape(-1, nw) @ w, w]
+        return np.r_[G0 @ w, w[bcol], -w[bcol], c.value(pb.state_path(z), pb.grid.input_change(w))], z
+
+    def rows(sel):
+        out = np.zeros((len(sel), nw))
+        k = sel < n0
+        out[k] = G0[sel[k]]
+        k = (sel >= n0) & (sel < n0 + nb)
+        out[np.flatnonzero(k), bcol[sel[k] - n0]] = 1.0
+        k = (sel >= n0 + nb) & (sel < n0 + 2 * nb)
+        out[np.flatnonzero(k), bcol[sel[k] - n0 - nb]] = -1.0
+        k = sel >= n0 + 2 * nb
+        if k.any():
+            out[k] = _w_rows(pb, sel[k] - n0 - 2 * nb)
+        return out
+
+    held = np.zeros(0, int)
+    Gh, V = np.zeros((0, nw)), np.zeros((nw, 0))
+    lam = np.zeros(0)
+    w = w0
+    steps = rounds = 0
+    while True:
+        rounds += 1
+        val, z = lhs(w)
+        broken = np.flatnonzero(val - h_all > tol_all)
+        broken = broken[~np.isin(broken, held)]
+        if not len(broken):
+            return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held), (steps,),
+                               time.perf_counter() - t0, c.bound)
+        if rounds > MAX_ROUNDS:
+            raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
+        held = np.r_[held, broken]
+        new = rows(broken)
+        Gh = np.vstack([Gh, new])
+        lam = np.r_[lam, np.zeros(len(broken))]
+        V = np.hstack([V, sla.solve_triangular(L, new.T, lower=True, check_finite=False)])  # L^-1 G^T
+        S = V.T @ V
+        cvec = h_all[held] - Gh @ w0
+        lam, k, status = kernels.nonneg_qp(S, cvec, lam, tol_all[held], DUAL_MAX_STEPS - steps)
+        steps += k
+        if status != kernels.OK:
+            raise ILCError(f"{name}: the dual active set " + ("met dependent rows (an infeasible or degenerate QP)"
+                           if status == kernels.SINGULAR else f"did not settle in {DUAL_MAX_STEPS} steps"))
+        w = w0 - sla.solve_triangular(L, V @ lam, lower=True, trans="T", check_finite=False)
+
+
+def solve_knot_qp(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
+    """The knot QP: the dual active set (:func:`solve_dual`), and where it finds no solution the PIQP knot solve with
+    the relaxations of :mod:`.solve` (:func:`solve_knots`); its status says which."""
+    try:
+        return solve_dual(pb, cfg, name)
+    except ILCError as exc:
+        out = solve_knots(pb, cfg, name)
+        return dataclasses.replace(out, solver=f"{out.solver} (dual: {exc})")

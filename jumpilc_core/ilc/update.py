@@ -22,7 +22,7 @@ from .config import ILCConfig, ILCError, STAGES
 from .schedule import Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
-from .knots import build_knot_problem, solve_knots
+from .knots import build_knot_problem, solve_knot_qp
 from .problem import build_problem
 from .solve import solve
 
@@ -47,7 +47,7 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
             problem = build_knot_problem(log, u_k, body_ref, sched, stage, cfg, model, params, error_scale=step_scale,
                                          final_error=final_error)
             build_s = time.perf_counter() - t0
-            out = solve_knots(problem, cfg, name)
+            out = solve_knot_qp(problem, cfg, name)
         except ILCError as exc:  # the knot QP is a restriction of the 1 ms QP: the 1 ms QP may still have a solution
             if not cfg.fallback_solver:
                 raise
