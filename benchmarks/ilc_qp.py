@@ -52,8 +52,9 @@ def timed_updates(case, cfg: ilc.ILCConfig, stage: int, repeats: int) -> dict:
     log, u, body, sched, model = case
     walls, reps = [], []
     for _ in range(repeats):
+        fresh = dataclasses.replace(log)  # a new log object each call: nothing memoised per log carries over
         t0 = time.perf_counter()
-        _, rep = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+        _, rep = ilc.ilc_update(fresh, u, body, sched, stage, cfg, model)
         walls.append(time.perf_counter() - t0)
         reps.append(rep)
     part = {k: statistics.median(r[f"qp_{k}_s"] for r in reps) for k in ("build", "solve", "check")}

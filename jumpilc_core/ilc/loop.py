@@ -147,7 +147,8 @@ def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports:
             source: TrialSource, sched: Schedule, body_target: np.ndarray, model: srb.SRBParams) -> dict:
     """The update after trial k: read back if command k+1 and its report exist, else computed and written.
 
-    ``logs``, ``cmds``: trial j -> its log and command, j = 1..k; the QP steps from trial k.
+    ``logs``, ``cmds``: trial j -> its log and command, j = 1..k; the QP steps from trial k. A computed command k + 1 is
+    written, then put into ``cmds`` as :func:`load_command` would read it.
     """
     from . import pd_type
 
@@ -165,6 +166,8 @@ def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports:
     save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
     reports[str(k)] = report
     files.atomic_write_json(out / "updates.json", reports)
+    # command k + 1 as load_command reads it back (the same arrays, name and meta), without reading the file again
+    cmds[k + 1] = control.JumpCommand.from_arrays(nxt.to_arrays(), name=f"trial_{k + 1}", meta={"trial": k + 1})
     return report
 
 
@@ -201,7 +204,7 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
     logs, cmds = {}, {}
     reached_at = stopped = None
     for k in range(1, max_trials + 1):
-        cmd = cmds[k] = load_command(out, k)
+        cmd = cmds[k] = cmds[k] if k in cmds else load_command(out, k)  # the update after k - 1 leaves command k
         log = _trial_log(out, k, cmd, source, rid)
         if log is None:
             break

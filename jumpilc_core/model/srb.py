@@ -30,6 +30,7 @@ leg's inverse kinematics) and :func:`knee_heights`.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,12 +62,28 @@ class SRBParams:
         return cls(float(pd.Ig.mass), float(pd.Ig.inertia[1, 1]))
 
 
+_FEET: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+"""Trial log -> {robot params: its :func:`foot_positions`} (a trial log is immutable; an update asks several times)."""
+
+
 def foot_positions(log, params: robot.RobotParams | None = None) -> np.ndarray:
     """(N, 2, 2) world (x, z) of the front and rear foot centres per step, m, from the log's joints and pose.
 
     Each 2D leg's foot is the mean of its left and right feet; planar kinematics of the URDF legs
-    (abduction ignored; it is held at 0).
+    (abduction ignored; it is held at 0). Computed once per log and robot (read-only result).
     """
+    try:
+        memo = _FEET.setdefault(log, {})
+    except TypeError:  # not weak-referenceable: no memo
+        memo = {}
+    if params not in memo:
+        out = _foot_positions(log, params)
+        out.flags.writeable = False
+        memo[params] = out
+    return memo[params]
+
+
+def _foot_positions(log, params: robot.RobotParams | None) -> np.ndarray:
     g = legs.leg_geometry(params)
     th = log.pitch
     c, s = np.cos(th), np.sin(th)
