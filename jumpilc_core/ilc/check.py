@@ -18,7 +18,7 @@ holds is re-checked, and a family without a check here is an error:
 * leg reach and knee clearance: the QP's rows are first-order models at trial k, so the check
   re-derives that first-order model from its own nonlinear geometry (hip of the moved body by a
   rigid transform; knee by the intersection of the thigh and calf circles, in the world frame),
-  differentiated numerically (central differences, all rows at once), and evaluates it at the
+  differentiated numerically (central differences, compiled row by row: :func:`_workspace_kernel`), and evaluates it at the
   simulated Delta x (with the workspace rows relaxed, an instant where trial k's own stance is beyond
   the limit is bounded by trial k's own distance or knee height, evaluated here);
 * row coverage: the rows' metadata covers exactly the instants, legs, motors and sides the
@@ -32,6 +32,9 @@ solution only if every one is within ``ILCConfig.check_tol`` (1e-6).
 
 from __future__ import annotations
 
+import functools
+
+import numba
 import numpy as np
 
 from .. import control
@@ -113,14 +116,14 @@ def _sagittal_feet(log: trial_log.TrialLog, n: int, g: legs.LegGeometry) -> np.n
 
 
 def srb_prediction(log: trial_log.TrialLog, du: np.ndarray, sched: Schedule, model: srb.SRBParams,
-                   params: robot.RobotParams | None = None) -> np.ndarray:
+                   params: robot.RobotParams | None = None, feet: np.ndarray | None = None) -> np.ndarray:
     """Delta x_t (t = 0..N_c; (N_c + 1, 6)) of the SRB model under Delta u (N_c, 4), feet where trial k had them.
 
     m dv = (f_front + f_rear) dt, I d(pitch rate) = sum_i (r_iz f_ix - r_ix f_iz) dt (pitch nose-down),
     dp = v dt; first order at the log's 1 ms, gravity cancels in the difference.
     """
     n_c, dt = sched.n_c, sched.dt
-    r = _sagittal_feet(log, n_c, legs.leg_geometry(params))
+    r = (_sagittal_feet(log, n_c, legs.leg_geometry(params)) if feet is None else feet[:n_c]).copy()
     r[..., 0] -= log.x[:n_c, None]
     r[..., 1] -= log.z[:n_c, None]
     fx, fz = du[:, 0::2], du[:, 1::2]  # (n_c, 2 legs)
@@ -134,44 +137,79 @@ def srb_prediction(log: trial_log.TrialLog, du: np.ndarray, sched: Schedule, mod
 # ============================================================================================
 # Leg workspace, re-derived
 # ============================================================================================
-def _moved_hip(log: trial_log.TrialLog, t: np.ndarray, dx: np.ndarray, pair: str,
-               g: legs.LegGeometry) -> tuple[np.ndarray, np.ndarray]:
-    """World x, z (each (..., len(t))) of the ``pair`` hip of the body moved by dx (..., len(t), 3).
-
-    CoM + R(pitch + dpitch) (hip - CoM)_trunk.
-    """
-    c0, s0 = np.cos(log.pitch[t]), np.sin(log.pitch[t])
-    wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]  # origin -> CoM, world
-    vx = g.hip_x[pair] - (c0 * wx - s0 * wz)  # CoM -> hip in the trunk frame (R^T applied to the world vector)
-    vz = g.hip_z[pair] - (s0 * wx + c0 * wz)
-    c, s = np.cos(log.pitch[t] + dx[..., 2]), np.sin(log.pitch[t] + dx[..., 2])
-    return log.x[t] + dx[..., 0] + c * vx + s * vz, log.z[t] + dx[..., 1] - s * vx + c * vz
-
-
-def _first_order(f, dx: np.ndarray, h: float = 1e-6) -> np.ndarray:
-    """f(0) + grad f(0) . dx per row, grad by central differences of step h.
-
-    ``f`` maps (k, rows, 3) -> (k, rows) row by row; it is called once, on the k = 7 points 0, +h e_j, -h e_j.
-    """
-    d = np.zeros((7,) + dx.shape)
-    for j in range(3):
-        d[1 + j, :, j] = h
-        d[4 + j, :, j] = -h
-    v = f(d)
-    out = v[0]
-    for j in range(3):
-        out = out + (v[1 + j] - v[4 + j]) / (2 * h) * dx[:, j]
-    return out
-
-
 def _leg_rows(problem, family: str, leg: int) -> np.ndarray:
     """Instants of the problem's rows of ``family`` for 2D leg ``leg`` (from the rows' metadata)."""
     m = problem.rows_of(family) & (problem.meta["leg"] == leg)
     return problem.meta["t"][m]
 
 
+@numba.njit(cache=True)
+def _hip(pitch, x, z, vx, vz, d0, d1, d2):
+    """World x, z of a hip of the body moved by (d0, d1, d2): CoM + R(pitch + d2) (hip - CoM)_trunk."""
+    c, s = np.cos(pitch + d2), np.sin(pitch + d2)
+    return x + d0 + c * vx + s * vz, z + d1 - s * vx + c * vz
+
+
+@numba.njit(cache=True)
+def _knee_point(hx, hz, fx, fz, l1, l2, branch):
+    """World x, z of the knee: the thigh circle (hip, l1) and the calf circle (foot, l2) intersected on ``branch``."""
+    rx, rz = fx - hx, fz - hz
+    dist = np.sqrt(rx ** 2 + rz ** 2)
+    ex, ez = rx / dist, rz / dist
+    a = (l1 ** 2 - l2 ** 2 + dist ** 2) / (2 * dist)
+    bh = branch * np.sqrt(max(l1 ** 2 - a ** 2, 0.0))
+    return hx + a * ex - bh * ez, hz + a * ez + bh * ex
+
+
+@numba.njit(cache=True)
+def _workspace_kernel(kind, pitch, x, z, bx, bz, fx, fz, dx, hip_x, hip_z, q1, l1, l2, h, bound, relaxed):
+    """Largest violation over rows of the first-order reach (kind 0: distance - bound) or knee (kind 1: bound -
+    height), each row's value f(0) + sum_j (f(+h e_j) - f(-h e_j)) / (2 h) dx_j (central differences); relaxed: the
+    bound moved to f(0) where f(0) is beyond it (the bound is trial k's own distance or knee height there)."""
+    worst = 0.0
+    d = np.zeros(3)
+    for r in range(len(pitch)):
+        c0, s0 = np.cos(pitch[r]), np.sin(pitch[r])
+        wx, wz = x[r] - bx[r], z[r] - bz[r]
+        vx = hip_x - (c0 * wx - s0 * wz)
+        vz = hip_z - (s0 * wx + c0 * wz)
+        branch = 1.0
+        if kind == 1:  # the measured knee picks the circles' intersection
+            hx0, hz0 = _hip(pitch[r], x[r], z[r], vx, vz, 0.0, 0.0, 0.0)
+            kbx, kbz = hip_x - l1 * np.sin(q1[r]), hip_z - l1 * np.cos(q1[r])
+            kx0, kz0 = bx[r] + c0 * kbx + s0 * kbz, bz[r] - s0 * kbx + c0 * kbz
+            ux, uz = _knee_point(hx0, hz0, fx[r], fz[r], l1, l2, 1.0)
+            nx, nz = _knee_point(hx0, hz0, fx[r], fz[r], l1, l2, -1.0)
+            if np.sqrt((ux - kx0) ** 2 + (uz - kz0) ** 2) > np.sqrt((nx - kx0) ** 2 + (nz - kz0) ** 2):
+                branch = -1.0
+        vals = np.empty(7)
+        for k in range(7):
+            d[:] = 0.0
+            if k > 0:
+                d[(k - 1) % 3] = h if k <= 3 else -h
+            hx, hz = _hip(pitch[r], x[r], z[r], vx, vz, d[0], d[1], d[2])
+            if kind == 0:
+                vals[k] = np.sqrt((hx - fx[r]) ** 2 + (hz - fz[r]) ** 2)
+            else:
+                vals[k] = _knee_point(hx, hz, fx[r], fz[r], l1, l2, branch)[1]
+        val = vals[0]
+        for j in range(3):
+            val = val + (vals[1 + j] - vals[4 + j]) / (2 * h) * dx[r, j]
+        b = bound[r]
+        if kind == 0:
+            if relaxed:
+                b = max(b, vals[0])
+            worst = max(worst, val - b)
+        else:
+            if relaxed:
+                b = min(b, vals[0])
+            worst = max(worst, b - val)
+    return worst
+
+
 def reach_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: float,
-                    params: robot.RobotParams | None = None, relaxed: bool = False) -> float:
+                    params: robot.RobotParams | None = None, relaxed: bool = False,
+                    feet: np.ndarray | None = None) -> float:
     """Largest excess (m) of the first-order hip-to-foot distance over the leg's reach minus ``margin``.
 
     ``relaxed`` (the workspace rows relaxed, :mod:`jumpilc_core.ilc.solve`): at an instant where trial k's own
@@ -180,41 +218,21 @@ def reach_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: fl
     g = legs.leg_geometry(params)
     q2 = g.calf_range[1]  # the most extended calf angle the joint allows
     d_max = float(np.hypot(g.calf_length * np.sin(q2), g.thigh_length + g.calf_length * np.cos(q2)))
-    feet = _sagittal_feet(log, problem.n_c, g)
+    feet = _sagittal_feet(log, problem.n_c, g) if feet is None else feet
     worst = 0.0
     for i, pair in ((0, "front"), (1, "rear")):
         t = _leg_rows(problem, "leg reach", i)
         if len(t):
-            fx, fz = feet[t, i, 0], feet[t, i, 1]
-
-            def distance(d):
-                hx, hz = _moved_hip(log, t, d, pair, g)
-                return np.sqrt((hx - fx) ** 2 + (hz - fz) ** 2)
-
-            dist = _first_order(distance, dx[t, :3])
-            limit = d_max - margin
-            if relaxed:
-                limit = np.maximum(limit, distance(np.zeros((1, len(t), 3)))[0])
-            worst = max(worst, float((dist - limit).max()))
+            worst = max(worst, _workspace_kernel(
+                0, log.pitch[t], log.x[t], log.z[t], log.base_pos[t, 0], log.base_pos[t, 2], feet[t, i, 0],
+                feet[t, i, 1], np.ascontiguousarray(dx[t, :3]), g.hip_x[pair], g.hip_z[pair], np.zeros(len(t)),
+                g.thigh_length, g.calf_length, 1e-6, np.full(len(t), d_max - margin), relaxed))
     return worst
 
 
-def _knee(hx: np.ndarray, hz: np.ndarray, fx: np.ndarray, fz: np.ndarray, l1: float, l2: float,
-          branch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World x, z of the knee: the intersection of the thigh circle (hip, l1) and the calf circle (foot, l2).
-
-    ``branch`` (+1 / -1) picks the intersection left or right of the hip-to-foot direction.
-    """
-    rx, rz = fx - hx, fz - hz
-    dist = np.sqrt(rx ** 2 + rz ** 2)
-    ex, ez = rx / dist, rz / dist
-    a = (l1 ** 2 - l2 ** 2 + dist ** 2) / (2 * dist)
-    bh = branch * np.sqrt(np.maximum(l1 ** 2 - a ** 2, 0.0))
-    return hx + a * ex - bh * ez, hz + a * ez + bh * ex
-
-
 def knee_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: float,
-                   params: robot.RobotParams | None = None, relaxed: bool = False) -> float:
+                   params: robot.RobotParams | None = None, relaxed: bool = False,
+                   feet: np.ndarray | None = None) -> float:
     """Largest depth (m) of the first-order knee (thigh capsule) height below the foot's ground plus ``margin``.
 
     ``relaxed``: at an instant where trial k's own knee (dx = 0) is below that floor, the floor is trial k's knee.
@@ -222,31 +240,19 @@ def knee_violation(problem, log: trial_log.TrialLog, dx: np.ndarray, margin: flo
     p = params or robot.RobotParams.default()
     g = legs.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
-    feet = _sagittal_feet(log, problem.n_c, g)
+    feet = _sagittal_feet(log, problem.n_c, g) if feet is None else feet
     q = log.q.reshape(len(log), 4, 3)
     worst = 0.0
     for i, pair, (a, b) in ((0, "front", (0, 1)), (1, "rear", (2, 3))):
         t = _leg_rows(problem, "knee clearance", i)
         if not len(t):
             continue
-        fx, fz = feet[t, i, 0], feet[t, i, 1]
-        hx0, hz0 = _moved_hip(log, t, np.zeros((len(t), 3)), pair, g)
-        q1 = 0.5 * (q[t, a, 1] + q[t, b, 1])  # the measured knee picks the circles' intersection
-        c, s = np.cos(log.pitch[t]), np.sin(log.pitch[t])
-        kbx, kbz = g.hip_x[pair] - l1 * np.sin(q1), g.hip_z[pair] - l1 * np.cos(q1)
-        kx0, kz0 = log.base_pos[t, 0] + c * kbx + s * kbz, log.base_pos[t, 2] - s * kbx + c * kbz
-        ux, uz = _knee(hx0, hz0, fx, fz, l1, l2, np.ones(len(t)))
-        dnx, dnz = _knee(hx0, hz0, fx, fz, l1, l2, -np.ones(len(t)))
-        branch = np.where(np.sqrt((ux - kx0) ** 2 + (uz - kz0) ** 2) <= np.sqrt((dnx - kx0) ** 2 + (dnz - kz0) ** 2),
-                          1.0, -1.0)
-        def knee_z(d):
-            return _knee(*_moved_hip(log, t, d, pair, g), fx, fz, l1, l2, branch)[1]
-
-        height = _first_order(knee_z, dx[t, :3])
+        fz = feet[t, i, 1]
+        q1 = 0.5 * (q[t, a, 1] + q[t, b, 1])
         floor = fz - p.foot_radius + p.thigh_capsule_radius + margin
-        if relaxed:
-            floor = np.minimum(floor, knee_z(np.zeros((1, len(t), 3)))[0])
-        worst = max(worst, float((floor - height).max()))
+        worst = max(worst, _workspace_kernel(
+            1, log.pitch[t], log.x[t], log.z[t], log.base_pos[t, 0], log.base_pos[t, 2], feet[t, i, 0], fz,
+            np.ascontiguousarray(dx[t, :3]), g.hip_x[pair], g.hip_z[pair], q1, l1, l2, 1e-6, floor, relaxed))
     return worst
 
 
@@ -257,8 +263,9 @@ ROW_KEYS = ("t", "leg", "motor", "side")
 """The rows' metadata keys, in the order of :func:`_required_rows`' axes 1-4."""
 
 
-def _required_rows(families: list[str], sched: Schedule) -> np.ndarray:
-    """The rows the schedule requires of each of ``families``, as a table.
+@functools.lru_cache(maxsize=16)
+def _required_rows(families: tuple[str, ...], sched: Schedule) -> np.ndarray:
+    """The rows the schedule requires of each of ``families``, as a table (read-only; one per schedule).
 
     Boolean (len(families), n_c, 2, 13, 3): [family, t, leg, motor + 1, side + 1] is True for a row
     (t, leg, motor, side) the family must have (motor -1: none; side +1 / -1).
@@ -277,6 +284,7 @@ def _required_rows(families: list[str], sched: Schedule) -> np.ndarray:
                 req[i, mask[:, 2 * (leg // 2)], leg // 2, 1 + 3 * leg:4 + 3 * leg, ::2] = True
         else:
             raise ILCError(f"no independent check for the QP row family {family!r}")
+    req.flags.writeable = False
     return req
 
 
@@ -286,6 +294,30 @@ def _distinct_rows(rows: np.ndarray) -> np.ndarray:
         return rows
     rows = rows[:, np.lexsort(rows[::-1])]
     return rows[:, np.r_[True, (rows[:, 1:] != rows[:, :-1]).any(axis=0)]]
+
+
+@numba.njit(cache=True)
+def _coverage_kernel(rows: np.ndarray, req: np.ndarray):
+    """(entries of ``req`` that the rows do not mark or mark without being required, each row inside the table)."""
+    shape = req.shape
+    have = np.zeros(req.size, np.bool_)
+    inside = np.ones(rows.shape[1], np.bool_)
+    for r in range(rows.shape[1]):
+        flat = 0
+        for a in range(5):
+            v = rows[a, r]
+            if v < 0 or v >= shape[a]:
+                inside[r] = False
+                break
+            flat = flat * shape[a] + v
+        if inside[r]:
+            have[flat] = True
+    flat_req = req.ravel()
+    n = 0
+    for i in range(req.size):
+        if have[i] != flat_req[i]:
+            n += 1
+    return n, inside
 
 
 def row_coverage(problem, sched: Schedule, cfg: ILCConfig) -> float:
@@ -299,15 +331,13 @@ def row_coverage(problem, sched: Schedule, cfg: ILCConfig) -> float:
                                                               ("knee clearance", cfg.knee_margin)) if m is not None]
     names, code = problem.family_index
     bad = sum(1 for f in names if f not in wanted)
-    req = _required_rows(wanted, sched)
+    req = _required_rows(tuple(wanted), sched)
     label = np.array([wanted.index(f) if f in wanted else -1 for f in names], np.int64)[code]  # row -> wanted family
     rows = np.stack([label] + [np.asarray(problem.meta[k]) for k in ROW_KEYS], dtype=np.int64)
     rows[3:] += 1  # motor and side from -1
-    inside = np.all((rows >= 0) & (rows < np.array(req.shape)[:, None]), axis=0)
-    have = np.zeros(req.size, bool)
-    have[np.ravel_multi_index(tuple(rows if inside.all() else rows[:, inside]), req.shape)] = True
+    mismatched, inside = _coverage_kernel(rows, req)
     extra = _distinct_rows(rows[:, ~inside & (label >= 0)]).shape[1]  # rows of a wanted family outside the table
-    bad += int(np.count_nonzero(have != req.ravel())) + extra
+    bad += mismatched + extra
     bad += abs(problem.chain_blocks - len(problem.chain))  # one predicted state per instant of the state chain
     return float(bad)
 
@@ -331,13 +361,15 @@ def check_solution(problem, z: np.ndarray, u_k: np.ndarray, log: trial_log.Trial
     u_next = u_k + problem.input_change(z)
     u_next[~sched.stance_mask()] = 0.0
     checks = check_force_profile(u_next, log, sched, cfg, params, u_relax=u_k if relaxed else None)
-    dx = srb_prediction(log, u_next - u_k, sched, model, params)
+    feet = _sagittal_feet(log, sched.n_c, legs.leg_geometry(params))  # once, for the SRB and the workspace checks
+    dx = srb_prediction(log, u_next - u_k, sched, model, params, feet)
     checks["srb_dynamics"] = float(np.abs(problem.predicted_states(z) - dx[problem.chain]).max())
     families = problem.family_index[0]
     if "leg reach" in families:
-        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params, relaxed_workspace))
+        checks["leg_reach"] = max(0.0, reach_violation(problem, log, dx, cfg.reach_margin, params, relaxed_workspace,
+                                                       feet))
     if "knee clearance" in families:
         checks["knee_clearance"] = max(0.0, knee_violation(problem, log, dx, cfg.knee_margin, params,
-                                                           relaxed_workspace))
+                                                           relaxed_workspace, feet))
     checks["row_coverage"] = row_coverage(problem, sched, cfg)
     return checks, dx
