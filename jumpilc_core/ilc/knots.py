@@ -89,7 +89,9 @@ class KnotGrid:
     knot_t: tuple[np.ndarray, np.ndarray]  # per leg: each knot's instant
 
     @classmethod
+    @functools.lru_cache(maxsize=16)
     def of(cls, sched: Schedule, step: int = STEP) -> "KnotGrid":
+        """The grid of a schedule (one per schedule and step: it does not depend on the trial)."""
         n_c = sched.n_c
         col0, col1 = np.zeros((n_c, 2), int), np.zeros((n_c, 2), int)
         a0, a1 = np.zeros((n_c, 2)), np.zeros((n_c, 2))
@@ -150,14 +152,26 @@ class Intervals:
     D: np.ndarray
     L: np.ndarray
     valid: np.ndarray
+    w_offset: int
+    nw: int
 
     @property
     def n(self) -> int:
         return len(self.tau)
 
+    @functools.cached_property
+    def selection(self):
+        """Sparse (nw, J * 8): w_loc(j)'s entries back to w (E_j^T, stacked), for the knots' columns from 0."""
+        import scipy.sparse as sp
 
-def intervals(grid: KnotGrid, B: np.ndarray, dt: float, w_offset: int) -> Intervals:
-    """The intervals of ``grid`` with the log's input matrices ``B`` (n_c, 6, 4); w's columns start at ``w_offset``."""
+        c = (self.cols - self.w_offset).ravel()
+        return sp.csr_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(self.nw, len(c)))
+
+
+@functools.lru_cache(maxsize=16)
+def _interval_layout(grid: KnotGrid, dt: float, w_offset: int):
+    """What the intervals of ``grid`` share across trials: (tau, length, cols, D, inside, tc, L with its fixed
+    entries: identities and s dt); read-only."""
     n_c, step = grid.n_c, grid.step
     J = -(-n_c // step)
     tau = step * np.arange(J)
@@ -174,20 +188,31 @@ def intervals(grid: KnotGrid, B: np.ndarray, dt: float, w_offset: int) -> Interv
         for c in range(2):
             D[:, :, 2 * leg + c, 4 * leg + c] = np.where(inside, grid.a0[tc, leg], 0.0)
             D[:, :, 2 * leg + c, 4 * leg + 2 + c] = np.where(inside, grid.a1[tc, leg], 0.0)
+    L0 = np.zeros((J, step + 1, 6, 14))
+    s = np.arange(step + 1)
+    for i in range(3):
+        L0[:, :, i, i] = 1.0
+        L0[:, :, i, 3 + i] = s * dt
+        L0[:, :, 3 + i, 3 + i] = 1.0
+    out = (tau, length, cols, D, inside, tc, L0)
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
+def intervals(grid: KnotGrid, B: np.ndarray, dt: float, w_offset: int) -> Intervals:
+    """The intervals of ``grid`` with the log's input matrices ``B`` (n_c, 6, 4); w's columns start at ``w_offset``."""
+    tau, length, cols, D, inside, tc, L0 = _interval_layout(grid, dt, w_offset)
+    J, step = D.shape[:2]
     M = np.where(inside[..., None, None], B[tc, 3:6, :], 0.0) @ D  # (J, step, 3, 8)
     cum = np.zeros((J, step + 1, 3, 8))
     np.cumsum(M, axis=1, out=cum[:, 1:])
-    cum2 = np.zeros_like(cum)
-    np.cumsum(cum[:, :-1], axis=1, out=cum2[:, 1:])
-    L = np.zeros((J, step + 1, 6, 14))
-    s = np.arange(step + 1)
-    for i in range(3):
-        L[:, :, i, i] = 1.0
-        L[:, :, i, 3 + i] = s * dt
-        L[:, :, 3 + i, 3 + i] = 1.0
-    L[:, :, 0:3, 6:] = dt * cum2
+    L = L0.copy()
+    np.cumsum(cum[:, :-1], axis=1, out=L[:, 1:, 0:3, 6:])
+    L[:, :, 0:3, 6:] *= dt
     L[:, :, 3:6, 6:] = cum
-    return Intervals(tau, length, cols, D, L, s[None, :] <= length[:, None])
+    s = np.arange(step + 1)
+    return Intervals(tau, length, cols, D, L, s[None, :] <= length[:, None], w_offset, grid.nw)
 
 
 @dataclass(frozen=True, eq=False)
@@ -260,16 +285,18 @@ def _candidates(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: I
     C = constraints.torque_map(log, n_c, params)  # (n_c, 4 legs, 3 joints, 2)
     ff = constraints.motor_feedforward(C, uk).reshape(n_c, 4, 3)
     lo, hi = (b.reshape(n_c, 4, 3) for b in constraints.torque_bounds(log, n_c, params))
-    vx = np.array([cfg.mu * cfg.f_min, -cfg.mu * cfg.f_min, cfg.mu * cfg.f_max, -cfg.mu * cfg.f_max])
-    vz = np.array([cfg.f_min, cfg.f_min, cfg.f_max, cfg.f_max])
-    at_v = C[..., 0, None] * vx + C[..., 1, None] * vz  # (n_c, 4, 3, 4): the torque at the force set's vertices
+    cx, cz = C[..., 0], C[..., 1]  # (n_c, 4, 3)
     on = np.repeat(mask[:, 0::2], 2, axis=1)[:, :, None]  # (n_c, 4, 1): the leg's pair is in scheduled stance
     parts = []
     for side, bound in ((1.0, hi), (-1.0, -lo)):
-        keep = on & ((side * at_v).max(axis=-1) > bound)  # rows the force set does not imply
+        # the largest side * torque over the force set {f_min <= f_z <= f_max, |f_x| <= mu f_z}: at f_z = f_max or
+        # f_min (whichever the sign of its slope asks for) with f_x = +-mu f_z
+        a = cfg.mu * np.abs(cx) + side * cz
+        keep = on & (np.where(a > 0, cfg.f_max * a, cfg.f_min * a) > bound)  # rows the force set does not imply
         t, leg4, j = np.nonzero(keep)
-        a = np.stack([side * C[t, leg4, j, 0], side * C[t, leg4, j, 1], np.zeros(len(t))], axis=1)
-        parts.append((0, t, leg4 // 2, 3 * leg4 + j, side, a, bound[t, leg4, j] - side * ff[t, leg4, j]))
+        coef = np.zeros((len(t), 3))
+        coef[:, 0], coef[:, 1] = side * cx[t, leg4, j], side * cz[t, leg4, j]
+        parts.append((0, t, leg4 // 2, 3 * leg4 + j, side, coef, bound[t, leg4, j] - side * ff[t, leg4, j]))
     for pair in (0, 1):
         if linear[pair]:
             continue
@@ -285,9 +312,11 @@ def _candidates(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: I
         if margin is not None:
             sr = build(log, sched, margin, params)
             parts.append((kind, sr.t, sr.leg, -1, 1.0, sr.c, sr.r))
-    cat = [np.concatenate([np.broadcast_to(np.asarray(p[i]), p[1].shape) for p in parts]) for i in (0, 1, 2, 3, 4)]
-    return Candidates(cat[0].astype(int), cat[1].astype(int), cat[2].astype(int), cat[3].astype(int),
-                      cat[4].astype(float), np.concatenate([p[5] for p in parts]), np.concatenate([p[6] for p in parts]))
+    lens = [len(p[1]) for p in parts]
+    full = [np.concatenate([np.full(n, p[i]) if np.ndim(p[i]) == 0 else p[i] for p, n in zip(parts, lens)])
+            for i in (0, 1, 2, 3, 4)]
+    return Candidates(full[0].astype(int), full[1].astype(int), full[2].astype(int), full[3].astype(int),
+                      full[4].astype(float), np.concatenate([p[5] for p in parts]), np.concatenate([p[6] for p in parts]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -369,8 +398,6 @@ class KnotProblem:
         summed in closed form (cumulative sums over the intervals), then Pw = sum_j Y_j^T Hb_j Y_j with
         Y_j = (T[j]; the selection of w_loc(j)), and the flight block on X_J.
         """
-        import scipy.sparse as sp
-
         J, nw, nx, dt = self.iv.n, self.grid.nw, self.n_x, self.dt
         cols = self.iv.cols - nx  # (J, 8): the knots of each interval
         F = np.zeros((J, 6, nw))  # the knots' part of X_{j+1} - A_j X_j
@@ -379,21 +406,20 @@ class KnotProblem:
         tau_next = (self.iv.tau + self.iv.length).astype(float)
         tau = np.r_[0.0, tau_next]  # tau_j, j = 0..J
         T = np.zeros((J + 1, 6, nw))
-        cp = np.cumsum(F[:, :3], axis=0)
-        cv = np.cumsum(F[:, 3:], axis=0)
-        ctv = np.cumsum(tau_next[:, None, None] * F[:, 3:], axis=0)
-        T[1:, 3:] = cv
-        T[1:, :3] = cp + dt * (tau[1:, None, None] * cv - ctv)
+        cum = np.add.accumulate(F, axis=0)  # (J, 6, nw): sum over i <= j
+        F[:, 3:] *= tau_next[:, None, None]
+        ctv = np.add.accumulate(F[:, 3:], axis=0)
+        T[1:, 3:] = cum[:, 3:]
+        T[1:, :3] = cum[:, :3] + dt * (tau[1:, None, None] * cum[:, 3:] - ctv)
         T0 = T[:J]
         Hb = self.Hb
         A1 = T0.reshape(J * 6, nw)
         Pw = A1.T @ (Hb[:, :6, :6] @ T0).reshape(J * 6, nw)
-        sel = sp.csr_matrix((np.ones(J * 8), (cols.ravel(), np.arange(J * 8))), shape=(nw, J * 8))
-        K = sel @ (Hb[:, 6:, :6] @ T0).reshape(J * 8, nw)
+        K = self.iv.selection @ (Hb[:, 6:, :6] @ T0).reshape(J * 8, nw)  # sum_j E_j^T Hwx_j T_j
         Pw += K + K.T
         np.add.at(Pw, (np.repeat(cols, 8, axis=1).ravel(), np.tile(cols, (1, 8)).ravel()), Hb[:, 6:, 6:].ravel())
         Pw += T[J].T @ self.Hf @ T[J]
-        qw = A1.T @ self.qb[:, :6].ravel() + sel @ self.qb[:, 6:].ravel() + T[J].T @ self.qf
+        qw = A1.T @ self.qb[:, :6].ravel() + self.iv.selection @ self.qb[:, 6:].ravel() + T[J].T @ self.qf
         return T, 0.5 * (Pw + Pw.T), qw
 
     def z_of(self, w: np.ndarray) -> np.ndarray:
@@ -424,13 +450,16 @@ class KnotProblem:
         """Force-change variables (the knots' f_x, f_z)."""
         return self.grid.nw
 
-    def active_rows(self, z: np.ndarray, bound: np.ndarray, tol: float = 1e-6) -> tuple[dict, dict]:
+    def active_rows(self, z: np.ndarray, bound: np.ndarray, tol: float = 1e-6,
+                    values: np.ndarray | None = None) -> tuple[dict, dict]:
         """As :meth:`jumpilc_core.ilc.QPProblem.active_rows`: ({family: rows at their bound}, {motor: torque/voltage
-        rows at theirs}), the knots' friction rows and the 1 ms candidates at ``bound`` (the right-hand sides used)."""
+        rows at theirs}), the knots' friction rows and the 1 ms candidates at ``bound`` (the right-hand sides used;
+        ``values``: the candidates' left-hand sides at z, if known)."""
         w = self.knots(z)
-        k_at = (self.h0 - self.G0[:, self.n_x:] @ w) <= tol * (1.0 + np.abs(self.h0))
+        k_at = (self.h0 - self.G0w @ w) <= tol * (1.0 + np.abs(self.h0))
         c = self.cand
-        at = (bound - c.value(self.state_path(z), self.input_change(z))) <= tol * (1.0 + np.abs(bound))
+        values = c.value(self.state_path(z), self.input_change(z)) if values is None else values
+        at = (bound - values) <= tol * (1.0 + np.abs(bound))
         fams = {"friction": int(np.count_nonzero(k_at)) + int(np.count_nonzero(at & (c.kind == 1)))}
         for kind, family in ((0, "torque/voltage"), (3, "leg reach"), (4, "knee clearance")):
             if family in self.families:
@@ -445,6 +474,11 @@ class KnotProblem:
     @property
     def n_variables(self) -> int:
         return self.n_x + self.grid.nw
+
+    @functools.cached_property
+    def G0w(self) -> np.ndarray:
+        """The knots' friction rows on w, dense."""
+        return self.G0[:, self.n_x:].toarray()
 
     def knots(self, z: np.ndarray) -> np.ndarray:
         return z[self.n_x:]
@@ -614,6 +648,7 @@ class KnotOutcome:
     iterations: tuple[int, ...]
     solve_s: float
     bound: np.ndarray  # the candidates' right-hand sides used (relaxed where relaxed)
+    values: np.ndarray | None = None  # the candidates' left-hand sides at z
 
     @property
     def status(self) -> str:
@@ -675,7 +710,7 @@ def solve_knots(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kn
         if not viol.any():
             return KnotOutcome(z, "piqp (knots)", int(relax_b.sum()) if relaxed else 0,
                                int(relax_w.sum()) if relaxed else 0, rounds, int(working.sum()), tuple(iters),
-                               time.perf_counter() - t0, bound)
+                               time.perf_counter() - t0, bound, val)
         working |= viol
     raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
 
@@ -729,7 +764,7 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
     except np.linalg.LinAlgError as exc:
         raise ILCError(f"{name}: the knot QP's Hessian is not positive definite") from exc
     w0 = sla.cho_solve((L, True), -qw, check_finite=False)
-    G0 = pb.G0[:, nx:].toarray()
+    G0 = pb.G0w
     zb = np.isfinite(pb.lb[nx:]) | np.isfinite(pb.ub[nx:])
     bcol = np.flatnonzero(zb)
     c = pb.cand
@@ -767,7 +802,7 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
         broken = broken[~np.isin(broken, held)]
         if not len(broken):
             return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held), (steps,),
-                               time.perf_counter() - t0, c.bound)
+                               time.perf_counter() - t0, c.bound, val[n0 + 2 * nb:])
         if rounds > MAX_ROUNDS:
             raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
         held = np.r_[held, broken]

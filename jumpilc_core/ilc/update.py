@@ -70,7 +70,7 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
     u_next = uk + problem.input_change(out.z)
     u_next[~sched.stance_mask()] = 0.0
     if formulation == "knots":
-        active, motors = problem.active_rows(out.z, out.bound)
+        active, motors = problem.active_rows(out.z, out.bound, values=out.values)
         sizes = {"n_variables": int(problem.n_variables), "n_input_variables": int(problem.n_knots),
                  "qp_rounds": out.rounds, "qp_working_rows": out.working_rows}
     else:
