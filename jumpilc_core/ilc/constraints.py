@@ -24,28 +24,16 @@ def torque_map(log: trial_log.TrialLog, n_c: int, params: robot.RobotParams | No
     """(n_c, 4 legs, 3 joints, 2) coefficients C with tau_ff[leg] = C[leg] @ (u_pair_x, u_pair_z), N*m per N.
 
     The controller's map: each foot gets half its pair's force, tau = -J(q)^T R^T (u/2), with the
-    log's measured joint angles and trunk orientation (vectorised numpy; the kernel is in control).
+    log's measured joint angles and trunk orientation (compiled: :func:`jumpilc_core.ilc.kernels.torque_map_kernel`).
     """
+    from .kernels import torque_map_kernel
+
     desc = robot.load_description(params)
     g = legs.leg_geometry(params)
-    l1, l2 = g.thigh_length, g.calf_length
-    R = trial_log.quat_to_matrix(log.base_quat[:n_c])  # world <- trunk
+    ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS], float)
     out = np.empty((n_c, 4, 3, 2))
-    q = log.q[:n_c].reshape(n_c, 4, 3)
-    for leg_i, leg in enumerate(robot.LEGS):
-        ly = desc.joint(f"{leg}_thigh_joint").xyz[1]
-        q0, q1, q2 = q[:, leg_i, 0], q[:, leg_i, 1], q[:, leg_i, 2]
-        s0, c0, s1, c1 = np.sin(q0), np.cos(q0), np.sin(q1), np.cos(q1)
-        s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
-        pz = -l1 * c1 - l2 * c12
-        J = np.zeros((n_c, 3, 3))
-        J[:, 1, 0] = -s0 * ly - c0 * pz
-        J[:, 2, 0] = c0 * ly - s0 * pz
-        d1x, d1z, d2x, d2z = -l1 * c1 - l2 * c12, l1 * s1 + l2 * s12, -l2 * c12, l2 * s12
-        J[:, 0, 1], J[:, 1, 1], J[:, 2, 1] = d1x, -s0 * d1z, c0 * d1z
-        J[:, 0, 2], J[:, 1, 2], J[:, 2, 2] = d2x, -s0 * d2z, c0 * d2z
-        M = -0.5 * np.einsum("tji,tkj->tik", J, R)  # -J^T R^T / 2 : (n_c, 3 joints, 3 world axes)
-        out[:, leg_i] = M[:, :, [0, 2]]
+    torque_map_kernel(np.ascontiguousarray(log.q[:n_c], float), np.ascontiguousarray(log.base_quat[:n_c], float), ly,
+                      float(g.thigh_length), float(g.calf_length), out)
     return out
 
 
@@ -185,21 +173,18 @@ def reach_constraints(log: trial_log.TrialLog, sched: Schedule, margin: float,
     g = legs.leg_geometry(params)
     l1, l2 = g.thigh_length, g.calf_length
     d_max = float(np.sqrt(l1 ** 2 + l2 ** 2 + 2 * l1 * l2 * np.cos(g.calf_range[1])))
+    from .kernels import reach_kernel
+
     feet = srb.foot_positions(log, params)
     T, L, C, R = [], [], [], []
     for i, pair, t in _stance_instants(sched):
-        ox, oz, c, s = srb.moved_trunk(log, t, np.zeros((len(t), 3)))
-        hx = ox + c * g.hip_x[pair] + s * g.hip_z[pair] - feet[t, i, 0]
-        hz = oz - s * g.hip_x[pair] + c * g.hip_z[pair] - feet[t, i, 1]
-        dist = np.hypot(hx, hz)
-        nx, nz = hx / dist, hz / dist
-        dbx, dbz = srb.com_in_trunk(log, t)
-        vx, vz = g.hip_x[pair] - dbx, g.hip_z[pair] - dbz  # CoM -> hip, trunk frame
-        dthx, dthz = -s * vx + c * vz, -c * vx - s * vz  # d hip_world / d pitch
+        c, r = np.empty((len(t), 3)), np.empty(len(t))
+        reach_kernel(log.pitch[t], log.x[t], log.z[t], log.base_pos[t, 0], log.base_pos[t, 2], feet[t, i, 0],
+                     feet[t, i, 1], float(g.hip_x[pair]), float(g.hip_z[pair]), d_max - margin, c, r)
         T.append(t)
         L.append(np.full(len(t), i))
-        C.append(np.stack([nx, nz, nx * dthx + nz * dthz], axis=1))
-        R.append(d_max - margin - dist)
+        C.append(c)
+        R.append(r)
     return StateRows(np.concatenate(T), np.concatenate(L), np.concatenate(C), np.concatenate(R))
 
 

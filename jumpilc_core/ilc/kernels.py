@@ -105,3 +105,91 @@ def nonneg_qp(S, c, lam, tol, budget):
                 if lam[i] <= 1e-14 * (1.0 + big):
                     lam[i] = 0.0
                     free[i] = False
+
+
+@numba.njit(cache=True)
+def torque_map_kernel(q, quat, ly, l1, l2, out):
+    """out[t, leg, joint, (x, z)] = the controller's map -J(q)^T R^T / 2 per unit pair force (world x, z), N*m per N.
+
+    Row by row, the arithmetic of the array code it replaced (the rotation of
+    :func:`jumpilc_core.io.trial_log.quat_to_matrix`, the leg Jacobian, the contraction over the world axes in order),
+    so its results are bitwise that code's (checked when it was written); ``tests/test_ilc.py`` checks it against the
+    controller's own kernel (:func:`jumpilc_core.control.feedforward_torques`).
+    """
+    J = np.empty((3, 3))
+    R = np.empty((3, 3))
+    for t in range(q.shape[0]):
+        w, x, y, z = quat[t, 0], quat[t, 1], quat[t, 2], quat[t, 3]
+        R[0, 0], R[0, 1], R[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
+        R[2, 0], R[2, 1], R[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+        for leg in range(4):
+            q0, q1, q2 = q[t, 3 * leg], q[t, 3 * leg + 1], q[t, 3 * leg + 2]
+            s0, c0, s1, c1 = np.sin(q0), np.cos(q0), np.sin(q1), np.cos(q1)
+            s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
+            pz = -l1 * c1 - l2 * c12
+            J[0, 0] = 0.0
+            J[1, 0] = -s0 * ly[leg] - c0 * pz
+            J[2, 0] = c0 * ly[leg] - s0 * pz
+            d1x, d1z, d2x, d2z = -l1 * c1 - l2 * c12, l1 * s1 + l2 * s12, -l2 * c12, l2 * s12
+            J[0, 1], J[1, 1], J[2, 1] = d1x, -s0 * d1z, c0 * d1z
+            J[0, 2], J[1, 2], J[2, 2] = d2x, -s0 * d2z, c0 * d2z
+            for i in range(3):
+                for col, k in ((0, 0), (1, 2)):  # world x and z
+                    acc = J[0, i] * R[k, 0]
+                    acc = acc + J[1, i] * R[k, 1]
+                    acc = acc + J[2, i] * R[k, 2]
+                    out[t, leg, i, col] = -0.5 * acc
+
+
+@numba.njit(cache=True)
+def reach_kernel(pitch, x, z, bx, bz, footx, footz, hip_x, hip_z, limit, c_out, r_out):
+    """The leg-reach rows (:func:`jumpilc_core.ilc.constraints.reach_constraints`) row by row: c = (n_x, n_z, n . d
+    hip / d pitch) with n the unit hip-to-foot vector of the logged body, r = ``limit`` - |hip - foot|; the arithmetic
+    of the array code it replaced, bitwise (checked when it was written)."""
+    for r in range(len(pitch)):
+        c0, s0 = np.cos(pitch[r]), np.sin(pitch[r])
+        wx, wz = x[r] - bx[r], z[r] - bz[r]
+        dbx, dbz = c0 * wx - s0 * wz, s0 * wx + c0 * wz  # the CoM in the trunk frame
+        th = pitch[r] + 0.0
+        c, s = np.cos(th), np.sin(th)
+        ox = x[r] + 0.0 - (c * dbx + s * dbz)
+        oz = z[r] + 0.0 - (-s * dbx + c * dbz)
+        hx = ox + c * hip_x + s * hip_z - footx[r]
+        hz = oz - s * hip_x + c * hip_z - footz[r]
+        dist = np.hypot(hx, hz)
+        nx, nz = hx / dist, hz / dist
+        vx, vz = hip_x - dbx, hip_z - dbz
+        dthx, dthz = -s * vx + c * vz, -c * vx - s * vz
+        c_out[r, 0], c_out[r, 1], c_out[r, 2] = nx, nz, nx * dthx + nz * dthz
+        r_out[r] = limit - dist
+
+
+@numba.njit(cache=True)
+def node_maps(Lend, cols, length, dt, nw, T):
+    """T[j] (6, nw): the nodes' states X_j = T[j] w of the knot QP, by its node recursion X_{j+1} = X_j (positions
+    += length_j dt velocities) + Lend[j][:, 6:] w_loc(j), w_loc(j) = w[cols[j]] (T[0] = 0)."""
+    J = Lend.shape[0]
+    T[0, :, :] = 0.0
+    for j in range(J):
+        h = length[j] * dt
+        for i in range(3):
+            for c in range(nw):
+                T[j + 1, i, c] = T[j, i, c] + h * T[j, 3 + i, c]
+                T[j + 1, 3 + i, c] = T[j, 3 + i, c]
+        for k in range(cols.shape[1]):
+            for i in range(6):
+                T[j + 1, i, cols[j, k]] += Lend[j, i, 6 + k]
+
+
+@numba.njit(cache=True)
+def scatter_knot_blocks(cols, M, Hww, qw_loc, K, Pw, qw):
+    """K[cols[j, k]] += M[j, k] (the cross terms E_j^T Hwx_j T_j), Pw[cols[j, a], cols[j, b]] += Hww[j, a, b] and
+    qw[cols[j, k]] += qw_loc[j, k]: each interval's knot block back onto w."""
+    J, nk = cols.shape
+    for j in range(J):
+        for a in range(nk):
+            ca = cols[j, a]
+            K[ca, :] += M[j, a, :]
+            qw[ca] += qw_loc[j, a]
+            for b in range(nk):
+                Pw[ca, cols[j, b]] += Hww[j, a, b]

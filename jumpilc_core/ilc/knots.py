@@ -159,14 +159,6 @@ class Intervals:
     def n(self) -> int:
         return len(self.tau)
 
-    @functools.cached_property
-    def selection(self):
-        """Sparse (nw, J * 8): w_loc(j)'s entries back to w (E_j^T, stacked), for the knots' columns from 0."""
-        import scipy.sparse as sp
-
-        c = (self.cols - self.w_offset).ravel()
-        return sp.csr_matrix((np.ones(len(c)), (c, np.arange(len(c)))), shape=(self.nw, len(c)))
-
 
 @functools.lru_cache(maxsize=16)
 def _interval_layout(grid: KnotGrid, dt: float, w_offset: int):
@@ -394,32 +386,22 @@ class KnotProblem:
         """(T, Pw, qw): the nodes' states X_j = T[j] w (j = 0..J; (J + 1, 6, nw)) and the cost on the knots,
         1/2 w^T Pw w + qw^T w (the same cost as 1/2 z^T P z + q^T z on the z of those states).
 
-        X_{j+1} = X_j + (positions += length_j dt velocities) + Lend[j]'s knot part: the double integrator of the nodes,
-        summed in closed form (cumulative sums over the intervals), then Pw = sum_j Y_j^T Hb_j Y_j with
+        T by the nodes' recursion (:func:`jumpilc_core.ilc.kernels.node_maps`), then Pw = sum_j Y_j^T Hb_j Y_j with
         Y_j = (T[j]; the selection of w_loc(j)), and the flight block on X_J.
         """
         J, nw, nx, dt = self.iv.n, self.grid.nw, self.n_x, self.dt
         cols = self.iv.cols - nx  # (J, 8): the knots of each interval
-        F = np.zeros((J, 6, nw))  # the knots' part of X_{j+1} - A_j X_j
-        np.add.at(F, (np.repeat(np.arange(J), 8)[:, None], np.arange(6)[None, :], np.repeat(cols.ravel(), 1)[:, None]),
-                  self.Lend[:, :, 6:].transpose(0, 2, 1).reshape(-1, 6))
-        tau_next = (self.iv.tau + self.iv.length).astype(float)
-        tau = np.r_[0.0, tau_next]  # tau_j, j = 0..J
-        T = np.zeros((J + 1, 6, nw))
-        cum = np.add.accumulate(F, axis=0)  # (J, 6, nw): sum over i <= j
-        F[:, 3:] *= tau_next[:, None, None]
-        ctv = np.add.accumulate(F[:, 3:], axis=0)
-        T[1:, 3:] = cum[:, 3:]
-        T[1:, :3] = cum[:, :3] + dt * (tau[1:, None, None] * cum[:, 3:] - ctv)
+        T = np.empty((J + 1, 6, nw))
+        kernels.node_maps(self.Lend, cols, self.iv.length, dt, nw, T)
         T0 = T[:J]
         Hb = self.Hb
         A1 = T0.reshape(J * 6, nw)
         Pw = A1.T @ (Hb[:, :6, :6] @ T0).reshape(J * 6, nw)
-        K = self.iv.selection @ (Hb[:, 6:, :6] @ T0).reshape(J * 8, nw)  # sum_j E_j^T Hwx_j T_j
-        Pw += K + K.T
-        np.add.at(Pw, (np.repeat(cols, 8, axis=1).ravel(), np.tile(cols, (1, 8)).ravel()), Hb[:, 6:, 6:].ravel())
-        Pw += T[J].T @ self.Hf @ T[J]
-        qw = A1.T @ self.qb[:, :6].ravel() + self.iv.selection @ self.qb[:, 6:].ravel() + T[J].T @ self.qf
+        K = np.zeros((nw, nw))
+        qw = A1.T @ self.qb[:, :6].ravel() + T[J].T @ self.qf
+        kernels.scatter_knot_blocks(cols, Hb[:, 6:, :6] @ T0, np.ascontiguousarray(Hb[:, 6:, 6:]),
+                                    np.ascontiguousarray(self.qb[:, 6:]), K, Pw, qw)
+        Pw += K + K.T + T[J].T @ self.Hf @ T[J]
         return T, 0.5 * (Pw + Pw.T), qw
 
     def z_of(self, w: np.ndarray) -> np.ndarray:
@@ -540,7 +522,6 @@ def build_knot_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.nd
     J = -(-n_c // step)
     n_x = 6 * (J + 1)
     iv = intervals(grid, B, dt, n_x)
-    nz = n_x + grid.nw
     # ---- weights per instant 0..n: Q^e on the stage's window, the stance trust on the chain's positions
     win = sched.window(stage)
     qe = np.asarray(cfg.qe, float)
@@ -795,14 +776,23 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
     lam = np.zeros(0)
     w = w0
     steps = rounds = 0
+    # held from the start: the rows near their bound at trial k's profile (SEED_SLACK; the knots' rows at 1 N), which
+    # the step most often reaches; the result does not depend on them
+    seed = np.r_[np.full(n0 + 2 * nb, SEED_SLACK[1]), np.array([SEED_SLACK[k] for k in range(5)])[c.kind]]
+    first = np.flatnonzero(h_all < seed)
     while True:
         rounds += 1
-        val, z = lhs(w)
-        broken = np.flatnonzero(val - h_all > tol_all)
-        broken = broken[~np.isin(broken, held)]
-        if not len(broken):
+        if rounds == 1:
+            val, z, broken = None, None, first
+        else:
+            val, z = lhs(w)
+            broken = np.flatnonzero(val - h_all > tol_all)
+            broken = broken[~np.isin(broken, held)]
+        if not len(broken) and rounds > 1:
             return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held), (steps,),
                                time.perf_counter() - t0, c.bound, val[n0 + 2 * nb:])
+        if not len(broken):
+            continue
         if rounds > MAX_ROUNDS:
             raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
         held = np.r_[held, broken]

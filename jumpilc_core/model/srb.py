@@ -196,9 +196,17 @@ def knee_heights(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray
     """World z (m) of the ``pair`` knee at instants t with the body moved by dx (len(t), 3: x, z, pitch), foot fixed.
 
     The geometric knee (the leg's inverse kinematics not clamped to the calf range): where the
-    logged calf is beyond its joint limit (a deep crouch), the knee is where the leg really is.
+    logged calf is beyond its joint limit (a deep crouch), the knee is where the leg really is. Compiled
+    (:func:`jumpilc_core.model.kernels.knee_heights_kernel`: :func:`moved_trunk` and the leg's inverse row by row).
     """
+    from .kernels import knee_heights_kernel
+
     g = legs.leg_geometry(params)
-    q1, _, oz, c, s = stance_leg_angles(log, t, dx, pair, foot, g, within_limits=False)
-    kx, kz = g.hip_x[pair] - g.thigh_length * np.sin(q1), g.hip_z[pair] - g.thigh_length * np.cos(q1)
-    return oz - s * kx + c * kz
+    t = np.asarray(t)
+    dx, foot = np.asarray(dx, float), np.asarray(foot, float)
+    out = np.empty(len(t))
+    knee_heights_kernel(log.pitch[t], log.x[t], log.z[t], log.base_pos[t, 0], log.base_pos[t, 2],
+                        np.ascontiguousarray(dx[:, :3]), np.ascontiguousarray(foot[:, 0]),
+                        np.ascontiguousarray(foot[:, 1]), float(g.hip_x[pair]), float(g.hip_z[pair]),
+                        float(g.thigh_length), float(g.calf_length), out)
+    return out
