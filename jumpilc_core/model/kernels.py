@@ -22,7 +22,10 @@ def knee_heights_kernel(pitch, x, z, bx, bz, dx, footx, footz, hip_x, hip_z, l1,
         wx, wz = x[r] - bx[r], z[r] - bz[r]
         dbx, dbz = c0 * wx - s0 * wz, s0 * wx + c0 * wz  # the CoM in the trunk frame
         th = pitch[r] + dx[r, 2]
-        c, s = np.cos(th), np.sin(th)
+        if th == pitch[r]:  # no pitch change: the same angle, the same cos and sin
+            c, s = c0, s0
+        else:
+            c, s = np.cos(th), np.sin(th)
         ox = x[r] + dx[r, 0] - (c * dbx + s * dbz)
         oz = z[r] + dx[r, 1] - (-s * dbx + c * dbz)
         rx, rz = footx[r] - ox, footz[r] - oz
