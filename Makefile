@@ -83,6 +83,8 @@ $(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
 	@echo "pip install --no-deps --no-build-isolation -e ."
 	@$(PY) -m pip install $(PIP_FLAGS) --no-deps --no-build-isolation -e . 2>&1 | $(PIP_FILTER)
 	$(PY) -m ipykernel install --sys-prefix --name jumpilc --display-name "Python (jumpilc)"
+	@echo "compiling the numba kernels into their cache (a 3-trial learning run per QP formulation)"
+	@$(PY) -c "from jumpilc_core.sim.learning import warm_up; print(f'compiled in {warm_up():.0f} s')"
 	@if ldconfig -p 2>/dev/null | grep libOSMesa >/dev/null; then \
 	  echo "libOSMesa found: offscreen rendering available (MUJOCO_GL=osmesa)"; \
 	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \

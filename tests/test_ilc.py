@@ -740,3 +740,42 @@ def test_a_config_of_a_run_made_before_the_switches_were_removed_loads_and_one_t
     with pytest.raises(ValueError, match="unknown ILCConfig fields"):
         ilc.ILCConfig.from_dict({**old, "no_such_switch": 1})
     assert not set(ilc.config.REMOVED) & {f.name for f in dataclasses.fields(ilc.ILCConfig)}
+
+
+def test_compiled_torque_map_equals_the_controllers_feedforward_and_knee_heights_the_circle_construction(first_trial):
+    """The learner's compiled torque map against the controller's own kernel, and the compiled knee heights against
+    another construction of the knee (the thigh and calf circles intersected, the measured knee's side)."""
+    from jumpilc_core import control
+    from jumpilc_core.ilc import constraints
+    from jumpilc_core.model import robot
+
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    n_c = sched.n_c
+    C = constraints.torque_map(log, n_c)
+    rng = np.random.default_rng(4)
+    u = rng.normal(scale=50.0, size=(n_c, 4))
+    desc, g = robot.load_description(), legs.leg_geometry()
+    ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
+    tau = np.empty((n_c, 12))
+    control.feedforward_torques(np.ascontiguousarray(log.q[:n_c]), np.ascontiguousarray(log.base_quat[:n_c]), u, ly,
+                                g.thigh_length, g.calf_length, tau)
+    np.testing.assert_allclose(constraints.motor_feedforward(C, u), tau, atol=1e-10)
+    feet = srb.foot_positions(log)
+    t = np.arange(1, n_c)
+    d = rng.normal(scale=[0.01, 0.01, 0.02], size=(len(t), 3))
+    h = srb.knee_heights(log, t, d, "rear", feet[t, 1])
+    c0, s0 = np.cos(log.pitch[t]), np.sin(log.pitch[t])
+    wx, wz = log.x[t] - log.base_pos[t, 0], log.z[t] - log.base_pos[t, 2]
+    vx, vz = g.hip_x["rear"] - (c0 * wx - s0 * wz), g.hip_z["rear"] - (s0 * wx + c0 * wz)  # CoM -> hip, trunk
+    c, s = np.cos(log.pitch[t] + d[:, 2]), np.sin(log.pitch[t] + d[:, 2])
+    hx, hz = log.x[t] + d[:, 0] + c * vx + s * vz, log.z[t] + d[:, 1] - s * vx + c * vz
+    rx, rz = feet[t, 1, 0] - hx, feet[t, 1, 1] - hz
+    dist = np.hypot(rx, rz)
+    a = (g.thigh_length ** 2 - g.calf_length ** 2 + dist ** 2) / (2 * dist)
+    b = np.sqrt(np.maximum(g.thigh_length ** 2 - a ** 2, 0.0))
+    up, down = hz + a * rz / dist + b * rx / dist, hz + a * rz / dist - b * rx / dist
+    # the knee bent backwards is the intersection behind the hip-to-foot line: one of the two, the same at every instant
+    side = np.abs(h - up) < np.abs(h - down)
+    assert side.all() or (~side).all()
+    np.testing.assert_allclose(h, np.where(side, up, down), atol=1e-9)

@@ -149,3 +149,38 @@ def test_formulation_is_validated_and_off_in_the_papers_qp():
         ilc.ILCConfig(formulation="10ms")
     assert ilc.ILCConfig(formulation="knots").paper_literal().formulation == "1ms"
     assert not dataclasses.replace(ilc.ILCConfig().paper_literal(), formulation="knots").is_paper_literal
+
+
+def test_the_dual_active_set_and_the_piqp_knot_solve_agree(tuning_qps):
+    """The fast path (dual active set on the knots) and the PIQP solve of the same knot QP: the same optimum."""
+    for log, u, body, sched, stage, cfg, model in tuning_qps:
+        kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
+        dual, ref = knots.solve_dual(kp, cfg), knots.solve_knots(kp, cfg)
+        assert np.abs(kp.knots(dual.z) - kp.knots(ref.z)).max() < 1e-2  # N (PIQP stops at its 1e-9 tolerances)
+        obj = [0.5 * z @ (kp.P @ z) + kp.q @ z for z in (dual.z, ref.z)]
+        assert obj[0] <= obj[1] + 1e-9 * (1 + abs(obj[1]))  # the active set's optimum is exact
+        assert np.abs(kp.Aeq @ dual.z).max() < 1e-9  # the nodes' states are the knots' (X = T w)
+
+
+def test_nonneg_qp_kernel_finds_the_optimum_of_small_random_qps():
+    from jumpilc_core.ilc import kernels
+
+    rng = np.random.default_rng(3)
+    for m in (1, 3, 8, 20):
+        G = rng.normal(size=(m, m + 5))
+        S = G @ G.T + 1e-3 * np.eye(m)
+        c = rng.normal(size=m)
+        lam, steps, status = kernels.nonneg_qp(S, c, np.zeros(m), np.full(m, 1e-12), 500)
+        assert status == kernels.OK and np.all(lam >= 0)
+        g = S @ lam + c  # KKT: g >= 0, g = 0 where lam > 0
+        assert np.all(g >= -1e-9) and np.all(np.abs(g[lam > 0]) < 1e-9)
+
+
+def test_a_dual_that_cannot_settle_hands_the_knot_qp_to_piqp(tuning_qps, monkeypatch):
+    from jumpilc_core.ilc import kernels
+
+    log, u, body, sched, stage, cfg, model = tuning_qps[0]
+    kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
+    monkeypatch.setattr(kernels, "nonneg_qp", lambda S, c, lam, tol, budget: (lam, 1, kernels.SINGULAR))
+    out = knots.solve_knot_qp(kp, cfg)
+    assert out.solver.startswith("piqp (knots) (dual:") and "dependent rows" in out.solver

@@ -13,20 +13,35 @@ OK, SINGULAR, BUDGET = 0, 1, 2
 """:func:`nonneg_qp`'s status: settled; the free block is not positive definite; the step budget is spent."""
 
 
+RIDGE = 1e-12
+"""Relative ridge on the free block's diagonal: rows that repeat others (a left and a right motor of one pair can have
+the same row) stay solvable, sharing the multiplier; the rows' slack moves by about RIDGE times the multipliers."""
+
+BLOW_UP = 1e12
+"""A multiplier above BLOW_UP (1 + max |c|) / (the block's largest diagonal entry) means inconsistent rows: an
+infeasible QP."""
+
+
 @numba.njit(cache=True)
 def _solve_free(S, c, idx, k, z):
-    """z[:k] = -(S[idx, idx])^-1 c[idx] by Cholesky; False when the block is not positive definite."""
+    """z[:k] = -(S[idx, idx] + ridge)^-1 c[idx] by Cholesky; False when the block is not positive definite or the
+    solution blows up (inconsistent rows)."""
     Lm = np.empty((k, k))
     scale = 0.0
+    cmax = 0.0
     for a in range(k):
         scale = max(scale, abs(S[idx[a], idx[a]]))
+        cmax = max(cmax, abs(c[idx[a]]))
+    ridge = RIDGE * scale
     for a in range(k):
         for b in range(a + 1):
             v = S[idx[a], idx[b]]
+            if a == b:
+                v += ridge
             for p in range(b):
                 v -= Lm[a, p] * Lm[b, p]
             if a == b:
-                if v <= 1e-13 * scale:
+                if v <= 0.0:
                     return False
                 Lm[a, a] = np.sqrt(v)
             else:
@@ -41,6 +56,9 @@ def _solve_free(S, c, idx, k, z):
         for p in range(a + 1, k):
             v -= Lm[p, a] * z[p]
         z[a] = v / Lm[a, a]
+    for a in range(k):
+        if abs(z[a]) * scale > BLOW_UP * (1.0 + cmax):
+            return False
     return True
 
 
@@ -49,7 +67,7 @@ def nonneg_qp(S, c, lam, tol, budget):
     """min 1/2 l^T S l + c^T l over l >= 0 by a primal active set on the bounds (Lawson-Hanson's, for a QP), from ``lam``.
 
     g = S l + c is the primal rows' slack: optimal when g >= -tol where l = 0 and l > 0 solves the free block. Returns
-    (l, steps, status) with status :data:`OK`, :data:`SINGULAR` or :data:`BUDGET`.
+    (l, steps, status) with status :data:`OK`, :data:`SINGULAR` (inconsistent rows) or :data:`BUDGET`.
     """
     m = len(c)
     lam = lam.copy()

@@ -24,6 +24,13 @@ interpolation of knots on that grid, and the QP is built and solved in those ter
   solve again, until none is violated. The last solution is then the optimum of the whole knot problem
   (optimal with a subset of its rows, feasible for all of them).
 
+Solve (:func:`solve_knot_qp`): the states eliminated (:attr:`KnotProblem.condensed`: X_j = T[j] w, a dense Hessian on
+the knots), a dual active set over the rows held (:func:`solve_dual`; Cholesky once, then a compiled Lawson-Hanson
+active set on the multipliers of the few rows that bind, :func:`jumpilc_core.ilc.kernels.nonneg_qp`), each round adding
+the rows its solution breaks; where it cannot settle (dependent rows: an infeasible QP) the sparse knot QP by PIQP with
+the relaxations of :mod:`.solve` (:func:`solve_knots`); where that fails too, :func:`jumpilc_core.ilc.ilc_update` uses
+the 1 ms QP.
+
 What it is not: the knot problem is a restriction of the 1 ms problem (Delta u piecewise linear on the
 grid), so its optimum differs from the 1 ms one where the 1 ms optimum uses sharper changes, mostly in the
 last 10 ms before lift-off; ``tests/test_knots.py`` bounds that difference on recorded tuning-set QPs,
@@ -270,8 +277,8 @@ def _row_table(sched: Schedule, reach: bool, knee: bool) -> tuple[tuple[str, ...
     return tuple(fam), {k: np.concatenate(v) for k, v in meta.items()}
 
 
-def _candidates(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig, linear: tuple[bool, bool],
-                params: robot.RobotParams | None) -> Candidates:
+def _candidates(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: ILCConfig, grid: KnotGrid,
+                linear: tuple[bool, bool], params: robot.RobotParams | None) -> Candidates:
     """Every 1 ms row the knot rows do not already hold (module docstring), as :class:`Candidates`."""
     n_c, mask = sched.n_c, sched.stance_mask()
     C = constraints.torque_map(log, n_c, params)  # (n_c, 4 legs, 3 joints, 2)
@@ -293,6 +300,7 @@ def _candidates(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: I
         if linear[pair]:
             continue
         ts = np.flatnonzero(mask[:, 2 * pair])
+        ts = ts[~np.isin(ts, grid.knot_t[pair])]  # at the knots: the knots' own rows
         ux, uz = uk[ts, 2 * pair], uk[ts, 2 * pair + 1]
         z0, one = np.zeros(len(ts)), np.ones(len(ts))
         for sgn in (1.0, -1.0):
@@ -577,7 +585,7 @@ def build_knot_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.nd
             fh.append(-(sgn * ux - cfg.mu * uz))
             r += kk
     G0 = sp.csr_matrix((np.concatenate(fv), (np.concatenate(fr), np.concatenate(fc))), shape=(r, n_x + grid.nw))
-    cand = _candidates(log, uk, sched, cfg, linear, params)
+    cand = _candidates(log, uk, sched, cfg, grid, linear, params)
     families, meta = _row_table(sched, cfg.reach_margin is not None, cfg.knee_margin is not None)
     if np.any(lb > ub + 1e-12):
         raise ILCError("normal-force bounds are empty (f_min > f_max)")

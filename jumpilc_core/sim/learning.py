@@ -100,3 +100,26 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
     source = SimulatedTrials(plant_config, controller_config, duration, {"run": str(out), "method": method})
     return run_trials(out, RunSetup(start, target, cfg, method, pd_config), source, max_trials,
                       stop_when_reached=stop_when_reached, on_trial=on_trial)
+
+
+def warm_up(trials: int = 3) -> float:
+    """Compile every numba kernel a learning run uses into numba's on-disk cache; the seconds it took.
+
+    A ``trials``-trial run of the committed forward 60 cm reference on the nominal plant, in a temporary folder that is
+    then removed, once with each formulation of the update (:data:`jumpilc_core.ilc.config.FORMULATIONS`): the plant,
+    the controller, the update's and the check's kernels, at the argument types of a real run. ``make setup`` calls it,
+    so a learning run's first update is not its compilation (a few seconds per kernel on a fresh clone).
+    """
+    import tempfile
+    import time
+
+    from ..ilc.config import FORMULATIONS
+
+    root = Path(__file__).resolve().parents[2] / "data" / "references" / "fwd60.npz"
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        start = Start.from_reference(root)
+        for formulation in FORMULATIONS:
+            learn(start, Target(0.6), Path(tmp) / formulation, cfg=dataclasses.replace(ILCConfig(), formulation=formulation),
+                  max_trials=trials, stop_when_reached=False)
+    return time.perf_counter() - t0
