@@ -11,7 +11,7 @@ and the cluster's start-up, next to a cell's time. Last line: the JSON line of :
 ``task_round_trip_ms``, ``cell_s``, ``round_trip_per_cell_pct``). The overhead is measured on a 2-worker local
 cluster (or the one at ``--scheduler``) whatever ``--workers`` says.
 
-    .venv/bin/python benchmarks/sweep.py [--workers 1 2] [--max-trials 5] [--scheduler tcp://host:8786]
+    .venv/bin/python benchmarks/sweep.py [--workers 1 2] [--max-trials 5] [--formulation 1ms|knots] [--scheduler ADDR]
 """
 
 from __future__ import annotations
@@ -38,12 +38,12 @@ def _workers_key(w: int) -> str:
     return f"cells_per_min_{w}_worker{'s' if w > 1 else ''}"
 
 
-def timed_sweep(skill, grids, workers: int = 1, scheduler: str | None = None) -> dict:
+def timed_sweep(skill, grids, workers: int = 1, scheduler: str | None = None, formulation: str = "1ms") -> dict:
     """One sweep from an empty folder: seconds, cells per minute, trials run."""
     n = len(sweep.cells_of(grids))
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        rows = sweep.sweep(skill, grids, Path(tmp) / "sw", workers=workers, scheduler=scheduler)
+        rows = sweep.sweep(skill, grids, Path(tmp) / "sw", workers=workers, scheduler=scheduler, formulation=formulation)
         dt = time.perf_counter() - t0
     return {"seconds": round(dt, 1), "cells_per_min": round(60 * n / dt, 1), "trials": sum(r["trials"] or 0 for r in rows)}
 
@@ -93,6 +93,7 @@ def main() -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, nargs="*", default=None, help="local runs (default: 1 2; none with --scheduler)")
     ap.add_argument("--max-trials", type=int, default=5)
+    ap.add_argument("--formulation", default="1ms", choices=("1ms", "knots"), help="the update's QP (default: %(default)s)")
     ap.add_argument("--scheduler", default=None, metavar="ADDR", help="also run on this Dask cluster, e.g. tcp://host:8786")
     args = ap.parse_args()
     local = args.workers if args.workers is not None else ([] if args.scheduler else [1, 2])
@@ -101,9 +102,9 @@ def main() -> dict:
     skill = experiments.cached_skill("fwd40")
     grids = sweep.load_grids({"x_cm": {"start": 40, "stop": 75, "step": 5}, "z_cm": [0, 10, 20], "max_trials": args.max_trials})
     n = len(sweep.cells_of(grids))
-    out, runs = {"cells": n, "max_trials": args.max_trials}, []
+    out, runs = {"cells": n, "max_trials": args.max_trials, "formulation": args.formulation}, []
     for w in local:
-        r = out[f"workers_{w}"] = timed_sweep(skill, grids, workers=w)
+        r = out[f"workers_{w}"] = timed_sweep(skill, grids, workers=w, formulation=args.formulation)
         out[_workers_key(w)] = r["cells_per_min"]
         runs.append((w, r))
         _line(f"{w} worker(s)", n, r)
@@ -112,7 +113,7 @@ def main() -> dict:
         out["speedup"] = round(b / a, 2)
     if args.scheduler:
         r = out["scheduler"] = {"address": args.scheduler, "workers": cluster_size(args.scheduler),
-                                **timed_sweep(skill, grids, scheduler=args.scheduler)}
+                                **timed_sweep(skill, grids, scheduler=args.scheduler, formulation=args.formulation)}
         out["cells_per_min_scheduler"] = r["cells_per_min"]
         runs.append((r["workers"], r))
         _line(f"cluster {args.scheduler} ({r['workers']} workers)", n, r)

@@ -380,7 +380,7 @@ def test_sweep_counts_cells_naming_each_and_prints_no_line_twice(tmp_path, capsy
     from jumpilc_core.experiments import runner, sweep
 
     def fake_cell(job):
-        out, skill, cell, cap = job
+        out, skill, cell, cap, _formulation = job
         runner._trial_line(cell.id)({"k": 1, "stage": 3, "e_x_cm": 1.0, "e_z_cm": 0.5, "e_theta_deg": 2.0})
         return {"cell": cell.id, "x_cm": round(100 * cell.x, 3), "z_cm": round(100 * cell.z, 3),
                 "ground": cell.ground_name, "payload_kg": cell.payload_kg, "max_trials": cap,

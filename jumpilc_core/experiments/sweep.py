@@ -160,7 +160,7 @@ def cells_of(grids: list[Grid]) -> list[tuple[Cell, int]]:
 
 def run_cell(args: tuple) -> dict:
     """One cell's learning run (created, resumed, or read back when finished): its result row."""
-    out, skill, cell, max_trials = args
+    out, skill, cell, max_trials, formulation = args
     runner._job_logging()
     folder = Path(out) / "cells" / cell.id
     row = {"cell": cell.id, "x_cm": round(100 * cell.x, 3), "z_cm": round(100 * cell.z, 3), "ground": cell.ground_name,
@@ -174,7 +174,7 @@ def run_cell(args: tuple) -> dict:
     try:
         start = ilc.Start.from_skill(skill)
         plant = sim.plant_for(target, ground=cell.ground, payload_kg=cell.payload_kg, params=start.robot_params)
-        s = sim.learn(start, target, folder, plant, cfg=ilc.ILCConfig(stages="goal"),
+        s = sim.learn(start, target, folder, plant, cfg=ilc.ILCConfig(stages="goal", formulation=formulation),
                       max_trials=max_trials, on_trial=runner._trial_line(cell.id))
     except (ilc.ILCError, ValueError, RuntimeError) as exc:  # reported in the map; the folder keeps its trials
         return {**row, "reached_at": None, "trials": None, "bad_landings": None, "bad_landing_angles": None,
@@ -208,25 +208,31 @@ def to_csv(rows: list[dict]) -> str:
 
 
 def sweep(skill: str | Path, grids, out: str | Path, workers: int = 2, scheduler: str | None = None,
-          on_done=None) -> list[dict]:
+          on_done=None, formulation: str = "1ms") -> list[dict]:
     """Run every cell of ``grids`` (a Grid, a list, a YAML path or dict) from ``skill`` into ``out``.
 
     Resumable: finished cells are read back, unfinished ones continue. Writes ``sweep.json`` and
     ``generalisation_map.csv`` into ``out`` and returns the rows (one per cell). ``on_done(done,
-    total, row)`` is called after each finished cell (:func:`jumpilc_core.experiments.run_tasks`).
+    total, row)`` is called after each finished cell (:func:`jumpilc_core.experiments.run_tasks`). ``formulation``:
+    the update's QP (``ILCConfig.formulation``); a folder holds one.
     """
     out = Path(out)
     grids = [grids] if isinstance(grids, Grid) else (load_grids(grids) if isinstance(grids, (str, Path, dict))
                                                      else list(grids))
     out.mkdir(parents=True, exist_ok=True)
     cfg = {"skill": str(skill), "skill_digest": ilc.Start.from_skill(skill).digest, "grids": [g.to_dict() for g in grids]}
+    if formulation != "1ms":  # (the configs of sweeps made before the knot QP have no such field)
+        cfg["formulation"] = formulation
     cfg_path = out / "sweep_config.json"
     if cfg_path.exists():
         old = files.read_json(cfg_path)
         if old.get("skill_digest") != cfg["skill_digest"]:
             raise ValueError(f"{out} holds a sweep from another skill; use another --out")
+        if old.get("formulation", "1ms") != formulation:
+            raise ValueError(f"{out} holds a sweep made with the {old.get('formulation', '1ms')!r} QP, not "
+                             f"{formulation!r}; use another --out")
     files.atomic_write_json(cfg_path, cfg, overwrite=True)  # the grid may grow; cells keep their folders
-    jobs = [(out, Path(skill), c, cap) for c, cap in cells_of(grids)]
+    jobs = [(out, Path(skill), c, cap, formulation) for c, cap in cells_of(grids)]
     rows = runner.run_tasks(run_cell, jobs, workers, scheduler, on_done=on_done)
     files.atomic_write_json(out / "sweep.json", {"config": cfg, "cells": rows}, overwrite=True)
     files.atomic_write_bytes(out / "generalisation_map.csv", to_csv(rows).encode(), overwrite=True)
