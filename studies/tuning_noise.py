@@ -10,8 +10,8 @@ reports, for each candidate against the code's values, the cost difference on ev
 deviation over the copies) of that difference is the noise of one comparison; pooled over the candidates it is
 the study's noise, from which :data:`jumpilc_core.experiments.tuning_set.CHOICE_NOISE_PER_TASK` is set.
 
-The candidates (:data:`CANDIDATES`) are the code's values and one other value each of the fields the fifteenth
-session's harder tuning set moved (``docs/decisions.md``); the tasks are the tuning set and, summed apart, that
+The candidates (:data:`CANDIDATES`) are the code's values, one other value each of the fields the fifteenth
+session's harder tuning set moved (``docs/decisions.md``), and the knot QP (``ILCConfig.formulation = "knots"``); the tasks are the tuning set and, summed apart, that
 set's two extra tasks (:data:`EXTRA_TASKS`: box (70, 35) cm from the 40 cm jump, box (45, 15) cm from scratch on the
 tuning gap). Every task is a tuning task (none is a table's), so this chooses nothing on a table. ``--workers``: local
 Dask workers (1: in this process; the results do not depend on it). Simulation; about 6 min on 2 workers at
@@ -39,8 +39,9 @@ from studies import results_file  # noqa: E402
 
 CANDIDATES = {"base": {}, "lead0.04": {"swing_lead": 0.04}, "kdl20": {"kd_land": 20.0}, "qu3e-7": {"qu": 3e-7},
               "ht5": {"history_trials": 5}, "hr40": {"history_ridge": 40.0}, "reach0.003": {"reach_margin": 0.003},
-              "knee0.005": {"knee_margin": 0.005}, "s2_3": {"stage2_trials": 3}}
-"""Candidates by name: changes on the code's values."""
+              "knee0.005": {"knee_margin": 0.005}, "s2_3": {"stage2_trials": 3}, "knots": {"formulation": "knots"}}
+"""Candidates by name: changes on the code's values ("knots": the update's QP on the 10 ms knot grid, issue 40: not a
+tuned value, a formulation whose difference from the 1 ms QP is measured against the other candidates' noise)."""
 EXTRA_TASKS = (
     tuning_set.TuningTask("box (70, 35) cm from the 40 cm jump", 0.70, 0.35, "skill"),
     tuning_set.TuningTask("box (45, 15) cm from scratch, tuning gap", 0.45, 0.15, "reference", "box45x15", max_trials=20,
