@@ -64,8 +64,10 @@ characters; the folder's ``config.json`` files carry every value by its name).""
 def _slug(changes: dict) -> str:
     """Folder of a candidate: every tuned value it runs with, by :data:`SLUG_KEYS` (equal configurations share one)."""
     c, cc = configs(changes)
-    return "_".join([_controller_folder(cc)] + [f"{SLUG_KEYS[k]}{text(getattr(c, k))}"
-                                                 for k in TUNED_ILC_FIELDS + ("skill_qu",)])
+    parts = [_controller_folder(cc)] + [f"{SLUG_KEYS[k]}{text(getattr(c, k))}" for k in TUNED_ILC_FIELDS + ("skill_qu",)]
+    if c.formulation != "1ms":  # the update's QP (not a tuned value; named only where it is not the 1 ms QP)
+        parts.append(c.formulation)
+    return "_".join(parts)
 
 
 def _controller_folder(cc: control.ControllerConfig) -> str:
