@@ -17,6 +17,9 @@ RIDGE = 1e-12
 """Relative ridge on the free block's diagonal: rows that repeat others (a left and a right motor of one pair can have
 the same row) stay solvable, sharing the multiplier; the rows' slack moves by about RIDGE times the multipliers."""
 
+REFINE = 3
+"""Refinement steps of each free-block solve against the block without the ridge."""
+
 BLOW_UP = 1e12
 """A multiplier above BLOW_UP (1 + max |c|) / (the block's largest diagonal entry) means inconsistent rows: an
 infeasible QP."""
@@ -46,8 +49,30 @@ def _solve_free(S, c, idx, k, z):
                 Lm[a, a] = np.sqrt(v)
             else:
                 Lm[a, b] = v / Lm[b, b]
+    _cho_solve_into(Lm, k, -c[idx[:k]], z)
+    # refinement against the unridged block: the rows' slack comes back to rounding (not RIDGE times the multiplier)
+    r = np.empty(k)
+    dz = np.empty(k)
+    for _ in range(REFINE):
+        for a in range(k):
+            v = -c[idx[a]]
+            for b in range(k):
+                v -= S[idx[a], idx[b]] * z[b]
+            r[a] = v
+        _cho_solve_into(Lm, k, r, dz)
+        for a in range(k):
+            z[a] += dz[a]
+    for a in range(k):
+        if abs(z[a]) * scale > BLOW_UP * (1.0 + cmax):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _cho_solve_into(Lm, k, rhs, z):
+    """z[:k] = (Lm Lm^T)^-1 rhs."""
     for a in range(k):  # forward
-        v = -c[idx[a]]
+        v = rhs[a]
         for p in range(a):
             v -= Lm[a, p] * z[p]
         z[a] = v / Lm[a, a]
@@ -56,10 +81,6 @@ def _solve_free(S, c, idx, k, z):
         for p in range(a + 1, k):
             v -= Lm[p, a] * z[p]
         z[a] = v / Lm[a, a]
-    for a in range(k):
-        if abs(z[a]) * scale > BLOW_UP * (1.0 + cmax):
-            return False
-    return True
 
 
 @numba.njit(cache=True)

@@ -795,6 +795,9 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
         else:
             val, z = lhs(w)
             broken = np.flatnonzero(val - h_all > tol_all)
+            if np.isin(broken, held).any():  # a held row the dual solution does not meet: not to be trusted
+                worst = float(np.max(val[broken] - h_all[broken]))
+                raise ILCError(f"{name}: the dual active set leaves a row it holds broken by {worst:.3g}")
             broken = broken[~np.isin(broken, held)]
         if not len(broken) and rounds > 1:
             return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held), (steps,),

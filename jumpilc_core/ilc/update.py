@@ -41,6 +41,19 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
     t0 = time.perf_counter()
     if not np.all(np.isfinite(step_scale) & (np.asarray(step_scale) > 0.0)):
         raise ValueError(f"{name}: step_scale must be positive numbers, got {step_scale!r}")
+    n, n_c, dt = sched.n, sched.n_c, sched.dt
+    uk = np.asarray(u_k, float).reshape(n_c, 4)
+
+    def checked(problem, out):
+        t1 = time.perf_counter()
+        checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0,
+                                    relaxed_workspace=out.n_relaxed_workspace > 0)
+        bad = {k: v for k, v in checks.items() if not v <= cfg.check_tol}  # NaN counts as a violation
+        if bad:
+            raise ILCError(f"{name}: the QP solution ({out.status}, {out.solver}) violates "
+                           f"{', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
+        return checks, dx, time.perf_counter() - t1
+
     formulation, knot_failure = cfg.formulation, None
     if formulation == "knots":
         try:
@@ -48,7 +61,8 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
                                          final_error=final_error)
             build_s = time.perf_counter() - t0
             out = solve_knot_qp(problem, cfg, name)
-        except ILCError as exc:  # the knot QP is a restriction of the 1 ms QP: the 1 ms QP may still have a solution
+            checks, dx, check_s = checked(problem, out)
+        except ILCError as exc:  # no checked knot solution (the knot QP is a restriction of the 1 ms QP): the 1 ms QP
             if not cfg.fallback_solver:
                 raise
             formulation, knot_failure, t0 = "1ms", str(exc), time.perf_counter()
@@ -57,16 +71,7 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
                                 final_error=final_error)
         build_s = time.perf_counter() - t0
         out = solve(problem, cfg, name)
-    n, n_c, dt = sched.n, sched.n_c, sched.dt
-    uk = np.asarray(u_k, float).reshape(n_c, 4)
-    t1 = time.perf_counter()
-    checks, dx = check_solution(problem, out.z, uk, log, sched, cfg, model, params, relaxed=out.n_relaxed > 0,
-                                relaxed_workspace=out.n_relaxed_workspace > 0)
-    check_s = time.perf_counter() - t1
-    bad = {k: v for k, v in checks.items() if not v <= cfg.check_tol}  # NaN counts as a violation
-    if bad:
-        raise ILCError(f"{name}: the QP solution ({out.status}, {out.solver}) violates "
-                       f"{', '.join(f'{k} by {v:.3g}' for k, v in bad.items())}")
+        checks, dx, check_s = checked(problem, out)
     u_next = uk + problem.input_change(out.z)
     u_next[~sched.stance_mask()] = 0.0
     if formulation == "knots":
