@@ -38,7 +38,7 @@ def _workers_key(w: int) -> str:
     return f"cells_per_min_{w}_worker{'s' if w > 1 else ''}"
 
 
-def timed_sweep(skill, grids, workers: int = 1, scheduler: str | None = None, formulation: str = "1ms") -> dict:
+def timed_sweep(skill, grids, workers: int = 1, scheduler: str | None = None, formulation: str = "knots") -> dict:
     """One sweep from an empty folder: seconds, cells per minute, trials run."""
     n = len(sweep.cells_of(grids))
     with tempfile.TemporaryDirectory() as tmp:
@@ -93,7 +93,7 @@ def main() -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, nargs="*", default=None, help="local runs (default: 1 2; none with --scheduler)")
     ap.add_argument("--max-trials", type=int, default=5)
-    ap.add_argument("--formulation", default="1ms", choices=("1ms", "knots"), help="the update's QP (default: %(default)s)")
+    ap.add_argument("--formulation", default="knots", choices=("knots", "1ms"), help="the update's QP (default: %(default)s)")
     ap.add_argument("--scheduler", default=None, metavar="ADDR", help="also run on this Dask cluster, e.g. tcp://host:8786")
     args = ap.parse_args()
     local = args.workers if args.workers is not None else ([] if args.scheduler else [1, 2])

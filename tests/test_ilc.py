@@ -91,11 +91,11 @@ def test_piqp_and_clarabel_agree_on_the_default_qp(first_trial):
 
     start, log, sched, body, model, u = update_inputs(first_trial)
     for stage in (1, 2, 3):
-        u_p, rep_p = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(), model)
-        u_c, rep_c = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(solver="clarabel"), model)
+        u_p, rep_p = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(formulation="1ms"), model)
+        u_c, rep_c = ilc.ilc_update(log, u, body, sched, stage, ilc.ILCConfig(formulation="1ms", solver="clarabel"), model)
         assert rep_p["solver"] == "piqp" and rep_p["qp_status"] == "solved" and max(rep_p["checks"].values()) <= 1e-6
         assert np.abs(u_p - u_c).max() < 5e-2 * np.abs(u_c - u).max()
-        pb = ilc.build_problem(log, u, body, sched, stage, ilc.ILCConfig(), model)
+        pb = ilc.build_problem(log, u, body, sched, stage, ilc.ILCConfig(formulation="1ms"), model)
         obj = {}
         for name in ("piqp", "clarabel"):
             att = solve.call_solver(name, pb, pb.h)
@@ -543,7 +543,7 @@ def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_
 
     monkeypatch.setattr(solve, "call_solver", stalled)
     scale = 1.0
-    u1, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)
+    u1, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model, trial_index=2)
     assert calls[0] == "piqp" and calls[-1] == "clarabel" and rep["solver"] == "piqp (almost solved)"
     assert "almost solved, fully checked" in rep["qp_status"] and rep["qp_iterations"][-1] == 60
     assert {"srb_dynamics", "leg_reach", "knee_clearance", "row_coverage"} <= set(rep["checks"])
@@ -551,7 +551,7 @@ def test_a_stalled_solver_falls_back_and_an_almost_solved_iterate_must_pass_the_
     calls.clear()
     scale = 50.0  # an iterate far from feasible
     with pytest.raises(ilc.ILCError, match="trial 2: the QP solution .*almost solved.* violates"):
-        ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=2)
+        ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model, trial_index=2)
 
 
 def test_a_stalled_solve_stops_at_its_iteration_budget_and_the_fallback_solves(first_trial, monkeypatch):
@@ -560,12 +560,12 @@ def test_a_stalled_solve_stops_at_its_iteration_budget_and_the_fallback_solves(f
     from jumpilc_core.ilc import solve
 
     start, log, sched, body, model, u = update_inputs(first_trial)
-    pb = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    pb = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model)
     assert solve.call_solver("piqp", pb, pb.h).result == "solved"
     monkeypatch.setitem(solve.PIQP_SETTINGS, "max_iter", 3)
     att = solve.call_solver("piqp", pb, pb.h)
     assert att.result == "stalled" and att.iterations == 3
-    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model)
     # (with the band relaxed first where u_k is outside it: a second PIQP call, stalled too)
     assert rep["qp_status"].endswith("solved by the other solver") and rep["solver"] == "clarabel"
     assert set(rep["qp_iterations"][:-1]) == {3} and len(rep["qp_iterations"]) in (2, 3)
@@ -582,10 +582,10 @@ def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_
 
     # far and high: the legs would like to go beyond reach
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
-    free = ilc.ILCConfig(reach_margin=None, knee_margin=None, stance_trust=0.0)
+    free = ilc.ILCConfig(formulation="1ms", reach_margin=None, knee_margin=None, stance_trust=0.0)
     u_free, _ = ilc.ilc_update(log, u, body, sched, 3, free, model)  # the same QP without the workspace rows
-    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig()).values()) <= 1e-6  # old check: fine
-    problem = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    assert max(ilc.check_force_profile(u_free, log, sched, ilc.ILCConfig(formulation="1ms")).values()) <= 1e-6  # old check: fine
+    problem = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model)
     dx = check.srb_prediction(log, u_free - u, sched, model)
     z = np.r_[(u_free - u).ravel()[problem.layout.free], dx[problem.layout.chain].ravel()]  # a consistent iterate
     assert check.reach_violation(problem, log, dx, 0.003) > 1e-3 or check.knee_violation(problem, log, dx, 0.005) > 1e-3
@@ -595,7 +595,7 @@ def test_the_full_check_refuses_a_reach_or_knee_violation_the_old_partial_check_
 
     monkeypatch.setattr(solve, "call_solver", stalled)
     with pytest.raises(ilc.ILCError, match="almost solved.*violates.*(leg_reach|knee_clearance)"):
-        ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model, trial_index=3)
+        ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model, trial_index=3)
 
 
 def test_the_full_check_catches_a_broken_srb_chain_and_missing_rows(first_trial):
@@ -713,8 +713,8 @@ def test_the_update_report_counts_the_constraint_rows_its_solution_sits_on(first
     from jumpilc_core.ilc import check
 
     start, log, sched, body, model, u = update_inputs(first_trial, ilc.Target(0.75, 0.3))
-    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(), model)
-    pb = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(), model)
+    u_next, rep = ilc.ilc_update(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model)
+    pb = ilc.build_problem(log, u, body, sched, 3, ilc.ILCConfig(formulation="1ms"), model)
     dx = check.srb_prediction(log, u_next - u, sched, model)
     z = np.r_[(u_next - u).ravel()[pb.layout.free], dx[pb.layout.chain].ravel()]
     slack = pb.h - pb.G @ z

@@ -29,11 +29,12 @@ FINAL_GAP = np.array([0.002, 0.002, np.deg2rad(1.0)])
 @pytest.fixture(scope="module")
 def tuning_qps(tmp_path_factory):
     """(log, u_k, body, sched, stage, cfg, model) of the updates of a 4-trial run of each tuning-set reference (stages
-    I, II, II, III): tuning-set tasks only, never a table's."""
+    I, II, II, III), learned with the 1 ms QP (so u_k is not linear between the knots: the knots' 1 ms candidate rows are
+    exercised): tuning-set tasks only, never a table's."""
     out = []
     for task, (x, z) in tuning_set.TUNING_REFERENCES.items():
         start, target, cfg = ilc.Start.from_reference(experiments.REFERENCES / f"{task}.npz"), ilc.Target(x, z), \
-            ilc.ILCConfig()
+            ilc.ILCConfig(formulation="1ms")
         run = tmp_path_factory.mktemp(task)
         sim.learn(start, target, run, cfg=cfg, max_trials=4, stop_when_reached=False)
         sched = ilc.Schedule.of(start.command)
@@ -91,7 +92,7 @@ def test_knot_update_meets_every_1ms_constraint_and_stays_near_the_1ms_optimum(t
     gaps, medians, finals = [], [], []
     for log, u, body, sched, stage, cfg, model in tuning_qps:
         fast = dataclasses.replace(cfg, formulation="knots")
-        u_ref, rep_ref = ilc.ilc_update(log, u, body, sched, stage, cfg, model)
+        u_ref, rep_ref = ilc.ilc_update(log, u, body, sched, stage, dataclasses.replace(cfg, formulation="1ms"), model)
         u_new, rep = ilc.ilc_update(log, u, body, sched, stage, fast, model)
         assert rep["formulation"] == "knots", rep["qp_status"]
         # the independent check, at every 1 ms sample, on the knot solution (ilc_update refuses > 1e-6; re-run here)
@@ -147,6 +148,7 @@ def test_constraint_generation_holds_the_rows_it_needs(tuning_qps, monkeypatch):
 def test_formulation_is_validated_and_off_in_the_papers_qp():
     with pytest.raises(ValueError, match="formulation"):
         ilc.ILCConfig(formulation="10ms")
+    assert ilc.ILCConfig().formulation == "knots"
     assert ilc.ILCConfig(formulation="knots").paper_literal().formulation == "1ms"
     assert not dataclasses.replace(ilc.ILCConfig().paper_literal(), formulation="knots").is_paper_literal
 

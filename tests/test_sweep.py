@@ -61,8 +61,8 @@ def test_tiny_sweep_on_a_local_dask_cluster_resumes_without_rerunning(tmp_path):
     other = experiments.simple_skill(tmp_path / "b", "fwd40", 1)
     with pytest.raises(ValueError, match="another skill"):
         sweep.sweep(other, grids, tmp_path / "sw", workers=1)
-    with pytest.raises(ValueError, match="'1ms' QP, not 'knots'"):  # a folder holds one formulation of the update
-        sweep.sweep(skill, grids, tmp_path / "sw", workers=1, formulation="knots")
+    with pytest.raises(ValueError, match="'knots' QP, not '1ms'"):  # a folder holds one formulation of the update
+        sweep.sweep(skill, grids, tmp_path / "sw", workers=1, formulation="1ms")
 
 
 def test_a_task_whose_worker_dies_is_recomputed(tmp_path):

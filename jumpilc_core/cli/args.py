@@ -160,10 +160,10 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--qp-solver", choices=QP_SOLVERS, default=QP_SOLVERS[0],
                    help="the learner's QP solver, each on a bounded iteration budget (jumpilc_core.ilc.solve; "
                         "default: %(default)s)")
-    p.add_argument("--formulation", choices=("1ms", "knots"), default="1ms",
-                   help="the QP at 1 ms (the reference formulation, the paper's) or on the reference's 10 ms knot "
-                        "grid (jumpilc_core.ilc.knots: about 3x faster, forces within 40 N of the 1 ms optimum on the "
-                        "tuning set; the 1 ms QP where it finds no solution); --paper-literal uses 1 ms "
+    p.add_argument("--formulation", choices=("knots", "1ms"), default="knots",
+                   help="the update's QP on the reference's 10 ms knot grid (jumpilc_core.ilc.knots: 5-6x faster than "
+                        "the 1 ms QP, forces within 40 N of its optimum on the tuning set; the 1 ms QP where it finds no "
+                        "checked solution) or at 1 ms (the reference formulation); --paper-literal uses 1 ms "
                         "(default: %(default)s)")
     p.add_argument("--qu", type=POSITIVE, default=None, metavar="W",
                    help="force-change weight Q^u per 1 ms force sample, the same unit with or without "

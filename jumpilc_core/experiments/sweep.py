@@ -208,14 +208,15 @@ def to_csv(rows: list[dict]) -> str:
 
 
 def sweep(skill: str | Path, grids, out: str | Path, workers: int = 2, scheduler: str | None = None,
-          on_done=None, formulation: str = "1ms") -> list[dict]:
+          on_done=None, formulation: str | None = None) -> list[dict]:
     """Run every cell of ``grids`` (a Grid, a list, a YAML path or dict) from ``skill`` into ``out``.
 
     Resumable: finished cells are read back, unfinished ones continue. Writes ``sweep.json`` and
     ``generalisation_map.csv`` into ``out`` and returns the rows (one per cell). ``on_done(done,
     total, row)`` is called after each finished cell (:func:`jumpilc_core.experiments.run_tasks`). ``formulation``:
-    the update's QP (``ILCConfig.formulation``); a folder holds one.
+    the update's QP (default ``ILCConfig.formulation``'s); a folder holds one.
     """
+    formulation = formulation or ilc.ILCConfig().formulation
     out = Path(out)
     grids = [grids] if isinstance(grids, Grid) else (load_grids(grids) if isinstance(grids, (str, Path, dict))
                                                      else list(grids))

@@ -10,7 +10,8 @@ Where things are
 * :mod:`.constraints` -- one builder per constraint family of the QP.
 * :mod:`.problem` -- the QP as data (:class:`QPProblem`) and its builder.
 * :mod:`.knots` -- the same QP on the reference's 10 ms knot grid, solved by constraint generation (the fast
-  formulation, ``ILCConfig.formulation = "knots"``; opt-in).
+  formulation, the default: ``ILCConfig.formulation = "knots"``; the 1 ms QP of :mod:`.problem` stays the reference
+  formulation and the paper's).
 * :mod:`.solve` -- the solver call and the fallback policy.
 * :mod:`.check` -- the independent check of a solution.
 * :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.
@@ -25,8 +26,8 @@ Design
 ------
 Data flow: reference or skill -> command (joint reference + force profile u_k) -> trial (simulated or hardware) ->
 trial log -> :func:`ilc_update` -> u_{k+1}. The update is a pure function of the trial log, the current force
-profile, the body reference and the stage; it never sees simulator state. It is the paper's compact QP in a sparse
-lifted form (the SRB model's state changes as variables with its dynamics as equality rows), solved under an explicit
+profile, the body reference and the stage; it never sees simulator state. It is the paper's compact QP (by default on
+the reference's 10 ms knot grid, :mod:`.knots`) in a sparse lifted form (the SRB model's state changes as variables with its dynamics as equality rows), solved under an explicit
 fallback policy and re-checked by independent code (:mod:`.check`) before it is used. The QP, every addition to the
 paper's (each a switch of :class:`ILCConfig`; :meth:`ILCConfig.paper_literal` turns them all off) and the run folders
 are described in ``docs/learner.md``.

@@ -50,8 +50,8 @@ class ILCConfig:
     tol_z: float = 0.02
     tol_pitch: float = float(np.deg2rad(2.0))
     solver: str = "piqp"  # or "clarabel", "osqp" (jumpilc_core.ilc.solve: why PIQP is the default)
-    formulation: str = "1ms"  # or "knots": the QP on the reference's 10 ms knot grid (.knots; with fallback_solver the
-                              # 1 ms QP where the knot QP finds no solution)
+    formulation: str = "knots"  # the QP on the reference's 10 ms knot grid (.knots; with fallback_solver the 1 ms QP
+                                # where it finds no checked solution; issue 40) or "1ms" (the reference formulation)
     check_tol: float = 1e-6
     stages: str = "three"  # 'three' (proposed), 'goal' (Stage III only: skills), 'whole' (ILC-MPC)
     follow_reference: bool = True  # joint reference follows the learned forces (see the module docstring)
