@@ -28,7 +28,8 @@ def rows(skills):
 @pytest.mark.parametrize("name", [
     "box (60, 30) cm",
     pytest.param("box (50, 40) cm", marks=pytest.mark.xfail(strict=True, reason=(
-        "issue 15: reached at trial 9 (figures/table2.md; 19 until the thirteenth session, whose transferred command 1 "
+        "issue 15: reached at trial 7 (figures/table2.md, the knot QP; 9 with the 1 ms QP; 19 until the thirteenth "
+        "session, whose transferred command 1 "
         "lies in the learner's force set); the joint-range hold with its retune reached it at trial 3, but the tuning "
         "set cost 61 with it against 58 without, so it was dropped (docs/decisions.md)"))),
 ])
