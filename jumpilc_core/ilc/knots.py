@@ -42,7 +42,6 @@ and the 1 ms QP stays the reference formulation (``ILCConfig.formulation = "1ms"
 from __future__ import annotations
 
 import functools
-import itertools
 import time
 import dataclasses
 from dataclasses import dataclass
@@ -54,6 +53,7 @@ from ..model import robot, srb
 from . import constraints, kernels
 from .config import STAGES, ILCConfig, ILCError
 from .error_signal import learning_errors
+from .problem import RowFamilies
 from .schedule import Schedule
 
 STEP = 10
@@ -320,7 +320,7 @@ def _candidates(log: trial_log.TrialLog, uk: np.ndarray, sched: Schedule, cfg: I
 
 
 @dataclass(frozen=True, eq=False)
-class KnotProblem:
+class KnotProblem(RowFamilies):
     """The knot QP (module docstring): min 1/2 z^T P z + q^T z s.t. Aeq z = beq, knot rows and bounds, 1 ms candidates.
 
     For the independent check it offers what :func:`jumpilc_core.ilc.check.check_solution` reads of any problem:
@@ -491,24 +491,6 @@ class KnotProblem:
     def predicted_states(self, z: np.ndarray) -> np.ndarray:
         """Delta x at :attr:`chain`'s instants."""
         return self.state_path(z)[self.chain]
-
-    @functools.cached_property
-    def family_index(self) -> tuple[tuple[str, ...], np.ndarray]:
-        """The rows' families (distinct, in order of appearance) and each row's index into them."""
-        names: dict[str, int] = {}
-        keys, lens = [], []
-        for f, run in itertools.groupby(self.families):
-            keys.append(names.setdefault(f, len(names)))
-            lens.append(len(list(run)))
-        return tuple(names), np.repeat(np.array(keys, np.intp), np.array(lens, np.intp))
-
-    def rows_of(self, family: str) -> np.ndarray:
-        names, code = self.family_index
-        return code == names.index(family) if family in names else np.zeros(len(code), bool)
-
-    @property
-    def all_families(self) -> tuple[str, ...]:
-        return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
 
 
 def build_knot_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, sched: Schedule, stage: int,

@@ -78,8 +78,35 @@ class Layout:
         return z[self.nu:].reshape(-1, 6)
 
 
+class RowFamilies:
+    """The row-family bookkeeping of a QP form (:class:`QPProblem`, :class:`jumpilc_core.ilc.knots.KnotProblem`): its
+    ``families`` (one name per inequality row, in runs of one family) indexed for :mod:`jumpilc_core.ilc.check`."""
+
+    families: tuple[str, ...]
+
+    @cached_property
+    def family_index(self) -> tuple[tuple[str, ...], np.ndarray]:
+        """The rows' families (distinct, in order of appearance) and each row's index into them."""
+        names: dict[str, int] = {}
+        keys, lens = [], []
+        for f, run in itertools.groupby(self.families):  # runs of one family: a few, in the rows' order
+            keys.append(names.setdefault(f, len(names)))
+            lens.append(len(list(run)))
+        return tuple(names), np.repeat(np.array(keys, np.intp), np.array(lens, np.intp))
+
+    def rows_of(self, family: str) -> np.ndarray:
+        """Boolean mask of the rows of ``family``."""
+        names, code = self.family_index
+        return code == names.index(family) if family in names else np.zeros(len(code), bool)
+
+    @property
+    def all_families(self) -> tuple[str, ...]:
+        """Every constraint family of the problem: its row families, the force bounds and the SRB dynamics."""
+        return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
+
+
 @dataclass(frozen=True, eq=False)
-class QPProblem:
+class QPProblem(RowFamilies):
     """min 1/2 z^T P z + q^T z  s.t.  Aeq z = beq,  G z <= h,  lb <= z <= ub; row families in ``families``."""
 
     layout: Layout
@@ -95,21 +122,6 @@ class QPProblem:
     meta: dict  # per row of G: "t" (instant), "leg" (2D leg), "motor" (-1 if none), "side" (+1 / -1)
     errors: np.ndarray  # e_{k,t} (N+1, 6) the cost was built from
     stage: int
-
-    @cached_property
-    def family_index(self) -> tuple[tuple[str, ...], np.ndarray]:
-        """G's row families (distinct, in order of appearance) and each row's index into them."""
-        names: dict[str, int] = {}
-        keys, lens = [], []
-        for f, run in itertools.groupby(self.families):  # runs of one family: a few, in the rows' order
-            keys.append(names.setdefault(f, len(names)))
-            lens.append(len(list(run)))
-        return tuple(names), np.repeat(np.array(keys, np.intp), np.array(lens, np.intp))
-
-    def rows_of(self, family: str) -> np.ndarray:
-        """Boolean mask of G's rows of ``family``."""
-        names, code = self.family_index
-        return code == names.index(family) if family in names else np.zeros(len(code), bool)
 
     def active_rows(self, z: np.ndarray, h: np.ndarray | None = None, tol: float = 1e-6) -> tuple[dict, dict]:
         """Where solution ``z`` sits on its constraints: ({family: rows at their bound}, {motor: torque/voltage rows at
@@ -127,10 +139,6 @@ class QPProblem:
         motors = self.meta["motor"][at & self.rows_of("torque/voltage")]
         return fams, {int(m): int(c) for m, c in zip(*np.unique(motors, return_counts=True))}
 
-    @property
-    def all_families(self) -> tuple[str, ...]:
-        """Every constraint family of the problem: G's row families, the force bounds and the SRB dynamics."""
-        return tuple(dict.fromkeys(("force bounds", "SRB dynamics") + self.family_index[0]))
 
     # the independent check's interface (shared with jumpilc_core.ilc.knots.KnotProblem)
     @property
