@@ -8,7 +8,7 @@ import pytest
 
 from jumpilc_core import experiments, ilc, sim
 from jumpilc_core.experiments import tuning_set
-from jumpilc_core.ilc import knots
+from jumpilc_core.ilc import knot_solve, knots
 from jumpilc_core.io import trial_log
 from jumpilc_core.model import srb
 
@@ -129,16 +129,16 @@ def test_constraint_generation_holds_the_rows_it_needs(tuning_qps, monkeypatch):
     """Tighten one torque row the first round does not hold until it binds: the knot QP must find it, add it, meet it."""
     log, u, body, sched, stage, cfg, model = tuning_qps[0]
     kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
-    out = knots.solve_knots(kp, cfg)
+    out = knot_solve.solve_knots(kp, cfg)
     c = kp.cand
     val = c.value(kp.state_path(out.z), kp.input_change(out.z))
-    monkeypatch.setitem(knots.SEED_SLACK, 0, -np.inf)  # no torque row held from the first round
+    monkeypatch.setitem(knot_solve.SEED_SLACK, 0, -np.inf)  # no torque row held from the first round
     rows = np.flatnonzero((c.kind == 0) & (c.bound > 1.0))
     r = rows[np.argmax(val[rows])]
     assert val[r] > 0.6
     tight = dataclasses.replace(c, bound=np.where(np.arange(len(c.bound)) == r, val[r] - 0.5, c.bound))
     kp2 = dataclasses.replace(kp, cand=tight)
-    out2 = knots.solve_knots(kp2, cfg)
+    out2 = knot_solve.solve_knots(kp2, cfg)
     v2 = tight.value(kp2.state_path(out2.z), kp2.input_change(out2.z))
     assert out2.rounds >= 2 and out2.working_rows >= 1
     assert v2[r] <= tight.bound[r] + 1e-7
@@ -157,7 +157,7 @@ def test_the_dual_active_set_and_the_piqp_knot_solve_agree(tuning_qps):
     """The fast path (dual active set on the knots) and the PIQP solve of the same knot QP: the same optimum."""
     for log, u, body, sched, stage, cfg, model in tuning_qps:
         kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
-        dual, ref = knots.solve_dual(kp, cfg), knots.solve_knots(kp, cfg)
+        dual, ref = knot_solve.solve_dual(kp, cfg), knot_solve.solve_knots(kp, cfg)
         assert np.abs(kp.knots(dual.z) - kp.knots(ref.z)).max() < 1e-2  # N (PIQP stops at its 1e-9 tolerances)
         obj = [0.5 * z @ (kp.P @ z) + kp.q @ z for z in (dual.z, ref.z)]
         assert obj[0] <= obj[1] + 1e-9 * (1 + abs(obj[1]))  # the active set's optimum is exact
@@ -184,5 +184,5 @@ def test_a_dual_that_cannot_settle_hands_the_knot_qp_to_piqp(tuning_qps, monkeyp
     log, u, body, sched, stage, cfg, model = tuning_qps[0]
     kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
     monkeypatch.setattr(kernels, "nonneg_qp", lambda S, c, lam, tol, budget: (lam, 1, kernels.SINGULAR))
-    out = knots.solve_knot_qp(kp, cfg)
+    out = knot_solve.solve_knot_qp(kp, cfg)
     assert out.solver.startswith("piqp (knots) (dual:") and "dependent rows" in out.solver

@@ -9,9 +9,9 @@ Where things are
 * :mod:`.error_signal` -- the errors the learner uses (:func:`learning_errors`).
 * :mod:`.constraints` -- one builder per constraint family of the QP.
 * :mod:`.problem` -- the QP as data (:class:`QPProblem`) and its builder.
-* :mod:`.knots` -- the same QP on the reference's 10 ms knot grid, solved by constraint generation (the fast
-  formulation, the default: ``ILCConfig.formulation = "knots"``; the 1 ms QP of :mod:`.problem` stays the reference
-  formulation and the paper's).
+* :mod:`.knots` -- the same QP on the reference's 10 ms knot grid (the fast formulation, the default:
+  ``ILCConfig.formulation = "knots"``), and :mod:`.knot_solve` -- its solve by constraint generation; the 1 ms QP of
+  :mod:`.problem` stays the reference formulation and the paper's.
 * :mod:`.solve` -- the solver call and the fallback policy.
 * :mod:`.check` -- the independent check of a solution.
 * :mod:`.update` -- one update (build, solve, check), the joint-reference change, the next command.

@@ -24,12 +24,10 @@ interpolation of knots on that grid, and the QP is built and solved in those ter
   solve again, until none is violated. The last solution is then the optimum of the whole knot problem
   (optimal with a subset of its rows, feasible for all of them).
 
-Solve (:func:`solve_knot_qp`): the states eliminated (:attr:`KnotProblem.condensed`: X_j = T[j] w, a dense Hessian on
-the knots), a dual active set over the rows held (:func:`solve_dual`; Cholesky once, then a compiled Lawson-Hanson
-active set on the multipliers of the few rows that bind, :func:`jumpilc_core.ilc.kernels.nonneg_qp`), each round adding
-the rows its solution breaks; where it cannot settle (dependent rows: an infeasible QP) the sparse knot QP by PIQP with
-the relaxations of :mod:`.solve` (:func:`solve_knots`); where that fails too, :func:`jumpilc_core.ilc.ilc_update` uses
-the 1 ms QP.
+Solve (:mod:`.knot_solve`): the states eliminated (:attr:`KnotProblem.condensed`: X_j = T[j] w, a dense Hessian on
+the knots) and a dual active set over the rows held, each round adding the rows its solution breaks; where it cannot
+settle, the sparse knot QP by PIQP with the relaxations of :mod:`.solve`; where that fails too,
+:func:`jumpilc_core.ilc.ilc_update` uses the 1 ms QP.
 
 What it is not: the knot problem is a restriction of the 1 ms problem (Delta u piecewise linear on the
 grid), so its optimum differs from the 1 ms one where the 1 ms optimum uses sharper changes, mostly in the
@@ -42,8 +40,6 @@ and the 1 ms QP stays the reference formulation (``ILCConfig.formulation = "1ms"
 from __future__ import annotations
 
 import functools
-import time
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,7 +47,7 @@ import numpy as np
 from ..io import trial_log
 from ..model import robot, srb
 from . import constraints, kernels
-from .config import STAGES, ILCConfig, ILCError
+from .config import ILCConfig, ILCError
 from .error_signal import learning_errors
 from .problem import RowFamilies
 from .schedule import Schedule
@@ -62,17 +58,6 @@ STEP = 10
 LINEAR_TOL = 1e-9
 """N: largest deviation of u_k from its knots' interpolation for the knots' friction and bound rows to stand for
 every 1 ms sample (else those rows are 1 ms candidates too)."""
-
-ADD_TOL = 1e-9
-"""A candidate row violated by more than this (in its unit, times 1 + |bound|) enters the working set."""
-
-SEED_SLACK = {0: 1.0, 1: 1.0, 2: 1.0, 3: 0.005, 4: 0.005}
-"""Candidate kind -> slack at Delta u = 0 (N*m, N, N, m, m) below which the row is held from the first round: the
-rows near their bound at trial k's profile, which the step most often reaches (fewer rounds; the result does
-not depend on it)."""
-
-MAX_ROUNDS = 12
-"""Constraint-generation rounds before the knot QP gives up (the update then uses the 1 ms QP)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -219,8 +204,9 @@ class Candidates:
     """The 1 ms rows the knot problem holds, as arrays (one entry per row): a row is ``coef . y <= bound``.
 
     ``kind``: 0 torque/voltage (``motor``, ``side``), 1 friction at a 1 ms sample, 2 force bound at a 1 ms
-    sample, 3 leg reach, 4 knee clearance. ``bound`` is the right-hand side on the change (:func:`solve_knots`
-    relaxes it where the policy of :mod:`.solve` does); :meth:`value` evaluates the rows' left-hand sides.
+    sample, 3 leg reach, 4 knee clearance. ``bound`` is the right-hand side on the change
+    (:func:`jumpilc_core.ilc.knot_solve.solve_knots` relaxes it where the policy of :mod:`.solve` does);
+    :meth:`value` evaluates the rows' left-hand sides.
     """
 
     kind: np.ndarray
@@ -575,10 +561,9 @@ def build_knot_problem(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.nd
                        cand, families, meta, e, stage, t_a, dt)
 
 
-def _rows_on_z(pb: KnotProblem, sel: np.ndarray):
-    """The candidate rows ``sel`` as sparse rows on z (torque, friction, bound: 4 entries; workspace: 14)."""
-    import scipy.sparse as sp
-
+def row_entries(pb: KnotProblem, sel: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(row, z column, value) of the candidate rows ``sel`` on z: torque, friction and bound rows through the two
+    knots of their instant (4 entries), workspace rows through the interval's map of Delta x_t[:3] (14)."""
     c, g, iv = pb.cand, pb.grid, pb.iv
     rr, cc, vv = [], [], []
     k = np.arange(len(sel))
@@ -602,212 +587,5 @@ def _rows_on_z(pb: KnotProblem, sel: np.ndarray):
         rr.append(np.repeat(kw, 14))
         cc.append(idx.ravel())
         vv.append(rowmap.ravel())
-    nz = pb.n_variables
-    return sp.csr_matrix((np.concatenate(vv), (np.concatenate(rr), np.concatenate(cc))), shape=(len(sel), nz))
-
-
-@dataclass(frozen=True, eq=False)
-class KnotOutcome:
-    """A knot QP solution: z, the solver, the rows relaxed (band, workspace), rounds, working rows, time."""
-
-    z: np.ndarray
-    solver: str
-    n_relaxed: int
-    n_relaxed_workspace: int
-    rounds: int
-    working_rows: int
-    iterations: tuple[int, ...]
-    solve_s: float
-    bound: np.ndarray  # the candidates' right-hand sides used (relaxed where relaxed)
-    values: np.ndarray | None = None  # the candidates' left-hand sides at z
-
-    @property
-    def status(self) -> str:
-        parts = [f"band relaxed: {self.n_relaxed} rows"] if self.n_relaxed else []
-        if self.n_relaxed_workspace:
-            parts.append(f"workspace relaxed: {self.n_relaxed_workspace} rows")
-        return "; ".join(parts) or "solved"
-
-
-def _piqp_solve(pb: KnotProblem, G, h):
-    import piqp
-
-    from .solve import PIQP_SETTINGS, TOL
-
-    s = piqp.SparseSolver()
-    for key, value in {**PIQP_SETTINGS, "kkt_solver": "sparse_ldlt"}.items():
-        setattr(s.settings, key, getattr(piqp.KKTSolver, value) if key == "kkt_solver" else value)
-    s.setup(pb.P, pb.q, pb.Aeq, pb.beq, G, None, h, pb.lb, pb.ub)
-    status = s.solve()
-    ok = status == piqp.Status.PIQP_SOLVED and s.result.info.mu <= TOL
-    x = np.array(s.result.x, float)
-    return (x if ok and np.all(np.isfinite(x)) else None), int(s.result.info.iter)
-
-
-def solve_knots(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
-    """Constraint generation over the 1 ms candidates (module docstring), with the relaxations of :mod:`.solve`.
-
-    :class:`ILCError` when the knot QP is infeasible (also relaxed) or does not converge.
-    """
-    import scipy.sparse as sp
-
-    t0 = time.perf_counter()
-    c = pb.cand
-    bound = c.bound.copy()
-    relax_b = (c.kind == 0) & (bound < 0) & cfg.relax_band
-    relax_w = (c.kind >= 3) & (bound < 0) & cfg.relax_workspace
-    relaxed = False
-    seed = np.array([SEED_SLACK[k] for k in range(5)])
-    working = bound < seed[c.kind]
-    iters = []
-    rounds = 0
-    z = None
-    while rounds < MAX_ROUNDS:
-        rounds += 1
-        sel = np.flatnonzero(working)
-        G = sp.vstack([pb.G0, _rows_on_z(pb, sel)]).tocsc() if len(sel) else pb.G0.tocsc()
-        h = np.r_[pb.h0, bound[sel]]
-        z, it = _piqp_solve(pb, G, h)
-        iters.append(it)
-        if z is None:
-            if not relaxed and (relax_b.any() or relax_w.any()):
-                relaxed = True
-                bound = np.where(relax_b | relax_w, 0.0, bound)
-                continue
-            raise ILCError(f"{name}: the knot {STAGES[pb.stage]} QP found no solution in round {rounds} "
-                           f"(iterations {iters}; {int(working.sum())} 1 ms rows held)")
-        val = c.value(pb.state_path(z), pb.input_change(z))
-        viol = (val - bound > ADD_TOL * (1.0 + np.abs(bound))) & ~working
-        if not viol.any():
-            return KnotOutcome(z, "piqp (knots)", int(relax_b.sum()) if relaxed else 0,
-                               int(relax_w.sum()) if relaxed else 0, rounds, int(working.sum()), tuple(iters),
-                               time.perf_counter() - t0, bound, val)
-        working |= viol
-    raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
-
-
-# ============================================================================================
-# The dual active-set solve on the knots (states eliminated): the fast path
-# ============================================================================================
-DUAL_TOL = 1e-9
-"""Relative tolerance of the dual active set: a row is violated when its slack is below -DUAL_TOL (1 + |bound|)."""
-
-DUAL_MAX_STEPS = 400
-"""Active-set steps before the dual solve gives up (the update then uses the PIQP knot solve)."""
-
-
-def _w_rows(pb: KnotProblem, sel: np.ndarray) -> np.ndarray:
-    """Dense rows on w of candidates ``sel``: torque, friction and bound rows through the two knots of their instant,
-    workspace rows through the interval's map of Delta x_t[:3] with the node's state eliminated (X_j = T[j] w)."""
-    c, g, iv = pb.cand, pb.grid, pb.iv
-    T = pb.condensed[0]
-    out = np.zeros((len(sel), g.nw))
-    for r, i in enumerate(sel):
-        t, leg, a = c.t[i], c.leg[i], c.a[i]
-        if c.kind[i] < 3:
-            for col, wgt in ((g.col0[t, leg], g.a0[t, leg]), (g.col1[t, leg], g.a1[t, leg])):
-                out[r, col] += a[0] * wgt
-                out[r, col + 1] += a[1] * wgt
-        else:
-            j = min((t - 1) // g.step, iv.n - 1)
-            m = a @ iv.L[j, t - iv.tau[j], :3, :]  # (14,) on (X_j, w_loc(j))
-            out[r] += m[:6] @ T[j]
-            np.add.at(out[r], iv.cols[j] - pb.n_x, m[6:])
-    return out
-
-
-def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
-    """The knot QP on w alone by constraint generation with a dual active set (no relaxation: a QP it cannot solve
-    raises :class:`ILCError`, and :func:`solve_knot_qp` hands it to :func:`solve_knots`).
-
-    Rows: the knots' friction rows and force bounds, and the 1 ms candidates, all on w. Round 1 solves without rows
-    (w0 = -Pw^-1 qw); each round adds the rows the current solution breaks and solves the dual of the rows held,
-    min_{l >= 0} 1/2 l^T (G Pw^-1 G^T) l + (h - G w0)^T l, w = w0 - Pw^-1 G^T l (warm-started from the last l), until no
-    row is broken: the KKT conditions of the whole knot QP then hold.
-    """
-    import scipy.linalg as sla
-
-    t0 = time.perf_counter()
-    T, Pw, qw = pb.condensed
-    nx, nw = pb.n_x, pb.grid.nw
-    try:
-        L = sla.cholesky(Pw, lower=True, check_finite=False)
-    except np.linalg.LinAlgError as exc:
-        raise ILCError(f"{name}: the knot QP's Hessian is not positive definite") from exc
-    w0 = sla.cho_solve((L, True), -qw, check_finite=False)
-    G0 = pb.G0w
-    zb = np.isfinite(pb.lb[nx:]) | np.isfinite(pb.ub[nx:])
-    bcol = np.flatnonzero(zb)
-    c = pb.cand
-    n0, nb = G0.shape[0], len(bcol)
-    # all rows, one index space: [knot friction | upper bounds | lower bounds | candidates]
-    h_all = np.r_[pb.h0, pb.ub[nx:][bcol], -pb.lb[nx:][bcol], c.bound]
-    tol_all = DUAL_TOL * (1.0 + np.abs(h_all))
-
-    def lhs(w):
-        z = np.r_[T.reshape(-1, nw) @ w, w]
-        return np.r_[G0 @ w, w[bcol], -w[bcol], c.value(pb.state_path(z), pb.grid.input_change(w))], z
-
-    def rows(sel):
-        out = np.zeros((len(sel), nw))
-        k = sel < n0
-        out[k] = G0[sel[k]]
-        k = (sel >= n0) & (sel < n0 + nb)
-        out[np.flatnonzero(k), bcol[sel[k] - n0]] = 1.0
-        k = (sel >= n0 + nb) & (sel < n0 + 2 * nb)
-        out[np.flatnonzero(k), bcol[sel[k] - n0 - nb]] = -1.0
-        k = sel >= n0 + 2 * nb
-        if k.any():
-            out[k] = _w_rows(pb, sel[k] - n0 - 2 * nb)
-        return out
-
-    held = np.zeros(0, int)
-    Gh, V = np.zeros((0, nw)), np.zeros((nw, 0))
-    lam = np.zeros(0)
-    w = w0
-    steps = rounds = 0
-    # held from the start: the rows near their bound at trial k's profile (SEED_SLACK; the knots' rows at 1 N), which
-    # the step most often reaches; the result does not depend on them
-    seed = np.r_[np.full(n0 + 2 * nb, SEED_SLACK[1]), np.array([SEED_SLACK[k] for k in range(5)])[c.kind]]
-    first = np.flatnonzero(h_all < seed)
-    while True:
-        rounds += 1
-        if rounds == 1:
-            val, z, broken = None, None, first
-        else:
-            val, z = lhs(w)
-            broken = np.flatnonzero(val - h_all > tol_all)
-            if np.isin(broken, held).any():  # a held row the dual solution does not meet: not to be trusted
-                worst = float(np.max(val[broken] - h_all[broken]))
-                raise ILCError(f"{name}: the dual active set leaves a row it holds broken by {worst:.3g}")
-            broken = broken[~np.isin(broken, held)]
-        if not len(broken) and rounds > 1:
-            return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held), (steps,),
-                               time.perf_counter() - t0, c.bound, val[n0 + 2 * nb:])
-        if not len(broken):
-            continue
-        if rounds > MAX_ROUNDS:
-            raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
-        held = np.r_[held, broken]
-        new = rows(broken)
-        Gh = np.vstack([Gh, new])
-        lam = np.r_[lam, np.zeros(len(broken))]
-        V = np.hstack([V, sla.solve_triangular(L, new.T, lower=True, check_finite=False)])  # L^-1 G^T
-        S = V.T @ V
-        cvec = h_all[held] - Gh @ w0
-        lam, k, status = kernels.nonneg_qp(S, cvec, lam, tol_all[held], DUAL_MAX_STEPS - steps)
-        steps += k
-        if status != kernels.OK:
-            raise ILCError(f"{name}: the dual active set " + ("met dependent rows (an infeasible or degenerate QP)"
-                           if status == kernels.SINGULAR else f"did not settle in {DUAL_MAX_STEPS} steps"))
-        w = w0 - sla.solve_triangular(L, V @ lam, lower=True, trans="T", check_finite=False)
-
-
-def solve_knot_qp(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
-    """The knot QP: the dual active set (:func:`solve_dual`), and where it finds no solution the PIQP knot solve with
-    the relaxations of :mod:`.solve` (:func:`solve_knots`); its status says which."""
-    try:
-        return solve_dual(pb, cfg, name)
-    except ILCError as exc:
-        out = solve_knots(pb, cfg, name)
-        return dataclasses.replace(out, solver=f"{out.solver} (dual: {exc})")
+    cat = (np.concatenate(x) if x else np.zeros(0) for x in (rr, cc, vv))
+    return tuple(cat)

@@ -22,7 +22,8 @@ from .config import ILCConfig, ILCError, STAGES
 from .schedule import Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
-from .knots import build_knot_problem, solve_knot_qp
+from .knot_solve import solve_knot_qp
+from .knots import build_knot_problem
 from .problem import build_problem
 from .solve import solve
 
