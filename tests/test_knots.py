@@ -73,7 +73,7 @@ def test_interval_maps_and_cost_equal_the_1ms_chain_and_cost(tuning_qps):
     for log, u, body, sched, stage, cfg, model in tuning_qps[:3]:
         kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
         pb = ilc.build_problem(log, u, body, sched, stage, cfg, model)
-        w = rng.normal(scale=20.0, size=kp.n_knots)
+        w = rng.normal(scale=20.0, size=kp.n_input_variables)
         du = kp.grid.input_change(w)
         B = srb.input_matrices(log, sched.n_c, model, sched.dt)
         dx = srb.predict_state_change(B, du, sched.n_c, sched.dt)  # the model's own 1 ms recursion

@@ -422,7 +422,7 @@ class KnotProblem(RowFamilies):
         return self.grid.n_c
 
     @property
-    def n_knots(self) -> int:
+    def n_input_variables(self) -> int:
         """Force-change variables (the knots' f_x, f_z)."""
         return self.grid.nw
 

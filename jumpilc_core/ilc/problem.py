@@ -156,6 +156,16 @@ class QPProblem(RowFamilies):
         """6-row blocks of the SRB dynamics rows (one per instant of the chain)."""
         return self.Aeq.shape[0] // 6
 
+    @property
+    def n_variables(self) -> int:
+        """Variables of the QP: the free input changes and the chain's state changes."""
+        return self.layout.nu + self.layout.nx
+
+    @property
+    def n_input_variables(self) -> int:
+        """Force-change variables (the free 1 ms samples)."""
+        return self.layout.nu
+
     def input_change(self, z: np.ndarray) -> np.ndarray:
         """Delta u (n_c, 4) of solution ``z``."""
         return self.layout.input_change(z)

@@ -75,14 +75,12 @@ def ilc_update(log: trial_log.TrialLog, u_k: np.ndarray, body_ref: np.ndarray, s
         checks, dx, check_s = checked(problem, out)
     u_next = uk + problem.input_change(out.z)
     u_next[~sched.stance_mask()] = 0.0
+    sizes = {"n_variables": int(problem.n_variables), "n_input_variables": int(problem.n_input_variables)}
     if formulation == "knots":
         active, motors = problem.active_rows(out.z, out.bound, values=out.values)
-        sizes = {"n_variables": int(problem.n_variables), "n_input_variables": int(problem.n_knots),
-                 "qp_rounds": out.rounds, "qp_working_rows": out.working_rows}
+        sizes.update(qp_rounds=out.rounds, qp_working_rows=out.working_rows)
     else:
         active, motors = problem.active_rows(out.z, out.h)
-        sizes = {"n_variables": int(problem.layout.nu + problem.layout.nx),
-                 "n_input_variables": int(problem.layout.nu)}
     dxn = dx[n_c].copy()  # the checked Delta x at N_c, carried through the flight
     dxn[:3] += (n - n_c) * dt * dxn[3:]
     status = out.status if knot_failure is None else f"{out.status}; 1 ms QP (knot QP: {knot_failure})"
