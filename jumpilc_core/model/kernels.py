@@ -1,8 +1,8 @@
 """The model's compiled kernels (numba): the knee of a moved body over a fixed foot (:func:`knee_heights_kernel`).
 
 Row by row, the same arithmetic in the same order as the array code it replaced (:func:`jumpilc_core.model.srb.moved_trunk`,
-:meth:`jumpilc_core.model.legs.LegGeometry.inverse` without the joint-range clamp, the thigh's end): its results are
-bitwise those of that code (checked when it was written; ``tests/test_ilc.py`` re-derives the knee by another
+the inverse kinematics of :meth:`jumpilc_core.model.legs.LegGeometry.inverse` with the calf clamped only where the
+links cannot reach, the thigh's end): its results are bitwise those of that code (checked when it was written; ``tests/test_ilc.py`` re-derives the knee by another
 construction). The learner evaluates it at seven points per stance instant each update (:mod:`jumpilc_core.ilc.constraints`).
 """
 

@@ -29,19 +29,18 @@ class LegGeometry:
         return (self.hip_x[pair] - l1 * np.sin(q1) - l2 * np.sin(q1 + q2),
                 self.hip_z[pair] - l1 * np.cos(q1) - l2 * np.cos(q1 + q2))
 
-    def inverse(self, pair: str, bx, bz, within_limits: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    def inverse(self, pair: str, bx, bz) -> tuple[np.ndarray, np.ndarray]:
         """Thigh and calf angles (rad, knee bent backwards) putting the foot at (bx, bz) in the trunk frame.
 
         Targets out of reach are moved onto the reachable annulus of the calf-joint range along
-        the hip-foot line (the closest posture the leg can take). ``within_limits`` False: the
-        geometric posture, the calf clamped only where the link lengths cannot reach (a measured leg
-        whose calf is beyond its joint range, e.g. in a deep crouch, keeps its true knee).
+        the hip-foot line (the closest posture the leg can take). (The geometric posture, clamped only where the
+        links cannot reach, is :func:`jumpilc_core.model.kernels.knee_heights_kernel`'s: a measured leg whose calf is
+        beyond its joint range keeps its true knee there.)
         """
         l1, l2 = self.thigh_length, self.calf_length
         px, pz = np.asarray(bx, float) - self.hip_x[pair], np.asarray(bz, float) - self.hip_z[pair]
         c2 = (px ** 2 + pz ** 2 - l1 ** 2 - l2 ** 2) / (2 * l1 * l2)
-        # cos(lower) <= c2 <= cos(upper) within the joint range; else only |c2| <= 1
-        lo, hi = np.cos(np.clip(self.calf_range, -np.pi, 0.0)) if within_limits else (-1.0, 1.0)
+        lo, hi = np.cos(np.clip(self.calf_range, -np.pi, 0.0))  # cos(lower) <= c2 <= cos(upper) within the joint range
         q2 = -np.arccos(np.clip(c2, min(lo, hi), max(lo, hi)))
         q1 = np.arctan2(-px, -pz) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
         return q1, q2

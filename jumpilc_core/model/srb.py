@@ -176,18 +176,16 @@ def moved_trunk(log, t: np.ndarray, dx: np.ndarray):
     return ox, oz, c, s
 
 
-def stance_leg_angles(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray,
-                      geometry: legs.LegGeometry, within_limits: bool = True):
+def stance_leg_angles(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray, geometry: legs.LegGeometry):
     """Thigh and calf angles (rad) of the ``pair`` leg with the body moved by ``dx`` and the foot at ``foot``.
 
     ``foot`` (len(t), 2): world (x, z) of the foot centre, e.g. where trial k measured it. The URDF
     leg's inverse kinematics (:meth:`jumpilc_core.model.legs.LegGeometry.inverse`, clamped to the calf
-    range unless ``within_limits`` is False). Returns (q1, q2, oz, cos, sin), the last three from
-    :func:`moved_trunk`.
+    range). Returns (q1, q2, oz, cos, sin), the last three from :func:`moved_trunk`.
     """
     ox, oz, c, s = moved_trunk(log, t, dx)
     rx, rz = foot[:, 0] - ox, foot[:, 1] - oz
-    q1, q2 = geometry.inverse(pair, c * rx - s * rz, s * rx + c * rz, within_limits)
+    q1, q2 = geometry.inverse(pair, c * rx - s * rz, s * rx + c * rz)
     return q1, q2, oz, c, s
 
 
