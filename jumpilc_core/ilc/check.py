@@ -168,6 +168,7 @@ def _workspace_kernel(kind, pitch, x, z, bx, bz, fx, fz, dx, hip_x, hip_z, q1, l
     bound moved to f(0) where f(0) is beyond it (the bound is trial k's own distance or knee height there)."""
     worst = 0.0
     d = np.zeros(3)
+    vals = np.empty(7)
     for r in range(len(pitch)):
         c0, s0 = np.cos(pitch[r]), np.sin(pitch[r])
         wx, wz = x[r] - bx[r], z[r] - bz[r]
@@ -182,7 +183,6 @@ def _workspace_kernel(kind, pitch, x, z, bx, bz, fx, fz, dx, hip_x, hip_z, q1, l
             nx, nz = _knee_point(hx0, hz0, fx[r], fz[r], l1, l2, -1.0)
             if np.sqrt((ux - kx0) ** 2 + (uz - kz0) ** 2) > np.sqrt((nx - kx0) ** 2 + (nz - kz0) ** 2):
                 branch = -1.0
-        vals = np.empty(7)
         for k in range(7):
             d[:] = 0.0
             if k > 0:
