@@ -115,10 +115,9 @@ def warm_up(trials: int = 3) -> float:
 
     from ..ilc.config import FORMULATIONS
 
-    root = Path(__file__).resolve().parents[2] / "data" / "references" / "fwd60.npz"
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        start = Start.from_reference(root)
+        start = Start.from_reference(transfer.REFERENCES / "fwd60.npz")
         for formulation in FORMULATIONS:
             learn(start, Target(0.6), Path(tmp) / formulation, cfg=dataclasses.replace(ILCConfig(), formulation=formulation),
                   max_trials=trials, stop_when_reached=False)
