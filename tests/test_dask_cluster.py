@@ -136,6 +136,9 @@ def test_sweep_on_a_cluster_survives_a_killed_worker_and_equals_one_process(tmp_
     grid.write_text(json.dumps(GRID))  # JSON is YAML
     with Client(address, timeout=TIMEOUT_S) as client:
         victim = _wait_for_workers(client, workers, tmp_path)["w0"]
+        # every worker's kernels loaded before the sweep (a one-trial run each), so both start their cells at once: a
+        # worker still loading its numba kernels let the other finish the grid's fast cells alone (a clean clone, stop 46)
+        client.run(lambda: __import__("jumpilc_core.sim.learning", fromlist=["warm_up"]).warm_up(1))
         with open(log, "wb") as err:
             proc = subprocess.Popen([sys.executable, "-m", "jumpilc_core", "sweep", "--skill", str(skill), "--grid",
                                      str(grid), "--out", str(out), "--scheduler", address],
