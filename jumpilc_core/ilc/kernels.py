@@ -26,30 +26,41 @@ infeasible QP."""
 
 
 @numba.njit(cache=True)
-def _solve_free(S, c, idx, k, z):
-    """z[:k] = -(S[idx, idx] + ridge)^-1 c[idx] by Cholesky; False when the block is not positive definite or the
-    solution blows up (inconsistent rows)."""
-    Lm = np.empty((k, k))
-    scale = 0.0
-    cmax = 0.0
+def _factor(S, idx, k, ridge, Lm):
+    """Lm[:k, :k] = the Cholesky factor of S[idx, idx] + ridge I; False when that block is not positive definite."""
     for a in range(k):
-        scale = max(scale, abs(S[idx[a], idx[a]]))
-        cmax = max(cmax, abs(c[idx[a]]))
-    ridge = RIDGE * scale
+        if not _append(S, idx, a, ridge, Lm):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _append(S, idx, a, ridge, Lm):
+    """Row ``a`` of the Cholesky factor of S[idx, idx] + ridge I, rows 0..a-1 given (adding a row to the free set
+    costs O(a^2), not a new factorisation); False when the grown block is not positive definite."""
+    i = idx[a]
+    for b in range(a):
+        v = S[i, idx[b]]
+        for p in range(b):
+            v -= Lm[a, p] * Lm[b, p]
+        Lm[a, b] = v / Lm[b, b]
+    v = S[i, i] + ridge
+    for p in range(a):
+        v -= Lm[a, p] * Lm[a, p]
+    if v <= 0.0:
+        return False
+    Lm[a, a] = np.sqrt(v)
+    return True
+
+
+@numba.njit(cache=True)
+def _solve_free(S, c, idx, k, Lm, cmax, scale, z):
+    """z[:k] = -(S[idx, idx])^-1 c[idx] from the ridged factor ``Lm`` and :data:`REFINE` refinement steps against the
+    unridged block; False when the solution blows up (inconsistent rows)."""
+    rhs = np.empty(k)
     for a in range(k):
-        for b in range(a + 1):
-            v = S[idx[a], idx[b]]
-            if a == b:
-                v += ridge
-            for p in range(b):
-                v -= Lm[a, p] * Lm[b, p]
-            if a == b:
-                if v <= 0.0:
-                    return False
-                Lm[a, a] = np.sqrt(v)
-            else:
-                Lm[a, b] = v / Lm[b, b]
-    _cho_solve_into(Lm, k, -c[idx[:k]], z)
+        rhs[a] = -c[idx[a]]
+    _cho_solve_into(Lm, k, rhs, z)
     # refinement against the unridged block: the rows' slack comes back to rounding (not RIDGE times the multiplier)
     r = np.empty(k)
     dz = np.empty(k)
@@ -89,61 +100,86 @@ def nonneg_qp(S, c, lam, tol, budget):
 
     g = S l + c is the primal rows' slack: optimal when g >= -tol where l = 0 and l > 0 solves the free block. Returns
     (l, steps, status) with status :data:`OK`, :data:`SINGULAR` (inconsistent rows) or :data:`BUDGET`.
+
+    A step costs O(m k + k^2) (k free rows of m): g is kept up to date by the change of l, and the free block's
+    Cholesky factor grows by a row when a row is freed; it is rebuilt only when rows leave the free set.
     """
     m = len(c)
     lam = lam.copy()
     free = lam > 0.0
     idx = np.empty(m, np.int64)
     z = np.empty(m)
+    Lm = np.empty((m, m))
+    scale, cmax = 0.0, 0.0
+    for i in range(m):
+        scale = max(scale, abs(S[i, i]))
+        cmax = max(cmax, abs(c[i]))
+    ridge = RIDGE * scale
+    g = c.copy()
+    k = 0
+    for i in range(m):
+        if free[i]:
+            idx[k] = i
+            k += 1
+            for p in range(m):
+                g[p] += S[p, i] * lam[i]
+    if not _factor(S, idx, k, ridge, Lm):
+        return lam, 0, SINGULAR
     steps = 0
     while True:
         j, gmin = -1, 0.0
         for i in range(m):
-            if not free[i]:
-                g = c[i]
-                for p in range(m):
-                    g += S[i, p] * lam[p]
-                if g < -tol[i] and (j < 0 or g < gmin):
-                    j, gmin = i, g
+            if not free[i] and g[i] < -tol[i] and (j < 0 or g[i] < gmin):
+                j, gmin = i, g[i]
         if j < 0:
             return lam, steps, OK
         free[j] = True
+        idx[k] = j
+        k += 1
+        if not _append(S, idx, k - 1, ridge, Lm):
+            return lam, steps, SINGULAR
         while True:
             steps += 1
             if steps > budget:
                 return lam, steps, BUDGET
-            k = 0
-            for i in range(m):
-                if free[i]:
-                    idx[k] = i
-                    k += 1
-            if not _solve_free(S, c, idx, k, z):
+            if not _solve_free(S, c, idx, k, Lm, cmax, scale, z):
                 return lam, steps, SINGULAR
             allpos = True
             for a in range(k):
                 if z[a] <= 0.0:
                     allpos = False
-            if allpos:
-                for i in range(m):
-                    lam[i] = 0.0
-                for a in range(k):
-                    lam[idx[a]] = z[a]
-                break
             alpha = 1.0
-            for a in range(k):
-                if z[a] <= 0.0:
-                    li = lam[idx[a]]
-                    alpha = min(alpha, li / (li - z[a]))
+            if not allpos:
+                for a in range(k):
+                    if z[a] <= 0.0:
+                        li = lam[idx[a]]
+                        alpha = min(alpha, li / (li - z[a]))
             big = 0.0
             for a in range(k):
                 i = idx[a]
-                lam[i] = lam[i] + alpha * (z[a] - lam[i])
+                d = alpha * (z[a] - lam[i])
+                lam[i] = z[a] if allpos else lam[i] + d
                 big = max(big, abs(lam[i]))
+                if d != 0.0:
+                    for p in range(m):
+                        g[p] += S[p, i] * d
+            if allpos:
+                break
+            kept = 0
             for a in range(k):
                 i = idx[a]
                 if lam[i] <= 1e-14 * (1.0 + big):
+                    if lam[i] != 0.0:
+                        for p in range(m):
+                            g[p] -= S[p, i] * lam[i]
                     lam[i] = 0.0
                     free[i] = False
+                else:
+                    idx[kept] = i
+                    kept += 1
+            k = kept
+            if not _factor(S, idx, k, ridge, Lm):
+                return lam, steps, SINGULAR
 
 
 @numba.njit(cache=True)

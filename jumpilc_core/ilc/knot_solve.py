@@ -129,8 +129,33 @@ def solve_knots(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kn
 DUAL_TOL = 1e-9
 """Relative tolerance of the dual active set: a row is violated when its slack is below -DUAL_TOL (1 + |bound|)."""
 
-DUAL_MAX_STEPS = 400
+DUAL_MAX_STEPS = 2000
 """Active-set steps before the dual solve gives up (the update then uses the PIQP knot solve)."""
+
+DUAL_MAX_ROUNDS = 30
+"""Constraint-generation rounds of the dual solve (more than :data:`MAX_ROUNDS`: it adds fewer rows a round)."""
+
+WINDOW = 10
+"""1 ms samples per window of :func:`_thin`: the knot spacing (the rows of one family in one knot interval move
+together, the change being linear there)."""
+
+
+def _thin(index: np.ndarray, score: np.ndarray, c, n_fixed: int) -> np.ndarray:
+    """Of the rows ``index`` (the dual's index space: ``n_fixed`` knot rows, then the candidates ``c``), all the knot
+    rows and, per candidate family, leg, motor and side, the row of largest ``score`` in each :data:`WINDOW` of 1 ms
+    samples: the rows a round adds (or the seed holds). Adjacent 1 ms rows of one family are nearly parallel; holding
+    them all makes the dual degenerate and large, and the worst of a window most often pulls its neighbours in
+    (those still broken join in a later round). The optimum does not depend on it: the solve stops only when no
+    row of the whole problem is broken."""
+    fixed = index < n_fixed
+    j = index[~fixed] - n_fixed
+    if not len(j):
+        return index
+    key = np.stack([c.kind[j], c.leg[j], c.motor[j], c.side[j], c.t[j] // WINDOW])
+    order = np.lexsort((-score[~fixed],) + tuple(key[::-1]))
+    k = key[:, order]
+    first = np.r_[True, np.any(k[:, 1:] != k[:, :-1], axis=0)]
+    return np.r_[index[fixed], np.sort(index[~fixed][order[first]])]
 
 
 def _w_rows(pb: KnotProblem, sel: np.ndarray) -> np.ndarray:
@@ -224,6 +249,7 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
 
     held = _HeldRows(L, sla.cho_solve((L, True), -qw, check_finite=False), h_all, tol_all)
     first = np.flatnonzero(h_all < np.r_[np.full(n0 + 2 * nb, SEED_SLACK[1]), _seed_slack(c.kind)])
+    first = _thin(first, -h_all[first], c, n0 + 2 * nb)
     w = held.add(first, rows(first), name) if len(first) else held.w
     rounds = 1  # the seeded solve counts as round 1
     while True:
@@ -237,8 +263,9 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
         if not len(broken):
             return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held.index), (held.steps,),
                                time.perf_counter() - t0, c.bound, val[n0 + 2 * nb:])
-        if rounds > MAX_ROUNDS:
-            raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
+        if rounds > DUAL_MAX_ROUNDS:
+            raise ILCError(f"{name}: the dual's constraint generation did not settle in {DUAL_MAX_ROUNDS} rounds")
+        broken = _thin(broken, val[broken] - h_all[broken], c, n0 + 2 * nb)
         w = held.add(broken, rows(broken), name)
 
 
