@@ -164,6 +164,25 @@ def test_the_dual_active_set_and_the_piqp_knot_solve_agree(tuning_qps):
         assert np.abs(kp.Aeq @ dual.z).max() < 1e-9  # the nodes' states are the knots' (X = T w)
 
 
+def test_a_dual_that_finds_no_solution_relaxes_the_band_rows_as_the_piqp_solve_does(tuning_qps):
+    """Band rows trial k itself breaks (bound < 0) make the knot QP infeasible; the dual then solves it relaxed, those
+    rows held at 0 (the policy of solve_knots and of the 1 ms QP), says how many it relaxed, and meets PIQP's
+    relaxed optimum."""
+    log, u, body, sched, stage, cfg, model = tuning_qps[0]
+    kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
+    c = kp.cand
+    band = np.flatnonzero(c.kind == 0)[:40]
+    # 40 torque/voltage rows made unmeetable (a change of -1e4 N*m or V past their bound): no step meets them all
+    tight = dataclasses.replace(c, bound=np.where(np.isin(np.arange(len(c.bound)), band), -1e4, c.bound))
+    kp2 = dataclasses.replace(kp, cand=tight)
+    dual, ref = knot_solve.solve_dual(kp2, cfg), knot_solve.solve_knots(kp2, cfg)
+    assert dual.n_relaxed == ref.n_relaxed == int(np.count_nonzero((tight.kind == 0) & (tight.bound < 0)))
+    assert np.all(dual.bound[band] == 0.0) and dual.solver.startswith("dual")
+    assert np.abs(kp2.knots(dual.z) - kp2.knots(ref.z)).max() < 1e-2
+    with pytest.raises(ilc.ILCError):
+        knot_solve.solve_dual(kp2, dataclasses.replace(cfg, relax_band=False))
+
+
 def test_nonneg_qp_kernel_finds_the_optimum_of_small_random_qps():
     from jumpilc_core.ilc import kernels
 

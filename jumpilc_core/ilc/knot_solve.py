@@ -129,7 +129,7 @@ def solve_knots(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kn
 DUAL_TOL = 1e-9
 """Relative tolerance of the dual active set: a row is violated when its slack is below -DUAL_TOL (1 + |bound|)."""
 
-DUAL_MAX_STEPS = 2000
+DUAL_MAX_STEPS = 400
 """Active-set steps before the dual solve gives up (the update then uses the PIQP knot solve)."""
 
 DUAL_MAX_ROUNDS = 30
@@ -206,28 +206,51 @@ class _HeldRows:
 
 
 def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
-    """The knot QP on w alone by constraint generation with a dual active set (no relaxation: a QP it cannot solve
-    raises :class:`ILCError`, and :func:`solve_knot_qp` hands it to :func:`solve_knots`).
+    """The knot QP on w alone by constraint generation with a dual active set; where it finds no solution and rows may
+    be relaxed, the same with the relaxations of :func:`solve_knots` (every band row and workspace row trial k itself
+    breaks held at 0, :mod:`.solve`'s policy); a QP it cannot solve then raises :class:`ILCError`, and
+    :func:`solve_knot_qp` hands it to :func:`solve_knots`.
 
     Rows: the knots' friction rows and force bounds, and the 1 ms candidates, all on w. The rows near their bound
-    (:data:`SEED_SLACK`) are held first; each round then adds the rows the current solution breaks and solves the dual
-    of the rows held, min_{l >= 0} 1/2 l^T (G Pw^-1 G^T) l + (h - G w0)^T l, w = w0 - Pw^-1 G^T l (w0 = -Pw^-1 qw;
-    warm-started from the last l), until no row is broken: the KKT conditions of the whole knot QP then hold.
+    (:data:`SEED_SLACK`) are held first; each round then adds the rows the current solution breaks (:func:`_thin`) and
+    solves the dual of the rows held, min_{l >= 0} 1/2 l^T (G Pw^-1 G^T) l + (h - G w0)^T l, w = w0 - Pw^-1 G^T l
+    (w0 = -Pw^-1 qw; warm-started from the last l), until no row is broken: the KKT conditions of the whole knot QP
+    then hold.
     """
     import scipy.linalg as sla
 
     t0 = time.perf_counter()
-    _, Pw, qw = pb.condensed
-    nx, nw = pb.n_x, pb.grid.nw
+    _, Pw, _ = pb.condensed
     try:
         L = sla.cholesky(Pw, lower=True, check_finite=False)
     except np.linalg.LinAlgError as exc:
         raise ILCError(f"{name}: the knot QP's Hessian is not positive definite") from exc
+    c = pb.cand
+    try:
+        return _dual(pb, L, c.bound, name, t0)
+    except ILCError as exc:
+        relax_b = (c.kind == 0) & (c.bound < 0) & cfg.relax_band
+        relax_w = (c.kind >= 3) & (c.bound < 0) & cfg.relax_workspace
+        if not (relax_b.any() or relax_w.any()):
+            raise
+        try:
+            out = _dual(pb, L, np.where(relax_b | relax_w, 0.0, c.bound), name, t0)
+        except ILCError as again:
+            raise ILCError(f"{exc}; relaxed: {again}") from again
+        return dataclasses.replace(out, n_relaxed=int(relax_b.sum()), n_relaxed_workspace=int(relax_w.sum()))
+
+
+def _dual(pb: KnotProblem, L: np.ndarray, bound: np.ndarray, name: str, t0: float) -> KnotOutcome:
+    """:func:`solve_dual`'s constraint generation with the candidates' right-hand sides ``bound``."""
+    import scipy.linalg as sla
+
+    _, _, qw = pb.condensed
+    nx, nw = pb.n_x, pb.grid.nw
     G0, c = pb.G0w, pb.cand
     bcol = np.flatnonzero(np.isfinite(pb.lb[nx:]) | np.isfinite(pb.ub[nx:]))
     n0, nb = G0.shape[0], len(bcol)
     # all rows, one index space: [knot friction | upper bounds | lower bounds | candidates]
-    h_all = np.r_[pb.h0, pb.ub[nx:][bcol], -pb.lb[nx:][bcol], c.bound]
+    h_all = np.r_[pb.h0, pb.ub[nx:][bcol], -pb.lb[nx:][bcol], bound]
     tol_all = DUAL_TOL * (1.0 + np.abs(h_all))
 
     def lhs(w):
@@ -262,7 +285,7 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
             raise ILCError(f"{name}: the dual active set leaves a row it holds broken by {worst:.3g}")
         if not len(broken):
             return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held.index), (held.steps,),
-                               time.perf_counter() - t0, c.bound, val[n0 + 2 * nb:])
+                               time.perf_counter() - t0, bound, val[n0 + 2 * nb:])
         if rounds > DUAL_MAX_ROUNDS:
             raise ILCError(f"{name}: the dual's constraint generation did not settle in {DUAL_MAX_ROUNDS} rounds")
         broken = _thin(broken, val[broken] - h_all[broken], c, n0 + 2 * nb)
