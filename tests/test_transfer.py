@@ -189,3 +189,38 @@ def test_a_skills_target_reference_is_planned_as_the_skills_own_was(skill40, tmp
     monkeypatch.setattr(ilc.transfer, "skill_reference", lambda skill: ref40)
     transfer.start_for(ilc.Start.from_skill(skill40), ilc.Target(0.45, 0.15), tmp_path / "run", CORRECTION)
     assert asked == [cfg.for_robot()]
+
+
+def test_the_committed_cache_is_used_only_where_its_digest_is_current(skill40, tmp_path, monkeypatch):
+    """Issue 40: a target's reference (or its TO's failure) is read from the committed cache (transfer.CACHE, make
+    map-references) when its digest is the target's, so that a clean clone solves none of the map's; a file or record
+    of another digest is not trusted: the TO is solved into build/references as before."""
+    solves = []
+    real = to.reference
+
+    def counted(*args, **kwargs):
+        solves.append(args)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(to, "reference", counted)
+    monkeypatch.setattr(ilc.transfer, "SOLVED", tmp_path / "solved")
+    monkeypatch.setattr(ilc.transfer, "CACHE", tmp_path / "cache")
+    params = ilc.Start.from_skill(skill40).robot_params
+    target = ilc.Target(0.47, 0.12)
+    cached = transfer.cache_reference(target, params, root=tmp_path / "cache")
+    assert cached == tmp_path / "cache" / "box47x12.npz" and len(solves) == 1
+    assert transfer.target_reference(target, params) == cached and len(solves) == 1  # read, not solved
+    assert transfer.cache_reference(ilc.Target(0.5), params, root=tmp_path / "cache") == \
+        experiments.REFERENCES / "fwd50.npz"  # a task's own reference is not copied into the cache
+    # a cached file of another digest is not used: solved into build/references
+    ref = to.Reference.load(cached)
+    ref.meta["digest"] = "0" * 16
+    ref.save(cached)
+    assert transfer.target_reference(target, params) == tmp_path / "solved" / "box47x12.npz" and len(solves) == 2
+    # a failure record of the target's digest in the cache: raised at once, naming the record
+    digest = to.Reference.load(tmp_path / "solved" / "box47x12.npz").meta["digest"]
+    record = tmp_path / "cache" / "box47x12.failed.json"
+    files.atomic_write_json(record, {"digest": digest, "error": "trajectory optimisation of box47x12 failed: X"})
+    with pytest.raises(RuntimeError, match="box47x12.failed.json"):
+        transfer.target_reference(target, params)
+    assert len(solves) == 2

@@ -12,7 +12,7 @@ import os
 import sys
 from pathlib import Path
 
-from .args import (FINITE, NONNEGATIVE, POSITIVE, add_controller_args, add_ground_args, add_other_robot_arg,
+from .args import (COUNT, FINITE, NONNEGATIVE, POSITIVE, add_controller_args, add_ground_args, add_other_robot_arg,
                    add_out_arg, add_robot_arg, add_solver_args, add_start_args, add_target_args, add_trial_cap_arg)
 from .output import print_json, progress, rnd
 
@@ -135,8 +135,17 @@ def build_reference(p: argparse.ArgumentParser) -> None:
     p.add_argument("--torque-margin", type=POSITIVE, default=None, metavar="F",
                    help="plan with at most this fraction of each motor's peak torque, in (0, 1] (default: the TO "
                         "config's, 1)")
-    add_out_arg(p, "FILE.npz", "reference file (+ FILE.json metadata); reused when its inputs are unchanged")
+    add_out_arg(p, "FILE.npz", "reference file (+ FILE.json metadata); reused when its inputs are unchanged; with "
+                               "--grid, the folder of the references")
     p.add_argument("--verbose", action="store_true", help="show IPOPT's iteration log")
+    p.add_argument("--grid", type=Path, default=None, metavar="GRID.yaml",
+                   help="instead of one reference: every target reference the cells of this sweep grid need when "
+                        "learning from --skill, into the folder --out (make map-references: data/references/solved, "
+                        "the committed cache the map reads); a failed TO is recorded there too")
+    p.add_argument("--skill", type=Path, default=None, metavar="SKILL.npz",
+                   help="with --grid: the skill the cells learn from (its reference's TO settings plan the targets')")
+    p.add_argument("--workers", type=COUNT, default=2, metavar="N",
+                   help="with --grid: local processes solving (default: %(default)s)")
     add_robot_arg(p)
 
 
@@ -154,6 +163,26 @@ def _run_reference_import(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_reference_grid(args: argparse.Namespace) -> int:
+    """``jumpilc reference --grid GRID --skill SKILL --out DIR``: every target's reference into DIR; a JSON summary."""
+    from ..experiments import sweep
+
+    if args.skill is None or not args.skill.exists():
+        print(f"jumpilc reference: error: --grid needs --skill SKILL.npz (got {args.skill})", file=sys.stderr)
+        return 2
+    grids = sweep.load_grids(args.grid)
+    n = len({(c.x, c.z) for c, _ in sweep.cells_of(grids)})
+    with progress(n, f"references of {args.grid.name}", "target") as bar:
+        rows = sweep.solve_references(args.skill, grids, args.out, workers=args.workers,
+                                      on_done=lambda done, total, row: bar.update(
+                                          f"({row['x_cm']:g}, {row['z_cm']:g}) cm: "
+                                          + (f"{row['seconds']:.1f} s" if row["error"] is None else row["error"])))
+    print_json({"targets": len(rows), "solved": sum(r["error"] is None for r in rows),
+                "failed": sum(r["error"] is not None for r in rows), "folder": str(args.out),
+                "seconds": rnd(sum(r["seconds"] for r in rows), 1)})
+    return 0
+
+
 def run_reference(args: argparse.Namespace) -> int:
     """Solve (or reuse) a jump reference by trajectory optimisation and print a JSON summary."""
     import dataclasses
@@ -162,6 +191,8 @@ def run_reference(args: argparse.Namespace) -> int:
     from .. import to
     from ..model import robot
 
+    if args.grid is not None:
+        return _run_reference_grid(args)
     if args.action == "import":
         if args.mat is None:
             print("jumpilc reference: error: 'import' needs a FILE.mat", file=sys.stderr)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from .cache import REFERENCES, ROOT
-from .results import _slug
 
 
 def reference_summary(name: str) -> dict:
@@ -44,22 +43,26 @@ LAB_PAIRS = (("forward 40 cm", 0.4, 0.0, "jumpingFull_A1_1ms_h00_d40_interp.mat"
 """Targets both have: task, x (m), surface z (m), the lab's file."""
 
 
-def lab_comparison(out: str | Path, lab: str | Path = LAB_REFERENCES) -> tuple[list[dict], list[tuple]]:
+def lab_comparison(lab: str | Path = LAB_REFERENCES) -> tuple[list[dict], list[tuple]]:
     """Our TO references next to the lab's at the same targets: rows and (task, ours, lab) Reference pairs.
 
-    Ours: :func:`jumpilc_core.to.reference` (reused from ``out`` when its inputs are unchanged); the
+    Ours: the target's reference as a learning run finds it (:func:`jumpilc_core.ilc.transfer.target_reference`: the
+    committed one of ``data/references`` or of the map's cache where current, else solved once into
+    ``build/references``); the
     lab's: converted by :func:`jumpilc_core.to.mat_import.from_mat`. Both rows use our motor model
     for voltages. Empty if ``lab`` is absent.
     """
     from .. import to
+    from ..ilc import Target, transfer
+    from ..model import robot
     from ..to import mat_import
 
-    lab, out = Path(lab), Path(out)
+    lab = Path(lab)
     if not lab.is_dir():
         return [], []
     rows, pairs = [], []
     for task, x, z, fname in LAB_PAIRS:
-        ours = to.reference(x, z, out=out / f"ours_{_slug(task)}.npz")
+        ours = to.Reference.load(transfer.target_reference(Target(x, z), robot.RobotParams.default()))
         theirs = mat_import.from_mat(lab / fname)
         pairs.append((task, ours, theirs))
         for source, ref in (("ours (TO, CasADi)", ours), ("lab (DRCL-USC TO, MATLAB)", theirs)):

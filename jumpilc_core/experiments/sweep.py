@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import io
 import itertools
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +32,7 @@ import numpy as np
 
 from . import results, runner
 from .. import ilc, sim
+from ..ilc import transfer
 from ..io import files
 from ..model import world
 
@@ -180,6 +182,34 @@ def run_cell(args: tuple) -> dict:
         return {**row, "reached_at": None, "trials": None, "bad_landings": None, "bad_landing_angles": None,
                 "error": str(exc)}
     return {**row, **_result(s)}
+
+
+def cell_reference(args: tuple) -> dict:
+    """One target's TO reference solved (or reused) into the committed cache (:func:`solve_references`)."""
+    skill, x, z, root = args
+    runner._job_logging()
+    start = ilc.Start.from_skill(skill)
+    cfg = transfer.planned_with(transfer.skill_reference(start))
+    t0 = time.perf_counter()
+    try:
+        path = transfer.cache_reference(ilc.Target(x, z), start.robot_params, cfg, Path(root))
+    except RuntimeError as exc:
+        return {"x_cm": round(100 * x, 3), "z_cm": round(100 * z, 3), "file": None, "error": str(exc),
+                "seconds": round(time.perf_counter() - t0, 1)}
+    return {"x_cm": round(100 * x, 3), "z_cm": round(100 * z, 3), "file": str(path), "error": None,
+            "seconds": round(time.perf_counter() - t0, 1)}
+
+
+def solve_references(skill: str | Path, grids, root: str | Path = transfer.CACHE, workers: int = 2,
+                     scheduler: str | None = None, on_done=None) -> list[dict]:
+    """Every target reference the cells of ``grids`` need when learning from ``skill``, solved into ``root`` (the
+    committed cache, :data:`jumpilc_core.ilc.transfer.CACHE`; ``make map-references``): each target once, a failed
+    solve recorded there too. Targets ``data/references`` already holds are skipped. Returns one row per target."""
+    grids = [grids] if isinstance(grids, Grid) else (load_grids(grids) if isinstance(grids, (str, Path, dict))
+                                                     else list(grids))
+    targets = sorted({(c.x, c.z) for c, _ in cells_of(grids)})
+    jobs = [(Path(skill), x, z, Path(root)) for x, z in targets]
+    return runner.run_tasks(cell_reference, jobs, workers, scheduler, on_done=on_done)
 
 
 def _result(s: dict) -> dict:

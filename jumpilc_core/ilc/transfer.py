@@ -24,9 +24,11 @@ reference plans that push within the motor model. The correction keeps what the 
 skill (its mis-modelling, e.g. on the hardware surrogate).
 
 The target's reference is ``data/references/<name>.npz`` (``<robot>/`` for robots other than the A1)
-where its content digest is current, else it is solved once into ``build/references/`` (a few s;
-:func:`target_reference`). A solve that fails is recorded beside it (``<name>.failed.json``, with the
-digest), so that later runs with the same digest fall back at once instead of solving it again. The
+where its content digest is current, else the committed cache's (``data/references/solved/``, :data:`CACHE`: the
+generalisation map's targets, ``make map-references``) where its digest is current, else it is solved once into
+``build/references/`` (a few s to half a minute; :func:`target_reference`). A solve that fails is recorded beside it
+(``<name>.failed.json``, with the digest), so that later runs with the same digest fall back at once instead of
+solving it again (a failed solve costs the TO's 1000 IPOPT iterations, about 20 s; the map has 23 such targets). The
 skill's own reference is the file its run recorded (digest checked). The target's reference is planned with the
 TO settings the skill's reference records (:func:`planned_with`, e.g. its ``torque_margin``), so the correction moves
 between references of one kind. A skill learned from a reference on another grid than the TO's (a lab file imported
@@ -61,7 +63,10 @@ ROOT = Path(__file__).resolve().parents[2]
 REFERENCES = ROOT / "data" / "references"
 """The references of the paper's and the tuning set's tasks (``make references``)."""
 SOLVED = ROOT / "build" / "references"
-"""Where a target's reference is solved when ``data/references`` has no current one."""
+"""Where a target's reference is solved when neither ``data/references`` nor :data:`CACHE` has a current one."""
+CACHE = REFERENCES / "solved"
+"""Committed references (and failure records) of other targets than the tasks' (the generalisation map's,
+``make map-references``), each used only where its digest is current: a clean clone need not solve them."""
 
 
 def paper_transfer(cfg):
@@ -76,12 +81,35 @@ def reference_dir(robot_name: str, root: Path = REFERENCES) -> Path:
 
 def target_reference(target: Target, params, config: "to.TOConfig | None" = None) -> Path:
     """The TO reference file of ``target`` for the robot ``params``, planned with ``config`` (None: the code's
-    :class:`jumpilc_core.to.TOConfig`): a current one of ``data/references``, else one solved (or reused) in
-    ``build/references``, under a name with its digest when ``config`` is not the code's (module docstring).
+    :class:`jumpilc_core.to.TOConfig`): a current one of ``data/references``, else of :data:`CACHE`, else one solved (or
+    reused) in ``build/references``, under a name with its digest when ``config`` is not the code's (module docstring).
     A TO that fails raises RuntimeError."""
-    task = to.JumpTask(x=target.x, z=target.z, pitch=target.pitch)
-    cfg = (config or to.TOConfig()).for_robot(params)
-    digest = to.reference_digest(task, cfg, params)
+    task, cfg, digest, name = _task_of(target, params, config)
+    known = _known(task, target, params, digest)
+    if known is not None:
+        return known
+    cached = _current(reference_dir(params.name, CACHE) / f"{name}.npz", digest)
+    if cached is not None:
+        return cached
+    out = reference_dir(params.name, SOLVED) / f"{name}.npz"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    return solve_into(out, target, cfg, params, digest)
+
+
+def cache_reference(target: Target, params, config: "to.TOConfig | None" = None, root: Path = CACHE) -> Path:
+    """Solve (or reuse) ``target``'s reference into the committed cache ``root`` (``make map-references``), named as
+    :func:`target_reference` looks it up there. RuntimeError (recorded there) when the TO fails."""
+    task, cfg, digest, name = _task_of(target, params, config)
+    known = _known(task, target, params, digest)
+    if known is not None:
+        return known
+    out = reference_dir(params.name, root) / f"{name}.npz"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    return solve_into(out, target, cfg, params, digest)
+
+
+def _known(task, target: Target, params, digest: str) -> Path | None:
+    """The task's file of ``data/references`` (the robot's folder) where it is the reference of ``digest``."""
     known = reference_dir(params.name) / f"{task.name}.npz"
     if known.exists() and target.pitch == 0.0:
         try:
@@ -89,18 +117,45 @@ def target_reference(target: Target, params, config: "to.TOConfig | None" = None
                 return known
         except files.NPZ_ERRORS:
             pass
+    return None
+
+
+def _task_of(target: Target, params, config):
+    """(task, config for the robot, reference digest, file stem) of ``target``'s reference."""
+    task = to.JumpTask(x=target.x, z=target.z, pitch=target.pitch)
+    cfg = (config or to.TOConfig()).for_robot(params)
+    digest = to.reference_digest(task, cfg, params)
     name = task.name if target.pitch == 0.0 else f"{task.name}_pitch{target.pitch:.4f}"
-    name = name if cfg == to.TOConfig().for_robot(params) else f"{name}_{digest[:8]}"
-    out = reference_dir(params.name, SOLVED) / f"{name}.npz"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    failed = out.with_suffix(".failed.json")
-    record = files.read_json(failed) if failed.exists() else {}
-    if record.get("digest") == digest:
-        raise RuntimeError(f"{record['error']} (recorded in {failed})")
+    return task, cfg, digest, (name if cfg == to.TOConfig().for_robot(params) else f"{name}_{digest[:8]}")
+
+
+def _current(path: Path, digest: str) -> Path | None:
+    """``path`` if it holds the reference of ``digest``; raises the recorded error if ``path``'s failure record
+    (``<name>.failed.json``) is of ``digest``; else None (absent, another digest, or unreadable)."""
+    failed = path.with_suffix(".failed.json")
+    if failed.exists():
+        record = files.read_json(failed)
+        if record.get("digest") == digest:
+            raise RuntimeError(f"{record['error']} (recorded in {failed})")
+    if path.exists():
+        try:
+            if to.Reference.load(path).meta.get("digest") == digest:
+                return path
+        except files.NPZ_ERRORS:
+            pass
+    return None
+
+
+def solve_into(out: Path, target: Target, cfg: "to.TOConfig", params, digest: str) -> Path:
+    """The reference of ``target`` in ``out`` (reused where current), else solved there; a failed solve is recorded
+    in ``<out>.failed.json`` and raises RuntimeError (at once, from the record, when the digest is the same)."""
+    found = _current(out, digest)
+    if found is not None:
+        return found
     try:
         to.reference(target.x, target.z, pitch=target.pitch, out=out, config=cfg, params=params)
     except RuntimeError as exc:
-        files.atomic_write_json(failed, {"digest": digest, "error": str(exc)})
+        files.atomic_write_json(out.with_suffix(".failed.json"), {"digest": digest, "error": str(exc)}, overwrite=True)
         raise
     return out
 
