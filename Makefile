@@ -4,6 +4,9 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 
 PYTHON ?= python3
+# When this make began (Unix s): make setup's stamp records the seconds it took, and the report's figures/timings.md
+# the whole run of make figures (jumpilc report --started).
+MAKE_T0 := $(shell date +%s)
 VENV   ?= .venv
 PY      = $(VENV)/bin/python
 STAMP   = $(VENV)/.stamp
@@ -64,7 +67,7 @@ export JUMPILC_FP_STRICT ?= 1
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test figures tuning references skills notebooks sweep site lock bench ingest clean clean-runs FORCE
+.PHONY: help setup test figures tuning references map-references skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -95,7 +98,7 @@ $(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
 	else \
 	  echo "offscreen rendering unavailable: install libosmesa6"; \
 	fi
-	@touch $@
+	@echo "$$(( $$(date +%s) - $(MAKE_T0) )) s: make setup (started with this make)" > $@
 
 test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 	MUJOCO_GL=osmesa $(PY) -m pytest -q
@@ -144,9 +147,18 @@ site: setup ## The executed notebooks of make figures as HTML pages with an inde
 	$(PY) -m jumpilc_core site --notebooks $(NB_BUILD) --figures figures --out $(SITE)
 
 figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) data/paper/paper.json
-	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md
+	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md \
+	  --started $(MAKE_T0) --setup-stamp $(STAMP)
 
 references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump references into data/references/
+
+# The generalisation map's target references, committed (data/references/solved/, with a record of each TO that fails) so
+# that make figures on a clean clone solves none of them (about 12 min of IPOPT on 2 cores, a third of it 23 targets
+# that fail after 1000 iterations); each is used only where its digest is current, else solved into build/references.
+# Rerun after a change that moves the TO digest (jumpilc_core/to, model/robot|legs|world), as make -B references.
+map-references: setup $(SKILL_DIR)/fwd40.npz ## Solve the generalisation map's target references into data/references/solved/
+	$(PY) -m jumpilc_core reference --grid data/grids/generalisation.yaml --skill $(SKILL_DIR)/fwd40.npz \
+	  --out $(REF_DIR)/solved --workers $(WORKERS)
 
 $(REF_DIR)/fwd%.npz: $(REF_SRC) | $(STAMP)
 	$(PY) -m jumpilc_core reference --x $$(echo $* | awk '{print $$1/100}') --out $@

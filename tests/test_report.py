@@ -196,6 +196,42 @@ def test_make_figures_progress_lines_give_the_estimate_and_the_elapsed_time(tmp_
     assert "no estimate" in manifest.progress_line("07_generalisation_map", "start", order, tmp_path, t)
 
 
+def test_timings_give_the_whole_make_figures_and_say_whether_it_was_a_clean_build(tmp_path):
+    """Issue 40: timings.md gives the whole run from the time make began; clean only when the environment was made
+    in this run (its stamp newer than the start, holding its seconds) and every notebook was executed in it."""
+    import json
+    from datetime import datetime, timezone
+    from jumpilc_core.report import manifest
+
+    nbs = tmp_path / "nb"
+    nbs.mkdir()
+    t0 = 1_800_000_000.0
+
+    def notebook(name, start_offset, duration):
+        start = datetime.fromtimestamp(t0 + start_offset, timezone.utc).replace(tzinfo=None).isoformat()
+        (nbs / name).write_text(json.dumps({"cells": [], "metadata": {"papermill": {
+            "start_time": start, "end_time": start, "duration": duration, "exception": None}}}))
+
+    notebook("01_a.ipynb", 200, 60.0)
+    notebook("02_b.ipynb", 300, 120.0)
+    stamp = tmp_path / ".stamp"
+    stamp.write_text("150 s: make setup (started with this make)\n")
+    import os
+    os.utime(stamp, (t0 + 150, t0 + 150))
+    md = manifest.timings_md(nbs, started=t0, setup_stamp=stamp, now=t0 + 600)
+    assert "| notebooks, all | 3.0 |" in md and "| environment (`make setup`: packages, kernel, numba cache) | 2.5 |" in md
+    assert "| the rest (references, skills, demo, this report) | 4.5 |" in md
+    assert "**10.0**" in md and "a clean build" in md and "not a clean build" not in md
+    os.utime(stamp, (t0 - 10, t0 - 10))  # the environment was there before this make
+    md = manifest.timings_md(nbs, started=t0, setup_stamp=stamp, now=t0 + 600)
+    assert "not a clean build: the environment was made earlier" in md and "environment (" not in md
+    notebook("03_c.ipynb", -1000, 30.0)  # a notebook kept from an earlier run
+    md = manifest.timings_md(nbs, started=t0, setup_stamp=stamp, now=t0 + 600)
+    assert "some notebooks were executed in an earlier run" in md and "the rest (" not in md
+    (tmp_path / "timings.md").write_text(md)
+    assert manifest.last_durations(tmp_path / "timings.md") == {"01_a": 1.0, "02_b": 2.0, "03_c": 0.5}
+
+
 def test_the_tables_give_the_papers_bad_landing_count_beside_ours():
     """Table II's detail and Table I carry both counts: ours (tipped over after touch-down) and the paper's
     (landing angle above 70 deg), with the trials; Table I's paper row fills only the paper's count."""

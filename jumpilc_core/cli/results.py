@@ -129,6 +129,10 @@ def build_report(p: argparse.ArgumentParser) -> None:
                    help="where the tables, paper_vs_ours.md and manifest.json go (default: %(default)s)")
     p.add_argument("--readme", type=Path, default=None, metavar="README.md",
                    help="also rewrite this README's generated blocks from the files they quote (default: none)")
+    p.add_argument("--started", type=float, default=None, metavar="UNIX_S",
+                   help="when make figures began (the Makefile passes it): timings.md then gives the whole run")
+    p.add_argument("--setup-stamp", type=Path, default=None, metavar="FILE",
+                   help="make setup's stamp (.venv/.stamp: the seconds the environment took), for timings.md")
     p.add_argument("--only", choices=("tuning",), default=None,
                    help="write only these files (tuning: tuning.md, tuning_qu.md, tuning.json; make tuning), leaving "
                         "the tables as they are (default: everything)")
@@ -143,7 +147,8 @@ def run_report(args: argparse.Namespace) -> int:
     if args.only == "tuning":
         paths = report.write_tuning(args.results, args.figures)
     else:
-        paths = report.write_all(args.results, args.figures, args.notebooks)
+        paths = report.write_all(args.results, args.figures, args.notebooks, started=args.started,
+                                 setup_stamp=args.setup_stamp)
     if args.readme is not None:
         from ..report import readme
 

@@ -87,8 +87,10 @@ def write_tuning(results: str | Path, fig_dir: str | Path) -> list[Path]:
 
 
 def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | None = None,
-              paper_path: str | Path = PAPER) -> list[Path]:
-    """Write Table I and II (csv/md/tex), ``paper_vs_ours.md`` and (with ``notebooks``) ``manifest.json``."""
+              paper_path: str | Path = PAPER, started: float | None = None,
+              setup_stamp: str | Path | None = None) -> list[Path]:
+    """Write Table I and II (csv/md/tex), ``paper_vs_ours.md`` and (with ``notebooks``) ``timings.md`` and
+    ``manifest.json`` (``started``, ``setup_stamp``: :func:`jumpilc_core.report.manifest.timings_md`)."""
     fig_dir = Path(fig_dir)
     fig_dir.mkdir(parents=True, exist_ok=True)
     res, paper = load_results(results), paper_numbers(paper_path)
@@ -137,6 +139,6 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
                                         paper_vs_ours(res, paper, our_settings(res)).encode()))
     out += _write_extras(fig_dir, res, paper, h, rows)
     if notebooks is not None:
-        out.append(files.atomic_write_bytes(fig_dir / "timings.md", manifest.timings_md(notebooks).encode()))
+        out.append(files.atomic_write_bytes(fig_dir / "timings.md", manifest.timings_md(notebooks, started, setup_stamp).encode()))
         out.append(files.atomic_write_json(fig_dir / "manifest.json", manifest.manifest(fig_dir, notebooks), overwrite=True))
     return out

@@ -39,14 +39,48 @@ def _notebook_record(executed: Path) -> dict:
             "duration_s": pm.get("duration"), "exception": pm.get("exception")}
 
 
-def timings_md(notebooks: str | Path) -> str:
-    """``figures/timings.md``: each executed notebook's Papermill duration, and their sum."""
+def _unix(iso: str) -> float:
+    """Unix time of an ISO time stamp (Papermill's are UTC without a zone)."""
+    t = datetime.fromisoformat(iso.replace("Z", "+00:00"))
+    return (t if t.tzinfo else t.replace(tzinfo=timezone.utc)).timestamp()
+
+
+def timings_md(notebooks: str | Path, started: float | None = None, setup_stamp: str | Path | None = None,
+               now: float | None = None) -> str:
+    """``figures/timings.md``: each executed notebook's Papermill duration and their sum; with ``started`` (the Unix
+    time ``make figures`` began, which the Makefile passes) the whole run up to this report too, and whether it was
+    a clean build: the environment made in this run (``setup_stamp``, ``.venv/.stamp``, holds the seconds its making
+    took and is newer than ``started``) and every notebook executed in it."""
     recs = [_notebook_record(p) for p in sorted(Path(notebooks).glob("[0-9][0-9]_*.ipynb"))]
-    L = ["| notebook | duration (min) |", "|---|---|"]
+    L = ["| step | duration (min) |", "|---|---|"]
     L += [f"| {r['notebook']} | {r['duration_s'] / 60:.1f} |" for r in recs if r.get("duration_s") is not None]
     total = sum(r["duration_s"] or 0 for r in recs)
-    return ("Papermill's durations of the notebooks of the last `make figures` (this machine; the environment "
-            "and the skill cache not included).\n\n" + "\n".join(L) + f"\n| all | {total / 60:.1f} |\n")
+    L.append(f"| notebooks, all | {total / 60:.1f} |")
+    head = "Durations of the last `make figures` (this machine): Papermill's for each notebook"
+    if started is None:
+        return head + " (the environment, references and skills not included).\n\n" + "\n".join(L) + "\n"
+    now = datetime.now(timezone.utc).timestamp() if now is None else now
+    stamp = Path(setup_stamp) if setup_stamp is not None else None
+    setup_s = None
+    if stamp is not None and stamp.is_file() and stamp.stat().st_mtime >= started:
+        try:
+            setup_s = float(stamp.read_text().split()[0])
+        except (ValueError, IndexError):
+            setup_s = None
+    ran_here = bool(recs) and all(r["started"] and _unix(r["started"]) >= started for r in recs)
+    whole = now - started
+    if setup_s is not None:
+        L.append(f"| environment (`make setup`: packages, kernel, numba cache) | {setup_s / 60:.1f} |")
+    rest = whole - total - (setup_s or 0.0)
+    if ran_here:
+        L.append(f"| the rest (references, skills, demo, this report) | {rest / 60:.1f} |")
+    L.append(f"| **`make figures`, start to this report** | **{whole / 60:.1f}** |")
+    clean = setup_s is not None and ran_here
+    kind = ("a clean build: the environment made and every notebook executed in this run (as from a clean clone)"
+            if clean else "not a clean build: " + ("the environment was made earlier" if setup_s is None else "")
+            + (" and " if setup_s is None and not ran_here else "")
+            + ("some notebooks were executed in an earlier run" if not ran_here else ""))
+    return head + f", then the whole run ({kind}).\n\n" + "\n".join(L) + "\n"
 
 
 def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
@@ -82,7 +116,7 @@ def last_durations(timings: str | Path = "figures/timings.md") -> dict[str, floa
     path = Path(timings)
     if not path.exists():
         return {}
-    rows = (line.split("|") for line in path.read_text().splitlines() if line.startswith("| notebooks/"))
+    rows = (line.split("|") for line in path.read_text().splitlines() if line.startswith("| notebooks/0"))
     return {Path(r[1].strip()).stem: float(r[2]) for r in rows}
 
 
