@@ -153,8 +153,9 @@ figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) data/pap
 references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump references into data/references/
 
 # The generalisation map's target references, committed (data/references/solved/, with a record of each TO that fails) so
-# that make figures on a clean clone solves none of them (about 12 min of IPOPT on 2 cores, a third of it 23 targets
-# that fail after 1000 iterations); each is used only where its digest is current, else solved into build/references.
+# that make figures on a clean clone solves none of them (13.7 min on this 2-core machine on 2026-12-24, 1600 s of
+# IPOPT; 24 of the 99 targets fail, most after 1000 iterations, 20-30 s each); each is used only where its digest is
+# current, else solved into build/references (tests/test_report.py checks that every map target is covered, current).
 # Rerun after a change that moves the TO digest (jumpilc_core/to, model/robot|legs|world), as make -B references.
 map-references: setup $(SKILL_DIR)/fwd40.npz ## Solve the generalisation map's target references into data/references/solved/
 	$(PY) -m jumpilc_core reference --grid data/grids/generalisation.yaml --skill $(SKILL_DIR)/fwd40.npz \

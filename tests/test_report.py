@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from jumpilc_core import experiments, report
+from jumpilc_core.io import files
 from jumpilc_core.report import format, table2
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "paper" / "TARGETS.md"
@@ -150,6 +151,45 @@ def test_committed_references_are_current():
             assert meta["robot"]["name"] == name
             assert meta["digest"] == to.reference_digest(task, cfg, robot.RobotParams.load(name)), \
                 f"{name}/{p.name} is stale: run notebook 08 (make figures) and commit it"
+
+
+def test_the_committed_target_references_cover_the_map_and_are_current(monkeypatch):
+    """Issue 40: every target of the generalisation map has a current reference (or a current record of its TO's
+    failure) in data/references or its committed cache data/references/solved (make map-references), so that make
+    figures solves none of them; a file there of another digest is stale."""
+    import re
+
+    from jumpilc_core import ilc, to
+    from jumpilc_core.experiments import sweep
+    from jumpilc_core.ilc import transfer
+    from jumpilc_core.model import robot
+
+    params = robot.RobotParams.default()
+    cfg = to.TOConfig().for_robot(params)
+    assert transfer.CACHE == ROOT / "data" / "references" / "solved"
+
+    def digest(x_cm, z_cm):
+        return to.reference_digest(to.JumpTask(x=x_cm / 100, z=z_cm / 100), cfg, params)
+
+    for p in sorted(transfer.CACHE.glob("*")):  # each file: a reference or a failure record of the code's TO
+        m = re.fullmatch(r"(fwd|box)(\d+)(?:x(\d+))?\.(npz|json|failed\.json)", p.name)
+        assert m, f"{p.name}: not a target file of the map's cache"
+        x, z = int(m[2]), int(m[3] or 0)
+        recorded = (files.read_json(p)["digest"] if m[4] == "failed.json" else
+                    to.Reference.load(p).meta["digest"] if m[4] == "npz" else json.loads(p.read_text())["digest"])
+        assert recorded == digest(x, z), f"{p.name} is stale: make map-references (and commit it)"
+    def no_solve(*args, **kwargs):
+        raise AssertionError(f"make figures would solve the TO of {args}: make map-references (and commit it)")
+
+    monkeypatch.setattr(to, "reference", no_solve)
+    grids = sweep.load_grids(ROOT / "data" / "grids" / "generalisation.yaml")
+    for x, z in sorted({(c.x, c.z) for c, _ in sweep.cells_of(grids)}):
+        try:
+            path = transfer.target_reference(ilc.Target(x, z), params, cfg)
+        except RuntimeError as exc:
+            assert str(transfer.CACHE) in str(exc)  # a recorded failure of the cache's, not a new solve
+            continue
+        assert path.parent in (transfer.REFERENCES, transfer.CACHE), f"{path}: not committed"
 
 
 def test_tuning_choice_is_stated_from_the_saved_study_when_make_figures_did_not_run_it(tmp_path):
