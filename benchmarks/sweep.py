@@ -9,7 +9,10 @@ and the cluster's start-up, next to a cell's time. Last line: the JSON line of :
 ``cells_per_min``, ``trials``) and ``cells_per_min_W_worker(s)``, ``speedup`` (2 workers against 1), with
 ``--scheduler`` ``scheduler`` and ``cells_per_min_scheduler``, and ``dask_overhead`` (``workers``, ``start_s``,
 ``task_round_trip_ms``, ``cell_s``, ``round_trip_per_cell_pct``). The overhead is measured on a 2-worker local
-cluster (or the one at ``--scheduler``) whatever ``--workers`` says.
+cluster (or the one at ``--scheduler``) whatever ``--workers`` says. ``warm_2_workers`` / ``cells_per_min_2_workers_warm``:
+the same grid on a local 2-worker cluster started and warmed (:func:`jumpilc_core.sim.learning.warm_up` in each worker)
+before the clock starts: the throughput a long sweep (the map's 135 cells) approaches, without the cluster's start and
+each worker's first loading of the kernels, which a 24-cell grid cannot amortise.
 
     .venv/bin/python benchmarks/sweep.py [--workers 1 2] [--max-trials 5] [--formulation 1ms|knots] [--scheduler ADDR]
 """
@@ -46,6 +49,15 @@ def timed_sweep(skill, grids, workers: int = 1, scheduler: str | None = None, fo
         rows = sweep.sweep(skill, grids, Path(tmp) / "sw", workers=workers, scheduler=scheduler, formulation=formulation)
         dt = time.perf_counter() - t0
     return {"seconds": round(dt, 1), "cells_per_min": round(60 * n / dt, 1), "trials": sum(r["trials"] or 0 for r in rows)}
+
+
+def warm_sweep(skill, grids, workers: int = 2, formulation: str = "knots") -> dict:
+    """:func:`timed_sweep` on a local cluster of ``workers`` started and warmed before the clock starts."""
+    from jumpilc_core.sim.learning import warm_up
+
+    with experiments.dask_client(workers) as client:
+        client.run(warm_up)  # each worker loads its compiled kernels (and solves nothing)
+        return timed_sweep(skill, grids, scheduler=client.scheduler.address, formulation=formulation)
 
 
 def dask_overhead(workers: int = 2, scheduler: str | None = None, repeats: int = ROUND_TRIPS) -> dict:
@@ -111,6 +123,10 @@ def main() -> dict:
     if len(local) > 1:
         a, b = (out[f"workers_{w}"]["cells_per_min"] for w in local[:2])
         out["speedup"] = round(b / a, 2)
+    if 2 in local:
+        r = out["warm_2_workers"] = warm_sweep(skill, grids, 2, args.formulation)
+        out["cells_per_min_2_workers_warm"] = r["cells_per_min"]
+        _line("2 workers, started and warmed before the clock", n, r)
     if args.scheduler:
         r = out["scheduler"] = {"address": args.scheduler, "workers": cluster_size(args.scheduler),
                                 **timed_sweep(skill, grids, scheduler=args.scheduler, formulation=args.formulation)}
