@@ -34,27 +34,37 @@ def _errors(log, run):
     return ilc.summary_row(1, 1, log, start.target_state(ilc.Target(0.4)), ilc.Schedule.of(start.command).n, None)
 
 
-def test_synchronised_clocks_pass_the_check_and_the_offset_is_found_within_the_tolerance(trial_files):
+def test_synchronised_clocks_the_offset_is_found_applied_and_stated(trial_files):
     run, take, rlog, _ = trial_files
     tk, rl = mocap.read_take(take, "Robot"), mocap.read_robot_log(rlog)
-    found, mismatch = clock.find_offset(tk, rl)
-    assert abs(found) < 0.01 and mismatch < 0.002  # a few ms of bias (compliant ground), under 2 mm r.m.s.
-    log = mocap.build_trial_log(tk, rl)
-    assert log.meta["clock"]["source"] == "checked" and log.meta["clock"]["offset_s"] == 0.0
-    assert log.meta["clock"]["found_s"] == pytest.approx(found, abs=1e-4)
+    found = clock.find_offset(tk, rl)
+    assert abs(found.offset_s) < 0.003 and found.mismatch_m < 0.002  # the estimate's own error: a few ms (mocap.clock)
+    start = ilc.Start.from_run(run)
+    tol = hardware.loop.clock_tolerance(start, ilc.Target(0.4), ilc.ILCConfig())
+    v = start.target_state(ilc.Target(0.4))[-1, 3]  # the reference's forward speed at N: 0.87 m/s
+    assert 0.8 < v < 1.0 and tol == pytest.approx(0.25 * 0.01 / v)  # a quarter of 1 cm at that speed: 2.9 ms
+    log = mocap.build_trial_log(tk, rl, clock_tolerance_s=tol)
+    c = log.meta["clock"]
+    assert c["source"] == "found" and c["offset_s"] == pytest.approx(found.offset_s, abs=1e-4)
+    assert c["tolerance_s"] == tol and c["uncertainty_s"] <= tol
+    assert "found from the data" in clock.ClockOffset(**c).statement()
+    # the default's error on these synchronised clocks moves e_x by about a quarter of its tolerance at most
+    exact = _errors(mocap.build_trial_log(tk, rl, offset_s=0.0), run)
+    assert abs(_errors(log, run)["e_x_cm"] - exact["e_x_cm"]) < 0.3
+    with pytest.raises(clock.ClockError, match=rf"{take} and {rlog}: the clock offset found from the data, .* is "
+                                               r"uncertain by \+-\d\.\d ms, more than the clock tolerance 0\.1 ms"):
+        mocap.build_trial_log(tk, rl, clock_tolerance_s=1e-4)
 
 
-def test_a_clock_off_by_200_ms_is_an_error_found_with_auto_and_overridden_as_given(trial_files):
+def test_a_clock_off_by_200_ms_is_found_and_applied_and_a_given_offset_used_as_given(trial_files):
     run, take, rlog, ahead = trial_files
     tk, rl, rl_ahead = mocap.read_take(take, "Robot"), mocap.read_robot_log(rlog), mocap.read_robot_log(ahead)
-    with pytest.raises(ValueError, match=rf"{ahead}: the clocks disagree: .*pass --offset-ms -19\d"):
-        mocap.build_trial_log(tk, rl_ahead)
-    auto = mocap.build_trial_log(tk, rl_ahead, offset_s="auto")
-    assert auto.meta["clock"]["source"] == "data" and auto.meta["clock"]["offset_s"] == pytest.approx(-SHIFT_S, abs=0.012)
-    ref = _errors(mocap.build_trial_log(tk, rl), run)
+    auto = mocap.build_trial_log(tk, rl_ahead)
+    assert auto.meta["clock"]["source"] == "found" and auto.meta["clock"]["offset_s"] == pytest.approx(-SHIFT_S, abs=0.003)
+    assert mocap.build_trial_log(tk, rl_ahead, offset_s="auto").meta["clock"] == auto.meta["clock"]
+    ref = _errors(mocap.build_trial_log(tk, rl, offset_s=0.0), run)
     got = _errors(auto, run)
-    # half the tolerances: "auto" is a few ms off on this plant (mocap.clock), about 0.1 cm of e_x per ms
-    for key, tol in (("e_x_cm", 0.5), ("e_z_cm", 1.0), ("e_theta_deg", 1.0)):
+    for key, tol in (("e_x_cm", 0.3), ("e_z_cm", 0.5), ("e_theta_deg", 0.5)):
         assert got[key] == pytest.approx(ref[key], abs=tol)
     exact = _errors(mocap.build_trial_log(tk, rl_ahead, offset_s=-SHIFT_S), run)  # the true offset, given:
     for key in ("e_x_cm", "e_z_cm", "e_theta_deg"):  # the same trial as with synchronised clocks
@@ -63,22 +73,23 @@ def test_a_clock_off_by_200_ms_is_an_error_found_with_auto_and_overridden_as_giv
     assert given.meta["clock"]["source"] == "given" and not given.meta["clock"]["disagrees"]
     wrong = mocap.build_trial_log(tk, rl_ahead, offset_s=-0.1)  # an override is used, and flagged
     assert wrong.meta["clock"]["offset_s"] == -0.1 and wrong.meta["clock"]["disagrees"]
+    assert "THEY DISAGREE" in clock.ClockOffset(**wrong.meta["clock"]).statement()
 
 
 def test_ingest_and_next_trial_take_the_offset_options(trial_files, tmp_path, capsys):
     run, take, rlog, ahead = trial_files
     out = tmp_path / "t.npz"
     assert cli.main(["ingest", "--mocap", str(take), "--rigid-body", "Robot", "--robot-log", str(ahead),
-                     "--out", str(out)]) != 0
-    err = capsys.readouterr().err
-    assert "the clocks disagree" in err and str(ahead) in err and "--offset-ms -19" in err and not out.exists()
-    assert cli.main(["ingest", "--mocap", str(take), "--rigid-body", "Robot", "--robot-log", str(ahead),
-                     "--offset-ms", "auto", "--marker-offset", "0", "0", "0", "--out", str(out)]) == 0
-    line = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert line["clock"]["source"] == "data" and line["clock"]["offset_s"] == pytest.approx(-SHIFT_S, abs=0.012)
+                     "--marker-offset", "0", "0", "0", "--out", str(out)]) == 0
+    cap = capsys.readouterr()
+    line = json.loads(cap.out.strip().splitlines()[-1])
+    assert line["clock"]["source"] == "found" and line["clock"]["offset_s"] == pytest.approx(-SHIFT_S, abs=0.003)
+    assert "found from the data" in cap.err
     with pytest.raises(SystemExit):
         cli.main(["ingest", "--mocap", str(take), "--rigid-body", "Robot", "--offset-ms", "nan", "--out", str(out)])
     assert cli.main(["hw", "next-trial", str(run), "--mocap", str(take), "--robot-log", str(ahead),
                      "--offset-ms", "-200"]) == 0
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["clock_offset_ms"] == -200.0 and "as given" in cap.err
     log = trial_log.TrialLog.load(ilc.trial_path(run, 1))
     assert log.meta["clock"] == {**log.meta["clock"], "offset_s": -SHIFT_S, "source": "given", "disagrees": False}

@@ -183,8 +183,9 @@ def add_trial_cap_arg(p: argparse.ArgumentParser, what: str = "trial cap") -> No
 
 def add_motive_axes_args(p: argparse.ArgumentParser) -> None:
     """How a Motive take is oriented: ``--up-axis`` and ``--forward-axis``."""
-    p.add_argument("--up-axis", choices=("y", "z"), default="y",
-                   help="Motive's vertical axis (default: %(default)s, Motive's default)")
+    p.add_argument("--up-axis", choices=("y", "z"), default=None,
+                   help="the capture's vertical axis (default: y for a Motive CSV, Motive's default; for a C3D the "
+                        "axis its POINT:Y_SCREEN names, else z)")
     p.add_argument("--forward-axis", default="+x", metavar="AXIS",
                    help="Motive axis the robot faces: +x, -x, +z, -z (Y-up) or +x, -x, +y, -y (Z-up); "
                         "write a negative one as --forward-axis=-x (default: %(default)s)")
@@ -198,14 +199,16 @@ def offset_ms(text: str) -> float | str:
 
 
 def add_take_options(p: argparse.ArgumentParser) -> None:
-    """How a take and a robot log are read and aligned: axes, gaps, clock offset, marker offset, origin."""
+    """How a take and a robot log are read and aligned: axes, gaps, clock offset, marker offset, origin, bag topics."""
     add_motive_axes_args(p)
+    add_bag_options(p)
     p.add_argument("--max-gap-ms", type=NONNEGATIVE, default=50.0, metavar="MS",
                    help="longest occlusion interpolated, in milliseconds (default: %(default)s ms)")
     p.add_argument("--offset-ms", type=offset_ms, default=None, metavar="MS|auto",
-                   help="MoCap time minus robot-log time, in milliseconds, or 'auto' to take the offset found from "
-                        "the data (the rear legs' kinematics against the MoCap height during stance). Default: "
-                        "the clocks are taken as one and checked; a found offset beyond 25 ms is an error")
+                   help="MoCap time minus robot-log time, in milliseconds (clocks synchronised otherwise: PTP, a "
+                        "shared trigger; 0 when they are one). Default (or 'auto'): found from the data (the rear "
+                        "legs' kinematics against the MoCap height during stance), applied and stated; refused "
+                        "when the data cannot settle it to the clock tolerance (jumpilc_core.io.mocap.clock)")
     p.add_argument("--marker-to-com", "--marker-offset", dest="marker_to_com", type=FINITE, nargs=3,
                    default=(0.0, 0.0, 0.0), metavar=("X", "Y", "Z"),
                    help="rigid-body pivot (trunk marker) to trunk CoM offset in metres, body frame x forward, y left, "
@@ -215,8 +218,26 @@ def add_take_options(p: argparse.ArgumentParser) -> None:
                         "horizontal part (default: %(default)s)")
 
 
+def add_bag_options(p: argparse.ArgumentParser) -> None:
+    """The topics a robot log in a ROS 2 bag is read from (``jumpilc_core.io.mocap.ros2_bag``)."""
+    p.add_argument("--joint-topic", default="/joint_states", metavar="TOPIC",
+                   help="bag robot log: the sensor_msgs/JointState topic of the joints (default: %(default)s)")
+    p.add_argument("--command-topic", default="/joint_commands", metavar="TOPIC",
+                   help="bag robot log: the JointState topic whose effort is the commanded torque, if recorded "
+                        "(default: %(default)s)")
+    p.add_argument("--foot-force-prefix", default="/foot_force", metavar="PREFIX",
+                   help="bag robot log: PREFIX/<LEG> geometry_msgs/WrenchStamped topics of the foot forces, if "
+                        "recorded (default: %(default)s)")
+
+
+def bag_options(args: argparse.Namespace) -> dict:
+    """The keyword arguments of :func:`jumpilc_core.io.mocap.read_bag` from :func:`add_bag_options`' arguments."""
+    return {"joint_topic": args.joint_topic, "command_topic": args.command_topic,
+            "foot_force_prefix": args.foot_force_prefix}
+
+
 def take_read_options(args: argparse.Namespace) -> dict:
-    """The keyword arguments of :func:`jumpilc_core.io.mocap.read_take` from :func:`add_take_options`' arguments."""
+    """The keyword arguments of :func:`jumpilc_core.io.mocap.read_take_file` from :func:`add_take_options`' arguments."""
     return {"up_axis": args.up_axis, "forward_axis": args.forward_axis, "max_gap_s": args.max_gap_ms / 1000.0,
             "marker_to_com": tuple(args.marker_to_com), "origin": None if args.origin == "none" else args.origin}
 

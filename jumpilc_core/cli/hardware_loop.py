@@ -11,18 +11,20 @@ import sys
 from pathlib import Path
 
 from .args import (SEED, add_out_arg, add_robot_arg, add_start_args, add_take_options, add_target_args, add_trial_cap_arg,
-                   offset_seconds, take_read_options)
+                   bag_options, offset_seconds, take_read_options)
 from .output import print_json, progress, rnd
 
 
 # ---------------------------------------------------------------------------------------- ingest
 def build_ingest(p: argparse.ArgumentParser) -> None:
     """Arguments of ``jumpilc ingest``."""
-    p.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv", help="OptiTrack Motive CSV export")
-    p.add_argument("--rigid-body", required=True, metavar="NAME", help="name of the robot's rigid body in the take")
-    p.add_argument("--robot-log", type=Path, metavar="LOG.csv",
-                   help="robot-side log CSV (time, q_/qd_/tau_<JOINT>, optional foot_force_<LEG>_z; "
-                        "see jumpilc_core.mocap); without it joints and torques are zeros")
+    p.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv|TAKE.c3d",
+                   help="the take: an OptiTrack Motive CSV export or a C3D file (Vicon, Qualisys; docs/hardware_files.md)")
+    p.add_argument("--rigid-body", required=True, metavar="NAME",
+                   help="the robot's rigid body in the take (C3D: the subject of its 'NAME:<marker>' labels)")
+    p.add_argument("--robot-log", type=Path, metavar="LOG.csv|BAG",
+                   help="the robot's log: a robot-log CSV (time, q_/qd_/tau_<JOINT>, optional foot_force_<LEG>_z) or a "
+                        "ROS 2 bag (folder or .mcap; docs/hardware_files.md); without it joints and torques are zeros")
     add_take_options(p)
     add_out_arg(p, "TRIAL.npz", "trial log to write (.npz)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
@@ -35,9 +37,15 @@ def run_ingest(args: argparse.Namespace) -> int:
     out: Path = args.out
     if out.exists() and not args.overwrite:
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
-    take = mocap.read_take(args.mocap, args.rigid_body, **take_read_options(args))
-    robot_log = mocap.read_robot_log(args.robot_log) if args.robot_log else None
-    log = mocap.build_trial_log(take, robot_log, offset_s=offset_seconds(args), meta={"cli": "jumpilc ingest"})
+    take = mocap.read_take_file(args.mocap, args.rigid_body, **take_read_options(args))
+    robot_log = mocap.read_robot_log_file(args.robot_log, **bag_options(args)) if args.robot_log else None
+    checked = {"take": mocap.check_take(take)}
+    if robot_log is not None:
+        checked["robot_log"] = mocap.check_robot_log(robot_log)
+    log = mocap.build_trial_log(take, robot_log, offset_s=offset_seconds(args),
+                                meta={"cli": "jumpilc ingest", "plausibility": checked})
+    if log.meta.get("clock"):
+        print(mocap.clock.ClockOffset(**log.meta["clock"]).statement(), file=sys.stderr)
     log.save(out, overwrite=args.overwrite)
     s = mocap.summarize(take, log)
     summary = {"source": "hardware", "frames": s["frames"], "dropped_frames": s["dropped_frames"],
@@ -64,8 +72,10 @@ def build_hw(p: argparse.ArgumentParser) -> None:
                        description="Ingest the pending trial (Motive CSV + robot log), solve the ILC update from "
                                    "the log and write the next trial's command files and a PNG report.")
     n.add_argument("run", type=Path, metavar="HWRUN", help="hardware run folder")
-    n.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv", help="Motive CSV export of the trial")
-    n.add_argument("--robot-log", type=Path, default=None, metavar="LOG.csv", help="robot-side log CSV")
+    n.add_argument("--mocap", type=Path, required=True, metavar="TAKE.csv|TAKE.c3d",
+                   help="the trial's take: a Motive CSV export or a C3D file")
+    n.add_argument("--robot-log", type=Path, default=None, metavar="LOG.csv|BAG",
+                   help="the trial's robot log: a robot-log CSV or a ROS 2 bag (folder or .mcap)")
     n.add_argument("--rigid-body", default="Robot", metavar="NAME", help="rigid body name (default: %(default)s)")
     add_take_options(n)
 
@@ -76,6 +86,7 @@ def _run_hw_init(args: argparse.Namespace) -> int:
     import math
 
     from .. import hardware, ilc
+    from ..io import files
 
     start = (ilc.Start.from_reference(args.reference, args.allow_other_robot, args.robot) if args.reference
              else ilc.Start.from_skill(args.skill, args.robot))
@@ -83,7 +94,9 @@ def _run_hw_init(args: argparse.Namespace) -> int:
     cfg = ilc.ILCConfig() if args.reference else ilc.ILCConfig(stages="goal")
     if args.transfer is not None:
         cfg = dataclasses.replace(cfg, transfer=args.transfer)
-    hardware.init(args.out, start, target, cfg)
+    args.out.mkdir(parents=True, exist_ok=True)
+    with files.folder_lock(args.out):
+        hardware.init(args.out, start, target, cfg)
     print_json({"run": str(args.out), "next_command": str(args.out / "commands" / "trial_001.csv"),
                 "target": target.to_dict()})
     return 0
@@ -91,14 +104,23 @@ def _run_hw_init(args: argparse.Namespace) -> int:
 
 def _run_hw_next_trial(args: argparse.Namespace) -> int:
     """``jumpilc hw next-trial``: ingest the pending trial, write the next command; one JSON line."""
-    from .. import hardware
+    from .. import hardware, ilc
+    from ..io import files, mocap, trial_log
 
-    row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, offset_s=offset_seconds(args),
-                              **take_read_options(args))
-    write_reports(args.run)
+    if not (args.run / "config.json").is_file():
+        raise FileNotFoundError(f"{args.run}: not a hardware run folder (no config.json; make one with jumpilc hw init)")
+    with files.folder_lock(args.run):  # the whole command: the step and its report
+        row = hardware.next_trial(args.run, args.mocap, args.robot_log, args.rigid_body, offset_s=offset_seconds(args),
+                                  log_kw=bag_options(args), **take_read_options(args))
+        write_reports(args.run)
     if row.get("already_ingested"):
         print(f"{args.mocap}: this take was already ingested as trial {row['k']} of {args.run}; nothing to do",
               file=sys.stderr)
+    else:
+        clk = trial_log.TrialLog.load(ilc.trial_path(args.run, row["k"])).meta.get("clock")
+        if clk:
+            print(mocap.clock.ClockOffset(**clk).statement(), file=sys.stderr)
+            row = {**row, "clock_offset_ms": round(1000 * clk["offset_s"], 2), "clock_source": clk["source"]}
     k = hardware.pending_trial(args.run)
     print_json({**{key: (rnd(v, 3) if isinstance(v, float) else v) for key, v in row.items()},
                 "next_command": None if k is None else str(args.run / "commands" / f"trial_{k:03d}.csv")})

@@ -36,6 +36,8 @@ import numpy as np
 from .. import control, ilc
 from ..ilc import transfer
 from ..io import files, mocap, trial_log
+from ..io.mocap import plausibility
+from . import checks
 from ..model import legs, robot
 
 
@@ -113,10 +115,14 @@ def pending_trial(run: str | Path) -> int | None:
 
 @dataclass
 class MotiveFiles:
-    """The trial source of the hardware path: trial ``k``'s log from its Motive CSV and robot log.
+    """The trial source of the hardware path: trial ``k``'s log from its take and robot log.
 
     Only the pending trial ``k`` has files (None: no trial has; the loop then only completes pending
-    updates). The log must last up to the evaluation instant. Commands get their 1 kHz CSV.
+    updates). ``take`` and ``robot_log``: the files as read (:func:`read_inputs`; else read from the paths).
+    Before the log is built, the files are checked against what the robot can do
+    (:mod:`jumpilc_core.io.mocap.plausibility`) and against the command (:mod:`.checks`); the clock offset is
+    settled with the run's clock tolerance (:func:`clock_tolerance`). The log must last up to the evaluation
+    instant. Commands get their 1 kHz CSV.
     """
 
     k: int | None = None
@@ -126,21 +132,38 @@ class MotiveFiles:
     read_kw: dict = field(default_factory=dict)
     run: str = ""
     name: str = "hardware"
-    offset_s: float | str | None = None  # MoCap minus robot clock: None (checked), "auto" or s (mocap.clock)
+    offset_s: float | str | None = None  # MoCap minus robot clock: None or "auto" (found) or s (mocap.clock)
     params: robot.RobotParams | None = None  # the run's robot (nominal model; None: the A1)
+    take: mocap.MocapTake | None = None
+    robot_log: mocap.RobotLog | None = None
+    log_kw: dict = field(default_factory=dict)  # the robot log reader's options (a bag's topics)
+    clock_tolerance_s: float | None = None
 
     def trial(self, k: int, command: control.JumpCommand) -> trial_log.TrialLog | None:
         """Trial k's log from the files (None for any other trial)."""
         if k != self.k:
             return None
-        take = mocap.read_take(self.mocap_csv, self.rigid_body, **self.read_kw)
-        rlog = mocap.read_robot_log(self.robot_log_csv) if self.robot_log_csv is not None else None
-        log = mocap.build_trial_log(take, rlog, meta={"run": self.run, "trial": k}, offset_s=self.offset_s,
-                                    params=self.params)
+        take, rlog = self.take, self.robot_log
+        if take is None:
+            take, rlog = read_inputs(self.mocap_csv, self.robot_log_csv, self.rigid_body, self.read_kw, self.log_kw,
+                                     self.params)
+        cc = _controller(Path(self.run))
+        figures = {"take": plausibility.check_take(take, self.params), **checks.check_files(take, rlog, command)}
+        if rlog is not None:
+            figures["robot_log"] = plausibility.check_robot_log(rlog, self.params)
+            figures["joints"] = checks.check_joints(rlog, command, cc)
+        clk = None
+        if rlog is not None:
+            clk = mocap.clock.clock_offset(take, rlog, self.offset_s, self.params, self.clock_tolerance_s)
+        log = mocap.build_trial_log(take, rlog, meta={"run": self.run, "trial": k}, params=self.params, clock=clk)
         n = ilc.Schedule.of(command).n
         if len(log) < n + 1:
             raise ValueError(f"{self.mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
                              f"{(n + 1) / 1000:.3f} s (up to the evaluation instant)")
+        if rlog is not None:
+            figures["torques"] = checks.check_torques(log, command, cc, rlog.tau_cmd is not None,
+                                                      rlog.meta.get("file", str(self.robot_log_csv)), self.params)
+        log.meta["plausibility"] = figures
         return log
 
     def command_csv(self, command: control.JumpCommand) -> bytes:
@@ -148,23 +171,55 @@ class MotiveFiles:
         return command_csv(command, _controller(Path(self.run)).swing_lead)
 
 
+def read_inputs(mocap_path: Path, robot_log_path: Path | None, rigid_body: str, read_kw: dict, log_kw: dict,
+                params: robot.RobotParams | None = None) -> tuple[mocap.MocapTake, mocap.RobotLog | None]:
+    """A trial's take (Motive CSV or C3D) and robot log (CSV or ROS 2 bag), read by their format (:mod:`mocap.formats`)."""
+    take = mocap.read_take_file(mocap_path, rigid_body, **read_kw)
+    rlog = None if robot_log_path is None else mocap.read_robot_log_file(robot_log_path, **log_kw)
+    return take, rlog
+
+
+def clock_tolerance(start: ilc.Start, target: ilc.Target, cfg: ilc.ILCConfig) -> float:
+    """s: the run's clock tolerance, a quarter of its x tolerance at the body reference's speed at N (mocap.clock)."""
+    body = start.target_state(target, cfg.target_velocity_shift)
+    return mocap.clock.clock_tolerance(float(body[-1, 3]), cfg.tol_x)
+
+
 def _advance(run: Path, source: MotiveFiles) -> dict:
     """The shared trial loop over the run's ingested trials (plus the source's); the next command after the last."""
     cfg_d, start, cfg, target = _load(run)
-    source = dataclasses.replace(source, params=start.robot_params.nominal())
+    source = dataclasses.replace(source, params=start.robot_params.nominal(),
+                                 clock_tolerance_s=clock_tolerance(start, target, cfg))
     setup = ilc.RunSetup(start, target, cfg, cfg_d["method"])
     return ilc.run_trials(run, setup, source, max_trials=10 ** 6, update_after_last=True)
 
 
 def take_digest(mocap_csv: str | Path, robot_log_csv: str | Path | None) -> str:
-    """Content hash (sha256, 16 hex) of a trial's files: the Motive CSV and the robot log (if any)."""
-    h = hashlib.sha256(Path(mocap_csv).read_bytes())
-    h.update(b"\0" + (Path(robot_log_csv).read_bytes() if robot_log_csv is not None else b""))
+    """Content hash (sha256, 16 hex) of a trial's files: the take and the robot log (if any; a bag folder: its files)."""
+    h = hashlib.sha256(_content(mocap_csv))
+    h.update(b"\0" + (_content(robot_log_csv) if robot_log_csv is not None else b""))
+    return h.hexdigest()[:16]
+
+
+def _content(path: str | Path) -> bytes:
+    """A file's bytes; a folder's :func:`file_digest` (a bag folder)."""
+    path = Path(path)
+    return file_digest(path).encode() if path.is_dir() else path.read_bytes()
+
+
+def file_digest(path: str | Path) -> str:
+    """sha256 (16 hex) of a file's bytes, or of a folder's files (names and bytes, sorted: a ROS 2 bag)."""
+    path = Path(path)
+    if not path.is_dir():
+        return files.content_digest(path)
+    h = hashlib.sha256()
+    for p in sorted(q for q in path.rglob("*") if q.is_file()):
+        h.update(str(p.relative_to(path)).encode() + b"\0" + bytes.fromhex(files.content_digest(p)))
     return h.hexdigest()[:16]
 
 
 def _takes(run: Path) -> dict:
-    """``takes.json``: trial k -> the digest and paths of the files it was (or is being) ingested from."""
+    """``takes.json``: trial k -> the digests (the pair's and each file's) and paths of the files it was ingested from."""
     path = run / "takes.json"
     return files.read_json(path) if path.exists() else {}
 
@@ -177,49 +232,76 @@ def _used_take(run: Path, digest: str, k: int) -> int | None:
     return None
 
 
-def _snapshot(run: Path) -> tuple[set, dict]:
-    """The run folder's files and the bytes of the ones a step rewrites (its JSON files)."""
+def _used_file(run: Path, kind: str, digest: str | None, capture: str | None, k: int) -> tuple[int, str] | None:
+    """(trial, recorded path) of an ingested trial other than ``k`` that used this take or log (``kind`` "mocap" or
+    "robot_log"): the same bytes, or the same capture (a re-export of one Motive take, one bag recording)."""
+    for j, rec in _takes(run).items():
+        if int(j) == k or not ilc.trial_path(run, int(j)).exists():
+            continue
+        if (digest is not None and rec.get(f"{kind}_digest") == digest) or \
+                (capture is not None and rec.get(f"{kind}_capture") == capture):
+            return int(j), rec.get(kind)
+    return None
+
+
+def _snapshot(run: Path) -> tuple[set, set, dict]:
+    """The run folder's files and folders, and the bytes of the ones a step rewrites (its JSON files)."""
     names = {p for p in run.rglob("*") if p.is_file()}
-    return names, {p: p.read_bytes() for p in names if p.parent == run and p.suffix == ".json"}
+    dirs = {p for p in run.rglob("*") if p.is_dir()}
+    return names, dirs, {p: p.read_bytes() for p in names if p.parent == run and p.suffix == ".json"}
 
 
-def _restore(run: Path, snap: tuple[set, dict]) -> None:
-    """Put the run folder back as :func:`_snapshot` saw it: new files removed, rewritten JSON files restored."""
-    names, saved = snap
+def _restore(run: Path, snap: tuple[set, set, dict]) -> None:
+    """Put the run folder back as :func:`_snapshot` saw it: new files and folders removed, JSON files restored."""
+    names, dirs, saved = snap
     for p in {p for p in run.rglob("*") if p.is_file()} - names:
         p.unlink()
+    for p in sorted({p for p in run.rglob("*") if p.is_dir()} - dirs, key=lambda p: len(p.parts), reverse=True):
+        if not any(p.iterdir()):
+            p.rmdir()
     for p, data in saved.items():
         if not p.exists() or p.read_bytes() != data:
             files.atomic_write_bytes(p, data, overwrite=True)
 
 
 def next_trial(run: str | Path, mocap_csv: str | Path, robot_log_csv: str | Path | None, rigid_body: str,
-               offset_s: float | str | None = None, *, keep_failed: bool = False, **read_kw) -> dict:
+               offset_s: float | str | None = None, *, keep_failed: bool = False, log_kw: dict | None = None,
+               **read_kw) -> dict:
     """Ingest the pending trial's files, update the force profile, write the next command; return its row.
 
-    Idempotent: the take's content digest (:func:`take_digest`) is recorded in ``takes.json``
-    before the trial is ingested. The take of the last ingested trial again is a no-op (the row
-    comes back with ``"already_ingested": True``; a rerun after success or after a kill); a take
-    of an earlier trial is an error. Pending updates of earlier trials (a call killed after
-    ingesting) are completed first; an ingested trial is never ingested or overwritten again.
-    ``offset_s`` (MoCap minus robot clock: None, "auto" or s; :mod:`jumpilc_core.io.mocap.clock`) and
-    ``read_kw`` (:func:`jumpilc_core.io.mocap.read_take`'s options: axes, ``marker_to_com``,
-    ``origin``, ``max_gap_s``) say how the files are read.
+    The take is a Motive CSV or a C3D file, the robot log a robot-log CSV or a ROS 2 bag (``log_kw``: its
+    topics; :mod:`jumpilc_core.io.mocap.formats`). Idempotent: the pair's content digest
+    (:func:`take_digest`) and each file's own (:func:`file_digest`, with the capture it records where the
+    format has one) are recorded in ``takes.json`` before the trial is ingested. The same pair as the last
+    ingested trial's is a no-op (the row comes back with ``"already_ingested": True``; a rerun after
+    success or after a kill); a take or a robot log of any other ingested trial, alone or in a new pair,
+    is an error. The files are checked against what the robot can do and against the pending command
+    (:class:`MotiveFiles`): a log of another trial's or another run's command is refused. Pending updates
+    of earlier trials (a call killed after ingesting) are completed first; an ingested trial is never
+    ingested or overwritten again. ``offset_s`` (MoCap minus robot clock: None or "auto", found from the
+    data, or s; :mod:`jumpilc_core.io.mocap.clock`) and ``read_kw`` (:func:`jumpilc_core.io.mocap.read_take`'s
+    options: axes, ``marker_to_com``, ``origin``, ``max_gap_s``) say how the files are read.
 
-    A call that fails (unreadable files, a clock disagreement, an update the learner cannot make)
-    leaves the run exactly as it was before it, so the same command can be rerun once the cause is
-    fixed. ``keep_failed`` (the simulated :func:`surrogate_loop`, as :func:`jumpilc_core.sim.learn`
-    does): a failed update keeps the ingested trial and ends the run (``summary["stopped"]``).
+    The run folder is locked for the call (:func:`jumpilc_core.io.files.folder_lock`: a second command on
+    it meanwhile is refused, naming it); temporary files a killed call left are removed first. A call
+    that fails (unreadable or implausible files, a clock disagreement, an update the learner cannot make)
+    leaves the run exactly as it was before it, so the same command can be rerun once the cause is fixed.
+    ``keep_failed`` (the simulated :func:`surrogate_loop`, as :func:`jumpilc_core.sim.learn` does): a failed
+    update keeps the ingested trial and ends the run (``summary["stopped"]``).
     """
     run = Path(run)
-    snap = _snapshot(run)
-    try:
-        return _next_trial(run, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv), rigid_body,
-                           offset_s, read_kw)
-    except Exception as exc:
-        if not (keep_failed and isinstance(exc, UpdateFailed)):
-            _restore(run, snap)  # then the error as raised (it names the file and the value)
-        raise
+    if not (run / "config.json").is_file():
+        raise FileNotFoundError(f"{run}: not a hardware run folder (no config.json; make one with jumpilc hw init)")
+    with files.folder_lock(run):
+        files.remove_stale_temps(run)
+        snap = _snapshot(run)
+        try:
+            return _next_trial(run, Path(mocap_csv), None if robot_log_csv is None else Path(robot_log_csv),
+                               rigid_body, offset_s, read_kw, dict(log_kw or {}))
+        except Exception as exc:
+            if not (keep_failed and isinstance(exc, UpdateFailed)):
+                _restore(run, snap)  # then the error as raised (it names the file and the value)
+            raise
 
 
 class UpdateFailed(ilc.ILCError):
@@ -231,8 +313,9 @@ def _complete(run: Path) -> dict:
     return _advance(run, MotiveFiles(run=str(run)))
 
 
-def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_body: str, offset_s, read_kw) -> dict:
-    """:func:`next_trial` without the restore on failure."""
+def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_body: str, offset_s, read_kw,
+                log_kw) -> dict:
+    """:func:`next_trial` without the lock and the restore on failure."""
     summary = _complete(run)  # completes any pending update
     digest = take_digest(mocap_csv, robot_log_csv)
     k = pending_trial(run)
@@ -247,15 +330,29 @@ def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_bo
         raise RuntimeError(f"{run}: the target was reached at trial {summary['reached_at_trial']}")
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
+    params = ilc.Start.from_run(run).robot_params.nominal()
+    take, rlog = read_inputs(mocap_csv, robot_log_csv, rigid_body, read_kw, log_kw, params)
+    record = {"digest": digest, "mocap": str(mocap_csv), "mocap_digest": file_digest(mocap_csv),
+              "mocap_capture": take.meta.get("capture_id"),
+              "robot_log": None if robot_log_csv is None else str(robot_log_csv),
+              "robot_log_digest": None if robot_log_csv is None else file_digest(robot_log_csv),
+              "robot_log_capture": None if rlog is None else rlog.meta.get("capture_id")}
+    for kind, path, what in (("mocap", mocap_csv, "take"), ("robot_log", robot_log_csv, "robot log")):
+        if path is None:
+            continue
+        hit = _used_file(run, kind, record[f"{kind}_digest"], record[f"{kind}_capture"], k)
+        if hit is not None:
+            same = "the same capture" if record[f"{kind}_capture"] == _takes(run)[str(hit[0])].get(f"{kind}_capture") \
+                and record[f"{kind}_capture"] is not None else f"digest {record[f'{kind}_digest']}"
+            raise ValueError(f"{path}: this {what} ({same}) was ingested with trial {hit[0]} (as {hit[1]}); a take "
+                             "and a robot log are each used for one trial only: give trial "
+                             f"{k}'s own {what}")
     takes = _takes(run)
-    takes[str(k)] = {"digest": digest, "mocap": str(mocap_csv),
-                     "robot_log": None if robot_log_csv is None else str(robot_log_csv)}
+    takes[str(k)] = record
     files.atomic_write_json(run / "takes.json", takes, overwrite=True)  # before the log: a kill cannot lose it
     summary = _advance(run, MotiveFiles(k, mocap_csv, robot_log_csv, rigid_body, dict(read_kw), str(run),
-                                        offset_s=offset_s))
+                                        offset_s=offset_s, take=take, robot_log=rlog, log_kw=log_kw))
     row = summary["trials"][-1]
     if summary["stopped"]:
         raise UpdateFailed(f"{run}: trial {k}'s update failed: {summary['stopped']['reason']}")
     return row
-
-

@@ -26,9 +26,16 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
 
     The MoCap noise of trial k is seeded with ``seed + k`` (``seed``: the spec's unless given). The
     first call records the spec in ``HWRUN/surrogate.json``; a later call with another spec is refused
-    (a run's trials all come from one surrogate).
+    (a run's trials all come from one surrogate). The run folder is locked meanwhile (``files.folder_lock``).
     """
     run = Path(run)
+    with files.folder_lock(run):
+        files.remove_stale_temps(run)
+        return _run_trial(run, surrogate, duration, seed)
+
+
+def _run_trial(run: Path, surrogate: Surrogate | None, duration: float, seed: int | None) -> tuple[Path, Path]:
+    """:func:`surrogate_run_trial` under the run's lock."""
     k = pending_trial(run)
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
@@ -101,7 +108,7 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
             raise RuntimeError(f"{run}: no pending command")
         take, rlog = surrogate_run_trial(run, surrogate, seed=seed)
         try:
-            row = next_trial(run, take, rlog, "Robot", keep_failed=True)
+            row = next_trial(run, take, rlog, "Robot", 0.0, keep_failed=True)
         except ilc.ILCError:  # the update failed: summary.json says why, the run stops here
             row = files.read_json(run / "summary.json")["trials"][-1]
         if on_trial is not None:

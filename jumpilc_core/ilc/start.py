@@ -125,19 +125,24 @@ class Start:
 
     @classmethod
     def from_run(cls, run: str | Path) -> "Start":
-        """The start of a run folder: its own copy (``start.npz``, content digest checked), else the recorded path.
+        """The start of a run folder: its own copy (``start.npz``, content digest checked).
 
-        Either way the start's digest must be the one ``config.json`` records; a mismatch is an error
-        naming the file and both digests (a run never learns from another reference than its own).
+        The copy's path (``start.file`` of ``config.json``) must lie inside the run folder (:func:`files.inside`:
+        a run reads only its own files; ``start.path``, where the start came from, is a record and never read).
+        The start's digest must be the one ``config.json`` records; a mismatch is an error naming the file and
+        both digests (a run never learns from another reference than its own).
         """
         run = Path(run)
+        where = f"{run / 'config.json'} start.file"
         entry = files.read_json(run / "config.json")["start"]
-        path = run / entry["file"] if entry.get("file") else Path(entry["path"])
-        if entry.get("file"):
-            got = files.content_digest(path)
-            if got != entry["file_digest"]:
-                raise files.FileContentError(f"{path}: content digest {got}, but {run / 'config.json'} records "
-                                             f"{entry['file_digest']}; the run's copy of its start was changed")
+        if not entry.get("file"):
+            raise files.FileContentError(f"{where}: missing; the run has no copy of its start (a run reads only "
+                                         "its own files): make the run again")
+        path = files.inside(run, entry["file"], where)
+        got = files.content_digest(path)
+        if got != entry["file_digest"]:
+            raise files.FileContentError(f"{path}: content digest {got}, but {run / 'config.json'} records "
+                                         f"{entry['file_digest']}; the run's copy of its start was changed")
         start = cls.from_reference(path) if entry["kind"] == "reference" else cls.from_skill(path)
         if start.digest != entry["digest"]:
             raise files.FileContentError(f"{path}: a {entry['kind']} with digest {start.digest!r}, but this run "

@@ -1,7 +1,8 @@
-"""Atomic file writes and the code version stamp shared by every writer in the project."""
+"""Atomic file writes, the code version stamp, paths confined to a folder and a folder's lock (every writer's)."""
 
 from __future__ import annotations
 
+import fcntl
 import io
 import json
 import os
@@ -9,6 +10,7 @@ import subprocess
 import tempfile
 import zipfile
 import zlib
+from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
 
@@ -40,6 +42,17 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes, overwrite: bool = T
     return path
 
 
+def remove_stale_temps(folder: str | os.PathLike) -> list[Path]:
+    """Remove the temporary files (``.NAME.XXXX.tmp``) that :func:`atomic_write_bytes` calls killed in the middle of a
+    write left in ``folder`` (and below); the removed paths. Call it only while holding the folder's lock."""
+    out = []
+    for p in Path(folder).rglob(".*.tmp"):
+        if p.is_file():
+            p.unlink()
+            out.append(p)
+    return out
+
+
 def bytes_digest(data: bytes) -> str:
     """sha256 (16 hex) of some bytes."""
     import hashlib
@@ -54,6 +67,65 @@ def content_digest(path: str | os.PathLike) -> str:
 
 class FileContentError(ValueError):
     """A file that exists but cannot be read as what it should be (damaged, cut, another format); names the file."""
+
+
+class FolderBusy(RuntimeError):
+    """Another process holds a folder's lock (:func:`folder_lock`); the message names the folder."""
+
+
+def inside(folder: str | os.PathLike, rel: str, where: str) -> Path:
+    """``folder / rel`` for a path ``rel`` that a file of ``folder`` records (``where`` names that file and field).
+
+    The path must be relative and stay inside ``folder`` once symbolic links are resolved: an absolute path,
+    a ``..`` or a link out of the folder is a :class:`FileContentError` naming ``where`` and the value (a run
+    reads only its own files, whatever its config says).
+    """
+    folder = Path(folder)
+    p = Path(str(rel))
+    if not str(rel) or p.is_absolute() or ".." in p.parts:
+        raise FileContentError(f"{where}: {str(rel)!r} is not a path inside {folder} (a run reads only its own "
+                               "files: a relative path without '..')")
+    full = folder / p
+    root, real = folder.resolve(), full.resolve()
+    if real != root and root not in real.parents:
+        raise FileContentError(f"{where}: {str(rel)!r} leads out of {folder} (to {real}, through a symbolic link); "
+                               "a run reads only its own files")
+    return full
+
+
+_HELD: dict[Path, list] = {}
+"""The folders this process holds the lock of: resolved path -> [file descriptor, depth] (re-entrant)."""
+
+
+@contextmanager
+def folder_lock(folder: str | os.PathLike):
+    """Hold ``folder``'s exclusive lock for the block (an ``flock`` on the folder itself: no file is made).
+
+    Another process holding it is a :class:`FolderBusy` naming the folder, raised at once (no waiting); the
+    same process may take it again inside the block (re-entrant). The lock ends with the process, so a
+    killed command leaves none behind.
+    """
+    key = Path(folder).resolve()
+    if key in _HELD:
+        _HELD[key][1] += 1
+        try:
+            yield
+        finally:
+            _HELD[key][1] -= 1
+        return
+    fd = os.open(key, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise FolderBusy(f"{folder}: another jumpilc command is working on this run folder now (it holds the "
+                         "folder's lock); wait until it has finished, then run this command again") from None
+    _HELD[key] = [fd, 1]
+    try:
+        yield
+    finally:
+        del _HELD[key]
+        os.close(fd)  # releases the lock
 
 
 NPZ_ERRORS = (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError)

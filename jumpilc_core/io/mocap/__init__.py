@@ -33,7 +33,13 @@ Modules
 * :mod:`.flight` -- :class:`FlightEvents`, :func:`vertical_acceleration`, :func:`detect_flight`;
 * :mod:`.robot_log` -- :class:`RobotLog`, :func:`read_robot_log`, :func:`write_robot_log`;
 * :mod:`.ingest` -- :func:`align`, :func:`build_trial_log`, :func:`summarize`;
-* :mod:`.writer` -- :func:`write_take`.
+* :mod:`.writer` -- :func:`write_take`;
+* :mod:`.c3d` -- :func:`read_c3d`, :func:`write_c3d` (C3D marker files: Vicon, Qualisys);
+* :mod:`.ros2_bag` -- :func:`read_bag`, :func:`write_bag` (robot logs in ROS 2 bags, ``rosbags``);
+* :mod:`.formats` -- :func:`read_take_file`, :func:`read_robot_log_file`: the reader by the file's format;
+* :mod:`.plausibility` -- :func:`check_take`, :func:`check_robot_log`: what a file claims against what the
+  robot can do;
+* :mod:`.clock` -- the robot log's clock against the MoCap's.
 
 Everything is re-exported here: use ``from jumpilc_core.io import mocap`` and ``mocap.<name>``.
 """
@@ -47,6 +53,11 @@ from .rotations import FORWARD_AXES, ROTATION_ORDERS, UP_AXES, axis_mapping, eul
 from .timeline import filtered_velocities, resample, take_velocities
 from .ingest import align, build_trial_log, summarize
 from .writer import write_take
+from . import clock
+from .c3d import C3dError, read_c3d, write_c3d
+from .ros2_bag import BAG_TOPICS, BagError, read_bag, write_bag
+from .formats import read_robot_log_file, read_take_file
+from .plausibility import ImplausibleInput, check_robot_log, check_take
 
 __all__ = [
     "CsvFormatError", "MotiveCsvError", "RobotLogError",
@@ -55,4 +66,6 @@ __all__ = [
     "euler_to_quat", "pitch_from_quat", "axis_mapping",
     "read_take", "resample", "take_velocities", "filtered_velocities", "vertical_acceleration", "detect_flight",
     "read_robot_log", "write_robot_log", "align", "build_trial_log", "summarize", "write_take",
+    "clock", "C3dError", "read_c3d", "write_c3d", "BAG_TOPICS", "BagError", "read_bag", "write_bag",
+    "read_robot_log_file", "read_take_file", "ImplausibleInput", "check_robot_log", "check_take",
 ]

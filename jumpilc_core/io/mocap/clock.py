@@ -11,25 +11,31 @@ time line over the take's and keeps the offset (1 ms grid, then a parabola throu
 best) whose height mismatch z(t + offset) - h(t), less its mean (the ground height and marker
 placement), has the least root-mean-square: the crouch and push-off make that signal distinctive.
 
-How it is used (:func:`clock_offset`; ``--offset-ms`` of ``jumpilc ingest`` and ``hw next-trial``):
-by default the two clocks are taken as one (offset 0) and checked: a found offset further than
-:data:`TOLERANCE_S` (25 ms) from 0 is an error that names both files and the offset to pass.
-``--offset-ms auto`` applies the found offset (whole ms, the log's 1 kHz period); ``--offset-ms MS``
-applies MS as given (an override), the found one still reported and flagged if it is further than
-the tolerance. Every trial log records the result (``meta["clock"]``). A best mismatch above
-:data:`MAX_MISMATCH_M` (a slip or fall during stance, legs unlike the URDF's) means the data does
-not tell: nothing is checked then, and "auto" is an error.
+Two nuisance terms join the mean (the ground height and marker placement): what the planar kinematics leave
+out that moves with the push-off, the feet's compression under load (a term in proportion to the rear feet's
+logged normal force, when the log has foot forces) and a calf-length error (a deforming foot: the term
+cos(theta + q_thigh + q_calf), the height change per metre of calf). Without them the estimate leaned +2 to +5 ms
+on synchronised surrogate clocks (the simulated feet sink 3-5 mm during the push-off); with them +1.7 to +2.5 ms
+on a forward 60 cm trial of the ideal, mild, paper and tuning surrogates (``tests/test_clock.py``).
 
-Accuracy (surrogate takes, identical clocks): one forward 40 cm trial gives +2.0 ms on the nominal
-robot and +3.7 to +4.5 ms on the mild and paper surrogates (0.35 to 0.73 mm r.m.s. mismatch); over
-the 244 takes of notebook 06, median +5.0 ms, at most +11.6 ms (6 takes of trials that never took
-off cleanly: not found). Where the bias comes from is not established: a sinkage term in
-proportion to the logged force (the compliant simulated ground) did not remove it (mild +4.4 ms);
-what the planar kinematics leave out (abduction, the foot sphere rolling) is the next suspect. It matters: the trial's time
-zero is the start of the robot log, so near take-off speeds of 1 m/s each millisecond of clock
-error moves e_x at t = N by about 0.1 cm, and "auto"'s few ms are worth 0.2-0.5 cm (a quarter of
-the 1 cm tolerance is 0.25 cm). Where the clocks can be synchronised (PTP, a shared trigger), do
-so and keep the default check; "auto" is for a log whose clock is plainly off.
+How it is used (:func:`clock_offset`; ``--offset-ms`` of ``jumpilc ingest`` and ``hw next-trial``):
+
+* **The tolerance** (:func:`clock_tolerance`): a clock error of d s moves the trunk's measured state at
+  the evaluation instant N by d times its speed there, so e_x by d |xd(N)|; the tolerance is the clock
+  error that moves e_x by a quarter of the x tolerance (``ILCConfig.tol_x``, 1 cm): 0.25 cm / 1.34 m/s =
+  1.9 ms on forward 60 cm (the reference's speed at N), at least 1 ms (the log's period). Without a run
+  (``jumpilc ingest``) the speed is the take's own largest horizontal speed.
+* **By default** the offset is found from the data and applied (to 0.1 ms), and stated (``meta["clock"]``,
+  the command's JSON line), when the search finds it: a best fit within :data:`MAX_MISMATCH_M` (else the
+  take and the log are not of one trial: refused), inside the +-:data:`SEARCH_S` search (not at its edge),
+  and an uncertainty within the tolerance (half the difference between the estimates with and without the
+  nuisance terms: how much the answer depends on what the leg model leaves out). Otherwise the call is
+  refused, naming both files, what was found and what to do. ``--offset-ms auto`` is the same.
+* ``--offset-ms MS`` applies MS as given (clocks synchronised otherwise: PTP, a shared trigger); a found
+  offset further than the tolerance plus its uncertainty from it is reported (``disagrees``), not refused.
+
+The trial's time zero is the start of the robot log, which must be the command's start; the take is
+sampled at the robot log's instants plus the offset (:func:`jumpilc_core.io.mocap.build_trial_log`).
 """
 
 from __future__ import annotations
@@ -45,16 +51,33 @@ from .rotations import pitch_from_quat
 
 SEARCH_S = 0.5
 """s: the offsets tried are within +- this."""
-TOLERANCE_S = 0.025
-"""s: the largest difference between the applied and the found offset taken as agreement: above the
-bias of the estimate on the compliant simulated ground (at most 11.6 ms over the 244 surrogate
-takes of a ``make figures`` run), below the 50-300 ms offsets that issue 16 saw change a trial."""
-MAX_MISMATCH_M = 0.01
-"""m: the largest r.m.s. height mismatch at the best offset for the take and the log to be of one trial."""
+X_TOLERANCE_M = 0.01
+"""m: the x tolerance the clock tolerance is a quarter of, without a run (``ILCConfig.tol_x``'s default)."""
+MIN_TOLERANCE_S = 0.001
+"""s: the smallest clock tolerance (the robot log's 1 ms period)."""
+MAX_MISMATCH_M = 0.002
+"""m: the largest r.m.s. height mismatch (less its mean alone) at the best offset for the take and the log to be
+of one trial. The surrogates' own pairs fit to 0.5-0.8 mm; a take paired with another trial's log of the same run
+to 3.2 mm and more (a forward 60 cm run on the paper surrogate), the legs swapped front for rear to 9 mm."""
 CONTACT_N = 10.0
 """N: a foot carries weight above this normal force."""
 FLIGHT_S = 0.05
 """s: the rear feet unloaded this long is the flight (shorter: chatter at the lift-off)."""
+
+
+class ClockError(ValueError):
+    """The robot log's clock against the MoCap's cannot be settled from the data; names both files."""
+
+
+@dataclass(frozen=True)
+class Found:
+    """What the search found: the offset (MoCap minus robot time, s), its r.m.s. mismatch and its uncertainty."""
+
+    offset_s: float
+    mismatch_m: float  # r.m.s., less the mean alone (the one-trial check: MAX_MISMATCH_M)
+    uncertainty_s: float
+    at_edge: bool  # the best offset is the search's first or last
+    residual_m: float = 0.0  # r.m.s., less the mean and the nuisance terms (at offset_s)
 
 
 @dataclass(frozen=True)
@@ -64,12 +87,31 @@ class ClockOffset:
     offset_s: float  # applied
     found_s: float | None  # from the data (None: not enough stance in the log to tell)
     mismatch_m: float | None  # r.m.s. height mismatch at the found offset
-    source: str  # "checked" (0, found within the tolerance or not found), "data" (auto) or "given"
-    disagrees: bool = False  # a given offset further than TOLERANCE_S from the found one
+    source: str  # "found" (from the data, the default) or "given"
+    disagrees: bool = False  # a given offset further than the tolerance (plus the uncertainty) from the found one
+    tolerance_s: float | None = None  # the clock tolerance (clock_tolerance)
+    uncertainty_s: float | None = None  # the found offset's uncertainty
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return asdict(self)
+
+    def statement(self) -> str:
+        """One line saying which offset was applied and why (the command line prints it)."""
+        ms = lambda v: f"{1000 * v:+.1f} ms"  # noqa: E731
+        if self.source == "found":
+            return (f"robot-log clock: MoCap time = robot time {ms(self.offset_s)}, found from the data (+-"
+                    f"{1000 * self.uncertainty_s:.1f} ms; tolerance {1000 * self.tolerance_s:.1f} ms) and applied")
+        found = "not found from the data" if self.found_s is None else f"the data say {ms(self.found_s)}"
+        return (f"robot-log clock: MoCap time = robot time {ms(self.offset_s)}, as given ({found}"
+                + ("; THEY DISAGREE by more than the tolerance" if self.disagrees else "") + ")")
+
+
+def clock_tolerance(speed_mps: float, tol_x_m: float = X_TOLERANCE_M) -> float:
+    """s: the clock error that moves e_x by a quarter of ``tol_x_m`` at the trunk's speed ``speed_mps`` (module
+    docstring), at least :data:`MIN_TOLERANCE_S`."""
+    speed = abs(float(speed_mps))
+    return max(MIN_TOLERANCE_S, 0.25 * tol_x_m / speed) if speed > 0 else 1.0
 
 
 def rear_stance_end(rl: RobotLog) -> float:
@@ -93,68 +135,104 @@ def rear_foot(rl: RobotLog, params: robot.RobotParams | None = None) -> tuple[np
     return legs.leg_geometry(params).foot("rear", q1, q2)
 
 
-def _mismatch(take_t, base_z, pitch, t_robot: np.ndarray, bx: np.ndarray, bz: np.ndarray, offset: float) -> float:
-    """R.m.s. of z(t + offset) - h(t) less its mean over the stance samples; inf without full coverage.
+def _costs(take_t, base_z, pitch, t_robot, bx, bz, calf, force, grid) -> tuple[np.ndarray, np.ndarray]:
+    """R.m.s. mismatch per offset of ``grid``: the mean alone, and with the nuisance terms (inf: no full coverage).
 
-    h = sin(theta) b_x - cos(theta) b_z: the trunk origin's height above the rear feet, theta the MoCap pitch.
+    The mismatch at offset d is z(t + d) - h(t), h = sin(theta) b_x - cos(theta) b_z the trunk origin's height
+    above the rear feet (theta the MoCap pitch), less its least-squares fit on [1] (plain) or on [1, cos(theta +
+    calf angle), force] (full; force None: without it).
     """
-    t = t_robot + offset
-    if t[0] < take_t[0] or t[-1] > take_t[-1]:
-        return np.inf
-    th = np.interp(t, take_t, pitch)
-    r = np.interp(t, take_t, base_z) - (np.sin(th) * bx - np.cos(th) * bz)
-    return float(np.sqrt(np.mean((r - r.mean()) ** 2)))
+    plain, full = np.full(len(grid), np.inf), np.full(len(grid), np.inf)
+    for i, d in enumerate(grid):
+        t = t_robot + d
+        if t[0] < take_t[0] or t[-1] > take_t[-1]:
+            continue
+        th = np.interp(t, take_t, pitch)
+        r = np.interp(t, take_t, base_z) - (np.sin(th) * bx - np.cos(th) * bz)
+        plain[i] = float(np.sqrt(np.mean((r - r.mean()) ** 2)))
+        cols = [np.ones_like(r), np.cos(th + calf)] + ([force] if force is not None else [])
+        A = np.stack(cols, axis=1)
+        res = r - A @ np.linalg.lstsq(A, r, rcond=None)[0]
+        full[i] = float(np.sqrt(np.mean(res ** 2)))
+    return plain, full
 
 
-def find_offset(take: MocapTake, rl: RobotLog, params: robot.RobotParams | None = None) -> tuple[float, float] | None:
-    """(offset s, r.m.s. mismatch m) that best lays the log's stance height on the take's; None if under 0.1 s of stance."""
+def _best(grid: np.ndarray, cost: np.ndarray) -> tuple[float, float, bool] | None:
+    """(offset, its cost, at the edge) of the least cost, refined by a parabola through the three best; None if none."""
+    if not np.isfinite(cost).any():
+        return None
+    i = int(np.argmin(cost))
+    best, step = float(grid[i]), float(grid[1] - grid[0])
+    if 0 < i < len(grid) - 1 and np.all(np.isfinite(cost[i - 1:i + 2])):
+        a, b, c = cost[i - 1], cost[i], cost[i + 1]
+        den = a - 2 * b + c
+        if den > 0:
+            best += step * 0.5 * (a - c) / den
+    edge = i == 0 or i == len(grid) - 1 or not np.isfinite(cost[max(i - 1, 0)]) or not np.isfinite(cost[min(i + 1, len(grid) - 1)])
+    return best, float(cost[i]), edge
+
+
+def find_offset(take: MocapTake, rl: RobotLog, params: robot.RobotParams | None = None) -> Found | None:
+    """The offset that best lays the log's stance height on the take's (module docstring); None under 0.1 s of stance."""
     from .. import trial_log
 
     sel = rl.t <= rear_stance_end(rl)
     if not sel.any() or rl.t[sel][-1] - rl.t[0] < 0.1:
         return None
     bx, bz = rear_foot(rl, params)
+    q = rl.q.reshape(-1, 4, 3)
+    calf = (q[:, 2, 1] + q[:, 3, 1] + q[:, 2, 2] + q[:, 3, 2]) / 2  # thigh + calf angle of the rear legs
+    force = None if rl.foot_force_z is None else rl.foot_force_z[sel][:, 2:].mean(axis=1) / 100.0
     c = np.array(robot.load_description(params).links["trunk"].com)
     base_z = take.pos[:, 2] - (trial_log.quat_to_matrix(take.quat) @ c)[:, 2]  # the MoCap's CoM back to the trunk origin
     pitch = pitch_from_quat(take.quat)
     grid = np.arange(-SEARCH_S, SEARCH_S + 1e-9, 0.001)
-    cost = np.array([_mismatch(take.t, base_z, pitch, rl.t[sel], bx[sel], bz[sel], d) for d in grid])
-    if not np.isfinite(cost).any():
+    plain, full = _costs(take.t, base_z, pitch, rl.t[sel], bx[sel], bz[sel], calf[sel], force, grid)
+    b_full, b_plain = _best(grid, full), _best(grid, plain)
+    if b_full is None or b_plain is None:
         return None
-    i = int(np.argmin(cost))
-    best = float(grid[i])
-    if 0 < i < len(grid) - 1 and np.all(np.isfinite(cost[i - 1:i + 2])):  # a parabola through the three best
-        a, b, c2 = cost[i - 1], cost[i], cost[i + 1]
-        den = a - 2 * b + c2
-        if den > 0:
-            best += 0.001 * 0.5 * (a - c2) / den
-    return best, float(cost[i])
+    return Found(offset_s=b_full[0], mismatch_m=b_plain[1], uncertainty_s=abs(b_full[0] - b_plain[0]) / 2,
+                 at_edge=b_full[2] or b_plain[2], residual_m=b_full[1])
 
 
 def clock_offset(take: MocapTake, rl: RobotLog, given: float | str | None = None,
-                 params: robot.RobotParams | None = None) -> ClockOffset:
-    """The offset to apply: ``given`` None (the clocks are taken as one, checked), "auto" (the found one) or seconds.
+                 params: robot.RobotParams | None = None, tolerance_s: float | None = None) -> ClockOffset:
+    """The offset to apply: ``given`` None or "auto" (found from the data, the default) or seconds (as given).
 
-    None: 0, and a found offset further than :data:`TOLERANCE_S` from it is an error naming both
-    files and the offset to pass. "auto": the found offset in whole ms (an error if the data does
-    not tell). A number: used as given (an override); a found offset further than the tolerance
-    is reported (``disagrees``).
+    ``tolerance_s``: the clock tolerance (:func:`clock_tolerance`; default from the take's largest horizontal
+    speed and :data:`X_TOLERANCE_M`). See the module docstring for what is refused (:class:`ClockError`).
     """
+    if tolerance_s is None:
+        from .timeline import filtered_velocities
+
+        tolerance_s = clock_tolerance(float(np.abs(filtered_velocities(take)[0][:, 0]).max()) if len(take) > 1 else 0.0)
     found = find_offset(take, rl, params)
     names = f"{take.meta.get('file', 'the take')} and {rl.meta.get('file', 'the robot log')}"
-    if found is not None and found[1] > MAX_MISMATCH_M:
-        found = None  # the legs' kinematics do not explain the height (a fall, a slip): the data does not tell
-    found_s, mism = (None, None) if found is None else (round(found[0], 4), round(found[1], 6))
-    if given == "auto":
-        if found_s is None:
-            raise ValueError(f"{names}: the clock offset cannot be found from the data (no rear-leg stance of "
-                             f"0.1 s whose height the joints explain within {1000 * MAX_MISMATCH_M:.0f} mm); "
-                             f"pass --offset-ms MS")
-        return ClockOffset(round(found_s, 3), found_s, mism, "data")
-    applied = 0.0 if given is None else float(given)
-    far = found_s is not None and abs(applied - found_s) > TOLERANCE_S
-    if given is None and far:
-        raise ValueError(f"{names}: the clocks disagree: the robot log's time plus {1000 * found_s:+.1f} ms lays "
-                         f"its stance legs on the MoCap's height ({1000 * mism:.1f} mm r.m.s.), more than "
-                         f"{1000 * TOLERANCE_S:.0f} ms from 0; pass --offset-ms {1000 * found_s:.0f} (or auto)")
-    return ClockOffset(applied, found_s, mism, "given" if given is not None else "checked", far)
+    ms = lambda v: f"{1000 * v:+.1f} ms"  # noqa: E731
+    if given is None or given == "auto":
+        if found is None:
+            raise ClockError(f"{names}: the clock offset cannot be found from the data: the robot log has no 0.1 s of "
+                             f"rear-leg stance that the take covers within +-{1000 * SEARCH_S:.0f} ms; pass "
+                             "--offset-ms MS (the MoCap time minus the robot's at one instant, measured otherwise)")
+        if found.mismatch_m > MAX_MISMATCH_M:
+            raise ClockError(f"{names}: these do not look like one trial: the robot log's rear legs explain the "
+                             f"take's trunk height to {1000 * found.mismatch_m:.1f} mm r.m.s. at best (at "
+                             f"{ms(found.offset_s)}), more than {1000 * MAX_MISMATCH_M:.0f} mm (another trial's take "
+                             "or log, legs swapped or mislabelled, or a robot unlike its URDF); if they are one trial, "
+                             "pass --offset-ms MS with the clock offset measured otherwise")
+        if found.at_edge:
+            raise ClockError(f"{names}: the best clock offset lies at the edge of the +-{1000 * SEARCH_S:.0f} ms "
+                             f"search ({ms(found.offset_s)}): the clocks differ by more; pass --offset-ms MS")
+        if found.uncertainty_s > tolerance_s:
+            raise ClockError(f"{names}: the clock offset found from the data, {ms(found.offset_s)}, is uncertain by "
+                             f"+-{1000 * found.uncertainty_s:.1f} ms, more than the clock tolerance "
+                             f"{1000 * tolerance_s:.1f} ms (a quarter of the x tolerance at the trunk's speed); "
+                             "synchronise the clocks and pass --offset-ms MS")
+        return ClockOffset(round(found.offset_s, 4), round(found.offset_s, 4), round(found.mismatch_m, 6), "found",
+                           False, tolerance_s, round(found.uncertainty_s, 4))
+    applied = float(given)
+    if found is None:
+        return ClockOffset(applied, None, None, "given", False, tolerance_s, None)
+    far = found.mismatch_m <= MAX_MISMATCH_M and abs(applied - found.offset_s) > tolerance_s + found.uncertainty_s
+    return ClockOffset(applied, round(found.offset_s, 4), round(found.mismatch_m, 6), "given", bool(far), tolerance_s,
+                       round(found.uncertainty_s, 4))

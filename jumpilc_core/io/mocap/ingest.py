@@ -8,7 +8,7 @@ import numpy as np
 
 from .. import files, trial_log
 from ...model import robot
-from .clock import clock_offset
+from .clock import ClockOffset, clock_offset
 from .flight import FlightEvents, detect_flight
 from .motive import MocapTake
 from .robot_log import RobotLog
@@ -16,21 +16,38 @@ from .rotations import pitch_from_quat
 from .timeline import _interp_index, filtered_velocities, resample
 
 
-def align(take: MocapTake, robot_log: RobotLog, offset_s: float = 0.0) -> tuple[MocapTake, RobotLog]:
-    """Crop ``take`` to its overlap with ``robot_log`` (MoCap time = robot time + ``offset_s``, s); log interpolated.
+MAX_LEAD_S = 0.02
+"""s: how long after the robot log's start (the command's) the take may begin; its first pose is held that long
+(the robot stands still at the start). A take that starts later misses the start of the jump: refused."""
 
-    Joints, torques and foot forces are interpolated linearly, ``phase`` held from the previous
-    sample. Use :func:`resample` first to get the 1 kHz MoCap time line the trial log expects.
+
+def align(take: MocapTake, robot_log: RobotLog, offset_s: float = 0.0,
+          rate_hz: float | None = None) -> tuple[MocapTake, RobotLog]:
+    """The take and the log on one time line: the robot log's, from its start (the command's), at ``rate_hz``.
+
+    MoCap time = robot time + ``offset_s`` (s). The line runs from the log's first sample (the trial's time
+    zero) to the end of the overlap, every 1 / ``rate_hz`` s (default: the take's rate); the take is
+    interpolated there (positions linear, orientations slerp), as are the log's joints, torques and foot
+    forces (``phase`` held from the previous sample). The take must begin at most :data:`MAX_LEAD_S` after
+    the log.
     """
+    from .timeline import resample_at
+
+    rate = float(rate_hz or take.rate_hz)
     tr = robot_log.t + offset_s
-    lo, hi = max(take.t[0], tr[0]), min(take.t[-1], tr[-1])
-    sel = (take.t >= lo - 1e-9) & (take.t <= hi + 1e-9)
-    if sel.sum() < 2:
+    start, end = float(tr[0]), min(float(take.t[-1]), float(tr[-1]))
+    n = int(np.floor((end - start) * rate + 1e-6)) + 1 if end >= start else 0
+    if n < 2 or take.t[0] > end:
         raise ValueError(f"{robot_log.meta.get('file', 'robot log')}: no overlap with the MoCap take "
                          f"{take.meta.get('file', '')} (MoCap {take.t[0]:.3f}..{take.t[-1]:.3f} s, robot log "
                          f"{tr[0]:.3f}..{tr[-1]:.3f} s after offset_s = {offset_s:g} s)")
-    tk = replace(take, t=take.t[sel], pos=take.pos[sel], quat=take.quat[sel], dropped=take.dropped[sel],
-                 meta=dict(take.meta, robot_offset_s=float(offset_s)))
+    if take.t[0] > start + MAX_LEAD_S + 1e-9:
+        raise ValueError(f"{take.meta.get('file', 'the take')}: the take starts {1000 * (take.t[0] - start):.1f} ms "
+                         f"after the robot log {robot_log.meta.get('file', '')} (its first sample is the command's "
+                         f"start, at MoCap time {start:.4f} s with offset_s = {offset_s:g} s): the MoCap must be "
+                         f"recording before the robot starts (at most {1000 * MAX_LEAD_S:.0f} ms later)")
+    tk = resample_at(take, start + np.arange(n) / rate, rate)
+    tk = replace(tk, meta=dict(tk.meta, robot_offset_s=float(offset_s)))
     k, s = _interp_index(tr, tk.t)
 
     def lerp(a):
@@ -52,7 +69,8 @@ def align(take: MocapTake, robot_log: RobotLog, offset_s: float = 0.0) -> tuple[
 
 def build_trial_log(take: MocapTake, robot_log: RobotLog | None = None, *, meta: dict | None = None,
                     offset_s: float | str | None = None, rate_hz: float = 1000.0,
-                    params: robot.RobotParams | None = None) -> trial_log.TrialLog:
+                    params: robot.RobotParams | None = None, clock_tolerance_s: float | None = None,
+                    clock: "ClockOffset | None" = None) -> trial_log.TrialLog:
     """The :class:`~jumpilc_core.io.trial_log.TrialLog` (SI units, ``rate_hz`` Hz) of a hardware trial, source "hardware".
 
     ``take.pos`` is the trunk CoM (see ``marker_to_com``); the log's base frame origin is derived
@@ -60,20 +78,23 @@ def build_trial_log(take: MocapTake, robot_log: RobotLog | None = None, *, meta:
     at 0 at the first sample (MoCap time of that sample: ``meta["t0_s"]``). Without a robot log,
     joints and torques are zeros (``meta["joints_available"] = False``); without foot forces,
     take-off/touch-down come from :func:`detect_flight` (``meta["events_from"]``). ``offset_s``: MoCap
-    time minus robot time; None (clocks taken as one and checked), "auto" (found from the data) or
-    seconds (:func:`jumpilc_core.io.mocap.clock.clock_offset`; the result in ``meta["clock"]``). ``params``:
-    the robot's nominal model (trunk CoM offset, leg kinematics, motor model; default the A1).
+    time minus robot time; None or "auto" (found from the data, the default) or seconds
+    (:func:`jumpilc_core.io.mocap.clock.clock_offset` with ``clock_tolerance_s``; the result in
+    ``meta["clock"]``); ``clock``: an offset already settled (then ``offset_s`` is not used). With a robot log
+    the trial's time line is the log's, from its first sample (the command's start; :func:`align`).
+    ``params``: the robot's nominal model (trunk CoM offset, leg kinematics, motor model; default the A1).
     """
     user = dict(meta or {})
     if user.get("source", "hardware") != "hardware":
         raise ValueError(f"a MoCap trial is a hardware trial; meta['source'] = {user['source']!r} is not allowed")
     flight = detect_flight(take)
-    tk = take if abs(take.rate_hz - rate_hz) < 1e-9 else resample(take, rate_hz)
     rl, clk = None, None
     if robot_log is not None:
-        clk = clock_offset(take, robot_log, offset_s, params)
+        clk = clock if clock is not None else clock_offset(take, robot_log, offset_s, params, clock_tolerance_s)
         offset_s = clk.offset_s
-        tk, rl = align(tk, robot_log, offset_s)
+        tk, rl = align(take, robot_log, offset_s, rate_hz)
+    else:
+        tk = take if abs(take.rate_hz - rate_hz) < 1e-9 else resample(take, rate_hz)
     n = len(tk.t)
     linvel, angvel = filtered_velocities(take, tk.t)  # on the take's own samples (module timeline)
     R = trial_log.quat_to_matrix(tk.quat)

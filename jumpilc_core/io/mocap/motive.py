@@ -40,6 +40,13 @@ class MocapTake:
     dropped: np.ndarray  # (N,) bool: occluded in the export (value interpolated)
     rate_hz: float  # sample rate of t, Hz
     meta: dict = field(default_factory=dict)  # Motive metadata, units, file, rigid body, options
+    lines: np.ndarray | None = None  # (N,) where each sample is in its file: 1-based line (CSV) or frame (C3D)
+
+    def where(self, i: int) -> str:
+        """Sample ``i``'s place in its file, for a message: its line (a text file) or its frame, and its time."""
+        unit = self.meta.get("locator", "line")
+        at = f"{unit} {int(self.lines[i])}" if self.lines is not None else f"sample {i}"
+        return f"{self.meta.get('file', 'the take')}: {at} (t = {self.t[i]:.4f} s)"
 
     def __len__(self) -> int:
         return len(self.t)
@@ -91,7 +98,8 @@ def read_take(path: str | Path, rigid_body: str, *, up_axis: str = "y", forward_
     pos, o = _apply_offsets(path, pos, quat, offset, origin)
     info = _take_meta(path, rigid_body, h, samples, grid, dropped, n_gaps, time_err, up_axis=up_axis,
                       forward_axis=forward_axis, M=M, max_gap_s=max_gap_s, offset=offset, o=o)
-    return MocapTake(t=grid.frames / h.rate, pos=pos, quat=quat, dropped=dropped, rate_hz=float(h.rate), meta=info)
+    return MocapTake(t=grid.frames / h.rate, pos=pos, quat=quat, dropped=dropped, rate_hz=float(h.rate), meta=info,
+                     lines=grid.line_of.copy())
 
 
 def _check_options(path: Path, up_axis: str, forward_axis: str, max_gap_s: float,
@@ -314,6 +322,12 @@ def _origin_point(path: Path, pos: np.ndarray, origin: str | Sequence[float] | N
     return o
 
 
+def _capture_id(meta: dict) -> str | None:
+    """The capture a Motive export is of (its Take Name and Capture Start Time; a re-export keeps both), or None."""
+    name, start = (meta.get(k, "").strip() for k in ("Take Name", "Capture Start Time"))
+    return f"motive:{name}@{start}" if name and start else None
+
+
 def _take_meta(path: Path, rigid_body: str, h: _Header, s: _Samples, grid: _Grid, dropped: np.ndarray,
                n_gaps: int, time_err: np.ndarray, *, up_axis: str, forward_axis: str, M: np.ndarray,
                max_gap_s: float, offset: np.ndarray, o: np.ndarray) -> dict:
@@ -321,7 +335,8 @@ def _take_meta(path: Path, rigid_body: str, h: _Header, s: _Samples, grid: _Grid
     meta, scale = h.meta, h.scale
     errs_a = np.array(s.errs, float) * scale if s.errs else np.array([])
     return {
-        "file": str(path), "rigid_body": rigid_body, "rigid_body_id": h.cols.rb_id,
+        "file": str(path), "format": "Motive CSV", "locator": "line", "rigid_body": rigid_body,
+        "rigid_body_id": h.cols.rb_id, "capture_id": _capture_id(meta),
         "format_version": meta.get("Format Version"), "take_name": meta.get("Take Name"),
         "rotation_type": h.rotation_type, "length_units": meta.get("Length Units"), "length_scale_m": scale,
         "coordinate_space": h.space, "export_frame_rate_hz": h.rate,

@@ -32,9 +32,16 @@ class RobotLog:
     foot_force_z: np.ndarray | None = None  # (N, 4) normal ground force per leg (robot.LEGS), N
     phase: np.ndarray | None = None  # (N,) int
     meta: dict = field(default_factory=dict)
+    lines: np.ndarray | None = None  # (N,) where each sample is in its file: 1-based line (CSV) or message (bag)
 
     def __len__(self) -> int:
         return len(self.t)
+
+    def where(self, i: int) -> str:
+        """Sample ``i``'s place in its file, for a message: its line (a CSV) or its message number, and its time."""
+        unit = self.meta.get("locator", "line")
+        at = f"{unit} {int(self.lines[i])}" if self.lines is not None else f"sample {i}"
+        return f"{self.meta.get('file', 'the robot log')}: {at} (t = {self.t[i]:.4f} s)"
 
 
 @dataclass(frozen=True)
@@ -152,8 +159,8 @@ def _robot_log_from(path: Path, data: np.ndarray, lines: np.ndarray, h: _RobotHe
             raise RobotLogError(path, f"column 'phase': {p[nonint[0]]!r} is not an integer", int(lines[nonint[0]]))
         phase = p.astype(np.int64)
     return RobotLog(t=t, q=out["q"], qd=out["qd"], tau=out["tau"], tau_cmd=tau_cmd, foot_force_z=ff, phase=phase,
-                    meta={"file": str(path), "rows": int(len(t)), "has_tau_cmd": h.has_tau_cmd,
-                          "has_foot_force": h.has_foot_force, "has_phase": h.has_phase})
+                    meta={"file": str(path), "format": "robot-log CSV", "rows": int(len(t)), "has_tau_cmd": h.has_tau_cmd,
+                          "has_foot_force": h.has_foot_force, "has_phase": h.has_phase}, lines=lines.copy())
 
 
 def write_robot_log(path: str | Path, log: RobotLog, overwrite: bool = False) -> Path:

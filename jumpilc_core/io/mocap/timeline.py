@@ -42,14 +42,23 @@ def resample(take: MocapTake, rate_hz: float = 1000.0) -> MocapTake:
     if len(t) < 2:
         raise ValueError(f"{take.meta.get('file', 'take')}: cannot resample fewer than 2 samples")
     n = int(math.floor((t[-1] - t[0]) * rate_hz + 1e-6)) + 1
-    t_new = t[0] + np.arange(n) / rate_hz
+    return resample_at(take, t[0] + np.arange(n) / rate_hz, rate_hz)
+
+
+def resample_at(take: MocapTake, t_new: np.ndarray, rate_hz: float) -> MocapTake:
+    """``take`` at the instants ``t_new`` (s, uniform at ``rate_hz``): positions linear, orientations slerp.
+
+    An instant before the first sample holds it (and is flagged ``dropped``), as one after the last holds that.
+    """
+    t = take.t
     k, s = _interp_index(t, t_new)
     pos = take.pos[k] + s[:, None] * (take.pos[k + 1] - take.pos[k])
     quat = _qcontinuous(_slerp(take.quat[k], take.quat[k + 1], s))
     eps = 1e-9
-    dropped = (take.dropped[k] & (s < 1 - eps)) | (take.dropped[k + 1] & (s > eps))
+    dropped = (take.dropped[k] & (s < 1 - eps)) | (take.dropped[k + 1] & (s > eps)) | (t_new < t[0] - eps) | \
+        (t_new > t[-1] + eps)
     meta = dict(take.meta, resampled_from_hz=take.rate_hz)
-    return MocapTake(t=t_new, pos=pos, quat=quat, dropped=dropped, rate_hz=float(rate_hz), meta=meta)
+    return MocapTake(t=np.asarray(t_new, float), pos=pos, quat=quat, dropped=dropped, rate_hz=float(rate_hz), meta=meta)
 
 
 def take_velocities(take: MocapTake) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,156 @@
+"""A trial's files against the command they say they executed: sample rates, durations, joints, commanded torques.
+
+:mod:`jumpilc_core.io.mocap.plausibility` holds a take and a robot log to what the robot can do; here they are held
+to the pending command (what a hardware run knows and a lone file does not). Each check raises
+:class:`~jumpilc_core.io.mocap.plausibility.ImplausibleInput` naming the file, the place and the value:
+
+* the take's frame rate: at least :data:`MIN_TAKE_RATE_HZ` (the velocity filter's 25 ms window needs 5 samples at
+  200 Hz; at 100 Hz it widens to 50 ms and still resolves a jump's few-Hz motion) and at most 10 kHz;
+* the robot log's sample period: at most :data:`MAX_LOG_PERIOD_S` (the command's forces change every 1 ms; a 5 ms
+  log is the coarsest that still shows the 300-500 ms stance phases to a few per cent);
+* durations: the robot log and the take must last to the command's evaluation instant N (the learner's
+  error is taken there) and at most :data:`MAX_DURATION_FACTOR` times the command's length plus
+  :data:`DURATION_SLACK_S` (a log in ms reads 1000 times too long);
+* the joints against the command's joint reference over the stance (the command's contact phases): an
+  r.m.s. gap of at most :data:`MAX_TRACKING_RMS_RAD` per sagittal joint (the surrogates track to 0.14 rad
+  at worst, the front hip in the crouch; legs swapped front for rear, or another jump's log, are further);
+* the commanded torques, where the log has them: the controller's own law (PD on the reference plus the
+  force profile's feed-forward, :mod:`jumpilc_core.control`) replayed on the logged joints and the MoCap
+  orientation must give them to :data:`MAX_TAU_CMD_RMS_NM` r.m.s. over the stance (a log of this command: 0.03
+  N*m; of the run's previous or next command: 4-10 N*m on forward 60 cm). This is what ties a log to the
+  command it ran: a log of another trial or run is refused here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import control
+from ..control.kernels import feedforward_torques
+from ..io import trial_log
+from ..io.mocap import MocapTake, RobotLog
+from ..io.mocap.plausibility import ImplausibleInput
+from ..model import legs, robot
+
+MIN_TAKE_RATE_HZ = 100.0
+MAX_TAKE_RATE_HZ = 10000.0
+MAX_LOG_PERIOD_S = 0.005
+MAX_DURATION_FACTOR = 10.0
+DURATION_SLACK_S = 10.0
+MAX_TRACKING_RMS_RAD = 0.4
+MAX_TAU_CMD_RMS_NM = 1.0
+SAGITTAL = ("front thigh", "front calf", "rear thigh", "rear calf")
+
+
+def check_files(take: MocapTake, rl: RobotLog | None, command: control.JumpCommand) -> dict:
+    """Rates and durations of the take and the robot log against ``command`` (module docstring); the figures."""
+    length = float(command.t_ref[-1])
+    longest = MAX_DURATION_FACTOR * length + DURATION_SLACK_S
+    name = take.meta.get("file", "the take")
+    if not MIN_TAKE_RATE_HZ <= take.rate_hz <= MAX_TAKE_RATE_HZ:
+        raise ImplausibleInput(name, f"frame rate {take.rate_hz:g} Hz; the hardware loop needs {MIN_TAKE_RATE_HZ:g}-"
+                                     f"{MAX_TAKE_RATE_HZ:g} Hz to measure a jump (its velocities at the evaluation "
+                                     "instant)")
+    out = {"take_rate_hz": float(take.rate_hz), "take_duration_s": float(take.t[-1] - take.t[0])}
+    if out["take_duration_s"] > longest:
+        raise ImplausibleInput(name, f"the take lasts {out['take_duration_s']:.4g} s; the command lasts {length:.3g} s "
+                                     f"(at most {longest:.4g} s of take is one trial)")
+    if rl is None:
+        return out
+    rname = rl.meta.get("file", "the robot log")
+    period = float(np.median(np.diff(rl.t)))
+    duration = float(rl.t[-1] - rl.t[0])
+    if period > MAX_LOG_PERIOD_S:
+        raise ImplausibleInput(rname, f"one sample every {1000 * period:.4g} ms; the command changes every "
+                                      f"{1000 * command.u_dt:g} ms and the loop needs a sample at least every "
+                                      f"{1000 * MAX_LOG_PERIOD_S:g} ms (is the time column in ms?)")
+    if duration > longest:
+        raise ImplausibleInput(rname, f"the robot log lasts {duration:.4g} s; the command lasts {length:.3g} s (at "
+                                      f"most {longest:.4g} s of log is one trial; is the time column in ms?)")
+    need = command.n_eval * command.u_dt
+    if duration < need - 1e-9:
+        raise ImplausibleInput(rname, f"the robot log lasts {duration:.4g} s; the learner needs it to the command's "
+                                      f"evaluation instant, {need:.3f} s")
+    out.update(log_period_s=period, log_duration_s=duration)
+    return out
+
+
+def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.ControllerConfig) -> dict:
+    """The robot log's joints against ``command``'s joint reference over its stance (robot time from the log's
+    first sample, the command's start); the figures."""
+    t = rl.t - rl.t[0]
+    sel = t < command.t_contact - 1e-9
+    if sel.sum() < 10:
+        return {}
+    t = t[sel]
+    qs, _ = control.reference_at(t, command, config.swing_lead)
+    q = rl.q[sel].reshape(-1, 4, 3)
+    sag = np.stack([(q[:, 0, 1] + q[:, 1, 1]) / 2, (q[:, 0, 2] + q[:, 1, 2]) / 2,
+                    (q[:, 2, 1] + q[:, 3, 1]) / 2, (q[:, 2, 2] + q[:, 3, 2]) / 2], axis=1)
+    gap = sag - qs
+    where = rl.meta.get("file", "the robot log")
+    rms = np.sqrt(np.mean(gap ** 2, axis=0))
+    j = int(np.argmax(rms))
+    if rms[j] > MAX_TRACKING_RMS_RAD:
+        i = int(np.argmax(np.abs(gap[:, j])))
+        raise ImplausibleInput(where, f"the {SAGITTAL[j]} joints are {rms[j]:.3f} rad r.m.s. from the command's "
+                                      f"reference over its stance (at most {MAX_TRACKING_RMS_RAD:g}; "
+                                      f"{gap[i, j]:+.3f} rad at t = {t[i]:.3f} s): not a log of this command "
+                                      "(another trial's, legs swapped or mislabelled?)")
+    return {"tracking_rms_rad": [round(float(v), 4) for v in rms]}
+
+
+def check_torques(log: trial_log.TrialLog, command: control.JumpCommand, config: control.ControllerConfig,
+                  has_tau_cmd: bool, where: str, params: robot.RobotParams | None = None) -> dict:
+    """The built trial log's commanded torques (if the robot log has them) against what ``command`` asks over its
+    stance; the figures. ``log``'s time is the command's; ``where`` names the robot log file."""
+    sel = log.t < command.t_contact - 1e-9
+    out = {}
+    if has_tau_cmd and sel.sum() >= 10:
+        t = log.t[sel]
+        want = commanded_torque(log, command, config, sel, params)
+        e = log.tau_cmd[sel] - want
+        r = float(np.sqrt(np.mean(e ** 2)))
+        if r > MAX_TAU_CMD_RMS_NM:
+            i, jj = np.unravel_index(int(np.argmax(np.abs(e))), e.shape)
+            raise ImplausibleInput(where, f"the logged commanded torques are {r:.2f} N*m r.m.s. from what this "
+                                          f"command asks over its stance (at most {MAX_TAU_CMD_RMS_NM:g} N*m; "
+                                          f"tau_cmd_{robot.JOINT_NAMES[jj]} {log.tau_cmd[sel][i, jj]:+.2f} against "
+                                          f"{want[i, jj]:+.2f} N*m at t = {t[i]:.3f} s): the log of another "
+                                          "command (an earlier trial, another run)")
+        out["tau_cmd_rms_nm"] = round(r, 4)
+    return out
+
+
+def commanded_torque(log: trial_log.TrialLog, command: control.JumpCommand, config: control.ControllerConfig,
+                     sel: np.ndarray, params: robot.RobotParams | None = None) -> np.ndarray:
+    """(n, 12) N*m: the controller's torque at the stance samples ``sel`` of ``log`` (its law, vectorised).
+
+    tau = Kp (q_ref - q) + Kd (qd_ref - qd) on thigh and calf, a PD to 0 on abduction, plus -J^T R^T u / 2 per
+    foot (the front pair's force zero after the all-leg phase) and the command's joint-torque feed-forward.
+    """
+    t = log.t[sel]
+    q, qd = log.q[sel], log.qd[sel]
+    qs, qds = control.reference_at(t, command, config.swing_lead)
+    q_ref = np.stack([legs.sagittal_to_joints(r) for r in qs])
+    qd_ref = np.stack([legs.sagittal_to_joints(r) for r in qds])
+    tau = config.kp * (q_ref - q) + config.kd * (qd_ref - qd)
+    ab = [0, 3, 6, 9]
+    tau[:, ab] = config.kp_abduction * (0.0 - q[:, ab]) + config.kd_abduction * (0.0 - qd[:, ab])
+    k = np.minimum((t / command.u_dt + 1e-9).astype(int), len(command.u) - 1)
+    u = np.array(command.u, float)[k]
+    u[t >= command.t_dc, :2] = 0.0
+    g = legs.leg_geometry(params)
+    desc = robot.load_description(params)
+    ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
+    ff = np.zeros_like(tau)
+    feedforward_torques(np.ascontiguousarray(q), np.ascontiguousarray(log.base_quat[sel]), u, ly, g.thigh_length,
+                        g.calf_length, ff)
+    tau_j = np.asarray(command.tau_j, float).reshape(-1, 4)
+    if len(tau_j):
+        kj = np.minimum(k, len(tau_j) - 1)
+        for pair, (thigh, calf) in enumerate(((1, 2), (7, 8))):
+            for leg_off in (0, 3):
+                ff[:, thigh + leg_off] += np.where(k < len(tau_j), tau_j[kj, 2 * pair], 0.0)
+                ff[:, calf + leg_off] += np.where(k < len(tau_j), tau_j[kj, 2 * pair + 1], 0.0)
+    return tau + ff
