@@ -91,7 +91,8 @@ def circles(g: dict[str, set[str]]) -> list[list[str]]:
 
 
 def test_every_module_lives_in_a_layer():
-    loose = [m for m in modules() if m.count(".") == 1 and m.split(".")[1] not in LAYERS + ("__main__", "determinism")]
+    loose = [m for m in modules() if m.count(".") == 1
+             and m.split(".")[1] not in LAYERS + ("__main__", "determinism", "offscreen")]
     assert not loose, f"modules outside the layer folders: {loose}"
 
 

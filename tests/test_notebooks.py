@@ -62,7 +62,10 @@ def quick_runs(tmp_path_factory):
     """All notebooks in quick mode (papermill), then the report from their results."""
     import papermill as pm
 
-    from jumpilc_core import report
+    from jumpilc_core import offscreen, report
+
+    if not offscreen.available():  # notebooks 04 and 06 draw strobe snapshots and videos
+        pytest.skip(offscreen.MESSAGE)
 
     tmp = tmp_path_factory.mktemp("notebooks")
     fig, res, executed = tmp / "figures", tmp / "results", tmp / "executed"

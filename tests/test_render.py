@@ -1,15 +1,12 @@
 """Strobe snapshots (issue 18): a light sky, the robot in the asked colour, the target marked (MuJoCo offscreen)."""
 
-import os
-
 import numpy as np
 import pytest
 
-from jumpilc_core import control, sim, viz
+from jumpilc_core import control, offscreen, sim, viz
 from jumpilc_core.model import world
 
-pytestmark = pytest.mark.skipif(os.environ.get("MUJOCO_GL") not in ("osmesa", "egl"),
-                                reason="offscreen rendering needs MUJOCO_GL=osmesa (or egl)")
+pytestmark = pytest.mark.skipif(not offscreen.available(), reason=offscreen.MESSAGE)
 
 
 def test_strobe_has_a_light_sky_the_robot_in_its_colour_and_a_green_target_post():

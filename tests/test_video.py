@@ -2,21 +2,19 @@
 labelled with the trial and its source (never hardware), the target drawn; refusals name the file or the value."""
 
 import json
-import os
 import warnings
 
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, experiments, hardware, ilc, viz
+from jumpilc_core import cli, experiments, hardware, ilc, offscreen, viz
 from jumpilc_core.io import trial_log
 from jumpilc_core.sim import surrogate
 from jumpilc_core.viz import video
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
-needs_gl = pytest.mark.skipif(os.environ.get("MUJOCO_GL") not in ("osmesa", "egl"),
-                              reason="offscreen rendering needs MUJOCO_GL=osmesa (or egl)")
+needs_gl = pytest.mark.skipif(not offscreen.available(), reason=offscreen.MESSAGE)
 W, H, FPS = 160, 96, 10
 SMALL = ["--fps", str(FPS), "--width", str(W), "--height", str(H)]
 

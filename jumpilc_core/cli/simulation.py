@@ -114,6 +114,10 @@ def run_info(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------- reference
+MAX_FLIGHT_S = 2.0
+"""s: the longest ``--flight`` (a flight of 2 s rises 4.9 m; the A1's last 0.3-0.5 s)."""
+
+
 def build_reference(p: argparse.ArgumentParser) -> None:
     """Arguments of ``jumpilc reference`` (and of ``jumpilc reference import FILE.mat --out REF.npz``)."""
     p.add_argument("action", nargs="?", choices=("import",), default=None,
@@ -174,7 +178,11 @@ def run_reference(args: argparse.Namespace) -> int:
 
     cfg = to.TOConfig()
     if args.flight is not None:
-        cfg = dataclasses.replace(cfg, n_fl=int(round(args.flight / cfg.dt)))
+        if not args.flight <= MAX_FLIGHT_S:
+            print(f"jumpilc reference: error: --flight: {args.flight:g} s is longer than {MAX_FLIGHT_S:g} s (a jump's "
+                  "flight lasts a few tenths of a second)", file=sys.stderr)
+            return 2
+        cfg = dataclasses.replace(cfg, n_fl=max(1, int(round(args.flight / cfg.dt))))
     if args.torque_margin is not None:
         try:
             cfg = dataclasses.replace(cfg, torque_margin=args.torque_margin)

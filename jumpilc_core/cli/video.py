@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import os
 import re
-import sys
 from pathlib import Path
 
 from .args import COUNT
@@ -58,9 +56,10 @@ def run_video(args: argparse.Namespace) -> int:
         raise FileNotFoundError(f"{args.run}: no such run folder")
     if args.out.exists() and not args.overwrite:
         raise FileExistsError(f"{args.out} exists (pass --overwrite to replace it)")
-    if ("MUJOCO_GL" not in os.environ and "mujoco" not in sys.modules
-            and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))):
-        os.environ["MUJOCO_GL"] = "osmesa"  # headless: offscreen rendering without a display
+    from .. import offscreen
+
+    offscreen.use_osmesa_if_headless()  # headless: offscreen rendering without a display
+    offscreen.require()  # stops with offscreen.MESSAGE where it cannot be had
     import imageio_ffmpeg
 
     from ..viz import render, video

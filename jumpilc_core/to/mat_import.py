@@ -46,6 +46,23 @@ SHAPES = {"Q": 14, "F": 4, "tau": 4}
 """Required keys and their row counts (columns: one per sample)."""
 LOADED_N = 1e-6
 """N: a leg whose |F_z| is above this carries load (the lab's flight forces are exactly zero)."""
+MAX_FEET_VS_PF_M = 0.005
+"""m: the largest distance of our feet (from the converted joints) from the file's ``pf``: the lab's eleven files give
+0.26-0.56 mm; the lab's joint signs (not negated) give 0.6-0.7 m."""
+IMPORT_LIMITS = {"joint_angle": 0.05, "joint_speed": 1.0, "friction": 1.0, "stance_feet": 0.05, "dynamics": 2.0,
+                 "initial": 0.5, "min_normal_force": 50.0}
+"""The largest value of each of our checks (:func:`jumpilc_core.to.check_reference`, its units) a converted reference
+may show and still be imported. The lab's eleven files show at most: joint_angle, joint_speed and friction 0,
+stance_feet 0.003, dynamics 0.215 (their mass parameters are not ours), initial 0.077, min_normal_force 7.9. A file
+whose joint signs are flipped shows joint_angle 3.3 and initial 4.7; Q in degrees, dynamics 47 and joint_speed 800;
+F of the wrong sign, friction 236."""
+CHECK_HINTS = {"joint_angle": "joint angles outside the URDF's ranges: signs flipped, or degrees?",
+               "joint_speed": "joint speeds beyond the motors': degrees/s?",
+               "friction": "forces outside the friction cone: F of the wrong sign (F is the feet's force on the ground)?",
+               "stance_feet": "stance feet that move: signs or units of the joints?",
+               "dynamics": "the trunk's motion does not follow from the forces: units of Q or F?",
+               "initial": "the start pose is not a standing pose: signs or units of the joints?",
+               "min_normal_force": "normal forces far below zero: F of the wrong sign?"}
 
 
 def read_mat(path: str | Path) -> dict:
@@ -63,7 +80,13 @@ def read_mat(path: str | Path) -> dict:
     for key, rows in {**SHAPES, **({"pf": 4} if "pf" in raw else {})}.items():
         if key not in raw:
             raise files.FileContentError(f"{path}: no {key!r} array (the lab's layout has {', '.join(SHAPES)})")
-        a = np.asarray(raw[key], float)
+        a = np.asarray(raw[key])
+        if a.dtype.kind != "f":
+            what = {"i": "integers", "u": "integers", "b": "booleans", "c": "complex numbers", "U": "text",
+                    "S": "text", "O": "a cell array or struct", "V": "a struct"}.get(a.dtype.kind, str(a.dtype))
+            raise files.FileContentError(f"{path}: {key!r} holds {what} ({a.dtype}, shape {a.shape}); the lab's layout "
+                                         "has double-precision real arrays")
+        a = a.astype(float)
         if a.ndim != 2 or a.shape[0] != rows or (n is not None and a.shape[1] != n):
             raise files.FileContentError(f"{path}: {key!r} is {a.shape}; expected ({rows}, N) with one column per "
                                          f"ms{'' if n is None else f' and N = {n} as in Q'}")
@@ -169,5 +192,21 @@ def import_reference(path: str | Path, out: str | Path, params: robot.RobotParam
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
     ref = from_mat(path, params)
     ref.meta["checks"] = {k: float(v) for k, v in check.check_reference(ref, params).items()}
+    refuse_implausible(path, ref)
     ref.save(out)
     return ref
+
+
+def refuse_implausible(path: str | Path, ref) -> None:
+    """Refuse a converted reference whose checks say it is not the lab's layout (:data:`IMPORT_LIMITS`,
+    :data:`MAX_FEET_VS_PF_M`): a :class:`jumpilc_core.io.files.FileContentError` naming the file, each check, its
+    value and what it suggests."""
+    bad = [f"{k} {ref.meta['checks'][k]:.4g} (at most {lim:g}: {CHECK_HINTS[k]})"
+           for k, lim in IMPORT_LIMITS.items() if ref.meta["checks"].get(k, 0.0) > lim]
+    feet = ref.meta.get("feet_vs_pf_m")
+    if feet is not None and feet > MAX_FEET_VS_PF_M:
+        bad.insert(0, f"feet {feet:.3f} m from the file's pf (at most {MAX_FEET_VS_PF_M:g} m: joint signs flipped, or "
+                      "another unit?)")
+    if bad:
+        raise files.FileContentError(f"{path}: not imported, the converted reference fails our checks: "
+                                     + "; ".join(bad))

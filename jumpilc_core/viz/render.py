@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
+from .. import offscreen
+
 from ..io import files, trial_log
 from .style import STYLE
 
@@ -102,6 +104,7 @@ def render_strobe(plant: Plant, log: trial_log.TrialLog, times, width: int = 720
     """
     if plant.config.mode != "3d":
         raise ValueError("render_strobe needs the 3D plant")
+    offscreen.require()  # offscreen.MESSAGE where no GL backend can load
     m, d = plant.model, plant.data
     x_mid = float(np.mean([np.interp(t, log.t, log.base_pos[:, 0]) for t in times]))
     cam = _side_camera(lookat if lookat is not None else (x_mid, 0.0, 0.35), distance)

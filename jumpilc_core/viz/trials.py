@@ -123,7 +123,10 @@ def _trial_force_panel(a, log: TrialLog) -> None:
     cmd_peak = float((log.u[:, [1, 3]] / 2).max(initial=0.0))
     ref = max(cmd_peak, float(np.quantile(fz, 0.95)) if fz.size else 0.0, 1.0)
     peak = float(fz.max(initial=0.0))
-    top = peak * 1.05 if peak <= 3.0 * ref else 3.0 * ref
+    top = max(peak * 1.05 if peak <= 3.0 * ref else 3.0 * ref, ref)  # ref >= 1 N: a log without forces has a range
+    if log.meta.get("foot_forces_available") is False:
+        a.text(0.5, 0.5, "no foot forces in the robot log", transform=a.transAxes, ha="center", va="center",
+               fontsize=9, color="0.4")
     a.set_ylim(min(0.0, float(fz.min(initial=0.0))) - 0.02 * top, top * 1.1)
     if peak > top:
         k, leg = np.unravel_index(int(np.argmax(fz)), fz.shape)

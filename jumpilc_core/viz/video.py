@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING
 import mujoco
 import numpy as np
 
+from .. import offscreen
+
 from . import render
 from ..io import files, trial_log
 
@@ -142,6 +144,7 @@ def trial_frames(plant: Plant, log: trial_log.TrialLog, fps: float = 30, width: 
     """
     if plant.config.mode != "3d":
         raise ValueError("trial_frames needs the 3D plant")
+    offscreen.require()  # offscreen.MESSAGE where no GL backend can load
     m, d = plant.model, plant.data
     times = frame_times(log, fps)
     render._offscreen_size(m, width, height)
