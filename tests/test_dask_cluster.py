@@ -58,18 +58,26 @@ def _kill(proc: subprocess.Popen) -> None:
 
 @pytest.fixture
 def cluster(tmp_path):
-    """``dask scheduler`` and two ``dask worker`` processes (w0, w1; 1 thread each); yields (address, workers)."""
-    port = _free_port()
-    address = f"tcp://127.0.0.1:{port}"
+    """A starter of ``dask scheduler`` and two ``dask worker`` processes (w0, w1; 1 thread each): ``start()`` gives
+    (address, workers). The test starts it once its skill is learned: the scheduler's idle timeout runs from its
+    start, and a cluster started before two minutes of learning on a loaded machine could shut down before the
+    client connected (issue 43)."""
     procs = []
-    try:  # the idle and death timeouts end the processes should this fixture itself be killed
+
+    def start():
+        port = _free_port()
+        address = f"tcp://127.0.0.1:{port}"
+        # the idle and death timeouts end the processes should this fixture itself be killed
         procs.append(_spawn(tmp_path / "scheduler.log", DASK, "scheduler", "--host", "127.0.0.1", "--port", port,
                             "--no-dashboard", "--idle-timeout", f"{TIMEOUT_S}s"))
-        for i in range(2):  # the package imported at start (while the test learns its skill), not by the first task
+        for i in range(2):  # the package imported at start, not by the first task
             procs.append(_spawn(tmp_path / f"w{i}.log", DASK, "worker", address, "--name", f"w{i}", "--nworkers", 1,
                                 "--nthreads", 1, "--no-dashboard", "--death-timeout", TIMEOUT_S,
                                 "--preload", "jumpilc_core.experiments.sweep"))
-        yield address, procs[1:]
+        return address, procs[1:]
+
+    try:
+        yield start
     finally:
         for p in reversed(procs):
             _kill(p)
@@ -128,9 +136,9 @@ def _numbers(out: Path) -> dict:
 def test_sweep_on_a_cluster_survives_a_killed_worker_and_equals_one_process(tmp_path, cluster):
     from distributed import Client
 
-    address, workers = cluster
-    skill = experiments.simple_skill(tmp_path, "fwd40", 2)  # while the cluster starts
+    skill = experiments.simple_skill(tmp_path, "fwd40", 2)
     _solve_references(skill)  # so that both workers start their cells' trials at once, not after a TO solve each
+    address, workers = cluster()  # after the learning: the scheduler's idle timeout starts now
     out, log = tmp_path / "cluster", tmp_path / "sweep.log"
     grid = tmp_path / "grid.yaml"
     grid.write_text(json.dumps(GRID))  # JSON is YAML

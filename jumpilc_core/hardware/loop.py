@@ -232,15 +232,17 @@ def _used_take(run: Path, digest: str, k: int) -> int | None:
     return None
 
 
-def _used_file(run: Path, kind: str, digest: str | None, capture: str | None, k: int) -> tuple[int, str] | None:
-    """(trial, recorded path) of an ingested trial other than ``k`` that used this take or log (``kind`` "mocap" or
-    "robot_log"): the same bytes, or the same capture (a re-export of one Motive take, one bag recording)."""
+def _used_file(run: Path, kind: str, digest: str | None, capture: str | None, k: int) -> tuple[int, str, str] | None:
+    """(trial, recorded path, how) of an ingested trial other than ``k`` that used this take or log (``kind`` "mocap"
+    or "robot_log"): the same bytes (how: "digest ..."), or the same capture (a re-export of one Motive take, one
+    bag recording; how: "the same capture")."""
     for j, rec in _takes(run).items():
         if int(j) == k or not ilc.trial_path(run, int(j)).exists():
             continue
-        if (digest is not None and rec.get(f"{kind}_digest") == digest) or \
-                (capture is not None and rec.get(f"{kind}_capture") == capture):
-            return int(j), rec.get(kind)
+        if digest is not None and rec.get(f"{kind}_digest") == digest:
+            return int(j), rec.get(kind), f"digest {digest}"
+        if capture is not None and rec.get(f"{kind}_capture") == capture:
+            return int(j), rec.get(kind), "the same capture"
     return None
 
 
@@ -342,11 +344,8 @@ def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_bo
             continue
         hit = _used_file(run, kind, record[f"{kind}_digest"], record[f"{kind}_capture"], k)
         if hit is not None:
-            same = "the same capture" if record[f"{kind}_capture"] == _takes(run)[str(hit[0])].get(f"{kind}_capture") \
-                and record[f"{kind}_capture"] is not None else f"digest {record[f'{kind}_digest']}"
-            raise ValueError(f"{path}: this {what} ({same}) was ingested with trial {hit[0]} (as {hit[1]}); a take "
-                             "and a robot log are each used for one trial only: give trial "
-                             f"{k}'s own {what}")
+            raise ValueError(f"{path}: this {what} ({hit[2]}) was ingested with trial {hit[0]} (as {hit[1]}); a take "
+                             f"and a robot log are each used for one trial only: give trial {k}'s own {what}")
     takes = _takes(run)
     takes[str(k)] = record
     files.atomic_write_json(run / "takes.json", takes, overwrite=True)  # before the log: a kill cannot lose it

@@ -58,11 +58,21 @@ def _run_trial(run: Path, surrogate: Surrogate | None, duration: float, seed: in
     occluded = tuple(np.flatnonzero(rng.random(n_frames) < sur.mocap_occlusion_rate)[::2])  # isolated frames
     mocap.write_take(take_path, log.t, com, log.base_quat, rate_hz=sur.mocap_rate_hz,
                      noise_pos_m=sur.mocap_noise_pos_m, noise_rot_deg=sur.mocap_noise_rot_deg, occluded=occluded,
-                     seed=seed + k, overwrite=True)
+                     seed=seed + k, overwrite=True, capture_start=_capture_start(cmd.digest(), sur, seed + k))
     mocap.write_robot_log(log_path, mocap.RobotLog(t=log.t, q=log.q, qd=log.qd, tau=motor_torque_estimate(log, sur),
                                                    tau_cmd=log.tau_cmd, foot_force_z=log.foot_force[:, :, 2],
                                                    phase=log.phase), overwrite=True)
     return take_path, log_path
+
+
+def _capture_start(command_digest: str, sur: Surrogate, seed: int) -> str:
+    """A Capture Start Time for the take of this command on this surrogate with this noise seed (one capture, one
+    time; deterministic, so that a resumed run rewrites the same take): seconds after 10:00 from their hash."""
+    import hashlib
+
+    key = f"{command_digest}:{files.to_json(sur.to_dict())}:{seed}"
+    s = int(hashlib.sha256(key.encode()).hexdigest()[:8], 16) % (12 * 3600)
+    return f"2026-01-01 {10 + s // 3600:02d}.{s // 60 % 60:02d}.{s % 60:02d}.000 AM"
 
 
 def motor_torque_estimate(log: trial_log.TrialLog, sur: Surrogate) -> np.ndarray:

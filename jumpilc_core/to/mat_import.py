@@ -144,6 +144,23 @@ def landing_surface(q_end: np.ndarray, params: robot.RobotParams | None = None) 
     return round(float(np.mean(z)) - (params or robot.RobotParams.default()).foot_radius, 3) + 0.0  # (no -0.0)
 
 
+JOINT_MARGIN_RAD = 0.35
+"""rad: how far past the URDF's range a converted joint angle may be (the lab's files stay inside it)."""
+
+
+def _check_joint_ranges(path: Path, joints: np.ndarray, params: robot.RobotParams | None) -> None:
+    """Refuse converted joint angles (N, 4) beyond the URDF's ranges: the lab's signs kept, or degrees."""
+    lo, hi = legs.sagittal_joint_limits(params)
+    bad = (joints < lo - JOINT_MARGIN_RAD) | (joints > hi + JOINT_MARGIN_RAD)
+    if bad.any():
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        names = ("front hip", "front knee", "rear hip", "rear knee")
+        raise files.FileContentError(
+            f"{path}: 'Q' row {3 + j} ({names[j]}) at column {i}: {-joints[i, j]:.4g} in the file, {joints[i, j]:.4g} rad "
+            f"in ours, outside the joint's range [{lo[j]:.3g}, {hi[j]:.3g}] rad: not imported (joint signs flipped, or "
+            "angles in degrees?)")
+
+
 def _digest(path: Path) -> str:
     h = hashlib.sha256(path.read_bytes())
     h.update(Path(__file__).read_bytes())  # the conversion
@@ -161,6 +178,7 @@ def from_mat(path: str | Path, params: robot.RobotParams | None = None):
     Q, n_tot = d["Q"], d["Q"].shape[1]
     n_dc, n_sc, n_fl = contact_schedule(d["F"], path)
     joints, rates = joints_ours(Q[3:7].T), joints_ours(Q[10:14].T)
+    _check_joint_ranges(path, joints, params)
     z0 = start_height(joints[0], params)
     q = np.column_stack([Q[0], Q[1] + z0, Q[2], joints])
     v = np.column_stack([Q[7], Q[8], Q[9], rates])

@@ -14,16 +14,17 @@ from .timeline import _interp_index
 def write_take(path: str | Path, t: np.ndarray, pos: np.ndarray, quat: np.ndarray, *, rigid_body: str = "Robot",
                rate_hz: float = 240.0, up_axis: str = "y", forward_axis: str = "+x", noise_pos_m: float = 0.0,
                noise_rot_deg: float = 0.0, occluded: tuple[int, ...] = (), seed: int = 0,
-               overwrite: bool = False) -> Path:
+               overwrite: bool = False, capture_start: str = "2026-01-01 10.00.00.000 AM") -> Path:
     """Write a Motive 1.23 CSV export (Quaternion X,Y,Z,W, Meters, Global) of one rigid body, atomically.
 
     ``t`` (s), ``pos`` (N, 3, m) and ``quat`` (N, 4, w, x, y, z) are in our frame (x forward, z up) and
     are resampled at ``rate_hz`` and mapped into Motive's frame (the inverse of :func:`axis_mapping`);
     optional Gaussian noise (m, deg) and occluded frames (blank cells) make it look like a capture.
+    ``capture_start``: the Capture Start Time it records (with the Take Name, the file's stem, it names the capture).
     """
     p, q = _captured_pose(t, pos, quat, rate_hz, noise_pos_m, noise_rot_deg, seed)
     pm, qm = _to_motive_frame(p, q, up_axis, forward_axis)
-    text = _motive_text(path, pm, qm, rigid_body, rate_hz, noise_pos_m, occluded)
+    text = _motive_text(path, pm, qm, rigid_body, rate_hz, noise_pos_m, occluded, capture_start)
     return files.atomic_write_bytes(path, text.encode(), overwrite=overwrite)
 
 
@@ -65,13 +66,13 @@ def _to_motive_frame(p: np.ndarray, q: np.ndarray, up_axis: str, forward_axis: s
 
 
 def _motive_text(path: str | Path, pm: np.ndarray, qm: np.ndarray, rigid_body: str, rate_hz: float,
-                 noise_pos_m: float, occluded: tuple[int, ...]) -> str:
+                 noise_pos_m: float, occluded: tuple[int, ...], capture_start: str) -> str:
     """The CSV text (CRLF) of a Motive 1.23 export of one rigid body named after ``path``; ``occluded`` frames blank."""
     n = len(pm)
     occ = set(int(i) for i in occluded)
     meta = ["Format Version", "1.23", "Take Name", Path(path).stem, "Take Notes", "", "Capture Frame Rate",
             f"{rate_hz:.6f}", "Export Frame Rate", f"{rate_hz:.6f}", "Capture Start Time",
-            "2026-01-01 10.00.00.000 AM", "Total Frames in Take", str(n), "Total Exported Frames", str(n),
+            capture_start, "Total Frames in Take", str(n), "Total Exported Frames", str(n),
             "Rotation Type", "Quaternion", "Length Units", "Meters", "Coordinate Space", "Global"]
     comps = [("Rotation", a) for a in "XYZW"] + [("Position", a) for a in "XYZ"] + [("Mean Marker Error", "")]
     lines = [",".join(meta), "", ",".join(["", "Type"] + ["Rigid Body"] * len(comps)),
