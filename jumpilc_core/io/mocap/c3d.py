@@ -81,7 +81,7 @@ def read_c3d(path: str | Path, rigid_body: str, *, up_axis: str | None = None, f
     if pts.ndim != 3 or pts.shape[1] != len(labels):
         raise C3dError(path, f"the point data ({pts.shape}) do not match its {len(labels)} POINT:LABELS")
     res = np.asarray(c["data"]["meta_points"]["residuals"], float)[0] if "meta_points" in c["data"] else None
-    xyz = np.moveaxis(pts[:3, idx, :], 2, 0) * C3D_UNITS[units]  # (n_frames, n_markers, 3)
+    xyz = pts[:3, idx, :].transpose(2, 1, 0) * C3D_UNITS[units]  # (n_frames, n_markers, 3)
     ok = np.all(np.isfinite(xyz), axis=2)
     if res is not None and res.shape == pts.shape[1:]:
         ok &= res[idx, :].T >= 0
@@ -214,7 +214,7 @@ def write_c3d(path: str | Path, t: np.ndarray, pos: np.ndarray, quat: np.ndarray
     c["data"]["meta_points"]["residuals"] = res
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.c3d")  # ezc3d writes a .c3d name
     try:
         c.write(str(tmp))
         os.replace(tmp, path)  # atomic: a reader never sees half a file
