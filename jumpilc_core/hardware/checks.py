@@ -14,6 +14,11 @@ to the pending command (what a hardware run knows and a lone file does not). Eac
 * the joints against the command's joint reference over the stance (the command's contact phases): an
   r.m.s. gap of at most :data:`MAX_TRACKING_RMS_RAD` per sagittal joint (the surrogates track to 0.14 rad
   at worst, the front hip in the crouch; legs swapped front for rear, or another jump's log, are further);
+* the start and the direction: the command starts from rest on flat ground, so the trunk's pitch and roll at
+  the take's first frame must be within :data:`START_TILT_RAD` (15 deg) of the body reference's start (a
+  rigid body defined in another pose, shuffled quaternion components), and a jump the reference takes
+  forward (more than :data:`MIN_TRAVEL_M`) must travel forward, within 45 deg of +x (a wrong
+  ``--forward-axis`` or a mirrored axis);
 * the commanded torques, where the log has them: the controller's own law (PD on the reference plus the
   force profile's feed-forward, :mod:`jumpilc_core.control`) replayed on the logged joints and the MoCap
   orientation must give them to :data:`MAX_TAU_CMD_RMS_NM` r.m.s. over the stance (a log of this command: 0.03
@@ -39,6 +44,8 @@ MAX_DURATION_FACTOR = 10.0
 DURATION_SLACK_S = 10.0
 MAX_TRACKING_RMS_RAD = 0.4
 MAX_TAU_CMD_RMS_NM = 1.0
+START_TILT_RAD = np.deg2rad(15.0)
+MIN_TRAVEL_M = 0.1
 SAGITTAL = ("front thigh", "front calf", "rear thigh", "rear calf")
 
 
@@ -73,6 +80,29 @@ def check_files(take: MocapTake, rl: RobotLog | None, command: control.JumpComma
                                       f"evaluation instant, {need:.3f} s")
     out.update(log_period_s=period, log_duration_s=duration)
     return out
+
+
+def check_pose(take: MocapTake, body_ref: np.ndarray) -> dict:
+    """The take's start attitude and travel direction against the body reference (N+1, 6) (module docstring)."""
+    from ..io.mocap import pitch_from_quat
+
+    R = trial_log.quat_to_matrix(take.quat[:1])[0]
+    pitch = float(pitch_from_quat(take.quat[:1])[0])
+    roll = float(np.arctan2(R[2, 1], R[2, 2]))
+    name = take.where(0)
+    if abs(pitch - body_ref[0, 2]) > START_TILT_RAD or abs(roll) > START_TILT_RAD:
+        raise ImplausibleInput(name, f"the trunk starts at pitch {np.rad2deg(pitch):+.1f} deg, roll {np.rad2deg(roll):+.1f}"
+                                     f" deg; the command starts from rest at pitch {np.rad2deg(body_ref[0, 2]):+.1f} deg "
+                                     f"(at most {np.rad2deg(START_TILT_RAD):.0f} deg off): a rigid body defined in another "
+                                     "pose, the axes (--up-axis), or the quaternion's components in another order?")
+    d = take.pos[-1, :2] - take.pos[0, :2]
+    planned = float(body_ref[-1, 0] - body_ref[0, 0])
+    if abs(planned) > MIN_TRAVEL_M and np.hypot(*d) > MIN_TRAVEL_M and not (d[0] * np.sign(planned) > abs(d[1])):
+        raise ImplausibleInput(take.meta.get("file", "the take"),
+                               f"the trunk travels ({d[0]:+.3f}, {d[1]:+.3f}) m (x, y); the command jumps {planned:+.2f} "
+                               "m along x: the take's forward axis is not the robot's (--forward-axis, --up-axis)?")
+    return {"start_pitch_deg": round(float(np.rad2deg(pitch)), 3), "start_roll_deg": round(float(np.rad2deg(roll)), 3),
+            "travel_m": [round(float(v), 4) for v in d]}
 
 
 def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.ControllerConfig) -> dict:

@@ -138,6 +138,7 @@ class MotiveFiles:
     robot_log: mocap.RobotLog | None = None
     log_kw: dict = field(default_factory=dict)  # the robot log reader's options (a bag's topics)
     clock_tolerance_s: float | None = None
+    body_ref: np.ndarray | None = None  # the run's body reference at 1 ms, (N+1, 6) (checks.check_pose)
 
     def trial(self, k: int, command: control.JumpCommand) -> trial_log.TrialLog | None:
         """Trial k's log from the files (None for any other trial)."""
@@ -149,6 +150,8 @@ class MotiveFiles:
                                      self.params)
         cc = _controller(Path(self.run))
         figures = {"take": plausibility.check_take(take, self.params), **checks.check_files(take, rlog, command)}
+        if self.body_ref is not None:
+            figures["pose"] = checks.check_pose(take, self.body_ref)
         if rlog is not None:
             figures["robot_log"] = plausibility.check_robot_log(rlog, self.params)
             figures["joints"] = checks.check_joints(rlog, command, cc)
@@ -189,7 +192,8 @@ def _advance(run: Path, source: MotiveFiles) -> dict:
     """The shared trial loop over the run's ingested trials (plus the source's); the next command after the last."""
     cfg_d, start, cfg, target = _load(run)
     source = dataclasses.replace(source, params=start.robot_params.nominal(),
-                                 clock_tolerance_s=clock_tolerance(start, target, cfg))
+                                 clock_tolerance_s=clock_tolerance(start, target, cfg),
+                                 body_ref=start.target_state(target, cfg.target_velocity_shift))
     setup = ilc.RunSetup(start, target, cfg, cfg_d["method"])
     return ilc.run_trials(run, setup, source, max_trials=10 ** 6, update_after_last=True)
 

@@ -140,20 +140,25 @@ def _costs(take_t, base_z, pitch, t_robot, bx, bz, calf, force, grid) -> tuple[n
 
     The mismatch at offset d is z(t + d) - h(t), h = sin(theta) b_x - cos(theta) b_z the trunk origin's height
     above the rear feet (theta the MoCap pitch), less its least-squares fit on [1] (plain) or on [1, cos(theta +
-    calf angle), force] (full; force None: without it).
+    calf angle), force] (full; force None: without it). All offsets at once (normal equations per offset).
     """
     plain, full = np.full(len(grid), np.inf), np.full(len(grid), np.inf)
-    for i, d in enumerate(grid):
-        t = t_robot + d
-        if t[0] < take_t[0] or t[-1] > take_t[-1]:
-            continue
-        th = np.interp(t, take_t, pitch)
-        r = np.interp(t, take_t, base_z) - (np.sin(th) * bx - np.cos(th) * bz)
-        plain[i] = float(np.sqrt(np.mean((r - r.mean()) ** 2)))
-        cols = [np.ones_like(r), np.cos(th + calf)] + ([force] if force is not None else [])
-        A = np.stack(cols, axis=1)
-        res = r - A @ np.linalg.lstsq(A, r, rcond=None)[0]
-        full[i] = float(np.sqrt(np.mean(res ** 2)))
+    covered = (t_robot[0] + grid >= take_t[0]) & (t_robot[-1] + grid <= take_t[-1])
+    if not covered.any():
+        return plain, full
+    g = grid[covered]
+    t = t_robot[None, :] + g[:, None]  # (G, n)
+    th = np.interp(t, take_t, pitch)
+    r = np.interp(t, take_t, base_z) - (np.sin(th) * bx - np.cos(th) * bz)
+    rc = r - r.mean(axis=1, keepdims=True)
+    plain[covered] = np.sqrt(np.mean(rc ** 2, axis=1))
+    cols = [np.ones_like(r), np.cos(th + calf)] + ([np.broadcast_to(force, r.shape)] if force is not None else [])
+    A = np.stack(cols, axis=2)  # (G, n, k)
+    AtA = np.einsum("gnk,gnl->gkl", A, A)
+    Atr = np.einsum("gnk,gn->gk", A, r)
+    coef = np.linalg.solve(AtA + 1e-12 * np.eye(A.shape[2]), Atr[..., None])[..., 0]
+    res = r - np.einsum("gnk,gk->gn", A, coef)
+    full[covered] = np.sqrt(np.maximum(np.mean(res ** 2, axis=1), 0.0))
     return plain, full
 
 

@@ -9,6 +9,9 @@ robot's own figures (:class:`jumpilc_core.model.robot.RobotParams` and its URDF)
 * trunk speed: at most the feet's top speed relative to the trunk, the joint speed limit times the leg's
   length (A1: 21 rad/s x 0.4 m = 8.4 m/s; its jumps take off at 1.3-2.7 m/s); a single frame may move at
   most that far plus ``STEP_MARGIN_M`` (MoCap noise);
+* spikes: a frame's position at most ``SPIKE_M`` (1 cm) from the median of its two neighbours on each side;
+* trunk rotation: at most ``MAX_ANGULAR_SPEED`` per frame (plus ``ANGLE_MARGIN_RAD``): a swapped marker or a
+  corrupt quaternion turns the trunk by tens of degrees in one frame;
 * trunk acceleration (25 ms Savitzky-Golay, the velocity filter's window): at most ``MAX_ACCEL_MPS2``
   (30 g: a fall from 1 m stopped within 15 ms; the surrogate's landings reach 77 m/s^2);
 * jump length and rise: a ballistic flight at that top speed, v^2 / g forward plus ``STANCE_TRAVEL_M`` of
@@ -18,7 +21,8 @@ robot's own figures (:class:`jumpilc_core.model.robot.RobotParams` and its URDF)
 * positions: finite and within ``MAX_POSITION_M`` of the origin (any capture volume);
 * robot log: a sample rate of ``MIN_LOG_RATE_HZ`` to ``MAX_LOG_RATE_HZ`` (a time column in ms reads as
   1 Hz and says so); joint angles within the URDF's joint range plus ``JOINT_MARGIN_RAD`` (degrees exceed
-  it); joint speeds within ``SPEED_FACTOR`` times the limit; torques within ``TORQUE_FACTOR`` times the
+  it) and moving at most ``SPEED_FACTOR`` times their speed limit from one sample to the next; joint speeds
+  within ``SPEED_FACTOR`` times the limit; torques within ``TORQUE_FACTOR`` times the
   motor's peak (a driver's estimate overshoots a little, N*mm or raw currents do not fit); foot forces
   above ``MIN_FOOT_FORCE_N`` and, while standing at the start, summing to the robot's weight within
   ``WEIGHT_FACTOR`` (raw sensor counts or kN do not).
@@ -48,6 +52,16 @@ MAX_ACCEL_MPS2 = 30 * GRAVITY
 """m/s^2: the largest trunk acceleration over the 25 ms velocity filter (30 g; module docstring)."""
 ACCEL_WINDOW_S = 0.025
 """s: the Savitzky-Golay window of the acceleration check (the velocity filter's, mocap.timeline)."""
+MAX_ANGULAR_SPEED = 30.0
+"""rad/s: the trunk's largest rotation rate (3.6 times the surrogates' fastest, 8.3 rad/s in a landing that tips over);
+one frame may turn at most that far plus ``ANGLE_MARGIN_RAD``."""
+ANGLE_MARGIN_RAD = 0.05
+"""rad: what MoCap noise may add to one frame's turn (3 deg; the surrogate's 0.2 deg noise turns 2.6 deg at most)."""
+SPIKE_M = 0.01
+"""m: the farthest a frame's position may lie from the median of its four neighbours and itself (a smooth path at
+240 Hz and 77 m/s^2 strays 2.5 mm; MoCap noise 0.5 mm): a spike (a marker's glitch) is refused, not smoothed."""
+JOINT_STEP_MARGIN_RAD = 0.05
+"""rad: what a joint may move in one sample beyond its speed limit times the period (encoder noise, a jitter)."""
 STANCE_TRAVEL_M = 1.0
 """m: what the trunk may travel on its feet before and after the flight (crouch, push-off, landing)."""
 UNIT_FACTORS = {100.0: "centimetres", 1000.0: "millimetres", 10.0: "decimetres", 0.01: "hectometres",
@@ -134,7 +148,25 @@ def check_take(take: MocapTake, params: robot.RobotParams | None = None) -> dict
                                               f"{_vec(pos[i])} m; the robot's trunk moves at most "
                                               f"{b.max_speed_mps:.1f} m/s: a spike (a swapped or lost marker) "
                                               f"or a unit error (Length Units: {units})")
-    out = {"max_step_m": float(step.max()) if len(step) else 0.0}
+    if len(pos) >= 5:
+        win = np.stack([pos[i:len(pos) - 4 + i] for i in range(5)])  # (5, n-4, 3): frames i-2 .. i+2
+        off = np.linalg.norm(pos[2:-2] - np.median(win, axis=0), axis=1)
+        if (off > SPIKE_M).any():
+            i = int(np.argmax(off)) + 2
+            raise ImplausibleInput(take.where(i), f"the trunk position {_vec(pos[i])} m lies {100 * off[i - 2]:.3g} cm "
+                                                  f"from its neighbours' median (at most {100 * SPIKE_M:g} cm): a spike "
+                                                  "(a marker's glitch); blank that frame in the export to have it "
+                                                  "interpolated")
+    turn = 2.0 * np.arccos(np.clip(np.abs(np.sum(take.quat[1:] * take.quat[:-1], axis=1)), 0.0, 1.0))
+    spin = turn > MAX_ANGULAR_SPEED * dt + ANGLE_MARGIN_RAD
+    if spin.any():
+        i = int(np.argmax(spin)) + 1
+        raise ImplausibleInput(take.where(i), f"the trunk turns {np.rad2deg(turn[i - 1]):.3g} deg in "
+                                              f"{1e3 * dt[i - 1]:.2f} ms ({turn[i - 1] / dt[i - 1]:.4g} rad/s); it turns "
+                                              f"at most {MAX_ANGULAR_SPEED:g} rad/s: an orientation spike (swapped "
+                                              "markers, a corrupt quaternion)")
+    out = {"max_step_m": float(step.max()) if len(step) else 0.0, "max_turn_deg": float(np.rad2deg(turn.max()))
+           if len(turn) else 0.0}
     m = max(5, int(round(ACCEL_WINDOW_S * take.rate_hz)) // 2 * 2 + 1)
     if len(take) >= m:
         h = 1.0 / take.rate_hz
@@ -202,6 +234,14 @@ def check_robot_log(rl: RobotLog, params: robot.RobotParams | None = None) -> di
     _in_range(rl, rl.q, b.joint_lower - JOINT_MARGIN_RAD, b.joint_upper + JOINT_MARGIN_RAD, "q", "rad",
               f"the joint's URDF range +-{JOINT_MARGIN_RAD:g} rad",
               lambda v: f" (in degrees? {v:.4g} deg is {np.deg2rad(v):.4g} rad)" if abs(v) > 2 * np.pi else "")
+    step = np.abs(np.diff(rl.q, axis=0))
+    most = SPEED_FACTOR * b.joint_speed[None, :] * np.diff(rl.t)[:, None] + JOINT_STEP_MARGIN_RAD
+    if (step > most).any():
+        i, j = (int(v) for v in np.argwhere(step > most)[0])
+        raise ImplausibleInput(rl.where(i + 1), f"column 'q_{robot.JOINT_NAMES[j]}' jumps from {rl.q[i, j]:.4g} to "
+                                                f"{rl.q[i + 1, j]:.4g} rad in {1e3 * (rl.t[i + 1] - rl.t[i]):.3g} ms; a "
+                                                f"joint moves at most {SPEED_FACTOR * b.joint_speed[j]:.3g} rad/s: a "
+                                                "corrupt value")
     _in_range(rl, rl.qd, -SPEED_FACTOR * b.joint_speed, SPEED_FACTOR * b.joint_speed, "qd", "rad/s",
               f"{SPEED_FACTOR:g} x the joint speed limit", lambda v: " (in deg/s?)" if abs(v) > 100 else "")
     _in_range(rl, rl.tau, -TORQUE_FACTOR * b.torque, TORQUE_FACTOR * b.torque, "tau", "N*m",
