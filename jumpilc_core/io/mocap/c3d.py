@@ -17,7 +17,10 @@ leading and trailing ones trimmed). Units: ``POINT:UNITS`` ``mm``, ``cm`` or ``m
 and ``forward_axis`` as for Motive; by default the up axis is the one ``POINT:Y_SCREEN`` names (``+Z``:
 Vicon's and Qualisys' default) and Z when the file does not say.
 
-Every problem is a :class:`C3dError` naming the file and the frame (``<file>: frame <n>: ...``).
+A marker further than :data:`RIGID_TOL_M` (5 mm) from where the frame's fitted pose puts it is left out of that
+frame's fit (counted in ``meta["markers_rejected"]``); a frame that keeps fewer than three is occluded. A file
+that holds fewer frames than its header declares is refused (cut). Every problem is a :class:`C3dError` naming the
+file and the frame (``<file>: frame <n>: ...``).
 """
 
 from __future__ import annotations
@@ -35,6 +38,10 @@ from .rotations import _qcontinuous, _slerp
 
 C3D_UNITS = {"mm": 0.001, "cm": 0.01, "m": 1.0}
 """``POINT:UNITS`` -> metres per unit."""
+RIGID_TOL_M = 0.005
+"""m: the farthest a trunk marker may lie from where the body's fitted pose puts it. A marker further off (a glitch, a
+swap with another body's marker) is left out of that frame's fit, if three others remain; else the frame is
+occluded (and interpolated, as Motive's)."""
 
 
 class C3dError(CsvFormatError):
@@ -90,6 +97,9 @@ def read_c3d(path: str | Path, rigid_body: str, *, up_axis: str | None = None, f
         raise C3dError(path, f"frame {f + int(c['header']['points']['first_frame'])}: an infinite coordinate")
     first = int(c["header"]["points"]["first_frame"])
     n = xyz.shape[0]
+    declared = _declared_frames(path)
+    if declared is not None and declared != n:
+        raise C3dError(path, f"the header declares {declared} frames but the file holds {n}: truncated or edited")
     if n < 2:
         raise C3dError(path, f"{n} frame: a take of a jump has hundreds")
     valid = ok.sum(axis=1) >= 3
@@ -105,9 +115,27 @@ def read_c3d(path: str | Path, rigid_body: str, *, up_axis: str | None = None, f
     ref = xyz[ref_f] @ M.T  # project frame
     pos = np.full((len(frames), 3), np.nan)
     quat = np.full((len(frames), 4), np.nan)
+    rejected = 0
     for i in np.flatnonzero(valid):
-        m = ok[i]
-        pos[i], quat[i] = _pose(ref[m], xyz[i][m] @ M.T, ref.mean(axis=0) - ref[m].mean(axis=0))
+        m = ok[i].copy()
+        cur = xyz[i] @ M.T
+        while True:
+            pos[i], quat[i], res = _pose(ref[m], cur[m], ref.mean(axis=0) - ref[m].mean(axis=0))
+            if res.max() <= RIGID_TOL_M:
+                break
+            if m.sum() <= 3:
+                valid[i] = False
+                pos[i], quat[i] = np.nan, np.nan
+                break
+            m[np.flatnonzero(m)[int(np.argmax(res))]] = False  # the marker furthest off: out of this frame's fit
+            rejected += 1
+    if not valid.any():
+        raise C3dError(path, f"the markers of {rigid_body!r} never keep their shape within {1e3 * RIGID_TOL_M:g} mm")
+    lead2, trail2 = int(np.argmax(valid)), int(np.argmax(valid[::-1]))
+    if lead2 or trail2:
+        keep2 = slice(lead2, len(valid) - trail2)
+        pos, quat, valid, frames = pos[keep2], quat[keep2], valid[keep2], frames[keep2]
+        lead, trail = lead + lead2, trail + trail2
     quat[valid] = _qcontinuous(quat[valid])
     pos, quat, dropped, n_gaps = _fill(path, frames, pos, quat, valid, rate, max_gap_s)
     pos, o = _apply_offsets(path, pos, quat, offset, origin)
@@ -117,9 +145,21 @@ def read_c3d(path: str | Path, rigid_body: str, *, up_axis: str | None = None, f
             "axis_mapping": M.tolist(), "max_gap_s": float(max_gap_s), "marker_to_com_m": offset.tolist(),
             "origin_m": o.tolist(), "first_frame": int(frames[0]), "last_frame": int(frames[-1]),
             "frames": int(len(frames)), "dropped_frames": int(dropped.sum()), "gaps_interpolated": n_gaps,
-            "trimmed_frames": [lead, trail], "capture_id": None}
+            "trimmed_frames": [lead, trail], "markers_rejected": rejected, "capture_id": None}
     return MocapTake(t=frames / rate, pos=pos, quat=quat, dropped=dropped, rate_hz=rate, meta=meta,
                      lines=frames.astype(np.int64))
+
+
+def _declared_frames(path: Path) -> int | None:
+    """The frame count the file's own header block declares (words 4 and 5, last - first + 1); None if it cannot tell
+    (a big-endian file, or a count past the 16-bit field)."""
+    head = path.read_bytes()[:12]
+    if len(head) < 12 or head[1] != 0x50:
+        return None
+    import struct
+
+    first, last = struct.unpack("<2H", head[6:10])
+    return None if last in (0, 0xFFFF) or last < first else last - first + 1
 
 
 def _trunk_markers(path: Path, labels: list[str], rigid_body: str) -> list[int]:
@@ -135,8 +175,9 @@ def _trunk_markers(path: Path, labels: list[str], rigid_body: str) -> list[int]:
     return idx
 
 
-def _pose(ref: np.ndarray, cur: np.ndarray, shift: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Centroid (of all the body's markers, from the ones seen) and quaternion (w, x, y, z) laying ``ref`` on ``cur``.
+def _pose(ref: np.ndarray, cur: np.ndarray, shift: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centroid (of all the body's markers, from the ones seen), quaternion (w, x, y, z) laying ``ref`` on ``cur``, and
+    each seen marker's distance from where that pose puts it (m).
 
     ``shift``: the full marker set's centroid less the seen markers' in the reference, rotated along.
     """
@@ -144,7 +185,8 @@ def _pose(ref: np.ndarray, cur: np.ndarray, shift: np.ndarray) -> tuple[np.ndarr
     u, _, vt = np.linalg.svd(b.T @ a)
     d = np.sign(np.linalg.det(u @ vt))
     R = u @ np.diag([1.0, 1.0, d]) @ vt
-    return cur.mean(axis=0) + R @ shift, _quat_of(R)
+    res = np.linalg.norm(b - a @ R.T, axis=1)
+    return cur.mean(axis=0) + R @ shift, _quat_of(R), res
 
 
 def _quat_of(R: np.ndarray) -> np.ndarray:

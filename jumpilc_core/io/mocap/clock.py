@@ -29,7 +29,9 @@ How it is used (:func:`clock_offset`; ``--offset-ms`` of ``jumpilc ingest`` and 
   the command's JSON line), when the search finds it: a best fit within :data:`MAX_MISMATCH_M` (else the
   take and the log are not of one trial: refused), inside the +-:data:`SEARCH_S` search (not at its edge),
   and an uncertainty within the tolerance (half the difference between the estimates with and without the
-  nuisance terms: how much the answer depends on what the leg model leaves out). Otherwise the call is
+  nuisance terms: how much the answer depends on what the leg model leaves out; plus
+  :data:`NO_FORCE_UNCERTAINTY_S` for a log without foot forces, whose compression term cannot be made: such a
+  log needs ``--offset-ms``). Otherwise the call is
   refused, naming both files, what was found and what to do. ``--offset-ms auto`` is the same.
 * ``--offset-ms MS`` applies MS as given (clocks synchronised otherwise: PTP, a shared trigger); a found
   offset further than the tolerance plus its uncertainty from it is reported (``disagrees``), not refused.
@@ -59,6 +61,10 @@ MAX_MISMATCH_M = 0.002
 """m: the largest r.m.s. height mismatch (less its mean alone) at the best offset for the take and the log to be
 of one trial. The surrogates' own pairs fit to 0.5-0.8 mm; a take paired with another trial's log of the same run
 to 3.2 mm and more (a forward 60 cm run on the paper surrogate), the legs swapped front for rear to 9 mm."""
+NO_FORCE_UNCERTAINTY_S = 0.003
+"""s: added to the uncertainty of an offset found from a log without foot forces: the foot-compression term it cannot
+have moved the estimate by 2-3 ms on the surrogates' forward 60 cm trials (+4.5 ms without it, +2.4 with it, on
+synchronised clocks), so such an estimate is that much less certain."""
 CONTACT_N = 10.0
 """N: a foot carries weight above this normal force."""
 FLIGHT_S = 0.05
@@ -196,8 +202,9 @@ def find_offset(take: MocapTake, rl: RobotLog, params: robot.RobotParams | None 
     b_full, b_plain = _best(grid, full), _best(grid, plain)
     if b_full is None or b_plain is None:
         return None
-    return Found(offset_s=b_full[0], mismatch_m=b_plain[1], uncertainty_s=abs(b_full[0] - b_plain[0]) / 2,
-                 at_edge=b_full[2] or b_plain[2], residual_m=b_full[1])
+    unc = abs(b_full[0] - b_plain[0]) / 2 + (NO_FORCE_UNCERTAINTY_S if force is None else 0.0)
+    return Found(offset_s=b_full[0], mismatch_m=b_plain[1], uncertainty_s=unc, at_edge=b_full[2] or b_plain[2],
+                 residual_m=b_full[1])
 
 
 def clock_offset(take: MocapTake, rl: RobotLog, given: float | str | None = None,

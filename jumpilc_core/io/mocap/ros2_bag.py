@@ -184,12 +184,12 @@ def write_bag(path: str | Path, log: RobotLog, *, storage: str = "sqlite3", t0_n
         for i, t in enumerate(np.asarray(log.t, float)):
             ns = int(t0_ns + round(t * 1e9))
             hdr = Header(stamp=Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000), frame_id="base")
-            msg = JointState(header=hdr, name=names, position=np.asarray(log.q[i], float),
-                             velocity=np.asarray(log.qd[i], float), effort=np.asarray(log.tau[i], float))
+            msg = JointState(header=hdr, name=names, position=np.ascontiguousarray(log.q[i], float),
+                             velocity=np.ascontiguousarray(log.qd[i], float), effort=np.ascontiguousarray(log.tau[i], float))
             w.write(cj, ns, ts.serialize_cdr(msg, JOINT_STATE))
             if cc is not None:
                 m = JointState(header=hdr, name=names, position=np.zeros(0), velocity=np.zeros(0),
-                               effort=np.asarray(log.tau_cmd[i], float))
+                               effort=np.ascontiguousarray(log.tau_cmd[i], float))
                 w.write(cc, ns, ts.serialize_cdr(m, JOINT_STATE))
             for leg, c in enumerate(cf):
                 m = WrenchStamped(header=hdr, wrench=Wrench(force=Vector3(x=0.0, y=0.0, z=float(log.foot_force_z[i, leg])),
