@@ -271,7 +271,7 @@ def test_parser_imports_no_heavy_module():
             "heavy = {'mujoco', 'pinocchio', 'numba', 'casadi', 'matplotlib', 'dask'}\n"
             "bad = sorted(m for m in sys.modules if m.split('.')[0] in heavy\n"
             "             or (m.startswith('jumpilc_core.') and not m.startswith('jumpilc_core.cli')\n"
-            "                 and m != 'jumpilc_core.determinism'))\n"
+            "                 and m not in ('jumpilc_core.determinism', 'jumpilc_core.offscreen')))\n"
             "print(bad, file=sys.stderr)\nraise SystemExit(1 if bad else 0)\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert r.returncode == 0, r.stderr

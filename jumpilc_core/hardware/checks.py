@@ -11,14 +11,18 @@ to the pending command (what a hardware run knows and a lone file does not). Eac
 * durations: the robot log and the take must last to the command's evaluation instant N (the learner's
   error is taken there) and at most :data:`MAX_DURATION_FACTOR` times the command's length plus
   :data:`DURATION_SLACK_S` (a log in ms reads 1000 times too long);
-* the joints against the command's joint reference over the stance (the command's contact phases): an
-  r.m.s. gap of at most :data:`MAX_TRACKING_RMS_RAD` per sagittal joint (the surrogates track to 0.14 rad
-  at worst, the front hip in the crouch; legs swapped front for rear, or another jump's log, are further);
+* the joints against the command's joint reference over the stance (the command's contact phases): a
+  sagittal joint further than :data:`MAX_TRACKING_RMS_RAD` r.m.s. from its reference is refused when the log fits
+  the reference better with its front and rear legs swapped (mislabelled legs: 0.83 rad as labelled), and any
+  joint further than :data:`MAX_TRACKING_ANY_RAD` (no log of this command is); the surrogates track to 0.14 rad,
+  0.52 rad on the paper surrogate's box (60, 30) cm, whose weak motors saturate;
 * the start and the direction: the command starts from rest on flat ground, so the trunk's pitch and roll at
   the take's first frame must be within :data:`START_TILT_RAD` (15 deg) of the body reference's start (a
-  rigid body defined in another pose, shuffled quaternion components), and a jump the reference takes
-  forward (more than :data:`MIN_TRAVEL_M`) must travel forward, within 45 deg of +x (a wrong
-  ``--forward-axis`` or a mirrored axis);
+  rigid body defined in another pose, shuffled quaternion components), and over the stance the trunk's x must
+  not go against the body reference's (a correlation below -0.5) nor mostly sideways, where both move it by
+  5 cm or more
+  (a wrong ``--forward-axis`` or a mirrored axis; a push-off that fails still starts as planned, and a trial
+  that tumbles after its take-off may travel anywhere);
 * the commanded torques, where the log has them: the controller's own law (PD on the reference plus the
   force profile's feed-forward, :mod:`jumpilc_core.control`) replayed on the logged joints and the MoCap
   orientation must give them to :data:`MAX_TAU_CMD_RMS_NM` r.m.s. over the stance (a log of this command: 0.03
@@ -43,6 +47,7 @@ MAX_LOG_PERIOD_S = 0.005
 MAX_DURATION_FACTOR = 10.0
 DURATION_SLACK_S = 10.0
 MAX_TRACKING_RMS_RAD = 0.4
+MAX_TRACKING_ANY_RAD = 1.0
 MAX_TAU_CMD_RMS_NM = 1.0
 START_TILT_RAD = np.deg2rad(15.0)
 MIN_TRAVEL_M = 0.1
@@ -82,27 +87,41 @@ def check_files(take: MocapTake, rl: RobotLog | None, command: control.JumpComma
     return out
 
 
-def check_pose(take: MocapTake, body_ref: np.ndarray) -> dict:
-    """The take's start attitude and travel direction against the body reference (N+1, 6) (module docstring)."""
+def check_start(take: MocapTake, body_ref: np.ndarray) -> dict:
+    """The take's attitude at its first frame against the body reference's start (N+1, 6) (module docstring)."""
     from ..io.mocap import pitch_from_quat
 
     R = trial_log.quat_to_matrix(take.quat[:1])[0]
     pitch = float(pitch_from_quat(take.quat[:1])[0])
     roll = float(np.arctan2(R[2, 1], R[2, 2]))
-    name = take.where(0)
     if abs(pitch - body_ref[0, 2]) > START_TILT_RAD or abs(roll) > START_TILT_RAD:
-        raise ImplausibleInput(name, f"the trunk starts at pitch {np.rad2deg(pitch):+.1f} deg, roll {np.rad2deg(roll):+.1f}"
-                                     f" deg; the command starts from rest at pitch {np.rad2deg(body_ref[0, 2]):+.1f} deg "
-                                     f"(at most {np.rad2deg(START_TILT_RAD):.0f} deg off): a rigid body defined in another "
-                                     "pose, the axes (--up-axis), or the quaternion's components in another order?")
-    d = take.pos[-1, :2] - take.pos[0, :2]
-    planned = float(body_ref[-1, 0] - body_ref[0, 0])
-    if abs(planned) > MIN_TRAVEL_M and np.hypot(*d) > MIN_TRAVEL_M and not (d[0] * np.sign(planned) > abs(d[1])):
-        raise ImplausibleInput(take.meta.get("file", "the take"),
-                               f"the trunk travels ({d[0]:+.3f}, {d[1]:+.3f}) m (x, y); the command jumps {planned:+.2f} "
-                               "m along x: the take's forward axis is not the robot's (--forward-axis, --up-axis)?")
-    return {"start_pitch_deg": round(float(np.rad2deg(pitch)), 3), "start_roll_deg": round(float(np.rad2deg(roll)), 3),
-            "travel_m": [round(float(v), 4) for v in d]}
+        raise ImplausibleInput(take.where(0), f"the trunk starts at pitch {np.rad2deg(pitch):+.1f} deg, roll "
+                                              f"{np.rad2deg(roll):+.1f} deg; the command starts from rest at pitch "
+                                              f"{np.rad2deg(body_ref[0, 2]):+.1f} deg (at most "
+                                              f"{np.rad2deg(START_TILT_RAD):.0f} deg off): a rigid body defined in another "
+                                              "pose, the axes (--up-axis), or the quaternion's components in another "
+                                              "order?")
+    return {"start_pitch_deg": round(float(np.rad2deg(pitch)), 3), "start_roll_deg": round(float(np.rad2deg(roll)), 3)}
+
+
+def check_direction(log: trial_log.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, where: str) -> dict:
+    """The trunk's motion over the stance against the body reference's: forward where it goes forward (module docstring)."""
+    n = int(min(np.searchsorted(log.t, command.t_contact - 1e-9), len(log), len(body_ref)))
+    planned = body_ref[:n, 0] - body_ref[0, 0]
+    x = log.base_pos[:n, 0] - log.base_pos[0, 0]
+    y = log.base_pos[:n, 1] - log.base_pos[0, 1]
+    out = {"stance_travel_m": [round(float(x[-1]), 4), round(float(y[-1]), 4)] if n else None}
+    if n < 10 or np.ptp(planned) < MIN_TRAVEL_M / 2 or max(np.ptp(x), np.ptp(y)) < MIN_TRAVEL_M / 2:
+        return out  # the plan or the trial hardly moves on its feet: nothing to tell the direction by
+    corr = float(np.corrcoef(x, planned)[0, 1]) if np.ptp(x) > 1e-6 else 0.0
+    sideways = np.ptp(y) > max(2 * np.ptp(x), MIN_TRAVEL_M / 2)
+    if corr < -0.5 or sideways:
+        raise ImplausibleInput(where, f"over the stance the trunk moves {x[-1]:+.3f} m along x and {y[-1]:+.3f} m along y "
+                                      f"(its x against the plan's: correlation {corr:+.2f}); the command moves it "
+                                      f"{planned[-1]:+.3f} m along x: the take's forward axis is not the robot's "
+                                      "(--forward-axis, --up-axis)?")
+    out["stance_correlation"] = round(corr, 3)
+    return out
 
 
 def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.ControllerConfig) -> dict:
@@ -120,13 +139,14 @@ def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.Con
     gap = sag - qs
     where = rl.meta.get("file", "the robot log")
     rms = np.sqrt(np.mean(gap ** 2, axis=0))
+    swapped = float(np.sqrt(np.mean((sag[:, [2, 3, 0, 1]] - qs) ** 2)))
     j = int(np.argmax(rms))
-    if rms[j] > MAX_TRACKING_RMS_RAD:
+    if (rms[j] > MAX_TRACKING_RMS_RAD and swapped < float(np.sqrt(np.mean(gap ** 2)))) or rms[j] > MAX_TRACKING_ANY_RAD:
         i = int(np.argmax(np.abs(gap[:, j])))
         raise ImplausibleInput(where, f"the {SAGITTAL[j]} joints are {rms[j]:.3f} rad r.m.s. from the command's "
-                                      f"reference over its stance (at most {MAX_TRACKING_RMS_RAD:g}; "
-                                      f"{gap[i, j]:+.3f} rad at t = {t[i]:.3f} s): not a log of this command "
-                                      "(another trial's, legs swapped or mislabelled?)")
+                                      f"reference over its stance ({gap[i, j]:+.3f} rad at t = {t[i]:.3f} s; with the "
+                                      f"front and rear legs swapped the log would be {swapped:.3f} rad from it): "
+                                      "not a log of this command (legs swapped or mislabelled, another jump's log?)")
     return {"tracking_rms_rad": [round(float(v), 4) for v in rms]}
 
 

@@ -151,7 +151,7 @@ class MotiveFiles:
         cc = _controller(Path(self.run))
         figures = {"take": plausibility.check_take(take, self.params), **checks.check_files(take, rlog, command)}
         if self.body_ref is not None:
-            figures["pose"] = checks.check_pose(take, self.body_ref)
+            figures["start"] = checks.check_start(take, self.body_ref)
         if rlog is not None:
             figures["robot_log"] = plausibility.check_robot_log(rlog, self.params)
             figures["joints"] = checks.check_joints(rlog, command, cc)
@@ -163,6 +163,8 @@ class MotiveFiles:
         if len(log) < n + 1:
             raise ValueError(f"{self.mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
                              f"{(n + 1) / 1000:.3f} s (up to the evaluation instant)")
+        if self.body_ref is not None:
+            figures["direction"] = checks.check_direction(log, command, self.body_ref, take.meta.get("file", "the take"))
         if rlog is not None:
             figures["torques"] = checks.check_torques(log, command, cc, rlog.tau_cmd is not None,
                                                       rlog.meta.get("file", str(self.robot_log_csv)), self.params)

@@ -26,8 +26,9 @@ How it is used (:func:`clock_offset`; ``--offset-ms`` of ``jumpilc ingest`` and 
   1.9 ms on forward 60 cm (the reference's speed at N), at least 1 ms (the log's period). Without a run
   (``jumpilc ingest``) the speed is the take's own largest horizontal speed.
 * **By default** the offset is found from the data and applied (to 0.1 ms), and stated (``meta["clock"]``,
-  the command's JSON line), when the search finds it: a best fit within :data:`MAX_MISMATCH_M` (else the
-  take and the log are not of one trial: refused), inside the +-:data:`SEARCH_S` search (not at its edge),
+  the command's JSON line), when the search finds it: a best fit within :data:`MAX_MISMATCH_M` and, with
+  foot forces, :data:`MAX_RESIDUAL_M` after the nuisance terms (else the take and the log are not of one
+  trial: refused), inside the +-:data:`SEARCH_S` search (not at its edge),
   and an uncertainty within the tolerance (half the difference between the estimates with and without the
   nuisance terms: how much the answer depends on what the leg model leaves out; plus
   :data:`NO_FORCE_UNCERTAINTY_S` for a log without foot forces, whose compression term cannot be made: such a
@@ -57,10 +58,16 @@ X_TOLERANCE_M = 0.01
 """m: the x tolerance the clock tolerance is a quarter of, without a run (``ILCConfig.tol_x``'s default)."""
 MIN_TOLERANCE_S = 0.001
 """s: the smallest clock tolerance (the robot log's 1 ms period)."""
-MAX_MISMATCH_M = 0.002
+MAX_MISMATCH_M = 0.003
 """m: the largest r.m.s. height mismatch (less its mean alone) at the best offset for the take and the log to be
-of one trial. The surrogates' own pairs fit to 0.5-0.8 mm; a take paired with another trial's log of the same run
-to 3.2 mm and more (a forward 60 cm run on the paper surrogate), the legs swapped front for rear to 9 mm."""
+of one trial. The surrogates' own pairs fit to 0.5-2.2 mm (a tall box's push-off worst); a take with the log of the
+same command on another surrogate to 2.1-28 mm, the legs swapped front for rear to 9 mm. It does not tell the
+trials of one run apart (late trials are alike: another trial's log fits from 0.7 mm): the digests and the logged
+commanded torques do (``jumpilc_core.hardware``)."""
+MAX_RESIDUAL_M = 0.0015
+"""m: with foot forces, the largest r.m.s. height mismatch left by the full fit (the mean and the nuisance terms) for
+the take and the log to be of one trial: the surrogates' own pairs leave 0.5-1.1 mm (31 trials of forward 40 and 60
+cm and three boxes, paper and mild), a take with the log of the same command on the other surrogate 1.8-17 mm."""
 NO_FORCE_UNCERTAINTY_S = 0.003
 """s: added to the uncertainty of an offset found from a log without foot forces: the foot-compression term it cannot
 have moved the estimate by 2-3 ms on the surrogates' forward 60 cm trials (+4.5 ms without it, +2.4 with it, on
@@ -84,6 +91,7 @@ class Found:
     uncertainty_s: float
     at_edge: bool  # the best offset is the search's first or last
     residual_m: float = 0.0  # r.m.s., less the mean and the nuisance terms (at offset_s)
+    with_force: bool = True  # the fit had the foot-compression term (the log has foot forces)
 
 
 @dataclass(frozen=True)
@@ -204,7 +212,7 @@ def find_offset(take: MocapTake, rl: RobotLog, params: robot.RobotParams | None 
         return None
     unc = abs(b_full[0] - b_plain[0]) / 2 + (NO_FORCE_UNCERTAINTY_S if force is None else 0.0)
     return Found(offset_s=b_full[0], mismatch_m=b_plain[1], uncertainty_s=unc, at_edge=b_full[2] or b_plain[2],
-                 residual_m=b_full[1])
+                 residual_m=b_full[1], with_force=force is not None)
 
 
 def clock_offset(take: MocapTake, rl: RobotLog, given: float | str | None = None,
@@ -226,12 +234,13 @@ def clock_offset(take: MocapTake, rl: RobotLog, given: float | str | None = None
             raise ClockError(f"{names}: the clock offset cannot be found from the data: the robot log has no 0.1 s of "
                              f"rear-leg stance that the take covers within +-{1000 * SEARCH_S:.0f} ms; pass "
                              "--offset-ms MS (the MoCap time minus the robot's at one instant, measured otherwise)")
-        if found.mismatch_m > MAX_MISMATCH_M:
+        if found.mismatch_m > MAX_MISMATCH_M or (found.with_force and found.residual_m > MAX_RESIDUAL_M):
             raise ClockError(f"{names}: these do not look like one trial: the robot log's rear legs explain the "
                              f"take's trunk height to {1000 * found.mismatch_m:.1f} mm r.m.s. at best (at "
-                             f"{ms(found.offset_s)}), more than {1000 * MAX_MISMATCH_M:.0f} mm (another trial's take "
-                             "or log, legs swapped or mislabelled, or a robot unlike its URDF); if they are one trial, "
-                             "pass --offset-ms MS with the clock offset measured otherwise")
+                             f"{ms(found.offset_s)}; {1000 * found.residual_m:.1f} mm with the foot compression and "
+                             f"calf terms), more than {1000 * MAX_MISMATCH_M:.0f} mm ({1000 * MAX_RESIDUAL_M:.1f} mm) "
+                             "(another trial's take or log, legs swapped or mislabelled, or a robot unlike its URDF); "
+                             "if they are one trial, pass --offset-ms MS with the clock offset measured otherwise")
         if found.at_edge:
             raise ClockError(f"{names}: the best clock offset lies at the edge of the +-{1000 * SEARCH_S:.0f} ms "
                              f"search ({ms(found.offset_s)}): the clocks differ by more; pass --offset-ms MS")

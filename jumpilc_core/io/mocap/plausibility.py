@@ -9,7 +9,8 @@ robot's own figures (:class:`jumpilc_core.model.robot.RobotParams` and its URDF)
 * trunk speed: at most the feet's top speed relative to the trunk, the joint speed limit times the leg's
   length (A1: 21 rad/s x 0.4 m = 8.4 m/s; its jumps take off at 1.3-2.7 m/s); a single frame may move at
   most that far plus ``STEP_MARGIN_M`` (MoCap noise);
-* spikes: a frame's position at most ``SPIKE_M`` (1 cm) from the median of its two neighbours on each side;
+* spikes: a frame's position at most ``SPIKE_M`` (1 cm) from its neighbours' midpoint where both neighbours are
+  pulled back towards it (a single-frame outlier; a bounce is a sharp turn, not that pattern);
 * trunk rotation: at most ``MAX_ANGULAR_SPEED`` per frame (plus ``ANGLE_MARGIN_RAD``): a swapped marker or a
   corrupt quaternion turns the trunk by tens of degrees in one frame;
 * trunk acceleration (25 ms Savitzky-Golay, the velocity filter's window): at most ``MAX_ACCEL_MPS2``
@@ -24,8 +25,8 @@ robot's own figures (:class:`jumpilc_core.model.robot.RobotParams` and its URDF)
   it) and moving at most ``SPEED_FACTOR`` times their speed limit from one sample to the next; joint speeds
   within ``SPEED_FACTOR`` times the limit; torques within ``TORQUE_FACTOR`` times the
   motor's peak (a driver's estimate overshoots a little, N*mm or raw currents do not fit); foot forces
-  above ``MIN_FOOT_FORCE_N`` and, while standing at the start, summing to the robot's weight within
-  ``WEIGHT_FACTOR`` (raw sensor counts or kN do not).
+  above ``MIN_FOOT_FORCE_N`` and, over the start, summing to the robot's weight within ``WEIGHT_FACTOR``
+  (raw sensor counts or kN do not).
 
 Pure functions; nothing is written. The command-dependent checks (rate and duration against the
 command, the joints against the reference the command asked for) are :mod:`jumpilc_core.hardware.checks`.
@@ -58,8 +59,9 @@ one frame may turn at most that far plus ``ANGLE_MARGIN_RAD``."""
 ANGLE_MARGIN_RAD = 0.05
 """rad: what MoCap noise may add to one frame's turn (3 deg; the surrogate's 0.2 deg noise turns 2.6 deg at most)."""
 SPIKE_M = 0.01
-"""m: the farthest a frame's position may lie from the median of its four neighbours and itself (a smooth path at
-240 Hz and 77 m/s^2 strays 2.5 mm; MoCap noise 0.5 mm): a spike (a marker's glitch) is refused, not smoothed."""
+"""m: the farthest a frame's position may lie from its neighbours' midpoint when both neighbours lie the other way from
+theirs (the -1, 2, -1 pattern of a single-frame outlier; a smooth path at 240 Hz and 77 m/s^2 strays 0.7 mm, a bounce
+turns the path at one frame without that pattern): a spike (a marker's glitch) is refused, not smoothed."""
 JOINT_STEP_MARGIN_RAD = 0.05
 """rad: what a joint may move in one sample beyond its speed limit times the period (encoder noise, a jitter)."""
 STANCE_TRAVEL_M = 1.0
@@ -81,8 +83,10 @@ TORQUE_CMD_FACTOR = 10.0
 """A commanded torque (before the drivers clip it) may be up to this many times the motor's peak."""
 MIN_FOOT_FORCE_N = -50.0
 """N: the lowest normal force a foot sensor may read (an offset; a foot cannot pull on the ground)."""
-WEIGHT_FACTOR = 2.0
-"""The foot forces summed while standing at the start must be within this factor of the robot's weight."""
+WEIGHT_FACTOR = 5.0
+"""The foot forces summed over the start must be within this factor of the robot's weight (a learned command may
+unload the legs or push from its first samples: 0.4 times the weight on the paper surrogate's box (50, 40) cm;
+raw sensor counts are 10-100 times it, kN a thousandth)."""
 STANDING_S = 0.1
 """s: the start of the log taken as standing for the weight check (the command starts from rest)."""
 
@@ -148,15 +152,20 @@ def check_take(take: MocapTake, params: robot.RobotParams | None = None) -> dict
                                               f"{_vec(pos[i])} m; the robot's trunk moves at most "
                                               f"{b.max_speed_mps:.1f} m/s: a spike (a swapped or lost marker) "
                                               f"or a unit error (Length Units: {units})")
-    if len(pos) >= 5:
-        win = np.stack([pos[i:len(pos) - 4 + i] for i in range(5)])  # (5, n-4, 3): frames i-2 .. i+2
-        off = np.linalg.norm(pos[2:-2] - np.median(win, axis=0), axis=1)
-        if (off > SPIKE_M).any():
-            i = int(np.argmax(off)) + 2
-            raise ImplausibleInput(take.where(i), f"the trunk position {_vec(pos[i])} m lies {100 * off[i - 2]:.3g} cm "
-                                                  f"from its neighbours' median (at most {100 * SPIKE_M:g} cm): a spike "
-                                                  "(a marker's glitch); blank that frame in the export to have it "
-                                                  "interpolated")
+    if len(pos) >= 3:
+        dev = np.zeros_like(pos)
+        dev[1:-1] = pos[1:-1] - (pos[:-2] + pos[2:]) / 2  # a frame's distance from its neighbours' midpoint
+        size = np.linalg.norm(dev, axis=1)
+        back = np.zeros(len(pos), bool)  # both neighbours pulled the other way: a spike, not a sharp turn of the path
+        back[2:-2] = (np.sum(dev[2:-2] * dev[1:-3], axis=1) < -0.3 * size[2:-2] ** 2) & \
+            (np.sum(dev[2:-2] * dev[3:-1], axis=1) < -0.3 * size[2:-2] ** 2)
+        spike = back & (size > SPIKE_M)
+        if spike.any():
+            i = int(np.argmax(np.where(spike, size, 0.0)))
+            raise ImplausibleInput(take.where(i), f"the trunk position {_vec(pos[i])} m lies {100 * size[i]:.3g} cm from "
+                                                  f"its neighbours' midpoint, both of them pulled back towards it (at most "
+                                                  f"{100 * SPIKE_M:g} cm): a spike (a marker's glitch); blank that frame "
+                                                  "in the export to have it interpolated")
     turn = 2.0 * np.arccos(np.clip(np.abs(np.sum(take.quat[1:] * take.quat[:-1], axis=1)), 0.0, 1.0))
     spin = turn > MAX_ANGULAR_SPEED * dt + ANGLE_MARGIN_RAD
     if spin.any():
