@@ -59,7 +59,7 @@ def run_video(args: argparse.Namespace) -> int:
     from .. import offscreen
 
     offscreen.use_osmesa_if_headless()  # headless: offscreen rendering without a display
-    offscreen.require()  # stops with offscreen.MESSAGE where it cannot be had
+    # (without a GL backend the rendering stops with offscreen.MESSAGE, after the arguments are checked)
     import imageio_ffmpeg
 
     from ..viz import render, video

@@ -259,6 +259,7 @@ def write_run_video(folder: str | Path, trials: Sequence[int | str], out: str | 
     duration = n_frames / fps
     rate = int(0.9 * 8 * max_bytes / (duration + 1.0))  # VBV: size <= rate * (duration + buffer of 1 s)
 
+    offscreen.require()  # before a writer is opened: offscreen.MESSAGE where no GL backend can load
     plant = sim.Plant(pc)
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".mp4")
