@@ -26,9 +26,16 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
 
     The MoCap noise of trial k is seeded with ``seed + k`` (``seed``: the spec's unless given). The
     first call records the spec in ``HWRUN/surrogate.json``; a later call with another spec is refused
-    (a run's trials all come from one surrogate).
+    (a run's trials all come from one surrogate). The run folder is locked meanwhile (``files.folder_lock``).
     """
     run = Path(run)
+    with files.folder_lock(run):
+        files.remove_stale_temps(run)
+        return _run_trial(run, surrogate, duration, seed)
+
+
+def _run_trial(run: Path, surrogate: Surrogate | None, duration: float, seed: int | None) -> tuple[Path, Path]:
+    """:func:`surrogate_run_trial` under the run's lock."""
     k = pending_trial(run)
     if k is None:
         raise RuntimeError(f"{run}: no pending command")
@@ -51,11 +58,21 @@ def surrogate_run_trial(run: str | Path, surrogate: Surrogate | None = None, *, 
     occluded = tuple(np.flatnonzero(rng.random(n_frames) < sur.mocap_occlusion_rate)[::2])  # isolated frames
     mocap.write_take(take_path, log.t, com, log.base_quat, rate_hz=sur.mocap_rate_hz,
                      noise_pos_m=sur.mocap_noise_pos_m, noise_rot_deg=sur.mocap_noise_rot_deg, occluded=occluded,
-                     seed=seed + k, overwrite=True)
+                     seed=seed + k, overwrite=True, capture_start=_capture_start(cmd.digest(), sur, seed + k))
     mocap.write_robot_log(log_path, mocap.RobotLog(t=log.t, q=log.q, qd=log.qd, tau=motor_torque_estimate(log, sur),
                                                    tau_cmd=log.tau_cmd, foot_force_z=log.foot_force[:, :, 2],
                                                    phase=log.phase), overwrite=True)
     return take_path, log_path
+
+
+def _capture_start(command_digest: str, sur: Surrogate, seed: int) -> str:
+    """A Capture Start Time for the take of this command on this surrogate with this noise seed (one capture, one
+    time; deterministic, so that a resumed run rewrites the same take): seconds after 10:00 from their hash."""
+    import hashlib
+
+    key = f"{command_digest}:{files.to_json(sur.to_dict())}:{seed}"
+    s = int(hashlib.sha256(key.encode()).hexdigest()[:8], 16) % (12 * 3600)
+    return f"2026-01-01 {10 + s // 3600:02d}.{s // 60 % 60:02d}.{s % 60:02d}.000 AM"
 
 
 def motor_torque_estimate(log: trial_log.TrialLog, sur: Surrogate) -> np.ndarray:
@@ -101,7 +118,7 @@ def surrogate_loop(run: str | Path, max_trials: int = 20, surrogate: Surrogate |
             raise RuntimeError(f"{run}: no pending command")
         take, rlog = surrogate_run_trial(run, surrogate, seed=seed)
         try:
-            row = next_trial(run, take, rlog, "Robot", keep_failed=True)
+            row = next_trial(run, take, rlog, "Robot", 0.0, keep_failed=True)
         except ilc.ILCError:  # the update failed: summary.json says why, the run stops here
             row = files.read_json(run / "summary.json")["trials"][-1]
         if on_trial is not None:

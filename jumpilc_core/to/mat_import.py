@@ -46,6 +46,23 @@ SHAPES = {"Q": 14, "F": 4, "tau": 4}
 """Required keys and their row counts (columns: one per sample)."""
 LOADED_N = 1e-6
 """N: a leg whose |F_z| is above this carries load (the lab's flight forces are exactly zero)."""
+MAX_FEET_VS_PF_M = 0.005
+"""m: the largest distance of our feet (from the converted joints) from the file's ``pf``: the lab's eleven files give
+0.26-0.56 mm; the lab's joint signs (not negated) give 0.6-0.7 m."""
+IMPORT_LIMITS = {"joint_angle": 0.05, "joint_speed": 1.0, "friction": 1.0, "stance_feet": 0.05, "dynamics": 2.0,
+                 "initial": 0.5, "min_normal_force": 50.0}
+"""The largest value of each of our checks (:func:`jumpilc_core.to.check_reference`, its units) a converted reference
+may show and still be imported. The lab's eleven files show at most: joint_angle, joint_speed and friction 0,
+stance_feet 0.003, dynamics 0.215 (their mass parameters are not ours), initial 0.077, min_normal_force 7.9. A file
+whose joint signs are flipped shows joint_angle 3.3 and initial 4.7; Q in degrees, dynamics 47 and joint_speed 800;
+F of the wrong sign, friction 236."""
+CHECK_HINTS = {"joint_angle": "joint angles outside the URDF's ranges: signs flipped, or degrees?",
+               "joint_speed": "joint speeds beyond the motors': degrees/s?",
+               "friction": "forces outside the friction cone: F of the wrong sign (F is the feet's force on the ground)?",
+               "stance_feet": "stance feet that move: signs or units of the joints?",
+               "dynamics": "the trunk's motion does not follow from the forces: units of Q or F?",
+               "initial": "the start pose is not a standing pose: signs or units of the joints?",
+               "min_normal_force": "normal forces far below zero: F of the wrong sign?"}
 
 
 def read_mat(path: str | Path) -> dict:
@@ -63,7 +80,13 @@ def read_mat(path: str | Path) -> dict:
     for key, rows in {**SHAPES, **({"pf": 4} if "pf" in raw else {})}.items():
         if key not in raw:
             raise files.FileContentError(f"{path}: no {key!r} array (the lab's layout has {', '.join(SHAPES)})")
-        a = np.asarray(raw[key], float)
+        a = np.asarray(raw[key])
+        if a.dtype.kind != "f":
+            what = {"i": "integers", "u": "integers", "b": "booleans", "c": "complex numbers", "U": "text",
+                    "S": "text", "O": "a cell array or struct", "V": "a struct"}.get(a.dtype.kind, str(a.dtype))
+            raise files.FileContentError(f"{path}: {key!r} holds {what} ({a.dtype}, shape {a.shape}); the lab's layout "
+                                         "has double-precision real arrays")
+        a = a.astype(float)
         if a.ndim != 2 or a.shape[0] != rows or (n is not None and a.shape[1] != n):
             raise files.FileContentError(f"{path}: {key!r} is {a.shape}; expected ({rows}, N) with one column per "
                                          f"ms{'' if n is None else f' and N = {n} as in Q'}")
@@ -121,6 +144,23 @@ def landing_surface(q_end: np.ndarray, params: robot.RobotParams | None = None) 
     return round(float(np.mean(z)) - (params or robot.RobotParams.default()).foot_radius, 3) + 0.0  # (no -0.0)
 
 
+JOINT_MARGIN_RAD = 0.35
+"""rad: how far past the URDF's range a converted joint angle may be (the lab's files stay inside it)."""
+
+
+def _check_joint_ranges(path: Path, joints: np.ndarray, params: robot.RobotParams | None) -> None:
+    """Refuse converted joint angles (N, 4) beyond the URDF's ranges: the lab's signs kept, or degrees."""
+    lo, hi = legs.sagittal_joint_limits(params)
+    bad = (joints < lo - JOINT_MARGIN_RAD) | (joints > hi + JOINT_MARGIN_RAD)
+    if bad.any():
+        i, j = (int(v) for v in np.argwhere(bad)[0])
+        names = ("front hip", "front knee", "rear hip", "rear knee")
+        raise files.FileContentError(
+            f"{path}: 'Q' row {3 + j} ({names[j]}) at column {i}: {-joints[i, j]:.4g} in the file, {joints[i, j]:.4g} rad "
+            f"in ours, outside the joint's range [{lo[j]:.3g}, {hi[j]:.3g}] rad: not imported (joint signs flipped, or "
+            "angles in degrees?)")
+
+
 def _digest(path: Path) -> str:
     h = hashlib.sha256(path.read_bytes())
     h.update(Path(__file__).read_bytes())  # the conversion
@@ -138,6 +178,7 @@ def from_mat(path: str | Path, params: robot.RobotParams | None = None):
     Q, n_tot = d["Q"], d["Q"].shape[1]
     n_dc, n_sc, n_fl = contact_schedule(d["F"], path)
     joints, rates = joints_ours(Q[3:7].T), joints_ours(Q[10:14].T)
+    _check_joint_ranges(path, joints, params)
     z0 = start_height(joints[0], params)
     q = np.column_stack([Q[0], Q[1] + z0, Q[2], joints])
     v = np.column_stack([Q[7], Q[8], Q[9], rates])
@@ -169,5 +210,21 @@ def import_reference(path: str | Path, out: str | Path, params: robot.RobotParam
         raise FileExistsError(f"{out} exists; pass --overwrite to replace it")
     ref = from_mat(path, params)
     ref.meta["checks"] = {k: float(v) for k, v in check.check_reference(ref, params).items()}
+    refuse_implausible(path, ref)
     ref.save(out)
     return ref
+
+
+def refuse_implausible(path: str | Path, ref) -> None:
+    """Refuse a converted reference whose checks say it is not the lab's layout (:data:`IMPORT_LIMITS`,
+    :data:`MAX_FEET_VS_PF_M`): a :class:`jumpilc_core.io.files.FileContentError` naming the file, each check, its
+    value and what it suggests."""
+    bad = [f"{k} {ref.meta['checks'][k]:.4g} (at most {lim:g}: {CHECK_HINTS[k]})"
+           for k, lim in IMPORT_LIMITS.items() if ref.meta["checks"].get(k, 0.0) > lim]
+    feet = ref.meta.get("feet_vs_pf_m")
+    if feet is not None and feet > MAX_FEET_VS_PF_M:
+        bad.insert(0, f"feet {feet:.3f} m from the file's pf (at most {MAX_FEET_VS_PF_M:g} m: joint signs flipped, or "
+                      "another unit?)")
+    if bad:
+        raise files.FileContentError(f"{path}: not imported, the converted reference fails our checks: "
+                                     + "; ".join(bad))
