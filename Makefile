@@ -67,7 +67,7 @@ export JUMPILC_FP_STRICT ?= 1
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test figures tuning references map-references skills notebooks sweep site lock bench ingest clean clean-runs FORCE
+.PHONY: help setup test figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -122,15 +122,18 @@ $(SKILL_DIR)/%.npz: $(REF_DIR)/%.npz $(CORE_SRC) | $(STAMP)
 	$(PY) -m jumpilc_core skill simple $* --cache $(SKILL_DIR)
 	@touch $@
 
-# A failed run leaves build/notebooks/NN.partial.ipynb (with the error) and no target: it reruns.
-$(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP)
-	@mkdir -p $(@D)
+# Once per make, before the first notebook: a note when other code versions' run folders exceed 20 GB (make clean-runs).
+runs-size-note: | $(STAMP)
 	@$(PY) -m jumpilc_core clean-runs --root build/experiments --warn-over 20
-	@$(PY) -m jumpilc_core.report.progress $* start $(NOTEBOOKS)
+
+# A failed run leaves build/notebooks/NN.partial.ipynb (with the error) and no target: it reruns.
+$(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP) runs-size-note
+	@mkdir -p $(@D)
+	@$(PY) jumpilc_core/report/progress.py $* start $(NOTEBOOKS)
 	$(PAPERMILL) $< $(@D)/$*.partial.ipynb \
 	  $(if $(filter $*,$(DASK_NBS)),-p workers $(WORKERS) -p scheduler "$(DASK_SCHEDULER)") $(NB_PARAMS)
 	mv $(@D)/$*.partial.ipynb $@
-	@$(PY) -m jumpilc_core.report.progress $* done
+	@$(PY) jumpilc_core/report/progress.py $* done
 
 $(NB_BUILD)/04_mpc_vs_ilc.ipynb: $(SKILL_DIR)/fwd40.npz
 $(NB_BUILD)/05_simple_to_hard.ipynb: $(SKILLS)

@@ -13,6 +13,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ..io import files
+from .progress import last_durations, progress_line  # noqa: F401  (make figures' progress lines live there)
 
 NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
                "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
@@ -109,31 +110,3 @@ def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
                            "written": datetime.fromtimestamp(f.stat().st_mtime, timezone.utc).isoformat()}
     return {"code_version": files.code_version(), "generated": datetime.now(timezone.utc).isoformat(),
             "notebooks": list(nbs.values()), "outputs": entries}
-
-
-def last_durations(timings: str | Path = "figures/timings.md") -> dict[str, float]:
-    """Notebook stem -> minutes in the last ``make figures`` (``figures/timings.md``; empty if absent)."""
-    path = Path(timings)
-    if not path.exists():
-        return {}
-    rows = (line.split("|") for line in path.read_text().splitlines() if line.startswith("| notebooks/0"))
-    return {Path(r[1].strip()).stem: float(r[2]) for r in rows}
-
-
-def progress_line(name: str, phase: str, order: list[str], marks: str | Path = "build/notebooks",
-                  timings: str | Path = "figures/timings.md") -> str:
-    """One line of ``make figures``' progress for notebook ``name``: ``phase`` "start" (its estimate from the
-    last run and what is left after it, the later notebooks of ``order`` counted as if they all rerun) or
-    "done" (its elapsed time, from the mark "start" left in ``marks``)."""
-    est = last_durations(timings)
-    mark = Path(marks) / f".{name}.started"
-    if phase == "start":
-        mark.parent.mkdir(parents=True, exist_ok=True)
-        mark.write_text(datetime.now(timezone.utc).isoformat())
-        later = order[order.index(name) + 1:] if name in order else []
-        left = est.get(name, 0.0) + sum(est.get(n, 0.0) for n in later)
-        mine = f"about {est[name]:.1f} min" if name in est else "no estimate"
-        return f"[make figures] {name}: started ({mine} last time; at most about {left:.1f} min left with the later ones)"
-    started = datetime.fromisoformat(mark.read_text()) if mark.exists() else None
-    took = f"{(datetime.now(timezone.utc) - started).total_seconds() / 60:.1f} min" if started else "unknown time"
-    return f"[make figures] {name}: done in {took}"

@@ -1,11 +1,44 @@
-"""``python -m jumpilc_core.report.progress NAME start|done NB1 NB2 ...``: ``make figures``' line per notebook
-(:func:`jumpilc_core.report.manifest.progress_line`: last time's duration as the estimate, then the elapsed time)."""
+"""``make figures``' line per notebook: ``python jumpilc_core/report/progress.py NAME start|done NB1 NB2 ...``.
+
+:func:`progress_line`: last time's duration as the estimate (``figures/timings.md``), then the elapsed time. The
+standard library only, and run as a file, not as ``-m jumpilc_core.report.progress``: importing the package (numpy,
+SciPy, numba, MuJoCo) took 2.3 s a line here, 37 s of a ``make figures`` for its 16 lines.
+"""
 
 from __future__ import annotations
 
 import sys
+from datetime import datetime, timezone
+from pathlib import Path
 
-from .manifest import progress_line
+
+def last_durations(timings: str | Path = "figures/timings.md") -> dict[str, float]:
+    """Notebook stem -> minutes in the last ``make figures`` (``figures/timings.md``; empty if absent)."""
+    path = Path(timings)
+    if not path.exists():
+        return {}
+    rows = (line.split("|") for line in path.read_text().splitlines() if line.startswith("| notebooks/0"))
+    return {Path(r[1].strip()).stem: float(r[2]) for r in rows}
+
+
+def progress_line(name: str, phase: str, order: list[str], marks: str | Path = "build/notebooks",
+                  timings: str | Path = "figures/timings.md") -> str:
+    """One line of ``make figures``' progress for notebook ``name``: ``phase`` "start" (its estimate from the
+    last run and what is left after it, the later notebooks of ``order`` counted as if they all rerun) or
+    "done" (its elapsed time, from the mark "start" left in ``marks``)."""
+    est = last_durations(timings)
+    mark = Path(marks) / f".{name}.started"
+    if phase == "start":
+        mark.parent.mkdir(parents=True, exist_ok=True)
+        mark.write_text(datetime.now(timezone.utc).isoformat())
+        later = order[order.index(name) + 1:] if name in order else []
+        left = est.get(name, 0.0) + sum(est.get(n, 0.0) for n in later)
+        mine = f"about {est[name]:.1f} min" if name in est else "no estimate"
+        return f"[make figures] {name}: started ({mine} last time; at most about {left:.1f} min left with the later ones)"
+    started = datetime.fromisoformat(mark.read_text()) if mark.exists() else None
+    took = f"{(datetime.now(timezone.utc) - started).total_seconds() / 60:.1f} min" if started else "unknown time"
+    return f"[make figures] {name}: done in {took}"
+
 
 if __name__ == "__main__":
     _name, _phase, *_order = sys.argv[1:]

@@ -107,7 +107,18 @@ def _robot_header(path: Path, first: tuple[int, list[str]]) -> _RobotHeader:
 
 
 def _robot_rows(path: Path, rows: list[tuple[int, list[str]]], h: _RobotHeader) -> tuple[np.ndarray, np.ndarray]:
-    """(R, len(wanted)) finite numbers of the data rows and the 1-based line of each row."""
+    """(R, len(wanted)) finite numbers of the data rows and the 1-based line of each row.
+
+    A file whose every row is whole and every wanted cell a finite number (Python's ``float``) is read in one pass;
+    any other is read row by row, which names the first bad row, column and value."""
+    body = rows[1:]
+    if body and all(len(row) == h.width for _, row in body):
+        try:
+            data = np.array(list(map(float, (row[j] for _, row in body for j in h.jcols)))).reshape(len(body), -1)
+        except ValueError:
+            data = None
+        if data is not None and np.isfinite(data).all():
+            return data, np.array([line for line, _ in body], np.int64)
     data = np.empty((len(rows) - 1, len(h.wanted)))
     lines = np.empty(len(rows) - 1, np.int64)
     for r, (line, row) in enumerate(rows[1:]):
@@ -176,11 +187,12 @@ def write_robot_log(path: str | Path, log: RobotLog, overwrite: bool = False) ->
         blocks.append(log.foot_force_z)
     data = np.concatenate([np.asarray(b, float) for b in blocks], axis=1)
     buf = io.StringIO(newline="")
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header + (["phase"] if log.phase is not None else []))
-    for k, row in enumerate(data):
-        cells = [repr(float(v)) for v in row]
-        if log.phase is not None:
-            cells.append(str(int(log.phase[k])))
-        w.writerow(cells)
+    csv.writer(buf, lineterminator="\n").writerow(header + (["phase"] if log.phase is not None else []))
+    # '%.17g' gives back every float exactly (as repr does), one format per row instead of one call per cell
+    fmt = ",".join(["%.17g"] * data.shape[1])
+    if log.phase is None:
+        buf.writelines(fmt % tuple(row) + "\n" for row in data.tolist())
+    else:
+        fmt += ",%d"
+        buf.writelines(fmt % (*row, int(p)) + "\n" for row, p in zip(data.tolist(), np.asarray(log.phase)))
     return files.atomic_write_bytes(path, buf.getvalue().encode(), overwrite=overwrite)
