@@ -427,6 +427,24 @@ def test_knee_clearance_linearisation_and_limit_hold(first_trial):
     assert (r - np.einsum("ij,ij->i", c, dx[t, :3])).min() > -1e-6
 
 
+def test_knee_gradients_equal_central_differences_of_the_knee_height(first_trial):
+    """The knee rows' chain-rule derivatives (srb.knee_gradients) against central differences of the knee height
+    (1e-5 m, rad) at every stance instant of both pairs: equal to the differences' own error (a few 1e-9)."""
+    start, log = first_trial
+    sched = ilc.Schedule.of(start.command)
+    feet, h = srb.foot_positions(log), 1e-5
+    for i, pair, end in sched.stance_legs():
+        t = np.arange(1, end)
+        foot = feet[t, i]
+        cd = np.empty((len(t), 3))
+        for j in range(3):
+            e = np.zeros((len(t), 3))
+            e[:, j] = h
+            cd[:, j] = (srb.knee_heights(log, t, e, pair, foot) - srb.knee_heights(log, t, -e, pair, foot)) / (2 * h)
+        an = srb.knee_gradients(log, t, pair, foot)
+        assert np.abs(an - cd).max() < 1e-8 and np.abs(cd).max() > 0.5
+
+
 def test_errors_after_an_early_touchdown_follow_the_flight():
     """The learner's error after an early touch-down is the ballistic continuation of the last airborne state."""
     n, dt = 300, 0.001

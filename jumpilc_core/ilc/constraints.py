@@ -195,21 +195,17 @@ def knee_constraints(log: trial_log.TrialLog, sched: Schedule, margin: float,
     For every scheduled stance instant of each 2D leg, the knee (thigh capsule) of the predicted
     body, with the foot where trial k measured it and the leg posture from the inverse kinematics,
     stays ``margin`` (m) above the ground under the foot (foot centre minus foot radius): the deep
-    crouch a longer jump asks for must not put the knees on the ground. Derivatives by central
-    differences of :func:`jumpilc_core.model.srb.knee_heights` (1e-5 m, rad).
+    crouch a longer jump asks for must not put the knees on the ground. Derivatives by the chain rule
+    (:func:`jumpilc_core.model.srb.knee_gradients`; they were central differences of
+    :func:`jumpilc_core.model.srb.knee_heights` at 1e-5 m, rad, which they match to 2e-9: ``tests/test_ilc.py``).
     """
     p = params or robot.RobotParams.default()
     feet = srb.foot_positions(log, params)
     T, L, C, R = [], [], [], []
-    h = 1e-5
     for i, pair, t in _stance_instants(sched):
         foot = feet[t, i]
-        d = np.zeros((7, len(t), 3))  # 0, then +h e_j and -h e_j: all seven points in one call
-        for j in range(3):
-            d[1 + 2 * j, :, j], d[2 + 2 * j, :, j] = h, -h
-        k = srb.knee_heights(log, np.tile(t, 7), d.reshape(-1, 3), pair, np.tile(foot, (7, 1)), params).reshape(7, -1)
-        z0 = k[0]
-        grad = np.stack([(k[1 + 2 * j] - k[2 + 2 * j]) / (2 * h) for j in range(3)], axis=1)
+        z0 = srb.knee_heights(log, t, np.zeros((len(t), 3)), pair, foot, params)
+        grad = srb.knee_gradients(log, t, pair, foot, params)
         floor = foot[:, 1] - p.foot_radius + p.thigh_capsule_radius + margin
         T.append(t)
         L.append(np.full(len(t), i))

@@ -189,6 +189,20 @@ def stance_leg_angles(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.nd
     return q1, q2, oz, c, s
 
 
+def knee_gradients(log, t: np.ndarray, pair: str, foot: np.ndarray, params: robot.RobotParams | None = None) -> np.ndarray:
+    """d (world z of the ``pair`` knee) / d (x, z, pitch) at instants t, the body as logged, foot fixed (len(t), 3):
+    :func:`knee_heights`' derivative at dx = 0, compiled (:func:`jumpilc_core.model.kernels.knee_gradient_kernel`)."""
+    from .kernels import knee_gradient_kernel
+
+    g = legs.leg_geometry(params)
+    t, foot = np.asarray(t), np.asarray(foot, float)
+    out = np.empty((len(t), 3))
+    knee_gradient_kernel(log.pitch[t], log.x[t], log.z[t], log.base_pos[t, 0], log.base_pos[t, 2],
+                         np.ascontiguousarray(foot[:, 0]), np.ascontiguousarray(foot[:, 1]), float(g.hip_x[pair]),
+                         float(g.hip_z[pair]), float(g.thigh_length), float(g.calf_length), out)
+    return out
+
+
 def knee_heights(log, t: np.ndarray, dx: np.ndarray, pair: str, foot: np.ndarray,
                  params: robot.RobotParams | None = None) -> np.ndarray:
     """World z (m) of the ``pair`` knee at instants t with the body moved by dx (len(t), 3: x, z, pitch), foot fixed.
