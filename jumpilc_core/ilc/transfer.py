@@ -84,49 +84,32 @@ def target_reference(target: Target, params, config: "to.TOConfig | None" = None
     :class:`jumpilc_core.to.TOConfig`): a current one of ``data/references``, else of :data:`CACHE`, else one solved (or
     reused) in ``build/references``, under a name with its digest when ``config`` is not the code's (module docstring).
     A TO that fails raises RuntimeError."""
-    task, cfg, digest, name = _task_of(target, params, config)
-    known = _known(task, target, params, digest)
-    if known is not None:
-        return known
-    cached = _current(reference_dir(params.name, CACHE) / f"{name}.npz", digest)
-    if cached is not None:
-        return cached
-    out = reference_dir(params.name, SOLVED) / f"{name}.npz"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    return solve_into(out, target, cfg, params, digest)
+    return _reference(target, params, config, read=(CACHE,), solve=SOLVED)
 
 
 def cache_reference(target: Target, params, config: "to.TOConfig | None" = None, root: Path = CACHE) -> Path:
     """Solve (or reuse) ``target``'s reference into the committed cache ``root`` (``make map-references``), named as
-    :func:`target_reference` looks it up there. RuntimeError (recorded there) when the TO fails."""
-    task, cfg, digest, name = _task_of(target, params, config)
-    known = _known(task, target, params, digest)
-    if known is not None:
-        return known
-    out = reference_dir(params.name, root) / f"{name}.npz"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    return solve_into(out, target, cfg, params, digest)
+    :func:`target_reference` looks it up there; ``data/references``' own where current. RuntimeError (recorded
+    there) when the TO fails."""
+    return _reference(target, params, config, read=(), solve=root)
 
 
-def _known(task, target: Target, params, digest: str) -> Path | None:
-    """The task's file of ``data/references`` (the robot's folder) where it is the reference of ``digest``."""
-    known = reference_dir(params.name) / f"{task.name}.npz"
-    if known.exists() and target.pitch == 0.0:
-        try:
-            if to.Reference.load(known).meta.get("digest") == digest:
-                return known
-        except files.NPZ_ERRORS:
-            pass
-    return None
-
-
-def _task_of(target: Target, params, config):
-    """(task, config for the robot, reference digest, file stem) of ``target``'s reference."""
+def _reference(target: Target, params, config, read: tuple[Path, ...], solve: Path) -> Path:
+    """``target``'s reference: the task's file of ``data/references`` (flat targets), then each folder of ``read``,
+    where current (:func:`_current`); else solved (or reused) in ``solve`` (:func:`solve_into`)."""
     task = to.JumpTask(x=target.x, z=target.z, pitch=target.pitch)
     cfg = (config or to.TOConfig()).for_robot(params)
     digest = to.reference_digest(task, cfg, params)
     name = task.name if target.pitch == 0.0 else f"{task.name}_pitch{target.pitch:.4f}"
-    return task, cfg, digest, (name if cfg == to.TOConfig().for_robot(params) else f"{name}_{digest[:8]}")
+    name = name if cfg == to.TOConfig().for_robot(params) else f"{name}_{digest[:8]}"
+    known = [reference_dir(params.name) / f"{task.name}.npz"] if target.pitch == 0.0 else []
+    for path in known + [reference_dir(params.name, root) / f"{name}.npz" for root in read]:
+        found = _current(path, digest)
+        if found is not None:
+            return found
+    out = reference_dir(params.name, solve) / f"{name}.npz"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    return solve_into(out, target, cfg, params, digest)
 
 
 def _current(path: Path, digest: str) -> Path | None:
