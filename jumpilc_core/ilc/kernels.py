@@ -95,6 +95,52 @@ def _cho_solve_into(Lm, k, rhs, z):
 
 
 @numba.njit(cache=True)
+def _move(S, lam, idx, k, z, g):
+    """Lawson-Hanson's step from the free multipliers lam[idx[:k]] towards the free block's solution z: all the way
+    where z > 0 (True), else to the first multiplier that reaches 0 (False); the slacks g follow the change."""
+    allpos = True
+    for a in range(k):
+        if z[a] <= 0.0:
+            allpos = False
+    alpha = 1.0
+    if not allpos:
+        for a in range(k):
+            if z[a] <= 0.0:
+                li = lam[idx[a]]
+                alpha = min(alpha, li / (li - z[a]))
+    for a in range(k):
+        i = idx[a]
+        d = alpha * (z[a] - lam[i])
+        lam[i] = z[a] if allpos else lam[i] + d
+        if d != 0.0:
+            for p in range(len(g)):
+                g[p] += S[p, i] * d
+    return allpos
+
+
+@numba.njit(cache=True)
+def _drop(S, lam, free, idx, k, g):
+    """The free multipliers at 0 (to rounding: 1e-14 of the largest) leave the free set, their slack contribution
+    taken out of g; the number still free (idx[:k] compacted in order)."""
+    big = 0.0
+    for a in range(k):
+        big = max(big, abs(lam[idx[a]]))
+    kept = 0
+    for a in range(k):
+        i = idx[a]
+        if lam[i] <= 1e-14 * (1.0 + big):
+            if lam[i] != 0.0:
+                for p in range(len(g)):
+                    g[p] -= S[p, i] * lam[i]
+            lam[i] = 0.0
+            free[i] = False
+        else:
+            idx[kept] = i
+            kept += 1
+    return kept
+
+
+@numba.njit(cache=True)
 def nonneg_qp(S, c, lam, tol, budget):
     """min 1/2 l^T S l + c^T l over l >= 0 by a primal active set on the bounds (Lawson-Hanson's, for a QP), from ``lam``.
 
@@ -144,40 +190,9 @@ def nonneg_qp(S, c, lam, tol, budget):
                 return lam, steps, BUDGET
             if not _solve_free(S, c, idx, k, Lm, cmax, scale, z):
                 return lam, steps, SINGULAR
-            allpos = True
-            for a in range(k):
-                if z[a] <= 0.0:
-                    allpos = False
-            alpha = 1.0
-            if not allpos:
-                for a in range(k):
-                    if z[a] <= 0.0:
-                        li = lam[idx[a]]
-                        alpha = min(alpha, li / (li - z[a]))
-            big = 0.0
-            for a in range(k):
-                i = idx[a]
-                d = alpha * (z[a] - lam[i])
-                lam[i] = z[a] if allpos else lam[i] + d
-                big = max(big, abs(lam[i]))
-                if d != 0.0:
-                    for p in range(m):
-                        g[p] += S[p, i] * d
-            if allpos:
+            if _move(S, lam, idx, k, z, g):
                 break
-            kept = 0
-            for a in range(k):
-                i = idx[a]
-                if lam[i] <= 1e-14 * (1.0 + big):
-                    if lam[i] != 0.0:
-                        for p in range(m):
-                            g[p] -= S[p, i] * lam[i]
-                    lam[i] = 0.0
-                    free[i] = False
-                else:
-                    idx[kept] = i
-                    kept += 1
-            k = kept
+            k = _drop(S, lam, free, idx, k, g)
             if not _factor(S, idx, k, ridge, Lm):
                 return lam, steps, SINGULAR
 

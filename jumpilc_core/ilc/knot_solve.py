@@ -36,6 +36,12 @@ def _seed_slack(kind: np.ndarray) -> np.ndarray:
     return np.array([SEED_SLACK[k] for k in range(5)])[kind]
 
 
+def _relaxable(c, cfg: ILCConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The candidates :mod:`.solve`'s policy may relax to 0 (those trial k itself breaks, bound < 0): band rows
+    (``relax_band``) and workspace rows (``relax_workspace``)."""
+    return (c.kind == 0) & (c.bound < 0) & cfg.relax_band, (c.kind >= 3) & (c.bound < 0) & cfg.relax_workspace
+
+
 def _rows_on_z(pb: KnotProblem, sel: np.ndarray):
     """The candidate rows ``sel`` as sparse rows on z (:func:`jumpilc_core.ilc.knots.row_entries`)."""
     import scipy.sparse as sp
@@ -92,8 +98,7 @@ def solve_knots(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kn
     t0 = time.perf_counter()
     c = pb.cand
     bound = c.bound.copy()
-    relax_b = (c.kind == 0) & (bound < 0) & cfg.relax_band
-    relax_w = (c.kind >= 3) & (bound < 0) & cfg.relax_workspace
+    relax_b, relax_w = _relaxable(c, cfg)
     relaxed = False
     working = bound < _seed_slack(c.kind)
     iters = []
@@ -229,8 +234,7 @@ def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> Kno
     try:
         return _dual(pb, L, c.bound, name, t0)
     except ILCError as exc:
-        relax_b = (c.kind == 0) & (c.bound < 0) & cfg.relax_band
-        relax_w = (c.kind >= 3) & (c.bound < 0) & cfg.relax_workspace
+        relax_b, relax_w = _relaxable(c, cfg)
         if not (relax_b.any() or relax_w.any()):
             raise
         try:
