@@ -69,6 +69,7 @@ def make_trial(work: Path) -> Trial:
     from jumpilc_core import experiments, hardware, ilc, to
     from jumpilc_core.io import mocap
     from jumpilc_core.sim import surrogate
+    from jumpilc_core.to import mat_import
 
     run = work / "run"
     hardware.init(run, ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz"), ilc.Target(0.6))
@@ -86,21 +87,9 @@ def make_trial(work: Path) -> Trial:
     if src.is_file():
         raw = scipy.io.loadmat(src)
         scipy.io.savemat(mat, {k: raw[k] for k in ("Q", "F", "tau", "pf", "vf")})
-    else:  # our forward 60 cm in the lab's layout (tests/test_mat_reference.py's conversion)
-        scipy.io.savemat(mat, lab_layout(to.Reference.load(experiments.REFERENCES / "fwd60.npz")))
+    else:  # our forward 60 cm in the lab's layout
+        scipy.io.savemat(mat, mat_import.lab_layout(to.Reference.load(experiments.REFERENCES / "fwd60.npz")))
     return Trial(run, take, log, c3d, bag, bag_sqlite, other_log, mat, work)
-
-
-def lab_layout(ref) -> dict:
-    """One of our references in the lab's layout (1 ms; the conventions of jumpilc_core.to.mat_import, inverted)."""
-    t = np.arange(int(round(ref.t[-1] / 0.001)) + 1) * 0.001
-    q = np.stack([np.interp(t, ref.t, ref.q[:, j]) for j in range(7)])
-    v = np.stack([np.interp(t, ref.t, ref.v[:, j]) for j in range(7)])
-    q[1] -= q[1, 0]
-    q[3:], v[3:] = -q[3:], -v[3:]
-    f = np.zeros((4, len(t)))
-    f[:, : len(ref.force_1ms())] = -ref.force_1ms().T
-    return {"Q": np.vstack([q, v]), "F": f, "tau": np.zeros((4, len(t)))}
 
 
 # ----------------------------------------------------------------------------------------------- evaluation

@@ -131,9 +131,9 @@ def test_d4_centimetres_labelled_metres_are_refused(base, tmp_path):
 
 
 def _lab_file(tmp_path) -> dict:
-    from test_mat_reference import _lab_layout
+    from jumpilc_core.to import mat_import
 
-    return _lab_layout(to.Reference.load(experiments.REFERENCES / "fwd40.npz"))
+    return mat_import.lab_layout(to.Reference.load(experiments.REFERENCES / "fwd40.npz"))
 
 
 @pytest.mark.parametrize("case, match", [

@@ -19,22 +19,10 @@ LAB = Path(__file__).resolve().parents[2] / "shared" / "data" / "drcl_a1_referen
 lab = pytest.mark.skipif(not LAB.is_dir(), reason=f"the lab's references are not at {LAB} (../shared)")
 
 
-def _lab_layout(ref: to.Reference) -> dict:
-    """One of our references written in the lab's layout (1 ms; the conventions of mat_reference, inverted)."""
-    t = np.arange(int(round(ref.t[-1] / 0.001)) + 1) * 0.001
-    q = np.stack([np.interp(t, ref.t, ref.q[:, j]) for j in range(7)])
-    v = np.stack([np.interp(t, ref.t, ref.v[:, j]) for j in range(7)])
-    q[1] -= q[1, 0]
-    q[3:], v[3:] = -q[3:], -v[3:]
-    f = np.zeros((4, len(t)))
-    f[:, : len(ref.force_1ms())] = -ref.force_1ms().T
-    return {"Q": np.vstack([q, v]), "F": f, "tau": np.zeros((4, len(t)))}
-
-
 def test_a_file_of_the_labs_layout_imports_with_its_schedule_and_conventions(tmp_path):
     ours = to.Reference.load(experiments.REFERENCES / "fwd40.npz")
     mat = tmp_path / "fwd40.mat"
-    scipy.io.savemat(mat, _lab_layout(ours))
+    scipy.io.savemat(mat, mat_import.lab_layout(ours))
     ref = mat_import.import_reference(mat, tmp_path / "fwd40_lab.npz")
     assert (ref.n_dc, ref.n_sc) == (ours.n_dc * 10, ours.n_sc * 10) and ref.dt == 0.001
     assert ref.meta["task"]["x"] == pytest.approx(0.4) and ref.meta["task"]["z"] == 0.0
@@ -47,7 +35,7 @@ def test_a_file_of_the_labs_layout_imports_with_its_schedule_and_conventions(tmp
 
 
 def test_bad_mat_files_are_named_with_what_is_wrong(tmp_path):
-    good = _lab_layout(to.Reference.load(experiments.REFERENCES / "fwd40.npz"))
+    good = mat_import.lab_layout(to.Reference.load(experiments.REFERENCES / "fwd40.npz"))
     cases = {"no_F": ({k: v for k, v in good.items() if k != "F"}, "no 'F' array"),
              "short_Q": ({**good, "Q": good["Q"][:10]}, r"'Q' is \(10, \d+\); expected \(14, N\)"),
              "nan": ({**good, "tau": good["tau"] * np.nan}, "'tau' holds NaN"),
@@ -103,7 +91,7 @@ def test_a_skill_learned_from_a_1_ms_lab_file_transfers_as_the_skill_itself_at_o
 
     ours = to.Reference.load(experiments.REFERENCES / "fwd40.npz")
     mat = tmp_path / "fwd40.mat"
-    scipy.io.savemat(mat, _lab_layout(ours))
+    scipy.io.savemat(mat, mat_import.lab_layout(ours))
     mat_import.import_reference(mat, tmp_path / "fwd40_lab.npz")
     lab_ref = ilc.Start.from_reference(tmp_path / "fwd40_lab.npz")
     assert transfer.planned_with(lab_ref).dt == 0.001 != to.TOConfig().dt

@@ -200,6 +200,20 @@ def from_mat(path: str | Path, params: robot.RobotParams | None = None):
                         tau=joints_ours(d["tau"][:, :-1].T), n_dc=n_dc, n_sc=n_sc, n_fl=n_fl, dt=DT, meta=meta)
 
 
+def lab_layout(ref) -> dict:
+    """A :class:`jumpilc_core.to.Reference` in the lab's layout at 1 ms (``Q`` (14, N), ``F``, ``tau`` (4, N)): the
+    conventions of :func:`from_mat` inverted (z from the start, joints, rates and forces negated; torques zero). The
+    tests and the corrupted-file suite (``studies/hardware_file_suite.py``) write our references as lab files with it."""
+    t = np.arange(int(round(ref.t[-1] / DT)) + 1) * DT
+    q = np.stack([np.interp(t, ref.t, ref.q[:, j]) for j in range(7)])
+    v = np.stack([np.interp(t, ref.t, ref.v[:, j]) for j in range(7)])
+    q[1] -= q[1, 0]
+    q[3:], v[3:] = -q[3:], -v[3:]
+    f = np.zeros((4, len(t)))
+    f[:, : len(ref.force_1ms())] = -ref.force_1ms().T
+    return {"Q": np.vstack([q, v]), "F": f, "tau": np.zeros((4, len(t)))}
+
+
 def import_reference(path: str | Path, out: str | Path, params: robot.RobotParams | None = None,
                      overwrite: bool = False):
     """Convert a lab .mat file, re-check it with our constraint check (``meta["checks"]``), write ``out``; it."""
