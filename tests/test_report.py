@@ -223,17 +223,17 @@ def test_lab_reference_table_is_written_from_notebook_01s_rows():
 
 def test_make_figures_progress_lines_give_the_estimate_and_the_elapsed_time(tmp_path):
     """Issue 18: one line per notebook, with last run's duration as the estimate and what is left after it."""
-    from jumpilc_core.report import manifest
+    from jumpilc_core.report import progress
 
     t = tmp_path / "timings.md"
     t.write_text("| notebook | duration (min) |\n|---|---|\n| notebooks/05_simple_to_hard.ipynb | 0.6 |\n"
                  "| notebooks/06_hardware_logs.ipynb | 4.0 |\n| all | 4.6 |\n")
-    assert manifest.last_durations(t) == {"05_simple_to_hard": 0.6, "06_hardware_logs": 4.0}
+    assert progress.last_durations(t) == {"05_simple_to_hard": 0.6, "06_hardware_logs": 4.0}
     order = ["05_simple_to_hard", "06_hardware_logs", "07_generalisation_map"]
-    line = manifest.progress_line("05_simple_to_hard", "start", order, tmp_path, t)
+    line = progress.progress_line("05_simple_to_hard", "start", order, tmp_path, t)
     assert "05_simple_to_hard: started (about 0.6 min last time; at most about 4.6 min left" in line
-    assert manifest.progress_line("05_simple_to_hard", "done", order, tmp_path, t).endswith("done in 0.0 min")
-    assert "no estimate" in manifest.progress_line("07_generalisation_map", "start", order, tmp_path, t)
+    assert progress.progress_line("05_simple_to_hard", "done", order, tmp_path, t).endswith("done in 0.0 min")
+    assert "no estimate" in progress.progress_line("07_generalisation_map", "start", order, tmp_path, t)
 
 
 def test_timings_give_the_whole_make_figures_and_say_whether_it_was_a_clean_build(tmp_path):
@@ -241,7 +241,7 @@ def test_timings_give_the_whole_make_figures_and_say_whether_it_was_a_clean_buil
     in this run (its stamp newer than the start, holding its seconds) and every notebook was executed in it."""
     import json
     from datetime import datetime, timezone
-    from jumpilc_core.report import manifest
+    from jumpilc_core.report import manifest, progress
 
     nbs = tmp_path / "nb"
     nbs.mkdir()
@@ -269,7 +269,7 @@ def test_timings_give_the_whole_make_figures_and_say_whether_it_was_a_clean_buil
     md = manifest.timings_md(nbs, started=t0, setup_stamp=stamp, now=t0 + 600)
     assert "some notebooks were executed in an earlier run" in md and "the rest (" not in md
     (tmp_path / "timings.md").write_text(md)
-    assert manifest.last_durations(tmp_path / "timings.md") == {"01_a": 1.0, "02_b": 2.0, "03_c": 0.5}
+    assert progress.last_durations(tmp_path / "timings.md") == {"01_a": 1.0, "02_b": 2.0, "03_c": 0.5}
 
 
 def test_the_tables_give_the_papers_bad_landing_count_beside_ours():

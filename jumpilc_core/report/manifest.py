@@ -13,7 +13,6 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ..io import files
-from .progress import last_durations, progress_line  # noqa: F401  (make figures' progress lines live there)
 
 NOTEBOOK_OF = {"table1": ("02_ground_uncertainty", "03_unknown_payload"), "table2": ("05_simple_to_hard", "06_hardware_logs"),
                "table1_hard_ground": ("02_ground_uncertainty",), "tuning": ("00_tuning",), "tuning_qu": ("00_tuning",),
@@ -76,11 +75,10 @@ def timings_md(notebooks: str | Path, started: float | None = None, setup_stamp:
     if ran_here:
         L.append(f"| the rest (references, skills, demo, this report) | {rest / 60:.1f} |")
     L.append(f"| **`make figures`, start to this report** | **{whole / 60:.1f}** |")
-    clean = setup_s is not None and ran_here
-    kind = ("a clean build: the environment made and every notebook executed in this run (as from a clean clone)"
-            if clean else "not a clean build: " + ("the environment was made earlier" if setup_s is None else "")
-            + (" and " if setup_s is None and not ran_here else "")
-            + ("some notebooks were executed in an earlier run" if not ran_here else ""))
+    missing = (["the environment was made earlier"] if setup_s is None else []) + \
+        (["some notebooks were executed in an earlier run"] if not ran_here else [])
+    kind = ("not a clean build: " + " and ".join(missing) if missing else
+            "a clean build: the environment made and every notebook executed in this run (as from a clean clone)")
     return head + f", then the whole run ({kind}).\n\n" + "\n".join(L) + "\n"
 
 
