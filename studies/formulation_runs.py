@@ -112,6 +112,54 @@ def divergence(a: dict, b: dict) -> dict:
     return out
 
 
+CAP = 21
+"""A run that did not reach the target in 20 trials counts as this many in the copies' differences."""
+
+
+def _count(r: dict) -> int | None:
+    """A run's reached-at (None: not reached, or the update failed)."""
+    return None if r.get("error") else r["reached_at"]
+
+
+def _moved(k: int | None, m: int | None) -> bool:
+    """Two counts more than one trial apart, or one of them not reached."""
+    return (k is None) != (m is None) or (k is not None and abs(k - m) > 1)
+
+
+def summarise(rows: list[tuple], done: dict, copies: int) -> tuple[list[dict], str]:
+    """The results table (a row per table row: copy 0's pair traced, the copies' counts) and its summary line, from
+    the runs ``done`` ({(table, name, kind, formulation, copy): run})."""
+    table, all_d, moved = [], [], 0
+    for tb, name, kind in rows:
+        k0, m0 = done[(tb, name, kind, "knots", 0)], done[(tb, name, kind, "1ms", 0)]
+        moved += _moved(_count(k0), _count(m0))
+        row = {"table": "I" if tb == "table1" else "II", "row": name,
+               "start / gap": kind.replace("skill_paper", "jump, paper's transfer").replace("skill", "jump"),
+               "knots": _count(k0) or "-", "1 ms": _count(m0) or "-"}
+        if k0.get("error") or m0.get("error"):
+            row["apart from trial"] = "error: " + (k0.get("error") or m0.get("error"))[:60]
+        else:
+            d = divergence(k0, m0)
+            row["apart from trial"] = d["first_trial_apart"] or "never"
+            row["first command apart: max force diff (N), before lift-off (s)"] = (
+                "none" if d["command"] is None else
+                f"command {d['command']}: {d['max_force_diff_n']:.1f} N, {d['before_liftoff_s']:.3f} s")
+        pairs = [(_count(done[(tb, name, kind, "knots", c)]), _count(done[(tb, name, kind, "1ms", c)]))
+                 for c in range(1, copies + 1)]
+        diffs = [(k or CAP) - (m or CAP) for k, m in pairs]
+        all_d += diffs
+        row[f"copies 1-{copies}: knots / 1 ms"] = ", ".join(f"{k or '-'}/{m or '-'}" for k, m in pairs)
+        row["copies apart by > 1"] = sum(abs(x) > 1 for x in diffs)
+        row["mean knots - 1 ms (copies)"] = f"{np.mean(diffs):+.1f}" if diffs else ""
+        table.append(row)
+        print(" | ".join(str(v) for v in row.values()), flush=True)
+    summary = (f"Rows whose copy-0 count moved by more than one trial (or reached in one formulation only): "
+               f"{moved} of {len(table)}. Over the {len(all_d)} perturbed copies, knots minus 1 ms: mean "
+               f"{np.mean(all_d):+.2f} trials, {sum(abs(x) > 1 for x in all_d)} apart by more than one trial "
+               f"(not reached counted as {CAP}).")
+    return table, summary
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--copies", type=int, default=2, help="perturbed copies besides the table's own plant")
@@ -133,40 +181,7 @@ def main() -> None:
     done = {(r["table"], r["name"], r["kind"], r["formulation"], r["copy"]): r
             for r in experiments.run_tasks(_job, jobs, a.workers)}
     (out / "runs.json").write_text(json.dumps(list(done.values()), indent=1))
-    table, cap = [], 21
-
-    def count(r):
-        return None if r.get("error") else r["reached_at"]
-
-    for tb, name, kind in rows:
-        k0, m0 = done[(tb, name, kind, "knots", 0)], done[(tb, name, kind, "1ms", 0)]
-        row = {"table": "I" if tb == "table1" else "II", "row": name,
-               "start / gap": kind.replace("skill_paper", "jump, paper's transfer").replace("skill", "jump"),
-               "knots": count(k0) or "-", "1 ms": count(m0) or "-"}
-        if k0.get("error") or m0.get("error"):
-            row["apart from trial"] = "error: " + (k0.get("error") or m0.get("error"))[:60]
-        else:
-            d = divergence(k0, m0)
-            row["apart from trial"] = d["first_trial_apart"] or "never"
-            row["first command apart: max force diff (N), before lift-off (s)"] = (
-                "none" if d["command"] is None else
-                f"command {d['command']}: {d['max_force_diff_n']:.1f} N, {d['before_liftoff_s']:.3f} s")
-        pairs = [(count(done[(tb, name, kind, "knots", c)]), count(done[(tb, name, kind, "1ms", c)]))
-                 for c in range(1, a.copies + 1)]
-        diffs = [(k or cap) - (m or cap) for k, m in pairs]
-        row[f"copies 1-{a.copies}: knots / 1 ms"] = ", ".join(f"{k or '-'}/{m or '-'}" for k, m in pairs)
-        row["copies apart by > 1"] = sum(abs(x) > 1 for x in diffs)
-        row["mean knots - 1 ms (copies)"] = f"{np.mean(diffs):+.1f}" if diffs else ""
-        table.append(row)
-        print(" | ".join(str(v) for v in row.values()), flush=True)
-    moved = [r for r in table if isinstance(r["knots"], int) and isinstance(r["1 ms"], int)
-             and abs(r["knots"] - r["1 ms"]) > 1 or (r["knots"] == "-") != (r["1 ms"] == "-")]
-    all_d = [d for tb, name, kind in rows for c in range(1, a.copies + 1)
-             for d in [((count(done[(tb, name, kind, "knots", c)]) or cap) - (count(done[(tb, name, kind, "1ms", c)]) or cap))]]
-    summary = (f"Rows whose copy-0 count moved by more than one trial (or reached in one formulation only): "
-               f"{len(moved)} of {len(table)}. Over the {len(all_d)} perturbed copies, knots minus 1 ms: mean "
-               f"{np.mean(all_d):+.2f} trials, {sum(abs(x) > 1 for x in all_d)} apart by more than one trial "
-               f"(not reached counted as {cap}).")
+    table, summary = summarise(rows, done, a.copies)
     print(summary)
     results_file.write(__file__, __doc__, "Each simulated table row with the knot QP and with the 1 ms QP (copy 0: the "
                        "table's own plant; \"-\": not reached in 20 trials).\n\n" + summary + "\n\n"
