@@ -112,23 +112,7 @@ def read_c3d(path: str | Path, rigid_body: str, *, up_axis: str | None = None, f
     ref_f = int(np.argmax(ok.all(axis=1))) if ok.all(axis=1).any() else None
     if ref_f is None:
         raise C3dError(path, f"no frame shows all {len(idx)} markers of {rigid_body!r} (the body's reference)")
-    ref = xyz[ref_f] @ M.T  # project frame
-    pos = np.full((len(frames), 3), np.nan)
-    quat = np.full((len(frames), 4), np.nan)
-    rejected = 0
-    for i in np.flatnonzero(valid):
-        m = ok[i].copy()
-        cur = xyz[i] @ M.T
-        while True:
-            pos[i], quat[i], res = _pose(ref[m], cur[m], ref.mean(axis=0) - ref[m].mean(axis=0))
-            if res.max() <= RIGID_TOL_M:
-                break
-            if m.sum() <= 3:
-                valid[i] = False
-                pos[i], quat[i] = np.nan, np.nan
-                break
-            m[np.flatnonzero(m)[int(np.argmax(res))]] = False  # the marker furthest off: out of this frame's fit
-            rejected += 1
+    pos, quat, rejected = _fit_frames(xyz, M, ok, valid, ref_f)
     if not valid.any():
         raise C3dError(path, f"the markers of {rigid_body!r} never keep their shape within {1e3 * RIGID_TOL_M:g} mm")
     lead2, trail2 = int(np.argmax(valid)), int(np.argmax(valid[::-1]))
@@ -148,6 +132,32 @@ def read_c3d(path: str | Path, rigid_body: str, *, up_axis: str | None = None, f
             "trimmed_frames": [lead, trail], "markers_rejected": rejected, "capture_id": None}
     return MocapTake(t=frames / rate, pos=pos, quat=quat, dropped=dropped, rate_hz=rate, meta=meta,
                      lines=frames.astype(np.int64))
+
+
+def _fit_frames(xyz: np.ndarray, M: np.ndarray, ok: np.ndarray, valid: np.ndarray,
+                ref_f: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """The body's pose in each ``valid`` frame (markers ``xyz`` (frames, markers, 3), taken to the project frame by
+    ``M``, seen where ``ok``), fitted to frame ``ref_f``'s shape: a marker more than :data:`RIGID_TOL_M` off is left out of that frame's
+    fit, and a frame left with fewer than three is no longer valid (``valid`` is updated). (pos, quat, markers left
+    out); NaN where not valid."""
+    ref = xyz[ref_f] @ M.T  # project frame
+    pos = np.full((len(xyz), 3), np.nan)
+    quat = np.full((len(xyz), 4), np.nan)
+    rejected = 0
+    for i in np.flatnonzero(valid):
+        m = ok[i].copy()
+        cur = xyz[i] @ M.T
+        while True:
+            pos[i], quat[i], res = _pose(ref[m], cur[m], ref.mean(axis=0) - ref[m].mean(axis=0))
+            if res.max() <= RIGID_TOL_M:
+                break
+            if m.sum() <= 3:
+                valid[i] = False
+                pos[i], quat[i] = np.nan, np.nan
+                break
+            m[np.flatnonzero(m)[int(np.argmax(res))]] = False  # the marker furthest off: out of this frame's fit
+            rejected += 1
+    return pos, quat, rejected
 
 
 def _declared_frames(path: Path) -> int | None:
