@@ -129,7 +129,7 @@ def test_constraint_generation_holds_the_rows_it_needs(tuning_qps, monkeypatch):
     """Tighten one torque row the first round does not hold until it binds: the knot QP must find it, add it, meet it."""
     log, u, body, sched, stage, cfg, model = tuning_qps[0]
     kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
-    out = knot_solve.solve_knots(kp, cfg)
+    out = knot_solve.solve_knot_qp(kp, cfg)
     c = kp.cand
     val = c.value(kp.state_path(out.z), kp.input_change(out.z))
     monkeypatch.setitem(knot_solve.SEED_SLACK, 0, -np.inf)  # no torque row held from the first round
@@ -138,7 +138,7 @@ def test_constraint_generation_holds_the_rows_it_needs(tuning_qps, monkeypatch):
     assert val[r] > 0.6
     tight = dataclasses.replace(c, bound=np.where(np.arange(len(c.bound)) == r, val[r] - 0.5, c.bound))
     kp2 = dataclasses.replace(kp, cand=tight)
-    out2 = knot_solve.solve_knots(kp2, cfg)
+    out2 = knot_solve.solve_knot_qp(kp2, cfg)
     v2 = tight.value(kp2.state_path(out2.z), kp2.input_change(out2.z))
     assert out2.rounds >= 2 and out2.working_rows >= 1
     assert v2[r] <= tight.bound[r] + 1e-7
@@ -153,21 +153,47 @@ def test_formulation_is_validated_and_off_in_the_papers_qp():
     assert not dataclasses.replace(ilc.ILCConfig().paper_literal(), formulation="knots").is_paper_literal
 
 
-def test_the_dual_active_set_and_the_piqp_knot_solve_agree(tuning_qps):
-    """The fast path (dual active set on the knots) and the PIQP solve of the same knot QP: the same optimum."""
+def _piqp_optimum(kp, bound):
+    """The knot QP with every 1 ms candidate row at once (no constraint generation), by PIQP: the reference the
+    active sets are compared with (None where PIQP finds no solution)."""
+    import piqp
+    import scipy.sparse as sp
+
+    rr, cc, vv = knots.row_entries(kp, np.arange(len(bound)))
+    G = sp.vstack([kp.G0, sp.csr_matrix((vv, (rr.astype(int), cc.astype(int))), shape=(len(bound), kp.n_variables))])
+    s = piqp.SparseSolver()
+    s.settings.eps_abs = s.settings.eps_rel = 1e-10
+    s.settings.max_iter = 200
+    s.setup(kp.P, kp.q, kp.Aeq, kp.beq, G.tocsc(), None, np.r_[kp.h0, bound], kp.lb, kp.ub)
+    return np.array(s.result.x) if s.solve() == piqp.Status.PIQP_SOLVED else None
+
+
+def _objective(kp, z):
+    return 0.5 * z @ (kp.P @ z) + kp.q @ z
+
+
+def test_both_active_sets_reach_the_optimum_of_the_whole_knot_qp(tuning_qps):
+    """The fast (dual Gram) and the robust (QR) active set, each by constraint generation, against PIQP on the knot
+    QP with all its rows: the same optimum (forces within 1e-2 N; PIQP stops at its tolerances), the active sets'
+    objective not above PIQP's, and the nodes' states the knots' (X = T w)."""
+    import scipy.linalg as sla
+
     for log, u, body, sched, stage, cfg, model in tuning_qps:
         kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
-        dual, ref = knot_solve.solve_dual(kp, cfg), knot_solve.solve_knots(kp, cfg)
-        assert np.abs(kp.knots(dual.z) - kp.knots(ref.z)).max() < 1e-2  # N (PIQP stops at its 1e-9 tolerances)
-        obj = [0.5 * z @ (kp.P @ z) + kp.q @ z for z in (dual.z, ref.z)]
-        assert obj[0] <= obj[1] + 1e-9 * (1 + abs(obj[1]))  # the active set's optimum is exact
-        assert np.abs(kp.Aeq @ dual.z).max() < 1e-9  # the nodes' states are the knots' (X = T w)
+        ref = _piqp_optimum(kp, kp.cand.bound)
+        L = sla.cholesky(kp.condensed[1], lower=True)
+        for held in (knot_solve._RangeSpace, knot_solve._QR):
+            out = knot_solve._dual(kp, L, kp.cand.bound, held, "test", 0.0)
+            assert np.abs(kp.knots(out.z) - kp.knots(ref)).max() < 1e-2, held
+            assert _objective(kp, out.z) <= _objective(kp, ref) + 1e-9 * (1 + abs(_objective(kp, ref)))
+            assert np.abs(kp.Aeq @ out.z).max() < 1e-9
+        assert knot_solve.solve_knot_qp(kp, cfg).solver == "dual active set (knots)"
 
 
-def test_a_dual_that_finds_no_solution_relaxes_the_band_rows_as_the_piqp_solve_does(tuning_qps):
-    """Band rows trial k itself breaks (bound < 0) make the knot QP infeasible; the dual then solves it relaxed, those
-    rows held at 0 (the policy of solve_knots and of the 1 ms QP), says how many it relaxed, and meets PIQP's
-    relaxed optimum."""
+def test_an_infeasible_knot_qp_is_solved_relaxed_as_the_1ms_qp_would_be(tuning_qps):
+    """Band rows trial k itself breaks (bound < 0) made unmeetable: the QR active set finds the QP infeasible (the fast
+    one may not decide that), then solves it with those rows held at 0 (the policy of the 1 ms QP), says how many it
+    relaxed, and meets PIQP's relaxed optimum; with relax_band off the update has no knot solution."""
     log, u, body, sched, stage, cfg, model = tuning_qps[0]
     kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
     c = kp.cand
@@ -175,33 +201,93 @@ def test_a_dual_that_finds_no_solution_relaxes_the_band_rows_as_the_piqp_solve_d
     # 40 torque/voltage rows made unmeetable (a change of -1e4 N*m or V past their bound): no step meets them all
     tight = dataclasses.replace(c, bound=np.where(np.isin(np.arange(len(c.bound)), band), -1e4, c.bound))
     kp2 = dataclasses.replace(kp, cand=tight)
-    dual, ref = knot_solve.solve_dual(kp2, cfg), knot_solve.solve_knots(kp2, cfg)
-    assert dual.n_relaxed == ref.n_relaxed == int(np.count_nonzero((tight.kind == 0) & (tight.bound < 0)))
-    assert np.all(dual.bound[band] == 0.0) and dual.solver.startswith("dual")
-    assert np.abs(kp2.knots(dual.z) - kp2.knots(ref.z)).max() < 1e-2
-    with pytest.raises(ilc.ILCError):
-        knot_solve.solve_dual(kp2, dataclasses.replace(cfg, relax_band=False))
+    assert _piqp_optimum(kp2, tight.bound) is None
+    out = knot_solve.solve_knot_qp(kp2, cfg)
+    relaxed = (tight.kind == 0) & (tight.bound < 0)
+    assert out.n_relaxed == int(np.count_nonzero(relaxed)) and out.solver.startswith("QR active set")
+    assert np.all(out.bound[band] == 0.0)
+    ref = _piqp_optimum(kp2, np.where(relaxed, 0.0, tight.bound))
+    assert np.abs(kp2.knots(out.z) - kp2.knots(ref)).max() < 1e-2
+    with pytest.raises(ilc.ILCError, match="infeasible"):
+        knot_solve.solve_knot_qp(kp2, dataclasses.replace(cfg, relax_band=False))
 
 
-def test_nonneg_qp_kernel_finds_the_optimum_of_small_random_qps():
+def _random_qp(rng, n, m):
+    """A strictly convex QP with m rows on n variables, feasible, with dependent rows (a multiple, a sum) and
+    sparse ones."""
+    A = rng.normal(size=(n, n))
+    P, g = A @ A.T + 0.1 * np.eye(n), rng.normal(size=n)
+    C = rng.normal(size=(m, n)) * (rng.uniform(size=(m, n)) < 0.5)
+    if m > 3:
+        C[1], C[2] = 2.0 * C[0], C[0] + C[3]
+    return P, g, C, C @ rng.normal(size=n) + rng.uniform(0.0, 1.0, m)
+
+
+def _kkt_error(P, g, C, h, w, act, u, q):
+    lam = np.zeros(len(h))
+    lam[act[:q]] = u[:q]
+    return max(np.abs(P @ w + g + C.T @ lam).max(), (C @ w - h).max(), -lam.min(), abs(lam @ (C @ w - h)))
+
+
+@pytest.mark.parametrize("kernel", ["dual", "qr"])
+def test_the_active_set_kernels_reach_the_kkt_point_of_random_qps_continued_over_rounds(kernel):
+    """Each kernel on 300 random QPs (dependent rows included), its pool grown in up to four rounds and continued from
+    where it stood: the KKT conditions hold at the end (stationarity, feasibility, multipliers >= 0, complementarity)."""
+    import scipy.linalg as sla
+    import scipy.sparse as sp
+
     from jumpilc_core.ilc import kernels
 
-    rng = np.random.default_rng(3)
-    for m in (1, 3, 8, 20):
-        G = rng.normal(size=(m, m + 5))
-        S = G @ G.T + 1e-3 * np.eye(m)
-        c = rng.normal(size=m)
-        lam, steps, status = kernels.nonneg_qp(S, c, np.zeros(m), np.full(m, 1e-12), 500)
-        assert status == kernels.OK and np.all(lam >= 0)
-        g = S @ lam + c  # KKT: g >= 0, g = 0 where lam > 0
-        assert np.all(g >= -1e-9) and np.all(np.abs(g[lam > 0]) < 1e-9)
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        n, m = int(rng.integers(3, 25)), int(rng.integers(2, 60))
+        P, g, C, h = _random_qp(rng, n, m)
+        L = np.linalg.cholesky(P)
+        w0 = sla.cho_solve((L, True), -g)
+        act, u, q = np.zeros(m + 1, np.int64), np.zeros(m + 1), 0
+        if kernel == "dual":
+            V = sla.solve_triangular(L, C.T, lower=True)
+            S, Lc = V.T @ V, np.zeros((m, m))
+        else:
+            w, JT, R = w0.copy(), sla.solve_triangular(L, np.eye(n), lower=True), np.zeros((n, n))
+        for k in sorted(set(rng.integers(1, m, 3).tolist()) | {m}):
+            tol = np.full(k, 1e-10)
+            if kernel == "dual":
+                q, _, status = kernels.dual_active_set(np.ascontiguousarray(S[:k, :k]), (h - C @ w0)[:k], tol, act, u,
+                                                       Lc, q, 2000)
+            else:
+                M = sp.csr_matrix(C[:k])
+                q, _, status = kernels.qr_active_set(M.indptr.astype(np.int64), M.indices.astype(np.int64), M.data,
+                                                     h[:k], tol, w, JT, R, act, u, q, 2000)
+            assert status == kernels.OK
+        if kernel == "dual":
+            lam = np.zeros(m)
+            lam[act[:q]] = u[:q]
+            w = w0 - sla.cho_solve((L, True), C.T @ lam)
+        assert _kkt_error(P, g, C, h, w, act, u, q) < 1e-7
 
 
-def test_a_dual_that_cannot_settle_hands_the_knot_qp_to_piqp(tuning_qps, monkeypatch):
+def test_the_qr_kernel_says_when_rows_are_inconsistent():
+    from jumpilc_core.ilc import kernels
+    import scipy.sparse as sp
+
+    C = sp.csr_matrix(np.array([[1.0, 0.0], [-1.0, 0.0]]))  # w_0 <= -1 and w_0 >= 1
+    q, _, status = kernels.qr_active_set(C.indptr.astype(np.int64), C.indices.astype(np.int64), C.data,
+                                         np.array([-1.0, -1.0]), np.full(2, 1e-10), np.zeros(2), np.eye(2),
+                                         np.zeros((2, 2)), np.zeros(3, np.int64), np.zeros(3), 0, 100)
+    assert status == kernels.INFEASIBLE
+
+
+def test_a_fast_active_set_that_cannot_settle_hands_the_knot_qp_to_the_qr_one(tuning_qps, monkeypatch):
     from jumpilc_core.ilc import kernels
 
     log, u, body, sched, stage, cfg, model = tuning_qps[0]
     kp = knots.build_knot_problem(log, u, body, sched, stage, cfg, model)
-    monkeypatch.setattr(kernels, "nonneg_qp", lambda S, c, lam, tol, budget: (lam, 1, kernels.SINGULAR))
+    ref = knot_solve.solve_knot_qp(kp, cfg)
+    monkeypatch.setattr(kernels, "dual_active_set", lambda S, c, tol, act, u, Lc, q, budget: (q, 1, kernels.BUDGET))
     out = knot_solve.solve_knot_qp(kp, cfg)
-    assert out.solver.startswith("piqp (knots) (dual:") and "dependent rows" in out.solver
+    assert out.solver.startswith("QR active set (knots) (the dual active set did not settle")
+    assert np.abs(kp.knots(out.z) - kp.knots(ref.z)).max() < 1e-6
+    monkeypatch.setattr(kernels, "qr_active_set", lambda *a: (a[10], 1, kernels.BUDGET))
+    with pytest.raises(ilc.ILCError, match="QR active set did not settle"):
+        knot_solve.solve_knot_qp(kp, cfg)

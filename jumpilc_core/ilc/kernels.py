@@ -1,7 +1,9 @@
-"""The learner's compiled kernels (numba): the small dual QP of the knot solve (:func:`nonneg_qp`).
+"""The learner's compiled kernels (numba): the knot solve's active sets (:func:`dual_active_set`,
+:func:`qr_active_set`), the knot QP's condensing (:func:`node_maps`, :func:`state_cost_to_go`,
+:func:`scatter_knot_blocks`) and the candidate rows' maps.
 
-Compiled because it is a loop of small steps (a few tens of rows, a Cholesky each), where the Python and SciPy call
-overhead would be most of its time.
+Compiled because they are loops of small steps (a row at a time, a few tens to hundreds of rows), where the Python and
+SciPy call overhead would be most of their time.
 """
 
 from __future__ import annotations
@@ -9,192 +11,233 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-OK, SINGULAR, BUDGET = 0, 1, 2
-""":func:`nonneg_qp`'s status: settled; the free block is not positive definite; the step budget is spent."""
+OK, INFEASIBLE, BUDGET = 0, 1, 2
+"""The active-set kernels' status: settled; no step can restore the chosen row (the rows are inconsistent: an
+infeasible QP, or, for :func:`dual_active_set`, rows it took for dependent); the step budget is spent."""
+
+DEPENDENT = 1e-10
+"""A row whose part outside the held rows' span (its Schur complement in the dual Gram matrix, relative to its own
+diagonal entry) is below this counts as dependent on them: it enters only by a held row leaving."""
 
 
-RIDGE = 1e-12
-"""Relative ridge on the free block's diagonal: rows that repeat others (a left and a right motor of one pair can have
-the same row) stay solvable, sharing the multiplier; the rows' slack moves by about RIDGE times the multipliers."""
-
-REFINE = 3
-"""Refinement steps of each free-block solve against the block without the ridge."""
-
-BLOW_UP = 1e12
-"""A multiplier above BLOW_UP (1 + max |c|) / (the block's largest diagonal entry) means inconsistent rows: an
-infeasible QP."""
-
-
-@numba.njit(cache=True)
-def _factor(S, idx, k, ridge, Lm):
-    """Lm[:k, :k] = the Cholesky factor of S[idx, idx] + ridge I; False when that block is not positive definite."""
-    for a in range(k):
-        if not _append(S, idx, a, ridge, Lm):
-            return False
-    return True
+# ============================================================================================
+# Goldfarb-Idnani's dual active set, twice: on the dual Gram matrix (fast) and on a QR factor (robust)
+# ============================================================================================
+# min 1/2 w^T P w + q^T w  s.t.  C w <= h, from the unconstrained optimum, a row at a time: the most violated row
+# (its slack over its row norm) enters; the step towards it moves the held rows' multipliers, and a held row whose
+# multiplier would turn negative leaves first (a partial step); a row that depends on the held ones enters only by
+# such a drop (Goldfarb and Idnani, Math. Programming 27, 1983). Every iterate is the optimum of the rows held, so
+# the kernels can be continued after more rows join the pool (constraint generation) and the objective only rises.
 
 
 @numba.njit(cache=True)
-def _append(S, idx, a, ridge, Lm):
-    """Row ``a`` of the Cholesky factor of S[idx, idx] + ridge I, rows 0..a-1 given (adding a row to the free set
-    costs O(a^2), not a new factorisation); False when the grown block is not positive definite."""
-    i = idx[a]
-    for b in range(a):
-        v = S[i, idx[b]]
-        for p in range(b):
-            v -= Lm[a, p] * Lm[b, p]
-        Lm[a, b] = v / Lm[b, b]
-    v = S[i, i] + ridge
-    for p in range(a):
-        v -= Lm[a, p] * Lm[a, p]
-    if v <= 0.0:
-        return False
-    Lm[a, a] = np.sqrt(v)
-    return True
+def dual_active_set(S, c, tol, act, u, Lc, q, budget):
+    """Goldfarb-Idnani in the multipliers' space: the pool's rows by their Gram matrix S = V^T V (V = L^-1 C^T, P = L
+    L^T) and slacks at zero multipliers c = h - C w0; the rows held act[:q], their multipliers u[:q], and Lc[:q, :q]
+    the lower Cholesky factor of S[act, act], all continued in place (q = 0 to start). A step costs O(q^2 + m q).
 
-
-@numba.njit(cache=True)
-def _solve_free(S, c, idx, k, Lm, cmax, scale, z):
-    """z[:k] = -(S[idx, idx])^-1 c[idx] from the ridged factor ``Lm`` and :data:`REFINE` refinement steps against the
-    unridged block; False when the solution blows up (inconsistent rows)."""
-    rhs = np.empty(k)
-    for a in range(k):
-        rhs[a] = -c[idx[a]]
-    _cho_solve_into(Lm, k, rhs, z)
-    # refinement against the unridged block: the rows' slack comes back to rounding (not RIDGE times the multiplier)
-    r = np.empty(k)
-    dz = np.empty(k)
-    for _ in range(REFINE):
-        for a in range(k):
-            v = -c[idx[a]]
-            for b in range(k):
-                v -= S[idx[a], idx[b]] * z[b]
-            r[a] = v
-        _cho_solve_into(Lm, k, r, dz)
-        for a in range(k):
-            z[a] += dz[a]
-    for a in range(k):
-        if abs(z[a]) * scale > BLOW_UP * (1.0 + cmax):
-            return False
-    return True
-
-
-@numba.njit(cache=True)
-def _cho_solve_into(Lm, k, rhs, z):
-    """z[:k] = (Lm Lm^T)^-1 rhs."""
-    for a in range(k):  # forward
-        v = rhs[a]
-        for p in range(a):
-            v -= Lm[a, p] * z[p]
-        z[a] = v / Lm[a, a]
-    for a in range(k - 1, -1, -1):  # backward
-        v = z[a]
-        for p in range(a + 1, k):
-            v -= Lm[p, a] * z[p]
-        z[a] = v / Lm[a, a]
-
-
-@numba.njit(cache=True)
-def _move(S, lam, idx, k, z, g):
-    """Lawson-Hanson's step from the free multipliers lam[idx[:k]] towards the free block's solution z: all the way
-    where z > 0 (True), else to the first multiplier that reaches 0 (False); the slacks g follow the change."""
-    allpos = True
-    for a in range(k):
-        if z[a] <= 0.0:
-            allpos = False
-    alpha = 1.0
-    if not allpos:
-        for a in range(k):
-            if z[a] <= 0.0:
-                li = lam[idx[a]]
-                alpha = min(alpha, li / (li - z[a]))
-    for a in range(k):
-        i = idx[a]
-        d = alpha * (z[a] - lam[i])
-        lam[i] = z[a] if allpos else lam[i] + d
-        if d != 0.0:
-            for p in range(len(g)):
-                g[p] += S[p, i] * d
-    return allpos
-
-
-@numba.njit(cache=True)
-def _drop(S, lam, free, idx, k, g):
-    """The free multipliers at 0 (to rounding: 1e-14 of the largest) leave the free set, their slack contribution
-    taken out of g; the number still free (idx[:k] compacted in order)."""
-    big = 0.0
-    for a in range(k):
-        big = max(big, abs(lam[idx[a]]))
-    kept = 0
-    for a in range(k):
-        i = idx[a]
-        if lam[i] <= 1e-14 * (1.0 + big):
-            if lam[i] != 0.0:
-                for p in range(len(g)):
-                    g[p] -= S[p, i] * lam[i]
-            lam[i] = 0.0
-            free[i] = False
-        else:
-            idx[kept] = i
-            kept += 1
-    return kept
-
-
-@numba.njit(cache=True)
-def nonneg_qp(S, c, lam, tol, budget):
-    """min 1/2 l^T S l + c^T l over l >= 0 by a primal active set on the bounds (Lawson-Hanson's, for a QP), from ``lam``.
-
-    g = S l + c is the primal rows' slack: optimal when g >= -tol where l = 0 and l > 0 solves the free block. Returns
-    (l, steps, status) with status :data:`OK`, :data:`SINGULAR` (inconsistent rows) or :data:`BUDGET`.
-
-    A step costs O(m k + k^2) (k free rows of m): g is kept up to date by the change of l, and the free block's
-    Cholesky factor grows by a row when a row is freed; it is rebuilt only when rows leave the free set.
+    Slack of row i: c_i + sum_a S[i, act[a]] u[a]; a row is violated below -tol[i]. The knots follow as
+    w = w0 - L^-T V[:, act] u. Returns (q, steps, status) (:data:`OK`, :data:`INFEASIBLE`, :data:`BUDGET`).
+    Dependence is judged from a Cholesky Schur complement, which loses accuracy as the rows held approach the
+    dimension of w: :func:`qr_active_set` is the robust one.
     """
     m = len(c)
-    lam = lam.copy()
-    free = lam > 0.0
-    idx = np.empty(m, np.int64)
-    z = np.empty(m)
-    Lm = np.empty((m, m))
-    scale, cmax = 0.0, 0.0
-    for i in range(m):
-        scale = max(scale, abs(S[i, i]))
-        cmax = max(cmax, abs(c[i]))
-    ridge = RIDGE * scale
-    g = c.copy()
-    k = 0
-    for i in range(m):
-        if free[i]:
-            idx[k] = i
-            k += 1
-            for p in range(m):
-                g[p] += S[p, i] * lam[i]
-    if not _factor(S, idx, k, ridge, Lm):
-        return lam, 0, SINGULAR
+    s = c.copy()
+    for a in range(q):
+        j = act[a]
+        for i in range(m):
+            s[i] += S[i, j] * u[a]
+    active = np.zeros(m, np.bool_)
+    for a in range(q):
+        active[act[a]] = True
+    y = np.empty(m)
+    r = np.empty(m)
     steps = 0
     while True:
-        j, gmin = -1, 0.0
+        p, worst = -1, 0.0
         for i in range(m):
-            if not free[i] and g[i] < -tol[i] and (j < 0 or g[i] < gmin):
-                j, gmin = i, g[i]
-        if j < 0:
-            return lam, steps, OK
-        free[j] = True
-        idx[k] = j
-        k += 1
-        if not _append(S, idx, k - 1, ridge, Lm):
-            return lam, steps, SINGULAR
+            if not active[i] and s[i] < -tol[i]:
+                v = s[i] / np.sqrt(S[i, i]) if S[i, i] > 0.0 else s[i]
+                if v < worst:
+                    p, worst = i, v
+        if p < 0:
+            return q, steps, OK
+        up = 0.0
         while True:
             steps += 1
             if steps > budget:
-                return lam, steps, BUDGET
-            if not _solve_free(S, c, idx, k, Lm, cmax, scale, z):
-                return lam, steps, SINGULAR
-            if _move(S, lam, idx, k, z, g):
+                return q, steps, BUDGET
+            for a in range(q):  # y = Lc^-1 S[act, p]; r = Lc^-T y = S[act, act]^-1 S[act, p]
+                v = S[act[a], p]
+                for b in range(a):
+                    v -= Lc[a, b] * y[b]
+                y[a] = v / Lc[a, a]
+            schur = S[p, p]
+            for a in range(q):
+                schur -= y[a] * y[a]
+            for a in range(q - 1, -1, -1):
+                v = y[a]
+                for b in range(a + 1, q):
+                    v -= Lc[b, a] * r[b]
+                r[a] = v / Lc[a, a]
+            t1, kdrop = np.inf, -1
+            for a in range(q):
+                if r[a] > 0.0 and u[a] / r[a] < t1:
+                    t1, kdrop = u[a] / r[a], a
+            full = schur > DEPENDENT * S[p, p]
+            t2 = -s[p] / schur if full else np.inf
+            if not full and kdrop < 0:
+                return q, steps, INFEASIBLE
+            t = min(t1, t2)
+            if t > 0.0:
+                for i in range(m):
+                    v = S[i, p]
+                    for a in range(q):
+                        v -= S[i, act[a]] * r[a]
+                    s[i] += t * v
+                for a in range(q):
+                    u[a] -= t * r[a]
+                up += t
+            if full and t2 <= t1:  # p enters: Lc grows by the row (y, sqrt(schur))
+                for b in range(q):
+                    Lc[q, b] = y[b]
+                Lc[q, q] = np.sqrt(schur)
+                act[q], u[q], active[p] = p, up, True
+                q += 1
                 break
-            k = _drop(S, lam, free, idx, k, g)
-            if not _factor(S, idx, k, ridge, Lm):
-                return lam, steps, SINGULAR
+            active[act[kdrop]] = False  # kdrop leaves: its row of Lc out, then Givens on columns back to triangular
+            for a in range(kdrop, q - 1):
+                act[a], u[a] = act[a + 1], u[a + 1]
+                for b in range(a + 2):
+                    Lc[a, b] = Lc[a + 1, b]
+            q -= 1
+            for a in range(kdrop, q):
+                x1, x2 = Lc[a, a], Lc[a, a + 1]
+                rr = np.hypot(x1, x2)
+                cs, sn = x1 / rr, x2 / rr
+                for i in range(a, q):
+                    v1, v2 = Lc[i, a], Lc[i, a + 1]
+                    Lc[i, a] = cs * v1 + sn * v2
+                    Lc[i, a + 1] = -sn * v1 + cs * v2
+                Lc[a, a + 1] = 0.0
+
+
+@numba.njit(cache=True)
+def _rotate_rows(M, i, j, c, s):
+    """Rows i and j of M by the Givens rotation (c, s)."""
+    for k in range(M.shape[1]):
+        a, b = M[i, k], M[j, k]
+        M[i, k] = c * a + s * b
+        M[j, k] = -s * a + c * b
+
+
+@numba.njit(cache=True)
+def _givens(a, b):
+    r = np.hypot(a, b)
+    if r == 0.0:
+        return 1.0, 0.0, 0.0
+    return a / r, b / r, r
+
+
+@numba.njit(cache=True)
+def qr_active_set(ptr, col, val, h, tol, w, JT, R, act, u, q, budget):
+    """Goldfarb-Idnani as published: the pool's rows C (CSR: ``ptr``, ``col``, ``val``) and right-hand sides h; the
+    knots w, JT = J^T with J = L^-T Q (Q of the QR factor of L^-1 C[act]^T: J's first q columns span the held rows),
+    R[:q, :q] upper triangular, act[:q], u[:q], continued in place (w = w0, JT = L^-1, q = 0 to start). A step costs
+    O(n^2) (n = len(w)); dependence is judged from orthogonal factors, so it holds where the held rows fill the
+    space of w. Returns (q, steps, status) (:data:`OK`, :data:`INFEASIBLE`, :data:`BUDGET`)."""
+    m, n = len(h), len(w)
+    norm = np.empty(m)
+    for i in range(m):
+        v = 0.0
+        for e in range(ptr[i], ptr[i + 1]):
+            v += val[e] * val[e]
+        norm[i] = np.sqrt(v) if v > 0.0 else 1.0
+    d = np.empty(n)
+    z = np.empty(n)
+    r = np.empty(n)
+    active = np.zeros(m, np.bool_)
+    for a in range(q):
+        active[act[a]] = True
+    steps = 0
+    while True:
+        p, worst, sp = -1, 0.0, 0.0
+        for i in range(m):
+            if active[i]:
+                continue
+            v = h[i]
+            for e in range(ptr[i], ptr[i + 1]):
+                v -= val[e] * w[col[e]]
+            if v < -tol[i] and v / norm[i] < worst:
+                p, worst, sp = i, v / norm[i], v
+        if p < 0:
+            return q, steps, OK
+        up = 0.0
+        while True:
+            steps += 1
+            if steps > budget:
+                return q, steps, BUDGET
+            dd, d2 = 0.0, 0.0
+            for k in range(n):  # d = J^T n+ with the row's inward normal n+ = -C[p]
+                v = 0.0
+                for e in range(ptr[p], ptr[p + 1]):
+                    v -= JT[k, col[e]] * val[e]
+                d[k] = v
+                dd += v * v
+                if k >= q:
+                    d2 += v * v
+            for i in range(n):
+                z[i] = 0.0
+            for k in range(q, n):  # the primal step z = J[:, q:] d[q:]
+                dk = d[k]
+                for i in range(n):
+                    z[i] += dk * JT[k, i]
+            for a in range(q - 1, -1, -1):  # the multipliers' step R r = d[:q]
+                v = d[a]
+                for b in range(a + 1, q):
+                    v -= R[a, b] * r[b]
+                r[a] = v / R[a, a]
+            t1, kdrop = np.inf, -1
+            for a in range(q):
+                if r[a] > 0.0 and u[a] / r[a] < t1:
+                    t1, kdrop = u[a] / r[a], a
+            full = d2 > DEPENDENT * dd
+            t2 = -sp / d2 if full else np.inf
+            if not full and kdrop < 0:
+                return q, steps, INFEASIBLE
+            t = min(t1, t2)
+            if full:
+                for i in range(n):
+                    w[i] += t * z[i]
+                sp += t * d2
+            for a in range(q):
+                u[a] -= t * r[a]
+            up += t
+            if full and t2 <= t1:  # p enters: rotate d[q:] onto d[q], R grows by the column d[:q + 1]
+                for k in range(n - 1, q, -1):
+                    if d[k] != 0.0:
+                        c, sn, rr = _givens(d[k - 1], d[k])
+                        d[k - 1], d[k] = rr, 0.0
+                        _rotate_rows(JT, k - 1, k, c, sn)
+                for a in range(q + 1):
+                    R[a, q] = d[a]
+                act[q], u[q], active[p] = p, up, True
+                q += 1
+                break
+            active[act[kdrop]] = False  # kdrop leaves: its column of R out, Givens on rows back to triangular
+            for a in range(kdrop, q - 1):
+                act[a], u[a] = act[a + 1], u[a + 1]
+                for b in range(a + 2):
+                    R[b, a] = R[b, a + 1]
+            q -= 1
+            for a in range(kdrop, q):
+                c, sn, rr = _givens(R[a, a], R[a + 1, a])
+                R[a, a], R[a + 1, a] = rr, 0.0
+                for b in range(a + 1, q):
+                    x1, x2 = R[a, b], R[a + 1, b]
+                    R[a, b] = c * x1 + sn * x2
+                    R[a + 1, b] = -sn * x1 + c * x2
+                _rotate_rows(JT, a, a + 1, c, sn)
 
 
 @numba.njit(cache=True)
@@ -283,3 +326,46 @@ def scatter_knot_blocks(cols, M, Hww, qw_loc, K, Pw, qw):
             qw[ca] += qw_loc[j, a]
             for b in range(nk):
                 Pw[ca, cols[j, b]] += Hww[j, a, b]
+
+
+@numba.njit(cache=True)
+def state_cost_to_go(Hxx, Hf, Lend, length, dt, BSA, BSB):
+    """The nodes' state cost carried onto the knots by its cost to go, without the dense product T^T Hxx T.
+
+    With the node recursion of :func:`node_maps`, X_{j+1} = A_j X_j + B_j w_loc(j) (A_j = [[I, h_j I], [0, I]],
+    h_j = length_j dt, B_j = Lend[j][:, 6:]) and X_0 = 0, the state cost sum_j X_j^T Hxx[j] X_j + X_J^T Hf X_J equals
+    sum_j (2 w_loc(j)^T B_j^T S_{j+1} A_j X_j + w_loc(j)^T B_j^T S_{j+1} B_j w_loc(j)), S_J = Hf,
+    S_j = Hxx[j] + A_j^T S_{j+1} A_j (telescoping X_{j+1}^T S_{j+1} X_{j+1} - X_j^T S_j X_j). Writes
+    BSA[j] = B_j^T S_{j+1} A_j (8, 6) and BSB[j] = B_j^T S_{j+1} B_j (8, 8): the same form as the intervals' own
+    knot-state and knot-knot blocks (:func:`scatter_knot_blocks`).
+    """
+    J = Lend.shape[0]
+    nk = Lend.shape[2] - 6
+    S = Hf.copy()
+    SA = np.empty((6, 6))
+    for j in range(J - 1, -1, -1):
+        h = length[j] * dt
+        # S A_j: columns 0..2 as S's, columns 3..5 += h times columns 0..2
+        for r in range(6):
+            for c in range(3):
+                SA[r, c] = S[r, c]
+                SA[r, 3 + c] = S[r, 3 + c] + h * S[r, c]
+        for a in range(nk):
+            for c in range(6):
+                acc = 0.0
+                for r in range(6):
+                    acc += Lend[j, r, 6 + a] * SA[r, c]
+                BSA[j, a, c] = acc
+            for b in range(nk):
+                acc = 0.0
+                for r in range(6):
+                    sb = 0.0
+                    for c in range(6):
+                        sb += S[r, c] * Lend[j, c, 6 + b]
+                    acc += Lend[j, r, 6 + a] * sb
+                BSB[j, a, b] = acc
+        # S_j = Hxx[j] + A_j^T (S A_j): rows 3..5 of A^T S A += h times rows 0..2
+        for r in range(3):
+            for c in range(6):
+                S[r, c] = SA[r, c] + Hxx[j, r, c]
+                S[3 + r, c] = SA[3 + r, c] + h * SA[r, c] + Hxx[j, 3 + r, c]

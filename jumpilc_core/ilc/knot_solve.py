@@ -1,10 +1,19 @@
-"""Solving the knot QP (:mod:`.knots`): a dual active set on the knots, the sparse knot QP by PIQP where that cannot
-settle, each by constraint generation over the 1 ms candidate rows (as :mod:`.solve` is to :mod:`.problem`).
+"""Solving the knot QP (:mod:`.knots`): Goldfarb-Idnani's dual active set on the knots, by constraint generation over
+the 1 ms candidate rows (as :mod:`.solve` is to :mod:`.problem`).
 
-:func:`solve_knot_qp` is the entry point: :func:`solve_dual` (states eliminated, Cholesky once, a compiled
-Lawson-Hanson active set on the multipliers of the few rows that bind, :func:`jumpilc_core.ilc.kernels.nonneg_qp`),
-and where it raises, :func:`solve_knots` (PIQP on the knot QP with the nodes' states as variables, with the band and
-workspace relaxations of :mod:`.solve`). Where that fails too, :func:`jumpilc_core.ilc.ilc_update` uses the 1 ms QP.
+:func:`solve_knot_qp` is the entry point. The nodes' states are eliminated (w alone, :attr:`KnotProblem.condensed`),
+the Hessian factored once, and the rows near their bound held first; each round then adds the rows the solution
+breaks, and the active set continues from where it stood, until no row of the whole problem is broken. Two kernels
+(:mod:`.kernels`) run the active set:
+
+1. :func:`~jumpilc_core.ilc.kernels.dual_active_set`, on the dual Gram matrix of the rows held: O(q^2 + m q) a step,
+   the fast one;
+2. where that does not settle (it judges dependent rows from a Cholesky Schur complement, which loses accuracy as the
+   rows held approach the number of knots, as on QPs at a vertex), :func:`~jumpilc_core.ilc.kernels.qr_active_set`
+   on a QR factor, O(n^2) a step, from scratch; it alone decides that a QP is infeasible and then solves it with the
+   relaxations of :mod:`.solve` (band and workspace rows trial k itself breaks held at 0).
+
+Where both fail, :func:`jumpilc_core.ilc.ilc_update` uses the 1 ms QP.
 """
 
 from __future__ import annotations
@@ -16,19 +25,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import kernels
-from .config import STAGES, ILCConfig, ILCError
+from .config import ILCConfig, ILCError
 from .knots import KnotProblem, row_entries
-
-ADD_TOL = 1e-9
-"""A candidate row violated by more than this (in its unit, times 1 + |bound|) enters the working set."""
 
 SEED_SLACK = {0: 1.0, 1: 1.0, 2: 1.0, 3: 0.005, 4: 0.005}
 """Candidate kind -> slack at Delta u = 0 (N*m, N, N, m, m) below which the row is held from the first round: the
 rows near their bound at trial k's profile, which the step most often reaches (fewer rounds; the result does
 not depend on it). The knots' own rows use kind 1's (N)."""
-
-MAX_ROUNDS = 12
-"""Constraint-generation rounds before the knot QP gives up (the update then uses the 1 ms QP)."""
 
 
 def _seed_slack(kind: np.ndarray) -> np.ndarray:
@@ -40,14 +43,6 @@ def _relaxable(c, cfg: ILCConfig) -> tuple[np.ndarray, np.ndarray]:
     """The candidates :mod:`.solve`'s policy may relax to 0 (those trial k itself breaks, bound < 0): band rows
     (``relax_band``) and workspace rows (``relax_workspace``)."""
     return (c.kind == 0) & (c.bound < 0) & cfg.relax_band, (c.kind >= 3) & (c.bound < 0) & cfg.relax_workspace
-
-
-def _rows_on_z(pb: KnotProblem, sel: np.ndarray):
-    """The candidate rows ``sel`` as sparse rows on z (:func:`jumpilc_core.ilc.knots.row_entries`)."""
-    import scipy.sparse as sp
-
-    rr, cc, vv = row_entries(pb, sel)
-    return sp.csr_matrix((vv, (rr.astype(int), cc.astype(int))), shape=(len(sel), pb.n_variables))
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,85 +68,44 @@ class KnotOutcome:
         return "; ".join(parts) or "solved"
 
 
-def _piqp_solve(pb: KnotProblem, G, h):
-    import piqp
-
-    from .solve import PIQP_SETTINGS, TOL
-
-    s = piqp.SparseSolver()
-    for key, value in {**PIQP_SETTINGS, "kkt_solver": "sparse_ldlt"}.items():
-        setattr(s.settings, key, getattr(piqp.KKTSolver, value) if key == "kkt_solver" else value)
-    s.setup(pb.P, pb.q, pb.Aeq, pb.beq, G, None, h, pb.lb, pb.ub)
-    status = s.solve()
-    ok = status == piqp.Status.PIQP_SOLVED and s.result.info.mu <= TOL
-    x = np.array(s.result.x, float)
-    return (x if ok and np.all(np.isfinite(x)) else None), int(s.result.info.iter)
-
-
-def solve_knots(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
-    """Constraint generation over the 1 ms candidates (module docstring), with the relaxations of :mod:`.solve`.
-
-    :class:`ILCError` when the knot QP is infeasible (also relaxed) or does not converge.
-    """
-    import scipy.sparse as sp
-
-    t0 = time.perf_counter()
-    c = pb.cand
-    bound = c.bound.copy()
-    relax_b, relax_w = _relaxable(c, cfg)
-    relaxed = False
-    working = bound < _seed_slack(c.kind)
-    iters = []
-    rounds = 0
-    z = None
-    while rounds < MAX_ROUNDS:
-        rounds += 1
-        sel = np.flatnonzero(working)
-        G = sp.vstack([pb.G0, _rows_on_z(pb, sel)]).tocsc() if len(sel) else pb.G0.tocsc()
-        h = np.r_[pb.h0, bound[sel]]
-        z, it = _piqp_solve(pb, G, h)
-        iters.append(it)
-        if z is None:
-            if not relaxed and (relax_b.any() or relax_w.any()):
-                relaxed = True
-                bound = np.where(relax_b | relax_w, 0.0, bound)
-                continue
-            raise ILCError(f"{name}: the knot {STAGES[pb.stage]} QP found no solution in round {rounds} "
-                           f"(iterations {iters}; {int(working.sum())} 1 ms rows held)")
-        val = c.value(pb.state_path(z), pb.input_change(z))
-        viol = (val - bound > ADD_TOL * (1.0 + np.abs(bound))) & ~working
-        if not viol.any():
-            return KnotOutcome(z, "piqp (knots)", int(relax_b.sum()) if relaxed else 0,
-                               int(relax_w.sum()) if relaxed else 0, rounds, int(working.sum()), tuple(iters),
-                               time.perf_counter() - t0, bound, val)
-        working |= viol
-    raise ILCError(f"{name}: the knot QP's constraint generation did not settle in {MAX_ROUNDS} rounds")
-
-
 # ============================================================================================
-# The dual active-set solve on the knots (states eliminated): the fast path
+# The dual active set on the knots (states eliminated)
 # ============================================================================================
 DUAL_TOL = 1e-9
 """Relative tolerance of the dual active set: a row is violated when its slack is below -DUAL_TOL (1 + |bound|)."""
 
-DUAL_MAX_STEPS = 400
-"""Active-set steps before the dual solve gives up (the update then uses the PIQP knot solve)."""
+FAST_STEPS = 400
+"""Active-set steps of :func:`~jumpilc_core.ilc.kernels.dual_active_set` before the QR kernel takes the QP over."""
+
+QR_STEPS = 4000
+"""Active-set steps of :func:`~jumpilc_core.ilc.kernels.qr_active_set` before the update uses the 1 ms QP."""
 
 DUAL_MAX_ROUNDS = 30
-"""Constraint-generation rounds of the dual solve (more than :data:`MAX_ROUNDS`: it adds fewer rows a round)."""
+"""Constraint-generation rounds of a solve."""
+
+BLOW_UP = 1e3
+"""A solution of the QR active set whose objective lies more than BLOW_UP (1 + |f(w0)|) above the unconstrained
+minimum f(w0) counts as inconsistent rows (an infeasible QP). Every Goldfarb-Idnani iterate is the optimum of the
+rows it holds, so its objective rises monotonically to the QP's optimum, and on an infeasible QP without bound.
+Measured on 114 recorded map QPs: solved ones end at most 1.0 (1 + |f(w0)|) above f(w0) (the objective at Delta u = 0
+is 0, below f(w0)'s magnitude), the numerically inconsistent ones 5e3 to 1e13 above, with knot changes of 1e6 N."""
 
 WINDOW = 10
 """1 ms samples per window of :func:`_thin`: the knot spacing (the rows of one family in one knot interval move
 together, the change being linear there)."""
 
 
+class _Infeasible(ILCError):
+    """The QR kernel found the rows inconsistent: the knot QP has no solution at these right-hand sides."""
+
+
 def _thin(index: np.ndarray, score: np.ndarray, c, n_fixed: int) -> np.ndarray:
     """Of the rows ``index`` (the dual's index space: ``n_fixed`` knot rows, then the candidates ``c``), all the knot
     rows and, per candidate family, leg, motor and side, the row of largest ``score`` in each :data:`WINDOW` of 1 ms
-    samples: the rows a round adds (or the seed holds). Adjacent 1 ms rows of one family are nearly parallel; holding
-    them all makes the dual degenerate and large, and the worst of a window most often pulls its neighbours in
-    (those still broken join in a later round). The optimum does not depend on it: the solve stops only when no
-    row of the whole problem is broken."""
+    samples: the rows a round adds (or the seed holds). Adjacent 1 ms rows of one family are nearly parallel; the
+    worst of a window most often pulls its neighbours in (those still broken join in a later round), and a smaller
+    pool is a cheaper step. The optimum does not depend on it: the solve stops only when no row of the whole problem
+    is broken."""
     fixed = index < n_fixed
     j = index[~fixed] - n_fixed
     if not len(j):
@@ -179,73 +133,110 @@ def _w_rows(pb: KnotProblem, sel: np.ndarray) -> np.ndarray:
     return out
 
 
-class _HeldRows:
-    """The rows the dual holds, on w, and the solve over them: L^-1 G^T (grown a block at a time), the multipliers and
-    the knots ``w`` they give (w = w0 - Pw^-1 G^T l)."""
+def _status_error(name: str, kernel: str, status: int, budget: int) -> ILCError:
+    if status == kernels.INFEASIBLE:
+        return _Infeasible(f"{name}: the {kernel} active set found the rows inconsistent (an infeasible QP)")
+    return ILCError(f"{name}: the {kernel} active set did not settle in {budget} steps")
+
+
+class _Held:
+    """The rows the active set may hold (the pool: its index, its dense rows on w, right-hand sides and tolerances)
+    and the kernel's state, continued as rows join. :meth:`add` returns the new knots."""
+
+    kernel = ""
 
     def __init__(self, L: np.ndarray, w0: np.ndarray, h: np.ndarray, tol: np.ndarray):
-        self.L, self.w0, self.h, self.tol = L, w0, h, tol
-        nw = len(w0)
+        self.L, self.w0, self.h, self.tol = L, w0, h, tol  # P = L L^T, w0 = -P^-1 q
         self.index = np.zeros(0, int)
-        self.G, self.V, self.lam = np.zeros((0, nw)), np.zeros((nw, 0)), np.zeros(0)
-        self.steps = 0
+        self.G = np.zeros((0, len(w0)))
+        self.steps, self.q = 0, 0
         self.w = w0
 
     def add(self, index: np.ndarray, rows: np.ndarray, name: str) -> np.ndarray:
-        """Hold rows ``index`` (dense on w), solve the dual of every row held, warm-started; the new knots."""
-        import scipy.linalg as sla
-
         self.index = np.r_[self.index, index]
         self.G = np.vstack([self.G, rows])
-        self.lam = np.r_[self.lam, np.zeros(len(index))]
-        self.V = np.hstack([self.V, sla.solve_triangular(self.L, rows.T, lower=True, check_finite=False)])
-        S = self.V.T @ self.V
+        return self._solve(rows, name)
+
+
+class _RangeSpace(_Held):
+    """:func:`~jumpilc_core.ilc.kernels.dual_active_set`'s state: V = L^-1 G^T and its Gram matrix S (grown a block at
+    a time), the rows held, their multipliers and S's factor on them."""
+
+    kernel = "dual"
+
+    def __init__(self, L, w0, h, tol):
+        super().__init__(L, w0, h, tol)
+        self.V, self.S = np.zeros((len(w0), 0)), np.zeros((0, 0))
+        self.act, self.u, self.Lc = np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 0))
+
+    def _solve(self, rows, name):
+        import scipy.linalg as sla
+
+        m0, m = self.S.shape[0], len(self.index)
+        Vn = sla.solve_triangular(self.L, rows.T, lower=True, check_finite=False)
+        S = np.empty((m, m))
+        S[:m0, :m0] = self.S
+        S[:m0, m0:] = self.V.T @ Vn
+        S[m0:, :m0] = S[:m0, m0:].T
+        S[m0:, m0:] = Vn.T @ Vn
+        self.S, self.V = S, np.hstack([self.V, Vn])
+        act, u, Lc = np.zeros(m, np.int64), np.zeros(m), np.zeros((m, m))
+        act[:m0], u[:m0], Lc[:m0, :m0] = self.act, self.u, self.Lc
         c = self.h[self.index] - self.G @ self.w0
-        self.lam, k, status = kernels.nonneg_qp(S, c, self.lam, self.tol[self.index], DUAL_MAX_STEPS - self.steps)
+        self.q, k, status = kernels.dual_active_set(S, c, self.tol[self.index], act, u, Lc, self.q,
+                                                    FAST_STEPS - self.steps)
         self.steps += k
+        self.act, self.u, self.Lc = act, u, Lc
         if status != kernels.OK:
-            raise ILCError(f"{name}: the dual active set " + ("met dependent rows (an infeasible or degenerate QP)"
-                           if status == kernels.SINGULAR else f"did not settle in {DUAL_MAX_STEPS} steps"))
-        self.w = self.w0 - sla.solve_triangular(self.L, self.V @ self.lam, lower=True, trans="T", check_finite=False)
+            raise _status_error(name, self.kernel, status, FAST_STEPS)
+        lam = np.zeros(m)
+        lam[act[:self.q]] = u[:self.q]
+        self.w = self.w0 - sla.solve_triangular(self.L, self.V @ lam, lower=True, trans="T", check_finite=False)
         return self.w
 
 
-def solve_dual(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
-    """The knot QP on w alone by constraint generation with a dual active set; where it finds no solution and rows may
-    be relaxed, the same with the relaxations of :func:`solve_knots` (every band row and workspace row trial k itself
-    breaks held at 0, :mod:`.solve`'s policy); a QP it cannot solve then raises :class:`ILCError`, and
-    :func:`solve_knot_qp` hands it to :func:`solve_knots`.
+class _QR(_Held):
+    """:func:`~jumpilc_core.ilc.kernels.qr_active_set`'s state: the pool's rows in CSR, the knots, J^T and R, the rows
+    held and their multipliers."""
+
+    kernel = "QR"
+
+    def __init__(self, L, w0, h, tol):
+        import scipy.linalg as sla
+
+        super().__init__(L, w0, h, tol)
+        n = len(w0)
+        self.w = w0.copy()
+        self.JT = np.ascontiguousarray(sla.solve_triangular(L, np.eye(n), lower=True, check_finite=False))
+        self.R, self.act, self.u = np.zeros((n, n)), np.zeros(n + 1, np.int64), np.zeros(n + 1)
+        self.ptr, self.col, self.val = np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
+
+    def _solve(self, rows, name):
+        nz = np.nonzero(rows)
+        self.ptr = np.r_[self.ptr, self.ptr[-1] + np.cumsum(np.bincount(nz[0], minlength=len(rows)))]
+        self.col = np.r_[self.col, nz[1]].astype(np.int64)
+        self.val = np.r_[self.val, rows[nz]]
+        self.q, k, status = kernels.qr_active_set(self.ptr, self.col, self.val, self.h[self.index],
+                                                  self.tol[self.index], self.w, self.JT, self.R, self.act, self.u,
+                                                  self.q, QR_STEPS - self.steps)
+        self.steps += k
+        if status != kernels.OK:
+            raise _status_error(name, self.kernel, status, QR_STEPS)
+        # f(w) - f(w0) = 1/2 |L^T (w - w0)|^2; f(w0) = -1/2 |L^T w0|^2
+        rise, f0 = 0.5 * np.sum((self.L.T @ (self.w - self.w0)) ** 2), 0.5 * np.sum((self.L.T @ self.w0) ** 2)
+        if rise > BLOW_UP * (1.0 + f0):
+            raise _Infeasible(f"{name}: the QR active set's objective rose {rise:.3g} above its unconstrained minimum "
+                              f"(more than {BLOW_UP:g} (1 + {f0:.3g})): inconsistent rows (an infeasible QP)")
+        return self.w
+
+
+def _dual(pb: KnotProblem, L: np.ndarray, bound: np.ndarray, held_type, name: str, t0: float) -> KnotOutcome:
+    """Constraint generation with the candidates' right-hand sides ``bound`` and the active set ``held_type``.
 
     Rows: the knots' friction rows and force bounds, and the 1 ms candidates, all on w. The rows near their bound
-    (:data:`SEED_SLACK`) are held first; each round then adds the rows the current solution breaks (:func:`_thin`) and
-    solves the dual of the rows held, min_{l >= 0} 1/2 l^T (G Pw^-1 G^T) l + (h - G w0)^T l, w = w0 - Pw^-1 G^T l
-    (w0 = -Pw^-1 qw; warm-started from the last l), until no row is broken: the KKT conditions of the whole knot QP
-    then hold.
+    (:data:`SEED_SLACK`) are held first; each round then adds the rows the current solution breaks (:func:`_thin`)
+    and continues the active set, until no row is broken: the KKT conditions of the whole knot QP then hold.
     """
-    import scipy.linalg as sla
-
-    t0 = time.perf_counter()
-    _, Pw, _ = pb.condensed
-    try:
-        L = sla.cholesky(Pw, lower=True, check_finite=False)
-    except np.linalg.LinAlgError as exc:
-        raise ILCError(f"{name}: the knot QP's Hessian is not positive definite") from exc
-    c = pb.cand
-    try:
-        return _dual(pb, L, c.bound, name, t0)
-    except ILCError as exc:
-        relax_b, relax_w = _relaxable(c, cfg)
-        if not (relax_b.any() or relax_w.any()):
-            raise
-        try:
-            out = _dual(pb, L, np.where(relax_b | relax_w, 0.0, c.bound), name, t0)
-        except ILCError as again:
-            raise ILCError(f"{exc}; relaxed: {again}") from again
-        return dataclasses.replace(out, n_relaxed=int(relax_b.sum()), n_relaxed_workspace=int(relax_w.sum()))
-
-
-def _dual(pb: KnotProblem, L: np.ndarray, bound: np.ndarray, name: str, t0: float) -> KnotOutcome:
-    """:func:`solve_dual`'s constraint generation with the candidates' right-hand sides ``bound``."""
     import scipy.linalg as sla
 
     _, _, qw = pb.condensed
@@ -274,7 +265,7 @@ def _dual(pb: KnotProblem, L: np.ndarray, bound: np.ndarray, name: str, t0: floa
             out[k] = _w_rows(pb, sel[k] - n0 - 2 * nb)
         return out
 
-    held = _HeldRows(L, sla.cho_solve((L, True), -qw, check_finite=False), h_all, tol_all)
+    held = held_type(L, sla.cho_solve((L, True), -qw, check_finite=False), h_all, tol_all)
     first = np.flatnonzero(h_all < np.r_[np.full(n0 + 2 * nb, SEED_SLACK[1]), _seed_slack(c.kind)])
     first = _thin(first, -h_all[first], c, n0 + 2 * nb)
     w = held.add(first, rows(first), name) if len(first) else held.w
@@ -284,23 +275,46 @@ def _dual(pb: KnotProblem, L: np.ndarray, bound: np.ndarray, name: str, t0: floa
         val, z = lhs(w)
         broken = np.flatnonzero(val - h_all > tol_all)
         is_held = np.isin(broken, held.index)
-        if is_held.any():  # a held row the dual solution does not meet: not to be trusted
+        if is_held.any():  # a pooled row the solution does not meet: not to be trusted
             worst = float(np.max(val[broken] - h_all[broken]))
-            raise ILCError(f"{name}: the dual active set leaves a row it holds broken by {worst:.3g}")
+            raise ILCError(f"{name}: the {held.kernel} active set leaves a row it holds broken by {worst:.3g}")
         if not len(broken):
-            return KnotOutcome(z, "dual active set (knots)", 0, 0, rounds, len(held.index), (held.steps,),
+            return KnotOutcome(z, f"{held.kernel} active set (knots)", 0, 0, rounds, held.q, (held.steps,),
                                time.perf_counter() - t0, bound, val[n0 + 2 * nb:])
         if rounds > DUAL_MAX_ROUNDS:
-            raise ILCError(f"{name}: the dual's constraint generation did not settle in {DUAL_MAX_ROUNDS} rounds")
+            raise ILCError(f"{name}: the constraint generation did not settle in {DUAL_MAX_ROUNDS} rounds")
         broken = _thin(broken, val[broken] - h_all[broken], c, n0 + 2 * nb)
         w = held.add(broken, rows(broken), name)
 
 
 def solve_knot_qp(pb: KnotProblem, cfg: ILCConfig, name: str = "this trial") -> KnotOutcome:
-    """The knot QP: the dual active set (:func:`solve_dual`), and where it finds no solution the PIQP knot solve with
-    the relaxations of :mod:`.solve` (:func:`solve_knots`); its status says which."""
+    """The knot QP (module docstring): the fast active set; where it does not settle, the QR one, which alone decides
+    infeasibility and then solves with the relaxations of :mod:`.solve` (every band row and workspace row trial k
+    itself breaks held at 0; :class:`KnotOutcome` says how many). :class:`ILCError` when neither finds a solution.
+    """
+    import scipy.linalg as sla
+
+    t0 = time.perf_counter()
+    _, Pw, _ = pb.condensed
     try:
-        return solve_dual(pb, cfg, name)
+        L = sla.cholesky(Pw, lower=True, check_finite=False)
+    except np.linalg.LinAlgError as exc:
+        raise ILCError(f"{name}: the knot QP's Hessian is not positive definite") from exc
+    c = pb.cand
+    try:
+        return _dual(pb, L, c.bound, _RangeSpace, name, t0)
     except ILCError as exc:
-        out = solve_knots(pb, cfg, name)
-        return dataclasses.replace(out, solver=f"{out.solver} (dual: {exc})")
+        fast = str(exc).removeprefix(f"{name}: ")
+    try:
+        out = _dual(pb, L, c.bound, _QR, name, t0)
+        return dataclasses.replace(out, solver=f"{out.solver} ({fast})")
+    except _Infeasible as exc:
+        relax_b, relax_w = _relaxable(c, cfg)
+        if not (relax_b.any() or relax_w.any()):
+            raise
+        try:
+            out = _dual(pb, L, np.where(relax_b | relax_w, 0.0, c.bound), _QR, name, t0)
+        except ILCError as again:
+            raise ILCError(f"{exc}; relaxed: {again}") from again
+        return dataclasses.replace(out, solver=f"{out.solver} ({fast})", n_relaxed=int(relax_b.sum()),
+                                   n_relaxed_workspace=int(relax_w.sum()))

@@ -25,8 +25,9 @@ interpolation of knots on that grid, and the QP is built and solved in those ter
   (optimal with a subset of its rows, feasible for all of them).
 
 Solve (:mod:`.knot_solve`): the states eliminated (:attr:`KnotProblem.condensed`: X_j = T[j] w, a dense Hessian on
-the knots) and a dual active set over the rows held, each round adding the rows its solution breaks; where it cannot
-settle, the sparse knot QP by PIQP with the relaxations of :mod:`.solve`; where that fails too,
+the knots) and Goldfarb-Idnani's dual active set over the rows held, each round adding the rows its solution breaks
+and continuing from where it stood (a fast kernel on the rows' Gram matrix, a robust one on a QR factor where that
+cannot settle, which also decides infeasibility and solves with the relaxations of :mod:`.solve`); where both fail,
 :func:`jumpilc_core.ilc.ilc_update` uses the 1 ms QP.
 
 What it is not: the knot problem is a restriction of the 1 ms problem (Delta u piecewise linear on the
@@ -205,7 +206,7 @@ class Candidates:
 
     ``kind``: 0 torque/voltage (``motor``, ``side``), 1 friction at a 1 ms sample, 2 force bound at a 1 ms
     sample, 3 leg reach, 4 knee clearance. ``bound`` is the right-hand side on the change
-    (:func:`jumpilc_core.ilc.knot_solve.solve_knots` relaxes it where the policy of :mod:`.solve` does);
+    (:func:`jumpilc_core.ilc.knot_solve.solve_knot_qp` relaxes it where the policy of :mod:`.solve` does);
     :meth:`value` evaluates the rows' left-hand sides.
     """
 
@@ -389,13 +390,13 @@ class KnotProblem(RowFamilies):
         kernels.node_maps(self.Lend, cols, self.iv.length, dt, nw, T)
         T0 = T[:J]
         Hb = self.Hb
-        A1 = T0.reshape(J * 6, nw)
-        Pw = A1.T @ (Hb[:, :6, :6] @ T0).reshape(J * 6, nw)
-        K = np.zeros((nw, nw))
-        qw = A1.T @ self.qb[:, :6].ravel() + T[J].T @ self.qf
-        kernels.scatter_knot_blocks(cols, Hb[:, 6:, :6] @ T0, np.ascontiguousarray(Hb[:, 6:, 6:]),
+        BSA, BSB = np.empty((J, cols.shape[1], 6)), np.empty((J, cols.shape[1], cols.shape[1]))
+        kernels.state_cost_to_go(np.ascontiguousarray(Hb[:, :6, :6]), self.Hf, self.Lend, self.iv.length, dt, BSA, BSB)
+        Pw, K = np.zeros((nw, nw)), np.zeros((nw, nw))
+        qw = T0.reshape(J * 6, nw).T @ self.qb[:, :6].ravel() + T[J].T @ self.qf
+        kernels.scatter_knot_blocks(cols, (Hb[:, 6:, :6] + BSA) @ T0, np.ascontiguousarray(Hb[:, 6:, 6:] + BSB),
                                     np.ascontiguousarray(self.qb[:, 6:]), K, Pw, qw)
-        Pw += K + K.T + T[J].T @ self.Hf @ T[J]
+        Pw += K + K.T
         return T, 0.5 * (Pw + Pw.T), qw
 
     def z_of(self, w: np.ndarray) -> np.ndarray:
