@@ -5,6 +5,11 @@ learner's update :func:`jumpilc_core.ilc.ilc_update` with ``--formulation`` (def
 10 ms knot grid, :mod:`jumpilc_core.ilc.knots`) and ``--qp-solver`` (default PIQP) and, in the same run, the
 baseline (``--baseline-formulation``, default ``1ms``, with ``--baseline-solver``, default PIQP: the 1 ms
 path of issue 14), median of ``--repeats`` calls per stage each, with the build / solve / check split. ``--dense`` adds the paper's compact QP with the dense condensed Hessian (seconds).
+``--filing-baseline REV`` (e.g. ``dbb4d92``, where issue 40 was filed) also times REV's own 1 ms PIQP path in the same
+run: REV checked out in a detached worktree under ``build/benchmarks/``, its ``bench/ilc_qp.py`` run in a subprocess
+before and after the measurements above (pinned to this process's CPUs), the two medians per stage averaged
+(``filing_stageK_s``, ``ratio_min_filing``): the path the issue's "today's 1 ms PIQP path" named, which later
+commits made faster too.
 Prints a line per stage and, last, the JSON line of :func:`benchmarks.record.record` (also appended to
 ``build/benchmarks.jsonl``): ``solver``, ``baseline_solver``, ``formulation``, ``baseline_formulation``, ``repeats``, ``goal_s`` (the update time aimed
 at, :data:`GOAL_S`), ``stage1_s`` .. ``stage3_s`` (the learner's update, median), ``stageK_build_s`` /
@@ -12,14 +17,17 @@ at, :data:`GOAL_S`), ``stage1_s`` .. ``stage3_s`` (the learner's update, median)
 ``stageK_dense_s``, ``ratio_min`` (smallest baseline / learner ratio) and ``input_variables``.
 
     .venv/bin/python benchmarks/ilc_qp.py [--formulation knots] [--qp-solver piqp] [--baseline-formulation 1ms]
-        [--baseline-solver piqp] [--repeats 5] [--dense]
+        [--baseline-solver piqp] [--repeats 5] [--dense] [--filing-baseline dbb4d92]
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
+import os
 import statistics
+import subprocess
 import sys
 import time
 import warnings
@@ -61,6 +69,25 @@ def timed_updates(case, cfg: ilc.ILCConfig, stage: int, repeats: int) -> dict:
     return {"wall": statistics.median(walls), **part, "report": reps[-1]}
 
 
+def filing_baseline(rev: str, repeats: int) -> dict:
+    """Stage -> median wall time (s) of ``rev``'s own 1 ms PIQP update, by its ``bench/ilc_qp.py`` in a subprocess."""
+    tree = ROOT / "build" / "benchmarks" / f"worktree-{rev}"
+    if not tree.exists():
+        tree.parent.mkdir(parents=True, exist_ok=True)
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), rev], check=True,
+                       capture_output=True)
+    script = tree / "bench" / "ilc_qp.py"
+    if not script.exists():
+        raise SystemExit(f"--filing-baseline {rev}: {script.relative_to(ROOT)} does not exist at that commit")
+    env = {**os.environ, "PYTHONPATH": str(tree)}
+    run = subprocess.run([sys.executable, str(script), "--qp-solver", "piqp", "--baseline-solver", "piqp",
+                          "--repeats", str(repeats)], cwd=tree, env=env, capture_output=True, text=True)
+    if run.returncode:
+        raise SystemExit(f"--filing-baseline {rev}: its bench/ilc_qp.py failed:\n{run.stderr[-2000:]}")
+    figures = json.loads(run.stdout.strip().splitlines()[-1])
+    return {k: figures[f"stage{k}_s"] for k in (1, 2, 3)}
+
+
 def main() -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--qp-solver", default=ilc.ILCConfig().solver, help="the learner's solver (default: %(default)s)")
@@ -69,7 +96,9 @@ def main() -> dict:
     ap.add_argument("--baseline-formulation", default="1ms", choices=ilc.config.FORMULATIONS)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--dense", action="store_true", help="also the dense condensed QP (about 6 s per stage)")
+    ap.add_argument("--filing-baseline", metavar="REV", help="also time REV's own 1 ms PIQP path in this run")
     args = ap.parse_args()
+    filed = [filing_baseline(args.filing_baseline, args.repeats)] if args.filing_baseline else []
     case = first_trial()
     cfg = dataclasses.replace(ilc.ILCConfig(), solver=args.qp_solver, formulation=args.formulation)
     base = dataclasses.replace(cfg, solver=args.baseline_solver, formulation=args.baseline_formulation)
@@ -92,6 +121,15 @@ def main() -> dict:
             ilc.condensed_update(log, u, body, sched, stage, cfg.paper_literal(), model)
             out[f"stage{stage}_dense_s"] = round(time.perf_counter() - t0, 3)
     out["ratio_min"] = round(min(ratios), 2)
+    if filed:
+        filed.append(filing_baseline(args.filing_baseline, args.repeats))
+        out["filing_baseline"] = args.filing_baseline
+        for k in (1, 2, 3):
+            out[f"filing_stage{k}_s"] = round(statistics.mean(f[k] for f in filed), 4)
+        out["ratio_min_filing"] = round(min(out[f"filing_stage{k}_s"] / out[f"stage{k}_s"] for k in (1, 2, 3)), 2)
+        print("filing baseline " + args.filing_baseline + ": " + ", ".join(
+            f"stage {k} {out[f'filing_stage{k}_s'] * 1e3:.1f} ms" for k in (1, 2, 3)) +
+            f"; ratio {out['ratio_min_filing']:.1f}", flush=True)
     out["input_variables"] = int(rep["n_input_variables"])
     return record("ilc_qp", out)
 
