@@ -238,6 +238,12 @@ class Candidates:
 
 
 @functools.lru_cache(maxsize=16)
+def _row_table_families(families: tuple[str, ...]) -> frozenset[str]:
+    """The distinct families of a :func:`_row_table` (one per row there; the table is shared by a schedule's problems)."""
+    return frozenset(families)
+
+
+@functools.lru_cache(maxsize=16)
 def _row_table(sched: Schedule, reach: bool, knee: bool) -> tuple[tuple[str, ...], dict]:
     """Families and metadata (t, leg, motor, side) of every 1 ms row the knot problem holds (for the check's coverage)."""
     mask = sched.stance_mask()
@@ -438,8 +444,9 @@ class KnotProblem(RowFamilies):
         values = c.value(self.state_path(z), self.input_change(z)) if values is None else values
         at = (bound - values) <= tol * (1.0 + np.abs(bound))
         fams = {"friction": int(np.count_nonzero(k_at)) + int(np.count_nonzero(at & (c.kind == 1)))}
+        held = set(_row_table_families(self.families))
         for kind, family in ((0, "torque/voltage"), (3, "leg reach"), (4, "knee clearance")):
-            if family in self.families:
+            if family in held:
                 fams[family] = int(np.count_nonzero(at & (c.kind == kind)))
         lb, ub = self.lb[self.n_x:], self.ub[self.n_x:]
         near = (np.abs(w - lb) <= tol * (1 + np.abs(lb))) | (np.abs(w - ub) <= tol * (1 + np.abs(ub)))
