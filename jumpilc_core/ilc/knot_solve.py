@@ -74,8 +74,11 @@ class KnotOutcome:
 DUAL_TOL = 1e-9
 """Relative tolerance of the dual active set: a row is violated when its slack is below -DUAL_TOL (1 + |bound|)."""
 
-FAST_STEPS = 400
-"""Active-set steps of :func:`~jumpilc_core.ilc.kernels.dual_active_set` before the QR kernel takes the QP over."""
+FAST_STEPS = 150
+"""Active-set steps of :func:`~jumpilc_core.ilc.kernels.dual_active_set` before the QR kernel takes the QP over: about
+four times the most the tuning set's updates need (39 steps over its 117 knot updates, plant copies 0-2, all settled
+by this kernel). A QP that needs more is at or near a vertex, with more rows held than the Schur complement resolves,
+where the QR kernel settles it; the steps spent here before that hand-over are lost time."""
 
 QR_STEPS = 4000
 """Active-set steps of :func:`~jumpilc_core.ilc.kernels.qr_active_set` before the update uses the 1 ms QP."""
