@@ -233,6 +233,16 @@ class _QR(_Held):
         return self.w
 
 
+def compile_kernels() -> None:
+    """Both active-set kernels run once, through the classes that call them (so at a real solve's argument types), on
+    a two-knot QP: most learning runs never reach the QR kernel, and its first call would otherwise be its
+    compilation (seconds) in the middle of an update. :func:`jumpilc_core.sim.learning.warm_up` calls it."""
+    rows = np.array([[1.0, 1.0], [-1.0, 0.0]])
+    h, tol = np.array([-1.0, 0.0]), np.full(2, DUAL_TOL)
+    for held_type in (_RangeSpace, _QR):
+        held_type(np.eye(2), np.zeros(2), h, tol).add(np.arange(2), rows, "compile_kernels")
+
+
 def _dual(pb: KnotProblem, L: np.ndarray, bound: np.ndarray, held_type, name: str, t0: float) -> KnotOutcome:
     """Constraint generation with the candidates' right-hand sides ``bound`` and the active set ``held_type``.
 

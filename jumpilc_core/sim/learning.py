@@ -107,15 +107,19 @@ def warm_up(trials: int = 3) -> float:
 
     A ``trials``-trial run of the committed forward 60 cm reference on the nominal plant, in a temporary folder that is
     then removed, once with each formulation of the update (:data:`jumpilc_core.ilc.config.FORMULATIONS`): the plant,
-    the controller, the update's and the check's kernels, at the argument types of a real run. ``make setup`` calls it,
+    the controller, the update's and the check's kernels, at the argument types of a real run, and both knot-QP
+    active sets (:func:`jumpilc_core.ilc.knot_solve.compile_kernels`: a short run may never need the QR one). ``make
+    setup`` calls it,
     so a learning run's first update is not its compilation (a few seconds per kernel on a fresh clone).
     """
     import tempfile
     import time
 
+    from ..ilc import knot_solve
     from ..ilc.config import FORMULATIONS
 
     t0 = time.perf_counter()
+    knot_solve.compile_kernels()
     with tempfile.TemporaryDirectory() as tmp:
         start = Start.from_reference(transfer.REFERENCES / "fwd60.npz")
         for formulation in FORMULATIONS:
