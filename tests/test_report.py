@@ -265,6 +265,9 @@ def test_timings_give_the_whole_make_figures_and_say_whether_it_was_a_clean_buil
     os.utime(stamp, (t0 - 10, t0 - 10))  # the environment was there before this make
     md = manifest.timings_md(nbs, started=t0, setup_stamp=stamp, now=t0 + 600)
     assert "not a clean build: the environment was made earlier" in md and "environment (" not in md
+    os.utime(stamp, (t0 + 0.4, t0 + 0.4))  # `make setup && make figures`: the stamp written as this make began
+    md = manifest.timings_md(nbs, started=t0, setup_stamp=stamp, now=t0 + 600)
+    assert "not a clean build: the environment was made earlier" in md and "| the rest (" in md and "| -" not in md
     notebook("03_c.ipynb", -1000, 30.0)  # a notebook kept from an earlier run
     md = manifest.timings_md(nbs, started=t0, setup_stamp=stamp, now=t0 + 600)
     assert "some notebooks were executed in an earlier run" in md and "the rest (" not in md

@@ -50,7 +50,7 @@ def timings_md(notebooks: str | Path, started: float | None = None, setup_stamp:
     """``figures/timings.md``: each executed notebook's Papermill duration and their sum; with ``started`` (the Unix
     time ``make figures`` began, which the Makefile passes) the whole run up to this report too, and whether it was
     a clean build: the environment made in this run (``setup_stamp``, ``.venv/.stamp``, holds the seconds its making
-    took and is newer than ``started``) and every notebook executed in it."""
+    took; its making began after ``started``) and every notebook executed in it."""
     recs = [_notebook_record(p) for p in sorted(Path(notebooks).glob("[0-9][0-9]_*.ipynb"))]
     L = ["| step | duration (min) |", "|---|---|"]
     L += [f"| {r['notebook']} | {r['duration_s'] / 60:.1f} |" for r in recs if r.get("duration_s") is not None]
@@ -62,10 +62,14 @@ def timings_md(notebooks: str | Path, started: float | None = None, setup_stamp:
     now = datetime.now(timezone.utc).timestamp() if now is None else now
     stamp = Path(setup_stamp) if setup_stamp is not None else None
     setup_s = None
-    if stamp is not None and stamp.is_file() and stamp.stat().st_mtime >= started:
+    if stamp is not None and stamp.is_file():
         try:
             setup_s = float(stamp.read_text().split()[0])
         except (ValueError, IndexError):
+            setup_s = None
+        # made in this run only if it began after this make did (to the second): a `make setup` just before
+        # `make figures` writes its stamp in the second the next make begins
+        if setup_s is not None and stamp.stat().st_mtime - setup_s < started - 1.0:
             setup_s = None
     ran_here = bool(recs) and all(r["started"] and _unix(r["started"]) >= started for r in recs)
     whole = now - started
