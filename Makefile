@@ -67,7 +67,7 @@ export JUMPILC_FP_STRICT ?= 1
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
+.PHONY: help setup test smoke figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -102,6 +102,13 @@ $(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
 
 test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 	MUJOCO_GL=osmesa $(PY) -m pytest -q
+
+# The kick-the-tires subset (jumpilc_core.smoke): one notebook per experiment in quick mode (2-3 trials a run), two
+# kernels at a time, into $(SMOKE_OUT) (never figures/), then the tables from those rows; about 3 min on 2 cores after
+# make setup (its minutes: $(SMOKE_OUT)/smoke.md). Fails when a notebook raises or writes no figure or result.
+SMOKE_OUT ?= build/smoke
+smoke: setup ## Kick the tires: one notebook per experiment in quick mode, about 3 min (build/smoke/smoke.md)
+	MUJOCO_GL=osmesa $(PY) -m jumpilc_core.smoke --out $(SMOKE_OUT)
 
 figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and table (notebooks 01-07) into figures/
 	@echo "figures/: $$(ls figures | wc -l) files; tables: figures/table1.md figures/table2.md; figures/paper_vs_ours.md"

@@ -7,7 +7,6 @@ run folders the learners wrote.
 """
 
 import json
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -15,8 +14,6 @@ import pytest
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 EXPECTED = ("00_tuning", "01_references", "02_ground_uncertainty", "03_unknown_payload", "04_mpc_vs_ilc", "05_simple_to_hard",
             "06_hardware_logs", "07_generalisation_map", "08_other_robots")
-SLOWEST = ("00_tuning", "06_hardware_logs")
-"""Started first by the quick runs (the others fill the second kernel slot meanwhile)."""
 
 
 def _notebooks():
@@ -41,48 +38,26 @@ def test_committed_notebooks_carry_no_outputs_and_have_parameters(path):
     assert {"quick", "out", "figures", "results"} <= set(ns)
 
 
-def _parameters(path: Path) -> dict:
-    """The literals of a notebook's parameters cell."""
-    nb = json.loads(path.read_text())
-    cell = next(c for c in nb["cells"] if "parameters" in c.get("metadata", {}).get("tags", []))
-    ns: dict = {}
-    exec("".join(cell["source"]), {}, ns)
-    return ns
-
-
-def _kernel() -> str:
-    from jupyter_client.kernelspec import KernelSpecManager
-
-    names = KernelSpecManager().find_kernel_specs()
-    return "jumpilc" if "jumpilc" in names else "python3"
-
-
 @pytest.fixture(scope="module")
 def quick_runs(tmp_path_factory):
-    """All notebooks in quick mode (papermill), then the report from their results."""
-    import papermill as pm
-
-    from jumpilc_core import offscreen, report
+    """All notebooks in quick mode (papermill), then the report from their results: ``make smoke``'s code
+    (:func:`jumpilc_core.smoke.run`) over every notebook, 00-08."""
+    from jumpilc_core import offscreen, smoke
 
     if not offscreen.available():  # notebooks 04 and 06 draw strobe snapshots and videos
         pytest.skip(offscreen.MESSAGE)
 
     tmp = tmp_path_factory.mktemp("notebooks")
-    fig, res, executed = tmp / "figures", tmp / "results", tmp / "executed"
-    executed.mkdir()
-
-    def run(name):
-        params = {"quick": True, "out": str(tmp / name), "figures": str(fig), "results": str(res)}
-        if "workers" in _parameters(NOTEBOOKS / f"{name}.ipynb"):
-            params["workers"] = 1  # in the kernel's process: two kernels already fill the two cores (Dask: its tests)
-        pm.execute_notebook(str(NOTEBOOKS / f"{name}.ipynb"), str(executed / f"{name}.ipynb"), parameters=params,
-                            kernel_name=_kernel(), progress_bar=False)
-
-    # two kernels at a time (each notebook writes only its own files); the longest first
-    with ThreadPoolExecutor(2) as pool:
-        list(pool.map(run, sorted(EXPECTED, key=lambda n: n not in SLOWEST)))
-    report.write_all(res, fig, executed)
+    smoke.run(tmp, EXPECTED)  # two kernels at a time (each notebook writes only its own files); the longest first
     return tmp
+
+
+def test_quick_runs_pass_the_smoke_checks(quick_runs):
+    """What ``make smoke`` checks (a figure and quick result rows per notebook, no traceback, the tables labelled
+    simulation) holds for every notebook."""
+    from jumpilc_core import smoke
+
+    assert smoke.problems(quick_runs, EXPECTED) == []
 
 
 @pytest.mark.parametrize("name", EXPECTED)

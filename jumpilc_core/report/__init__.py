@@ -10,7 +10,8 @@ numbers (``data/paper/paper.json``, :mod:`jumpilc_core.experiments.paper`; check
   simulation too) side by side;
 * ``paper_vs_ours.md``: every number of the paper next to ours, with how far apart they are;
 * ``manifest.json`` and ``timings.md`` (:mod:`jumpilc_core.report.manifest`): for every output file, the
-  notebook that made it, its parameters, the code version and the time.
+  notebook that made it, its parameters, the code version and the time;
+* ``reproduce.md`` (:mod:`jumpilc_core.report.reproduce`): claim -> command -> output -> minutes (from ``timings.md``).
 
 One module per output (the package is what ``jumpilc report`` runs):
 
@@ -34,7 +35,7 @@ from pathlib import Path
 from ..ilc.config import ILCConfig
 from ..io import files
 
-from . import manifest
+from . import manifest, reproduce
 from .format import NOT_RUN, _fmt, _md, _write_table
 from .inputs import PAPER, ROOT, TRIALS, load_results, paper_numbers
 from .paper_vs_ours import our_settings, paper_vs_ours
@@ -140,5 +141,6 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     out += _write_extras(fig_dir, res, paper, h, rows)
     if notebooks is not None:
         out.append(files.atomic_write_bytes(fig_dir / "timings.md", manifest.timings_md(notebooks, started, setup_stamp).encode()))
+        out.append(files.atomic_write_bytes(fig_dir / "reproduce.md", reproduce.markdown(fig_dir / "timings.md").encode()))
         out.append(files.atomic_write_json(fig_dir / "manifest.json", manifest.manifest(fig_dir, notebooks), overwrite=True))
     return out

@@ -95,7 +95,7 @@ def manifest(fig_dir: str | Path, notebooks: str | Path) -> dict:
         src = [nbs[n[:2]] for n in NOTEBOOK_OF.get(f.stem, ()) if n[:2] in nbs]
         if not src and f.name[:2] in nbs:
             src = [nbs[f.name[:2]]]
-        if f.stem in ("paper_vs_ours", "findings", "timings"):
+        if f.stem in ("paper_vs_ours", "findings", "timings", "reproduce"):
             src = list(nbs.values())
         by_report = f.suffix in (".csv", ".md", ".tex") or f.name == "tuning.json"
         made_by = [s["notebook"] for s in src] + (["jumpilc report"] if by_report else [])
