@@ -67,7 +67,7 @@ export JUMPILC_FP_STRICT ?= 1
 PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test smoke figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
+.PHONY: help setup test smoke legibility figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -109,6 +109,11 @@ test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 SMOKE_OUT ?= build/smoke
 smoke: setup ## Kick the tires: one notebook per experiment in quick mode, about 3 min (build/smoke/smoke.md)
 	MUJOCO_GL=osmesa $(PY) -m jumpilc_core.smoke --out $(SMOKE_OUT)
+
+# Every figure's text as measured when it was saved (jumpilc_core.viz.legibility, records in figures/.legibility/):
+# fails on overlapping texts or text beyond the canvas; make figures writes the same report without failing.
+legibility: setup ## Check the saved figures' text: overlaps, text off the canvas (figures/legibility.md)
+	$(PY) -m jumpilc_core.viz.legibility figures
 
 figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and table (notebooks 01-07) into figures/
 	@echo "figures/: $$(ls figures | wc -l) files; tables: figures/table1.md figures/table2.md; figures/paper_vs_ours.md"
@@ -157,6 +162,7 @@ site: setup ## The executed notebooks of make figures as HTML pages with an inde
 	$(PY) -m jumpilc_core site --notebooks $(NB_BUILD) --figures figures --out $(SITE)
 
 figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) data/paper/paper.json
+	$(PY) -m jumpilc_core.viz.legibility figures --report-only
 	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md \
 	  --started $(MAKE_T0) --setup-stamp $(STAMP)
 

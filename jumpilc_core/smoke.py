@@ -125,6 +125,11 @@ def main(argv: list[str] | None = None) -> int:
     total = time.monotonic() - t0
     bad = problems(a.out, names)
     md = summary_md(took, total, bad)
+    from .viz import legibility  # the figures' text as measured when saved (not a failure of the smoke run)
+
+    leg, _ = legibility.report(Path(a.out) / "figures")
+    files.atomic_write_bytes(Path(a.out) / "figures" / "legibility.md", leg.encode(), overwrite=True)
+    md += f"\nLegibility (`{Path(a.out) / 'figures' / 'legibility.md'}`): {leg.splitlines()[2]}\n"
     files.atomic_write_bytes(Path(a.out) / "smoke.md", md.encode(), overwrite=True)
     print(md, end="")
     if total / 60 > BUDGET_MIN:
