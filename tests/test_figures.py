@@ -45,19 +45,61 @@ def _points(ax, marker):
             for x, y in zip(line.get_xdata(), line.get_ydata())}
 
 
-def test_table2_curves_mark_the_papers_count_bad_landings_and_crashes(captured):
+def test_table2_curves_mark_bad_landings_and_crashes_in_task_colours(captured):
     errs = [[-3.0, 1.0, 5.0], [-1.5, 0.5, 3.0], [-0.5, 0.2, 1.0]]
     rows = [{"task": "box (50, 20) cm", "paper_from_skill": 9,
              "from_skill": {"errors": errs, "bad_landing_trials": [2], "crash_trials": [1]}},
             {"task": "forward 50 cm", "paper_from_skill": None, "from_skill": {"errors": errs}}]
     viz.plot_table2_learning(rows, "from_skill", "x.png", "t", stage_bounds=())
     ax = captured[0].axes[0]  # e_x
-    assert (9.0, 0.0) in _points(ax, "D")  # the paper reached box (50, 20) cm at trial 9
-    assert len(_points(ax, "D")) == 1  # not for a task the paper did not reach
+    assert not _points(ax, "D")  # the paper's counts are in plot_table2_trials, not piled up on the curves
     assert (2.0, -1.5) in _points(ax, "x") and (1.0, -3.0) in _points(ax, "s")
     names = [t.get_text() for t in captured[0].legends[0].get_texts()]
     assert any("bad landing" in n for n in names) and any("crash" in n for n in names)
-    assert any("paper: reached" in n for n in names)
+    runs = [line for line in ax.get_lines() if line.get_label() in ("box (50, 20) cm", "forward 50 cm")]
+    assert [line.get_color() for line in runs] == list(viz.STYLE.task[:2])
+    assert not set(viz.STYLE.task) & set(viz.STYLE.method.values())  # a task never takes a method's colour
+
+
+def test_learning_curves_spell_out_our_stages_and_the_papers_beside_them(captured):
+    from jumpilc_core.viz import learning
+
+    viz.plot_learning_errors({"proposed ILC": [[1.0, 1.0, 1.0]] * 4}, "x.png", stage_bounds=(1, 3))
+    fig = captured[0]
+    assert not [t for ax in fig.axes for t in ax.texts if "Stage" in t.get_text()]  # no label on the panels
+    names = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "stages, ours (I: 1, II: 2-3, III: 4-)" in names
+    assert "stages, the paper's (I: 1-5, II: 6-10, III: 11-)" in names and learning.PAPER_STAGE_BOUNDS == (5, 10)
+    xs = sorted({float(line.get_xdata()[0]) for line in fig.axes[0].get_lines() if line.get_linestyle() in (":", "-.")})
+    assert xs == [1.5, 3.5, 5.5, 10.5]
+
+
+def test_table2_bars_put_the_papers_count_beside_ours_and_mark_not_reached(captured):
+    def row(task, tag, paper, ours, cap=20, scratch=True):
+        return {"task": task, "tag": tag, "paper_from_scratch": paper[0], "paper_from_skill": paper[1], "max_trials": cap,
+                "from_scratch": {"reached_at": ours[0]} if scratch else None, "from_skill": {"reached_at": ours[1]}}
+
+    mild = [row("forward 50 cm", "Exp", (15, 3), (6, 1)), row("box (50, 20) cm", "Exp", (19, 9), (6, 3))]
+    paper = [row("forward 50 cm", "Exp", (15, 3), (4, 2)), row("box (50, 20) cm", "Exp", (19, 9), (None, None),
+                                                              scratch=True)]
+    paper[1]["from_skill"] = None  # not run
+    viz.plot_table2_trials({"mild surrogate": mild, "paper surrogate": paper}, "x.png", "t")
+    fig = captured[0]
+    scratch, skill = fig.axes[:2]
+    bars = [(round(b.get_width()), b.get_facecolor()[:3]) for b in scratch.patches]
+    import matplotlib.colors as mc
+
+    rgb = lambda c: tuple(round(v, 3) for v in mc.to_rgb(c))  # noqa: E731
+    got = [(w, tuple(round(v, 3) for v in c)) for w, c in bars]
+    assert (15, rgb(viz.STYLE.source["paper"])) in got and (6, rgb(viz.STYLE.source["mild surrogate"])) in got
+    assert (4, rgb(viz.STYLE.source["paper surrogate"])) in got
+    hatched = [b for b in scratch.patches if b.get_hatch()]
+    assert [round(b.get_width()) for b in hatched] == [20]  # box from scratch on the paper surrogate: not in 20
+    texts = [t.get_text() for t in scratch.texts] + [t.get_text() for t in skill.texts]
+    assert "not in 20" in texts and "not run" in texts and "19" in texts
+    assert [t.get_text() for t in scratch.get_yticklabels()] == ["forward 50 cm [Exp]", "box (50, 20) cm [Exp]"]
+    names = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert names[0].startswith("paper (its Table II") and "not reached within the trial cap" in names
 
 
 def test_table1_curves_show_the_papers_unsigned_errors_as_plus_minus(captured):

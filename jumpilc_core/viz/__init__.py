@@ -12,7 +12,8 @@ Nothing below :mod:`jumpilc_core.experiments` imports this package.
 from .diagnostics import plot_response, plot_saturation
 from .forces import plot_grf, plot_rear_motor_over_trials, plot_torque_speed
 from .grid import plot_generalisation_map, plot_tuning
-from .learning import plot_body_over_trials, plot_error_bars, plot_learning_errors, plot_table2_learning
+from .learning import (plot_body_over_trials, plot_error_bars, plot_learning_errors, plot_table2_learning,
+                       plot_table2_trials)
 from .references import plot_reference, plot_reference_pairs, plot_robot_references
 from .render import render_strobe, run_log, run_plant, run_strobe, run_summary, target_x
 from .story import (plot_rear_forces, plot_snapshots, plot_story, run_rear_forces, run_snapshots, run_story,
@@ -23,7 +24,7 @@ from .video import write_run_video
 
 __all__ = ["plot_response", "plot_saturation", "plot_grf", "plot_rear_motor_over_trials", "plot_torque_speed",
            "plot_generalisation_map", "plot_tuning", "plot_body_over_trials", "plot_error_bars",
-           "plot_learning_errors", "plot_table2_learning", "plot_reference", "plot_reference_pairs",
+           "plot_learning_errors", "plot_table2_learning", "plot_table2_trials", "plot_reference", "plot_reference_pairs",
            "plot_robot_references", "render_strobe", "run_log", "run_plant", "run_strobe", "run_summary", "target_x",
            "plot_rear_forces", "plot_snapshots", "plot_story", "run_rear_forces", "run_snapshots", "run_story",
            "story_trials", "JOINT_LABELS", "STYLE", "FigureStyle", "figure", "limit_lines", "plot_image",

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib.lines
 from matplotlib.ticker import MaxNLocator
 
-from .style import figure, save_figure, style
+from .style import STYLE, figure, save_figure, style
 
 
 def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: str, kind: str = "rear calf",
@@ -34,40 +35,56 @@ def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: st
 
 def plot_response(misses: list[dict], path_png: str | Path, title: str, pdf: bool = True) -> Path:
     """The plant's answer to the learner in the runs that miss a goal (:func:`jumpilc_core.analysis.response.table_misses`):
-    per component (x, z, pitch), each update's asked move against the move the next trial measured, in tolerance
-    units on symmetric-log axes (linear within one tolerance); the dashed line is the SRB model's prediction
-    (answered = asked), the shaded band the tolerance."""
+    per component (x and z in cm, pitch in degrees), each update's asked move of the body at N against the move the
+    next trial measured, on symmetric-log axes (linear within the component's tolerance, 1 cm / 2 cm / 2 deg by
+    default); the dashed line is the SRB model's prediction (measured = asked), the shaded band the tolerance. With
+    nothing to show (no run misses a goal, or none has an update), one panel says so instead of three empty ones."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter, SymmetricalLogLocator
+
     from ..analysis import response
 
+    shown = [m for m in misses if m["moves"]]
+    if not shown:
+        with style():
+            fig, ax = figure(1, 1, size=(6.0, 1.8))
+            ax = ax[0, 0]
+            ax.set_axis_off()
+            ax.text(0.5, 0.5, "no Table II run misses its goal here: nothing to diagnose" if not misses else
+                    "the runs that miss a goal have no learning update to show", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=10)
+            fig.suptitle(title, fontsize=9)
+            return save_figure(fig, path_png, pdf=pdf)
+    units = ("cm", "cm", "deg")
+    tol = next(([m["stall"]["components"][c]["tolerance"] for c in response.COMPONENTS] for m in shown
+                if m["stall"]["components"]), [1.0, 2.0, 2.0])
     with style():
-        fig, axes = figure(1, 3, size=(10.5, 3.4))
-        for m in misses:
-            mv = m["moves"]
-            if not mv:
-                continue
-            tol = [m["stall"]["components"][c]["tolerance"] for c in response.COMPONENTS] if m["stall"]["components"] \
-                else [1.0, 1.0, 1.0]
+        fig, axes = figure(1, 3, size=(10.5, 3.8))
+        for j, m in enumerate(shown):
             label = f"{m['task']}, {m['start']} ({m['plant']})"
-            color = None
+            color = STYLE.task[j % len(STYLE.task)]
             for i, ax in enumerate(axes[0]):
-                a = [v["asked"][i] / tol[i] for v in mv]
-                b = [v["answered"][i] / tol[i] for v in mv]
-                pts, = ax.plot(a, b, marker="o", ms=3, ls="none", alpha=0.8, color=color, label=label)
-                color = pts.get_color()
-        for ax, c in zip(axes[0], response.COMPONENTS):
-            ax.set_xscale("symlog", linthresh=1.0)
-            ax.set_yscale("symlog", linthresh=1.0)
+                a = [v["asked"][i] for v in m["moves"]]
+                b = [v["answered"][i] for v in m["moves"]]
+                ax.plot(a, b, marker="o", ms=3, ls="none", alpha=0.8, color=color, label=label)
+        plain = FuncFormatter(lambda v, _: f"{v:g}")
+        for ax, c, t, u in zip(axes[0], response.COMPONENTS, tol, units):
+            for axis, setter in ((ax.xaxis, ax.set_xscale), (ax.yaxis, ax.set_yscale)):
+                setter("symlog", linthresh=t)
+                axis.set_major_locator(SymmetricalLogLocator(linthresh=t, base=10))
+                axis.set_major_formatter(plain)
+                axis.set_minor_formatter(NullFormatter())
             lo, hi = ax.get_xlim()
             ax.plot([lo, hi], [lo, hi], ls="--", lw=0.8, color="0.4")
-            ax.axhspan(-1, 1, color="0.9", zorder=0)
+            ax.axhspan(-t, t, color=STYLE.band, alpha=0.15, lw=0, zorder=0)
             ax.axhline(0, lw=0.5, color="0.6")
             ax.axvline(0, lw=0.5, color="0.6")
-            ax.set_xlabel(f"{c}: move asked (tolerances)")
-            ax.set_ylabel(f"{c}: move measured (tolerances)")
-        fig.suptitle(f"{title}: what the learner asked for and what the next trial did", fontsize=9)
-        if any(m["moves"] for m in misses):
-            fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7)
-        else:
-            axes[0, 1].text(0.5, 0.6, "no run misses its goal" if not misses else "no update to show",
-                            transform=axes[0, 1].transAxes, ha="center", fontsize=9)
+            ax.set_xlabel(f"{c}: move asked ({u})")
+            ax.set_ylabel(f"{c}: move measured ({u})")
+        fig.suptitle(f"{title}: what the learner asked for and what the next trial did\n(symmetric-log axes, linear "
+                     f"within the tolerance, shaded: {tol[0]:g} cm, {tol[1]:g} cm, {tol[2]:g}°; dashed: as the learner's "
+                     "model predicts)", fontsize=9)
+        handles = [matplotlib.lines.Line2D([], [], marker="o", ms=3, ls="none", color=STYLE.task[j % len(STYLE.task)])
+                   for j in range(len(shown))]
+        fig.legend(handles, [f"{m['task']}, {m['start']} ({m['plant']})" for m in shown], loc="outside lower center",
+                   ncol=2, fontsize=7)
         return save_figure(fig, path_png, pdf=pdf)

@@ -15,6 +15,15 @@ from .style import STYLE, _legend_title_save, _runs, figure, save_figure, style
 
 STAGE_BOUNDS = ILCConfig().stage_bounds()
 """The last trials of Stages I and II in a three-stage run (ILCConfig's default schedule)."""
+PAPER_STAGE_BOUNDS = ILCConfig().paper_literal().stage_bounds()
+"""The paper's schedule: Stage I trials 1-5, Stage II 6-10 (drawn beside ours)."""
+
+
+def stage_text(bounds: tuple[int, ...]) -> str:
+    """A schedule as text, e.g. (1, 3) -> "I: 1, II: 2-3, III: 4-"."""
+    a, b = bounds
+    span = lambda lo, hi: str(lo) if lo == hi else f"{lo}-{hi}"  # noqa: E731
+    return f"I: {span(1, a)}, II: {span(a + 1, b)}, III: {b + 1}-"
 
 
 def _axis_limit(series: dict, i: int, tol: float) -> tuple[float, list[str]]:
@@ -55,7 +64,8 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
                          stage_bounds: tuple[int, ...] = STAGE_BOUNDS, bad: dict[str, list[int]] | None = None,
                          crash: dict[str, list[int]] | None = None, paper: dict[str, dict] | None = None,
                          paper_reached: dict[str, int | None] | None = None,
-                         colors: dict[str, str] | None = None) -> Path:
+                         colors: dict[str, str] | None = None,
+                         paper_stage_bounds: tuple[int, ...] = PAPER_STAGE_BOUNDS) -> Path:
     """Errors at t = N over trials, one line per run: ``series`` name -> [[e_x cm, e_z cm, e_theta deg], ...].
 
     Three panels (e_x, e_z in cm, e_theta in degrees) with the reached-tolerance band shaded
@@ -63,7 +73,8 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
     :meth:`FigureStyle.color` (a method's colour is the same as in the bar figures). The axes show the
     runs that stay within 25 tolerances; a diverging run is clipped at the axis edge (triangles there,
     "clipped" in the legend). ``stage_bounds``: dotted lines after those trials, the stage boundaries
-    of three-stage runs (pass () for Stage-III-only runs). ``bad`` / ``crash``: run name -> its trials
+    of three-stage runs (pass () for Stage-III-only runs), with the paper's (``paper_stage_bounds``, dash-dot) beside
+    them; both schedules are spelled out in the legend, not on the panels. ``bad`` / ``crash``: run name -> its trials
     that landed badly (red cross) / crashed (hollow square). The paper's numbers: ``paper`` run name ->
     {trial: [|e_x|, |e_z|, |e_theta|]} (its Table I gives magnitudes: drawn as +-|e| hollow diamonds in
     the run's colour), ``paper_reached`` run name -> the trial the paper reached at (a diamond in the run's
@@ -82,6 +93,8 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
             ax.axhline(0.0, color="k", lw=0.6)
             for b in stage_bounds:
                 ax.axvline(b + 0.5, **STYLE.stage)
+            for b in (paper_stage_bounds if stage_bounds and paper_stage_bounds != stage_bounds else ()):
+                ax.axvline(b + 0.5, **STYLE.paper_stage)
             for name, errs in series.items():
                 paper_clipped |= _plot_run(ax, i, name, errs, lim, color[name], tolerances[i], bad, crash, paper,
                                            paper_reached, series)
@@ -89,13 +102,9 @@ def plot_learning_errors(series: dict[str, list], path_png: str | Path, title: s
             ax.set_xlabel("trial")
             ax.set_ylabel(labels[i])
             ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        if stage_bounds:
-            top = axes[0, 0]
-            for b, text in zip((0, *stage_bounds), ("I", "II", "III")):
-                top.text(b + 0.7, 1.0, f"Stage {text}", transform=top.get_xaxis_transform(), fontsize=6.5,
-                         color="0.35", va="bottom")
         if series:
-            _learning_legend(fig, axes[0, 0], clipped, bad, crash, paper, paper_reached, paper_clipped)
+            _learning_legend(fig, axes[0, 0], clipped, bad, crash, paper, paper_reached, paper_clipped,
+                             stage_bounds, paper_stage_bounds)
         if title:
             fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
@@ -128,12 +137,19 @@ def _plot_run(ax, i: int, name: str, errs, lim: float, color, tol: float, bad, c
     return clipped
 
 
-def _learning_legend(fig, ax, clipped: set, bad, crash, paper, paper_reached, paper_clipped: bool) -> None:
+def _learning_legend(fig, ax, clipped: set, bad, crash, paper, paper_reached, paper_clipped: bool,
+                     stage_bounds: tuple[int, ...] = (), paper_stage_bounds: tuple[int, ...] = ()) -> None:
     """The legend of :func:`plot_learning_errors` below its panels: the runs (clipped ones marked), the marks, the
-    paper's."""
+    paper's, and the stage schedules (ours dotted, the paper's dash-dot)."""
     handles, names = ax.get_legend_handles_labels()
     names = [f"{n} (clipped ▲▼)" if n in clipped else n for n in names]
     _mark_legend(handles, names, bad, crash)
+    if stage_bounds:
+        handles.append(matplotlib.lines.Line2D([], [], **STYLE.stage))
+        names.append(f"stages, ours ({stage_text(stage_bounds)})")
+        if paper_stage_bounds and paper_stage_bounds != stage_bounds:
+            handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper_stage))
+            names.append(f"stages, the paper's ({stage_text(paper_stage_bounds)})")
     if any((paper or {}).values()):
         handles.append(matplotlib.lines.Line2D([], [], **{**STYLE.paper, "mfc": "white", "mec": "0.3", "ms": 4.0}))
         names.append("paper: ±|e| at its trials (its Table I)" + (", clipped at the edge" if paper_clipped else ""))
@@ -147,13 +163,14 @@ def plot_table2_learning(rows: list[dict], kind: str, path_png: str | Path, titl
                          stage_bounds: tuple[int, ...] = STAGE_BOUNDS, pdf: bool = True) -> Path:
     """:func:`plot_learning_errors` of Table II rows (``experiments.table2`` / ``table2_exp``): one line per task
     from ``kind`` ("from_skill" or "from_scratch"), named task + ``suffix``, with its bad landings and
-    crash trials marked and the paper's count (``paper_<kind>``) as a diamond on the zero line."""
+    crash trials marked. The paper's counts are in :func:`plot_table2_trials` (a diamond per task on these axes
+    piled up where several tasks share a count)."""
     runs = {f"{r['task']}{suffix}": (r, r[kind]) for r in rows if r.get(kind) and r[kind].get("errors")}
     return plot_learning_errors({n: run["errors"] for n, (_, run) in runs.items()}, path_png, title,
                                 stage_bounds=stage_bounds, pdf=pdf,
                                 bad={n: run.get("bad_landing_trials", []) for n, (_, run) in runs.items()},
                                 crash={n: run.get("crash_trials", []) for n, (_, run) in runs.items()},
-                                paper_reached={n: r.get(f"paper_{kind}") for n, (r, _) in runs.items()})
+                                colors={n: STYLE.task[i % len(STYLE.task)] for i, n in enumerate(runs)})
 
 
 def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(1, 5, 10, 15, 20),
@@ -231,3 +248,85 @@ def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=N
         return _legend_title_save(fig, axes[0, 0], title, path_png, pdf)
 
 
+
+
+TABLE2_KINDS = (("from_scratch", "from scratch (the task's TO reference)"),
+                ("from_skill", "from the learned simple jump"))
+"""Table II's two columns: the row key of each run and the panel's title."""
+
+
+def _lighter(color: str, f: float = 0.5) -> tuple:
+    """``color`` mixed with white (``f`` = 1: white)."""
+    rgb = np.array(matplotlib.colors.to_rgb(color))
+    return tuple(rgb + (1.0 - rgb) * f)
+
+
+def _table2_entries(task: str, kind: str, sources: dict[str, list[dict]]) -> list[tuple]:
+    """(label, trials or None, cap or None, colour, hatch) per bar of one task in one panel: the paper's, then
+    each source's (and, from the simple jump, each source's run with the paper's transfer where it ran)."""
+    rows = {src: next((r for r in rs if r["task"] == task), None) for src, rs in sources.items()}
+    anyrow = next(r for r in rows.values() if r is not None)
+    out = [("paper", anyrow.get(f"paper_{kind}"), None, STYLE.source["paper"], None)]
+    for i, (src, r) in enumerate(rows.items()):
+        col = STYLE.color(src, i)
+        run = (r or {}).get(kind)
+        out.append((src, None if not run else run.get("reached_at"), None if not run else r.get("max_trials"), col, None))
+        if kind == "from_skill" and r is not None and r.get("from_skill_paper"):
+            p = r["from_skill_paper"]
+            out.append((f"{src}, the paper's transfer", p.get("reached_at"), r.get("max_trials"), _lighter(col), None))
+    return out
+
+
+def plot_table2_trials(sources: dict[str, list[dict]], path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """Table II as bars: trials to target per task, from scratch (left) and from the learned simple jump (right).
+
+    ``sources``: label -> Table II rows (``experiments.table2`` / ``table2_exp``), e.g. {"ours (simulation)": rows}
+    or {"mild surrogate": rows, "paper surrogate": rows}. Per task, the paper's count (black bar; its Table II,
+    hardware for the [Exp] rows, simulation for [Sim]) beside each source's (its colour; from the simple jump, the
+    run with the paper's transfer lighter beside it). A run that did not reach the target within its cap: a hatched
+    bar to the cap, "not in N"; a run that was not made: "not run". All of ours is simulation.
+    """
+    import matplotlib.patches
+
+    tasks = list(dict.fromkeys(r["task"] for rs in sources.values() for r in rs))
+    tags = {r["task"]: r.get("tag") for rs in sources.values() for r in rs}
+    per_task = [max(len(_table2_entries(t, k, sources)) for k, _ in TABLE2_KINDS) for t in tasks]
+    cap = max([r.get("max_trials") or 0 for rs in sources.values() for r in rs] + [20])
+    with style():
+        fig, axes = figure(1, 2, size=(10.0, 1.5 + 0.19 * sum(per_task) + 0.12 * len(tasks)), sharey=True)
+        centres = np.cumsum([0.0] + [0.5 * (a + b) + 0.8 for a, b in zip(per_task[:-1], per_task[1:])])
+        hatched = False
+        for ax, (kind, panel) in zip(axes[0], TABLE2_KINDS):
+            for c, task in zip(centres, tasks):
+                entries = _table2_entries(task, kind, sources)
+                for j, (label, val, run_cap, col, _) in enumerate(entries):
+                    y = c + j - (len(entries) - 1) / 2
+                    if val is not None:
+                        ax.barh(y, val, 0.8, color=col, label=label)
+                        ax.text(val + 0.3, y, str(val), va="center", fontsize=7)
+                    elif run_cap:  # ran, did not reach
+                        hatched = True
+                        ax.barh(y, run_cap, 0.8, color="white", edgecolor=col, hatch="////", lw=0.8, label=label)
+                        ax.text(run_cap + 0.3, y, f"not in {run_cap}", va="center", fontsize=7)
+                    else:
+                        ax.barh(y, 0, 0.8, color=col, label=label)  # (for the legend)
+                        ax.text(0.3, y, "not run" if label != "paper" else "—", va="center", fontsize=7, color="0.45")
+            ax.set_xlim(0, cap * 1.3)
+            ax.set_xlabel("trials to reach the target")
+            ax.set_title(panel, fontsize=9)
+            ax.grid(axis="y", visible=False)
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        axes[0, 0].set_yticks(centres, [f"{t} [{tags[t]}]" if tags.get(t) else t for t in tasks])
+        axes[0, 0].invert_yaxis()
+        seen: dict[str, object] = {}
+        for ax in axes[0]:
+            for h, n in zip(*ax.get_legend_handles_labels()):
+                seen.setdefault(n, h)
+        names = [n if n != "paper" else "paper (its Table II: hardware for [Exp], simulation for [Sim])" for n in seen]
+        handles = list(seen.values())
+        if hatched:
+            handles.append(matplotlib.patches.Patch(facecolor="white", edgecolor="0.3", hatch="////"))
+            names.append("not reached within the trial cap")
+        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3), fontsize=7)
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)

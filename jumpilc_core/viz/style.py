@@ -52,17 +52,19 @@ class FigureStyle:
 
     ``method``: a fixed colour per learning method (bars, curves, strobes); ``source``: per source of a
     number (the paper, our simulation, the surrogates, the paper's lab); ``series``: the colour cycle of
-    runs that are neither (Table II tasks, robots); ``bad`` / ``crash`` / ``paper``: the marker of a bad
-    landing, of a crash trial (knee or trunk contact) and of the paper's value; ``band``: the reached
-    tolerance band; ``stage``: the stage-boundary lines; ``target`` / ``box_edge``: the target and the
-    box's front edge (plots and renders); ``limit``: actuator limits and dropped frames; ``trials``: the
-    colormap of several trials of one run (:meth:`trial_shades`, early trials light).
+    runs that are neither (robots); ``task``: one colour per Table II task, none of them a method's; ``bad`` /
+    ``crash`` / ``paper``: the marker of a bad landing, of a crash trial (knee or trunk contact) and of the paper's
+    value; ``band``: the reached tolerance band; ``stage`` / ``paper_stage``: the stage-boundary lines of ours and of
+    the paper's schedule; ``target`` / ``box_edge``: the target and the box's front edge (plots and renders);
+    ``limit``: actuator limits and dropped frames; ``trials``: the colormap of several trials of one run
+    (:meth:`trial_shades`, early trials light).
     """
 
     rc: Mapping[str, object]
     method: Mapping[str, str]
     source: Mapping[str, str]
     series: tuple[str, ...]
+    task: tuple[str, ...]
     phase: tuple[str, ...]
     leg: Mapping[str, str]
     bad: Mapping[str, object]
@@ -70,6 +72,7 @@ class FigureStyle:
     paper: Mapping[str, object]
     band: str
     stage: Mapping[str, object]
+    paper_stage: Mapping[str, object]
     target: str
     box_edge: str
     limit: str
@@ -98,6 +101,7 @@ STYLE = FigureStyle(
     source=_ro({"paper": "#222222", "simulation": "#4c72b0", "ours": "#4c72b0", "mild surrogate": "#2a9d8f",
                 "paper surrogate": "#b5651d", "surrogate": "#2a9d8f", "lab": "#c44e52"}),
     series=("#4c72b0", "#dd8452", "#55a868", "#8172b2", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64b5cd"),
+    task=("#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#8c564b", "#7f7f7f", "#bcbd22"),  # none a method's colour
     phase=("#4c72b0", "#dd8452", "#bbbbbb", "#55a868"),  # controller phases 0..3 (control.PHASES)
     leg=_ro({"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}),  # front blue, rear orange
     bad=_ro({"marker": "x", "ms": 6, "mew": 1.6, "color": "#c1121f", "ls": "none"}),
@@ -105,6 +109,7 @@ STYLE = FigureStyle(
     paper=_ro({"marker": "D", "ms": 4.5, "color": "#222222", "ls": "none"}),
     band="#55a868",
     stage=_ro({"color": "0.35", "ls": ":", "lw": 0.9}),
+    paper_stage=_ro({"color": "#222222", "ls": "-.", "lw": 0.8, "alpha": 0.5}),
     target="#2e9e54",
     box_edge="#d97306",
     limit="#c1121f",
