@@ -32,6 +32,9 @@ def test_a_legend_beyond_the_canvas_is_found_and_a_clean_figure_passes():
         ax.set_xlabel("x (cm)")
         ax.set_title("clean")
         assert legibility.check(fig) == []
+        fig.suptitle("a title of two lines\n" + "wider than the figure " * 4)  # several lines: drawn as one artist
+        assert [p.kind for p in legibility.check(fig)] == ["outside"]
+        fig.suptitle("")
         leg = ax.legend(loc="center left", bbox_to_anchor=(0.9, 0.5))  # half of it off the right edge
         leg.set_in_layout(False)  # (else the constrained layout shrinks the axes to make room)
         out = [p for p in legibility.check(fig) if p.kind == "outside"]

@@ -7,7 +7,7 @@ from pathlib import Path
 import matplotlib.lines
 from matplotlib.ticker import MaxNLocator
 
-from .style import STYLE, figure, save_figure, style
+from .style import STYLE, figure, figure_legend, save_figure, style
 
 
 def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: str, kind: str = "rear calf",
@@ -29,7 +29,7 @@ def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: st
         axes[0, 1].set_ylim(-5, 105)
         fig.suptitle(f"{title}: {kind} motors, commanded against given torque", fontsize=9)
         if runs:
-            fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=7)
+            figure_legend(fig, *axes[0, 0].get_legend_handles_labels(), ncol=2, fontsize=7)
         return save_figure(fig, path_png, pdf=pdf)
 
 
@@ -85,6 +85,5 @@ def plot_response(misses: list[dict], path_png: str | Path, title: str, pdf: boo
                      "model predicts)", fontsize=9)
         handles = [matplotlib.lines.Line2D([], [], marker="o", ms=3, ls="none", color=STYLE.task[j % len(STYLE.task)])
                    for j in range(len(shown))]
-        fig.legend(handles, [f"{m['task']}, {m['start']} ({m['plant']})" for m in shown], loc="outside lower center",
-                   ncol=2, fontsize=7)
+        figure_legend(fig, handles, [f"{m['task']}, {m['start']} ({m['plant']})" for m in shown], ncol=2, fontsize=7)
         return save_figure(fig, path_png, pdf=pdf)

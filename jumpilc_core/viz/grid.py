@@ -99,39 +99,71 @@ def _map_panel(ax, panel: tuple, cap: int, cmap):
 
 TUNING_DPI = 100
 """The tuning heat map's resolution (one panel per swept value: tall)."""
+TUNING_NOT_REACHED = 25
+"""Where a run that did not reach the target sits on the tuning map's colour scale ("—", the darkest)."""
+
+
+def _task_label(task: str) -> str:
+    """A tuning task's column label: its start in brackets, the rest as it is."""
+    for long, short in ((" from the 40 cm jump learned on the tuning gap", " [jump learned on the gap]"),
+                        (" from the 40 cm jump", " [40 cm jump]"), (" from scratch", " [scratch]")):
+        if long in task:
+            return task.replace(long, short)
+    return task
 
 
 def plot_tuning(study: dict, path_png: str | Path, title: str, pdf: bool = True) -> Path:
     """The ILC tuning study (:func:`jumpilc_core.experiments.tuning.ilc_study`): one panel per swept value.
 
-    Rows: candidates (the chosen one in bold, its cost after the name); columns: tuning tasks; cells:
-    the trial at which the target was reached ("—" not within the cap), red where a run had bad
-    landings.
+    Rows: candidates (the chosen one in bold, its cost after the name); columns: tuning tasks, named once above the
+    first panel; cells: the trial at which the target was reached ("—" not within the cap), the digit black or white
+    by the cell's lightness, a red frame where a run had bad landings; one colour bar for every panel.
     """
+    import matplotlib as mpl
+
     from ..experiments.tuning import text  # here: tuning imports the experiments, which import these plots
 
     fields = [k for k in study if k != "chosen" and study[k]]
+    cmap = mpl.colormaps["viridis_r"]
+    norm = mpl.colors.Normalize(vmin=1, vmax=TUNING_NOT_REACHED)
     with style():
-        # compact: 0.42 in a candidate, 1 in a panel's task labels (the heat map of every sweep was 8568 px tall)
-        fig, axes = figure(len(fields), 1, size=(11.0, 0.8 + sum(1.0 + 0.42 * len(study[f]) for f in fields)))
-        for ax, field in zip(axes[:, 0], fields):
+        heights = [0.3 * len(study[f]) + 0.25 for f in fields]
+        fig, axes = figure(len(fields), 1, size=(11.0, 2.6 + sum(heights)), sharex=True,
+                           gridspec_kw={"height_ratios": heights})
+        for n, (ax, field) in enumerate(zip(axes[:, 0], fields)):
             rows = study[field]
             tasks = [r["task"] for r in rows[0]["runs"]]
             reached = np.array([[np.nan if r["reached_at"] is None else r["reached_at"] for r in row["runs"]]
                                 for row in rows], float)
-            ax.imshow(np.nan_to_num(reached, nan=25.0), cmap="viridis_r", vmin=1, vmax=25, aspect="auto")
+            shown = np.nan_to_num(reached, nan=float(TUNING_NOT_REACHED))
+            im = ax.imshow(shown, cmap=cmap, norm=norm, aspect="auto")
             ax.grid(False)
             for i, row in enumerate(rows):
                 for j, r in enumerate(row["runs"]):
-                    bad = r["bad_landings"]
+                    r_, g_, b_, _ = cmap(norm(shown[i, j]))
+                    light = 0.299 * r_ + 0.587 * g_ + 0.114 * b_ > 0.5
                     ax.text(j, i, "—" if r["reached_at"] is None else str(r["reached_at"]), ha="center",
-                            va="center", color=STYLE.bad["color"] if bad else "white", fontsize=8)
+                            va="center", color="black" if light else "white", fontsize=7.5)
+                    if r["bad_landings"]:
+                        ax.add_patch(mpl.patches.Rectangle((j - 0.46, i - 0.42), 0.92, 0.84, fill=False,
+                                                           ec=STYLE.bad["color"], lw=1.4))
             chosen = study["chosen"].get(field)
             names = [f"{field} = {text(row['changes'][field])} (cost {row['cost']})" for row in rows]
-            ax.set_yticks(range(len(rows)), names)
+            ax.set_yticks(range(len(rows)), names, fontsize=7.5)
             for lab, row in zip(ax.get_yticklabels(), rows):
                 lab.set_fontweight("bold" if row["changes"][field] == chosen else "normal")
-            ax.set_xticks(range(len(tasks)), [t.replace(" from the 40 cm jump", "\n(40 cm jump)")
-                                              .replace(" from scratch", "\n(scratch)") for t in tasks], fontsize=7)
-        fig.suptitle(title)
+            ax.set_xticks(range(len(tasks)), [_task_label(t) for t in tasks])
+            ax.tick_params(axis="x", labelbottom=False, labeltop=n == 0, top=n == 0, bottom=False)
+            if n == 0:
+                plt_labels = ax.get_xticklabels()
+                for lab in plt_labels:
+                    lab.set(rotation=35, ha="left", rotation_mode="anchor", fontsize=7)
+        fig.colorbar(im, ax=axes[:, 0].tolist(), label=f"trials to target (—: not within the cap, drawn as "
+                     f"{TUNING_NOT_REACHED})", location="bottom", shrink=0.5, aspect=40, pad=0.01)
+        fig.legend([mpl.patches.Patch(fill=False, ec=STYLE.bad["color"], lw=1.4)],
+                   ["red frame: that run had bad landings"],
+                   loc="outside lower center", fontsize=7, frameon=False)
+        fig.suptitle(title + "\nrows: one value of the swept setting, the others at their chosen values (bold: the "
+                     "chosen one)\ncost: trials to target summed over the tasks (cap + 5 if not reached), + 3 per bad "
+                     "or crash trial", fontsize=9)
         return save_figure(fig, path_png, pdf=pdf, dpi=TUNING_DPI)

@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from ..ilc import ILCConfig
-from .style import STYLE, _legend_title_save, _runs, figure, save_figure, style
+from .style import STYLE, _legend_title_save, _runs, figure, figure_legend, save_figure, style
 
 
 STAGE_BOUNDS = ILCConfig().stage_bounds()
@@ -156,7 +156,7 @@ def _learning_legend(fig, ax, clipped: set, bad, crash, paper, paper_reached, pa
     if any((paper_reached or {}).values()):
         handles.append(matplotlib.lines.Line2D([], [], **STYLE.paper))
         names.append("paper: reached at that trial (in the run's colour)")
-    fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
+    figure_legend(fig, handles, names, ncol=3)
 
 
 def plot_table2_learning(rows: list[dict], kind: str, path_png: str | Path, title: str, suffix: str = "",
@@ -211,7 +211,7 @@ def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(
         if any(r.get("bad_landing_trials") for r in rows):
             handles.append(matplotlib.lines.Line2D([], [], **STYLE.bad))
             names.append("bad landing at that trial")
-        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3))
+        figure_legend(fig, handles, names, ncol=3)
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
 
@@ -327,6 +327,6 @@ def plot_table2_trials(sources: dict[str, list[dict]], path_png: str | Path, tit
         if hatched:
             handles.append(matplotlib.patches.Patch(facecolor="white", edgecolor="0.3", hatch="////"))
             names.append("not reached within the trial cap")
-        fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 3), fontsize=7)
+        figure_legend(fig, handles, names, ncol=3, fontsize=7)
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)

@@ -1,6 +1,6 @@
 """Legibility of a figure, measured with matplotlib's own text extents: overlapping text and text off the canvas.
 
-:func:`check` draws a figure once with a recording renderer, so it sees exactly the text that is drawn (tick labels,
+:func:`check` draws a figure once on a renderer of its own, recording every Text artist drawn on it, so it sees exactly the text that is drawn (tick labels,
 axis labels, titles, legend entries, annotations, colour-bar labels, offset texts), each as the rectangle the renderer
 puts it in (rotated text as its rotated rectangle: the centre of ``Text.get_window_extent`` and the size of the same
 text unrotated). It reports two kinds of :class:`Problem`:
@@ -18,8 +18,10 @@ is of the figure object, at the moment it is saved. ``JUMPILC_LEGIBILITY=strict`
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -50,22 +52,23 @@ class Problem:
         return f"{self.a!r} reaches {self.px:.1f} px beyond the canvas"
 
 
-class _Recorder(RendererAgg):
-    """An Agg renderer that remembers every Text artist it draws."""
+@contextlib.contextmanager
+def _recording(renderer) -> Iterator[list[Text]]:
+    """The Text artists drawn on ``renderer`` inside the block (``Text.draw`` wrapped for that renderer only: the
+    Agg renderer's ``draw_text`` names no artist for a text of several lines)."""
+    drawn: list[Text] = []
+    original = Text.draw
 
-    def __init__(self, width, height, dpi):
-        super().__init__(width, height, dpi)
-        self.texts: list[Text] = []
+    def draw(self, r):
+        if r is renderer and self.get_visible() and self.get_text().strip():
+            drawn.append(self)
+        return original(self, r)
 
-    def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
-        if mtext is not None and s.strip() and (not self.texts or self.texts[-1] is not mtext):
-            self.texts.append(mtext)
-        return super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
-
-    def draw_tex(self, gc, x, y, s, prop, angle, *, mtext=None):  # pragma: no cover - usetex is not used here
-        if mtext is not None and s.strip():
-            self.texts.append(mtext)
-        return super().draw_tex(gc, x, y, s, prop, angle, mtext=mtext)
+    Text.draw = draw
+    try:
+        yield drawn
+    finally:
+        Text.draw = original
 
 
 def _corners(t: Text, renderer) -> np.ndarray:
@@ -116,9 +119,9 @@ def check(fig: Figure, dpi: float | None = None) -> list[Problem]:
         if fig.canvas is None or not hasattr(fig.canvas, "get_renderer"):
             FigureCanvasAgg(fig)
         w, h = fig.bbox.size
-        renderer = _Recorder(int(np.ceil(w)), int(np.ceil(h)), fig.dpi)
-        fig.draw(renderer)
-        texts = renderer.texts
+        renderer = RendererAgg(int(np.ceil(w)), int(np.ceil(h)), fig.dpi)
+        with _recording(renderer) as texts:
+            fig.draw(renderer)
         quads = [_corners(t, renderer) for t in texts]
     finally:
         if dpi:

@@ -23,7 +23,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..io import files
-from .style import STYLE, save_figure, style
+from .style import STYLE, figure_legend, save_figure, style
 from ..io.trial_log import TrialLog
 
 
@@ -156,7 +156,7 @@ def plot_rear_forces(logs: dict[int, TrialLog], path_png: str | Path, title: str
         handles, names = axes[0].get_legend_handles_labels()
         handles += [matplotlib.lines.Line2D([], [], color="0.3", ls="--"), matplotlib.lines.Line2D([], [], color="0.3")]
         names += ["commanded (the learner's force profile)", "measured (contact force)"]
-        fig.legend(handles, names, loc="outside lower center", ncol=4, fontsize=7)
+        figure_legend(fig, handles, names, ncol=4, fontsize=7)
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
 

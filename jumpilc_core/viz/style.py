@@ -195,10 +195,24 @@ def limit_lines(ax, limit: float) -> None:
         ax.axhline(sgn * limit, color="k", ls="--", lw=0.8)
 
 
+def figure_legend(fig, handles: list, names: list, ncol: int = 3, **kw):
+    """A legend below the panels (``loc="outside lower center"``) in at most ``ncol`` columns, fewer when that many
+    would be wider than the figure (a legend cut at both sides)."""
+    if not names:
+        return None
+    renderer = fig._get_renderer()  # (matplotlib's own: the canvas's renderer, made if it has none)
+    for n in range(min(ncol, len(names)), 0, -1):
+        leg = fig.legend(handles, names, loc="outside lower center", ncol=n, **kw)
+        if renderer is None or n == 1 or leg.get_window_extent(renderer).width <= fig.bbox.width - 8:
+            return leg
+        leg.remove()
+    return None
+
+
 def _legend_title_save(fig, ax, title: str, path_png: str | Path, pdf: bool) -> Path:
     """The figure's legend (``ax``'s entries, below the panels), its title, and the saved PNG (and PDF)."""
     handles, names = ax.get_legend_handles_labels()
-    fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
+    figure_legend(fig, handles, names, ncol=8, fontsize=6.5)
     fig.suptitle(title)
     return save_figure(fig, path_png, pdf=pdf)
 

@@ -12,7 +12,7 @@ from .. import control
 from ..model import robot
 from ..io.mocap import pitch_from_quat
 from ..io.trial_log import BAD_LANDING_PITCH, TrialLog
-from .style import STYLE, _runs, figure, save_figure, style
+from .style import STYLE, _runs, figure, figure_legend, save_figure, style
 
 
 def _torque_limit(log: TrialLog) -> float:
@@ -183,7 +183,7 @@ def plot_takes(takes: dict, path_png: str | Path, pdf: bool = True) -> Path:
             handles, names = axes[0, 0].get_legend_handles_labels()
             handles.append(matplotlib.lines.Line2D([], [], color=STYLE.limit, lw=0.8))
             names.append("dropped frame")
-            fig.legend(handles, names, loc="outside lower center", ncol=4, fontsize=7)
+            figure_legend(fig, handles, names, ncol=4, fontsize=7)
         return save_figure(fig, path_png, pdf=pdf)
 
 
