@@ -13,7 +13,7 @@ def captured(monkeypatch):
     """The figures the plot functions would save (nothing written)."""
     figs = []
 
-    def keep(fig, path_png, pdf=True):
+    def keep(fig, path_png, pdf=True, dpi=None):
         figs.append(fig)
         return path_png
 
@@ -187,3 +187,53 @@ def test_a_png_with_the_same_pixels_is_not_rewritten(tmp_path):
     ax[0, 0].plot([0, 1], [0, 1])
     style.save_figure(fig, path, pdf=False)
     assert path.read_bytes() != other
+
+
+def _map_rows():
+    rows = []
+    for ground, pay in (("hard", 0.0), ("K5000_D1000", 0.0), ("hard", 2.0)):
+        for x in (30.0, 40.0, 50.0):
+            rows.append({"x_cm": x, "z_cm": 0.0, "ground": ground, "payload_kg": pay, "max_trials": 10,
+                         "reached_at": 3, "bad_landings": 0, "error": None})
+    rows[1].update(reached_at=None)  # not reached
+    rows[2].update(reached_at=None, error="QP failed")
+    return rows
+
+
+def test_the_map_tells_not_reached_from_qp_failed_and_names_grounds_for_a_reader(captured):
+    from jumpilc_core.viz import grid, legibility
+
+    viz.plot_generalisation_map(_map_rows(), "x.png", "t")
+    fig = captured[0]
+    ax = fig.axes[0]
+    fills = {tuple(round(v, 3) for v in p.get_facecolor()[:3]) for p in ax.patches}
+    import matplotlib.colors as mc
+
+    assert {tuple(round(v, 3) for v in mc.to_rgb(c)) for c in (grid.NOT_REACHED, grid.QP_FAILED)} <= fills
+    assert grid.NOT_REACHED != grid.QP_FAILED
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    assert "ground 5000 N/m, 1000 N·s/m, 0 kg" in labels and not any("K5000" in s for s in labels)
+    assert legibility.check(fig) == []
+
+
+def test_the_fixed_figures_are_legible(captured):
+    """Table II bars, the goal-miss response (busy and empty) and the tuning map pass the legibility check."""
+    from jumpilc_core.viz import legibility
+
+    row = {"task": "box (50, 20) cm", "tag": "Exp", "paper_from_scratch": 19, "paper_from_skill": 9, "max_trials": 20,
+           "from_scratch": {"reached_at": None}, "from_skill": {"reached_at": 3}, "from_skill_paper": {"reached_at": 4}}
+    viz.plot_table2_trials({"ours (simulation)": [row, {**row, "task": "forward 50 cm"}]}, "x.png", "Table II")
+    rng = np.random.default_rng(0)
+    comps = {c: {"tolerance": t} for c, t in zip(("x", "z", "pitch"), (1.0, 2.0, 2.0))}
+    moves = [{"asked": rng.normal(0, 0.03, 3).tolist(), "answered": rng.normal(0, 0.01, 3).tolist()} for _ in range(3)]
+    viz.plot_response([{"task": "box (50, 40) cm", "start": "from the simple jump", "plant": "simulation",
+                        "moves": moves, "stall": {"components": comps}}], "x.png", "misses")
+    viz.plot_response([], "x.png", "misses (mild surrogate, simulation)")
+    assert len(captured[-1].axes) == 1  # nothing to show: one panel that says so, not three empty ones
+    assert all(not lab.get_text() or "-0.0" not in lab.get_text() for lab in captured[1].axes[0].get_xticklabels())
+    runs = [{"task": f"task {j} from the 40 cm jump", "reached_at": j or None, "bad_landings": j % 2} for j in range(6)]
+    study = {"chosen": {"qu": 1e-6}, "qu": [{"changes": {"qu": q}, "cost": 10 + i, "runs": runs}
+                                            for i, q in enumerate((1e-6, 1e-5, 1e-7))]}
+    viz.plot_tuning(study, "x.png", "ILC values on the tuning set (simulation)")
+    for fig in captured:
+        assert legibility.check(fig) == [], fig.get_suptitle()

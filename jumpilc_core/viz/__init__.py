@@ -18,7 +18,7 @@ from .references import plot_reference, plot_reference_pairs, plot_robot_referen
 from .render import render_strobe, run_log, run_plant, run_strobe, run_summary, target_x
 from .story import (plot_rear_forces, plot_snapshots, plot_story, run_rear_forces, run_snapshots, run_story,
                     story_trials)
-from .style import JOINT_LABELS, STYLE, FigureStyle, figure, limit_lines, plot_image, save_figure
+from .style import JOINT_LABELS, STYLE, FigureStyle, figure, lighter, limit_lines, plot_image, save_figure, task_label
 from .trials import plot_takes, plot_trial
 from .video import write_run_video
 
@@ -27,5 +27,5 @@ __all__ = ["plot_response", "plot_saturation", "plot_grf", "plot_rear_motor_over
            "plot_learning_errors", "plot_table2_learning", "plot_table2_trials", "plot_reference", "plot_reference_pairs",
            "plot_robot_references", "render_strobe", "run_log", "run_plant", "run_strobe", "run_summary", "target_x",
            "plot_rear_forces", "plot_snapshots", "plot_story", "run_rear_forces", "run_snapshots", "run_story",
-           "story_trials", "JOINT_LABELS", "STYLE", "FigureStyle", "figure", "limit_lines", "plot_image",
-           "save_figure", "plot_takes", "plot_trial", "write_run_video"]
+           "story_trials", "JOINT_LABELS", "STYLE", "FigureStyle", "figure", "lighter", "limit_lines", "plot_image",
+           "save_figure", "task_label", "plot_takes", "plot_trial", "write_run_video"]

@@ -16,11 +16,12 @@ def plot_saturation(runs: dict[str, list[dict]], path_png: str | Path, title: st
     ``kind``'s motors fell short of the command over the rear-only push (N*m) and the share the learner flags (%)."""
     with style():
         fig, axes = figure(1, 2, size=(9.0, 3.2))
-        for name, rows in runs.items():
+        for i, (name, rows) in enumerate(runs.items()):
             k = [r["k"] for r in rows]
             cells = [r[f"rear-only {kind}"] for r in rows]
-            line, = axes[0, 0].plot(k, [c["excess_nm"] for c in cells], marker="o", ms=3, label=name)
-            axes[0, 1].plot(k, [100 * c["clipped"] for c in cells], marker="o", ms=3, color=line.get_color())
+            col = STYLE.task[i % len(STYLE.task)]
+            axes[0, 0].plot(k, [c["excess_nm"] for c in cells], marker="o", ms=3, label=name, color=col)
+            axes[0, 1].plot(k, [100 * c["clipped"] for c in cells], marker="o", ms=3, color=col)
         axes[0, 0].set_ylabel("torque short, push mean (N·m)")
         axes[0, 1].set_ylabel("push flagged clipped (%)")
         for ax in axes[0]:
@@ -66,10 +67,13 @@ def plot_response(misses: list[dict], path_png: str | Path, title: str, pdf: boo
                 a = [v["asked"][i] for v in m["moves"]]
                 b = [v["answered"][i] for v in m["moves"]]
                 ax.plot(a, b, marker="o", ms=3, ls="none", alpha=0.8, color=color, label=label)
-        plain = FuncFormatter(lambda v, _: f"{v:g}")
+        plain = FuncFormatter(lambda v, _: f"{v:.3g}")
         for ax, c, t, u in zip(axes[0], response.COMPONENTS, tol, units):
-            for axis, setter in ((ax.xaxis, ax.set_xscale), (ax.yaxis, ax.set_yscale)):
+            for axis, setter, lim, get in ((ax.xaxis, ax.set_xscale, ax.set_xlim, ax.get_xlim),
+                                           (ax.yaxis, ax.set_yscale, ax.set_ylim, ax.get_ylim)):
                 setter("symlog", linthresh=t)
+                lo, hi = get()
+                lim(min(lo, -3 * t), max(hi, 3 * t))  # at least the tolerance band and a little: ticks 0, ±decades
                 axis.set_major_locator(SymmetricalLogLocator(linthresh=t, base=10))
                 axis.set_major_formatter(plain)
                 axis.set_minor_formatter(NullFormatter())

@@ -3,20 +3,36 @@ study (notebook 00)."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import matplotlib.lines
 import numpy as np
 
-from .style import STYLE, figure, save_figure, style
+from .style import STYLE, figure, figure_legend, save_figure, style
+
+NOT_REACHED = "#d9d9d9"
+"""A map cell whose run did not reach the target within the cap (light grey, ×)."""
+QP_FAILED = "#5a5a5a"
+"""A map cell whose learner's update failed (dark grey, "QP"): not the same as not reached."""
+
+
+def ground_label(name: str) -> str:
+    """A sweep's ground as a reader reads it: "hard" -> "hard ground", "K5000_D1000" -> "ground 5000 N/m,
+    1000 N·s/m" (stiffness, damping; the paper's hard ground is 2e4 N/m, 3e3 N·s/m)."""
+    m = re.fullmatch(r"K([0-9.e+-]+)_D([0-9.e+-]+)", str(name))
+    if m:
+        return f"ground {m[1]} N/m, {m[2]} N·s/m"
+    return f"{name} ground"
 
 
 def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, pdf: bool = True) -> Path:
     """Trials-to-target heat maps of a sweep (cm): x across; box height z up (one panel per condition
     with several heights); and, when there are several conditions, one row per (ground, payload) at z = 0.
 
-    Reached cells are coloured and labelled by the trial that reached; unreached cells are grey with
-    a cross ("QP" when the update failed); cells with bad landings carry a red ring and their count.
+    Reached cells are coloured and labelled by the trial that reached; unreached cells are light grey with a cross,
+    cells whose learning update failed dark grey with "QP"; cells with bad landings carry a red ring and their count.
+    Grounds are named by :func:`ground_label` (a sweep's internal ``K5000_D1000`` as its stiffness and damping).
     """
     import matplotlib as mpl
 
@@ -29,14 +45,13 @@ def plot_generalisation_map(rows: list[dict], path_png: str | Path, title: str, 
         fig, axes = figure(1, len(panels), size=(sum(widths) + 1.2, height), gridspec_kw={"width_ratios": widths})
         for ax, panel in zip(axes[0], panels):
             im = _map_panel(ax, panel, cap, cmap)
-        fig.colorbar(im, ax=axes[0].tolist(), label=f"trials to target (× = not in {cap})", shrink=0.9)
+        fig.colorbar(im, ax=axes[0].tolist(), label="trials to target", shrink=0.9)  # ×, QP: in the legend
         keys = [(mpl.patches.Patch(color=cmap(0.4)), "number: the trial that reached the target"),
-                (mpl.patches.Patch(color="#d9d9d9"), f"×: not reached in {cap} trials"),
-                (mpl.patches.Patch(color="#d9d9d9"), "QP: the learner's update failed (the run stopped)"),
+                (mpl.patches.Patch(color=NOT_REACHED), f"×: not reached in {cap} trials"),
+                (mpl.patches.Patch(color=QP_FAILED), "QP: the learner's update failed (the run stopped)"),
                 (matplotlib.lines.Line2D([], [], ls="none", marker="o", ms=9, mfc="none", mec=STYLE.bad["color"], mew=1.3),
                  "red ring, n: n trials with a bad landing")]
-        fig.legend([k for k, _ in keys], [t for _, t in keys], loc="outside lower center", ncol=4, fontsize=7,
-                   frameon=False)
+        figure_legend(fig, [k for k, _ in keys], [t for _, t in keys], ncol=4, fontsize=7, frameon=False)
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
 
@@ -45,14 +60,14 @@ def _map_panels(rows: list[dict]) -> list[tuple]:
     """The map's panels: (title, cells by (row, col), row labels, col labels, ylabel)."""
     cond = lambda r: (r["ground"], r["payload_kg"])  # noqa: E731
     conds = sorted({cond(r) for r in rows}, key=lambda c: (c[1], c[0] != "hard", str(c[0])))
-    name = lambda c: f"{c[0]}, {c[1]:g} kg"  # noqa: E731
+    name = lambda c: f"{ground_label(c[0])}, {c[1]:g} kg"  # noqa: E731
     panels = []
     for c in conds:
         sel = [r for r in rows if cond(r) == c]
         zs = sorted({r["z_cm"] for r in sel})
         if len(zs) > 1:
             xs = sorted({r["x_cm"] for r in sel})
-            panels.append((f"ground {c[0]}, payload {c[1]:g} kg", {(zs.index(r["z_cm"]), xs.index(r["x_cm"])): r for r in sel},
+            panels.append((f"{ground_label(c[0])}, payload {c[1]:g} kg", {(zs.index(r["z_cm"]), xs.index(r["x_cm"])): r for r in sel},
                            [f"{v:g}" for v in zs], [f"{v:g}" for v in xs], "box height z (cm)"))
     flat = [r for r in rows if r["z_cm"] == 0]
     fconds = [c for c in conds if any(cond(r) == c for r in flat)]
@@ -78,9 +93,10 @@ def _map_panel(ax, panel: tuple, cap: int, cmap):
             ax.text(j, i, str(r["reached_at"]), ha="center", va="center", fontsize=7,
                     color="white" if r["reached_at"] > cap / 2 else "black", zorder=3)
         else:
-            ax.add_patch(mpl.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color="#d9d9d9", zorder=1))
+            ax.add_patch(mpl.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color=QP_FAILED if r.get("error") else NOT_REACHED,
+                                               zorder=1))
             ax.text(j, i, "QP" if r.get("error") else "×", ha="center", va="center", fontsize=7,
-                    color="#555555", zorder=3)
+                    color="white" if r.get("error") else "#555555", zorder=3)
         if r.get("bad_landings"):
             ax.plot([j], [i], marker="o", ms=17, mfc="none", mec=STYLE.bad["color"], mew=1.3, zorder=4)
             ax.text(j + 0.32, i + 0.3, str(r["bad_landings"]), color=STYLE.bad["color"], fontsize=6, ha="center", zorder=4)

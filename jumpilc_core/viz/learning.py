@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.ticker import MaxNLocator
 
 from ..ilc import ILCConfig
-from .style import STYLE, _legend_title_save, _runs, figure, figure_legend, save_figure, style
+from .style import STYLE, _legend_title_save, _runs, figure, figure_legend, lighter, save_figure, style
 
 
 STAGE_BOUNDS = ILCConfig().stage_bounds()
@@ -255,12 +255,6 @@ TABLE2_KINDS = (("from_scratch", "from scratch (the task's TO reference)"),
 """Table II's two columns: the row key of each run and the panel's title."""
 
 
-def _lighter(color: str, f: float = 0.5) -> tuple:
-    """``color`` mixed with white (``f`` = 1: white)."""
-    rgb = np.array(matplotlib.colors.to_rgb(color))
-    return tuple(rgb + (1.0 - rgb) * f)
-
-
 def _table2_entries(task: str, kind: str, sources: dict[str, list[dict]]) -> list[tuple]:
     """(label, trials or None, cap or None, colour, hatch) per bar of one task in one panel: the paper's, then
     each source's (and, from the simple jump, each source's run with the paper's transfer where it ran)."""
@@ -273,7 +267,7 @@ def _table2_entries(task: str, kind: str, sources: dict[str, list[dict]]) -> lis
         out.append((src, None if not run else run.get("reached_at"), None if not run else r.get("max_trials"), col, None))
         if kind == "from_skill" and r is not None and r.get("from_skill_paper"):
             p = r["from_skill_paper"]
-            out.append((f"{src}, the paper's transfer", p.get("reached_at"), r.get("max_trials"), _lighter(col), None))
+            out.append((f"{src}, the paper's transfer", p.get("reached_at"), r.get("max_trials"), lighter(col), None))
     return out
 
 

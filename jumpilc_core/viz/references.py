@@ -41,8 +41,8 @@ def plot_reference(ref, path_png: str | Path, params: robot.RobotParams | None =
         for a in ax.ravel():
             _phase_spans(a, t_dc, t_c, t[-1])
         a = ax[0, 0]
-        a.plot(t, 100 * ref.body[:, 0], label="x")
-        a.plot(t, 100 * ref.body[:, 1], label="z")
+        a.plot(t, 100 * ref.body[:, 0], label="x", color=STYLE.series[0])
+        a.plot(t, 100 * ref.body[:, 1], label="z", color=STYLE.series[2])
         a.set_ylabel("trunk CoM (cm)")
         a.legend()
         a = ax[0, 1]
@@ -50,23 +50,23 @@ def plot_reference(ref, path_png: str | Path, params: robot.RobotParams | None =
         a.set_ylabel("pitch (deg, nose-down +)")
         a = ax[0, 2]
         for j in range(4):
-            a.plot(t, np.rad2deg(ref.joints[:, j]), label=JOINT_LABELS[j])
+            a.plot(t, np.rad2deg(ref.joints[:, j]), label=JOINT_LABELS[j], color=STYLE.joint[j])
         a.set_ylabel("joint angle (deg)")
         a.legend(fontsize=6.5)
         a = ax[1, 0]
         for j, lab in enumerate(("front $f_x$", "front $f_z$", "rear $f_x$", "rear $f_z$")):
-            a.step(tt, ref.f[:, j], where="post", label=lab)
+            a.step(tt, ref.f[:, j], where="post", label=lab, color=STYLE.joint[j])  # front blue, rear orange
         a.set_ylabel("ground force per 2D leg (N)")
         a.legend(fontsize=6.5)
         a = ax[1, 1]
         for j in range(4):
-            a.step(tt, tau_motor[:, j], where="post", label=JOINT_LABELS[j])
+            a.step(tt, tau_motor[:, j], where="post", label=JOINT_LABELS[j], color=STYLE.joint[j])
         for lim in sorted(set(p.torque_limit)):
             limit_lines(a, lim)
         a.set_ylabel("torque per motor (N m)")
         a = ax[1, 2]
         for j in range(4):
-            a.step(tt, volt[:, j], where="post", label=JOINT_LABELS[j])
+            a.step(tt, volt[:, j], where="post", label=JOINT_LABELS[j], color=STYLE.joint[j])
         limit_lines(a, p.battery_voltage)
         a.set_ylabel("motor voltage (V)")
         for a in ax[1]:
@@ -93,8 +93,8 @@ def plot_robot_references(refs: dict, path_png: str | Path, title: str, pdf: boo
             for a in ax[:, c]:
                 _phase_spans(a, ref.n_dc * ref.dt, (ref.n_dc + ref.n_sc) * ref.dt, ref.t[-1])
             for j in range(4):
-                ax[0, c].step(tt, tau[:, j], where="post", label=JOINT_LABELS[j])
-                ax[1, c].step(tt, volt[:, j], where="post", label=JOINT_LABELS[j])
+                ax[0, c].step(tt, tau[:, j], where="post", label=JOINT_LABELS[j], color=STYLE.joint[j])
+                ax[1, c].step(tt, volt[:, j], where="post", label=JOINT_LABELS[j], color=STYLE.joint[j])
             for kind, ls in (("thigh", "--"), ("calf", ":")):
                 lim = p.torque_limit[robot.KIND_INDEX[kind]]
                 for sgn in (1, -1):

@@ -52,7 +52,8 @@ class FigureStyle:
 
     ``method``: a fixed colour per learning method (bars, curves, strobes); ``source``: per source of a
     number (the paper, our simulation, the surrogates, the paper's lab); ``series``: the colour cycle of
-    runs that are neither (robots); ``task``: one colour per Table II task, none of them a method's; ``bad`` /
+    runs that are neither (robots); ``task``: one colour per Table II task, none of them a method's; ``joint``: the four 2D
+    joints of :data:`JOINT_LABELS` (front blue, rear orange, thigh dark, calf light); ``robot``: per robot; ``bad`` /
     ``crash`` / ``paper``: the marker of a bad landing, of a crash trial (knee or trunk contact) and of the paper's
     value; ``band``: the reached tolerance band; ``stage`` / ``paper_stage``: the stage-boundary lines of ours and of
     the paper's schedule; ``target`` / ``box_edge``: the target and the box's front edge (plots and renders);
@@ -65,6 +66,8 @@ class FigureStyle:
     source: Mapping[str, str]
     series: tuple[str, ...]
     task: tuple[str, ...]
+    joint: tuple[str, ...]
+    robot: Mapping[str, str]
     phase: tuple[str, ...]
     leg: Mapping[str, str]
     bad: Mapping[str, object]
@@ -102,6 +105,8 @@ STYLE = FigureStyle(
                 "paper surrogate": "#b5651d", "surrogate": "#2a9d8f", "lab": "#c44e52"}),
     series=("#4c72b0", "#dd8452", "#55a868", "#8172b2", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64b5cd"),
     task=("#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#8c564b", "#7f7f7f", "#bcbd22"),  # none a method's colour
+    joint=("#1f4e9c", "#6fa8dc", "#b8420f", "#f0a35e"),  # JOINT_LABELS: front thigh, calf blue; rear thigh, calf orange
+    robot=_ro({"a1": "#4c72b0", "go1": "#009e73", "go2": "#cc79a7"}),
     phase=("#4c72b0", "#dd8452", "#bbbbbb", "#55a868"),  # controller phases 0..3 (control.PHASES)
     leg=_ro({"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}),  # front blue, rear orange
     bad=_ro({"marker": "x", "ms": 6, "mew": 1.6, "color": "#c1121f", "ls": "none"}),
@@ -188,6 +193,24 @@ def _runs(values: np.ndarray) -> list[tuple[int, int, int]]:
 # Experiment figures (notebooks 01-05)
 # ============================================================================================
 JOINT_LABELS = ("front thigh", "front calf", "rear thigh", "rear calf")
+
+def lighter(color, f: float = 0.5) -> tuple:
+    """``color`` mixed with white (``f`` = 0: itself, 1: white), e.g. a second run of the same robot or source."""
+    rgb = np.array(matplotlib.colors.to_rgb(color))
+    return tuple(float(v) for v in rgb + (1.0 - rgb) * f)
+
+
+def task_label(name: str) -> str:
+    """A reference's file name as a reader reads it: "fwd40" -> "forward 40 cm", "box50x20" -> "box (50, 20) cm"
+    (any other name unchanged)."""
+    import re
+
+    if m := re.fullmatch(r"fwd(\d+)", name):
+        return f"forward {m[1]} cm"
+    if m := re.fullmatch(r"box(\d+)x(\d+)", name):
+        return f"box ({m[1]}, {m[2]}) cm"
+    return name
+
 
 def limit_lines(ax, limit: float) -> None:
     """Dashed lines at +-limit (a torque or voltage bound)."""
