@@ -73,3 +73,15 @@ def test_save_figure_records_every_figure_and_strict_mode_raises(tmp_path, monke
     assert bad == 1 and "| good.png | 0 |" in md and "| bad.png | 1: 'Stage' overlaps 'Stage III'" in md
     assert "| old.png | not checked" in md
     assert legibility.main([str(tmp_path)]) == 1 and (tmp_path / "legibility.md").is_file()
+
+
+def test_save_figure_wraps_a_title_wider_than_the_figure(tmp_path):
+    with style.style():
+        fig, ax = _fig((3.0, 2.0))
+        ax.plot([0, 1], [0, 1])
+        long = "forward 40 cm: each robot's reference against its own limits (TO), a title for a wider figure"
+        fig.suptitle(long)
+        assert any(p.kind == "outside" for p in legibility.check(fig))
+        style.save_figure(fig, tmp_path / "t.png", pdf=False)
+    assert "\n" in fig.get_suptitle() and " ".join(fig.get_suptitle().split()) == long
+    assert json.loads((tmp_path / legibility.FOLDER / "t.json").read_text())["problems"] == []

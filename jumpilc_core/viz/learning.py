@@ -216,15 +216,17 @@ def plot_error_bars(rows: list[dict], path_png: str | Path, title: str, trials=(
         return save_figure(fig, path_png, pdf=pdf)
 
 
-def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=None, pdf: bool = True) -> Path:
+def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=None, pdf: bool = True,
+                          colors: dict | None = None, styles: dict | None = None) -> Path:
     """Learning progress: trunk x, z (cm) and pitch (deg) over time, one line per trial; contact phases shaded.
 
-    ``logs``: label -> :class:`TrialLog` (in trial order, drawn light to dark); ``target``: optional
-    (x, z) of the final state to mark, m.
+    ``logs``: label -> :class:`TrialLog` (in trial order, drawn light to dark, or in ``colors``' label -> colour,
+    e.g. each method's own, with ``styles``' label -> line style); ``target``: optional (x, z) of the final state to
+    mark, m.
     """
     with style():
         fig, axes = figure(1, 3, size=(11.0, 3.2), sharex=True)
-        shades = STYLE.trial_shades(len(logs))
+        shades = [(colors or {}).get(lab) or c for lab, c in zip(logs, STYLE.trial_shades(len(logs)))]
         first = next(iter(logs.values()))
         _ph = first.phase
         for ax in axes[0]:
@@ -232,10 +234,10 @@ def plot_body_over_trials(logs: dict, path_png: str | Path, title: str, target=N
                 if 0 <= ph < 2:
                     ax.axvspan(first.t[a], first.t[b - 1], color=STYLE.phase[ph], alpha=0.12, lw=0, zorder=0)
         for i, (lab, log) in enumerate(logs.items()):
-            col = shades[i]
-            axes[0, 0].plot(log.t, 100 * (log.x - log.x[0]), color=col, label=lab)
-            axes[0, 1].plot(log.t, 100 * log.z, color=col)
-            axes[0, 2].plot(log.t, np.rad2deg(log.pitch), color=col)
+            col, ls = shades[i], (styles or {}).get(lab, "-")
+            axes[0, 0].plot(log.t, 100 * (log.x - log.x[0]), color=col, ls=ls, label=lab)
+            axes[0, 1].plot(log.t, 100 * log.z, color=col, ls=ls)
+            axes[0, 2].plot(log.t, np.rad2deg(log.pitch), color=col, ls=ls)
         if target is not None:
             n_eval = first.meta.get("n_eval")
             if n_eval is not None:

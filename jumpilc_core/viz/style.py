@@ -141,10 +141,13 @@ def figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 4.0
 def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True, dpi: float | None = None) -> Path:
     """Write ``fig`` atomically to ``path_png`` (PNG, ``dpi``, default :data:`DPI`) and, if ``pdf``, the same stem as
     PDF. A PNG whose pixels equal the file already there is not rewritten (a committed figure changes only when its
-    pixels do, whatever the PNG encoder's version). Its text is checked first (:func:`.legibility.record`: overlaps and
+    pixels do, whatever the PNG encoder's version). A title wider than the figure is wrapped to fit; its text is then
+    checked (:func:`.legibility.record`: overlaps and
     text beyond the canvas, written to ``.legibility/<stem>.json`` beside it; ``JUMPILC_LEGIBILITY=strict`` raises)."""
     path_png = Path(path_png)
     from . import legibility  # every saved figure's text measured (its record beside the PNG)
+
+    _wrap_suptitles(fig, dpi or DPI)
 
     problems = legibility.record(fig, path_png, dpi or DPI)
     if problems and os.environ.get("JUMPILC_LEGIBILITY") == "strict":
@@ -160,6 +163,31 @@ def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True, dpi: float 
             continue
         files.atomic_write_bytes(path, buf.getvalue(), overwrite=True)
     return path_png
+
+
+def _wrap_suptitles(fig: Figure, dpi: float) -> None:
+    """Re-wrap a figure's (and its subfigures') title where it is wider than the figure at ``dpi``, so that no title
+    runs off the canvas (each line wrapped at a width in characters scaled to fit)."""
+    import textwrap
+
+    old_dpi = fig.dpi
+    fig.set_dpi(dpi)
+    try:
+        renderer = fig._get_renderer()
+        for f in (fig, *fig.subfigs):
+            t = getattr(f, "_suptitle", None)
+            if t is None or not t.get_text():
+                continue
+            avail = f.bbox.width - 12
+            for _ in range(6):
+                width = t.get_window_extent(renderer).width
+                if width <= avail:
+                    break
+                lines = t.get_text().split("\n")
+                chars = max(16, int(max(map(len, lines)) * avail / width * 0.97))
+                t.set_text("\n".join(textwrap.fill(line, chars) for line in lines))
+    finally:
+        fig.set_dpi(old_dpi)
 
 
 def _same_pixels(path: Path, png: bytes) -> bool:
