@@ -158,7 +158,7 @@ sweep: setup $(SKILL_DIR)/fwd40.npz ## Trials-to-target map: make sweep GRID=dat
 	  --workers $(WORKERS) $(if $(DASK_SCHEDULER),--scheduler $(DASK_SCHEDULER))
 
 SITE ?= build/site
-site: setup ## The executed notebooks of make figures as HTML pages with an index of every output: make site [SITE=dir]
+site: setup ## The paper's companion: a page per paper figure and table, the notebooks as pages: make site [SITE=dir]
 	$(PY) -m jumpilc_core site --notebooks $(NB_BUILD) --figures figures --out $(SITE)
 
 figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) data/paper/paper.json

@@ -187,26 +187,40 @@ def _chromium() -> str | None:
     return next((p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome")) if p), None)
 
 
-def test_the_site_indexes_every_output_and_its_pages_load_their_figures(quick_runs, tmp_path):
-    """`make site` from the quick runs: an index of every output with its notebook, one page per notebook;
-    in headless Chromium (where installed) no image is broken and the screenshots are not blank."""
+def test_the_site_has_a_page_per_paper_figure_and_table_and_its_pages_load(quick_runs, tmp_path):
+    """`make site` from the quick runs: a page for each of the paper's Fig. 1-12 and Tables I and II in the paper's
+    order, every image and video on them a file of the site, no link to a PDF (not in a clone), tables inline, the
+    notebooks as pages; in headless Chromium no image is broken and the screenshots are not blank. Without Chromium
+    the browser part skips, except in CI (CI=true), where it fails."""
+    import os
     import re
 
     from jumpilc_core.report import site
 
     index = site.build(tmp_path / "site", quick_runs / "executed", quick_runs / "figures")
+    root = index.parent
+    keys = [p.key for p in site.PAGES]
+    assert keys == [f"fig{n:02d}" for n in range(1, 7)] + ["table1"] + [f"fig{n:02d}" for n in range(7, 11)] + \
+        ["table2", "fig11", "fig12"]
     text = index.read_text()
-    manifest = json.loads((quick_runs / "figures" / "manifest.json").read_text())
-    for name in manifest["outputs"]:
-        assert f"<h3>{name}</h3>" in text, name
-    srcs = re.findall(r'<img src="([^"]+)"', text)
-    assert srcs and all((index.parent / s).is_file() for s in srcs)
-    pages = sorted(p.stem for p in (tmp_path / "site").glob("[0-9][0-9]_*.html"))
+    assert [m for m in re.findall(r'href="(fig\d\d|table\d)\.html"', text)] == keys  # the paper's order
+    for page in sorted(root.glob("*.html")):
+        body = page.read_text()
+        assert ".pdf" not in body, page.name
+        for src in re.findall(r'(?:img|video)[^>]* src="([^"]+)"', body):
+            assert (root / src).is_file(), (page.name, src)
+    assert "<table>" in (root / "table1.html").read_text() and "<table>" in (root / "table2.html").read_text()
+    assert "19" in (root / "fig09.html").read_text() and "make build/notebooks/06_hardware_logs.ipynb" in \
+        (root / "fig09.html").read_text()
+    pages = sorted(p.stem for p in root.glob("[0-9][0-9]_*.html"))
     assert pages == list(EXPECTED)
     browser = _chromium()
     if browser is None:
-        pytest.skip("Chromium is not installed (Debian: apt-get install chromium); the browser check did not run")
-    _browser_check(browser, tmp_path / "site", ["index.html", "05_simple_to_hard.html"], tmp_path)
+        message = "Chromium is not installed (Debian: apt-get install chromium); the browser check did not run"
+        if os.environ.get("CI"):
+            pytest.fail(message + " (CI: a skipped browser test fails the run)")
+        pytest.skip(message)
+    _browser_check(browser, root, ["index.html", "table2.html", "fig07.html", "05_simple_to_hard.html"], tmp_path)
 
 
 def _browser_check(browser: str, root: Path, pages: list[str], tmp: Path) -> None:

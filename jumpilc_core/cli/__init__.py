@@ -46,7 +46,7 @@ COMMANDS: dict[str, tuple[Builder, Runner, str]] = {
     "skill": (build_skill, run_skill, "export a learned jump as a skill for simple-to-hard transfer"),
     "sweep": (build_sweep, run_sweep, "trials-to-target map over a grid of targets and conditions (Dask)"),
     "report": (build_report, run_report, "Tables I and II, paper_vs_ours.md and the figures manifest from results"),
-    "site": (build_site, run_site, "the executed notebooks as HTML pages with an index of every figure and table"),
+    "site": (build_site, run_site, "the paper's companion: a page per paper figure and table, and the executed notebooks as pages"),
     "clean-runs": (build_clean_runs, run_clean_runs,
                    "remove the run folders of other code versions (build/experiments/*/code-<key>, all but the current)"),
     "diagnose": (build_diagnose, run_diagnose,

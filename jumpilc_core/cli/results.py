@@ -106,11 +106,11 @@ def build_site(p: argparse.ArgumentParser) -> None:
                    help="the executed notebooks of make figures (default: %(default)s)")
     p.add_argument("--figures", type=Path, default=Path("figures"), metavar="DIR",
                    help="the figures and their manifest.json (default: %(default)s)")
-    add_out_arg(p, "SITE", "site folder (replaced): index.html, one page per notebook, figures/")
+    add_out_arg(p, "SITE", "site folder (replaced): index.html, a page per paper figure and table, per notebook, figures/")
 
 
 def run_site(args: argparse.Namespace) -> int:
-    """The executed notebooks as HTML pages and an index of every output; one JSON line."""
+    """The site (:mod:`jumpilc_core.report.site`): a page per paper figure and table, the notebooks; one JSON line."""
     from ..report import site
 
     index = site.build(args.out, args.notebooks, args.figures)
