@@ -235,5 +235,7 @@ def test_the_fixed_figures_are_legible(captured):
     study = {"chosen": {"qu": 1e-6}, "qu": [{"changes": {"qu": q}, "cost": 10 + i, "runs": runs}
                                             for i, q in enumerate((1e-6, 1e-5, 1e-7))]}
     viz.plot_tuning(study, "x.png", "ILC values on the tuning set (simulation)")
+    viz.plot_framework("x.png")  # Fig. 2 and 3 stand-ins, drawn by code
+    viz.plot_simple_to_complex("x.png")
     for fig in captured:
         assert legibility.check(fig) == [], fig.get_suptitle()

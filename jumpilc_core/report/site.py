@@ -54,11 +54,12 @@ PAGES = (
          "The hardware figure's stand-in: the reached (else last) trial of forward 60 cm, box (60, 10) cm and box "
          "(50, 20) cm from the 40 cm jump on the hardware surrogate (simulation), as strobes; first and last trial "
          "as videos."),
-    Page("fig02", "Fig. 2", "Practicing a simple task (the framework diagram)", (), (), (),
-         "No stand-in is drawn yet: the framework is described in the README's 'The learner and its additions to "
-         "the paper's QP'."),
-    Page("fig03", "Fig. 3", "Learning to complete further challenging tasks (the simple-to-complex diagram)", (), (),
-         (), "No stand-in is drawn yet: the transfer from a simple jump is `jumpilc_core.ilc.transfer`."),
+    Page("fig02", "Fig. 2", "Practicing a simple task (the framework diagram)", ("01_framework_diagram.png",), (),
+         ("01_references",), "The learning loop as this repository runs it, drawn by code (jumpilc_core.viz.diagrams); "
+         "in full in the README's 'The learner and its additions to the paper's QP'."),
+    Page("fig03", "Fig. 3", "Learning to complete further challenging tasks (the simple-to-complex diagram)",
+         ("01_simple_to_complex_diagram.png",), (), ("01_references",),
+         "The paper's transfer and ours (jumpilc_core.ilc.transfer), drawn by code."),
     Page("fig04", "Fig. 4", "Jump from soft ground", ("02_soft_ground_*.png",), (), ("02_ground_uncertainty",),
          "Forward 60 cm on soft ground: PD-type ILC, ILC-MPC and the proposed ILC; bars at the paper's trials with "
          "the paper's value over each, and the learning curves."),
@@ -96,7 +97,7 @@ PAGES = (
 
 BEYOND = (
     Page("references", "Ours", "The TO references against the A1's limits, and next to the paper's lab's",
-         ("01_*.png",), ("lab_references.md",), ("01_references",)),
+         ("01_reference_*.png", "01_lab_vs_ours.png"), ("lab_references.md",), ("01_references",)),
     Page("map", "Ours", "Trials to target over a grid of targets and conditions (beyond the paper)",
          ("generalisation_map.png",), (), ("07_generalisation_map",)),
     Page("robots", "Ours", "The Go1 and Go2 next to the A1 (beyond the paper)", ("08_*.png",), ("other_robots.md",),

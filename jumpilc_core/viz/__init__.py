@@ -2,7 +2,7 @@
 
 * :mod:`.style` -- colours and marks per method and source, figure helpers; :mod:`.trials` -- one trial, MoCap takes;
   :mod:`.learning` -- learning curves and error bars; :mod:`.forces` -- forces and motors over trials;
-  :mod:`.diagnostics` -- saturation and response; :mod:`.grid` -- the map and the tuning heat map;
+  :mod:`.diagnostics` -- saturation and response; :mod:`.diagrams` -- the paper's Fig. 2 and 3; :mod:`.grid` -- the map and the tuning heat map;
   :mod:`.references` -- the TO references; :mod:`.story` -- the paper's Fig. 1, 8-11 stand-ins;
   :mod:`.render` -- MuJoCo strobes; :mod:`.video` -- MP4s of a run.
 
@@ -10,6 +10,7 @@ Nothing below :mod:`jumpilc_core.experiments` imports this package.
 """
 
 from .diagnostics import plot_response, plot_saturation
+from .diagrams import plot_framework, plot_simple_to_complex
 from .forces import plot_grf, plot_rear_motor_over_trials, plot_torque_speed
 from .grid import plot_generalisation_map, plot_tuning
 from .learning import (plot_body_over_trials, plot_error_bars, plot_learning_errors, plot_table2_learning,
@@ -22,7 +23,7 @@ from .style import JOINT_LABELS, STYLE, FigureStyle, figure, lighter, limit_line
 from .trials import plot_takes, plot_trial
 from .video import write_run_video
 
-__all__ = ["plot_response", "plot_saturation", "plot_grf", "plot_rear_motor_over_trials", "plot_torque_speed",
+__all__ = ["plot_response", "plot_saturation", "plot_framework", "plot_simple_to_complex", "plot_grf", "plot_rear_motor_over_trials", "plot_torque_speed",
            "plot_generalisation_map", "plot_tuning", "plot_body_over_trials", "plot_error_bars",
            "plot_learning_errors", "plot_table2_learning", "plot_table2_trials", "plot_reference", "plot_reference_pairs",
            "plot_robot_references", "render_strobe", "run_log", "run_plant", "run_strobe", "run_summary", "target_x",
