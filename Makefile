@@ -64,7 +64,7 @@ export OPENBLAS_CORETYPE ?= Haswell
 export OPENBLAS_NUM_THREADS ?= 1
 export NPY_DISABLE_CPU_FEATURES ?= X86_V4 AVX512_ICL AVX512_SPR
 export JUMPILC_FP_STRICT ?= 1
-PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
+PAPERMILL  = JUMPILC_LEGIBILITY=record MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
 .PHONY: help setup test smoke legibility figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
@@ -103,14 +103,15 @@ $(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
 test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 	MUJOCO_GL=osmesa $(PY) -m pytest -q
 
-# The kick-the-tires subset (jumpilc_core.smoke): one notebook per experiment in quick mode (2-3 trials a run), two
+# The kick-the-tires subset (jumpilc_core.report.smoke): one notebook per experiment in quick mode (2-3 trials a run), two
 # kernels at a time, into $(SMOKE_OUT) (never figures/), then the tables from those rows; about 3 min on 2 cores after
 # make setup (its minutes: $(SMOKE_OUT)/smoke.md). Fails when a notebook raises or writes no figure or result.
 SMOKE_OUT ?= build/smoke
 smoke: setup ## Kick the tires: one notebook per experiment in quick mode, about 3 min (build/smoke/smoke.md)
-	MUJOCO_GL=osmesa $(PY) -m jumpilc_core.smoke --out $(SMOKE_OUT)
+	MUJOCO_GL=osmesa $(PY) -m jumpilc_core.report.smoke --out $(SMOKE_OUT)
 
-# Every figure's text as measured when it was saved (jumpilc_core.viz.legibility, records in figures/.legibility/):
+# Every figure's text as measured when it was saved (jumpilc_core.viz.legibility; JUMPILC_LEGIBILITY=record, set for the
+# notebooks and the demo, writes the records in figures/.legibility/):
 # fails on overlapping texts or text beyond the canvas; make figures writes the same report without failing.
 legibility: setup ## Check the saved figures' text: overlaps, text off the canvas (figures/legibility.md)
 	$(PY) -m jumpilc_core.viz.legibility figures
@@ -185,7 +186,7 @@ $(REF_DIR)/box%.npz: $(REF_SRC) | $(STAMP)
 	  --z $$(echo $* | awk -Fx '{print $$2/100}') --out $@
 
 $(DEMO_OUT)/demo_jump.png: $(STAMP) FORCE
-	MUJOCO_GL=osmesa $(PY) -m jumpilc_core demo --out $(DEMO_OUT)
+	JUMPILC_LEGIBILITY=record MUJOCO_GL=osmesa $(PY) -m jumpilc_core demo --out $(DEMO_OUT)
 
 figures/%.png: $(DEMO_OUT)/%.png
 	@mkdir -p $(@D)

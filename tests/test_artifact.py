@@ -61,7 +61,7 @@ def test_licence_is_mit_and_the_package_says_so():
 
 
 def test_smoke_covers_one_notebook_per_experiment_and_make_runs_it():
-    from jumpilc_core import smoke
+    from jumpilc_core.report import smoke
     from jumpilc_core.report import reproduce
 
     names = sorted(p.stem for p in (ROOT / "notebooks").glob("*.ipynb"))
@@ -72,11 +72,11 @@ def test_smoke_covers_one_notebook_per_experiment_and_make_runs_it():
     assert all("quick" in smoke.parameters(n) for n in smoke.SMOKE)
     dry = subprocess.run(["make", "-n", "smoke", "PY=python"], cwd=ROOT, capture_output=True, text=True)
     assert dry.returncode == 0, dry.stderr
-    assert "-m jumpilc_core.smoke --out build/smoke" in dry.stdout
+    assert "-m jumpilc_core.report.smoke --out build/smoke" in dry.stdout
 
 
 def test_smoke_problems_names_what_is_missing(tmp_path):
-    from jumpilc_core import smoke
+    from jumpilc_core.report import smoke
 
     bad = smoke.problems(tmp_path, ("05_simple_to_hard",))
     assert any("05_simple_to_hard: wrote no figure" in b for b in bad)

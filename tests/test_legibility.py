@@ -54,6 +54,7 @@ def test_rotated_labels_are_measured_as_rotated_rectangles():
 
 
 def test_save_figure_records_every_figure_and_strict_mode_raises(tmp_path, monkeypatch):
+    monkeypatch.setenv(legibility.ENV, "record")
     with style.style():
         fig, ax = _fig()
         ax.text(0.5, 0.5, "Stage")
@@ -73,9 +74,13 @@ def test_save_figure_records_every_figure_and_strict_mode_raises(tmp_path, monke
     assert bad == 1 and "| good.png | 0 |" in md and "| bad.png | 1: 'Stage' overlaps 'Stage III'" in md
     assert "| old.png | not checked" in md
     assert legibility.main([str(tmp_path)]) == 1 and (tmp_path / "legibility.md").is_file()
+    monkeypatch.delenv(legibility.ENV)
+    style.save_figure(fig2, tmp_path / "unchecked.png", pdf=False)  # unset: saved, no record (run folders' reports)
+    assert (tmp_path / "unchecked.png").is_file() and not (tmp_path / legibility.FOLDER / "unchecked.json").exists()
 
 
-def test_save_figure_wraps_a_title_wider_than_the_figure(tmp_path):
+def test_save_figure_wraps_a_title_wider_than_the_figure(tmp_path, monkeypatch):
+    monkeypatch.setenv(legibility.ENV, "record")
     with style.style():
         fig, ax = _fig((3.0, 2.0))
         ax.plot([0, 1], [0, 1])

@@ -41,8 +41,9 @@ def test_committed_notebooks_carry_no_outputs_and_have_parameters(path):
 @pytest.fixture(scope="module")
 def quick_runs(tmp_path_factory):
     """All notebooks in quick mode (papermill), then the report from their results: ``make smoke``'s code
-    (:func:`jumpilc_core.smoke.run`) over every notebook, 00-08."""
-    from jumpilc_core import offscreen, smoke
+    (:func:`jumpilc_core.report.smoke.run`) over every notebook, 00-08."""
+    from jumpilc_core import offscreen
+    from jumpilc_core.report import smoke
 
     if not offscreen.available():  # notebooks 04 and 06 draw strobe snapshots and videos
         pytest.skip(offscreen.MESSAGE)
@@ -55,7 +56,7 @@ def quick_runs(tmp_path_factory):
 def test_quick_runs_pass_the_smoke_checks(quick_runs):
     """What ``make smoke`` checks (a figure and quick result rows per notebook, no traceback, the tables labelled
     simulation) holds for every notebook."""
-    from jumpilc_core import smoke
+    from jumpilc_core.report import smoke
 
     assert smoke.problems(quick_runs, EXPECTED) == []
 
@@ -208,7 +209,7 @@ def test_the_site_has_a_page_per_paper_figure_and_table_and_its_pages_load(quick
         body = page.read_text()
         assert ".pdf" not in body, page.name
         for src in re.findall(r'(?:img|video)[^>]* src="([^"]+)"', body):
-            assert (root / src).is_file(), (page.name, src)
+            assert src.startswith("data:") or (root / src).is_file(), (page.name, src)  # (notebooks embed theirs)
     assert "<table>" in (root / "table1.html").read_text() and "<table>" in (root / "table2.html").read_text()
     assert "19" in (root / "fig09.html").read_text() and "make build/notebooks/06_hardware_logs.ipynb" in \
         (root / "fig09.html").read_text()

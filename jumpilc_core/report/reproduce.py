@@ -26,16 +26,17 @@ class Claim:
 
 
 CLAIMS = (
-    Claim("TO references within the A1's torque, speed and voltage limits (Sec. III-B; Fig. 2's input); ours next "
-          "to the paper's lab's", ("01_references",), ("figures/01_reference_*.png", "figures/01_lab_vs_ours.png",
-                                                       "figures/lab_references.md")),
+    Claim("TO references within the A1's torque, speed and voltage limits (Sec. III-B); ours next to the paper's "
+          "lab's; Fig. 2 and 3 (the framework diagrams) drawn by code", ("01_references",),
+          ("figures/01_reference_*.png", "figures/01_lab_vs_ours.png", "figures/lab_references.md",
+           "figures/01_*_diagram.png")),
     Claim("Table I, Fig. 4-6: forward 60 cm on soft and hard ground; only the proposed ILC reaches the target, "
           "PD-type ILC stops short", ("02_ground_uncertainty",), ("figures/table1.md", "figures/02_*.png")),
     Claim("Table I, Fig. 6: the same with an unknown 2 kg payload", ("03_unknown_payload",),
           ("figures/table1.md", "figures/03_*.png")),
     Claim("Fig. 7: SRB-MPC falls short of box (50, 20) cm where the ILC lands on it", ("04_mpc_vs_ilc",),
           ("figures/04_*.png", "figures/videos/04_*.mp4")),
-    Claim("Table II [Sim], Fig. 8, Fig. 11: from a learned simple jump, fewer trials than from scratch",
+    Claim("Table II [Sim], Fig. 8, 11, 12: from a learned simple jump, fewer trials than from scratch",
           ("05_simple_to_hard",), ("figures/table2.md", "figures/05_*.png")),
     Claim("Table II [Exp], Fig. 1, 9, 10: the same on hardware (here the hardware surrogate, simulation); the "
           "sim-learned 40 cm jump first lands at 19 cm, then 9 more trials", ("06_hardware_logs",),
@@ -58,7 +59,7 @@ def _command(c: Claim) -> str:
 
 def markdown(timings: str | Path = "figures/timings.md") -> str:
     """The table, minutes from ``timings`` (the last ``make figures``' ``figures/timings.md``)."""
-    from ..smoke import BUDGET_MIN
+    from .smoke import BUDGET_MIN
 
     took = last_durations(timings)
     text = Path(timings).read_text() if Path(timings).is_file() else ""

@@ -9,8 +9,8 @@ text unrotated). It reports two kinds of :class:`Problem`:
   axis test), e.g. column labels printed over each other or "StageStage III";
 * ``outside``: a text that reaches more than :data:`TOLERANCE_PX` beyond the canvas (a cut legend).
 
-:func:`jumpilc_core.viz.style.save_figure` runs it on every figure it saves and writes the result beside the PNG
-(``.legibility/<stem>.json``); ``python -m jumpilc_core.viz.legibility FIGURES`` gathers those into
+:func:`jumpilc_core.viz.style.save_figure` runs it on every figure it saves while :data:`ENV` is set (``make
+figures``, ``make tuning``, ``make smoke`` set it) and writes the result beside the PNG (``.legibility/<stem>.json``); ``python -m jumpilc_core.viz.legibility FIGURES`` gathers those into
 ``FIGURES/legibility.md`` and exits 1 when a figure has a problem. A PNG on disk cannot be measured again: the check
 is of the figure object, at the moment it is saved. ``JUMPILC_LEGIBILITY=strict`` makes ``save_figure`` raise.
 """
@@ -30,6 +30,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.figure import Figure
 from matplotlib.text import Text
 
+ENV = "JUMPILC_LEGIBILITY"
+"""The environment variable that turns the check on in :func:`jumpilc_core.viz.style.save_figure`: "record" (check
+and write the record), "strict" (and raise on a problem); unset, figures are saved unchecked (run folders' per-trial
+reports, library use). ``make figures``, ``make tuning``, ``make smoke`` and the test suite's quick runs set it."""
 TOLERANCE_PX = 1.0
 """How far (pixels at the saved dpi) two texts may intrude on each other, or a text beyond the canvas, unflagged."""
 FOLDER = ".legibility"

@@ -141,17 +141,19 @@ def figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 4.0
 def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True, dpi: float | None = None) -> Path:
     """Write ``fig`` atomically to ``path_png`` (PNG, ``dpi``, default :data:`DPI`) and, if ``pdf``, the same stem as
     PDF. A PNG whose pixels equal the file already there is not rewritten (a committed figure changes only when its
-    pixels do, whatever the PNG encoder's version). A title wider than the figure is wrapped to fit; its text is then
-    checked (:func:`.legibility.record`: overlaps and
-    text beyond the canvas, written to ``.legibility/<stem>.json`` beside it; ``JUMPILC_LEGIBILITY=strict`` raises)."""
+    pixels do, whatever the PNG encoder's version). A title wider than the figure is wrapped to fit; with
+    ``JUMPILC_LEGIBILITY`` set (:data:`.legibility.ENV`) its text is then checked (:func:`.legibility.record`: overlaps and text beyond the
+    canvas, written to ``.legibility/<stem>.json`` beside it; "strict" raises)."""
     path_png = Path(path_png)
     from . import legibility  # every saved figure's text measured (its record beside the PNG)
 
     _wrap_suptitles(fig, dpi or DPI)
 
-    problems = legibility.record(fig, path_png, dpi or DPI)
-    if problems and os.environ.get("JUMPILC_LEGIBILITY") == "strict":
-        raise ValueError(f"{path_png.name}: " + "; ".join(map(str, problems)))
+    mode = os.environ.get(legibility.ENV, "")
+    if mode in ("record", "strict"):
+        problems = legibility.record(fig, path_png, dpi or DPI)
+        if problems and mode == "strict":
+            raise ValueError(f"{path_png.name}: " + "; ".join(map(str, problems)))
     for fmt, path in (("png", path_png), ("pdf", path_png.with_suffix(".pdf"))):
         if fmt == "pdf" and not pdf:
             continue

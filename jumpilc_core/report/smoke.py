@@ -13,15 +13,18 @@ runs end to end on a fresh clone. ``tests/test_notebooks.py`` runs every noteboo
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from .io import files
+from ..io import files
+from ..viz.legibility import ENV
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 NOTEBOOKS = ROOT / "notebooks"
 SMOKE = ("01_references", "02_ground_uncertainty", "04_mpc_vs_ilc", "05_simple_to_hard", "06_hardware_logs",
          "07_generalisation_map", "08_other_robots")
@@ -49,12 +52,27 @@ def _kernel() -> str:
     return "jumpilc" if "jumpilc" in KernelSpecManager().find_kernel_specs() else "python3"
 
 
+@contextlib.contextmanager
+def _recording_legibility():
+    """``JUMPILC_LEGIBILITY=record`` for the block (the notebooks' figures measured as they are saved), unless the
+    caller asked for more; the environment as it was afterwards."""
+    old = os.environ.get(ENV)
+    os.environ[ENV] = old or "record"
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(ENV, None)
+        else:
+            os.environ[ENV] = old
+
+
 def run(out: str | Path, names: tuple[str, ...] = SMOKE, jobs: int = 2) -> dict[str, float]:
     """Execute ``names`` in quick mode into ``out`` (``executed/``, ``figures/``, ``results/``, a run folder per
     notebook), ``jobs`` kernels at a time, then the report; the seconds each notebook took."""
     import papermill as pm
 
-    from . import report
+    from . import write_all  # (here: the package imports this module's neighbour reproduce)
 
     out = Path(out).resolve()
     fig, res, executed = out / "figures", out / "results", out / "executed"
@@ -71,9 +89,9 @@ def run(out: str | Path, names: tuple[str, ...] = SMOKE, jobs: int = 2) -> dict[
         took[name] = time.monotonic() - t0
         print(f"[make smoke] {name}: done in {took[name] / 60:.1f} min", flush=True)
 
-    with ThreadPoolExecutor(jobs) as pool:
+    with _recording_legibility(), ThreadPoolExecutor(jobs) as pool:  # the kernels inherit the environment
         list(pool.map(one, sorted(names, key=lambda n: n not in SLOWEST)))
-    report.write_all(res, fig, executed)
+    write_all(res, fig, executed)
     return took
 
 
@@ -111,7 +129,7 @@ def summary_md(took: dict[str, float], total_s: float, bad: list[str]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m jumpilc_core.smoke", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m jumpilc_core.report.smoke", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="build/smoke", help="where everything goes (default build/smoke)")
     ap.add_argument("--only", nargs="*", default=None, help="a subset of the smoke notebooks")
     ap.add_argument("--jobs", type=int, default=2, help="kernels at a time (default 2)")
@@ -125,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     total = time.monotonic() - t0
     bad = problems(a.out, names)
     md = summary_md(took, total, bad)
-    from .viz import legibility  # the figures' text as measured when saved (not a failure of the smoke run)
+    from ..viz import legibility  # the figures' text as measured when saved (not a failure of the smoke run)
 
     leg, _ = legibility.report(Path(a.out) / "figures")
     files.atomic_write_bytes(Path(a.out) / "figures" / "legibility.md", leg.encode(), overwrite=True)
