@@ -189,8 +189,9 @@ $(DEMO_OUT)/demo_jump.png: $(STAMP) FORCE
 	JUMPILC_LEGIBILITY=record MUJOCO_GL=osmesa $(PY) -m jumpilc_core demo --out $(DEMO_OUT)
 
 figures/%.png: $(DEMO_OUT)/%.png
-	@mkdir -p $(@D)
+	@mkdir -p $(@D) $(@D)/.legibility
 	cp $< $@
+	@if [ -f $(<D)/.legibility/$*.json ]; then cp $(<D)/.legibility/$*.json $(@D)/.legibility/; fi
 
 FORCE:
 
