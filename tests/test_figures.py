@@ -239,3 +239,12 @@ def test_the_fixed_figures_are_legible(captured):
     viz.plot_simple_to_complex("x.png")
     for fig in captured:
         assert legibility.check(fig) == [], fig.get_suptitle()
+
+
+def test_findings_name_the_maps_grounds_for_a_reader():
+    from jumpilc_core.report import findings
+
+    env = {"K5000_D1000, payload 0 kg": {"reached_within": 6, "cells": 6, "within_trials": 10, "largest_x_cm_flat": 80,
+                                         "largest_z_cm": 0, "bad_landing_cells": 0}}
+    line, = findings.envelope_claims({"07_generalisation_map": {"envelope": env}})
+    assert line.startswith("Generalisation map, ground 5000 N/m, 1000 N·s/m, payload 0 kg: 6 of 6") and "K5000" not in line

@@ -149,8 +149,12 @@ def envelope_claims(res: dict) -> list[str]:
     g = res.get("07_generalisation_map")
     if not g:
         return []
+    from ..viz.grid import ground_label  # a sweep's ground as a reader reads it (not its key K5000_D1000)
+
     out = []
     for cond, v in g["envelope"].items():
+        ground, _, rest = cond.partition(", ")
+        cond = ground_label(ground) + (f", {rest}" if rest else "")
         out.append(f"Generalisation map, {cond}: {v['reached_within']} of {v['cells']} cells reached within "
                    f"{v['within_trials']} trials; largest flat-ground x {format._fmt(v['largest_x_cm_flat'])} cm, "
                    f"highest box {format._fmt(v['largest_z_cm'])} cm; cells with bad landings: {v['bad_landing_cells']}"
