@@ -64,10 +64,10 @@ export OPENBLAS_CORETYPE ?= Haswell
 export OPENBLAS_NUM_THREADS ?= 1
 export NPY_DISABLE_CPU_FEATURES ?= X86_V4 AVX512_ICL AVX512_SPR
 export JUMPILC_FP_STRICT ?= 1
-PAPERMILL  = MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
+PAPERMILL  = JUMPILC_LEGIBILITY=record MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
+.PHONY: help setup test smoke legibility figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -102,6 +102,19 @@ $(STAMP): $(LOCK) pyproject.toml $(wildcard jumpilc_core/__init__.py)
 
 test: setup ## Run the test suite (MUJOCO_GL=osmesa)
 	MUJOCO_GL=osmesa $(PY) -m pytest -q
+
+# The kick-the-tires subset (jumpilc_core.report.smoke): one notebook per experiment in quick mode (2-3 trials a run), two
+# kernels at a time, into $(SMOKE_OUT) (never figures/), then the tables from those rows; about 3 min on 2 cores after
+# make setup (its minutes: $(SMOKE_OUT)/smoke.md). Fails when a notebook raises or writes no figure or result.
+SMOKE_OUT ?= build/smoke
+smoke: setup ## Kick the tires: one notebook per experiment in quick mode, about 3 min (build/smoke/smoke.md)
+	MUJOCO_GL=osmesa $(PY) -m jumpilc_core.report.smoke --out $(SMOKE_OUT)
+
+# Every figure's text as measured when it was saved (jumpilc_core.viz.legibility; JUMPILC_LEGIBILITY=record, set for the
+# notebooks and the demo, writes the records in figures/.legibility/):
+# fails on overlapping texts or text beyond the canvas; make figures writes the same report without failing.
+legibility: setup ## Check the saved figures' text: overlaps, text off the canvas (figures/legibility.md)
+	$(PY) -m jumpilc_core.viz.legibility figures
 
 figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and table (notebooks 01-07) into figures/
 	@echo "figures/: $$(ls figures | wc -l) files; tables: figures/table1.md figures/table2.md; figures/paper_vs_ours.md"
@@ -146,10 +159,11 @@ sweep: setup $(SKILL_DIR)/fwd40.npz ## Trials-to-target map: make sweep GRID=dat
 	  --workers $(WORKERS) $(if $(DASK_SCHEDULER),--scheduler $(DASK_SCHEDULER))
 
 SITE ?= build/site
-site: setup ## The executed notebooks of make figures as HTML pages with an index of every output: make site [SITE=dir]
+site: setup ## The paper's companion: a page per paper figure and table, the notebooks as pages: make site [SITE=dir]
 	$(PY) -m jumpilc_core site --notebooks $(NB_BUILD) --figures figures --out $(SITE)
 
 figures/manifest.json: $(EXECUTED) $(wildcard jumpilc_core/report/*.py) data/paper/paper.json
+	$(PY) -m jumpilc_core.viz.legibility figures --report-only
 	$(PY) -m jumpilc_core report --results $(RESULTS) --notebooks $(NB_BUILD) --figures figures --readme README.md \
 	  --started $(MAKE_T0) --setup-stamp $(STAMP)
 
@@ -172,11 +186,12 @@ $(REF_DIR)/box%.npz: $(REF_SRC) | $(STAMP)
 	  --z $$(echo $* | awk -Fx '{print $$2/100}') --out $@
 
 $(DEMO_OUT)/demo_jump.png: $(STAMP) FORCE
-	MUJOCO_GL=osmesa $(PY) -m jumpilc_core demo --out $(DEMO_OUT)
+	JUMPILC_LEGIBILITY=record MUJOCO_GL=osmesa $(PY) -m jumpilc_core demo --out $(DEMO_OUT)
 
 figures/%.png: $(DEMO_OUT)/%.png
-	@mkdir -p $(@D)
+	@mkdir -p $(@D) $(@D)/.legibility
 	cp $< $@
+	@if [ -f $(<D)/.legibility/$*.json ]; then cp $(<D)/.legibility/$*.json $(@D)/.legibility/; fi
 
 FORCE:
 

@@ -13,7 +13,7 @@ def captured(monkeypatch):
     """The figures the plot functions would save (nothing written)."""
     figs = []
 
-    def keep(fig, path_png, pdf=True):
+    def keep(fig, path_png, pdf=True, dpi=None):
         figs.append(fig)
         return path_png
 
@@ -45,19 +45,61 @@ def _points(ax, marker):
             for x, y in zip(line.get_xdata(), line.get_ydata())}
 
 
-def test_table2_curves_mark_the_papers_count_bad_landings_and_crashes(captured):
+def test_table2_curves_mark_bad_landings_and_crashes_in_task_colours(captured):
     errs = [[-3.0, 1.0, 5.0], [-1.5, 0.5, 3.0], [-0.5, 0.2, 1.0]]
     rows = [{"task": "box (50, 20) cm", "paper_from_skill": 9,
              "from_skill": {"errors": errs, "bad_landing_trials": [2], "crash_trials": [1]}},
             {"task": "forward 50 cm", "paper_from_skill": None, "from_skill": {"errors": errs}}]
     viz.plot_table2_learning(rows, "from_skill", "x.png", "t", stage_bounds=())
     ax = captured[0].axes[0]  # e_x
-    assert (9.0, 0.0) in _points(ax, "D")  # the paper reached box (50, 20) cm at trial 9
-    assert len(_points(ax, "D")) == 1  # not for a task the paper did not reach
+    assert not _points(ax, "D")  # the paper's counts are in plot_table2_trials, not piled up on the curves
     assert (2.0, -1.5) in _points(ax, "x") and (1.0, -3.0) in _points(ax, "s")
     names = [t.get_text() for t in captured[0].legends[0].get_texts()]
     assert any("bad landing" in n for n in names) and any("crash" in n for n in names)
-    assert any("paper: reached" in n for n in names)
+    runs = [line for line in ax.get_lines() if line.get_label() in ("box (50, 20) cm", "forward 50 cm")]
+    assert [line.get_color() for line in runs] == list(viz.STYLE.task[:2])
+    assert not set(viz.STYLE.task) & set(viz.STYLE.method.values())  # a task never takes a method's colour
+
+
+def test_learning_curves_spell_out_our_stages_and_the_papers_beside_them(captured):
+    from jumpilc_core.viz import learning
+
+    viz.plot_learning_errors({"proposed ILC": [[1.0, 1.0, 1.0]] * 4}, "x.png", stage_bounds=(1, 3))
+    fig = captured[0]
+    assert not [t for ax in fig.axes for t in ax.texts if "Stage" in t.get_text()]  # no label on the panels
+    names = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "stages, ours (I: 1, II: 2-3, III: 4-)" in names
+    assert "stages, the paper's (I: 1-5, II: 6-10, III: 11-)" in names and learning.PAPER_STAGE_BOUNDS == (5, 10)
+    xs = sorted({float(line.get_xdata()[0]) for line in fig.axes[0].get_lines() if line.get_linestyle() in (":", "-.")})
+    assert xs == [1.5, 3.5, 5.5, 10.5]
+
+
+def test_table2_bars_put_the_papers_count_beside_ours_and_mark_not_reached(captured):
+    def row(task, tag, paper, ours, cap=20, scratch=True):
+        return {"task": task, "tag": tag, "paper_from_scratch": paper[0], "paper_from_skill": paper[1], "max_trials": cap,
+                "from_scratch": {"reached_at": ours[0]} if scratch else None, "from_skill": {"reached_at": ours[1]}}
+
+    mild = [row("forward 50 cm", "Exp", (15, 3), (6, 1)), row("box (50, 20) cm", "Exp", (19, 9), (6, 3))]
+    paper = [row("forward 50 cm", "Exp", (15, 3), (4, 2)), row("box (50, 20) cm", "Exp", (19, 9), (None, None),
+                                                              scratch=True)]
+    paper[1]["from_skill"] = None  # not run
+    viz.plot_table2_trials({"mild surrogate": mild, "paper surrogate": paper}, "x.png", "t")
+    fig = captured[0]
+    scratch, skill = fig.axes[:2]
+    bars = [(round(b.get_width()), b.get_facecolor()[:3]) for b in scratch.patches]
+    import matplotlib.colors as mc
+
+    rgb = lambda c: tuple(round(v, 3) for v in mc.to_rgb(c))  # noqa: E731
+    got = [(w, tuple(round(v, 3) for v in c)) for w, c in bars]
+    assert (15, rgb(viz.STYLE.source["paper"])) in got and (6, rgb(viz.STYLE.source["mild surrogate"])) in got
+    assert (4, rgb(viz.STYLE.source["paper surrogate"])) in got
+    hatched = [b for b in scratch.patches if b.get_hatch()]
+    assert [round(b.get_width()) for b in hatched] == [20]  # box from scratch on the paper surrogate: not in 20
+    texts = [t.get_text() for t in scratch.texts] + [t.get_text() for t in skill.texts]
+    assert "not in 20" in texts and "not run" in texts and "19" in texts
+    assert [t.get_text() for t in scratch.get_yticklabels()] == ["forward 50 cm [Exp]", "box (50, 20) cm [Exp]"]
+    names = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert names[0].startswith("paper (its Table II") and "not reached within the trial cap" in names
 
 
 def test_table1_curves_show_the_papers_unsigned_errors_as_plus_minus(captured):
@@ -145,3 +187,64 @@ def test_a_png_with_the_same_pixels_is_not_rewritten(tmp_path):
     ax[0, 0].plot([0, 1], [0, 1])
     style.save_figure(fig, path, pdf=False)
     assert path.read_bytes() != other
+
+
+def _map_rows():
+    rows = []
+    for ground, pay in (("hard", 0.0), ("K5000_D1000", 0.0), ("hard", 2.0)):
+        for x in (30.0, 40.0, 50.0):
+            rows.append({"x_cm": x, "z_cm": 0.0, "ground": ground, "payload_kg": pay, "max_trials": 10,
+                         "reached_at": 3, "bad_landings": 0, "error": None})
+    rows[1].update(reached_at=None)  # not reached
+    rows[2].update(reached_at=None, error="QP failed")
+    return rows
+
+
+def test_the_map_tells_not_reached_from_qp_failed_and_names_grounds_for_a_reader(captured):
+    from jumpilc_core.viz import grid, legibility
+
+    viz.plot_generalisation_map(_map_rows(), "x.png", "t")
+    fig = captured[0]
+    ax = fig.axes[0]
+    fills = {tuple(round(v, 3) for v in p.get_facecolor()[:3]) for p in ax.patches}
+    import matplotlib.colors as mc
+
+    assert {tuple(round(v, 3) for v in mc.to_rgb(c)) for c in (grid.NOT_REACHED, grid.QP_FAILED)} <= fills
+    assert grid.NOT_REACHED != grid.QP_FAILED
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    assert "ground 5000 N/m, 1000 N·s/m, 0 kg" in labels and not any("K5000" in s for s in labels)
+    assert legibility.check(fig) == []
+
+
+def test_the_fixed_figures_are_legible(captured):
+    """Table II bars, the goal-miss response (busy and empty) and the tuning map pass the legibility check."""
+    from jumpilc_core.viz import legibility
+
+    row = {"task": "box (50, 20) cm", "tag": "Exp", "paper_from_scratch": 19, "paper_from_skill": 9, "max_trials": 20,
+           "from_scratch": {"reached_at": None}, "from_skill": {"reached_at": 3}, "from_skill_paper": {"reached_at": 4}}
+    viz.plot_table2_trials({"ours (simulation)": [row, {**row, "task": "forward 50 cm"}]}, "x.png", "Table II")
+    rng = np.random.default_rng(0)
+    comps = {c: {"tolerance": t} for c, t in zip(("x", "z", "pitch"), (1.0, 2.0, 2.0))}
+    moves = [{"asked": rng.normal(0, 0.03, 3).tolist(), "answered": rng.normal(0, 0.01, 3).tolist()} for _ in range(3)]
+    viz.plot_response([{"task": "box (50, 40) cm", "start": "from the simple jump", "plant": "simulation",
+                        "moves": moves, "stall": {"components": comps}}], "x.png", "misses")
+    viz.plot_response([], "x.png", "misses (mild surrogate, simulation)")
+    assert len(captured[-1].axes) == 1  # nothing to show: one panel that says so, not three empty ones
+    assert all(not lab.get_text() or "-0.0" not in lab.get_text() for lab in captured[1].axes[0].get_xticklabels())
+    runs = [{"task": f"task {j} from the 40 cm jump", "reached_at": j or None, "bad_landings": j % 2} for j in range(6)]
+    study = {"chosen": {"qu": 1e-6}, "qu": [{"changes": {"qu": q}, "cost": 10 + i, "runs": runs}
+                                            for i, q in enumerate((1e-6, 1e-5, 1e-7))]}
+    viz.plot_tuning(study, "x.png", "ILC values on the tuning set (simulation)")
+    viz.plot_framework("x.png")  # Fig. 2 and 3 stand-ins, drawn by code
+    viz.plot_simple_to_complex("x.png")
+    for fig in captured:
+        assert legibility.check(fig) == [], fig.get_suptitle()
+
+
+def test_findings_name_the_maps_grounds_for_a_reader():
+    from jumpilc_core.report import findings
+
+    env = {"K5000_D1000, payload 0 kg": {"reached_within": 6, "cells": 6, "within_trials": 10, "largest_x_cm_flat": 80,
+                                         "largest_z_cm": 0, "bad_landing_cells": 0}}
+    line, = findings.envelope_claims({"07_generalisation_map": {"envelope": env}})
+    assert line.startswith("Generalisation map, ground 5000 N/m, 1000 N·s/m, payload 0 kg: 6 of 6") and "K5000" not in line

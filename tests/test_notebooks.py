@@ -7,7 +7,6 @@ run folders the learners wrote.
 """
 
 import json
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -15,8 +14,6 @@ import pytest
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 EXPECTED = ("00_tuning", "01_references", "02_ground_uncertainty", "03_unknown_payload", "04_mpc_vs_ilc", "05_simple_to_hard",
             "06_hardware_logs", "07_generalisation_map", "08_other_robots")
-SLOWEST = ("00_tuning", "06_hardware_logs")
-"""Started first by the quick runs (the others fill the second kernel slot meanwhile)."""
 
 
 def _notebooks():
@@ -41,48 +38,27 @@ def test_committed_notebooks_carry_no_outputs_and_have_parameters(path):
     assert {"quick", "out", "figures", "results"} <= set(ns)
 
 
-def _parameters(path: Path) -> dict:
-    """The literals of a notebook's parameters cell."""
-    nb = json.loads(path.read_text())
-    cell = next(c for c in nb["cells"] if "parameters" in c.get("metadata", {}).get("tags", []))
-    ns: dict = {}
-    exec("".join(cell["source"]), {}, ns)
-    return ns
-
-
-def _kernel() -> str:
-    from jupyter_client.kernelspec import KernelSpecManager
-
-    names = KernelSpecManager().find_kernel_specs()
-    return "jumpilc" if "jumpilc" in names else "python3"
-
-
 @pytest.fixture(scope="module")
 def quick_runs(tmp_path_factory):
-    """All notebooks in quick mode (papermill), then the report from their results."""
-    import papermill as pm
-
-    from jumpilc_core import offscreen, report
+    """All notebooks in quick mode (papermill), then the report from their results: ``make smoke``'s code
+    (:func:`jumpilc_core.report.smoke.run`) over every notebook, 00-08."""
+    from jumpilc_core import offscreen
+    from jumpilc_core.report import smoke
 
     if not offscreen.available():  # notebooks 04 and 06 draw strobe snapshots and videos
         pytest.skip(offscreen.MESSAGE)
 
     tmp = tmp_path_factory.mktemp("notebooks")
-    fig, res, executed = tmp / "figures", tmp / "results", tmp / "executed"
-    executed.mkdir()
-
-    def run(name):
-        params = {"quick": True, "out": str(tmp / name), "figures": str(fig), "results": str(res)}
-        if "workers" in _parameters(NOTEBOOKS / f"{name}.ipynb"):
-            params["workers"] = 1  # in the kernel's process: two kernels already fill the two cores (Dask: its tests)
-        pm.execute_notebook(str(NOTEBOOKS / f"{name}.ipynb"), str(executed / f"{name}.ipynb"), parameters=params,
-                            kernel_name=_kernel(), progress_bar=False)
-
-    # two kernels at a time (each notebook writes only its own files); the longest first
-    with ThreadPoolExecutor(2) as pool:
-        list(pool.map(run, sorted(EXPECTED, key=lambda n: n not in SLOWEST)))
-    report.write_all(res, fig, executed)
+    smoke.run(tmp, EXPECTED)  # two kernels at a time (each notebook writes only its own files); the longest first
     return tmp
+
+
+def test_quick_runs_pass_the_smoke_checks(quick_runs):
+    """What ``make smoke`` checks (a figure and quick result rows per notebook, no traceback, the tables labelled
+    simulation) holds for every notebook."""
+    from jumpilc_core.report import smoke
+
+    assert smoke.problems(quick_runs, EXPECTED) == []
 
 
 @pytest.mark.parametrize("name", EXPECTED)
@@ -212,26 +188,40 @@ def _chromium() -> str | None:
     return next((p for p in (shutil.which(n) for n in ("chromium", "chromium-browser", "google-chrome")) if p), None)
 
 
-def test_the_site_indexes_every_output_and_its_pages_load_their_figures(quick_runs, tmp_path):
-    """`make site` from the quick runs: an index of every output with its notebook, one page per notebook;
-    in headless Chromium (where installed) no image is broken and the screenshots are not blank."""
+def test_the_site_has_a_page_per_paper_figure_and_table_and_its_pages_load(quick_runs, tmp_path):
+    """`make site` from the quick runs: a page for each of the paper's Fig. 1-12 and Tables I and II in the paper's
+    order, every image and video on them a file of the site, no link to a PDF (not in a clone), tables inline, the
+    notebooks as pages; in headless Chromium no image is broken and the screenshots are not blank. Without Chromium
+    the browser part skips, except in CI (CI=true), where it fails."""
+    import os
     import re
 
     from jumpilc_core.report import site
 
     index = site.build(tmp_path / "site", quick_runs / "executed", quick_runs / "figures")
+    root = index.parent
+    keys = [p.key for p in site.PAGES]
+    assert keys == [f"fig{n:02d}" for n in range(1, 7)] + ["table1"] + [f"fig{n:02d}" for n in range(7, 11)] + \
+        ["table2", "fig11", "fig12"]
     text = index.read_text()
-    manifest = json.loads((quick_runs / "figures" / "manifest.json").read_text())
-    for name in manifest["outputs"]:
-        assert f"<h3>{name}</h3>" in text, name
-    srcs = re.findall(r'<img src="([^"]+)"', text)
-    assert srcs and all((index.parent / s).is_file() for s in srcs)
-    pages = sorted(p.stem for p in (tmp_path / "site").glob("[0-9][0-9]_*.html"))
+    assert [m for m in re.findall(r'href="(fig\d\d|table\d)\.html"', text)] == keys  # the paper's order
+    for page in sorted(root.glob("*.html")):
+        body = page.read_text()
+        assert ".pdf" not in body, page.name
+        for src in re.findall(r'(?:img|video)[^>]* src="([^"]+)"', body):
+            assert src.startswith("data:") or (root / src).is_file(), (page.name, src)  # (notebooks embed theirs)
+    assert "<table>" in (root / "table1.html").read_text() and "<table>" in (root / "table2.html").read_text()
+    assert "19" in (root / "fig09.html").read_text() and "make build/notebooks/06_hardware_logs.ipynb" in \
+        (root / "fig09.html").read_text()
+    pages = sorted(p.stem for p in root.glob("[0-9][0-9]_*.html"))
     assert pages == list(EXPECTED)
     browser = _chromium()
     if browser is None:
-        pytest.skip("Chromium is not installed (Debian: apt-get install chromium); the browser check did not run")
-    _browser_check(browser, tmp_path / "site", ["index.html", "05_simple_to_hard.html"], tmp_path)
+        message = "Chromium is not installed (Debian: apt-get install chromium); the browser check did not run"
+        if os.environ.get("CI"):
+            pytest.fail(message + " (CI: a skipped browser test fails the run)")
+        pytest.skip(message)
+    _browser_check(browser, root, ["index.html", "table2.html", "fig07.html", "05_simple_to_hard.html"], tmp_path)
 
 
 def _browser_check(browser: str, root: Path, pages: list[str], tmp: Path) -> None:

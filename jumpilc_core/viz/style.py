@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -51,17 +52,22 @@ class FigureStyle:
 
     ``method``: a fixed colour per learning method (bars, curves, strobes); ``source``: per source of a
     number (the paper, our simulation, the surrogates, the paper's lab); ``series``: the colour cycle of
-    runs that are neither (Table II tasks, robots); ``bad`` / ``crash`` / ``paper``: the marker of a bad
-    landing, of a crash trial (knee or trunk contact) and of the paper's value; ``band``: the reached
-    tolerance band; ``stage``: the stage-boundary lines; ``target`` / ``box_edge``: the target and the
-    box's front edge (plots and renders); ``limit``: actuator limits and dropped frames; ``trials``: the
-    colormap of several trials of one run (:meth:`trial_shades`, early trials light).
+    runs that are neither (robots); ``task``: one colour per Table II task, none of them a method's; ``joint``: the four 2D
+    joints of :data:`JOINT_LABELS` (front blue, rear orange, thigh dark, calf light); ``robot``: per robot; ``bad`` /
+    ``crash`` / ``paper``: the marker of a bad landing, of a crash trial (knee or trunk contact) and of the paper's
+    value; ``band``: the reached tolerance band; ``stage`` / ``paper_stage``: the stage-boundary lines of ours and of
+    the paper's schedule; ``target`` / ``box_edge``: the target and the box's front edge (plots and renders);
+    ``limit``: actuator limits and dropped frames; ``trials``: the colormap of several trials of one run
+    (:meth:`trial_shades`, early trials light).
     """
 
     rc: Mapping[str, object]
     method: Mapping[str, str]
     source: Mapping[str, str]
     series: tuple[str, ...]
+    task: tuple[str, ...]
+    joint: tuple[str, ...]
+    robot: Mapping[str, str]
     phase: tuple[str, ...]
     leg: Mapping[str, str]
     bad: Mapping[str, object]
@@ -69,6 +75,7 @@ class FigureStyle:
     paper: Mapping[str, object]
     band: str
     stage: Mapping[str, object]
+    paper_stage: Mapping[str, object]
     target: str
     box_edge: str
     limit: str
@@ -97,6 +104,9 @@ STYLE = FigureStyle(
     source=_ro({"paper": "#222222", "simulation": "#4c72b0", "ours": "#4c72b0", "mild surrogate": "#2a9d8f",
                 "paper surrogate": "#b5651d", "surrogate": "#2a9d8f", "lab": "#c44e52"}),
     series=("#4c72b0", "#dd8452", "#55a868", "#8172b2", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64b5cd"),
+    task=("#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#8c564b", "#7f7f7f", "#bcbd22"),  # none a method's colour
+    joint=("#1f4e9c", "#6fa8dc", "#b8420f", "#f0a35e"),  # JOINT_LABELS: front thigh, calf blue; rear thigh, calf orange
+    robot=_ro({"a1": "#4c72b0", "go1": "#009e73", "go2": "#cc79a7"}),
     phase=("#4c72b0", "#dd8452", "#bbbbbb", "#55a868"),  # controller phases 0..3 (control.PHASES)
     leg=_ro({"FR": "#1f4e9c", "FL": "#6fa8dc", "RR": "#b8420f", "RL": "#f0a35e"}),  # front blue, rear orange
     bad=_ro({"marker": "x", "ms": 6, "mew": 1.6, "color": "#c1121f", "ls": "none"}),
@@ -104,6 +114,7 @@ STYLE = FigureStyle(
     paper=_ro({"marker": "D", "ms": 4.5, "color": "#222222", "ls": "none"}),
     band="#55a868",
     stage=_ro({"color": "0.35", "ls": ":", "lw": 0.9}),
+    paper_stage=_ro({"color": "#222222", "ls": "-.", "lw": 0.8, "alpha": 0.5}),
     target="#2e9e54",
     box_edge="#d97306",
     limit="#c1121f",
@@ -130,8 +141,19 @@ def figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 4.0
 def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True, dpi: float | None = None) -> Path:
     """Write ``fig`` atomically to ``path_png`` (PNG, ``dpi``, default :data:`DPI`) and, if ``pdf``, the same stem as
     PDF. A PNG whose pixels equal the file already there is not rewritten (a committed figure changes only when its
-    pixels do, whatever the PNG encoder's version)."""
+    pixels do, whatever the PNG encoder's version). A title wider than the figure is wrapped to fit; with
+    ``JUMPILC_LEGIBILITY`` set (:data:`.legibility.ENV`) its text is then checked (:func:`.legibility.record`: overlaps and text beyond the
+    canvas, written to ``.legibility/<stem>.json`` beside it; "strict" raises)."""
     path_png = Path(path_png)
+    from . import legibility  # every saved figure's text measured (its record beside the PNG)
+
+    _wrap_suptitles(fig, dpi or DPI)
+
+    mode = os.environ.get(legibility.ENV, "")
+    if mode in ("record", "strict"):
+        problems = legibility.record(fig, path_png, dpi or DPI)
+        if problems and mode == "strict":
+            raise ValueError(f"{path_png.name}: " + "; ".join(map(str, problems)))
     for fmt, path in (("png", path_png), ("pdf", path_png.with_suffix(".pdf"))):
         if fmt == "pdf" and not pdf:
             continue
@@ -143,6 +165,31 @@ def save_figure(fig: Figure, path_png: str | Path, pdf: bool = True, dpi: float 
             continue
         files.atomic_write_bytes(path, buf.getvalue(), overwrite=True)
     return path_png
+
+
+def _wrap_suptitles(fig: Figure, dpi: float) -> None:
+    """Re-wrap a figure's (and its subfigures') title where it is wider than the figure at ``dpi``, so that no title
+    runs off the canvas (each line wrapped at a width in characters scaled to fit)."""
+    import textwrap
+
+    old_dpi = fig.dpi
+    fig.set_dpi(dpi)
+    try:
+        renderer = fig._get_renderer()
+        for f in (fig, *fig.subfigs):
+            t = getattr(f, "_suptitle", None)
+            if t is None or not t.get_text():
+                continue
+            avail = f.bbox.width - 12
+            for _ in range(6):
+                width = t.get_window_extent(renderer).width
+                if width <= avail:
+                    break
+                lines = t.get_text().split("\n")
+                chars = max(16, int(max(map(len, lines)) * avail / width * 0.97))
+                t.set_text("\n".join(textwrap.fill(line, chars) for line in lines))
+    finally:
+        fig.set_dpi(old_dpi)
 
 
 def _same_pixels(path: Path, png: bytes) -> bool:
@@ -177,16 +224,48 @@ def _runs(values: np.ndarray) -> list[tuple[int, int, int]]:
 # ============================================================================================
 JOINT_LABELS = ("front thigh", "front calf", "rear thigh", "rear calf")
 
+def lighter(color, f: float = 0.5) -> tuple:
+    """``color`` mixed with white (``f`` = 0: itself, 1: white), e.g. a second run of the same robot or source."""
+    rgb = np.array(matplotlib.colors.to_rgb(color))
+    return tuple(float(v) for v in rgb + (1.0 - rgb) * f)
+
+
+def task_label(name: str) -> str:
+    """A reference's file name as a reader reads it: "fwd40" -> "forward 40 cm", "box50x20" -> "box (50, 20) cm"
+    (any other name unchanged)."""
+    import re
+
+    if m := re.fullmatch(r"fwd(\d+)", name):
+        return f"forward {m[1]} cm"
+    if m := re.fullmatch(r"box(\d+)x(\d+)", name):
+        return f"box ({m[1]}, {m[2]}) cm"
+    return name
+
+
 def limit_lines(ax, limit: float) -> None:
     """Dashed lines at +-limit (a torque or voltage bound)."""
     for sgn in (1, -1):
         ax.axhline(sgn * limit, color="k", ls="--", lw=0.8)
 
 
+def figure_legend(fig, handles: list, names: list, ncol: int = 3, **kw):
+    """A legend below the panels (``loc="outside lower center"``) in at most ``ncol`` columns, fewer when that many
+    would be wider than the figure (a legend cut at both sides)."""
+    if not names:
+        return None
+    renderer = fig._get_renderer()  # (matplotlib's own: the canvas's renderer, made if it has none)
+    for n in range(min(ncol, len(names)), 0, -1):
+        leg = fig.legend(handles, names, loc="outside lower center", ncol=n, **kw)
+        if renderer is None or n == 1 or leg.get_window_extent(renderer).width <= fig.bbox.width - 8:
+            return leg
+        leg.remove()
+    return None
+
+
 def _legend_title_save(fig, ax, title: str, path_png: str | Path, pdf: bool) -> Path:
     """The figure's legend (``ax``'s entries, below the panels), its title, and the saved PNG (and PDF)."""
     handles, names = ax.get_legend_handles_labels()
-    fig.legend(handles, names, loc="outside lower center", ncol=min(len(names), 8), fontsize=6.5)
+    figure_legend(fig, handles, names, ncol=8, fontsize=6.5)
     fig.suptitle(title)
     return save_figure(fig, path_png, pdf=pdf)
 
