@@ -99,7 +99,9 @@ together, the change being linear there)."""
 
 
 class _Infeasible(ILCError):
-    """The QR kernel found the rows inconsistent: the knot QP has no solution at these right-hand sides."""
+    """An active set found the rows inconsistent: no solution at these right-hand sides. Only the QR kernel's verdict
+    leads to the relaxed solve (:func:`solve_knot_qp`); the fast kernel's hands the QP to the QR kernel, as any of its
+    failures does."""
 
 
 def _thin(index: np.ndarray, score: np.ndarray, c, n_fixed: int) -> np.ndarray:
