@@ -3,8 +3,8 @@
 Default: the map's grid (``--grid``, default ``data/grids/generalisation.yaml``, from the forward 40 cm skill, as
 notebook 07 runs it) learned cell after cell in this process (no Dask: the updates do not share the cores), into a
 temporary folder, with :func:`jumpilc_core.ilc.knot_solve.solve_knot_qp` wrapped to record each update's solve time and
-the kernel that settled it, and :func:`jumpilc_core.ilc.ilc_update` to record the whole update (build + solve +
-check). ``--scan DIR``: instead, read every ``updates.json`` under DIR (a ``build/`` folder after ``make figures``) and
+the kernel that settled it (or "knot QP failed", where the update then used the 1 ms QP), and
+:func:`jumpilc_core.ilc.ilc_update` to record the whole update (build + solve + check, the 1 ms QP's included). ``--scan DIR``: instead, read every ``updates.json`` under DIR (a ``build/`` folder after ``make figures``) and
 report its knot-formulation updates' time (build + solve + check from each report). ``--tree DIR``: import
 ``jumpilc_core`` from the checkout DIR (a worktree of another commit) instead of this one, for an A/B in one sitting.
 
@@ -77,7 +77,11 @@ def map_run(grid: Path) -> dict:
     recs, cell = [], {"id": ""}
 
     def solve_recorded(pb, cfg, name="this trial"):
-        out = solve(pb, cfg, name)
+        try:
+            out = solve(pb, cfg, name)
+        except Exception:  # the update then uses the 1 ms QP (its time still counted, as the update's)
+            recs.append({"solver": "knot QP failed", "cell": cell["id"]})
+            raise
         recs.append({"solver": _kind(out.solver), "cell": cell["id"]})
         return out
 
