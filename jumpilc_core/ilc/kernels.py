@@ -31,6 +31,17 @@ diagonal entry) is below this counts as dependent on them: it enters only by a h
 
 
 @numba.njit(cache=True)
+def _partial_step(u, r, q):
+    """Both kernels' partial step: the longest step t1 along the held multipliers' change -r before one of them
+    reaches 0, and that held row's position (np.inf, -1: no multiplier falls)."""
+    t1, kdrop = np.inf, -1
+    for a in range(q):
+        if r[a] > 0.0 and u[a] / r[a] < t1:
+            t1, kdrop = u[a] / r[a], a
+    return t1, kdrop
+
+
+@numba.njit(cache=True)
 def dual_active_set(S, c, tol, act, u, Lc, q, budget):
     """Goldfarb-Idnani in the multipliers' space: the pool's rows by their Gram matrix S = V^T V (V = L^-1 C^T, P = L
     L^T) and slacks at zero multipliers c = h - C w0; the rows held act[:q], their multipliers u[:q], and Lc[:q, :q]
@@ -80,10 +91,7 @@ def dual_active_set(S, c, tol, act, u, Lc, q, budget):
                 for b in range(a + 1, q):
                     v -= Lc[b, a] * r[b]
                 r[a] = v / Lc[a, a]
-            t1, kdrop = np.inf, -1
-            for a in range(q):
-                if r[a] > 0.0 and u[a] / r[a] < t1:
-                    t1, kdrop = u[a] / r[a], a
+            t1, kdrop = _partial_step(u, r, q)
             full = schur > DEPENDENT * S[p, p]
             t2 = -s[p] / schur if full else np.inf
             if not full and kdrop < 0:
@@ -197,10 +205,7 @@ def qr_active_set(ptr, col, val, h, tol, w, JT, R, act, u, q, budget):
                 for b in range(a + 1, q):
                     v -= R[a, b] * r[b]
                 r[a] = v / R[a, a]
-            t1, kdrop = np.inf, -1
-            for a in range(q):
-                if r[a] > 0.0 and u[a] / r[a] < t1:
-                    t1, kdrop = u[a] / r[a], a
+            t1, kdrop = _partial_step(u, r, q)
             full = d2 > DEPENDENT * dd
             t2 = -sp / d2 if full else np.inf
             if not full and kdrop < 0:

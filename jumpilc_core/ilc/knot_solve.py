@@ -145,21 +145,20 @@ def _status_error(name: str, kernel: str, status: int, budget: int) -> ILCError:
 
 
 class _Held:
-    """The rows the active set may hold (the pool: its index, its dense rows on w, right-hand sides and tolerances)
-    and the kernel's state, continued as rows join. :meth:`add` returns the new knots."""
+    """The rows the active set may hold (the pool: its index into the right-hand sides and tolerances) and the
+    kernel's state, continued as rows join (each kernel keeps the pool's rows in its own form). :meth:`add` returns
+    the new knots."""
 
     kernel = ""
 
     def __init__(self, L: np.ndarray, w0: np.ndarray, h: np.ndarray, tol: np.ndarray):
         self.L, self.w0, self.h, self.tol = L, w0, h, tol  # P = L L^T, w0 = -P^-1 q
         self.index = np.zeros(0, int)
-        self.G = np.zeros((0, len(w0)))
         self.steps, self.q = 0, 0
         self.w = w0
 
     def add(self, index: np.ndarray, rows: np.ndarray, name: str) -> np.ndarray:
         self.index = np.r_[self.index, index]
-        self.G = np.vstack([self.G, rows])
         return self._solve(rows, name)
 
 
@@ -171,6 +170,7 @@ class _RangeSpace(_Held):
 
     def __init__(self, L, w0, h, tol):
         super().__init__(L, w0, h, tol)
+        self.G = np.zeros((0, len(w0)))  # the pool's rows, dense (their slacks at w0)
         self.V, self.S = np.zeros((len(w0), 0)), np.zeros((0, 0))
         self.act, self.u, self.Lc = np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 0))
 
@@ -178,6 +178,7 @@ class _RangeSpace(_Held):
         import scipy.linalg as sla
 
         m0, m = self.S.shape[0], len(self.index)
+        self.G = np.vstack([self.G, rows])
         Vn = sla.solve_triangular(self.L, rows.T, lower=True, check_finite=False)
         S = np.empty((m, m))
         S[:m0, :m0] = self.S
