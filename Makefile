@@ -37,6 +37,15 @@ REF_SRC    := $(wildcard jumpilc_core/to/*.py jumpilc_core/model/*.py) jumpilc_c
 # (fwd55 and box45x15 belong to the tuning set, jumpilc_core.experiments.tuning_set; the others to the paper's tasks)
 REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz box60x10.npz box50x40.npz box60x30.npz \
               fwd55.npz box45x15.npz)
+# The paper's lab's own references (DRCL-USC, MATLAB, MIT licence), converted by `jumpilc reference import` and
+# committed, so a clone without ../shared runs the tables: the tables' starts where the lab has the task (issue 41).
+# A conversion reruns only where the .mat is present (LAB_DIR) and newer than the file, or the importer changed.
+LAB_DIR    ?= ../shared/data/drcl_a1_references
+LAB_REFS   := $(addprefix $(REF_DIR)/,lab_fwd40.npz lab_fwd60.npz lab_box60x20.npz)
+LAB_MAT_lab_fwd40    := h00_d40
+LAB_MAT_lab_fwd60    := h00_d60
+LAB_MAT_lab_box60x20 := h20_d60
+REFERENCES += $(LAB_REFS)
 
 # Experiment notebooks (Papermill): executed copies in build/notebooks/, figures (PNG + PDF) in
 # figures/, result rows in build/results/, then `jumpilc report` writes the tables, paper_vs_ours.md
@@ -45,6 +54,7 @@ REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz
 #   make figures DASK_SCHEDULER=tcp://host:8786   run the learning tasks on an existing Dask cluster
 #   make figures WORKERS=4                        size of the local Dask cluster (default 2)
 #   make figures NB_PARAMS="-p max_trials 10"     extra papermill parameters for every notebook
+#   make figures POP=2                            2 plant copies per row of the paper's regimes (default 10)
 #   make build/notebooks/05_simple_to_hard.ipynb  one experiment
 #   make sweep GRID=data/grids/tiny.yaml SWEEP=build/sweep   the generalisation sweep alone (jumpilc sweep)
 NOTEBOOKS := 01_references 02_ground_uncertainty 03_unknown_payload 04_mpc_vs_ilc 05_simple_to_hard 06_hardware_logs \
@@ -58,6 +68,10 @@ SKILLS    := $(SKILL_DIR)/fwd40.npz $(SKILL_DIR)/fwd60.npz
 WORKERS   ?= 2
 DASK_SCHEDULER ?=
 NB_PARAMS ?=
+# Plant copies per row of the paper's regimes (jumpilc_core.experiments.regimes; the notebooks' default, 10, if empty):
+#   make figures POP=2   a quick look at the populations
+POP       ?=
+POP_NBS   := 02_ground_uncertainty 03_unknown_payload
 # The numerical kernels pinned (jumpilc_core/determinism.py sets the same for its own processes and their Dask
 # workers): exported so that a notebook kernel that imports numpy before jumpilc_core is pinned too.
 export OPENBLAS_CORETYPE ?= Haswell
@@ -67,7 +81,7 @@ export JUMPILC_FP_STRICT ?= 1
 PAPERMILL  = JUMPILC_LEGIBILITY=record MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test smoke legibility figures tuning references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
+.PHONY: help setup test smoke legibility figures tuning references lab-references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -144,11 +158,16 @@ $(NB_BUILD)/%.ipynb: notebooks/%.ipynb $(CORE_SRC) $(REFERENCES) | $(STAMP) runs
 	@mkdir -p $(@D)
 	@$(PY) jumpilc_core/report/progress.py $* start $(NOTEBOOKS)
 	$(PAPERMILL) $< $(@D)/$*.partial.ipynb \
-	  $(if $(filter $*,$(DASK_NBS)),-p workers $(WORKERS) -p scheduler "$(DASK_SCHEDULER)") $(NB_PARAMS)
+	  $(if $(filter $*,$(DASK_NBS)),-p workers $(WORKERS) -p scheduler "$(DASK_SCHEDULER)") \
+	  $(if $(and $(POP),$(filter $*,$(POP_NBS))),-p copies $(POP)) $(NB_PARAMS)
 	mv $(@D)/$*.partial.ipynb $@
 	@$(PY) jumpilc_core/report/progress.py $* done
 
 $(NB_BUILD)/04_mpc_vs_ilc.ipynb: $(SKILL_DIR)/fwd40.npz
+# POP's value as a file: a make figures with another POP reruns the notebooks it sizes
+$(NB_BUILD)/.pop: FORCE
+	@mkdir -p $(@D); echo "$(POP)" | cmp -s - $@ || echo "$(POP)" > $@
+$(POP_NBS:%=$(NB_BUILD)/%.ipynb): $(NB_BUILD)/.pop
 $(NB_BUILD)/05_simple_to_hard.ipynb: $(SKILLS)
 $(NB_BUILD)/07_generalisation_map.ipynb: $(SKILL_DIR)/fwd40.npz data/grids/generalisation.yaml
 
@@ -177,6 +196,13 @@ references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump referenc
 map-references: setup $(SKILL_DIR)/fwd40.npz ## Solve the generalisation map's target references into data/references/solved/
 	$(PY) -m jumpilc_core reference --grid data/grids/generalisation.yaml --skill $(SKILL_DIR)/fwd40.npz \
 	  --out $(REF_DIR)/solved --workers $(WORKERS)
+
+lab-references: setup $(LAB_REFS) ## Convert the lab's MATLAB references (LAB_DIR) into data/references/lab_*.npz
+
+.SECONDEXPANSION:
+$(LAB_REFS): $(REF_DIR)/%.npz: $$(wildcard $(LAB_DIR)/jumpingFull_A1_1ms_$$(LAB_MAT_$$*)_interp.mat) jumpilc_core/to/mat_import.py | $(STAMP)
+	@test -f $(LAB_DIR)/jumpingFull_A1_1ms_$(LAB_MAT_$*)_interp.mat || { echo "$@: the lab's file $(LAB_DIR)/jumpingFull_A1_1ms_$(LAB_MAT_$*)_interp.mat is not here (LAB_DIR=...): the committed $@ stays as it is"; exit 1; }
+	$(PY) -m jumpilc_core reference import $(LAB_DIR)/jumpingFull_A1_1ms_$(LAB_MAT_$*)_interp.mat --out $@ --overwrite > /dev/null
 
 $(REF_DIR)/fwd%.npz: $(REF_SRC) | $(STAMP)
 	$(PY) -m jumpilc_core reference --x $$(echo $* | awk '{print $$1/100}') --out $@

@@ -131,7 +131,7 @@ def test_table1_runner_rows(tmp_path):
     from jumpilc_core import experiments
 
     rows = experiments.table1(tmp_path, max_trials=5, cases=("2 kg payload",), methods=("PD-type ILC", "ILC-MPC"),
-                              workers=1)
+                              workers=1, starts=("to",), copies=1)
     assert [(r["case"], r["method"]) for r in rows] == [("2 kg payload", "PD-type ILC"), ("2 kg payload", "ILC-MPC")]
     for r in rows:
         assert sorted(r["errors"]) == [1, 5] and len(r["all_errors"]) == 5 and r["plant"] == "MuJoCo (simulation)"

@@ -649,14 +649,15 @@ def test_the_full_check_catches_a_broken_srb_chain_and_missing_rows(first_trial)
 
 
 def test_paper_literal_turns_off_every_addition_and_does_not_quietly_relax(first_trial, monkeypatch):
-    """Issue 13, fix 4: the paper's QP as written has no velocity shift, no band relaxation, no fallback."""
+    """Issue 13, fix 4: the paper's method as written has no velocity shift, no band relaxation, no fallback."""
     import dataclasses
 
     from jumpilc_core.ilc import config, solve
 
     lit = ilc.ILCConfig().paper_literal()
     assert lit.is_paper_literal and not ilc.ILCConfig().is_paper_literal and lit.qu == 1e-5
-    assert all(getattr(lit, f) in (False, None, 0.0) for f in config.ADDITIONS if f not in ("transfer", "formulation"))
+    assert all(getattr(lit, f) in (False, None, 0.0) for f in config.ADDITIONS if f not in ("transfer", "formulation", "goal_gain"))
+    assert lit.goal_gain == (1.0, 1.0, 1.0)  # Stage III steps by the errors themselves
     assert lit.formulation == "1ms"  # the paper's QP is at 1 ms
     assert lit.transfer == "skill" and lit.skill_qu is None  # the skill's own command, at the paper's Q^u
     assert lit.qu_at(0.001) == 1e-5 and ilc.ILCConfig(qu=2e-6).qu_at(0.001) == 2e-6  # one Q^u convention

@@ -78,21 +78,24 @@ def test_quick_table1_rows_are_the_learners_own_numbers(quick_runs):
     import csv
 
     rows = list(csv.DictReader((quick_runs / "figures" / "table1.csv").open()))
-    from jumpilc_core.report import GAP_SOURCE
+    from jumpilc_core.report import GAP_SOURCE, LAB_SOURCE
 
-    # 3 cases x (3 paper rows + 3 ours + 2 paper's QP as written + 3 with the paper gap)
-    assert len(rows) == 33 and [r["source"] for r in rows[:3]] == ["paper", "ours (MuJoCo sim)", GAP_SOURCE]
+    # 3 cases x (3 paper rows + 3 ours in the paper's sim regime + 2 paper's method as written + 3 with the paper gap;
+    # quick: no run from our TO's reference, one plant copy)
+    assert len(rows) == 33 and [r["source"] for r in rows[:3]] == ["paper", LAB_SOURCE, GAP_SOURCE]
+    assert all(r["population: reached"] in ("0 of 1", "1 of 1") for r in rows if r["source"] == LAB_SOURCE)
     results = [r for nb in ("02_ground_uncertainty", "03_unknown_payload")
                for r in json.loads((quick_runs / "results" / f"{nb}.json").read_text())["table1"]]
-    # 3 cases x (the paper's 3 methods + the 2 QP learners with the paper's QP as written); quick: the proposed
+    # 3 cases x (the paper's 3 methods + the 2 QP learners with the paper's method as written); quick: the proposed
     # ILC alone with the paper gap
     assert len(results) == 18 and sum(r["gap"] == "paper" for r in results) == 3
-    literal = " (paper's QP as written)"
+    literal = " (paper's method as written)"
     for r in results:
         summary = json.loads((Path(r["folder"]) / "summary.json").read_text())
         t1 = summary["trials"][0]
-        method, source = ((r["method"].removesuffix(literal), "ours, paper's QP as written (sim)")
-                          if r["method"].endswith(literal) else (r["method"], "ours (MuJoCo sim)"))
+        method, source = ((r["method"].removesuffix(literal), "ours, paper's method as written, paper's sim regime")
+                          if r["method"].endswith(literal) else (r["method"], LAB_SOURCE))
+        assert (r["start"], r["copy"]) == (("lab", 0) if r["gap"] == "none" else ("to", 0))
         if r["gap"] == "paper":
             source = GAP_SOURCE
         assert summary["paper_literal"] == r["method"].endswith(literal)

@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from jumpilc_core import experiments, report
@@ -42,7 +43,7 @@ def test_tables_without_results_say_not_run_and_never_show_the_paper_as_ours(tmp
     paths = report.write_all(tmp_path / "none", tmp_path / "fig")
     assert {p.name for p in paths} == {"table1.csv", "table1.md", "table1.tex", "table2.csv", "table2.md",
                                        "table2.tex", "table2_detail.md", "paper_vs_ours.md", "table1_hard_ground.md",
-                                       "findings.md"}  # no surrogate_sources.md without its results
+                                       "findings.md", "claims.md"}  # no surrogate_sources.md without its results
     import csv
 
     rows = list(csv.DictReader((tmp_path / "fig" / "table1.csv").open()))
@@ -134,7 +135,7 @@ def test_committed_references_are_current():
     from jumpilc_core.experiments import other_robots
     from jumpilc_core.model import robot
 
-    refs = sorted((ROOT / "data" / "references").glob("*.npz"))
+    refs = sorted(p for p in (ROOT / "data" / "references").glob("*.npz") if not p.name.startswith("lab_"))
     assert len(refs) == 9
     for p in refs:
         meta = json.loads(p.with_suffix(".json").read_text())
@@ -151,6 +152,27 @@ def test_committed_references_are_current():
             assert meta["robot"]["name"] == name
             assert meta["digest"] == to.reference_digest(task, cfg, robot.RobotParams.load(name)), \
                 f"{name}/{p.name} is stale: run notebook 08 (make figures) and commit it"
+
+
+def test_the_committed_lab_references_are_the_lab_files_converted_by_today_s_importer():
+    """Issue 41: the lab's references the tables start from are committed (a clone without ../shared runs them); each
+    is what `jumpilc reference import` makes of the lab's file today (checked where the lab's files are here)."""
+    from jumpilc_core import to
+    from jumpilc_core.experiments import references
+    from jumpilc_core.to import mat_import
+
+    lab = {p.stem: p for p in (ROOT / "data" / "references").glob("lab_*.npz")}
+    assert set(lab) == {"lab_fwd40", "lab_fwd60", "lab_box60x20"}
+    for name, p in lab.items():
+        ref = to.Reference.load(p)
+        assert ref.meta["source"]["kind"] == "matlab (DRCL-USC layout)"
+        mat = references.LAB_REFERENCES / Path(ref.meta["source"]["file"]).name
+        if not mat.exists():
+            continue
+        again = mat_import.from_mat(mat)
+        assert again.meta["digest"] == ref.meta["digest"], f"{p.name}: the lab's file changed: make lab-references"
+        assert np.array_equal(again.body, ref.body) and np.array_equal(again.f, ref.f), \
+            f"{p.name} is stale: make -B lab-references (and commit it)"
 
 
 def test_the_committed_target_references_cover_the_map_and_are_current(monkeypatch):

@@ -110,3 +110,28 @@ def test_jumpilc_diagnose_prints_the_cause_and_names_a_folder_that_is_no_run(tmp
     assert json.loads(capsys.readouterr().out)["stall"]["stalled"] == ["x", "z"]
     assert main(["diagnose", str(tmp_path)]) == 1
     assert "summary.json: not found" in capsys.readouterr().err
+
+
+def test_a_run_that_reaches_then_leaves_the_target_is_measured_between(tmp_path):
+    """Issue 41: the learner diverging after it reached. Pitch is within its tolerance at trial 3, then each update
+    asks for -1 deg and the plant answers +0.5 deg (a gain of -0.5), leaving it at trial 6, while the take-off comes later each trial; trial 8
+    lands badly. The updates counted are 3-6 (the trials they made, 4-7, come before the first unsafe one); the x and z
+    components are asked for nothing."""
+    run = tmp_path / "r"
+    run.mkdir()
+    rows, reports, pitch = [], {}, [4.0, 2.5, 1.0, 1.5, 2.0, 2.5, 3.0, 10.0, 20.0]
+    for k, th in enumerate(pitch, start=1):
+        rows.append({"k": k, "stage": 3, "e_x_cm": 0.0, "e_z_cm": 0.0, "e_theta_deg": th, "bad_landing": k >= 8,
+                     "crashed": False, "max_abs_torque_nm": 20.0, "takeoff_delay_ms": 2.0 * k})
+        ask = -1.5 if k < 3 else -1.0
+        reports[str(k)] = {"stage": 3, "predicted_final_change": [0, 0, np.deg2rad(ask), 0, 0, 0],
+                           "predicted_final_error": [0, 0, np.deg2rad(th + ask), 0, 0, 0]}
+    (run / "summary.json").write_text(json.dumps({"trials": rows, "reached_at_trial": 3, "tolerances": TOL}))
+    (run / "updates.json").write_text(json.dumps(reports))
+    gone = response.leaves(run)
+    assert (gone["reached_at"], gone["left_at"], gone["first_unsafe"], gone["updates"]) == (3, 6, 8, 4)
+    assert gone["gain"]["pitch"] == pytest.approx(-0.5) and gone["gain"]["x"] is None
+    assert gone["takeoff_delay_ms"] == [6.0, 8.0, 10.0, 12.0, 14.0]
+    assert "left the target at trial 6 after reaching it at 3, first unsafe trial 8" in response.run_text(run)
+    assert "pitch -0.50" in response.run_text(run) and "take-off +6 -> +14 ms" in response.run_text(run)
+    assert response.leaves(_run(tmp_path, "a")) is None  # never reached

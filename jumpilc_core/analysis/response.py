@@ -25,6 +25,10 @@ that made those trials, in units of the component's tolerance:
   model's prediction; a small gain means the plant gives little of what the learner asks ("the plant answers
   little"), a negative one that it moves against it.
 
+A run that reached its target and then left it (:func:`leaves`) is measured over the updates between reaching and
+its first unsafe trial: the same gain per component, and how late its take-off came against the schedule (the
+summary rows' ``takeoff_delay_ms``; the one number here read from the trials, by the learner's own summary).
+
 :func:`table_misses` applies issue 15's goals to Table II's rows (from scratch: within the trial cap; from the
 simple jump: within the paper's count) and diagnoses each run that misses one; :func:`markdown` writes the table
 ``figures/goal_misses.md`` (:mod:`jumpilc_core.report`); ``jumpilc diagnose RUN`` prints one run's diagnosis.
@@ -136,6 +140,30 @@ def stall(run: str | Path, last: int = LAST) -> dict:
             "max_torque_nm": [float(min(r["max_abs_torque_nm"] for r in rows)),
                               float(max(r["max_abs_torque_nm"] for r in rows))] if rows else None,
             "updates": len(made)}
+
+
+def leaves(run: str | Path) -> dict | None:
+    """A run that reached the target and then left it (issue 41: the learner diverging after it reached): the trial
+    that reached, the first after it outside the tolerances, the first unsafe trial after that, and over the updates
+    that made the trials between (reached, first unsafe) the plant's gain per component (module docstring) and the
+    measured take-off delays (ms, ``takeoff_delay_ms`` of the summary rows; None where not recorded). None if the run
+    did not reach the target or stayed within it."""
+    summary = _summary(run)
+    tol, errors = _tolerances(summary), _errors(summary)
+    reached = summary["reached_at_trial"]
+    if reached is None:
+        return None
+    rows = {r["k"]: r for r in summary["trials"]}
+    left = next((k for k in sorted(errors) if k > reached and np.any(np.abs(errors[k]) > tol)), None)
+    if left is None:
+        return None
+    unsafe = next((k for k in sorted(rows) if k > reached and _unsafe(rows[k])), None)
+    end = unsafe if unsafe is not None else max(rows) + 1
+    made = [m for m in _moves(summary, load_reports(run)) if reached <= m["k"] and m["k"] + 1 < end]
+    gains = {c: (gain(np.array([m["asked"][i] for m in made]), np.array([m["answered"][i] for m in made]))
+                 if made else None) for i, c in enumerate(COMPONENTS)}
+    return {"reached_at": reached, "left_at": left, "first_unsafe": unsafe, "updates": len(made), "gain": gains,
+            "takeoff_delay_ms": [rows[k].get("takeoff_delay_ms") for k in sorted(rows) if reached <= k < end]}
 
 
 def verdict(cell: dict) -> str:
@@ -293,4 +321,12 @@ def run_text(run: str | Path, last: int = LAST) -> str:
                      f"{_number(cell['gain'], '{:+.2f}')} (tolerance units, last {len(s['last_trials'])} trials)"
                      + (f" -> {cell['verdict']}" if cell["verdict"] else ""))
     lines.append(f"  unsafe trials: {s['unsafe_trials'] or 'none'}")
+    gone = leaves(run)
+    if gone is not None:
+        g = ", ".join(f"{c} {_number(v, '{:+.2f}')}" for c, v in gone["gain"].items())
+        d = [v for v in gone["takeoff_delay_ms"] if v is not None]
+        lines.append(f"  left the target at trial {gone['left_at']} after reaching it at {gone['reached_at']}"
+                     + (f", first unsafe trial {gone['first_unsafe']}" if gone["first_unsafe"] else "")
+                     + f"; the plant's gain over the {gone['updates']} updates between: {g}"
+                     + (f"; take-off {d[0]:+.0f} -> {d[-1]:+.0f} ms after the scheduled end of contact" if d else ""))
     return "\n".join(lines)

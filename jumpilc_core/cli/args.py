@@ -170,10 +170,13 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
                         "--paper-literal (default: ILCConfig.qu, chosen on the tuning set of jumpilc_core.experiments.tuning; "
                         "with --paper-literal the paper's 1e-5)")
     p.add_argument("--paper-literal", action="store_true",
-                   help="the paper's QP as written: Q^u = 1e-5 per 1 ms sample, fixed joint reference, no "
-                        "leg-workspace rows or stance trust region, errors at N as measured after an early "
-                        "touch-down, no velocity change for a moved target, no band relaxation and no solver "
-                        "fallback: where that QP is infeasible the run says so and stops (see jumpilc_core.ilc)")
+                   help="the paper's method as written: its QP at 1 ms with Q^u = 1e-5 per 1 ms sample, its "
+                        "stages 5 / 5, a fixed joint reference, no leg-workspace rows or stance trust region, errors "
+                        "at N as measured after an early touch-down, no velocity change for a moved target, no goal "
+                        "gain or history correction, no band relaxation and no solver fallback (where that QP is "
+                        "infeasible the run says so and stops), from a skill the skill's own command, and the "
+                        "paper's low-level controller (no swing lead unless --swing-lead); every field's reading: "
+                        "jumpilc_core.ilc.config.PAPER_READING, jumpilc_core.control.controller.PAPER_READING")
 
 
 def add_trial_cap_arg(p: argparse.ArgumentParser, what: str = "trial cap") -> None:

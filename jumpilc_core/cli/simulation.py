@@ -293,6 +293,8 @@ def _learn_gains(args: argparse.Namespace):
     from ..ilc import pd_type
 
     gains = control.ControllerConfig(kp=args.kp, kd=args.kd)
+    if getattr(args, "paper_literal", False):  # the paper's low-level controller: no swing lead unless given
+        gains = gains.paper_literal()
     if args.swing_lead is not None:
         try:
             gains = dataclasses.replace(gains, swing_lead=args.swing_lead)

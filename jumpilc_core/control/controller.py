@@ -68,6 +68,13 @@ class ControllerConfig:
         if not 0.0 <= self.swing_lead < 0.2:
             raise ValueError(f"ControllerConfig.swing_lead must be in [0, 0.2) s, got {self.swing_lead!r}")
 
+    def paper_literal(self) -> "ControllerConfig":
+        """The paper's low-level controller as written (:data:`PAPER_READING`): this config without our swing lead.
+
+        The paper gives the joint PD (Kp, Kd) and the feed-forward J^T R^T u and nothing on the landing, the
+        touch-down detection or the abduction joints (its robot model is 2D): those stay ours."""
+        return dataclasses.replace(self, swing_lead=0.0)
+
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return dataclasses.asdict(self)
@@ -83,6 +90,19 @@ class ControllerConfig:
                              f"record has them on ({', '.join(f'{k}={d[k]!r}' for k in on)})")
         return cls(**{"swing_lead": 0.0, **{k: v for k, v in d.items() if k not in REMOVED}})
 
+
+PAPER_READING: dict[str, tuple[str, str]] = {
+    "kp": ("paper", "joint PD Kp = 100 N*m/rad (data/paper/paper.json: low_level)"),
+    "kd": ("paper", "joint PD Kd = 2 N*m*s/rad (low_level)"),
+    "kp_abduction": ("silent", "the paper's model is 2D: abduction held at 0 with the sagittal joints' gains"),
+    "kd_abduction": ("silent", "as kp_abduction"),
+    "kp_land": ("silent", "the paper gives no landing controller: ours holds a crouch with the jump's Kp"),
+    "kd_land": ("silent", "ours, more damping than in the jump"),
+    "touchdown_force": ("silent", "the paper gives no touch-down detection: ours, 20 N on one foot"),
+    "min_flight": ("silent", "ours, 50 ms after the scheduled take-off"),
+    "swing_lead": ("addition", "ours (module docstring), 0 in the paper's controller"),
+}
+"""How :meth:`ControllerConfig.paper_literal` reads each field (as :data:`jumpilc_core.ilc.config.PAPER_READING`)."""
 
 REMOVED = {"kp_stance": None, "kd_stance": None, "land_pitch_gain": 0.0}
 """Controller switches tried and removed (``docs/decisions.md``) and the off value an older record holds."""

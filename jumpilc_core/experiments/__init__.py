@@ -19,7 +19,8 @@ from .references import LAB_PAIRS, LAB_REFERENCES, lab_comparison, reference_sum
 from .results import jump_limits, save_results, skill_info, target_point, trial_logs
 from .runner import dask_client, log, run_tasks, show_progress
 from .surrogate_runs import first_trial, gap_sources, sim_to_surrogate, surrogate_run, table2_exp
-from .table1 import table1, table1_plant
+from . import regimes
+from .table1 import STARTS, population_of, story_rows, table1, table1_plant
 from .table2 import mpc_vs_ilc, table2, task_run
 from .tasks import (CONDITIONS, EXP_TASKS, GAPS, LITERAL, METHODS, PAPER_SIM_TO_HW, REFERENCE_NAMES, REPORT_TRIALS,
                     TABLE1_METHODS, TABLE2_TASKS, Task)
@@ -28,5 +29,6 @@ __all__ = ["PRESENTATION", "REFERENCES", "ROOT", "SIMPLE", "SKILLS", "cached_ski
            "simple_skill", "LAB_PAIRS", "LAB_REFERENCES", "lab_comparison", "reference_summary", "jump_limits",
            "save_results", "skill_info", "target_point", "trial_logs", "dask_client", "log", "run_tasks",
            "show_progress", "first_trial", "gap_sources", "sim_to_surrogate", "surrogate_run", "table2_exp", "table1",
-           "table1_plant", "mpc_vs_ilc", "table2", "task_run", "CONDITIONS", "EXP_TASKS", "GAPS", "LITERAL", "METHODS",
+           "table1_plant", "regimes", "STARTS", "population_of", "story_rows", "mpc_vs_ilc",
+           "table2", "task_run", "CONDITIONS", "EXP_TASKS", "GAPS", "LITERAL", "METHODS",
            "PAPER_SIM_TO_HW", "REFERENCE_NAMES", "REPORT_TRIALS", "TABLE1_METHODS", "TABLE2_TASKS", "Task"]

@@ -52,10 +52,10 @@ PAPER_SIM_TO_HW = {"first_jump_cm": float(paper.value("sim_to_hardware", "first_
 CONDITIONS = {"soft ground": ("soft", 0.0), "hard ground": ("hard", 0.0), "2 kg payload": ("hard", 2.0)}
 """Table I's cases: ground (hard/soft, unknown to the learners) and payload (kg, unknown)."""
 METHODS = {"PD-type ILC": "pd-ilc", "ILC-MPC": "ilc-mpc", "proposed ILC": "proposed"}
-LITERAL = " (paper's QP as written)"
+LITERAL = " (paper's method as written)"
 """Suffix of Table I's extra rows: the method with :meth:`jumpilc_core.ilc.ILCConfig.paper_literal`."""
 TABLE1_METHODS = tuple(METHODS) + ("ILC-MPC" + LITERAL, "proposed ILC" + LITERAL)
-"""Table I's learners: the paper's three, and the two QP learners with the paper's QP as written."""
+"""Table I's learners: the paper's three, and the two QP learners with the paper's method as written."""
 REPORT_TRIALS = (1, 5, 10, 15, 20)
 
 

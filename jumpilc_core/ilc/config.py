@@ -153,8 +153,32 @@ class ILCConfig:
 
 ADDITIONS = ("follow_reference", "reach_margin", "knee_margin", "stance_trust", "ballistic_after_touchdown",
              "target_velocity_shift", "relax_band", "relax_workspace", "fallback_solver", "accept_almost_solved",
-             "skill_prior", "transfer", "history_trials", "formulation")
+             "skill_prior", "transfer", "skill_qu", "history_trials", "goal_gain", "formulation")
 """The :class:`ILCConfig` fields that switch our additions to the paper's QP (off in :meth:`ILCConfig.paper_literal`)."""
+
+PAPER_READING: dict[str, tuple[str, str]] = {
+    "stage1_trials": ("paper", "Stage I for trials 1-5 (data/paper/paper.json: schedule)"),
+    "stage2_trials": ("paper", "Stage II for trials 6-10 (schedule)"),
+    "qe": ("paper", "Q^e = diag(1, 3, 3, 0.01, 0.01, 0.01) (weights)"),
+    "qu": ("paper", "Q^u = 1e-5 per 1 ms force sample (weights; module docstring for the unit)"),
+    "mu": ("paper", "the linearised friction cone, mu = 0.6 (fixed: friction)"),
+    "f_min": ("silent", "f_min <= f_z <= f_max without the values: 5 N per 2D leg keeps a stance foot loaded"),
+    "f_max": ("silent", "500 N per 2D leg, above any force the A1's motors can press"),
+    "tol_x": ("silent", "the paper reports about 1 cm; our target tolerance"),
+    "tol_z": ("silent", "our target tolerance, 2 cm"),
+    "tol_pitch": ("silent", "the paper reports about 1 deg; our tolerance, 2 deg"),
+    "solver": ("silent", "the paper names no QP solver: PIQP (jumpilc_core.ilc.solve)"),
+    "check_tol": ("silent", "our independent check's tolerance (no part of the paper's QP)"),
+    "stages": ("paper", "the three stages (Sec. on the proposed ILC)"),
+    "follow_blend_s": ("unused", "read only with follow_reference, which is off"),
+    "history_ridge": ("unused", "read only with history_trials > 0, which is off"),
+    "history_max_gain": ("unused", "read only with history_trials > 0, which is off"),
+    **{f: ("addition", "ours, off in the paper's method as written") for f in ADDITIONS},
+}
+"""How :meth:`ILCConfig.paper_literal` reads each field: ``paper`` (the paper's value, from ``data/paper/paper.json``
+where it gives a number), ``addition`` (ours, off), ``silent`` (the paper gives no value: ours, and why), ``unused``
+(read only by an addition that is off). ``tests/test_paper_method.py`` checks every field is here and every ``paper``
+value against the paper's numbers."""
 
 REMOVED = {"rear_only_fixed": None, "measured_contact": False, "feedback_headroom": None, "clipped_hold": None,
            "safeguard": False, "safeguard_ratio": 1.5, "safeguard_min_scale": 0.125, "history_diagonal": False,

@@ -36,12 +36,14 @@ METHODS = ("proposed", "ilc-mpc", "pd-ilc")
 
 
 def summary_row(k: int, stage: int, log: trial_log.TrialLog, body_target: np.ndarray, n: int,
-                report: dict | None) -> dict:
-    """One summary row of trial k: errors at t = N (actual - target; cm, deg) and safety figures."""
+                report: dict | None, t_c: float | None = None) -> dict:
+    """One summary row of trial k: errors at t = N (actual - target; cm, deg), safety figures and, given the scheduled
+    end of contact ``t_c`` (s), how late the measured take-off came (``takeoff_delay_ms``; None without a take-off)."""
     e = -body_errors(log, body_target, n)[n]
     ratio = trial_log.max_friction_ratio(log.foot_force, min_normal=1.0)
     lp = log.meta.get("landing_pitch")
-    return {"k": k, "stage": stage, "e_x_cm": 100 * float(e[0]), "e_z_cm": 100 * float(e[1]),
+    delay = None if t_c is None or log.takeoff_t is None else 1e3 * (log.takeoff_t - log.t[0] - t_c)
+    return {"k": k, "stage": stage, "takeoff_delay_ms": delay, "e_x_cm": 100 * float(e[0]), "e_z_cm": 100 * float(e[1]),
             "e_theta_deg": float(np.rad2deg(e[2])), "landing_pitch_deg": None if lp is None else float(np.rad2deg(lp)),
             "bad_landing": log.bad_landing, "bad_landing_angle": log.bad_landing_angle, "crashed": log.crashed,
             "end_x_m": float(log.x[-1] - log.x[0]), "end_z_m": float(log.z[-1]),
@@ -175,7 +177,7 @@ def _row(k: int, log: trial_log.TrialLog, cmd: control.JumpCommand, setup: RunSe
     """Summary row of trial k (the PD-type ILC's has no stage and its joint-tracking criterion)."""
     from . import pd_type
 
-    row = summary_row(k, setup.cfg.stage(k), log, body_target, sched.n, None)
+    row = summary_row(k, setup.cfg.stage(k), log, body_target, sched.n, None, sched.n_c * sched.dt)
     if setup.method == "pd-ilc":
         row["stage"] = None  # no stages
         row["joint_err_rad"] = pd_type.tracking_criterion(log, cmd, sched.n)

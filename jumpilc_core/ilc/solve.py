@@ -212,5 +212,5 @@ def solve(problem: QPProblem, cfg: ILCConfig, name: str = "this trial") -> Outco
         raise ILCError(f"{name}: the {STAGES[problem.stage]} QP failed with {tried} (infeasible or "
                        f"not converged within {', '.join(map(str, attempt.iterations))} iterations); tightest "
                        f"constraint family at the current profile: {worst}"
-                       + ("" if cfg.fallback_solver else " (the paper's QP as written: no fallback, the run stops)"))
+                       + ("" if cfg.fallback_solver else " (the paper's method as written: no fallback, the run stops)"))
     return Outcome(z, used, n_relaxed, h_used, solve_s, other, almost, tuple(attempt.iterations), n_ws)

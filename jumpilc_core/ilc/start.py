@@ -165,7 +165,7 @@ class Start:
         """The body reference with its final state moved to ``target``: (N+1, 6), SI units.
 
         x and z are shifted by the difference between the targets and the pitch is set to the target's.
-        With ``velocity_shift`` (``ILCConfig.target_velocity_shift``, off in the paper's QP as written)
+        With ``velocity_shift`` (``ILCConfig.target_velocity_shift``, off in the paper's method as written)
         the final velocities change by the same differences divided by the scheduled flight time
         (from the end of contact to N). A ballistic flight of that length ends displaced by
         Delta p when it starts with Delta v = Delta p / T_flight; the flight keeps that velocity

@@ -41,14 +41,14 @@ from .inputs import PAPER, ROOT, TRIALS, load_results, paper_numbers
 from .paper_vs_ours import our_settings, paper_vs_ours
 from .qp import _qp_runs, qp_note, qp_time_line
 from .side_tables import gap_sources_md, goal_misses_md, lab_references_md
-from .table1 import GAP_SOURCE, LITERAL, _table1_ours, table1_rows
+from .table1 import GAP_SOURCE, LAB_SOURCE, LITERAL, TO_SOURCE, _table1_ours, table1_rows
 from .table2 import ON_BOX_CLEARANCE, SURROGATES, _detail, table2_detail_rows, table2_rows
 
 TRANSFER_TEXT = {"correction": "the simple jump's learned correction on the task's own TO reference (jumpilc_core.ilc.transfer)",
                  "skill": "the simple jump's own command, as the paper does"}
 """Table II's caption: what a run from the simple jump starts from, per ``ILCConfig.transfer`` (the runs use the default)."""
 
-__all__ = ["GAP_SOURCE", "LITERAL", "NOT_RUN", "ON_BOX_CLEARANCE", "PAPER", "ROOT", "SURROGATES", "TRIALS",
+__all__ = ["GAP_SOURCE", "LAB_SOURCE", "TO_SOURCE", "LITERAL", "NOT_RUN", "ON_BOX_CLEARANCE", "PAPER", "ROOT", "SURROGATES", "TRIALS",
            "gap_sources_md", "lab_references_md", "load_results", "our_settings", "paper_numbers", "paper_vs_ours",
            "qp_note", "qp_time_line", "table1_rows", "table2_detail_rows", "table2_rows", "write_all", "write_tuning"]
 
@@ -58,7 +58,10 @@ def _write_extras(fig_dir: Path, res: dict, paper: dict, h1: list, rows1: list) 
     from . import findings
 
     hard = [r for r in rows1 if r[0] == "hard ground"]
+    from . import claims
+
     out = [files.atomic_write_bytes(fig_dir / "table1_hard_ground.md", _md(h1, hard).encode()),
+           files.atomic_write_bytes(fig_dir / "claims.md", claims.markdown(res, paper).encode()),
            files.atomic_write_bytes(fig_dir / "findings.md",
                                     findings.markdown(res, paper, fig_dir / "tuning.json").encode())]
     return out + _write_tuning(fig_dir, res)
@@ -96,14 +99,21 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     fig_dir.mkdir(parents=True, exist_ok=True)
     res, paper = load_results(results), paper_numbers(paper_path)
     note = ("Table I, forward 60 cm: |e_x| (cm), |e_z| (cm), |e_θ| (deg) at trials 1-20. "
-            "'ours' rows are MuJoCo simulation (`make figures`, notebooks 02 and 03); "
-            f"'{GAP_SOURCE}': the same plant (ground, payload) with the `paper` surrogate's robot-side gap "
-            "(jumpilc_core.sim.surrogate: mass, foot, joint losses, latency, motors, battery; simulation state, no MoCap).")
+            "'ours' rows are MuJoCo simulation (`make figures`, notebooks 02 and 03). "
+            f"'{LAB_SOURCE}': the paper's simulation regime (jumpilc_core.experiments.regimes): the paper's lab's own "
+            "forward 60 cm reference on the URDF's A1; its trial columns are copy 0 (the sources' centres), its "
+            "population columns count over the seeded plant copies (trunk mass, ground stiffness and damping, payload "
+            "position drawn within declared ranges; trials to target over the copies that reached it). "
+            f"'{TO_SOURCE}': our TO's reference on the nominal plant (one plant; planned on the simulator's own model). "
+            f"'{GAP_SOURCE}': the same with the `paper` surrogate's robot-side gap "
+            "(jumpilc_core.sim.surrogate: mass, foot, joint losses, latency, motors, battery; simulation state, no MoCap). "
+            "The paper's method as written: its QP at 1 ms, stages 5 / 5, Q^u, Q^e and its low-level controller "
+            "(no swing lead; jumpilc_core.ilc.config.PAPER_READING).")
     h, rows = table1_rows(res, paper)
     per_case = max(1, sum(r[0] == rows[0][0] for r in rows)) if rows else 8
     out = _write_table(fig_dir, "table1", h, rows,
                        r"Errors $\{e_x, e_z, e_\theta\}$ (cm, cm, deg) for forward 60 cm: paper vs ours (MuJoCo simulation).",
-                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cccl", group_rule_every=per_case)
+                       "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cccl" + "cccc", group_rule_every=per_case)
     note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
              "simulation (notebook 05); 'ours (mild / paper surrogate)': the hardware surrogate at the two gap levels of "
              "jumpilc_core.sim.surrogate, through MoCap files, also simulation (notebook 06). "

@@ -60,11 +60,13 @@ def table2_claims(res: dict, paper: dict) -> list[str]:
 
 def table1_claims(res: dict, paper: dict) -> list[str]:
     """Table I per regime and case: when each learner reached the target, bad landings (ours and the paper's count);
-    the paper's QP as written."""
+    the paper's method as written."""
     cases = list(dict.fromkeys(p["case"] for p in paper["table1"]))
     out = []
-    for gap, regime in (("none", "simulation"), ("paper", "simulation with the paper surrogate's gap, no MoCap")):
-        ours = table1._table1_ours(res, gap)
+    for gap, start, regime in (("none", "lab", "simulation, the paper's sim regime: the lab's reference, copy 0"),
+                               ("none", "to", "simulation, our TO's reference, nominal plant"),
+                               ("paper", "to", "simulation, our TO's reference with the paper surrogate's gap, no MoCap")):
+        ours = table1._table1_ours(res, gap, start)
         for case in cases:
             parts = []
             for (c, m), o in ours.items():
@@ -76,7 +78,8 @@ def table1_claims(res: dict, paper: dict) -> list[str]:
                 angle = o.get("bad_landing_angle_trials")
                 parts.append(f"{m}: {reached}, {o['bad_landings']} bad landings"
                              + (f" ({len(angle)} with a landing angle above 70°)" if angle is not None else "") + ", "
-                             + (f"trial 1 {_e3(first)}, " if gap != "none" else "") + f"last trial {_e3(last)}"
+                             + (f"trial 1 {_e3(first)}, " if (gap, start) != ("none", "to") else "")
+                             + f"last trial {_e3(last)}"
                              + (f", stopped after trial {stop['after_trial']} (QP failed)" if stop else ""))
             if parts:
                 out.append(f"Table I, {case} ({regime}): " + "; ".join(parts) + ".")

@@ -7,7 +7,7 @@ import numpy as np
 from .format import NOT_RUN, _cell, _err3, _fmt, _md
 from .inputs import TRIALS
 from .qp import _qp_status_section, qp_time_line
-from .table1 import _angle_diff, _table1_ours, table1_rows
+from .table1 import LAB_SOURCE, _angle_diff, _table1_ours, table1_rows
 from .table2 import table2_rows
 
 def _diff3(paper: list[float], ours: list[float] | None) -> str:
@@ -28,20 +28,20 @@ def paper_vs_ours(res: dict, paper: dict, settings: dict) -> str:
         L.append(f"| {_cell(k)} | {_cell(v)} | {_cell(settings.get(k, '—'))} |")
     h, rows = table1_rows(res, paper)
     L += ["", "## Table I: forward 60 cm, errors (cm, cm, deg) over trials", "",
-          "Paper row, our row (and for the QP learners our row with the paper's QP as written), then ours minus",
-          "the paper (per error, in its unit). The last column counts the QP updates that were not a plain solve.", "",
+          "Paper row, our row in the paper's simulation regime (copy 0; the population columns over the copies), then ours",
+          "minus the paper (per error, in its unit), then our other rows. The last column counts the QP updates that were not a plain solve.", "",
           "| " + " | ".join(h) + " |", "|" + "---|" * len(h)]
     ours = _table1_ours(res)
     for r in rows:
         L.append("| " + " | ".join(_cell(c) for c in r) + " |")
-        if r[2] != "ours (MuJoCo sim)":
+        if r[2] != LAB_SOURCE:
             continue
         p = next(x for x in paper["table1"] if (x["case"], x["method"]) == (r[0], r[1]))
         o = ours.get((p["case"], p["method"]), {})
         errs = {int(k): v for k, v in o.get("errors", {}).items()}
         L.append("| | | ours − paper | " + " | ".join(_diff3(p["errors"][k], errs.get(k)) for k in TRIALS)
-                 + f" |  | {_angle_diff(o, p)} |  |  |" if "bad_landings" in o else
-                 "| | | ours − paper | " + " | ".join([NOT_RUN] * len(TRIALS)) + " | | | | |")
+                 + f" |  | {_angle_diff(o, p)} |  |  |  |  |  |  |" if "bad_landings" in o else
+                 "| | | ours − paper | " + " | ".join([NOT_RUN] * len(TRIALS)) + " | | | | | | | | |")
     L += ["", f"Paper, also reported: {paper['also']}", ""]
     pd_rows = [o for o in ours.values() if o.get("method") == "PD-type ILC" and o.get("joint_err_rad")]
     if pd_rows:

@@ -35,7 +35,9 @@ def _qp_runs(res: dict) -> list[tuple[str, str, dict]]:
         for r in res.get(nb, {}).get("table1", []):
             if r.get("method") != "PD-type ILC" and "errors" in r:
                 gap = "" if r.get("gap", "none") == "none" else f", {r['gap']} gap"
-                out.append((r["method"] + gap, f"Table I, {r['case']}, {r['method']}{gap}", r))
+                where = {"lab": ", lab's reference", "to": ", our TO's reference"}[r.get("start", "to")]
+                copy = f", copy {r['copy']}" if r.get("copy") else ""
+                out.append((r["method"] + gap, f"Table I, {r['case']}, {r['method']}{where}{gap}{copy}", r))
     for r in res.get("05_simple_to_hard", {}).get("table2", []):
         for kind, label in (("from_scratch", "proposed ILC"), ("from_skill", "proposed ILC, Stage III (skill)")):
             if r.get(kind) and r[kind].get("qp_solve_s") is not None:

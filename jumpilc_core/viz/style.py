@@ -100,7 +100,7 @@ _ro = MappingProxyType
 STYLE = FigureStyle(
     rc=_ro(RC),
     method=_ro({"PD-type ILC": "#8172b2", "ILC-MPC": "#dd8452", "proposed ILC": "#4c72b0", "SRB-MPC": "#c44e52",
-                "ILC-MPC (paper's QP as written)": "#f0b27a", "proposed ILC (paper's QP as written)": "#9fb7de"}),
+                "ILC-MPC (paper's method as written)": "#f0b27a", "proposed ILC (paper's method as written)": "#9fb7de"}),
     source=_ro({"paper": "#222222", "simulation": "#4c72b0", "ours": "#4c72b0", "mild surrogate": "#2a9d8f",
                 "paper surrogate": "#b5651d", "surrogate": "#2a9d8f", "lab": "#c44e52"}),
     series=("#4c72b0", "#dd8452", "#55a868", "#8172b2", "#937860", "#da8bc3", "#8c8c8c", "#ccb974", "#64b5cd"),

@@ -43,7 +43,7 @@ HOLD_S = 0.5
 """How long each trial's last pose is held (with its landing error) before the next trial, s."""
 METHOD_NAMES = {"proposed": "proposed ILC", "ilc-mpc": "ILC-MPC", "pd-ilc": "PD-type ILC", "srb-mpc": "SRB-MPC"}
 """Display names of the ``method`` a run's ``config.json`` records (as in the figures)."""
-LITERAL = " (paper's QP as written)"
+LITERAL = " (paper's method as written)"
 SEP = " \N{EM DASH} "
 """Between the parts of a label."""
 TEXT_RGB = (20, 20, 20)

@@ -1,0 +1,186 @@
+"""The paper's claims, one row each, judged in the regime it makes them in (``figures/claims.md``; issue 41, item 6).
+
+Each row gives the claim, the paper's number, the regime we judge it in, what the paper's method as written does
+there (``ILCConfig.paper_literal`` with the paper's controller), what our learner does, and a verdict computed from
+those numbers by a rule stated in the row's text (:data:`SHARE_HOLDS` and the rules below). A verdict comes from a
+population of seeded plant copies (:mod:`jumpilc_core.experiments.regimes`), never from one run: a claim whose
+rows have no population yet is "not judged yet" and says what is missing. All our numbers are simulation.
+
+Verdicts: "holds" (the rule met in every case the claim covers), "partly" (in some), "does not hold" (in none),
+"not judged yet" (no population, or the regime it needs is not built; the row says which).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .format import _md
+from .table1 import LITERAL, _population, _rows_of
+
+SHARE_HOLDS = 0.8
+"""A case holds when at least this share of its copies meets the claim's rule."""
+PD_SHORT_MARGIN_CM = 2.5
+"""The PD-type ILC's "10-15 cm short" holds for a copy whose last-trial |e_x| is within the paper's range widened by
+this much on each side ("about")."""
+BAD_TRIALS = (4, 7)
+"""The trials in which the paper's ILC-MPC "lands badly" (its Results on Table I)."""
+QP_BUDGET_S = 1.0
+"""The paper: the QP is "typically solved within a second for each trial"."""
+CASES = ("soft ground", "hard ground", "2 kg payload")
+
+
+def _copies(res: dict, case: str, method: str) -> list[dict]:
+    return [r for r in _rows_of(res) if (r["case"], r["method"]) == (case, method) and r.get("gap", "none") == "none"
+            and r.get("start", "to") == "lab"]
+
+
+def _verdict(per_case: list[bool]) -> str:
+    if not per_case:
+        return "not judged yet"
+    return "holds" if all(per_case) else "partly" if any(per_case) else "does not hold"
+
+
+def _share(copies: list[dict], rule) -> float:
+    runs = [r for r in copies if "all_errors" in r]
+    return sum(bool(rule(r)) for r in runs) / len(copies) if copies else 0.0
+
+
+def _reaches_and_stays(res: dict, method: str) -> tuple[str, list[bool]]:
+    """(text, per-case holds) of "reaches about 1 cm / 1 deg within 20 trials and stays"."""
+    cells, holds = [], []
+    for case in CASES:
+        pop = _population(res, case, method)
+        if pop is None:
+            continue
+        cells.append(f"{case}: reached in {pop['reached']} of {pop['copies']}, last trial within tolerance in "
+                     f"{pop['ends_within']} of {pop['copies']}")
+        holds.append(pop["ends_within"] >= SHARE_HOLDS * pop["copies"])
+    return "; ".join(cells) or "not run", holds
+
+
+def _pd_short(res: dict, paper: dict) -> tuple[str, list[bool]]:
+    lo, hi = paper["pd_ilc"]["short_of_target_cm"]
+    cells, holds = [], []
+    for case in CASES:
+        cp = _copies(res, case, "PD-type ILC")
+        ex = [abs(r["all_errors"][-1][0]) for r in cp if r.get("all_errors")]
+        if not ex:
+            continue
+        share = _share(cp, lambda r: lo - PD_SHORT_MARGIN_CM <= -r["all_errors"][-1][0] <= hi + PD_SHORT_MARGIN_CM)
+        cells.append(f"{case}: |e_x| at the last trial median {np.median(ex):.1f} cm "
+                     f"({100 * share:.0f} % of {len(cp)} copies {lo - PD_SHORT_MARGIN_CM:g}-{hi + PD_SHORT_MARGIN_CM:g} "
+                     "cm short)")
+        holds.append(share >= SHARE_HOLDS)
+    return "; ".join(cells) or "not run", holds
+
+
+def _mpc_lands_badly(res: dict, method: str) -> tuple[str, list[bool]]:
+    a, b = BAD_TRIALS
+    cells, holds = [], []
+    for case in CASES:
+        cp = _copies(res, case, method)
+        if not cp:
+            continue
+        share = _share(cp, lambda r: any(a <= k <= b for k in (r.get("bad_landing_trials") or [])
+                                         + (r.get("bad_landing_angle_trials") or [])))
+        never = _share(cp, lambda r: not r.get("reached_at"))
+        cells.append(f"{case}: a bad landing (tipped over, or landing angle above 70°) in trials {a}-{b} in "
+                     f"{100 * share:.0f} %, not reached in "
+                     f"{100 * never:.0f} % of {len(cp)} copies")
+        holds.append(share >= SHARE_HOLDS and never >= SHARE_HOLDS)
+    return "; ".join(cells) or "not run", holds
+
+
+def _qp_time(res: dict, method: str) -> tuple[str, list[bool]]:
+    times = [t for r in _rows_of(res) if r["method"] == method and r.get("start", "to") == "lab"
+             for t in (r.get("qp_solve_s") or []) if t is not None]
+    if not times:
+        return "not run", []
+    return (f"{len(times)} updates, median {1e3 * np.median(times):.0f} ms, the longest {max(times):.2f} s",
+            [max(times) <= QP_BUDGET_S])
+
+
+def _limits(res: dict, method: str) -> tuple[str, list[bool]]:
+    """Every update of the method's Table I runs passed the independent check (friction, torque, voltage at every
+    1 ms sample); a failed one stops its run with the reason, so a stopped run counts against it."""
+    runs = [r for r in _rows_of(res) if r["method"] == method and r.get("start", "to") == "lab"]
+    if not runs:
+        return "not run", []
+    n = sum(sum((r.get("qp_status_counts") or {}).values()) for r in runs)
+    stopped = sum(1 for r in runs if r.get("stopped") or "error" in r)
+    return (f"{n} updates in {len(runs)} runs passed the independent check; {stopped} runs stopped at a failed one",
+            [stopped == 0])
+
+
+NOT_YET = "not judged yet"
+
+
+def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
+    """The claims table as (header, rows)."""
+    header = ["claim (paper)", "paper's number", "regime", "the paper's method as written (ours running it)",
+              "our learner", "verdict (on the paper's method as written)", "rule"]
+    rows = []
+    sim = "paper's sim regime: the lab's forward 60 cm reference on the URDF A1, seeded copies (simulation)"
+    lit_text, lit_holds = _reaches_and_stays(res, "proposed ILC" + LITERAL)
+    ours_text, _ = _reaches_and_stays(res, "proposed ILC")
+    p1 = [p for p in paper["table1"] if p["method"] == "proposed ILC"]
+    rows.append(["The proposed ILC reaches the target (about 1 cm, 1°) within 15-20 trials under unknown ground and "
+                 "payload (Table I)",
+                 "; ".join(f"{p['case']}: trial 20 {', '.join(f'{v:g}' for v in p['errors'][20])}" for p in p1), sim,
+                 lit_text, ours_text, _verdict(lit_holds),
+                 f"a case holds when at least {100 * SHARE_HOLDS:.0f} % of its copies end (trial 20) within "
+                 "1 cm, 2 cm, 2°"])
+    pd_text, pd_holds = _pd_short(res, paper)
+    lo, hi = paper["pd_ilc"]["short_of_target_cm"]
+    rows.append(["The PD-type ILC stops 10-15 cm short of the target", f"{lo:g}-{hi:g} cm short", sim, pd_text,
+                 "(a baseline: the same)", _verdict(pd_holds),
+                 f"a copy holds when it ends {lo - PD_SHORT_MARGIN_CM:g}-{hi + PD_SHORT_MARGIN_CM:g} cm short"])
+    mpc_lit, mpc_lit_holds = _mpc_lands_badly(res, "ILC-MPC" + LITERAL)
+    mpc_ours, _ = _mpc_lands_badly(res, "ILC-MPC")
+    mp = [p for p in paper["table1"] if p["method"] == "ILC-MPC"]
+    rows.append([f"ILC-MPC gets close but lands badly in trials {BAD_TRIALS[0]}-{BAD_TRIALS[1]} and does not reach the "
+                 "target in 20 trials",
+                 "; ".join(f"{p['case']}: {p['bad_landings']} landings above 70°, reached {'yes' if p['reached'] else 'no'}"
+                           for p in mp), sim, mpc_lit, mpc_ours, _verdict(mpc_lit_holds),
+                 f"a case holds when at least {100 * SHARE_HOLDS:.0f} % of its copies land badly in those trials and "
+                 "as many do not reach"])
+    qp_lit, qp_lit_holds = _qp_time(res, "proposed ILC" + LITERAL)
+    qp_ours, _ = _qp_time(res, "proposed ILC")
+    rows.append(["The QP is solved within a second for each trial", "typically within 1 s", sim, qp_lit, qp_ours,
+                 _verdict(qp_lit_holds), f"every update of the runs within {QP_BUDGET_S:g} s (this machine)"])
+    lim_lit, lim_lit_holds = _limits(res, "proposed ILC" + LITERAL)
+    lim_ours, _ = _limits(res, "proposed ILC")
+    rows.append(["The learned forces keep the friction, torque and voltage limits", "μ = 0.6, 33.5 N·m, 21.5 V", sim,
+                 lim_lit, lim_ours, _verdict(lim_lit_holds),
+                 "every update's solution passes the independent check at every 1 ms sample"])
+    rows.append(["From the simple jump, learning is 2-5x faster than from scratch (Table II)",
+                 "; ".join(f"{r['task']}: {r['from_scratch']} / {r['from_skill']}" for r in paper["table2"]),
+                 "Table II's regimes", "Table II has no populations yet", "see figures/table2.md (single runs)", NOT_YET,
+                 "needs Table II over populations with the paper's protocol (issue 41, items 3 and 5)"])
+    hw = paper["sim_to_hardware"]
+    rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm in 9 "
+                 "more trials, with a landing angle under 10° for all jumps",
+                 f"{hw['first_jump_cm']:g} cm, {hw['more_trials']} more, under {hw['landing_angle_below_deg']:g}°",
+                 "hardware regime",
+                 "the hardware regime is not recalibrated yet", "see figures/surrogate_sources.md (one plant)", NOT_YET,
+                 "needs the hardware regime calibrated on the first trial's distance and landing angle (issue 41, "
+                 "item 1)"])
+    rows.append(["On hardware, learning from the 40 cm jump keeps a small landing angle during the whole learning "
+                 "progress", "small landing angle", "hardware regime", "the hardware regime is not recalibrated yet",
+                 "—", NOT_YET, "needs the hardware regime (issue 41, item 1)"])
+    mpc = paper["srb_mpc_box_50_20"]
+    rows.append(["SRB-MPC falls short on the box (50, 20) cm, at about 40 cm", f"at {mpc['falls_short_at_cm']:g} cm",
+                 "simulation (notebook 04), our TO's reference",
+                 "one run (notebook 04), no population", "see figures/findings.md", NOT_YET,
+                 "needs the box jump over a population"])
+    return header, rows
+
+
+def markdown(res: dict, paper: dict) -> str:
+    """``figures/claims.md``."""
+    h, rows = claim_rows(res, paper)
+    return ("# The paper's claims, judged\n\nGenerated by `jumpilc report` from the results of `make figures` "
+            "(jumpilc_core.report.claims). **All our numbers are simulation.** A verdict is computed from a population "
+            "of seeded plant copies by the row's rule; \"not judged yet\" says what is missing. The verdict is on the "
+            "paper's method as written (its QP, stages, weights, controller; `jumpilc learn --paper-literal`); our "
+            "learner's numbers sit beside it.\n\n" + _md(h, rows))

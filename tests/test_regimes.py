@@ -1,0 +1,81 @@
+"""The paper's regimes as populations of seeded plant copies (issue 41, item 3): the draws, the copies' plants, the
+population figures, and Table I's jobs over them."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from jumpilc_core import experiments
+from jumpilc_core.experiments import regimes, tuning_set
+from jumpilc_core.model import world
+
+
+def test_copy_0_is_the_centre_and_the_other_copies_stay_in_their_ranges_and_repeat():
+    centre = regimes.draw("sim", 0)
+    assert centre == {k: pytest.approx(0.5 * (lo + hi)) for k, (lo, hi, _) in regimes.SIM_SOURCES.items()}
+    draws = [regimes.draw("sim", i) for i in range(1, 41)]
+    for k, (lo, hi, why) in regimes.SIM_SOURCES.items():
+        v = np.array([d[k] for d in draws])
+        assert lo <= v.min() and v.max() <= hi and v.max() - v.min() > 0.5 * (hi - lo), k  # spread over the range
+        assert len(why) > 20  # every source says why it is plausible
+    assert regimes.draw("sim", 3) == regimes.draw("sim", 3) and regimes.draw("sim", 3) != regimes.draw("sim", 4)
+    with pytest.raises(ValueError, match="unknown regime"):
+        regimes.draw("hardware?", 1)
+
+
+def test_copy_0_is_the_plant_the_tables_ran_before_and_a_copy_changes_only_its_sources():
+    for case in experiments.CONDITIONS:
+        base = experiments.table1_plant(case)
+        assert regimes.sim_copy(base, 0) == base  # the centres: scale 1, offset 0
+        c = experiments.table1_plant(case, copy=5)
+        v = regimes.draw("sim", 5)
+        assert dict(c.robot.mass_scale)["trunk"] == pytest.approx(v["trunk_mass_scale"])
+        assert c.ground.stiffness == pytest.approx(base.ground.stiffness * v["ground_stiffness_scale"])
+        assert c.ground.damping == pytest.approx(base.ground.damping * v["ground_damping_scale"])
+        if base.payload is not None:
+            assert c.payload.offset[0] == pytest.approx(base.payload.offset[0] + v["payload_offset_x_m"])
+        same = dataclasses.replace(c, robot=base.robot, ground=base.ground, payload=base.payload)
+        assert same == base  # nothing else moved
+    with pytest.raises(ValueError, match="copy 0 only"):
+        experiments.table1_plant("hard ground", "paper", copy=1)
+
+
+def test_a_table_regime_copy_is_never_a_tuning_copy():
+    """The tuning set's perturbed copies come from another generator: no copy of a table regime is one of them."""
+    base = experiments.table1_plant("hard ground")
+    tuning = {tuning_set.perturbed(base, i) for i in range(1, 30)}
+    assert not tuning & {regimes.sim_copy(base, i) for i in range(1, 30)}
+
+
+def test_population_figures():
+    run = lambda k, bad=0, last=(0.2, 0.1, 0.5), n=20: {"reached_at": k, "trials_run": n, "bad_landings": bad,  # noqa: E731
+                                                       "all_errors": [[9.0, 9.0, 9.0]] * (n - 1) + [list(last)]}
+    rows = [run(4), run(6, bad=2), run(None, last=(3.0, 0.0, 0.0)), {"error": "QP failed"}, run(10, bad=2)]
+    p = regimes.population(rows, 20)
+    assert (p["copies"], p["reached"], p["failed"], p["ends_within"]) == (5, 3, 1, 3)
+    assert p["median"] == 6 and p["iqr"] == [5.0, 8.0] and p["bad_landing_share"] == pytest.approx(4 / 80)
+    assert p["reached_at"] == [4, 6, None, None, 10]
+    short = regimes.population([run(3, n=12)], 20)
+    assert short["ends_within"] == 0  # a run that stopped early does not end at the target
+    none = regimes.population([run(None)], 20)
+    assert none["median"] is None and none["iqr"] == [None, None]
+
+
+def test_table1_jobs_run_the_lab_start_over_its_copies_and_the_rest_once():
+    from jumpilc_core.experiments.table1 import table1_jobs
+
+    jobs = table1_jobs(
+        "out", cases=("hard ground",), methods=("proposed ILC",), gaps=("none", "paper"), gap_methods=("ILC-MPC",),
+        copies=3)
+    assert [(j[4], j[5], j[2], j[6]) for j in jobs] == [
+        ("none", "lab", "proposed ILC", 0), ("none", "lab", "proposed ILC", 1), ("none", "lab", "proposed ILC", 2),
+        ("none", "to", "proposed ILC", 0), ("paper", "to", "ILC-MPC", 0)]
+    assert experiments.STARTS["lab"] == "lab_fwd60.npz" and (experiments.REFERENCES / "lab_fwd60.npz").exists()
+
+
+def test_ground_and_payload_fields_the_sources_name_exist():
+    assert {"stiffness", "damping"} <= {f.name for f in dataclasses.fields(world.Ground)}
+    assert "offset" in {f.name for f in dataclasses.fields(world.Payload)}
