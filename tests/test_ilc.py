@@ -798,3 +798,25 @@ def test_compiled_torque_map_equals_the_controllers_feedforward_and_knee_heights
     side = np.abs(h - up) < np.abs(h - down)
     assert side.all() or (~side).all()
     np.testing.assert_allclose(h, np.where(side, up, down), atol=1e-9)
+
+
+def test_learning_holds_at_the_target_unless_asked_to_go_on(ref_path, tmp_path):
+    """Issue 41: the paper's schedule, Stage III "until the robot reaches the target": a run that goes on past the
+    target repeats the command that reached it (updates.json says so) and its trials repeat; learn_at_target makes
+    the update anyway (the tables' protocol before)."""
+    from jumpilc_core.ilc import load_command, load_reports
+
+    start, target = ilc.Start.from_reference(ref_path), ilc.Target(0.6)
+    s = sim.learn(start, target, tmp_path / "hold", max_trials=6, stop_when_reached=False)
+    k = s["reached_at_trial"]
+    assert k is not None and k <= 4, s["reached_at_trial"]
+    reports = load_reports(tmp_path / "hold")
+    assert all("held" in reports[str(j)] and reports[str(j)]["qp_status"] is None for j in range(k, 6))
+    digests = {load_command(tmp_path / "hold", j).digest() for j in range(k, 7) if j <= 6}
+    assert len(digests) == 1  # command k, k + 1, ...: one command
+    rows = s["trials"]
+    assert all(rows[j - 1]["e_x_cm"] == rows[k - 1]["e_x_cm"] for j in range(k, 7))  # the simulator repeats
+    assert sum(s["qp_status_counts"].values()) == k - 1  # the held trials made no QP update
+    go = sim.learn(start, target, tmp_path / "go", max_trials=k + 1, stop_when_reached=False, learn_at_target=True)
+    assert load_command(tmp_path / "go", k + 1).digest() != load_command(tmp_path / "go", k).digest()
+    assert "held" not in load_reports(tmp_path / "go")[str(k)] and go["reached_at_trial"] == k

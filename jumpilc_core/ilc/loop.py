@@ -145,6 +145,21 @@ def _step_plan(k: int, logs: dict, reports: dict, body_target: np.ndarray, sched
     return scale, final, {"sensitivity_map": m.tolist(), "history_pairs": len(pred), "asked_final_error": final.tolist()}
 
 
+def _hold(out: Path, k: int, cmds: dict, setup: RunSetup, reports: dict, source: TrialSource,
+          sched: Schedule) -> dict:
+    """No update after trial k, which reached the target: command k + 1 is command k (:func:`run_trials`)."""
+    if command_path(out, k + 1).exists() and str(k) in reports:
+        return reports[str(k)]
+    nxt = control.JumpCommand.from_arrays(cmds[k].to_arrays(), name=f"trial_{k + 1}", meta={"trial": k + 1})
+    save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
+    report = {"stage": setup.cfg.stage(k), "held": f"trial {k} within the tolerances: command {k + 1} is command {k}",
+              "qp_solve_s": None, "qp_status": None}
+    reports[str(k)] = report
+    files.atomic_write_json(out / "updates.json", reports)
+    cmds[k + 1] = nxt
+    return report
+
+
 def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports: dict,
             source: TrialSource, sched: Schedule, body_target: np.ndarray, model: srb.SRBParams) -> dict:
     """The update after trial k: read back if command k+1 and its report exist, else computed and written.
@@ -184,12 +199,24 @@ def _row(k: int, log: trial_log.TrialLog, cmd: control.JumpCommand, setup: RunSe
     return row
 
 
+HOLD = ("proposed", "ilc-mpc")
+"""The methods whose learning holds at the target (:func:`run_trials`): the QP learners, whose goal is the target."""
+
+
 def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials: int = 20, *,
-               stop_when_reached: bool = True, update_after_last: bool = False, on_trial=None) -> dict:
+               stop_when_reached: bool = True, update_after_last: bool = False, on_trial=None,
+               learn_at_target: bool = False) -> dict:
     """Run (or resume) the trials of run folder ``out`` (its command 1 written); write and return its summary.
 
     Trials 1..``max_trials``; the update after the last one is made only with ``update_after_last``
-    (the hardware path: the robot may go on). ``on_trial(row)`` is called after each trial. Simulated or hardware,
+    (the hardware path: the robot may go on). ``on_trial(row)`` is called after each trial.
+
+    A run that goes on past the target (``stop_when_reached`` False) holds its command while its trials stay within
+    the tolerances: the paper's schedule, "Stage III will continue until the robot reaches the target" (its Results,
+    on Table I), read as no update after a trial at the target (:data:`HOLD`'s methods; ``updates.json`` records the
+    hold). A later trial outside the tolerances (on a robot: a disturbance) is learned from again; the paper does
+    not say, and this is ours. ``learn_at_target`` updates after every trial instead (the protocol of the tables
+    before issue 41; for studies of what the learner does at the target). Simulated or hardware,
     the process's numerical kernels are checked first (:func:`jumpilc_core.determinism.check`: a warning, with
     ``JUMPILC_FP_STRICT=1`` an error, when they are not pinned).
     """
@@ -216,8 +243,10 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
         if reached_at is None and done:
             reached_at = k
         if (not done or not stop_when_reached) and (k < max_trials or update_after_last):
+            hold = done and not learn_at_target and setup.method in HOLD
             try:
-                report = _update(out, k, logs, cmds, setup, reports, source, sched, body_target, model)
+                report = (_hold(out, k, cmds, setup, reports, source, sched) if hold else
+                          _update(out, k, logs, cmds, setup, reports, source, sched, body_target, model))
             except ILCError as exc:  # the update after trial k failed: the run says so and stops here
                 stopped = {"after_trial": k, "reason": str(exc)}
                 report = {"qp_solve_s": None, "qp_status": "failed"}

@@ -58,14 +58,15 @@ def _check_config(out: Path, config: dict) -> None:
 def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg: ILCConfig | None = None,
           controller_config: control.ControllerConfig | None = None, max_trials: int = 20,
           duration: float = 1.5, method: str = "proposed", on_trial=None, pd_config=None,
-          stop_when_reached: bool = True) -> dict:
+          stop_when_reached: bool = True, learn_at_target: bool = False) -> dict:
     """Run (or resume) a simulated learning run into folder ``out``; return its summary dict.
 
     ``method``: one of :data:`METHODS` ("ilc-mpc" forces ``cfg.stages = "whole"``; "pd-ilc" learns
     a joint-torque feed-forward with ``pd_config``, a :class:`jumpilc_core.ilc.pd_type.PDILCConfig`).
     ``on_trial(row)`` is called after each trial (progress reporting). With ``stop_when_reached``
     False the run goes on to ``max_trials`` (the comparison tables report trials 1, 5, ..., 20);
-    ``reached_at_trial`` is still the first trial within the tolerances.
+    ``reached_at_trial`` is still the first trial within the tolerances; a trial within them is followed by the
+    same command (``learn_at_target`` False, the paper's schedule: :func:`jumpilc_core.ilc.loop.run_trials`).
     """
     from ..ilc import pd_type
 
@@ -99,7 +100,7 @@ def learn(start: Start, target: Target, out: str | Path, plant_config=None, cfg:
         save_command(out, 1, cmd1, sched, overwrite=True)
     source = SimulatedTrials(plant_config, controller_config, duration, {"run": str(out), "method": method})
     return run_trials(out, RunSetup(start, target, cfg, method, pd_config), source, max_trials,
-                      stop_when_reached=stop_when_reached, on_trial=on_trial)
+                      stop_when_reached=stop_when_reached, on_trial=on_trial, learn_at_target=learn_at_target)
 
 
 def warm_up(trials: int = 3) -> float:
