@@ -71,7 +71,7 @@ NB_PARAMS ?=
 # Plant copies per row of the paper's regimes (jumpilc_core.experiments.regimes; the notebooks' default, 10, if empty):
 #   make figures POP=2   a quick look at the populations
 POP       ?=
-POP_NBS   := 02_ground_uncertainty 03_unknown_payload
+POP_NBS   := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard
 # The numerical kernels pinned (jumpilc_core/determinism.py sets the same for its own processes and their Dask
 # workers): exported so that a notebook kernel that imports numpy before jumpilc_core is pinned too.
 export OPENBLAS_CORETYPE ?= Haswell

@@ -57,3 +57,20 @@ def test_the_claims_table_has_a_row_per_claim_and_says_what_is_not_judged():
     v = h.index("verdict (on the paper's method as written)")
     assert {r[v] for r in rows} == {"not judged yet"}  # nothing ran: nothing is judged
     assert "simulation" in claims.markdown({}, report.paper_numbers())
+
+
+def test_faster_from_the_simple_jump_is_judged_from_the_copies_medians():
+    from jumpilc_core.experiments import regimes
+
+    def pop(ks):
+        return regimes.population([{"reached_at": k, "trials_run": k or 20, "bad_landings": 0, "all_errors": []}
+                                   for k in ks], 20)
+
+    rows = [{"task": "a", "population": {"from_scratch_paper": pop([12, 12, 14]), "from_skill_paper": pop([4, 5, 6])}},
+            {"task": "b", "population": {"from_scratch_paper": pop([None, None, 18]), "from_skill_paper": pop([9, 9, 9])}}]
+    res = {"05_simple_to_hard": {"table2": rows}}
+    assert _verdict(res, "From the simple jump") == "holds"  # 12 / 5 = 2.4x; 21 / 9 = 2.3x (not reached: cap + 1)
+    rows[1]["population"]["from_skill_paper"] = pop([15, 16, 12])  # 21 / 15 = 1.4x
+    assert _verdict(res, "From the simple jump") == "partly"
+    rows[0]["population"]["from_skill_paper"] = pop([None, None, None])  # from the jump never reached: 12 / 21
+    assert _verdict(res, "From the simple jump") == "does not hold"

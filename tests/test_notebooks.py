@@ -111,15 +111,17 @@ def test_quick_table2_and_comparison_name_their_sources(quick_runs):
     sim = json.loads((quick_runs / "results" / "05_simple_to_hard.json").read_text())["table2"]
     assert [r["task"] for r in sim] == ["box (50, 20) cm"]  # quick: one task, 2 trials, both starts
     ours = [str(sim[0][k]) if sim[0][k] else "not in 2" for k in ("ours_from_scratch", "ours_from_skill")]
-    paper_transfer = sim[0]["from_skill_paper"]["reached_at"] or "not in 2"  # the paper's transfer, beside ours
+    # the paper's protocol beside ours: its stages from scratch, the skill's own command from the simple jump
+    protocol = [sim[0][k]["reached_at"] or "not in 2" for k in ("from_scratch_paper", "from_skill_paper")]
     # paper 19 / 9; the surrogate (notebook 06 quick) ran forward 50 cm only, on the paper level only
     qp = [json.loads((Path(sim[0][k]["folder"]) / "summary.json").read_text())["qp_status_counts"]
           for k in ("from_scratch", "from_skill")]
     plain = [f"{sum(c.values()) - c.get('solved', 0)}/{sum(c.values())}" if c else "—" for c in qp]
-    assert (f"| box (50, 20) cm | Exp | 19 | {ours[0]} | not run | not run | 9 | {ours[1]} | {paper_transfer} | not run "
-            f"| not run | sim {plain[0]}, {plain[1]} |") in md
-    assert "| box (60, 30) cm | Sim | 18 | not run | — | — | 4 | not run | not run | — | — | sim —, — |" in md
-    assert "| forward 50 cm | Exp | 15 | not run | not run | not run | 3 | not run | not run | not run |" in md
+    assert (f"| box (50, 20) cm | Exp | 19 | {protocol[0]} | {ours[0]} | not run | not run | 9 | {protocol[1]} | {ours[1]} "
+            f"| not run | not run | sim {plain[0]}, {plain[1]} |") in md
+    assert "| box (60, 30) cm | Sim | 18 | not run | not run | — | — | 4 | not run | not run | — | — | sim —, — |" in md
+    assert "| forward 50 cm | Exp | 15 | not run | not run | not run | not run | 3 | not run | not run | not run |" in md
+    assert sim[0]["copies"] == 1 and sim[0]["population"]["from_skill"]["copies"] == 1
     assert "surrogate" in md and "simulation" in md
     tex = (quick_runs / "figures" / "table2.tex").read_text()
     assert r"\toprule" in tex and r"\bottomrule" in tex and r"\multicolumn{4}{c}{from scratch}" in tex

@@ -319,26 +319,36 @@ def test_the_tables_give_the_papers_bad_landing_count_beside_ours():
     assert paper_row[i] == 3 and paper_row[i - 1] == "—" and all(len(r) == len(h1) for r in rows1)
 
 
-def test_table_ii_gives_the_papers_transfer_beside_ours_when_it_ran():
-    """From the simple jump: ours (the skill's correction) and, when notebook 05 ran it, the paper's transfer (the
-    skill's own command) in its own column and detail rows; without it the table keeps its columns."""
+def test_table_ii_gives_the_papers_protocol_first_and_ours_beside_it_with_the_populations():
+    """Issue 41, item 5: per start the paper's protocol run by our learner (from scratch its stages, from the simple
+    jump the skill's own command), then ours with what it adds; a start with copies shows its population in
+    brackets; without the paper's protocol runs the table keeps our columns only."""
     from jumpilc_core import report
+    from jumpilc_core.experiments import regimes
 
     paper = report.paper_numbers()
     run = lambda k: {"reached_at": k, "trials": k, "errors": [[0.0, 0.0, 0.0]] * k, "bad_landings": 0}  # noqa: E731
+    pop = regimes.population([{"reached_at": k, "trials_run": k or 20, "bad_landings": 0, "all_errors": []}
+                              for k in (4, 5, 5, 6, None)], 20)
     rows = [{"task": p["task"], "max_trials": 20, "from_scratch": run(7), "from_skill": run(2),
-             "from_skill_paper": run(5)} for p in paper["table2"]]
+             "from_skill_paper": run(5), "from_scratch_paper": run(12), "population": {"from_skill_paper": pop}}
+            for p in paper["table2"]]
     res = {"05_simple_to_hard": {"table2": rows}}
     h, body = report.table2_rows(res, paper)
-    col = h.index("from the simple jump: ours (sim), the paper's transfer")
-    assert h[col - 1] == "from the simple jump: ours (sim)" and all(r[col] == "5" and r[col - 1] == "2" for r in body)
+    col = h.index("from the simple jump: ours (sim), the paper's protocol: the skill's own command")
+    assert h[col - 1] == "from the simple jump: paper"
+    assert h[col + 1] == "from the simple jump: ours (sim) + a new TO, the skill's correction, the skill prior"
+    assert all(r[col] == "5 (median 5 [IQR 4.75-5.25], 4 of 5 reached)" and r[col + 1] == "2" for r in body)
+    s = h.index("from scratch: ours (sim), the paper's stages 5 / 5")
+    assert h[s + 1] == "from scratch: ours (sim), our stages 1 / 2" and all(r[s] == "12" for r in body)
     hd, detail = report.table2_detail_rows(res, paper)
     starts = [r[1] for r in detail]
-    assert starts.count("from the simple jump, the paper's transfer") == len(paper["table2"])
+    assert starts.count("from the simple jump, the paper's protocol") == len(paper["table2"])
     for r in rows:
         r.pop("from_skill_paper")
+        r.pop("from_scratch_paper")
     h_old, _ = report.table2_rows(res, paper)
-    assert "from the simple jump: ours (sim), the paper's transfer" not in h_old and len(h_old) == len(h) - 1
+    assert not any("the paper's" in x for x in h_old) and len(h_old) == len(h) - 2
 
 
 def test_make_tunings_report_writes_only_the_studys_files_and_leaves_the_tables(tmp_path, monkeypatch):

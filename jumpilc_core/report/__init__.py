@@ -115,12 +115,17 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
                        r"Errors $\{e_x, e_z, e_\theta\}$ (cm, cm, deg) for forward 60 cm: paper vs ours (MuJoCo simulation).",
                        "tab:table1", note, colspec="lll" + "c" * len(TRIALS) + "cccl" + "cccc", group_rule_every=per_case)
     note2 = ("Table II, trials to reach the target (|e_x| ≤ 1 cm, |e_z| ≤ 2 cm, |e_θ| ≤ 2°). 'ours (sim)': MuJoCo "
-             "simulation (notebook 05); 'ours (mild / paper surrogate)': the hardware surrogate at the two gap levels of "
-             "jumpilc_core.sim.surrogate, through MoCap files, also simulation (notebook 06). "
-             "[Exp] rows start from the learned forward 40 cm jump, [Sim] rows from 60 cm. From the simple jump, ours "
-             f"starts from {TRANSFER_TEXT[ILCConfig().transfer]} (ILCConfig.transfer = {ILCConfig().transfer!r}, "
-             "chosen on the tuning set); 'the paper's transfer': the simple jump's own command, as the paper does, at "
-             "the Q^u the tuning set chose for it.")
+             "simulation (notebook 05): our learner from our TO's references and our simple jumps on the nominal plant "
+             "(the cell: copy 0's count; in brackets the population over seeded plant copies, jumpilc_core.experiments."
+             "regimes: trunk mass, ground stiffness and damping, payload position; median and IQR over the copies that "
+             "reached the target). Per start the paper's protocol comes first: from scratch the paper's stages (5 / 5 "
+             "trials), from the simple jump the skill's own command and joint reference, trial 1 the skill's command (no "
+             "new TO). The next column adds what its header says: our stages (1 / 2, chosen on the tuning set); "
+             f"{TRANSFER_TEXT[ILCConfig().transfer]} (ILCConfig.transfer = {ILCConfig().transfer!r}) with the skill "
+             "prior (trial 1 already an update from the skill's last trial). 'ours (mild / paper surrogate)': the "
+             "hardware surrogate at the two gap levels of jumpilc_core.sim.surrogate, through MoCap files, also "
+             "simulation (notebook 06), our stages and our transfer. [Exp] rows start from the learned forward 40 cm "
+             "jump, [Sim] rows from 60 cm.")
     h2, rows2 = table2_rows(res, paper)
     n_scratch = sum(h.startswith("from scratch") for h in h2)
     out += _write_table(fig_dir, "table2", h2, rows2,

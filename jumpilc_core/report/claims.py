@@ -113,6 +113,25 @@ def _limits(res: dict, method: str) -> tuple[str, list[bool]]:
 
 
 NOT_YET = "not judged yet"
+FASTER = 2.0
+"""The least ratio of trials (from scratch / from the simple jump) the paper's "2-5x faster" allows."""
+
+
+def _faster(res: dict, scratch: str, skill: str) -> tuple[str, list[bool]]:
+    """Per Table II simulated task, the ratio of the copies' median trials to target from scratch and from the
+    simple jump (a copy that did not reach counts as the cap + 1)."""
+    rows = (res.get("05_simple_to_hard") or {}).get("table2") or []
+    cells, holds = [], []
+    for r in rows:
+        pops = r.get("population") or {}
+        a, b = pops.get(scratch), pops.get(skill)
+        if not a or not b or a["copies"] < 2:
+            continue
+        med = [float(np.median([k or (p["max_trials"] + 1) for k in p["reached_at"]])) for p in (a, b)]
+        ratio = med[0] / med[1]
+        cells.append(f"{r['task']}: {med[0]:g} / {med[1]:g} = {ratio:.1f}x")
+        holds.append(ratio >= FASTER)
+    return "; ".join(cells) or "no population", holds
 
 
 def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
@@ -153,10 +172,15 @@ def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     rows.append(["The learned forces keep the friction, torque and voltage limits", "μ = 0.6, 33.5 N·m, 21.5 V", sim,
                  lim_lit, lim_ours, _verdict(lim_lit_holds),
                  "every update's solution passes the independent check at every 1 ms sample"])
+    fast_lit, fast_holds = _faster(res, "from_scratch_paper", "from_skill_paper")
+    fast_ours, _ = _faster(res, "from_scratch", "from_skill")
     rows.append(["From the simple jump, learning is 2-5x faster than from scratch (Table II)",
                  "; ".join(f"{r['task']}: {r['from_scratch']} / {r['from_skill']}" for r in paper["table2"]),
-                 "Table II's regimes", "Table II has no populations yet", "see figures/table2.md (single runs)", NOT_YET,
-                 "needs Table II over populations with the paper's protocol (issue 41, items 3 and 5)"])
+                 "our TO's references and simple jumps on the nominal plant, seeded copies (simulation; not yet the "
+                 "paper's sim regime: issue 41, item 2)", fast_lit, fast_ours, _verdict(fast_holds),
+                 f"a task holds when its copies' median trials from scratch are at least {FASTER:g}x those from the "
+                 f"simple jump (not reached: counted as the cap + 1); the paper's protocol: its stages from scratch, the "
+                 "skill's own command from the jump"])
     hw = paper["sim_to_hardware"]
     rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm in 9 "
                  "more trials, with a landing angle under 10° for all jumps",

@@ -34,12 +34,13 @@ def table2_claims(res: dict, paper: dict) -> list[str]:
         return [f"Table II (simulation): {NOT_RUN}."]
     pp = {p["task"]: p for p in paper["table2"]}
     out = []
-    for kind, label, pkey in (("from_scratch", "from scratch", "from_scratch"),
+    for kind, label, pkey in (("from_scratch_paper", "from scratch, the paper's stages (5 / 5), copy 0", "from_scratch"),
+                              ("from_scratch", "from scratch, our stages (1 / 2), copy 0", "from_scratch"),
+                              ("from_skill_paper", "from the learned simple jump, the paper's protocol (the skill's own "
+                               "command, no skill prior), copy 0", "from_skill"),
                               ("from_skill", "from the learned simple jump ("
                                + ("its correction on the task's TO reference" if ILCConfig().transfer == "correction"
-                                  else "its own command") + ")", "from_skill"),
-                              ("from_skill_paper", "from the learned simple jump, the paper's transfer (the skill's own "
-                               "command)", "from_skill")):
+                                  else "its own command") + ", the skill prior), copy 0", "from_skill")):
         if not any(r.get(kind) for r in t2.values()):
             continue
         done = [(t, r[kind]["reached_at"]) for t, r in t2.items() if r.get(kind) and r[kind].get("reached_at")]

@@ -43,15 +43,34 @@ def _table2_sources(res: dict) -> tuple[dict, dict[str, dict]]:
     return sim, {lvl: {r["task"]: r for r in nb.get(key, [])} for lvl, key in SURROGATES}
 
 
+def _population_cell(row: dict | None, key: str) -> str:
+    """" (median 11 [IQR 10-12], 9 of 10 reached)" of a start's copies; "" for a single plant."""
+    pop = ((row or {}).get("population") or {}).get(key)
+    if not pop or pop["copies"] < 2:
+        return ""
+    med = "" if pop["median"] is None else f"median {pop['median']:g} [IQR {pop['iqr'][0]:g}-{pop['iqr'][1]:g}], "
+    return f" ({med}{pop['reached']} of {pop['copies']} reached)"
+
+
+SIM_COLUMNS = {"from_scratch": (("from_scratch_paper", "ours (sim), the paper's stages 5 / 5"),
+                                ("from_scratch", "ours (sim), our stages 1 / 2")),
+               "from_skill": (("from_skill_paper", "ours (sim), the paper's protocol: the skill's own command"),
+                              ("from_skill", "ours (sim) + a new TO, the skill's correction, the skill prior"))}
+"""Table II's simulation columns per start: (row key, header). The first is the paper's protocol run by our learner;
+the next adds what its header says (issue 41, item 5)."""
+
+
 def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
-    """Table II as (header, rows): trials to the target from scratch / from the simple jump, paper vs ours."""
+    """Table II as (header, rows): trials to the target from scratch / from the simple jump, the paper's and ours:
+    per start copy 0's count with the population of plant copies in brackets (where the run had copies), the
+    paper's protocol first; the surrogates' [Exp] rows (notebook 06)."""
     sim, sur = _table2_sources(res)
-    paper_transfer = any((r or {}).get("from_skill_paper") for r in sim.values())
+    have = {key for r in sim.values() for key, v in r.items() if v and key.startswith("from_")}
     header = ["task", "tag"]
-    for start in ("from scratch", "from the simple jump"):
-        header += [f"{start}: paper", f"{start}: ours (sim)"]
-        if start != "from scratch" and paper_transfer:
-            header.append(f"{start}: ours (sim), the paper's transfer")
+    columns = {}
+    for kind, start in (("from_scratch", "from scratch"), ("from_skill", "from the simple jump")):
+        columns[kind] = [(key, h) for key, h in SIM_COLUMNS[kind] if key in have or key == kind]
+        header += [f"{start}: paper"] + [f"{start}: {h}" for _, h in columns[kind]]
         header += [f"{start}: ours ({lvl} surrogate)" for lvl in sur]
     header.append("QP updates not a plain solve (from scratch, from the simple jump)")
     rows = []
@@ -60,9 +79,9 @@ def table2_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
         hs = {lvl: by.get(p["task"]) for lvl, by in sur.items()}
         row = [p["task"], p["tag"]]
         for kind, paper_n in (("from_scratch", p["from_scratch"]), ("from_skill", p["from_skill"])):
-            row += [paper_n, _count(s and s.get(kind), s and s.get("max_trials"))]
-            if kind == "from_skill" and paper_transfer:
-                row.append(_count(s and s.get("from_skill_paper"), s and s.get("max_trials")))
+            row.append(paper_n)
+            row += [_count(s and s.get(key), s and s.get("max_trials")) + _population_cell(s, key)
+                    for key, _ in columns[kind]]
             row += [_count(h and h.get(kind), h and h.get("max_trials")) if exp else "—" for h in hs.values()]
         rows.append(row + [_qp_cell(s, hs, exp)])
     return header, rows
@@ -109,11 +128,12 @@ def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     rows = []
     for p in paper["table2"]:
         task = {"task": p["task"], "z": z_of.get(p["task"], 0.0)}
-        for kind, start in (("from_scratch", "from scratch"), ("from_skill", "from the simple jump"),
-                            ("from_skill_paper", "from the simple jump, the paper's transfer")):
+        for kind, start in (("from_scratch_paper", "from scratch, the paper's stages"), ("from_scratch", "from scratch"),
+                            ("from_skill_paper", "from the simple jump, the paper's protocol"),
+                            ("from_skill", "from the simple jump")):
             plants = [("simulation", sim.get(p["task"]))]
-            if p["tag"] == "Exp" and kind != "from_skill_paper":
+            if p["tag"] == "Exp" and kind in ("from_scratch", "from_skill"):
                 plants += [(f"{lvl} surrogate (simulation)", by.get(p["task"])) for lvl, by in sur.items()]
             rows += [_detail(task, (r or {}).get(kind), plant, start, tol_cm) for plant, r in plants
-                     if r is not None and (kind != "from_skill_paper" or r.get(kind))]
+                     if r is not None and (kind in ("from_scratch", "from_skill") or r.get(kind))]
     return header, rows
