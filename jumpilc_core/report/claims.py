@@ -177,7 +177,10 @@ def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     rows.append(["From the simple jump, learning is 2-5x faster than from scratch (Table II)",
                  "; ".join(f"{r['task']}: {r['from_scratch']} / {r['from_skill']}" for r in paper["table2"]),
                  "our TO's references and simple jumps on the nominal plant, seeded copies (simulation; not yet the "
-                 "paper's sim regime: issue 41, item 2)", fast_lit, fast_ours, _verdict(fast_holds),
+                 "paper's sim regime: issue 41, item 2)",
+                 "(our learner with the paper's protocol; the paper's method as written has no Table II run yet) "
+                 + fast_lit, "(ours: our stages, a new TO, the skill's correction, the skill prior) " + fast_ours,
+                 _verdict(fast_holds),
                  f"a task holds when its copies' median trials from scratch are at least {FASTER:g}x those from the "
                  f"simple jump (not reached: counted as the cap + 1); the paper's protocol: its stages from scratch, the "
                  "skill's own command from the jump"])
