@@ -124,7 +124,7 @@ def test_quick_table2_and_comparison_name_their_sources(quick_runs):
     assert sim[0]["copies"] == 1 and sim[0]["population"]["from_skill"]["copies"] == 1
     assert "surrogate" in md and "simulation" in md
     tex = (quick_runs / "figures" / "table2.tex").read_text()
-    assert r"\toprule" in tex and r"\bottomrule" in tex and r"\multicolumn{4}{c}{from scratch}" in tex
+    assert r"\toprule" in tex and r"\bottomrule" in tex and r"\multicolumn{5}{c}{from scratch}" in tex
     pvo = (quick_runs / "figures" / "paper_vs_ours.md").read_text()
     assert "All our numbers are simulation" in pvo and "SRB-MPC reaches" in pvo
     mpc = json.loads((quick_runs / "results" / "04_mpc_vs_ilc.json").read_text())["mpc"]

@@ -76,8 +76,10 @@ QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1), "kd_land": (5.0, 2.0, 10.0, 20.0),
                          "kp_land": (100.0, 50.0, 200.0)}
 """Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
-TRANSFER_CANDIDATES = {"transfer": config.TRANSFERS}
-"""What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`), swept next."""
+TRANSFER_CANDIDATES = {"transfer": config.TRANSFERS, "skill_prior": (True, False)}
+"""What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`) and whether its trial
+1 is already an update from the skill's last trial (``skill_prior``; adopted in issue 15 with runs on a table's plant,
+chosen again here on the tuning set alone, issue 41), swept next."""
 STAGE_CANDIDATES = {"stage1_trials": (5, 1, 2, 3), "stage2_trials": (5, 1, 2, 3)}
 """Trials of Stage I, then of Stage II, in a run from scratch (the paper's are 5 and 5), swept after the transfer."""
 ILC_CANDIDATES = {"stance_trust": (0.01, 0.05, 0.2, 0.5), "reach_margin": (0.001, 0.003, 0.01, 0.02),
