@@ -79,3 +79,19 @@ def test_table1_jobs_run_the_lab_start_over_its_copies_and_the_rest_once():
 def test_ground_and_payload_fields_the_sources_name_exist():
     assert {"stiffness", "damping"} <= {f.name for f in dataclasses.fields(world.Ground)}
     assert "offset" in {f.name for f in dataclasses.fields(world.Payload)}
+
+
+def test_the_studys_lab_references_are_not_the_tables():
+    """Issue 41, item 7: the lab's forward 40 and 60 cm and box (60, 20) cm files are table inputs; the tuning set and
+    the studies that measure the learner on lab files use the others (studies/after_target.py)."""
+    import importlib
+    import json
+    from pathlib import Path
+
+    study = importlib.import_module("studies.after_target")
+    tables = {Path(json.loads(p.with_suffix(".json").read_text())["source"]["file"]).name
+              for p in experiments.REFERENCES.glob("lab_*.npz")}
+    assert len(tables) == 3
+    used = {f"jumpingFull_A1_1ms_{lab}_interp.mat" for _, lab, _, _ in study.TASKS}
+    assert used and not used & tables
+    assert not {(x, 0.0) for _, _, x, _ in study.TASKS} & {(t.x, t.z) for t in experiments.TABLE2_TASKS}
