@@ -248,3 +248,25 @@ def test_findings_name_the_maps_grounds_for_a_reader():
                                          "largest_z_cm": 0, "bad_landing_cells": 0}}
     line, = findings.envelope_claims({"07_generalisation_map": {"envelope": env}})
     assert line.startswith("Generalisation map, ground 5000 N/m, 1000 N·s/m, payload 0 kg: 6 of 6") and "K5000" not in line
+
+
+def test_table2_bars_draw_the_populations_median_and_iqr(captured):
+    """Issue 44 (with issue 41's populations): a Table II run over seeded plant copies draws its copies' median and
+    IQR over copy 0's bar, and the legend says what the whisker is; a single plant draws none."""
+    from jumpilc_core.experiments import regimes
+    from jumpilc_core.viz import legibility
+
+    pop = regimes.population([{"reached_at": k, "trials_run": k or 20, "bad_landings": 0, "all_errors": []}
+                              for k in (4, 5, 7, 9, None)], 20)
+    row = {"task": "box (50, 20) cm", "tag": "Exp", "paper_from_scratch": 19, "paper_from_skill": 9, "max_trials": 20,
+           "from_scratch": {"reached_at": 3}, "from_scratch_paper": {"reached_at": 10},
+           "from_skill": {"reached_at": 5}, "from_skill_paper": {"reached_at": None},
+           "population": {"from_skill": pop, "from_skill_paper": pop}}
+    viz.plot_table2_trials({"ours (simulation)": [row]}, "x.png", "Table II (simulation)")
+    fig = captured[-1]
+    whiskers = [ln for ax in fig.axes for ln in ax.get_lines() if ln.get_label() == "_whisker"]
+    assert len(whiskers) == 4  # two runs with copies: a line and a tick each
+    assert any("median and IQR" in t.get_text() for leg in fig.legends for t in leg.get_texts())
+    assert legibility.check(fig) == []
+    viz.plot_table2_trials({"ours (simulation)": [{k: v for k, v in row.items() if k != "population"}]}, "x.png", "T")
+    assert not [ln for ax in captured[-1].axes for ln in ax.get_lines() if ln.get_label() == "_whisker"]

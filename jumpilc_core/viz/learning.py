@@ -258,19 +258,36 @@ TABLE2_KINDS = (("from_scratch", "from scratch (the task's TO reference)"),
 
 
 def _table2_entries(task: str, kind: str, sources: dict[str, list[dict]]) -> list[tuple]:
-    """(label, trials or None, cap or None, colour, hatch) per bar of one task in one panel: the paper's, then
-    each source's (and, from the simple jump, each source's run with the paper's transfer where it ran)."""
+    """(label, trials or None, cap or None, colour, population or None) per bar of one task in one panel: the paper's,
+    then each source's run with the paper's protocol where it ran (from scratch its stages, from the simple jump the
+    skill's own command; lighter), then its own. The population (:func:`jumpilc_core.experiments.regimes.population`)
+    of a run with seeded plant copies draws its median and IQR over the bar."""
     rows = {src: next((r for r in rs if r["task"] == task), None) for src, rs in sources.items()}
     anyrow = next(r for r in rows.values() if r is not None)
     out = [("paper", anyrow.get(f"paper_{kind}"), None, STYLE.source["paper"], None)]
+    paper_key, paper_text = {"from_scratch": ("from_scratch_paper", "the paper's stages"),
+                             "from_skill": ("from_skill_paper", "the paper's protocol")}[kind]
     for i, (src, r) in enumerate(rows.items()):
         col = STYLE.color(src, i)
+        pops = (r or {}).get("population") or {}
+        if r is not None and r.get(paper_key):
+            p = r[paper_key]
+            out.append((f"{src}, {paper_text}", p.get("reached_at"), r.get("max_trials"), lighter(col),
+                        pops.get(paper_key)))
         run = (r or {}).get(kind)
-        out.append((src, None if not run else run.get("reached_at"), None if not run else r.get("max_trials"), col, None))
-        if kind == "from_skill" and r is not None and r.get("from_skill_paper"):
-            p = r["from_skill_paper"]
-            out.append((f"{src}, the paper's transfer", p.get("reached_at"), r.get("max_trials"), lighter(col), None))
+        out.append((src, None if not run else run.get("reached_at"), None if not run else r.get("max_trials"), col,
+                    pops.get(kind)))
     return out
+
+
+def _population_whisker(ax, y: float, pop: dict | None) -> float:
+    """The copies' median (tick) and IQR (line) at height ``y``; the largest x drawn (0 without a population)."""
+    if not pop or pop["copies"] < 2 or pop["median"] is None:
+        return 0.0
+    lo, hi = pop["iqr"]
+    ax.plot([lo, hi], [y, y], color="k", lw=1.2, solid_capstyle="butt", label="_whisker")
+    ax.plot([pop["median"]], [y], marker="|", ms=9, mew=1.5, color="k", ls="none", label="_whisker")
+    return float(hi)
 
 
 def plot_table2_trials(sources: dict[str, list[dict]], path_png: str | Path, title: str, pdf: bool = True) -> Path:
@@ -278,10 +295,12 @@ def plot_table2_trials(sources: dict[str, list[dict]], path_png: str | Path, tit
 
     ``sources``: label -> Table II rows (``experiments.table2`` / ``table2_exp``), e.g. {"ours (simulation)": rows}
     or {"mild surrogate": rows, "paper surrogate": rows}. Per task, the paper's count (black bar; its Table II,
-    hardware for the [Exp] rows, simulation for [Sim]) beside each source's (its colour; from the simple jump, the
-    run with the paper's transfer lighter beside it). A run that did not reach the target within its cap: a hatched
-    bar to the cap, "not in N"; a run that was not made: "not run". All of ours is simulation.
+    hardware for the [Exp] rows, simulation for [Sim]) beside each source's (its colour; the run with the paper's
+    protocol lighter before it: :func:`_table2_entries`), copy 0's count, with the copies' median and IQR where the
+    run had seeded plant copies. A run that did not reach the target within its cap: a hatched bar to the cap, "not
+    in N"; a run that was not made: "not run". All of ours is simulation.
     """
+    import matplotlib.lines
     import matplotlib.patches
 
     tasks = list(dict.fromkeys(r["task"] for rs in sources.values() for r in rs))
@@ -291,19 +310,22 @@ def plot_table2_trials(sources: dict[str, list[dict]], path_png: str | Path, tit
     with style():
         fig, axes = figure(1, 2, size=(10.0, 1.5 + 0.19 * sum(per_task) + 0.12 * len(tasks)), sharey=True)
         centres = np.cumsum([0.0] + [0.5 * (a + b) + 0.8 for a, b in zip(per_task[:-1], per_task[1:])])
-        hatched = False
+        hatched = whiskers = False
         for ax, (kind, panel) in zip(axes[0], TABLE2_KINDS):
             for c, task in zip(centres, tasks):
                 entries = _table2_entries(task, kind, sources)
-                for j, (label, val, run_cap, col, _) in enumerate(entries):
+                for j, (label, val, run_cap, col, pop) in enumerate(entries):
                     y = c + j - (len(entries) - 1) / 2
                     if val is not None:
                         ax.barh(y, val, 0.8, color=col, label=label)
-                        ax.text(val + 0.3, y, str(val), va="center", fontsize=7)
+                        right = max(val, _population_whisker(ax, y, pop))
+                        whiskers = whiskers or right > 0 and pop is not None and pop["copies"] > 1
+                        ax.text(right + 0.3, y, str(val), va="center", fontsize=7)
                     elif run_cap:  # ran, did not reach
                         hatched = True
                         ax.barh(y, run_cap, 0.8, color="white", edgecolor=col, hatch="////", lw=0.8, label=label)
-                        ax.text(run_cap + 0.3, y, f"not in {run_cap}", va="center", fontsize=7)
+                        right = max(run_cap, _population_whisker(ax, y, pop))
+                        ax.text(right + 0.3, y, f"not in {run_cap}", va="center", fontsize=7)
                     else:
                         ax.barh(y, 0, 0.8, color=col, label=label)  # (for the legend)
                         ax.text(0.3, y, "not run" if label != "paper" else "—", va="center", fontsize=7, color="0.45")
@@ -323,6 +345,11 @@ def plot_table2_trials(sources: dict[str, list[dict]], path_png: str | Path, tit
         if hatched:
             handles.append(matplotlib.patches.Patch(facecolor="white", edgecolor="0.3", hatch="////"))
             names.append("not reached within the trial cap")
+        if whiskers:
+            copies = max(p["copies"] for t in tasks for k, _ in TABLE2_KINDS
+                         for *_, p in _table2_entries(t, k, sources) if p)
+            handles.append(matplotlib.lines.Line2D([], [], color="k", lw=1.2, marker="|", ms=9, mew=1.5))
+            names.append(f"seeded plant copies ({copies}): median and IQR of the trials to target (bar: copy 0)")
         figure_legend(fig, handles, names, ncol=3, fontsize=7)
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
