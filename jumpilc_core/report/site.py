@@ -96,6 +96,8 @@ PAGES = (
 """The paper's figures and tables in its order (its captions' titles quoted, shortened where marked)."""
 
 BEYOND = (
+    Page("claims", "Ours", "The paper's claims, each judged over populations of seeded plant copies", (),
+         ("claims.md",), ("02_ground_uncertainty", "03_unknown_payload", "05_simple_to_hard")),
     Page("references", "Ours", "The TO references against the A1's limits, and next to the paper's lab's",
          ("01_reference_*.png", "01_lab_vs_ours.png"), ("lab_references.md",), ("01_references",)),
     Page("map", "Ours", "Trials to target over a grid of targets and conditions (beyond the paper)",
