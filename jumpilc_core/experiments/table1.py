@@ -132,14 +132,23 @@ def table1(out: str | Path, max_trials: int = 20, cases=tuple(CONDITIONS), metho
     return rows
 
 
+def in_regime(row: dict, gap: str = "none", start: str = "lab") -> bool:
+    """Whether a Table I row ran in regime ``gap`` from ``start`` (rows made before issue 41 carry no start: they ran
+    from our TO's reference)."""
+    return row.get("gap", "none") == gap and row.get("start", "to") == start
+
+
 def story_rows(rows: list[dict], gap: str = "none", start: str = "lab") -> list[dict]:
     """The rows a figure tells as a story: copy 0 of ``start`` in regime ``gap`` (runs that did not fail)."""
-    return [r for r in rows if r.get("gap", "none") == gap and r.get("start", "to") == start
-            and r.get("copy", 0) == 0 and "errors" in r]
+    return [r for r in rows if in_regime(r, gap, start) and r.get("copy", 0) == 0 and "errors" in r]
+
+
+def copies_of(rows: list[dict], case: str, method: str, gap: str = "none", start: str = "lab") -> list[dict]:
+    """Every copy's row of one Table I row (case, method) in one regime."""
+    return [r for r in rows if (r["case"], r["method"]) == (case, method) and in_regime(r, gap, start)]
 
 
 def population_of(rows: list[dict], case: str, method: str, gap: str = "none", start: str = "lab") -> dict | None:
     """:func:`.regimes.population` of one Table I row's copies (None without copies)."""
-    sel = [r for r in rows if r["case"] == case and r["method"] == method and r.get("gap", "none") == gap
-           and r.get("start", "to") == start]
+    sel = copies_of(rows, case, method, gap, start)
     return regimes.population(sel, sel[0].get("max_trials", 20)) if sel else None

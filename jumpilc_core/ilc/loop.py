@@ -148,8 +148,6 @@ def _step_plan(k: int, logs: dict, reports: dict, body_target: np.ndarray, sched
 def _hold(out: Path, k: int, cmds: dict, setup: RunSetup, reports: dict, source: TrialSource,
           sched: Schedule) -> dict:
     """No update after trial k, which reached the target: command k + 1 is command k (:func:`run_trials`)."""
-    if command_path(out, k + 1).exists() and str(k) in reports:
-        return reports[str(k)]
     nxt = control.JumpCommand.from_arrays(cmds[k].to_arrays(), name=f"trial_{k + 1}", meta={"trial": k + 1})
     save_command(out, k + 1, nxt, sched, overwrite=True, csv=source.command_csv(nxt))
     report = {"stage": setup.cfg.stage(k), "held": f"trial {k} within the tolerances: command {k + 1} is command {k}",
@@ -162,15 +160,13 @@ def _hold(out: Path, k: int, cmds: dict, setup: RunSetup, reports: dict, source:
 
 def _update(out: Path, k: int, logs: dict, cmds: dict, setup: RunSetup, reports: dict,
             source: TrialSource, sched: Schedule, body_target: np.ndarray, model: srb.SRBParams) -> dict:
-    """The update after trial k: read back if command k+1 and its report exist, else computed and written.
+    """The update after trial k, computed and written (:func:`run_trials` reads back one a previous call made).
 
     ``logs``, ``cmds``: trial j -> its log and command, j = 1..k; the QP steps from trial k. A computed command k + 1 is
     written, then put into ``cmds`` as :func:`load_command` would read it.
     """
     from . import pd_type
 
-    if command_path(out, k + 1).exists() and str(k) in reports:
-        return reports[str(k)]
     model_params = setup.start.robot_params.nominal()  # the learner's model: the nominal robot
     if setup.method == "pd-ilc":
         tau, report = pd_type.pd_ilc_update(logs[k], cmds[k], sched.n, setup.pd_config, model_params)
@@ -244,12 +240,15 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
             reached_at = k
         if (not done or not stop_when_reached) and (k < max_trials or update_after_last):
             hold = done and not learn_at_target and setup.method in HOLD
-            try:
-                report = (_hold(out, k, cmds, setup, reports, source, sched) if hold else
-                          _update(out, k, logs, cmds, setup, reports, source, sched, body_target, model))
-            except ILCError as exc:  # the update after trial k failed: the run says so and stops here
-                stopped = {"after_trial": k, "reason": str(exc)}
-                report = {"qp_solve_s": None, "qp_status": "failed"}
+            if command_path(out, k + 1).exists() and str(k) in reports:  # made by a previous call: read back
+                report = reports[str(k)]
+            else:
+                try:
+                    report = (_hold(out, k, cmds, setup, reports, source, sched) if hold else
+                              _update(out, k, logs, cmds, setup, reports, source, sched, body_target, model))
+                except ILCError as exc:  # the update after trial k failed: the run says so and stops here
+                    stopped = {"after_trial": k, "reason": str(exc)}
+                    report = {"qp_solve_s": None, "qp_status": "failed"}
             row["qp_solve_s"] = report["qp_solve_s"]
             row["qp_status"] = report.get("qp_status")
         rows.append(row)

@@ -30,8 +30,17 @@ CASES = ("soft ground", "hard ground", "2 kg payload")
 
 
 def _copies(res: dict, case: str, method: str) -> list[dict]:
-    return [r for r in _rows_of(res) if (r["case"], r["method"]) == (case, method) and r.get("gap", "none") == "none"
-            and r.get("start", "to") == "lab"]
+    """Every copy of a Table I row in the paper's sim regime."""
+    from ..experiments.table1 import copies_of
+
+    return copies_of(_rows_of(res), case, method)
+
+
+def _lab_runs(res: dict, method: str) -> list[dict]:
+    """Every Table I run of ``method`` in the paper's sim regime (every case and copy)."""
+    from ..experiments.table1 import in_regime
+
+    return [r for r in _rows_of(res) if r["method"] == method and in_regime(r)]
 
 
 def _verdict(per_case: list[bool]) -> str:
@@ -92,8 +101,7 @@ def _mpc_lands_badly(res: dict, method: str) -> tuple[str, list[bool]]:
 
 
 def _qp_time(res: dict, method: str) -> tuple[str, list[bool]]:
-    times = [t for r in _rows_of(res) if r["method"] == method and r.get("start", "to") == "lab"
-             for t in (r.get("qp_solve_s") or []) if t is not None]
+    times = [t for r in _lab_runs(res, method) for t in (r.get("qp_solve_s") or []) if t is not None]
     if not times:
         return "not run", []
     return (f"{len(times)} updates, median {1e3 * np.median(times):.0f} ms, the longest {max(times):.2f} s",
@@ -103,7 +111,7 @@ def _qp_time(res: dict, method: str) -> tuple[str, list[bool]]:
 def _limits(res: dict, method: str) -> tuple[str, list[bool]]:
     """Every update of the method's Table I runs passed the independent check (friction, torque, voltage at every
     1 ms sample); a failed one stops its run with the reason, so a stopped run counts against it."""
-    runs = [r for r in _rows_of(res) if r["method"] == method and r.get("start", "to") == "lab"]
+    runs = _lab_runs(res, method)
     if not runs:
         return "not run", []
     n = sum(sum((r.get("qp_status_counts") or {}).values()) for r in runs)

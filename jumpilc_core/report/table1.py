@@ -12,26 +12,21 @@ def _rows_of(res: dict) -> list[dict]:
     return [r for nb in NOTEBOOK_OF["table1"] for r in res.get(nb, {}).get("table1", [])]
 
 
-def _start_of(r: dict) -> str:
-    return r.get("start", "to")  # rows made before issue 41 ran from our TO's reference
-
-
 def _table1_ours(res: dict, gap: str = "none", start: str | None = None) -> dict:
     """Our Table I rows (notebooks 02 and 03) of one regime by (case, method), copy 0 (the story): ``gap`` "none" or
     a surrogate level; ``start`` "lab" (the paper's simulation regime) or "to" (our TO's reference); default: "lab"
     without a gap, "to" with one."""
+    from ..experiments.table1 import in_regime
+
     start = start or ("lab" if gap == "none" else "to")
-    return {(r["case"], r["method"]): r for r in _rows_of(res)
-            if r.get("gap", "none") == gap and _start_of(r) == start and r.get("copy", 0) == 0}
+    return {(r["case"], r["method"]): r for r in _rows_of(res) if in_regime(r, gap, start) and r.get("copy", 0) == 0}
 
 
 def _population(res: dict, case: str, method: str, gap: str = "none", start: str = "lab") -> dict | None:
-    """The population figures of one row (:func:`jumpilc_core.experiments.regimes.population`), None if not run."""
-    from ..experiments import regimes
+    """The population figures of one row (:func:`jumpilc_core.experiments.table1.population_of`), None if not run."""
+    from ..experiments.table1 import population_of
 
-    sel = [r for r in _rows_of(res) if (r["case"], r["method"]) == (case, method) and r.get("gap", "none") == gap
-           and _start_of(r) == start]
-    return regimes.population(sel, sel[0].get("max_trials", 20)) if sel else None
+    return population_of(_rows_of(res), case, method, gap, start)
 
 
 def _population_cells(pop: dict | None) -> list:
