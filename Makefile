@@ -41,10 +41,13 @@ REFERENCES := $(addprefix $(REF_DIR)/,fwd40.npz fwd50.npz fwd60.npz box50x20.npz
 # committed, so a clone without ../shared runs the tables: the tables' starts where the lab has the task (issue 41).
 # A conversion reruns only where the .mat is present (LAB_DIR) and newer than the file, or the importer changed.
 LAB_DIR    ?= ../shared/data/drcl_a1_references
-LAB_REFS   := $(addprefix $(REF_DIR)/,lab_fwd40.npz lab_fwd60.npz lab_box60x20.npz)
+LAB_REFS   := $(addprefix $(REF_DIR)/,lab_fwd40.npz lab_fwd60.npz lab_box60x20.npz lab_fwd20.npz lab_fwd30.npz lab_fwd80.npz)
 LAB_MAT_lab_fwd40    := h00_d40
 LAB_MAT_lab_fwd60    := h00_d60
 LAB_MAT_lab_box60x20 := h20_d60
+LAB_MAT_lab_fwd20    := h00_d20
+LAB_MAT_lab_fwd30    := h00_d30
+LAB_MAT_lab_fwd80    := h00_d80
 REFERENCES += $(LAB_REFS)
 
 # Experiment notebooks (Papermill): executed copies in build/notebooks/, figures (PNG + PDF) in

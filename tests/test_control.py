@@ -1,5 +1,6 @@
 """The 1 kHz jump controller: Jacobians, force feed-forward, schedule, reference interpolation (Issue 2)."""
 
+import dataclasses
 import io
 
 import numpy as np
@@ -214,3 +215,47 @@ def test_a_controller_record_with_a_removed_switch_off_loads_and_one_with_it_on_
     assert control.ControllerConfig.from_dict(old) == control.ControllerConfig()
     with pytest.raises(ValueError, match=r"land_pitch_gain=1\.0"):
         control.ControllerConfig.from_dict({**old, "land_pitch_gain": 1.0})
+
+
+def test_the_takeoff_guard_makes_a_loaded_leg_limp_and_delays_its_reference_and_the_touch_down_detection():
+    """With ``takeoff_guard`` a rear foot still loaded after the scheduled take-off gets no torque (the unloaded front
+    legs keep their PD), the rear reference then plays that wait later, a later load (a landing) is not guarded, and
+    touch-down is looked for only ``min_flight`` after the scheduled take-off plus the wait; off, the same rows give
+    the schedule's set-points and touch-down."""
+    cmd = control.handset_jump()
+    t_c, dt = cmd.t_contact, cmd.u_dt
+    cfg = control.ControllerConfig(kp=50.0, kd=0.0, kp_abduction=0.0, kd_abduction=0.0, swing_lead=0.0)
+    on = control.JumpController(cmd, dataclasses.replace(cfg, takeoff_guard=True))
+    off = control.JumpController(cmd, cfg)
+    loaded, free = _sensor_row(np.zeros(12)), _sensor_row(np.zeros(12))
+    loaded[37 + 3 * 2 + 2] = 60.0  # RR foot normal force
+    out, out0 = np.zeros(control.COMMAND_SIZE), np.zeros(control.COMMAND_SIZE)
+    rear, front = [7, 8, 10, 11], [1, 2, 4, 5]
+    wait, landing = 10, 55  # ms: loaded for the first 10 ms of the flight, then from 55 ms on
+    for i in range(-5, 200):  # from 5 ms before the scheduled take-off (stance)
+        t = t_c + i * dt
+        row = loaded if i < wait or i >= landing else free
+        on.compute(t, row, out)
+        off.compute(t, row, out0)
+        if i == wait - 1:
+            assert np.all(out[rear] == 0.0) and np.all(out[control.CMD_KP + np.array(rear)] == 0.0)
+            assert np.any(out0[rear] != 0.0)
+            np.testing.assert_allclose(out[front], out0[front], atol=1e-12)  # the front pair is not loaded
+        if i == 30:
+            want = [np.interp(t - wait * dt, cmd.t_ref, cmd.q_ref[:, j]) for j in (2, 3)]
+            np.testing.assert_allclose(out[[control.CMD_Q_DES + 7, control.CMD_Q_DES + 8]], want, atol=1e-12)
+            np.testing.assert_allclose(out0[[control.CMD_Q_DES + 7, control.CMD_Q_DES + 8]],
+                                       [np.interp(t, cmd.t_ref, cmd.q_ref[:, j]) for j in (2, 3)], atol=1e-12)
+        if i == landing:
+            assert out0[40] == 3.0 and out[40] == 2.0  # the schedule's window has passed; the guarded one not yet
+            assert np.any(out[rear] != 0.0)  # lifted off before: the landing leg is not limp
+    assert off.touchdown_time == pytest.approx(t_c + landing * dt)
+    assert on.touchdown_time == pytest.approx(t_c + cfg.min_flight + wait * dt)
+    # a pair that never unloads is guarded for min_flight at most
+    stuck = control.JumpController(cmd, dataclasses.replace(cfg, takeoff_guard=True))
+    for i in range(-5, 200):
+        stuck.compute(t_c + i * dt, loaded, out)
+        if i == int(round(cfg.min_flight / dt)) + 1:
+            assert np.any(out[rear] != 0.0)
+    assert stuck.touchdown_time == pytest.approx(t_c + 2 * cfg.min_flight, abs=1.5 * dt)
+    assert control.ControllerConfig().paper_literal().takeoff_guard is False

@@ -44,7 +44,7 @@ def test_the_paper_literal_config_field_by_field(make, reading):
            "ballistic_after_touchdown": False, "target_velocity_shift": False, "relax_band": False,
            "relax_workspace": False, "fallback_solver": False, "accept_almost_solved": False, "skill_prior": False,
            "transfer": "skill", "skill_qu": None, "history_trials": 0, "goal_gain": (1.0, 1.0, 1.0),
-           "formulation": "1ms", "swing_lead": 0.0}
+           "formulation": "1ms", "swing_lead": 0.0, "takeoff_guard": False}
     for field, (kind, _) in reading.items():
         value = getattr(lit, field)
         if kind == "paper" and _paper_value(field) is not None:

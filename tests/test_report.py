@@ -155,14 +155,14 @@ def test_committed_references_are_current():
 
 
 def test_the_committed_lab_references_are_the_lab_files_converted_by_today_s_importer():
-    """Issue 41: the lab's references the tables start from are committed (a clone without ../shared runs them); each
-    is what `jumpilc reference import` makes of the lab's file today (checked where the lab's files are here)."""
+    """Issue 41: the lab's references the tables start from, and the tuning set's, are committed (a clone without
+    ../shared runs them); each is what `jumpilc reference import` makes of the lab's file today (checked where the lab's files are here)."""
     from jumpilc_core import to
-    from jumpilc_core.experiments import references
+    from jumpilc_core.experiments import references, tuning_set
     from jumpilc_core.to import mat_import
 
     lab = {p.stem: p for p in (ROOT / "data" / "references").glob("lab_*.npz")}
-    assert set(lab) == {"lab_fwd40", "lab_fwd60", "lab_box60x20"}
+    assert set(lab) == {"lab_fwd40", "lab_fwd60", "lab_box60x20", *tuning_set.LAB_TUNING_REFERENCES}
     for name, p in lab.items():
         ref = to.Reference.load(p)
         assert ref.meta["source"]["kind"] == "matlab (DRCL-USC layout)"

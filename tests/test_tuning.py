@@ -23,8 +23,10 @@ def test_the_tuning_set_is_disjoint_from_every_table_task():
     assert len(tables) == 6
     for t in tuning_set.TUNING_TASKS:
         assert all(abs(t.x - x) > 1e-9 or abs(t.z - z) > 1e-9 for x, z in tables), t.name
-    for name, (x, z) in tuning_set.TUNING_REFERENCES.items():
+    for name, (x, z) in {**tuning_set.TUNING_REFERENCES, **tuning_set.LAB_TUNING_REFERENCES}.items():
         assert (x, z) not in tables and (ROOT / "data" / "references" / f"{name}.npz").exists()
+    table_inputs = {"lab_fwd40", "lab_fwd60", "lab_box60x20"}  # the lab's files the tables start from (issue 41)
+    assert not {t.reference for t in tuning_set.TUNING_TASKS} & table_inputs
     assert {t.reference for t in tuning_set.BASELINE_TASKS} <= set(tuning_set.TUNING_REFERENCES)
 
 

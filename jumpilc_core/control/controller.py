@@ -31,6 +31,20 @@ legs behind the trunk: on box (60, 30) cm from scratch the front feet landed 7.6
 lead the same command lands and settles at 0.4 deg. Stance is not touched. The value is chosen on the
 tuning set (``figures/tuning.md``). ``swing_lead = 0`` plays the reference as planned.
 
+Take-off guard (``ControllerConfig.takeoff_guard``, issue 41): the schedule ends a pair's stance at a fixed instant,
+but a plant's feet leave the ground when they unload, and that comes later when a trial's trunk is slower than the
+plan. Without the guard the flight's joint reference then drives the still-loaded leg into the ground: on the lab's
+forward 40 cm reference, between trials 7 and 8 of a learning run, the rear feet carried up to 300 N for 20 ms after the
+scheduled take-off, while the trunk had followed the update's SRB prediction to the take-off (pitch rate change
+-62.5 deg/s against -62.9 predicted); that push turned the pitch at N by +15 deg where the update asked -29, and the
+run diverged (``docs/decisions.md``). With the guard, from a pair's scheduled end of stance until its lift-off (both
+feet at most ``touchdown_force`` for ``liftoff_clear`` s, or a wait of ``min_flight`` at most) a loaded pair applies
+no torque, its flight reference waits as long, and touch-down is looked for ``min_flight`` after the scheduled take-off
+plus the rear pair's wait. Stance is not touched; a later load (a landing) is never guarded. The value is chosen on
+the tuning set (``figures/tuning.md``). A robot that plays the 1 kHz command table
+(:func:`jumpilc_core.hardware.command_csv`) plays the schedule: the guard needs this controller (or the same rule) on
+the robot.
+
 Phase labels: 0 all-leg contact, 1 rear-leg contact, 2 flight, 3 landed.
 
 The inner loop is compiled with numba (:mod:`jumpilc_core.control.kernels`); it reads one sensor row and writes one
@@ -63,17 +77,20 @@ class ControllerConfig:
     min_flight: float = 0.05  # s after the scheduled take-off before touch-down can be detected
     swing_lead: float = 0.02  # s: the flight's joint reference ends this long before the scheduled touch-down
                              # (module docstring, reference_clock); chosen on the tuning set (figures/tuning.md)
+    takeoff_guard: bool = False  # a leg pair still loaded after its scheduled end of stance applies no torque and
+                                 # its reference waits (module docstring)
+    liftoff_clear: float = 0.005  # s both feet of a pair must stay unloaded for the take-off guard to count its lift-off
 
     def __post_init__(self):
         if not 0.0 <= self.swing_lead < 0.2:
             raise ValueError(f"ControllerConfig.swing_lead must be in [0, 0.2) s, got {self.swing_lead!r}")
 
     def paper_literal(self) -> "ControllerConfig":
-        """The paper's low-level controller as written (:data:`PAPER_READING`): this config without our swing lead.
+        """The paper's low-level controller as written (:data:`PAPER_READING`): this config without our swing lead and take-off guard.
 
         The paper gives the joint PD (Kp, Kd) and the feed-forward J^T R^T u and nothing on the landing, the
         touch-down detection or the abduction joints (its robot model is 2D): those stay ours."""
-        return dataclasses.replace(self, swing_lead=0.0)
+        return dataclasses.replace(self, swing_lead=0.0, takeoff_guard=False)
 
     def to_dict(self) -> dict:
         """JSON-ready dict."""
@@ -101,6 +118,8 @@ PAPER_READING: dict[str, tuple[str, str]] = {
     "touchdown_force": ("silent", "the paper gives no touch-down detection: ours, 20 N on one foot"),
     "min_flight": ("silent", "ours, 50 ms after the scheduled take-off"),
     "swing_lead": ("addition", "ours (module docstring), 0 in the paper's controller"),
+    "takeoff_guard": ("addition", "ours (module docstring): the paper plays q_d on the contact schedule"),
+    "liftoff_clear": ("silent", "ours: the take-off guard's lift-off test (unused with the guard off)"),
 }
 """How :meth:`ControllerConfig.paper_literal` reads each field (as :data:`jumpilc_core.ilc.config.PAPER_READING`)."""
 
@@ -121,22 +140,25 @@ class JumpController:
         self._ly = np.array([desc.joint(f"{leg}_thigh_joint").xyz[1] for leg in robot.LEGS])
         c = command
         # packed parameters of the kernel: schedule (6), gains (8), link lengths (2), lateral offsets (4),
-        # landing posture (4), swing lead (1)
+        # landing posture (4), swing lead (1), take-off guard and its lift-off clearance (2)
         self.packed = np.concatenate([
             [c.t_dc, c.t_sc, c.t_fl, c.u_dt, c.t_ref[0], c.t_ref[1] - c.t_ref[0]],
             [cfg.kp, cfg.kd, cfg.kp_abduction, cfg.kd_abduction, cfg.kp_land, cfg.kd_land, cfg.touchdown_force,
              cfg.min_flight],
-            [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float), [cfg.swing_lead]])
+            [g.thigh_length, g.calf_length], self._ly, np.asarray(c.q_land, float), [cfg.swing_lead],
+            [1.0 if cfg.takeoff_guard else 0.0, cfg.liftoff_clear]])
         self.q_ref = np.ascontiguousarray(c.q_ref, float)
         self.qd_ref = np.ascontiguousarray(c.qd_ref, float)
         self.u = np.ascontiguousarray(c.u, float)
         self.tau_j = np.ascontiguousarray(c.tau_j, float).reshape(-1, 4)
-        self.state = np.zeros(2)  # [phase, touchdown time (or -1)]
+        # [phase, touchdown time (or -1), and the take-off guard's: front and rear waits (s), front and rear loaded,
+        # last t, front and rear lifted off, front and rear unloaded since (or -1)] (kernels._update_phase)
+        self.state = np.zeros(11)
         self.reset()
 
     def reset(self) -> None:
         """Start a new trial."""
-        self.state[:] = (0.0, -1.0)
+        self.state[:] = (0.0, -1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, -1.0, -1.0)
 
     @property
     def touchdown_time(self) -> float | None:

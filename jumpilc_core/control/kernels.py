@@ -59,7 +59,9 @@ def _set_points(out, j, q_des, qd_des, kp, kd):
 
 @numba.njit(cache=True)
 def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
-    """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time]."""
+    """One control step: sensor row -> command row (layouts above); ``state`` = [phase, touch-down time, and the take-off guard's
+    front and rear waits, front and rear loaded, last control time, front and rear lifted off, front and rear unloaded
+    since] (:class:`jumpilc_core.control.JumpController`)."""
     kpa, kda = prm[8], prm[9]
     l1, l2 = prm[14], prm[15]
     R = np.empty((3, 3))
@@ -67,7 +69,8 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
     phase = _update_phase(t, sensor, state, prm)
     qs = np.empty(4)
     qds = np.empty(4)
-    gp, gd = _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds)
+    limp = np.zeros(2, np.bool_)
+    gp, gd = _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds, state, limp)
     uf = np.zeros(4)
     k = _force_profile(t, phase, prm[3], u, uf)
     for j in range(4):
@@ -80,7 +83,7 @@ def control_kernel(t, sensor, out, state, prm, q_ref, qd_ref, u, tau_j):
         q0, q1, q2 = sensor[13 + base], sensor[14 + base], sensor[15 + base]
         v0, v1, v2 = sensor[25 + base], sensor[26 + base], sensor[27 + base]
         # PD: abduction to 0, thigh/calf to the sagittal reference
-        kpl_, kdl_ = gp, gd
+        kpl_, kdl_ = (0.0, 0.0) if limp[pair] else (gp, gd)
         out[base] = kpa * (0.0 - q0) + kda * (0.0 - v0)
         out[base + 1] = kpl_ * (qs[2 * pair] - q1) + kdl_ * (qds[2 * pair] - v1)
         out[base + 2] = kpl_ * (qs[2 * pair + 1] - q2) + kdl_ * (qds[2 * pair + 1] - v2)
@@ -134,10 +137,39 @@ def feedforward_torques(q, quat, u, ly, l1, l2, out):
 @numba.njit(cache=True)
 def _update_phase(t, sensor, state, prm):
     """Phase logic: the time schedule, then touch-down (a foot's normal force above the threshold, at least
-    ``min_flight`` after the scheduled take-off) latches phase 3; writes ``state`` and returns the phase."""
+    ``min_flight`` after the scheduled take-off) latches phase 3; writes ``state`` and returns the phase.
+
+    Take-off guard (``prm[25]`` > 0): from a leg pair's scheduled end of stance until its lift-off, every control
+    step at which either of the pair's feet carries more than the threshold is added to the pair's wait
+    (``state[2]`` front, ``state[3]`` rear, s) and marks the pair loaded (``state[4 + pair]``). The lift-off is
+    latched (``state[7 + pair]``) once both feet have carried at most the threshold for ``prm[26]`` s, or when the
+    wait reaches ``min_flight``; after it the pair is never guarded again. Touch-down is looked for only
+    ``min_flight`` after the scheduled take-off plus the rear pair's wait."""
     t_dc, t_sc, f_td, min_fl = prm[0], prm[1], prm[12], prm[13]
     t_c = t_dc + t_sc
+    guard = prm[25] > 0.0
     phase = state[0]
+    step = t - state[6] if state[6] >= 0.0 else 0.0
+    state[6] = t
+    state[4] = 0.0
+    state[5] = 0.0
+    if guard and phase < 3.0:
+        for pair in range(2):
+            t_end = t_dc if pair == 0 else t_c
+            if t >= t_end and state[7 + pair] == 0.0:
+                i = 2 * pair
+                if sensor[37 + 3 * i + 2] > f_td or sensor[37 + 3 * (i + 1) + 2] > f_td:
+                    state[2 + pair] = min(state[2 + pair] + step, min_fl)
+                    state[4 + pair] = 1.0
+                    state[9 + pair] = -1.0
+                    if state[2 + pair] >= min_fl:
+                        state[7 + pair] = 1.0
+                        state[4 + pair] = 0.0
+                else:
+                    if state[9 + pair] < 0.0:
+                        state[9 + pair] = t
+                    if t - state[9 + pair] >= prm[26] - 1e-9:
+                        state[7 + pair] = 1.0
     if phase < 3.0:
         if t < t_dc:
             phase = 0.0
@@ -145,7 +177,7 @@ def _update_phase(t, sensor, state, prm):
             phase = 1.0
         else:
             phase = 2.0
-            if t >= t_c + min_fl:
+            if t >= t_c + min_fl + (state[3] if guard else 0.0):
                 for i in range(4):
                     if sensor[37 + 3 * i + 2] > f_td:
                         phase = 3.0
@@ -156,19 +188,29 @@ def _update_phase(t, sensor, state, prm):
 
 
 @numba.njit(cache=True)
-def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
+def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds, state, limp):
     """Sagittal joint reference at ``t`` into ``qs``, ``qds`` (linearly interpolated; the landing posture at rest
-    once landed); returns the thigh/calf PD gains of the phase."""
+    once landed); returns the thigh/calf PD gains of the phase.
+
+    Take-off guard (``prm[25]`` > 0, ``state`` from :func:`_update_phase`): a pair plays its reference its wait
+    later, and ``limp[pair]`` is set while the pair is loaded after its scheduled end of stance (no torque)."""
     t0, dt_ref = prm[4], prm[5]
     kp, kd, kpl, kdl = prm[6], prm[7], prm[10], prm[11]
+    limp[0] = False
+    limp[1] = False
     if phase == 3.0:
         for j in range(4):
             qs[j] = prm[20 + j]
             qds[j] = 0.0
-        gp, gd = kpl, kdl
-    else:
-        n = q_ref.shape[0]
-        tc, rate = _reference_clock(t, prm[0] + prm[1], prm[2], prm[24]) if phase == 2.0 else (t, 1.0)
+        return kpl, kdl
+    n = q_ref.shape[0]
+    t_c = prm[0] + prm[1]
+    for pair in range(2):
+        tp = t
+        if prm[25] > 0.0:
+            tp = t - state[2 + pair]
+            limp[pair] = state[4 + pair] > 0.0
+        tc, rate = _reference_clock(tp, t_c, prm[2], prm[24]) if tp >= t_c else (tp, 1.0)
         s = (tc - t0) / dt_ref
         if s <= 0.0:
             i0, a = 0, 0.0
@@ -177,11 +219,10 @@ def _joint_reference(t, phase, prm, q_ref, qd_ref, qs, qds):
         else:
             i0 = int(s)
             a = s - i0
-        for j in range(4):
+        for j in range(2 * pair, 2 * pair + 2):
             qs[j] = (1 - a) * q_ref[i0, j] + a * q_ref[i0 + 1, j]
             qds[j] = rate * ((1 - a) * qd_ref[i0, j] + a * qd_ref[i0 + 1, j])
-        gp, gd = kp, kd
-    return gp, gd
+    return kp, kd
 
 
 @numba.njit(cache=True)

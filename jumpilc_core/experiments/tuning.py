@@ -55,7 +55,7 @@ def text(v) -> str:
     return v if isinstance(v, str) else "none" if v is None else f"{v:g}"
 
 
-SLUG_KEYS = {"swing_lead": "lead", "kd_land": "kdl", "kp_land": "kpl", "transfer": "tr", "skill_prior": "sp",
+SLUG_KEYS = {"takeoff_guard": "tg", "swing_lead": "lead", "kd_land": "kdl", "kp_land": "kpl", "transfer": "tr", "skill_prior": "sp",
              "stage1_trials": "s1", "stage2_trials": "s2", "qu": "qu", "stance_trust": "trust", "reach_margin": "reach",
              "knee_margin": "knee", "history_trials": "ht", "history_ridge": "hr", "history_max_gain": "hg",
              "goal_gain": "gg", "skill_qu": "squ"}

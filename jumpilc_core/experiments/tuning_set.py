@@ -18,6 +18,9 @@ from ..ilc import config
 
 TUNING_REFERENCES = {"fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}
 """TO references of the tuning set (``data/references/<name>.npz``, ``make references``): name -> (x, z) m."""
+LAB_TUNING_REFERENCES = {"lab_fwd20": (0.2, 0.0), "lab_fwd30": (0.3, 0.0), "lab_fwd80": (0.8, 0.0)}
+"""The paper's lab's references of the tuning set (``data/references/<name>.npz``, ``make lab-references``): the
+lab's flat jumps no table uses (issue 41: its d40, d60 and h20_d60 files are table inputs): name -> (x, z) m."""
 
 
 @dataclass(frozen=True)
@@ -30,7 +33,7 @@ class TuningTask:
     x: float
     z: float
     start: str
-    reference: str | None = None  # a key of TUNING_REFERENCES for start == "reference"
+    reference: str | None = None  # a key of TUNING_REFERENCES or LAB_TUNING_REFERENCES for start == "reference"
     ground: str = "hard"
     max_trials: int = 10
     payload_kg: float = 0.0
@@ -59,6 +62,11 @@ TUNING_TASKS = (
     TuningTask("forward 55 cm from the 40 cm jump learned on the tuning gap", 0.55, 0.0, "plant_skill", plant="tuning"),
     TuningTask("box (45, 15) cm from the 40 cm jump learned on the tuning gap", 0.45, 0.15, "plant_skill",
                plant="tuning"),
+    TuningTask("forward 20 cm from the lab's reference", 0.2, 0.0, "reference", "lab_fwd20", "hard", 20),
+    TuningTask("forward 30 cm from the lab's reference", 0.3, 0.0, "reference", "lab_fwd30", "hard", 20),
+    TuningTask("forward 80 cm from the lab's reference", 0.8, 0.0, "reference", "lab_fwd80", "hard", 20),
+    TuningTask("forward 30 cm with a 2 kg payload from the lab's reference", 0.3, 0.0, "reference", "lab_fwd30", "hard",
+               20, payload_kg=2.0),
 )
 """The one tuning set (every tuned value is chosen on it and on nothing else)."""
 SKILL = "fwd40"
@@ -66,16 +74,17 @@ SKILL = "fwd40"
 START_TEXT = {"skill": "learned 40 cm jump (Stage III)", "reference": "TO reference",
               "plant_skill": "40 cm jump learned on this plant from the learned one (Stage III)"}
 """How :func:`markdown` names each start of a tuning task."""
-BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference")
-"""The tuning tasks the baselines are tuned on (they learn from a TO reference)."""
+BASELINE_TASKS = tuple(t for t in TUNING_TASKS if t.start == "reference" and t.reference in TUNING_REFERENCES)
+"""The tuning tasks the baselines are tuned on (they learn from our TO's reference; the lab's tuning references, added
+in issue 41, are not among them yet)."""
 SKILL_TASKS = tuple(t for t in TUNING_TASKS if t.start == "skill")
 """The tuning tasks that start from the learned 40 cm jump (the paper's transfer is tuned on them)."""
 
 QU_CANDIDATES = (1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9)
 """Q^u per 1 ms sample: the paper's 1e-5, 1e-6 (the paper's value read per 10 ms sample) and others."""
-CONTROLLER_CANDIDATES = {"swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1), "kd_land": (5.0, 2.0, 10.0, 20.0),
-                         "kp_land": (100.0, 50.0, 200.0)}
-"""Controller values swept before the learner's (s; ``ControllerConfig`` fields)."""
+CONTROLLER_CANDIDATES = {"takeoff_guard": (False, True), "swing_lead": (0.0, 0.02, 0.04, 0.06, 0.08, 0.1),
+                         "kd_land": (5.0, 2.0, 10.0, 20.0), "kp_land": (100.0, 50.0, 200.0)}
+"""Controller values swept before the learner's (s; ``ControllerConfig`` fields), in this order."""
 TRANSFER_CANDIDATES = {"transfer": config.TRANSFERS, "skill_prior": (True, False)}
 """What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`) and whether its trial
 1 is already an update from the skill's last trial (``skill_prior``; adopted in issue 15 with runs on a table's plant,

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 
 from ..experiments.tuning import text
-from ..experiments.tuning_set import (BAD_TRIAL_PENALTY, CHOICE_NOISE_PER_TASK, CONTROLLER_CANDIDATES, START_TEXT,
+from ..experiments.tuning_set import (BAD_TRIAL_PENALTY, CHOICE_NOISE_PER_TASK, CONTROLLER_CANDIDATES, LAB_TUNING_REFERENCES,
+                                      START_TEXT,
                                       TUNED_ILC_FIELDS, UNREACHED_PENALTY, choice_margin)
 
 
@@ -47,6 +48,13 @@ def _ground_text(task: dict) -> str:
     return task["ground"] if task.get("plant", "nominal") == "nominal" else "the surrogate's"
 
 
+def _start_text(task: dict) -> str:
+    """A tuning task's start in words: :data:`START_TEXT`, and which reference a run from a reference starts from."""
+    if task["start"] == "reference" and task.get("reference") in LAB_TUNING_REFERENCES:
+        return f"the lab's reference ({task['reference']})"
+    return START_TEXT[task["start"]]
+
+
 def markdown(result: dict) -> str:
     """``figures/tuning.md``: the tuning set, every candidate's runs, the chosen values and the code's."""
     ilc_res, chosen = result["ilc"], result["ilc"]["chosen"]
@@ -59,7 +67,7 @@ def markdown(result: dict) -> str:
          "here); otherwise that value stays.",
          "The tuning tasks are disjoint from every Table I and Table II task.", "",
          "## Tuning tasks", "", "| task | start | plant | ground | payload (kg) | trial cap |", "|---|---|---|---|---|---|"]
-    L += [f"| {t['name']} | {START_TEXT[t['start']]} | "
+    L += [f"| {t['name']} | {_start_text(t)} | "
           f"{_plant_text(t.get('plant', 'nominal'))} | {_ground_text(t)} | "
           f"{t.get('payload_kg', 0.0):g} | {t['max_trials']} |" for t in result["tasks"]]
     order = [*CONTROLLER_CANDIDATES, *TUNED_ILC_FIELDS]  # the study's order (a saved result's keys are sorted)
