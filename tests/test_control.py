@@ -224,7 +224,8 @@ def test_the_takeoff_guard_makes_a_loaded_leg_limp_and_delays_its_reference_and_
     the schedule's set-points and touch-down."""
     cmd = control.handset_jump()
     t_c, dt = cmd.t_contact, cmd.u_dt
-    cfg = control.ControllerConfig(kp=50.0, kd=0.0, kp_abduction=0.0, kd_abduction=0.0, swing_lead=0.0)
+    cfg = control.ControllerConfig(kp=50.0, kd=0.0, kp_abduction=0.0, kd_abduction=0.0, swing_lead=0.0,
+                                   takeoff_guard=False)
     on = control.JumpController(cmd, dataclasses.replace(cfg, takeoff_guard=True))
     off = control.JumpController(cmd, cfg)
     loaded, free = _sensor_row(np.zeros(12)), _sensor_row(np.zeros(12))

@@ -40,9 +40,9 @@ class ILCConfig:
     """Settings of the learner (SI units; weights as in the paper)."""
 
     stage1_trials: int = 1  # trials of Stage I in a run from scratch (the paper's 5; chosen on the tuning set)
-    stage2_trials: int = 2  # trials of Stage II after it (the paper's 5; tuning set)
+    stage2_trials: int = 5  # trials of Stage II after it (the paper's 5; tuning set)
     qe: tuple[float, ...] = (1.0, 3.0, 3.0, 0.01, 0.01, 0.01)
-    qu: float = 1e-6  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
+    qu: float = 3e-7  # per 1 ms force sample (module docstring); chosen on the tuning set (figures/tuning.md)
     mu: float = 0.6
     f_min: float = 5.0  # N per 2D leg (two feet)
     f_max: float = 500.0
