@@ -138,7 +138,7 @@ figures: setup $(FIGURES) figures/manifest.json ## Rebuild every figure and tabl
 
 notebooks: setup $(EXECUTED) ## Execute the experiment notebooks (build/notebooks/)
 
-# The tuning study (notebook 00_tuning, about 7 min on 2 cores with its fifteen tasks, make tuning on 2026-12-20; several GB
+# The tuning study (notebook 00_tuning, about 15 min on 2 cores with its nineteen tasks, make tuning on 2026-12-24; several GB
 # of run folders per code version: make clean-runs removes the other versions'): chooses every tuned value on the tuning
 # set (jumpilc_core.experiments.tuning) and writes figures/tuning.{md,json}, tuning_qu.md and nothing else (the tables stay as the
 # last make figures wrote them; its findings.md quotes tuning.json); the code's defaults must be
