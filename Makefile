@@ -74,7 +74,7 @@ NB_PARAMS ?=
 # Plant copies per row of the paper's regimes (jumpilc_core.experiments.regimes; the notebooks' default, 10, if empty):
 #   make figures POP=2   a quick look at the populations
 POP       ?=
-POP_NBS   := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard
+POP_NBS   := 02_ground_uncertainty 03_unknown_payload 05_simple_to_hard 06_hardware_logs
 # The numerical kernels pinned (jumpilc_core/determinism.py sets the same for its own processes and their Dask
 # workers): exported so that a notebook kernel that imports numpy before jumpilc_core is pinned too.
 export OPENBLAS_CORETYPE ?= Haswell
@@ -84,7 +84,7 @@ export JUMPILC_FP_STRICT ?= 1
 PAPERMILL  = JUMPILC_LEGIBILITY=record MUJOCO_GL=osmesa $(PY) -m papermill --log-output --no-progress-bar --kernel jumpilc
 EXECUTED  := $(NOTEBOOKS:%=$(NB_BUILD)/%.ipynb)
 
-.PHONY: help setup test smoke legibility figures tuning references lab-references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
+.PHONY: help setup test smoke legibility figures tuning calibrate references lab-references map-references runs-size-note skills notebooks sweep site lock bench ingest clean clean-runs FORCE
 
 help: ## List targets
 	@echo "jumpilc make targets:"
@@ -199,6 +199,9 @@ references: setup $(REFERENCES) ## Trajectory-optimise the paper's jump referenc
 map-references: setup $(SKILL_DIR)/fwd40.npz ## Solve the generalisation map's target references into data/references/solved/
 	$(PY) -m jumpilc_core reference --grid data/grids/generalisation.yaml --skill $(SKILL_DIR)/fwd40.npz \
 	  --out $(REF_DIR)/solved --workers $(WORKERS)
+
+calibrate: setup ## Calibrate the hardware regime on the paper's first hardware trial (data/surrogate/hardware.json, about 1 min)
+	$(PY) -m jumpilc_core.experiments.calibration
 
 lab-references: setup $(LAB_REFS) ## Convert the lab's MATLAB references (LAB_DIR) into data/references/lab_*.npz
 

@@ -33,6 +33,9 @@ from jumpilc_core.experiments import runner  # noqa: E402
 from jumpilc_core.model import world  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 OUT = results_file.BUILD / "after_target"
 TASKS = (("forward 20 cm", "h00_d20", 0.2, 0.0), ("forward 30 cm", "h00_d30", 0.3, 0.0),
          ("forward 80 cm", "h00_d80", 0.8, 0.0), ("forward 30 cm, 2 kg payload", "h00_d30", 0.3, 2.0))

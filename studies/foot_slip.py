@@ -25,6 +25,9 @@ if __package__ in (None, ""):  # run as a script: this checkout's packages first
 from jumpilc_core import experiments, ilc, sim, to  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 REFERENCES = {"fwd40": (0.4, 0.0), "fwd50": (0.5, 0.0), "fwd55": (0.55, 0.0), "fwd60": (0.6, 0.0),
               "box45x15": (0.45, 0.15), "box50x20": (0.5, 0.2), "box60x10": (0.6, 0.1),
               "box50x40": (0.5, 0.4), "box60x30": (0.6, 0.3)}

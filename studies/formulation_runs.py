@@ -42,6 +42,9 @@ from jumpilc_core.ilc import transfer  # noqa: E402
 from jumpilc_core.model import world  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 OUT = results_file.BUILD / "formulation_runs"
 FORMULATIONS = ("knots", "1ms")
 SAME_CM_DEG = 0.1

@@ -27,6 +27,9 @@ from jumpilc_core.io import trial_log  # noqa: E402
 from jumpilc_core.model import srb  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 
 def compare(run: str, k: int = 1) -> tuple[list[dict], dict]:
     """Print the comparison of trials k and k+1 of run folder ``run``; return its rows and the per-phase means."""

@@ -30,6 +30,9 @@ from jumpilc_core import control, experiments, ilc, sim  # noqa: E402
 from jumpilc_core.model import srb  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 PROBES = (("rear z +10 N, rear-leg phase", 3, 400, 600, 10.0), ("front z +10 N, last 100 ms of all-leg", 1, 300, 400, 10.0),
           ("rear x +10 N, rear-leg phase", 2, 400, 600, 10.0))
 """(label, column of u: front x, front z, rear x, rear z; first and last ms; force step, N)."""

@@ -32,6 +32,9 @@ from jumpilc_core.experiments import results  # noqa: E402
 from jumpilc_core.sim import surrogate  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 OUT = results_file.BUILD / "mocap_noise"
 TASKS = {"fwd55": (0.55, 0.0), "box45x15": (0.45, 0.15)}
 """The tuning set's TO references (:data:`jumpilc_core.experiments.tuning_set.TUNING_REFERENCES`), by name -> target (m)."""

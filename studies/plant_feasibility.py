@@ -59,6 +59,9 @@ from jumpilc_core.model import robot  # noqa: E402
 from jumpilc_core.sim import surrogate  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 OUT = results_file.BUILD / "plant_feasibility"
 
 TASKS = {"fwd50": (0.5, 0.0), "fwd60": (0.6, 0.0), "box50x20": (0.5, 0.2), "box60x10": (0.6, 0.1),

@@ -35,6 +35,9 @@ from jumpilc_core import experiments, ilc, sim  # noqa: E402
 from jumpilc_core.model import robot  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 WINDOWS_MS = ((0, 400), (400, 500), (500, 600))
 PROBES_MS = (540, 560, 580)
 REAR_CALF = 8  # motor index of the rear-right calf (robot.JOINT_NAMES order)

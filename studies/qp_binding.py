@@ -36,6 +36,9 @@ from jumpilc_core.io import trial_log  # noqa: E402
 from jumpilc_core.model import robot, srb  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 CM_DEG = np.array([100.0, 100.0, np.degrees(1.0)])
 
 

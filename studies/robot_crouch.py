@@ -32,6 +32,9 @@ from jumpilc_core import control, experiments, ilc, sim, to  # noqa: E402
 from jumpilc_core.model import legs, robot  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 TASK_X = 0.45
 A1_HEIGHTS = (0.20, 0.26)
 

@@ -30,6 +30,9 @@ from jumpilc_core import experiments  # noqa: E402
 from jumpilc_core.ilc import solve  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 warnings.filterwarnings("ignore", category=UserWarning)
 
 VARIANTS = {"piqp": {}, "piqp, tolerance 1e-8": {"eps_abs": 1e-8, "eps_rel": 1e-8}, "clarabel": None}

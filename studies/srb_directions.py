@@ -35,6 +35,9 @@ from jumpilc_core.model import srb  # noqa: E402
 from jumpilc_core.sim import surrogate  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 TASK = (0.55, 0.0)  # forward 55 cm, a tuning-set target (jumpilc_core.experiments.tuning_set.TUNING_TASKS)
 DIRECTIONS = (("front f_z, all-leg stance", 1, "all"), ("front f_x, all-leg stance", 0, "all"),
               ("rear f_z, all-leg stance", 3, "all"), ("rear f_x, all-leg stance", 2, "all"),

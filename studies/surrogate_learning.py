@@ -27,6 +27,9 @@ from jumpilc_core import experiments, ilc, sim  # noqa: E402
 from jumpilc_core.sim import surrogate  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 TASK = (0.55, 0.0)
 MAX_TRIALS = 15
 
@@ -47,7 +50,7 @@ def _job(args) -> dict:
 
 def main() -> None:
     ideal, paper = surrogate.level("ideal"), surrogate.level("paper")
-    names = [k for k in surrogate.PAPER_SOURCES if getattr(ideal, k) != getattr(paper, k)]
+    names = [k for k in surrogate.PLANT_SOURCES if getattr(ideal, k) != getattr(paper, k)]
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sources", default=",".join(names), help="the sources (default: every one the level sets)")
     ap.add_argument("--workers", type=int, default=2, help="local Dask workers (default: %(default)s)")

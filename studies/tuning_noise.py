@@ -37,6 +37,9 @@ from jumpilc_core import experiments  # noqa: E402
 from jumpilc_core.experiments import tuning, tuning_set  # noqa: E402
 from studies import results_file  # noqa: E402
 
+CHOOSES: tuple[str, ...] = ()
+"""The tuned values this study chose (none: it measures; every tuned value is chosen by make tuning on the tuning set)."""
+
 CANDIDATES = {"base": {}, "lead0.04": {"swing_lead": 0.04}, "kdl20": {"kd_land": 20.0}, "qu3e-7": {"qu": 3e-7},
               "ht5": {"history_trials": 5}, "hr40": {"history_ridge": 40.0}, "reach0.003": {"reach_margin": 0.003},
               "knee0.005": {"knee_margin": 0.005}, "s2_3": {"stage2_trials": 3}, "knots": {"formulation": "knots"}}

@@ -124,10 +124,13 @@ def test_a_few_ms_of_latency_shift_the_jump_a_little_and_do_not_destabilise_the_
     from jumpilc_core import control
 
     cmd = control.handset_jump()
-    logs = [sim.run_trial(sim.Plant(sim.PlantConfig(mode="planar", latency_steps=n)), cmd, 1.2) for n in (0, latency_steps)]
-    assert not logs[1].crashed and not logs[1].bad_landing
+    for cc in (control.ControllerConfig(), control.ControllerConfig(takeoff_guard=False)):
+        logs = [sim.run_trial(sim.Plant(sim.PlantConfig(mode="planar", latency_steps=n)), cmd, 1.2, cc)
+                for n in (0, latency_steps)]
+        assert not logs[1].crashed and not logs[1].bad_landing
+        assert abs(logs[1].x[-1] - logs[0].x[-1]) < 0.03  # m; the delayed PD: 11-15 cm further, crashed (3 ms)
+    # (with the take-off guard a limp foot may rest a few ms longer on the ground, its last contact is later)
     assert abs(logs[1].takeoff_t - logs[0].takeoff_t) <= 0.001 * latency_steps + 0.003
-    assert abs(logs[1].x[-1] - logs[0].x[-1]) < 0.03  # m; the delayed PD: 11-15 cm further, crashed (3 ms)
 
 
 def test_surrogate_loop_runs_through_files_and_resumes(tmp_path, capsys):

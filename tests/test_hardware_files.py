@@ -24,12 +24,19 @@ from test_hardware_rerun import _state
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
 
+FILE_SPEC = surrogate.Surrogate(trunk_mass_scale=1.10, trunk_com_shift_m=(0.0, 0.0, 0.0), calf_length_delta_m=-0.005,
+                                joint_damping_nms=0.1, joint_friction_nm=0.5, latency_s=0.003, motor_torque_scale=0.85,
+                                gear_efficiency=0.75, battery_voltage_v=19.5, ground_k_npm=1.2e4, ground_d_nspm=2.0e3)
+"""The surrogate these file tests' trials come from: a fixed gap (the ``paper`` level before issue 41 recalibrated it),
+so that what they check of the file path does not move with the hardware regime's calibration."""
+
+
 @pytest.fixture(scope="module")
 def base(tmp_path_factory):
     """The run folder (trials 1 and 2 ingested, trial 3 executed) and its incoming files."""
     run = tmp_path_factory.mktemp("hw43") / "run"
     hardware.init(run, ilc.Start.from_reference(experiments.REFERENCES / "fwd60.npz"), ilc.Target(0.6))
-    sur = surrogate.level("paper")
+    sur = FILE_SPEC
     for _ in (1, 2):
         take, rlog = hardware.surrogate_run_trial(run, sur)
         hardware.next_trial(run, take, rlog, "Robot", 0.0)
@@ -101,7 +108,7 @@ def _edit_take(src: Path, dest: Path, line: int, col: int, value: str) -> Path:
 
 @pytest.mark.parametrize("value, match", [("1e308", r"line 108 \(t = 0.4167 s\): trunk position \(1e\+308, .* m is not "
                                                      "within 100 m"),
-                                          ("99", r"line 108 \(t = 0.4167 s\): the trunk moves 99.08 m in 4.17 ms")])
+                                          ("99", r"line 108 \(t = 0.4167 s\): the trunk moves 99.07 m in 4.17 ms")])
 def test_d3_a_position_spike_is_refused_with_its_line(base, tmp_path, value, match):
     run, inc = _copy(base, tmp_path)
     bad = _edit_take(inc / "trial_003_take.csv", tmp_path / "spike.csv", 108, 6, value)

@@ -89,9 +89,47 @@ def test_the_studys_lab_references_are_not_the_tables():
     from pathlib import Path
 
     study = importlib.import_module("studies.after_target")
-    tables = {Path(json.loads(p.with_suffix(".json").read_text())["source"]["file"]).name
-              for p in experiments.REFERENCES.glob("lab_*.npz")}
+    tables = {Path(json.loads((experiments.REFERENCES / f"{n}.json").read_text())["source"]["file"]).name
+              for n in regimes.TABLE_LAB_REFERENCES}
     assert len(tables) == 3
     used = {f"jumpingFull_A1_1ms_{lab}_interp.mat" for _, lab, _, _ in study.TASKS}
     assert used and not used & tables
     assert not {(x, 0.0) for _, _, x, _ in study.TASKS} & {(t.x, t.z) for t in experiments.TABLE2_TASKS}
+
+
+TABLE_MARKERS = (*regimes.TABLE_LAB_REFERENCES, "h00_d40", "h00_d60", "h20_d60", 'level("paper")', 'level("mild")',
+                 "TABLE2_TASKS", "EXP_TASKS", "TABLE1_", "table1_jobs", "hardware_copy", "sim_copy")
+"""What names a table's task, start or plant in a study's source."""
+
+
+def test_no_study_that_chooses_a_value_runs_on_a_tables_task_start_or_plant():
+    """Issue 41, item 7. The tuning study (the one that chooses values) runs on no table regime: its references are
+    neither a table's TO references nor the lab's table inputs, its plants are the model or the ``tuning`` gap (never
+    a table's surrogate level). Every other study
+    declares what it chose (``CHOOSES``); one that names a table's task, start or plant chooses nothing."""
+    import importlib
+    import sys
+    from pathlib import Path
+
+    from jumpilc_core.experiments import tasks, tuning_set
+
+    table_refs = {*tasks.REFERENCE_NAMES, *regimes.TABLE_LAB_REFERENCES}
+    for t in tuning_set.TUNING_TASKS:
+        assert t.reference is None or t.reference not in table_refs, t.name
+        assert t.plant in ("nominal", "tuning") and t.plant not in regimes.TABLE_SURROGATE_LEVELS, t.name
+    assert not set(tuning_set.TUNING_REFERENCES) & table_refs
+    assert not set(tuning_set.LAB_TUNING_REFERENCES) & table_refs
+    # (the tuning set's skill tasks start from our TO's 40 cm jump learned on the model, as Table II's [Exp] rows do:
+    # a start, not a task or a plant; their targets and plants are the tuning set's own)
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root))
+    seen = 0
+    for path in sorted((root / "studies").glob("*.py")):
+        if path.stem in ("__init__", "results_file"):
+            continue
+        mod = importlib.import_module(f"studies.{path.stem}")
+        assert isinstance(getattr(mod, "CHOOSES", None), tuple), f"{path.name}: no CHOOSES declaration"
+        names = [m for m in TABLE_MARKERS if m in path.read_text()]
+        seen += bool(names)
+        assert not (names and mod.CHOOSES), f"{path.name} chooses {mod.CHOOSES} and names a table's {names}"
+    assert seen  # the scan finds the studies that measure on table tasks (diagnosis only)

@@ -43,7 +43,8 @@ def test_tables_without_results_say_not_run_and_never_show_the_paper_as_ours(tmp
     paths = report.write_all(tmp_path / "none", tmp_path / "fig")
     assert {p.name for p in paths} == {"table1.csv", "table1.md", "table1.tex", "table2.csv", "table2.md",
                                        "table2.tex", "table2_detail.md", "paper_vs_ours.md", "table1_hard_ground.md",
-                                       "findings.md", "claims.md"}  # no surrogate_sources.md without its results
+                                       "findings.md", "claims.md", "calibration.md"}  # no surrogate_sources.md without its
+    # results (calibration.md: the committed calibration, without its held-out rows)
     import csv
 
     rows = list(csv.DictReader((tmp_path / "fig" / "table1.csv").open()))

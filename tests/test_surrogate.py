@@ -1,5 +1,6 @@
 """Surrogate specs as files (issue 15): round trip, refused fields and values, the paper level's gap (simulation)."""
 
+import dataclasses
 import json
 import math
 import warnings
@@ -7,7 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
-from jumpilc_core import cli, experiments, hardware, ilc, sim, to
+from jumpilc_core import cli, hardware, ilc, sim, to
 from jumpilc_core.io import mocap
 from jumpilc_core.model import world
 from jumpilc_core.sim import surrogate
@@ -15,7 +16,7 @@ from jumpilc_core.sim import surrogate
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
 
-@pytest.mark.parametrize("level", sorted(surrogate.LEVELS))
+@pytest.mark.parametrize("level", sorted(surrogate.LEVEL_NAMES))
 def test_spec_file_round_trip_through_the_cli(tmp_path, capsys, level):
     path = tmp_path / f"{level}.json"
     assert cli.main(["surrogate", "spec", "--level", level, "--out", str(path)]) == 0
@@ -30,7 +31,7 @@ def test_spec_file_round_trip_through_the_cli(tmp_path, capsys, level):
 def test_cli_level_names_are_the_modules():
     from jumpilc_core.cli import hardware_loop
 
-    assert set(hardware_loop.LEVEL_NAMES) == set(surrogate.LEVELS)
+    assert set(hardware_loop.LEVEL_NAMES) == set(surrogate.LEVEL_NAMES)
 
 
 def test_mild_level_is_the_issue_6_surrogate():
@@ -42,7 +43,7 @@ def test_mild_level_is_the_issue_6_surrogate():
 
 def test_the_tuning_level_differs_from_both_table_surrogates_in_every_source():
     tuning_gap, paper, mild = (surrogate.level(n) for n in ("tuning", "paper", "mild"))
-    assert set(surrogate.TUNING_GAP) == set(surrogate.PAPER_SOURCES) - {"ground_friction"}
+    assert set(surrogate.TUNING_GAP) == set(surrogate.PLANT_SOURCES) - {"ground_friction"}
     for name, value in surrogate.TUNING_GAP.items():
         assert getattr(tuning_gap, name) == value, name
         assert value != getattr(paper, name) and value != getattr(mild, name), name
@@ -95,7 +96,8 @@ def test_nan_is_refused():
 
 def test_motor_sources_act_in_the_plant_only():
     """Weaker motors, gear losses and battery sag change the applied torque, never the command."""
-    pc = surrogate.level("paper").plant_config(ilc.Target(0.4))
+    pc = surrogate.Surrogate(motor_torque_scale=0.85, gear_efficiency=0.75, battery_voltage_v=19.5).plant_config(
+        ilc.Target(0.4))
     plant = sim.Plant(pc)
     np.testing.assert_allclose(pc.motor_torque_limit, 0.85 * 33.5)
     assert pc.motor_voltage == 19.5
@@ -118,22 +120,30 @@ def test_a_run_refuses_a_second_spec(tmp_path, capsys):
     spec = tmp_path / "paper.json"
     surrogate.save(surrogate.level("paper"), spec, "paper")
     assert cli.main(["surrogate", "run-trial", str(run), "--surrogate", str(spec)]) == 0
-    assert json.loads((run / "surrogate.json").read_text())["gear_efficiency"] == 0.75
+    assert json.loads((run / "surrogate.json").read_text())["gear_efficiency"] == surrogate.level("paper").gear_efficiency
     take = json.loads(capsys.readouterr().out.strip().splitlines()[-1])["mocap"]
     hardware.next_trial(run, take, run / "incoming" / "trial_001_robot.csv", "Robot")
     with pytest.raises(ValueError, match="another surrogate spec.*gear_efficiency"):
         hardware.surrogate_run_trial(run, surrogate.level("mild"))
 
 
-def test_paper_level_first_jump_falls_15_to_25_cm_short(tmp_path):
-    """The forward 40 cm jump learned in simulation lands 15-25 cm short on its first `paper` trial (paper: 19 cm)."""
-    skill = experiments.simple_skill(tmp_path, "fwd40")
-    row = experiments.first_trial(ilc.Start.from_skill(skill), ilc.Target(0.4),
-                                  surrogate.level("paper").plant_config(ilc.Target(0.4)))
-    assert 15.0 <= 40.0 + row["e_x_cm"] <= 25.0, row
-    mild = experiments.first_trial(ilc.Start.from_skill(skill), ilc.Target(0.4),
-                                   surrogate.level("mild").plant_config(ilc.Target(0.4)))
-    assert abs(mild["e_x_cm"]) < 5.0  # the mild gap is far smaller
+def test_the_committed_hardware_regime_meets_the_calibrations_observations(tmp_path):
+    """Issue 41, item 1: the forward 40 cm jump learned in simulation from the lab's reference (today's code) lands at
+    15-23 cm on its first trial on the committed ``paper`` level (the paper: 19 cm) with a landing angle under 10 deg;
+    on the model it lands within 3 cm of 40; the calibrated source's range ends still meet both observations."""
+    from jumpilc_core.experiments import calibration
+
+    skill = calibration.skill(tmp_path)
+    obs = calibration.observations()
+    spec_file = surrogate.hardware_calibration()
+    row = calibration.first_trial(skill, surrogate.level("paper"))
+    assert calibration.fits(row, obs), row
+    assert abs(calibration.first_trial(skill, calibration.base_spec())["landing_x_m"] - 0.4) < 0.03
+    for name, (lo, hi) in spec_file["ranges"].items():
+        for v in (lo, hi):
+            assert calibration.fits(calibration.first_trial(skill, dataclasses.replace(surrogate.level("paper"),
+                                                                                       **{name: v})), obs), (name, v)
+    assert set(spec_file["sources"]) <= set(calibration.CANDIDATES) and spec_file["reasons"]
 
 
 def test_the_surrogates_robot_log_reports_the_drivers_torque_estimate_not_the_joints(tmp_path):

@@ -149,7 +149,7 @@ def run_hw(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------------------------- surrogate
-LEVEL_NAMES = ("mild", "paper", "tuning", "ideal")  # jumpilc_core.sim.surrogate.LEVELS (checked by a test; --help stays fast)
+LEVEL_NAMES = ("mild", "paper", "tuning", "ideal")  # jumpilc_core.sim.surrogate.LEVEL_NAMES (checked by a test; --help stays fast)
 
 
 def _add_spec_args(p: argparse.ArgumentParser) -> None:

@@ -14,8 +14,13 @@ Regimes here
   lab's model; the plant is the URDF's A1 in MuJoCo with the case's ground and payload. No robot-side gap is added:
   the lab's model and ours already differ (``jumpilc reference import`` reports the lab's forward 40 cm file's
   largest velocity error per step under our model, ``checks.dynamics``, as 0.22). :data:`SIM_SOURCES`.
-* The nominal plant from our own TO (``to``; the regime the tables ran in until issue 41) and the ``paper``
-  surrogate's robot-side gap stay as single plants beside it (:mod:`.table1`).
+* ``hardware``, the paper's hardware regime (issue 41, item 1): the ``paper`` surrogate level, calibrated on the
+  paper's first hardware trial (:mod:`.calibration`, ``data/surrogate/hardware.json``). Its sources are the
+  calibrated ones, each drawn within the range of values that still meet the calibration's observations (the file's
+  ``ranges``); copy 0 is the calibrated value itself (the fit nearest 19 cm), not the range's centre.
+  :func:`hardware_copy`.
+* The nominal plant from our own TO (``to``; the regime the tables ran in until issue 41) and the old robot-side gap
+  stay as single plants beside them (:mod:`.table1`).
 
 The tuning set never runs in a table's regime: its tasks and plants are declared apart (:mod:`.tuning_set`), and its
 perturbed copies (:func:`.tuning_set.perturbed`) are drawn from another generator.
@@ -38,9 +43,16 @@ SIM_SOURCES: dict[str, tuple[float, float, str]] = {
 }
 """The ``sim`` regime's sources: (low, high, why); the centre of each range is the plant the tables ran before."""
 
+TABLE_LAB_REFERENCES = ("lab_fwd40", "lab_fwd60", "lab_box60x20")
+"""The lab's files that are table inputs (issue 41): Table I's start (forward 60 cm), the simulation skill of the
+sim-to-hardware runs and of the hardware regime's calibration (forward 40 cm), and the lab's box. The tuning set uses
+the lab's other files (:data:`.tuning_set.LAB_TUNING_REFERENCES`)."""
+TABLE_SURROGATE_LEVELS = ("mild", "paper")
+"""The surrogate levels the tables run on (``paper``: the hardware regime)."""
+
 REGIMES = {"sim": SIM_SOURCES}
 """Regime name -> its sources."""
-SEEDS = {"sim": 41}
+SEEDS = {"sim": 41, "hardware": 4101}
 """Regime name -> the first entropy word of its copies' generator (the copy number is the second)."""
 DEFAULT_COPIES = 10
 """Copies per row unless the caller says (``make figures POP=2`` for a quick look)."""
@@ -48,8 +60,10 @@ DEFAULT_COPIES = 10
 
 def draw(regime: str, copy: int) -> dict[str, float]:
     """The sources' values of ``copy`` of ``regime``: the ranges' centres for copy 0, else uniform draws."""
+    if regime == "hardware":
+        return _hardware_draw(copy)
     if regime not in REGIMES:
-        raise ValueError(f"unknown regime {regime!r}: one of {', '.join(REGIMES)}")
+        raise ValueError(f"unknown regime {regime!r}: one of {', '.join(REGIMES)}, hardware")
     if copy < 0:
         raise ValueError(f"a copy number is >= 0, got {copy}")
     sources = REGIMES[regime]
@@ -99,3 +113,24 @@ def population(rows: list[dict], max_trials: int, tol: tuple[float, float, float
             "bad_landing_share": (sum(r.get("bad_landings", 0) for r in done) / trials) if trials else None,
             "failed": len(rows) - len(done), "max_trials": max_trials,
             "reached_at": [r.get("reached_at") for r in rows]}
+
+
+def _hardware_draw(copy: int) -> dict[str, float]:
+    """The ``hardware`` regime's sources for ``copy``: the calibrated values (copy 0), else uniform within the ranges."""
+    from ..sim import surrogate
+
+    if copy < 0:
+        raise ValueError(f"a copy number is >= 0, got {copy}")
+    cal = surrogate.hardware_calibration()
+    if copy == 0:
+        return {k: float(v) for k, v in cal["sources"].items()}
+    ranges = cal["ranges"]
+    u = np.random.default_rng([SEEDS["hardware"], copy]).uniform(0.0, 1.0, len(ranges))
+    return {k: float(lo + x * (hi - lo)) for (k, (lo, hi)), x in zip(sorted(ranges.items()), u)}
+
+
+def hardware_copy(copy: int):
+    """Copy ``copy`` of the ``hardware`` regime: the ``paper`` surrogate level with :func:`draw`'s values."""
+    from ..sim import surrogate
+
+    return dataclasses.replace(surrogate.level("paper"), **draw("hardware", copy))

@@ -28,7 +28,8 @@ def surrogate_run(out: str | Path, start: ilc.Start, target: ilc.Target, max_tri
 
 def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int = 20,
                      surrogate: Surrogate | None = None, sim_out: str | Path | None = None) -> dict:
-    """Forward 40 cm learned in simulation (from its TO reference), then moved to the surrogate (Stage III).
+    """Forward 40 cm learned in simulation (from the lab's reference, as the hardware regime's calibration,
+    :mod:`.calibration`), then moved to the surrogate (Stage III).
 
     Writes ``sim_fwd40/`` (simulated learning run) and ``skill_sim_fwd40.npz`` into ``sim_out``
     (default ``out``; several surrogate levels can share one simulated run), ``surrogate_fwd40/``
@@ -38,7 +39,7 @@ def sim_to_surrogate(out: str | Path, max_trials: int = 20, sim_max_trials: int 
     out = Path(out)
     sim_out = out if sim_out is None else Path(sim_out)
     target = ilc.Target(0.4)
-    simulated = sim.learn(ilc.Start.from_reference(REFERENCES / "fwd40.npz"), target, sim_out / "sim_fwd40",
+    simulated = sim.learn(ilc.Start.from_reference(REFERENCES / "lab_fwd40.npz"), target, sim_out / "sim_fwd40",
                           max_trials=sim_max_trials, on_trial=_trial_line("sim_fwd40"))
     skill = ilc.export_skill(sim_out / "sim_fwd40", sim_out / "skill_sim_fwd40.npz")
     hw = surrogate_run(out / "surrogate_fwd40", ilc.Start.from_skill(skill), target, max_trials, surrogate)
@@ -62,14 +63,14 @@ def gap_sources(skill: str | Path, level: str = "paper") -> list[dict]:
 
     Trial 1 runs on the nominal plant (hard ground, :meth:`Surrogate.plant_config` of the ``ideal``
     level) with one field set to the level's value; simulation state, no MoCap. Rows: source, value,
-    why (the level's reason, :data:`jumpilc_core.sim.surrogate.PAPER_SOURCES`), landing x (cm; the
+    why (the level's reason: for ``paper`` the calibration's, :func:`jumpilc_core.sim.surrogate.hardware_calibration`), landing x (cm; the
     target is 40 cm), errors at N and whether it landed badly or crashed; and the same trial on the
     level with every source but that one (``without_*``: what the source adds to the others, which
     differs from its effect alone where sources interact).
     """
     start, target = ilc.Start.from_skill(skill), ilc.Target(0.4)
     ideal, spec = surrogates.level("ideal"), surrogates.level(level)
-    why = {k: w for k, (_, w) in surrogates.PAPER_SOURCES.items()} if level == "paper" else {}
+    why = surrogates.hardware_calibration()["reasons"] if level == "paper" else {}
 
     def row(source: str, value, sur) -> dict:
         r = first_trial(start, target, sur.plant_config(target))
@@ -83,12 +84,50 @@ def gap_sources(skill: str | Path, level: str = "paper") -> list[dict]:
 
     rows = [row("none (the model)", None, ideal)]
     values = spec.to_dict()
-    for name in surrogates.PAPER_SOURCES:
+    for name in surrogates.PLANT_SOURCES:
         if getattr(spec, name) != getattr(ideal, name):
             rows.append({**row(name, values[name], dataclasses.replace(ideal, **{name: getattr(spec, name)})),
                          **without(name)})
     rows.append(row(f"all ({level})", None, spec))
     return rows
+
+
+def _hardware_job(args) -> dict:
+    out, skill, copy, kind, max_trials = args
+    _job_logging()
+    from . import regimes
+
+    spec = regimes.hardware_copy(copy)
+    folder = Path(out) / f"copy{copy:02d}_{kind}"
+    target = ilc.Target(0.4)
+    if kind == "sim_skill":
+        start = ilc.Start.from_skill(skill)
+    else:
+        start = ilc.Start.from_reference(REFERENCES / "lab_fwd40.npz")
+    if not (folder / "config.json").exists():
+        cfg = ilc.ILCConfig(stage1_trials=5, stage2_trials=5) if kind == "scratch_paper" else None
+        hardware.init(folder, start, target, cfg)
+    s = hardware.surrogate_loop(folder, max_trials, spec, seed=copy, on_trial=_trial_line(folder.name))
+    rows = s["trials"]
+    return {"copy": copy, "kind": kind, "sources": regimes.draw("hardware", copy), "folder": str(folder),
+            "reached_at": s.get("reached_at_trial"), "trials": len(rows),
+            "first_landing_x_m": target.x + rows[0]["e_x_cm"] / 100.0 if rows else None,
+            "landing_pitch_deg": [r["landing_pitch_deg"] for r in rows],
+            "bad_landings": sum(bool(r["bad_landing"]) for r in rows), "crashes": sum(bool(r["crashed"]) for r in rows)}
+
+
+HARDWARE_KINDS = ("sim_skill", "scratch", "scratch_paper")
+"""Runs per copy of the hardware regime: the 40 cm jump learned in simulation moved to the copy (Stage III); the
+lab's 40 cm reference learned from scratch on it with our stages and with the paper's (5 / 5)."""
+
+
+def hardware_regime(out: str | Path, skill: str | Path, copies: int, max_trials: int = 20, workers: int = 2,
+                    scheduler: str | None = None) -> list[dict]:
+    """The forward 40 cm jump on ``copies`` copies of the hardware regime (:func:`.regimes.hardware_copy`), through
+    the hardware files (surrogate, simulation): per copy and :data:`HARDWARE_KINDS` one run; rows as
+    :func:`_hardware_job` (first landing, trial reached, every trial's landing angle, bad landings)."""
+    jobs = [(str(out), str(skill), c, kind, max_trials) for c in range(copies) for kind in HARDWARE_KINDS]
+    return run_tasks(_hardware_job, jobs, workers, scheduler)
 
 
 def _table2_job(args) -> tuple[str, str, dict]:

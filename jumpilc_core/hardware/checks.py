@@ -124,9 +124,16 @@ def check_direction(log: trial_log.TrialLog, command: control.JumpCommand, body_
     return out
 
 
+def _front_scheduled(t: np.ndarray, command: control.JumpCommand, config: control.ControllerConfig) -> np.ndarray:
+    """Samples at which the front legs' law is the schedule's: all of them, but with the take-off guard
+    (:class:`jumpilc_core.control.ControllerConfig`) only those before the end of the all-leg phase (after it the
+    front legs may be limp and their reference waits as long as their feet stayed loaded, which a log need not say)."""
+    return t < command.t_dc - 1e-9 if config.takeoff_guard else np.ones(len(t), bool)
+
+
 def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.ControllerConfig) -> dict:
     """The robot log's joints against ``command``'s joint reference over its stance (robot time from the log's
-    first sample, the command's start); the figures."""
+    first sample, the command's start; the front legs only where :func:`_front_scheduled`); the figures."""
     t = rl.t - rl.t[0]
     sel = t < command.t_contact - 1e-9
     if sel.sum() < 10:
@@ -137,6 +144,7 @@ def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.Con
     sag = np.stack([(q[:, 0, 1] + q[:, 1, 1]) / 2, (q[:, 0, 2] + q[:, 1, 2]) / 2,
                     (q[:, 2, 1] + q[:, 3, 1]) / 2, (q[:, 2, 2] + q[:, 3, 2]) / 2], axis=1)
     gap = sag - qs
+    gap[~_front_scheduled(t, command, config), :2] = 0.0  # not compared (counted as agreeing)
     where = rl.meta.get("file", "the robot log")
     rms = np.sqrt(np.mean(gap ** 2, axis=0))
     swapped = float(np.sqrt(np.mean((sag[:, [2, 3, 0, 1]] - qs) ** 2)))
@@ -153,14 +161,17 @@ def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.Con
 def check_torques(log: trial_log.TrialLog, command: control.JumpCommand, config: control.ControllerConfig,
                   has_tau_cmd: bool, where: str, params: robot.RobotParams | None = None) -> dict:
     """The built trial log's commanded torques (if the robot log has them) against what ``command`` asks over its
-    stance; the figures. ``log``'s time is the command's; ``where`` names the robot log file."""
+    stance (the front legs only where :func:`_front_scheduled`); the figures. ``log``'s time is the command's;
+    ``where`` names the robot log file."""
     sel = log.t < command.t_contact - 1e-9
     out = {}
     if has_tau_cmd and sel.sum() >= 10:
         t = log.t[sel]
         want = commanded_torque(log, command, config, sel, params)
         e = log.tau_cmd[sel] - want
-        r = float(np.sqrt(np.mean(e ** 2)))
+        skip = ~_front_scheduled(t, command, config)
+        e[skip, :6] = 0.0  # not compared
+        r = float(np.sqrt(np.sum(e ** 2) / max(e.size - 6 * int(skip.sum()), 1)))
         if r > MAX_TAU_CMD_RMS_NM:
             i, jj = np.unravel_index(int(np.argmax(np.abs(e))), e.shape)
             raise ImplausibleInput(where, f"the logged commanded torques are {r:.2f} N*m r.m.s. from what this "

@@ -145,6 +145,13 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
     gap_md = gap_sources_md(res)
     if gap_md:
         out.append(files.atomic_write_bytes(fig_dir / "surrogate_sources.md", gap_md.encode()))
+    from ..sim import surrogate as surrogates
+    from . import calibration
+
+    if surrogates.HARDWARE_SPEC.exists():
+        out.append(files.atomic_write_bytes(fig_dir / "calibration.md", calibration.markdown(
+            surrogates.hardware_calibration(), res.get("06_hardware_logs", {}).get("hardware_regime"),
+            paper["sim_to_hardware"]).encode()))
     misses_md = goal_misses_md(res)
     if misses_md:
         out.append(files.atomic_write_bytes(fig_dir / "goal_misses.md", misses_md.encode()))

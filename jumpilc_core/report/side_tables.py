@@ -17,8 +17,9 @@ def gap_sources_md(res: dict) -> str | None:
              f"{'yes' if r['bad_landing'] else 'no'} / {'yes' if r['crashed'] else 'no'}",
              f"{r['without_landing_x_cm']:.1f}, {r['without_e_theta_deg']:+.1f}" if "without_landing_x_cm" in r else "—"]
             for r in rows]
-    return ("The `paper` surrogate level (jumpilc_core.sim.surrogate.PAPER_SOURCES), one physical source at a time: "
-            "trial 1 of the forward 40 cm jump learned in simulation, on the nominal plant (hard ground) with only "
+    return ("The `paper` surrogate level, the hardware regime calibrated on the paper's first hardware trial "
+            "(data/surrogate/hardware.json, figures/calibration.md), one physical source at a time: "
+            "trial 1 of the forward 40 cm jump learned in simulation from the lab's reference, on the nominal plant (hard ground) with only "
             "that source changed, then with all of them (simulation state, no MoCap; notebook 06); the last column: "
             "the level with every source but that one, what the source adds to the others (sources interact). "
             f"Paper, hardware: {paper_value('sim_to_hardware', 'first_jump_cm'):g} cm.\n\n" + _md(header, body))

@@ -7,15 +7,14 @@ Design
   ground) and of the simulated motion capture that observes it (rate, noise, occlusions, seed).
   :meth:`Surrogate.plant_config` turns it into a :class:`jumpilc_core.sim.PlantConfig`; the robot's
   controller and the learner never see it (they run on the nominal model and read files only).
-* Levels (:data:`LEVELS`): ``mild`` (the surrogate of issue #6, today's default), ``paper`` (a gap of
-  the size the paper met on hardware: the forward 40 cm jump learned in simulation lands at 15-25 cm of 40 on its
-  first surrogate trial, about where the paper's first hardware jump landed, ``data/paper/paper.json``), ``tuning`` (the tuning set's gap plant,
-  :mod:`jumpilc_core.experiments.tuning`: the same kinds of source as ``paper``, every value different from
-  ``paper``'s and ``mild``'s, a smaller gap; used to choose tuned values and in no table) and
-  ``ideal`` (the nominal robot, clean MoCap: for checks of the file path itself). Each ``paper`` value is a named physical source with
-  its reason in :data:`PAPER_SOURCES`; there is no factor on the result. How the values were
-  chosen: ``studies/surrogate_gap.py`` (the first trial of the simulation-learned 40 cm jump; its results in
-  ``studies/results/surrogate_gap.md``).
+* Levels (:data:`LEVEL_NAMES`): ``mild`` (the surrogate of issue #6, today's default), ``paper`` (the hardware regime
+  of issue 41: calibrated on the paper's first hardware trial, the forward 40 cm jump learned in simulation landing at
+  19 cm with a landing angle under 10 deg, by :mod:`jumpilc_core.experiments.calibration`, ``make calibrate``; read
+  from :data:`HARDWARE_SPEC`, its sources, ranges and reasons in the file), ``tuning`` (the tuning set's gap plant,
+  :mod:`jumpilc_core.experiments.tuning`: every :data:`PLANT_SOURCES` kind at values unlike ``paper``'s and
+  ``mild``'s; used to choose tuned values and in no table) and ``ideal`` (the nominal robot, clean MoCap: for checks
+  of the file path itself). There is no factor on the result. The ``paper`` level before issue 41 (eleven sources
+  set on the 19 cm alone, whose first jump tipped over) is in ``docs/decisions.md``.
 * Files: :func:`save` writes every field (plus ``level`` and comment keys starting with ``_``);
   :func:`load` refuses unknown or missing fields and bad values, naming the file and the field.
   ``jumpilc surrogate spec --level LEVEL --out SPEC.json`` writes a built-in one.
@@ -170,27 +169,24 @@ def _check_value(name: str, value) -> None:
 # --------------------------------------------------------------------------------------------
 # Levels
 # --------------------------------------------------------------------------------------------
-PAPER_SOURCES: dict[str, tuple[object, str]] = {
-    "trunk_mass_scale": (1.10, "MoCap marker plate, markers, cable strain relief: about 0.6 kg on the URDF's 6.0 kg trunk"),
-    "trunk_com_shift_m": ((0.0, 0.0, 0.0), "the marker plate sits centred on the trunk (its mass is in trunk_mass_scale)"),
-    "calf_length_delta_m": (-0.005, "the rubber foot compresses a few mm under a jump's 100+ N per foot "
-                                    "(the paper cites deformable feet)"),
-    "joint_damping_nms": (0.1, "viscous gearbox and bearing loss at the joint"),
-    "joint_friction_nm": (0.5, "dry gearbox friction at the joint (the paper's own model carries a joint friction torque)"),
-    "latency_s": (0.003, "the SDK's UDP round trip plus the motor driver's RS-485 bus: a few 1 ms periods (set-points "
-                         "and feed-forward arrive late; the drivers close the joint PD on their own encoders)"),
-    "motor_torque_scale": (0.85, "the drivers' current limit and a warm motor's lower torque constant (NdFeB "
-                                 "loses about 0.1 %/K): 85 % of the 33.5 N*m peak"),
-    "gear_efficiency": (0.75, "single-stage planetary gear, bearings and, for the calf, the linkage rod from the "
-                              "hip-mounted knee motor: about 75 % of the commanded torque reaches the joint while driving"),
-    "battery_voltage_v": (19.5, "the 21.5 V pack sags about 2 V at the 100 A the twelve motors draw at take-off "
-                                "(about 20 mOhm pack resistance)"),
-    "ground_k_npm": (1.2e4, "a lab floor with the A1's rubber feet: softer than the paper's hard-ground model"),
-    "ground_d_nspm": (2.0e3, "the same floor's damping"),
-    "ground_friction": (0.8, "rubber feet on a lab floor, as the model's floor (the paper's friction cone, 0.6, "
-                             "is a planning margin below it)"),
-}
-"""The ``paper`` level: each physical source's value and why it is plausible for an A1."""
+HARDWARE_SPEC = Path(__file__).resolve().parents[2] / "data" / "surrogate" / "hardware.json"
+"""The ``paper`` level: the hardware regime calibrated on the paper's first hardware trial (issue 41, item 1; written
+by ``make calibrate``, :mod:`jumpilc_core.experiments.calibration`, with its sources, ranges and reasons)."""
+
+
+def hardware_calibration(path: str | Path = HARDWARE_SPEC) -> dict:
+    """The calibrated hardware regime's file: ``spec`` (every field), ``sources`` (the calibrated fields and values),
+    ``ranges`` (field -> [low, high], the values that still meet the observations), ``reasons``, ``calibration``."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: the hardware regime is not calibrated here (make calibrate)")
+    return json.loads(path.read_text())
+
+
+PLANT_SOURCES = ("trunk_mass_scale", "trunk_com_shift_m", "calf_length_delta_m", "joint_damping_nms",
+                 "joint_friction_nm", "latency_s", "motor_torque_scale", "gear_efficiency", "battery_voltage_v",
+                 "ground_k_npm", "ground_d_nspm", "ground_friction")
+"""The surrogate's plant fields (the rest is MoCap)."""
 
 TUNING_GAP: dict[str, object] = {
     "trunk_mass_scale": 1.05, "trunk_com_shift_m": (-0.01, 0.0, 0.0), "calf_length_delta_m": -0.003,
@@ -205,7 +201,6 @@ only, before any tuning on it: the forward 40 cm jump learned in simulation firs
 
 LEVELS: dict[str, Surrogate] = {
     "mild": Surrogate(),
-    "paper": Surrogate(**{k: v for k, (v, _) in PAPER_SOURCES.items()}),
     "tuning": Surrogate(**TUNING_GAP),
     "ideal": Surrogate(trunk_mass_scale=1.0, trunk_com_shift_m=(0.0, 0.0, 0.0), calf_length_delta_m=0.0,
                        joint_damping_nms=0.0, joint_friction_nm=0.0, latency_s=0.0,
@@ -217,10 +212,16 @@ LEVELS: dict[str, Surrogate] = {
 set's gap plant), ``ideal`` (the model)."""
 
 
+LEVEL_NAMES = ("mild", "paper", "tuning", "ideal")
+"""Every built-in level: :data:`LEVELS` and ``paper``, read from :data:`HARDWARE_SPEC`."""
+
+
 def level(name: str) -> Surrogate:
-    """A built-in spec by name."""
+    """A built-in spec by name (``paper``: the calibrated hardware regime's centre, :func:`hardware_calibration`)."""
+    if name == "paper":
+        return Surrogate.from_dict(hardware_calibration()["spec"], where=str(HARDWARE_SPEC))
     if name not in LEVELS:
-        raise ValueError(f"unknown surrogate level {name!r}: use one of {', '.join(LEVELS)}")
+        raise ValueError(f"unknown surrogate level {name!r}: use one of {', '.join(LEVEL_NAMES)}")
     return LEVELS[name]
 
 
@@ -230,7 +231,7 @@ def save(spec: Surrogate, path: str | Path, level_name: str | None = None, overw
                      "and the simulated MoCap, SI units; see jumpilc_core.sim.surrogate",
          **({"level": level_name} if level_name else {}), **spec.to_dict()}
     if level_name == "paper":
-        d["_sources"] = {k: why for k, (_, why) in PAPER_SOURCES.items()}
+        d["_sources"] = hardware_calibration()["reasons"]
     files.atomic_write_json(Path(path), d, overwrite=overwrite)
     return Path(path)
 
@@ -249,4 +250,4 @@ def load(path: str | Path) -> Surrogate:
 
 def resolve(name_or_path: str | Path) -> Surrogate:
     """A built-in level by name (mild, paper, ideal) or a spec file."""
-    return level(str(name_or_path)) if str(name_or_path) in LEVELS else load(name_or_path)
+    return level(str(name_or_path)) if str(name_or_path) in LEVEL_NAMES else load(name_or_path)

@@ -14,7 +14,7 @@ from .diagrams import plot_framework, plot_simple_to_complex
 from .forces import plot_grf, plot_rear_motor_over_trials, plot_torque_speed
 from .grid import plot_generalisation_map, plot_tuning
 from .learning import (plot_body_over_trials, plot_error_bars, plot_learning_errors, plot_table2_learning,
-                       plot_table2_trials)
+                       plot_table2_trials, plot_hardware_regime)
 from .references import plot_reference, plot_reference_pairs, plot_robot_references
 from .render import render_strobe, run_log, run_plant, run_strobe, run_summary, target_x
 from .story import (plot_rear_forces, plot_snapshots, plot_story, run_rear_forces, run_snapshots, run_story,
@@ -25,7 +25,7 @@ from .video import write_run_video
 
 __all__ = ["plot_response", "plot_saturation", "plot_framework", "plot_simple_to_complex", "plot_grf", "plot_rear_motor_over_trials", "plot_torque_speed",
            "plot_generalisation_map", "plot_tuning", "plot_body_over_trials", "plot_error_bars",
-           "plot_learning_errors", "plot_table2_learning", "plot_table2_trials", "plot_reference", "plot_reference_pairs",
+           "plot_learning_errors", "plot_table2_learning", "plot_table2_trials", "plot_hardware_regime", "plot_reference", "plot_reference_pairs",
            "plot_robot_references", "render_strobe", "run_log", "run_plant", "run_strobe", "run_summary", "target_x",
            "plot_rear_forces", "plot_snapshots", "plot_story", "run_rear_forces", "run_snapshots", "run_story",
            "story_trials", "JOINT_LABELS", "STYLE", "FigureStyle", "figure", "lighter", "limit_lines", "plot_image",

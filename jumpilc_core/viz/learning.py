@@ -353,3 +353,52 @@ def plot_table2_trials(sources: dict[str, list[dict]], path_png: str | Path, tit
         figure_legend(fig, handles, names, ncol=3, fontsize=7)
         fig.suptitle(title)
         return save_figure(fig, path_png, pdf=pdf)
+
+
+HARDWARE_RUNS = {"sim_skill": "the simulation skill, moved (Stage III)", "scratch": "from scratch, our stages",
+                 "scratch_paper": "from scratch, the paper's stages (5 / 5)"}
+"""How :func:`plot_hardware_regime` names the runs of :func:`jumpilc_core.experiments.hardware_regime`."""
+
+
+def plot_hardware_regime(rows: list[dict], path_png: str | Path, title: str, pdf: bool = True) -> Path:
+    """The forward 40 cm jump on the hardware regime's copies (surrogate, simulation): the landing angle of every
+    trial of every copy's sim-to-hardware run with the paper's 10 deg bound (left), and per run kind each copy's trial
+    at which 40 cm was reached beside the paper's hardware counts, 1 + 9 from the simulation skill and 15 from scratch
+    (right; a hollow marker at the cap: not reached)."""
+    from ..experiments import paper
+
+    hw = paper.numbers()["sim_to_hardware"]
+    bound = float(hw["landing_angle_below_deg"])
+    with style():
+        fig, axes = figure(1, 2, size=(10.0, 4.0))
+        ax = axes[0, 0]
+        skill = [r for r in rows if r["kind"] == "sim_skill"]
+        for r in skill:
+            a = [np.nan if v is None else v for v in r["landing_pitch_deg"]]
+            ax.plot(np.arange(1, len(a) + 1), a, "-o", ms=3, lw=1.0, color=STYLE.source["paper surrogate"],
+                    alpha=1.0 if r["copy"] == 0 else 0.35, label="copy 0" if r["copy"] == 0 else None)
+        ax.axhspan(-bound, bound, color="0.9", zorder=0, label=f"paper: under {bound:g}° for all jumps")
+        ax.set_xlabel("trial")
+        ax.set_ylabel("landing angle (pitch at touch-down, deg)")
+        ax.set_title("the simulation skill on each copy: landing angles", fontsize=9)
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.legend(fontsize=7, loc="upper right")
+        ax = axes[0, 1]
+        cap = max([r["trials"] for r in rows] + [20])
+        for i, (kind, label) in enumerate(HARDWARE_RUNS.items()):
+            rs = [r for r in rows if r["kind"] == kind]
+            jit = np.linspace(-0.2, 0.2, max(len(rs), 1))
+            for j, r in zip(jit, rs):
+                reached = r["reached_at"] is not None
+                ax.plot(i + j, r["reached_at"] if reached else cap, "o", ms=5, color=STYLE.source["paper surrogate"],
+                        mfc=STYLE.source["paper surrogate"] if reached else "white")
+            want = 1 + hw["more_trials"] if kind == "sim_skill" else hw["hardware_from_scratch_trials"]
+            ax.plot([i - 0.35, i + 0.35], [want, want], "k-", lw=2.0, label="paper (hardware)" if i == 0 else None)
+        ax.set_xticks(range(len(HARDWARE_RUNS)), [v.replace(", ", ",\n") for v in HARDWARE_RUNS.values()], fontsize=7)
+        ax.set_ylabel("trial at which 40 cm was reached")
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_ylim(0, cap + 1.5)
+        ax.set_title(f"{len(skill)} copies; hollow: not reached within {cap}", fontsize=9)
+        ax.legend(fontsize=7, loc="upper left")
+        fig.suptitle(title)
+        return save_figure(fig, path_png, pdf=pdf)

@@ -147,7 +147,7 @@ def run_plant(folder: str | Path, cfg: dict | None = None) -> tuple[PlantConfig,
     elif (folder / "surrogate.json").is_file():
         sur = surrogate.load(folder / "surrogate.json")
         pc = sur.plant_config(ilc.Target(**cfg["target"]), ilc.Start.from_run(folder).robot_params)
-        level = next((name for name, spec in surrogate.LEVELS.items() if spec == sur), None)
+        level = next((name for name in surrogate.LEVEL_NAMES if surrogate.level(name) == sur), None)
         source = f"{level + ' ' if level else ''}surrogate (simulation)"
     elif plant == "hardware":
         raise ValueError(f"{folder}: a hardware run with robot data (no surrogate.json); the renders show "
