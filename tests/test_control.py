@@ -260,3 +260,27 @@ def test_the_takeoff_guard_makes_a_loaded_leg_limp_and_delays_its_reference_and_
             assert np.any(out[rear] != 0.0)
     assert stuck.touchdown_time == pytest.approx(t_c + 2 * cfg.min_flight, abs=1.5 * dt)
     assert control.ControllerConfig().paper_literal().takeoff_guard is False
+
+
+def test_the_takeoff_guard_keeps_a_swing_lead_from_kicking_the_labs_30_cm_jump_off_its_target(tmp_path):
+    """Issue 41: the lab's forward 30 cm reference (a tuning-set file), hard ground, with the settings before the
+    guard was chosen (swing lead 0.02 s, Q^u 1e-6, Stage II of 2 trials): without the guard the sped-up flight
+    reference drives the still-loaded rear legs into the ground after the scheduled take-off, the take-off delay grows
+    and the run ends in bad landings (measured: 4 bad and 8 crash trials of 20, never reached); with it the run
+    reaches the target by trial 6 and stays, every trial landing well."""
+    import dataclasses
+
+    from jumpilc_core import experiments, ilc
+
+    start, target = ilc.Start.from_reference(experiments.REFERENCES / "lab_fwd30.npz"), ilc.Target(0.3)
+    cfg = dataclasses.replace(ilc.ILCConfig(), qu=1e-6, stage2_trials=2)
+    runs = {}
+    for guard in (True, False):
+        cc = dataclasses.replace(control.ControllerConfig(), swing_lead=0.02, takeoff_guard=guard)
+        runs[guard] = sim.learn(start, target, tmp_path / f"g{int(guard)}", cfg=cfg, controller_config=cc,
+                                max_trials=14, stop_when_reached=False)["trials"]
+    on, off = runs[True], runs[False]
+    assert not any(r["bad_landing"] or r["crashed"] for r in on)
+    assert all(abs(r["e_x_cm"]) <= 1.0 and abs(r["e_theta_deg"]) <= 2.0 for r in on[5:])
+    assert any(r["bad_landing"] or r["crashed"] for r in off)
+    assert max(r["takeoff_delay_ms"] for r in off[:9]) > 2 * max(r["takeoff_delay_ms"] for r in on[:9])

@@ -820,3 +820,16 @@ def test_learning_holds_at_the_target_unless_asked_to_go_on(ref_path, tmp_path):
     go = sim.learn(start, target, tmp_path / "go", max_trials=k + 1, stop_when_reached=False, learn_at_target=True)
     assert load_command(tmp_path / "go", k + 1).digest() != load_command(tmp_path / "go", k).digest()
     assert "held" not in load_reports(tmp_path / "go")[str(k)] and go["reached_at_trial"] == k
+
+
+def test_the_follow_offset_is_the_smallest_rotation_between_two_postures():
+    """A leg's reference may walk beyond pi while the leg's inverse kinematics answers in (-pi, pi]: the offset of
+    ``joint_reference_change`` is wrapped, never a 2 pi jump (one was a 3000 rad/s reference rate, 6285 N*m of
+    commanded torque on the hardware regime's box (60, 10) cm run, refused by the robot log's check)."""
+    from jumpilc_core.ilc.update import _wrap
+
+    a = np.array([0.0, 0.3, -0.3, np.pi - 1e-3, 2 * np.pi - 0.1, -2 * np.pi + 0.1, 6.293])
+    w = _wrap(a)
+    assert np.all(w >= -np.pi) and np.all(w < np.pi)
+    np.testing.assert_allclose(np.cos(w), np.cos(a), atol=1e-12)
+    np.testing.assert_allclose(w[:4], a[:4])

@@ -140,7 +140,8 @@ def _table2_job(args) -> tuple[str, str, dict]:
         return task.name, kind, {**_row_of(surrogate_run(folder, start, task.target, max_trials, surrogate)),
                                  "folder": str(folder)}
     except (ilc.ILCError, RuntimeError, ValueError) as exc:  # reported in the table, the folder kept
-        return task.name, kind, {"reached_at": None, "trials": None, "bad_landings": None, "error": str(exc)}
+        return task.name, kind, {"reached_at": None, "trials": None, "bad_landings": None, "error": str(exc),
+                                 "folder": str(folder)}
 
 
 def table2_exp(out: str | Path, max_trials: int = 20, tasks: tuple[Task, ...] = EXP_TASKS, from_scratch: bool = True,

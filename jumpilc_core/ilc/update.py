@@ -148,10 +148,17 @@ def joint_reference_change(log: trial_log.TrialLog, du: np.ndarray, sched: Sched
         q1n, q2n, _, _, _ = srb.stance_leg_angles(log, t, dx[t], pair, feet[t, i], g)
         # the measured posture through the same (clamped) inverse, so Delta q is zero for zero Delta x
         q1o, q2o = g.inverse(pair, *g.foot(pair, q[t, 2 * i], q[t, 2 * i + 1]))
-        out[t, 2 * i], out[t, 2 * i + 1] = q1n - q1o, q2n - q2o
+        # the smallest rotation between the two postures: the inverse returns angles in (-pi, pi], a leg's
+        # reference may be beyond pi (a 2 pi jump between two samples was a 3000 rad/s reference rate)
+        out[t, 2 * i], out[t, 2 * i + 1] = _wrap(q1n - q1o), _wrap(q2n - q2o)
         fade = np.linspace(1.0, 0.0, nb + 1)[1:, None]
         out[end:end + nb, 2 * i:2 * i + 2] = out[end - 1, 2 * i:2 * i + 2] * fade
     return out
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    """Angles (rad) into [-pi, pi)."""
+    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def next_command(log: trial_log.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, sched: Schedule,
