@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jumpilc_core import experiments, report
+from jumpilc_core import experiments, ilc, report
 from jumpilc_core.io import files
 from jumpilc_core.report import format, table2
 
@@ -341,7 +341,8 @@ def test_table_ii_gives_the_papers_protocol_first_and_ours_beside_it_with_the_po
     assert h[col + 1] == "from the simple jump: ours (sim) + a new TO, the skill's correction, the skill prior"
     assert all(r[col] == "5 (median 5 [IQR 4.75-5.25], 4 of 5 reached)" and r[col + 1] == "2" for r in body)
     s = h.index("from scratch: ours (sim), the paper's stages 5 / 5")
-    assert h[s + 1] == "from scratch: ours (sim), our stages 1 / 2" and all(r[s] == "12" for r in body)
+    c = ilc.ILCConfig()
+    assert h[s + 1] == f"from scratch: ours (sim), our stages {c.stage1_trials} / {c.stage2_trials}" and all(r[s] == "12" for r in body)
     hd, detail = report.table2_detail_rows(res, paper)
     starts = [r[1] for r in detail]
     assert starts.count("from the simple jump, the paper's protocol") == len(paper["table2"])

@@ -14,7 +14,8 @@ from .runner import _job_logging, _trial_line, run_tasks
 from .tasks import EXP_TASKS, TABLE2_TASKS, Task
 
 
-KINDS = {"scratch": "from its TO reference, our stages (1 / 2 trials; the tuning set's)",
+KINDS = {"scratch": f"from its TO reference, our stages ({ilc.ILCConfig().stage1_trials} / {ilc.ILCConfig().stage2_trials} "
+                    "trials; the tuning set's)",
          "scratch_paper": "from its TO reference, the paper's stages (5 / 5 trials)",
          "skill": "from the simple jump, ours: its learned correction on the task's own TO reference (a new TO), "
                   "trial 1 already an update from the skill's last trial (the skill prior)",

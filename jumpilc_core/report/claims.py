@@ -212,9 +212,10 @@ def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
         rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm in 9 "
                      "more trials, with a landing angle under 10° for all jumps",
                      f"{hw['first_jump_cm']:g} cm, {hw['more_trials']} more, under {hw['landing_angle_below_deg']:g}°",
-                     regime, "(the paper's transfer: the skill's own command; with a lab reference ours is the same)",
+                     regime, "not run in this regime (the verdict is on our learner)",
                      text, _verdict([few_ok, small_ok]),
-                     f"the 19 cm is the calibration's (not judged); \"9 more\" holds when at least {SHARE_HOLDS:.0%} of "
+                     f"on our learner (Stage III from the skill's own command: a lab reference has no TO to transfer "
+                     f"to); the 19 cm is the calibration's (not judged); \"9 more\" holds when at least {SHARE_HOLDS:.0%} of "
                      "the copies reach 40 cm within 20 trials with a median of at most 9 more; \"under 10° for all "
                      f"jumps\" when at least {SHARE_HOLDS:.0%} of the copies land under 10° in every trial"])
         fast_ok = (reach_ok and sp["reached"] >= SHARE_HOLDS * sp["copies"] and s["median_reached_at"] is not None
@@ -223,13 +224,13 @@ def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
         rows.append(["On hardware, learning the 40 cm jump from scratch takes 15 trials, more than from the jump "
                      "learned in simulation (1 + 9)", f"{hw['hardware_from_scratch_trials']} from scratch, "
                      f"{1 + hw['more_trials']} from the simulation skill", regime,
-                     f"from scratch with the paper's stages (5 / 5): {sp['reached']} of {sp['copies']} reach, median "
-                     f"{med(sp['median_reached_at'])}",
+                     f"not run in this regime; our learner with the paper's stages (5 / 5): {sp['reached']} of "
+                     f"{sp['copies']} reach, median {med(sp['median_reached_at'])}",
                      f"from scratch with our stages: {sc['reached']} of {sc['copies']} reach, median "
                      f"{med(sc['median_reached_at'])}; from the simulation skill: median {med(s['median_reached_at'])}",
                      _verdict([fast_ok]),
-                     f"holds when at least {SHARE_HOLDS:.0%} of the copies reach 40 cm both ways and the median from "
-                     "the simulation skill is below the median from scratch with the paper's stages"])
+                     f"on our learner: holds when at least {SHARE_HOLDS:.0%} of the copies reach 40 cm both ways and the "
+                     "median from the simulation skill is below the median from scratch with the paper's stages"])
     else:
         rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm "
                      "in 9 more trials, with a landing angle under 10° for all jumps",
@@ -254,4 +255,5 @@ def markdown(res: dict, paper: dict) -> str:
             "(jumpilc_core.report.claims). **All our numbers are simulation.** A verdict is computed from a population "
             "of seeded plant copies by the row's rule; \"not judged yet\" says what is missing. The verdict is on the "
             "paper's method as written (its QP, stages, weights, controller; `jumpilc learn --paper-literal`); our "
-            "learner's numbers sit beside it.\n\n" + _md(h, rows))
+            "learner's numbers sit beside it. Where a regime runs our learner only (the hardware regime's rows), the "
+            "verdict is on our learner, and the rule says so.\n\n" + _md(h, rows))

@@ -35,7 +35,8 @@ def table2_claims(res: dict, paper: dict) -> list[str]:
     pp = {p["task"]: p for p in paper["table2"]}
     out = []
     for kind, label, pkey in (("from_scratch_paper", "from scratch, the paper's stages (5 / 5), copy 0", "from_scratch"),
-                              ("from_scratch", "from scratch, our stages (1 / 2), copy 0", "from_scratch"),
+                              ("from_scratch", f"from scratch, our stages ({ILCConfig().stage1_trials} / {ILCConfig().stage2_trials}), copy 0",
+                               "from_scratch"),
                               ("from_skill_paper", "from the learned simple jump, the paper's protocol (the skill's own "
                                "command, no skill prior), copy 0", "from_skill"),
                               ("from_skill", "from the learned simple jump ("

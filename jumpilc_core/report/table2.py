@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ..ilc import ILCConfig
 from .format import NOT_RUN, _trials_cell
 
 def _count(r: dict | None, cap: int | None) -> str:
@@ -53,7 +54,7 @@ def _population_cell(row: dict | None, key: str) -> str:
 
 
 SIM_COLUMNS = {"from_scratch": (("from_scratch_paper", "ours (sim), the paper's stages 5 / 5"),
-                                ("from_scratch", "ours (sim), our stages 1 / 2")),
+                                ("from_scratch", f"ours (sim), our stages {ILCConfig().stage1_trials} / {ILCConfig().stage2_trials}")),
                "from_skill": (("from_skill_paper", "ours (sim), the paper's protocol: the skill's own command"),
                               ("from_skill", "ours (sim) + a new TO, the skill's correction, the skill prior"))}
 """Table II's simulation columns per start: (row key, header). The first is the paper's protocol run by our learner;
