@@ -41,7 +41,10 @@ run diverged (``docs/decisions.md``). With the guard, from a pair's scheduled en
 feet at most ``touchdown_force`` for ``liftoff_clear`` s, or a wait of ``min_flight`` at most) a loaded pair applies
 no torque, its flight reference waits as long, and touch-down is looked for ``min_flight`` after the scheduled take-off
 plus the rear pair's wait. Stance is not touched; a later load (a landing) is never guarded. The value is chosen on
-the tuning set (``figures/tuning.md``). A robot that plays the 1 kHz command table
+the tuning set (``figures/tuning.md``: cost 290 -> 167 at the swing lead of then, 0.02 s, which plays the flight
+reference faster and so pushes harder; the study then chose no lead). At the final values the guard's share is within
+the study's noise (the 19 tuning tasks: cost 90 with it, 92 without, margin 4.4; stop 50's note): it is what makes a
+swing lead safe, and it stays by the study's rule (a candidate that does not beat the code's value keeps it). A robot that plays the 1 kHz command table
 (:func:`jumpilc_core.hardware.command_csv`) plays the schedule: the guard needs this controller (or the same rule) on
 the robot.
 
