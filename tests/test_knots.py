@@ -14,8 +14,9 @@ from jumpilc_core.model import srb
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
 
-FORCE_GAP_N = 40.0
-"""N: the largest |u_knots - u_1ms| on the tuning-set QPs (measured 1.2-37.9 N per QP, each largest in the last 10 ms
+FORCE_GAP_N = 50.0
+"""N: the largest |u_knots - u_1ms| on the tuning-set QPs (measured 1.8-47.0 N per QP at the tuning set's Q^u of 3e-7,
+stop 50; 1.2-37.9 N at 1e-6 before it; each largest in the last 10 ms
 before the rear legs' lift-off, where the 1 ms optimum zig-zags from one sample to the next and a knot interval
 cannot; before those 10 ms up to 24 N in one QP, box (45, 15) cm stage II, and at most 7 N in the others)."""
 

@@ -166,11 +166,17 @@ def test_hardware_notebook_labels_surrogate_results(quick_runs):
     assert res["story_paper"]["surrogate"]["plant"] == "surrogate (simulation)"
     src = res["gap_sources"]  # each physical source of the paper level alone, then all
     assert src[0]["source"] == "none (the model)" and src[-1]["source"] == "all (paper)"
-    assert {r["source"] for r in src[1:-1]} >= {"gear_efficiency", "motor_torque_scale", "battery_voltage_v"}
+    from jumpilc_core.sim import surrogate
+
+    calibrated = surrogate.hardware_calibration()["sources"]  # the hardware regime's (issue 41)
+    assert {r["source"] for r in src[1:-1]} == set(calibrated)
     md = (quick_runs / "figures" / "surrogate_sources.md").read_text()
-    assert "| gear_efficiency | 0.75 |" in md and "19 cm" in md
+    assert f"| gear_efficiency | {calibrated['gear_efficiency']:g} |" in md and "19 cm" in md
     gear = next(r for r in src if r["source"] == "gear_efficiency")  # and the level without it lands further
     assert gear["without_landing_x_cm"] > src[-1]["landing_x_cm"] + 3.0 and "all sources but this one" in md
+    hw = res["hardware_regime"]  # quick: one copy, the three runs
+    assert sorted(r["kind"] for r in hw) == sorted(("sim_skill", "scratch", "scratch_paper")) and hw[0]["copy"] == 0
+    assert (quick_runs / "figures" / "06_hardware_regime.png").exists()
     detail = (quick_runs / "figures" / "table2_detail.md").read_text()
     assert "position only (x, z)" in detail and "first trial on the box" in detail
 
