@@ -133,7 +133,7 @@ def test_the_committed_hardware_regime_meets_the_calibrations_observations(tmp_p
     on the model it lands within 3 cm of 40; the calibrated source's range ends still meet both observations."""
     from jumpilc_core.experiments import calibration
 
-    skill = calibration.skill(tmp_path)
+    skill = ilc.Start.from_skill(calibration.skill(tmp_path))
     obs = calibration.observations()
     spec_file = surrogate.hardware_calibration()
     row = calibration.first_trial(skill, surrogate.level("paper"))

@@ -37,10 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import control, ilc, sim
+from .. import ilc, sim
 from ..io import files
 from ..sim import surrogate as surrogates
-from . import paper
+from . import paper, surrogate_runs
 from .cache import REFERENCES, ROOT, code_key, run_root
 
 SPEC = ROOT / "data" / "surrogate" / "hardware.json"
@@ -93,13 +93,11 @@ def skill(out: str | Path, max_trials: int = 20) -> Path:
     return ilc.export_skill(run, path)
 
 
-def first_trial(skill_path: str | Path, spec: surrogates.Surrogate) -> dict:
-    """The skill's first trial on ``spec``'s plant (simulation state, the code's controller): landing and errors."""
-    start, target = ilc.Start.from_skill(skill_path), ilc.Target(0.4)
-    sched = ilc.Schedule.of(start.command)
-    log = sim.run_trial(sim.Plant(spec.plant_config(target)), start.command.with_u(start.command.u[: sched.n_c], trial=1),
-                        1.5, control.ControllerConfig())
-    r = ilc.summary_row(1, 1, log, start.target_state(target), sched.n, None)
+def first_trial(start: ilc.Start, spec: surrogates.Surrogate) -> dict:
+    """The skill's first trial on ``spec``'s plant (:func:`.surrogate_runs.first_trial`: simulation state, the code's
+    controller), in SI units: landing x, landing angle, e_z, bad landing, crash."""
+    target = ilc.Target(0.4)
+    r = surrogate_runs.first_trial(start, target, spec.plant_config(target))
     pitch = r["landing_pitch_deg"]
     return {"landing_x_m": target.x + r["e_x_cm"] / 100.0,
             "landing_pitch_rad": None if pitch is None else float(np.deg2rad(pitch)),
@@ -121,13 +119,14 @@ def calibrate(out: str | Path, candidates: dict = CANDIDATES, on_row=None) -> di
     out = Path(out)
     obs, base = observations(), base_spec()
     sk = skill(out)
+    start = ilc.Start.from_skill(sk)
     say = on_row or (lambda r: None)
-    model = {**first_trial(sk, base), "sources": {}}
+    model = {**first_trial(start, base), "sources": {}}
     say(model)
     singles = []
     for name, (grid, _) in candidates.items():
         for v in grid:
-            r = {**first_trial(sk, dataclasses.replace(base, **{name: v})), "sources": {name: v}}
+            r = {**first_trial(start, dataclasses.replace(base, **{name: v})), "sources": {name: v}}
             r["fits"] = fits(r, obs)
             singles.append(r)
             say(r)
@@ -137,7 +136,7 @@ def calibrate(out: str | Path, candidates: dict = CANDIDATES, on_row=None) -> di
                    if min(r["landing_x_m"] for r in singles if n in r["sources"]) <= model["landing_x_m"] - SCREEN_M]
         for a, b in itertools.combinations(shorten, 2):
             for va, vb in itertools.product(candidates[a][0], candidates[b][0]):
-                r = {**first_trial(sk, dataclasses.replace(base, **{a: va, b: vb})), "sources": {a: va, b: vb}}
+                r = {**first_trial(start, dataclasses.replace(base, **{a: va, b: vb})), "sources": {a: va, b: vb}}
                 r["fits"] = fits(r, obs)
                 pairs.append(r)
                 say(r)
@@ -157,7 +156,7 @@ def calibrate(out: str | Path, candidates: dict = CANDIDATES, on_row=None) -> di
     fine = np.round(np.linspace(min(lo, hi), max(lo, hi), 2 * REFINE + 1), 9)
     refined = []
     for v in fine:
-        r = {**first_trial(sk, dataclasses.replace(base, **{**chosen, name: float(v)})),
+        r = {**first_trial(start, dataclasses.replace(base, **{**chosen, name: float(v)})),
              "sources": {**chosen, name: float(v)}}
         r["fits"] = fits(r, obs)
         refined.append(r)
