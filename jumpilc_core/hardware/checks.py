@@ -131,6 +131,20 @@ def _front_scheduled(t: np.ndarray, command: control.JumpCommand, config: contro
     return t < command.t_dc - 1e-9 if config.takeoff_guard else np.ones(len(t), bool)
 
 
+def _compared(n: int, cols: int, t: np.ndarray, command: control.JumpCommand,
+              config: control.ControllerConfig) -> np.ndarray:
+    """(n, cols) True where a log is compared with the command: every element but the front legs' (the first
+    ``cols // 2`` columns) outside :func:`_front_scheduled`."""
+    keep = np.ones((n, cols), bool)
+    keep[~_front_scheduled(t, command, config), : cols // 2] = False
+    return keep
+
+
+def _rms(e: np.ndarray, keep: np.ndarray, axis=None):
+    """Root mean square of ``e`` over the elements ``keep`` marks (per column with ``axis=0``)."""
+    return np.sqrt(np.sum(np.where(keep, e, 0.0) ** 2, axis=axis) / np.maximum(np.sum(keep, axis=axis), 1))
+
+
 def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.ControllerConfig) -> dict:
     """The robot log's joints against ``command``'s joint reference over its stance (robot time from the log's
     first sample, the command's start; the front legs only where :func:`_front_scheduled`); the figures."""
@@ -143,13 +157,13 @@ def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.Con
     q = rl.q[sel].reshape(-1, 4, 3)
     sag = np.stack([(q[:, 0, 1] + q[:, 1, 1]) / 2, (q[:, 0, 2] + q[:, 1, 2]) / 2,
                     (q[:, 2, 1] + q[:, 3, 1]) / 2, (q[:, 2, 2] + q[:, 3, 2]) / 2], axis=1)
-    gap = sag - qs
-    gap[~_front_scheduled(t, command, config), :2] = 0.0  # not compared (counted as agreeing)
+    keep = _compared(len(t), 4, t, command, config)
+    gap = np.where(keep, sag - qs, 0.0)
     where = rl.meta.get("file", "the robot log")
-    rms = np.sqrt(np.mean(gap ** 2, axis=0))
-    swapped = float(np.sqrt(np.mean((sag[:, [2, 3, 0, 1]] - qs) ** 2)))
+    rms = _rms(gap, keep, axis=0)
+    swapped = float(_rms(sag[:, [2, 3, 0, 1]] - qs, keep))
     j = int(np.argmax(rms))
-    if (rms[j] > MAX_TRACKING_RMS_RAD and swapped < float(np.sqrt(np.mean(gap ** 2)))) or rms[j] > MAX_TRACKING_ANY_RAD:
+    if (rms[j] > MAX_TRACKING_RMS_RAD and swapped < float(_rms(gap, keep))) or rms[j] > MAX_TRACKING_ANY_RAD:
         i = int(np.argmax(np.abs(gap[:, j])))
         raise ImplausibleInput(where, f"the {SAGITTAL[j]} joints are {rms[j]:.3f} rad r.m.s. from the command's "
                                       f"reference over its stance ({gap[i, j]:+.3f} rad at t = {t[i]:.3f} s; with the "
@@ -168,10 +182,9 @@ def check_torques(log: trial_log.TrialLog, command: control.JumpCommand, config:
     if has_tau_cmd and sel.sum() >= 10:
         t = log.t[sel]
         want = commanded_torque(log, command, config, sel, params)
-        e = log.tau_cmd[sel] - want
-        skip = ~_front_scheduled(t, command, config)
-        e[skip, :6] = 0.0  # not compared
-        r = float(np.sqrt(np.sum(e ** 2) / max(e.size - 6 * int(skip.sum()), 1)))
+        keep = _compared(len(t), 12, t, command, config)
+        e = np.where(keep, log.tau_cmd[sel] - want, 0.0)
+        r = float(_rms(e, keep))
         if r > MAX_TAU_CMD_RMS_NM:
             i, jj = np.unravel_index(int(np.argmax(np.abs(e))), e.shape)
             raise ImplausibleInput(where, f"the logged commanded torques are {r:.2f} N*m r.m.s. from what this "
