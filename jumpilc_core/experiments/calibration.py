@@ -43,7 +43,7 @@ from ..sim import surrogate as surrogates
 from . import paper, surrogate_runs
 from .cache import REFERENCES, ROOT, code_key, run_root
 
-SPEC = ROOT / "data" / "surrogate" / "hardware.json"
+SPEC = surrogates.HARDWARE_SPEC
 """The calibrated hardware regime (written by :func:`write_spec`, read by :mod:`jumpilc_core.sim.surrogate`)."""
 FIRST_JUMP_BAND_M = 0.04
 """Accepted distance either side of the paper's first hardware jump (19 cm): 15-23 cm (issue 41)."""
@@ -77,8 +77,7 @@ def observations() -> dict:
 def base_spec() -> surrogates.Surrogate:
     """The regime before any source: the model's plant (``ideal``) observed by the ``mild`` level's MoCap."""
     ideal, mild = surrogates.level("ideal"), surrogates.level("mild")
-    mocap = {f: getattr(mild, f) for f in ("mocap_rate_hz", "mocap_noise_pos_m", "mocap_noise_rot_deg",
-                                           "mocap_occlusion_rate", "seed")}
+    mocap = {f.name: getattr(mild, f.name) for f in dataclasses.fields(mild) if f.name not in surrogates.PLANT_SOURCES}
     return dataclasses.replace(ideal, **mocap)
 
 

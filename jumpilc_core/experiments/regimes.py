@@ -60,12 +60,12 @@ DEFAULT_COPIES = 10
 
 def draw(regime: str, copy: int) -> dict[str, float]:
     """The sources' values of ``copy`` of ``regime``: the ranges' centres for copy 0, else uniform draws."""
-    if regime == "hardware":
-        return _hardware_draw(copy)
-    if regime not in REGIMES:
+    if regime not in (*REGIMES, "hardware"):
         raise ValueError(f"unknown regime {regime!r}: one of {', '.join(REGIMES)}, hardware")
     if copy < 0:
         raise ValueError(f"a copy number is >= 0, got {copy}")
+    if regime == "hardware":
+        return _hardware_draw(copy)
     sources = REGIMES[regime]
     if copy == 0:
         return {k: 0.5 * (lo + hi) for k, (lo, hi, _) in sources.items()}
@@ -119,8 +119,6 @@ def _hardware_draw(copy: int) -> dict[str, float]:
     """The ``hardware`` regime's sources for ``copy``: the calibrated values (copy 0), else uniform within the ranges."""
     from ..sim import surrogate
 
-    if copy < 0:
-        raise ValueError(f"a copy number is >= 0, got {copy}")
     cal = surrogate.hardware_calibration()
     if copy == 0:
         return {k: float(v) for k, v in cal["sources"].items()}

@@ -183,10 +183,8 @@ def hardware_calibration(path: str | Path = HARDWARE_SPEC) -> dict:
     return json.loads(path.read_text())
 
 
-PLANT_SOURCES = ("trunk_mass_scale", "trunk_com_shift_m", "calf_length_delta_m", "joint_damping_nms",
-                 "joint_friction_nm", "latency_s", "motor_torque_scale", "gear_efficiency", "battery_voltage_v",
-                 "ground_k_npm", "ground_d_nspm", "ground_friction")
-"""The surrogate's plant fields (the rest is MoCap)."""
+PLANT_SOURCES = tuple(f.name for f in dataclasses.fields(Surrogate) if not f.name.startswith("mocap_") and f.name != "seed")
+"""The surrogate's plant fields, in the class's order (the rest is the MoCap and its seed)."""
 
 TUNING_GAP: dict[str, object] = {
     "trunk_mass_scale": 1.05, "trunk_com_shift_m": (-0.01, 0.0, 0.0), "calf_length_delta_m": -0.003,
