@@ -142,6 +142,61 @@ def _faster(res: dict, scratch: str, skill: str) -> tuple[str, list[bool]]:
     return "; ".join(cells) or "no population", holds
 
 
+def _hardware_rows(res: dict, paper: dict) -> list[list]:
+    """The claims judged in the hardware regime (notebook 06's ``hardware_regime`` runs): on our learner, as the
+    rules say (the paper's method as written is not run there)."""
+    rows = []
+    hw = paper["sim_to_hardware"]
+    hw_rows = res.get("06_hardware_logs", {}).get("hardware_regime")
+    regime = "hardware regime (surrogate, simulation), calibrated on the first trial's distance and landing angle"
+    if hw_rows:
+        from .calibration import held_out
+
+        h = held_out(hw_rows, hw)
+        s, sp, sc = h["sim_skill"], h["scratch_paper"], h["scratch"]
+        firsts = [x for x in s["first_landing_m"] if x is not None]
+        reach_ok = s["reached"] >= SHARE_HOLDS * s["copies"]
+        more = None if s["median_reached_at"] is None else s["median_reached_at"] - 1
+        few_ok = reach_ok and more is not None and more <= hw["more_trials"]
+        small_ok = s["all_landings_small"] >= SHARE_HOLDS * s["copies"]
+        text = (f"first jump {100 * min(firsts):.1f}-{100 * max(firsts):.1f} cm (calibrated); {s['reached']} of "
+                f"{s['copies']} copies reach 40 cm, median {more:g} more trials; {s['all_landings_small']} of "
+                f"{s['copies']} land under {hw['landing_angle_below_deg']:g}° in every trial" if firsts and more is not None
+                else f"{s['reached']} of {s['copies']} copies reach 40 cm")
+        rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm in 9 "
+                     "more trials, with a landing angle under 10° for all jumps",
+                     f"{hw['first_jump_cm']:g} cm, {hw['more_trials']} more, under {hw['landing_angle_below_deg']:g}°",
+                     regime, "not run in this regime (the verdict is on our learner)",
+                     text, _verdict([few_ok, small_ok]),
+                     f"on our learner (Stage III from the skill's own command: a lab reference has no TO to transfer "
+                     f"to); the 19 cm is the calibration's (not judged); \"9 more\" holds when at least {SHARE_HOLDS:.0%} of "
+                     "the copies reach 40 cm within 20 trials with a median of at most 9 more; \"under 10° for all "
+                     f"jumps\" when at least {SHARE_HOLDS:.0%} of the copies land under 10° in every trial"])
+        fast_ok = (reach_ok and sp["reached"] >= SHARE_HOLDS * sp["copies"] and s["median_reached_at"] is not None
+                   and sp["median_reached_at"] is not None and s["median_reached_at"] < sp["median_reached_at"])
+        med = lambda v: "—" if v is None else f"{v:g}"  # noqa: E731
+        rows.append(["On hardware, learning the 40 cm jump from scratch takes 15 trials, more than from the jump "
+                     "learned in simulation (1 + 9)", f"{hw['hardware_from_scratch_trials']} from scratch, "
+                     f"{1 + hw['more_trials']} from the simulation skill", regime,
+                     f"not run in this regime; our learner with the paper's stages (5 / 5): {sp['reached']} of "
+                     f"{sp['copies']} reach, median {med(sp['median_reached_at'])}",
+                     f"from scratch with our stages: {sc['reached']} of {sc['copies']} reach, median "
+                     f"{med(sc['median_reached_at'])}; from the simulation skill: median {med(s['median_reached_at'])}",
+                     _verdict([fast_ok]),
+                     f"on our learner: holds when at least {SHARE_HOLDS:.0%} of the copies reach 40 cm both ways and the "
+                     "median from the simulation skill is below the median from scratch with the paper's stages"])
+    else:
+        rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm "
+                     "in 9 more trials, with a landing angle under 10° for all jumps",
+                     f"{hw['first_jump_cm']:g} cm, {hw['more_trials']} more, under {hw['landing_angle_below_deg']:g}°",
+                     regime, "no hardware-regime runs in the results", "—", NOT_YET, "needs notebook 06"])
+    rows.append(["On hardware, learning from the 40 cm jump keeps a small landing angle during the whole learning "
+                 "progress", "small landing angle", regime, "—",
+                 "Table II's [Exp] rows run on the regime's centre only (one plant, notebook 06): "
+                 "see figures/table2.md", NOT_YET, "needs Table II's [Exp] rows over the regime's copies"])
+    return rows
+
+
 def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
     """The claims table as (header, rows)."""
     header = ["claim (paper)", "paper's number", "regime", "the paper's method as written (ours running it)",
@@ -192,54 +247,7 @@ def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
                  f"a task holds when its copies' median trials from scratch are at least {FASTER:g}x those from the "
                  f"simple jump (not reached: counted as the cap + 1); the paper's protocol: its stages from scratch, the "
                  "skill's own command from the jump"])
-    hw = paper["sim_to_hardware"]
-    hw_rows = res.get("06_hardware_logs", {}).get("hardware_regime")
-    regime = "hardware regime (surrogate, simulation), calibrated on the first trial's distance and landing angle"
-    if hw_rows:
-        from .calibration import held_out
-
-        h = held_out(hw_rows, hw)
-        s, sp, sc = h["sim_skill"], h["scratch_paper"], h["scratch"]
-        firsts = [x for x in s["first_landing_m"] if x is not None]
-        reach_ok = s["reached"] >= SHARE_HOLDS * s["copies"]
-        more = None if s["median_reached_at"] is None else s["median_reached_at"] - 1
-        few_ok = reach_ok and more is not None and more <= hw["more_trials"]
-        small_ok = s["all_landings_small"] >= SHARE_HOLDS * s["copies"]
-        text = (f"first jump {100 * min(firsts):.1f}-{100 * max(firsts):.1f} cm (calibrated); {s['reached']} of "
-                f"{s['copies']} copies reach 40 cm, median {more:g} more trials; {s['all_landings_small']} of "
-                f"{s['copies']} land under {hw['landing_angle_below_deg']:g}° in every trial" if firsts and more is not None
-                else f"{s['reached']} of {s['copies']} copies reach 40 cm")
-        rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm in 9 "
-                     "more trials, with a landing angle under 10° for all jumps",
-                     f"{hw['first_jump_cm']:g} cm, {hw['more_trials']} more, under {hw['landing_angle_below_deg']:g}°",
-                     regime, "not run in this regime (the verdict is on our learner)",
-                     text, _verdict([few_ok, small_ok]),
-                     f"on our learner (Stage III from the skill's own command: a lab reference has no TO to transfer "
-                     f"to); the 19 cm is the calibration's (not judged); \"9 more\" holds when at least {SHARE_HOLDS:.0%} of "
-                     "the copies reach 40 cm within 20 trials with a median of at most 9 more; \"under 10° for all "
-                     f"jumps\" when at least {SHARE_HOLDS:.0%} of the copies land under 10° in every trial"])
-        fast_ok = (reach_ok and sp["reached"] >= SHARE_HOLDS * sp["copies"] and s["median_reached_at"] is not None
-                   and sp["median_reached_at"] is not None and s["median_reached_at"] < sp["median_reached_at"])
-        med = lambda v: "—" if v is None else f"{v:g}"  # noqa: E731
-        rows.append(["On hardware, learning the 40 cm jump from scratch takes 15 trials, more than from the jump "
-                     "learned in simulation (1 + 9)", f"{hw['hardware_from_scratch_trials']} from scratch, "
-                     f"{1 + hw['more_trials']} from the simulation skill", regime,
-                     f"not run in this regime; our learner with the paper's stages (5 / 5): {sp['reached']} of "
-                     f"{sp['copies']} reach, median {med(sp['median_reached_at'])}",
-                     f"from scratch with our stages: {sc['reached']} of {sc['copies']} reach, median "
-                     f"{med(sc['median_reached_at'])}; from the simulation skill: median {med(s['median_reached_at'])}",
-                     _verdict([fast_ok]),
-                     f"on our learner: holds when at least {SHARE_HOLDS:.0%} of the copies reach 40 cm both ways and the "
-                     "median from the simulation skill is below the median from scratch with the paper's stages"])
-    else:
-        rows.append(["Sim-to-hardware: the 40 cm jump learned in simulation first lands at 19 cm, then reaches 40 cm "
-                     "in 9 more trials, with a landing angle under 10° for all jumps",
-                     f"{hw['first_jump_cm']:g} cm, {hw['more_trials']} more, under {hw['landing_angle_below_deg']:g}°",
-                     regime, "no hardware-regime runs in the results", "—", NOT_YET, "needs notebook 06"])
-    rows.append(["On hardware, learning from the 40 cm jump keeps a small landing angle during the whole learning "
-                 "progress", "small landing angle", regime, "—",
-                 "Table II's [Exp] rows run on the regime's centre only (one plant, notebook 06): "
-                 "see figures/table2.md", NOT_YET, "needs Table II's [Exp] rows over the regime's copies"])
+    rows += _hardware_rows(res, paper)
     mpc = paper["srb_mpc_box_50_20"]
     rows.append(["SRB-MPC falls short on the box (50, 20) cm, at about 40 cm", f"at {mpc['falls_short_at_cm']:g} cm",
                  "simulation (notebook 04), our TO's reference",
