@@ -74,3 +74,13 @@ def test_faster_from_the_simple_jump_is_judged_from_the_copies_medians():
     assert _verdict(res, "From the simple jump") == "partly"
     rows[0]["population"]["from_skill_paper"] = pop([None, None, None])  # from the jump never reached: 12 / 21
     assert _verdict(res, "From the simple jump") == "does not hold"
+
+
+def test_table2_says_why_the_paper_method_as_written_has_no_run_from_its_table1_copies():
+    """Table II's 2-5x row names how many Table I copies the paper's method as written reached (its simple jump)."""
+    rows = [_run(c, "proposed ILC" + LIT, i, (5.0, 0.0, 0.0), reached=9 if (c, i) == ("hard ground", 0) else None)
+            for c in claims.CASES for i in range(4)]
+    h, out = claims.claim_rows(_res(rows), report.paper_numbers())
+    row = next(r for r in out if r[0].startswith("From the simple jump"))
+    assert "reaches the target in 1 of 12 Table I copies" in row[h.index("the paper's method as written (ours running it)")]
+    assert claims.DIVERGENCE in claims.markdown({}, report.paper_numbers())

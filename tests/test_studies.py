@@ -23,7 +23,7 @@ STUDIES = sorted(p.stem for p in (ROOT / "studies").glob("*.py") if p.stem not i
 
 def test_the_expected_scripts_are_there():
     assert BENCHMARKS == ["ilc_qp", "learn_run", "map_updates", "mpc", "qp_solvers", "rollout", "sweep", "to"]
-    assert len(STUDIES) == 16, STUDIES
+    assert len(STUDIES) == 17, STUDIES
     assert not (ROOT / "bench").exists()
 
 
@@ -116,3 +116,32 @@ def test_benchmark_record_prints_and_appends_one_json_line(tmp_path, capsys):
     assert record.JSONL == ROOT / "build" / "benchmarks.jsonl"
     with pytest.raises(ValueError):
         record.line("demo", {"utc": 0})
+
+
+def test_literal_divergence_runs_the_paper_method_as_written_and_ours_and_measures_a_step_by_its_contraction():
+    """The study's "as written" is ``paper_literal()`` with the paper's controller, "ours" the code's defaults, every
+    other variant one switch away from one of them (two from the paper's for the following-reference group); its
+    tasks are tuning tasks on the nominal plant; a step's contraction is E_k+1 / E_k by least squares."""
+    import dataclasses
+
+    from jumpilc_core import control, ilc
+    from jumpilc_core.experiments import tuning_set
+    from studies import literal_divergence as ld
+
+    v = ld.variants()
+    assert set(ld.CHAIN) <= set(v)
+    base = {"literal": (ilc.ILCConfig().paper_literal(), control.ControllerConfig().paper_literal()),
+            "ours": (ilc.ILCConfig(), control.ControllerConfig())}
+    assert v["as written"] == ("literal", {}, {}) and v["ours"] == ("ours", {}, {})
+    for name, (b, changes, cc_changes) in v.items():
+        cfg = dataclasses.replace(base[b][0], **changes)
+        cc = dataclasses.replace(base[b][1], **cc_changes)
+        moved = [f.name for f in dataclasses.fields(cfg) if getattr(cfg, f.name) != getattr(base[b][0], f.name)]
+        moved += [f.name for f in dataclasses.fields(cc) if getattr(cc, f.name) != getattr(base[b][1], f.name)]
+        limit = 2 + ("following joint reference +" in name)  # the stages switch moves two fields
+        assert 0 < len(moved) <= limit or name in ("as written", "ours"), (name, moved)
+    assert ld.TASKS and all(t in tuning_set.TUNING_TASKS and t.plant == "nominal" for t in ld.TASKS)
+    made = [{"error": [2.0, -1.0, 4.0], "answered": [-3.0, 0.5, -2.0]},
+            {"error": [-1.0, 1.0, 2.0], "answered": [1.5, -0.5, -1.0]}]
+    c = 1 + ld._ratio(made, "answered")
+    assert c == pytest.approx([1 - 7.5 / 5, 1 - 1.0 / 2, 1 - 10.0 / 20])

@@ -100,6 +100,20 @@ def _mpc_lands_badly(res: dict, method: str) -> tuple[str, list[bool]]:
     return "; ".join(cells) or "not run", holds
 
 
+DIVERGENCE = "studies/results/literal_divergence.md"
+"""Where the paper's method as written's drift is measured (on the tuning set)."""
+
+
+def _no_table2_literal(res: dict) -> str:
+    """Why Table II has no run of the paper's method as written: the simple jump it would transfer, counted on Table I."""
+    pops = [p for p in (_population(res, case, "proposed ILC" + LITERAL) for case in CASES) if p is not None]
+    if not pops:
+        return "the paper's method as written has no Table II run"
+    return (f"the paper's method as written has no Table II run: from the lab's 60 cm reference it reaches the target "
+            f"in {sum(p['reached'] for p in pops)} of {sum(p['copies'] for p in pops)} Table I copies, so it learns no "
+            f"simple jump of its own to transfer (why: {DIVERGENCE})")
+
+
 def _qp_time(res: dict, method: str) -> tuple[str, list[bool]]:
     times = [t for r in _lab_runs(res, method) for t in (r.get("qp_solve_s") or []) if t is not None]
     if not times:
@@ -267,8 +281,7 @@ def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
                  "; ".join(f"{r['task']}: {r['from_scratch']} / {r['from_skill']}" for r in paper["table2"]),
                  "the paper's simulation regime: the lab's file or our TO on the lab's fitted model, the lab's simple "
                  "jumps learned in simulation, on seeded copies of the URDF's A1 (simulation)",
-                 "(our learner with the paper's protocol; the paper's method as written has no Table II run yet) "
-                 + fast_lit, "(ours: our stages; from the jump the skill prior, a new TO and the skill's correction where the skill's "
+                 f"({_no_table2_literal(res)}; our learner with the paper's protocol) " + fast_lit, "(ours: our stages; from the jump the skill prior, a new TO and the skill's correction where the skill's "
                  "grid allows: figures/table2.md's header) " + fast_ours,
                  _verdict(fast_holds),
                  f"a task holds when its copies' median trials from scratch are at least {FASTER:g}x those from the "
@@ -312,4 +325,6 @@ def markdown(res: dict, paper: dict) -> str:
             "of seeded plant copies by the row's rule; \"not judged yet\" says what is missing. The verdict is on the "
             "paper's method as written (its QP, stages, weights, controller; `jumpilc learn --paper-literal`); our "
             "learner's numbers sit beside it. Where a regime runs our learner only (the hardware regime's rows), the "
-            "verdict is on our learner, and the rule says so.\n\n" + _md(h, rows))
+            "verdict is on our learner, and the rule says so. Why the paper's method as written does not reach the "
+            f"target here (measured on the tuning set): `{DIVERGENCE}` and the README's \"the paper's method as "
+            "written\".\n\n" + _md(h, rows))
