@@ -313,3 +313,62 @@ def test_d12_without_libosmesa_physics_runs_and_rendering_says_what_it_needs(tmp
     assert out.returncode == 0, out.stderr[-2000:]
     lines = out.stdout.strip().splitlines()
     assert lines[0] == "200 False" and lines[1].startswith(offscreen.MESSAGE) and "libOSMesa" in lines[1]
+
+
+def test_d13_a_stance_against_the_plan_is_refused_until_the_runs_axes_are_known(base, tmp_path, monkeypatch):
+    """Stop 52: the direction check catches a wrong forward axis; once a trial of the run read with the same options
+    passed it, a later trial whose stance sits back (a failed push-off) is recorded, not refused (the surrogate's
+    hardware regime lost 4 of 44 runs so). Another reading of the take is checked again."""
+    from jumpilc_core.hardware import checks
+
+    seen = []
+    real = checks.check_direction
+
+    def spy(*a, **kw):
+        seen.append(kw.get("refuse", True))
+        return real(*a, **kw)
+
+    monkeypatch.setattr(checks, "check_direction", spy)
+    run, inc = _copy(base, tmp_path)
+    takes = json.loads((run / "takes.json").read_text())
+    from jumpilc_core.hardware import loop
+
+    assert takes["1"]["read"] == takes["2"]["read"] == loop.read_options("Robot", {})
+    hardware.next_trial(run, inc / "trial_003_take.csv", inc / "trial_003_robot.csv", "Robot", 0.0)
+    assert seen == [False]
+    run2, inc2 = _copy(base, tmp_path / "other")
+    hardware.next_trial(run2, inc2 / "trial_003_take.csv", inc2 / "trial_003_robot.csv", "Robot", 0.0,
+                        max_gap_s=0.05)
+    assert seen == [False, True]
+    from jumpilc_core.io import trial_log
+
+    log = trial_log.TrialLog.load(run / "trials" / "trial_003.npz")
+    cmd = ilc.load_command(run, 3)
+    body = ilc.Start.from_run(run).target_state(ilc.Target(0.6), True)
+    back = dataclasses.replace(log, base_pos=log.base_pos * np.array([-1.0, 1.0, 1.0]))
+    with pytest.raises(ValueError, match="forward axis"):
+        real(back, cmd, body, "take.csv")
+    assert real(back, cmd, body, "take.csv", refuse=False)["against_plan"] is True
+
+
+def test_d14_a_commanded_torque_is_held_to_what_the_runs_controller_can_ask():
+    """Stop 52: a PD at Kp = 100 N*m/rad asks up to 524 N*m of an A1 thigh across its range (a robot that tipped
+    over); the run's bound lets that through and still refuses a log in N*mm."""
+    from jumpilc_core import control
+    from jumpilc_core.hardware import checks
+    from jumpilc_core.io.mocap import plausibility
+
+    top = checks.max_commanded_torque(control.ControllerConfig())
+    assert top[1] > 100.0 * (4.1887902 + 1.0471976) > 10 * 33.5
+    n = 200
+    t = np.arange(n) * 1e-3
+    q = np.tile([0.0, 0.9, -1.8] * 4, (n, 1))
+    rl = mocap.RobotLog(t=t, q=q, qd=np.zeros_like(q), tau=np.zeros_like(q), tau_cmd=np.zeros_like(q),
+                        foot_force_z=np.full((n, 4), 30.0), meta={"file": "log.csv"})
+    tipped = dataclasses.replace(rl, tau_cmd=np.where(np.arange(12) == 7, -450.0, 0.0)[None, :].repeat(n, 0))
+    plausibility.check_robot_log(tipped, max_tau_cmd=top)
+    with pytest.raises(plausibility.ImplausibleInput, match="10 x the motor's peak"):
+        plausibility.check_robot_log(tipped)
+    in_nmm = dataclasses.replace(rl, tau_cmd=rl.tau_cmd + 1000.0 * 20.0)
+    with pytest.raises(plausibility.ImplausibleInput, match="the most the run's controller can ask"):
+        plausibility.check_robot_log(in_nmm, max_tau_cmd=top)

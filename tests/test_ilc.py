@@ -211,11 +211,15 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
     assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
     # ... and held within the joint ranges (the rear calf's reference sits at its -0.916 rad stop at take-off)
+    from jumpilc_core.ilc import update
     from jumpilc_core.ilc.update import within_joint_range
 
     expected, held = within_joint_range(start.command.with_joint_offset(dq), start.command)
     np.testing.assert_allclose(executed.q_ref, expected.q_ref, atol=1e-12)
-    assert held < 20
+    assert held < 40  # a few samples at the stop, and where our TO's rear calf already runs at its 21 rad/s limit
+    old = np.stack([np.interp(executed.t_ref, start.command.t_ref, start.command.q_ref[:, j]) for j in range(4)], 1)
+    rate, old_rate = (np.abs(np.diff(r, axis=0)) / 1e-3 for r in (executed.q_ref, old))
+    assert (rate <= np.maximum(update.sagittal_speed_limits(), old_rate) + 1e-6).all()
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -863,4 +867,31 @@ def test_the_follow_offset_never_moves_a_joint_reference_beyond_its_range():
     assert np.allclose(moved.q_ref[:, 1], hi[1]) and np.allclose(moved.q_ref[:, 3], hi[3] + 0.02)
     assert np.allclose(moved.q_ref[:, 0], q[:, 0] - 0.1) and np.allclose(moved.qd_ref[:, 1], 0.0)
     same, none = within_joint_range(before.with_joint_offset(0.5 * dq * 0.0), before)
+    assert none == 0 and same is before
+
+
+def test_the_follow_offset_never_moves_a_joint_reference_faster_than_the_joint():
+    """Issue 41, stop 52: an offset that flips by half a turn between two samples (the inverse kinematics' wrap) is
+    slew-limited at the joint's URDF speed limit; its rate is the held reference's slope; a reference that was already
+    faster keeps its own pace; nothing else moves."""
+    from jumpilc_core import control
+    from jumpilc_core.ilc.update import sagittal_speed_limits, within_joint_range
+    from jumpilc_core.model import legs
+
+    lo, hi = legs.sagittal_joint_limits()
+    t = np.arange(0, 0.301, 0.001)
+    q = np.tile(0.5 * (lo + hi), (len(t), 1))
+    q[:, 1] = np.linspace(-2.0, -2.0 + 30.0 * 0.3, len(t)).clip(-2.6, -1.0)  # the front calf at 30 rad/s, then held
+    before = control.JumpCommand(t_ref=t, q_ref=q, qd_ref=np.gradient(q, t, axis=0), u=np.zeros((200, 4)),
+                                 q_land=q[-1], t_dc=0.1, t_sc=0.1, t_fl=0.1)
+    dq = np.zeros((len(t), 4))
+    dq[100:, 2] = 2.0  # the rear thigh's reference jumps by 2 rad in 1 ms
+    moved, held = within_joint_range(before.with_joint_offset(dq), before)
+    v = sagittal_speed_limits()
+    step = np.diff(moved.q_ref[:, 2])
+    assert step.max() == pytest.approx(v[2] * 1e-3) and held > 0
+    assert moved.q_ref[-1, 2] == pytest.approx(q[-1, 2] + 2.0)  # it gets there, at the joint's pace
+    assert np.abs(moved.qd_ref[:, 2]).max() <= v[2] + 1e-6
+    np.testing.assert_array_equal(moved.q_ref[:, [0, 1, 3]], before.with_joint_offset(dq).q_ref[:, [0, 1, 3]])
+    same, none = within_joint_range(before.with_joint_offset(dq * 0.0), before)
     assert none == 0 and same is before

@@ -13,9 +13,11 @@ to the pending command (what a hardware run knows and a lone file does not). Eac
   :data:`DURATION_SLACK_S` (a log in ms reads 1000 times too long);
 * the joints against the command's joint reference over the stance (the command's contact phases): a
   sagittal joint further than :data:`MAX_TRACKING_RMS_RAD` r.m.s. from its reference is refused when the log fits
-  the reference better with its front and rear legs swapped (mislabelled legs: 0.83 rad as labelled), and any
-  joint further than :data:`MAX_TRACKING_ANY_RAD` (no log of this command is); the surrogates track to 0.14 rad,
-  0.52 rad on the paper surrogate's box (60, 30) cm, whose weak motors saturate;
+  the reference better with its front and rear legs swapped (mislabelled legs: 0.83 rad as labelled), and, in a log
+  without commanded torques (nothing else ties it to the command), any joint further than
+  :data:`MAX_TRACKING_ANY_RAD`; the surrogates track to 0.14 rad, 0.52 rad on the paper surrogate's box (60, 30) cm,
+  whose weak motors saturate, and a robot that tips over in its stance leaves its references by more than a radian
+  (its commanded torques still replay to the controller's law);
 * the start and the direction: the command starts from rest on flat ground, so the trunk's pitch and roll at
   the take's first frame must be within :data:`START_TILT_RAD` (15 deg) of the body reference's start (a
   rigid body defined in another pose, shuffled quaternion components), and over the stance the trunk's x must
@@ -38,6 +40,7 @@ from .. import control
 from ..control.kernels import feedforward_torques
 from ..io import trial_log
 from ..io.mocap import MocapTake, RobotLog
+from ..io.mocap import plausibility
 from ..io.mocap.plausibility import ImplausibleInput
 from ..model import legs, robot
 
@@ -104,8 +107,13 @@ def check_start(take: MocapTake, body_ref: np.ndarray) -> dict:
     return {"start_pitch_deg": round(float(np.rad2deg(pitch)), 3), "start_roll_deg": round(float(np.rad2deg(roll)), 3)}
 
 
-def check_direction(log: trial_log.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, where: str) -> dict:
-    """The trunk's motion over the stance against the body reference's: forward where it goes forward (module docstring)."""
+def check_direction(log: trial_log.TrialLog, command: control.JumpCommand, body_ref: np.ndarray, where: str,
+                    refuse: bool = True) -> dict:
+    """The trunk's motion over the stance against the body reference's: forward where it goes forward (module doc).
+
+    ``refuse`` False (the run's axes are known: an earlier trial of the run read with the same options passed this
+    check): a trial against the plan is recorded (``"against_plan": True``), not refused. A push-off that fails can
+    sit back; the axes cannot change between two takes read alike."""
     n = int(min(np.searchsorted(log.t, command.t_contact - 1e-9), len(log), len(body_ref)))
     planned = body_ref[:n, 0] - body_ref[0, 0]
     x = log.base_pos[:n, 0] - log.base_pos[0, 0]
@@ -115,12 +123,16 @@ def check_direction(log: trial_log.TrialLog, command: control.JumpCommand, body_
         return out  # the plan or the trial hardly moves on its feet: nothing to tell the direction by
     corr = float(np.corrcoef(x, planned)[0, 1]) if np.ptp(x) > 1e-6 else 0.0
     sideways = np.ptp(y) > max(2 * np.ptp(x), MIN_TRAVEL_M / 2)
-    if corr < -0.5 or sideways:
+    against = bool(corr < -0.5 or sideways)
+    out["stance_correlation"] = round(corr, 3)
+    if against and not refuse:
+        out["against_plan"] = True
+        return out
+    if against:
         raise ImplausibleInput(where, f"over the stance the trunk moves {x[-1]:+.3f} m along x and {y[-1]:+.3f} m along y "
                                       f"(its x against the plan's: correlation {corr:+.2f}); the command moves it "
                                       f"{planned[-1]:+.3f} m along x: the take's forward axis is not the robot's "
                                       "(--forward-axis, --up-axis)?")
-    out["stance_correlation"] = round(corr, 3)
     return out
 
 
@@ -163,7 +175,9 @@ def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.Con
     rms = _rms(gap, keep, axis=0)
     swapped = float(_rms(sag[:, [2, 3, 0, 1]] - qs, keep))
     j = int(np.argmax(rms))
-    if (rms[j] > MAX_TRACKING_RMS_RAD and swapped < float(_rms(gap, keep))) or rms[j] > MAX_TRACKING_ANY_RAD:
+    tied = rl.tau_cmd is not None  # the torque replay (check_torques) then decides whether the log is this command's
+    if (rms[j] > MAX_TRACKING_RMS_RAD and swapped < float(_rms(gap, keep))) or (rms[j] > MAX_TRACKING_ANY_RAD
+                                                                                 and not tied):
         i = int(np.argmax(np.abs(gap[:, j])))
         raise ImplausibleInput(where, f"the {SAGITTAL[j]} joints are {rms[j]:.3f} rad r.m.s. from the command's "
                                       f"reference over its stance ({gap[i, j]:+.3f} rad at t = {t[i]:.3f} s; with the "
@@ -194,6 +208,24 @@ def check_torques(log: trial_log.TrialLog, command: control.JumpCommand, config:
                                           "command (an earlier trial, another run)")
         out["tau_cmd_rms_nm"] = round(r, 4)
     return out
+
+
+def max_commanded_torque(config: control.ControllerConfig, params: robot.RobotParams | None = None) -> np.ndarray:
+    """(12,) N*m: the most the controller ``config`` can ask of each joint with its reference in the joint's range: its
+    stiffest gain across the range widened by the logged-angle margin, its largest damping across the joint's speed
+    limit (the reference's) plus the logged-speed allowance, and :data:`plausibility.TORQUE_CMD_FACTOR` times the
+    motor's peak for the feed-forward (forces, joint torques) and the drivers' estimate. A PD at Kp = 100 N*m/rad
+    asks 524 N*m of an A1 thigh (range 5.24 rad) whose reference sits at one stop and the joint at the other (a robot
+    that tipped over): ten times the peak (335 N*m) refused such trials; a log in N*mm reads a thousand times what it
+    asked."""
+    b = plausibility.Bounds.of(params)
+    kp = np.full(12, max(config.kp, config.kp_land))
+    kd = np.full(12, max(config.kd, config.kd_land))
+    ab = [0, 3, 6, 9]
+    kp[ab], kd[ab] = config.kp_abduction, config.kd_abduction
+    span = b.joint_upper - b.joint_lower + 2 * plausibility.JOINT_MARGIN_RAD
+    return (kp * span + kd * (1 + plausibility.IMPACT_SPEED_FACTOR) * b.joint_speed
+            + plausibility.TORQUE_CMD_FACTOR * b.torque)
 
 
 def commanded_torque(log: trial_log.TrialLog, command: control.JumpCommand, config: control.ControllerConfig,

@@ -12,7 +12,9 @@ A hardware run folder (``HWRUN``)::
     forces/u_NNN.npy            the force profile of trial NNN (n_c, 4), N
     trials/trial_NNN.npz        trial NNN's log, built from its Motive CSV and robot log (source "hardware")
     reports/trial_NNN.png       a plot of trial NNN (written by the command line, ``jumpilc hw next-trial``)
-    takes.json                  per trial, the content digest and paths of the files it was ingested from
+    takes.json                  per trial, the content digest and paths of the files it was ingested from and
+                                how the take was read (its axes: a later trial read alike is not refused
+                                for a stance that goes against the plan, checks.check_direction)
     summary.json                a row per ingested trial (the learner's summary rows), reached_at_trial
 
 ``init`` writes trial 1's command; ``next_trial`` ingests the oldest executed-but-not-ingested
@@ -139,6 +141,7 @@ class MotiveFiles:
     log_kw: dict = field(default_factory=dict)  # the robot log reader's options (a bag's topics)
     clock_tolerance_s: float | None = None
     body_ref: np.ndarray | None = None  # the run's body reference at 1 ms, (N+1, 6) (checks.check_pose)
+    axes_known: bool = False  # an earlier trial of the run, read alike, passed the direction check (checks)
 
     def trial(self, k: int, command: control.JumpCommand) -> trial_log.TrialLog | None:
         """Trial k's log from the files (None for any other trial)."""
@@ -153,7 +156,8 @@ class MotiveFiles:
         if self.body_ref is not None:
             figures["start"] = checks.check_start(take, self.body_ref)
         if rlog is not None:
-            figures["robot_log"] = plausibility.check_robot_log(rlog, self.params)
+            figures["robot_log"] = plausibility.check_robot_log(rlog, self.params,
+                                                                checks.max_commanded_torque(cc, self.params))
             figures["joints"] = checks.check_joints(rlog, command, cc)
         clk = None
         if rlog is not None:
@@ -164,7 +168,8 @@ class MotiveFiles:
             raise ValueError(f"{self.mocap_csv}: the trial lasts {len(log) / 1000:.3f} s; the learner needs "
                              f"{(n + 1) / 1000:.3f} s (up to the evaluation instant)")
         if self.body_ref is not None:
-            figures["direction"] = checks.check_direction(log, command, self.body_ref, take.meta.get("file", "the take"))
+            figures["direction"] = checks.check_direction(log, command, self.body_ref,
+                                                          take.meta.get("file", "the take"), refuse=not self.axes_known)
         if rlog is not None:
             figures["torques"] = checks.check_torques(log, command, cc, rlog.tau_cmd is not None,
                                                       rlog.meta.get("file", str(self.robot_log_csv)), self.params)
@@ -222,6 +227,14 @@ def file_digest(path: str | Path) -> str:
     for p in sorted(q for q in path.rglob("*") if q.is_file()):
         h.update(str(p.relative_to(path)).encode() + b"\0" + bytes.fromhex(files.content_digest(p)))
     return h.hexdigest()[:16]
+
+
+def read_options(rigid_body: str, read_kw: dict) -> str:
+    """How a take was read (its rigid body and the reader's options: axes, marker offset, origin), as one string:
+    two takes read alike have the same axes."""
+    import json
+
+    return json.dumps({"rigid_body": rigid_body, **read_kw}, sort_keys=True, default=str)
 
 
 def _takes(run: Path) -> dict:
@@ -344,7 +357,8 @@ def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_bo
               "mocap_capture": take.meta.get("capture_id"),
               "robot_log": None if robot_log_csv is None else str(robot_log_csv),
               "robot_log_digest": None if robot_log_csv is None else file_digest(robot_log_csv),
-              "robot_log_capture": None if rlog is None else rlog.meta.get("capture_id")}
+              "robot_log_capture": None if rlog is None else rlog.meta.get("capture_id"),
+              "read": read_options(rigid_body, read_kw)}
     for kind, path, what in (("mocap", mocap_csv, "take"), ("robot_log", robot_log_csv, "robot log")):
         if path is None:
             continue
@@ -353,10 +367,13 @@ def _next_trial(run: Path, mocap_csv: Path, robot_log_csv: Path | None, rigid_bo
             raise ValueError(f"{path}: this {what} ({hit[2]}) was ingested with trial {hit[0]} (as {hit[1]}); a take "
                              f"and a robot log are each used for one trial only: give trial {k}'s own {what}")
     takes = _takes(run)
+    axes_known = any(rec.get("read") == record["read"] and int(j) != k and ilc.trial_path(run, int(j)).exists()
+                     for j, rec in takes.items())
     takes[str(k)] = record
     files.atomic_write_json(run / "takes.json", takes, overwrite=True)  # before the log: a kill cannot lose it
     summary = _advance(run, MotiveFiles(k, mocap_csv, robot_log_csv, rigid_body, dict(read_kw), str(run),
-                                        offset_s=offset_s, take=take, robot_log=rlog, log_kw=log_kw))
+                                        offset_s=offset_s, take=take, robot_log=rlog, log_kw=log_kw,
+                                        axes_known=axes_known))
     row = summary["trials"][-1]
     if summary["stopped"]:
         raise UpdateFailed(f"{run}: trial {k}'s update failed: {summary['stopped']['reason']}")

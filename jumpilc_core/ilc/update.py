@@ -187,17 +187,49 @@ def next_command(log: trial_log.TrialLog, command: control.JumpCommand, body_ref
 def within_joint_range(moved: control.JumpCommand, before: control.JumpCommand,
                        params: robot.RobotParams | None = None) -> tuple[control.JumpCommand, int]:
     """``moved`` (a command whose joint reference the follow offset moved from ``before``'s) with no reference sample
-    moved beyond its joint's URDF range, and how many (sample, joint) entries were held at it (their rate set to 0).
+    moved beyond its joint's URDF range or faster than its URDF speed limit, and how many (sample, joint) entries
+    were held (a range-held sample's rate set to 0, a rate-held one's to the held reference's own slope).
 
-    A reference that was already beyond (a lab file may be, within the import's margin) is not moved further out;
-    the offset never writes a command that leaves a joint's range (issue 41, stop 51: on the hardware regime the
-    rear calf's reference walked from -0.92 to +1.03 rad in four updates, past the calf's -0.92 rad stop, and the
-    joint PD asked 384 N m)."""
+    A reference that was already beyond (a lab file may be, within the import's margin) or already faster is not
+    moved further out. The offset never writes a command that leaves a joint's range (issue 41, stop 51: on the
+    hardware regime the rear calf's reference walked from -0.92 to +1.03 rad in four updates, past the calf's -0.92
+    rad stop, and the joint PD asked 384 N m) nor one whose reference outruns the joint (stop 52: where the leg's
+    inverse kinematics for the predicted stance turns by half a revolution, the offset's wrap into [-pi, pi) flipped
+    the rear thigh's reference by 4.8 rad in 1 ms, a 3085 rad/s reference rate, and the PD's damping asked 6098 N m).
+    Range first, then rate: a forward slew limit from the first sample, each step at most the joint's speed limit
+    times the sample time (or the old reference's own step there, if larger); a slew between two in-range samples
+    stays in range."""
     lo, hi = legs.sagittal_joint_limits(params)
-    old = np.stack([np.interp(moved.t_ref, before.t_ref, before.q_ref[:, j]) for j in range(4)], axis=1)
-    q = np.clip(moved.q_ref, np.minimum(lo, old), np.maximum(hi, old))
-    held = q != moved.q_ref
+    t = moved.t_ref
+    old = np.stack([np.interp(t, before.t_ref, before.q_ref[:, j]) for j in range(4)], axis=1)
+    old_qd = np.stack([np.interp(t, before.t_ref, before.qd_ref[:, j]) for j in range(4)], axis=1)
+    q = np.clip(moved.q_ref, np.minimum(lo, old), np.maximum(hi, old))  # range
+    range_held = q != moved.q_ref
+    vmax = sagittal_speed_limits(params)
+    cap = np.maximum(vmax[None, :] * np.diff(t)[:, None], np.abs(np.diff(old, axis=0)))
+    if (np.abs(np.diff(q, axis=0)) > cap * (1 + 1e-9)).any():  # rate
+        q = slew_limited(q, cap)
+    moved_held = q != moved.q_ref
+    qd = np.where(range_held, 0.0, moved.qd_ref)
+    top = np.maximum(vmax[None, :], np.abs(old_qd))
+    redo = (moved_held & ~range_held) | (np.abs(qd) > top * (1 + 1e-9))  # slewed, or a rate the offset's step made
+    qd = np.where(redo, np.clip(np.gradient(q, t, axis=0), -top, top), qd)
+    held = moved_held | redo
     if not held.any():
         return moved, 0
-    qd = np.where(held, 0.0, moved.qd_ref)
     return dataclasses.replace(moved, q_ref=q, qd_ref=qd), int(held.sum())
+
+
+def sagittal_speed_limits(params: robot.RobotParams | None = None) -> np.ndarray:
+    """rad/s, the URDF speed limits of the 2D joints (front thigh, calf, rear thigh, calf)."""
+    params = params or robot.RobotParams.default()
+    _, thigh, calf = params.joint_speed_limit
+    return np.array([thigh, calf, thigh, calf], float)
+
+
+def slew_limited(q: np.ndarray, cap: np.ndarray) -> np.ndarray:
+    """(M, J) ``q`` with each step from sample i-1 to i at most ``cap[i-1]`` (M-1, J) in size, from the first one on."""
+    out = np.array(q, float)
+    for i in range(1, len(out)):
+        out[i] = np.clip(out[i], out[i - 1] - cap[i - 1], out[i - 1] + cap[i - 1])
+    return out

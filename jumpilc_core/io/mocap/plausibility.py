@@ -23,8 +23,8 @@ robot's own figures (:class:`jumpilc_core.model.robot.RobotParams` and its URDF)
 * robot log: a sample rate of ``MIN_LOG_RATE_HZ`` to ``MAX_LOG_RATE_HZ`` (a time column in ms reads as
   1 Hz and says so); joint angles within the URDF's joint range plus ``JOINT_MARGIN_RAD`` (degrees exceed
   it) and moving at most ``SPEED_FACTOR`` times their speed limit from one sample to the next; joint speeds
-  within ``SPEED_FACTOR`` times the limit; torques within ``TORQUE_FACTOR`` times the
-  motor's peak (a driver's estimate overshoots a little, N*mm or raw currents do not fit); foot forces
+  within ``IMPACT_SPEED_FACTOR`` times the limit (a landing backdrives a joint); torques within ``TORQUE_FACTOR``
+  times the motor's peak (a driver's estimate overshoots a little, N*mm or raw currents do not fit); foot forces
   above ``MIN_FOOT_FORCE_N`` and, over the start, summing to the robot's weight within ``WEIGHT_FACTOR``
   (raw sensor counts or kN do not).
 
@@ -76,11 +76,18 @@ JOINT_MARGIN_RAD = 0.35
 """rad: how far past its URDF range a measured joint may read (20 deg: the simulated knee stops give by 0.1 rad
 at take-off; encoder offsets): far below what an angle in degrees reads (the calf's range is -52 to -155 deg)."""
 SPEED_FACTOR = 1.5
-"""A joint speed may read up to this many times the motor's no-load speed limit (differentiation noise)."""
+"""A joint may move from one sample to the next at up to this many times the motor's no-load speed limit
+(differentiation noise; a corrupt value jumps further)."""
+IMPACT_SPEED_FACTOR = 5.0
+"""A joint speed may read up to this many times the motor's no-load speed limit: a landing backdrives a joint past what
+its motor can drive (the surrogates' hard landings spin a calf at 58 rad/s, 2.8 times the A1's 21 rad/s); a speed in
+deg/s reads 57 times the rad/s."""
 TORQUE_FACTOR = 1.5
 """An applied-torque reading may be up to this many times the motor's peak (a current-based estimate overshoots)."""
 TORQUE_CMD_FACTOR = 10.0
-"""A commanded torque (before the drivers clip it) may be up to this many times the motor's peak."""
+"""A commanded torque (before the drivers clip it) may be up to this many times the motor's peak, in a log read
+without its run's controller; the hardware loop holds a log to what its controller can ask instead
+(:func:`check_robot_log`'s ``max_tau_cmd``)."""
 MIN_FOOT_FORCE_N = -50.0
 """N: the lowest normal force a foot sensor may read (an offset; a foot cannot pull on the ground)."""
 WEIGHT_FACTOR = 5.0
@@ -227,8 +234,13 @@ def _has_free_fall(take: MocapTake, factor: float) -> bool:
 
 
 # ------------------------------------------------------------------------------------------------- robot log
-def check_robot_log(rl: RobotLog, params: robot.RobotParams | None = None) -> dict:
-    """Refuse a robot log whose numbers the robot cannot produce (:class:`ImplausibleInput`); the checked figures."""
+def check_robot_log(rl: RobotLog, params: robot.RobotParams | None = None,
+                    max_tau_cmd: np.ndarray | None = None) -> dict:
+    """Refuse a robot log whose numbers the robot cannot produce (:class:`ImplausibleInput`); the checked figures.
+
+    ``max_tau_cmd`` (12,) N*m: the largest commanded torque per joint the run's controller can ask
+    (:func:`jumpilc_core.hardware.checks.max_commanded_torque`); None: :data:`TORQUE_CMD_FACTOR` times the motor's
+    peak (a log read without its run's controller)."""
     b = Bounds.of(params)
     name = rl.meta.get("file", "the robot log")
     if len(rl) < 2:
@@ -251,13 +263,16 @@ def check_robot_log(rl: RobotLog, params: robot.RobotParams | None = None) -> di
                                                 f"{rl.q[i + 1, j]:.4g} rad in {1e3 * (rl.t[i + 1] - rl.t[i]):.3g} ms; a "
                                                 f"joint moves at most {SPEED_FACTOR * b.joint_speed[j]:.3g} rad/s: a "
                                                 "corrupt value")
-    _in_range(rl, rl.qd, -SPEED_FACTOR * b.joint_speed, SPEED_FACTOR * b.joint_speed, "qd", "rad/s",
-              f"{SPEED_FACTOR:g} x the joint speed limit", lambda v: " (in deg/s?)" if abs(v) > 100 else "")
+    _in_range(rl, rl.qd, -IMPACT_SPEED_FACTOR * b.joint_speed, IMPACT_SPEED_FACTOR * b.joint_speed, "qd", "rad/s",
+              f"{IMPACT_SPEED_FACTOR:g} x the joint speed limit", lambda v: " (in deg/s?)" if abs(v) > 100 else "")
     _in_range(rl, rl.tau, -TORQUE_FACTOR * b.torque, TORQUE_FACTOR * b.torque, "tau", "N*m",
               f"{TORQUE_FACTOR:g} x the motor's peak torque", lambda v: " (in N*mm, or a raw current?)")
     if rl.tau_cmd is not None:
-        _in_range(rl, rl.tau_cmd, -TORQUE_CMD_FACTOR * b.torque, TORQUE_CMD_FACTOR * b.torque, "tau_cmd", "N*m",
-                  f"{TORQUE_CMD_FACTOR:g} x the motor's peak torque", lambda v: " (in N*mm?)")
+        if max_tau_cmd is None:
+            top, why = TORQUE_CMD_FACTOR * b.torque, f"{TORQUE_CMD_FACTOR:g} x the motor's peak torque"
+        else:
+            top, why = np.asarray(max_tau_cmd, float), "the most the run's controller can ask of this joint"
+        _in_range(rl, rl.tau_cmd, -top, top, "tau_cmd", "N*m", why, lambda v: " (in N*mm?)")
     out = {"rate_hz": rate, "duration_s": float(rl.t[-1] - rl.t[0])}
     if rl.foot_force_z is not None:
         ff = rl.foot_force_z
