@@ -13,7 +13,8 @@ to the pending command (what a hardware run knows and a lone file does not). Eac
   :data:`DURATION_SLACK_S` (a log in ms reads 1000 times too long);
 * the joints against the command's joint reference over the stance (the command's contact phases): a
   sagittal joint further than :data:`MAX_TRACKING_RMS_RAD` r.m.s. from its reference is refused when the log fits
-  the reference better with its front and rear legs swapped (mislabelled legs: 0.83 rad as labelled), and, in a log
+  the reference at least twice as well with its front and rear legs swapped (:data:`SWAP_FIT`; mislabelled legs:
+  0.83 rad as labelled), and, in a log
   without commanded torques (nothing else ties it to the command), any joint further than
   :data:`MAX_TRACKING_ANY_RAD`; the surrogates track to 0.14 rad, 0.52 rad on the paper surrogate's box (60, 30) cm,
   whose weak motors saturate, and a robot that tips over in its stance leaves its references by more than a radian
@@ -21,7 +22,8 @@ to the pending command (what a hardware run knows and a lone file does not). Eac
 * the start and the direction: the command starts from rest on flat ground, so the trunk's pitch and roll at
   the take's first frame must be within :data:`START_TILT_RAD` (15 deg) of the body reference's start (a
   rigid body defined in another pose, shuffled quaternion components), and over the stance the trunk's x must
-  not go against the body reference's (a correlation below -0.5) nor mostly sideways, where both move it by
+  not go against the body reference's (a correlation below -0.5 with a net travel the other way) nor mostly
+  sideways, where both move it by
   5 cm or more
   (a wrong ``--forward-axis`` or a mirrored axis; a push-off that fails still starts as planned, and a trial
   that tumbles after its take-off may travel anywhere);
@@ -51,6 +53,11 @@ MAX_DURATION_FACTOR = 10.0
 DURATION_SLACK_S = 10.0
 MAX_TRACKING_RMS_RAD = 0.4
 MAX_TRACKING_ANY_RAD = 1.0
+BACK_TRAVEL_M = 0.01
+"""m: a stance's net travel against the plan's that counts as going the other way (20 times the MoCap noise)."""
+SWAP_FIT = 0.5
+"""A log is read as legs swapped when, swapped, it is at most this share as far from the reference as labelled (a
+mislabelled log fits swapped closely; a robot that tipped over is far from it either way)."""
 MAX_TAU_CMD_RMS_NM = 1.0
 START_TILT_RAD = np.deg2rad(15.0)
 MIN_TRAVEL_M = 0.1
@@ -123,7 +130,10 @@ def check_direction(log: trial_log.TrialLog, command: control.JumpCommand, body_
         return out  # the plan or the trial hardly moves on its feet: nothing to tell the direction by
     corr = float(np.corrcoef(x, planned)[0, 1]) if np.ptp(x) > 1e-6 else 0.0
     sideways = np.ptp(y) > max(2 * np.ptp(x), MIN_TRAVEL_M / 2)
-    against = bool(corr < -0.5 or sideways)
+    # against the plan: the stance's x anti-correlated with the plan's and its net travel the other way (a mirrored
+    # axis reverses both; a push-off that dips back before it goes forward reverses only the first), or sideways
+    back = np.sign(x[-1]) == -np.sign(planned[-1]) and abs(x[-1]) > BACK_TRAVEL_M
+    against = bool((corr < -0.5 and back) or sideways)
     out["stance_correlation"] = round(corr, 3)
     if against and not refuse:
         out["against_plan"] = True
@@ -176,8 +186,8 @@ def check_joints(rl: RobotLog, command: control.JumpCommand, config: control.Con
     swapped = float(_rms(sag[:, [2, 3, 0, 1]] - qs, keep))
     j = int(np.argmax(rms))
     tied = rl.tau_cmd is not None  # the torque replay (check_torques) then decides whether the log is this command's
-    if (rms[j] > MAX_TRACKING_RMS_RAD and swapped < float(_rms(gap, keep))) or (rms[j] > MAX_TRACKING_ANY_RAD
-                                                                                 and not tied):
+    if ((rms[j] > MAX_TRACKING_RMS_RAD and swapped < SWAP_FIT * float(_rms(gap, keep)))
+            or (rms[j] > MAX_TRACKING_ANY_RAD and not tied)):
         i = int(np.argmax(np.abs(gap[:, j])))
         raise ImplausibleInput(where, f"the {SAGITTAL[j]} joints are {rms[j]:.3f} rad r.m.s. from the command's "
                                       f"reference over its stance ({gap[i, j]:+.3f} rad at t = {t[i]:.3f} s; with the "
