@@ -1,6 +1,6 @@
 """The learner's compiled kernels (numba): the knot solve's active sets (:func:`dual_active_set`,
 :func:`qr_active_set`), the knot QP's condensing (:func:`node_maps`, :func:`state_cost_to_go`,
-:func:`scatter_knot_blocks`) and the candidate rows' maps.
+:func:`scatter_knot_blocks`), the candidate rows' maps and the joint reference's slew limit (:func:`slew_limit`).
 
 Compiled because they are loops of small steps (a row at a time, a few tens to hundreds of rows), where the Python and
 SciPy call overhead would be most of their time.
@@ -374,3 +374,18 @@ def state_cost_to_go(Hxx, Hf, Lend, length, dt, BSA, BSB):
             for c in range(6):
                 S[r, c] = SA[r, c] + Hxx[j, r, c]
                 S[3 + r, c] = SA[3 + r, c] + h * SA[r, c] + Hxx[j, 3 + r, c]
+
+
+# ============================================================================================
+# The joint reference's slew limit (update.within_joint_range)
+# ============================================================================================
+@numba.njit(cache=True)
+def slew_limit(q, cap, out):
+    """``out`` (M, J): ``q`` with each step from sample i-1 to i at most ``cap[i-1]`` in size, from the first sample on
+    (a loop over samples: each depends on the one before)."""
+    for j in range(q.shape[1]):
+        out[0, j] = q[0, j]
+    for i in range(1, q.shape[0]):
+        for j in range(q.shape[1]):
+            lo, hi = out[i - 1, j] - cap[i - 1, j], out[i - 1, j] + cap[i - 1, j]
+            out[i, j] = min(max(q[i, j], lo), hi)

@@ -23,6 +23,7 @@ from .config import ILCConfig, ILCError, STAGES
 from .schedule import Schedule
 from .constraints import input_constraints
 from .error_signal import learning_errors
+from .kernels import slew_limit
 from .knot_solve import solve_knot_qp
 from .knots import build_knot_problem
 from .problem import build_problem
@@ -229,7 +230,7 @@ def sagittal_speed_limits(params: robot.RobotParams | None = None) -> np.ndarray
 
 def slew_limited(q: np.ndarray, cap: np.ndarray) -> np.ndarray:
     """(M, J) ``q`` with each step from sample i-1 to i at most ``cap[i-1]`` (M-1, J) in size, from the first one on."""
-    out = np.array(q, float)
-    for i in range(1, len(out)):
-        out[i] = np.clip(out[i], out[i - 1] - cap[i - 1], out[i - 1] + cap[i - 1])
+    q = np.ascontiguousarray(q, dtype=float)
+    out = np.empty_like(q)
+    slew_limit(q, np.ascontiguousarray(cap, dtype=float), out)
     return out
