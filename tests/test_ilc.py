@@ -11,6 +11,7 @@ import pytest
 
 from jumpilc_core import ilc, sim, to
 from jumpilc_core.io import trial_log
+from jumpilc_core.model import robot
 from jumpilc_core.model import legs, srb, world
 
 warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
@@ -211,7 +212,6 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     dq = ilc.joint_reference_change(log1, du, sched, model, blend_s=ilc.ILCConfig().follow_blend_s)
     assert np.abs(dq).max() > 1e-3  # the update moved the stance legs' reference by more than a milliradian
     # ... and held within the joint ranges (the rear calf's reference sits at its -0.916 rad stop at take-off)
-    from jumpilc_core.ilc import update
     from jumpilc_core.ilc.update import within_joint_range
 
     expected, held = within_joint_range(start.command.with_joint_offset(dq), start.command)
@@ -219,7 +219,8 @@ def test_skill_export_and_transfer_uses_goal_stage(ref_path, tmp_path):
     assert held < 40  # a few samples at the stop, and where our TO's rear calf already runs at its 21 rad/s limit
     old = np.stack([np.interp(executed.t_ref, start.command.t_ref, start.command.q_ref[:, j]) for j in range(4)], 1)
     rate, old_rate = (np.abs(np.diff(r, axis=0)) / 1e-3 for r in (executed.q_ref, old))
-    assert (rate <= np.maximum(update.sagittal_speed_limits(), old_rate) + 1e-6).all()
+    p = robot.RobotParams.default()
+    assert (rate <= np.maximum(p.per_sagittal(p.joint_speed_limit), old_rate) + 1e-6).all()
     body = s.target_state(ilc.Target(0.7, 0.1))
     assert body[-1, 0] == pytest.approx(s.body_ref[-1, 0] + 0.1)
     assert body[-1, 1] == pytest.approx(s.body_ref[-1, 1] + 0.1)
@@ -875,7 +876,7 @@ def test_the_follow_offset_never_moves_a_joint_reference_faster_than_the_joint()
     slew-limited at the joint's URDF speed limit; its rate is the held reference's slope; a reference that was already
     faster keeps its own pace; nothing else moves."""
     from jumpilc_core import control
-    from jumpilc_core.ilc.update import sagittal_speed_limits, within_joint_range
+    from jumpilc_core.ilc.update import within_joint_range
     from jumpilc_core.model import legs
 
     lo, hi = legs.sagittal_joint_limits()
@@ -887,7 +888,8 @@ def test_the_follow_offset_never_moves_a_joint_reference_faster_than_the_joint()
     dq = np.zeros((len(t), 4))
     dq[100:, 2] = 2.0  # the rear thigh's reference jumps by 2 rad in 1 ms
     moved, held = within_joint_range(before.with_joint_offset(dq), before)
-    v = sagittal_speed_limits()
+    p = robot.RobotParams.default()
+    v = p.per_sagittal(p.joint_speed_limit)
     step = np.diff(moved.q_ref[:, 2])
     assert step.max() == pytest.approx(v[2] * 1e-3) and held > 0
     assert moved.q_ref[-1, 2] == pytest.approx(q[-1, 2] + 2.0)  # it gets there, at the joint's pace

@@ -206,7 +206,8 @@ def within_joint_range(moved: control.JumpCommand, before: control.JumpCommand,
     old_qd = np.stack([np.interp(t, before.t_ref, before.qd_ref[:, j]) for j in range(4)], axis=1)
     q = np.clip(moved.q_ref, np.minimum(lo, old), np.maximum(hi, old))  # range
     range_held = q != moved.q_ref
-    vmax = sagittal_speed_limits(params)
+    p = params or robot.RobotParams.default()
+    vmax = p.per_sagittal(p.joint_speed_limit)
     cap = np.maximum(vmax[None, :] * np.diff(t)[:, None], np.abs(np.diff(old, axis=0)))
     if (np.abs(np.diff(q, axis=0)) > cap * (1 + 1e-9)).any():  # rate
         q = slew_limited(q, cap)
@@ -219,13 +220,6 @@ def within_joint_range(moved: control.JumpCommand, before: control.JumpCommand,
     if not held.any():
         return moved, 0
     return dataclasses.replace(moved, q_ref=q, qd_ref=qd), int(held.sum())
-
-
-def sagittal_speed_limits(params: robot.RobotParams | None = None) -> np.ndarray:
-    """rad/s, the URDF speed limits of the 2D joints (front thigh, calf, rear thigh, calf)."""
-    params = params or robot.RobotParams.default()
-    _, thigh, calf = params.joint_speed_limit
-    return np.array([thigh, calf, thigh, calf], float)
 
 
 def slew_limited(q: np.ndarray, cap: np.ndarray) -> np.ndarray:

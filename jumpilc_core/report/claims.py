@@ -281,7 +281,8 @@ def claim_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
                  "; ".join(f"{r['task']}: {r['from_scratch']} / {r['from_skill']}" for r in paper["table2"]),
                  "the paper's simulation regime: the lab's file or our TO on the lab's fitted model, the lab's simple "
                  "jumps learned in simulation, on seeded copies of the URDF's A1 (simulation)",
-                 f"({_no_table2_literal(res)}; our learner with the paper's protocol) " + fast_lit, "(ours: our stages; from the jump the skill prior, a new TO and the skill's correction where the skill's "
+                 f"({_no_table2_literal(res)}; our learner with the paper's protocol) " + fast_lit,
+                 "(ours: our stages; from the jump the skill prior, a new TO and the skill's correction where the skill's "
                  "grid allows: figures/table2.md's header) " + fast_ours,
                  _verdict(fast_holds),
                  f"a task holds when its copies' median trials from scratch are at least {FASTER:g}x those from the "
