@@ -60,15 +60,16 @@ CONTROLLER = ("swing_lead", "takeoff_guard")
 OURS, LITERAL = ilc.ILCConfig(), ilc.ILCConfig().paper_literal()
 OURS_CC, LITERAL_CC = control.ControllerConfig(), control.ControllerConfig().paper_literal()
 FOLLOW = {"follow_reference": True}
-CHAIN = ("as written", "as written + following joint reference", "as written + following joint reference + our Q^u",
-         "ours")
+FOLLOWING = "following joint reference"
+"""The name of the ``follow_reference`` switch in the variants' names."""
+CHAIN = ("as written", f"as written + {FOLLOWING}", f"as written + {FOLLOWING} + Q^u", "ours")
 """The variants run on every copy, in the order that turns the paper's method into ours."""
 
 
 def _switches() -> dict[str, tuple[dict, dict, dict, dict]]:
     """name -> (ILC changes to ours, to the paper's; controller changes to ours, to the paper's) of each switch."""
-    out = {f: ({f: getattr(OURS, f)}, {f: getattr(LITERAL, f)}, {}, {}) for f in ADDITIONS
-           if f not in SKILL_ONLY and getattr(OURS, f) != getattr(LITERAL, f)}
+    out = {FOLLOWING if f == "follow_reference" else f: ({f: getattr(OURS, f)}, {f: getattr(LITERAL, f)}, {}, {})
+           for f in ADDITIONS if f not in SKILL_ONLY and getattr(OURS, f) != getattr(LITERAL, f)}
     out.update({f: ({}, {}, {f: getattr(OURS_CC, f)}, {f: getattr(LITERAL_CC, f)}) for f in CONTROLLER})
     out["Q^u"] = ({"qu": OURS.qu}, {"qu": LITERAL.qu}, {}, {})
     out["stages"] = ({"stage1_trials": OURS.stage1_trials, "stage2_trials": OURS.stage2_trials},
@@ -83,10 +84,8 @@ def variants() -> dict[str, tuple[str, dict, dict]]:
     v.update({f"as written + {k}": ("literal", ours, ours_cc) for k, (ours, _, ours_cc, _) in sw.items()})
     v["ours"] = ("ours", {}, {})
     v.update({f"ours - {k}": ("ours", lit, lit_cc) for k, (_, lit, _, lit_cc) in sw.items()})
-    v.update({f"as written + following joint reference + {k}": ("literal", {**FOLLOW, **ours}, ours_cc)
-              for k, (ours, _, ours_cc, _) in sw.items() if k != "follow_reference"})
-    v = {k.replace("+ follow_reference", "+ following joint reference"): s for k, s in v.items()}
-    v["as written + following joint reference + our Q^u"] = v.pop("as written + following joint reference + Q^u")
+    v.update({f"as written + {FOLLOWING} + {k}": ("literal", {**FOLLOW, **ours}, ours_cc)
+              for k, (ours, _, ours_cc, _) in sw.items() if k != FOLLOWING})
     return v
 
 
