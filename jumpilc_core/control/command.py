@@ -11,7 +11,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .kernels import _reference_clock
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,12 +116,18 @@ class JumpCommand:
 
 def reference_clock(t: np.ndarray, command: "JumpCommand", lead: float) -> tuple[np.ndarray, np.ndarray]:
     """The controller's reference time and its rate at instants ``t`` (s, array) for ``command`` with swing lead
-    ``lead`` (s): identity before the scheduled take-off (stance), :func:`_reference_clock` from it on (as the
+    ``lead`` (s): identity before the scheduled take-off (stance), :func:`jumpilc_core.control.kernels._reference_clock` from it on (as the
     kernel plays it in flight; after a touch-down the kernel holds the landing posture instead)."""
     t = np.asarray(t, float)
-    t_c = command.t_dc + command.t_sc
-    out = np.array([_reference_clock(x, t_c, command.t_fl, lead) if x >= t_c else (x, 1.0) for x in t.ravel()])
-    return out[:, 0].reshape(t.shape), out[:, 1].reshape(t.shape)
+    t_c, t_fl = command.t_dc + command.t_sc, command.t_fl
+    if lead <= 0.0:
+        return t.copy(), np.ones_like(t)
+    r = t_fl / (t_fl - lead)  # as _reference_clock, array-wise
+    tc = t_c + (t - t_c) * r
+    held = tc >= t_c + t_fl
+    flight = t >= t_c
+    return (np.where(flight, np.where(held, t_c + t_fl, tc), t),
+            np.where(flight, np.where(held, 0.0, r), 1.0))
 
 
 def reference_at(t: np.ndarray, command: "JumpCommand", lead: float) -> tuple[np.ndarray, np.ndarray]:

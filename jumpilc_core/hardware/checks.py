@@ -248,8 +248,7 @@ def commanded_torque(log: trial_log.TrialLog, command: control.JumpCommand, conf
     t = log.t[sel]
     q, qd = log.q[sel], log.qd[sel]
     qs, qds = control.reference_at(t, command, config.swing_lead)
-    q_ref = np.stack([legs.sagittal_to_joints(r) for r in qs])
-    qd_ref = np.stack([legs.sagittal_to_joints(r) for r in qds])
+    q_ref, qd_ref = legs.sagittal_to_joints(qs), legs.sagittal_to_joints(qds)
     tau = config.kp * (q_ref - q) + config.kd * (qd_ref - qd)
     ab = [0, 3, 6, 9]
     tau[:, ab] = config.kp_abduction * (0.0 - q[:, ab]) + config.kd_abduction * (0.0 - qd[:, ab])

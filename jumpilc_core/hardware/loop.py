@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,7 +36,7 @@ import numpy as np
 
 from .. import control, ilc
 from ..ilc import transfer
-from ..io import files, mocap, trial_log
+from ..io import files, mocap, numeric_csv, trial_log
 from ..io.mocap import plausibility
 from . import checks
 from ..model import legs, robot
@@ -55,14 +54,10 @@ def command_csv(cmd: control.JumpCommand, swing_lead: float = 0.0) -> bytes:
     m = min(n, len(cmd.u))
     u[:m] = cmd.u[:m]
     qs, qds = control.reference_at(t, cmd, swing_lead)
-    q12 = np.stack([legs.sagittal_to_joints(r) for r in qs])
-    qd12 = np.stack([legs.sagittal_to_joints(r) for r in qds])
     header = (["time_s"] + [f"u_{a}_n" for a in LEG_AXES] + [f"q_ref_{j}_rad" for j in robot.JOINT_NAMES]
               + [f"qd_ref_{j}_radps" for j in robot.JOINT_NAMES])
-    buf = io.StringIO()
-    np.savetxt(buf, np.concatenate([t[:, None], u, q12, qd12], axis=1), delimiter=",", fmt="%.9g",
-               header=",".join(header), comments="")
-    return buf.getvalue().encode()
+    table = np.concatenate([t[:, None], u, legs.sagittal_to_joints(qs), legs.sagittal_to_joints(qds)], axis=1)
+    return (",".join(header) + "\n").encode() + numeric_csv.format_numeric_rows(table, "%.9g")
 
 
 def _write_command(run: Path, k: int, cmd: control.JumpCommand, sched: ilc.Schedule, overwrite: bool = False) -> None:

@@ -10,6 +10,7 @@ import subprocess
 import tempfile
 import zipfile
 import zlib
+from collections import OrderedDict
 from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
@@ -137,15 +138,41 @@ def damaged_npz(path: str | os.PathLike, error: BaseException) -> FileContentErr
     return FileContentError(f"{path}: cannot read this npz ({error}); the file is damaged or not one jumpilc wrote")
 
 
+NPZ_CACHE_BYTES = 256 * 2 ** 20
+"""Bytes of arrays :func:`read_npz` keeps in memory (per process): a learning run reads its trial logs and commands
+again at each trial (the hardware loop: every ingest resumes the run from its folder)."""
+
+_npz_cache: OrderedDict = OrderedDict()  # file version (stat_key) -> arrays, least recently used first
+
+
+def stat_key(path: str | os.PathLike) -> tuple:
+    """A file's version: device, inode, size, modification and change times (ns). An atomic write (a rename) or any
+    edit gives a new one."""
+    st = os.stat(path)
+    return st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns
+
+
 def read_npz(path: str | os.PathLike) -> dict:
-    """Every array of the npz at ``path`` (read eagerly); :class:`FileContentError` naming the file if it is damaged."""
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            return {k: z[k] for k in z.files}
-    except FileNotFoundError:
-        raise
-    except NPZ_ERRORS as e:
-        raise damaged_npz(path, e) from None
+    """Every array of the npz at ``path`` (read eagerly; copies the caller owns); :class:`FileContentError` naming
+    the file if it is damaged.
+
+    The arrays of the files read last (up to :data:`NPZ_CACHE_BYTES`) are kept, keyed by the file's version
+    (:func:`stat_key`): the same version is not parsed again, a rewritten file is.
+    """
+    key = stat_key(path)  # FileNotFoundError as raised
+    hit = _npz_cache.get(key)
+    if hit is None:
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                hit = {k: z[k] for k in z.files}
+        except NPZ_ERRORS as e:
+            raise damaged_npz(path, e) from None
+        _npz_cache[key] = hit
+        while len(_npz_cache) > 1 and sum(a.nbytes for d in _npz_cache.values() for a in d.values()) > NPZ_CACHE_BYTES:
+            _npz_cache.popitem(last=False)
+    else:
+        _npz_cache.move_to_end(key)
+    return {k: a.copy() for k, a in hit.items()}
 
 
 def read_json(path: str | os.PathLike):

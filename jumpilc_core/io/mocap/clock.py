@@ -47,6 +47,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from . import kernels
 from ...model import legs, robot
 from .motive import MocapTake
 from .robot_log import RobotLog
@@ -154,25 +155,17 @@ def _costs(take_t, base_z, pitch, t_robot, bx, bz, calf, force, grid) -> tuple[n
 
     The mismatch at offset d is z(t + d) - h(t), h = sin(theta) b_x - cos(theta) b_z the trunk origin's height
     above the rear feet (theta the MoCap pitch), less its least-squares fit on [1] (plain) or on [1, cos(theta +
-    calf angle), force] (full; force None: without it). All offsets at once (normal equations per offset).
+    calf angle), force] (full; force None: without it). Compiled: :func:`.kernels.offset_costs`.
     """
     plain, full = np.full(len(grid), np.inf), np.full(len(grid), np.inf)
     covered = (t_robot[0] + grid >= take_t[0]) & (t_robot[-1] + grid <= take_t[-1])
     if not covered.any():
         return plain, full
-    g = grid[covered]
-    t = t_robot[None, :] + g[:, None]  # (G, n)
-    th = np.interp(t, take_t, pitch)
-    r = np.interp(t, take_t, base_z) - (np.sin(th) * bx - np.cos(th) * bz)
-    rc = r - r.mean(axis=1, keepdims=True)
-    plain[covered] = np.sqrt(np.mean(rc ** 2, axis=1))
-    cols = [np.ones_like(r), np.cos(th + calf)] + ([np.broadcast_to(force, r.shape)] if force is not None else [])
-    A = np.stack(cols, axis=2)  # (G, n, k)
-    AtA = np.einsum("gnk,gnl->gkl", A, A)
-    Atr = np.einsum("gnk,gn->gk", A, r)
-    coef = np.linalg.solve(AtA + 1e-12 * np.eye(A.shape[2]), Atr[..., None])[..., 0]
-    res = r - np.einsum("gnk,gk->gn", A, coef)
-    full[covered] = np.sqrt(np.maximum(np.mean(res ** 2, axis=1), 0.0))
+    f64 = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    p, f = np.empty(int(covered.sum())), np.empty(int(covered.sum()))
+    kernels.offset_costs(f64(take_t), f64(base_z), f64(pitch), f64(t_robot), f64(bx), f64(bz), f64(calf),
+                         f64(np.empty(0) if force is None else force), f64(grid[covered]), p, f)
+    plain[covered], full[covered] = p, f
     return plain, full
 
 

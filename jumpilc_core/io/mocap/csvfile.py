@@ -70,3 +70,4 @@ def _is_number(text: str) -> bool:
     except ValueError:
         return False
     return True
+

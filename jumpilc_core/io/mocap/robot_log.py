@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import codecs
 import csv
 import io
 import math
@@ -17,6 +18,7 @@ import numpy as np
 
 from .. import files
 from ...model import robot
+from ..numeric_csv import format_numeric_rows, plain_numeric_rows
 from .csvfile import RobotLogError, _is_blank, _read_rows
 
 
@@ -67,11 +69,40 @@ def _robot_columns() -> dict[str, list[str]]:
 def read_robot_log(path: str | Path) -> RobotLog:
     """Read a robot-side log CSV (columns in the package docstring; SI units) into a :class:`RobotLog`."""
     path = Path(path)
+    fast = _read_plain(path)
+    if fast is not None:
+        return fast
     rows = [(ln, r) for ln, r in _read_rows(path, RobotLogError) if not _is_blank(r)]
     if not rows:
         raise RobotLogError(path, "empty file", 1)
     h = _robot_header(path, rows[0])
     data, lines = _robot_rows(path, rows, h)
+    _check_robot_time(path, data[:, 0], lines)
+    return _robot_log_from(path, data, lines, h)
+
+
+def _read_plain(path: Path) -> RobotLog | None:
+    """The log of a plain file (the header on line 1, then only whole rows of finite numbers, as a robot and
+    :func:`write_robot_log` write it) read in one compiled pass (:func:`.csvfile.plain_numeric_rows`); None for any
+    other file, which :func:`read_robot_log` then reads row by row (naming the first bad row, column and value)."""
+    try:
+        raw = path.read_bytes()
+    except OSError:
+        return None
+    raw = raw[3:] if raw.startswith(codecs.BOM_UTF8) else raw
+    nl = raw.find(b"\n")
+    try:
+        header = next(csv.reader([raw[:nl].decode("utf-8")])) if nl > 0 else []
+    except (UnicodeDecodeError, csv.Error):
+        return None
+    if _is_blank(header):
+        return None
+    h = _robot_header(path, (1, header))
+    data = plain_numeric_rows(raw, nl + 1, h.width)
+    if data is None or not len(data) or not np.isfinite(data[:, h.jcols]).all():
+        return None
+    data = data[:, h.jcols]
+    lines = np.arange(2, 2 + len(data), dtype=np.int64)
     _check_robot_time(path, data[:, 0], lines)
     return _robot_log_from(path, data, lines, h)
 
@@ -185,14 +216,12 @@ def write_robot_log(path: str | Path, log: RobotLog, overwrite: bool = False) ->
     if log.foot_force_z is not None:
         header += g["foot_force_z"]
         blocks.append(log.foot_force_z)
+    if log.phase is not None:
+        header.append("phase")
+        blocks.append(np.asarray(log.phase, np.int64).astype(float)[:, None])  # "%.17g" of an integer: its digits
     data = np.concatenate([np.asarray(b, float) for b in blocks], axis=1)
     buf = io.StringIO(newline="")
-    csv.writer(buf, lineterminator="\n").writerow(header + (["phase"] if log.phase is not None else []))
-    # '%.17g' gives back every float exactly (as repr does), one format per row instead of one call per cell
-    fmt = ",".join(["%.17g"] * data.shape[1])
-    if log.phase is None:
-        buf.writelines(fmt % tuple(row) + "\n" for row in data.tolist())
-    else:
-        fmt += ",%d"
-        buf.writelines(fmt % (*row, int(p)) + "\n" for row, p in zip(data.tolist(), np.asarray(log.phase)))
-    return files.atomic_write_bytes(path, buf.getvalue().encode(), overwrite=overwrite)
+    csv.writer(buf, lineterminator="\n").writerow(header)
+    # '%.17g' gives back every float exactly (as repr does)
+    return files.atomic_write_bytes(path, buf.getvalue().encode() + format_numeric_rows(data, "%.17g"),
+                                    overwrite=overwrite)
