@@ -4,7 +4,6 @@ functions, into a :class:`jumpilc_core.io.trial_log.TrialLog` (:func:`run_trial`
 
 from __future__ import annotations
 
-import ctypes
 from functools import lru_cache
 from pathlib import Path
 
@@ -76,33 +75,52 @@ def run_trial(plant: Plant, command: control.JumpCommand, duration: float = 1.5,
         n_eval=command.n_eval, params=nominal, meta=info)
 
 
+_mj_step1 = numba.types.ExternalFunction("mj_step1", numba.types.void(numba.types.intp, numba.types.intp))
+_mj_step2 = numba.types.ExternalFunction("mj_step2", numba.types.void(numba.types.intp, numba.types.intp))
+
+
+@numba.njit(cache=True)
+def _loop(m_ptr, d_ptr, n, n_sub, dt, latency, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm,
+          ctrl, iidx, fprm, mprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, tau_j, sensors, commands, applied,
+          crash):
+    """The trial: per 1 ms control step sense, control, the motors (after the latency), then the physics sub-steps,
+    MuJoCo's mj_step1 / mj_step2 called by symbol (the ground force between them)."""
+    tau_cmd = np.empty(12)
+    for k in range(n):
+        crash[k] = _sense_kernel(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, sensors[k])
+        control.control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u, tau_j)
+        _motor_pd_kernel(commands[max(k - latency, 0)], qpos, qvel, iidx, tau_cmd)
+        _motor_apply_kernel(tau_cmd, qvel, ctrl, iidx, fprm, mprm, applied[k])
+        for s in range(n_sub):
+            if s:
+                _mj_step1(m_ptr, d_ptr)
+            _ground_kernel(act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate)
+            _mj_step2(m_ptr, d_ptr)
+        _mj_step1(m_ptr, d_ptr)
+
+
+LOOP_SOURCES = ("sim/kernels.py", "control/kernels.py", "control/layout.py", "sim/rollout.py")
+"""The files (in the package) whose code :func:`_loop`'s compiled form holds: numba's disk cache notices a change
+of the caller's own file only, so :func:`_rollout_loop` drops the cached loop when any of these changed."""
+
+
 @lru_cache(maxsize=1)
 def _rollout_loop():
-    """The compiled trial loop (built once per process: it embeds the addresses of MuJoCo's C functions)."""
-    lib_path = next(Path(mujoco.__file__).parent.glob("libmujoco.so*"))
-    lib = ctypes.CDLL(str(lib_path))  # the library the bindings already loaded (same handle)
-    step1, step2 = lib.mj_step1, lib.mj_step2
-    for f in (step1, step2):
-        f.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-        f.restype = None
-    sense, motor, ground, control_kernel = _sense_kernel, _motor_apply_kernel, _ground_kernel, control.control_kernel
-    motor_pd = _motor_pd_kernel
+    """The compiled trial loop (:func:`_loop`, in numba's disk cache), with MuJoCo's C library made visible to the JIT's
+    symbol lookup first (the bindings load it privately). The cache is dropped when the code it was compiled from
+    changed (:data:`LOOP_SOURCES`, stamped beside it)."""
+    import hashlib
 
-    @numba.njit
-    def loop(m_ptr, d_ptr, n, n_sub, dt, latency, qpos, qvel, xmat, act_len, act_vel, act_force, site_xpos, gainprm,
-             ctrl, iidx, fprm, mprm, boxes, gstate, cstate, cprm, q_ref, qd_ref, u, tau_j, sensors, commands, applied,
-             crash):
-        tau_cmd = np.empty(12)
-        for k in range(n):
-            crash[k] = sense(qpos, qvel, xmat, act_force, site_xpos, iidx, fprm, boxes, sensors[k])
-            control_kernel(k * dt, sensors[k], commands[k], cstate, cprm, q_ref, qd_ref, u, tau_j)
-            motor_pd(commands[max(k - latency, 0)], qpos, qvel, iidx, tau_cmd)
-            motor(tau_cmd, qvel, ctrl, iidx, fprm, mprm, applied[k])
-            for s in range(n_sub):
-                if s:
-                    step1(m_ptr, d_ptr)
-                ground(act_len, act_vel, gainprm, ctrl, iidx, fprm, boxes, gstate)
-                step2(m_ptr, d_ptr)
-            step1(m_ptr, d_ptr)
+    import llvmlite.binding as llvm
 
-    return loop
+    llvm.load_library_permanently(str(next(Path(mujoco.__file__).parent.glob("libmujoco.so*"))))
+    root = Path(__file__).resolve().parents[1]
+    stamp = hashlib.sha256(b"".join((root / f).read_bytes() for f in LOOP_SOURCES)).hexdigest()[:16]
+    path = Path(_loop._cache._cache_path) / "rollout_loop.sources"
+    if not path.exists() or path.read_text() != stamp:
+        _loop._cache.flush()
+        try:
+            files.atomic_write_bytes(path, stamp.encode())
+        except OSError:  # a read-only cache: numba then compiles in memory
+            pass
+    return _loop
