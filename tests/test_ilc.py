@@ -897,3 +897,17 @@ def test_the_follow_offset_never_moves_a_joint_reference_faster_than_the_joint()
     np.testing.assert_array_equal(moved.q_ref[:, [0, 1, 3]], before.with_joint_offset(dq).q_ref[:, [0, 1, 3]])
     same, none = within_joint_range(before.with_joint_offset(dq * 0.0), before)
     assert none == 0 and same is before
+
+
+def test_a_skill_is_the_reached_trial_or_else_the_best_that_landed_well():
+    from jumpilc_core.ilc.start import skill_trial
+
+    tol = {"x_cm": 2.0, "z_cm": 2.0, "theta_deg": 3.0}
+    row = lambda k, ex, ez, eth, bad=False: {"k": k, "e_x_cm": ex, "e_z_cm": ez, "e_theta_deg": eth,  # noqa: E731
+                                             "bad_landing": bad, "crashed": False}
+    rows = [row(1, -20, 5, 2), row(2, -3, 1, 1), row(3, 1, 0.5, 0.5, bad=True), row(4, -6, 0, 9), row(5, -30, 9, 40)]
+    assert skill_trial({"trials": rows, "reached_at_trial": 4, "tolerances": tol}) == 4
+    assert skill_trial({"trials": rows, "reached_at_trial": None, "tolerances": tol}) == 2  # 3 is closer, but fell
+    assert skill_trial({"trials": rows[2:3], "reached_at_trial": None, "tolerances": tol}) == 3  # only falls: the best
+    assert skill_trial({"trials": [row(1, 4, 0, 0), row(2, -4, 0, 0)], "reached_at_trial": None,
+                        "tolerances": tol}) == 1  # the earliest of equals

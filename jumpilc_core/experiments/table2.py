@@ -18,7 +18,7 @@ KINDS = {"scratch": f"from its reference, our stages ({ilc.ILCConfig().stage1_tr
                     "trials; the tuning set's)",
          "scratch_paper": "from its reference, the paper's stages (5 / 5 trials)",
          "skill": "from the simple jump, ours: its learned correction on the task's own TO reference (a new TO), "
-                  "trial 1 already an update from the skill's last trial (the skill prior)",
+                  "trial 1 already an update from the skill's own trial (the skill prior)",
          "skill_paper": "from the simple jump, the paper's protocol: the skill's own command and joint reference "
                         "(no new TO), trial 1 the skill's command (no skill prior)"}
 """Table II's starts (issue 41, item 5): per start what the run starts from and what it adds to the paper's protocol;

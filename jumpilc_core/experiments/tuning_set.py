@@ -87,7 +87,7 @@ CONTROLLER_CANDIDATES = {"takeoff_guard": (False, True), "swing_lead": (0.0, 0.0
 """Controller values swept before the learner's (s; ``ControllerConfig`` fields), in this order."""
 TRANSFER_CANDIDATES = {"transfer": config.TRANSFERS, "skill_prior": (True, False)}
 """What a run from a skill starts from (``ILCConfig.transfer``, :mod:`jumpilc_core.ilc.transfer`) and whether its trial
-1 is already an update from the skill's last trial (``skill_prior``; adopted in issue 15 with runs on a table's plant,
+1 is already an update from the skill's own trial (``skill_prior``; adopted in issue 15 with runs on a table's plant,
 chosen again here on the tuning set alone, issue 41), swept next."""
 STAGE_CANDIDATES = {"stage1_trials": (5, 1, 2, 3), "stage2_trials": (5, 1, 2, 3)}
 """Trials of Stage I, then of Stage II, in a run from scratch (the paper's are 5 and 5), swept after the transfer."""

@@ -1,7 +1,8 @@
 """What a learning run starts from and aims at: :class:`Target`, :class:`Start` (a TO reference or a skill), skills.
 
 A skill (:func:`export_skill`) is a learned jump: the force profile and joint reference of a run's
-reached (or last) trial, with the body trajectories, for simple-to-hard transfer (Stage III only).
+reached trial (a run that did not reach: its best, :func:`skill_trial`), with the body trajectories, for
+simple-to-hard transfer (Stage III only).
 """
 
 from __future__ import annotations
@@ -184,15 +185,32 @@ class Start:
         return body
 
 
+def skill_trial(summary: dict) -> int:
+    """The trial a run's skill is made of: the first within the tolerances; in a run that reached none, the trial
+    closest to the target (the least of its largest error in tolerance units, |e_x| / tol_x, |e_z| / tol_z,
+    |e_theta| / tol_theta), among those that landed well if any did (the earliest of equals). The paper's skills
+    were reached; where a run does not reach, its last trial may be a fall, and the best one is the jump it learned
+    (ours; the skill's meta says ``reached``)."""
+    rows = summary["trials"]
+    if summary.get("reached_at_trial"):
+        return int(summary["reached_at_trial"])
+    tol = summary["tolerances"]
+    good = [r for r in rows if not (r.get("bad_landing") or r.get("crashed"))] or rows
+    score = lambda r: max(abs(r["e_x_cm"]) / tol["x_cm"], abs(r["e_z_cm"]) / tol["z_cm"],  # noqa: E731
+                          abs(r["e_theta_deg"]) / tol["theta_deg"])
+    return int(min(good, key=lambda r: (score(r), r["k"]))["k"])
+
+
 def export_skill(run: str | Path, out: str | Path) -> Path:
-    """Save a run's learned jump (last trial's force profile, joint reference, body trajectories) as a skill."""
+    """Save a run's learned jump (the force profile, joint reference and body trajectories of its
+    :func:`skill_trial`) as a skill."""
     run = Path(run)
     cfg = files.read_json(run / "config.json")
     summary = files.read_json(run / "summary.json")
     rows = summary["trials"]
     if not rows:
         raise ILCError(f"{run}: no trials to export")
-    k = summary.get("reached_at_trial") or rows[-1]["k"]
+    k = skill_trial(summary)
     start = Start.from_run(run)
     cmd = load_command(run, k)
     log = trial_log.TrialLog.load(trial_path(run, k))

@@ -125,7 +125,7 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
              "trials), from the simple jump the skill's own command and joint reference, trial 1 the skill's command (no "
              "new TO). The next column adds what its header says: our stages "
              f"({ILCConfig().stage1_trials} / {ILCConfig().stage2_trials}, chosen on the tuning set); "
-             f"from the simple jump the skill prior (trial 1 already an update from the skill's last trial), and "
+             f"from the simple jump the skill prior (trial 1 already an update from the skill's own trial), and "
              f"{TRANSFER_TEXT[ILCConfig().transfer]} (ILCConfig.transfer = {ILCConfig().transfer!r}) where the "
              "skill's grid allows it (its header says). 'ours (mild / paper surrogate)': the "
              "hardware surrogate at the two gap levels of jumpilc_core.sim.surrogate, through MoCap files, also "
