@@ -911,3 +911,24 @@ def test_a_skill_is_the_reached_trial_or_else_the_best_that_landed_well():
     assert skill_trial({"trials": rows[2:3], "reached_at_trial": None, "tolerances": tol}) == 3  # only falls: the best
     assert skill_trial({"trials": [row(1, 4, 0, 0), row(2, -4, 0, 0)], "reached_at_trial": None,
                         "tolerances": tol}) == 1  # the earliest of equals
+
+
+def test_a_held_trial_in_simulation_is_the_last_trial_again_as_simulating_it_gives(ref_path, tmp_path):
+    """A simulated trial is a function of its command (the plant reset at each trial): a held command's trial is the
+    last log again (ilc.loop._trial_log), equal array for array to simulating that command anew."""
+    start = ilc.Start.from_reference(ref_path)
+    config = sim.plant_for(ilc.Target(0.6), mode="planar")
+    loose = dataclasses.replace(ilc.ILCConfig(), tol_x=1.0, tol_z=1.0, tol_pitch=1.0)  # trial 1 is at the target
+    s = sim.learn(start, ilc.Target(0.6), tmp_path / "run", config, cfg=loose, max_trials=3, duration=1.1,
+                  stop_when_reached=False)
+    assert s["reached_at_trial"] == 1
+    logs = {k: trial_log.TrialLog.load(tmp_path / "run" / "trials" / f"trial_{k:03d}.npz") for k in (1, 2, 3)}
+    assert logs[2].meta["replay_of_trial"] == 1 and logs[3].meta["replay_of_trial"] == 2
+    assert logs[3].meta["trial"] == 3 and logs[3].meta["command"] == "trial_3"
+    fresh = sim.run_trial(sim.Plant(config), ilc.load_command(tmp_path / "run", 3), 1.1)
+    a, b = logs[3].to_arrays(), fresh.to_arrays()
+    assert a.keys() == b.keys()
+    for key in a:
+        if key != "meta_json":
+            np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    assert "replay_of_trial" not in logs[1].meta

@@ -12,6 +12,7 @@ Errors are reported as actual minus target at t = N (the paper's figures): e_x, 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -65,6 +66,8 @@ class TrialSource(Protocol):
     """Where trial logs come from. ``name`` goes into the summary's "source"."""
 
     name: str
+    # deterministic: bool -- optional, False if absent: a trial is a pure function of its command (a simulator
+    # reset at each trial), so a trial whose command is the last one's is that trial again (:func:`_trial_log`)
 
     def trial(self, k: int, command: control.JumpCommand) -> trial_log.TrialLog | None:
         """Trial k's log for ``command``, or None if it is not available (yet)."""
@@ -106,18 +109,24 @@ def _check_trial_file(path: Path, log: trial_log.TrialLog, k: int, rid: str | No
             + " (a copied or foreign trial file; move it away to rerun the trial)")
 
 
-def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource, rid: str | None) -> trial_log.TrialLog | None:
+def _trial_log(out: Path, k: int, cmd: control.JumpCommand, source: TrialSource, rid: str | None,
+               prev: tuple[trial_log.TrialLog, control.JumpCommand] | None = None) -> trial_log.TrialLog | None:
     """Trial k's log from the run folder (checked: :func:`_check_trial_file`), else from the source (then saved).
 
     None if the source has none. A new log's meta gets the trial number, the run id and the digest of
-    the command it executed.
+    the command it executed. ``prev``: trial k - 1's log and command; from a deterministic source (a simulator:
+    ``source.deterministic``) a command equal to k - 1's (a held one) gives k - 1's log again, not simulated twice
+    (its meta names the command and ``replay_of_trial``; tests/test_ilc.py checks it against a simulation).
     """
     path = trial_path(out, k)
     if path.exists():
         log = trial_log.TrialLog.load(path)
         _check_trial_file(path, log, k, rid, cmd)
         return log
-    log = source.trial(k, cmd)
+    if prev is not None and getattr(source, "deterministic", False) and prev[1].digest() == cmd.digest():
+        log = dataclasses.replace(prev[0], meta={**prev[0].meta, "command": cmd.name, "replay_of_trial": k - 1})
+    else:
+        log = source.trial(k, cmd)
     if log is not None:
         log.meta.update(trial=k, run_id=rid, command_digest=cmd.digest())
         log.save(path)
@@ -230,7 +239,7 @@ def run_trials(out: str | Path, setup: RunSetup, source: TrialSource, max_trials
     reached_at = stopped = None
     for k in range(1, max_trials + 1):
         cmd = cmds[k] = cmds[k] if k in cmds else load_command(out, k)  # the update after k - 1 leaves command k
-        log = _trial_log(out, k, cmd, source, rid)
+        log = _trial_log(out, k, cmd, source, rid, (logs[k - 1], cmds[k - 1]) if k - 1 in logs else None)
         if log is None:
             break
         logs[k] = log

@@ -28,6 +28,7 @@ class SimulatedTrials:
     meta: dict = field(default_factory=dict)
     name: str = "simulation"
     _plant: object = None
+    deterministic: bool = True  # the plant reset at each trial: a trial is a function of its command (ilc.loop)
 
     def trial(self, k: int, command: control.JumpCommand) -> trial_log.TrialLog:
         """Simulate trial k (one plant for the whole run, reset at each trial)."""
