@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -227,8 +228,6 @@ def file_digest(path: str | Path) -> str:
 def read_options(rigid_body: str, read_kw: dict) -> str:
     """How a take was read (its rigid body and the reader's options: axes, marker offset, origin), as one string:
     two takes read alike have the same axes."""
-    import json
-
     return json.dumps({"rigid_body": rigid_body, **read_kw}, sort_keys=True, default=str)
 
 
