@@ -7,6 +7,7 @@ import pytest
 
 from jumpilc_core import control, ilc
 from jumpilc_core.experiments import REFERENCES
+from jumpilc_core.hardware import checks
 from jumpilc_core.io import files, mocap, numeric_csv
 from jumpilc_core.io.mocap import clock, robot_log
 from jumpilc_core.model import legs
@@ -116,10 +117,9 @@ def test_the_compiled_clock_search_gives_the_mismatch_numpy_gives(with_force):
 
 def test_the_command_csvs_joint_mapping_and_reference_clock_array_wise_are_the_sample_by_sample_ones():
     q = np.random.default_rng(4).normal(size=(50, 4))
-    one = lambda r: np.array([x for leg in legs.LEGS for x in  # noqa: E731
-                              ((0.1 if leg.endswith("R") else -0.1),) + tuple(r[:2] if leg[0] == "F" else r[2:])])
-    assert np.array_equal(legs.sagittal_to_joints(q, abduction=0.1), np.stack([one(r) for r in q]))
-    assert np.array_equal(np.signbit(legs.sagittal_to_joints(q[0])[[0, 3]]), [False, True])  # -0.0 on the left
+    rows = checks.joint_rows(q)
+    assert np.array_equal(rows, np.stack([legs.sagittal_to_joints(r) for r in q]))
+    assert np.array_equal(np.signbit(rows), np.signbit(np.stack([legs.sagittal_to_joints(r) for r in q])))  # -0.0
     cmd = ilc.Start.from_reference(REFERENCES / "fwd60.npz").command
     t = np.arange(0, cmd.t_ref[-1] + 1e-9, 1e-3)
     t_c = cmd.t_dc + cmd.t_sc

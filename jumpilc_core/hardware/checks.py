@@ -238,6 +238,18 @@ def max_commanded_torque(config: control.ControllerConfig, params: robot.RobotPa
             + plausibility.TORQUE_CMD_FACTOR * b.torque)
 
 
+def joint_rows(sagittal: np.ndarray) -> np.ndarray:
+    """(T, 4) sagittal joint values to (T, 12), as :func:`jumpilc_core.model.legs.sagittal_to_joints` maps each row
+    (abduction 0), in one indexing: the mapping read off that function once (which sagittal joint each of the 12
+    takes, the abduction's signed zero), so that it stays the only statement of it (its file is one of the TO
+    cache's sources: :mod:`jumpilc_core.to.cache`)."""
+    probe = legs.sagittal_to_joints(np.arange(1.0, 5.0))  # joint j takes sagittal joint probe[j] - 1; 0: abduction
+    col = np.maximum(probe.astype(int) - 1, 0)
+    out = np.asarray(sagittal, float)[:, col]
+    out[:, probe == 0.0] = np.copysign(0.0, probe[probe == 0.0])
+    return out
+
+
 def commanded_torque(log: trial_log.TrialLog, command: control.JumpCommand, config: control.ControllerConfig,
                      sel: np.ndarray, params: robot.RobotParams | None = None) -> np.ndarray:
     """(n, 12) N*m: the controller's torque at the stance samples ``sel`` of ``log`` (its law, vectorised).
@@ -248,7 +260,7 @@ def commanded_torque(log: trial_log.TrialLog, command: control.JumpCommand, conf
     t = log.t[sel]
     q, qd = log.q[sel], log.qd[sel]
     qs, qds = control.reference_at(t, command, config.swing_lead)
-    q_ref, qd_ref = legs.sagittal_to_joints(qs), legs.sagittal_to_joints(qds)
+    q_ref, qd_ref = joint_rows(qs), joint_rows(qds)
     tau = config.kp * (q_ref - q) + config.kd * (qd_ref - qd)
     ab = [0, 3, 6, 9]
     tau[:, ab] = config.kp_abduction * (0.0 - q[:, ab]) + config.kd_abduction * (0.0 - qd[:, ab])

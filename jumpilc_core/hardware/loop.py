@@ -40,7 +40,7 @@ from ..ilc import transfer
 from ..io import files, mocap, numeric_csv, trial_log
 from ..io.mocap import plausibility
 from . import checks
-from ..model import legs, robot
+from ..model import robot
 
 
 LEG_AXES = ("front_x", "front_z", "rear_x", "rear_z")
@@ -57,7 +57,7 @@ def command_csv(cmd: control.JumpCommand, swing_lead: float = 0.0) -> bytes:
     qs, qds = control.reference_at(t, cmd, swing_lead)
     header = (["time_s"] + [f"u_{a}_n" for a in LEG_AXES] + [f"q_ref_{j}_rad" for j in robot.JOINT_NAMES]
               + [f"qd_ref_{j}_radps" for j in robot.JOINT_NAMES])
-    table = np.concatenate([t[:, None], u, legs.sagittal_to_joints(qs), legs.sagittal_to_joints(qds)], axis=1)
+    table = np.concatenate([t[:, None], u, checks.joint_rows(qs), checks.joint_rows(qds)], axis=1)
     return (",".join(header) + "\n").encode() + numeric_csv.format_numeric_rows(table, "%.9g")
 
 

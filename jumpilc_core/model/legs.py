@@ -85,15 +85,7 @@ def standing_configuration(height: float = 0.30, params: RobotParams | None = No
 
 
 def sagittal_to_joints(sagittal_q, abduction: float = 0.0) -> np.ndarray:
-    """2D joint values (front hip, front knee, rear hip, rear knee), (4,) or (..., 4), to the 12 joints, (12,) or
-    (..., 12), left = right: per leg of ``LEGS`` (abduction, hip, knee), the left legs' abduction negated."""
-    q = np.asarray(sagittal_q, dtype=float)
-    if q.shape[-1:] != (4,):
-        raise ValueError(f"sagittal_to_joints: expected 4 sagittal joint values (front hip, knee, rear hip, knee), "
-                         f"got shape {q.shape}")
-    out = np.empty(q.shape[:-1] + (12,))
-    for i, leg in enumerate(LEGS):
-        pair = 0 if leg.startswith("F") else 2
-        out[..., 3 * i] = abduction if leg.endswith("R") else -abduction
-        out[..., 3 * i + 1:3 * i + 3] = q[..., pair:pair + 2]
-    return out
+    """2D joint values (front hip, front knee, rear hip, rear knee) to the 12 joints, left = right."""
+    fh, fk, rh, rk = sagittal_q
+    per_leg = {"FR": (abduction, fh, fk), "FL": (-abduction, fh, fk), "RR": (abduction, rh, rk), "RL": (-abduction, rh, rk)}
+    return np.array([v for leg in LEGS for v in per_leg[leg]], dtype=float)
