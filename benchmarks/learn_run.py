@@ -44,7 +44,9 @@ def one_run(formulation: str, trials: int, folder: Path) -> float:
     start = ilc.Start.from_reference(ROOT / "data" / "references" / "fwd60.npz")
     cfg = dataclasses.replace(ilc.ILCConfig(), formulation=formulation)
     t0 = time.perf_counter()
-    sim.learn(start, ilc.Target(0.6), folder, cfg=cfg, max_trials=trials, stop_when_reached=False)
+    # every trial simulated and followed by an update (learn_at_target): a run that holds at the target replays its
+    # held trials (ilc.loop) and would time the learning only up to the trial that reached
+    sim.learn(start, ilc.Target(0.6), folder, cfg=cfg, max_trials=trials, stop_when_reached=False, learn_at_target=True)
     return time.perf_counter() - t0
 
 
@@ -58,7 +60,7 @@ def parts(formulation: str, trials: int, tmp: Path) -> dict:
     stats = pstats.Stats(prof).stats
     simulated = sum(v[3] for (f, _, name), v in stats.items() if name == "run_trial" and f.endswith("rollout.py"))
     reports = list(ilc.load_reports(folder).values())
-    qp = {k: sum(float(r.get(f"qp_{k}_s", 0.0)) for r in reports) for k in ("build", "solve", "check")}
+    qp = {k: sum(float(r.get(f"qp_{k}_s") or 0.0) for r in reports) for k in ("build", "solve", "check")}
     out = {"simulation": simulated, **{f"qp_{k}": v for k, v in qp.items()}}
     out["other"] = max(0.0, wall - sum(out.values()))
     return {k: round(v, 3) for k, v in out.items()} | {"profiled_wall": round(wall, 3)}

@@ -57,10 +57,10 @@ def scan(folder: Path) -> dict:
         except (OSError, ValueError):
             continue
         for r in reports.values():
-            if not isinstance(r, dict) or "qp_solve_s" not in r:
+            if not isinstance(r, dict) or r.get("qp_solve_s") is None:  # a held trial's report: no update
                 continue
             total += 1
-            if "1 ms QP (knot QP" in r.get("qp_status", ""):
+            if "1 ms QP (knot QP" in (r.get("qp_status") or ""):
                 to_1ms += 1
             if r.get("formulation") == "knots":
                 times.append(r.get("qp_build_s", 0.0) + r["qp_solve_s"] + r.get("qp_check_s", 0.0))
