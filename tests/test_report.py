@@ -381,3 +381,17 @@ def test_table2_caption_names_every_transfer_the_learner_has():
     from jumpilc_core.ilc.config import TRANSFERS
 
     assert set(report.TRANSFER_TEXT) == set(TRANSFERS)
+
+
+def test_table2_says_whether_the_simple_jumps_it_starts_from_were_reached():
+    from jumpilc_core.report.table2 import skills_note
+
+    res = {"05_simple_to_hard": {"skills": {"lab_fwd40": {"reached_at": 5, "max_trials": 20}}},
+           "06_hardware_logs": {"story_paper": {"surrogate": {"reached_at": None, "trials": 20}},
+                                "hardware_regime": [{"kind": "sim_skill", "reached_at": 4}, {"kind": "sim_skill"},
+                                                    {"kind": "scratch", "reached_at": 9}]}}
+    note = skills_note(res)
+    assert "sim lab_fwd40: reached at trial 5" in note
+    assert "paper surrogate's forward 40 cm: not reached in 20 trials (its best trial)" in note
+    assert "reached on 1 of 2 copies" in note
+    assert skills_note({}) == ""

@@ -42,7 +42,7 @@ from .paper_vs_ours import our_settings, paper_vs_ours
 from .qp import _qp_runs, qp_note, qp_time_line
 from .side_tables import gap_sources_md, goal_misses_md, lab_references_md
 from .table1 import GAP_SOURCE, LAB_SOURCE, LITERAL, TO_SOURCE, _table1_ours, table1_rows
-from .table2 import ON_BOX_CLEARANCE, SURROGATES, _detail, table2_detail_rows, table2_rows
+from .table2 import ON_BOX_CLEARANCE, SURROGATES, _detail, skills_note, table2_detail_rows, table2_rows
 
 TRANSFER_TEXT = {"correction": "the simple jump's learned correction on the task's own TO reference (jumpilc_core.ilc.transfer)",
                  "skill": "the simple jump's own command, as the paper does"}
@@ -132,7 +132,7 @@ def write_all(results: str | Path, fig_dir: str | Path, notebooks: str | Path | 
              "simulation (notebook 06), our stages and our transfer. 'ours (hardware regime, ...)': the paper's protocol "
              "over the hardware regime's seeded copies (the calibrated `paper` level's source drawn within its range; "
              "notebook 06, section 2c; surrogate, simulation). [Exp] rows start from the learned forward 40 cm "
-             "jump, [Sim] rows from 60 cm.")
+             "jump, [Sim] rows from 60 cm. " + skills_note(res)).strip()
     h2, rows2 = table2_rows(res, paper)
     n_scratch = sum(h.startswith("from scratch") for h in h2)
     out += _write_table(fig_dir, "table2", h2, rows2,

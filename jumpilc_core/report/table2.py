@@ -178,3 +178,27 @@ def table2_detail_rows(res: dict, paper: dict) -> tuple[list[str], list[list]]:
             rows += [_detail(task, (r or {}).get(kind), plant, start, tol_cm) for plant, r in plants
                      if r is not None and (kind in ("from_scratch", "from_skill") or r.get(kind))]
     return header, rows
+
+
+def skills_note(res: dict) -> str:
+    """Table II's sentence on the simple jumps its "from the simple jump" columns start from: whether each was reached
+    (a run that reached none gives its best trial: :func:`jumpilc_core.ilc.start.skill_trial`), from the runs'
+    results (notebooks 05 and 06); "" when none ran."""
+    def said(reached_at, trials) -> str:
+        return f"reached at trial {reached_at}" if reached_at else f"not reached in {trials} trials (its best trial)"
+
+    parts = []
+    for name, s in sorted((res.get("05_simple_to_hard", {}).get("skills") or {}).items()):
+        parts.append(f"sim {name}: {said(s.get('reached_at'), s.get('max_trials'))}")
+    nb6 = res.get("06_hardware_logs", {})
+    for key, lvl in (("story", "mild"), ("story_paper", "paper")):
+        s = (nb6.get(key) or {}).get("surrogate")
+        if s:
+            parts.append(f"{lvl} surrogate's forward 40 cm: {said(s.get('reached_at'), s.get('trials'))}")
+    hw = [r for r in nb6.get("hardware_regime") or [] if r.get("kind") == "sim_skill"]
+    if hw:
+        n = sum(r.get("reached_at") is not None for r in hw)
+        parts.append(f"the hardware regime's forward 40 cm from the simulation skill: reached on {n} of {len(hw)} "
+                     "copies (the others' skills: their best trials)")
+    return ("The simple jumps the 'from the simple jump' columns start from (a run that reached none gives its best "
+            "trial, jumpilc_core.ilc.start.skill_trial): " + "; ".join(parts) + ".") if parts else ""
