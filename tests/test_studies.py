@@ -22,7 +22,7 @@ STUDIES = sorted(p.stem for p in (ROOT / "studies").glob("*.py") if p.stem not i
 
 
 def test_the_expected_scripts_are_there():
-    assert BENCHMARKS == ["ilc_qp", "learn_run", "map_updates", "mpc", "qp_solvers", "rollout", "sweep", "to"]
+    assert BENCHMARKS == ["hardware_loop", "ilc_qp", "learn_run", "map_updates", "mpc", "qp_solvers", "rollout", "sweep", "to"]
     assert len(STUDIES) == 17, STUDIES
     assert not (ROOT / "bench").exists()
 
