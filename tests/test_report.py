@@ -257,6 +257,8 @@ def test_make_figures_progress_lines_give_the_estimate_and_the_elapsed_time(tmp_
     assert "05_simple_to_hard: started (about 0.6 min last time; at most about 4.6 min left" in line
     assert progress.progress_line("05_simple_to_hard", "done", order, tmp_path, t).endswith("done in 0.0 min")
     assert "no estimate" in progress.progress_line("07_generalisation_map", "start", order, tmp_path, t)
+    assert progress.disk_note(tmp_path / "not" / "yet", low_gb=0.0) == ""
+    assert progress.disk_note(tmp_path, low_gb=1e12).startswith("; LOW DISK: ")  # a petabyte: always short of it
 
 
 def test_timings_give_the_whole_make_figures_and_say_whether_it_was_a_clean_build(tmp_path):
