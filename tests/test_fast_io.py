@@ -24,6 +24,7 @@ def _values(seed=0, rows=40, cols=6):
 @pytest.mark.parametrize("fmt", ["%.17g", "%.9g", "%g", "%.3e", "%.2f"])
 def test_formatted_rows_are_the_bytes_python_formats(fmt):
     v = _values()
+    v[2, :3] = [np.nan, -np.nan, -np.inf]  # non-finite: Python's spelling ("nan", never "-nan")
     if fmt == "%.2f":
         v = np.clip(v, -1e20, 1e20)  # a long %f falls back to Python: the same bytes either way
     line = ",".join([fmt] * v.shape[1]) + "\n"

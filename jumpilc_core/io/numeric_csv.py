@@ -102,7 +102,8 @@ def format_numeric_rows(data: np.ndarray, fmt: str) -> bytes:
     data = np.ascontiguousarray(data, dtype=float)
     if data.ndim != 2:
         raise ValueError(f"format_numeric_rows: expected a 2-D array, got shape {data.shape}")
-    if re.fullmatch(r"%(\.[0-9]+)?[aAeEfFgG]", fmt) and _has_strfromd():  # the conversions strfromd takes
+    # the conversions strfromd takes; finite values only (C prints a NaN with its sign bit as "-nan", Python "nan")
+    if re.fullmatch(r"%(\.[0-9]+)?[aAeEfFgG]", fmt) and _has_strfromd() and np.isfinite(data).all():
         out = np.empty(32 * data.size + 1, np.uint8)
         n = _format(data, np.frombuffer(fmt.encode() + b"\0", np.uint8), out)
         if n >= 0:
