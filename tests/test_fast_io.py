@@ -128,3 +128,15 @@ def test_the_command_csvs_joint_mapping_and_reference_clock_array_wise_are_the_s
         tc, rate = control.reference_clock(t, cmd, lead)
         want = np.array([control.kernels._reference_clock(x, t_c, cmd.t_fl, lead) if x >= t_c else (x, 1.0) for x in t])
         assert np.array_equal(tc, want[:, 0]) and np.array_equal(rate, want[:, 1])
+
+
+def test_under_a_locale_with_a_decimal_comma_the_rows_are_formatted_by_python(monkeypatch):
+    v = _values()[:3]
+    want = numeric_csv.format_numeric_rows(v, "%.17g")
+
+    def no_c(*args):
+        raise AssertionError("strfromd follows LC_NUMERIC: not to be used under a decimal comma")
+
+    monkeypatch.setattr(numeric_csv, "_format", no_c)
+    monkeypatch.setattr(numeric_csv.locale, "localeconv", lambda: {"decimal_point": ","})
+    assert numeric_csv.format_numeric_rows(v, "%.17g") == want

@@ -4,12 +4,14 @@
 Both give exactly what Python gives (``float(cell)``; ``fmt % value``): strtod and Python's float are both correctly
 rounded, and so are printf's and Python's conversions. The parser takes plain text only (no quotes, spaces, blank
 lines or carriage returns) and answers None for any other, so that the readers read that row by row and name what is
-wrong; the formatter falls back to Python where the C library has no strfromd (before glibc 2.25, macOS).
+wrong (strtod under a locale whose decimal point is not "." reads no plain number either); the formatter falls back
+to Python where the C library has no strfromd (before glibc 2.25, macOS) or the locale's decimal point is not ".".
 """
 
 from __future__ import annotations
 
 import ctypes
+import locale
 import re
 from functools import lru_cache
 
@@ -102,8 +104,10 @@ def format_numeric_rows(data: np.ndarray, fmt: str) -> bytes:
     data = np.ascontiguousarray(data, dtype=float)
     if data.ndim != 2:
         raise ValueError(f"format_numeric_rows: expected a 2-D array, got shape {data.shape}")
-    # the conversions strfromd takes; finite values only (C prints a NaN with its sign bit as "-nan", Python "nan")
-    if re.fullmatch(r"%(\.[0-9]+)?[aAeEfFgG]", fmt) and _has_strfromd() and np.isfinite(data).all():
+    # the conversions strfromd takes; finite values only (C prints a NaN with its sign bit as "-nan", Python "nan");
+    # a decimal point under the C library's current LC_NUMERIC (strfromd follows it, Python's % does not)
+    if (re.fullmatch(r"%(\.[0-9]+)?[aAeEfFgG]", fmt) and _has_strfromd() and np.isfinite(data).all()
+            and locale.localeconv()["decimal_point"] == "."):
         out = np.empty(32 * data.size + 1, np.uint8)
         n = _format(data, np.frombuffer(fmt.encode() + b"\0", np.uint8), out)
         if n >= 0:
