@@ -11,18 +11,6 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def _interp(x, xp, fp, j):
-    """np.interp's value at ``x`` (within [xp[0], xp[-1]]) from the interval at or after ``j``; (value, interval)."""
-    n = len(xp)
-    while j < n - 2 and xp[j + 1] <= x:
-        j += 1
-    if x >= xp[n - 1]:
-        return fp[n - 1], j
-    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
-    return slope * (x - xp[j]) + fp[j], j
-
-
-@numba.njit(cache=True)
 def offset_costs(take_t, base_z, pitch, t_robot, bx, bz, calf, force, grid, plain, full):
     """For each offset d of ``grid`` (each covered by the take), into ``plain`` and ``full``: the r.m.s. of
     r = z(t + d) - (sin(theta) b_x - cos(theta) b_z) less its mean (plain), and less its least-squares fit on
@@ -35,13 +23,12 @@ def offset_costs(take_t, base_z, pitch, t_robot, bx, bz, calf, force, grid, plai
     A = np.empty((k, k))
     b = np.empty(k)
     for g in range(len(grid)):
-        j = 0
+        x = t_robot + grid[g]
+        th_all, z_all = np.interp(x, take_t, pitch), np.interp(x, take_t, base_z)
         mean = 0.0
-        for i in range(n):  # t_robot increases: the take's interval only moves on
-            x = t_robot[i] + grid[g]
-            th, j = _interp(x, take_t, pitch, j)
-            z, j = _interp(x, take_t, base_z, j)
-            r[i] = z - (np.sin(th) * bx[i] - np.cos(th) * bz[i])
+        for i in range(n):
+            th = th_all[i]
+            r[i] = z_all[i] - (np.sin(th) * bx[i] - np.cos(th) * bz[i])
             c1[i] = np.cos(th + calf[i])
             mean += r[i]
         mean /= n
