@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .kernels import reference_clocks
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,18 +117,14 @@ class JumpCommand:
 
 def reference_clock(t: np.ndarray, command: "JumpCommand", lead: float) -> tuple[np.ndarray, np.ndarray]:
     """The controller's reference time and its rate at instants ``t`` (s, array) for ``command`` with swing lead
-    ``lead`` (s): identity before the scheduled take-off (stance), :func:`jumpilc_core.control.kernels._reference_clock` from it on (as the
-    kernel plays it in flight; after a touch-down the kernel holds the landing posture instead)."""
+    ``lead`` (s): identity before the scheduled take-off (stance), the kernel's own clock from it on
+    (:func:`jumpilc_core.control.kernels.reference_clocks`, as it plays it in flight; after a touch-down the kernel
+    holds the landing posture instead)."""
     t = np.asarray(t, float)
-    t_c, t_fl = command.t_dc + command.t_sc, command.t_fl
-    if lead <= 0.0:
-        return t.copy(), np.ones_like(t)
-    r = t_fl / (t_fl - lead)  # as _reference_clock, array-wise
-    tc = t_c + (t - t_c) * r
-    held = tc >= t_c + t_fl
-    flight = t >= t_c
-    return (np.where(flight, np.where(held, t_c + t_fl, tc), t),
-            np.where(flight, np.where(held, 0.0, r), 1.0))
+    flat = np.ascontiguousarray(t.ravel())
+    tc, rate = np.empty_like(flat), np.empty_like(flat)
+    reference_clocks(flat, command.t_dc + command.t_sc, command.t_fl, float(lead), tc, rate)
+    return tc.reshape(t.shape), rate.reshape(t.shape)
 
 
 def reference_at(t: np.ndarray, command: "JumpCommand", lead: float) -> tuple[np.ndarray, np.ndarray]:

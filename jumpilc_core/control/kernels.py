@@ -239,6 +239,17 @@ def _reference_clock(t, t_c, t_fl, lead):
 
 
 @numba.njit(cache=True)
+def reference_clocks(t, t_c, t_fl, lead, tc, rate):
+    """:func:`_reference_clock` at each instant of ``t`` (1-D) from ``t_c`` on, the identity (rate 1) before it, into
+    ``tc`` and ``rate`` (the reference clock the kernel plays before a touch-down, over a whole trial)."""
+    for i in range(len(t)):
+        if t[i] >= t_c:
+            tc[i], rate[i] = _reference_clock(t[i], t_c, t_fl, lead)
+        else:
+            tc[i], rate[i] = t[i], 1.0
+
+
+@numba.njit(cache=True)
 def _force_profile(t, phase, u_dt, u, uf):
     """Force profile at ``t`` into ``uf`` (zero in flight and after landing, the front pair's zero in rear-leg
     contact); returns its 1 ms sample index."""

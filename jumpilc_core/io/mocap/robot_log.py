@@ -99,9 +99,9 @@ def _read_plain(path: Path) -> RobotLog | None:
         return None
     h = _robot_header(path, (1, header))
     data = plain_numeric_rows(raw, nl + 1, h.width)
-    if data is None or not len(data) or not np.isfinite(data[:, h.jcols]).all():
+    data = None if data is None else data[:, h.jcols]
+    if data is None or not len(data) or not np.isfinite(data).all():
         return None
-    data = data[:, h.jcols]
     lines = np.arange(2, 2 + len(data), dtype=np.int64)
     _check_robot_time(path, data[:, 0], lines)
     return _robot_log_from(path, data, lines, h)
