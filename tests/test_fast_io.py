@@ -21,7 +21,7 @@ def _values(seed=0, rows=40, cols=6):
     return v
 
 
-@pytest.mark.parametrize("fmt", ["%.17g", "%.9g", "%g", "%.3e", "%.2f"])
+@pytest.mark.parametrize("fmt", ["%.17g", "%.9g", "%g", "%.3e", "%.2f", "%a"])
 def test_formatted_rows_are_the_bytes_python_formats(fmt):
     v = _values()
     v[2, :3] = [np.nan, -np.nan, -np.inf]  # non-finite: Python's spelling ("nan", never "-nan")

@@ -104,9 +104,10 @@ def format_numeric_rows(data: np.ndarray, fmt: str) -> bytes:
     data = np.ascontiguousarray(data, dtype=float)
     if data.ndim != 2:
         raise ValueError(f"format_numeric_rows: expected a 2-D array, got shape {data.shape}")
-    # the conversions strfromd takes; finite values only (C prints a NaN with its sign bit as "-nan", Python "nan");
-    # a decimal point under the C library's current LC_NUMERIC (strfromd follows it, Python's % does not)
-    if (re.fullmatch(r"%(\.[0-9]+)?[aAeEfFgG]", fmt) and _has_strfromd() and np.isfinite(data).all()
+    # the float conversions strfromd and Python's % share ("%a" is a hex float to C, ascii() to Python); finite
+    # values only (C prints a NaN with its sign bit as "-nan", Python "nan"); a decimal point under the C library's
+    # current LC_NUMERIC (strfromd follows it, Python's % does not)
+    if (re.fullmatch(r"%(\.[0-9]+)?[eEfFgG]", fmt) and _has_strfromd() and np.isfinite(data).all()
             and locale.localeconv()["decimal_point"] == "."):
         out = np.empty(32 * data.size + 1, np.uint8)
         n = _format(data, np.frombuffer(fmt.encode() + b"\0", np.uint8), out)

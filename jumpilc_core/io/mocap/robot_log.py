@@ -83,8 +83,9 @@ def read_robot_log(path: str | Path) -> RobotLog:
 
 def _read_plain(path: Path) -> RobotLog | None:
     """The log of a plain file (the header on line 1, then only whole rows of finite numbers, as a robot and
-    :func:`write_robot_log` write it) read in one compiled pass (:func:`.csvfile.plain_numeric_rows`); None for any
-    other file, which :func:`read_robot_log` then reads row by row (naming the first bad row, column and value)."""
+    :func:`write_robot_log` write it) read in one compiled pass
+    (:func:`jumpilc_core.io.numeric_csv.plain_numeric_rows`); None for any other file, which :func:`read_robot_log`
+    then reads row by row (naming the first bad row, column and value)."""
     try:
         raw = path.read_bytes()
     except OSError:
